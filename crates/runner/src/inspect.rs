@@ -1,0 +1,94 @@
+//! `cabsweep inspect`: modes and resonant peaks of the reference roller, as text.
+
+use std::fmt::Write as _;
+
+use anyhow::{Context, Result};
+use solver_core::metrics::Metrics;
+use solver_core::{Dof, Excitation, Model, Params, SearchOptions, evaluate};
+
+use crate::cli::InspectArgs;
+
+/// Runs `cabsweep inspect`.
+pub fn run(args: &InspectArgs) -> Result<()> {
+    let exc = Excitation::reference();
+    let mut out = String::new();
+    writeln!(
+        out,
+        "Reference roller; road {} m over {}-{} Hz; drum {}",
+        exc.road_amplitude,
+        exc.band.lo_hz,
+        exc.band.hi_hz,
+        exc.drums
+            .iter()
+            .map(|d| format!("{} Hz at {} mm", d.freq_hz, d.amplitude * 1e3))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )?;
+    for &alpha in &args.alpha {
+        let params = Params::REFERENCE.with_alpha(alpha);
+        let model = Model::new(params).with_context(|| format!("alpha = {alpha}"))?;
+        let metrics = evaluate(&model, &exc, SearchOptions::default())
+            .with_context(|| format!("evaluating alpha = {alpha}"))?;
+        write_report(&mut out, alpha, &exc, &metrics)?;
+    }
+    print!("{out}");
+    Ok(())
+}
+
+fn opt(v: Option<f64>, prec: usize) -> String {
+    v.map_or_else(|| "-".to_owned(), |v| format!("{v:.prec$}"))
+}
+
+fn write_report(out: &mut String, alpha: f64, exc: &Excitation, m: &Metrics) -> std::fmt::Result {
+    writeln!(out, "\n== alpha = {alpha} (k_c1 = k_c2 x {alpha}, m_c / {alpha}) ==")?;
+    writeln!(out, "modes:")?;
+    writeln!(
+        out,
+        "  {:>4} {:>10} {:>8}  {:<12} {:>6}",
+        "#", "f_n [Hz]", "zeta", "dominant", "share"
+    )?;
+    for (k, mode) in m.modes.iter().enumerate() {
+        let kind = if mode.overdamped { "  (overdamped)" } else { "" };
+        writeln!(
+            out,
+            "  {:>4} {:>10.4} {:>8.4}  {:<12} {:>5.1}%{kind}",
+            k + 1,
+            mode.natural_hz,
+            mode.zeta,
+            mode.dominant.name(),
+            100.0 * mode.dominant_share
+        )?;
+    }
+    writeln!(out, "resonant peaks (road), drum response and combined peak:")?;
+    let tags: Vec<String> = exc.drums.iter().map(|d| format!("{}Hz", d.freq_hz)).collect();
+    write!(out, "  {:<10} {:>9} {:>11} {:>11}", "output", "peak [Hz]", "peak acc", "band max")?;
+    for t in &tags {
+        write!(out, " {:>13} {:>13}", format!("drum {t}"), format!("combined {t}"))?;
+    }
+    writeln!(out, "  unit")?;
+    for dof in [Dof::Seat, Dof::CabPitch] {
+        let o = m.output(dof);
+        write!(
+            out,
+            "  {:<10} {:>9} {:>11} {:>11.4}",
+            dof.name(),
+            opt(o.road.peak.map(|p| p.freq_hz), 5),
+            opt(o.road.peak.map(|p| p.value), 4),
+            o.road.band_max.value
+        )?;
+        for d in &o.drum {
+            write!(out, " {:>13.6} {:>13}", d.acc, opt(d.combined_peak, 4))?;
+        }
+        writeln!(out, "  {}", dof.acc_unit())?;
+    }
+    let aw = |c: &solver_core::metrics::Comfort| {
+        c.aw.iter().zip(&tags).map(|(a, t)| format!("{a:.4} ({t})")).collect::<Vec<_>>().join(", ")
+    };
+    writeln!(
+        out,
+        "ISO 2631-1 a_w: seat (Wk) {} m/s^2; cab pitch (We) {} rad/s^2",
+        aw(&m.seat_comfort),
+        aw(&m.cab_pitch_comfort)
+    )?;
+    Ok(())
+}

@@ -1,0 +1,134 @@
+//! ISO 2631-1:1997 frequency weightings from the analog filters of its Annex A:
+//! band limiting (high-pass f1, low-pass f2, Butterworth), the
+//! acceleration-velocity transition (f3, f4, Q4) and the upward step (f5, Q5, f6, Q6).
+//!
+//! Each stage is a ratio of quadratics in the Laplace variable p = j 2 pi f, so the
+//! weighting and its logarithmic derivative (needed to refine weighted maxima) are exact.
+
+use num_complex::Complex64 as C64;
+use std::f64::consts::{PI, SQRT_2};
+
+/// The filter parameters of one weighting (ISO 2631-1 Table A.2). Frequencies in Hz.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Weighting {
+    /// Name of the weighting (`Wk`, `We`).
+    pub name: &'static str,
+    /// High-pass corner f1.
+    pub f1: f64,
+    /// Low-pass corner f2.
+    pub f2: f64,
+    /// Acceleration-velocity transition: f3, f4, Q4.
+    pub transition: (f64, f64, f64),
+    /// Upward step, if any: f5, Q5, f6, Q6.
+    pub step: Option<(f64, f64, f64, f64)>,
+}
+
+/// Wk: vertical whole-body vibration of a seated person (z axis).
+pub const WK: Weighting = Weighting {
+    name: "Wk",
+    f1: 0.4,
+    f2: 100.0,
+    transition: (12.5, 12.5, 0.63),
+    step: Some((2.37, 0.91, 3.35, 0.91)),
+};
+
+/// We: rotational vibration of a seated person (pitch, roll, yaw).
+pub const WE: Weighting =
+    Weighting { name: "We", f1: 0.4, f2: 100.0, transition: (1.0, 1.0, 0.63), step: None };
+
+/// A quadratic `c0 + c1 p + c2 p^2`.
+#[derive(Clone, Copy)]
+struct Quad([f64; 3]);
+
+impl Quad {
+    fn at(self, p: C64) -> (C64, C64) {
+        let [c0, c1, c2] = self.0;
+        (c0 + p * (c1 + p * c2), c1 + 2.0 * c2 * p)
+    }
+}
+
+impl Weighting {
+    /// The stages as (numerator, denominator, gain) ratios of quadratics in p.
+    fn stages(&self) -> Vec<(Quad, Quad, f64)> {
+        let w = |f: f64| 2.0 * PI * f;
+        let (w1, w2) = (w(self.f1), w(self.f2));
+        let (f3, f4, q4) = self.transition;
+        let (w3, w4) = (w(f3), w(f4));
+        let mut s = vec![
+            // High-pass: 1 / (1 + sqrt2 w1/p + (w1/p)^2) = p^2 / (p^2 + sqrt2 w1 p + w1^2).
+            (Quad([0.0, 0.0, 1.0]), Quad([w1 * w1, SQRT_2 * w1, 1.0]), 1.0),
+            // Low-pass: 1 / (1 + sqrt2 p/w2 + (p/w2)^2).
+            (Quad([1.0, 0.0, 0.0]), Quad([1.0, SQRT_2 / w2, 1.0 / (w2 * w2)]), 1.0),
+            // Acceleration-velocity transition: (1 + p/w3) / (1 + p/(Q4 w4) + (p/w4)^2).
+            (Quad([1.0, 1.0 / w3, 0.0]), Quad([1.0, 1.0 / (q4 * w4), 1.0 / (w4 * w4)]), 1.0),
+        ];
+        if let Some((f5, q5, f6, q6)) = self.step {
+            let (w5, w6) = (w(f5), w(f6));
+            // Upward step: (1 + p/(Q5 w5) + (p/w5)^2) / (1 + p/(Q6 w6) + (p/w6)^2) (w5/w6)^2.
+            s.push((
+                Quad([1.0, 1.0 / (q5 * w5), 1.0 / (w5 * w5)]),
+                Quad([1.0, 1.0 / (q6 * w6), 1.0 / (w6 * w6)]),
+                (w5 / w6).powi(2),
+            ));
+        }
+        s
+    }
+
+    /// The complex weighting W(j 2 pi f) and `d ln W / d f`.
+    pub fn response(&self, f_hz: f64) -> (C64, C64) {
+        let p = C64::new(0.0, 2.0 * PI * f_hz);
+        let dp_df = C64::new(0.0, 2.0 * PI);
+        let mut value = C64::new(1.0, 0.0);
+        let mut dlog = C64::new(0.0, 0.0);
+        for (num, den, gain) in self.stages() {
+            let (n, dn) = num.at(p);
+            let (d, dd) = den.at(p);
+            value *= gain * n / d;
+            dlog += (dn / n - dd / d) * dp_df;
+        }
+        (value, dlog)
+    }
+
+    /// |W(f)|.
+    pub fn magnitude(&self, f_hz: f64) -> f64 {
+        self.response(f_hz).0.norm()
+    }
+
+    /// `d ln |W| / d f` (1/Hz): the real part of `d ln W / d f`.
+    pub fn log_slope(&self, f_hz: f64) -> f64 {
+        self.response(f_hz).1.re
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::{assert_close, assert_rel};
+
+    #[test]
+    fn wk_matches_the_standards_table() {
+        // ISO 2631-1:1997 Table 3 (factors x 1000, rounded): within 1 %.
+        for (f, w) in [(1.0, 0.482), (2.0, 0.531), (4.0, 0.967), (8.0, 1.036), (16.0, 0.768)] {
+            assert_rel(WK.magnitude(f), w, 0.01, "Wk");
+        }
+    }
+
+    #[test]
+    fn we_matches_the_standards_table() {
+        for (f, w) in [(1.0, 0.880), (2.0, 0.512), (4.0, 0.253)] {
+            assert_rel(WE.magnitude(f), w, 0.01, "We");
+        }
+    }
+
+    #[test]
+    fn log_slope_matches_a_central_difference() {
+        for wt in [WK, WE] {
+            for f in [0.2, 0.9, 2.37, 7.0, 30.0] {
+                let h = 1e-5 * f;
+                let fd = (wt.magnitude(f + h).ln() - wt.magnitude(f - h).ln()) / (2.0 * h);
+                // Central difference error O(h^2) ~ 1e-10; tolerance 1e-7 (1/Hz) plus relative.
+                assert_close(wt.log_slope(f), fd, 1e-7 + 1e-6 * fd.abs(), wt.name);
+            }
+        }
+    }
+}

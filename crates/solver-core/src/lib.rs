@@ -1,0 +1,33 @@
+//! # solver-core
+//!
+//! The physics of cabsweep: the plane 5-degree-of-freedom vibratory roller model
+//! of `MODEL.md` (seat, cab, cab pitch, body, body pitch), solved in the
+//! frequency domain.
+//!
+//! - [`params`]: the 22 parameters by their MODEL.md names, validation, warnings.
+//! - [`model`]: the element table and M, K, C assembled from it.
+//! - [`frf`]: transfer functions H(w) of the road and drum inputs (direct solve,
+//!   and an independent state-space route).
+//! - [`modes`]: natural frequencies, damping ratios, dominant coordinates.
+//! - [`peaks`]: refined resonant peaks of a curve in a band.
+//! - [`iso2631`]: the Wk and We weightings of ISO 2631-1 Annex A.
+//! - [`metrics`]: everything a sweep reports for one configuration.
+//!
+//! Invariants: no IO, no printing, no global state; depends on faer, num-complex
+//! and thiserror only (no serde, rayon, polars or indicatif).
+
+pub mod frf;
+pub mod iso2631;
+pub mod metrics;
+pub mod model;
+pub mod modes;
+pub mod params;
+pub mod peaks;
+
+#[cfg(test)]
+mod testing;
+
+pub use metrics::{DrumPoint, EvalError, Excitation, Metrics, SearchOptions, evaluate};
+pub use model::{Dof, Input, Model};
+pub use params::{Param, ParamError, ParamKind, Params, Warning};
+pub use peaks::{Band, Extremum};

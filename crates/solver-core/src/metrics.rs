@@ -1,0 +1,384 @@
+//! Per-configuration metrics of MODEL.md section 6: road resonant peaks, drum
+//! response at each operating point, combined peak and RMS, ISO 2631-1 a_w.
+
+use crate::frf::{Transfer, omega, transfer, transfer_with_slope};
+use crate::iso2631::{WE, WK, Weighting};
+use crate::model::{Dof, Input, Model, NDOF};
+use crate::modes::{Mode, ModeError, modes};
+use crate::peaks::{Band, Extremum, PeakSearch, Sample, search};
+
+/// A drum operating point: frequency and nominal amplitude of the axle's motion.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrumPoint {
+    /// Excitation frequency f_d, Hz.
+    pub freq_hz: f64,
+    /// Nominal amplitude A_d, m (eccentric moment / drum mass, MODEL.md section 5).
+    pub amplitude: f64,
+}
+
+impl DrumPoint {
+    /// An operating point given by eccentric moment `m_e e` (kg m) and drum mass (kg).
+    pub fn from_eccentric_moment(freq_hz: f64, eccentric_moment: f64, drum_mass: f64) -> Self {
+        Self { freq_hz, amplitude: eccentric_moment / drum_mass }
+    }
+}
+
+/// What the roller is excited with: the road over a band, and the drum points.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Excitation {
+    /// Road profile amplitude q0, m.
+    pub road_amplitude: f64,
+    /// The road band ("low-frequency region").
+    pub band: Band,
+    /// Drum operating points.
+    pub drums: Vec<DrumPoint>,
+}
+
+impl Excitation {
+    /// The reference excitation: road 0.01 m over 0.1 to 10 Hz; drum at 28 Hz, 1.9 mm
+    /// and 35 Hz, 0.9 mm.
+    pub fn reference() -> Self {
+        Self {
+            road_amplitude: 0.01,
+            band: Band { lo_hz: 0.1, hi_hz: 10.0 },
+            drums: vec![
+                DrumPoint { freq_hz: 28.0, amplitude: 1.9e-3 },
+                DrumPoint { freq_hz: 35.0, amplitude: 0.9e-3 },
+            ],
+        }
+    }
+}
+
+/// Numerical settings of the peak search.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SearchOptions {
+    /// Log-spaced base grid density over the band, points per decade.
+    pub points_per_decade: usize,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        Self { points_per_decade: 100 }
+    }
+}
+
+/// The response of one output coordinate at one drum operating point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrumResponse {
+    /// `a_d,i = w_d^2 |H_drum,i(w_d)| A_d` (m/s^2 or rad/s^2).
+    pub acc: f64,
+    /// `peak_i + a_d,i`; `None` without a road peak.
+    pub combined_peak: Option<f64>,
+    /// `sqrt((peak_i^2 + a_d,i^2) / 2)`; `None` without a road peak.
+    pub combined_rms: Option<f64>,
+}
+
+/// Metrics of one output coordinate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputMetrics {
+    /// The coordinate.
+    pub dof: Dof,
+    /// Road acceleration `w^2 |H_road,i| q0`: resonant peak and band maximum.
+    pub road: PeakSearch,
+    /// One entry per drum point of the excitation, in order.
+    pub drum: Vec<DrumResponse>,
+}
+
+/// ISO 2631-1 weighted acceleration of one output.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Comfort {
+    /// The weighting applied.
+    pub weighting: &'static str,
+    /// Maximum over the road band of `|W(f)| a_r(f)`.
+    pub road_weighted_max: Extremum,
+    /// `a_w = sqrt((W a_r)_max^2 + (W(f_d) a_d)^2) / sqrt 2`, one per drum point.
+    pub aw: Vec<f64>,
+}
+
+/// Everything computed for one configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Metrics {
+    /// Modes, ascending in natural frequency.
+    pub modes: Vec<Mode>,
+    /// Per output coordinate, in [`Dof::ALL`] order.
+    pub outputs: [OutputMetrics; NDOF],
+    /// Seat vertical with Wk.
+    pub seat_comfort: Comfort,
+    /// Cab pitch with We.
+    pub cab_pitch_comfort: Comfort,
+}
+
+/// Why a configuration could not be evaluated.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EvalError {
+    /// The eigenvalue solver failed.
+    #[error(transparent)]
+    Modes(#[from] ModeError),
+    /// A response was NaN or infinite (a singular system).
+    #[error("non-finite {input} response at {freq_hz} Hz (singular system)")]
+    NonFinite {
+        /// Which input.
+        input: &'static str,
+        /// Where.
+        freq_hz: f64,
+    },
+}
+
+/// The frequencies at which the road response is sampled: a log grid over the band
+/// plus seeds at and around each mode's natural frequency, so that a lightly damped
+/// peak narrower than the grid spacing is bracketed.
+pub fn search_grid(modes: &[Mode], band: Band, opts: SearchOptions) -> Vec<f64> {
+    let decades = (band.hi_hz / band.lo_hz).log10();
+    let n = ((decades * opts.points_per_decade as f64).ceil() as usize + 1).max(3);
+    let mut grid = band.log_grid(n);
+    for m in modes.iter().filter(|m| !m.overdamped) {
+        for k in [-1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0] {
+            let f = m.natural_hz * (1.0 + k * m.zeta);
+            if f > band.lo_hz && f < band.hi_hz {
+                grid.push(f);
+            }
+        }
+    }
+    grid.sort_by(f64::total_cmp);
+    grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
+    grid
+}
+
+fn checked(model: &Model, input: Input, freq_hz: f64) -> Result<Transfer, EvalError> {
+    let t = transfer_with_slope(model, input, omega(freq_hz));
+    if t.h.iter().chain(&t.dh).all(|z| z.re.is_finite() && z.im.is_finite()) {
+        Ok(t)
+    } else {
+        Err(EvalError::NonFinite { input: input.name(), freq_hz })
+    }
+}
+
+/// The road acceleration of output `i` (times `gain`) as a curve sample; slope in d/dw.
+fn road_sample(t: &Transfer, i: usize, q0: f64) -> Sample {
+    Sample { value: q0 * t.acc(i), slope: q0 * t.acc_slope(i) }
+}
+
+/// The weighted road acceleration `|W(f)| a_r(f)`; slope in d/dw.
+fn weighted_sample(t: &Transfer, i: usize, q0: f64, w: &Weighting) -> Sample {
+    let f = t.omega / (2.0 * std::f64::consts::PI);
+    let (a, da) = (q0 * t.acc(i), q0 * t.acc_slope(i));
+    let mag = w.magnitude(f);
+    let dlog_dw = w.log_slope(f) / (2.0 * std::f64::consts::PI);
+    Sample { value: mag * a, slope: mag * (da + a * dlog_dw) }
+}
+
+/// Evaluates every metric of MODEL.md section 6 for `model` under `exc`.
+pub fn evaluate(
+    model: &Model,
+    exc: &Excitation,
+    opts: SearchOptions,
+) -> Result<Metrics, EvalError> {
+    let modes = modes(model)?;
+    let grid = search_grid(&modes, exc.band, opts);
+    let q0 = exc.road_amplitude;
+    let road: Vec<Transfer> =
+        grid.iter().map(|&f| checked(model, Input::Road, f)).collect::<Result<_, _>>()?;
+    // Refinement evaluates off the grid; a non-finite value there turns into NaN and
+    // is caught by the final check on every metric.
+    let at = |f: f64| transfer_with_slope(model, Input::Road, omega(f));
+
+    let drum_acc: Vec<[f64; NDOF]> = exc
+        .drums
+        .iter()
+        .map(|d| {
+            let w = omega(d.freq_hz);
+            let h = transfer(model, Input::Drum, w);
+            std::array::from_fn(|i| w * w * h[i].norm() * d.amplitude)
+        })
+        .collect();
+
+    let outputs = Dof::ALL.map(|dof| {
+        let i = dof.index();
+        let samples: Vec<Sample> = road.iter().map(|t| road_sample(t, i, q0)).collect();
+        let road = search(&grid, &samples, |f| road_sample(&at(f), i, q0));
+        let drum = drum_acc
+            .iter()
+            .map(|acc| {
+                let a = acc[i];
+                DrumResponse {
+                    acc: a,
+                    combined_peak: road.peak.map(|p| p.value + a),
+                    combined_rms: road.peak.map(|p| ((p.value * p.value + a * a) / 2.0).sqrt()),
+                }
+            })
+            .collect();
+        OutputMetrics { dof, road, drum }
+    });
+
+    let comfort = |dof: Dof, w: &'static Weighting| {
+        let i = dof.index();
+        let samples: Vec<Sample> = road.iter().map(|t| weighted_sample(t, i, q0, w)).collect();
+        let max = search(&grid, &samples, |f| weighted_sample(&at(f), i, q0, w)).band_max;
+        let aw = exc
+            .drums
+            .iter()
+            .zip(&drum_acc)
+            .map(|(d, acc)| {
+                let wd = w.magnitude(d.freq_hz) * acc[i];
+                ((max.value * max.value + wd * wd) / 2.0).sqrt()
+            })
+            .collect();
+        Comfort { weighting: w.name, road_weighted_max: max, aw }
+    };
+    let metrics = Metrics {
+        seat_comfort: comfort(Dof::Seat, &WK),
+        cab_pitch_comfort: comfort(Dof::CabPitch, &WE),
+        modes,
+        outputs,
+    };
+    if metrics.all_finite() {
+        Ok(metrics)
+    } else {
+        Err(EvalError::NonFinite { input: "road or drum", freq_hz: f64::NAN })
+    }
+}
+
+impl Metrics {
+    fn all_finite(&self) -> bool {
+        let ext = |e: &Extremum| e.value.is_finite() && e.freq_hz.is_finite();
+        self.outputs.iter().all(|o| {
+            o.road.peak.as_ref().is_none_or(ext)
+                && ext(&o.road.band_max)
+                && o.drum.iter().all(|d| d.acc.is_finite())
+        }) && [&self.seat_comfort, &self.cab_pitch_comfort]
+            .iter()
+            .all(|c| ext(&c.road_weighted_max) && c.aw.iter().all(|a| a.is_finite()))
+    }
+
+    /// The metrics of output `dof`.
+    pub fn output(&self, dof: Dof) -> &OutputMetrics {
+        &self.outputs[dof.index()]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Params;
+    use crate::testing::{Lcg, assert_rel, random_params};
+
+    fn reference_metrics() -> Metrics {
+        let exc = Excitation {
+            drums: vec![DrumPoint { freq_hz: 28.0, amplitude: 1.9e-3 }],
+            ..Excitation::reference()
+        };
+        evaluate(&Model::new(Params::REFERENCE).unwrap(), &exc, SearchOptions::default()).unwrap()
+    }
+
+    #[test]
+    fn reference_roller_matches_the_independent_implementation() {
+        // MODEL.md section 10: a separate NumPy/SciPy implementation, printed to 5-6
+        // significant digits; tolerance 5e-5 relative (the printed rounding).
+        let m = reference_metrics();
+        let f = [1.8002, 1.8999, 2.1904, 2.8247, 4.5091];
+        let z = [0.2658, 0.1263, 0.1864, 0.1156, 0.1472];
+        assert_eq!(m.modes.len(), 5);
+        for k in 0..5 {
+            assert_rel(m.modes[k].natural_hz, f[k], 5e-5, "natural frequency");
+            assert_rel(m.modes[k].zeta, z[k], 5e-4, "damping ratio");
+        }
+        let seat = m.output(Dof::Seat);
+        let pitch = m.output(Dof::CabPitch);
+        assert_rel(seat.road.peak.unwrap().freq_hz, 2.27165, 5e-6, "seat peak f");
+        assert_rel(seat.road.peak.unwrap().value, 11.3874, 5e-6, "seat peak a");
+        assert_rel(pitch.road.peak.unwrap().freq_hz, 2.02835, 5e-6, "pitch peak f");
+        assert_rel(pitch.road.peak.unwrap().value, 5.3406, 5e-5, "pitch peak a");
+        assert_rel(seat.drum[0].acc, 0.00173769, 5e-6, "seat drum");
+        assert_rel(m.output(Dof::Body).drum[0].acc, 1.35754, 5e-6, "body drum");
+        assert_rel(m.seat_comfort.aw[0], 4.89102, 5e-6, "seat a_w");
+        assert_rel(m.cab_pitch_comfort.aw[0], 1.92676, 5e-6, "cab pitch a_w");
+    }
+
+    #[test]
+    fn peaks_agree_with_a_dense_brute_force_search() {
+        // Independent route: 20000 log-spaced points, then golden-section on the values
+        // (accurate to ~1e-8 in frequency, ~1e-15 in value).
+        let mut rng = Lcg::new(31);
+        let exc = Excitation::reference();
+        for _ in 0..8 {
+            let model = Model::new(random_params(&mut rng)).unwrap();
+            let m = evaluate(&model, &exc, SearchOptions::default()).unwrap();
+            let acc = |f: f64| {
+                let w = omega(f);
+                transfer(&model, Input::Road, w).map(|h| w * w * h.norm() * exc.road_amplitude)
+            };
+            let grid = exc.band.log_grid(20_000);
+            let all: Vec<[f64; NDOF]> = grid.iter().map(|&f| acc(f)).collect();
+            for dof in Dof::ALL {
+                let i = dof.index();
+                let a = |f: f64| acc(f)[i];
+                let vals: Vec<f64> = all.iter().map(|v| v[i]).collect();
+                let interior: Vec<usize> = (1..grid.len() - 1)
+                    .filter(|&k| vals[k] > vals[k - 1] && vals[k] >= vals[k + 1])
+                    .collect();
+                let best = interior.iter().copied().max_by(|&x, &y| vals[x].total_cmp(&vals[y]));
+                match (best, m.output(dof).road.peak) {
+                    (None, None) => {}
+                    (Some(k), Some(p)) => {
+                        let (mut lo, mut hi) = (grid[k - 1], grid[k + 1]);
+                        let g = (5f64.sqrt() - 1.0) / 2.0;
+                        for _ in 0..100 {
+                            let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                            if a(x1) < a(x2) { lo = x1 } else { hi = x2 }
+                        }
+                        let f = 0.5 * (lo + hi);
+                        // Tolerances: 1e-7 in frequency (golden section's limit on a flat
+                        // top), 1e-12 in value.
+                        assert_rel(p.freq_hz, f, 1e-7, dof.name());
+                        assert_rel(p.value, a(f), 1e-12, dof.name());
+                    }
+                    (b, p) => panic!("{}: brute force {b:?} vs search {p:?}", dof.name()),
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn combined_metrics_follow_their_definitions() {
+        let m = reference_metrics();
+        for o in &m.outputs {
+            let peak = o.road.peak.unwrap().value;
+            let d = o.drum[0];
+            assert_rel(d.combined_peak.unwrap(), peak + d.acc, 1e-15, "combined peak");
+            assert_rel(
+                d.combined_rms.unwrap(),
+                ((peak * peak + d.acc * d.acc) / 2.0).sqrt(),
+                1e-15,
+                "rms",
+            );
+            assert!(o.road.band_max.value >= peak);
+        }
+    }
+
+    #[test]
+    fn weighted_maximum_is_the_maximum_of_the_weighted_curve() {
+        let model = Model::new(Params::REFERENCE).unwrap();
+        let m = reference_metrics();
+        let exc = Excitation::reference();
+        let wa = |f: f64| {
+            let w = omega(f);
+            WK.magnitude(f)
+                * w
+                * w
+                * transfer(&model, Input::Road, w)[0].norm()
+                * exc.road_amplitude
+        };
+        let dense = exc.band.log_grid(50_000).into_iter().map(wa).fold(0.0, f64::max);
+        let found = m.seat_comfort.road_weighted_max.value;
+        // The refined maximum is at least the dense grid's, and above it by at most the
+        // grid's quadratic error (spacing 1e-4 relative -> ~1e-7).
+        assert!(found >= dense * (1.0 - 1e-14) && found <= dense * (1.0 + 1e-6), "{found} {dense}");
+        assert_rel(wa(m.seat_comfort.road_weighted_max.freq_hz), found, 1e-14, "consistent");
+    }
+
+    #[test]
+    fn drum_point_from_eccentric_moment() {
+        let d = DrumPoint::from_eccentric_moment(28.0, 7.31, 3870.0);
+        assert_rel(d.amplitude, 1.889e-3, 1e-3, "nominal amplitude");
+    }
+}

@@ -1,0 +1,182 @@
+//! Modes (MODEL.md section 4): eigenvalues of the first-order state matrix.
+
+use crate::model::{Dof, Model, NDOF};
+use faer::Mat;
+
+/// One mode of the damped system.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mode {
+    /// Natural frequency `|lambda| / (2 pi)`, Hz.
+    pub natural_hz: f64,
+    /// Damping ratio `-Re(lambda) / |lambda|` (1 for a real eigenvalue).
+    pub zeta: f64,
+    /// True for a real (overdamped, non-oscillating) eigenvalue.
+    pub overdamped: bool,
+    /// The coordinate with the largest share of modal kinetic energy `m_i |v_i|^2`.
+    pub dominant: Dof,
+    /// That share, in (0, 1].
+    pub dominant_share: f64,
+}
+
+impl Mode {
+    /// Damped natural frequency `f_n sqrt(1 - zeta^2)`, Hz (0 when overdamped).
+    pub fn damped_hz(&self) -> f64 {
+        if self.overdamped { 0.0 } else { self.natural_hz * (1.0 - self.zeta * self.zeta).sqrt() }
+    }
+}
+
+/// Why the modes could not be computed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("the eigenvalue solver did not converge on the 10x10 state matrix")]
+pub struct ModeError;
+
+/// The modes of `model`, ascending in natural frequency: one per underdamped
+/// conjugate pair, one per real eigenvalue (flagged overdamped, never dropped).
+pub fn modes(model: &Model) -> Result<Vec<Mode>, ModeError> {
+    let s = model.state_matrix();
+    let n = 2 * NDOF;
+    let eig = Mat::from_fn(n, n, |i, j| s[i][j]).eigen().map_err(|_| ModeError)?;
+    let (u, lambda) = (eig.U(), eig.S().column_vector());
+    let mut out = Vec::with_capacity(NDOF);
+    for k in 0..n {
+        let l = lambda[k];
+        let mag = l.norm();
+        let overdamped = l.im.abs() <= 1e-12 * mag;
+        if !overdamped && l.im < 0.0 {
+            continue; // the conjugate of a pair already taken
+        }
+        let energy: [f64; NDOF] = std::array::from_fn(|i| model.mass[i] * u[(i, k)].norm_sqr());
+        let total: f64 = energy.iter().sum();
+        let (imax, emax) =
+            energy.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |best, (i, e)| {
+                if e > best.1 { (i, e) } else { best }
+            });
+        out.push(Mode {
+            natural_hz: mag / (2.0 * std::f64::consts::PI),
+            zeta: if overdamped { 1.0 } else { -l.re / mag },
+            overdamped,
+            dominant: Dof::ALL[imax],
+            dominant_share: emax / total,
+        });
+    }
+    out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Params;
+    use crate::testing::{Lcg, assert_rel, random_params};
+
+    #[test]
+    fn undamped_modes_match_the_generalised_eigenproblem() {
+        // With all dampings zero, w^2 are the eigenvalues of K v = w^2 M v, i.e. of the
+        // symmetric M^-1/2 K M^-1/2, found here by an independent Jacobi iteration.
+        let mut rng = Lcg::new(21);
+        for _ in 0..10 {
+            let mut p = random_params(&mut rng);
+            for param in [
+                crate::Param::CS,
+                crate::Param::CC1,
+                crate::Param::CC2,
+                crate::Param::CD,
+                crate::Param::CT,
+            ] {
+                p.set(param, 0.0);
+            }
+            let model = Model::new(p).unwrap();
+            let mut a = [[0.0; 5]; 5];
+            for i in 0..5 {
+                for j in 0..5 {
+                    a[i][j] = model.stiffness[i][j] / (model.mass[i] * model.mass[j]).sqrt();
+                }
+            }
+            let mut w2 = jacobi_eigenvalues(a);
+            w2.sort_by(f64::total_cmp);
+            let m = modes(&model).unwrap();
+            assert_eq!(m.len(), 5);
+            for (mode, w2) in m.iter().zip(w2) {
+                // Tolerance: 1e-9 relative (both solvers are backward stable).
+                assert_rel(mode.natural_hz, w2.sqrt() / (2.0 * std::f64::consts::PI), 1e-9, "f_n");
+                assert!(mode.zeta.abs() < 1e-9 && !mode.overdamped);
+            }
+        }
+    }
+
+    #[test]
+    fn single_dof_seat_mode_has_the_closed_form_frequency_and_damping() {
+        // A near-rigid cab on near-rigid mounts leaves the seat as a mass on k_s, c_s.
+        let mut p = Params::REFERENCE;
+        p.m_c = 1e9;
+        p.i_c = 1e9;
+        let model = Model::new(p).unwrap();
+        let m = modes(&model).unwrap();
+        let seat = m.iter().find(|m| m.dominant == Dof::Seat).unwrap();
+        let wn = (p.k_s / p.m_s).sqrt();
+        // Coupling to the 1e9 kg cab perturbs by ~m_s / m_c = 1e-7; tolerance 1e-6.
+        assert_rel(seat.natural_hz, wn / (2.0 * std::f64::consts::PI), 1e-6, "seat f_n");
+        assert_rel(seat.zeta, p.c_s / (2.0 * (p.k_s * p.m_s).sqrt()), 1e-6, "seat zeta");
+        assert!(seat.dominant_share > 0.999);
+    }
+
+    #[test]
+    fn overdamped_modes_are_reported() {
+        let mut p = Params::REFERENCE;
+        p.c_s = 50.0 * (p.k_s * p.m_s).sqrt(); // zeta ~ 25 for the seat
+        let m = modes(&Model::new(p).unwrap()).unwrap();
+        let over: Vec<_> = m.iter().filter(|m| m.overdamped).collect();
+        assert_eq!(over.len(), 2, "an overdamped seat gives two real eigenvalues: {m:?}");
+        assert_eq!(m.len(), 6);
+        assert!(m.windows(2).all(|w| w[0].natural_hz <= w[1].natural_hz));
+    }
+
+    #[test]
+    fn modes_of_random_rollers_are_sorted_and_complete() {
+        let mut rng = Lcg::new(23);
+        for _ in 0..30 {
+            let m = modes(&Model::new(random_params(&mut rng)).unwrap()).unwrap();
+            let eigenvalues: usize = m.iter().map(|m| if m.overdamped { 1 } else { 2 }).sum();
+            assert_eq!(eigenvalues, 10);
+            assert!(m.windows(2).all(|w| w[0].natural_hz <= w[1].natural_hz));
+            assert!(m.iter().all(|m| m.zeta > 0.0 && m.dominant_share > 0.2));
+        }
+    }
+
+    /// Cyclic Jacobi eigenvalue iteration for a symmetric 5x5 matrix.
+    fn jacobi_eigenvalues(mut a: [[f64; 5]; 5]) -> [f64; 5] {
+        for _ in 0..100 {
+            let off: f64 = (0..5)
+                .flat_map(|i| (0..5).map(move |j| (i, j)))
+                .filter(|(i, j)| i != j)
+                .map(|(i, j)| a[i][j] * a[i][j])
+                .sum();
+            if off < 1e-30 * (0..5).map(|i| a[i][i] * a[i][i]).sum::<f64>() {
+                break;
+            }
+            for p in 0..5 {
+                for q in p + 1..5 {
+                    if a[p][q] == 0.0 {
+                        continue;
+                    }
+                    let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                    let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                    let t = if theta == 0.0 { 1.0 } else { t };
+                    let c = 1.0 / (t * t + 1.0).sqrt();
+                    let s = t * c;
+                    for k in 0..5 {
+                        let (akp, akq) = (a[k][p], a[k][q]);
+                        a[k][p] = c * akp - s * akq;
+                        a[k][q] = s * akp + c * akq;
+                    }
+                    for k in 0..5 {
+                        let (apk, aqk) = (a[p][k], a[q][k]);
+                        a[p][k] = c * apk - s * aqk;
+                        a[q][k] = s * apk + c * aqk;
+                    }
+                }
+            }
+        }
+        std::array::from_fn(|i| a[i][i])
+    }
+}

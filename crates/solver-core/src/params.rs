@@ -1,0 +1,265 @@
+//! The 22 parameters of the roller model, named as in MODEL.md, and their validation.
+
+use std::fmt;
+
+/// What physical kind a parameter is; decides its unit and its admissible range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamKind {
+    /// A mass in kg; must be finite and > 0.
+    Mass,
+    /// A pitch moment of inertia in kg m^2; must be finite and > 0.
+    Inertia,
+    /// A spring stiffness in N/m; must be finite and > 0.
+    Stiffness,
+    /// A viscous damping coefficient in N s/m; must be finite and >= 0.
+    Damping,
+    /// A signed longitudinal coordinate in m (MODEL.md section 1); must be finite.
+    Distance,
+}
+
+impl ParamKind {
+    /// The SI unit of a parameter of this kind.
+    pub const fn unit(self) -> &'static str {
+        match self {
+            Self::Mass => "kg",
+            Self::Inertia => "kg m^2",
+            Self::Stiffness => "N/m",
+            Self::Damping => "N s/m",
+            Self::Distance => "m",
+        }
+    }
+
+    /// The admissible range, in words, for error messages.
+    pub const fn requirement(self) -> &'static str {
+        match self {
+            Self::Mass | Self::Inertia | Self::Stiffness => "finite and > 0",
+            Self::Damping => "finite and >= 0",
+            Self::Distance => "finite",
+        }
+    }
+
+    /// Whether `value` is admissible for a parameter of this kind.
+    pub fn admits(self, value: f64) -> bool {
+        value.is_finite()
+            && match self {
+                Self::Mass | Self::Inertia | Self::Stiffness => value > 0.0,
+                Self::Damping => value >= 0.0,
+                Self::Distance => true,
+            }
+    }
+}
+
+macro_rules! define_params {
+    ($( $variant:ident, $field:ident, $name:literal, $kind:ident, $reference:expr, $doc:literal; )*) => {
+        /// One of the 22 model parameters; [`Param::name`] is its MODEL.md name.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum Param {
+            $( #[doc = $doc] $variant, )*
+        }
+
+        impl Param {
+            /// All parameters in MODEL.md order (masses, seat, mounts, drum, tire, distances).
+            pub const ALL: [Param; 22] = [$( Param::$variant ),*];
+
+            /// The parameter's name as written in MODEL.md (`m_s`, `I_c`, `k_c1`, `l7`, ...).
+            pub const fn name(self) -> &'static str {
+                match self { $( Param::$variant => $name ),* }
+            }
+
+            /// The parameter's physical kind (unit and admissible range).
+            pub const fn kind(self) -> ParamKind {
+                match self { $( Param::$variant => ParamKind::$kind ),* }
+            }
+
+            /// The parameter with MODEL.md name `name`, if there is one (case-sensitive).
+            pub fn from_name(name: &str) -> Option<Param> {
+                Param::ALL.into_iter().find(|p| p.name() == name)
+            }
+        }
+
+        /// Values of the 22 parameters, SI units (kg, kg m^2, N/m, N s/m, m).
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Params {
+            $( #[doc = $doc] pub $field: f64, )*
+        }
+
+        impl Params {
+            /// The embedded reference roller: engineering estimates for a ~12 t
+            /// single-drum vibratory roller (README, "The reference roller").
+            pub const REFERENCE: Params = Params { $( $field: $reference ),* };
+
+            /// The value of parameter `p`.
+            pub const fn get(&self, p: Param) -> f64 {
+                match p { $( Param::$variant => self.$field ),* }
+            }
+
+            /// Sets parameter `p` to `value` (not validated; see [`Params::validate`]).
+            pub fn set(&mut self, p: Param, value: f64) {
+                match p { $( Param::$variant => self.$field = value ),* }
+            }
+        }
+    };
+}
+
+define_params! {
+    MS,  m_s,  "m_s",  Mass,      90.0,    "Seat (with driver) mass, kg.";
+    MC,  m_c,  "m_c",  Mass,      1200.0,  "Cab mass, kg.";
+    IC,  i_c,  "I_c",  Inertia,   1000.0,  "Cab pitch moment of inertia about its CG, kg m^2.";
+    MB,  m_b,  "m_b",  Mass,      9000.0,  "Vehicle body (frame) mass, kg.";
+    IB,  i_b,  "I_b",  Inertia,   18000.0, "Body pitch moment of inertia about its CG, kg m^2.";
+    KS,  k_s,  "k_s",  Stiffness, 1.2e4,   "Seat suspension stiffness, N/m.";
+    CS,  c_s,  "c_s",  Damping,   7.0e2,   "Seat suspension damping, N s/m.";
+    KC1, k_c1, "k_c1", Stiffness, 1.3e5,   "Cab mount 1 (front) stiffness, N/m.";
+    CC1, c_c1, "c_c1", Damping,   3.0e3,   "Cab mount 1 (front) damping, N s/m.";
+    KC2, k_c2, "k_c2", Stiffness, 1.3e5,   "Cab mount 2 (rear) stiffness, N/m.";
+    CC2, c_c2, "c_c2", Damping,   3.0e3,   "Cab mount 2 (rear) damping, N s/m.";
+    KD,  k_d,  "k_d",  Stiffness, 3.1e6,   "Drum isolator stiffness, N/m.";
+    CD,  c_d,  "c_d",  Damping,   3.1e4,   "Drum isolator damping, N s/m.";
+    KT,  k_t,  "k_t",  Stiffness, 1.2e6,   "Tire stiffness, N/m.";
+    CT,  c_t,  "c_t",  Damping,   5.0e3,   "Tire damping, N s/m.";
+    L1,  l1,   "l1",   Distance,  0.25,    "Seat position on the cab, from the cab CG (m, + towards the drum).";
+    L2,  l2,   "l2",   Distance,  0.75,    "Mount 1 position on the cab: at +l2 from the cab CG (m).";
+    L3,  l3,   "l3",   Distance,  0.75,    "Mount 2 position on the cab: at -l3 from the cab CG (m).";
+    L4,  l4,   "l4",   Distance,  -0.95,   "Mount 2 position on the body: at +l4 from the body CG (m).";
+    L5,  l5,   "l5",   Distance,  1.4,     "Tire position on the body: at -l5 from the body CG (m).";
+    L6,  l6,   "l6",   Distance,  0.55,    "Mount 1 position on the body: at +l6 from the body CG (m).";
+    L7,  l7,   "l7",   Distance,  1.6,     "Drum isolator position on the body: at +l7 from the body CG (m).";
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self::REFERENCE
+    }
+}
+
+impl fmt::Display for Param {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A parameter outside its admissible range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("parameter `{param}` = {value} is not physical: it must be {} ({})", param.kind().requirement(), param.kind().unit())]
+pub struct ParamError {
+    /// The offending parameter.
+    pub param: Param,
+    /// Its value.
+    pub value: f64,
+}
+
+/// Something admissible but suspicious about a parameter set; data, never printed here.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Warning {
+    /// The mounts' spacing on the cab (l2 + l3) differs from their spacing on
+    /// the body (l6 - l4): the mounts are then not vertical.
+    MountSpacingMismatch {
+        /// l2 + l3, m.
+        on_cab: f64,
+        /// l6 - l4, m.
+        on_body: f64,
+    },
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::MountSpacingMismatch { on_cab, on_body } => write!(
+                f,
+                "cab mount spacing on the cab, l2 + l3 = {on_cab} m, differs from that on the body, l6 - l4 = {on_body} m"
+            ),
+        }
+    }
+}
+
+impl Params {
+    /// The paper's mass-stiffness distribution (MODEL.md section 7):
+    /// `k_c1, k_c2` times `alpha`, `m_c` divided by `alpha`; `I_c` unchanged.
+    pub fn with_alpha(mut self, alpha: f64) -> Self {
+        self.k_c1 *= alpha;
+        self.k_c2 *= alpha;
+        self.m_c /= alpha;
+        self
+    }
+
+    /// Checks every parameter's range; returns the warnings of an admissible set.
+    pub fn validate(&self) -> Result<Vec<Warning>, ParamError> {
+        for param in Param::ALL {
+            let value = self.get(param);
+            if !param.kind().admits(value) {
+                return Err(ParamError { param, value });
+            }
+        }
+        let on_cab = self.l2 + self.l3;
+        let on_body = self.l6 - self.l4;
+        let scale = on_cab.abs().max(on_body.abs()).max(1.0);
+        let mut warnings = Vec::new();
+        if (on_cab - on_body).abs() > 1e-9 * scale {
+            warnings.push(Warning::MountSpacingMismatch { on_cab, on_body });
+        }
+        Ok(warnings)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_are_unique() {
+        for p in Param::ALL {
+            assert_eq!(Param::from_name(p.name()), Some(p));
+        }
+        let mut names: Vec<_> = Param::ALL.iter().map(|p| p.name()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), 22);
+        assert_eq!(Param::from_name("k_x"), None);
+    }
+
+    #[test]
+    fn get_set_round_trip() {
+        let mut p = Params::REFERENCE;
+        for (i, param) in Param::ALL.into_iter().enumerate() {
+            p.set(param, 1000.0 + i as f64);
+        }
+        for (i, param) in Param::ALL.into_iter().enumerate() {
+            assert_eq!(p.get(param).to_bits(), (1000.0 + i as f64).to_bits());
+        }
+    }
+
+    #[test]
+    fn reference_is_valid_and_mounts_are_vertical() {
+        assert_eq!(Params::REFERENCE.validate(), Ok(vec![]));
+    }
+
+    #[test]
+    fn non_physical_values_are_named() {
+        let mut p = Params::REFERENCE;
+        p.k_s = -1.0;
+        let err = p.validate().unwrap_err();
+        assert_eq!(err.param, Param::KS);
+        let msg = err.to_string();
+        assert!(msg.contains("k_s") && msg.contains("-1") && msg.contains("> 0"), "{msg}");
+
+        let mut p = Params::REFERENCE;
+        p.c_t = 0.0;
+        assert!(p.validate().is_ok(), "zero damping is admissible");
+        p.c_t = f64::NAN;
+        assert_eq!(p.validate().unwrap_err().param, Param::CT);
+
+        let mut p = Params::REFERENCE;
+        p.l4 = -2.0;
+        assert!(matches!(p.validate().unwrap().as_slice(), [Warning::MountSpacingMismatch { .. }]));
+        p.l7 = f64::INFINITY;
+        assert_eq!(p.validate().unwrap_err().param, Param::L7);
+    }
+
+    #[test]
+    fn alpha_scales_mounts_and_cab_mass() {
+        let p = Params::REFERENCE.with_alpha(1.5);
+        assert!((p.k_c1 - 1.95e5).abs() < 1e-9 && (p.k_c2 - 1.95e5).abs() < 1e-9);
+        assert!((p.m_c - 800.0).abs() < 1e-12);
+        assert!((p.i_c - 1000.0).abs() < 1e-12);
+    }
+}

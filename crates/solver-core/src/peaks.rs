@@ -1,0 +1,298 @@
+//! Resonant peaks of a smooth curve in a band (MODEL.md section 6).
+//!
+//! The curve is sampled on a grid that the caller seeds with the modes; every
+//! sign change `+ -` of its slope brackets an interior local maximum, which is
+//! refined as a root of the slope by Brent's method. Working on the slope, not
+//! on the values, locates a maximum to round-off (~1e-15 relative) instead of
+//! the ~1e-8 that a value-only search reaches on a flat top.
+
+/// A frequency band `[lo_hz, hi_hz]`, 0 < lo < hi.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Band {
+    /// Lower edge, Hz.
+    pub lo_hz: f64,
+    /// Upper edge, Hz.
+    pub hi_hz: f64,
+}
+
+/// A band that is not `0 < lo < hi`, both finite.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("band [{lo_hz}, {hi_hz}] Hz is not a range 0 < lo < hi")]
+pub struct BandError {
+    /// The given lower edge.
+    pub lo_hz: f64,
+    /// The given upper edge.
+    pub hi_hz: f64,
+}
+
+impl Band {
+    /// A validated band.
+    pub fn new(lo_hz: f64, hi_hz: f64) -> Result<Self, BandError> {
+        if lo_hz.is_finite() && hi_hz.is_finite() && lo_hz > 0.0 && hi_hz > lo_hz {
+            Ok(Self { lo_hz, hi_hz })
+        } else {
+            Err(BandError { lo_hz, hi_hz })
+        }
+    }
+
+    /// Whether `f` lies in the band (edges included).
+    pub fn contains(&self, f: f64) -> bool {
+        (self.lo_hz..=self.hi_hz).contains(&f)
+    }
+
+    /// `n >= 2` log-spaced frequencies from `lo_hz` to `hi_hz`, both included.
+    pub fn log_grid(&self, n: usize) -> Vec<f64> {
+        let n = n.max(2);
+        let ratio = (self.hi_hz / self.lo_hz).ln();
+        let mut g: Vec<f64> =
+            (0..n).map(|k| self.lo_hz * (ratio * k as f64 / (n - 1) as f64).exp()).collect();
+        g[n - 1] = self.hi_hz;
+        g
+    }
+}
+
+/// A point of a curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Extremum {
+    /// Frequency, Hz.
+    pub freq_hz: f64,
+    /// The curve's value there.
+    pub value: f64,
+}
+
+/// The result of a peak search in a band.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PeakSearch {
+    /// The highest interior local maximum, refined; `None` if the curve has none in the band.
+    pub peak: Option<Extremum>,
+    /// The maximum over the closed band (an edge or the peak).
+    pub band_max: Extremum,
+}
+
+/// A sample of a curve: its value and slope (d value / d f, or any positive multiple).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// The curve's value.
+    pub value: f64,
+    /// Its slope; only the sign and the zero matter.
+    pub slope: f64,
+}
+
+/// Finds the highest interior local maximum of a curve in `grid[0]..=grid[last]`.
+///
+/// `grid` is ascending with the band edges first and last, `samples[k]` the curve at
+/// `grid[k]`, and `curve` evaluates it anywhere in the band for the refinement.
+pub fn search(
+    grid: &[f64],
+    samples: &[Sample],
+    mut curve: impl FnMut(f64) -> Sample,
+) -> PeakSearch {
+    assert!(grid.len() >= 2 && grid.len() == samples.len(), "grid and samples must match");
+    let (n, last) = (grid.len(), grid.len() - 1);
+    let mut band_max = Extremum { freq_hz: grid[0], value: samples[0].value };
+    for k in 1..n {
+        if samples[k].value > band_max.value {
+            band_max = Extremum { freq_hz: grid[k], value: samples[k].value };
+        }
+    }
+    let mut peak: Option<Extremum> = None;
+    for k in 0..last {
+        let (a, b) = (samples[k].slope, samples[k + 1].slope);
+        // A maximum lies where the slope goes from > 0 to <= 0; one ending exactly on the
+        // upper edge is not interior.
+        if !(a > 0.0 && b <= 0.0) || (k + 1 == last && b >= 0.0) {
+            continue;
+        }
+        let f =
+            if b == 0.0 { grid[k + 1] } else { brent_root(&mut curve, grid[k], grid[k + 1], a, b) };
+        let value = curve(f).value;
+        if peak.is_none_or(|p| value > p.value) {
+            peak = Some(Extremum { freq_hz: f, value });
+        }
+    }
+    if let Some(p) = peak {
+        if p.value > band_max.value {
+            band_max = p;
+        }
+    }
+    PeakSearch { peak, band_max }
+}
+
+/// Brent's method (Brent 1973, `zero`) for a root of the slope in `[a, b]`,
+/// `slope(a) = fa > 0 >= slope(b) = fb`, to a tolerance of a few ulps.
+fn brent_root(
+    curve: &mut impl FnMut(f64) -> Sample,
+    mut a: f64,
+    mut b: f64,
+    mut fa: f64,
+    mut fb: f64,
+) -> f64 {
+    let mut c = a;
+    let mut fc = fa;
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if fb.signum() == fc.signum() && fb != 0.0 {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol = 2.0 * f64::EPSILON * b.abs();
+        let m = 0.5 * (c - b);
+        if m.abs() <= tol || fb == 0.0 {
+            return b;
+        }
+        if e.abs() >= tol && fa.abs() > fb.abs() {
+            // Inverse quadratic interpolation, or the secant step when a is c (the
+            // bracket was just reset: an identity of copies, hence the bitwise test).
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a.to_bits() == c.to_bits() {
+                p = 2.0 * m * s;
+                q = 1.0 - s;
+            } else {
+                let qa = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0));
+                q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
+        } else {
+            d = m;
+            e = m;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol { d } else { tol.copysign(m) };
+        fb = curve(b).slope;
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::{assert_close, assert_rel};
+    use num_complex::Complex64 as C64;
+
+    /// Acceleration transmissibility of a base-excited SDOF, `w^2 |(k + jwc) / (k - w^2 m + jwc)|`,
+    /// with its exact derivative in w, as a curve of f in Hz.
+    fn sdof(m: f64, k: f64, c: f64) -> impl Fn(f64) -> Sample {
+        move |f| {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let n = C64::new(k, w * c);
+            let d = C64::new(k - w * w * m, w * c);
+            let t = n / d;
+            let dt = (C64::new(0.0, c) * d - n * C64::new(-2.0 * w * m, c)) / (d * d);
+            let mag = t.norm();
+            Sample { value: w * w * mag, slope: 2.0 * w * mag + w * w * (t.conj() * dt).re / mag }
+        }
+    }
+
+    /// The closed form: with x = (w / wn)^2 and b = 4 zeta^2, the acceleration
+    /// transmissibility peaks where b x^3 + 2 b (b - 2) x^2 + (4 b - 2) x + 2 = 0
+    /// (d/dx of x^2 (1 + b x) / ((1 - x)^2 + b x)), its root near 1, solved by bisection.
+    fn closed_form_peak_ratio(zeta: f64) -> f64 {
+        let b = 4.0 * zeta * zeta;
+        let poly = |x: f64| b * x * x * x + 2.0 * b * (b - 2.0) * x * x + (4.0 * b - 2.0) * x + 2.0;
+        // poly(1) = 2 b^2 + b > 0; step up to the first sign change (the maximum; the
+        // next one, far above, is the minimum before the curve's high-frequency rise).
+        let mut hi = 1.0;
+        while poly(hi) > 0.0 {
+            hi += 1e-3;
+            assert!(hi < 3.0, "no maximum for zeta = {zeta}");
+        }
+        let mut lo = hi - 1e-3;
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if poly(mid) > 0.0 { lo = mid } else { hi = mid }
+        }
+        (0.5 * (lo + hi)).sqrt()
+    }
+
+    fn run(curve: &impl Fn(f64) -> Sample, band: Band, n: usize) -> PeakSearch {
+        let grid = band.log_grid(n);
+        let samples: Vec<_> = grid.iter().map(|&f| curve(f)).collect();
+        search(&grid, &samples, curve)
+    }
+
+    #[test]
+    fn sdof_acceleration_peak_matches_the_closed_form() {
+        for zeta in [0.02, 0.1, 0.2, 0.25] {
+            let (m, k) = (90.0f64, 1.2e4f64);
+            let c = 2.0 * zeta * (k * m).sqrt();
+            let fn_hz = (k / m).sqrt() / (2.0 * std::f64::consts::PI);
+            let curve = sdof(m, k, c);
+            let found = run(&curve, Band::new(0.1, 10.0).unwrap(), 60).peak.unwrap();
+            let expected = fn_hz * closed_form_peak_ratio(zeta);
+            // Tolerance: 1e-9 relative in frequency (the refinement's contract).
+            assert_rel(found.freq_hz, expected, 1e-9, "peak frequency");
+            assert_rel(found.value, curve(expected).value, 1e-12, "peak value");
+        }
+    }
+
+    #[test]
+    fn no_interior_maximum_means_no_peak() {
+        // Monotone in the band: below the resonance the curve only rises.
+        let curve = sdof(90.0, 1.2e4, 500.0);
+        let s = run(&curve, Band::new(0.1, 1.0).unwrap(), 50);
+        assert!(s.peak.is_none());
+        assert_close(s.band_max.freq_hz, 1.0, 1e-12, "band max at the upper edge");
+    }
+
+    #[test]
+    fn a_lightly_damped_peak_that_the_grid_misses_is_found_from_its_seed() {
+        // A broad bump at 1.8 Hz plus a weak, very lightly damped resonance (zeta = 1e-5)
+        // at 5 Hz on the bump's falling flank: the sum rises only within 1.8 % below 5 Hz,
+        // a window that the 4.7 %-spaced grid steps over.
+        let (m, k) = (90.0f64, 90.0 * (2.0 * std::f64::consts::PI * 5.0f64).powi(2));
+        let zeta = 1e-5;
+        let narrow = sdof(m, k, 2.0 * zeta * (k * m).sqrt());
+        let curve = |f: f64| {
+            let (x, n) = ((f - 1.8) / 0.5, narrow(f));
+            let q = 1.0 + x * x;
+            Sample {
+                value: 2e4 / q + 1e-3 * n.value,
+                slope: -2e4 * 2.0 * x / 0.5 / (q * q) + 1e-3 * n.slope,
+            }
+        };
+        let band = Band::new(0.1, 10.0).unwrap();
+        let grid = band.log_grid(101);
+        let samples: Vec<_> = grid.iter().map(|&f| curve(f)).collect();
+        let unseeded = search(&grid, &samples, curve);
+        assert!(unseeded.peak.unwrap().freq_hz < 3.0, "the grid alone sees only the broad bump");
+
+        let fn_hz = 5.0;
+        let mut seeded = grid.clone();
+        seeded.extend([-1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0].map(|k| fn_hz * (1.0 + k * zeta)));
+        seeded.sort_by(f64::total_cmp);
+        let samples: Vec<_> = seeded.iter().map(|&f| curve(f)).collect();
+        let p = search(&seeded, &samples, curve).peak.unwrap();
+        // The light resonance is the highest maximum; it lies within ~zeta^2 of f_n.
+        assert_rel(p.freq_hz, fn_hz, 1e-8, "light peak frequency");
+        assert!(p.value > 2.0 * unseeded.peak.unwrap().value);
+        // A true local maximum: lower on both sides at 1e-9 relative.
+        let h = 1e-9 * p.freq_hz;
+        assert!(curve(p.freq_hz - h).value <= p.value && curve(p.freq_hz + h).value <= p.value);
+    }
+}

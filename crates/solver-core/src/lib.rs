@@ -27,7 +27,7 @@ pub mod peaks;
 #[cfg(test)]
 mod testing;
 
-pub use metrics::{DrumPoint, EvalError, Excitation, Metrics, SearchOptions, evaluate};
+pub use metrics::{DrumPoint, EvalError, Excitation, Metric, Metrics, SearchOptions, evaluate};
 pub use model::{Dof, Input, Model};
 pub use params::{Param, ParamError, ParamKind, Params, Warning};
 pub use peaks::{Band, Extremum};

@@ -256,6 +256,108 @@ impl Metrics {
     }
 }
 
+/// A scalar metric of a configuration that results report and studies rank by.
+///
+/// Names are `{output}_{what}` (`seat_peak_acc`, `cab_pitch_combined_peak`) and the
+/// ISO 2631-1 `seat_aw`, `cab_pitch_aw`; those that depend on the drum point are
+/// tagged with its frequency in result columns (`seat_combined_peak_28hz`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Metric {
+    /// Frequency of the road resonant peak, Hz.
+    PeakHz(Dof),
+    /// Road resonant peak acceleration.
+    PeakAcc(Dof),
+    /// Maximum road acceleration over the band.
+    BandMaxAcc(Dof),
+    /// Acceleration due to the drum at its operating point.
+    DrumAcc(Dof),
+    /// Road peak plus drum response.
+    CombinedPeak(Dof),
+    /// RMS of road peak and drum response.
+    CombinedRms(Dof),
+    /// ISO 2631-1 Wk-weighted seat acceleration.
+    SeatAw,
+    /// ISO 2631-1 We-weighted cab pitch acceleration.
+    CabPitchAw,
+}
+
+impl Metric {
+    /// Every metric: per output (in [`Dof::ALL`] order) the six road/drum metrics, then
+    /// the two weighted ones.
+    pub fn all() -> Vec<Metric> {
+        let per_output: [fn(Dof) -> Metric; 6] = [
+            Metric::PeakHz,
+            Metric::PeakAcc,
+            Metric::BandMaxAcc,
+            Metric::DrumAcc,
+            Metric::CombinedPeak,
+            Metric::CombinedRms,
+        ];
+        let mut all: Vec<Metric> =
+            Dof::ALL.iter().flat_map(|&d| per_output.iter().map(move |m| m(d))).collect();
+        all.extend([Metric::SeatAw, Metric::CabPitchAw]);
+        all
+    }
+
+    /// The metric's name, without a drum tag.
+    pub fn name(self) -> String {
+        let (dof, what) = match self {
+            Metric::PeakHz(d) => (d, "peak_hz"),
+            Metric::PeakAcc(d) => (d, "peak_acc"),
+            Metric::BandMaxAcc(d) => (d, "band_max_acc"),
+            Metric::DrumAcc(d) => (d, "drum_acc"),
+            Metric::CombinedPeak(d) => (d, "combined_peak"),
+            Metric::CombinedRms(d) => (d, "combined_rms"),
+            Metric::SeatAw => return "seat_aw".to_owned(),
+            Metric::CabPitchAw => return "cab_pitch_aw".to_owned(),
+        };
+        format!("{}_{what}", dof.name())
+    }
+
+    /// The metric named `name` (as [`Metric::name`] writes it).
+    pub fn from_name(name: &str) -> Option<Metric> {
+        Metric::all().into_iter().find(|m| m.name() == name)
+    }
+
+    /// Whether the metric depends on the drum operating point.
+    pub fn per_drum(self) -> bool {
+        !matches!(self, Metric::PeakHz(_) | Metric::PeakAcc(_) | Metric::BandMaxAcc(_))
+    }
+
+    /// The metric's unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Metric::PeakHz(_) => "Hz",
+            Metric::PeakAcc(d)
+            | Metric::BandMaxAcc(d)
+            | Metric::DrumAcc(d)
+            | Metric::CombinedPeak(d)
+            | Metric::CombinedRms(d) => d.acc_unit(),
+            Metric::SeatAw => Dof::Seat.acc_unit(),
+            Metric::CabPitchAw => Dof::CabPitch.acc_unit(),
+        }
+    }
+}
+
+impl Metrics {
+    /// The value of `metric` with the drum at operating point `drum` (an index into the
+    /// excitation's drum points; ignored by metrics that do not depend on it). `None`
+    /// where the metric is absent (no road peak).
+    pub fn value(&self, metric: Metric, drum: usize) -> Option<f64> {
+        let o = |d: Dof| self.output(d);
+        match metric {
+            Metric::PeakHz(d) => o(d).road.peak.map(|p| p.freq_hz),
+            Metric::PeakAcc(d) => o(d).road.peak.map(|p| p.value),
+            Metric::BandMaxAcc(d) => Some(o(d).road.band_max.value),
+            Metric::DrumAcc(d) => o(d).drum.get(drum).map(|r| r.acc),
+            Metric::CombinedPeak(d) => o(d).drum.get(drum).and_then(|r| r.combined_peak),
+            Metric::CombinedRms(d) => o(d).drum.get(drum).and_then(|r| r.combined_rms),
+            Metric::SeatAw => self.seat_comfort.aw.get(drum).copied(),
+            Metric::CabPitchAw => self.cab_pitch_comfort.aw.get(drum).copied(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -374,6 +476,21 @@ mod tests {
         // grid's quadratic error (spacing 1e-4 relative -> ~1e-7).
         assert!(found >= dense * (1.0 - 1e-14) && found <= dense * (1.0 + 1e-6), "{found} {dense}");
         assert_rel(wa(m.seat_comfort.road_weighted_max.freq_hz), found, 1e-14, "consistent");
+    }
+
+    #[test]
+    fn metric_names_round_trip() {
+        let all = Metric::all();
+        assert_eq!(all.len(), 32);
+        for m in &all {
+            assert_eq!(Metric::from_name(&m.name()), Some(*m));
+        }
+        assert_eq!(Metric::from_name("seat_combined_peak"), Some(Metric::CombinedPeak(Dof::Seat)));
+        assert_eq!(Metric::from_name("seat_combined_peak_28hz"), None);
+        let m = reference_metrics();
+        let seat = m.output(Dof::Seat);
+        assert_eq!(m.value(Metric::CombinedPeak(Dof::Seat), 0), seat.drum[0].combined_peak);
+        assert_eq!(m.value(Metric::SeatAw, 0), Some(m.seat_comfort.aw[0]));
     }
 
     #[test]

@@ -1,7 +1,221 @@
 //! # study-spec
 //!
 //! The cabsweep study file: a TOML document naming a baseline roller, the
-//! excitation and grids of parameters. Parsing is two-stage: a raw serde form
-//! that rejects unknown keys, then validation into solver-core types.
+//! excitation, grids of parameters, the ranking and the output. The format is
+//! documented in `docs/study-format.md`.
 //!
-//! (The format and its validation arrive with the sweep; see ARCHITECTURE.md.)
+//! Parsing is two-stage. [`raw`] mirrors the file with serde and rejects
+//! unknown keys; [`Study::from_toml`] then validates it into solver-core types
+//! (ranges, parameter names, physical admissibility at every axis value), so
+//! that nothing downstream sees the file format. Every error names the file,
+//! the key path and the offending value; parse errors also carry the line and
+//! column that the TOML parser reports.
+
+pub mod raw;
+mod resolve;
+
+use std::fmt;
+use std::path::Path;
+
+use solver_core::{Excitation, Metric, Param, Params};
+
+pub use resolve::drum_tag;
+
+/// A study file that could not be read, parsed or validated.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: {kind}")]
+pub struct StudyError {
+    /// The study file (as given).
+    pub file: String,
+    /// What is wrong.
+    pub kind: ErrorKind,
+}
+
+/// What is wrong with a study file.
+#[derive(Debug, thiserror::Error)]
+pub enum ErrorKind {
+    /// The file could not be read.
+    #[error("cannot read the study file: {0}")]
+    Io(#[from] std::io::Error),
+    /// Not TOML, an unknown key or a wrong type: the parser's message, with line and column.
+    #[error("{0}")]
+    Toml(String),
+    /// A value that parses but is not valid.
+    #[error("`{key}` = {value}: {reason}")]
+    Invalid {
+        /// Key path, e.g. `axis[1].linspace`.
+        key: String,
+        /// The offending value as written.
+        value: String,
+        /// Why it is rejected.
+        reason: String,
+    },
+}
+
+/// What an axis does to the parameters at its value `v`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Effect {
+    /// `p = p0 * v^e` for each (parameter, exponent).
+    Scale(Vec<(Param, f64)>),
+    /// `p = v`.
+    Set(Param),
+}
+
+/// One axis of the grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// The axis name (a column of the results).
+    pub name: String,
+    /// Its values, in order.
+    pub values: Vec<f64>,
+    /// What it does.
+    pub effect: Effect,
+}
+
+impl Axis {
+    /// Applies this axis at value `v` to `params`.
+    pub fn apply(&self, params: &mut Params, v: f64) {
+        match &self.effect {
+            Effect::Scale(terms) => {
+                for &(p, e) in terms {
+                    params.set(p, params.get(p) * v.powf(e));
+                }
+            }
+            Effect::Set(p) => params.set(*p, v),
+        }
+    }
+}
+
+/// Ascending or descending ranking.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Order {
+    /// Smallest first (the default: lower acceleration is better).
+    Asc,
+    /// Largest first.
+    Desc,
+}
+
+/// How configurations are ranked at each drum point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ranking {
+    /// The metric (tagged by drum point in the results when it depends on it).
+    pub by: Metric,
+    /// Its order.
+    pub order: Order,
+    /// How many the summary lists per drum point.
+    pub top: usize,
+}
+
+/// A validated study.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Study {
+    /// The study's name (the default results folder is `results/<name>`).
+    pub name: String,
+    /// Free text.
+    pub description: Option<String>,
+    /// The baseline roller: the preset with `[model.params]` applied.
+    pub base: Params,
+    /// Road and drum excitation.
+    pub excitation: Excitation,
+    /// The drum points' tags, parallel to `excitation.drums`.
+    pub drum_tags: Vec<String>,
+    /// Grid axes; the grid is their Cartesian product, the last varying fastest.
+    pub axes: Vec<Axis>,
+    /// The ranking.
+    pub rank: Ranking,
+    /// Output folder from `[output] dir`, if given.
+    pub output_dir: Option<String>,
+    /// How many of the best configurations per drum point get curves.
+    pub curves_top: usize,
+    /// Warnings about the baseline (admissible but suspicious), as text.
+    pub warnings: Vec<String>,
+}
+
+/// One point of the grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    /// 0-based grid index.
+    pub id: u64,
+    /// The value of each axis, in axis order.
+    pub axis_values: Vec<f64>,
+    /// The parameters actually used.
+    pub params: Params,
+}
+
+impl Study {
+    /// Reads and validates the study file at `path`.
+    pub fn load(path: &Path) -> Result<Self, StudyError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| StudyError { file: file.clone(), kind: e.into() })?;
+        Self::from_toml(&text, &file)
+    }
+
+    /// Parses and validates study text; `file` names it in errors.
+    pub fn from_toml(text: &str, file: &str) -> Result<Self, StudyError> {
+        let err = |kind| StudyError { file: file.to_owned(), kind };
+        let raw: raw::RawStudy =
+            toml::from_str(text).map_err(|e| err(ErrorKind::Toml(e.to_string())))?;
+        resolve::resolve(raw).map_err(err)
+    }
+
+    /// Number of configurations in the grid (1 without axes).
+    pub fn len(&self) -> u64 {
+        self.axes.iter().map(|a| a.values.len() as u64).product()
+    }
+
+    /// Whether the grid is empty (never, for a validated study).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The configuration with grid index `id` (`id < len()`).
+    pub fn config(&self, id: u64) -> Config {
+        let mut axis_values = vec![0.0; self.axes.len()];
+        let mut rest = id;
+        for (k, axis) in self.axes.iter().enumerate().rev() {
+            let n = axis.values.len() as u64;
+            axis_values[k] = axis.values[(rest % n) as usize];
+            rest /= n;
+        }
+        let mut params = self.base;
+        for (axis, &v) in self.axes.iter().zip(&axis_values) {
+            axis.apply(&mut params, v);
+        }
+        Config { id, axis_values, params }
+    }
+
+    /// A stable 64-bit FNV-1a hash (hex) of the resolved content that determines the
+    /// results: baseline, excitation, axes, ranking, curves. Not the description or
+    /// the output folder.
+    pub fn hash(&self) -> String {
+        let canonical = format!(
+            "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{}",
+            self.base,
+            self.excitation,
+            self.drum_tags,
+            self.axes,
+            self.rank,
+            self.curves_top,
+            self.name
+        );
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in canonical.bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        format!("{h:016x}")
+    }
+}
+
+impl fmt::Display for Effect {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Effect::Scale(terms) => {
+                let t: Vec<String> = terms.iter().map(|(p, e)| format!("{p} x v^{e}")).collect();
+                write!(f, "scales {}", t.join(", "))
+            }
+            Effect::Set(p) => write!(f, "sets {p} = v"),
+        }
+    }
+}

@@ -1,0 +1,85 @@
+//! Stage one: the study file as written, a serde mirror of the TOML that
+//! rejects unknown keys. Nothing here is validated beyond types.
+
+// The fields mirror the keys of the file format, documented once in
+// docs/study-format.md rather than a second time here.
+#![allow(missing_docs)]
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+/// A whole study file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawStudy {
+    pub name: String,
+    pub description: Option<String>,
+    #[serde(default)]
+    pub model: RawModel,
+    pub road: Option<RawRoad>,
+    #[serde(default)]
+    pub drum: Vec<RawDrum>,
+    #[serde(default)]
+    pub axis: Vec<RawAxis>,
+    #[serde(default)]
+    pub rank: RawRank,
+    #[serde(default)]
+    pub output: RawOutput,
+}
+
+/// `[model]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawModel {
+    pub preset: Option<String>,
+    #[serde(default)]
+    pub params: BTreeMap<String, f64>,
+}
+
+/// `[road]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRoad {
+    pub amplitude: Option<f64>,
+    pub band: Option<Vec<f64>>,
+}
+
+/// One `[[drum]]` operating point.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDrum {
+    pub frequency: f64,
+    pub amplitude: Option<f64>,
+    pub eccentric_moment: Option<f64>,
+    pub drum_mass: Option<f64>,
+}
+
+/// One `[[axis]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAxis {
+    pub name: String,
+    pub values: Option<Vec<f64>>,
+    pub linspace: Option<(f64, f64, i64)>,
+    pub logspace: Option<(f64, f64, i64)>,
+    pub scale: Option<BTreeMap<String, f64>>,
+    pub set: Option<String>,
+}
+
+/// `[rank]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRank {
+    pub by: Option<String>,
+    pub order: Option<String>,
+    pub top: Option<i64>,
+}
+
+/// `[output]`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOutput {
+    pub dir: Option<String>,
+    pub curves_top: Option<i64>,
+}

@@ -1,0 +1,292 @@
+//! Stage two: raw study -> validated [`Study`].
+
+use std::collections::BTreeSet;
+
+use solver_core::peaks::Band;
+use solver_core::{DrumPoint, Excitation, Metric, Param, Params};
+
+use crate::raw::{RawAxis, RawDrum, RawStudy};
+use crate::{Axis, Effect, ErrorKind, Order, Ranking, Study};
+
+/// Column names that an axis may not take.
+const RESERVED: [&str; 2] = ["config_id", "status"];
+
+/// The largest grid a study may describe.
+const MAX_GRID: u64 = 1 << 40;
+
+fn invalid(key: impl Into<String>, value: impl std::fmt::Debug, reason: impl Into<String>) -> ErrorKind {
+    ErrorKind::Invalid { key: key.into(), value: format!("{value:?}"), reason: reason.into() }
+}
+
+/// The tag of a drum point in result columns: its frequency in Hz, `28hz`, `27.5hz`.
+pub fn drum_tag(freq_hz: f64) -> String {
+    format!("{freq_hz}hz")
+}
+
+fn param_names() -> String {
+    Param::ALL.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ")
+}
+
+fn param(key: &str, name: &str) -> Result<Param, ErrorKind> {
+    Param::from_name(name).ok_or_else(|| {
+        invalid(key, name, format!("unknown parameter; the parameters are {}", param_names()))
+    })
+}
+
+fn positive(key: &str, v: f64) -> Result<f64, ErrorKind> {
+    if v.is_finite() && v > 0.0 { Ok(v) } else { Err(invalid(key, v, "must be finite and > 0")) }
+}
+
+pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
+    let name = raw.name.trim().to_owned();
+    if name.is_empty()
+        || name.starts_with('.')
+        || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+    {
+        return Err(invalid(
+            "name",
+            &raw.name,
+            "must be non-empty, of letters, digits, '-', '_', '.', and not start with '.' (it names the results folder)",
+        ));
+    }
+
+    let mut base = match raw.model.preset.as_deref() {
+        None | Some("reference") => Params::REFERENCE,
+        Some(other) => {
+            return Err(invalid("model.preset", other, "unknown preset; the presets are: reference"));
+        }
+    };
+    for (k, &v) in &raw.model.params {
+        let key = format!("model.params.{k}");
+        base.set(param(&key, k)?, v);
+    }
+    let warnings = match base.validate() {
+        Ok(w) => w.iter().map(ToString::to_string).collect(),
+        Err(e) => {
+            return Err(invalid(format!("model.params.{}", e.param), e.value, e.to_string()));
+        }
+    };
+
+    let (road_amplitude, band) = match &raw.road {
+        None => (0.01, Band { lo_hz: 0.1, hi_hz: 10.0 }),
+        Some(r) => {
+            let amp = positive("road.amplitude", r.amplitude.unwrap_or(0.01))?;
+            let band = match r.band.as_deref() {
+                None => Band { lo_hz: 0.1, hi_hz: 10.0 },
+                Some(&[lo, hi]) => Band::new(lo, hi)
+                    .map_err(|e| invalid("road.band", [lo, hi], e.to_string()))?,
+                Some(other) => {
+                    return Err(invalid("road.band", other, "must be [lo, hi] in Hz"));
+                }
+            };
+            (amp, band)
+        }
+    };
+
+    if raw.drum.is_empty() {
+        return Err(invalid(
+            "drum",
+            Vec::<f64>::new(),
+            "at least one [[drum]] operating point is required (frequency and amplitude)",
+        ));
+    }
+    let mut drums = Vec::new();
+    let mut drum_tags = Vec::new();
+    for (i, d) in raw.drum.iter().enumerate() {
+        let point = drum_point(i, d)?;
+        let tag = drum_tag(point.freq_hz);
+        if drum_tags.contains(&tag) {
+            return Err(invalid(format!("drum[{i}].frequency"), d.frequency, "duplicate drum frequency"));
+        }
+        drum_tags.push(tag);
+        drums.push(point);
+    }
+
+    let mut axes = Vec::new();
+    let mut names = BTreeSet::new();
+    for (i, a) in raw.axis.iter().enumerate() {
+        let axis = axis(i, a, &base)?;
+        if !names.insert(axis.name.clone()) {
+            return Err(invalid(format!("axis[{i}].name"), &axis.name, "duplicate axis name"));
+        }
+        axes.push(axis);
+    }
+    let mut grid: u64 = 1;
+    for a in &axes {
+        grid = grid.saturating_mul(a.values.len() as u64);
+    }
+    if grid > MAX_GRID {
+        return Err(invalid("axis", grid, format!("the grid has more than {MAX_GRID} configurations")));
+    }
+
+    let by_name = raw.rank.by.as_deref().unwrap_or("seat_combined_peak");
+    let by = Metric::from_name(by_name).ok_or_else(|| {
+        let all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
+        invalid("rank.by", by_name, format!("unknown metric; the metrics are {}", all.join(", ")))
+    })?;
+    let order = match raw.rank.order.as_deref() {
+        None | Some("asc") => Order::Asc,
+        Some("desc") => Order::Desc,
+        Some(other) => return Err(invalid("rank.order", other, "must be \"asc\" or \"desc\"")),
+    };
+    let top = match raw.rank.top {
+        None => 10,
+        Some(t) if t >= 1 => t as usize,
+        Some(t) => return Err(invalid("rank.top", t, "must be >= 1")),
+    };
+    let curves_top = match raw.output.curves_top {
+        None => 10,
+        Some(t) if t >= 0 => t as usize,
+        Some(t) => return Err(invalid("output.curves_top", t, "must be >= 0")),
+    };
+    if let Some(dir) = &raw.output.dir {
+        if dir.trim().is_empty() {
+            return Err(invalid("output.dir", dir, "must not be empty"));
+        }
+    }
+
+    Ok(Study {
+        name,
+        description: raw.description,
+        base,
+        excitation: Excitation { road_amplitude, band, drums },
+        drum_tags,
+        axes,
+        rank: Ranking { by, order, top },
+        output_dir: raw.output.dir,
+        curves_top,
+        warnings,
+    })
+}
+
+fn drum_point(i: usize, d: &RawDrum) -> Result<DrumPoint, ErrorKind> {
+    let key = |k: &str| format!("drum[{i}].{k}");
+    let freq_hz = positive(&key("frequency"), d.frequency)?;
+    match (d.amplitude, d.eccentric_moment, d.drum_mass) {
+        (Some(a), None, None) => Ok(DrumPoint { freq_hz, amplitude: positive(&key("amplitude"), a)? }),
+        (None, Some(me), Some(m)) => Ok(DrumPoint::from_eccentric_moment(
+            freq_hz,
+            positive(&key("eccentric_moment"), me)?,
+            positive(&key("drum_mass"), m)?,
+        )),
+        (None, Some(_), None) => {
+            Err(invalid(key("drum_mass"), "missing", "eccentric_moment needs drum_mass (kg)"))
+        }
+        (None, None, Some(_)) => Err(invalid(
+            key("eccentric_moment"),
+            "missing",
+            "drum_mass needs eccentric_moment (kg m)",
+        )),
+        (None, None, None) => Err(invalid(
+            format!("drum[{i}]"),
+            d.frequency,
+            "give either `amplitude` (m) or `eccentric_moment` (kg m) with `drum_mass` (kg)",
+        )),
+        (Some(a), ..) => Err(invalid(
+            key("amplitude"),
+            a,
+            "give either `amplitude` or `eccentric_moment` with `drum_mass`, not both",
+        )),
+    }
+}
+
+fn spaced(key: &str, (start, stop, n): (f64, f64, i64), log: bool) -> Result<Vec<f64>, ErrorKind> {
+    let value = (start, stop, n);
+    if n < 1 {
+        return Err(invalid(key, value, "n must be >= 1"));
+    }
+    if !start.is_finite() || !stop.is_finite() {
+        return Err(invalid(key, value, "start and stop must be finite"));
+    }
+    if log && (start <= 0.0 || stop <= 0.0) {
+        return Err(invalid(key, value, "logspace needs start > 0 and stop > 0 (the values, not exponents)"));
+    }
+    if start > stop {
+        return Err(invalid(key, value, "reversed range: start > stop"));
+    }
+    if n > 1 && (stop - start).abs() <= 0.0 {
+        return Err(invalid(key, value, "empty range: start = stop with n > 1"));
+    }
+    if n == 1 {
+        return Ok(vec![start]);
+    }
+    let n = n as usize;
+    let mut v: Vec<f64> = (0..n)
+        .map(|k| {
+            let t = k as f64 / (n - 1) as f64;
+            if log { start * (stop / start).powf(t) } else { start + (stop - start) * t }
+        })
+        .collect();
+    v[n - 1] = stop;
+    Ok(v)
+}
+
+fn axis(i: usize, a: &RawAxis, base: &Params) -> Result<Axis, ErrorKind> {
+    let key = |k: &str| format!("axis[{i}].{k}");
+    let name = a.name.trim().to_owned();
+    if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        return Err(invalid(key("name"), &a.name, "must be non-empty, of letters, digits and '_'"));
+    }
+    if Param::from_name(&name).is_some() || RESERVED.contains(&name.as_str()) || name.starts_with("rank_") {
+        return Err(invalid(key("name"), &a.name, "clashes with a results column; choose another name"));
+    }
+    let (values, values_key) = match (&a.values, a.linspace, a.logspace) {
+        (Some(v), None, None) => {
+            if v.is_empty() {
+                return Err(invalid(key("values"), v, "must not be empty"));
+            }
+            if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                return Err(invalid(key("values"), x, "values must be finite"));
+            }
+            (v.clone(), key("values"))
+        }
+        (None, Some(l), None) => (spaced(&key("linspace"), l, false)?, key("linspace")),
+        (None, None, Some(l)) => (spaced(&key("logspace"), l, true)?, key("logspace")),
+        _ => {
+            return Err(invalid(
+                key("values"),
+                &a.name,
+                "give exactly one of `values`, `linspace = [start, stop, n]`, `logspace = [start, stop, n]`",
+            ));
+        }
+    };
+    let effect = match (&a.scale, &a.set) {
+        (Some(terms), None) => {
+            if terms.is_empty() {
+                return Err(invalid(key("scale"), "{}", "names no parameter"));
+            }
+            let mut out = Vec::new();
+            for (p, &e) in terms {
+                let k = format!("axis[{i}].scale.{p}");
+                if !e.is_finite() {
+                    return Err(invalid(k, e, "exponent must be finite"));
+                }
+                out.push((param(&k, p)?, e));
+            }
+            Effect::Scale(out)
+        }
+        (None, Some(p)) => Effect::Set(param(&key("set"), p)?),
+        _ => {
+            return Err(invalid(
+                key("scale"),
+                &a.name,
+                "give exactly one of `scale = { param = exponent, ... }` or `set = \"param\"`",
+            ));
+        }
+    };
+    let axis = Axis { name, values, effect };
+    // Every value must keep the roller physical on its own (the other axes at
+    // their baseline); what a combination of axes does is checked per configuration.
+    for &v in &axis.values {
+        let mut p = *base;
+        axis.apply(&mut p, v);
+        if let Err(e) = p.validate() {
+            return Err(invalid(
+                values_key,
+                v,
+                format!("makes the roller non-physical at this value: {e}"),
+            ));
+        }
+    }
+    Ok(axis)
+}

@@ -1,0 +1,98 @@
+//! Data-driven tests: every shipped study validates; every bad study in
+//! `tests/data/bad/` fails with the messages its `# expect:` lines name.
+
+use std::path::{Path, PathBuf};
+
+use study_spec::{Effect, Study};
+
+fn toml_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    files
+}
+
+fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn every_shipped_study_validates() {
+    let files = toml_files(&repo_root().join("studies"));
+    assert!(files.len() >= 3, "expected the shipped studies, found {files:?}");
+    for f in files {
+        let study = Study::load(&f).unwrap_or_else(|e| panic!("{e}"));
+        assert!(study.len() >= 1);
+        assert!(study.warnings.is_empty(), "{}: {:?}", f.display(), study.warnings);
+        // Every configuration the grid describes keeps the roller physical.
+        for id in [0, study.len() / 2, study.len() - 1] {
+            study.config(id).params.validate().unwrap();
+        }
+    }
+}
+
+#[test]
+fn shipped_studies_have_the_documented_shapes() {
+    let root = repo_root().join("studies");
+    let paper = Study::load(&root.join("paper-alpha.toml")).unwrap();
+    assert_eq!(paper.len(), 3);
+    assert_eq!(paper.drum_tags, ["28hz", "35hz"]);
+    let alpha = &paper.axes[0];
+    assert_eq!(alpha.values, [0.5, 1.0, 1.5]);
+    assert!(matches!(&alpha.effect, Effect::Scale(t) if t.len() == 3));
+    // alpha = 1.5: k_c1 x 1.5, m_c / 1.5 (tolerance: round-off of one powf).
+    let p = paper.config(2).params;
+    assert!((p.k_c1 / paper.base.k_c1 - 1.5).abs() < 1e-12);
+    assert!((p.m_c * 1.5 / paper.base.m_c - 1.0).abs() < 1e-12);
+
+    let grid = Study::load(&root.join("design-grid.toml")).unwrap();
+    assert_eq!(grid.len(), 9261);
+    let seat = Study::load(&root.join("seat-tuning.toml")).unwrap();
+    // 3.48 kg m over 3870 kg: 0.899 mm (1e-9 relative).
+    let a = seat.excitation.drums[1].amplitude;
+    assert!((a / (3.48 / 3870.0) - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn grid_order_has_the_last_axis_fastest() {
+    let root = repo_root().join("studies");
+    let s = Study::load(&root.join("seat-tuning.toml")).unwrap();
+    let (n1, n2) = (s.axes[1].values.len() as u64, s.axes[2].values.len() as u64);
+    let c = s.config(n1 * n2 + n2 + 2);
+    assert_eq!(c.axis_values, [s.axes[0].values[1], s.axes[1].values[1], s.axes[2].values[2]]);
+    assert_eq!(c.params.k_s.to_bits(), s.axes[0].values[1].to_bits(), "set is exact");
+}
+
+#[test]
+fn every_bad_study_fails_with_its_expected_messages() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad");
+    let files = toml_files(&dir);
+    assert!(files.len() >= 15);
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let expected: Vec<&str> =
+            text.lines().filter_map(|l| l.strip_prefix("# expect: ")).collect();
+        assert!(!expected.is_empty(), "{} has no `# expect:` line", f.display());
+        let err = match Study::load(&f) {
+            Ok(_) => panic!("{} validated but should not", f.display()),
+            Err(e) => e.to_string(),
+        };
+        assert!(err.contains(&f.display().to_string()), "message names the file: {err}");
+        for e in expected {
+            assert!(err.contains(e), "{}: expected {e:?} in:\n{err}", f.display());
+        }
+    }
+}
+
+#[test]
+fn the_hash_follows_the_resolved_content() {
+    let text = std::fs::read_to_string(repo_root().join("studies/paper-alpha.toml")).unwrap();
+    let a = Study::from_toml(&text, "a").unwrap();
+    let reformatted = text.replace("values = [0.5, 1.0, 1.5]", "values = [0.5, 1, 1.5]");
+    assert_eq!(a.hash(), Study::from_toml(&reformatted, "b").unwrap().hash());
+    let edited = text.replace("values = [0.5, 1.0, 1.5]", "values = [0.5, 1.0, 1.6]");
+    assert_ne!(a.hash(), Study::from_toml(&edited, "c").unwrap().hash());
+}

@@ -1,11 +1,17 @@
 //! Command-line arguments (clap derive).
 
-use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
 
-/// Explore the design space of a vibratory roller's cab isolation: the 5-DOF
-/// roller model of MODEL.md solved in the frequency domain.
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Explore the design space of a vibratory roller's cab isolation.
+///
+/// cabsweep solves the 5-DOF roller model (seat, cab, cab pitch, body, body pitch;
+/// docs/model.md) in the frequency domain for every configuration of a study,
+/// finds the resonant peaks under road excitation, adds the drum's response at its
+/// operating points, ranks the configurations and writes Parquet and JSON.
 #[derive(Debug, Parser)]
-#[command(name = "cabsweep", version, about, long_about = None)]
+#[command(name = "cabsweep", version, about, long_about)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -15,12 +21,79 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Evaluate every configuration of a study and write its results folder.
+    ///
+    /// Writes configs.parquet (one row per configuration, grid order), curves.parquet
+    /// (response curves of the baseline and the best configurations) and summary.json
+    /// into `--out`, the study's `[output] dir`, or results/<study name>. Exit codes:
+    /// 0 success, 1 error, 2 invalid study or arguments, 3 completed with failed
+    /// configurations (recorded in the `status` column).
+    Run(RunArgs),
+    /// Check a study file and show what it describes, without computing.
+    Validate(ValidateArgs),
+    /// Re-rank an existing results folder by any metric, without recomputing.
+    Rank(RankArgs),
     /// Print the modes and resonant peaks of the reference roller at a few alphas.
     ///
     /// alpha is the paper's mass-stiffness distribution factor (MODEL.md section 7):
     /// cab mount stiffnesses times alpha, cab mass divided by alpha. The road is
     /// 0.01 m over 0.1 to 10 Hz; the drum runs at 28 Hz (1.9 mm) and 35 Hz (0.9 mm).
     Inspect(InspectArgs),
+}
+
+/// Arguments of `cabsweep run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The study file (TOML; see docs/study-format.md).
+    pub study: PathBuf,
+    /// Results folder (default: the study's `[output] dir`, else results/<name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    /// No progress bar (it is also hidden when stderr is not a terminal).
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Overwrite results already in the results folder.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Arguments of `cabsweep validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// The study file.
+    pub study: PathBuf,
+}
+
+/// Ranking order.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum OrderArg {
+    /// Smallest first.
+    Asc,
+    /// Largest first.
+    Desc,
+}
+
+/// Arguments of `cabsweep rank`.
+#[derive(Debug, Args)]
+pub struct RankArgs {
+    /// A results folder written by `cabsweep run`.
+    pub results: PathBuf,
+    /// Metric to rank by, without the drum tag (default: the study's `[rank] by`),
+    /// e.g. seat_combined_peak, cab_pitch_aw, seat_peak_acc.
+    #[arg(long)]
+    pub by: Option<String>,
+    /// Drum point tag (e.g. 28hz); default: every drum point.
+    #[arg(long)]
+    pub drum: Option<String>,
+    /// How many to list (default: the study's `[rank] top`).
+    #[arg(long)]
+    pub top: Option<usize>,
+    /// Order (default: the study's `[rank] order`).
+    #[arg(long, value_enum)]
+    pub order: Option<OrderArg>,
 }
 
 /// Arguments of `cabsweep inspect`.

@@ -6,10 +6,11 @@ use anyhow::{Context, Result};
 use solver_core::metrics::Metrics;
 use solver_core::{Dof, Excitation, Model, Params, SearchOptions, evaluate};
 
+use crate::Outcome;
 use crate::cli::InspectArgs;
 
 /// Runs `cabsweep inspect`.
-pub fn run(args: &InspectArgs) -> Result<()> {
+pub fn run(args: &InspectArgs) -> Result<Outcome> {
     let exc = Excitation::reference();
     let mut out = String::new();
     writeln!(
@@ -32,7 +33,7 @@ pub fn run(args: &InspectArgs) -> Result<()> {
         write_report(&mut out, alpha, &exc, &metrics)?;
     }
     print!("{out}");
-    Ok(())
+    Ok(Outcome::Success)
 }
 
 fn opt(v: Option<f64>, prec: usize) -> String {

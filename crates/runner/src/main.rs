@@ -1,25 +1,51 @@
 //! # cabsweep
 //!
-//! The command-line front of cabsweep: parses arguments, calls study-spec and
-//! solver-core, prints and writes results. A thin layer: no physics here.
+//! The command line of cabsweep: parses arguments and dispatches to the
+//! subcommands, which call study-spec, solver-core and the runner library.
+//! A thin layer: no physics here. Maps outcomes to exit codes.
 
 mod cli;
+mod cmd_rank;
+mod cmd_run;
+mod cmd_validate;
 mod inspect;
+mod progress;
 
 use std::process::ExitCode;
 
 use clap::Parser;
 
+/// Exit code of a run that completed with failed configurations.
+const EXIT_FAILED_CONFIGS: u8 = 3;
+/// Exit code of an invalid study file.
+const EXIT_BAD_INPUT: u8 = 2;
+
+/// How a successful command ended.
+pub enum Outcome {
+    /// Everything went well.
+    Success,
+    /// The sweep completed, but some configurations could not be evaluated.
+    FailedConfigs,
+}
+
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     let result = match cli.command {
+        cli::Command::Run(args) => cmd_run::run(&args),
+        cli::Command::Validate(args) => cmd_validate::run(&args),
+        cli::Command::Rank(args) => cmd_rank::run(&args),
         cli::Command::Inspect(args) => inspect::run(&args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(Outcome::Success) => ExitCode::SUCCESS,
+        Ok(Outcome::FailedConfigs) => ExitCode::from(EXIT_FAILED_CONFIGS),
         Err(err) => {
             eprintln!("error: {err:#}");
-            ExitCode::FAILURE
+            if err.downcast_ref::<study_spec::StudyError>().is_some() {
+                ExitCode::from(EXIT_BAD_INPUT)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

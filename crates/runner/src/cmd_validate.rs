@@ -1,0 +1,54 @@
+//! `cabsweep validate`: check a study and show what it describes.
+
+use anyhow::Result;
+use solver_core::{Param, Params};
+use study_spec::Study;
+
+use crate::Outcome;
+use crate::cli::ValidateArgs;
+
+/// Runs `cabsweep validate`.
+pub fn run(args: &ValidateArgs) -> Result<Outcome> {
+    let s = Study::load(&args.study)?;
+    println!("{}: valid study `{}`", args.study.display(), s.name);
+    if let Some(d) = &s.description {
+        println!("  {d}");
+    }
+    for w in &s.warnings {
+        println!("warning: {w}");
+    }
+    let e = &s.excitation;
+    println!("road: {} m over {} to {} Hz", e.road_amplitude, e.band.lo_hz, e.band.hi_hz);
+    for (d, tag) in e.drums.iter().zip(&s.drum_tags) {
+        println!("drum {tag}: {} Hz at {:.4} mm", d.freq_hz, d.amplitude * 1e3);
+    }
+    println!("axes (the last varies fastest):");
+    if s.axes.is_empty() {
+        println!("  none: the baseline alone");
+    }
+    for a in &s.axes {
+        let first = a.values.first().copied().unwrap_or(f64::NAN);
+        let last = a.values.last().copied().unwrap_or(f64::NAN);
+        println!("  {:<16} {:>5} values, {first} .. {last}; {}", a.name, a.values.len(), a.effect);
+    }
+    println!("grid: {} configurations", s.len());
+    let order = match s.rank.order {
+        study_spec::Order::Asc => "asc",
+        study_spec::Order::Desc => "desc",
+    };
+    println!("rank by {} ({order}), top {}", s.rank.by.name(), s.rank.top);
+    let c = s.config(0);
+    println!("configuration 0 (* differs from the baseline, + baseline differs from the reference):");
+    for p in Param::ALL {
+        let (v, b, r) = (c.params.get(p), s.base.get(p), Params::REFERENCE.get(p));
+        let mark = if v.to_bits() != b.to_bits() {
+            "*"
+        } else if b.to_bits() != r.to_bits() {
+            "+"
+        } else {
+            " "
+        };
+        println!("  {mark} {:<5} = {v:<12} {}", p.name(), p.kind().unit());
+    }
+    Ok(Outcome::Success)
+}

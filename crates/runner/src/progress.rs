@@ -1,0 +1,38 @@
+//! The terminal progress bar: an indicatif [`Reporter`] on stderr.
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use runner::sweep::Reporter;
+
+/// A progress bar with rate and ETA; hidden when `quiet` or stderr is not a terminal.
+pub struct Bar(ProgressBar);
+
+impl Bar {
+    /// A bar, not yet started.
+    pub fn new(quiet: bool) -> Self {
+        let target =
+            if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() };
+        let bar = ProgressBar::with_draw_target(None, target);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} configs, {per_sec}, ETA {eta}",
+            )
+            .expect("valid template"),
+        );
+        Self(bar)
+    }
+}
+
+impl Reporter for Bar {
+    fn start(&self, total: u64) {
+        self.0.set_length(total);
+        self.0.reset();
+    }
+
+    fn advance(&self, n: u64) {
+        self.0.inc(n);
+    }
+
+    fn finish(&self) {
+        self.0.finish_and_clear();
+    }
+}

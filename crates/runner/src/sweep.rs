@@ -1,0 +1,109 @@
+//! The parallel sweep: every configuration of a study evaluated on a rayon pool,
+//! returned in grid order whatever the thread count.
+
+use rayon::prelude::*;
+use solver_core::modes::Mode;
+use solver_core::{Model, Params, SearchOptions, evaluate};
+use study_spec::Study;
+
+use crate::columns::{MODE_COLUMNS, MetricColumn};
+
+/// Observes a sweep's progress. Every method has a no-op default.
+pub trait Reporter: Sync {
+    /// The sweep starts with `total` configurations.
+    fn start(&self, _total: u64) {}
+    /// `n` more configurations are done.
+    fn advance(&self, _n: u64) {}
+    /// The sweep is over.
+    fn finish(&self) {}
+}
+
+/// A reporter that reports nothing.
+pub struct Silent;
+
+impl Reporter for Silent {}
+
+/// The outcome of one configuration, flattened for the results table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    /// Grid index.
+    pub id: u64,
+    /// Axis values, in axis order.
+    pub axis_values: Vec<f64>,
+    /// The parameters used.
+    pub params: Params,
+    /// `"ok"`, or why the configuration could not be evaluated.
+    pub status: String,
+    /// The first [`MODE_COLUMNS`] modes (fewer on failure).
+    pub modes: Vec<Mode>,
+    /// One value per metric column (`None`: absent, or failed).
+    pub values: Vec<Option<f64>>,
+}
+
+impl Record {
+    /// Whether the configuration was evaluated.
+    pub fn is_ok(&self) -> bool {
+        self.status == "ok"
+    }
+}
+
+/// Evaluates one parameter set into a record.
+pub fn evaluate_params(
+    study: &Study,
+    columns: &[MetricColumn],
+    id: u64,
+    axis_values: Vec<f64>,
+    params: Params,
+) -> Record {
+    let outcome = Model::new(params)
+        .map_err(|e| e.to_string())
+        .and_then(|m| {
+            evaluate(&m, &study.excitation, SearchOptions::default()).map_err(|e| e.to_string())
+        });
+    match outcome {
+        Ok(metrics) => Record {
+            id,
+            axis_values,
+            params,
+            status: "ok".to_owned(),
+            values: columns.iter().map(|c| metrics.value(c.metric, c.drum)).collect(),
+            modes: metrics.modes.into_iter().take(MODE_COLUMNS).collect(),
+        },
+        Err(reason) => Record {
+            id,
+            axis_values,
+            params,
+            status: reason,
+            modes: Vec::new(),
+            values: vec![None; columns.len()],
+        },
+    }
+}
+
+/// Evaluates every configuration of `study` on `threads` threads (all cores when
+/// `None`), in grid order.
+pub fn sweep(
+    study: &Study,
+    columns: &[MetricColumn],
+    threads: Option<usize>,
+    reporter: &dyn Reporter,
+) -> Result<Vec<Record>, rayon::ThreadPoolBuildError> {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
+    let total = study.len();
+    reporter.start(total);
+    let records = pool.install(|| {
+        let total = usize::try_from(total).expect("a grid that fits in memory fits in usize");
+        (0..total)
+            .into_par_iter()
+            .with_min_len(16)
+            .map(|id| {
+                let c = study.config(id as u64);
+                let r = evaluate_params(study, columns, c.id, c.axis_values, c.params);
+                reporter.advance(1);
+                r
+            })
+            .collect()
+    });
+    reporter.finish();
+    Ok(records)
+}

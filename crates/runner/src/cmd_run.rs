@@ -5,7 +5,9 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use runner::columns::{MetricColumn, column_name, metric_columns, rank_column};
-use runner::output::{CONFIGS, CURVES, ResultsWriter, SUMMARY, config_json, configs_frame, curves_frame};
+use runner::output::{
+    CONFIGS, CURVES, ResultsWriter, SUMMARY, config_json, configs_frame, curves_frame,
+};
 use runner::ranking::{order_indices, ranks};
 use runner::sweep::{Record, evaluate_params, sweep};
 use serde_json::{Value, json};
@@ -51,7 +53,8 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         let j = ranking_index(&study, &columns, d);
         records.iter().map(|r| r.values[j]).collect()
     };
-    let all_ranks: Vec<Vec<u64>> = (0..ndrum).map(|d| ranks(&ranking_values(d), study.rank.order)).collect();
+    let all_ranks: Vec<Vec<u64>> =
+        (0..ndrum).map(|d| ranks(&ranking_values(d), study.rank.order)).collect();
     let best: Vec<Vec<usize>> =
         (0..ndrum).map(|d| order_indices(&ranking_values(d), study.rank.order)).collect();
 
@@ -72,7 +75,8 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     writer.parquet(CURVES, &mut curves)?;
 
     let failed: Vec<&Record> = records.iter().filter(|r| !r.is_ok()).collect();
-    let summary = summary_json(&study, &columns, &records, &all_ranks, &best, &failed, wall, threads);
+    let summary =
+        summary_json(&study, &columns, &records, &all_ranks, &best, &failed, wall, threads);
     writer.json(SUMMARY, &summary)?;
 
     println!(
@@ -88,8 +92,12 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     for d in 0..ndrum {
         let j = ranking_index(&study, &columns, d);
         let Some(r) = best[d].first().map(|&i| &records[i]) else { continue };
-        let axes: Vec<String> =
-            study.axes.iter().zip(&r.axis_values).map(|(a, v)| format!("{} = {v}", a.name)).collect();
+        let axes: Vec<String> = study
+            .axes
+            .iter()
+            .zip(&r.axis_values)
+            .map(|(a, v)| format!("{} = {v}", a.name))
+            .collect();
         let value = r.values[j].map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
         println!(
             "  drum {}: config {} ({}): {} = {value} {}",

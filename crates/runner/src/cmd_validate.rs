@@ -38,7 +38,9 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome> {
     };
     println!("rank by {} ({order}), top {}", s.rank.by.name(), s.rank.top);
     let c = s.config(0);
-    println!("configuration 0 (* differs from the baseline, + baseline differs from the reference):");
+    println!(
+        "configuration 0 (* differs from the baseline, + baseline differs from the reference):"
+    );
     for p in Param::ALL {
         let (v, b, r) = (c.params.get(p), s.base.get(p), Params::REFERENCE.get(p));
         let mark = if v.to_bits() != b.to_bits() {

@@ -71,9 +71,20 @@ mod tests {
         // 5 outputs x (3 + 2 drums x 3) + 2 weighted x 2 drums.
         assert_eq!(cols.len(), 5 * 9 + 4);
         let mut names: Vec<_> = cols.iter().map(|c| c.name.as_str()).collect();
-        assert_eq!(&names[..6], ["seat_peak_hz", "seat_peak_acc", "seat_band_max_acc",
-            "seat_drum_acc_28hz", "seat_combined_peak_28hz", "seat_combined_rms_28hz"]);
-        assert!(names.contains(&"cab_pitch_aw_35hz") && names.contains(&"body_pitch_combined_rms_35hz"));
+        assert_eq!(
+            &names[..6],
+            [
+                "seat_peak_hz",
+                "seat_peak_acc",
+                "seat_band_max_acc",
+                "seat_drum_acc_28hz",
+                "seat_combined_peak_28hz",
+                "seat_combined_rms_28hz"
+            ]
+        );
+        assert!(
+            names.contains(&"cab_pitch_aw_35hz") && names.contains(&"body_pitch_combined_rms_35hz")
+        );
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), cols.len());

@@ -11,5 +11,5 @@
 pub mod columns;
 pub mod output;
 pub mod ranking;
-pub mod sweep;
 pub mod reader;
+pub mod sweep;

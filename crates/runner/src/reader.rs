@@ -29,11 +29,18 @@ pub struct SummaryInfo {
 /// Reads `summary.json` of a results folder.
 pub fn summary(dir: &Path) -> Result<SummaryInfo> {
     let path = dir.join(SUMMARY);
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("reading {} (is {} a results folder?)", path.display(), dir.display()))?;
-    let v: Value = serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!("reading {} (is {} a results folder?)", path.display(), dir.display())
+    })?;
+    let v: Value =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
     let strings = |key: &str, field: &str| -> Vec<String> {
-        v[key].as_array().into_iter().flatten().filter_map(|x| x[field].as_str().map(str::to_owned)).collect()
+        v[key]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter_map(|x| x[field].as_str().map(str::to_owned))
+            .collect()
     };
     let order = match v["rank"]["order"].as_str() {
         Some("desc") => Order::Desc,
@@ -66,10 +73,17 @@ fn scan(path: &Path) -> Result<LazyFrame> {
 
 /// The best `top` rows of `configs.parquet` by `column` (nulls last, ties in grid
 /// order), with `config_id`, the `keep` columns and `column`.
-pub fn ranked(dir: &Path, column: &str, order: Order, top: usize, keep: &[String]) -> Result<DataFrame> {
+pub fn ranked(
+    dir: &Path,
+    column: &str,
+    order: Order,
+    top: usize,
+    keep: &[String],
+) -> Result<DataFrame> {
     let path = dir.join(CONFIGS);
     let lf = scan(&path)?;
-    let schema = lf.clone().collect_schema().with_context(|| format!("reading {}", path.display()))?;
+    let schema =
+        lf.clone().collect_schema().with_context(|| format!("reading {}", path.display()))?;
     if schema.get(column).is_none() {
         let names: Vec<&str> = schema.iter_names().map(|n| n.as_str()).collect();
         bail!("{} has no column `{column}`; its columns are {}", path.display(), names.join(", "));

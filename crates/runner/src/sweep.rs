@@ -55,11 +55,9 @@ pub fn evaluate_params(
     axis_values: Vec<f64>,
     params: Params,
 ) -> Record {
-    let outcome = Model::new(params)
-        .map_err(|e| e.to_string())
-        .and_then(|m| {
-            evaluate(&m, &study.excitation, SearchOptions::default()).map_err(|e| e.to_string())
-        });
+    let outcome = Model::new(params).map_err(|e| e.to_string()).and_then(|m| {
+        evaluate(&m, &study.excitation, SearchOptions::default()).map_err(|e| e.to_string())
+    });
     match outcome {
         Ok(metrics) => Record {
             id,

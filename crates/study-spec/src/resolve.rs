@@ -14,7 +14,11 @@ const RESERVED: [&str; 2] = ["config_id", "status"];
 /// The largest grid a study may describe.
 const MAX_GRID: u64 = 1 << 40;
 
-fn invalid(key: impl Into<String>, value: impl std::fmt::Debug, reason: impl Into<String>) -> ErrorKind {
+fn invalid(
+    key: impl Into<String>,
+    value: impl std::fmt::Debug,
+    reason: impl Into<String>,
+) -> ErrorKind {
     ErrorKind::Invalid { key: key.into(), value: format!("{value:?}"), reason: reason.into() }
 }
 
@@ -53,7 +57,11 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
     let mut base = match raw.model.preset.as_deref() {
         None | Some("reference") => Params::REFERENCE,
         Some(other) => {
-            return Err(invalid("model.preset", other, "unknown preset; the presets are: reference"));
+            return Err(invalid(
+                "model.preset",
+                other,
+                "unknown preset; the presets are: reference",
+            ));
         }
     };
     for (k, &v) in &raw.model.params {
@@ -73,8 +81,9 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
             let amp = positive("road.amplitude", r.amplitude.unwrap_or(0.01))?;
             let band = match r.band.as_deref() {
                 None => Band { lo_hz: 0.1, hi_hz: 10.0 },
-                Some(&[lo, hi]) => Band::new(lo, hi)
-                    .map_err(|e| invalid("road.band", [lo, hi], e.to_string()))?,
+                Some(&[lo, hi]) => {
+                    Band::new(lo, hi).map_err(|e| invalid("road.band", [lo, hi], e.to_string()))?
+                }
                 Some(other) => {
                     return Err(invalid("road.band", other, "must be [lo, hi] in Hz"));
                 }
@@ -96,7 +105,11 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         let point = drum_point(i, d)?;
         let tag = drum_tag(point.freq_hz);
         if drum_tags.contains(&tag) {
-            return Err(invalid(format!("drum[{i}].frequency"), d.frequency, "duplicate drum frequency"));
+            return Err(invalid(
+                format!("drum[{i}].frequency"),
+                d.frequency,
+                "duplicate drum frequency",
+            ));
         }
         drum_tags.push(tag);
         drums.push(point);
@@ -116,7 +129,11 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         grid = grid.saturating_mul(a.values.len() as u64);
     }
     if grid > MAX_GRID {
-        return Err(invalid("axis", grid, format!("the grid has more than {MAX_GRID} configurations")));
+        return Err(invalid(
+            "axis",
+            grid,
+            format!("the grid has more than {MAX_GRID} configurations"),
+        ));
     }
 
     let by_name = raw.rank.by.as_deref().unwrap_or("seat_combined_peak");
@@ -163,7 +180,9 @@ fn drum_point(i: usize, d: &RawDrum) -> Result<DrumPoint, ErrorKind> {
     let key = |k: &str| format!("drum[{i}].{k}");
     let freq_hz = positive(&key("frequency"), d.frequency)?;
     match (d.amplitude, d.eccentric_moment, d.drum_mass) {
-        (Some(a), None, None) => Ok(DrumPoint { freq_hz, amplitude: positive(&key("amplitude"), a)? }),
+        (Some(a), None, None) => {
+            Ok(DrumPoint { freq_hz, amplitude: positive(&key("amplitude"), a)? })
+        }
         (None, Some(me), Some(m)) => Ok(DrumPoint::from_eccentric_moment(
             freq_hz,
             positive(&key("eccentric_moment"), me)?,
@@ -199,7 +218,11 @@ fn spaced(key: &str, (start, stop, n): (f64, f64, i64), log: bool) -> Result<Vec
         return Err(invalid(key, value, "start and stop must be finite"));
     }
     if log && (start <= 0.0 || stop <= 0.0) {
-        return Err(invalid(key, value, "logspace needs start > 0 and stop > 0 (the values, not exponents)"));
+        return Err(invalid(
+            key,
+            value,
+            "logspace needs start > 0 and stop > 0 (the values, not exponents)",
+        ));
     }
     if start > stop {
         return Err(invalid(key, value, "reversed range: start > stop"));
@@ -227,8 +250,15 @@ fn axis(i: usize, a: &RawAxis, base: &Params) -> Result<Axis, ErrorKind> {
     if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
         return Err(invalid(key("name"), &a.name, "must be non-empty, of letters, digits and '_'"));
     }
-    if Param::from_name(&name).is_some() || RESERVED.contains(&name.as_str()) || name.starts_with("rank_") {
-        return Err(invalid(key("name"), &a.name, "clashes with a results column; choose another name"));
+    if Param::from_name(&name).is_some()
+        || RESERVED.contains(&name.as_str())
+        || name.starts_with("rank_")
+    {
+        return Err(invalid(
+            key("name"),
+            &a.name,
+            "clashes with a results column; choose another name",
+        ));
     }
     let (values, values_key) = match (&a.values, a.linspace, a.logspace) {
         (Some(v), None, None) => {

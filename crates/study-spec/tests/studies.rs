@@ -25,7 +25,7 @@ fn every_shipped_study_validates() {
     assert!(files.len() >= 3, "expected the shipped studies, found {files:?}");
     for f in files {
         let study = Study::load(&f).unwrap_or_else(|e| panic!("{e}"));
-        assert!(study.len() >= 1);
+        assert!(!study.is_empty());
         assert!(study.warnings.is_empty(), "{}: {:?}", f.display(), study.warnings);
         // Every configuration the grid describes keeps the roller physical.
         for id in [0, study.len() / 2, study.len() - 1] {

@@ -14,7 +14,7 @@ impl Bar {
         let bar = ProgressBar::with_draw_target(None, target);
         bar.set_style(
             ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} configs, {per_sec}, ETA {eta}",
+                "{spinner} [{elapsed_precise}] {wide_bar} {human_pos}/{human_len} configs, {per_sec:0}, ETA {eta}",
             )
             .expect("valid template"),
         );

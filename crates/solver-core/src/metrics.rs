@@ -441,6 +441,41 @@ mod tests {
     }
 
     #[test]
+    fn a_lightly_damped_seat_resonance_is_found_in_the_full_model() {
+        // A stiff, barely damped seat (7.8 Hz, clear of the cab and body modes;
+        // c_s = 2 N s/m and light cab mounts leave it zeta ~ 1e-3 from coupling):
+        // a peak ~0.2 % wide, far narrower than the 2.3 % spacing of the base grid. It must still be found, at the seat mode,
+        // and be higher than any value on a dense grid around it.
+        let mut p = Params::REFERENCE;
+        p.k_s = 2.0e5;
+        p.c_s = 2.0;
+        p.c_c1 = 300.0;
+        p.c_c2 = 300.0;
+        let model = Model::new(p).unwrap();
+        let exc = Excitation::reference();
+        let m = evaluate(&model, &exc, SearchOptions::default()).unwrap();
+        let seat_mode = m.modes.iter().find(|x| x.dominant == Dof::Seat).unwrap();
+        assert!(seat_mode.zeta < 2e-3, "{seat_mode:?}");
+        let peak = m.output(Dof::Seat).road.peak.unwrap();
+        // Within a few half-power widths (2 zeta) of the mode.
+        let rel = (peak.freq_hz / seat_mode.natural_hz - 1.0).abs();
+        assert!(rel < 3.0 * seat_mode.zeta, "peak {peak:?} vs mode {seat_mode:?}");
+        let a = |f: f64| {
+            let w = omega(f);
+            w * w * transfer(&model, Input::Road, w)[0].norm() * exc.road_amplitude
+        };
+        let around = Band::new(peak.freq_hz * 0.98, peak.freq_hz * 1.02).unwrap();
+        let dense = around.log_grid(40_001).into_iter().map(a).fold(0.0, f64::max);
+        // Dense spacing 1e-6 relative: its maximum is below the refined peak by at most
+        // ~(1e-6 / zeta)^2 ~ 1e-6 relative.
+        assert!(peak.value >= dense * (1.0 - 1e-12), "{} < {dense}", peak.value);
+        assert!(peak.value <= dense * (1.0 + 1e-5));
+        // A grid alone (the base grid, no refinement) sees about half of it.
+        let coarse = exc.band.log_grid(201).into_iter().map(a).fold(0.0, f64::max);
+        assert!(coarse < 0.6 * peak.value, "coarse {coarse} vs {}", peak.value);
+    }
+
+    #[test]
     fn combined_metrics_follow_their_definitions() {
         let m = reference_metrics();
         for o in &m.outputs {

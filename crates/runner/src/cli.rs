@@ -27,8 +27,15 @@ pub enum Command {
     /// (response curves of the baseline and the best configurations) and summary.json
     /// into `--out`, the study's `[output] dir`, or results/<study name>. Exit codes:
     /// 0 success, 1 error, 2 invalid study or arguments, 3 completed with failed
-    /// configurations (recorded in the `status` column).
+    /// configurations (recorded in the `status` column), 130 interrupted (Ctrl-C or
+    /// SIGTERM: every finished chunk is saved; `--resume` continues).
     Run(RunArgs),
+    /// Join the results folders of a sharded sweep into one.
+    ///
+    /// Checks that the shards come from the same study and together cover its grid
+    /// exactly once, then writes one results folder with the ranks and the summary
+    /// recomputed over the whole grid.
+    Merge(MergeArgs),
     /// Check a study file and show what it describes, without computing.
     Validate(ValidateArgs),
     /// Re-rank an existing results folder by any metric, without recomputing.
@@ -56,6 +63,31 @@ pub struct RunArgs {
     #[arg(long, short)]
     pub quiet: bool,
     /// Overwrite results already in the results folder.
+    #[arg(long, conflicts_with = "resume")]
+    pub force: bool,
+    /// Finish an interrupted sweep: compute only the chunks that are missing or damaged.
+    #[arg(long)]
+    pub resume: bool,
+    /// Evaluate one contiguous slice of the grid: `I/N` (0 <= I < N), or `slurm` to take
+    /// I and N from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT. The default results
+    /// folder gets the suffix `-shard-I-of-N`; join shards with `cabsweep merge`.
+    #[arg(long, value_name = "I/N|slurm")]
+    pub shard: Option<String>,
+    /// Configurations per chunk: each finished chunk is saved as one Parquet part.
+    #[arg(long, default_value_t = 8192, value_parser = clap::value_parser!(u64).range(1..))]
+    pub chunk_size: u64,
+}
+
+/// Arguments of `cabsweep merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shards' results folders.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Results folder to write (default: the study's `[output] dir`, else results/<name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Overwrite results already in the output folder.
     #[arg(long)]
     pub force: bool,
 }

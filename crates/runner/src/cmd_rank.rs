@@ -1,7 +1,7 @@
 //! `cabsweep rank`: re-rank an existing results folder with polars.
 
 use anyhow::{Result, bail};
-use runner::reader::{ranked, summary};
+use runner::reader::{ranked, study};
 use solver_core::Metric;
 use study_spec::Order;
 
@@ -10,32 +10,37 @@ use crate::cli::{OrderArg, RankArgs};
 
 /// Runs `cabsweep rank`.
 pub fn run(args: &RankArgs) -> Result<Outcome> {
-    let info = summary(&args.results)?;
-    let by_name = args.by.as_deref().unwrap_or(&info.rank_by);
-    let Some(by) = Metric::from_name(by_name) else {
-        let all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
-        bail!("unknown metric `{by_name}`; the metrics are {}", all.join(", "));
+    let s = study(&args.results)?;
+    let by = match args.by.as_deref() {
+        None => s.rank.by,
+        Some(name) => match Metric::from_name(name) {
+            Some(m) => m,
+            None => {
+                let all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
+                bail!("unknown metric `{name}`; the metrics are {}", all.join(", "));
+            }
+        },
     };
     let order = match args.order {
         Some(OrderArg::Asc) => Order::Asc,
         Some(OrderArg::Desc) => Order::Desc,
-        None => info.order,
+        None => s.rank.order,
     };
-    let top = args.top.unwrap_or(info.top);
+    let top = args.top.unwrap_or(s.rank.top);
     let tags: Vec<&String> = match &args.drum {
-        Some(t) if info.drum_tags.contains(t) => vec![t],
-        Some(t) => bail!("no drum point `{t}`; the results have {}", info.drum_tags.join(", ")),
-        None if by.per_drum() => info.drum_tags.iter().collect(),
-        None => vec![],
+        Some(t) if s.drum_tags.contains(t) => vec![t],
+        Some(t) => bail!("no drum point `{t}`; the results have {}", s.drum_tags.join(", ")),
+        None => s.drum_tags.iter().collect(),
     };
     let columns: Vec<String> = if by.per_drum() {
         tags.iter().map(|t| format!("{}_{t}", by.name())).collect()
     } else {
         vec![by.name()]
     };
+    let axes: Vec<String> = s.axes.iter().map(|a| a.name.clone()).collect();
     let dir = if order == Order::Asc { "lowest" } else { "highest" };
     for column in columns {
-        let df = ranked(&args.results, &column, order, top, &info.axes)?;
+        let df = ranked(&args.results, &column, order, top, &axes)?;
         println!("{column} ({}, {dir} first), top {}:", by.unit(), df.height());
         println!("{df}");
     }

@@ -1,37 +1,97 @@
-//! `cabsweep run`: the sweep, from study file to results folder.
+//! `cabsweep run`: the sweep, from study file to results folder, chunk by chunk,
+//! resumable, optionally one shard of the grid.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
-use runner::columns::{MetricColumn, column_name, metric_columns, rank_column};
-use runner::output::{
-    CONFIGS, CURVES, ResultsWriter, SUMMARY, config_json, configs_frame, curves_frame,
-};
-use runner::ranking::{order_indices, ranks};
-use runner::sweep::{Record, evaluate_params, sweep};
-use serde_json::{Value, json};
+use anyhow::{Context, Result, bail};
+use runner::columns::metric_columns;
+use runner::dataset::{part_path, verify_part};
+use runner::finish::{Finished, finish};
+use runner::manifest::{FORMAT, MANIFEST, Manifest, Part, Shard, part_file};
+use runner::output::{CURVES, Existing, ResultsWriter, SUMMARY, configs_frame};
+use runner::sweep::{Reporter, sweep_range};
 use study_spec::{Order, Study};
 
 use crate::Outcome;
 use crate::cli::RunArgs;
 use crate::progress::Bar;
 
-/// How many failed configurations the summary lists.
-const FAILURES_LISTED: usize = 10;
-
-/// The results folder of `study` under these arguments.
-fn results_dir(args: &RunArgs, study: &Study) -> PathBuf {
-    args.out
-        .clone()
-        .or_else(|| study.output_dir.as_ref().map(PathBuf::from))
-        .unwrap_or_else(|| PathBuf::from("results").join(&study.name))
+/// The grid slice and name suffix of `--shard`.
+fn shard_of(arg: Option<&str>, total: u64) -> Result<(Shard, Option<String>)> {
+    let Some(arg) = arg else { return Ok((Shard::of(0, 1, total), None)) };
+    let (index, count) = if arg == "slurm" {
+        let var = |k: &str| -> Result<u64> {
+            let v = std::env::var(k)
+                .with_context(|| format!("--shard slurm needs {k} (set by sbatch --array)"))?;
+            v.trim().parse().with_context(|| format!("{k} = {v:?} is not a number"))
+        };
+        let min = std::env::var("SLURM_ARRAY_TASK_MIN")
+            .ok()
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or(0);
+        (var("SLURM_ARRAY_TASK_ID")? - min, var("SLURM_ARRAY_TASK_COUNT")?)
+    } else {
+        let parsed = arg
+            .split_once('/')
+            .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)));
+        parsed.with_context(|| format!("--shard {arg:?}: expected I/N (e.g. 0/4) or `slurm`"))?
+    };
+    if count == 0 || index >= count {
+        bail!("--shard {index}/{count}: need 0 <= I < N");
+    }
+    Ok((Shard::of(index, count, total), Some(format!("shard-{index}-of-{count}"))))
 }
 
-/// Index into `columns` of the ranking metric at drum point `d`.
-fn ranking_index(study: &Study, columns: &[MetricColumn], d: usize) -> usize {
-    let name = column_name(study, study.rank.by, d);
-    columns.iter().position(|c| c.name == name).expect("the ranking metric is a column")
+/// The results folder of `study` under these arguments.
+fn results_dir(args: &RunArgs, study: &Study, suffix: Option<&str>) -> PathBuf {
+    let base = args
+        .out
+        .clone()
+        .or_else(|| study.output_dir.as_ref().map(PathBuf::from))
+        .unwrap_or_else(|| PathBuf::from("results").join(&study.name));
+    match (suffix, &args.out) {
+        (Some(s), None) => PathBuf::from(format!("{}-{s}", base.display())),
+        _ => base,
+    }
+}
+
+/// The parts of an earlier run of the same study in `dir` that are whole.
+fn resumable(dir: &Path, study: &Study, shard: Shard) -> Result<Option<Manifest>> {
+    if !dir.join(MANIFEST).exists() {
+        eprintln!("note: nothing to resume in {}; starting the sweep", dir.display());
+        return Ok(None);
+    }
+    let mut m = Manifest::read(dir)?;
+    if m.study_hash != study.hash() {
+        bail!(
+            "{} was computed from a different study (study hash {} there, {} now): resuming would mix two studies; use --force to start over",
+            dir.display(),
+            m.study_hash,
+            study.hash()
+        );
+    }
+    if m.shard != shard {
+        bail!(
+            "{} holds shard {}/{}, not {}/{}",
+            dir.display(),
+            m.shard.index,
+            m.shard.count,
+            shard.index,
+            shard.count
+        );
+    }
+    m.parts.retain(|p| match verify_part(dir, p) {
+        Ok(()) => true,
+        Err(why) => {
+            eprintln!("note: recomputing damaged part {}: {why}", p.file);
+            false
+        }
+    });
+    m.complete = false;
+    Ok(Some(m))
 }
 
 /// Runs `cabsweep run`.
@@ -40,150 +100,141 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     for w in &study.warnings {
         eprintln!("warning: {}: {w}", args.study.display());
     }
-    let writer = ResultsWriter::create(&results_dir(args, &study), args.force)?;
+    let study_toml = std::fs::read_to_string(&args.study)
+        .with_context(|| format!("reading {}", args.study.display()))?;
+    let (shard, suffix) = shard_of(args.shard.as_deref(), study.len())?;
+    let dir = results_dir(args, &study, suffix.as_deref());
+    let earlier = if args.resume { resumable(&dir, &study, shard)? } else { None };
+    let existing = if args.force {
+        Existing::Replace
+    } else if args.resume {
+        Existing::Keep
+    } else {
+        Existing::Refuse
+    };
+    let writer = ResultsWriter::create(&dir, existing)?;
+    let chunk = earlier.as_ref().map_or(args.chunk_size, |m| m.chunk_size).max(1);
+    let mut manifest = earlier.unwrap_or_else(|| Manifest {
+        format: FORMAT,
+        study: study.name.clone(),
+        study_hash: study.hash(),
+        study_toml,
+        cabsweep_version: env!("CARGO_PKG_VERSION").to_owned(),
+        grid_size: study.len(),
+        shard,
+        chunk_size: chunk,
+        parts: Vec::new(),
+        complete: false,
+    });
+    writer.manifest(&manifest)?;
+
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    ctrlc::set_handler(move || {
+        if !flag.swap(true, Ordering::SeqCst) {
+            eprintln!("\ninterrupted: finishing the chunk in flight, then stopping");
+        }
+    })
+    .context("installing the Ctrl-C handler")?;
+
+    let threads = args.threads.map_or(0, usize::from);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("starting worker threads")?;
     let columns = metric_columns(&study);
     let started = Instant::now();
-    let threads = args.threads.map(usize::from);
-    let records = sweep(&study, &columns, threads, &Bar::new(args.quiet))
-        .context("starting the worker threads")?;
-    let wall = started.elapsed().as_secs_f64();
-
-    let ndrum = study.drum_tags.len();
-    let ranking_values = |d: usize| -> Vec<Option<f64>> {
-        let j = ranking_index(&study, &columns, d);
-        records.iter().map(|r| r.values[j]).collect()
-    };
-    let all_ranks: Vec<Vec<u64>> =
-        (0..ndrum).map(|d| ranks(&ranking_values(d), study.rank.order)).collect();
-    let best: Vec<Vec<usize>> =
-        (0..ndrum).map(|d| order_indices(&ranking_values(d), study.rank.order)).collect();
-
-    let mut configs = configs_frame(&study, &columns, &records, &all_ranks)?;
-    writer.parquet(CONFIGS, &mut configs)?;
-    drop(configs);
-
-    let mut curve_configs = vec![(None, study.base)];
-    for b in &best {
-        for &i in b.iter().take(study.curves_top) {
-            let r = &records[i];
-            if r.is_ok() && !curve_configs.iter().any(|(id, _)| *id == Some(r.id)) {
-                curve_configs.push((Some(r.id), r.params));
+    let bar = Bar::new(args.quiet);
+    bar.start(shard.len());
+    bar.advance(manifest.rows());
+    let mut first = shard.start;
+    while first < shard.end {
+        let end = (first + chunk).min(shard.end);
+        let file = part_file(first);
+        if !manifest.parts.iter().any(|p| p.file == file) {
+            if stop.load(Ordering::SeqCst) {
+                break;
             }
+            let records = sweep_range(&study, &columns, first..end, &pool, &bar);
+            let mut df = configs_frame(&study, &columns, &records)?;
+            writer.part(&file, &mut df)?;
+            manifest.parts.push(Part {
+                file,
+                rows: end - first,
+                first_id: first,
+                last_id: end - 1,
+            });
+            manifest.parts.sort_by_key(|p| p.first_id);
+            writer.manifest(&manifest)?;
         }
+        first = end;
     }
-    let mut curves = curves_frame(&study, &curve_configs)?;
-    writer.parquet(CURVES, &mut curves)?;
+    bar.finish();
+    let done = manifest.rows();
+    if done < shard.len() {
+        let mut cmd = format!("cabsweep run {} --resume", args.study.display());
+        if let Some(s) = &args.shard {
+            cmd.push_str(&format!(" --shard {s}"));
+        }
+        if let Some(o) = &args.out {
+            cmd.push_str(&format!(" --out {}", o.display()));
+        }
+        eprintln!(
+            "stopped after {done} of {} configurations, all of them saved in {}; resume with:\n  {cmd}",
+            shard.len(),
+            dir.display()
+        );
+        return Ok(Outcome::Interrupted);
+    }
 
-    let failed: Vec<&Record> = records.iter().filter(|r| !r.is_ok()).collect();
-    let summary =
-        summary_json(&study, &columns, &records, &all_ranks, &best, &failed, wall, threads);
-    writer.json(SUMMARY, &summary)?;
+    let sources: Vec<(PathBuf, Part)> =
+        manifest.parts.iter().map(|p| (part_path(&dir, p), p.clone())).collect();
+    let wall = started.elapsed().as_secs_f64();
+    let finished = finish(&study, &sources, &writer, manifest, wall, pool.current_num_threads())?;
+    report(&study, &dir, &finished, wall);
+    Ok(if finished.ranked.failed > 0 { Outcome::FailedConfigs } else { Outcome::Success })
+}
 
+/// Prints what was computed, where it is, and the best configuration per drum point.
+pub fn report(study: &Study, dir: &Path, f: &Finished, wall: f64) {
+    let r = &f.ranked;
     println!(
         "{}: {} configurations ({} ok, {} failed) in {wall:.2} s",
         study.name,
-        records.len(),
-        records.len() - failed.len(),
-        failed.len()
+        r.rows,
+        r.rows - r.failed,
+        r.failed
     );
-    println!("results: {}/{{{CONFIGS}, {CURVES}, {SUMMARY}}}", writer.dir().display());
+    println!(
+        "results: {}/{{{}/, {CURVES}, {SUMMARY}, {MANIFEST}}}",
+        dir.display(),
+        runner::manifest::PARTS_DIR
+    );
     let order = if study.rank.order == Order::Asc { "lowest" } else { "highest" };
     println!("best configuration by {} ({order} first):", study.rank.by.name());
-    for d in 0..ndrum {
-        let j = ranking_index(&study, &columns, d);
-        let Some(r) = best[d].first().map(|&i| &records[i]) else { continue };
+    for (d, best) in r.best.iter().enumerate() {
+        let Some(b) = best.first() else { continue };
+        let name = runner::columns::column_name(study, study.rank.by, d);
+        let j = f.columns.iter().position(|c| c.name == name).expect("ranking metric is a column");
         let axes: Vec<String> = study
             .axes
             .iter()
-            .zip(&r.axis_values)
+            .zip(&b.axis_values)
             .map(|(a, v)| format!("{} = {v}", a.name))
             .collect();
-        let value = r.values[j].map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
+        let value = b.values[j].map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
         println!(
-            "  drum {}: config {} ({}): {} = {value} {}",
+            "  drum {}: config {} ({}): {name} = {value} {}",
             study.drum_tags[d],
-            r.id,
+            b.id,
             if axes.is_empty() { "baseline".to_owned() } else { axes.join(", ") },
-            columns[j].name,
             study.rank.by.unit()
         );
     }
-    if let Some(f) = failed.first() {
+    if let Some((id, status)) = r.first_failures.first() {
         eprintln!(
-            "warning: {} configurations failed (first: config {}: {}); see the status column",
-            failed.len(),
-            f.id,
-            f.status
+            "warning: {} configurations failed (first: config {id}: {status}); see the status column and summary.json",
+            r.failed
         );
-        return Ok(Outcome::FailedConfigs);
     }
-    Ok(Outcome::Success)
-}
-
-#[allow(clippy::too_many_arguments)] // one call site; the pieces of one summary
-fn summary_json(
-    study: &Study,
-    columns: &[MetricColumn],
-    records: &[Record],
-    all_ranks: &[Vec<u64>],
-    best: &[Vec<usize>],
-    failed: &[&Record],
-    wall: f64,
-    threads: Option<usize>,
-) -> Value {
-    let axes: Vec<Value> = study
-        .axes
-        .iter()
-        .map(|a| json!({ "name": a.name, "values": a.values, "effect": a.effect.to_string() }))
-        .collect();
-    let drums: Vec<Value> = (0..study.drum_tags.len())
-        .map(|d| {
-            let top: Vec<Value> = best[d]
-                .iter()
-                .take(study.rank.top)
-                .map(|&i| config_json(study, columns, &records[i], Some(all_ranks[d][i]), Some(d)))
-                .collect();
-            let p = study.excitation.drums[d];
-            json!({
-                "tag": study.drum_tags[d],
-                "frequency_hz": p.freq_hz,
-                "amplitude_m": p.amplitude,
-                "rank_column": rank_column(study, d),
-                "metric_column": column_name(study, study.rank.by, d),
-                "best": top,
-            })
-        })
-        .collect();
-    let baseline = evaluate_params(study, columns, 0, vec![], study.base);
-    let mut baseline = config_json(study, columns, &baseline, None, None);
-    baseline["config_id"] = Value::Null;
-    baseline.as_object_mut().map(|o| o.remove("axes"));
-    json!({
-        "study": study.name,
-        "description": study.description,
-        "study_hash": study.hash(),
-        "cabsweep_version": env!("CARGO_PKG_VERSION"),
-        "counts": {
-            "configurations": records.len(),
-            "ok": records.len() - failed.len(),
-            "failed": failed.len(),
-        },
-        "failures": failed.iter().take(FAILURES_LISTED)
-            .map(|r| json!({ "config_id": r.id, "status": r.status })).collect::<Vec<_>>(),
-        "wall_time_s": wall,
-        "threads": threads.unwrap_or_else(rayon::current_num_threads),
-        "axes": axes,
-        "excitation": {
-            "road_amplitude_m": study.excitation.road_amplitude,
-            "road_band_hz": [study.excitation.band.lo_hz, study.excitation.band.hi_hz],
-        },
-        "rank": {
-            "by": study.rank.by.name(),
-            "order": if study.rank.order == Order::Asc { "asc" } else { "desc" },
-            "top": study.rank.top,
-            "unit": study.rank.by.unit(),
-        },
-        "drums": drums,
-        "baseline": baseline,
-    })
 }

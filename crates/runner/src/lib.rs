@@ -9,6 +9,9 @@
 //! only the binary knows about terminals.
 
 pub mod columns;
+pub mod dataset;
+pub mod finish;
+pub mod manifest;
 pub mod output;
 pub mod ranking;
 pub mod reader;

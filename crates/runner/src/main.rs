@@ -5,6 +5,7 @@
 //! A thin layer: no physics here. Maps outcomes to exit codes.
 
 mod cli;
+mod cmd_merge;
 mod cmd_rank;
 mod cmd_run;
 mod cmd_validate;
@@ -19,6 +20,8 @@ use clap::Parser;
 const EXIT_FAILED_CONFIGS: u8 = 3;
 /// Exit code of an invalid study file.
 const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code of a sweep stopped by SIGINT or SIGTERM (128 + SIGINT).
+const EXIT_INTERRUPTED: u8 = 130;
 
 /// How a successful command ended.
 pub enum Outcome {
@@ -26,12 +29,15 @@ pub enum Outcome {
     Success,
     /// The sweep completed, but some configurations could not be evaluated.
     FailedConfigs,
+    /// The sweep was stopped before the end; what was done is saved.
+    Interrupted,
 }
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     let result = match cli.command {
         cli::Command::Run(args) => cmd_run::run(&args),
+        cli::Command::Merge(args) => cmd_merge::run(&args),
         cli::Command::Validate(args) => cmd_validate::run(&args),
         cli::Command::Rank(args) => cmd_rank::run(&args),
         cli::Command::Inspect(args) => inspect::run(&args),
@@ -39,6 +45,7 @@ fn main() -> ExitCode {
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::FailedConfigs) => ExitCode::from(EXIT_FAILED_CONFIGS),
+        Ok(Outcome::Interrupted) => ExitCode::from(EXIT_INTERRUPTED),
         Err(err) => {
             eprintln!("error: {err:#}");
             if err.downcast_ref::<study_spec::StudyError>().is_some() {

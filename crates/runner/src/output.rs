@@ -18,11 +18,10 @@ use solver_core::{Dof, Input, Model, Param, Params};
 use study_spec::Study;
 
 use crate::columns::{MODE_COLUMNS, MetricColumn, rank_column};
+use crate::manifest::{MANIFEST, Manifest, PARTS_DIR};
 use crate::sweep::Record;
 
-/// File names inside a results folder.
-pub const CONFIGS: &str = "configs.parquet";
-/// Response curves.
+/// File names inside a results folder (besides the manifest and the parts folder).
 pub const CURVES: &str = "curves.parquet";
 /// Summary.
 pub const SUMMARY: &str = "summary.json";
@@ -32,31 +31,53 @@ pub const CURVE_POINTS: usize = 300;
 /// Upper end of the drum transmissibility curves, Hz.
 pub const DRUM_CURVE_MAX_HZ: f64 = 60.0;
 
+/// What to do with results already in the folder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Existing {
+    /// Refuse to touch them (the default of `run`).
+    Refuse,
+    /// Remove them first (`--force`).
+    Replace,
+    /// Keep them (`--resume`).
+    Keep,
+}
+
 /// Writes the files of one results folder, each atomically.
 pub struct ResultsWriter {
     dir: PathBuf,
 }
 
 impl ResultsWriter {
-    /// Prepares `dir`: refuses one that already holds results unless `force`, in which
-    /// case the previous results files are removed first.
-    pub fn create(dir: &Path, force: bool) -> Result<Self> {
-        let existing: Vec<&str> =
-            [CONFIGS, CURVES, SUMMARY].into_iter().filter(|f| dir.join(f).exists()).collect();
-        if !existing.is_empty() {
-            if !force {
-                bail!(
-                    "{} already holds results ({}); pass --force to overwrite them",
+    /// Prepares `dir` (and its parts folder) for results, dealing with earlier ones as
+    /// `existing` says.
+    pub fn create(dir: &Path, existing: Existing) -> Result<Self> {
+        let found: Vec<&str> = [MANIFEST, PARTS_DIR, CURVES, SUMMARY]
+            .into_iter()
+            .filter(|f| dir.join(f).exists())
+            .collect();
+        if !found.is_empty() {
+            match existing {
+                Existing::Keep => {}
+                Existing::Refuse => bail!(
+                    "{} already holds results ({}); pass --resume to finish an interrupted sweep or --force to overwrite them",
                     dir.display(),
-                    existing.join(", ")
-                );
-            }
-            for f in existing {
-                std::fs::remove_file(dir.join(f))
-                    .with_context(|| format!("removing {}", dir.join(f).display()))?;
+                    found.join(", ")
+                ),
+                Existing::Replace => {
+                    for f in found {
+                        let p = dir.join(f);
+                        let r = if p.is_dir() {
+                            std::fs::remove_dir_all(&p)
+                        } else {
+                            std::fs::remove_file(&p)
+                        };
+                        r.with_context(|| format!("removing {}", p.display()))?;
+                    }
+                }
             }
         }
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let parts = dir.join(PARTS_DIR);
+        std::fs::create_dir_all(&parts).with_context(|| format!("creating {}", parts.display()))?;
         Ok(Self { dir: dir.to_owned() })
     }
 
@@ -67,7 +88,12 @@ impl ResultsWriter {
 
     fn atomically(&self, name: &str, write: impl FnOnce(File) -> Result<()>) -> Result<PathBuf> {
         let path = self.dir.join(name);
-        let tmp = self.dir.join(format!(".{name}.partial"));
+        let tmp = match path.parent() {
+            Some(parent) => {
+                parent.join(format!(".{}.partial", path.file_name().unwrap_or_default().display()))
+            }
+            None => PathBuf::from(format!(".{name}.partial")),
+        };
         let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
         write(file).with_context(|| format!("writing {}", tmp.display()))?;
         std::fs::rename(&tmp, &path)
@@ -75,12 +101,24 @@ impl ResultsWriter {
         Ok(path)
     }
 
-    /// Writes a table as zstd-compressed Parquet.
+    /// Writes a table as zstd-compressed Parquet, synced to disk before it is renamed.
     pub fn parquet(&self, name: &str, df: &mut DataFrame) -> Result<PathBuf> {
         self.atomically(name, |f| {
+            let f2 = f.try_clone()?;
             ParquetWriter::new(f).with_compression(ParquetCompression::Zstd(None)).finish(df)?;
+            f2.sync_all()?;
             Ok(())
         })
+    }
+
+    /// Writes one part of the configurations dataset.
+    pub fn part(&self, file: &str, df: &mut DataFrame) -> Result<PathBuf> {
+        self.parquet(&format!("{PARTS_DIR}/{file}"), df)
+    }
+
+    /// Writes the manifest.
+    pub fn manifest(&self, m: &Manifest) -> Result<PathBuf> {
+        self.json(MANIFEST, &serde_json::to_value(m)?)
     }
 
     /// Writes pretty-printed JSON.
@@ -94,12 +132,12 @@ impl ResultsWriter {
     }
 }
 
-/// The `configs.parquet` table: one row per record, in the records' order.
+/// A part of the configurations table: one row per record, in the records' order.
+/// The `rank_*` columns are null until the ranking pass fills them.
 pub fn configs_frame(
     study: &Study,
     columns: &[MetricColumn],
     records: &[Record],
-    ranks: &[Vec<u64>],
 ) -> PolarsResult<DataFrame> {
     let n = records.len();
     let mut cols: Vec<Column> = Vec::new();
@@ -128,8 +166,8 @@ pub fn configs_frame(
         let v: Vec<Option<f64>> = records.iter().map(|r| r.values[j]).collect();
         cols.push(Column::new(c.name.as_str().into(), v));
     }
-    for (d, r) in ranks.iter().enumerate() {
-        cols.push(Column::new(rank_column(study, d).into(), r.clone()));
+    for d in 0..study.drum_tags.len() {
+        cols.push(Column::new(rank_column(study, d).into(), vec![None::<u64>; n]));
     }
     DataFrame::new(n, cols)
 }

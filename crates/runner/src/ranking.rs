@@ -2,11 +2,12 @@
 
 use study_spec::Order;
 
-/// Indices of `values` from best to worst under `order`; `None` last; ties (and the
-/// `None`s) keep their index order.
-pub fn order_indices(values: &[Option<f64>], order: Order) -> Vec<usize> {
+/// Indices of `values` from best to worst under `order`; NaN (a missing value) last;
+/// ties (and the missing values) keep their index order.
+pub fn order_indices(values: &[f64], order: Order) -> Vec<usize> {
+    let present = |x: f64| if x.is_nan() { None } else { Some(x) };
     let mut idx: Vec<usize> = (0..values.len()).collect();
-    idx.sort_by(|&a, &b| match (values[a], values[b]) {
+    idx.sort_by(|&a, &b| match (present(values[a]), present(values[b])) {
         (Some(x), Some(y)) => match order {
             Order::Asc => x.total_cmp(&y),
             Order::Desc => y.total_cmp(&x),
@@ -18,8 +19,8 @@ pub fn order_indices(values: &[Option<f64>], order: Order) -> Vec<usize> {
     idx
 }
 
-/// The 1-based rank of each position of `values` (1 = best).
-pub fn ranks(values: &[Option<f64>], order: Order) -> Vec<u64> {
+/// The 1-based rank of each position of `values` (1 = best; NaN = missing, last).
+pub fn ranks(values: &[f64], order: Order) -> Vec<u64> {
     let mut r = vec![0; values.len()];
     for (pos, i) in order_indices(values, order).into_iter().enumerate() {
         r[i] = pos as u64 + 1;
@@ -33,7 +34,7 @@ mod tests {
 
     #[test]
     fn nulls_rank_last_and_ties_keep_grid_order() {
-        let v = [Some(3.0), None, Some(1.0), Some(3.0), None, Some(2.0)];
+        let v = [3.0, f64::NAN, 1.0, 3.0, f64::NAN, 2.0];
         assert_eq!(ranks(&v, Order::Asc), [3, 5, 1, 4, 6, 2]);
         assert_eq!(ranks(&v, Order::Desc), [1, 5, 4, 2, 6, 3]);
         assert_eq!(order_indices(&v, Order::Asc), [2, 5, 0, 3, 1, 4]);

@@ -1,77 +1,28 @@
-//! Reading a results folder back (polars): what `rank` and the tests use.
+//! Reading a results folder back (polars, through the manifest): what `rank`,
+//! `merge` and the tests use.
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use polars::prelude::{
-    DataFrame, IdxSize, LazyFrame, PlRefPath, ScanArgsParquet, SortMultipleOptions, col,
-};
-use serde_json::Value;
-use study_spec::Order;
+use polars::prelude::{DataFrame, IdxSize, SortMultipleOptions, col};
+use study_spec::{Order, Study};
 
-use crate::output::{CONFIGS, SUMMARY};
+use crate::dataset::scan;
+use crate::manifest::{MANIFEST, Manifest};
 
-/// The parts of `summary.json` that readers need.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SummaryInfo {
-    /// Axis names, in order.
-    pub axes: Vec<String>,
-    /// Drum tags, in order.
-    pub drum_tags: Vec<String>,
-    /// The study's ranking metric (without a drum tag).
-    pub rank_by: String,
-    /// Its order.
-    pub order: Order,
-    /// Its `top`.
-    pub top: usize,
+/// The study a results folder was computed from (kept in its manifest).
+pub fn study(dir: &Path) -> Result<Study> {
+    let m = Manifest::read(dir)?;
+    let origin = dir.join(MANIFEST).display().to_string();
+    Ok(Study::from_toml(&m.study_toml, &origin)?)
 }
 
-/// Reads `summary.json` of a results folder.
-pub fn summary(dir: &Path) -> Result<SummaryInfo> {
-    let path = dir.join(SUMMARY);
-    let text = std::fs::read_to_string(&path).with_context(|| {
-        format!("reading {} (is {} a results folder?)", path.display(), dir.display())
-    })?;
-    let v: Value =
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
-    let strings = |key: &str, field: &str| -> Vec<String> {
-        v[key]
-            .as_array()
-            .into_iter()
-            .flatten()
-            .filter_map(|x| x[field].as_str().map(str::to_owned))
-            .collect()
-    };
-    let order = match v["rank"]["order"].as_str() {
-        Some("desc") => Order::Desc,
-        Some("asc") => Order::Asc,
-        other => bail!("{}: rank.order is {other:?}", path.display()),
-    };
-    Ok(SummaryInfo {
-        axes: strings("axes", "name"),
-        drum_tags: strings("drums", "tag"),
-        rank_by: v["rank"]["by"].as_str().unwrap_or("seat_combined_peak").to_owned(),
-        order,
-        top: v["rank"]["top"].as_u64().unwrap_or(10) as usize,
-    })
-}
-
-/// Reads `configs.parquet` of a results folder, whole.
+/// Every configuration of a complete results folder, in config_id order.
 pub fn configs(dir: &Path) -> Result<DataFrame> {
-    let path = dir.join(CONFIGS);
-    scan(&path)?.collect().with_context(|| format!("reading {}", path.display()))
+    scan(dir)?.collect().with_context(|| format!("reading the configurations of {}", dir.display()))
 }
 
-fn scan(path: &Path) -> Result<LazyFrame> {
-    if !path.exists() {
-        bail!("{} does not exist", path.display());
-    }
-    let p = PlRefPath::try_from_path(path)?;
-    LazyFrame::scan_parquet(p, ScanArgsParquet::default())
-        .with_context(|| format!("opening {}", path.display()))
-}
-
-/// The best `top` rows of `configs.parquet` by `column` (nulls last, ties in grid
+/// The best `top` rows of a results folder by `column` (nulls last, ties in grid
 /// order), with `config_id`, the `keep` columns and `column`.
 pub fn ranked(
     dir: &Path,
@@ -80,13 +31,12 @@ pub fn ranked(
     top: usize,
     keep: &[String],
 ) -> Result<DataFrame> {
-    let path = dir.join(CONFIGS);
-    let lf = scan(&path)?;
+    let lf = scan(dir)?;
     let schema =
-        lf.clone().collect_schema().with_context(|| format!("reading {}", path.display()))?;
+        lf.clone().collect_schema().with_context(|| format!("reading {}", dir.display()))?;
     if schema.get(column).is_none() {
         let names: Vec<&str> = schema.iter_names().map(|n| n.as_str()).collect();
-        bail!("{} has no column `{column}`; its columns are {}", path.display(), names.join(", "));
+        bail!("{} has no column `{column}`; its columns are {}", dir.display(), names.join(", "));
     }
     let mut select = vec![col("config_id")];
     select.extend(keep.iter().map(|k| col(k.as_str())));
@@ -99,5 +49,5 @@ pub fn ranked(
         .sort_by_exprs([col(column), col("config_id")], opts)
         .limit(top as IdxSize)
         .collect()
-        .with_context(|| format!("ranking {}", path.display()))
+        .with_context(|| format!("ranking {}", dir.display()))
 }

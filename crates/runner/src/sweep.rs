@@ -78,30 +78,27 @@ pub fn evaluate_params(
     }
 }
 
-/// Evaluates every configuration of `study` on `threads` threads (all cores when
-/// `None`), in grid order.
-pub fn sweep(
+/// Evaluates the configurations `range` of `study` on `pool`, in grid order whatever
+/// the thread count, reporting each as it is done.
+pub fn sweep_range(
     study: &Study,
     columns: &[MetricColumn],
-    threads: Option<usize>,
+    range: std::ops::Range<u64>,
+    pool: &rayon::ThreadPool,
     reporter: &dyn Reporter,
-) -> Result<Vec<Record>, rayon::ThreadPoolBuildError> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?;
-    let total = study.len();
-    reporter.start(total);
-    let records = pool.install(|| {
-        let total = usize::try_from(total).expect("a grid that fits in memory fits in usize");
-        (0..total)
+) -> Vec<Record> {
+    let (start, end) = (range.start, range.end);
+    let n = usize::try_from(end - start).expect("a chunk fits in memory");
+    pool.install(|| {
+        (0..n)
             .into_par_iter()
             .with_min_len(16)
-            .map(|id| {
-                let c = study.config(id as u64);
+            .map(|k| {
+                let c = study.config(start + k as u64);
                 let r = evaluate_params(study, columns, c.id, c.axis_values, c.params);
                 reporter.advance(1);
                 r
             })
             .collect()
-    });
-    reporter.finish();
-    Ok(records)
+    })
 }

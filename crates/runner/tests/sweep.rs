@@ -47,9 +47,10 @@ fn paper_study_metrics_equal_what_solver_core_computes() {
     let o = run_study("paper-alpha", &out, &[]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("best configuration") && stdout.contains("drum 28hz"), "{stdout}");
-    for f in ["configs.parquet", "curves.parquet", "summary.json"] {
+    for f in ["manifest.json", "curves.parquet", "summary.json"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
+    assert!(out.join("configs/part-000000000000.parquet").is_file());
 
     let study = Study::load(&study_path("paper-alpha")).unwrap();
     let df = configs(&out).unwrap();
@@ -114,7 +115,7 @@ fn thread_count_does_not_change_the_results() {
     let (a, b) = (configs(&one).unwrap(), configs(&two).unwrap());
     assert_eq!(a.height(), 297);
     // Every column, metric columns included, bit for bit (nulls in the same places).
-    assert!(a.equals_missing(&b), "configs.parquet differs between 1 and 2 threads");
+    assert!(a.equals_missing(&b), "configurations differ between 1 and 2 threads");
 }
 
 #[test]
@@ -165,12 +166,13 @@ fn a_bad_study_writes_nothing_and_existing_results_are_kept() {
 
     let out = dir.path().join("paper");
     run_study("paper-alpha", &out, &[]);
-    let before = std::fs::read(out.join("configs.parquet")).unwrap();
+    let part = out.join("configs/part-000000000000.parquet");
+    let before = std::fs::read(&part).unwrap();
     let study = study_path("paper-alpha");
     let again = cabsweep(&["run", study.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
     assert_eq!(again.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
-    assert_eq!(std::fs::read(out.join("configs.parquet")).unwrap(), before);
+    assert_eq!(std::fs::read(&part).unwrap(), before);
     run_study("paper-alpha", &out, &["--force"]);
 }
 

@@ -195,6 +195,11 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     Ok(if finished.ranked.failed > 0 { Outcome::FailedConfigs } else { Outcome::Success })
 }
 
+/// `v` in plain notation when it reads well so, else in scientific notation.
+fn compact(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e7).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
+}
+
 /// Prints what was computed, where it is, and the best configuration per drum point.
 pub fn report(study: &Study, dir: &Path, f: &Finished, wall: f64) {
     let r = &f.ranked;
@@ -220,7 +225,7 @@ pub fn report(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             .axes
             .iter()
             .zip(&b.axis_values)
-            .map(|(a, v)| format!("{} = {v}", a.name))
+            .map(|(a, &v)| format!("{} = {}", a.name, compact(v)))
             .collect();
         let value = b.values[j].map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
         println!(

@@ -110,10 +110,10 @@ pub fn search(
             peak = Some(Extremum { freq_hz: f, value });
         }
     }
-    if let Some(p) = peak {
-        if p.value > band_max.value {
-            band_max = p;
-        }
+    if let Some(p) = peak
+        && p.value > band_max.value
+    {
+        band_max = p;
     }
     PeakSearch { peak, band_max }
 }

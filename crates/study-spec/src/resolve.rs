@@ -156,10 +156,10 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         Some(t) if t >= 0 => t as usize,
         Some(t) => return Err(invalid("output.curves_top", t, "must be >= 0")),
     };
-    if let Some(dir) = &raw.output.dir {
-        if dir.trim().is_empty() {
-            return Err(invalid("output.dir", dir, "must not be empty"));
-        }
+    if let Some(dir) = &raw.output.dir
+        && dir.trim().is_empty()
+    {
+        return Err(invalid("output.dir", dir, "must not be empty"));
     }
 
     Ok(Study {

@@ -23,9 +23,10 @@ pub struct Cli {
 pub enum Command {
     /// Evaluate every configuration of a study and write its results folder.
     ///
-    /// Writes configs.parquet (one row per configuration, grid order), curves.parquet
-    /// (response curves of the baseline and the best configurations) and summary.json
-    /// into `--out`, the study's `[output] dir`, or results/<study name>. Exit codes:
+    /// Writes configs/ (Parquet parts, one row per configuration, grid order; each
+    /// chunk saved as it finishes), manifest.json, curves.parquet (response curves of
+    /// the baseline and the best configurations) and summary.json into `--out`, the
+    /// study's `[output] dir`, or results/<study name>. Exit codes:
     /// 0 success, 1 error, 2 invalid study or arguments, 3 completed with failed
     /// configurations (recorded in the `status` column), 130 interrupted (Ctrl-C or
     /// SIGTERM: every finished chunk is saved; `--resume` continues).

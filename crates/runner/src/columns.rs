@@ -1,4 +1,4 @@
-//! The metric columns of `configs.parquet`, derived from the study once.
+//! The metric columns of the configurations dataset, derived from the study once.
 
 use solver_core::Metric;
 use study_spec::Study;

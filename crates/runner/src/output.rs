@@ -1,4 +1,4 @@
-//! The results folder: `configs.parquet`, `curves.parquet`, `summary.json`.
+//! The results folder: its parts, `curves.parquet`, `summary.json`, `manifest.json`.
 //!
 //! [`ResultsWriter`] is the one way results reach the disk. Each file is
 //! written under a temporary name and renamed when complete, as soon as its
@@ -78,6 +78,16 @@ impl ResultsWriter {
         }
         let parts = dir.join(PARTS_DIR);
         std::fs::create_dir_all(&parts).with_context(|| format!("creating {}", parts.display()))?;
+        // Files a killed run was writing: never listed, never complete.
+        for d in [dir, parts.as_path()] {
+            for entry in std::fs::read_dir(d).with_context(|| format!("listing {}", d.display()))? {
+                let path = entry?.path();
+                if path.extension().is_some_and(|e| e == "partial") {
+                    std::fs::remove_file(&path)
+                        .with_context(|| format!("removing {}", path.display()))?;
+                }
+            }
+        }
         Ok(Self { dir: dir.to_owned() })
     }
 

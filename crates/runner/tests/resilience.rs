@@ -207,3 +207,16 @@ fn sigint_saves_what_is_done_and_says_how_to_resume() {
         runner::dataset::verify_part(&out, part).unwrap();
     }
 }
+
+#[test]
+fn an_io_error_names_the_path_and_leaves_no_part() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("io");
+    std::fs::create_dir_all(&out).unwrap();
+    // The parts folder cannot be created: a file stands in its way.
+    std::fs::write(out.join("configs"), b"not a folder").unwrap();
+    let o = cabsweep(&["run", &study("paper-alpha"), "--out", p(&out), "-q", "--resume"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&out.join("configs").display().to_string()), "{err}");
+}

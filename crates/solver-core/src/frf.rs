@@ -56,22 +56,78 @@ pub fn transfer(model: &Model, input: Input, omega: f64) -> [C64; NDOF] {
 
 /// H and dH/dw of `input` at `omega` rad/s: one LU, two right-hand sides
 /// (`A H = b` and `A H' = b' - A' H`, with `A' = -2 w M + j C`, `b' = j c_e g_e`).
+///
+/// The hot path of a sweep: factorises with [`Lu5`] on the stack, no allocation.
+/// [`transfer`] (faer) is the reference it is tested against.
 pub fn transfer_with_slope(model: &Model, input: Input, omega: f64) -> Transfer {
-    let a = model.dynamic_stiffness(omega);
     let iv = model.input(input);
-    let b = iv.at(omega);
-    let lu = Mat::from_fn(NDOF, NDOF, |i, j| a[i][j]).partial_piv_lu();
-    let x = lu.solve(Mat::from_fn(NDOF, 1, |i, _| b[i]));
-    let h: [C64; NDOF] = std::array::from_fn(|i| x[(i, 0)]);
-    let rhs = Mat::from_fn(NDOF, 1, |i, _| {
+    let lu = Lu5::factor(model.dynamic_stiffness(omega));
+    let h = lu.solve(iv.at(omega));
+    let rhs = std::array::from_fn(|i| {
         let mut r = C64::new(0.0, iv.c[i]) + 2.0 * omega * model.mass[i] * h[i];
         for j in 0..NDOF {
             r -= C64::new(0.0, model.damping[i][j]) * h[j];
         }
         r
     });
-    let dx = lu.solve(rhs);
-    Transfer { omega, h, dh: std::array::from_fn(|i| dx[(i, 0)]) }
+    Transfer { omega, h, dh: lu.solve(rhs) }
+}
+
+/// LU factorisation with partial (row) pivoting of a 5x5 complex matrix, on the stack.
+#[derive(Clone, Copy, Debug)]
+pub struct Lu5 {
+    /// L (unit diagonal, below) and U (on and above the diagonal), in place.
+    lu: [[C64; NDOF]; NDOF],
+    /// Reciprocals of U's diagonal.
+    inv_diag: [C64; NDOF],
+    /// Row `k` of the factorisation is row `perm[k]` of the matrix.
+    perm: [usize; NDOF],
+}
+
+impl Lu5 {
+    /// Factorises `a` (Gaussian elimination, the largest remaining pivot in each
+    /// column). A singular matrix gives infinite or NaN solutions, never a panic.
+    pub fn factor(mut a: [[C64; NDOF]; NDOF]) -> Self {
+        let mut perm = [0, 1, 2, 3, 4];
+        let mut inv_diag = [C64::new(0.0, 0.0); NDOF];
+        for k in 0..NDOF {
+            let p = (k..NDOF)
+                .max_by(|&x, &y| a[x][k].norm_sqr().total_cmp(&a[y][k].norm_sqr()))
+                .unwrap_or(k);
+            a.swap(k, p);
+            perm.swap(k, p);
+            let inv = a[k][k].inv();
+            inv_diag[k] = inv;
+            for i in k + 1..NDOF {
+                let l = a[i][k] * inv;
+                a[i][k] = l;
+                for j in k + 1..NDOF {
+                    let u = a[k][j];
+                    a[i][j] -= l * u;
+                }
+            }
+        }
+        Self { lu: a, inv_diag, perm }
+    }
+
+    /// Solves `A x = b`.
+    pub fn solve(&self, b: [C64; NDOF]) -> [C64; NDOF] {
+        let mut x: [C64; NDOF] = std::array::from_fn(|k| b[self.perm[k]]);
+        for i in 1..NDOF {
+            for j in 0..i {
+                let l = self.lu[i][j];
+                x[i] -= l * x[j];
+            }
+        }
+        for i in (0..NDOF).rev() {
+            for j in i + 1..NDOF {
+                let u = self.lu[i][j];
+                x[i] -= u * x[j];
+            }
+            x[i] *= self.inv_diag[i];
+        }
+        x
+    }
 }
 
 /// H of `input` at `omega` rad/s by the state-space route:
@@ -239,6 +295,42 @@ mod tests {
                 let d = (inv[(i, j)] - inv[(j, i)]).norm();
                 assert_close(d, 0.0, 1e-12 * inv[(i, j)].norm().max(1e-300), "reciprocity");
             }
+        }
+    }
+
+    #[test]
+    fn stack_lu_agrees_with_faer() {
+        // Tolerance: 1e-10 relative to the largest component: both are backward-stable
+        // pivoted eliminations, so they differ by ~eps x cond(A), and A(w) near a
+        // resonance has cond ~1e4..1e5.
+        let mut rng = Lcg::new(19);
+        for _ in 0..200 {
+            let model = Model::new(random_params(&mut rng)).unwrap();
+            let w = omega(rng.around(3.0, 30.0));
+            for input in [Input::Road, Input::Drum] {
+                let fast = transfer_with_slope(&model, input, w).h;
+                let reference = transfer(&model, input, w);
+                let scale = reference.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                for i in 0..NDOF {
+                    assert_close((fast[i] - reference[i]).norm(), 0.0, 1e-10 * scale, "Lu5");
+                }
+            }
+        }
+        // A general (non-symmetric) matrix that needs pivoting: row 0 has a zero pivot.
+        let z = C64::new(0.0, 0.0);
+        let mut a = [[z; 5]; 5];
+        for i in 0..5 {
+            for j in 0..5 {
+                a[i][j] = C64::new((i * 7 + j * 3) as f64 % 5.0 - 2.0, (i + 2 * j) as f64 % 3.0);
+            }
+            a[i][i] += C64::new(6.0, 0.0);
+        }
+        a[0][0] = z;
+        let x_true: [C64; 5] = std::array::from_fn(|i| C64::new(i as f64 + 1.0, -(i as f64)));
+        let b: [C64; 5] = std::array::from_fn(|i| (0..5).map(|j| a[i][j] * x_true[j]).sum());
+        let x = Lu5::factor(a).solve(b);
+        for i in 0..5 {
+            assert_close((x[i] - x_true[i]).norm(), 0.0, 1e-12, "pivoted solve");
         }
     }
 

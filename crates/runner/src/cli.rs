@@ -41,6 +41,11 @@ pub enum Command {
     Validate(ValidateArgs),
     /// Re-rank an existing results folder by any metric, without recomputing.
     Rank(RankArgs),
+    /// Measure the speed of the FRF kernel and of the sweep on this machine.
+    ///
+    /// Reports ns per frequency point of the FRF kernel (one thread) and
+    /// configurations per second for the full metric set on one thread and on all.
+    Bench(BenchArgs),
     /// Print the modes and resonant peaks of the reference roller at a few alphas.
     ///
     /// alpha is the paper's mass-stiffness distribution factor (MODEL.md section 7):
@@ -127,6 +132,17 @@ pub struct RankArgs {
     /// Order (default: the study's `[rank] order`).
     #[arg(long, value_enum)]
     pub order: Option<OrderArg>,
+}
+
+/// Arguments of `cabsweep bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The study whose grid is evaluated (nothing is written).
+    #[arg(default_value = "studies/design-grid.toml")]
+    pub study: PathBuf,
+    /// Evaluate only this many configurations, evenly strided across the grid.
+    #[arg(long)]
+    pub limit: Option<u64>,
 }
 
 /// Arguments of `cabsweep inspect`.

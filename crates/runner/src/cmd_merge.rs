@@ -19,15 +19,7 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     let started = Instant::now();
     let mut shards: Vec<(PathBuf, Manifest)> = Vec::new();
     for dir in &args.dirs {
-        let m = Manifest::read(dir)?;
-        if !m.complete {
-            bail!(
-                "{} is not finished ({} of {} configurations); finish it with --resume first",
-                dir.display(),
-                m.rows(),
-                m.shard.len()
-            );
-        }
+        let m = Manifest::read_complete(dir)?;
         shards.push((dir.clone(), m));
     }
     let Some((first_dir, first)) = shards.first().cloned() else {

@@ -55,15 +55,7 @@ pub fn verify_part(dir: &Path, part: &Part) -> std::result::Result<(), String> {
 
 /// A lazy scan of every part of a complete results folder, in config_id order.
 pub fn scan(dir: &Path) -> Result<LazyFrame> {
-    let m = Manifest::read(dir)?;
-    if !m.complete {
-        bail!(
-            "{} holds an unfinished sweep ({} of {} configurations); finish it with `cabsweep run STUDY --resume`",
-            dir.display(),
-            m.rows(),
-            m.shard.len()
-        );
-    }
+    let m = Manifest::read_complete(dir)?;
     let lfs: Vec<LazyFrame> = m
         .parts
         .iter()

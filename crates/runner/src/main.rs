@@ -5,6 +5,7 @@
 //! A thin layer: no physics here. Maps outcomes to exit codes.
 
 mod cli;
+mod cmd_bench;
 mod cmd_merge;
 mod cmd_rank;
 mod cmd_run;
@@ -41,6 +42,7 @@ fn main() -> ExitCode {
         cli::Command::Validate(args) => cmd_validate::run(&args),
         cli::Command::Rank(args) => cmd_rank::run(&args),
         cli::Command::Inspect(args) => inspect::run(&args),
+        cli::Command::Bench(args) => cmd_bench::run(&args),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,

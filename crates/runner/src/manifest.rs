@@ -93,6 +93,20 @@ impl Manifest {
         serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
     }
 
+    /// Reads the manifest of results folder `dir`, which must hold a finished sweep.
+    pub fn read_complete(dir: &Path) -> Result<Self> {
+        let m = Self::read(dir)?;
+        if !m.complete {
+            anyhow::bail!(
+                "{} holds an unfinished sweep ({} of {} configurations); finish it with `cabsweep run STUDY --resume`",
+                dir.display(),
+                m.rows(),
+                m.shard.len()
+            );
+        }
+        Ok(m)
+    }
+
     /// Rows listed in the manifest.
     pub fn rows(&self) -> u64 {
         self.parts.iter().map(|p| p.rows).sum()

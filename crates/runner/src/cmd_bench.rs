@@ -1,0 +1,62 @@
+//! `cabsweep bench`: how fast the sweep and its FRF kernel run on this machine.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use runner::columns::metric_columns;
+use runner::sweep::evaluate_params;
+use solver_core::frf::{omega, transfer, transfer_with_slope};
+use solver_core::{Input, Model};
+use study_spec::Study;
+
+use crate::Outcome;
+use crate::cli::BenchArgs;
+
+/// Runs `cabsweep bench`.
+pub fn run(args: &BenchArgs) -> Result<Outcome> {
+    let study = Study::load(&args.study)?;
+    let n = args.limit.unwrap_or(study.len()).min(study.len()).max(1);
+    // An even stride across the grid, so a sample of a large grid sees all of it.
+    let ids: Vec<u64> =
+        (0..n).map(|k| (u128::from(k) * u128::from(study.len()) / u128::from(n)) as u64).collect();
+    println!("study {}: {} of {} configurations, full metric set", study.name, n, study.len());
+
+    // The FRF kernel, one thread: H and dH/dw at one frequency (assembly, 5x5 LU, two solves).
+    let model = Model::new(study.base)?;
+    let points = 200_000u32;
+    let freqs: Vec<f64> =
+        (0..points).map(|k| 0.1 + 9.9 * f64::from(k) / f64::from(points)).collect();
+    let t = Instant::now();
+    for &f in &freqs {
+        black_box(transfer_with_slope(&model, Input::Road, omega(black_box(f))));
+    }
+    let fast = t.elapsed().as_secs_f64() / f64::from(points);
+    let t = Instant::now();
+    for &f in &freqs {
+        black_box(transfer(&model, Input::Road, omega(black_box(f))));
+    }
+    let reference = t.elapsed().as_secs_f64() / f64::from(points);
+    println!(
+        "FRF kernel, 1 thread: {:.0} ns per frequency point (H and dH/dw, stack LU); faer reference route (H only): {:.0} ns",
+        fast * 1e9,
+        reference * 1e9
+    );
+
+    let columns = metric_columns(&study);
+    let threads = std::thread::available_parallelism().map_or(1, usize::from);
+    for t in [1, threads] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build().context("thread pool")?;
+        let start = Instant::now();
+        pool.install(|| {
+            use rayon::prelude::*;
+            ids.par_iter().with_min_len(16).for_each(|&id| {
+                let c = study.config(id);
+                black_box(evaluate_params(&study, &columns, id, c.axis_values, c.params));
+            });
+        });
+        let s = start.elapsed().as_secs_f64();
+        println!("sweep, {t} thread(s): {:.0} configurations/s ({n} in {s:.2} s)", n as f64 / s);
+    }
+    Ok(Outcome::Success)
+}

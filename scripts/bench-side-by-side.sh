@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# cabsweep against the straightforward NumPy dense-grid approach, on the same
+# grid, in one run, one after the other on the same machine; prints the ratio
+# of configurations per second with all cores busy on both sides.
+#
+#   scripts/bench-side-by-side.sh [STUDY] [N]
+#
+# STUDY defaults to studies/design-grid.toml, N (configurations evaluated by
+# each side) to 4000. cabsweep computes the full metric set (modes, five
+# refined peaks, every drum point, ISO weighting); the baseline only the five
+# road peaks on a 2000-point grid.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+study=${1:-studies/design-grid.toml}
+n=${2:-4000}
+procs=$(nproc)
+
+python3 -c 'import numpy' 2>/dev/null || python3 -m pip install -q -r scripts/requirements.txt
+cargo build --release --quiet --bin cabsweep
+
+ours=$(target/release/cabsweep bench "$study" --limit "$n")
+echo "$ours"
+theirs=$(python3 scripts/numpy_baseline.py "$study" --procs "$procs" --limit "$n")
+echo "$theirs"
+
+a=$(sed -n "s/^sweep, $procs thread(s): \([0-9.]*\) configurations\/s.*/\1/p" <<<"$ours")
+b=$(sed -n 's/.*, \([0-9.]*\) configurations\/s$/\1/p' <<<"$theirs")
+python3 -c "print(f'ratio, all {int($procs)} cores each: cabsweep {float($a):.0f} / numpy {float($b):.1f} configurations/s = {float($a) / float($b):.1f}x')"

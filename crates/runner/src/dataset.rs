@@ -37,7 +37,8 @@ fn read_part(path: &Path, columns: Option<Vec<String>>) -> Result<DataFrame> {
 /// config_ids the manifest says. The reason it is not, otherwise.
 pub fn verify_part(dir: &Path, part: &Part) -> std::result::Result<(), String> {
     let path = part_path(dir, part);
-    let df = read_part(&path, Some(vec!["config_id".into()])).map_err(|e| format!("{e:#}"))?;
+    // Every column is decoded, so damage anywhere in the file is found here.
+    let df = read_part(&path, None).map_err(|e| format!("{e:#}"))?;
     let ids = df.column("config_id").and_then(|c| c.u64().cloned()).map_err(|e| e.to_string())?;
     let (first, last) = (ids.get(0), ids.get(ids.len().saturating_sub(1)));
     if ids.len() as u64 != part.rows || first != Some(part.first_id) || last != Some(part.last_id) {

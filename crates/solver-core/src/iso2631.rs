@@ -48,30 +48,33 @@ impl Quad {
 }
 
 impl Weighting {
-    /// The stages as (numerator, denominator, gain) ratios of quadratics in p.
-    fn stages(&self) -> Vec<(Quad, Quad, f64)> {
+    /// The stages as (numerator, denominator, gain) ratios of quadratics in p; the
+    /// upward step is the unit stage when the weighting has none. On the stack: this
+    /// is evaluated at every sample of a sweep.
+    fn stages(&self) -> [(Quad, Quad, f64); 4] {
         let w = |f: f64| 2.0 * PI * f;
         let (w1, w2) = (w(self.f1), w(self.f2));
         let (f3, f4, q4) = self.transition;
         let (w3, w4) = (w(f3), w(f4));
-        let mut s = vec![
+        let unit = (Quad([1.0, 0.0, 0.0]), Quad([1.0, 0.0, 0.0]), 1.0);
+        let step = self.step.map_or(unit, |(f5, q5, f6, q6)| {
+            let (w5, w6) = (w(f5), w(f6));
+            // Upward step: (1 + p/(Q5 w5) + (p/w5)^2) / (1 + p/(Q6 w6) + (p/w6)^2) (w5/w6)^2.
+            (
+                Quad([1.0, 1.0 / (q5 * w5), 1.0 / (w5 * w5)]),
+                Quad([1.0, 1.0 / (q6 * w6), 1.0 / (w6 * w6)]),
+                (w5 / w6).powi(2),
+            )
+        });
+        [
             // High-pass: 1 / (1 + sqrt2 w1/p + (w1/p)^2) = p^2 / (p^2 + sqrt2 w1 p + w1^2).
             (Quad([0.0, 0.0, 1.0]), Quad([w1 * w1, SQRT_2 * w1, 1.0]), 1.0),
             // Low-pass: 1 / (1 + sqrt2 p/w2 + (p/w2)^2).
             (Quad([1.0, 0.0, 0.0]), Quad([1.0, SQRT_2 / w2, 1.0 / (w2 * w2)]), 1.0),
             // Acceleration-velocity transition: (1 + p/w3) / (1 + p/(Q4 w4) + (p/w4)^2).
             (Quad([1.0, 1.0 / w3, 0.0]), Quad([1.0, 1.0 / (q4 * w4), 1.0 / (w4 * w4)]), 1.0),
-        ];
-        if let Some((f5, q5, f6, q6)) = self.step {
-            let (w5, w6) = (w(f5), w(f6));
-            // Upward step: (1 + p/(Q5 w5) + (p/w5)^2) / (1 + p/(Q6 w6) + (p/w6)^2) (w5/w6)^2.
-            s.push((
-                Quad([1.0, 1.0 / (q5 * w5), 1.0 / (w5 * w5)]),
-                Quad([1.0, 1.0 / (q6 * w6), 1.0 / (w6 * w6)]),
-                (w5 / w6).powi(2),
-            ));
-        }
-        s
+            step,
+        ]
     }
 
     /// The complex weighting W(j 2 pi f) and `d ln W / d f`.
@@ -92,6 +95,12 @@ impl Weighting {
     /// |W(f)|.
     pub fn magnitude(&self, f_hz: f64) -> f64 {
         self.response(f_hz).0.norm()
+    }
+
+    /// |W(f)| and `d ln |W| / d f` (1/Hz) from one evaluation.
+    pub fn magnitude_and_log_slope(&self, f_hz: f64) -> (f64, f64) {
+        let (w, dlog) = self.response(f_hz);
+        (w.norm(), dlog.re)
     }
 
     /// `d ln |W| / d f` (1/Hz): the real part of `d ln W / d f`.

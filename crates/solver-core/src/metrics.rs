@@ -162,8 +162,8 @@ fn road_sample(t: &Transfer, i: usize, q0: f64) -> Sample {
 fn weighted_sample(t: &Transfer, i: usize, q0: f64, w: &Weighting) -> Sample {
     let f = t.omega / (2.0 * std::f64::consts::PI);
     let (a, da) = (q0 * t.acc(i), q0 * t.acc_slope(i));
-    let mag = w.magnitude(f);
-    let dlog_dw = w.log_slope(f) / (2.0 * std::f64::consts::PI);
+    let (mag, dlog_df) = w.magnitude_and_log_slope(f);
+    let dlog_dw = dlog_df / (2.0 * std::f64::consts::PI);
     Sample { value: mag * a, slope: mag * (da + a * dlog_dw) }
 }
 

@@ -140,7 +140,7 @@ pub struct BenchArgs {
     /// The study whose grid is evaluated (nothing is written).
     #[arg(default_value = "studies/design-grid.toml")]
     pub study: PathBuf,
-    /// Evaluate only this many configurations, evenly strided across the grid.
+    /// Evaluate only the first N configurations of the grid.
     #[arg(long)]
     pub limit: Option<u64>,
 }

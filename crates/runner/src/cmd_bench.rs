@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use runner::columns::metric_columns;
-use runner::sweep::evaluate_params;
+use runner::sweep::{Silent, sweep_range};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
 use solver_core::{Input, Model};
 use study_spec::Study;
@@ -17,9 +17,6 @@ use crate::cli::BenchArgs;
 pub fn run(args: &BenchArgs) -> Result<Outcome> {
     let study = Study::load(&args.study)?;
     let n = args.limit.unwrap_or(study.len()).min(study.len()).max(1);
-    // An even stride across the grid, so a sample of a large grid sees all of it.
-    let ids: Vec<u64> =
-        (0..n).map(|k| (u128::from(k) * u128::from(study.len()) / u128::from(n)) as u64).collect();
     println!("study {}: {} of {} configurations, full metric set", study.name, n, study.len());
 
     // The FRF kernel, one thread: H and dH/dw at one frequency (assembly, 5x5 LU, two solves).
@@ -48,13 +45,7 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     for t in [1, threads] {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build().context("thread pool")?;
         let start = Instant::now();
-        pool.install(|| {
-            use rayon::prelude::*;
-            ids.par_iter().with_min_len(16).for_each(|&id| {
-                let c = study.config(id);
-                black_box(evaluate_params(&study, &columns, id, c.axis_values, c.params));
-            });
-        });
+        black_box(sweep_range(&study, &columns, 0..n, &pool, &Silent));
         let s = start.elapsed().as_secs_f64();
         println!("sweep, {t} thread(s): {:.0} configurations/s ({n} in {s:.2} s)", n as f64 / s);
     }

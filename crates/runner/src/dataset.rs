@@ -17,7 +17,7 @@ use study_spec::Study;
 use crate::columns::{MetricColumn, column_name, rank_column};
 use crate::manifest::{Manifest, PARTS_DIR, Part};
 use crate::output::ResultsWriter;
-use crate::ranking::{order_indices, ranks};
+use crate::ranking::{order_indices, ranks_from_order};
 use crate::sweep::Record;
 
 /// Where part `part` of results folder `dir` lives.
@@ -134,8 +134,7 @@ pub fn rank_into(
     for v in &values {
         let order = order_indices(v, study.rank.order);
         wanted.push(order.iter().copied().take(keep_best).collect());
-        drop(order);
-        rank_cols.push(ranks(v, study.rank.order));
+        rank_cols.push(ranks_from_order(&order));
     }
     drop(values);
     let mut best_rows: BTreeMap<usize, Record> = BTreeMap::new();

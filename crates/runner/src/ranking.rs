@@ -21,8 +21,14 @@ pub fn order_indices(values: &[f64], order: Order) -> Vec<usize> {
 
 /// The 1-based rank of each position of `values` (1 = best; NaN = missing, last).
 pub fn ranks(values: &[f64], order: Order) -> Vec<u64> {
-    let mut r = vec![0; values.len()];
-    for (pos, i) in order_indices(values, order).into_iter().enumerate() {
+    ranks_from_order(&order_indices(values, order))
+}
+
+/// The 1-based rank of each position, from the positions in rank order
+/// (as [`order_indices`] returns them).
+pub fn ranks_from_order(order: &[usize]) -> Vec<u64> {
+    let mut r = vec![0; order.len()];
+    for (pos, &i) in order.iter().enumerate() {
         r[i] = pos as u64 + 1;
     }
     r

@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use runner::dataset::{part_path, verify_part};
 use runner::finish::finish;
-use runner::manifest::{FORMAT, Manifest, Part, Shard};
+use runner::manifest::{Manifest, Part, Shard};
 use runner::output::{Existing, ResultsWriter};
 use study_spec::Study;
 
@@ -77,18 +77,12 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     }
     let writer =
         ResultsWriter::create(&out, if args.force { Existing::Replace } else { Existing::Refuse })?;
-    let manifest = Manifest {
-        format: FORMAT,
-        study: study.name.clone(),
-        study_hash: first.study_hash.clone(),
-        study_toml: first.study_toml.clone(),
-        cabsweep_version: env!("CARGO_PKG_VERSION").to_owned(),
-        grid_size: study.len(),
-        shard: Shard::of(0, 1, study.len()),
-        chunk_size: first.chunk_size,
-        parts: Vec::new(),
-        complete: false,
-    };
+    let manifest = Manifest::new(
+        &study,
+        first.study_toml.clone(),
+        Shard::of(0, 1, study.len()),
+        first.chunk_size,
+    );
     let wall = started.elapsed().as_secs_f64();
     let finished = finish(&study, &sources, &writer, manifest, wall, 1).context("merging")?;
     println!("merged {} shards", shards.len());

@@ -1,6 +1,7 @@
 //! `cabsweep rank`: re-rank an existing results folder with polars.
 
 use anyhow::{Result, bail};
+use runner::columns::column_name;
 use runner::reader::{ranked, study};
 use solver_core::Metric;
 use study_spec::Order;
@@ -27,16 +28,15 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
         None => s.rank.order,
     };
     let top = args.top.unwrap_or(s.rank.top);
-    let tags: Vec<&String> = match &args.drum {
-        Some(t) if s.drum_tags.contains(t) => vec![t],
-        Some(t) => bail!("no drum point `{t}`; the results have {}", s.drum_tags.join(", ")),
-        None => s.drum_tags.iter().collect(),
+    let drums: Vec<usize> = match &args.drum {
+        Some(t) => match s.drum_tags.iter().position(|x| x == t) {
+            Some(d) => vec![d],
+            None => bail!("no drum point `{t}`; the results have {}", s.drum_tags.join(", ")),
+        },
+        None if by.per_drum() => (0..s.drum_tags.len()).collect(),
+        None => vec![0],
     };
-    let columns: Vec<String> = if by.per_drum() {
-        tags.iter().map(|t| format!("{}_{t}", by.name())).collect()
-    } else {
-        vec![by.name()]
-    };
+    let columns: Vec<String> = drums.iter().map(|&d| column_name(&s, by, d)).collect();
     let axes: Vec<String> = s.axes.iter().map(|a| a.name.clone()).collect();
     let dir = if order == Order::Asc { "lowest" } else { "highest" };
     for column in columns {

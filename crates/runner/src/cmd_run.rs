@@ -10,7 +10,7 @@ use anyhow::{Context, Result, bail};
 use runner::columns::metric_columns;
 use runner::dataset::{part_path, verify_part};
 use runner::finish::{Finished, finish};
-use runner::manifest::{FORMAT, MANIFEST, Manifest, Part, Shard, part_file};
+use runner::manifest::{MANIFEST, Manifest, Part, Shard, part_file};
 use runner::output::{CURVES, Existing, ResultsWriter, SUMMARY, configs_frame};
 use runner::sweep::{Reporter, sweep_range};
 use study_spec::{Order, Study};
@@ -96,12 +96,10 @@ fn resumable(dir: &Path, study: &Study, shard: Shard) -> Result<Option<Manifest>
 
 /// Runs `cabsweep run`.
 pub fn run(args: &RunArgs) -> Result<Outcome> {
-    let study = Study::load(&args.study)?;
+    let (study, study_toml) = Study::load_with_text(&args.study)?;
     for w in &study.warnings {
         eprintln!("warning: {}: {w}", args.study.display());
     }
-    let study_toml = std::fs::read_to_string(&args.study)
-        .with_context(|| format!("reading {}", args.study.display()))?;
     let (shard, suffix) = shard_of(args.shard.as_deref(), study.len())?;
     let dir = results_dir(args, &study, suffix.as_deref());
     let earlier = if args.resume { resumable(&dir, &study, shard)? } else { None };
@@ -114,18 +112,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     };
     let writer = ResultsWriter::create(&dir, existing)?;
     let chunk = earlier.as_ref().map_or(args.chunk_size, |m| m.chunk_size).max(1);
-    let mut manifest = earlier.unwrap_or_else(|| Manifest {
-        format: FORMAT,
-        study: study.name.clone(),
-        study_hash: study.hash(),
-        study_toml,
-        cabsweep_version: env!("CARGO_PKG_VERSION").to_owned(),
-        grid_size: study.len(),
-        shard,
-        chunk_size: chunk,
-        parts: Vec::new(),
-        complete: false,
-    });
+    let mut manifest = earlier.unwrap_or_else(|| Manifest::new(&study, study_toml, shard, chunk));
     writer.manifest(&manifest)?;
 
     let stop = Arc::new(AtomicBool::new(false));

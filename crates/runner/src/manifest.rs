@@ -84,6 +84,28 @@ pub struct Manifest {
 }
 
 impl Manifest {
+    /// The manifest of a sweep of `shard` of `study` (parsed from `study_toml`) that has
+    /// no part yet.
+    pub fn new(
+        study: &study_spec::Study,
+        study_toml: String,
+        shard: Shard,
+        chunk_size: u64,
+    ) -> Self {
+        Self {
+            format: FORMAT,
+            study: study.name.clone(),
+            study_hash: study.hash(),
+            study_toml,
+            cabsweep_version: env!("CARGO_PKG_VERSION").to_owned(),
+            grid_size: study.len(),
+            shard,
+            chunk_size,
+            parts: Vec::new(),
+            complete: false,
+        }
+    }
+
     /// Reads the manifest of results folder `dir`.
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join(MANIFEST);

@@ -145,10 +145,15 @@ pub struct Config {
 impl Study {
     /// Reads and validates the study file at `path`.
     pub fn load(path: &Path) -> Result<Self, StudyError> {
+        Self::load_with_text(path).map(|(study, _)| study)
+    }
+
+    /// Like [`Study::load`], also returning the file's text (kept with results).
+    pub fn load_with_text(path: &Path) -> Result<(Self, String), StudyError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| StudyError { file: file.clone(), kind: e.into() })?;
-        Self::from_toml(&text, &file)
+        Ok((Self::from_toml(&text, &file)?, text))
     }
 
     /// Parses and validates study text; `file` names it in errors.

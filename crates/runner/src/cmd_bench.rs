@@ -6,6 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use runner::columns::metric_columns;
 use runner::sweep::{Silent, sweep_range};
+use solver_core::batch::{LANES, transfer_batch};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
 use solver_core::{Input, Model};
 use study_spec::Study;
@@ -29,6 +30,16 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
         black_box(transfer_with_slope(&model, Input::Road, omega(black_box(f))));
     }
     let fast = t.elapsed().as_secs_f64() / f64::from(points);
+    let omegas: Vec<[f64; LANES]> = freqs
+        .chunks_exact(LANES)
+        .map(|c| std::array::from_fn(|l| omega(c[l])))
+        .collect();
+    let t = Instant::now();
+    for w in &omegas {
+        black_box(transfer_batch(&model, Input::Road, black_box(w)));
+    }
+    let batched = t.elapsed().as_secs_f64() / (omegas.len() * LANES) as f64;
+    println!("FRF kernel, batched {LANES} lanes: {:.1} ns per frequency point", batched * 1e9);
     let t = Instant::now();
     for &f in &freqs {
         black_box(transfer(&model, Input::Road, omega(black_box(f))));

@@ -16,6 +16,7 @@
 //! Invariants: no IO, no printing, no global state; depends on faer, num-complex
 //! and thiserror only (no serde, rayon, polars or indicatif).
 
+pub mod batch;
 pub mod frf;
 pub mod iso2631;
 pub mod metrics;

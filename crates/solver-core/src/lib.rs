@@ -17,6 +17,7 @@
 //! and thiserror only (no serde, rayon, polars or indicatif).
 
 pub mod batch;
+pub mod eigen;
 pub mod frf;
 pub mod iso2631;
 pub mod metrics;

@@ -2,6 +2,10 @@
 
 use crate::model::{Dof, Model, NDOF};
 use faer::Mat;
+use num_complex::Complex64 as C64;
+
+use crate::eigen::eigenvalues;
+use crate::frf::Lu5;
 
 /// One mode of the damped system.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,35 +36,92 @@ pub struct ModeError;
 
 /// The modes of `model`, ascending in natural frequency: one per underdamped
 /// conjugate pair, one per real eigenvalue (flagged overdamped, never dropped).
+///
+/// The reference route: faer's general eigensolver on the 10x10 state matrix,
+/// eigenvectors included. [`modes_fast`] is the sweep's route.
 pub fn modes(model: &Model) -> Result<Vec<Mode>, ModeError> {
     let s = model.state_matrix();
     let n = 2 * NDOF;
     let eig = Mat::from_fn(n, n, |i, j| s[i][j]).eigen().map_err(|_| ModeError)?;
     let (u, lambda) = (eig.U(), eig.S().column_vector());
-    let mut out = Vec::with_capacity(NDOF);
+    let mut out = Vec::with_capacity(n);
     for k in 0..n {
-        let l = lambda[k];
-        let mag = l.norm();
-        let overdamped = l.im.abs() <= 1e-12 * mag;
-        if !overdamped && l.im < 0.0 {
-            continue; // the conjugate of a pair already taken
+        if let Some(mode) = mode_of(model, lambda[k], |i| u[(i, k)]) {
+            out.push(mode);
         }
-        let energy: [f64; NDOF] = std::array::from_fn(|i| model.mass[i] * u[(i, k)].norm_sqr());
-        let total: f64 = energy.iter().sum();
-        let (imax, emax) =
-            energy.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |best, (i, e)| {
-                if e > best.1 { (i, e) } else { best }
-            });
-        out.push(Mode {
-            natural_hz: mag / (2.0 * std::f64::consts::PI),
-            zeta: if overdamped { 1.0 } else { -l.re / mag },
-            overdamped,
-            dominant: Dof::ALL[imax],
-            dominant_share: emax / total,
-        });
     }
     out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
     Ok(out)
+}
+
+/// The modes of `model` as [`modes`] defines them, computed on the stack: the
+/// eigenvalues by Francis QR ([`crate::eigen`]), each mode's shape as the null vector
+/// of `A(lambda) = K + lambda C + lambda^2 M` (one step of inverse iteration with a
+/// 5x5 LU). Falls back to [`modes`] if the QR iteration does not converge or a
+/// shape is not finite.
+pub fn modes_fast(model: &Model) -> Result<Vec<Mode>, ModeError> {
+    let Ok(lambda) = eigenvalues(&model.state_matrix()) else {
+        return modes(model);
+    };
+    let mut out = Vec::with_capacity(2 * NDOF);
+    for (re, im) in lambda {
+        let l = C64::new(re, im);
+        if is_conjugate_duplicate(l) {
+            continue;
+        }
+        let Some(shape) = null_vector(model, l) else {
+            return modes(model);
+        };
+        out.extend(mode_of(model, l, |i| shape[i]));
+    }
+    out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
+    Ok(out)
+}
+
+/// Whether `l` is the lower member of a complex conjugate pair (the upper one is taken).
+fn is_conjugate_duplicate(l: C64) -> bool {
+    !is_real(l) && l.im < 0.0
+}
+
+/// Whether `l` counts as a real (overdamped) eigenvalue.
+fn is_real(l: C64) -> bool {
+    l.im.abs() <= 1e-12 * l.norm()
+}
+
+/// A vector spanning the null space of `A(lambda)`, by inverse iteration: `A` is
+/// singular to round-off at an eigenvalue, so `A^-1 b` is dominated by it.
+fn null_vector(model: &Model, l: C64) -> Option<[C64; NDOF]> {
+    let a = std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            let m = if i == j { model.mass[i] } else { 0.0 };
+            model.stiffness[i][j] + l * model.damping[i][j] + l * l * m
+        })
+    });
+    let x = Lu5::factor(a).solve([C64::new(1.0, 0.0); NDOF]);
+    x.iter().all(|z| z.re.is_finite() && z.im.is_finite()).then_some(x)
+}
+
+/// The mode of eigenvalue `l` with displacement shape `shape(i)`; `None` for the
+/// lower member of a conjugate pair.
+fn mode_of(model: &Model, l: C64, shape: impl Fn(usize) -> C64) -> Option<Mode> {
+    if is_conjugate_duplicate(l) {
+        return None;
+    }
+    let mag = l.norm();
+    let overdamped = is_real(l);
+    let energy: [f64; NDOF] = std::array::from_fn(|i| model.mass[i] * shape(i).norm_sqr());
+    let total: f64 = energy.iter().sum();
+    let (imax, emax) =
+        energy.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |best, (i, e)| {
+            if e > best.1 { (i, e) } else { best }
+        });
+    Some(Mode {
+        natural_hz: mag / (2.0 * std::f64::consts::PI),
+        zeta: if overdamped { 1.0 } else { -l.re / mag },
+        overdamped,
+        dominant: Dof::ALL[imax],
+        dominant_share: emax / total,
+    })
 }
 
 #[cfg(test)]
@@ -178,5 +239,57 @@ mod tests {
             }
         }
         std::array::from_fn(|i| a[i][i])
+    }
+}
+
+#[cfg(test)]
+mod fast_tests {
+    use super::*;
+    use crate::params::Params;
+    use crate::testing::{Lcg, assert_close, assert_rel, random_params};
+
+    /// Compares the two routes mode by mode.
+    #[track_caller]
+    fn same_modes(model: &Model, tol: f64) {
+        let (a, b) = (modes(model).unwrap(), modes_fast(model).unwrap());
+        assert_eq!(a.len(), b.len(), "{a:?} vs {b:?}");
+        for (x, y) in a.iter().zip(&b) {
+            assert_rel(y.natural_hz, x.natural_hz, tol, "f_n");
+            assert_close(y.zeta, x.zeta, tol * x.zeta.abs().max(1e-3), "zeta");
+            assert_eq!(x.overdamped, y.overdamped);
+            assert_eq!(x.dominant, y.dominant, "{x:?} vs {y:?}");
+            assert_close(y.dominant_share, x.dominant_share, 1e-7, "share");
+        }
+    }
+
+    #[test]
+    fn fast_modes_agree_with_faer_on_random_rollers() {
+        // Both are backward stable; well-separated eigenvalues agree to ~1e-13.
+        // Tolerance 1e-9 relative (f_n, zeta), 1e-7 absolute in the energy share.
+        let mut rng = Lcg::new(51);
+        for _ in 0..300 {
+            same_modes(&Model::new(random_params(&mut rng)).unwrap(), 1e-9);
+        }
+        same_modes(&Model::new(Params::REFERENCE).unwrap(), 1e-9);
+    }
+
+    #[test]
+    fn fast_modes_handle_overdamped_and_undamped_rollers() {
+        let mut p = Params::REFERENCE;
+        p.c_s = 50.0 * (p.k_s * p.m_s).sqrt();
+        same_modes(&Model::new(p).unwrap(), 1e-9);
+        let mut p = Params::REFERENCE;
+        for param in [
+            crate::Param::CS,
+            crate::Param::CC1,
+            crate::Param::CC2,
+            crate::Param::CD,
+            crate::Param::CT,
+        ] {
+            p.set(param, 0.0);
+        }
+        let m = modes_fast(&Model::new(p).unwrap()).unwrap();
+        assert_eq!(m.len(), 5);
+        assert!(m.iter().all(|m| m.zeta.abs() < 1e-9 && !m.overdamped));
     }
 }

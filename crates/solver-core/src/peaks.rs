@@ -87,27 +87,48 @@ pub fn search(
     samples: &[Sample],
     mut curve: impl FnMut(f64) -> Sample,
 ) -> PeakSearch {
+    let refined = brackets(grid, samples).map(|k| {
+        let mut r = Refinement::new(grid[k], samples[k], grid[k + 1], samples[k + 1]);
+        while let Some(f) = r.next_point() {
+            r.feed(curve(f));
+        }
+        r.result()
+    });
+    // Collected first: `refined` borrows `curve`, the summary does not.
+    let refined: Vec<Extremum> = refined.collect();
+    summarise(grid, samples, refined)
+}
+
+/// The indices `k` of the brackets `[grid[k], grid[k+1]]` of interior local maxima:
+/// the slope goes from > 0 to <= 0 (one that ends exactly on the upper edge with a
+/// zero slope is not interior).
+pub fn brackets<'a>(grid: &'a [f64], samples: &'a [Sample]) -> impl Iterator<Item = usize> + 'a {
     assert!(grid.len() >= 2 && grid.len() == samples.len(), "grid and samples must match");
-    let (n, last) = (grid.len(), grid.len() - 1);
+    let last = grid.len() - 1;
+    (0..last).filter(move |&k| {
+        let (a, b) = (samples[k].slope, samples[k + 1].slope);
+        a > 0.0 && b <= 0.0 && !(k + 1 == last && b >= 0.0)
+    })
+}
+
+/// The search's result from the samples and the refined maxima of its brackets:
+/// the highest maximum is the peak; the band maximum is the highest of it and the
+/// samples.
+pub fn summarise(
+    grid: &[f64],
+    samples: &[Sample],
+    refined: impl IntoIterator<Item = Extremum>,
+) -> PeakSearch {
     let mut band_max = Extremum { freq_hz: grid[0], value: samples[0].value };
-    for k in 1..n {
+    for k in 1..grid.len() {
         if samples[k].value > band_max.value {
             band_max = Extremum { freq_hz: grid[k], value: samples[k].value };
         }
     }
     let mut peak: Option<Extremum> = None;
-    for k in 0..last {
-        let (a, b) = (samples[k].slope, samples[k + 1].slope);
-        // A maximum lies where the slope goes from > 0 to <= 0; one ending exactly on the
-        // upper edge is not interior.
-        if !(a > 0.0 && b <= 0.0) || (k + 1 == last && b >= 0.0) {
-            continue;
-        }
-        let f =
-            if b == 0.0 { grid[k + 1] } else { brent_root(&mut curve, grid[k], grid[k + 1], a, b) };
-        let value = curve(f).value;
-        if peak.is_none_or(|p| value > p.value) {
-            peak = Some(Extremum { freq_hz: f, value });
+    for e in refined {
+        if peak.is_none_or(|p| e.value > p.value) {
+            peak = Some(e);
         }
     }
     if let Some(p) = peak
@@ -118,51 +139,83 @@ pub fn search(
     PeakSearch { peak, band_max }
 }
 
-/// Brent's method (Brent 1973, `zero`) for a root of the slope in `[a, b]`,
-/// `slope(a) = fa > 0 >= slope(b) = fb`, to a tolerance of a few ulps.
-fn brent_root(
-    curve: &mut impl FnMut(f64) -> Sample,
-    mut a: f64,
-    mut b: f64,
-    mut fa: f64,
-    mut fb: f64,
-) -> f64 {
-    let mut c = a;
-    let mut fc = fa;
-    let mut d = b - a;
-    let mut e = d;
-    for _ in 0..200 {
-        if fb.signum() == fc.signum() && fb != 0.0 {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
+/// Brent's method (Brent 1973, `zero`) for a root of the slope in a bracket, to a
+/// tolerance of a few ulps, as a resumable computation: [`Refinement::next_point`]
+/// says where the curve is needed, [`Refinement::feed`] gives it. A sweep advances
+/// many refinements in step and evaluates their points together.
+#[derive(Clone, Copy, Debug)]
+pub struct Refinement {
+    a: f64,
+    b: f64,
+    c: f64,
+    /// Slopes at a, b, c.
+    fa: f64,
+    fb: f64,
+    fc: f64,
+    /// Curve values at a, b, c.
+    va: f64,
+    vb: f64,
+    vc: f64,
+    d: f64,
+    e: f64,
+    iterations: u32,
+    done: bool,
+}
+
+impl Refinement {
+    /// Starts on the bracket `[a, b]` with `sa.slope > 0 >= sb.slope`.
+    pub fn new(a: f64, sa: Sample, b: f64, sb: Sample) -> Self {
+        Self {
+            a,
+            b,
+            c: a,
+            fa: sa.slope,
+            fb: sb.slope,
+            fc: sa.slope,
+            va: sa.value,
+            vb: sb.value,
+            vc: sa.value,
+            d: b - a,
+            e: b - a,
+            iterations: 0,
+            done: sb.slope == 0.0,
+        }
+    }
+
+    /// The next frequency at which the curve is needed, or `None` once converged.
+    pub fn next_point(&mut self) -> Option<f64> {
+        if self.done {
+            return None;
+        }
+        let Self { a, b, c, fa, fb, fc, va, vb, vc, d, e, .. } = self;
+        if fb.signum() == fc.signum() && *fb != 0.0 {
+            (*c, *fc, *vc) = (*a, *fa, *va);
+            *d = *b - *a;
+            *e = *d;
         }
         if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
+            (*a, *fa, *va) = (*b, *fb, *vb);
+            (*b, *fb, *vb) = (*c, *fc, *vc);
+            (*c, *fc, *vc) = (*a, *fa, *va);
         }
         let tol = 2.0 * f64::EPSILON * b.abs();
-        let m = 0.5 * (c - b);
-        if m.abs() <= tol || fb == 0.0 {
-            return b;
+        let m = 0.5 * (*c - *b);
+        if m.abs() <= tol || *fb == 0.0 || self.iterations >= 200 {
+            self.done = true;
+            return None;
         }
         if e.abs() >= tol && fa.abs() > fb.abs() {
             // Inverse quadratic interpolation, or the secant step when a is c (the
             // bracket was just reset: an identity of copies, hence the bitwise test).
-            let s = fb / fa;
+            let s = *fb / *fa;
             let (mut p, mut q);
             if a.to_bits() == c.to_bits() {
                 p = 2.0 * m * s;
                 q = 1.0 - s;
             } else {
-                let qa = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0));
+                let qa = *fa / *fc;
+                let r = *fb / *fc;
+                p = s * (2.0 * m * qa * (qa - r) - (*b - *a) * (r - 1.0));
                 q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
             }
             if p > 0.0 {
@@ -170,23 +223,33 @@ fn brent_root(
             } else {
                 p = -p;
             }
-            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
-                e = d;
-                d = p / q;
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((*e * q).abs()) {
+                *e = *d;
+                *d = p / q;
             } else {
-                d = m;
-                e = m;
+                *d = m;
+                *e = m;
             }
         } else {
-            d = m;
-            e = m;
+            *d = m;
+            *e = m;
         }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol { d } else { tol.copysign(m) };
-        fb = curve(b).slope;
+        (*a, *fa, *va) = (*b, *fb, *vb);
+        *b += if d.abs() > tol { *d } else { tol.copysign(m) };
+        self.iterations += 1;
+        Some(*b)
     }
-    b
+
+    /// The curve at the point [`Refinement::next_point`] last returned.
+    pub fn feed(&mut self, s: Sample) {
+        self.fb = s.slope;
+        self.vb = s.value;
+    }
+
+    /// The refined maximum (the best point so far, if not yet converged).
+    pub fn result(&self) -> Extremum {
+        Extremum { freq_hz: self.b, value: self.vb }
+    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,312 @@
+//! Eigenvalues of the 10x10 real state matrix on the stack, for the sweep: balancing,
+//! reduction to upper Hessenberg form by stabilised elementary similarity
+//! transformations, and the Francis double-shift QR iteration (EISPACK `balanc`,
+//! `elmhes`, `hqr`; Press et al., Numerical Recipes, 2nd ed., section 11.5-11.6).
+//!
+//! Eigenvalues only: a mode's shape comes from the null vector of the 5x5
+//! `A(lambda)` ([`crate::modes::modes_fast`]). faer's general eigensolver
+//! ([`crate::modes::modes`]) is the reference this is tested against.
+
+/// Matrix order.
+const N: usize = 10;
+
+/// The matrix with 1-based indices (row and column 0 unused), as in the
+/// published algorithms, so that the translation can be checked line by line.
+type Mat1 = [[f64; N + 1]; N + 1];
+
+/// Too many QR iterations for one eigenvalue.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NoConvergence;
+
+/// The 10 eigenvalues `(re, im)` of `s`, complex ones in conjugate pairs, in no order.
+pub fn eigenvalues(s: &[[f64; N]; N]) -> Result<[(f64, f64); N], NoConvergence> {
+    let mut a: Mat1 = [[0.0; N + 1]; N + 1];
+    for i in 0..N {
+        a[i + 1][1..].copy_from_slice(&s[i]);
+    }
+    balance(&mut a);
+    hessenberg(&mut a);
+    for i in 3..=N {
+        for j in 1..i - 1 {
+            a[i][j] = 0.0;
+        }
+    }
+    hqr(&mut a)
+}
+
+/// Scales rows and columns by powers of 2 so that their norms are comparable
+/// (`balanc`); the eigenvalues are unchanged, their accuracy improves.
+fn balance(a: &mut Mat1) {
+    const RADIX: f64 = 2.0;
+    let sqrdx = RADIX * RADIX;
+    let mut done = false;
+    while !done {
+        done = true;
+        for i in 1..=N {
+            let (mut r, mut c) = (0.0, 0.0);
+            for j in (1..=N).filter(|&j| j != i) {
+                c += a[j][i].abs();
+                r += a[i][j].abs();
+            }
+            if c > 0.0 && r > 0.0 {
+                let mut g = r / RADIX;
+                let mut f = 1.0;
+                let s = c + r;
+                while c < g {
+                    f *= RADIX;
+                    c *= sqrdx;
+                }
+                g = r * RADIX;
+                while c > g {
+                    f /= RADIX;
+                    c /= sqrdx;
+                }
+                if (c + r) / f < 0.95 * s {
+                    done = false;
+                    let g = 1.0 / f;
+                    for j in 1..=N {
+                        a[i][j] *= g;
+                    }
+                    for j in 1..=N {
+                        a[j][i] *= f;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Reduces to upper Hessenberg form by Gaussian elimination with pivoting (`elmhes`).
+fn hessenberg(a: &mut Mat1) {
+    for m in 2..N {
+        let mut x = 0.0f64;
+        let mut i = m;
+        for j in m..=N {
+            if a[j][m - 1].abs() > x.abs() {
+                x = a[j][m - 1];
+                i = j;
+            }
+        }
+        if i != m {
+            for j in m - 1..=N {
+                let t = a[i][j];
+                a[i][j] = a[m][j];
+                a[m][j] = t;
+            }
+            for j in 1..=N {
+                let t = a[j][i];
+                a[j][i] = a[j][m];
+                a[j][m] = t;
+            }
+        }
+        if x != 0.0 {
+            for i in m + 1..=N {
+                let mut y = a[i][m - 1];
+                if y != 0.0 {
+                    y /= x;
+                    a[i][m - 1] = y;
+                    for j in m..=N {
+                        a[i][j] -= y * a[m][j];
+                    }
+                    for j in 1..=N {
+                        a[j][m] += y * a[j][i];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Francis double-shift QR on an upper Hessenberg matrix (`hqr`). Negligibility
+/// tests use `|x| <= eps s` in place of the original's `|x| + s == s`.
+fn hqr(a: &mut Mat1) -> Result<[(f64, f64); N], NoConvergence> {
+    let eps = f64::EPSILON;
+    let mut wr = [0.0; N + 1];
+    let mut wi = [0.0; N + 1];
+    let mut anorm = 0.0;
+    for i in 1..=N {
+        for j in i.saturating_sub(1).max(1)..=N {
+            anorm += a[i][j].abs();
+        }
+    }
+    let mut nn = N;
+    let mut t = 0.0;
+    let (mut p, mut q, mut r): (f64, f64, f64);
+    while nn >= 1 {
+        let mut its = 0;
+        loop {
+            // Look for a single small subdiagonal element.
+            let mut l = nn;
+            while l >= 2 {
+                let mut s = a[l - 1][l - 1].abs() + a[l][l].abs();
+                if s == 0.0 {
+                    s = anorm;
+                }
+                if a[l][l - 1].abs() <= eps * s {
+                    a[l][l - 1] = 0.0;
+                    break;
+                }
+                l -= 1;
+            }
+            let mut x = a[nn][nn];
+            if l == nn {
+                // One root found.
+                wr[nn] = x + t;
+                wi[nn] = 0.0;
+                nn -= 1;
+                break;
+            }
+            let mut y = a[nn - 1][nn - 1];
+            let mut w = a[nn][nn - 1] * a[nn - 1][nn];
+            if l == nn - 1 {
+                // Two roots found.
+                p = 0.5 * (y - x);
+                q = p * p + w;
+                let mut z = q.abs().sqrt();
+                x += t;
+                if q >= 0.0 {
+                    z = p + z.copysign(p);
+                    wr[nn - 1] = x + z;
+                    wr[nn] = x + z;
+                    if z != 0.0 {
+                        wr[nn] = x - w / z;
+                    }
+                    wi[nn - 1] = 0.0;
+                    wi[nn] = 0.0;
+                } else {
+                    wr[nn - 1] = x + p;
+                    wr[nn] = x + p;
+                    wi[nn - 1] = -z;
+                    wi[nn] = z;
+                }
+                nn -= 2;
+                break;
+            }
+            if its == 60 {
+                return Err(NoConvergence);
+            }
+            if its == 10 || its == 20 || its == 40 {
+                // Exceptional shift.
+                t += x;
+                for i in 1..=nn {
+                    a[i][i] -= x;
+                }
+                let s = a[nn][nn - 1].abs() + a[nn - 1][nn - 2].abs();
+                x = 0.75 * s;
+                y = x;
+                w = -0.4375 * s * s;
+            }
+            its += 1;
+            // Form the shift and look for two consecutive small subdiagonal elements.
+            let mut m = nn - 2;
+            loop {
+                let z = a[m][m];
+                r = x - z;
+                let s = y - z;
+                p = (r * s - w) / a[m + 1][m] + a[m][m + 1];
+                q = a[m + 1][m + 1] - z - r - s;
+                r = a[m + 2][m + 1];
+                let s = p.abs() + q.abs() + r.abs();
+                p /= s;
+                q /= s;
+                r /= s;
+                if m == l {
+                    break;
+                }
+                let u = a[m][m - 1].abs() * (q.abs() + r.abs());
+                let v = p.abs() * (a[m - 1][m - 1].abs() + z.abs() + a[m + 1][m + 1].abs());
+                if u <= eps * v {
+                    break;
+                }
+                m -= 1;
+            }
+            for i in m + 2..=nn {
+                a[i][i - 2] = 0.0;
+                if i != m + 2 {
+                    a[i][i - 3] = 0.0;
+                }
+            }
+            // Double QR step on rows l..nn and columns m..nn.
+            let mut k = m;
+            while k < nn {
+                if k != m {
+                    p = a[k][k - 1];
+                    q = a[k + 1][k - 1];
+                    r = if k != nn - 1 { a[k + 2][k - 1] } else { 0.0 };
+                    x = p.abs() + q.abs() + r.abs();
+                    if x != 0.0 {
+                        p /= x;
+                        q /= x;
+                        r /= x;
+                    }
+                }
+                let s = (p * p + q * q + r * r).sqrt().copysign(p);
+                if s != 0.0 {
+                    if k == m {
+                        if l != m {
+                            a[k][k - 1] = -a[k][k - 1];
+                        }
+                    } else {
+                        a[k][k - 1] = -s * x;
+                    }
+                    p += s;
+                    x = p / s;
+                    y = q / s;
+                    let z = r / s;
+                    q /= p;
+                    r /= p;
+                    for j in k..=nn {
+                        p = a[k][j] + q * a[k + 1][j];
+                        if k != nn - 1 {
+                            p += r * a[k + 2][j];
+                            a[k + 2][j] -= p * z;
+                        }
+                        a[k + 1][j] -= p * y;
+                        a[k][j] -= p * x;
+                    }
+                    let mmin = if nn < k + 3 { nn } else { k + 3 };
+                    for i in l..=mmin {
+                        p = x * a[i][k] + y * a[i][k + 1];
+                        if k != nn - 1 {
+                            p += z * a[i][k + 2];
+                            a[i][k + 2] -= p * r;
+                        }
+                        a[i][k + 1] -= p * q;
+                        a[i][k] -= p;
+                    }
+                }
+                k += 1;
+            }
+            if l >= nn - 1 {
+                break;
+            }
+        }
+    }
+    Ok(std::array::from_fn(|i| (wr[i + 1], wi[i + 1])))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Model;
+    use crate::testing::{Lcg, random_params};
+
+    #[test]
+    fn converges_on_random_rollers_and_keeps_trace_and_pairs() {
+        // Independent checks: the sum of the eigenvalues is the trace of the state
+        // matrix (1e-10 relative to the largest |lambda|), and complex ones come in
+        // exact conjugate pairs, as the real QR iteration produces them.
+        let mut rng = Lcg::new(61);
+        for _ in 0..200 {
+            let s = Model::new(random_params(&mut rng)).unwrap().state_matrix();
+            let l = eigenvalues(&s).expect("converges");
+            let trace: f64 = (0..N).map(|i| s[i][i]).sum();
+            let sum: f64 = l.iter().map(|z| z.0).sum();
+            let scale = l.iter().map(|z| z.0.hypot(z.1)).fold(0.0, f64::max);
+            assert!((sum - trace).abs() <= 1e-10 * scale, "{sum} vs {trace}");
+            let imag: f64 = l.iter().map(|z| z.1).sum();
+            assert!(imag.abs() <= 1e-12 * scale);
+            assert!(scale.is_finite());
+        }
+    }
+}

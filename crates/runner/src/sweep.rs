@@ -3,7 +3,8 @@
 
 use rayon::prelude::*;
 use solver_core::modes::Mode;
-use solver_core::{Model, Params, SearchOptions, evaluate};
+use solver_core::fast::{Scratch, evaluate};
+use solver_core::{Model, Params};
 use study_spec::Study;
 
 use crate::columns::{MODE_COLUMNS, MetricColumn};
@@ -47,16 +48,18 @@ impl Record {
     }
 }
 
-/// Evaluates one parameter set into a record.
+/// Evaluates one parameter set into a record, by solver-core's fast route, with a
+/// thread's reusable `scratch`.
 pub fn evaluate_params(
     study: &Study,
     columns: &[MetricColumn],
     id: u64,
     axis_values: Vec<f64>,
     params: Params,
+    scratch: &mut Scratch,
 ) -> Record {
     let outcome = Model::new(params).map_err(|e| e.to_string()).and_then(|m| {
-        evaluate(&m, &study.excitation, SearchOptions::default()).map_err(|e| e.to_string())
+        evaluate(&m, &study.excitation, scratch).map_err(|e| e.to_string())
     });
     match outcome {
         Ok(metrics) => Record {
@@ -93,9 +96,9 @@ pub fn sweep_range(
         (0..n)
             .into_par_iter()
             .with_min_len(16)
-            .map(|k| {
+            .map_init(Scratch::default, |scratch, k| {
                 let c = study.config(start + k as u64);
-                let r = evaluate_params(study, columns, c.id, c.axis_values, c.params);
+                let r = evaluate_params(study, columns, c.id, c.axis_values, c.params, scratch);
                 reporter.advance(1);
                 r
             })

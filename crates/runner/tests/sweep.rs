@@ -6,7 +6,7 @@ use std::process::{Command, Output};
 use polars::prelude::*;
 use runner::columns::{metric_columns, rank_column};
 use runner::reader::{configs, ranked};
-use solver_core::{Model, Param, Params, SearchOptions, evaluate};
+use solver_core::{Metric, Model, Param, Params, SearchOptions, evaluate};
 use study_spec::Study;
 
 fn repo() -> PathBuf {
@@ -66,15 +66,21 @@ fn paper_study_metrics_equal_what_solver_core_computes() {
         }
         let expected = study.config(row as u64).params;
         assert_eq!(params, expected, "parameters of config {row}");
-        // ...and every metric equals solver-core's for them (tolerance: 1e-13 relative,
-        // i.e. the same computation; Parquet stores f64 exactly).
+        // ...and every metric equals solver-core's reference route for them (the sweep
+        // runs the fast route: tolerance 1e-7 relative for the peaks, 1e-9 for the rest;
+        // Parquet stores f64 exactly).
         let m = evaluate(&Model::new(params).unwrap(), &study.excitation, SearchOptions::default())
             .unwrap();
         for c in &cols {
             let got = f64s(&df, &c.name)[row];
+            let tol = if matches!(c.metric, Metric::PeakHz(_) | Metric::PeakAcc(_)) {
+                1e-7
+            } else {
+                1e-9
+            };
             match (got, m.value(c.metric, c.drum)) {
                 (Some(g), Some(e)) => {
-                    assert!((g - e).abs() <= 1e-13 * e.abs(), "{}: {g} {e}", c.name)
+                    assert!((g - e).abs() <= tol * e.abs(), "{}: {g} {e}", c.name)
                 }
                 (None, None) => {}
                 (g, e) => panic!("{}: {g:?} vs {e:?}", c.name),

@@ -97,10 +97,25 @@ impl Weighting {
         self.response(f_hz).0.norm()
     }
 
-    /// |W(f)| and `d ln |W| / d f` (1/Hz) from one evaluation.
+    /// |W(f)| and `d ln |W| / d f` (1/Hz) from one evaluation, in real arithmetic:
+    /// for a quadratic `q(j w) = (c0 - c2 w^2) + j c1 w`, `|q|^2 = re^2 + im^2` and
+    /// `d ln |q| / dw = (c1 im - 2 c2 w re) / |q|^2`. (The sweep evaluates this at
+    /// every sample; [`Weighting::response`] is the complex route it is tested against.)
     pub fn magnitude_and_log_slope(&self, f_hz: f64) -> (f64, f64) {
-        let (w, dlog) = self.response(f_hz);
-        (w.norm(), dlog.re)
+        let w = 2.0 * PI * f_hz;
+        let quad = |Quad([c0, c1, c2]): Quad| {
+            let (re, im) = (c0 - c2 * w * w, c1 * w);
+            (re * re + im * im, c1 * im - 2.0 * c2 * w * re)
+        };
+        let (mut num2, mut den2, mut gain, mut dlog_dw) = (1.0, 1.0, 1.0, 0.0);
+        for (num, den, g) in self.stages() {
+            let ((n2, dn), (d2, dd)) = (quad(num), quad(den));
+            num2 *= n2;
+            den2 *= d2;
+            gain *= g;
+            dlog_dw += dn / n2 - dd / d2;
+        }
+        (gain * (num2 / den2).sqrt(), 2.0 * PI * dlog_dw)
     }
 
     /// `d ln |W| / d f` (1/Hz): the real part of `d ln W / d f`.
@@ -126,6 +141,21 @@ mod tests {
     fn we_matches_the_standards_table() {
         for (f, w) in [(1.0, 0.880), (2.0, 0.512), (4.0, 0.253)] {
             assert_rel(WE.magnitude(f), w, 0.01, "We");
+        }
+    }
+
+    #[test]
+    fn real_and_complex_evaluations_agree() {
+        // Two routes to |W| and d ln|W|/df: complex stage products and the real
+        // squared-magnitude form; 1e-12 relative.
+        for wt in [WK, WE] {
+            for k in 0..200 {
+                let f = 0.05 * 1.04f64.powi(k);
+                let (w, dlog) = wt.response(f);
+                let (mag, slope) = wt.magnitude_and_log_slope(f);
+                assert_rel(mag, w.norm(), 1e-12, wt.name);
+                assert_close(slope, dlog.re, 1e-12 * dlog.re.abs().max(1e-3), wt.name);
+            }
         }
     }
 

@@ -18,6 +18,7 @@
 
 pub mod batch;
 pub mod eigen;
+pub mod fast;
 pub mod frf;
 pub mod iso2631;
 pub mod metrics;

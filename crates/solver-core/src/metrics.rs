@@ -128,11 +128,24 @@ pub enum EvalError {
 /// plus seeds at and around each mode's natural frequency, so that a lightly damped
 /// peak narrower than the grid spacing is bracketed.
 pub fn search_grid(modes: &[Mode], band: Band, opts: SearchOptions) -> Vec<f64> {
+    let mut grid = Vec::new();
+    seeded_grid(modes, band, opts.points_per_decade, &mut grid);
+    grid
+}
+
+/// Offsets of the seeds around a mode, in units of `zeta f_n`.
+const SEEDS: [f64; 7] = [-1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0];
+
+/// [`search_grid`] with `per_decade` points per decade, into `grid` (cleared first).
+pub(crate) fn seeded_grid(modes: &[Mode], band: Band, per_decade: usize, grid: &mut Vec<f64>) {
     let decades = (band.hi_hz / band.lo_hz).log10();
-    let n = ((decades * opts.points_per_decade as f64).ceil() as usize + 1).max(3);
-    let mut grid = band.log_grid(n);
+    let n = ((decades * per_decade as f64).ceil() as usize + 1).max(3);
+    let ratio = (band.hi_hz / band.lo_hz).ln();
+    grid.clear();
+    grid.extend((0..n - 1).map(|k| band.lo_hz * (ratio * k as f64 / (n - 1) as f64).exp()));
+    grid.push(band.hi_hz);
     for m in modes.iter().filter(|m| !m.overdamped) {
-        for k in [-1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0] {
+        for k in SEEDS {
             let f = m.natural_hz * (1.0 + k * m.zeta);
             if f > band.lo_hz && f < band.hi_hz {
                 grid.push(f);
@@ -141,7 +154,6 @@ pub fn search_grid(modes: &[Mode], band: Band, opts: SearchOptions) -> Vec<f64> 
     }
     grid.sort_by(f64::total_cmp);
     grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
-    grid
 }
 
 fn checked(model: &Model, input: Input, freq_hz: f64) -> Result<Transfer, EvalError> {
@@ -158,16 +170,38 @@ fn road_sample(t: &Transfer, i: usize, q0: f64) -> Sample {
     Sample { value: q0 * t.acc(i), slope: q0 * t.acc_slope(i) }
 }
 
-/// The weighted road acceleration `|W(f)| a_r(f)`; slope in d/dw.
-fn weighted_sample(t: &Transfer, i: usize, q0: f64, w: &Weighting) -> Sample {
-    let f = t.omega / (2.0 * std::f64::consts::PI);
-    let (a, da) = (q0 * t.acc(i), q0 * t.acc_slope(i));
-    let (mag, dlog_df) = w.magnitude_and_log_slope(f);
+/// The weighted curve `|W(f)| a(f)` from a sample of `a` at `f_hz` (slopes in d/dw).
+pub(crate) fn weighted(a: Sample, f_hz: f64, w: &Weighting) -> Sample {
+    let (mag, dlog_df) = w.magnitude_and_log_slope(f_hz);
     let dlog_dw = dlog_df / (2.0 * std::f64::consts::PI);
-    Sample { value: mag * a, slope: mag * (da + a * dlog_dw) }
+    Sample { value: mag * a.value, slope: mag * (a.slope + a.value * dlog_dw) }
 }
 
-/// Evaluates every metric of MODEL.md section 6 for `model` under `exc`.
+/// The curves searched for maxima: the road acceleration of each output (in
+/// [`Dof::ALL`] order), then the Wk-weighted seat and the We-weighted cab pitch.
+pub(crate) const CURVES: usize = NDOF + 2;
+
+/// The weighted curves: (index among the curves, output weighted, weighting).
+pub(crate) const WEIGHTED: [(usize, Dof, &Weighting); 2] =
+    [(NDOF, Dof::Seat, &WK), (NDOF + 1, Dof::CabPitch, &WE)];
+
+/// Sample of curve `c` (see [`CURVES`]) from a road transfer.
+fn curve_sample(t: &Transfer, c: usize, q0: f64) -> Sample {
+    match WEIGHTED.iter().find(|w| w.0 == c) {
+        Some(&(_, dof, w)) => weighted(road_sample(t, dof.index(), q0), hz(t.omega), w),
+        None => road_sample(t, c, q0),
+    }
+}
+
+/// Hz from rad/s.
+pub(crate) fn hz(omega: f64) -> f64 {
+    omega / (2.0 * std::f64::consts::PI)
+}
+
+/// Evaluates every metric of MODEL.md section 6 for `model` under `exc`: the
+/// reference route (faer eigensolver, a dense grid of `opts.points_per_decade`,
+/// each bracket refined in turn). [`crate::fast::evaluate`] is the sweep's route,
+/// tested against this one.
 pub fn evaluate(
     model: &Model,
     exc: &Excitation,
@@ -181,7 +215,10 @@ pub fn evaluate(
     // Refinement evaluates off the grid; a non-finite value there turns into NaN and
     // is caught by the final check on every metric.
     let at = |f: f64| transfer_with_slope(model, Input::Road, omega(f));
-
+    let searches: [PeakSearch; CURVES] = std::array::from_fn(|c| {
+        let samples: Vec<Sample> = road.iter().map(|t| curve_sample(t, c, q0)).collect();
+        search(&grid, &samples, |f| curve_sample(&at(f), c, q0))
+    });
     let drum_acc: Vec<[f64; NDOF]> = exc
         .drums
         .iter()
@@ -191,11 +228,20 @@ pub fn evaluate(
             std::array::from_fn(|i| w * w * h[i].norm() * d.amplitude)
         })
         .collect();
+    assemble(modes, &searches, &drum_acc, exc)
+}
 
+/// The metrics from the modes, the searches of the [`CURVES`] and the drum response
+/// `drum_acc[d][i]` of each output at each drum point; checks that all are finite.
+pub(crate) fn assemble(
+    modes: Vec<Mode>,
+    searches: &[PeakSearch; CURVES],
+    drum_acc: &[[f64; NDOF]],
+    exc: &Excitation,
+) -> Result<Metrics, EvalError> {
     let outputs = Dof::ALL.map(|dof| {
         let i = dof.index();
-        let samples: Vec<Sample> = road.iter().map(|t| road_sample(t, i, q0)).collect();
-        let road = search(&grid, &samples, |f| road_sample(&at(f), i, q0));
+        let road = searches[i];
         let drum = drum_acc
             .iter()
             .map(|acc| {
@@ -209,25 +255,22 @@ pub fn evaluate(
             .collect();
         OutputMetrics { dof, road, drum }
     });
-
-    let comfort = |dof: Dof, w: &'static Weighting| {
-        let i = dof.index();
-        let samples: Vec<Sample> = road.iter().map(|t| weighted_sample(t, i, q0, w)).collect();
-        let max = search(&grid, &samples, |f| weighted_sample(&at(f), i, q0, w)).band_max;
+    let comfort = |(c, dof, w): (usize, Dof, &'static Weighting)| {
+        let max = searches[c].band_max;
         let aw = exc
             .drums
             .iter()
-            .zip(&drum_acc)
+            .zip(drum_acc)
             .map(|(d, acc)| {
-                let wd = w.magnitude(d.freq_hz) * acc[i];
+                let wd = w.magnitude(d.freq_hz) * acc[dof.index()];
                 ((max.value * max.value + wd * wd) / 2.0).sqrt()
             })
             .collect();
         Comfort { weighting: w.name, road_weighted_max: max, aw }
     };
     let metrics = Metrics {
-        seat_comfort: comfort(Dof::Seat, &WK),
-        cab_pitch_comfort: comfort(Dof::CabPitch, &WE),
+        seat_comfort: comfort(WEIGHTED[0]),
+        cab_pitch_comfort: comfort(WEIGHTED[1]),
         modes,
         outputs,
     };

@@ -6,7 +6,8 @@
 #   scripts/bench-side-by-side.sh [STUDY] [N]
 #
 # STUDY defaults to studies/design-grid.toml, N (configurations evaluated by
-# each side) to 4000. cabsweep computes the full metric set (modes, five
+# each side) to 4000. Then cabsweep alone on a 10^6-configuration grid
+# (MILLION=0 skips it). cabsweep computes the full metric set (modes, five
 # refined peaks, every drum point, ISO weighting); the baseline only the five
 # road peaks on a 2000-point grid.
 set -euo pipefail
@@ -26,3 +27,8 @@ echo "$theirs"
 a=$(sed -n "s/^sweep, $procs thread(s): \([0-9.]*\) configurations\/s.*/\1/p" <<<"$ours")
 b=$(sed -n 's/.*, \([0-9.]*\) configurations\/s$/\1/p' <<<"$theirs")
 python3 -c "print(f'ratio, all {int($procs)} cores each: cabsweep {float($a):.0f} / numpy {float($b):.1f} configurations/s = {float($a) / float($b):.1f}x')"
+
+# The same sweep on a 10^6-configuration grid (the first 10^6 of the overnight study).
+if [[ "${MILLION:-1}" == 1 ]]; then
+    target/release/cabsweep bench studies/overnight-1e7.toml --limit 1000000 | grep '^sweep'
+fi

@@ -85,8 +85,7 @@ fn summary_json(
             })
         })
         .collect();
-    let baseline =
-        evaluate_params(study, columns, 0, vec![], study.base, &mut Default::default());
+    let baseline = evaluate_params(study, columns, 0, vec![], study.base, &mut Default::default());
     let mut baseline = config_json(study, columns, &baseline, None, None);
     baseline["config_id"] = Value::Null;
     baseline.as_object_mut().map(|o| o.remove("axes"));

@@ -2,8 +2,8 @@
 //! returned in grid order whatever the thread count.
 
 use rayon::prelude::*;
-use solver_core::modes::Mode;
 use solver_core::fast::{Scratch, evaluate};
+use solver_core::modes::Mode;
 use solver_core::{Model, Params};
 use study_spec::Study;
 
@@ -58,9 +58,9 @@ pub fn evaluate_params(
     params: Params,
     scratch: &mut Scratch,
 ) -> Record {
-    let outcome = Model::new(params).map_err(|e| e.to_string()).and_then(|m| {
-        evaluate(&m, &study.excitation, scratch).map_err(|e| e.to_string())
-    });
+    let outcome = Model::new(params)
+        .map_err(|e| e.to_string())
+        .and_then(|m| evaluate(&m, &study.excitation, scratch).map_err(|e| e.to_string()));
     match outcome {
         Ok(metrics) => Record {
             id,

@@ -18,6 +18,14 @@ use num_complex::Complex64 as C64;
 /// Frequencies solved per call.
 pub const LANES: usize = 8;
 
+/// Floating-point operations per frequency point of the kernel (a multiply-add
+/// counts 2, a division 1), counted from the code below: assembly of the lower
+/// triangle 45; `L D L^T` 280 (pivot tests 30, reciprocals 30, multipliers 60, 20
+/// complex multiply-subtracts 160); each of the two solves 190 (20 multiply-subtracts,
+/// 5 complex products); right-hand sides 130. The speed limit of the kernel on a
+/// core is this count over its peak rate (AVX2 with two FMA units: 16 per cycle).
+pub const FLOPS_PER_POINT: f64 = 835.0;
+
 /// One real number per lane.
 type V = [f64; LANES];
 

@@ -93,10 +93,8 @@ fn hessenberg(a: &mut Mat1) {
                 a[i][j] = a[m][j];
                 a[m][j] = t;
             }
-            for j in 1..=N {
-                let t = a[j][i];
-                a[j][i] = a[j][m];
-                a[j][m] = t;
+            for row in a.iter_mut().skip(1) {
+                row.swap(i, m);
             }
         }
         if x != 0.0 {

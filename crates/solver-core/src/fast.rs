@@ -23,7 +23,38 @@ use crate::peaks::{PeakSearch, Refinement, Sample, brackets, summarise};
 
 /// Density of the coarse log grid of the fast route, points per decade. The
 /// reference route uses 100; the tests check that both find the same peaks.
-pub const COARSE_PER_DECADE: usize = 10;
+pub const COARSE_PER_DECADE: usize = 6;
+
+/// Seeds around each mode, in units of `zeta f_n`: the mode and a half and a whole
+/// half-power half-width on either side.
+pub const SEEDS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
+
+/// Relative tolerance of the refined peak frequencies: 1e-12, three orders below
+/// the 1e-9 that the results promise (the reference route refines to a few ulps).
+pub const REL_TOL: f64 = 1e-12;
+
+/// A bracket is refined unless this multiple of its interpolated maximum is below a
+/// value that another bracket's maximum is known to reach. Near a mode the seeds
+/// space the samples at a quarter of the half-power width or closer, where the cubic
+/// interpolant is within a few per cent of the curve: a factor 2 is ample.
+pub const PRUNE_MARGIN: f64 = 2.0;
+
+/// The maximum of the cubic Hermite interpolant of the curve over bracket `k`
+/// (values and slopes at both ends), sampled at nine interior points.
+fn hermite_max(grid: &[f64], s: &[Sample], k: usize) -> f64 {
+    let h = omega(grid[k + 1]) - omega(grid[k]);
+    let (p0, p1, m0, m1) = (s[k].value, s[k + 1].value, s[k].slope * h, s[k + 1].slope * h);
+    (1..10)
+        .map(|j| {
+            let t = f64::from(j) / 10.0;
+            let (t2, t3) = (t * t, t * t * t);
+            (2.0 * t3 - 3.0 * t2 + 1.0) * p0
+                + (t3 - 2.0 * t2 + t) * m0
+                + (-2.0 * t3 + 3.0 * t2) * p1
+                + (t3 - t2) * m1
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
 
 /// Buffers reused across configurations by one thread.
 #[derive(Debug, Default)]
@@ -32,6 +63,96 @@ pub struct Scratch {
     samples: [Vec<Sample>; CURVES],
     jobs: Vec<(usize, Refinement)>,
     pending: Vec<(usize, f64)>,
+    extra: Box<Subdivision>,
+}
+
+/// Buffers of the adaptive subdivision.
+#[derive(Debug, Default)]
+struct Subdivision {
+    flagged: Vec<usize>,
+    new_grid: Vec<f64>,
+    new_samples: [Vec<Sample>; CURVES],
+    merged_grid: Vec<f64>,
+    merged: Vec<Sample>,
+}
+
+/// Rounds of subdivision at most (each halves the flagged intervals, in log f).
+pub const MAX_SUBDIVISIONS: usize = 6;
+
+/// An interval is resolved when the trapezoidal rule on the slopes reproduces the
+/// change of value to this fraction of the values.
+pub const RESOLUTION: f64 = 0.02;
+
+/// Whether curve `s` is unresolved on `[grid[k], grid[k+1]]`: the trapezoidal rule on
+/// the two slopes misses the change in value by more than [`RESOLUTION`], or the
+/// cubic Hermite interpolant has a maximum and a minimum inside while the slopes at
+/// both ends have the same sign.
+fn unresolved(grid: &[f64], s: &[Sample], k: usize) -> bool {
+    let h = omega(grid[k + 1]) - omega(grid[k]);
+    let (p0, p1, m0, m1) = (s[k].value, s[k + 1].value, s[k].slope * h, s[k + 1].slope * h);
+    if ((p1 - p0) - 0.5 * (m0 + m1)).abs() > RESOLUTION * (p0.abs() + p1.abs()) {
+        return true;
+    }
+    if m0 * m1 <= 0.0 {
+        return false;
+    }
+    // p'(t) = a t^2 + b t + m0 on [0, 1]; two interior roots when its vertex lies inside
+    // and has the other sign.
+    let a = 6.0 * p0 + 3.0 * m0 - 6.0 * p1 + 3.0 * m1;
+    let b = -6.0 * p0 - 4.0 * m0 + 6.0 * p1 - 2.0 * m1;
+    if a == 0.0 {
+        return false;
+    }
+    let t = -b / (2.0 * a);
+    t > 0.0 && t < 1.0 && (m0 - b * b / (4.0 * a)) * m0 < 0.0
+}
+
+/// Appends the samples of every curve at the frequencies `grid` to `samples`.
+fn sample_road(
+    model: &Model,
+    q0: f64,
+    grid: &[f64],
+    samples: &mut [Vec<Sample>; CURVES],
+) -> Result<(), EvalError> {
+    for chunk in grid.chunks(LANES) {
+        let b = transfer_batch(model, Input::Road, &lanes(|l| chunk[l], chunk.len()));
+        for l in 0..chunk.len() {
+            let finite = (0..NDOF).all(|i| {
+                [b.h_re[i][l], b.h_im[i][l], b.dh_re[i][l], b.dh_im[i][l]]
+                    .iter()
+                    .all(|x| x.is_finite())
+            });
+            if !finite {
+                return Err(EvalError::NonFinite { input: "road", freq_hz: chunk[l] });
+            }
+            for (c, s) in samples.iter_mut().enumerate() {
+                s.push(sample(&b, l, c, q0));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Inserts the new points (one inside each flagged interval, in order) into the grid
+/// and the samples.
+fn merge(grid: &mut Vec<f64>, samples: &mut [Vec<Sample>; CURVES], sub: &mut Subdivision) {
+    let Subdivision { flagged, new_grid, new_samples, merged_grid, merged } = sub;
+    fn interleave<T: Copy>(old: &[T], new: &[T], flagged: &[usize], out: &mut Vec<T>) {
+        out.clear();
+        let mut next = flagged.iter().zip(new).peekable();
+        for (k, &x) in old.iter().enumerate() {
+            out.push(x);
+            if let Some((_, &y)) = next.next_if(|(f, _)| **f == k) {
+                out.push(y);
+            }
+        }
+    }
+    interleave(grid, new_grid, flagged, merged_grid);
+    std::mem::swap(grid, merged_grid);
+    for (s, n) in samples.iter_mut().zip(new_samples.iter()) {
+        interleave(s, n, flagged, merged);
+        std::mem::swap(s, merged);
+    }
 }
 
 /// Sample of curve `c` at lane `l` of a batch (see [`crate::metrics`]'s curves).
@@ -63,34 +184,43 @@ pub fn evaluate(
     scratch: &mut Scratch,
 ) -> Result<Metrics, EvalError> {
     let modes = modes_fast(model)?;
-    let Scratch { grid, samples, jobs, pending } = scratch;
-    seeded_grid(&modes, exc.band, COARSE_PER_DECADE, grid);
+    let Scratch { grid, samples, jobs, pending, extra } = scratch;
+    seeded_grid(&modes, exc.band, COARSE_PER_DECADE, &SEEDS, grid);
     let q0 = exc.road_amplitude;
 
     for s in samples.iter_mut() {
         s.clear();
     }
-    for chunk in grid.chunks(LANES) {
-        let b = transfer_batch(model, Input::Road, &lanes(|l| chunk[l], chunk.len()));
-        for l in 0..chunk.len() {
-            let finite = (0..NDOF).all(|i| {
-                [b.h_re[i][l], b.h_im[i][l], b.dh_re[i][l], b.dh_im[i][l]]
-                    .iter()
-                    .all(|x| x.is_finite())
-            });
-            if !finite {
-                return Err(EvalError::NonFinite { input: "road", freq_hz: chunk[l] });
-            }
-            for (c, s) in samples.iter_mut().enumerate() {
-                s.push(sample(&b, l, c, q0));
-            }
+    sample_road(model, q0, grid, samples)?;
+    // Adaptive subdivision: an interval whose curve the samples do not resolve may
+    // hide a maximum and a minimum between two samples of equal slope sign.
+    for _ in 0..MAX_SUBDIVISIONS {
+        let Subdivision { flagged, new_grid, new_samples, .. } = &mut **extra;
+        flagged.clear();
+        flagged.extend(
+            (0..grid.len() - 1).filter(|&k| samples.iter().any(|s| unresolved(grid, s, k))),
+        );
+        if flagged.is_empty() {
+            break;
         }
+        new_grid.clear();
+        new_grid.extend(flagged.iter().map(|&k| (grid[k] * grid[k + 1]).sqrt()));
+        for s in new_samples.iter_mut() {
+            s.clear();
+        }
+        sample_road(model, q0, new_grid, new_samples)?;
+        merge(grid, samples, extra);
     }
 
     jobs.clear();
     for (c, s) in samples.iter().enumerate() {
+        // A bracket's maximum is at least the lower of its two samples; one whose
+        // interpolated maximum is below half of that bound elsewhere cannot be the peak.
+        let floor = brackets(grid, s).map(|k| s[k].value.min(s[k + 1].value)).fold(0.0, f64::max);
         jobs.extend(
-            brackets(grid, s).map(|k| (c, Refinement::new(grid[k], s[k], grid[k + 1], s[k + 1]))),
+            brackets(grid, s)
+                .filter(|&k| PRUNE_MARGIN * hermite_max(grid, s, k) >= floor)
+                .map(|k| (c, Refinement::new(grid[k], s[k], grid[k + 1], s[k + 1], REL_TOL))),
         );
     }
     // All refinements in step; a non-finite value turns into NaN and is caught by
@@ -152,9 +282,16 @@ mod tests {
             assert_close(y.zeta, x.zeta, 1e-9 * x.zeta.abs().max(1e-3), "zeta");
             assert_eq!((x.dominant, x.overdamped), (y.dominant, y.overdamped));
         }
+        for (ro, fo) in r.outputs.iter().zip(&f.outputs) {
+            let (a, b) = (ro.road.peak.map(|p| p.freq_hz), fo.road.peak.map(|p| p.freq_hz));
+            if a.zip(b).is_some_and(|(a, b)| (a - b).abs() > 1e-7 * a) {
+                panic!("{:?}: reference {:?}\nfast {:?}\n{p:?}", ro.dof, ro.road, fo.road);
+            }
+        }
         for m in Metric::all() {
             for d in 0..exc.drums.len() {
-                let tol = if matches!(m, Metric::PeakHz(_) | Metric::PeakAcc(_)) { 1e-7 } else { 1e-9 };
+                let tol =
+                    if matches!(m, Metric::PeakHz(_) | Metric::PeakAcc(_)) { 1e-7 } else { 1e-9 };
                 match (r.value(m, d), f.value(m, d)) {
                     (None, None) => {}
                     (Some(a), Some(b)) => assert_close(b, a, tol * a.abs(), &m.name()),
@@ -173,7 +310,7 @@ mod tests {
         let mut rng = Lcg::new(71);
         let mut scratch = Scratch::default();
         agrees(Params::REFERENCE, &mut scratch);
-        for _ in 0..400 {
+        for _ in 0..2000 {
             agrees(random_params(&mut rng), &mut scratch);
         }
     }
@@ -184,7 +321,7 @@ mod tests {
         // than the coarse grid.
         let mut rng = Lcg::new(72);
         let mut scratch = Scratch::default();
-        for _ in 0..200 {
+        for _ in 0..1000 {
             let mut p = random_params(&mut rng);
             for c in [Param::CS, Param::CC1, Param::CC2, Param::CD, Param::CT] {
                 p.set(c, p.get(c) / 10f64.powf(rng.uniform(1.0, 3.0)));
@@ -199,7 +336,7 @@ mod tests {
         // two modes a coupling-width apart, and peaks that merge or split.
         let mut rng = Lcg::new(73);
         let mut scratch = Scratch::default();
-        for k in 0..200 {
+        for k in 0..1000 {
             let mut p = random_params(&mut rng);
             p.c_s /= 10f64.powf(rng.uniform(0.0, 2.0));
             let modes = modes_fast(&Model::new(p).unwrap()).unwrap();

@@ -21,23 +21,19 @@ pub struct Weighting {
     pub transition: (f64, f64, f64),
     /// Upward step, if any: f5, Q5, f6, Q6.
     pub step: Option<(f64, f64, f64, f64)>,
+    /// The filter stages, computed once from the parameters above.
+    stages: [(Quad, Quad, f64); 4],
 }
 
 /// Wk: vertical whole-body vibration of a seated person (z axis).
-pub const WK: Weighting = Weighting {
-    name: "Wk",
-    f1: 0.4,
-    f2: 100.0,
-    transition: (12.5, 12.5, 0.63),
-    step: Some((2.37, 0.91, 3.35, 0.91)),
-};
+pub const WK: Weighting =
+    Weighting::new("Wk", 0.4, 100.0, (12.5, 12.5, 0.63), Some((2.37, 0.91, 3.35, 0.91)));
 
 /// We: rotational vibration of a seated person (pitch, roll, yaw).
-pub const WE: Weighting =
-    Weighting { name: "We", f1: 0.4, f2: 100.0, transition: (1.0, 1.0, 0.63), step: None };
+pub const WE: Weighting = Weighting::new("We", 0.4, 100.0, (1.0, 1.0, 0.63), None);
 
 /// A quadratic `c0 + c1 p + c2 p^2`.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Quad([f64; 3]);
 
 impl Quad {
@@ -48,24 +44,42 @@ impl Quad {
 }
 
 impl Weighting {
+    /// A weighting from the filter parameters of ISO 2631-1 Table A.2 (Hz).
+    pub const fn new(
+        name: &'static str,
+        f1: f64,
+        f2: f64,
+        transition: (f64, f64, f64),
+        step: Option<(f64, f64, f64, f64)>,
+    ) -> Self {
+        let stages = Self::stages_of(f1, f2, transition, step);
+        Self { name, f1, f2, transition, step, stages }
+    }
+
     /// The stages as (numerator, denominator, gain) ratios of quadratics in p; the
-    /// upward step is the unit stage when the weighting has none. On the stack: this
-    /// is evaluated at every sample of a sweep.
-    fn stages(&self) -> [(Quad, Quad, f64); 4] {
-        let w = |f: f64| 2.0 * PI * f;
-        let (w1, w2) = (w(self.f1), w(self.f2));
-        let (f3, f4, q4) = self.transition;
-        let (w3, w4) = (w(f3), w(f4));
-        let unit = (Quad([1.0, 0.0, 0.0]), Quad([1.0, 0.0, 0.0]), 1.0);
-        let step = self.step.map_or(unit, |(f5, q5, f6, q6)| {
-            let (w5, w6) = (w(f5), w(f6));
+    /// upward step is the unit stage when the weighting has none.
+    const fn stages_of(
+        f1: f64,
+        f2: f64,
+        (f3, f4, q4): (f64, f64, f64),
+        step: Option<(f64, f64, f64, f64)>,
+    ) -> [(Quad, Quad, f64); 4] {
+        const fn w(f: f64) -> f64 {
+            2.0 * PI * f
+        }
+        let (w1, w2, w3, w4) = (w(f1), w(f2), w(f3), w(f4));
+        let step = match step {
             // Upward step: (1 + p/(Q5 w5) + (p/w5)^2) / (1 + p/(Q6 w6) + (p/w6)^2) (w5/w6)^2.
-            (
-                Quad([1.0, 1.0 / (q5 * w5), 1.0 / (w5 * w5)]),
-                Quad([1.0, 1.0 / (q6 * w6), 1.0 / (w6 * w6)]),
-                (w5 / w6).powi(2),
-            )
-        });
+            Some((f5, q5, f6, q6)) => {
+                let (w5, w6) = (w(f5), w(f6));
+                (
+                    Quad([1.0, 1.0 / (q5 * w5), 1.0 / (w5 * w5)]),
+                    Quad([1.0, 1.0 / (q6 * w6), 1.0 / (w6 * w6)]),
+                    (w5 / w6) * (w5 / w6),
+                )
+            }
+            None => (Quad([1.0, 0.0, 0.0]), Quad([1.0, 0.0, 0.0]), 1.0),
+        };
         [
             // High-pass: 1 / (1 + sqrt2 w1/p + (w1/p)^2) = p^2 / (p^2 + sqrt2 w1 p + w1^2).
             (Quad([0.0, 0.0, 1.0]), Quad([w1 * w1, SQRT_2 * w1, 1.0]), 1.0),
@@ -75,6 +89,11 @@ impl Weighting {
             (Quad([1.0, 1.0 / w3, 0.0]), Quad([1.0, 1.0 / (q4 * w4), 1.0 / (w4 * w4)]), 1.0),
             step,
         ]
+    }
+
+    /// The stages, computed once by [`Weighting::new`].
+    fn stages(&self) -> [(Quad, Quad, f64); 4] {
+        self.stages
     }
 
     /// The complex weighting W(j 2 pi f) and `d ln W / d f`.

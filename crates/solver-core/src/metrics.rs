@@ -129,15 +129,22 @@ pub enum EvalError {
 /// peak narrower than the grid spacing is bracketed.
 pub fn search_grid(modes: &[Mode], band: Band, opts: SearchOptions) -> Vec<f64> {
     let mut grid = Vec::new();
-    seeded_grid(modes, band, opts.points_per_decade, &mut grid);
+    seeded_grid(modes, band, opts.points_per_decade, &SEEDS, &mut grid);
     grid
 }
 
 /// Offsets of the seeds around a mode, in units of `zeta f_n`.
 const SEEDS: [f64; 7] = [-1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0];
 
-/// [`search_grid`] with `per_decade` points per decade, into `grid` (cleared first).
-pub(crate) fn seeded_grid(modes: &[Mode], band: Band, per_decade: usize, grid: &mut Vec<f64>) {
+/// [`search_grid`] with `per_decade` points per decade and the given seed offsets
+/// (in units of `zeta f_n`), into `grid` (cleared first).
+pub(crate) fn seeded_grid(
+    modes: &[Mode],
+    band: Band,
+    per_decade: usize,
+    seeds: &[f64],
+    grid: &mut Vec<f64>,
+) {
     let decades = (band.hi_hz / band.lo_hz).log10();
     let n = ((decades * per_decade as f64).ceil() as usize + 1).max(3);
     let ratio = (band.hi_hz / band.lo_hz).ln();
@@ -145,7 +152,7 @@ pub(crate) fn seeded_grid(modes: &[Mode], band: Band, per_decade: usize, grid: &
     grid.extend((0..n - 1).map(|k| band.lo_hz * (ratio * k as f64 / (n - 1) as f64).exp()));
     grid.push(band.hi_hz);
     for m in modes.iter().filter(|m| !m.overdamped) {
-        for k in SEEDS {
+        for &k in seeds {
             let f = m.natural_hz * (1.0 + k * m.zeta);
             if f > band.lo_hz && f < band.hi_hz {
                 grid.push(f);

@@ -111,10 +111,11 @@ fn mode_of(model: &Model, l: C64, shape: impl Fn(usize) -> C64) -> Option<Mode> 
     let overdamped = is_real(l);
     let energy: [f64; NDOF] = std::array::from_fn(|i| model.mass[i] * shape(i).norm_sqr());
     let total: f64 = energy.iter().sum();
-    let (imax, emax) =
-        energy.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |best, (i, e)| {
-            if e > best.1 { (i, e) } else { best }
-        });
+    let (imax, emax) = energy
+        .iter()
+        .copied()
+        .enumerate()
+        .fold((0, f64::NEG_INFINITY), |best, (i, e)| if e > best.1 { (i, e) } else { best });
     Some(Mode {
         natural_hz: mag / (2.0 * std::f64::consts::PI),
         zeta: if overdamped { 1.0 } else { -l.re / mag },

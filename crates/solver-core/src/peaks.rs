@@ -88,7 +88,7 @@ pub fn search(
     mut curve: impl FnMut(f64) -> Sample,
 ) -> PeakSearch {
     let refined = brackets(grid, samples).map(|k| {
-        let mut r = Refinement::new(grid[k], samples[k], grid[k + 1], samples[k + 1]);
+        let mut r = Refinement::new(grid[k], samples[k], grid[k + 1], samples[k + 1], ULPS);
         while let Some(f) = r.next_point() {
             r.feed(curve(f));
         }
@@ -158,13 +158,19 @@ pub struct Refinement {
     vc: f64,
     d: f64,
     e: f64,
+    /// Relative tolerance in frequency.
+    rel_tol: f64,
     iterations: u32,
     done: bool,
 }
 
+/// The refinement's default tolerance: a few ulps.
+pub const ULPS: f64 = 2.0 * f64::EPSILON;
+
 impl Refinement {
-    /// Starts on the bracket `[a, b]` with `sa.slope > 0 >= sb.slope`.
-    pub fn new(a: f64, sa: Sample, b: f64, sb: Sample) -> Self {
+    /// Starts on the bracket `[a, b]` with `sa.slope > 0 >= sb.slope`, to converge
+    /// within `rel_tol` (relative, in frequency; at least [`ULPS`]).
+    pub fn new(a: f64, sa: Sample, b: f64, sb: Sample, rel_tol: f64) -> Self {
         Self {
             a,
             b,
@@ -177,6 +183,7 @@ impl Refinement {
             vc: sa.value,
             d: b - a,
             e: b - a,
+            rel_tol: rel_tol.max(ULPS),
             iterations: 0,
             done: sb.slope == 0.0,
         }
@@ -198,7 +205,7 @@ impl Refinement {
             (*b, *fb, *vb) = (*c, *fc, *vc);
             (*c, *fc, *vc) = (*a, *fa, *va);
         }
-        let tol = 2.0 * f64::EPSILON * b.abs();
+        let tol = self.rel_tol * b.abs();
         let m = 0.5 * (*c - *b);
         if m.abs() <= tol || *fb == 0.0 || self.iterations >= 200 {
             self.done = true;

@@ -11,10 +11,12 @@
 //! - [`modes`]: natural frequencies, damping ratios, dominant coordinates.
 //! - [`peaks`]: refined resonant peaks of a curve in a band.
 //! - [`iso2631`]: the Wk and We weightings of ISO 2631-1 Annex A.
-//! - [`metrics`]: everything a sweep reports for one configuration.
+//! - [`metrics`]: everything a sweep reports for one configuration (reference route).
+//! - [`fast`]: the same metrics by the sweep's route; [`batch`] and [`eigen`] are
+//!   its batched FRF kernel and its stack eigenvalue solver.
 //!
-//! Invariants: no IO, no printing, no global state; depends on faer, num-complex
-//! and thiserror only (no serde, rayon, polars or indicatif).
+//! Invariants: no IO, no printing, no global state; depends on faer, num-complex,
+//! pulp and thiserror only (no serde, rayon, polars or indicatif).
 
 pub mod batch;
 pub mod eigen;

@@ -164,20 +164,15 @@ impl Batch {
         }
     }
 
-    /// The acceleration `q0 w^2 |H_i|` of coordinate `i` in every lane, and its
-    /// derivative in w, `q0 (2 w |H| + w^2 Re(conj(H) H') / |H|)` (0 where H = 0):
-    /// [`Transfer::acc`] and [`Transfer::acc_slope`] for all lanes.
-    pub fn acc(&self, i: usize, q0: f64) -> ([f64; LANES], [f64; LANES]) {
-        let mut value = [0.0; LANES];
-        let mut slope = [0.0; LANES];
-        for l in 0..LANES {
-            let (w, hr, hi) = (self.omega[l], self.h_re[i][l], self.h_im[i][l]);
-            let mag = (hr * hr + hi * hi).sqrt();
-            let dot = hr * self.dh_re[i][l] + hi * self.dh_im[i][l];
-            value[l] = q0 * w * w * mag;
-            slope[l] = if mag > 0.0 { q0 * (2.0 * w * mag + w * w * dot / mag) } else { 0.0 };
-        }
-        (value, slope)
+    /// The acceleration per unit input `w^2 |H_i|` of coordinate `i` at lane `l`, and
+    /// its derivative in w, `2 w |H| + w^2 Re(conj(H) H') / |H|` (0 where H = 0):
+    /// [`Transfer::acc`] and [`Transfer::acc_slope`] without building the `Transfer`.
+    pub fn acc(&self, i: usize, l: usize) -> (f64, f64) {
+        let (w, hr, hi) = (self.omega[l], self.h_re[i][l], self.h_im[i][l]);
+        let mag = (hr * hr + hi * hi).sqrt();
+        let dot = hr * self.dh_re[i][l] + hi * self.dh_im[i][l];
+        let slope = if mag > 0.0 { 2.0 * w * mag + w * w * dot / mag } else { 0.0 };
+        (w * w * mag, slope)
     }
 }
 

@@ -14,9 +14,7 @@
 
 use crate::batch::{Batch, LANES, transfer_batch};
 use crate::frf::omega;
-use crate::metrics::{
-    CURVES, EvalError, Excitation, Metrics, WEIGHTED, assemble, hz, seeded_grid, weighted,
-};
+use crate::metrics::{CURVES, EvalError, Excitation, Metrics, assemble, curve, hz, seeded_grid};
 use crate::model::{Input, Model, NDOF};
 use crate::modes::modes_fast;
 use crate::peaks::{PeakSearch, Refinement, Sample, brackets, summarise};
@@ -157,17 +155,10 @@ fn merge(grid: &mut Vec<f64>, samples: &mut [Vec<Sample>; CURVES], sub: &mut Sub
 
 /// Sample of curve `c` at lane `l` of a batch (see [`crate::metrics`]'s curves).
 fn sample(b: &Batch, l: usize, c: usize, q0: f64) -> Sample {
-    let road = |i: usize| {
-        let (w, hr, hi) = (b.omega[l], b.h_re[i][l], b.h_im[i][l]);
-        let mag = (hr * hr + hi * hi).sqrt();
-        let dot = hr * b.dh_re[i][l] + hi * b.dh_im[i][l];
-        let slope = if mag > 0.0 { q0 * (2.0 * w * mag + w * w * dot / mag) } else { 0.0 };
-        Sample { value: q0 * w * w * mag, slope }
-    };
-    match WEIGHTED.iter().find(|w| w.0 == c) {
-        Some(&(_, dof, w)) => weighted(road(dof.index()), hz(b.omega[l]), w),
-        None => road(c),
-    }
+    curve(c, hz(b.omega[l]), |i| {
+        let (value, slope) = b.acc(i, l);
+        Sample { value: q0 * value, slope: q0 * slope }
+    })
 }
 
 /// The first `n` frequencies of `f_hz` as a full batch of circular frequencies

@@ -178,7 +178,7 @@ fn road_sample(t: &Transfer, i: usize, q0: f64) -> Sample {
 }
 
 /// The weighted curve `|W(f)| a(f)` from a sample of `a` at `f_hz` (slopes in d/dw).
-pub(crate) fn weighted(a: Sample, f_hz: f64, w: &Weighting) -> Sample {
+fn weighted(a: Sample, f_hz: f64, w: &Weighting) -> Sample {
     let (mag, dlog_df) = w.magnitude_and_log_slope(f_hz);
     let dlog_dw = dlog_df / (2.0 * std::f64::consts::PI);
     Sample { value: mag * a.value, slope: mag * (a.slope + a.value * dlog_dw) }
@@ -194,9 +194,14 @@ pub(crate) const WEIGHTED: [(usize, Dof, &Weighting); 2] =
 
 /// Sample of curve `c` (see [`CURVES`]) from a road transfer.
 fn curve_sample(t: &Transfer, c: usize, q0: f64) -> Sample {
+    curve(c, hz(t.omega), |i| road_sample(t, i, q0))
+}
+
+/// Sample of curve `c` at `f_hz`, given the road acceleration sample of an output.
+pub(crate) fn curve(c: usize, f_hz: f64, road: impl Fn(usize) -> Sample) -> Sample {
     match WEIGHTED.iter().find(|w| w.0 == c) {
-        Some(&(_, dof, w)) => weighted(road_sample(t, dof.index(), q0), hz(t.omega), w),
-        None => road_sample(t, c, q0),
+        Some(&(_, dof, w)) => weighted(road(dof.index()), f_hz, w),
+        None => road(c),
     }
 }
 

@@ -255,8 +255,8 @@ pub fn evaluate(
 mod tests {
     use super::*;
     use crate::metrics::{self, Metric, SearchOptions};
-    use crate::params::{Param, Params};
-    use crate::testing::{Lcg, assert_close, random_params};
+    use crate::params::Params;
+    use crate::testing::{DAMPERS, Lcg, assert_close, random_params};
 
     /// The fast route against the reference route: modes within 1e-9 relative,
     /// peak frequency and amplitude within 1e-7 relative, every other metric within
@@ -314,7 +314,7 @@ mod tests {
         let mut scratch = Scratch::default();
         for _ in 0..1000 {
             let mut p = random_params(&mut rng);
-            for c in [Param::CS, Param::CC1, Param::CC2, Param::CD, Param::CT] {
+            for c in DAMPERS {
                 p.set(c, p.get(c) / 10f64.powf(rng.uniform(1.0, 3.0)));
             }
             agrees(p, &mut scratch);

@@ -129,7 +129,7 @@ fn mode_of(model: &Model, l: C64, shape: impl Fn(usize) -> C64) -> Option<Mode> 
 mod tests {
     use super::*;
     use crate::params::Params;
-    use crate::testing::{Lcg, assert_rel, random_params};
+    use crate::testing::{DAMPERS, Lcg, assert_rel, random_params};
 
     #[test]
     fn undamped_modes_match_the_generalised_eigenproblem() {
@@ -138,13 +138,7 @@ mod tests {
         let mut rng = Lcg::new(21);
         for _ in 0..10 {
             let mut p = random_params(&mut rng);
-            for param in [
-                crate::Param::CS,
-                crate::Param::CC1,
-                crate::Param::CC2,
-                crate::Param::CD,
-                crate::Param::CT,
-            ] {
+            for param in DAMPERS {
                 p.set(param, 0.0);
             }
             let model = Model::new(p).unwrap();
@@ -247,7 +241,7 @@ mod tests {
 mod fast_tests {
     use super::*;
     use crate::params::Params;
-    use crate::testing::{Lcg, assert_close, assert_rel, random_params};
+    use crate::testing::{DAMPERS, Lcg, assert_close, assert_rel, random_params};
 
     /// Compares the two routes mode by mode.
     #[track_caller]
@@ -280,13 +274,7 @@ mod fast_tests {
         p.c_s = 50.0 * (p.k_s * p.m_s).sqrt();
         same_modes(&Model::new(p).unwrap(), 1e-9);
         let mut p = Params::REFERENCE;
-        for param in [
-            crate::Param::CS,
-            crate::Param::CC1,
-            crate::Param::CC2,
-            crate::Param::CD,
-            crate::Param::CT,
-        ] {
+        for param in DAMPERS {
             p.set(param, 0.0);
         }
         let m = modes_fast(&Model::new(p).unwrap()).unwrap();

@@ -31,6 +31,12 @@ impl Lcg {
     }
 }
 
+/// The five damping coefficients.
+pub const DAMPERS: [crate::Param; 5] = {
+    use crate::Param::{CC1, CC2, CD, CS, CT};
+    [CS, CC1, CC2, CD, CT]
+};
+
 /// A random but plausible roller: every parameter of the reference scattered
 /// log-uniformly by up to a factor 3 (distances by up to 1.5, keeping signs).
 pub fn random_params(rng: &mut Lcg) -> Params {

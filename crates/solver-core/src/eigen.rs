@@ -253,24 +253,36 @@ fn hqr(a: &mut Mat1) -> Result<[(f64, f64); N], NoConvergence> {
                     let z = r / s;
                     q /= p;
                     r /= p;
-                    for j in k..=nn {
-                        p = a[k][j] + q * a[k + 1][j];
-                        if k != nn - 1 {
-                            p += r * a[k + 2][j];
-                            a[k + 2][j] -= p * z;
+                    // Row operation on rows k, k+1 (and k+2), columns k..=nn.
+                    let (top, rest) = a[k..].split_at_mut(1);
+                    let (mid, low) = rest.split_at_mut(1);
+                    let (r0, r1) = (&mut top[0][k..=nn], &mut mid[0][k..=nn]);
+                    if k != nn - 1 {
+                        let r2 = &mut low[0][k..=nn];
+                        for ((a0, a1), a2) in r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()) {
+                            let p = *a0 + q * *a1 + r * *a2;
+                            *a2 -= p * z;
+                            *a1 -= p * y;
+                            *a0 -= p * x;
                         }
-                        a[k + 1][j] -= p * y;
-                        a[k][j] -= p * x;
+                    } else {
+                        for (a0, a1) in r0.iter_mut().zip(r1.iter_mut()) {
+                            let p = *a0 + q * *a1;
+                            *a1 -= p * y;
+                            *a0 -= p * x;
+                        }
                     }
+                    // Column operation on columns k, k+1 (and k+2), rows l..=min(nn, k+3).
                     let mmin = if nn < k + 3 { nn } else { k + 3 };
-                    for i in l..=mmin {
-                        p = x * a[i][k] + y * a[i][k + 1];
+                    for row in &mut a[l..=mmin] {
+                        let c = &mut row[k..=(k + 2).min(N)];
+                        let mut p = x * c[0] + y * c[1];
                         if k != nn - 1 {
-                            p += z * a[i][k + 2];
-                            a[i][k + 2] -= p * r;
+                            p += z * c[2];
+                            c[2] -= p * r;
                         }
-                        a[i][k + 1] -= p * q;
-                        a[i][k] -= p;
+                        c[1] -= p * q;
+                        c[0] -= p;
                     }
                 }
                 k += 1;

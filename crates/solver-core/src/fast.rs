@@ -27,9 +27,9 @@ pub const COARSE_PER_DECADE: usize = 6;
 /// half-power half-width on either side.
 pub const SEEDS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
 
-/// Relative tolerance of the refined peak frequencies: 1e-12, three orders below
-/// the 1e-9 that the results promise (the reference route refines to a few ulps).
-pub const REL_TOL: f64 = 1e-12;
+/// Relative tolerance of the refined peak frequencies: 1e-10, an order below the
+/// 1e-9 that the results promise (the reference route refines to a few ulps).
+pub const REL_TOL: f64 = 1e-10;
 
 /// A bracket is refined unless this multiple of its interpolated maximum is below a
 /// value that another bracket's maximum is known to reach. Near a mode the seeds
@@ -67,6 +67,7 @@ pub struct Scratch {
 /// Buffers of the adaptive subdivision.
 #[derive(Debug, Default)]
 struct Subdivision {
+    check: Vec<usize>,
     flagged: Vec<usize>,
     new_grid: Vec<f64>,
     new_samples: [Vec<Sample>; CURVES],
@@ -123,8 +124,9 @@ fn sample_road(
             if !finite {
                 return Err(EvalError::NonFinite { input: "road", freq_hz: chunk[l] });
             }
+            let road: [Sample; NDOF] = std::array::from_fn(|i| road_sample(&b, l, i, q0));
             for (c, s) in samples.iter_mut().enumerate() {
-                s.push(sample(&b, l, c, q0));
+                s.push(curve(c, hz(b.omega[l]), |i| road[i]));
             }
         }
     }
@@ -134,7 +136,7 @@ fn sample_road(
 /// Inserts the new points (one inside each flagged interval, in order) into the grid
 /// and the samples.
 fn merge(grid: &mut Vec<f64>, samples: &mut [Vec<Sample>; CURVES], sub: &mut Subdivision) {
-    let Subdivision { flagged, new_grid, new_samples, merged_grid, merged } = sub;
+    let Subdivision { flagged, new_grid, new_samples, merged_grid, merged, .. } = sub;
     fn interleave<T: Copy>(old: &[T], new: &[T], flagged: &[usize], out: &mut Vec<T>) {
         out.clear();
         let mut next = flagged.iter().zip(new).peekable();
@@ -155,10 +157,13 @@ fn merge(grid: &mut Vec<f64>, samples: &mut [Vec<Sample>; CURVES], sub: &mut Sub
 
 /// Sample of curve `c` at lane `l` of a batch (see [`crate::metrics`]'s curves).
 fn sample(b: &Batch, l: usize, c: usize, q0: f64) -> Sample {
-    curve(c, hz(b.omega[l]), |i| {
-        let (value, slope) = b.acc(i, l);
-        Sample { value: q0 * value, slope: q0 * slope }
-    })
+    curve(c, hz(b.omega[l]), |i| road_sample(b, l, i, q0))
+}
+
+/// The road acceleration of output `i` at lane `l` of a batch, as a curve sample.
+fn road_sample(b: &Batch, l: usize, i: usize, q0: f64) -> Sample {
+    let (value, slope) = b.acc(i, l);
+    Sample { value: q0 * value, slope: q0 * slope }
 }
 
 /// The first `n` frequencies of `f_hz` as a full batch of circular frequencies
@@ -185,12 +190,20 @@ pub fn evaluate(
     sample_road(model, q0, grid, samples)?;
     // Adaptive subdivision: an interval whose curve the samples do not resolve may
     // hide a maximum and a minimum between two samples of equal slope sign.
+    // Only the intervals that the last round split are checked again.
+    let Subdivision { check, .. } = &mut **extra;
+    check.clear();
+    check.extend(0..grid.len() - 1);
     for _ in 0..MAX_SUBDIVISIONS {
-        let Subdivision { flagged, new_grid, new_samples, .. } = &mut **extra;
+        let Subdivision { check, flagged, new_grid, new_samples, .. } = &mut **extra;
         flagged.clear();
         flagged.extend(
-            (0..grid.len() - 1).filter(|&k| samples.iter().any(|s| unresolved(grid, s, k))),
+            check.iter().copied().filter(|&k| samples.iter().any(|s| unresolved(grid, s, k))),
         );
+        // Interval k of the old grid becomes intervals k + j and k + j + 1 of the new
+        // one, where j is its position among the flagged.
+        check.clear();
+        check.extend(flagged.iter().enumerate().flat_map(|(j, &k)| [k + j, k + j + 1]));
         if flagged.is_empty() {
             break;
         }

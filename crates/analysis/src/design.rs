@@ -25,6 +25,8 @@ pub enum DesignError {
 #[derive(Clone, Debug)]
 pub struct SobolSequence {
     dirs: Vec<Vec<u64>>,
+    /// Digital shift of each dimension (XORed into every point; zero for none).
+    shift: Vec<u64>,
 }
 
 impl SobolSequence {
@@ -38,7 +40,21 @@ impl SobolSequence {
         }
         let params = sobol::params::JoeKuoD6::minimal();
         let dirs = sobol::Sobol::<f64>::init_direction_vals::<u32>(dims, 64, &params);
-        Ok(Self { dirs })
+        Ok(Self { dirs, shift: vec![0; dims] })
+    }
+
+    /// The sequence with a random digital shift drawn from `seed` (seed 0: none). A
+    /// digital shift XORs one random word into every coordinate of a dimension: the
+    /// points stay a net (each stratum still holds one of the first `2^m`), and the
+    /// design no longer starts at the origin.
+    pub fn shifted(dims: usize, seed: u64) -> Result<Self, DesignError> {
+        let mut s = Self::new(dims)?;
+        if seed != 0 {
+            for (d, x) in s.shift.iter_mut().enumerate() {
+                *x = mix(seed ^ mix(d as u64 + 1));
+            }
+        }
+        Ok(s)
     }
 
     /// Its dimensions.
@@ -49,8 +65,8 @@ impl SobolSequence {
     /// Point `index` into `out` (`out.len() == dims()`).
     pub fn point(&self, index: u64, out: &mut [f64]) {
         let gray = index ^ (index >> 1);
-        for (o, dirs) in out.iter_mut().zip(&self.dirs) {
-            let mut v = 0u64;
+        for ((o, dirs), shift) in out.iter_mut().zip(&self.dirs).zip(&self.shift) {
+            let mut v = *shift;
             let mut bits = gray;
             let mut b = 0;
             while bits != 0 {
@@ -169,6 +185,23 @@ mod tests {
         for (a, b) in first.iter().zip([0.0, 0.5, 0.75, 0.25]) {
             assert!((a - b).abs() < 1e-15);
         }
+    }
+
+    #[test]
+    fn shifted_sobol_points_still_stratify() {
+        let seq = SobolSequence::shifted(5, 99).unwrap();
+        let n = 256usize;
+        let mut counts = vec![vec![0u32; n]; 5];
+        let mut p = vec![0.0; 5];
+        for i in 0..n as u64 {
+            seq.point(i, &mut p);
+            for (d, x) in p.iter().enumerate() {
+                counts[d][(x * n as f64) as usize] += 1;
+            }
+        }
+        assert!(counts.iter().all(|c| c.iter().all(|&k| k == 1)));
+        seq.point(0, &mut p);
+        assert!(p.iter().all(|&x| x > 0.0));
     }
 
     #[test]

@@ -41,6 +41,14 @@ pub enum Command {
     Validate(ValidateArgs),
     /// Re-rank an existing results folder by any metric, without recomputing.
     Rank(RankArgs),
+    /// Draw the plots of an existing results folder into its plots/ folder.
+    ///
+    /// SVG and PNG: the seat and cab-pitch acceleration responses of the study's
+    /// configurations (every one for a small study, else the baseline and the best),
+    /// road only and with the drum's response at each operating point; the drum
+    /// transmissibility from 0.1 to 60 Hz; for a grid of two or more axes, a heat map
+    /// of the ranking metric per drum point with the best configuration marked.
+    Plot(PlotArgs),
     /// Measure the speed of the FRF kernel and of the sweep on this machine.
     ///
     /// Reports ns per frequency point of the FRF kernel (one thread) and
@@ -82,6 +90,9 @@ pub struct RunArgs {
     /// Configurations per chunk: each finished chunk is saved as one Parquet part.
     #[arg(long, default_value_t = 8192, value_parser = clap::value_parser!(u64).range(1..))]
     pub chunk_size: u64,
+    /// Do not draw the plots (plots/ of the results folder; `cabsweep plot` draws them later).
+    #[arg(long)]
+    pub no_plots: bool,
 }
 
 /// Arguments of `cabsweep merge`.
@@ -132,6 +143,23 @@ pub struct RankArgs {
     /// Order (default: the study's `[rank] order`).
     #[arg(long, value_enum)]
     pub order: Option<OrderArg>,
+    /// List the Pareto front instead: the configurations that no other beats on every
+    /// one of these metrics at once (all minimised), e.g.
+    /// `--pareto seat_combined_peak,cab_pitch_combined_peak --drum 28hz`. A metric
+    /// that depends on the drum point is taken at `--drum` (default: each in turn).
+    #[arg(long, value_delimiter = ',', num_args = 1.., conflicts_with_all = ["by", "order"])]
+    pub pareto: Option<Vec<String>>,
+}
+
+/// Arguments of `cabsweep plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// A results folder written by `cabsweep run`.
+    pub results: PathBuf,
+    /// The two axes of the heat map (default: the two over which the ranking metric
+    /// varies most), e.g. `--axes alpha,mount_scale`.
+    #[arg(long, value_delimiter = ',')]
+    pub axes: Option<Vec<String>>,
 }
 
 /// Arguments of `cabsweep bench`.

@@ -84,7 +84,7 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
         first.chunk_size,
     );
     let wall = started.elapsed().as_secs_f64();
-    let finished = finish(&study, &sources, &writer, manifest, wall, 1).context("merging")?;
+    let finished = finish(&study, &sources, &writer, manifest, wall, 1, None).context("merging")?;
     println!("merged {} shards", shards.len());
     report(&study, &out, &finished, started.elapsed().as_secs_f64());
     Ok(if finished.ranked.failed > 0 { Outcome::FailedConfigs } else { Outcome::Success })

@@ -2,9 +2,9 @@
 
 use anyhow::{Result, bail};
 use runner::columns::column_name;
-use runner::reader::{ranked, study};
+use runner::reader::{front, ranked, study};
 use solver_core::Metric;
-use study_spec::Order;
+use study_spec::{Order, Study};
 
 use crate::Outcome;
 use crate::cli::{OrderArg, RankArgs};
@@ -12,15 +12,12 @@ use crate::cli::{OrderArg, RankArgs};
 /// Runs `cabsweep rank`.
 pub fn run(args: &RankArgs) -> Result<Outcome> {
     let s = study(&args.results)?;
+    if let Some(names) = &args.pareto {
+        return pareto(args, &s, names);
+    }
     let by = match args.by.as_deref() {
         None => s.rank.by,
-        Some(name) => match Metric::from_name(name) {
-            Some(m) => m,
-            None => {
-                let all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
-                bail!("unknown metric `{name}`; the metrics are {}", all.join(", "));
-            }
-        },
+        Some(name) => metric(name)?,
     };
     let order = match args.order {
         Some(OrderArg::Asc) => Order::Asc,
@@ -28,20 +25,60 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
         None => s.rank.order,
     };
     let top = args.top.unwrap_or(s.rank.top);
-    let drums: Vec<usize> = match &args.drum {
-        Some(t) => match s.drum_tags.iter().position(|x| x == t) {
-            Some(d) => vec![d],
-            None => bail!("no drum point `{t}`; the results have {}", s.drum_tags.join(", ")),
-        },
-        None if by.per_drum() => (0..s.drum_tags.len()).collect(),
-        None => vec![0],
-    };
+    let drums = drums(args, &s, by.per_drum())?;
     let columns: Vec<String> = drums.iter().map(|&d| column_name(&s, by, d)).collect();
     let axes: Vec<String> = s.axes.iter().map(|a| a.name.clone()).collect();
     let dir = if order == Order::Asc { "lowest" } else { "highest" };
     for column in columns {
         let df = ranked(&args.results, &column, order, top, &axes)?;
         println!("{column} ({}, {dir} first), top {}:", by.unit(), df.height());
+        println!("{df}");
+    }
+    Ok(Outcome::Success)
+}
+
+fn metric(name: &str) -> Result<Metric> {
+    match Metric::from_name(name) {
+        Some(m) => Ok(m),
+        None => {
+            let all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
+            bail!("unknown metric `{name}`; the metrics are {}", all.join(", "));
+        }
+    }
+}
+
+/// The drum points asked for: `--drum`, else every one when it matters.
+fn drums(args: &RankArgs, s: &Study, per_drum: bool) -> Result<Vec<usize>> {
+    Ok(match &args.drum {
+        Some(t) => match s.drum_tags.iter().position(|x| x == t) {
+            Some(d) => vec![d],
+            None => bail!("no drum point `{t}`; the results have {}", s.drum_tags.join(", ")),
+        },
+        None if per_drum => (0..s.drum_tags.len()).collect(),
+        None => vec![0],
+    })
+}
+
+/// `rank --pareto`: the non-dominated configurations, per drum point.
+fn pareto(args: &RankArgs, s: &Study, names: &[String]) -> Result<Outcome> {
+    if names.len() < 2 {
+        bail!("--pareto needs two or more metrics, comma-separated");
+    }
+    let metrics: Vec<Metric> = names.iter().map(|n| metric(n)).collect::<Result<_>>()?;
+    let axes: Vec<String> = s.axes.iter().map(|a| a.name.clone()).collect();
+    for d in drums(args, s, metrics.iter().any(|m| m.per_drum()))? {
+        let columns: Vec<String> = metrics.iter().map(|&m| column_name(s, m, d)).collect();
+        let df = front(&args.results, &columns, &axes, args.top)?;
+        let at = if metrics.iter().any(|m| m.per_drum()) {
+            format!(" with the drum at {}", s.drum_tags[d])
+        } else {
+            String::new()
+        };
+        println!(
+            "Pareto front of {}{at} (all minimised): {} configurations",
+            columns.join(" vs "),
+            df.height()
+        );
         println!("{df}");
     }
     Ok(Outcome::Success)

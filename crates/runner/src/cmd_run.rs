@@ -12,6 +12,8 @@ use runner::dataset::{part_path, verify_part};
 use runner::finish::{Finished, finish};
 use runner::manifest::{MANIFEST, Manifest, Part, Shard, part_file};
 use runner::output::{CURVES, Existing, ResultsWriter, SUMMARY, configs_frame};
+use runner::plots::PLOTS;
+use runner::sensitivity::{Analysis, SENSITIVITY};
 use runner::sweep::{Reporter, sweep_range};
 use study_spec::{Order, Study};
 
@@ -174,12 +176,102 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         return Ok(Outcome::Interrupted);
     }
 
+    let analysis = sensitivity(args, &study, &columns, shard, &pool, &writer)?;
     let sources: Vec<(PathBuf, Part)> =
         manifest.parts.iter().map(|p| (part_path(&dir, p), p.clone())).collect();
     let wall = started.elapsed().as_secs_f64();
-    let finished = finish(&study, &sources, &writer, manifest, wall, pool.current_num_threads())?;
+    let threads = pool.current_num_threads();
+    let summary = analysis.as_ref().map(|a| &a.summary);
+    let finished = finish(&study, &sources, &writer, manifest, wall, threads, summary)?;
     report(&study, &dir, &finished, wall);
-    Ok(if finished.ranked.failed > 0 { Outcome::FailedConfigs } else { Outcome::Success })
+    if let Some(a) = &analysis {
+        report_sensitivity(&dir, a, &study.rank.by.name());
+    }
+    if !args.no_plots {
+        let written = runner::plots::write_all(&dir, &study, None)
+            .with_context(|| format!("plotting into {}", dir.join(PLOTS).display()))?;
+        println!("plots: {} files in {}", written.len(), dir.join(PLOTS).display());
+    }
+    let failed = finished.ranked.failed + analysis.as_ref().map_or(0, |a| a.failed);
+    Ok(if failed > 0 { Outcome::FailedConfigs } else { Outcome::Success })
+}
+
+/// Runs the study's `[sensitivity]` analysis, if any, and writes its table.
+fn sensitivity(
+    args: &RunArgs,
+    study: &Study,
+    columns: &[runner::columns::MetricColumn],
+    shard: Shard,
+    pool: &rayon::ThreadPool,
+    writer: &ResultsWriter,
+) -> Result<Option<Analysis>> {
+    if study.sensitivity.is_none() {
+        return Ok(None);
+    }
+    if shard.count > 1 {
+        eprintln!("note: [sensitivity] is computed by unsharded runs only; skipped in this shard");
+        return Ok(None);
+    }
+    let n = runner::sensitivity::evaluations(study);
+    eprintln!("sensitivity analysis: {n} evaluations");
+    let bar = Bar::new(args.quiet);
+    bar.start(n);
+    let analysis = runner::sensitivity::run(study, columns, pool, &bar)?;
+    bar.finish();
+    let Some(mut a) = analysis else { return Ok(None) };
+    writer.parquet(SENSITIVITY, &mut a.table)?;
+    Ok(Some(a))
+}
+
+/// Prints the strongest influences found by the sensitivity analysis.
+fn report_sensitivity(dir: &Path, a: &Analysis, rank_by: &str) {
+    let s = &a.summary;
+    println!(
+        "sensitivity ({}): {}/{SENSITIVITY}",
+        s["method"].as_str().unwrap_or("?"),
+        dir.display()
+    );
+    let strongest = |entries: Vec<(String, f64, String)>| {
+        let mut e = entries;
+        e.sort_by(|x, y| y.1.abs().total_cmp(&x.1.abs()));
+        e.into_iter().take(4).map(|(_, _, t)| t).collect::<Vec<_>>().join(", ")
+    };
+    if let Some(m) = s["indices"].as_object() {
+        for (metric, v) in m {
+            let Some(idx) = v["indices"].as_object() else { continue };
+            let entries = idx
+                .iter()
+                .filter_map(|(p, x)| {
+                    let (st, s1) = (x["total"].as_f64()?, x["first"].as_f64()?);
+                    Some((p.clone(), st, format!("{p} ST {st:.3} S1 {s1:.3}")))
+                })
+                .collect();
+            println!("  {metric}: {}", strongest(entries));
+        }
+    }
+    if let Some(m) = s["elasticities"].as_object() {
+        // The ranking metric's columns first.
+        let mut keys: Vec<&String> = m.keys().collect();
+        keys.sort_by_key(|k| !k.starts_with(rank_by));
+        let shown = keys.len().min(6);
+        for metric in keys.into_iter().take(shown) {
+            let v = &m[metric];
+            let Some(e) = v.as_object() else { continue };
+            let entries = e
+                .iter()
+                .filter_map(|(p, x)| {
+                    Some((p.clone(), x.as_f64()?, format!("{p} {:+.3}", x.as_f64()?)))
+                })
+                .collect();
+            println!("  {metric}: {}", strongest(entries));
+        }
+        if m.len() > shown {
+            println!("  ... and {} more metrics in {SENSITIVITY}", m.len() - shown);
+        }
+    }
+    if a.failed > 0 {
+        eprintln!("warning: {} sensitivity evaluations failed; see summary.json", a.failed);
+    }
 }
 
 /// `v` in plain notation when it reads well so, else in scientific notation.

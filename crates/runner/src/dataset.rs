@@ -57,8 +57,12 @@ pub fn verify_part(dir: &Path, part: &Part) -> std::result::Result<(), String> {
 /// A lazy scan of every part of a complete results folder, in config_id order.
 pub fn scan(dir: &Path) -> Result<LazyFrame> {
     let m = Manifest::read_complete(dir)?;
-    let lfs: Vec<LazyFrame> = m
-        .parts
+    scan_parts(dir, &m.parts)
+}
+
+/// The `parts` of the results folder `dir` as one lazy frame.
+pub fn scan_parts(dir: &Path, parts: &[Part]) -> Result<LazyFrame> {
+    let lfs: Vec<LazyFrame> = parts
         .iter()
         .map(|p| {
             let path = part_path(dir, p);

@@ -25,7 +25,8 @@ pub struct Finished {
 }
 
 /// Ranks `sources` into `out`, writes curves and summary, and writes `manifest` with
-/// the ranked parts, marked complete. `wall_s` and `threads` go into the summary.
+/// the ranked parts, marked complete. `wall_s`, `threads` and the `sensitivity`
+/// section, if any, go into the summary.
 pub fn finish(
     study: &Study,
     sources: &[(PathBuf, Part)],
@@ -33,6 +34,7 @@ pub fn finish(
     mut manifest: Manifest,
     wall_s: f64,
     threads: usize,
+    sensitivity: Option<&Value>,
 ) -> Result<Finished> {
     let columns = metric_columns(study);
     let keep = study.rank.top.max(study.curves_top);
@@ -47,7 +49,14 @@ pub fn finish(
         }
     }
     out.parquet(CURVES, &mut curves_frame(study, &curve_configs)?)?;
-    out.json(SUMMARY, &summary_json(study, &columns, &ranked, wall_s, threads))?;
+    let mut summary = summary_json(study, &columns, &ranked, wall_s, threads);
+    if !study.rank.pareto.is_empty() {
+        summary["pareto"] = pareto_json(study, out.dir(), &ranked.parts)?;
+    }
+    if let Some(s) = sensitivity {
+        summary["sensitivity"] = s.clone();
+    }
+    out.json(SUMMARY, &summary)?;
     manifest.parts = ranked.parts.clone();
     manifest.complete = true;
     out.manifest(&manifest)?;
@@ -66,6 +75,10 @@ fn summary_json(
         .iter()
         .map(|a| json!({ "name": a.name, "values": a.values, "effect": a.effect.to_string() }))
         .collect();
+    let sampling = study.sampling.as_ref().map(|s| {
+        let s = s.spec();
+        json!({ "method": format!("{:?}", s.method).to_lowercase(), "samples": s.samples, "seed": s.seed })
+    });
     let drums: Vec<Value> = (0..study.drum_tags.len())
         .map(|d| {
             let top: Vec<Value> = ranked.best[d]
@@ -104,6 +117,7 @@ fn summary_json(
         "wall_time_s": wall,
         "threads": threads,
         "axes": axes,
+        "sampling": sampling,
         "excitation": {
             "road_amplitude_m": study.excitation.road_amplitude,
             "road_band_hz": [study.excitation.band.lo_hz, study.excitation.band.hi_hz],
@@ -117,4 +131,35 @@ fn summary_json(
         "drums": drums,
         "baseline": baseline,
     })
+}
+
+/// The Pareto front of `[rank] pareto` at each drum point, as JSON rows.
+fn pareto_json(study: &Study, dir: &std::path::Path, parts: &[Part]) -> Result<Value> {
+    let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
+    let per_drum = study.rank.pareto.iter().any(|m| m.per_drum());
+    let drums = if per_drum { study.drum_tags.len() } else { 1 };
+    let mut out = Vec::new();
+    for d in 0..drums {
+        let columns: Vec<String> =
+            study.rank.pareto.iter().map(|&m| column_name(study, m, d)).collect();
+        let lf = crate::dataset::scan_parts(dir, parts)?;
+        let df = crate::reader::front_of(lf, dir, &columns, &axes, None)?;
+        let ids = df.column("config_id")?.u64()?;
+        let value = |c: &str, i: usize| -> Result<Option<f64>> { Ok(df.column(c)?.f64()?.get(i)) };
+        let mut rows = Vec::new();
+        for i in 0..df.height() {
+            let mut row = serde_json::Map::new();
+            row.insert("config_id".into(), json!(ids.get(i)));
+            for c in axes.iter().chain(&columns) {
+                row.insert(c.clone(), json!(value(c, i)?));
+            }
+            rows.push(Value::Object(row));
+        }
+        out.push(json!({
+            "drum": if per_drum { json!(study.drum_tags[d]) } else { Value::Null },
+            "objectives": columns,
+            "front": rows,
+        }));
+    }
+    Ok(Value::Array(out))
 }

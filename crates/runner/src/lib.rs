@@ -13,6 +13,8 @@ pub mod dataset;
 pub mod finish;
 pub mod manifest;
 pub mod output;
+pub mod plots;
 pub mod ranking;
 pub mod reader;
+pub mod sensitivity;
 pub mod sweep;

@@ -7,6 +7,7 @@
 mod cli;
 mod cmd_bench;
 mod cmd_merge;
+mod cmd_plot;
 mod cmd_rank;
 mod cmd_run;
 mod cmd_validate;
@@ -42,6 +43,7 @@ fn main() -> ExitCode {
         cli::Command::Validate(args) => cmd_validate::run(&args),
         cli::Command::Rank(args) => cmd_rank::run(&args),
         cli::Command::Inspect(args) => inspect::run(&args),
+        cli::Command::Plot(args) => cmd_plot::run(&args),
         cli::Command::Bench(args) => cmd_bench::run(&args),
     };
     match result {

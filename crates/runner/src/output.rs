@@ -19,6 +19,8 @@ use study_spec::Study;
 
 use crate::columns::{MODE_COLUMNS, MetricColumn, rank_column};
 use crate::manifest::{MANIFEST, Manifest, PARTS_DIR};
+use crate::plots::PLOTS;
+use crate::sensitivity::SENSITIVITY;
 use crate::sweep::Record;
 
 /// File names inside a results folder (besides the manifest and the parts folder).
@@ -51,7 +53,7 @@ impl ResultsWriter {
     /// Prepares `dir` (and its parts folder) for results, dealing with earlier ones as
     /// `existing` says.
     pub fn create(dir: &Path, existing: Existing) -> Result<Self> {
-        let found: Vec<&str> = [MANIFEST, PARTS_DIR, CURVES, SUMMARY]
+        let found: Vec<&str> = [MANIFEST, PARTS_DIR, CURVES, SUMMARY, SENSITIVITY, PLOTS]
             .into_iter()
             .filter(|f| dir.join(f).exists())
             .collect();

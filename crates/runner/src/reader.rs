@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use polars::prelude::{DataFrame, IdxSize, SortMultipleOptions, col};
+use polars::prelude::{DataFrame, IdxCa, IdxSize, SortMultipleOptions, col};
 use study_spec::{Order, Study};
 
 use crate::dataset::scan;
@@ -50,4 +50,53 @@ pub fn ranked(
         .limit(top as IdxSize)
         .collect()
         .with_context(|| format!("ranking {}", dir.display()))
+}
+
+/// The Pareto front of a results folder over `objectives` (columns, all minimised):
+/// `config_id`, the `keep` columns and the objectives of every non-dominated row, by
+/// the first objective; at most `top` rows when given.
+pub fn front(
+    dir: &Path,
+    objectives: &[String],
+    keep: &[String],
+    top: Option<usize>,
+) -> Result<DataFrame> {
+    front_of(scan(dir)?, dir, objectives, keep, top)
+}
+
+/// [`front`] of the configurations `lf` (read from `dir`).
+pub fn front_of(
+    lf: polars::prelude::LazyFrame,
+    dir: &Path,
+    objectives: &[String],
+    keep: &[String],
+    top: Option<usize>,
+) -> Result<DataFrame> {
+    let schema =
+        lf.clone().collect_schema().with_context(|| format!("reading {}", dir.display()))?;
+    if let Some(c) = objectives.iter().find(|c| schema.get(c.as_str()).is_none()) {
+        let names: Vec<&str> = schema.iter_names().map(|n| n.as_str()).collect();
+        bail!("{} has no column `{c}`; its columns are {}", dir.display(), names.join(", "));
+    }
+    let mut select = vec![col("config_id")];
+    select.extend(keep.iter().map(|k| col(k.as_str())));
+    select.extend(objectives.iter().map(|k| col(k.as_str())));
+    let df = lf.select(select).collect().with_context(|| format!("reading {}", dir.display()))?;
+    let values: Vec<Vec<f64>> = objectives
+        .iter()
+        .map(|c| {
+            let s = df.column(c)?.f64()?;
+            Ok((0..s.len()).map(|i| s.get(i).unwrap_or(f64::NAN)).collect())
+        })
+        .collect::<Result<_>>()?;
+    let refs: Vec<&[f64]> = values.iter().map(Vec::as_slice).collect();
+    let rows: Vec<IdxSize> =
+        analysis::pareto::front(&refs).into_iter().map(|r| r as IdxSize).collect();
+    let picked = df.take(&IdxCa::from_vec("rows".into(), rows))?;
+    let opts = SortMultipleOptions::default().with_maintain_order(true);
+    let sorted = picked.sort([objectives[0].as_str()], opts)?;
+    Ok(match top {
+        Some(t) => sorted.head(Some(t)),
+        None => sorted,
+    })
 }

@@ -70,9 +70,25 @@ pub struct Axis {
     pub values: Vec<f64>,
     /// What it does.
     pub effect: Effect,
+    /// Whether its values are log-spaced (`logspace`): samples are then drawn
+    /// uniformly in `ln v`.
+    pub log: bool,
 }
 
 impl Axis {
+    /// The range its samples are drawn from: its smallest to its largest value.
+    pub fn range(&self) -> (f64, f64) {
+        let lo = self.values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = self.values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    }
+
+    /// The value at `u` in [0, 1) of its range (uniform, or uniform in `ln v`).
+    pub fn at(&self, u: f64) -> f64 {
+        let (lo, hi) = self.range();
+        if self.log { lo * (hi / lo).powf(u) } else { lo + (hi - lo) * u }
+    }
+
     /// Applies this axis at value `v` to `params`.
     pub fn apply(&self, params: &mut Params, v: f64) {
         match &self.effect {
@@ -96,7 +112,7 @@ pub enum Order {
 }
 
 /// How configurations are ranked at each drum point.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Ranking {
     /// The metric (tagged by drum point in the results when it depends on it).
     pub by: Metric,
@@ -104,6 +120,118 @@ pub struct Ranking {
     pub order: Order,
     /// How many the summary lists per drum point.
     pub top: usize,
+    /// Metrics whose Pareto front (all minimised) the summary lists; empty for none.
+    pub pareto: Vec<Metric>,
+}
+
+/// A space-filling design in place of the grid (`[sampling]`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SamplingMethod {
+    /// A Latin hypercube: one sample in each of `samples` strata of every axis.
+    Lhs,
+    /// A Sobol sequence (digitally shifted by the seed; seed 0 is the plain sequence).
+    Sobol,
+}
+
+/// `[sampling]`: `samples` points over the axes' ranges instead of their grid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sampling {
+    /// The design.
+    pub method: SamplingMethod,
+    /// How many points.
+    pub samples: u64,
+    /// Its seed: the same seed gives the same points.
+    pub seed: u64,
+}
+
+/// The points of a [`Sampling`], built once per study.
+#[derive(Clone)]
+pub struct SampleDesign {
+    spec: Sampling,
+    points: Points,
+}
+
+#[derive(Clone)]
+enum Points {
+    Lhs(analysis::LatinHypercube),
+    Sobol(analysis::SobolSequence),
+}
+
+impl SampleDesign {
+    fn new(spec: Sampling, dims: usize) -> Result<Self, analysis::DesignError> {
+        let points = match spec.method {
+            SamplingMethod::Lhs => {
+                Points::Lhs(analysis::LatinHypercube::new(spec.samples, dims, spec.seed)?)
+            }
+            SamplingMethod::Sobol => {
+                Points::Sobol(analysis::SobolSequence::shifted(dims, spec.seed)?)
+            }
+        };
+        Ok(Self { spec, points })
+    }
+
+    /// Point `id` in the unit cube, one coordinate per axis.
+    pub fn point(&self, id: u64, out: &mut [f64]) {
+        match &self.points {
+            Points::Lhs(l) => l.point(id, out),
+            Points::Sobol(s) => s.point(id, out),
+        }
+    }
+
+    /// Its specification.
+    pub fn spec(&self) -> Sampling {
+        self.spec
+    }
+}
+
+impl PartialEq for SampleDesign {
+    fn eq(&self, other: &Self) -> bool {
+        self.spec == other.spec
+    }
+}
+
+impl fmt::Debug for SampleDesign {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.spec.fmt(f)
+    }
+}
+
+/// One input of a Sobol sensitivity analysis and its range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SobolInput {
+    /// The parameter.
+    pub param: Param,
+    /// Its range (uniform).
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+/// `[sensitivity]`: how the study's metrics respond to its parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Sensitivity {
+    /// Elasticities at the baseline by central differences.
+    Oat {
+        /// Relative step: each parameter times `1 +- step`.
+        step: f64,
+        /// The parameters varied.
+        params: Vec<Param>,
+    },
+    /// First-order and total Sobol indices over ranges of the parameters.
+    Sobol {
+        /// The inputs and their ranges.
+        inputs: Vec<SobolInput>,
+        /// The metrics analysed (each at every drum point when it depends on it).
+        metrics: Vec<Metric>,
+        /// Base sample count N (the design evaluates N (d + 2) configurations).
+        samples: u64,
+        /// Bootstrap resamples for the intervals.
+        bootstrap: usize,
+        /// Confidence level of the intervals.
+        confidence: f64,
+        /// Bootstrap seed.
+        seed: u64,
+    },
 }
 
 /// A validated study.
@@ -129,6 +257,10 @@ pub struct Study {
     pub curves_top: usize,
     /// Warnings about the baseline (admissible but suspicious), as text.
     pub warnings: Vec<String>,
+    /// A space-filling design over the axes' ranges in place of their grid.
+    pub sampling: Option<SampleDesign>,
+    /// The sensitivity analysis to run, if any.
+    pub sensitivity: Option<Sensitivity>,
 }
 
 /// One point of the grid.
@@ -164,9 +296,13 @@ impl Study {
         resolve::resolve(raw).map_err(err)
     }
 
-    /// Number of configurations in the grid (1 without axes).
+    /// Number of configurations: the samples of `[sampling]`, else the grid's (1
+    /// without axes).
     pub fn len(&self) -> u64 {
-        self.axes.iter().map(|a| a.values.len() as u64).product()
+        match &self.sampling {
+            Some(s) => s.spec.samples,
+            None => self.axes.iter().map(|a| a.values.len() as u64).product(),
+        }
     }
 
     /// Whether the grid is empty (never, for a validated study).
@@ -174,14 +310,21 @@ impl Study {
         self.len() == 0
     }
 
-    /// The configuration with grid index `id` (`id < len()`).
+    /// The configuration with index `id` (`id < len()`): grid point or sample `id`.
     pub fn config(&self, id: u64) -> Config {
         let mut axis_values = vec![0.0; self.axes.len()];
-        let mut rest = id;
-        for (k, axis) in self.axes.iter().enumerate().rev() {
-            let n = axis.values.len() as u64;
-            axis_values[k] = axis.values[(rest % n) as usize];
-            rest /= n;
+        if let Some(design) = &self.sampling {
+            design.point(id, &mut axis_values);
+            for (v, axis) in axis_values.iter_mut().zip(&self.axes) {
+                *v = axis.at(*v);
+            }
+        } else {
+            let mut rest = id;
+            for (k, axis) in self.axes.iter().enumerate().rev() {
+                let n = axis.values.len() as u64;
+                axis_values[k] = axis.values[(rest % n) as usize];
+                rest /= n;
+            }
         }
         let mut params = self.base;
         for (axis, &v) in self.axes.iter().zip(&axis_values) {
@@ -194,7 +337,7 @@ impl Study {
     /// results: baseline, excitation, axes, ranking, curves. Not the description or
     /// the output folder.
     pub fn hash(&self) -> String {
-        let canonical = format!(
+        let mut canonical = format!(
             "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{}",
             self.base,
             self.excitation,
@@ -204,6 +347,10 @@ impl Study {
             self.curves_top,
             self.name
         );
+        // Studies written before these sections existed keep their hash.
+        if self.sampling.is_some() || self.sensitivity.is_some() {
+            canonical.push_str(&format!("|{:?}|{:?}", self.sampling, self.sensitivity));
+        }
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         for b in canonical.bytes() {
             h ^= u64::from(b);

@@ -26,6 +26,34 @@ pub struct RawStudy {
     pub rank: RawRank,
     #[serde(default)]
     pub output: RawOutput,
+    pub sampling: Option<RawSampling>,
+    pub sensitivity: Option<RawSensitivity>,
+}
+
+/// `[sampling]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSampling {
+    pub method: String,
+    pub samples: i64,
+    pub seed: Option<i64>,
+}
+
+/// `[sensitivity]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSensitivity {
+    pub method: String,
+    pub step: Option<f64>,
+    pub params: Option<Vec<String>>,
+    pub spread: Option<f64>,
+    #[serde(default)]
+    pub ranges: BTreeMap<String, (f64, f64)>,
+    pub metrics: Option<Vec<String>>,
+    pub samples: Option<i64>,
+    pub bootstrap: Option<i64>,
+    pub confidence: Option<f64>,
+    pub seed: Option<i64>,
 }
 
 /// `[model]`.
@@ -74,6 +102,7 @@ pub struct RawRank {
     pub by: Option<String>,
     pub order: Option<String>,
     pub top: Option<i64>,
+    pub pareto: Option<Vec<String>>,
 }
 
 /// `[output]`.

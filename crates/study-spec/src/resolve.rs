@@ -5,8 +5,11 @@ use std::collections::BTreeSet;
 use solver_core::peaks::Band;
 use solver_core::{DrumPoint, Excitation, Metric, Param, Params};
 
-use crate::raw::{RawAxis, RawDrum, RawStudy};
-use crate::{Axis, Effect, ErrorKind, Order, Ranking, Study};
+use crate::raw::{RawAxis, RawDrum, RawSampling, RawSensitivity, RawStudy};
+use crate::{
+    Axis, Effect, ErrorKind, Order, Ranking, SampleDesign, Sampling, SamplingMethod, Sensitivity,
+    SobolInput, Study,
+};
 
 /// Column names that an axis may not take.
 const RESERVED: [&str; 2] = ["config_id", "status"];
@@ -137,10 +140,7 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
     }
 
     let by_name = raw.rank.by.as_deref().unwrap_or("seat_combined_peak");
-    let by = Metric::from_name(by_name).ok_or_else(|| {
-        let all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
-        invalid("rank.by", by_name, format!("unknown metric; the metrics are {}", all.join(", ")))
-    })?;
+    let by = metric("rank.by", by_name)?;
     let order = match raw.rank.order.as_deref() {
         None | Some("asc") => Order::Asc,
         Some("desc") => Order::Desc,
@@ -150,6 +150,19 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         None => 10,
         Some(t) if t >= 1 => t as usize,
         Some(t) => return Err(invalid("rank.top", t, "must be >= 1")),
+    };
+    let pareto = match &raw.rank.pareto {
+        None => Vec::new(),
+        Some(names) => {
+            if names.len() < 2 {
+                return Err(invalid("rank.pareto", names, "name two or more metrics"));
+            }
+            names
+                .iter()
+                .enumerate()
+                .map(|(i, n)| metric(&format!("rank.pareto[{i}]"), n))
+                .collect::<Result<_, _>>()?
+        }
     };
     let curves_top = match raw.output.curves_top {
         None => 10,
@@ -162,6 +175,16 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         return Err(invalid("output.dir", dir, "must not be empty"));
     }
 
+    let mut warnings = warnings;
+    let sampling = match &raw.sampling {
+        None => None,
+        Some(r) => Some(sampling(r, &axes, &mut warnings)?),
+    };
+    let sensitivity = match &raw.sensitivity {
+        None => None,
+        Some(r) => Some(sensitivity(r, &base, &mut warnings)?),
+    };
+
     Ok(Study {
         name,
         description: raw.description,
@@ -169,11 +192,226 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         excitation: Excitation { road_amplitude, band, drums },
         drum_tags,
         axes,
-        rank: Ranking { by, order, top },
+        rank: Ranking { by, order, top, pareto },
         output_dir: raw.output.dir,
         curves_top,
         warnings,
+        sampling,
+        sensitivity,
     })
+}
+
+/// A non-negative integer key as `u64`.
+fn count(key: &str, v: i64, min: i64) -> Result<u64, ErrorKind> {
+    if v >= min { Ok(v as u64) } else { Err(invalid(key, v, format!("must be >= {min}"))) }
+}
+
+fn power_of_two_warning(key: &str, n: u64, warnings: &mut Vec<String>) {
+    if !n.is_power_of_two() {
+        warnings.push(format!(
+            "`{key}` = {n} is not a power of two: a Sobol design is balanced only at powers of two (next: {})",
+            n.next_power_of_two()
+        ));
+    }
+}
+
+fn sampling(
+    r: &RawSampling,
+    axes: &[Axis],
+    warnings: &mut Vec<String>,
+) -> Result<SampleDesign, ErrorKind> {
+    let method = match r.method.as_str() {
+        "lhs" => SamplingMethod::Lhs,
+        "sobol" => SamplingMethod::Sobol,
+        other => return Err(invalid("sampling.method", other, "must be \"lhs\" or \"sobol\"")),
+    };
+    let samples = count("sampling.samples", r.samples, 1)?;
+    if samples > MAX_GRID {
+        return Err(invalid("sampling.samples", samples, format!("must be <= {MAX_GRID}")));
+    }
+    let seed = count("sampling.seed", r.seed.unwrap_or(0), 0)?;
+    if axes.is_empty() {
+        return Err(invalid(
+            "sampling",
+            r.method.as_str(),
+            "needs at least one [[axis]] to sample",
+        ));
+    }
+    if let Some((i, a)) = axes.iter().enumerate().find(|(_, a)| {
+        let (lo, hi) = a.range();
+        hi <= lo
+    }) {
+        return Err(invalid(
+            format!("axis[{i}]"),
+            &a.values,
+            "a sampled axis needs a range: two or more distinct values",
+        ));
+    }
+    if method == SamplingMethod::Sobol {
+        power_of_two_warning("sampling.samples", samples, warnings);
+    }
+    let spec = Sampling { method, samples, seed };
+    SampleDesign::new(spec, axes.len()).map_err(|e| invalid("sampling", axes.len(), e.to_string()))
+}
+
+fn metric(key: &str, name: &str) -> Result<Metric, ErrorKind> {
+    Metric::from_name(name).ok_or_else(|| {
+        let all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
+        invalid(key, name, format!("unknown metric; the metrics are {}", all.join(", ")))
+    })
+}
+
+fn params_list(key: &str, names: &[String]) -> Result<Vec<Param>, ErrorKind> {
+    let mut out = Vec::new();
+    for (i, n) in names.iter().enumerate() {
+        let p = param(&format!("{key}[{i}]"), n)?;
+        if out.contains(&p) {
+            return Err(invalid(format!("{key}[{i}]"), n, "listed twice"));
+        }
+        out.push(p);
+    }
+    Ok(out)
+}
+
+/// The roller with `p` set to `v` (the rest at the baseline) must be physical.
+fn physical_at(key: &str, base: &Params, p: Param, v: f64) -> Result<(), ErrorKind> {
+    let mut q = *base;
+    q.set(p, v);
+    q.validate().map(|_| ()).map_err(|e| {
+        invalid(key, v, format!("makes the roller non-physical at this value of {p}: {e}"))
+    })
+}
+
+/// The value of an optional key as written, if given.
+fn given<T: std::fmt::Debug>(v: &Option<T>) -> Option<String> {
+    v.as_ref().map(|v| format!("{v:?}"))
+}
+
+fn sensitivity(
+    r: &RawSensitivity,
+    base: &Params,
+    warnings: &mut Vec<String>,
+) -> Result<Sensitivity, ErrorKind> {
+    // Keys of the other method, with their values as written.
+    let only = |keys: &[(&str, Option<String>)], method: &str| -> Result<(), ErrorKind> {
+        match keys.iter().find_map(|(k, v)| v.as_ref().map(|v| (k, v))) {
+            Some((k, v)) => Err(ErrorKind::Invalid {
+                key: format!("sensitivity.{k}"),
+                value: v.clone(),
+                reason: format!("does not apply to method = \"{method}\""),
+            }),
+            None => Ok(()),
+        }
+    };
+    match r.method.as_str() {
+        "oat" => {
+            let ranges = (!r.ranges.is_empty()).then_some(&r.ranges);
+            only(
+                &[
+                    ("spread", given(&r.spread)),
+                    ("ranges", given(&ranges)),
+                    ("metrics", given(&r.metrics)),
+                    ("samples", given(&r.samples)),
+                    ("bootstrap", given(&r.bootstrap)),
+                    ("confidence", given(&r.confidence)),
+                    ("seed", given(&r.seed)),
+                ],
+                "oat",
+            )?;
+            let step = r.step.unwrap_or(1e-3);
+            if !(step > 0.0 && step < 0.5) {
+                return Err(invalid("sensitivity.step", step, "must be in (0, 0.5)"));
+            }
+            let params = match &r.params {
+                Some(names) => params_list("sensitivity.params", names)?,
+                None => Param::ALL.to_vec(),
+            };
+            for &p in &params {
+                for f in [1.0 + step, 1.0 - step] {
+                    physical_at("sensitivity.step", base, p, base.get(p) * f)?;
+                }
+            }
+            Ok(Sensitivity::Oat { step, params })
+        }
+        "sobol" => {
+            only(&[("step", given(&r.step))], "sobol")?;
+            let mut inputs = Vec::new();
+            let listed = match &r.params {
+                Some(names) => params_list("sensitivity.params", names)?,
+                None => Vec::new(),
+            };
+            if !listed.is_empty() {
+                let Some(spread) = r.spread else {
+                    return Err(invalid(
+                        "sensitivity.spread",
+                        "missing",
+                        "`params` needs `spread` (e.g. 0.3 for +-30 % about the baseline)",
+                    ));
+                };
+                if !(spread > 0.0 && spread < 1.0) {
+                    return Err(invalid("sensitivity.spread", spread, "must be in (0, 1)"));
+                }
+                for p in listed {
+                    let v = base.get(p);
+                    let (a, b) = (v * (1.0 - spread), v * (1.0 + spread));
+                    inputs.push(SobolInput { param: p, lo: a.min(b), hi: a.max(b) });
+                }
+            } else if r.spread.is_some() {
+                return Err(invalid("sensitivity.spread", r.spread, "needs `params` to apply to"));
+            }
+            for (name, &(lo, hi)) in &r.ranges {
+                let key = format!("sensitivity.ranges.{name}");
+                let p = param(&key, name)?;
+                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                    return Err(invalid(key, [lo, hi], "must be [lo, hi] with lo < hi"));
+                }
+                match inputs.iter_mut().find(|i| i.param == p) {
+                    Some(i) => (i.lo, i.hi) = (lo, hi),
+                    None => inputs.push(SobolInput { param: p, lo, hi }),
+                }
+            }
+            if inputs.is_empty() {
+                return Err(invalid(
+                    "sensitivity.params",
+                    "missing",
+                    "name the inputs: `params` with `spread`, or `ranges = { k_s = [lo, hi] }`",
+                ));
+            }
+            let max = analysis::SobolSequence::MAX_DIMS / 2;
+            if inputs.len() > max {
+                return Err(invalid("sensitivity.params", inputs.len(), format!("at most {max}")));
+            }
+            for i in &inputs {
+                for v in [i.lo, i.hi] {
+                    physical_at(&format!("sensitivity.ranges.{}", i.param), base, i.param, v)?;
+                }
+            }
+            let metrics = match &r.metrics {
+                Some(names) if !names.is_empty() => names
+                    .iter()
+                    .enumerate()
+                    .map(|(i, n)| metric(&format!("sensitivity.metrics[{i}]"), n))
+                    .collect::<Result<Vec<_>, _>>()?,
+                _ => {
+                    return Err(invalid(
+                        "sensitivity.metrics",
+                        "missing",
+                        "name the metrics to analyse, e.g. [\"seat_combined_peak\"]",
+                    ));
+                }
+            };
+            let samples = count("sensitivity.samples", r.samples.unwrap_or(1024), 2)?;
+            power_of_two_warning("sensitivity.samples", samples, warnings);
+            let bootstrap = count("sensitivity.bootstrap", r.bootstrap.unwrap_or(200), 0)? as usize;
+            let confidence = r.confidence.unwrap_or(0.95);
+            if !(confidence > 0.0 && confidence < 1.0) {
+                return Err(invalid("sensitivity.confidence", confidence, "must be in (0, 1)"));
+            }
+            let seed = count("sensitivity.seed", r.seed.unwrap_or(1), 0)?;
+            Ok(Sensitivity::Sobol { inputs, metrics, samples, bootstrap, confidence, seed })
+        }
+        other => Err(invalid("sensitivity.method", other, "must be \"oat\" or \"sobol\"")),
+    }
 }
 
 fn drum_point(i: usize, d: &RawDrum) -> Result<DrumPoint, ErrorKind> {
@@ -304,7 +542,8 @@ fn axis(i: usize, a: &RawAxis, base: &Params) -> Result<Axis, ErrorKind> {
             ));
         }
     };
-    let axis = Axis { name, values, effect };
+    let log = a.logspace.is_some();
+    let axis = Axis { name, values, effect, log };
     // Every value must keep the roller physical on its own (the other axes at
     // their baseline); what a combination of axes does is checked per configuration.
     for &v in &axis.values {

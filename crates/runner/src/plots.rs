@@ -1,0 +1,569 @@
+//! The pictures of a results folder (plotters; SVG and PNG into `plots/`):
+//!
+//! - the acceleration-frequency response of the seat and of the cab pitch for the
+//!   configurations of a small study (every one) or the best of a large one, under
+//!   the road alone and with the drum's response at each operating point added (the
+//!   combined-peak metric is the road peak plus that drum response);
+//! - the drum transmissibility from 0.1 to 60 Hz with the operating points marked;
+//! - for a grid of two or more axes, a heat map of the ranking metric over the two
+//!   axes that matter most (or those asked for), the other axes at the best
+//!   configuration's values, the best configuration marked.
+//!
+//! Every curve is computed here by solver-core from the configuration's parameters
+//! (the study rebuilds them from the id), so the plots need only the manifest and
+//! the configurations dataset.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, anyhow, bail};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use polars::prelude::*;
+use solver_core::frf::frf;
+use solver_core::peaks::Band;
+use solver_core::{Dof, Input, Model, Params};
+use study_spec::{Order, Study};
+
+use crate::columns::column_name;
+use crate::dataset::scan;
+use crate::output::DRUM_CURVE_MAX_HZ;
+use crate::reader::ranked;
+
+/// The plots folder inside a results folder.
+pub const PLOTS: &str = "plots";
+
+/// Studies up to this size get a curve for every configuration.
+pub const ALL_CURVES_UP_TO: u64 = 8;
+
+/// Configurations (besides the baseline) drawn for a larger study: the best.
+pub const BEST_CURVES: usize = 5;
+
+/// Frequencies per drawn curve.
+const POINTS: usize = 600;
+
+/// The embedded font (DejaVu Sans, Bitstream Vera licence: assets/DejaVuSans-LICENSE.txt),
+/// so that text renders the same on any machine, with no system fonts.
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+fn register_font() -> Result<()> {
+    static ONCE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let ok = *ONCE.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
+    });
+    if ok { Ok(()) } else { bail!("the embedded font could not be loaded") }
+}
+
+/// A configuration to draw: its legend label and parameters.
+struct Curve {
+    label: String,
+    params: Params,
+}
+
+/// The configurations whose responses are drawn.
+fn curves(dir: &Path, study: &Study) -> Result<Vec<Curve>> {
+    let label = |id: u64| {
+        let c = study.config(id);
+        let parts: Vec<String> = study
+            .axes
+            .iter()
+            .zip(&c.axis_values)
+            .map(|(a, v)| format!("{} = {}", a.name, short(*v)))
+            .collect();
+        if parts.is_empty() { "baseline".to_owned() } else { parts.join(", ") }
+    };
+    let mut ids: Vec<u64> = Vec::new();
+    if study.len() <= ALL_CURVES_UP_TO {
+        ids.extend(0..study.len());
+    } else {
+        let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
+        let column = column_name(study, study.rank.by, 0);
+        let best = ranked(dir, &column, study.rank.order, BEST_CURVES, &axes)?;
+        let col = best.column("config_id")?.u64()?;
+        ids.extend((0..col.len()).filter_map(|i| col.get(i)));
+    }
+    let mut out: Vec<Curve> =
+        ids.iter().map(|&id| Curve { label: label(id), params: study.config(id).params }).collect();
+    if !out.iter().any(|c| c.params == study.base) {
+        out.insert(0, Curve { label: "baseline".to_owned(), params: study.base });
+    }
+    Ok(out)
+}
+
+/// `v` with at most four significant digits.
+fn short(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if v != 0.0 && !(1e-3..1e5).contains(&v.abs()) { format!("{v:.3e}") } else { s.to_owned() }
+}
+
+/// Draws every plot of the results folder `dir` into `dir/plots`; `axes` names the
+/// heat map's two axes (default: the two that matter most). Returns the files written.
+pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Result<Vec<PathBuf>> {
+    register_font()?;
+    let out = dir.join(PLOTS);
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let curves = curves(dir, study)?;
+    let mut written = Vec::new();
+    for dof in [Dof::Seat, Dof::CabPitch] {
+        let name = format!("{}-response", dof.name().replace('_', "-"));
+        written.extend(Figure::Responses(&curves, dof).write(study, &out, &name, (1500, 500))?);
+    }
+    let size = (1100, 480);
+    written.extend(Figure::Transmissibility(&curves).write(
+        study,
+        &out,
+        "drum-transmissibility",
+        size,
+    )?);
+    if study.sampling.is_none() && study.axes.iter().filter(|a| a.values.len() > 1).count() >= 2 {
+        for d in 0..study.drum_tags.len() {
+            let map = HeatMap::load(dir, study, d, axes)?;
+            let name = format!("heatmap-{}", map.column);
+            written.extend(Figure::HeatMap(&map).write(study, &out, &name, (900, 700))?);
+        }
+    } else if let Some((a, b)) = axes {
+        bail!("--axes {a},{b}: a heat map needs a grid of two or more axes");
+    }
+    Ok(written)
+}
+
+type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+/// One figure, drawn on either backend.
+enum Figure<'a> {
+    Responses(&'a [Curve], Dof),
+    Transmissibility(&'a [Curve]),
+    HeatMap(&'a HeatMap),
+}
+
+impl Figure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, study: &Study) -> Drawn<DB> {
+        root.fill(&WHITE)?;
+        match self {
+            Figure::Responses(curves, dof) => responses(root, study, curves, *dof),
+            Figure::Transmissibility(curves) => transmissibility(root, study, curves),
+            Figure::HeatMap(map) => map.draw(root, study),
+        }
+    }
+
+    /// Writes `name.svg` and `name.png` of `size` pixels into `out`, each under a
+    /// temporary name renamed when complete.
+    fn write(
+        &self,
+        study: &Study,
+        out: &Path,
+        name: &str,
+        size: (u32, u32),
+    ) -> Result<Vec<PathBuf>> {
+        let (svg, png) = (out.join(format!("{name}.svg")), out.join(format!("{name}.png")));
+        let (svg_tmp, png_tmp) =
+            (out.join(format!(".{name}.partial.svg")), out.join(format!(".{name}.partial.png")));
+        {
+            let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
+            self.draw(&root, study).map_err(|e| anyhow!("drawing {name}.svg: {e}"))?;
+            root.present().map_err(|e| anyhow!("writing {name}.svg: {e}"))?;
+        }
+        {
+            let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
+            self.draw(&root, study).map_err(|e| anyhow!("drawing {name}.png: {e}"))?;
+            root.present().map_err(|e| anyhow!("writing {name}.png: {e}"))?;
+        }
+        for (tmp, dst) in [(&svg_tmp, &svg), (&png_tmp, &png)] {
+            std::fs::rename(tmp, dst).with_context(|| format!("renaming {}", tmp.display()))?;
+        }
+        Ok(vec![svg, png])
+    }
+}
+
+/// A palette that stays readable for up to ten curves.
+fn colour(k: usize) -> RGBColor {
+    const C: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    C[k % C.len()]
+}
+
+/// The road acceleration of `dof` (the road amplitude times `w^2 |H|`) over `freqs`.
+fn road_curve(params: Params, dof: Dof, q0: f64, freqs: &[f64]) -> Vec<(f64, f64)> {
+    let Ok(model) = Model::new(params) else { return Vec::new() };
+    frf(&model, Input::Road, freqs).iter().map(|p| (p.freq_hz, q0 * p.acc[dof.index()])).collect()
+}
+
+/// The drum's acceleration of `dof` at drum point `d` (amplitude times `w^2 |H|`).
+fn drum_point(params: Params, dof: Dof, study: &Study, d: usize) -> Option<(f64, f64)> {
+    let model = Model::new(params).ok()?;
+    let p = study.excitation.drums[d];
+    let r = frf(&model, Input::Drum, &[p.freq_hz]);
+    Some((p.freq_hz, p.amplitude * r[0].acc[dof.index()]))
+}
+
+fn dof_title(dof: Dof) -> &'static str {
+    match dof {
+        Dof::Seat => "Seat",
+        Dof::CabPitch => "Cab pitch",
+        Dof::Cab => "Cab",
+        Dof::Body => "Body",
+        Dof::BodyPitch => "Body pitch",
+    }
+}
+
+fn dof_axis(dof: Dof) -> String {
+    let unit = if dof.acc_unit() == "rad/s^2" { "rad/s²" } else { "m/s²" };
+    format!("{} acceleration ({unit})", dof_title(dof))
+}
+
+/// The responses of `dof`: road alone over the band, then the road response with the
+/// drum's response added at each operating point.
+fn responses<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    study: &Study,
+    curves: &[Curve],
+    dof: Dof,
+) -> Drawn<DB> {
+    let band = study.excitation.band;
+    let q0 = study.excitation.road_amplitude;
+    let freqs = band.log_grid(POINTS);
+    let road: Vec<Vec<(f64, f64)>> =
+        curves.iter().map(|c| road_curve(c.params, dof, q0, &freqs)).collect();
+    let drums = study.excitation.drums.len();
+    let panels = root.split_evenly((1, 1 + drums));
+    let road_max = road.iter().flatten().map(|p| p.1).fold(0.0, f64::max);
+    for (k, area) in panels.iter().enumerate() {
+        let (title, hi, points): (String, f64, Vec<Option<(f64, f64)>>) = if k == 0 {
+            (
+                format!("{}, road only ({} m)", dof_title(dof), short(q0)),
+                band.hi_hz,
+                vec![None; curves.len()],
+            )
+        } else {
+            let d = k - 1;
+            let p = study.excitation.drums[d];
+            (
+                format!(
+                    "{}, road + drum at {} Hz ({} mm)",
+                    dof_title(dof),
+                    short(p.freq_hz),
+                    short(p.amplitude * 1e3)
+                ),
+                (p.freq_hz * 1.4).max(band.hi_hz),
+                curves.iter().map(|c| drum_point(c.params, dof, study, d)).collect(),
+            )
+        };
+        // Log scale, five decades: the drum's response is orders of magnitude below
+        // the road's resonant peaks and would vanish on a linear scale.
+        let y_max = points.iter().flatten().map(|p| p.1).fold(road_max, f64::max).max(1e-12) * 2.0;
+        let y_min =
+            (y_max * 1e-5).min(points.iter().flatten().map(|p| p.1 / 3.0).fold(y_max, f64::min));
+        let clamp = |(f, a): (f64, f64)| (f, a.max(y_min));
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(75)
+            .build_cartesian_2d((band.lo_hz..hi).log_scale(), (y_min..y_max).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc("Frequency (Hz)")
+            .y_desc(dof_axis(dof))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()?;
+        for (j, (c, r)) in curves.iter().zip(&road).enumerate() {
+            let col = colour(j);
+            chart
+                .draw_series(LineSeries::new(r.iter().copied().map(clamp), col.stroke_width(2)))?
+                .label(c.label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+                });
+            if let Some((f, a)) = points[j] {
+                chart.draw_series(LineSeries::new(
+                    [(f, y_min), clamp((f, a))],
+                    col.stroke_width(2),
+                ))?;
+                chart.draw_series([Circle::new(clamp((f, a)), 5, col.filled())])?;
+            }
+        }
+        if k > 0 {
+            let f = study.excitation.drums[k - 1].freq_hz;
+            let top = points.iter().flatten().map(|p| p.1).fold(y_min, f64::max);
+            chart.draw_series([Text::new("drum", (f / 1.5, top * 4.0), ("sans-serif", 14))])?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// |H| of the drum input for the seat (m/m) and the cab pitch (rad/m), 0.1 to 60 Hz.
+fn transmissibility<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    study: &Study,
+    curves: &[Curve],
+) -> Drawn<DB> {
+    let lo = study.excitation.band.lo_hz.min(0.1);
+    let band = Band { lo_hz: lo, hi_hz: DRUM_CURVE_MAX_HZ };
+    let freqs = band.log_grid(POINTS);
+    let panels = root.split_evenly((1, 2));
+    for (area, dof, unit) in
+        [(&panels[0], Dof::Seat, "(m/m)"), (&panels[1], Dof::CabPitch, "(rad/m)")]
+    {
+        let data: Vec<Vec<(f64, f64)>> = curves
+            .iter()
+            .map(|c| {
+                let Ok(model) = Model::new(c.params) else { return Vec::new() };
+                frf(&model, Input::Drum, &freqs)
+                    .iter()
+                    .map(|p| (p.freq_hz, p.h[dof.index()].norm()))
+                    .collect()
+            })
+            .collect();
+        let pos = data.iter().flatten().map(|p| p.1).filter(|v| *v > 0.0);
+        let y_lo = pos.clone().fold(f64::INFINITY, f64::min).max(1e-12) / 2.0;
+        let y_hi = pos.fold(0.0, f64::max).max(y_lo * 10.0) * 2.0;
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                format!("Drum transmissibility to the {}", dof_title(dof).to_lowercase()),
+                ("sans-serif", 20),
+            )
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d((lo..DRUM_CURVE_MAX_HZ).log_scale(), (y_lo..y_hi).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc("Frequency (Hz)")
+            .y_desc(format!("|{} / drum displacement| {unit}", dof_title(dof)))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()?;
+        for (j, (c, r)) in curves.iter().zip(&data).enumerate() {
+            let col = colour(j);
+            chart
+                .draw_series(LineSeries::new(r.iter().copied(), col.stroke_width(2)))?
+                .label(c.label.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+                });
+        }
+        for (d, p) in study.excitation.drums.iter().enumerate() {
+            let style = BLACK.mix(0.6).stroke_width(1);
+            chart.draw_series(DashedLineSeries::new(
+                [(p.freq_hz, y_lo), (p.freq_hz, y_hi)],
+                6,
+                4,
+                style,
+            ))?;
+            // Labels stacked downwards so that neighbouring operating points stay legible.
+            chart.draw_series([Text::new(
+                format!("{} Hz", short(p.freq_hz)),
+                (p.freq_hz * 1.03, y_hi / 1.5 / 3f64.powi(d as i32)),
+                ("sans-serif", 14),
+            )])?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// The ranking metric over two axes of a grid, the others at the best configuration.
+struct HeatMap {
+    column: String,
+    axes: (usize, usize),
+    /// (value of axis a, value of axis b, metric), for the slice through the best.
+    cells: Vec<(f64, f64, Option<f64>)>,
+    best: (f64, f64, f64),
+    fixed: Vec<(String, f64)>,
+}
+
+impl HeatMap {
+    fn load(dir: &Path, study: &Study, d: usize, named: Option<(&str, &str)>) -> Result<Self> {
+        let column = column_name(study, study.rank.by, d);
+        let names: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
+        let mut select: Vec<Expr> = names.iter().map(|n| col(n.as_str())).collect();
+        select.push(col(column.as_str()));
+        let df = scan(dir)?.select(select).collect();
+        let df = anyhow::Context::context(df, "reading the configurations")?;
+        let floats = |name: &str| -> Result<Vec<Option<f64>>> {
+            let c = df.column(name)?.f64()?;
+            Ok((0..c.len()).map(|i| c.get(i)).collect())
+        };
+        let axis_values: Vec<Vec<f64>> = names
+            .iter()
+            .map(|n| Ok(floats(n)?.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect()))
+            .collect::<Result<_>>()?;
+        let metric = floats(&column)?;
+        let better = |a: f64, b: f64| if study.rank.order == Order::Asc { a < b } else { a > b };
+        let best = metric
+            .iter()
+            .enumerate()
+            .filter_map(|(i, v)| v.map(|v| (i, v)))
+            .reduce(|x, y| if better(y.1, x.1) { y } else { x })
+            .ok_or_else(|| anyhow!("no configuration has a value of {column}"))?;
+        let pick = |n: &str| {
+            names
+                .iter()
+                .position(|x| x == n)
+                .ok_or_else(|| anyhow!("--axes: no axis `{n}`; the axes are {}", names.join(", ")))
+        };
+        let axes = match named {
+            Some((a, b)) if a == b => bail!("--axes {a},{b}: name two different axes"),
+            Some((a, b)) => (pick(a)?, pick(b)?),
+            None => {
+                // The spread of the metric's mean over each value of an axis (its main
+                // effect): the two largest matter most.
+                let mut effect: Vec<(usize, f64)> = (0..names.len())
+                    .filter(|&k| study.axes[k].values.len() > 1)
+                    .map(|k| {
+                        let means: Vec<f64> = study.axes[k]
+                            .values
+                            .iter()
+                            .map(|&v| {
+                                let (s, n) = axis_values[k]
+                                    .iter()
+                                    .zip(&metric)
+                                    .filter(|(x, m)| {
+                                        (*x - v).abs() <= 1e-12 * v.abs() && m.is_some()
+                                    })
+                                    .fold((0.0, 0usize), |(s, n), (_, m)| {
+                                        (s + m.unwrap_or(0.0), n + 1)
+                                    });
+                                if n > 0 { s / n as f64 } else { f64::NAN }
+                            })
+                            .filter(|m| m.is_finite())
+                            .collect();
+                        let spread = means.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                            - means.iter().copied().fold(f64::INFINITY, f64::min);
+                        (k, spread)
+                    })
+                    .collect();
+                effect.sort_by(|x, y| y.1.total_cmp(&x.1));
+                (effect[0].0, effect[1].0)
+            }
+        };
+        let on_slice = |i: usize| {
+            (0..names.len()).all(|k| {
+                k == axes.0
+                    || k == axes.1
+                    || axis_values[k][i].to_bits() == axis_values[k][best.0].to_bits()
+            })
+        };
+        let cells = (0..metric.len())
+            .filter(|&i| on_slice(i))
+            .map(|i| (axis_values[axes.0][i], axis_values[axes.1][i], metric[i]))
+            .collect();
+        let fixed = (0..names.len())
+            .filter(|&k| k != axes.0 && k != axes.1)
+            .map(|k| (names[k].clone(), axis_values[k][best.0]))
+            .collect();
+        let best = (axis_values[axes.0][best.0], axis_values[axes.1][best.0], best.1);
+        Ok(Self { column, axes, cells, best, fixed })
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, study: &Study) -> Drawn<DB> {
+        let (a, b) = (&study.axes[self.axes.0], &study.axes[self.axes.1]);
+        let edges = |values: &[f64]| -> Vec<f64> {
+            let mut v = values.to_vec();
+            v.sort_by(f64::total_cmp);
+            let mut e = Vec::with_capacity(v.len() + 1);
+            e.push(v[0] - (v[1] - v[0]) / 2.0);
+            e.extend(v.windows(2).map(|w| (w[0] + w[1]) / 2.0));
+            e.push(v[v.len() - 1] + (v[v.len() - 1] - v[v.len() - 2]) / 2.0);
+            e
+        };
+        let (ea, eb) = (edges(&a.values), edges(&b.values));
+        let cell = |e: &[f64], x: f64| e.windows(2).position(|w| x >= w[0] && x <= w[1]);
+        let vals = self.cells.iter().filter_map(|c| c.2);
+        let (lo, hi) =
+            (vals.clone().fold(f64::INFINITY, f64::min), vals.fold(f64::NEG_INFINITY, f64::max));
+        let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 130);
+        let mut caption = format!("{} ({})", self.column, study.rank.by.unit());
+        if !self.fixed.is_empty() {
+            let f: Vec<String> =
+                self.fixed.iter().map(|(n, v)| format!("{n} = {}", short(*v))).collect();
+            caption.push_str(&format!(", at {}", f.join(", ")));
+        }
+        let mut chart = ChartBuilder::on(&main)
+            .caption(caption, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(ea[0]..ea[ea.len() - 1], eb[0]..eb[eb.len() - 1])?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(a.name.as_str())
+            .y_desc(b.name.as_str())
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()?;
+        let shade = |v: f64| {
+            let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+            ViridisRGB::get_color(t)
+        };
+        chart.draw_series(self.cells.iter().filter_map(|&(x, y, v)| {
+            let (i, j) = (cell(&ea, x)?, cell(&eb, y)?);
+            let style = match v {
+                Some(v) => shade(v).filled(),
+                None => RGBColor(200, 200, 200).filled(),
+            };
+            Some(Rectangle::new([(ea[i], eb[j]), (ea[i + 1], eb[j + 1])], style))
+        }))?;
+        let (bx, by, bv) = self.best;
+        chart
+            .draw_series([Cross::new((bx, by), 9, RED.stroke_width(3))])?
+            .label(format!("best: {} = {bv:.4}", self.column))
+            .legend(|(x, y)| Cross::new((x + 10, y), 6, RED.stroke_width(3)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+        // Colour bar.
+        let mut scale = ChartBuilder::on(&bar)
+            .margin_top(40)
+            .margin_bottom(57)
+            .margin_right(10)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..1.0, lo..hi.max(lo + f64::EPSILON))?;
+        scale
+            .configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .label_style(("sans-serif", 13))
+            .draw()?;
+        let steps = 100;
+        scale.draw_series((0..steps).map(|k| {
+            let (y0, y1) = (
+                lo + (hi - lo) * k as f64 / steps as f64,
+                lo + (hi - lo) * (k + 1) as f64 / steps as f64,
+            );
+            Rectangle::new([(0.0, y0), (1.0, y1)], shade((y0 + y1) / 2.0).filled())
+        }))?;
+        Ok(())
+    }
+}

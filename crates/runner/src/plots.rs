@@ -175,6 +175,20 @@ impl Figure<'_> {
     }
 }
 
+/// The legend of `chart`'s labelled series, boxed, at `pos`.
+fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    pos: SeriesLabelPosition,
+) -> Drawn<DB> {
+    chart
+        .configure_series_labels()
+        .position(pos)
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+}
+
 /// A palette that stays readable for up to ten curves.
 fn colour(k: usize) -> RGBColor {
     const C: [RGBColor; 10] = [
@@ -299,13 +313,7 @@ fn responses<DB: DrawingBackend>(
             let top = points.iter().flatten().map(|p| p.1).fold(y_min, f64::max);
             chart.draw_series([Text::new("drum", (f / 1.5, top * 4.0), ("sans-serif", 14))])?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .label_font(("sans-serif", 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
     }
     Ok(())
 }
@@ -377,13 +385,7 @@ fn transmissibility<DB: DrawingBackend>(
                 ("sans-serif", 14),
             )])?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .label_font(("sans-serif", 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
     }
     Ok(())
 }
@@ -536,13 +538,7 @@ impl HeatMap {
             .draw_series([Cross::new((bx, by), 9, RED.stroke_width(3))])?
             .label(format!("best: {} = {bv:.4}", self.column))
             .legend(|(x, y)| Cross::new((x + 10, y), 6, RED.stroke_width(3)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         // Colour bar.
         let mut scale = ChartBuilder::on(&bar)
             .margin_top(40)

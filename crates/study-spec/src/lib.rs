@@ -337,19 +337,36 @@ impl Study {
     /// results: baseline, excitation, axes, ranking, curves. Not the description or
     /// the output folder.
     pub fn hash(&self) -> String {
+        // Axes and ranking written field by field, as their `Debug` printed them before
+        // `log` and `pareto` existed, so that a study without `[sampling]`,
+        // `[sensitivity]` or `[rank] pareto` keeps its hash and its results stay
+        // resumable across versions.
+        let axes: Vec<String> = self
+            .axes
+            .iter()
+            .map(|a| {
+                format!(
+                    "Axis {{ name: {:?}, values: {:?}, effect: {:?} }}",
+                    a.name, a.values, a.effect
+                )
+            })
+            .collect();
+        let Ranking { by, order, top, pareto } = &self.rank;
         let mut canonical = format!(
-            "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{}",
+            "{:?}|{:?}|{:?}|[{}]|Ranking {{ by: {by:?}, order: {order:?}, top: {top:?} }}|{:?}|{}",
             self.base,
             self.excitation,
             self.drum_tags,
-            self.axes,
-            self.rank,
+            axes.join(", "),
             self.curves_top,
             self.name
         );
-        // Studies written before these sections existed keep their hash.
-        if self.sampling.is_some() || self.sensitivity.is_some() {
-            canonical.push_str(&format!("|{:?}|{:?}", self.sampling, self.sensitivity));
+        if self.sampling.is_some() || self.sensitivity.is_some() || !pareto.is_empty() {
+            let logs: Vec<bool> = self.axes.iter().map(|a| a.log).collect();
+            canonical.push_str(&format!(
+                "|{:?}|{:?}|{pareto:?}|{logs:?}",
+                self.sampling, self.sensitivity
+            ));
         }
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         for b in canonical.bytes() {

@@ -96,3 +96,16 @@ fn the_hash_follows_the_resolved_content() {
     let edited = text.replace("values = [0.5, 1.0, 1.5]", "values = [0.5, 1.0, 1.6]");
     assert_ne!(a.hash(), Study::from_toml(&edited, "c").unwrap().hash());
 }
+
+#[test]
+fn a_study_without_the_newer_sections_keeps_its_earlier_hash() {
+    // 1601789d481aa879 is the hash that cabsweep 0.1.0 before [sampling],
+    // [sensitivity] and [rank] pareto wrote into the manifest of
+    // studies/seat-tuning.toml (unchanged since): its results stay resumable.
+    let s = Study::load(&repo_root().join("studies/seat-tuning.toml")).unwrap();
+    assert_eq!(s.hash(), "1601789d481aa879");
+    // The newer sections do change it.
+    let text = std::fs::read_to_string(repo_root().join("studies/seat-tuning.toml")).unwrap();
+    let with = format!("{text}\n[sensitivity]\nmethod = \"oat\"\n");
+    assert_ne!(Study::from_toml(&with, "w").unwrap().hash(), s.hash());
+}

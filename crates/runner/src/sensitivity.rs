@@ -6,12 +6,11 @@ use anyhow::Result;
 use polars::prelude::{Column, DataFrame};
 use rayon::prelude::*;
 use serde_json::{Value, json};
-use solver_core::fast::Scratch;
 use solver_core::{Param, Params};
 use study_spec::{Sensitivity, SobolInput, Study};
 
 use crate::columns::MetricColumn;
-use crate::sweep::{Record, Reporter, evaluate_params};
+use crate::sweep::{Record, Reporter, evaluate_many};
 
 /// File name of the table in a results folder.
 pub const SENSITIVITY: &str = "sensitivity.parquet";
@@ -27,27 +26,6 @@ pub struct Analysis {
     pub summary: Value,
     /// Evaluations that failed.
     pub failed: u64,
-}
-
-/// Evaluates `params` on `pool` (one record each, in order), reporting progress.
-fn evaluate_all(
-    study: &Study,
-    columns: &[MetricColumn],
-    params: impl IndexedParallelIterator<Item = Params>,
-    pool: &rayon::ThreadPool,
-    reporter: &dyn Reporter,
-) -> Vec<Record> {
-    pool.install(|| {
-        params
-            .enumerate()
-            .with_min_len(16)
-            .map_init(Scratch::default, |scratch, (k, p)| {
-                let r = evaluate_params(study, columns, k as u64, Vec::new(), p, scratch);
-                reporter.advance(1);
-                r
-            })
-            .collect()
-    })
 }
 
 /// The failed records as summary entries (the first [`FAILURES_LISTED`]), and their count.
@@ -122,7 +100,8 @@ fn oat(
             sets.push(q);
         }
     }
-    let records = evaluate_all(study, columns, sets.into_par_iter(), pool, reporter);
+    let at = |k: usize| (k as u64, Vec::new(), sets[k]);
+    let records = evaluate_many(study, columns, sets.len(), pool, reporter, at, |r| r);
     let (base, varied) = records.split_first().expect("the baseline is evaluated");
     let (mut metric, mut param) = (Vec::new(), Vec::new());
     let (mut v0, mut vp, mut vm, mut el) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -216,26 +195,20 @@ fn sobol(
         }
         p
     };
-    // Values only, column-major: a failed or absent value is NaN and drops its row.
-    let (values, (failed, listed)) = pool.install(|| {
-        // A failed record is kept (boxed: most are None) to be reported.
-        let records: Vec<(Vec<f64>, Option<Box<Record>>)> = (0..n)
-            .into_par_iter()
-            .with_min_len(64)
-            .map_init(Scratch::default, |scratch, k| {
-                let r = evaluate_params(study, columns, k as u64, Vec::new(), at(k), scratch);
-                reporter.advance(1);
-                let v = r.values.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
-                (v, (!r.is_ok()).then(|| Box::new(r)))
-            })
-            .collect();
-        let failed = failures(records.iter().enumerate().filter_map(|(k, (_, r))| {
-            r.as_deref().map(|r| (format!("design row {} slot {}", k / (d + 2), k % (d + 2)), r))
-        }));
-        let values: Vec<Vec<f64>> =
-            (0..columns.len()).map(|j| records.iter().map(|(v, _)| v[j]).collect()).collect();
-        (values, failed)
-    });
+    // Values only, column-major: a failed or absent value is NaN and drops its row. A
+    // failed record is kept (boxed: most are None) to be reported.
+    let keep = |r: Record| {
+        let v: Vec<f64> = r.values.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
+        (v, (!r.is_ok()).then(|| Box::new(r)))
+    };
+    let records =
+        evaluate_many(study, columns, n, pool, reporter, |k| (k as u64, Vec::new(), at(k)), keep);
+    let (failed, listed) = failures(records.iter().enumerate().filter_map(|(k, (_, r))| {
+        r.as_deref().map(|r| (format!("design row {} slot {}", k / (d + 2), k % (d + 2)), r))
+    }));
+    let values: Vec<Vec<f64>> =
+        (0..columns.len()).map(|j| records.iter().map(|(v, _)| v[j]).collect()).collect();
+    drop(records);
     let estimates: Vec<Option<analysis::Estimate>> = pool.install(|| {
         values
             .par_iter()

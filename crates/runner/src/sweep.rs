@@ -81,6 +81,32 @@ pub fn evaluate_params(
     }
 }
 
+/// Evaluates `n` parameter sets on `pool`, `at(k)` giving the id, axis values and
+/// parameters of the `k`-th, each record turned into what the caller keeps by
+/// `keep`; in order whatever the thread count, reporting each as it is done.
+pub fn evaluate_many<T: Send>(
+    study: &Study,
+    columns: &[MetricColumn],
+    n: usize,
+    pool: &rayon::ThreadPool,
+    reporter: &dyn Reporter,
+    at: impl Fn(usize) -> (u64, Vec<f64>, Params) + Sync,
+    keep: impl Fn(Record) -> T + Sync,
+) -> Vec<T> {
+    pool.install(|| {
+        (0..n)
+            .into_par_iter()
+            .with_min_len(16)
+            .map_init(Scratch::default, |scratch, k| {
+                let (id, axis_values, params) = at(k);
+                let r = evaluate_params(study, columns, id, axis_values, params, scratch);
+                reporter.advance(1);
+                keep(r)
+            })
+            .collect()
+    })
+}
+
 /// Evaluates the configurations `range` of `study` on `pool`, in grid order whatever
 /// the thread count, reporting each as it is done.
 pub fn sweep_range(
@@ -90,18 +116,11 @@ pub fn sweep_range(
     pool: &rayon::ThreadPool,
     reporter: &dyn Reporter,
 ) -> Vec<Record> {
-    let (start, end) = (range.start, range.end);
-    let n = usize::try_from(end - start).expect("a chunk fits in memory");
-    pool.install(|| {
-        (0..n)
-            .into_par_iter()
-            .with_min_len(16)
-            .map_init(Scratch::default, |scratch, k| {
-                let c = study.config(start + k as u64);
-                let r = evaluate_params(study, columns, c.id, c.axis_values, c.params, scratch);
-                reporter.advance(1);
-                r
-            })
-            .collect()
-    })
+    let start = range.start;
+    let n = usize::try_from(range.end - start).expect("a chunk fits in memory");
+    let at = |k: usize| {
+        let c = study.config(start + k as u64);
+        (c.id, c.axis_values, c.params)
+    };
+    evaluate_many(study, columns, n, pool, reporter, at, |r| r)
 }

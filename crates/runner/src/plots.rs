@@ -175,6 +175,23 @@ impl Figure<'_> {
     }
 }
 
+/// A log-log chart, as every response and transmissibility figure draws.
+type LogLog<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+/// A curve of `points` in `col`, with `label` in the legend.
+fn labelled_line<'a, DB: DrawingBackend + 'a>(
+    chart: &mut LogLog<'a, DB>,
+    points: impl IntoIterator<Item = (f64, f64)>,
+    col: RGBColor,
+    label: &str,
+) -> Drawn<DB> {
+    chart
+        .draw_series(LineSeries::new(points, col.stroke_width(2)))?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+    Ok(())
+}
+
 /// The legend of `chart`'s labelled series, boxed, at `pos`.
 fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
@@ -294,12 +311,7 @@ fn responses<DB: DrawingBackend>(
             .draw()?;
         for (j, (c, r)) in curves.iter().zip(&road).enumerate() {
             let col = colour(j);
-            chart
-                .draw_series(LineSeries::new(r.iter().copied().map(clamp), col.stroke_width(2)))?
-                .label(c.label.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
-                });
+            labelled_line(&mut chart, r.iter().copied().map(clamp), col, &c.label)?;
             if let Some((f, a)) = points[j] {
                 chart.draw_series(LineSeries::new(
                     [(f, y_min), clamp((f, a))],
@@ -363,12 +375,7 @@ fn transmissibility<DB: DrawingBackend>(
             .draw()?;
         for (j, (c, r)) in curves.iter().zip(&data).enumerate() {
             let col = colour(j);
-            chart
-                .draw_series(LineSeries::new(r.iter().copied(), col.stroke_width(2)))?
-                .label(c.label.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
-                });
+            labelled_line(&mut chart, r.iter().copied(), col, &c.label)?;
         }
         for (d, p) in study.excitation.drums.iter().enumerate() {
             let style = BLACK.mix(0.6).stroke_width(1);

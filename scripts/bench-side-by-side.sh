@@ -6,7 +6,7 @@
 #   scripts/bench-side-by-side.sh [STUDY] [N]
 #
 # STUDY defaults to studies/design-grid.toml, N (configurations evaluated by
-# each side) to 4000. Then cabsweep alone on a 10^6-configuration grid
+# each side, median of several rounds) to 4000. Then cabsweep alone on a 10^6-configuration grid
 # (MILLION=0 skips it). cabsweep computes the full metric set (modes, five
 # refined peaks, every drum point, ISO weighting); the baseline only the five
 # road peaks on a 2000-point grid.
@@ -19,9 +19,11 @@ procs=$(nproc)
 python3 -c 'import numpy' 2>/dev/null || python3 -m pip install -q -r scripts/requirements.txt
 cargo build --release --quiet --bin cabsweep
 
-ours=$(target/release/cabsweep bench "$study" --limit "$n")
+# Both sides report the median of several timed rounds (a shared machine's other
+# tenants only ever slow a round down, at random).
+ours=$(target/release/cabsweep bench "$study" --limit "$n" --rounds 5)
 echo "$ours"
-theirs=$(python3 scripts/numpy_baseline.py "$study" --procs "$procs" --limit "$n")
+theirs=$(python3 scripts/numpy_baseline.py "$study" --procs "$procs" --limit "$n" --rounds 3)
 echo "$theirs"
 
 a=$(sed -n "s/^sweep, $procs thread(s): \([0-9.]*\) configurations\/s.*/\1/p" <<<"$ours")
@@ -30,5 +32,5 @@ python3 -c "print(f'ratio, all {int($procs)} cores each: cabsweep {float($a):.0f
 
 # The same sweep on a 10^6-configuration grid (the first 10^6 of the overnight study).
 if [[ "${MILLION:-1}" == 1 ]]; then
-    target/release/cabsweep bench studies/overnight-1e7.toml --limit 1000000 | grep '^sweep'
+    target/release/cabsweep bench studies/overnight-1e7.toml --limit 1000000 --rounds 1 | grep "^sweep"
 fi

@@ -17,11 +17,17 @@ import argparse
 import itertools
 import json
 import multiprocessing as mp
+import os
 import sys
 import time
 import tomllib
 
-import numpy as np
+# One process per core, each single-threaded (numpy's batched solve is LAPACK per
+# matrix; a threaded BLAS would only make the processes contend).
+for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(var, "1")
+
+import numpy as np  # noqa: E402 (after the thread settings)
 
 REFERENCE = dict(
     m_s=90.0, m_c=1200.0, I_c=1000.0, m_b=9000.0, I_b=18000.0,
@@ -105,6 +111,7 @@ def main():
     ap.add_argument("--points", type=int, default=2000, help="dense grid points over the road band")
     ap.add_argument("--procs", type=int, default=mp.cpu_count(), help="processes (one per core)")
     ap.add_argument("--limit", type=int, default=None, help="evaluate only the first N configurations")
+    ap.add_argument("--rounds", type=int, default=1, help="repeat the timed run; the median is reported")
     ap.add_argument("--peaks-out", help="write the peaks of the evaluated configurations as JSON")
     args = ap.parse_args()
     with open(args.study, "rb") as f:
@@ -116,15 +123,18 @@ def main():
     configs = list(itertools.islice(grid(study), args.limit))
     n = len(configs)
     chunks = [configs[i::args.procs] for i in range(args.procs)]
-    start = time.perf_counter()
+    times = []
     with mp.Pool(args.procs) as pool:
-        results = pool.map(work, [(c, freqs, q0) for c in chunks])
-    elapsed = time.perf_counter() - start
+        for _ in range(max(args.rounds, 1)):
+            start = time.perf_counter()
+            results = pool.map(work, [(c, freqs, q0) for c in chunks])
+            times.append(time.perf_counter() - start)
+    elapsed = sorted(times)[len(times) // 2]
     # Undo the round-robin split: configuration j went to chunk j % procs.
     peaks = [results[j % args.procs][j // args.procs] for j in range(n)]
     rate = n / elapsed
-    print(f"numpy baseline: {n} configurations, {args.points} points each, {args.procs} processes: "
-          f"{elapsed:.2f} s, {rate:.1f} configurations/s")
+    print(f"numpy baseline: {n} configurations, {args.points} points each, {args.procs} processes, "
+          f"median of {len(times)} rounds: {elapsed:.2f} s, {rate:.1f} configurations/s")
     if args.peaks_out:
         with open(args.peaks_out, "w") as f:
             json.dump({"configs_per_s": rate, "peaks": [

@@ -171,6 +171,9 @@ pub struct BenchArgs {
     /// Evaluate only the first N configurations of the grid.
     #[arg(long)]
     pub limit: Option<u64>,
+    /// Times the sweep is repeated on each thread count; the median is reported.
+    #[arg(long, default_value_t = 5)]
+    pub rounds: usize,
 }
 
 /// Arguments of `cabsweep inspect`.

@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use runner::columns::metric_columns;
 use runner::sweep::{Silent, sweep_range};
-use solver_core::batch::{FLOPS_PER_POINT, LANES, transfer_batch};
+use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, transfer_batch_on};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
 use solver_core::{Input, Model};
 use study_spec::Study;
@@ -32,19 +32,34 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     let fast = t.elapsed().as_secs_f64() / f64::from(points);
     let omegas: Vec<[f64; LANES]> =
         freqs.chunks_exact(LANES).map(|c| std::array::from_fn(|l| omega(c[l]))).collect();
-    let t = Instant::now();
-    for w in &omegas {
-        black_box(transfer_batch(&model, Input::Road, black_box(w)));
+    // Each instruction set in turn, five rounds, the fastest round of each: the other
+    // tenants of a shared machine only ever slow a round down.
+    let isas: Vec<Isa> = Isa::ALL.into_iter().filter(|i| i.available()).collect();
+    let mut best = vec![f64::INFINITY; isas.len()];
+    for _ in 0..5 {
+        for (isa, best) in isas.iter().zip(&mut best) {
+            let t = Instant::now();
+            for w in &omegas {
+                black_box(transfer_batch_on(*isa, &model, Input::Road, black_box(w)));
+            }
+            *best = best.min(t.elapsed().as_secs_f64() / (omegas.len() * LANES) as f64);
+        }
     }
-    let batched = t.elapsed().as_secs_f64() / (omegas.len() * LANES) as f64;
-    println!("FRF kernel, batched {LANES} lanes: {:.1} ns per frequency point", batched * 1e9);
-    if let Some(ghz) = clock_ghz() {
-        // AVX2 + FMA peak: 2 FMA units x 4 lanes x 2 flops per cycle.
-        let limit = FLOPS_PER_POINT / (16.0 * ghz);
+    let ghz = clock_ghz();
+    for (isa, t) in isas.iter().zip(&best) {
+        let used = if *isa == Isa::best() { " (the sweep's)" } else { "" };
         println!(
-            "  flop-count limit: {FLOPS_PER_POINT} flops per point / (16 flops per cycle x {ghz:.2} GHz) = {limit:.1} ns; the kernel takes {:.1}x the limit",
-            batched * 1e9 / limit
+            "FRF kernel, batched {LANES} lanes, {isa:?}{used}: {:.1} ns per frequency point",
+            t * 1e9
         );
+        if let Some(ghz) = ghz {
+            let peak = isa.peak_flops_per_cycle();
+            let limit = FLOPS_PER_POINT / (peak * ghz);
+            println!(
+                "  flop-count limit: {FLOPS_PER_POINT} flops per point / ({peak} flops per cycle x {ghz:.2} GHz) = {limit:.1} ns; the kernel takes {:.1}x the limit",
+                t * 1e9 / limit
+            );
+        }
     }
     let t = Instant::now();
     for &f in &freqs {
@@ -57,14 +72,32 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
         reference * 1e9
     );
 
+    // The sweep, rounds interleaved between the thread counts so that a burst of load
+    // from another tenant hits both alike; the median round is reported.
     let columns = metric_columns(&study);
     let threads = std::thread::available_parallelism().map_or(1, usize::from);
-    for t in [1, threads] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build().context("thread pool")?;
-        let start = Instant::now();
-        black_box(sweep_range(&study, &columns, 0..n, &pool, &Silent));
-        let s = start.elapsed().as_secs_f64();
-        println!("sweep, {t} thread(s): {:.0} configurations/s ({n} in {s:.2} s)", n as f64 / s);
+    let counts: Vec<usize> = if threads > 1 { vec![1, threads] } else { vec![1] };
+    let mut pools = Vec::new();
+    for &t in &counts {
+        pools.push(rayon::ThreadPoolBuilder::new().num_threads(t).build().context("thread pool")?);
+    }
+    let mut secs = vec![Vec::new(); counts.len()];
+    for _ in 0..args.rounds.max(1) {
+        for (pool, secs) in pools.iter().zip(&mut secs) {
+            let start = Instant::now();
+            black_box(sweep_range(&study, &columns, 0..n, pool, &Silent));
+            secs.push(start.elapsed().as_secs_f64());
+        }
+    }
+    for (t, secs) in counts.iter().zip(&mut secs) {
+        secs.sort_by(f64::total_cmp);
+        let (median, fastest) = (secs[secs.len() / 2], secs[0]);
+        println!(
+            "sweep, {t} thread(s): {:.0} configurations/s ({n} in {median:.2} s, median of {} rounds; fastest round {:.0}/s)",
+            n as f64 / median,
+            secs.len(),
+            n as f64 / fastest
+        );
     }
     Ok(Outcome::Success)
 }

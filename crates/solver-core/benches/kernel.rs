@@ -4,7 +4,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use solver_core::batch::{LANES, transfer_batch};
+use solver_core::batch::{Isa, LANES, transfer_batch_on};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
 use solver_core::{Input, Model, Params};
 
@@ -17,12 +17,15 @@ fn main() {
         f();
         t.elapsed().as_secs_f64() * 1e9 / n as f64
     };
-    let batched = per_point(&mut || {
-        for c in w.chunks_exact(LANES) {
-            let c: &[f64; LANES] = c.try_into().expect("exact chunks");
-            black_box(transfer_batch(&model, Input::Road, black_box(c)));
-        }
-    });
+    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+        let t = per_point(&mut || {
+            for c in w.chunks_exact(LANES) {
+                let c: &[f64; LANES] = c.try_into().expect("exact chunks");
+                black_box(transfer_batch_on(isa, &model, Input::Road, black_box(c)));
+            }
+        });
+        println!("batched ({LANES} lanes, {isa:?}), H and dH/dw: {t:.1} ns per point");
+    }
     let single = per_point(&mut || {
         for &x in &w {
             black_box(transfer_with_slope(&model, Input::Road, black_box(x)));
@@ -33,7 +36,6 @@ fn main() {
             black_box(transfer(&model, Input::Road, black_box(x)));
         }
     }) * 4.0;
-    println!("batched ({LANES} lanes), H and dH/dw: {batched:.1} ns per point");
     println!("one frequency (stack LU), H and dH/dw: {single:.1} ns per point");
     println!("faer reference, H only: {faer:.1} ns per point");
 }

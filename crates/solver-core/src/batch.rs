@@ -26,13 +26,10 @@ pub const LANES: usize = 8;
 /// core is this count over its peak rate (AVX2 with two FMA units: 16 per cycle).
 pub const FLOPS_PER_POINT: f64 = 835.0;
 
-/// One real number per lane.
-type V = [f64; LANES];
-
 #[inline(always)]
-fn map2(a: &V, b: &V, f: impl Fn(f64, f64) -> f64) -> V {
-    let mut out = [0.0; LANES];
-    for l in 0..LANES {
+fn map2<const L: usize>(a: &[f64; L], b: &[f64; L], f: impl Fn(f64, f64) -> f64) -> [f64; L] {
+    let mut out = [0.0; L];
+    for l in 0..L {
         out[l] = f(a[l], b[l]);
     }
     out
@@ -46,8 +43,15 @@ fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
 
 /// Complex multiply-subtract per lane: `(xr + j xi) -= (ar + j ai)(br + j bi)`.
 #[inline(always)]
-fn cmsub<const FMA: bool>(xr: &mut V, xi: &mut V, ar: &V, ai: &V, br: &V, bi: &V) {
-    for l in 0..LANES {
+fn cmsub<const FMA: bool, const L: usize>(
+    xr: &mut [f64; L],
+    xi: &mut [f64; L],
+    ar: &[f64; L],
+    ai: &[f64; L],
+    br: &[f64; L],
+    bi: &[f64; L],
+) {
+    for l in 0..L {
         xr[l] = fma::<FMA>(ai[l], bi[l], fma::<FMA>(-ar[l], br[l], xr[l]));
         xi[l] = fma::<FMA>(-ai[l], br[l], fma::<FMA>(-ar[l], bi[l], xi[l]));
     }
@@ -59,30 +63,30 @@ fn cmsub<const FMA: bool>(xr: &mut V, xi: &mut V, ar: &V, ai: &V, br: &V, bi: &V
 /// factorisation, and its error, stay bounded (at most ~1e4 eps, typically ~eps).
 pub const PIVOT_RATIO: f64 = 0.1;
 
-/// `A = L D L^T` of `LANES` complex symmetric 5x5 matrices, without pivoting.
-struct Ldl {
+/// `A = L D L^T` of `L` complex symmetric 5x5 matrices, without pivoting.
+struct Ldl<const L: usize> {
     /// The lower triangle: L's multipliers below the diagonal, D on it.
-    re: [[V; NDOF]; NDOF],
-    im: [[V; NDOF]; NDOF],
+    re: [[[f64; L]; NDOF]; NDOF],
+    im: [[[f64; L]; NDOF]; NDOF],
     /// Reciprocal of D.
-    inv_re: [V; NDOF],
-    inv_im: [V; NDOF],
+    inv_re: [[f64; L]; NDOF],
+    inv_im: [[f64; L]; NDOF],
 }
 
-impl Ldl {
+impl<const L: usize> Ldl<L> {
     /// Factorises in place (`re`, `im` hold the lower triangle of A on entry). Returns,
     /// per lane, whether every pivot passed the [`PIVOT_RATIO`] test.
     #[inline(always)]
-    fn factor<const FMA: bool>(&mut self) -> [bool; LANES] {
+    fn factor<const FMA: bool>(&mut self) -> [bool; L] {
         let (re, im) = (&mut self.re, &mut self.im);
-        let mut ok = [true; LANES];
+        let mut ok = [true; L];
         for k in 0..NDOF {
-            let mut col_max = [0.0; LANES];
+            let mut col_max = [0.0; L];
             for i in k + 1..NDOF {
                 let m = map2(&re[i][k], &im[i][k], |r, i| r * r + i * i);
                 col_max = map2(&col_max, &m, f64::max);
             }
-            for l in 0..LANES {
+            for l in 0..L {
                 let (r, i) = (re[k][k][l], im[k][k][l]);
                 let d2 = r * r + i * i;
                 ok[l] &= d2 >= PIVOT_RATIO * PIVOT_RATIO * col_max[l];
@@ -91,12 +95,12 @@ impl Ldl {
                 self.inv_im[k][l] = -i * inv;
             }
             // t_i = a_ik (= l_ik d_k) before scaling, then l_ik = t_i / d_k.
-            let mut tr = [[0.0; LANES]; NDOF];
-            let mut ti = [[0.0; LANES]; NDOF];
+            let mut tr = [[0.0; L]; NDOF];
+            let mut ti = [[0.0; L]; NDOF];
             for i in k + 1..NDOF {
                 tr[i] = re[i][k];
                 ti[i] = im[i][k];
-                for l in 0..LANES {
+                for l in 0..L {
                     let (ar, ai) = (tr[i][l], ti[i][l]);
                     let (vr, vi) = (self.inv_re[k][l], self.inv_im[k][l]);
                     re[i][k][l] = fma::<FMA>(ar, vr, -ai * vi);
@@ -106,7 +110,7 @@ impl Ldl {
             for i in k + 1..NDOF {
                 for j in k + 1..=i {
                     let (lr, li) = (re[i][k], im[i][k]);
-                    cmsub::<FMA>(&mut re[i][j], &mut im[i][j], &lr, &li, &tr[j], &ti[j]);
+                    cmsub::<FMA, L>(&mut re[i][j], &mut im[i][j], &lr, &li, &tr[j], &ti[j]);
                 }
             }
         }
@@ -115,15 +119,15 @@ impl Ldl {
 
     /// Solves `A x = b` in every lane, in place.
     #[inline(always)]
-    fn solve<const FMA: bool>(&self, br: &mut [V; NDOF], bi: &mut [V; NDOF]) {
+    fn solve<const FMA: bool>(&self, br: &mut [[f64; L]; NDOF], bi: &mut [[f64; L]; NDOF]) {
         for i in 1..NDOF {
             for j in 0..i {
                 let (xj, yj) = (br[j], bi[j]);
-                cmsub::<FMA>(&mut br[i], &mut bi[i], &self.re[i][j], &self.im[i][j], &xj, &yj);
+                cmsub::<FMA, L>(&mut br[i], &mut bi[i], &self.re[i][j], &self.im[i][j], &xj, &yj);
             }
         }
         for i in 0..NDOF {
-            for l in 0..LANES {
+            for l in 0..L {
                 let (r, m) = (br[i][l], bi[i][l]);
                 let (vr, vi) = (self.inv_re[i][l], self.inv_im[i][l]);
                 br[i][l] = fma::<FMA>(r, vr, -m * vi);
@@ -133,28 +137,28 @@ impl Ldl {
         for i in (0..NDOF).rev() {
             for j in i + 1..NDOF {
                 let (xj, yj) = (br[j], bi[j]);
-                cmsub::<FMA>(&mut br[i], &mut bi[i], &self.re[j][i], &self.im[j][i], &xj, &yj);
+                cmsub::<FMA, L>(&mut br[i], &mut bi[i], &self.re[j][i], &self.im[j][i], &xj, &yj);
             }
         }
     }
 }
 
-/// H and dH/dw at `LANES` frequencies, structure of arrays (`h_re[coordinate][lane]`).
+/// H and dH/dw at `L` frequencies, structure of arrays (`h_re[coordinate][lane]`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Batch {
+pub struct Batch<const L: usize = LANES> {
     /// Circular frequencies, rad/s.
-    pub omega: [f64; LANES],
+    pub omega: [f64; L],
     /// Re H.
-    pub h_re: [[f64; LANES]; NDOF],
+    pub h_re: [[f64; L]; NDOF],
     /// Im H.
-    pub h_im: [[f64; LANES]; NDOF],
+    pub h_im: [[f64; L]; NDOF],
     /// Re dH/dw.
-    pub dh_re: [[f64; LANES]; NDOF],
+    pub dh_re: [[f64; L]; NDOF],
     /// Im dH/dw.
-    pub dh_im: [[f64; LANES]; NDOF],
+    pub dh_im: [[f64; L]; NDOF],
 }
 
-impl Batch {
+impl<const L: usize> Batch<L> {
     /// Lane `l` as a [`Transfer`].
     pub fn transfer(&self, l: usize) -> Transfer {
         Transfer {
@@ -179,15 +183,19 @@ impl Batch {
 /// H and dH/dw of `input` at `LANES` circular frequencies (rad/s): the same
 /// equations as [`crate::frf::transfer_with_slope`], solved for all lanes at once.
 #[inline(always)]
-fn kernel<const FMA: bool>(model: &Model, input: Input, omega: &V) -> (Batch, [bool; LANES]) {
+fn kernel<const FMA: bool, const L: usize>(
+    model: &Model,
+    input: Input,
+    omega: &[f64; L],
+) -> (Batch<L>, [bool; L]) {
     let iv = model.input(input);
-    let zero = [[[0.0; LANES]; NDOF]; NDOF];
+    let zero = [[[0.0; L]; NDOF]; NDOF];
     let mut lu = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
     for i in 0..NDOF {
         for j in 0..=i {
             let (k, c) = (model.stiffness[i][j], model.damping[i][j]);
             let m = if i == j { model.mass[i] } else { 0.0 };
-            for l in 0..LANES {
+            for l in 0..L {
                 let w = omega[l];
                 lu.re[i][j][l] = fma::<FMA>(-w * w, m, k);
                 lu.im[i][j][l] = w * c;
@@ -197,7 +205,7 @@ fn kernel<const FMA: bool>(model: &Model, input: Input, omega: &V) -> (Batch, [b
     let ok = lu.factor::<FMA>();
     let mut out = Batch {
         omega: *omega,
-        h_re: std::array::from_fn(|i| [iv.k[i]; LANES]),
+        h_re: std::array::from_fn(|i| [iv.k[i]; L]),
         h_im: std::array::from_fn(|i| omega.map(|w| w * iv.c[i])),
         dh_re: zero[0],
         dh_im: zero[0],
@@ -206,14 +214,14 @@ fn kernel<const FMA: bool>(model: &Model, input: Input, omega: &V) -> (Batch, [b
     // A H' = b' - A' H, with A' = -2 w M + j C and b' = j c.
     let (hr, hi) = (&out.h_re, &out.h_im);
     for i in 0..NDOF {
-        for l in 0..LANES {
+        for l in 0..L {
             let two_wm = 2.0 * omega[l] * model.mass[i];
             out.dh_re[i][l] = two_wm * hr[i][l];
             out.dh_im[i][l] = fma::<FMA>(two_wm, hi[i][l], iv.c[i]);
         }
         for j in 0..NDOF {
             let c = model.damping[i][j];
-            for l in 0..LANES {
+            for l in 0..L {
                 // -= j c H_j
                 out.dh_re[i][l] = fma::<FMA>(c, hi[j][l], out.dh_re[i][l]);
                 out.dh_im[i][l] = fma::<FMA>(-c, hr[j][l], out.dh_im[i][l]);
@@ -230,9 +238,9 @@ fn kernel<const FMA: bool>(model: &Model, input: Input, omega: &V) -> (Batch, [b
 /// The systems are factorised as `L D L^T` without pivoting; a lane whose pivots
 /// fail the [`PIVOT_RATIO`] test (rare: near a lightly damped sub-system's own
 /// resonance) is solved again by the pivoted [`crate::frf::transfer_with_slope`].
-pub fn transfer_batch(model: &Model, input: Input, omega: &[f64; LANES]) -> Batch {
+pub fn transfer_batch<const L: usize>(model: &Model, input: Input, omega: &[f64; L]) -> Batch<L> {
     let (mut batch, ok) = dispatch(model, input, omega);
-    for l in (0..LANES).filter(|&l| !ok[l]) {
+    for l in (0..L).filter(|&l| !ok[l]) {
         let t = transfer_with_slope(model, input, omega[l]);
         for i in 0..NDOF {
             (batch.h_re[i][l], batch.h_im[i][l]) = (t.h[i].re, t.h[i].im);
@@ -242,30 +250,99 @@ pub fn transfer_batch(model: &Model, input: Input, omega: &[f64; LANES]) -> Batc
     batch
 }
 
-fn dispatch(model: &Model, input: Input, omega: &V) -> (Batch, [bool; LANES]) {
-    #[cfg(target_arch = "x86_64")]
-    if let Some(simd) = pulp::x86::V3::try_new() {
-        return pulp::Simd::vectorize(simd, Kernel { model, input, omega });
+fn dispatch<const L: usize>(
+    model: &Model,
+    input: Input,
+    omega: &[f64; L],
+) -> (Batch<L>, [bool; L]) {
+    let isa = Isa::best();
+    run_on(isa, model, input, omega).expect("the best instruction set is present")
+}
+
+/// The instruction sets the kernel is compiled for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Isa {
+    /// AVX2 with FMA (x86-64-v3).
+    Avx2,
+    /// Whatever the target's baseline is (SSE2 on x86-64), no FMA.
+    Baseline,
+}
+
+impl Isa {
+    /// All of them, best first.
+    pub const ALL: [Isa; 2] = [Isa::Avx2, Isa::Baseline];
+
+    /// Whether this CPU can run the kernel compiled for `self`.
+    pub fn available(self) -> bool {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => pulp::x86::V3::try_new().is_some(),
+            #[cfg(not(target_arch = "x86_64"))]
+            Isa::Avx2 => false,
+            Isa::Baseline => true,
+        }
     }
-    kernel::<false>(model, input, omega)
+
+    /// The best instruction set this CPU has (detected once).
+    pub fn best() -> Isa {
+        static BEST: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+        *BEST.get_or_init(|| Isa::ALL.into_iter().find(|i| i.available()).unwrap_or(Isa::Baseline))
+    }
+
+    /// Peak double-precision flops per cycle of one core with this instruction set,
+    /// for the kernel's speed limit: two vector units, each `width` lanes x 2 flops
+    /// for a fused multiply-add (AVX2: 2 x 4 x 2), or 1 flop per lane of SSE2.
+    pub fn peak_flops_per_cycle(self) -> f64 {
+        match self {
+            Isa::Avx2 => 16.0,
+            Isa::Baseline => 4.0,
+        }
+    }
+}
+
+fn run_on<const L: usize>(
+    isa: Isa,
+    model: &Model,
+    input: Input,
+    omega: &[f64; L],
+) -> Option<(Batch<L>, [bool; L])> {
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => pulp::x86::V3::try_new()
+            .map(|simd| pulp::Simd::vectorize(simd, Kernel { model, input, omega })),
+        #[cfg(not(target_arch = "x86_64"))]
+        Isa::Avx2 => None,
+        Isa::Baseline => Some(kernel::<false, L>(model, input, omega)),
+    }
+}
+
+/// [`transfer_batch`] compiled for `isa` (`None` when this CPU lacks it), without the
+/// pivoted fallback: for benchmarks comparing instruction sets.
+pub fn transfer_batch_on<const L: usize>(
+    isa: Isa,
+    model: &Model,
+    input: Input,
+    omega: &[f64; L],
+) -> Option<Batch<L>> {
+    run_on(isa, model, input, omega).map(|(b, _)| b)
 }
 
 /// The kernel as a `pulp` operation: `with_simd` is inlined into a function compiled
 /// with AVX2 and FMA, and [`kernel`] into it.
 #[cfg(target_arch = "x86_64")]
-struct Kernel<'a> {
+struct Kernel<'a, const L: usize> {
     model: &'a Model,
     input: Input,
-    omega: &'a V,
+    omega: &'a [f64; L],
 }
 
 #[cfg(target_arch = "x86_64")]
-impl pulp::WithSimd for Kernel<'_> {
-    type Output = (Batch, [bool; LANES]);
+impl<const L: usize> pulp::WithSimd for Kernel<'_, L> {
+    type Output = (Batch<L>, [bool; L]);
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
-        kernel::<true>(self.model, self.input, self.omega)
+        kernel::<true, L>(self.model, self.input, self.omega)
     }
 }
 
@@ -307,6 +384,30 @@ mod tests {
                         assert_close((t.h[i] - faer[i]).norm(), 0.0, 1e-10 * scale, "H faer");
                         assert_close((t.dh[i] - one.dh[i]).norm(), 0.0, 1e-10 * dscale, "dH");
                     }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn narrow_batches_agree_with_the_full_width() {
+        // The same frequencies through 2-, 4- and 8-lane batches: the lanes do the same
+        // arithmetic, so the results agree to round-off (1e-14 relative to |H|).
+        let mut rng = Lcg::new(42);
+        for _ in 0..20 {
+            let model = Model::new(random_params(&mut rng)).unwrap();
+            let w: [f64; LANES] = std::array::from_fn(|_| omega(rng.around(3.0, 30.0)));
+            let full = transfer_batch(&model, Input::Road, &w);
+            let four = transfer_batch::<4>(&model, Input::Road, &std::array::from_fn(|l| w[l]));
+            let two = transfer_batch::<2>(&model, Input::Road, &std::array::from_fn(|l| w[l]));
+            for (l, t) in
+                (0..4).map(|l| (l, four.transfer(l))).chain((0..2).map(|l| (l, two.transfer(l))))
+            {
+                let f = full.transfer(l);
+                let scale = f.h.iter().chain(&f.dh).map(|z| z.norm()).fold(0.0, f64::max);
+                for i in 0..NDOF {
+                    assert_close((t.h[i] - f.h[i]).norm(), 0.0, 1e-14 * scale, "H");
+                    assert_close((t.dh[i] - f.dh[i]).norm(), 0.0, 1e-14 * scale, "dH");
                 }
             }
         }

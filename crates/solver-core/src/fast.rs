@@ -5,19 +5,24 @@
 //! - The road response sampled on a coarse log grid ([`COARSE_PER_DECADE`]) plus
 //!   seeds at and around every mode: a resonance lies near its mode, so the seeds
 //!   bracket the peaks and the coarse grid the broad, heavily damped ones.
-//! - Every bracket of every curve refined by Brent's method on the slope, all
-//!   refinements in step: the points they need next are solved together, eight at
-//!   a time, by the batched kernel ([`crate::batch`]).
+//! - Every bracket of every curve refined by Brent's method on the slope (with a
+//!   cubic Hermite step), all refinements in step: the points they need next are
+//!   solved together by the batched kernel ([`crate::batch`]), in batches of 8, 4
+//!   or 2 lanes, the narrowest that holds them.
+//! - The samples of all curves at one frequency sit side by side ([`Point`]), so
+//!   that the checks over an interval run across the curves at once.
 //!
 //! Nothing allocates per frequency; the buffers live in a [`Scratch`] that a
 //! worker thread reuses from one configuration to the next.
 
 use crate::batch::{Batch, LANES, transfer_batch};
 use crate::frf::omega;
-use crate::metrics::{CURVES, EvalError, Excitation, Metrics, assemble, curve, hz, seeded_grid};
+use crate::metrics::{
+    CURVES, EvalError, Excitation, Metrics, WEIGHTED, assemble, curve, hz, seeded_grid,
+};
 use crate::model::{Input, Model, NDOF};
 use crate::modes::modes_fast;
-use crate::peaks::{PeakSearch, Refinement, Sample, brackets, summarise};
+use crate::peaks::{Extremum, PeakSearch, Refinement, Sample, with_peak};
 
 /// Density of the coarse log grid of the fast route, points per decade. The
 /// reference route uses 100; the tests check that both find the same peaks.
@@ -27,9 +32,10 @@ pub const COARSE_PER_DECADE: usize = 6;
 /// half-power half-width on either side.
 pub const SEEDS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
 
-/// Relative tolerance of the refined peak frequencies: 1e-10, an order below the
-/// 1e-9 that the results promise (the reference route refines to a few ulps).
-pub const REL_TOL: f64 = 1e-10;
+/// Relative tolerance of the refined peak frequencies: 3e-10, a third of the 1e-9
+/// that the results promise (the reference route refines to a few ulps; the tests
+/// hold the two within 1e-9 on thousands of rollers).
+pub const REL_TOL: f64 = 3e-10;
 
 /// A bracket is refined unless this multiple of its interpolated maximum is below a
 /// value that another bracket's maximum is known to reach. Near a mode the seeds
@@ -37,11 +43,30 @@ pub const REL_TOL: f64 = 1e-10;
 /// interpolant is within a few per cent of the curve: a factor 2 is ample.
 pub const PRUNE_MARGIN: f64 = 2.0;
 
-/// The maximum of the cubic Hermite interpolant of the curve over bracket `k`
-/// (values and slopes at both ends), sampled at nine interior points.
-fn hermite_max(grid: &[f64], s: &[Sample], k: usize) -> f64 {
-    let h = omega(grid[k + 1]) - omega(grid[k]);
-    let (p0, p1, m0, m1) = (s[k].value, s[k + 1].value, s[k].slope * h, s[k + 1].slope * h);
+/// The samples of every curve at one frequency, curve `c` in lane `c` (the lanes
+/// past [`CURVES`] stay zero): the checks over intervals run across the curves at
+/// once.
+#[derive(Clone, Copy, Debug, Default)]
+struct Point {
+    value: [f64; WIDTH],
+    /// d value / dw.
+    slope: [f64; WIDTH],
+}
+
+/// Lanes of a [`Point`]: the curves, padded to a vector width.
+const WIDTH: usize = 8;
+const _: () = assert!(CURVES <= WIDTH);
+
+impl Point {
+    fn sample(&self, c: usize) -> Sample {
+        Sample { value: self.value[c], slope: self.slope[c] }
+    }
+}
+
+/// The maximum of the cubic Hermite interpolant of curve `c` over `[a, b]` (values
+/// and slopes at both ends; `h` the interval in w), sampled at nine interior points.
+fn hermite_max(h: f64, a: &Point, b: &Point, c: usize) -> f64 {
+    let (p0, p1, m0, m1) = (a.value[c], b.value[c], a.slope[c] * h, b.slope[c] * h);
     (1..10)
         .map(|j| {
             let t = f64::from(j) / 10.0;
@@ -58,7 +83,7 @@ fn hermite_max(grid: &[f64], s: &[Sample], k: usize) -> f64 {
 #[derive(Debug, Default)]
 pub struct Scratch {
     grid: Vec<f64>,
-    samples: [Vec<Sample>; CURVES],
+    points: Vec<Point>,
     jobs: Vec<(usize, Refinement)>,
     pending: Vec<(usize, f64)>,
     extra: Box<Subdivision>,
@@ -70,9 +95,9 @@ struct Subdivision {
     check: Vec<usize>,
     flagged: Vec<usize>,
     new_grid: Vec<f64>,
-    new_samples: [Vec<Sample>; CURVES],
+    new_points: Vec<Point>,
     merged_grid: Vec<f64>,
-    merged: Vec<Sample>,
+    merged: Vec<Point>,
 }
 
 /// Rounds of subdivision at most (each halves the flagged intervals, in log f).
@@ -82,94 +107,141 @@ pub const MAX_SUBDIVISIONS: usize = 6;
 /// change of value to this fraction of the values.
 pub const RESOLUTION: f64 = 0.02;
 
-/// Whether curve `s` is unresolved on `[grid[k], grid[k+1]]`: the trapezoidal rule on
-/// the two slopes misses the change in value by more than [`RESOLUTION`], or the
-/// cubic Hermite interpolant has a maximum and a minimum inside while the slopes at
-/// both ends have the same sign.
-fn unresolved(grid: &[f64], s: &[Sample], k: usize) -> bool {
-    let h = omega(grid[k + 1]) - omega(grid[k]);
-    let (p0, p1, m0, m1) = (s[k].value, s[k + 1].value, s[k].slope * h, s[k + 1].slope * h);
-    if ((p1 - p0) - 0.5 * (m0 + m1)).abs() > RESOLUTION * (p0.abs() + p1.abs()) {
-        return true;
+/// Whether any curve is unresolved between `a` and `b` (`h` apart in w): the
+/// trapezoidal rule on the two slopes misses the change in value by more than
+/// [`RESOLUTION`], or the cubic Hermite interpolant has a maximum and a minimum inside
+/// while the slopes at both ends have the same sign. Branch-free across the lanes.
+fn unresolved(h: f64, a: &Point, b: &Point) -> bool {
+    let mut any = false;
+    for c in 0..WIDTH {
+        let (p0, p1, m0, m1) = (a.value[c], b.value[c], a.slope[c] * h, b.slope[c] * h);
+        let coarse = ((p1 - p0) - 0.5 * (m0 + m1)).abs() > RESOLUTION * (p0.abs() + p1.abs());
+        // p'(t) = qa t^2 + qb t + m0 on [0, 1]; two interior roots when its vertex lies
+        // inside and has the other sign. (qa = 0 gives t = inf or NaN: no roots.)
+        let qa = 6.0 * p0 + 3.0 * m0 - 6.0 * p1 + 3.0 * m1;
+        let qb = -6.0 * p0 - 4.0 * m0 + 6.0 * p1 - 2.0 * m1;
+        let t = -qb / (2.0 * qa);
+        let hidden =
+            (m0 * m1 > 0.0) & (t > 0.0) & (t < 1.0) & ((m0 - qb * qb / (4.0 * qa)) * m0 < 0.0);
+        any |= coarse | hidden;
     }
-    if m0 * m1 <= 0.0 {
-        return false;
-    }
-    // p'(t) = a t^2 + b t + m0 on [0, 1]; two interior roots when its vertex lies inside
-    // and has the other sign.
-    let a = 6.0 * p0 + 3.0 * m0 - 6.0 * p1 + 3.0 * m1;
-    let b = -6.0 * p0 - 4.0 * m0 + 6.0 * p1 - 2.0 * m1;
-    if a == 0.0 {
-        return false;
-    }
-    let t = -b / (2.0 * a);
-    t > 0.0 && t < 1.0 && (m0 - b * b / (4.0 * a)) * m0 < 0.0
+    any
 }
 
-/// Appends the samples of every curve at the frequencies `grid` to `samples`.
+/// The samples of every curve at the lanes of a road batch (MODEL.md section 6: the
+/// road acceleration of each output, then the weighted ones of
+/// [`crate::metrics::WEIGHTED`]), or the first lane whose H is not finite.
+fn points<const L: usize>(b: &Batch<L>, q0: f64) -> Result<[Point; L], usize> {
+    let finite = |x: &[[f64; L]; NDOF], l: usize| x.iter().all(|r| r[l].is_finite());
+    if let Some(l) = (0..L).find(|&l| {
+        !(finite(&b.h_re, l) && finite(&b.h_im, l) && finite(&b.dh_re, l) && finite(&b.dh_im, l))
+    }) {
+        return Err(l);
+    }
+    let mut value = [[0.0; L]; WIDTH];
+    let mut slope = [[0.0; L]; WIDTH];
+    for i in 0..NDOF {
+        for l in 0..L {
+            let (v, s) = b.acc(i, l);
+            value[i][l] = q0 * v;
+            slope[i][l] = q0 * s;
+        }
+    }
+    for (c, dof, weighting) in WEIGHTED {
+        let i = dof.index();
+        for l in 0..L {
+            let (mag, dlog_df) = weighting.magnitude_and_log_slope(hz(b.omega[l]));
+            let dlog_dw = dlog_df / (2.0 * std::f64::consts::PI);
+            value[c][l] = mag * value[i][l];
+            slope[c][l] = mag * (slope[i][l] + value[i][l] * dlog_dw);
+        }
+    }
+    Ok(std::array::from_fn(|l| Point {
+        value: std::array::from_fn(|c| value[c][l]),
+        slope: std::array::from_fn(|c| slope[c][l]),
+    }))
+}
+
+/// Appends the samples of every curve at the frequencies `grid` to `out`.
 fn sample_road(
     model: &Model,
     q0: f64,
     grid: &[f64],
-    samples: &mut [Vec<Sample>; CURVES],
+    out: &mut Vec<Point>,
 ) -> Result<(), EvalError> {
     for chunk in grid.chunks(LANES) {
-        let b = transfer_batch(model, Input::Road, &lanes(|l| chunk[l], chunk.len()));
-        for l in 0..chunk.len() {
-            let finite = (0..NDOF).all(|i| {
-                [b.h_re[i][l], b.h_im[i][l], b.dh_re[i][l], b.dh_im[i][l]]
-                    .iter()
-                    .all(|x| x.is_finite())
-            });
-            if !finite {
-                return Err(EvalError::NonFinite { input: "road", freq_hz: chunk[l] });
-            }
-            let road: [Sample; NDOF] = std::array::from_fn(|i| road_sample(&b, l, i, q0));
-            for (c, s) in samples.iter_mut().enumerate() {
-                s.push(curve(c, hz(b.omega[l]), |i| road[i]));
-            }
+        match chunk.len() {
+            1..=2 => sample_chunk::<2>(model, q0, chunk, out)?,
+            3..=4 => sample_chunk::<4>(model, q0, chunk, out)?,
+            _ => sample_chunk::<LANES>(model, q0, chunk, out)?,
         }
     }
     Ok(())
 }
 
+/// [`sample_road`] for `chunk.len() <= L` frequencies, solved as one batch of `L` lanes
+/// (a partly filled batch costs its width: the sweep picks the narrowest that fits).
+fn sample_chunk<const L: usize>(
+    model: &Model,
+    q0: f64,
+    chunk: &[f64],
+    out: &mut Vec<Point>,
+) -> Result<(), EvalError> {
+    let b = transfer_batch::<L>(model, Input::Road, &lanes(|l| chunk[l], chunk.len()));
+    let p = points(&b, q0).map_err(|l| EvalError::NonFinite {
+        input: "road",
+        freq_hz: chunk[l.min(chunk.len() - 1)],
+    })?;
+    out.extend_from_slice(&p[..chunk.len()]);
+    Ok(())
+}
+
 /// Inserts the new points (one inside each flagged interval, in order) into the grid
 /// and the samples.
-fn merge(grid: &mut Vec<f64>, samples: &mut [Vec<Sample>; CURVES], sub: &mut Subdivision) {
-    let Subdivision { flagged, new_grid, new_samples, merged_grid, merged, .. } = sub;
+fn merge(grid: &mut Vec<f64>, points: &mut Vec<Point>, sub: &mut Subdivision) {
+    let Subdivision { flagged, new_grid, new_points, merged_grid, merged, .. } = sub;
     fn interleave<T: Copy>(old: &[T], new: &[T], flagged: &[usize], out: &mut Vec<T>) {
         out.clear();
-        let mut next = flagged.iter().zip(new).peekable();
-        for (k, &x) in old.iter().enumerate() {
-            out.push(x);
-            if let Some((_, &y)) = next.next_if(|(f, _)| **f == k) {
-                out.push(y);
-            }
+        let mut from = 0;
+        for (&k, &y) in flagged.iter().zip(new) {
+            out.extend_from_slice(&old[from..=k]);
+            out.push(y);
+            from = k + 1;
         }
+        out.extend_from_slice(&old[from..]);
     }
     interleave(grid, new_grid, flagged, merged_grid);
     std::mem::swap(grid, merged_grid);
-    for (s, n) in samples.iter_mut().zip(new_samples.iter()) {
-        interleave(s, n, flagged, merged);
-        std::mem::swap(s, merged);
-    }
-}
-
-/// Sample of curve `c` at lane `l` of a batch (see [`crate::metrics`]'s curves).
-fn sample(b: &Batch, l: usize, c: usize, q0: f64) -> Sample {
-    curve(c, hz(b.omega[l]), |i| road_sample(b, l, i, q0))
-}
-
-/// The road acceleration of output `i` at lane `l` of a batch, as a curve sample.
-fn road_sample(b: &Batch, l: usize, i: usize, q0: f64) -> Sample {
-    let (value, slope) = b.acc(i, l);
-    Sample { value: q0 * value, slope: q0 * slope }
+    interleave(points, new_points, flagged, merged);
+    std::mem::swap(points, merged);
 }
 
 /// The first `n` frequencies of `f_hz` as a full batch of circular frequencies
 /// (padded with the last one).
-fn lanes(f_hz: impl Fn(usize) -> f64, n: usize) -> [f64; LANES] {
+fn lanes<const L: usize>(f_hz: impl Fn(usize) -> f64, n: usize) -> [f64; L] {
     std::array::from_fn(|l| omega(f_hz(l.min(n - 1))))
+}
+
+/// The brackets of interior maxima of curve `c` (as [`crate::peaks::brackets`]).
+fn brackets_of(points: &[Point], c: usize) -> impl Iterator<Item = usize> + '_ {
+    let last = points.len() - 1;
+    (0..last).filter(move |&k| {
+        let (a, b) = (points[k].slope[c], points[k + 1].slope[c]);
+        a > 0.0 && b <= 0.0 && !(k + 1 == last && b >= 0.0)
+    })
+}
+
+/// The highest sample of every curve (the first of equals), as (index, value).
+fn band_maxima(points: &[Point]) -> ([usize; WIDTH], [f64; WIDTH]) {
+    let (mut at, mut best) = ([0; WIDTH], points[0].value);
+    for (k, p) in points.iter().enumerate().skip(1) {
+        for c in 0..WIDTH {
+            if p.value[c] > best[c] {
+                (at[c], best[c]) = (k, p.value[c]);
+            }
+        }
+    }
+    (at, best)
 }
 
 /// Evaluates every metric of MODEL.md section 6 for `model` under `exc`, as
@@ -180,14 +252,12 @@ pub fn evaluate(
     scratch: &mut Scratch,
 ) -> Result<Metrics, EvalError> {
     let modes = modes_fast(model)?;
-    let Scratch { grid, samples, jobs, pending, extra } = scratch;
+    let Scratch { grid, points, jobs, pending, extra } = scratch;
     seeded_grid(&modes, exc.band, COARSE_PER_DECADE, &SEEDS, grid);
     let q0 = exc.road_amplitude;
 
-    for s in samples.iter_mut() {
-        s.clear();
-    }
-    sample_road(model, q0, grid, samples)?;
+    points.clear();
+    sample_road(model, q0, grid, points)?;
     // Adaptive subdivision: an interval whose curve the samples do not resolve may
     // hide a maximum and a minimum between two samples of equal slope sign.
     // Only the intervals that the last round split are checked again.
@@ -195,11 +265,11 @@ pub fn evaluate(
     check.clear();
     check.extend(0..grid.len() - 1);
     for _ in 0..MAX_SUBDIVISIONS {
-        let Subdivision { check, flagged, new_grid, new_samples, .. } = &mut **extra;
+        let Subdivision { check, flagged, new_grid, new_points, .. } = &mut **extra;
         flagged.clear();
-        flagged.extend(
-            check.iter().copied().filter(|&k| samples.iter().any(|s| unresolved(grid, s, k))),
-        );
+        flagged.extend(check.iter().copied().filter(|&k| {
+            unresolved(omega(grid[k + 1]) - omega(grid[k]), &points[k], &points[k + 1])
+        }));
         // Interval k of the old grid becomes intervals k + j and k + j + 1 of the new
         // one, where j is its position among the flagged.
         check.clear();
@@ -209,22 +279,28 @@ pub fn evaluate(
         }
         new_grid.clear();
         new_grid.extend(flagged.iter().map(|&k| (grid[k] * grid[k + 1]).sqrt()));
-        for s in new_samples.iter_mut() {
-            s.clear();
-        }
-        sample_road(model, q0, new_grid, new_samples)?;
-        merge(grid, samples, extra);
+        new_points.clear();
+        sample_road(model, q0, new_grid, new_points)?;
+        merge(grid, points, extra);
     }
 
     jobs.clear();
-    for (c, s) in samples.iter().enumerate() {
+    for c in 0..CURVES {
         // A bracket's maximum is at least the lower of its two samples; one whose
         // interpolated maximum is below half of that bound elsewhere cannot be the peak.
-        let floor = brackets(grid, s).map(|k| s[k].value.min(s[k + 1].value)).fold(0.0, f64::max);
+        let floor = brackets_of(points, c)
+            .map(|k| points[k].value[c].min(points[k + 1].value[c]))
+            .fold(0.0, f64::max);
         jobs.extend(
-            brackets(grid, s)
-                .filter(|&k| PRUNE_MARGIN * hermite_max(grid, s, k) >= floor)
-                .map(|k| (c, Refinement::new(grid[k], s[k], grid[k + 1], s[k + 1], REL_TOL))),
+            brackets_of(points, c)
+                .filter(|&k| {
+                    let h = omega(grid[k + 1]) - omega(grid[k]);
+                    PRUNE_MARGIN * hermite_max(h, &points[k], &points[k + 1], c) >= floor
+                })
+                .map(|k| {
+                    let (a, b) = (points[k].sample(c), points[k + 1].sample(c));
+                    (c, Refinement::new(grid[k], a, grid[k + 1], b, REL_TOL))
+                }),
         );
     }
     // All refinements in step; a non-finite value turns into NaN and is caught by
@@ -238,21 +314,24 @@ pub fn evaluate(
             break;
         }
         for chunk in pending.chunks(LANES) {
-            let b = transfer_batch(model, Input::Road, &lanes(|l| chunk[l].1, chunk.len()));
-            for (l, &(j, _)) in chunk.iter().enumerate() {
-                let (c, r) = &mut jobs[j];
-                r.feed(sample(&b, l, *c, q0));
+            match chunk.len() {
+                1..=2 => refine_chunk::<2>(model, q0, chunk, jobs),
+                3..=4 => refine_chunk::<4>(model, q0, chunk, jobs),
+                _ => refine_chunk::<LANES>(model, q0, chunk, jobs),
             }
         }
     }
+    let (at, best) = band_maxima(points);
     let searches: [PeakSearch; CURVES] = std::array::from_fn(|c| {
+        let band_max = Extremum { freq_hz: grid[at[c]], value: best[c] };
         let refined = jobs.iter().filter(|(jc, _)| *jc == c).map(|(_, r)| r.result());
-        summarise(grid, &samples[c], refined)
+        with_peak(band_max, refined)
     });
 
     let mut drum_acc = Vec::with_capacity(exc.drums.len());
-    for chunk in exc.drums.chunks(LANES) {
-        let b = transfer_batch(model, Input::Drum, &lanes(|l| chunk[l].freq_hz, chunk.len()));
+    // Two lanes: a roller has one or two drum operating points.
+    for chunk in exc.drums.chunks(2) {
+        let b = transfer_batch::<2>(model, Input::Drum, &lanes(|l| chunk[l].freq_hz, chunk.len()));
         drum_acc.extend(chunk.iter().enumerate().map(|(l, d)| {
             let w = b.omega[l];
             std::array::from_fn(|i| {
@@ -264,6 +343,25 @@ pub fn evaluate(
     assemble(modes, &searches, &drum_acc, exc)
 }
 
+/// Feeds the refinements `(job, frequency)` of `chunk` (at most `L`) the curve at their
+/// frequencies, solved as one batch of `L` lanes.
+fn refine_chunk<const L: usize>(
+    model: &Model,
+    q0: f64,
+    chunk: &[(usize, f64)],
+    jobs: &mut [(usize, Refinement)],
+) {
+    let b = transfer_batch::<L>(model, Input::Road, &lanes(|l| chunk[l].1, chunk.len()));
+    for (l, &(j, _)) in chunk.iter().enumerate() {
+        let (c, r) = &mut jobs[j];
+        // One curve of [`points`].
+        r.feed(curve(*c, hz(b.omega[l]), |i| {
+            let (value, slope) = b.acc(i, l);
+            Sample { value: q0 * value, slope: q0 * slope }
+        }));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -271,9 +369,9 @@ mod tests {
     use crate::params::Params;
     use crate::testing::{DAMPERS, Lcg, assert_close, random_params};
 
-    /// The fast route against the reference route: modes within 1e-9 relative,
-    /// peak frequency and amplitude within 1e-7 relative, every other metric within
-    /// 1e-9 relative (the tolerances of the fast path's contract).
+    /// The fast route against the reference route: modes, peak frequencies and
+    /// amplitudes and every other metric within 1e-9 relative (the results' promise
+    /// for peak frequencies; the contract asks only 1e-7 of peaks).
     #[track_caller]
     fn agrees(p: Params, scratch: &mut Scratch) {
         let model = Model::new(p).unwrap();
@@ -288,17 +386,15 @@ mod tests {
         }
         for (ro, fo) in r.outputs.iter().zip(&f.outputs) {
             let (a, b) = (ro.road.peak.map(|p| p.freq_hz), fo.road.peak.map(|p| p.freq_hz));
-            if a.zip(b).is_some_and(|(a, b)| (a - b).abs() > 1e-7 * a) {
+            if a.zip(b).is_some_and(|(a, b)| (a - b).abs() > 1e-9 * a) {
                 panic!("{:?}: reference {:?}\nfast {:?}\n{p:?}", ro.dof, ro.road, fo.road);
             }
         }
         for m in Metric::all() {
             for d in 0..exc.drums.len() {
-                let tol =
-                    if matches!(m, Metric::PeakHz(_) | Metric::PeakAcc(_)) { 1e-7 } else { 1e-9 };
                 match (r.value(m, d), f.value(m, d)) {
                     (None, None) => {}
-                    (Some(a), Some(b)) => assert_close(b, a, tol * a.abs(), &m.name()),
+                    (Some(a), Some(b)) => assert_close(b, a, 1e-9 * a.abs(), &m.name()),
                     (a, b) => panic!("{}: reference {a:?}, fast {b:?} for {p:?}", m.name()),
                 }
             }

@@ -2,7 +2,8 @@
 //!
 //! The curve is sampled on a grid that the caller seeds with the modes; every
 //! sign change `+ -` of its slope brackets an interior local maximum, which is
-//! refined as a root of the slope by Brent's method. Working on the slope, not
+//! refined as a root of the slope by Brent's method, whose interpolation step is
+//! the maximum of the cubic through the values and slopes at the last two points. Working on the slope, not
 //! on the values, locates a maximum to round-off (~1e-15 relative) instead of
 //! the ~1e-8 that a value-only search reaches on a flat top.
 
@@ -74,7 +75,7 @@ pub struct PeakSearch {
 pub struct Sample {
     /// The curve's value.
     pub value: f64,
-    /// Its slope; only the sign and the zero matter.
+    /// Its slope d value / dw, w = 2 pi f (rad/s) where f is the grid's frequency.
     pub slope: f64,
 }
 
@@ -125,6 +126,14 @@ pub fn summarise(
             band_max = Extremum { freq_hz: grid[k], value: samples[k].value };
         }
     }
+    with_peak(band_max, refined)
+}
+
+/// The search's result from the highest sample and the refined maxima of the
+/// brackets: the highest maximum is the peak; the band maximum is the higher of it
+/// and the sample.
+pub fn with_peak(sampled_max: Extremum, refined: impl IntoIterator<Item = Extremum>) -> PeakSearch {
+    let mut band_max = sampled_max;
     let mut peak: Option<Extremum> = None;
     for e in refined {
         if peak.is_none_or(|p| e.value > p.value) {
@@ -140,9 +149,17 @@ pub fn summarise(
 }
 
 /// Brent's method (Brent 1973, `zero`) for a root of the slope in a bracket, to a
-/// tolerance of a few ulps, as a resumable computation: [`Refinement::next_point`]
-/// says where the curve is needed, [`Refinement::feed`] gives it. A sweep advances
-/// many refinements in step and evaluates their points together.
+/// relative tolerance in frequency, as a resumable computation:
+/// [`Refinement::next_point`] says where the curve is needed, [`Refinement::feed`]
+/// gives it. A sweep advances many refinements in step and evaluates their points
+/// together.
+///
+/// Brent's bracket and safeguards are kept; his interpolation step is replaced by the
+/// maximum of the cubic Hermite interpolant through the values and slopes at the last
+/// two points (order-2 convergence instead of ~1.8), with his inverse quadratic or
+/// secant step where the cubic has no maximum. It stops when the bracket is within
+/// the tolerance, or when an accepted interpolation step is: the maximum is then
+/// taken at the step's end, with the value of the last point (equal to second order).
 #[derive(Clone, Copy, Debug)]
 pub struct Refinement {
     a: f64,
@@ -212,30 +229,46 @@ impl Refinement {
             return None;
         }
         if e.abs() >= tol && fa.abs() > fb.abs() {
-            // Inverse quadratic interpolation, or the secant step when a is c (the
-            // bracket was just reset: an identity of copies, hence the bitwise test).
-            let s = *fb / *fa;
-            let (mut p, mut q);
-            if a.to_bits() == c.to_bits() {
-                p = 2.0 * m * s;
-                q = 1.0 - s;
-            } else {
-                let qa = *fa / *fc;
-                let r = *fb / *fc;
-                p = s * (2.0 * m * qa * (qa - r) - (*b - *a) * (r - 1.0));
-                q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if p > 0.0 {
-                q = -q;
-            } else {
-                p = -p;
-            }
-            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((*e * q).abs()) {
-                *e = *d;
-                *d = p / q;
-            } else {
-                *d = m;
-                *e = m;
+            // The stationary point of the cubic through the values and slopes at a and
+            // b (order-2 convergence), else inverse quadratic interpolation, or the
+            // secant step when a is c (the bracket was just reset: an identity of
+            // copies, hence the bitwise test).
+            let step = hermite_step(*a, *va, *fa, *b, *vb, *fb).or_else(|| {
+                let s = *fb / *fa;
+                let (p, q) = if a.to_bits() == c.to_bits() {
+                    (2.0 * m * s, 1.0 - s)
+                } else {
+                    let qa = *fa / *fc;
+                    let r = *fb / *fc;
+                    (
+                        s * (2.0 * m * qa * (qa - r) - (*b - *a) * (r - 1.0)),
+                        (qa - 1.0) * (r - 1.0) * (s - 1.0),
+                    )
+                };
+                Some(-p / q)
+            });
+            match step {
+                // Towards c, within three quarters of the bracket, and less than half
+                // the step before last (Brent's safeguards).
+                Some(step)
+                    if step * m > 0.0
+                        && 2.0 * step.abs() < 3.0 * m.abs() - tol
+                        && 2.0 * step.abs() < e.abs() =>
+                {
+                    *e = *d;
+                    *d = step;
+                    if step.abs() <= tol {
+                        // Converged: the interpolation says the maximum is closer to
+                        // b than tol; its value differs from b's in second order.
+                        *b += step;
+                        self.done = true;
+                        return None;
+                    }
+                }
+                _ => {
+                    *d = m;
+                    *e = m;
+                }
             }
         } else {
             *d = m;
@@ -257,6 +290,24 @@ impl Refinement {
     pub fn result(&self) -> Extremum {
         Extremum { freq_hz: self.b, value: self.vb }
     }
+}
+
+/// The step from `b` to the local maximum of the cubic Hermite interpolant of the
+/// curve between `a` and `b` (values `va`, `vb`; slopes `fa`, `fb` in d/dw, w = 2 pi f),
+/// or `None` if the cubic has none.
+fn hermite_step(a: f64, va: f64, fa: f64, b: f64, vb: f64, fb: f64) -> Option<f64> {
+    // p(t) = value at a + t (b - a); p'(t) = qa t^2 + qb t + m0, whose root with
+    // p'' < 0 is t = 2 m0 / (sqrt(qb^2 - 4 qa m0) - qb) (the stable form).
+    let h = 2.0 * std::f64::consts::PI * (b - a);
+    let (m0, m1) = (fa * h, fb * h);
+    let qa = 6.0 * va + 3.0 * m0 - 6.0 * vb + 3.0 * m1;
+    let qb = -6.0 * va - 4.0 * m0 + 6.0 * vb - 2.0 * m1;
+    let disc = qb * qb - 4.0 * qa * m0;
+    let den = disc.sqrt() - qb;
+    (disc >= 0.0 && den != 0.0).then(|| {
+        let t = 2.0 * m0 / den;
+        a + t * (b - a) - b
+    })
 }
 
 #[cfg(test)]
@@ -322,6 +373,38 @@ mod tests {
     }
 
     #[test]
+    fn lightly_damped_peaks_converge_to_the_tolerance_in_few_steps() {
+        // From a bracket of a quarter of the half-power width around the peak (as the
+        // sweep's seeds give it), zeta down to 1e-4: the refined frequency within the
+        // tolerance 3e-10 of the closed form, in at most 5 evaluations.
+        for zeta in [1e-4, 1e-3, 1e-2, 0.1, 0.3] {
+            let (m, k) = (90.0f64, 1.2e4f64);
+            let c = 2.0 * zeta * (k * m).sqrt();
+            let fn_hz = (k / m).sqrt() / (2.0 * std::f64::consts::PI);
+            let curve = sdof(m, k, c);
+            let expected = fn_hz * closed_form_peak_ratio(zeta);
+            for offset in [-0.2, 0.0, 0.2] {
+                let lo = expected * (1.0 + (offset - 0.125) * zeta);
+                let hi = expected * (1.0 + (offset + 0.125) * zeta);
+                let (slo, shi) = (curve(lo), curve(hi));
+                if !(slo.slope > 0.0 && shi.slope <= 0.0) {
+                    continue;
+                }
+                let mut r = Refinement::new(lo, slo, hi, shi, 3e-10);
+                let mut evaluations = 0;
+                while let Some(f) = r.next_point() {
+                    r.feed(curve(f));
+                    evaluations += 1;
+                }
+                let found = r.result();
+                assert_rel(found.freq_hz, expected, 3e-10, "peak frequency");
+                assert_rel(found.value, curve(expected).value, 1e-12, "peak value");
+                assert!(evaluations <= 5, "zeta {zeta}: {evaluations} evaluations");
+            }
+        }
+    }
+
+    #[test]
     fn no_interior_maximum_means_no_peak() {
         // Monotone in the band: below the resonance the curve only rises.
         let curve = sdof(90.0, 1.2e4, 500.0);
@@ -341,9 +424,11 @@ mod tests {
         let curve = |f: f64| {
             let (x, n) = ((f - 1.8) / 0.5, narrow(f));
             let q = 1.0 + x * x;
+            // Slopes in d/dw, as the narrow curve's.
             Sample {
                 value: 2e4 / q + 1e-3 * n.value,
-                slope: -2e4 * 2.0 * x / 0.5 / (q * q) + 1e-3 * n.slope,
+                slope: -2e4 * 2.0 * x / 0.5 / (q * q) / (2.0 * std::f64::consts::PI)
+                    + 1e-3 * n.slope,
             }
         };
         let band = Band::new(0.1, 10.0).unwrap();

@@ -255,8 +255,11 @@ fn dispatch<const L: usize>(
     input: Input,
     omega: &[f64; L],
 ) -> (Batch<L>, [bool; L]) {
-    let isa = Isa::best();
-    run_on(isa, model, input, omega).expect("the best instruction set is present")
+    // The first instruction set that this CPU has (the baseline always runs).
+    Isa::ALL
+        .into_iter()
+        .find_map(|isa| run_on(isa, model, input, omega))
+        .expect("the baseline kernel always runs")
 }
 
 /// The instruction sets the kernel is compiled for.
@@ -283,10 +286,9 @@ impl Isa {
         }
     }
 
-    /// The best instruction set this CPU has (detected once).
+    /// The best instruction set this CPU has: the one [`transfer_batch`] uses.
     pub fn best() -> Isa {
-        static BEST: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
-        *BEST.get_or_init(|| Isa::ALL.into_iter().find(|i| i.available()).unwrap_or(Isa::Baseline))
+        Isa::ALL.into_iter().find(|i| i.available()).unwrap_or(Isa::Baseline)
     }
 
     /// Peak double-precision flops per cycle of one core with this instruction set,

@@ -22,7 +22,7 @@ use crate::metrics::{
 };
 use crate::model::{Input, Model, NDOF};
 use crate::modes::modes_fast;
-use crate::peaks::{Extremum, PeakSearch, Refinement, Sample, with_peak};
+use crate::peaks::{Extremum, PeakSearch, Refinement, Sample, hermite_slope, with_peak};
 
 /// Density of the coarse log grid of the fast route, points per decade. The
 /// reference route uses 100; the tests check that both find the same peaks.
@@ -118,8 +118,7 @@ fn unresolved(h: f64, a: &Point, b: &Point) -> bool {
         let coarse = ((p1 - p0) - 0.5 * (m0 + m1)).abs() > RESOLUTION * (p0.abs() + p1.abs());
         // p'(t) = qa t^2 + qb t + m0 on [0, 1]; two interior roots when its vertex lies
         // inside and has the other sign. (qa = 0 gives t = inf or NaN: no roots.)
-        let qa = 6.0 * p0 + 3.0 * m0 - 6.0 * p1 + 3.0 * m1;
-        let qb = -6.0 * p0 - 4.0 * m0 + 6.0 * p1 - 2.0 * m1;
+        let (qa, qb) = hermite_slope(p0, p1, m0, m1);
         let t = -qb / (2.0 * qa);
         let hidden =
             (m0 * m1 > 0.0) & (t > 0.0) & (t < 1.0) & ((m0 - qb * qb / (4.0 * qa)) * m0 < 0.0);
@@ -142,9 +141,8 @@ fn points<const L: usize>(b: &Batch<L>, q0: f64) -> Result<[Point; L], usize> {
     let mut slope = [[0.0; L]; WIDTH];
     for i in 0..NDOF {
         for l in 0..L {
-            let (v, s) = b.acc(i, l);
-            value[i][l] = q0 * v;
-            slope[i][l] = q0 * s;
+            let s = road_sample(b, l, i, q0);
+            (value[i][l], slope[i][l]) = (s.value, s.slope);
         }
     }
     for (c, dof, weighting) in WEIGHTED {
@@ -160,6 +158,12 @@ fn points<const L: usize>(b: &Batch<L>, q0: f64) -> Result<[Point; L], usize> {
         value: std::array::from_fn(|c| value[c][l]),
         slope: std::array::from_fn(|c| slope[c][l]),
     }))
+}
+
+/// The road acceleration of output `i` at lane `l` of a batch, as a curve sample.
+fn road_sample<const L: usize>(b: &Batch<L>, l: usize, i: usize, q0: f64) -> Sample {
+    let (value, slope) = b.acc(i, l);
+    Sample { value: q0 * value, slope: q0 * slope }
 }
 
 /// Appends the samples of every curve at the frequencies `grid` to `out`.
@@ -355,10 +359,7 @@ fn refine_chunk<const L: usize>(
     for (l, &(j, _)) in chunk.iter().enumerate() {
         let (c, r) = &mut jobs[j];
         // One curve of [`points`].
-        r.feed(curve(*c, hz(b.omega[l]), |i| {
-            let (value, slope) = b.acc(i, l);
-            Sample { value: q0 * value, slope: q0 * slope }
-        }));
+        r.feed(curve(*c, hz(b.omega[l]), |i| road_sample(&b, l, i, q0)));
     }
 }
 

@@ -3,9 +3,9 @@
 //! The curve is sampled on a grid that the caller seeds with the modes; every
 //! sign change `+ -` of its slope brackets an interior local maximum, which is
 //! refined as a root of the slope by Brent's method, whose interpolation step is
-//! the maximum of the cubic through the values and slopes at the last two points. Working on the slope, not
-//! on the values, locates a maximum to round-off (~1e-15 relative) instead of
-//! the ~1e-8 that a value-only search reaches on a flat top.
+//! the maximum of the cubic through the values and slopes at the last two points.
+//! Working on the slope, not on the values, locates a maximum to round-off (~1e-15
+//! relative) instead of the ~1e-8 that a value-only search reaches on a flat top.
 
 /// A frequency band `[lo_hz, hi_hz]`, 0 < lo < hi.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -292,6 +292,14 @@ impl Refinement {
     }
 }
 
+/// The cubic Hermite interpolant on `t` in [0, 1] with values `p0`, `p1` and slopes
+/// (per unit t) `m0`, `m1` at its ends has the derivative `qa t^2 + qb t + m0`:
+/// returns `(qa, qb)`.
+#[inline]
+pub(crate) fn hermite_slope(p0: f64, p1: f64, m0: f64, m1: f64) -> (f64, f64) {
+    (6.0 * p0 + 3.0 * m0 - 6.0 * p1 + 3.0 * m1, -6.0 * p0 - 4.0 * m0 + 6.0 * p1 - 2.0 * m1)
+}
+
 /// The step from `b` to the local maximum of the cubic Hermite interpolant of the
 /// curve between `a` and `b` (values `va`, `vb`; slopes `fa`, `fb` in d/dw, w = 2 pi f),
 /// or `None` if the cubic has none.
@@ -300,8 +308,7 @@ fn hermite_step(a: f64, va: f64, fa: f64, b: f64, vb: f64, fb: f64) -> Option<f6
     // p'' < 0 is t = 2 m0 / (sqrt(qb^2 - 4 qa m0) - qb) (the stable form).
     let h = 2.0 * std::f64::consts::PI * (b - a);
     let (m0, m1) = (fa * h, fb * h);
-    let qa = 6.0 * va + 3.0 * m0 - 6.0 * vb + 3.0 * m1;
-    let qb = -6.0 * va - 4.0 * m0 + 6.0 * vb - 2.0 * m1;
+    let (qa, qb) = hermite_slope(va, vb, m0, m1);
     let disc = qb * qb - 4.0 * qa * m0;
     let den = disc.sqrt() - qb;
     (disc >= 0.0 && den != 0.0).then(|| {

@@ -25,7 +25,7 @@ use crate::modes::modes_fast;
 use crate::peaks::{Extremum, PeakSearch, Refinement, Sample, hermite_slope, with_peak};
 
 /// Density of the coarse log grid of the fast route, points per decade. The
-/// reference route uses 100; the tests check that both find the same peaks.
+/// reference route uses 1000; the tests check that both find the same peaks.
 pub const COARSE_PER_DECADE: usize = 6;
 
 /// Seeds around each mode, in units of `zeta f_n`: the mode and a half and a whole
@@ -428,6 +428,58 @@ mod tests {
                 p.set(c, p.get(c) / 10f64.powf(rng.uniform(1.0, 3.0)));
             }
             agrees(p, &mut scratch);
+        }
+    }
+
+    #[test]
+    fn a_hidden_second_maximum_between_coincident_modes_is_found() {
+        // Found by a 40000-roller run of the tests below: the seat tuned between two
+        // cab modes 9 % apart gives the Wk-weighted seat curve two maxima 1.6 % apart
+        // (1.586 and 1.611 Hz), closer than a 100-per-decade grid's spacing (2.3 %), and
+        // the higher one hidden between two samples. Both routes find it, checked by a
+        // scan of 40001 points over +-1 % (spacing 5e-7 relative against a peak width
+        // of ~4 %: the scan's value is within ~1e-12 of the maximum); 1e-9 relative.
+        let p = Params {
+            m_s: 157.83082960042677,
+            m_c: 701.8857697553561,
+            i_c: 527.2857665315072,
+            m_b: 24888.366726684653,
+            i_b: 18197.70658118997,
+            k_s: 16772.30559077562,
+            c_s: 173.30222251978802,
+            k_c1: 313284.2148834807,
+            c_c1: 3338.5278530742416,
+            k_c2: 180710.63546693244,
+            c_c2: 5581.996797146176,
+            k_d: 2147245.583792314,
+            c_d: 65145.224158431694,
+            k_t: 920721.4843127799,
+            c_t: 1968.1618435571236,
+            l1: 0.18953190177837048,
+            l2: 0.9172788551708941,
+            l3: 0.8172680992714343,
+            l4: -1.1115037750191872,
+            l5: 1.4373098276120349,
+            l6: 0.7008685287113001,
+            l7: 1.2425524454256869,
+        };
+        let model = Model::new(p).unwrap();
+        let exc = Excitation::reference();
+        let weighted = |f: f64| {
+            let t = crate::frf::transfer_with_slope(&model, Input::Road, omega(f));
+            crate::iso2631::WK.magnitude(f) * t.acc(0) * exc.road_amplitude
+        };
+        let (f_max, max) = (0..=40_000)
+            .map(|j| 1.6 * (1.0 + 0.01 * (f64::from(j) / 20_000.0 - 1.0)))
+            .map(|f| (f, weighted(f)))
+            .fold((0.0, 0.0), |b, x| if x.1 > b.1 { x } else { b });
+        assert!(weighted(1.586) < max * (1.0 - 1e-6), "the lower maximum is not the peak");
+        let fast = evaluate(&model, &exc, &mut Scratch::default()).unwrap();
+        let reference = metrics::evaluate(&model, &exc, SearchOptions::default()).unwrap();
+        for m in [fast, reference] {
+            let found = m.seat_comfort.road_weighted_max;
+            assert_close(found.value, max, 1e-9 * max, "weighted seat maximum");
+            assert_close(found.freq_hz, f_max, 1e-5 * f_max, "its frequency");
         }
     }
 

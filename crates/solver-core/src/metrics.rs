@@ -57,8 +57,10 @@ pub struct SearchOptions {
 }
 
 impl Default for SearchOptions {
+    /// 1000 points per decade (0.23 % apart). At 100, two maxima 1.6 % apart between
+    /// coincident modes were stepped over (a test in `fast` keeps that roller).
     fn default() -> Self {
-        Self { points_per_decade: 100 }
+        Self { points_per_decade: 1000 }
     }
 }
 

@@ -28,9 +28,10 @@ use crate::peaks::{Extremum, PeakSearch, Refinement, Sample, hermite_slope, with
 /// reference route uses 1000; the tests check that both find the same peaks.
 pub const COARSE_PER_DECADE: usize = 6;
 
-/// Seeds around each mode, in units of `zeta f_n`: the mode and a half and a whole
-/// half-power half-width on either side.
-pub const SEEDS: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
+/// Seeds around each mode, in units of `zeta f_n`: the mode and a half-power
+/// half-width on either side. (Five seeds, at half widths too, find the same peaks
+/// on 40000 test rollers with more points; the subdivision resolves the rest.)
+pub const SEEDS: [f64; 3] = [-1.0, 0.0, 1.0];
 
 /// Relative tolerance of the refined peak frequencies: 3e-10, a third of the 1e-9
 /// that the results promise (the reference route refines to a few ulps; the tests
@@ -39,8 +40,9 @@ pub const REL_TOL: f64 = 3e-10;
 
 /// A bracket is refined unless this multiple of its interpolated maximum is below a
 /// value that another bracket's maximum is known to reach. Near a mode the seeds
-/// space the samples at a quarter of the half-power width or closer, where the cubic
-/// interpolant is within a few per cent of the curve: a factor 2 is ample.
+/// space the samples at half the half-power width or closer, where the cubic
+/// interpolant is within ~3 % of a resonance (|f''''| h^4 / 384 = 9 / 384 of the
+/// peak, in units of the half-width): a factor 2 is ample.
 pub const PRUNE_MARGIN: f64 = 2.0;
 
 /// The samples of every curve at one frequency, curve `c` in lane `c` (the lanes

@@ -6,7 +6,7 @@
 #   scripts/bench-side-by-side.sh [STUDY] [N]
 #
 # STUDY defaults to studies/design-grid.toml, N (configurations evaluated by
-# each side, median of several rounds) to 4000. Then cabsweep alone on a 10^6-configuration grid
+# each side) to 4000. Then cabsweep alone on a 10^6-configuration grid
 # (MILLION=0 skips it). cabsweep computes the full metric set (modes, five
 # refined peaks, every drum point, ISO weighting); the baseline only the five
 # road peaks on a 2000-point grid.
@@ -19,16 +19,23 @@ procs=$(nproc)
 python3 -c 'import numpy' 2>/dev/null || python3 -m pip install -q -r scripts/requirements.txt
 cargo build --release --quiet --bin cabsweep
 
-# Both sides report the median of several timed rounds (a shared machine's other
-# tenants only ever slow a round down, at random).
-ours=$(target/release/cabsweep bench "$study" --limit "$n" --rounds 5)
-echo "$ours"
-theirs=$(python3 scripts/numpy_baseline.py "$study" --procs "$procs" --limit "$n" --rounds 3)
-echo "$theirs"
-
-a=$(sed -n "s/^sweep, $procs thread(s): \([0-9.]*\) configurations\/s.*/\1/p" <<<"$ours")
-b=$(sed -n 's/.*, \([0-9.]*\) configurations\/s$/\1/p' <<<"$theirs")
-python3 -c "print(f'ratio, all {int($procs)} cores each: cabsweep {float($a):.0f} / numpy {float($b):.1f} configurations/s = {float($a) / float($b):.1f}x')"
+# The two sides take turns, PAIRS times (default 3), each turn the median of a few
+# timed rounds, and the ratio of every pair is printed, then their median: a
+# shared machine's other tenants slow one side or the other at random, and a pair
+# measured back to back sees about the same load.
+ratios=()
+for pair in $(seq "${PAIRS:-3}"); do
+    ours=$(target/release/cabsweep bench "$study" --limit "$n" --rounds 15)
+    theirs=$(python3 scripts/numpy_baseline.py "$study" --procs "$procs" --limit "$n" --rounds 1)
+    if [[ $pair == 1 ]]; then echo "$ours"; else grep '^sweep' <<<"$ours"; fi
+    echo "$theirs"
+    a=$(sed -n "s/^sweep, $procs thread(s): \([0-9.]*\) configurations\/s.*/\1/p" <<<"$ours")
+    b=$(sed -n 's/.*, \([0-9.]*\) configurations\/s$/\1/p' <<<"$theirs")
+    r=$(python3 -c "print(f'{float($a) / float($b):.1f}')")
+    echo "pair $pair: cabsweep $a / numpy $b configurations/s = ${r}x"
+    ratios+=("$r")
+done
+python3 -c "import statistics, sys; r = sorted(map(float, sys.argv[1:])); print(f'ratio, all $procs cores each, median of {len(r)} pairs: {statistics.median(r):.1f}x (pairs: ' + ', '.join(f'{x:.1f}x' for x in r) + ')')" "${ratios[@]}"
 
 # The same sweep on a 10^6-configuration grid (the first 10^6 of the overnight study).
 if [[ "${MILLION:-1}" == 1 ]]; then

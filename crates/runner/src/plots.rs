@@ -178,6 +178,23 @@ impl Figure<'_> {
 /// A log-log chart, as every response and transmissibility figure draws.
 type LogLog<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
 
+/// The mesh and axis labels of a response chart: frequency in Hz along x, `y_desc`
+/// along a logarithmic y in powers of ten.
+fn frequency_mesh<'a, DB: DrawingBackend + 'a>(
+    chart: &mut LogLog<'a, DB>,
+    y_desc: &str,
+) -> Drawn<DB> {
+    chart
+        .configure_mesh()
+        .x_desc("Frequency (Hz)")
+        .y_desc(y_desc)
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()?;
+    Ok(())
+}
+
 /// A curve of `points` in `col`, with `label` in the legend.
 fn labelled_line<'a, DB: DrawingBackend + 'a>(
     chart: &mut LogLog<'a, DB>,
@@ -301,14 +318,7 @@ fn responses<DB: DrawingBackend>(
             .x_label_area_size(45)
             .y_label_area_size(75)
             .build_cartesian_2d((band.lo_hz..hi).log_scale(), (y_min..y_max).log_scale())?;
-        chart
-            .configure_mesh()
-            .x_desc("Frequency (Hz)")
-            .y_desc(dof_axis(dof))
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 16))
-            .draw()?;
+        frequency_mesh(&mut chart, &dof_axis(dof))?;
         for (j, (c, r)) in curves.iter().zip(&road).enumerate() {
             let col = colour(j);
             labelled_line(&mut chart, r.iter().copied().map(clamp), col, &c.label)?;
@@ -365,14 +375,7 @@ fn transmissibility<DB: DrawingBackend>(
             .x_label_area_size(45)
             .y_label_area_size(70)
             .build_cartesian_2d((lo..DRUM_CURVE_MAX_HZ).log_scale(), (y_lo..y_hi).log_scale())?;
-        chart
-            .configure_mesh()
-            .x_desc("Frequency (Hz)")
-            .y_desc(format!("|{} / drum displacement| {unit}", dof_title(dof)))
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 16))
-            .draw()?;
+        frequency_mesh(&mut chart, &format!("|{} / drum displacement| {unit}", dof_title(dof)))?;
         for (j, (c, r)) in curves.iter().zip(&data).enumerate() {
             let col = colour(j);
             labelled_line(&mut chart, r.iter().copied(), col, &c.label)?;

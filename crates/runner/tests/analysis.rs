@@ -2,26 +2,17 @@
 //! reference route, Sobol on a small design), space-filling samples, Pareto fronts
 //! against brute force, and the plots of a results folder.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use std::path::Path;
+
+use common::{cabsweep, f64s, study_path};
 
 use polars::prelude::*;
 use runner::columns::metric_columns;
 use runner::reader::{configs, front};
 use solver_core::{Model, SearchOptions, evaluate};
 use study_spec::Study;
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn study(name: &str) -> PathBuf {
-    repo().join("studies").join(format!("{name}.toml"))
-}
-
-fn cabsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cabsweep")).args(args).output().expect("cabsweep runs")
-}
 
 fn run(study: &Path, out: &Path, extra: &[&str]) {
     let mut args = vec!["run", study.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"];
@@ -33,11 +24,6 @@ fn run(study: &Path, out: &Path, extra: &[&str]) {
 fn read(path: &Path) -> DataFrame {
     let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     ParquetReader::new(f).finish().unwrap()
-}
-
-fn floats(df: &DataFrame, name: &str) -> Vec<Option<f64>> {
-    let c = df.column(name).unwrap().f64().unwrap();
-    (0..c.len()).map(|i| c.get(i)).collect()
 }
 
 fn strings(df: &DataFrame, name: &str) -> Vec<String> {
@@ -52,14 +38,14 @@ fn oat_elasticities_match_the_reference_route() {
     // 1e-7 relative on peaks, which a step of 1e-3 turns into 5e-5 on an elasticity:
     // tolerance 2e-4 absolute.
     let tmp = tempfile::tempdir().unwrap();
-    let path = study("baseline-elasticities");
+    let path = study_path("baseline-elasticities");
     run(&path, tmp.path(), &["--no-plots"]);
     let s = Study::load(&path).unwrap();
     let df = read(&tmp.path().join("sensitivity.parquet"));
     let columns = metric_columns(&s);
     assert_eq!(df.height(), columns.len() * solver_core::Param::ALL.len());
     let (metric, param) = (strings(&df, "metric"), strings(&df, "param"));
-    let el = floats(&df, "elasticity");
+    let el = f64s(&df, "elasticity");
     let step = 1e-3;
     let mut checked = 0;
     for (k, (m, p)) in metric.iter().zip(&param).enumerate() {
@@ -124,11 +110,11 @@ bootstrap = 20
     let df = read(&out.join("sensitivity.parquet"));
     assert_eq!(df.height(), 2 * 2);
     for c in ["s1", "st", "s1_lo", "st_hi"] {
-        assert!(floats(&df, c).iter().all(|v| v.is_some_and(|v| (-0.1..=1.1).contains(&v))));
+        assert!(f64s(&df, c).iter().all(|v| v.is_some_and(|v| (-0.1..=1.1).contains(&v))));
     }
     let used = df.column("rows_used").unwrap().u64().unwrap();
     assert!((0..used.len()).all(|i| used.get(i) == Some(64)));
-    let (metric, param, st) = (strings(&df, "metric"), strings(&df, "param"), floats(&df, "st"));
+    let (metric, param, st) = (strings(&df, "metric"), strings(&df, "param"), f64s(&df, "st"));
     let total = |p: &str| {
         (0..df.height())
             .find(|&i| metric[i] == "seat_peak_acc" && param[i] == p)
@@ -140,7 +126,7 @@ bootstrap = 20
 #[test]
 fn latin_hypercube_study_samples_every_stratum_of_every_axis() {
     let tmp = tempfile::tempdir().unwrap();
-    let path = study("mounts-lhs");
+    let path = study_path("mounts-lhs");
     run(&path, tmp.path(), &["--no-plots"]);
     let s = Study::load(&path).unwrap();
     let df = configs(tmp.path()).unwrap();
@@ -149,7 +135,7 @@ fn latin_hypercube_study_samples_every_stratum_of_every_axis() {
     for a in &s.axes {
         let (lo, hi) = a.range();
         let mut seen = vec![false; n];
-        for v in floats(&df, &a.name) {
+        for v in f64s(&df, &a.name) {
             let t = (v.unwrap() - lo) / (hi - lo);
             let k = (t * n as f64) as usize;
             assert!(!seen[k], "{}: stratum {k} twice", a.name);
@@ -168,14 +154,14 @@ fn pareto_front_matches_brute_force() {
     // Brute force over the configurations table: a row is on the front when no other
     // row is at least as low on both objectives and lower on one.
     let tmp = tempfile::tempdir().unwrap();
-    run(&study("mounts-lhs"), tmp.path(), &["--no-plots"]);
+    run(&study_path("mounts-lhs"), tmp.path(), &["--no-plots"]);
     let objectives = ["seat_peak_acc".to_owned(), "cab_pitch_peak_acc".to_owned()];
     let got = front(tmp.path(), &objectives, &[], None).unwrap();
     let ids = got.column("config_id").unwrap().u64().unwrap();
     let mut got: Vec<u64> = (0..ids.len()).filter_map(|i| ids.get(i)).collect();
     got.sort_unstable();
     let all = configs(tmp.path()).unwrap();
-    let (a, b) = (floats(&all, &objectives[0]), floats(&all, &objectives[1]));
+    let (a, b) = (f64s(&all, &objectives[0]), f64s(&all, &objectives[1]));
     let want: Vec<u64> = (0..a.len())
         .filter(|&i| {
             let (ai, bi) = (a[i].unwrap(), b[i].unwrap());
@@ -201,7 +187,7 @@ fn pareto_front_matches_brute_force() {
 #[test]
 fn plots_of_paper_alpha_are_written_with_labelled_axes() {
     let tmp = tempfile::tempdir().unwrap();
-    run(&study("paper-alpha"), tmp.path(), &[]);
+    run(&study_path("paper-alpha"), tmp.path(), &[]);
     for name in ["seat-response", "cab-pitch-response", "drum-transmissibility"] {
         let png = std::fs::read(tmp.path().join(format!("plots/{name}.png"))).unwrap();
         assert!(png.starts_with(b"\x89PNG") && png.len() > 20_000, "{name}.png");

@@ -1,23 +1,19 @@
 //! Overnight sweeps that survive: kill -9 then resume, damaged parts, edited
 //! studies, shards and merge, failed configurations, Ctrl-C.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
+
+use common::{cabsweep, repo, study_path};
 use std::time::{Duration, Instant};
 
 use runner::manifest::Manifest;
 use runner::reader::configs;
 
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
 fn study(name: &str) -> String {
-    repo().join("studies").join(format!("{name}.toml")).display().to_string()
-}
-
-fn cabsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cabsweep")).args(args).output().expect("cabsweep runs")
+    study_path(name).display().to_string()
 }
 
 fn ok(o: &Output) {

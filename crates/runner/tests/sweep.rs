@@ -1,25 +1,17 @@
 //! End-to-end tests of `cabsweep run`, `validate` and `rank` on the shipped studies.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+
+use std::path::Path;
+use std::process::Output;
+
+use common::{cabsweep, f64s, repo, study_path};
 
 use polars::prelude::*;
 use runner::columns::{metric_columns, rank_column};
 use runner::reader::{configs, ranked};
 use solver_core::{Metric, Model, Param, Params, SearchOptions, evaluate};
 use study_spec::Study;
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn study_path(name: &str) -> PathBuf {
-    repo().join("studies").join(format!("{name}.toml"))
-}
-
-fn cabsweep(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cabsweep")).args(args).output().expect("cabsweep runs")
-}
 
 fn run_study(name: &str, out: &Path, extra: &[&str]) -> Output {
     let study = study_path(name);
@@ -28,11 +20,6 @@ fn run_study(name: &str, out: &Path, extra: &[&str]) -> Output {
     let o = cabsweep(&args);
     assert!(o.status.success(), "run {name} failed: {}", String::from_utf8_lossy(&o.stderr));
     o
-}
-
-fn f64s(df: &DataFrame, name: &str) -> Vec<Option<f64>> {
-    let ca = df.column(name).unwrap().f64().unwrap();
-    (0..ca.len()).map(|i| ca.get(i)).collect()
 }
 
 fn u64s(df: &DataFrame, name: &str) -> Vec<u64> {

@@ -37,13 +37,13 @@ fn map2<const L: usize>(a: &[f64; L], b: &[f64; L], f: impl Fn(f64, f64) -> f64)
 
 /// `a b + c`, fused where the kernel is compiled for FMA.
 #[inline(always)]
-fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+pub(crate) fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
     if FMA { a.mul_add(b, c) } else { a * b + c }
 }
 
 /// Complex multiply-subtract per lane: `(xr + j xi) -= (ar + j ai)(br + j bi)`.
 #[inline(always)]
-fn cmsub<const FMA: bool, const L: usize>(
+pub(crate) fn cmsub<const FMA: bool, const L: usize>(
     xr: &mut [f64; L],
     xi: &mut [f64; L],
     ar: &[f64; L],
@@ -64,20 +64,20 @@ fn cmsub<const FMA: bool, const L: usize>(
 pub const PIVOT_RATIO: f64 = 0.1;
 
 /// `A = L D L^T` of `L` complex symmetric 5x5 matrices, without pivoting.
-struct Ldl<const L: usize> {
+pub(crate) struct Ldl<const L: usize> {
     /// The lower triangle: L's multipliers below the diagonal, D on it.
-    re: [[[f64; L]; NDOF]; NDOF],
-    im: [[[f64; L]; NDOF]; NDOF],
+    pub(crate) re: [[[f64; L]; NDOF]; NDOF],
+    pub(crate) im: [[[f64; L]; NDOF]; NDOF],
     /// Reciprocal of D.
-    inv_re: [[f64; L]; NDOF],
-    inv_im: [[f64; L]; NDOF],
+    pub(crate) inv_re: [[f64; L]; NDOF],
+    pub(crate) inv_im: [[f64; L]; NDOF],
 }
 
 impl<const L: usize> Ldl<L> {
     /// Factorises in place (`re`, `im` hold the lower triangle of A on entry). Returns,
     /// per lane, whether every pivot passed the [`PIVOT_RATIO`] test.
     #[inline(always)]
-    fn factor<const FMA: bool>(&mut self) -> [bool; L] {
+    pub(crate) fn factor<const FMA: bool>(&mut self) -> [bool; L] {
         let (re, im) = (&mut self.re, &mut self.im);
         let mut ok = [true; L];
         for k in 0..NDOF {
@@ -119,7 +119,11 @@ impl<const L: usize> Ldl<L> {
 
     /// Solves `A x = b` in every lane, in place.
     #[inline(always)]
-    fn solve<const FMA: bool>(&self, br: &mut [[f64; L]; NDOF], bi: &mut [[f64; L]; NDOF]) {
+    pub(crate) fn solve<const FMA: bool>(
+        &self,
+        br: &mut [[f64; L]; NDOF],
+        bi: &mut [[f64; L]; NDOF],
+    ) {
         for i in 1..NDOF {
             for j in 0..i {
                 let (xj, yj) = (br[j], bi[j]);
@@ -255,11 +259,49 @@ fn dispatch<const L: usize>(
     input: Input,
     omega: &[f64; L],
 ) -> (Batch<L>, [bool; L]) {
-    // The first instruction set that this CPU has (the baseline always runs).
-    Isa::ALL
-        .into_iter()
-        .find_map(|isa| run_on(isa, model, input, omega))
-        .expect("the baseline kernel always runs")
+    on_best_isa(Kernel { model, input, omega })
+}
+
+/// A computation over lanes, compiled once per instruction set: `run::<true>` inside
+/// a function built for AVX2 and FMA, `run::<false>` for the target's baseline.
+/// `run` must be `#[inline(always)]`, so that its body is compiled with the
+/// caller's instruction set.
+pub(crate) trait LaneOp: Copy {
+    /// What the computation returns.
+    type Output;
+    /// The computation, with fused multiply-adds where `FMA`.
+    fn run<const FMA: bool>(self) -> Self::Output;
+}
+
+/// `op` compiled for `isa`, or `None` when this CPU lacks it.
+pub(crate) fn run_on<O: LaneOp>(isa: Isa, op: O) -> Option<O::Output> {
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => pulp::x86::V3::try_new().map(|simd| pulp::Simd::vectorize(simd, OnSimd(op))),
+        #[cfg(not(target_arch = "x86_64"))]
+        Isa::Avx2 => None,
+        Isa::Baseline => Some(op.run::<false>()),
+    }
+}
+
+/// `op` on the first instruction set that this CPU has (the baseline always runs).
+pub(crate) fn on_best_isa<O: LaneOp>(op: O) -> O::Output {
+    Isa::ALL.into_iter().find_map(|isa| run_on(isa, op)).expect("the baseline always runs")
+}
+
+/// A [`LaneOp`] as a `pulp` operation: `with_simd` is inlined into a function compiled
+/// with AVX2 and FMA, and `run` into it.
+#[cfg(target_arch = "x86_64")]
+struct OnSimd<O>(O);
+
+#[cfg(target_arch = "x86_64")]
+impl<O: LaneOp> pulp::WithSimd for OnSimd<O> {
+    type Output = O::Output;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
+        self.0.run::<true>()
+    }
 }
 
 /// The instruction sets the kernel is compiled for.
@@ -302,22 +344,6 @@ impl Isa {
     }
 }
 
-fn run_on<const L: usize>(
-    isa: Isa,
-    model: &Model,
-    input: Input,
-    omega: &[f64; L],
-) -> Option<(Batch<L>, [bool; L])> {
-    match isa {
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => pulp::x86::V3::try_new()
-            .map(|simd| pulp::Simd::vectorize(simd, Kernel { model, input, omega })),
-        #[cfg(not(target_arch = "x86_64"))]
-        Isa::Avx2 => None,
-        Isa::Baseline => Some(kernel::<false, L>(model, input, omega)),
-    }
-}
-
 /// [`transfer_batch`] compiled for `isa` (`None` when this CPU lacks it), without the
 /// pivoted fallback: for benchmarks comparing instruction sets.
 pub fn transfer_batch_on<const L: usize>(
@@ -326,25 +352,23 @@ pub fn transfer_batch_on<const L: usize>(
     input: Input,
     omega: &[f64; L],
 ) -> Option<Batch<L>> {
-    run_on(isa, model, input, omega).map(|(b, _)| b)
+    run_on(isa, Kernel { model, input, omega }).map(|(b, _)| b)
 }
 
-/// The kernel as a `pulp` operation: `with_simd` is inlined into a function compiled
-/// with AVX2 and FMA, and [`kernel`] into it.
-#[cfg(target_arch = "x86_64")]
+/// The kernel as a [`LaneOp`].
+#[derive(Clone, Copy)]
 struct Kernel<'a, const L: usize> {
     model: &'a Model,
     input: Input,
     omega: &'a [f64; L],
 }
 
-#[cfg(target_arch = "x86_64")]
-impl<const L: usize> pulp::WithSimd for Kernel<'_, L> {
+impl<const L: usize> LaneOp for Kernel<'_, L> {
     type Output = (Batch<L>, [bool; L]);
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Self::Output {
-        kernel::<true, L>(self.model, self.input, self.omega)
+    fn run<const FMA: bool>(self) -> Self::Output {
+        kernel::<FMA, L>(self.model, self.input, self.omega)
     }
 }
 

@@ -1,7 +1,8 @@
 //! The sweep's route to the metrics of MODEL.md section 6: the same definitions as
 //! [`crate::metrics::evaluate`], computed with a fraction of the work.
 //!
-//! - Modes by Francis QR on the stack ([`crate::modes::modes_fast`]).
+//! - Modes on the stack ([`crate::modes::modes_fast`]): Rayleigh functional
+//!   iteration from the undamped modes, Francis QR where it cannot vouch for them.
 //! - The road response sampled on a coarse log grid ([`COARSE_PER_DECADE`]) plus
 //!   seeds at and around every mode: a resonance lies near its mode, so the seeds
 //!   bracket the peaks and the coarse grid the broad, heavily damped ones.

@@ -12,8 +12,10 @@
 //! - [`peaks`]: refined resonant peaks of a curve in a band.
 //! - [`iso2631`]: the Wk and We weightings of ISO 2631-1 Annex A.
 //! - [`metrics`]: everything a sweep reports for one configuration (reference route).
-//! - [`fast`]: the same metrics by the sweep's route; [`batch`] and [`eigen`] are
-//!   its batched FRF kernel and its stack eigenvalue solver.
+//! - [`fast`]: the same metrics by the sweep's route; [`batch`] is its batched FRF
+//!   kernel, [`qep`] and [`eigen`] its two stack eigensolvers (Rayleigh functional
+//!   iteration on the quadratic eigenproblem, and Francis QR where that cannot
+//!   vouch for its result).
 //!
 //! Invariants: no IO, no printing, no global state; depends on faer, num-complex,
 //! pulp and thiserror only (no serde, rayon, polars or indicatif).
@@ -28,6 +30,7 @@ pub mod model;
 pub mod modes;
 pub mod params;
 pub mod peaks;
+pub mod qep;
 
 #[cfg(test)]
 mod testing;

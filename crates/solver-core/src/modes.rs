@@ -55,11 +55,19 @@ pub fn modes(model: &Model) -> Result<Vec<Mode>, ModeError> {
 }
 
 /// The modes of `model` as [`modes`] defines them, computed on the stack: the
-/// eigenvalues by Francis QR ([`crate::eigen`]), each mode's shape as the null vector
-/// of `A(lambda) = K + lambda C + lambda^2 M` (one step of inverse iteration with a
-/// 5x5 LU). Falls back to [`modes`] if the QR iteration does not converge or a
-/// shape is not finite.
+/// eigenpairs by Rayleigh functional iteration from the undamped modes
+/// ([`crate::qep`]), or where it cannot vouch for them (overdamped or nearly
+/// coincident modes), the eigenvalues by Francis QR ([`crate::eigen`]) and each
+/// shape as the null vector of `A(lambda) = K + lambda C + lambda^2 M` (one step of
+/// inverse iteration with a 5x5 LU). Falls back to [`modes`] if the QR iteration
+/// does not converge or a shape is not finite.
 pub fn modes_fast(model: &Model) -> Result<Vec<Mode>, ModeError> {
+    if let Ok(pairs) = crate::qep::eigenpairs(model) {
+        let mut out: Vec<Mode> =
+            pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
+        out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
+        return Ok(out);
+    }
     let Ok(lambda) = eigenvalues(&model.state_matrix()) else {
         return modes(model);
     };
@@ -134,7 +142,8 @@ mod tests {
     #[test]
     fn undamped_modes_match_the_generalised_eigenproblem() {
         // With all dampings zero, w^2 are the eigenvalues of K v = w^2 M v, i.e. of the
-        // symmetric M^-1/2 K M^-1/2, found here by an independent Jacobi iteration.
+        // symmetric M^-1/2 K M^-1/2, found by an independent route: Jacobi rotations
+        // to round-off (crate::qep::undamped).
         let mut rng = Lcg::new(21);
         for _ in 0..10 {
             let mut p = random_params(&mut rng);
@@ -142,13 +151,7 @@ mod tests {
                 p.set(param, 0.0);
             }
             let model = Model::new(p).unwrap();
-            let mut a = [[0.0; 5]; 5];
-            for i in 0..5 {
-                for j in 0..5 {
-                    a[i][j] = model.stiffness[i][j] / (model.mass[i] * model.mass[j]).sqrt();
-                }
-            }
-            let mut w2 = jacobi_eigenvalues(a);
+            let (mut w2, _) = crate::qep::undamped(&model, 1e-28);
             w2.sort_by(f64::total_cmp);
             let m = modes(&model).unwrap();
             assert_eq!(m.len(), 5);
@@ -197,43 +200,6 @@ mod tests {
             assert!(m.windows(2).all(|w| w[0].natural_hz <= w[1].natural_hz));
             assert!(m.iter().all(|m| m.zeta > 0.0 && m.dominant_share > 0.2));
         }
-    }
-
-    /// Cyclic Jacobi eigenvalue iteration for a symmetric 5x5 matrix.
-    fn jacobi_eigenvalues(mut a: [[f64; 5]; 5]) -> [f64; 5] {
-        for _ in 0..100 {
-            let off: f64 = (0..5)
-                .flat_map(|i| (0..5).map(move |j| (i, j)))
-                .filter(|(i, j)| i != j)
-                .map(|(i, j)| a[i][j] * a[i][j])
-                .sum();
-            if off < 1e-30 * (0..5).map(|i| a[i][i] * a[i][i]).sum::<f64>() {
-                break;
-            }
-            for p in 0..5 {
-                for q in p + 1..5 {
-                    if a[p][q] == 0.0 {
-                        continue;
-                    }
-                    let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                    let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                    let t = if theta == 0.0 { 1.0 } else { t };
-                    let c = 1.0 / (t * t + 1.0).sqrt();
-                    let s = t * c;
-                    for k in 0..5 {
-                        let (akp, akq) = (a[k][p], a[k][q]);
-                        a[k][p] = c * akp - s * akq;
-                        a[k][q] = s * akp + c * akq;
-                    }
-                    for k in 0..5 {
-                        let (apk, aqk) = (a[p][k], a[q][k]);
-                        a[p][k] = c * apk - s * aqk;
-                        a[q][k] = s * apk + c * aqk;
-                    }
-                }
-            }
-        }
-        std::array::from_fn(|i| a[i][i])
     }
 }
 

@@ -108,7 +108,7 @@ pub const MAX_SUBDIVISIONS: usize = 6;
 
 /// An interval is resolved when the trapezoidal rule on the slopes reproduces the
 /// change of value to this fraction of the values.
-pub const RESOLUTION: f64 = 0.02;
+pub const RESOLUTION: f64 = 0.05;
 
 /// Whether any curve is unresolved between `a` and `b` (`h` apart in w): the
 /// trapezoidal rule on the two slopes misses the change in value by more than

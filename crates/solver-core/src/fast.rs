@@ -41,10 +41,12 @@ pub const REL_TOL: f64 = 3e-10;
 
 /// A bracket is refined unless this multiple of its interpolated maximum is below a
 /// value that another bracket's maximum is known to reach. Near a mode the seeds
-/// space the samples at half the half-power width or closer, where the cubic
-/// interpolant is within ~3 % of a resonance (|f''''| h^4 / 384 = 9 / 384 of the
-/// peak, in units of the half-width): a factor 2 is ample.
-pub const PRUNE_MARGIN: f64 = 2.0;
+/// space the samples one half-power half-width apart or closer, where the cubic
+/// Hermite interpolant of a resonance `(1 + y^2)^-1/2` (y in half-widths) is within
+/// `|f''''| h^4 / 384 = 9 / 384`, 2.3 %, of its peak: a margin of 25 % is ten times
+/// that. (2.0 until the 0.05 [`RESOLUTION`]; 1.25 holds the peaks within 1e-9 of the
+/// reference on 80000 test rollers and refines a fifth fewer brackets.)
+pub const PRUNE_MARGIN: f64 = 1.25;
 
 /// The samples of every curve at one frequency, curve `c` in lane `c` (the lanes
 /// past [`CURVES`] stay zero): the checks over intervals run across the curves at

@@ -298,6 +298,7 @@ fn iterate<const FMA: bool>(p: &Permuted, mut s: State) -> Result<State, Rejecte
     // Every step overwrites the lower triangle and the pivots (the rest is never read).
     let zero = [[[0.0; L]; NDOF]; NDOF];
     let mut t = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
+    let (mut cxr, mut cxi) = matvec::<FMA>(c, &s.xr, &s.xi);
     for _ in 0..MAX_STEPS {
         let (lr, li) = (s.lr, s.li);
         // T(lambda), lower triangle, and T'(lambda) x = C x + 2 lambda M x.
@@ -312,7 +313,7 @@ fn iterate<const FMA: bool>(p: &Permuted, mut s: State) -> Result<State, Rejecte
                 }
             }
         }
-        let (mut yr, mut yi) = matvec::<FMA>(c, &s.xr, &s.xi);
+        let (mut yr, mut yi) = (cxr, cxi);
         for i in 0..NDOF {
             for l in 0..L {
                 let (xr, xi) = (s.xr[i][l], s.xi[i][l]);
@@ -353,29 +354,31 @@ fn iterate<const FMA: bool>(p: &Permuted, mut s: State) -> Result<State, Rejecte
                 s.xi[i][l] = yi[i][l] * inv[l];
             }
         }
-        // The Rayleigh functional a l^2 + b l + c = 0: a = x^T M x, b = x^T C x, c = x^T K x.
+        // The Rayleigh functional p(l) = a l^2 + b l + c = x^T T(l) x: a = x^T M x,
+        // b = x^T C x, and c from p at the old lambda, y^T T y / |y|^2 = y^T rhs / |y|^2
+        // (T y = rhs), which saves the product K x.
         let mx = |x: &[[f64; L]; NDOF]| -> [[f64; L]; NDOF] {
             std::array::from_fn(|i| std::array::from_fn(|l| m[i][l] * x[i][l]))
         };
         let (mxr, mxi) = (mx(&s.xr), mx(&s.xi));
-        let (cxr, cxi) = matvec::<FMA>(c, &s.xr, &s.xi);
-        let (kxr, kxi) = matvec::<FMA>(k, &s.xr, &s.xi);
+        (cxr, cxi) = matvec::<FMA>(c, &s.xr, &s.xi);
         let (ar, ai) = dot::<FMA>(&s.xr, &s.xi, &mxr, &mxi);
         let (br, bi) = dot::<FMA>(&s.xr, &s.xi, &cxr, &cxi);
-        let (cr, ci) = dot::<FMA>(&s.xr, &s.xi, &kxr, &kxi);
+        let (pr, pi) = dot::<FMA>(&yr, &yi, &rhs.0, &rhs.1);
         let mut done = true;
         for l in 0..NDOF {
-            let (a, b, cc) =
-                (C64::new(ar[l], ai[l]), C64::new(br[l], bi[l]), C64::new(cr[l], ci[l]));
+            let (a, b) = (C64::new(ar[l], ai[l]), C64::new(br[l], bi[l]));
+            let old = C64::new(lr[l], li[l]);
+            let cc = C64::new(pr[l], pi[l]) / n2[l] - (a * old + b) * old;
             let root = csqrt(b * b - 4.0 * a * cc);
             let inv_2a = (2.0 * a).inv();
-            let old = C64::new(lr[l], li[l]);
             let (r1, r2) = ((root - b) * inv_2a, (-b - root) * inv_2a);
             let new = if (r1 - old).norm_sqr() <= (r2 - old).norm_sqr() { r1 } else { r2 };
             done &= (new - old).norm_sqr() <= STEP_TOL * STEP_TOL * new.norm_sqr();
             (s.lr[l], s.li[l]) = (new.re, new.im);
         }
         if done {
+            let (kxr, kxi) = matvec::<FMA>(k, &s.xr, &s.xi);
             return backward_ok(p, &s, [&kxr, &kxi, &cxr, &cxi, &mxr, &mxi])
                 .then_some(s)
                 .ok_or(Rejected::BackwardError);

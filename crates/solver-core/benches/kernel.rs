@@ -1,11 +1,15 @@
 //! `cargo bench -p solver-core`: nanoseconds per frequency point of the FRF kernels,
-//! one thread. (`cabsweep bench` measures the whole sweep.)
+//! and per roller of the three eigensolvers, one thread. (`cabsweep bench` measures
+//! the whole sweep.)
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use solver_core::batch::{Isa, LANES, transfer_batch_on};
+use solver_core::eigen::eigenvalues;
 use solver_core::frf::{omega, transfer, transfer_with_slope};
+use solver_core::modes::modes;
+use solver_core::qep::eigenpairs;
 use solver_core::{Input, Model, Params};
 
 fn main() {
@@ -38,4 +42,34 @@ fn main() {
     }) * 4.0;
     println!("one frequency (stack LU), H and dH/dw: {single:.1} ns per point");
     println!("faer reference, H only: {faer:.1} ns per point");
+
+    // The modes of rollers around the reference (every mass and stiffness scaled by
+    // up to 1.5, so that the solvers see different matrices).
+    let rollers: Vec<Model> = (0..2000)
+        .map(|k| {
+            let s = 1.0 + 0.5 * (f64::from(k) / 2000.0);
+            let mut p = Params::REFERENCE;
+            (p.m_c, p.k_c1, p.k_s) = (p.m_c * s, p.k_c1 / s, p.k_s * s.sqrt());
+            Model::new(p).expect("a scaled reference roller is valid")
+        })
+        .collect();
+    let per_roller = |f: &mut dyn FnMut(&Model)| {
+        let t = Instant::now();
+        for m in &rollers {
+            f(black_box(m));
+        }
+        t.elapsed().as_secs_f64() * 1e9 / rollers.len() as f64
+    };
+    let rfi = per_roller(&mut |m| {
+        black_box(eigenpairs(m).ok());
+    });
+    let qr = per_roller(&mut |m| {
+        black_box(eigenvalues(&m.state_matrix()).ok());
+    });
+    let reference = per_roller(&mut |m| {
+        black_box(modes(m).ok());
+    });
+    println!("eigenpairs by Rayleigh functional iteration (the sweep's): {rfi:.0} ns per roller");
+    println!("eigenvalues alone by Francis QR (its fallback): {qr:.0} ns per roller");
+    println!("modes by faer's eigensolver (the reference route): {reference:.0} ns per roller");
 }

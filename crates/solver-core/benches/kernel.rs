@@ -43,8 +43,8 @@ fn main() {
     println!("one frequency (stack LU), H and dH/dw: {single:.1} ns per point");
     println!("faer reference, H only: {faer:.1} ns per point");
 
-    // The modes of rollers around the reference (every mass and stiffness scaled by
-    // up to 1.5, so that the solvers see different matrices).
+    // The modes of rollers around the reference (the cab mass, a cab mount and the
+    // seat stiffness scaled by up to 1.5, so that the solvers see different matrices).
     let rollers: Vec<Model> = (0..2000)
         .map(|k| {
             let s = 1.0 + 0.5 * (f64::from(k) / 2000.0);

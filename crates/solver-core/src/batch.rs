@@ -43,7 +43,7 @@ pub(crate) fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
 
 /// Complex multiply-subtract per lane: `(xr + j xi) -= (ar + j ai)(br + j bi)`.
 #[inline(always)]
-pub(crate) fn cmsub<const FMA: bool, const L: usize>(
+fn cmsub<const FMA: bool, const L: usize>(
     xr: &mut [f64; L],
     xi: &mut [f64; L],
     ar: &[f64; L],

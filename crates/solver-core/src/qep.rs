@@ -394,9 +394,9 @@ fn abs(z: C64) -> f64 {
     z.norm_sqr().sqrt()
 }
 
-/// The principal square root, without the polar form (`num_complex`'s goes through
-/// `atan2` and `sin`/`cos`): the larger part from a half-sum without cancellation,
-/// the other from `im = 2 re im'`.
+/// The principal square root `u + j v` of `z`, without the polar form (`num_complex`'s
+/// goes through `atan2` and `sin`/`cos`): the larger of `u`, `|v|` from a half-sum
+/// without cancellation, the other from `2 u v = Im z`.
 #[inline(always)]
 fn csqrt(z: C64) -> C64 {
     let r = (z.re * z.re + z.im * z.im).sqrt();

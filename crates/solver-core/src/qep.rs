@@ -76,8 +76,8 @@ pub fn eigenpairs(model: &Model) -> Result<[(C64, [C64; NDOF]); NDOF], Rejected>
     let (_, shapes) = undamped(model, START_TOL);
     let mut start = State::default();
     let mut order = [[0; NDOF]; L];
-    for l in 0..L {
-        let x = &shapes[l.min(NDOF - 1)];
+    for l in 0..NDOF {
+        let x = &shapes[l];
         // The Rayleigh functional of a real vector: a l^2 + b l + c = 0, real a, b, c.
         let (a, b, c) = (
             (0..NDOF).map(|i| model.mass[i] * x[i] * x[i]).sum::<f64>(),
@@ -95,6 +95,14 @@ pub fn eigenpairs(model: &Model) -> Result<[(C64, [C64; NDOF]); NDOF], Rejected>
         order[l].swap(dominant, NDOF - 1);
         for (i, &dof) in order[l].iter().enumerate() {
             start.xr[i][l] = x[dof];
+        }
+    }
+    // The padding lanes repeat the last mode.
+    for l in NDOF..L {
+        order[l] = order[NDOF - 1];
+        (start.lr[l], start.li[l]) = (start.lr[NDOF - 1], start.li[NDOF - 1]);
+        for x in &mut start.xr {
+            x[l] = x[NDOF - 1];
         }
     }
     let p = Permuted::new(model, &order);

@@ -78,9 +78,10 @@ pub fn eigenpairs(model: &Model) -> Result<[(C64, [C64; NDOF]); NDOF], Rejected>
     let mut order = [[0; NDOF]; L];
     for l in 0..NDOF {
         let x = &shapes[l];
+        let energy = |i: usize| model.mass[i] * x[i] * x[i];
         // The Rayleigh functional of a real vector: a l^2 + b l + c = 0, real a, b, c.
         let (a, b, c) = (
-            (0..NDOF).map(|i| model.mass[i] * x[i] * x[i]).sum::<f64>(),
+            (0..NDOF).map(energy).sum::<f64>(),
             bilinear(&model.damping, x),
             bilinear(&model.stiffness, x),
         );
@@ -89,7 +90,6 @@ pub fn eigenpairs(model: &Model) -> Result<[(C64, [C64; NDOF]); NDOF], Rejected>
             return Err(Rejected::OverdampedStart);
         }
         (start.lr[l], start.li[l]) = (-b / (2.0 * a), disc.sqrt() / (2.0 * a));
-        let energy = |i: usize| model.mass[i] * x[i] * x[i];
         let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
         order[l] = std::array::from_fn(|i| i);
         order[l].swap(dominant, NDOF - 1);
@@ -424,9 +424,12 @@ fn csqrt(z: C64) -> C64 {
 /// `|T(lambda) x| / ((|K| + |lambda| |C| + |lambda|^2 |M|) |x|)` (infinity norms) of
 /// at most [`BACKWARD_TOL`], given `K x`, `C x` and `M x` (real and imaginary parts).
 fn backward_ok(p: &Permuted, s: &State, [kr, ki, cr, ci, mr, mi]: [&[[f64; L]; NDOF]; 6]) -> bool {
-    let norm = |a: &[[[f64; L]; NDOF]; NDOF], l: usize| {
-        a.iter().map(|r| r.iter().map(|x| x[l].abs()).sum::<f64>()).fold(0.0, f64::max)
+    // Infinity norms do not change under the lanes' permutations: lane 0's serve all.
+    let norm = |a: &[[[f64; L]; NDOF]; NDOF]| {
+        a.iter().map(|r| r.iter().map(|x| x[0].abs()).sum::<f64>()).fold(0.0, f64::max)
     };
+    let (norm_k, norm_c) = (norm(&p.k), norm(&p.c));
+    let norm_m = p.m.iter().map(|m| m[0]).fold(0.0, f64::max);
     (0..NDOF).all(|l| {
         let lam = C64::new(s.lr[l], s.li[l]);
         let at =
@@ -435,8 +438,7 @@ fn backward_ok(p: &Permuted, s: &State, [kr, ki, cr, ci, mr, mi]: [&[[f64; L]; N
             .map(|i| abs(at(kr, ki, i) + lam * at(cr, ci, i) + lam * lam * at(mr, mi, i)))
             .fold(0.0, f64::max);
         let x = (0..NDOF).map(|i| abs(at(&s.xr, &s.xi, i))).fold(0.0, f64::max);
-        let norm_m = p.m.iter().map(|m| m[l]).fold(0.0, f64::max);
-        let scale = norm(&p.k, l) + abs(lam) * norm(&p.c, l) + lam.norm_sqr() * norm_m;
+        let scale = norm_k + abs(lam) * norm_c + lam.norm_sqr() * norm_m;
         r <= BACKWARD_TOL * scale * x
     })
 }

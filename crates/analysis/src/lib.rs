@@ -24,4 +24,4 @@ mod rng;
 pub mod sobol_indices;
 
 pub use design::{DesignError, LatinHypercube, SobolSequence};
-pub use sobol_indices::{Estimate, Saltelli};
+pub use sobol_indices::{Estimate, Jansen, Saltelli};

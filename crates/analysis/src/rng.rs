@@ -13,9 +13,11 @@ pub(crate) fn unit(x: u64) -> f64 {
     (x >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// A SplitMix64 stream.
+/// A SplitMix64 stream (the tests' source of random numbers).
+#[cfg(test)]
 pub(crate) struct SplitMix(u64);
 
+#[cfg(test)]
 impl SplitMix {
     pub(crate) fn new(seed: u64) -> Self {
         Self(seed)
@@ -24,11 +26,5 @@ impl SplitMix {
     pub(crate) fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         mix(self.0)
-    }
-
-    /// A uniform index below `n` (`n > 0`), by Lemire's multiply-shift (bias below 2^-32
-    /// for the sizes used here).
-    pub(crate) fn below(&mut self, n: usize) -> usize {
-        ((u128::from(self.next_u64()) * n as u128) >> 64) as usize
     }
 }

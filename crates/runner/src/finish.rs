@@ -1,17 +1,28 @@
-//! The end of a sweep, shared by `run` and `merge`: rank every configuration,
-//! write the curves of the best, the summary, and mark the manifest complete.
+//! The end of a run, shared by `run` and `merge`: rank every configuration, run
+//! the sensitivity analysis's streaming pass, write the curves of the best, the
+//! summary, and mark the manifest complete.
 
-use std::path::PathBuf;
-
-use anyhow::Result;
+use anyhow::{Context, Result};
+use polars::prelude::{Column, DataFrame};
+use results::layout::{CURVES, SENSITIVITY, SUMMARY};
+use results::manifest::Manifest;
+use results::ranking::{Ranked, rank_into};
+use results::schema::{Schema, column_name, rank_column};
+use results::store::Source;
+use results::writer::ResultsWriter;
 use serde_json::{Value, json};
+use solver_core::frf::frf;
+use solver_core::peaks::Band;
+use solver_core::{Dof, Input, Model, Params};
 use study_spec::{Order, Study};
 
-use crate::columns::{MetricColumn, column_name, metric_columns, rank_column};
-use crate::dataset::{Ranked, rank_into};
-use crate::manifest::{Manifest, Part};
-use crate::output::{CURVES, ResultsWriter, SUMMARY, config_json, curves_frame};
-use crate::sweep::evaluate_params;
+use crate::evaluate::evaluate_params;
+use crate::sensitivity::{Analysis, analyse};
+
+/// Frequencies per curve: over the road band, and for the drum up to [`DRUM_CURVE_MAX_HZ`].
+pub const CURVE_POINTS: usize = 300;
+/// Upper end of the drum transmissibility curves, Hz.
+pub const DRUM_CURVE_MAX_HZ: f64 = 60.0;
 
 /// How many failed configurations the summary lists.
 pub const FAILURES_LISTED: usize = 10;
@@ -20,25 +31,43 @@ pub const FAILURES_LISTED: usize = 10;
 pub struct Finished {
     /// The ranking pass's findings.
     pub ranked: Ranked,
-    /// The metric columns.
-    pub columns: Vec<MetricColumn>,
+    /// The sensitivity analysis, if the study has one.
+    pub analysis: Option<Analysis>,
 }
 
-/// Ranks `sources` into `out`, writes curves and summary, and writes `manifest` with
-/// the ranked parts, marked complete. `wall_s`, `threads` and the `sensitivity`
-/// section, if any, go into the summary.
+/// Where the parts to finish are, and what computing them took.
+pub struct Inputs<'a> {
+    /// The configurations' parts, in id order (possibly in several shard folders).
+    pub configs: &'a [Source],
+    /// The sensitivity evaluations' parts, in id order.
+    pub sensitivity: &'a [Source],
+    /// The `compute` section of the summary (wall time, threads, hosts; per shard for
+    /// a merge).
+    pub compute: Value,
+}
+
+/// Ranks the configurations into `out`, runs the sensitivity pass and writes its
+/// table, writes curves and summary, and writes `manifest` with the ranked parts,
+/// marked complete.
 pub fn finish(
     study: &Study,
-    sources: &[(PathBuf, Part)],
+    inputs: &Inputs<'_>,
     out: &ResultsWriter,
     mut manifest: Manifest,
-    wall_s: f64,
-    threads: usize,
-    sensitivity: Option<&Value>,
+    pool: &rayon::ThreadPool,
 ) -> Result<Finished> {
-    let columns = metric_columns(study);
     let keep = study.rank.top.max(study.curves_top);
-    let ranked = rank_into(study, &columns, sources, out, keep, FAILURES_LISTED)?;
+    let ranked = rank_into(study, inputs.configs, out, keep, FAILURES_LISTED)?;
+    // The analysis needs the whole design: a shard leaves it to the merge.
+    let analysis = if manifest.shard.is_whole() {
+        analyse(study, inputs.sensitivity, pool).context("sensitivity analysis")?
+    } else {
+        None
+    };
+    if let Some(a) = &analysis {
+        let mut table = a.table.clone();
+        out.parquet(SENSITIVITY, &mut table)?;
+    }
 
     let mut curve_configs = vec![(None, study.base)];
     for best in &ranked.best {
@@ -49,27 +78,22 @@ pub fn finish(
         }
     }
     out.parquet(CURVES, &mut curves_frame(study, &curve_configs)?)?;
-    let mut summary = summary_json(study, &columns, &ranked, wall_s, threads);
+    let mut summary = summary_json(study, &ranked, &inputs.compute);
     if !study.rank.pareto.is_empty() {
-        summary["pareto"] = pareto_json(study, out.dir(), &ranked.parts)?;
+        summary["pareto"] = pareto_json(study, inputs.configs)?;
     }
-    if let Some(s) = sensitivity {
-        summary["sensitivity"] = s.clone();
+    if let Some(a) = &analysis {
+        summary["sensitivity"] = a.summary.clone();
     }
     out.json(SUMMARY, &summary)?;
-    manifest.parts = ranked.parts.clone();
+    manifest.configs.parts = ranked.parts.clone();
     manifest.complete = true;
     out.manifest(&manifest)?;
-    Ok(Finished { ranked, columns })
+    Ok(Finished { ranked, analysis })
 }
 
-fn summary_json(
-    study: &Study,
-    columns: &[MetricColumn],
-    ranked: &Ranked,
-    wall: f64,
-    threads: usize,
-) -> Value {
+fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {
+    let schema = Schema::configs(study);
     let axes: Vec<Value> = study
         .axes
         .iter()
@@ -85,7 +109,7 @@ fn summary_json(
                 .iter()
                 .take(study.rank.top)
                 .enumerate()
-                .map(|(k, r)| config_json(study, columns, r, Some(k as u64 + 1), Some(d)))
+                .map(|(k, r)| schema.record_json(r, Some(k as u64 + 1), Some(d)))
                 .collect();
             let p = study.excitation.drums[d];
             json!({
@@ -98,8 +122,15 @@ fn summary_json(
             })
         })
         .collect();
-    let baseline = evaluate_params(study, columns, 0, vec![], study.base, &mut Default::default());
-    let mut baseline = config_json(study, columns, &baseline, None, None);
+    let baseline = evaluate_params(
+        &study.excitation,
+        &schema.metrics,
+        0,
+        vec![f64::NAN; study.axes.len()],
+        study.base,
+        &mut Default::default(),
+    );
+    let mut baseline = schema.record_json(&baseline, None, None);
     baseline["config_id"] = Value::Null;
     baseline.as_object_mut().map(|o| o.remove("axes"));
     json!({
@@ -114,8 +145,9 @@ fn summary_json(
         },
         "failures": ranked.first_failures.iter()
             .map(|(id, s)| json!({ "config_id": id, "status": s })).collect::<Vec<_>>(),
-        "wall_time_s": wall,
-        "threads": threads,
+        "wall_time_s": compute["wall_time_s"],
+        "threads": compute["threads"],
+        "compute": compute,
         "axes": axes,
         "sampling": sampling,
         "excitation": {
@@ -134,7 +166,7 @@ fn summary_json(
 }
 
 /// The Pareto front of `[rank] pareto` at each drum point, as JSON rows.
-fn pareto_json(study: &Study, dir: &std::path::Path, parts: &[Part]) -> Result<Value> {
+fn pareto_json(study: &Study, configs: &[Source]) -> Result<Value> {
     let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
     let per_drum = study.rank.pareto.iter().any(|m| m.per_drum());
     let drums = if per_drum { study.drum_tags.len() } else { 1 };
@@ -142,8 +174,8 @@ fn pareto_json(study: &Study, dir: &std::path::Path, parts: &[Part]) -> Result<V
     for d in 0..drums {
         let columns: Vec<String> =
             study.rank.pareto.iter().map(|&m| column_name(study, m, d)).collect();
-        let lf = crate::dataset::scan_parts(dir, parts)?;
-        let df = crate::reader::front_of(lf, dir, &columns, &axes, None)?;
+        let lf = results::store::scan_sources(configs)?;
+        let df = results::reader::front_of(lf, "the configurations", &columns, &axes, None)?;
         let ids = df.column("config_id")?.u64()?;
         let value = |c: &str, i: usize| -> Result<Option<f64>> { Ok(df.column(c)?.f64()?.get(i)) };
         let mut rows = Vec::new();
@@ -162,4 +194,46 @@ fn pareto_json(study: &Study, dir: &std::path::Path, parts: &[Part]) -> Result<V
         }));
     }
     Ok(Value::Array(out))
+}
+
+/// The `curves.parquet` table (long format) for `configs`: `(config_id, params)`,
+/// `None` for the baseline. Road over the study's band, drum from the band's lower
+/// edge to [`DRUM_CURVE_MAX_HZ`]; `acc_per_unit = w^2 |H|`, `re`/`im` of H.
+pub fn curves_frame(study: &Study, configs: &[(Option<u64>, Params)]) -> Result<DataFrame> {
+    let road_f = study.excitation.band.log_grid(CURVE_POINTS);
+    let drum_band = Band::new(study.excitation.band.lo_hz.min(0.1), DRUM_CURVE_MAX_HZ)?;
+    let drum_f = drum_band.log_grid(CURVE_POINTS);
+    let (mut id, mut input, mut output) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut freq, mut acc, mut re, mut im) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for &(cid, params) in configs {
+        let Ok(model) = Model::new(params) else { continue };
+        for (inp, freqs) in [(Input::Road, &road_f), (Input::Drum, &drum_f)] {
+            let points = frf(&model, inp, freqs);
+            for dof in Dof::ALL {
+                let i = dof.index();
+                for p in &points {
+                    id.push(cid);
+                    input.push(inp.name());
+                    output.push(dof.name());
+                    freq.push(p.freq_hz);
+                    acc.push(p.acc[i]);
+                    re.push(p.h[i].re);
+                    im.push(p.h[i].im);
+                }
+            }
+        }
+    }
+    let n = id.len();
+    Ok(DataFrame::new(
+        n,
+        vec![
+            Column::new("config_id".into(), id),
+            Column::new("input".into(), input),
+            Column::new("output".into(), output),
+            Column::new("freq_hz".into(), freq),
+            Column::new("acc_per_unit".into(), acc),
+            Column::new("re".into(), re),
+            Column::new("im".into(), im),
+        ],
+    )?)
 }

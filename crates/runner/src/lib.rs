@@ -1,20 +1,31 @@
 //! # runner
 //!
-//! The library half of the `cabsweep` binary: the parallel sweep over a
-//! study's grid, the results schema, ranking and the writer of the results
-//! folder. The binary (`main.rs`) parses the command line and calls these.
+//! Everything a run does between the validated study and the results folder,
+//! as a library the `cabsweep` binary calls:
+//!
+//! - [`design`]: every set of evaluations a study asks for (grid points or
+//!   samples, a Saltelli design, the +-step points of a one-at-a-time analysis),
+//!   numbered `0..n`, each index mapped to its parameters;
+//! - [`evaluate`]: solver-core's fast route over a range of a design on the rayon
+//!   pool, and the [`evaluate::Reporter`] trait for progress;
+//! - [`driver`]: the one chunked loop that evaluates every phase into parts,
+//!   resumable, shardable and interruptible between chunks;
+//! - [`sensitivity`]: the designs of `[sensitivity]` and the streaming passes
+//!   over their evaluations that give the indices or elasticities;
+//! - [`finish`]: ranking, the sensitivity pass, curves and summary, shared by
+//!   `run` and `merge`;
+//! - [`numerics`]: the fingerprint of the numbers this build computes;
+//! - [`plots`]: the figures of a results folder.
 //!
 //! Invariants: no physics here (solver-core computes every number), no study
-//! parsing (study-spec does); progress goes through [`sweep::Reporter`], so
-//! only the binary knows about terminals.
+//! parsing (study-spec does), no knowledge of the folder's file names or table
+//! layout beyond the `results` crate's API; no terminal output: progress goes
+//! through [`evaluate::Reporter`].
 
-pub mod columns;
-pub mod dataset;
+pub mod design;
+pub mod driver;
+pub mod evaluate;
 pub mod finish;
-pub mod manifest;
-pub mod output;
+pub mod numerics;
 pub mod plots;
-pub mod ranking;
-pub mod reader;
 pub mod sensitivity;
-pub mod sweep;

@@ -24,13 +24,12 @@ use solver_core::peaks::Band;
 use solver_core::{Dof, Input, Model, Params};
 use study_spec::{Order, Study};
 
-use crate::columns::column_name;
-use crate::dataset::scan;
-use crate::output::DRUM_CURVE_MAX_HZ;
-use crate::reader::ranked;
+use results::layout::PLOTS;
+use results::reader::ranked;
+use results::schema::column_name;
+use results::store::scan;
 
-/// The plots folder inside a results folder.
-pub const PLOTS: &str = "plots";
+use crate::finish::DRUM_CURVE_MAX_HZ;
 
 /// Studies up to this size get a curve for every configuration.
 pub const ALL_CURVES_UP_TO: u64 = 8;
@@ -400,6 +399,29 @@ fn transmissibility<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The positions of axes `a` and `b` of `study`, checked to be two different axes of
+/// two or more values each: what a heat map over them needs.
+pub fn heat_map_axes(study: &Study, a: &str, b: &str) -> Result<(usize, usize)> {
+    if study.sampling.is_some() || study.axes.iter().filter(|a| a.values.len() > 1).count() < 2 {
+        bail!("--axes {a},{b}: a heat map needs a grid of two or more axes");
+    }
+    let names: Vec<&str> = study.axes.iter().map(|x| x.name.as_str()).collect();
+    let pick = |n: &str| {
+        let k = names
+            .iter()
+            .position(|x| *x == n)
+            .ok_or_else(|| anyhow!("--axes: no axis `{n}`; the axes are {}", names.join(", ")))?;
+        if study.axes[k].values.len() < 2 {
+            bail!("--axes: axis `{n}` has one value; a heat map needs two or more");
+        }
+        Ok(k)
+    };
+    if a == b {
+        bail!("--axes {a},{b}: name two different axes");
+    }
+    Ok((pick(a)?, pick(b)?))
+}
+
 /// The ranking metric over two axes of a grid, the others at the best configuration.
 struct HeatMap {
     column: String,
@@ -434,15 +456,8 @@ impl HeatMap {
             .filter_map(|(i, v)| v.map(|v| (i, v)))
             .reduce(|x, y| if better(y.1, x.1) { y } else { x })
             .ok_or_else(|| anyhow!("no configuration has a value of {column}"))?;
-        let pick = |n: &str| {
-            names
-                .iter()
-                .position(|x| x == n)
-                .ok_or_else(|| anyhow!("--axes: no axis `{n}`; the axes are {}", names.join(", ")))
-        };
         let axes = match named {
-            Some((a, b)) if a == b => bail!("--axes {a},{b}: name two different axes"),
-            Some((a, b)) => (pick(a)?, pick(b)?),
+            Some((a, b)) => heat_map_axes(study, a, b)?,
             None => {
                 // The spread of the metric's mean over each value of an axis (its main
                 // effect): the two largest matter most.

@@ -1,22 +1,51 @@
-//! `[sensitivity]`: the evaluations of a one-at-a-time or Sobol analysis on the
-//! rayon pool (solver-core's fast route), the estimators of the analysis crate, and
-//! the `sensitivity.parquet` table and summary section they give.
+//! `[sensitivity]`: the design of a one-at-a-time or Sobol analysis (evaluated by
+//! the driver like any other phase, into `sensitivity-evaluations/`), and the
+//! streaming pass over those parts that gives the `sensitivity.parquet` table and
+//! the summary section. The pass reads one part at a time, in evaluation order, so
+//! its memory does not depend on the number of evaluations, and its result does not
+//! depend on how they were chunked, sharded or threaded.
 
-use anyhow::Result;
+use anyhow::{Context, Result, bail};
 use polars::prelude::{Column, DataFrame};
 use rayon::prelude::*;
+use results::schema::{MetricColumn, Record, Schema, metric_columns};
+use results::store::{Source, read_part};
 use serde_json::{Value, json};
-use solver_core::{Param, Params};
+use solver_core::Param;
 use study_spec::{Sensitivity, SobolInput, Study};
 
-use crate::columns::MetricColumn;
-use crate::sweep::{Record, Reporter, evaluate_many};
-
-/// File name of the table in a results folder.
-pub const SENSITIVITY: &str = "sensitivity.parquet";
+use crate::design::{Design, OatDesign, SaltelliDesign};
 
 /// Failed evaluations listed in the summary (all are counted).
 const FAILURES_LISTED: usize = 10;
+
+/// The evaluations a study's analysis needs, and the table they are stored in.
+pub struct Plan {
+    /// The design.
+    pub design: Box<dyn Design>,
+    /// The layout of its parts.
+    pub schema: Schema,
+}
+
+/// The plan of the study's `[sensitivity]`, if it has one.
+pub fn plan(study: &Study) -> Result<Option<Plan>> {
+    Ok(match &study.sensitivity {
+        None => None,
+        Some(Sensitivity::Oat { step, params }) => Some(Plan {
+            design: Box::new(OatDesign::new(study.base, params, *step)),
+            schema: Schema::sensitivity(params, metric_columns(study)),
+        }),
+        Some(Sensitivity::Sobol { inputs, metrics, samples, .. }) => {
+            let cols: Vec<MetricColumn> =
+                metric_columns(study).into_iter().filter(|c| metrics.contains(&c.metric)).collect();
+            let varied: Vec<Param> = inputs.iter().map(|i| i.param).collect();
+            Some(Plan {
+                design: Box::new(SaltelliDesign::new(study.base, inputs, *samples)?),
+                schema: Schema::sensitivity(&varied, cols),
+            })
+        }
+    })
+}
 
 /// The outcome of an analysis: the table for `sensitivity.parquet` and the summary.
 pub struct Analysis {
@@ -28,80 +57,104 @@ pub struct Analysis {
     pub failed: u64,
 }
 
-/// The failed records as summary entries (the first [`FAILURES_LISTED`]), and their count.
-fn failures<'a>(records: impl Iterator<Item = (String, &'a Record)>) -> (u64, Vec<Value>) {
-    let mut n = 0;
-    let mut listed = Vec::new();
-    for (what, r) in records.filter(|(_, r)| !r.is_ok()) {
-        n += 1;
-        if listed.len() < FAILURES_LISTED {
-            listed.push(
-                json!({ "evaluation": what, "params": params_json(&r.params), "status": r.status }),
-            );
+/// The failed evaluations: how many, and the first [`FAILURES_LISTED`] as summary
+/// entries.
+#[derive(Default)]
+struct Failures {
+    count: u64,
+    listed: Vec<Value>,
+}
+
+impl Failures {
+    fn note(&mut self, schema: &Schema, r: &Record, what: impl FnOnce() -> String) {
+        if r.is_ok() {
+            return;
+        }
+        self.count += 1;
+        if self.listed.len() < FAILURES_LISTED {
+            let params: serde_json::Map<String, Value> = schema
+                .design
+                .iter()
+                .zip(&r.design_values)
+                .map(|(p, v)| (p.clone(), json!(v)))
+                .collect();
+            self.listed.push(json!({
+                "eval_id": r.id, "evaluation": what(), "params": params, "status": r.status,
+            }));
         }
     }
-    (n, listed)
 }
 
-fn params_json(p: &Params) -> Value {
-    Param::ALL.iter().map(|&q| (q.name().to_owned(), json!(p.get(q)))).collect()
-}
-
-/// How many evaluations the study's analysis needs.
-pub fn evaluations(study: &Study) -> u64 {
-    match &study.sensitivity {
-        None => 0,
-        Some(Sensitivity::Oat { params, .. }) => 1 + 2 * params.len() as u64,
-        Some(Sensitivity::Sobol { inputs, samples, .. }) => samples * (inputs.len() as u64 + 2),
-    }
-}
-
-/// Runs the study's `[sensitivity]` analysis; `None` when it has none.
-pub fn run(
+/// Runs the streaming pass of the study's analysis over its evaluations `sources`
+/// (in id order, covering the whole design); `None` when it has no `[sensitivity]`.
+pub fn analyse(
     study: &Study,
-    columns: &[MetricColumn],
+    sources: &[Source],
     pool: &rayon::ThreadPool,
-    reporter: &dyn Reporter,
 ) -> Result<Option<Analysis>> {
-    match &study.sensitivity {
-        None => Ok(None),
-        Some(Sensitivity::Oat { step, params }) => {
-            oat(study, columns, *step, params, pool, reporter).map(Some)
-        }
-        Some(Sensitivity::Sobol { inputs, metrics, samples, bootstrap, confidence, seed }) => {
-            let cols: Vec<MetricColumn> =
-                columns.iter().filter(|c| metrics.contains(&c.metric)).cloned().collect();
-            let opts = SobolOptions {
+    let Some(plan) = plan(study)? else { return Ok(None) };
+    let analysis = match study.sensitivity.as_ref().expect("a plan means an analysis") {
+        Sensitivity::Oat { step, params } => oat(study, &plan.schema, sources, *step, params)?,
+        Sensitivity::Sobol { inputs, samples, bootstrap, confidence, seed, .. } => {
+            let o = SobolOptions {
                 samples: *samples,
-                bootstrap: *bootstrap,
+                bootstrap: *bootstrap as u64,
                 confidence: *confidence,
                 seed: *seed,
             };
-            sobol(study, &cols, inputs, opts, pool, reporter).map(Some)
+            sobol(study, &plan.schema, sources, inputs, o, pool)?
         }
+    };
+    Ok(Some(analysis))
+}
+
+/// Reads the records of `sources` part by part, in id order, checking that they are
+/// consecutive from 0 and number `total`.
+fn for_each_part(
+    study: &Study,
+    schema: &Schema,
+    sources: &[Source],
+    total: u64,
+    mut each: impl FnMut(Vec<Record>) -> Result<()>,
+) -> Result<()> {
+    let mut next = 0u64;
+    for s in sources {
+        if s.part.first_id != next {
+            bail!("sensitivity evaluations {next}..{} are missing", s.part.first_id.max(next));
+        }
+        let df = read_part(&s.path, None)?;
+        if df.height() as u64 != s.part.rows {
+            bail!("{}: {} rows, the manifest says {}", s.path.display(), df.height(), s.part.rows);
+        }
+        let records = (0..df.height())
+            .map(|i| schema.record(&df, i, &study.base))
+            .collect::<Result<Vec<_>>>()
+            .with_context(|| format!("reading {}", s.path.display()))?;
+        next = s.part.last_id + 1;
+        each(records)?;
     }
+    if next != total {
+        bail!("sensitivity evaluations {next}..{total} are missing");
+    }
+    Ok(())
 }
 
 /// Elasticities of every metric column to each of `params` at the baseline.
 fn oat(
     study: &Study,
-    columns: &[MetricColumn],
+    schema: &Schema,
+    sources: &[Source],
     step: f64,
     params: &[Param],
-    pool: &rayon::ThreadPool,
-    reporter: &dyn Reporter,
 ) -> Result<Analysis> {
-    let [up, down] = analysis::oat::factors(step);
-    let mut sets = vec![study.base];
-    for &p in params {
-        for f in [up, down] {
-            let mut q = study.base;
-            q.set(p, q.get(p) * f);
-            sets.push(q);
-        }
-    }
-    let at = |k: usize| (k as u64, Vec::new(), sets[k]);
-    let records = evaluate_many(study, columns, sets.len(), pool, reporter, at, |r| r);
+    // 1 + 2 p evaluations (45 at most): the pass keeps them all.
+    let mut records = Vec::new();
+    let total = 1 + 2 * params.len() as u64;
+    for_each_part(study, schema, sources, total, |r| {
+        records.extend(r);
+        Ok(())
+    })?;
+    let columns = &schema.metrics;
     let (base, varied) = records.split_first().expect("the baseline is evaluated");
     let (mut metric, mut param) = (Vec::new(), Vec::new());
     let (mut v0, mut vp, mut vm, mut el) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -152,7 +205,11 @@ fn oat(
             format!("{} x (1 {sign} {step})", params[(k - 1) / 2].name())
         }
     };
-    let (failed, listed) = failures(records.iter().enumerate().map(|(k, r)| (what(k), r)));
+    let mut failures = Failures::default();
+    for (k, r) in records.iter().enumerate() {
+        failures.note(schema, r, || what(k));
+    }
+    let (failed, listed) = (failures.count, failures.listed);
     let summary = json!({
         "method": "oat",
         "definition": "elasticity d ln(metric) / d ln(param) at the baseline, central differences: (ln f(p (1 + step)) - ln f(p (1 - step))) / (ln(1 + step) - ln(1 - step))",
@@ -169,61 +226,59 @@ fn oat(
 #[derive(Clone, Copy)]
 struct SobolOptions {
     samples: u64,
-    bootstrap: usize,
+    bootstrap: u64,
     confidence: f64,
     seed: u64,
 }
 
-/// First-order and total indices of `columns` over `inputs`.
+/// First-order and total indices of the schema's metric columns over `inputs`, by
+/// Jansen's estimators with a Poisson bootstrap, accumulated row by row; the
+/// resamples are shared among the pool's threads (each resample summed in row order,
+/// so the result does not depend on the thread count).
 fn sobol(
     study: &Study,
-    columns: &[MetricColumn],
+    schema: &Schema,
+    sources: &[Source],
     inputs: &[SobolInput],
     o: SobolOptions,
     pool: &rayon::ThreadPool,
-    reporter: &dyn Reporter,
 ) -> Result<Analysis> {
-    let d = inputs.len();
-    let design = analysis::Saltelli::new(o.samples, d)?;
-    let n = usize::try_from(design.len())?;
-    let at = |k: usize| {
-        let (mut buf, mut u) = (vec![0.0; 2 * d], vec![0.0; d]);
-        design.point(k as u64, &mut buf, &mut u);
-        let mut p = study.base;
-        for (i, &t) in inputs.iter().zip(&u) {
-            p.set(i.param, i.lo + (i.hi - i.lo) * t);
+    let (d, columns) = (inputs.len(), &schema.metrics);
+    let (w, outputs) = (d + 2, columns.len());
+    let threads = pool.current_num_threads().max(1) as u64;
+    let mut accs: Vec<analysis::Jansen> = (0..threads)
+        .map(|t| {
+            let range = o.bootstrap * t / threads..o.bootstrap * (t + 1) / threads;
+            analysis::Jansen::with_resamples(d, outputs, t == 0, range, o.seed)
+        })
+        .collect();
+    let mut failures = Failures::default();
+    // The row being filled (its values output-major, NaN for a failure) and the
+    // complete rows of the current part.
+    let mut row = vec![f64::NAN; outputs * w];
+    let mut rows: Vec<(u64, Vec<f64>)> = Vec::new();
+    for_each_part(study, schema, sources, o.samples * w as u64, |records| {
+        for r in &records {
+            let (j, slot) = (r.id / w as u64, (r.id % w as u64) as usize);
+            failures.note(schema, r, || format!("design row {j} slot {slot}"));
+            for (k, v) in r.values.iter().enumerate() {
+                row[k * w + slot] = v.unwrap_or(f64::NAN);
+            }
+            if slot == w - 1 {
+                rows.push((j, std::mem::replace(&mut row, vec![f64::NAN; outputs * w])));
+            }
         }
-        p
-    };
-    // Values only, column-major: a failed or absent value is NaN and drops its row. A
-    // failed record is kept (boxed: most are None) to be reported.
-    let keep = |r: Record| {
-        let v: Vec<f64> = r.values.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
-        (v, (!r.is_ok()).then(|| Box::new(r)))
-    };
-    let records =
-        evaluate_many(study, columns, n, pool, reporter, |k| (k as u64, Vec::new(), at(k)), keep);
-    let (failed, listed) = failures(records.iter().enumerate().filter_map(|(k, (_, r))| {
-        r.as_deref().map(|r| (format!("design row {} slot {}", k / (d + 2), k % (d + 2)), r))
-    }));
-    let values: Vec<Vec<f64>> =
-        (0..columns.len()).map(|j| records.iter().map(|(v, _)| v[j]).collect()).collect();
-    drop(records);
-    let estimates: Vec<Option<analysis::Estimate>> = pool.install(|| {
-        values
-            .par_iter()
-            .enumerate()
-            .map(|(j, v)| {
-                analysis::sobol_indices::estimate(
-                    v,
-                    d,
-                    o.bootstrap,
-                    o.confidence,
-                    o.seed + j as u64,
-                )
-            })
-            .collect()
-    });
+        pool.install(|| {
+            accs.par_iter_mut().for_each(|acc| {
+                for (j, v) in &rows {
+                    acc.push(*j, v);
+                }
+            });
+        });
+        rows.clear();
+        Ok(())
+    })?;
+    let estimates = analysis::Jansen::estimate(&accs, o.confidence);
 
     let mut t = SobolTable::default();
     let mut by_metric = serde_json::Map::new();
@@ -246,7 +301,7 @@ fn sobol(
             c.name.clone(),
             json!({
                 "rows_used": e.as_ref().map(|e| e.rows_used),
-                "rows_dropped": e.as_ref().map_or(o.samples as usize, |e| e.rows_dropped),
+                "rows_dropped": e.as_ref().map_or(o.samples, |e| e.rows_dropped),
                 "variance": e.as_ref().map(|e| e.variance),
                 "indices": entries,
             }),
@@ -256,17 +311,18 @@ fn sobol(
         inputs.iter().map(|i| (i.param.name().to_owned(), json!([i.lo, i.hi]))).collect();
     let summary = json!({
         "method": "sobol",
-        "definition": "first-order and total Sobol indices, Jansen estimators over a Saltelli design from a Sobol sequence; percentile bootstrap intervals over the design rows",
+        "definition": "first-order and total Sobol indices, Jansen estimators over a Saltelli design from a Sobol sequence; percentile intervals from a Poisson bootstrap over the design rows (each row weighted by a Poisson(1) count drawn from the seed, the row and the resample)",
         "samples": o.samples,
-        "evaluations": n,
+        "evaluations": o.samples * w as u64,
         "bootstrap": o.bootstrap,
         "confidence": o.confidence,
+        "seed": o.seed,
         "ranges": ranges,
-        "failed": failed,
-        "failures": listed,
+        "failed": failures.count,
+        "failures": failures.listed,
         "indices": by_metric,
     });
-    Ok(Analysis { table: t.frame(o)?, summary, failed })
+    Ok(Analysis { table: t.frame(o)?, summary, failed: failures.count })
 }
 
 /// The rows of the Sobol table, column by column.
@@ -305,8 +361,8 @@ impl SobolTable {
         for (k, col) in self.est.iter_mut().enumerate() {
             col.push(v.map(|v| v[k]));
         }
-        self.used.push(e.map(|(e, _)| e.rows_used as u64));
-        self.dropped.push(e.map(|(e, _)| e.rows_dropped as u64));
+        self.used.push(e.map(|(e, _)| e.rows_used));
+        self.dropped.push(e.map(|(e, _)| e.rows_dropped));
     }
 
     fn frame(self, o: SobolOptions) -> Result<DataFrame> {

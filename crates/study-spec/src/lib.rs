@@ -333,43 +333,85 @@ impl Study {
         Config { id, axis_values, params }
     }
 
-    /// A stable 64-bit FNV-1a hash (hex) of the resolved content that determines the
-    /// results: baseline, excitation, axes, ranking, curves. Not the description or
-    /// the output folder.
+    /// The canonical form of the resolved content that determines the results, as
+    /// JSON: baseline parameters by name, excitation, drum tags, axes, ranking,
+    /// sampling, sensitivity, curves and the name. Not the description, the output
+    /// folder or the warnings. Floats are written in the shortest form that reads
+    /// back to the same bits, so equal content gives equal text.
+    pub fn canonical(&self) -> serde_json::Value {
+        use serde_json::json;
+        // Destructured field by field: a field added to `Study` must be placed here.
+        let Study {
+            name,
+            description: _,
+            base,
+            excitation,
+            drum_tags,
+            axes,
+            rank,
+            output_dir: _,
+            curves_top,
+            warnings: _,
+            sampling,
+            sensitivity,
+        } = self;
+        let params = |p: &Params| -> serde_json::Map<String, serde_json::Value> {
+            Param::ALL.iter().map(|&q| (q.name().to_owned(), json!(p.get(q)))).collect()
+        };
+        let effect = |e: &Effect| match e {
+            Effect::Scale(terms) => json!({
+                "scale": terms.iter().map(|(p, x)| json!([p.name(), x])).collect::<Vec<_>>()
+            }),
+            Effect::Set(p) => json!({ "set": p.name() }),
+        };
+        let metric_names = |ms: &[Metric]| ms.iter().map(|m| m.name()).collect::<Vec<_>>();
+        let sensitivity = sensitivity.as_ref().map(|s| match s {
+            Sensitivity::Oat { step, params } => json!({
+                "method": "oat", "step": step,
+                "params": params.iter().map(|p| p.name()).collect::<Vec<_>>(),
+            }),
+            Sensitivity::Sobol { inputs, metrics, samples, bootstrap, confidence, seed } => json!({
+                "method": "sobol",
+                "inputs": inputs.iter().map(|i| json!([i.param.name(), i.lo, i.hi])).collect::<Vec<_>>(),
+                "metrics": metric_names(metrics), "samples": samples, "bootstrap": bootstrap,
+                "confidence": confidence, "seed": seed,
+            }),
+        });
+        json!({
+            "name": name,
+            "base": params(base),
+            "road_amplitude": excitation.road_amplitude,
+            "band": [excitation.band.lo_hz, excitation.band.hi_hz],
+            "drums": excitation.drums.iter().zip(drum_tags)
+                .map(|(d, t)| json!([t, d.freq_hz, d.amplitude])).collect::<Vec<_>>(),
+            "axes": axes.iter().map(|a| json!({
+                "name": a.name, "values": a.values, "effect": effect(&a.effect), "log": a.log,
+            })).collect::<Vec<_>>(),
+            "rank": {
+                "by": rank.by.name(),
+                "order": if rank.order == Order::Asc { "asc" } else { "desc" },
+                "top": rank.top,
+                "pareto": metric_names(&rank.pareto),
+            },
+            "sampling": sampling.as_ref().map(|s| {
+                let s = s.spec();
+                let method = match s.method {
+                    SamplingMethod::Lhs => "lhs",
+                    SamplingMethod::Sobol => "sobol",
+                };
+                json!({ "method": method, "samples": s.samples, "seed": s.seed })
+            }),
+            "sensitivity": sensitivity,
+            "curves_top": curves_top,
+        })
+    }
+
+    /// A stable 64-bit FNV-1a hash (hex) of [`Study::canonical`]: what resume and
+    /// merge compare to tell whether two sets of results come from the same study.
     pub fn hash(&self) -> String {
-        // Axes and ranking written field by field, as their `Debug` printed them before
-        // `log` and `pareto` existed, so that a study without `[sampling]`,
-        // `[sensitivity]` or `[rank] pareto` keeps its hash and its results stay
-        // resumable across versions.
-        let axes: Vec<String> = self
-            .axes
-            .iter()
-            .map(|a| {
-                format!(
-                    "Axis {{ name: {:?}, values: {:?}, effect: {:?} }}",
-                    a.name, a.values, a.effect
-                )
-            })
-            .collect();
-        let Ranking { by, order, top, pareto } = &self.rank;
-        let mut canonical = format!(
-            "{:?}|{:?}|{:?}|[{}]|Ranking {{ by: {by:?}, order: {order:?}, top: {top:?} }}|{:?}|{}",
-            self.base,
-            self.excitation,
-            self.drum_tags,
-            axes.join(", "),
-            self.curves_top,
-            self.name
-        );
-        if self.sampling.is_some() || self.sensitivity.is_some() || !pareto.is_empty() {
-            let logs: Vec<bool> = self.axes.iter().map(|a| a.log).collect();
-            canonical.push_str(&format!(
-                "|{:?}|{:?}|{pareto:?}|{logs:?}",
-                self.sampling, self.sensitivity
-            ));
-        }
+        let text = self.canonical().to_string();
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in canonical.bytes() {
+        for b in text.bytes() {
             h ^= u64::from(b);
             h = h.wrapping_mul(0x0100_0000_01b3);
         }

@@ -98,14 +98,28 @@ fn the_hash_follows_the_resolved_content() {
 }
 
 #[test]
-fn a_study_without_the_newer_sections_keeps_its_earlier_hash() {
-    // 1601789d481aa879 is the hash that cabsweep 0.1.0 before [sampling],
-    // [sensitivity] and [rank] pareto wrote into the manifest of
-    // studies/seat-tuning.toml (unchanged since): its results stay resumable.
-    let s = Study::load(&repo_root().join("studies/seat-tuning.toml")).unwrap();
-    assert_eq!(s.hash(), "1601789d481aa879");
-    // The newer sections do change it.
-    let text = std::fs::read_to_string(repo_root().join("studies/seat-tuning.toml")).unwrap();
-    let with = format!("{text}\n[sensitivity]\nmethod = \"oat\"\n");
-    assert_ne!(Study::from_toml(&with, "w").unwrap().hash(), s.hash());
+fn the_hash_ignores_what_does_not_change_the_numbers_and_follows_what_does() {
+    let path = repo_root().join("studies/overnight-sensitivity.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let hash = |t: &str| Study::from_toml(t, "s").unwrap().hash();
+    let h = hash(&text);
+    // Comments, the description and the output folder change no number.
+    let edited = text.replacen("description = \"", "description = \"edited: ", 1).replacen(
+        "curves_top = 0",
+        "dir = \"elsewhere\"\ncurves_top = 0",
+        1,
+    );
+    assert_eq!(hash(&format!("# a comment\n{edited}")), h);
+    // Every section of the resolved study does.
+    for (from, to) in [
+        ("seed = 1", "seed = 2"),
+        ("bootstrap = 200", "bootstrap = 100"),
+        ("spread = 0.3", "spread = 0.2"),
+        ("\"l6\"]", "\"l5\"]"),
+        ("frequency = 35.0", "frequency = 35.5"),
+        ("curves_top = 0", "curves_top = 1"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        assert_ne!(hash(&text.replacen(from, to, 1)), h, "{from} -> {to}");
+    }
 }

@@ -9,8 +9,8 @@ use std::path::Path;
 use common::{cabsweep, f64s, study_path};
 
 use polars::prelude::*;
-use runner::columns::metric_columns;
-use runner::reader::{configs, front};
+use results::reader::{configs, front};
+use results::schema::metric_columns;
 use solver_core::{Model, SearchOptions, evaluate};
 use study_spec::Study;
 
@@ -85,8 +85,10 @@ fn oat_elasticities_match_the_reference_route() {
 fn sobol_analysis_writes_bounded_indices_for_every_metric_and_input() {
     // A small design (64 rows, 2 inputs): the table has one row per metric column and
     // input; every row of the design is used; indices lie in [-0.1, 1.1] (sampling
-    // noise at N = 64) and, for the seat's peak, the seat spring matters more than the
-    // seat damper (total index), as the physics of a tuned seat says.
+    // noise at N = 64), each inside its bootstrap interval, the intervals within
+    // [-0.5, 1.5] (at N = 64 a 95 % interval is about +-0.3 wide); for the seat's
+    // peak, the seat spring matters more than the seat damper (total index), as the
+    // physics of a tuned seat says.
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("s.toml");
     std::fs::write(
@@ -109,8 +111,14 @@ bootstrap = 20
     run(&file, &out, &["--no-plots"]);
     let df = read(&out.join("sensitivity.parquet"));
     assert_eq!(df.height(), 2 * 2);
-    for c in ["s1", "st", "s1_lo", "st_hi"] {
-        assert!(f64s(&df, c).iter().all(|v| v.is_some_and(|v| (-0.1..=1.1).contains(&v))));
+    for c in ["s1", "st"] {
+        let (x, lo, hi) =
+            (f64s(&df, c), f64s(&df, &format!("{c}_lo")), f64s(&df, &format!("{c}_hi")));
+        for i in 0..df.height() {
+            let (x, lo, hi) = (x[i].unwrap(), lo[i].unwrap(), hi[i].unwrap());
+            assert!((-0.1..=1.1).contains(&x), "{c} = {x}");
+            assert!(lo <= x && x <= hi && -0.5 <= lo && hi <= 1.5, "{c} {x} in ({lo}, {hi})");
+        }
     }
     let used = df.column("rows_used").unwrap().u64().unwrap();
     assert!((0..used.len()).all(|i| used.get(i) == Some(64)));

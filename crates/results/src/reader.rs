@@ -1,5 +1,5 @@
 //! Reading a results folder back (polars, through the manifest): what `rank`,
-//! `merge` and the tests use.
+//! `plot`, `compare`, `merge` and the tests use.
 
 use std::path::Path;
 
@@ -7,8 +7,9 @@ use anyhow::{Context, Result, bail};
 use polars::prelude::{DataFrame, IdxCa, IdxSize, SortMultipleOptions, col};
 use study_spec::{Order, Study};
 
-use crate::dataset::scan;
-use crate::manifest::{MANIFEST, Manifest};
+use crate::layout::{MANIFEST, Phase, SENSITIVITY};
+use crate::manifest::Manifest;
+use crate::store::{read_part, scan, scan_sources, sources};
 
 /// The study a results folder was computed from (kept in its manifest).
 pub fn study(dir: &Path) -> Result<Study> {
@@ -61,27 +62,26 @@ pub fn front(
     keep: &[String],
     top: Option<usize>,
 ) -> Result<DataFrame> {
-    front_of(scan(dir)?, dir, objectives, keep, top)
+    front_of(scan(dir)?, &dir.display().to_string(), objectives, keep, top)
 }
 
-/// [`front`] of the configurations `lf` (read from `dir`).
+/// [`front`] of the configurations `lf` (`what` names them in messages).
 pub fn front_of(
     lf: polars::prelude::LazyFrame,
-    dir: &Path,
+    what: &str,
     objectives: &[String],
     keep: &[String],
     top: Option<usize>,
 ) -> Result<DataFrame> {
-    let schema =
-        lf.clone().collect_schema().with_context(|| format!("reading {}", dir.display()))?;
+    let schema = lf.clone().collect_schema().with_context(|| format!("reading {what}"))?;
     if let Some(c) = objectives.iter().find(|c| schema.get(c.as_str()).is_none()) {
         let names: Vec<&str> = schema.iter_names().map(|n| n.as_str()).collect();
-        bail!("{} has no column `{c}`; its columns are {}", dir.display(), names.join(", "));
+        bail!("{what} has no column `{c}`; its columns are {}", names.join(", "));
     }
     let mut select = vec![col("config_id")];
     select.extend(keep.iter().map(|k| col(k.as_str())));
     select.extend(objectives.iter().map(|k| col(k.as_str())));
-    let df = lf.select(select).collect().with_context(|| format!("reading {}", dir.display()))?;
+    let df = lf.select(select).collect().with_context(|| format!("reading {what}"))?;
     let values: Vec<Vec<f64>> = objectives
         .iter()
         .map(|c| {
@@ -99,4 +99,62 @@ pub fn front_of(
         Some(t) => sorted.head(Some(t)),
         None => sorted,
     })
+}
+
+/// Every evaluation of the sensitivity design of a complete results folder, in id
+/// order (`None`: the study has no `[sensitivity]`).
+pub fn sensitivity_evaluations(dir: &Path) -> Result<Option<DataFrame>> {
+    let m = Manifest::read_complete(dir)?;
+    if m.sensitivity.is_none() {
+        return Ok(None);
+    }
+    let lf = scan_sources(&sources(dir, &m, Phase::Sensitivity))?;
+    Ok(Some(lf.collect().with_context(|| format!("reading {}", dir.display()))?))
+}
+
+/// Where two complete results folders differ in what they computed: the
+/// configurations (every column), the sensitivity evaluations and
+/// `sensitivity.parquet`, each bit for bit. `None` when they hold the same results.
+/// The timings, thread counts and host in the summaries are not compared.
+pub fn compare(a: &Path, b: &Path) -> Result<Option<String>> {
+    let (ca, cb) = (configs(a)?, configs(b)?);
+    if let Some(why) = frame_difference(&ca, &cb) {
+        return Ok(Some(format!("configs/: {why}")));
+    }
+    let (sa, sb) = (sensitivity_evaluations(a)?, sensitivity_evaluations(b)?);
+    match (&sa, &sb) {
+        (Some(x), Some(y)) => {
+            if let Some(why) = frame_difference(x, y) {
+                return Ok(Some(format!("{}/: {why}", Phase::Sensitivity.dir())));
+            }
+        }
+        (None, None) => {}
+        _ => return Ok(Some("only one of them has a sensitivity analysis".to_owned())),
+    }
+    let table = |d: &Path| -> Result<Option<DataFrame>> {
+        let p = d.join(SENSITIVITY);
+        if p.exists() { read_part(&p, None).map(Some) } else { Ok(None) }
+    };
+    match (table(a)?, table(b)?) {
+        (Some(x), Some(y)) => Ok(frame_difference(&x, &y).map(|w| format!("{SENSITIVITY}: {w}"))),
+        (None, None) => Ok(None),
+        _ => Ok(Some(format!("only one of them has {SENSITIVITY}"))),
+    }
+}
+
+/// How two tables differ (shape, columns, or the first column whose values differ,
+/// nulls equal to nulls), or `None` when they are equal.
+fn frame_difference(a: &DataFrame, b: &DataFrame) -> Option<String> {
+    if a.shape() != b.shape() {
+        return Some(format!("shape {:?} against {:?}", a.shape(), b.shape()));
+    }
+    if a.get_column_names() != b.get_column_names() {
+        return Some("the columns differ".to_owned());
+    }
+    for (x, y) in a.columns().iter().zip(b.columns()) {
+        if !x.equals_missing(y) {
+            return Some(format!("column `{}` differs", x.name()));
+        }
+    }
+    None
 }

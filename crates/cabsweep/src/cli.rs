@@ -23,20 +23,31 @@ pub struct Cli {
 pub enum Command {
     /// Evaluate every configuration of a study and write its results folder.
     ///
-    /// Writes configs/ (Parquet parts, one row per configuration, grid order; each
-    /// chunk saved as it finishes), manifest.json, curves.parquet (response curves of
-    /// the baseline and the best configurations) and summary.json into `--out`, the
-    /// study's `[output] dir`, or results/<study name>. Exit codes:
+    /// Every evaluation the study asks for (its grid or samples, then the design of
+    /// its [sensitivity] analysis) is computed in chunks, each saved as a Parquet part
+    /// as soon as it is done: configs/ (one row per configuration, grid order) and
+    /// sensitivity-evaluations/. Then the configurations are ranked and
+    /// sensitivity.parquet, curves.parquet, summary.json and plots/ written, into
+    /// `--out`, the study's `[output] dir`, or results/<study name>. One process at a
+    /// time writes a folder (a second is refused, naming the first). Exit codes:
     /// 0 success, 1 error, 2 invalid study or arguments, 3 completed with failed
     /// configurations (recorded in the `status` column), 130 interrupted (Ctrl-C or
-    /// SIGTERM: every finished chunk is saved; `--resume` continues).
+    /// SIGTERM: the run stops after the chunk in flight, every finished chunk is
+    /// saved; `--resume` continues).
     Run(RunArgs),
-    /// Join the results folders of a sharded sweep into one.
+    /// Join the results folders of a sharded run into one.
     ///
-    /// Checks that the shards come from the same study and together cover its grid
-    /// exactly once, then writes one results folder with the ranks and the summary
-    /// recomputed over the whole grid.
+    /// Checks that the shards come from the same study, were computed by the same
+    /// numbers (cabsweep version and numerics fingerprint) and together cover every
+    /// phase exactly once, then writes one results folder with the ranks, the
+    /// sensitivity analysis, the summary and the plots computed over the whole study.
     Merge(MergeArgs),
+    /// Check whether two results folders hold the same results, bit for bit.
+    ///
+    /// Compares the configurations (every column), the sensitivity evaluations and
+    /// sensitivity.parquet; not timings or hosts. Exit code 0 when they are the same,
+    /// 1 when they differ (the first difference is printed).
+    Compare(CompareArgs),
     /// Check a study file and show what it describes, without computing.
     Validate(ValidateArgs),
     /// Re-rank an existing results folder by any metric, without recomputing.
@@ -79,17 +90,21 @@ pub struct RunArgs {
     /// Overwrite results already in the results folder.
     #[arg(long, conflicts_with = "resume")]
     pub force: bool,
-    /// Finish an interrupted sweep: compute only the chunks that are missing or damaged.
+    /// Finish an interrupted run: compute only the chunks that are missing or damaged.
+    /// Refused when the study, the shard or the numbers (cabsweep version, numerics
+    /// fingerprint) changed since; `--force` starts over.
     #[arg(long)]
     pub resume: bool,
-    /// Evaluate one contiguous slice of the grid: `I/N` (0 <= I < N), or `slurm` to take
-    /// I and N from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT. The default results
-    /// folder gets the suffix `-shard-I-of-N`; join shards with `cabsweep merge`.
+    /// Evaluate one contiguous slice of every phase: `I/N` (0 <= I < N), or `slurm` to
+    /// take I and N from SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT. The default
+    /// results folder gets the suffix `-shard-I-of-N`; join shards with `cabsweep
+    /// merge`, which ranks, analyses and plots. Shards draw no plots.
     #[arg(long, value_name = "I/N|slurm")]
     pub shard: Option<String>,
-    /// Configurations per chunk: each finished chunk is saved as one Parquet part.
-    #[arg(long, default_value_t = 8192, value_parser = clap::value_parser!(u64).range(1..))]
-    pub chunk_size: u64,
+    /// Evaluations per chunk (default 8192): each finished chunk is saved as one
+    /// Parquet part. A resumed run keeps the chunk size it started with.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub chunk_size: Option<u64>,
     /// Do not draw the plots (plots/ of the results folder; `cabsweep plot` draws them later).
     #[arg(long)]
     pub no_plots: bool,
@@ -107,6 +122,24 @@ pub struct MergeArgs {
     /// Overwrite results already in the output folder.
     #[arg(long)]
     pub force: bool,
+    /// Worker threads for the ranking and sensitivity passes (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    /// No progress messages.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Do not draw the plots.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+/// Arguments of `cabsweep compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// A results folder.
+    pub a: PathBuf,
+    /// The other.
+    pub b: PathBuf,
 }
 
 /// Arguments of `cabsweep validate`.
@@ -165,9 +198,10 @@ pub struct PlotArgs {
 /// Arguments of `cabsweep bench`.
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// The study whose grid is evaluated (nothing is written).
-    #[arg(default_value = "studies/design-grid.toml")]
-    pub study: PathBuf,
+    /// The study whose grid is evaluated (nothing is written); default: the shipped
+    /// design-grid study (alpha x mount stiffness x cab mass, 9261 configurations),
+    /// built into the binary.
+    pub study: Option<PathBuf>,
     /// Evaluate only the first N configurations of the grid.
     #[arg(long)]
     pub limit: Option<u64>,

@@ -4,8 +4,9 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use runner::columns::metric_columns;
-use runner::sweep::{Silent, sweep_range};
+use results::schema::metric_columns;
+use runner::design::Grid;
+use runner::evaluate::{Silent, evaluate_range};
 use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, transfer_batch_on};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
 use solver_core::{Input, Model};
@@ -14,9 +15,15 @@ use study_spec::Study;
 use crate::Outcome;
 use crate::cli::BenchArgs;
 
+/// The default study, built into the binary so that `bench` runs anywhere.
+const DESIGN_GRID: &str = include_str!("../../../studies/design-grid.toml");
+
 /// Runs `cabsweep bench`.
 pub fn run(args: &BenchArgs) -> Result<Outcome> {
-    let study = Study::load(&args.study)?;
+    let study = match &args.study {
+        Some(path) => Study::load(path)?,
+        None => Study::from_toml(DESIGN_GRID, "studies/design-grid.toml (built in)")?,
+    };
     let n = args.limit.unwrap_or(study.len()).min(study.len()).max(1);
     println!("study {}: {} of {} configurations, full metric set", study.name, n, study.len());
 
@@ -85,7 +92,14 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     for _ in 0..args.rounds.max(1) {
         for (pool, secs) in pools.iter().zip(&mut secs) {
             let start = Instant::now();
-            black_box(sweep_range(&study, &columns, 0..n, pool, &Silent));
+            black_box(evaluate_range(
+                &study.excitation,
+                &Grid(&study),
+                &columns,
+                0..n,
+                pool,
+                &Silent,
+            ));
             secs.push(start.elapsed().as_secs_f64());
         }
     }

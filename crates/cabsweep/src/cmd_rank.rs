@@ -1,13 +1,13 @@
 //! `cabsweep rank`: re-rank an existing results folder with polars.
 
-use anyhow::{Result, bail};
-use runner::columns::column_name;
-use runner::reader::{front, ranked, study};
+use anyhow::Result;
+use results::reader::{front, ranked, study};
+use results::schema::column_name;
 use solver_core::Metric;
 use study_spec::{Order, Study};
 
-use crate::Outcome;
 use crate::cli::{OrderArg, RankArgs};
+use crate::{Outcome, usage};
 
 /// Runs `cabsweep rank`.
 pub fn run(args: &RankArgs) -> Result<Outcome> {
@@ -42,7 +42,7 @@ fn metric(name: &str) -> Result<Metric> {
         Some(m) => Ok(m),
         None => {
             let all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
-            bail!("unknown metric `{name}`; the metrics are {}", all.join(", "));
+            Err(usage(format!("unknown metric `{name}`; the metrics are {}", all.join(", "))))
         }
     }
 }
@@ -52,7 +52,12 @@ fn drums(args: &RankArgs, s: &Study, per_drum: bool) -> Result<Vec<usize>> {
     Ok(match &args.drum {
         Some(t) => match s.drum_tags.iter().position(|x| x == t) {
             Some(d) => vec![d],
-            None => bail!("no drum point `{t}`; the results have {}", s.drum_tags.join(", ")),
+            None => {
+                return Err(usage(format!(
+                    "no drum point `{t}`; the results have {}",
+                    s.drum_tags.join(", ")
+                )));
+            }
         },
         None if per_drum => (0..s.drum_tags.len()).collect(),
         None => vec![0],
@@ -62,7 +67,7 @@ fn drums(args: &RankArgs, s: &Study, per_drum: bool) -> Result<Vec<usize>> {
 /// `rank --pareto`: the non-dominated configurations, per drum point.
 fn pareto(args: &RankArgs, s: &Study, names: &[String]) -> Result<Outcome> {
     if names.len() < 2 {
-        bail!("--pareto needs two or more metrics, comma-separated");
+        return Err(usage("--pareto needs two or more metrics, comma-separated".to_owned()));
     }
     let metrics: Vec<Metric> = names.iter().map(|n| metric(n)).collect::<Result<_>>()?;
     let axes: Vec<String> = s.axes.iter().map(|a| a.name.clone()).collect();

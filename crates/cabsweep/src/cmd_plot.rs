@@ -1,20 +1,26 @@
 //! `cabsweep plot`: the plots of an existing results folder.
 
-use anyhow::{Context, Result, bail};
-use runner::plots::{PLOTS, write_all};
-use runner::reader::study;
+use anyhow::{Context, Result};
+use results::layout::PLOTS;
+use results::reader::study;
+use runner::plots::{heat_map_axes, write_all};
 
-use crate::Outcome;
 use crate::cli::PlotArgs;
+use crate::{Outcome, usage};
 
 /// Runs `cabsweep plot`.
 pub fn run(args: &PlotArgs) -> Result<Outcome> {
     let s = study(&args.results)?;
     let axes = match args.axes.as_deref() {
         None => None,
-        Some([a, b]) => Some((a.as_str(), b.as_str())),
+        Some([a, b]) => {
+            heat_map_axes(&s, a, b).map_err(|e| usage(e.to_string()))?;
+            Some((a.as_str(), b.as_str()))
+        }
         Some(other) => {
-            bail!("--axes takes two axis names, e.g. --axes alpha,mount_scale; got {other:?}")
+            return Err(usage(format!(
+                "--axes takes two axis names, e.g. --axes alpha,mount_scale; got {other:?}"
+            )));
         }
     };
     let written = write_all(&args.results, &s, axes)

@@ -8,8 +8,8 @@ use std::process::Output;
 use common::{cabsweep, f64s, repo, study_path};
 
 use polars::prelude::*;
-use runner::columns::{metric_columns, rank_column};
-use runner::reader::{configs, ranked};
+use results::reader::{configs, ranked};
+use results::schema::{metric_columns, rank_column};
 use solver_core::{Metric, Model, Param, Params, SearchOptions, evaluate};
 use study_spec::Study;
 

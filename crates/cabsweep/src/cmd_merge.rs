@@ -1,0 +1,159 @@
+//! `cabsweep merge`: join the shards of one study into one results folder.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, anyhow, bail};
+use results::layout::{MANIFEST, PLOTS, Phase};
+use results::lock::host_name;
+use results::manifest::{Manifest, Shard};
+use results::store::{Source, sources, verify};
+use results::writer::{Existing, ResultsWriter};
+use runner::driver::{Numbers, check_compatible, new_manifest};
+use runner::finish::{Inputs, finish};
+use serde_json::json;
+use study_spec::Study;
+
+use crate::Outcome;
+use crate::cli::MergeArgs;
+
+/// The parts of `phase` over every shard, checked to cover the phase exactly once
+/// and to be whole.
+fn phase_sources(shards: &[(PathBuf, Manifest)], phase: Phase, total: u64) -> Result<Vec<Source>> {
+    let mut slices: Vec<(&PathBuf, &Manifest)> = shards.iter().map(|(d, m)| (d, m)).collect();
+    slices.sort_by_key(|(_, m)| m.phase(phase).map_or(0, |p| p.start));
+    let mut next = 0u64;
+    let mut out = Vec::new();
+    for (dir, m) in slices {
+        let Some(p) = m.phase(phase) else { bail!("{} has no {}", dir.display(), phase.noun()) };
+        if p.start != next {
+            let what = if p.start > next { "missing" } else { "covered twice" };
+            bail!(
+                "{} {}..{} are {what} ({} starts at {})",
+                phase.noun(),
+                next.min(p.start),
+                next.max(p.start),
+                dir.display(),
+                p.start
+            );
+        }
+        next = p.end;
+        for s in sources(dir, m, phase) {
+            verify(&s, phase).map_err(|why| anyhow!("damaged part: {why}"))?;
+            out.push(s);
+        }
+    }
+    if next != total {
+        bail!("{} {next}..{total} are missing: no shard covers them", phase.noun());
+    }
+    Ok(out)
+}
+
+/// Runs `cabsweep merge`.
+pub fn run(args: &MergeArgs) -> Result<Outcome> {
+    let started = Instant::now();
+    let mut shards: Vec<(PathBuf, Manifest)> = Vec::new();
+    for dir in &args.dirs {
+        shards.push((dir.clone(), Manifest::read_complete(dir)?));
+    }
+    let Some((first_dir, first)) = shards.first().cloned() else {
+        bail!("no results folders given")
+    };
+    let study =
+        Study::from_toml(&first.study_toml, &first_dir.join(MANIFEST).display().to_string())?;
+    let numbers = Numbers::of(&first);
+    for (dir, m) in &shards {
+        let what = dir.display().to_string();
+        check_compatible(m, &study, m.shard, &numbers, &what)?;
+        if m.shard.count != first.shard.count {
+            bail!(
+                "{} is shard {} and {} is shard {}: shards of two different splits",
+                first_dir.display(),
+                first.shard,
+                dir.display(),
+                m.shard
+            );
+        }
+    }
+    let configs = phase_sources(&shards, Phase::Configs, study.len())?;
+    let sensitivity = match &first.sensitivity {
+        Some(p) => phase_sources(&shards, Phase::Sensitivity, p.evaluations)?,
+        None => Vec::new(),
+    };
+    let out = args.out.clone().unwrap_or_else(|| {
+        study
+            .output_dir
+            .as_ref()
+            .map_or_else(|| PathBuf::from("results").join(&study.name), PathBuf::from)
+    });
+    if shards.iter().any(|(d, _)| d.canonicalize().ok() == out.canonicalize().ok()) {
+        bail!("--out {} is one of the shards; choose another folder", out.display());
+    }
+    let existing = if args.force { Existing::Replace } else { Existing::Refuse };
+    let writer = ResultsWriter::create(&out, existing, Shard::WHOLE)?;
+    let mut manifest = new_manifest(
+        &study,
+        first.study_toml.clone(),
+        Shard::WHOLE,
+        first.chunk_size,
+        first.sensitivity.as_ref().map(|p| p.evaluations),
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.map_or(0, usize::from))
+        .build()
+        .context("starting worker threads")?;
+    // The shards ran side by side: the longest of them is the wall time of the
+    // computing; the merge's own time is recorded beside it.
+    let longest = shards.iter().map(|(_, m)| m.compute.wall_time_s).fold(0.0, f64::max);
+    let threads: usize = shards.iter().map(|(_, m)| m.compute.threads).sum();
+    let per_shard: Vec<serde_json::Value> = shards
+        .iter()
+        .map(|(d, m)| {
+            json!({
+                "shard": m.shard.to_string(), "folder": d.display().to_string(),
+                "wall_time_s": m.compute.wall_time_s, "threads": m.compute.threads,
+                "host": m.compute.host,
+            })
+        })
+        .collect();
+    // The parts were computed by the shards' build, whichever build merges them.
+    manifest.cabsweep_version = first.cabsweep_version.clone();
+    manifest.numerics = first.numerics.clone();
+    manifest.compute.wall_time_s = longest;
+    manifest.compute.threads = threads;
+    manifest.compute.host = host_name();
+    manifest.configs.parts = configs.iter().map(|s| s.part.clone()).collect();
+    if let Some(p) = manifest.sensitivity.as_mut() {
+        p.parts = sensitivity.iter().map(|s| s.part.clone()).collect();
+    }
+    // The merged folder holds every part: the configurations are ranked into it, the
+    // sensitivity evaluations copied.
+    for s in &sensitivity {
+        writer.copy_part(Phase::Sensitivity, &s.path, &s.part.file)?;
+    }
+    let compute = json!({
+        "wall_time_s": longest,
+        "threads": threads,
+        "host": host_name(),
+        "shards": per_shard,
+        "merge_wall_time_s": started.elapsed().as_secs_f64(),
+    });
+    let inputs = Inputs { configs: &configs, sensitivity: &sensitivity, compute };
+    let finished = finish(&study, &inputs, &writer, manifest, &pool).context("merging")?;
+    if !args.quiet {
+        println!("merged {} shards", shards.len());
+        crate::report::finished(&study, &out, &finished, longest);
+        if let Some(a) = &finished.analysis {
+            crate::report::sensitivity(&out, a, &study.rank.by.name());
+        }
+    }
+    if !args.no_plots {
+        let written = runner::plots::write_all(&out, &study, None)
+            .with_context(|| format!("plotting into {}", out.join(PLOTS).display()))?;
+        if !args.quiet {
+            println!("plots: {} files in {}", written.len(), out.join(PLOTS).display());
+        }
+    }
+    let failed = finished.ranked.failed + finished.analysis.as_ref().map_or(0, |a| a.failed);
+    Ok(if failed > 0 { Outcome::FailedConfigs } else { Outcome::Success })
+}

@@ -1,0 +1,214 @@
+//! `cabsweep run`: from study file to results folder, every phase through the one
+//! driver, chunk by chunk, resumable, interruptible, optionally one shard.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use results::layout::{PLOTS, Phase};
+use results::lock::host_name;
+use results::manifest::{Manifest, Shard};
+use results::schema::Schema;
+use results::store::sources;
+use results::writer::{Existing, ResultsWriter};
+use runner::design::Grid;
+use runner::driver::{Driver, Numbers, Progress, check_compatible, drop_damaged, new_manifest};
+use runner::evaluate::Reporter;
+use runner::finish::{Inputs, finish};
+use serde_json::json;
+use study_spec::Study;
+
+use crate::cli::RunArgs;
+use crate::progress::Bar;
+use crate::{Outcome, usage};
+
+/// Evaluations per chunk unless `--chunk-size` says otherwise.
+const DEFAULT_CHUNK: u64 = 8192;
+
+/// The shard of `--shard` (the whole study without it).
+pub fn shard_of(arg: Option<&str>) -> Result<Shard> {
+    let Some(arg) = arg else { return Ok(Shard::WHOLE) };
+    let (index, count) = if arg == "slurm" {
+        let var = |k: &str| -> Result<u64> {
+            let v = std::env::var(k)
+                .map_err(|_| usage(format!("--shard slurm needs {k} (set by sbatch --array)")))?;
+            v.trim().parse().map_err(|_| usage(format!("{k} = {v:?} is not a number")))
+        };
+        let min = std::env::var("SLURM_ARRAY_TASK_MIN")
+            .ok()
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or(0);
+        (var("SLURM_ARRAY_TASK_ID")?.saturating_sub(min), var("SLURM_ARRAY_TASK_COUNT")?)
+    } else {
+        let parsed = arg
+            .split_once('/')
+            .and_then(|(i, n)| Some((i.trim().parse().ok()?, n.trim().parse().ok()?)));
+        parsed
+            .ok_or_else(|| usage(format!("--shard {arg:?}: expected I/N (e.g. 0/4) or `slurm`")))?
+    };
+    if count == 0 || index >= count {
+        return Err(usage(format!("--shard {index}/{count}: need 0 <= I < N")));
+    }
+    Ok(Shard { index, count })
+}
+
+/// The results folder of `study` under these arguments: `--out`, else the study's
+/// `[output] dir` or results/<name>, with `-shard-I-of-N` for a shard.
+fn results_dir(args: &RunArgs, study: &Study, shard: Shard) -> PathBuf {
+    if let Some(out) = &args.out {
+        return out.clone();
+    }
+    let base = study
+        .output_dir
+        .as_ref()
+        .map_or_else(|| PathBuf::from("results").join(&study.name), PathBuf::from);
+    if shard.is_whole() {
+        base
+    } else {
+        PathBuf::from(format!("{}-shard-{}-of-{}", base.display(), shard.index, shard.count))
+    }
+}
+
+/// The manifest of the earlier run in `dir` to resume, its damaged parts dropped, or
+/// `None` when there is none.
+fn resumable(
+    dir: &std::path::Path,
+    study: &Study,
+    shard: Shard,
+    chunk: Option<u64>,
+) -> Result<Option<Manifest>> {
+    if !dir.join(results::layout::MANIFEST).exists() {
+        eprintln!("note: nothing to resume in {}; starting the run", dir.display());
+        return Ok(None);
+    }
+    let mut m = Manifest::read(dir)?;
+    let what = dir.display().to_string();
+    check_compatible(&m, study, shard, &Numbers::this_build(), &what)
+        .map_err(|e| anyhow::anyhow!("{e:#}; use --force to start over"))?;
+    if let Some(c) = chunk.filter(|&c| c != m.chunk_size) {
+        eprintln!(
+            "note: --chunk-size {c} ignored: a resumed run keeps the chunk size it started with ({})",
+            m.chunk_size
+        );
+    }
+    for note in drop_damaged(dir, &mut m) {
+        eprintln!("note: {note}");
+    }
+    m.complete = false;
+    Ok(Some(m))
+}
+
+/// The command that resumes this run.
+fn resume_command(args: &RunArgs) -> String {
+    let mut cmd = format!("cabsweep run {} --resume", args.study.display());
+    if let Some(s) = &args.shard {
+        cmd.push_str(&format!(" --shard {s}"));
+    }
+    if let Some(o) = &args.out {
+        cmd.push_str(&format!(" --out {}", o.display()));
+    }
+    cmd
+}
+
+/// Runs `cabsweep run`.
+pub fn run(args: &RunArgs) -> Result<Outcome> {
+    let (study, study_toml) = Study::load_with_text(&args.study)?;
+    for w in &study.warnings {
+        eprintln!("warning: {}: {w}", args.study.display());
+    }
+    let shard = shard_of(args.shard.as_deref())?;
+    let plan = runner::sensitivity::plan(&study)?;
+    let dir = results_dir(args, &study, shard);
+    let existing = if args.force {
+        Existing::Replace
+    } else if args.resume {
+        Existing::Keep
+    } else {
+        Existing::Refuse
+    };
+    let writer = ResultsWriter::create(&dir, existing, shard)?;
+    let earlier = if args.resume { resumable(&dir, &study, shard, args.chunk_size)? } else { None };
+    let mut manifest = earlier.unwrap_or_else(|| {
+        let chunk = args.chunk_size.unwrap_or(DEFAULT_CHUNK);
+        new_manifest(&study, study_toml, shard, chunk, plan.as_ref().map(|p| p.design.len()))
+    });
+    writer.manifest(&manifest)?;
+
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    ctrlc::set_handler(move || {
+        if !flag.swap(true, Ordering::SeqCst) {
+            eprintln!("\ninterrupted: stopping after the chunk in flight");
+        }
+    })
+    .context("installing the Ctrl-C handler")?;
+
+    let threads = args.threads.map_or(0, usize::from);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("starting worker threads")?;
+    let started = Instant::now();
+    let bar = Bar::new(args.quiet);
+    let total: u64 = Phase::ALL.iter().filter_map(|&p| manifest.phase(p)).map(|p| p.len()).sum();
+    bar.start(total);
+    bar.advance(total - manifest.missing());
+    let driver = Driver { study: &study, pool: &pool, reporter: &bar, stop: &stop };
+    let mut progress = driver.run_phase(
+        Phase::Configs,
+        &Grid(&study),
+        &Schema::configs(&study),
+        &writer,
+        &mut manifest,
+    )?;
+    if let (Progress::Done, Some(plan)) = (progress, &plan) {
+        progress = driver.run_phase(
+            Phase::Sensitivity,
+            plan.design.as_ref(),
+            &plan.schema,
+            &writer,
+            &mut manifest,
+        )?;
+    }
+    bar.finish();
+    manifest.compute.wall_time_s += started.elapsed().as_secs_f64();
+    manifest.compute.threads = pool.current_num_threads();
+    manifest.compute.host = host_name();
+    writer.manifest(&manifest)?;
+    if progress == Progress::Stopped {
+        eprintln!(
+            "stopped with {} of {total} evaluations done, all of them saved in {}; resume with:\n  {}",
+            total - manifest.missing(),
+            dir.display(),
+            resume_command(args)
+        );
+        return Ok(Outcome::Interrupted);
+    }
+
+    let (configs, sensitivity) =
+        (sources(&dir, &manifest, Phase::Configs), sources(&dir, &manifest, Phase::Sensitivity));
+    let c = &manifest.compute;
+    let compute = json!({ "wall_time_s": c.wall_time_s, "threads": c.threads, "host": c.host });
+    let inputs = Inputs { configs: &configs, sensitivity: &sensitivity, compute };
+    let wall = manifest.compute.wall_time_s;
+    let finished = finish(&study, &inputs, &writer, manifest, &pool)?;
+    crate::report::finished(&study, &dir, &finished, wall);
+    if let Some(a) = &finished.analysis {
+        crate::report::sensitivity(&dir, a, &study.rank.by.name());
+    }
+    if !shard.is_whole() {
+        if study.sensitivity.is_some() {
+            eprintln!(
+                "note: the sensitivity analysis needs every shard: `cabsweep merge` computes it"
+            );
+        }
+    } else if !args.no_plots {
+        let written = runner::plots::write_all(&dir, &study, None)
+            .with_context(|| format!("plotting into {}", dir.join(PLOTS).display()))?;
+        println!("plots: {} files in {}", written.len(), dir.join(PLOTS).display());
+    }
+    let failed = finished.ranked.failed + finished.analysis.as_ref().map_or(0, |a| a.failed);
+    Ok(if failed > 0 { Outcome::FailedConfigs } else { Outcome::Success })
+}

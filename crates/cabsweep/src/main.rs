@@ -1,0 +1,88 @@
+//! # cabsweep
+//!
+//! The command line of cabsweep: parses arguments and dispatches to the
+//! subcommands (one module each), which call study-spec, the runner library and
+//! the results crate. A thin layer: no physics and no file format here; the
+//! progress bar, the printed report and the exit codes live here.
+
+mod cli;
+mod cmd_bench;
+mod cmd_compare;
+mod cmd_merge;
+mod cmd_plot;
+mod cmd_rank;
+mod cmd_run;
+mod cmd_validate;
+mod inspect;
+mod progress;
+mod report;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+/// Exit code of an error (IO, existing results, a folder in use, an incompatible
+/// resume or merge).
+const EXIT_ERROR: u8 = 1;
+/// Exit code of an invalid study file or invalid arguments.
+const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code of a run that completed with failed configurations.
+const EXIT_FAILED_CONFIGS: u8 = 3;
+/// Exit code of a run stopped by SIGINT or SIGTERM (128 + SIGINT).
+const EXIT_INTERRUPTED: u8 = 130;
+
+/// How a successful command ended.
+pub enum Outcome {
+    /// Everything went well.
+    Success,
+    /// The run completed, but some configurations could not be evaluated.
+    FailedConfigs,
+    /// The run was stopped before the end; what was done is saved.
+    Interrupted,
+    /// A check found a difference (`compare`).
+    Differs,
+}
+
+/// An invalid command-line argument (exit code 2), e.g. a `--shard` that is not
+/// `I/N`, a drum tag or axis the results do not have.
+#[derive(Debug)]
+pub struct Usage(pub String);
+
+impl std::fmt::Display for Usage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Usage {}
+
+/// A [`Usage`] error saying `message`.
+pub fn usage(message: String) -> anyhow::Error {
+    anyhow::Error::new(Usage(message))
+}
+
+fn main() -> ExitCode {
+    let cli = cli::Cli::parse();
+    let result = match cli.command {
+        cli::Command::Run(args) => cmd_run::run(&args),
+        cli::Command::Merge(args) => cmd_merge::run(&args),
+        cli::Command::Validate(args) => cmd_validate::run(&args),
+        cli::Command::Rank(args) => cmd_rank::run(&args),
+        cli::Command::Compare(args) => cmd_compare::run(&args),
+        cli::Command::Inspect(args) => inspect::run(&args),
+        cli::Command::Plot(args) => cmd_plot::run(&args),
+        cli::Command::Bench(args) => cmd_bench::run(&args),
+    };
+    match result {
+        Ok(Outcome::Success) => ExitCode::SUCCESS,
+        Ok(Outcome::FailedConfigs) => ExitCode::from(EXIT_FAILED_CONFIGS),
+        Ok(Outcome::Interrupted) => ExitCode::from(EXIT_INTERRUPTED),
+        Ok(Outcome::Differs) => ExitCode::from(EXIT_ERROR),
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            let bad_input = err.downcast_ref::<study_spec::StudyError>().is_some()
+                || err.downcast_ref::<Usage>().is_some();
+            ExitCode::from(if bad_input { EXIT_BAD_INPUT } else { EXIT_ERROR })
+        }
+    }
+}

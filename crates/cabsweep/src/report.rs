@@ -1,0 +1,114 @@
+//! What `run` and `merge` print: where the results are, the best configuration per
+//! drum point, the failures, and the strongest influences of a sensitivity analysis.
+
+use std::path::Path;
+
+use results::layout::{CURVES, MANIFEST, Phase, SENSITIVITY, SUMMARY};
+use results::schema::{column_name, metric_columns};
+use runner::finish::Finished;
+use runner::sensitivity::Analysis;
+use study_spec::{Order, Study};
+
+/// Prints the strongest influences found by the sensitivity analysis.
+pub fn sensitivity(dir: &Path, a: &Analysis, rank_by: &str) {
+    let s = &a.summary;
+    println!(
+        "sensitivity ({}): {}/{SENSITIVITY}",
+        s["method"].as_str().unwrap_or("?"),
+        dir.display()
+    );
+    let strongest = |entries: Vec<(String, f64, String)>| {
+        let mut e = entries;
+        e.sort_by(|x, y| y.1.abs().total_cmp(&x.1.abs()));
+        e.into_iter().take(4).map(|(_, _, t)| t).collect::<Vec<_>>().join(", ")
+    };
+    if let Some(m) = s["indices"].as_object() {
+        for (metric, v) in m {
+            let Some(idx) = v["indices"].as_object() else { continue };
+            let entries = idx
+                .iter()
+                .filter_map(|(p, x)| {
+                    let (st, s1) = (x["total"].as_f64()?, x["first"].as_f64()?);
+                    Some((p.clone(), st, format!("{p} ST {st:.3} S1 {s1:.3}")))
+                })
+                .collect();
+            println!("  {metric}: {}", strongest(entries));
+        }
+    }
+    if let Some(m) = s["elasticities"].as_object() {
+        // The ranking metric's columns first.
+        let mut keys: Vec<&String> = m.keys().collect();
+        keys.sort_by_key(|k| !k.starts_with(rank_by));
+        let shown = keys.len().min(6);
+        for metric in keys.into_iter().take(shown) {
+            let v = &m[metric];
+            let Some(e) = v.as_object() else { continue };
+            let entries = e
+                .iter()
+                .filter_map(|(p, x)| {
+                    Some((p.clone(), x.as_f64()?, format!("{p} {:+.3}", x.as_f64()?)))
+                })
+                .collect();
+            println!("  {metric}: {}", strongest(entries));
+        }
+        if m.len() > shown {
+            println!("  ... and {} more metrics in {SENSITIVITY}", m.len() - shown);
+        }
+    }
+    if a.failed > 0 {
+        eprintln!("warning: {} sensitivity evaluations failed; see summary.json", a.failed);
+    }
+}
+
+/// `v` in plain notation when it reads well so, else in scientific notation.
+fn compact(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e7).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
+}
+
+/// Prints what was computed, where it is, and the best configuration per drum point.
+pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
+    let r = &f.ranked;
+    println!(
+        "{}: {} configurations ({} ok, {} failed) in {wall:.2} s",
+        study.name,
+        r.rows,
+        r.rows - r.failed,
+        r.failed
+    );
+    let mut files = vec![format!("{}/", Phase::Configs.dir())];
+    if f.analysis.is_some() {
+        files.extend([format!("{}/", Phase::Sensitivity.dir()), SENSITIVITY.to_owned()]);
+    }
+    files.extend([CURVES, SUMMARY, MANIFEST].map(str::to_owned));
+    println!("results: {}/{{{}}}", dir.display(), files.join(", "));
+    let order = if study.rank.order == Order::Asc { "lowest" } else { "highest" };
+    println!("best configuration by {} ({order} first):", study.rank.by.name());
+    for (d, best) in r.best.iter().enumerate() {
+        let Some(b) = best.first() else { continue };
+        let name = column_name(study, study.rank.by, d);
+        let j = metric_columns(study)
+            .iter()
+            .position(|c| c.name == name)
+            .expect("ranking metric is a column");
+        let axes: Vec<String> = study
+            .axes
+            .iter()
+            .zip(&b.design_values)
+            .map(|(a, &v)| format!("{} = {}", a.name, compact(v)))
+            .collect();
+        let value = b.values[j].map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
+        println!(
+            "  drum {}: config {} ({}): {name} = {value} {}",
+            study.drum_tags[d],
+            b.id,
+            if axes.is_empty() { "baseline".to_owned() } else { axes.join(", ") },
+            study.rank.by.unit()
+        );
+    }
+    if let Some((id, status)) = r.first_failures.first() {
+        eprintln!(
+            "warning: {} configurations failed (first: config {id}: {status}); see the status column and summary.json",
+            r.failed
+        );
+    }
+}

@@ -1,0 +1,216 @@
+//! `manifest.json`: what a results folder holds, so that a run can be resumed,
+//! shards merged and the tables read without guessing.
+
+use std::ops::Range;
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+use crate::layout::{MANIFEST, Phase};
+
+/// Format version of the manifest (2: phases, numerics fingerprint, compute record).
+pub const FORMAT: u32 = 2;
+
+/// Shard `index` of `count` of every phase of a study.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// 0-based shard index.
+    pub index: u64,
+    /// Number of shards.
+    pub count: u64,
+}
+
+impl Shard {
+    /// The whole of every phase.
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    /// Its slice of a design of `total` evaluations: contiguous, balanced (sizes of
+    /// the shards differ by at most one), deterministic.
+    pub fn slice(self, total: u64) -> Range<u64> {
+        let bound = |i: u64| ((u128::from(i) * u128::from(total)) / u128::from(self.count)) as u64;
+        bound(self.index)..bound(self.index + 1)
+    }
+
+    /// Whether this is the whole study, unsharded.
+    pub fn is_whole(self) -> bool {
+        self.count == 1
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// One finished part: consecutive evaluations of a phase in one Parquet file.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Part {
+    /// File name inside the phase's folder.
+    pub file: String,
+    /// Number of rows.
+    pub rows: u64,
+    /// Id of the first row.
+    pub first_id: u64,
+    /// Id of the last row.
+    pub last_id: u64,
+}
+
+/// The evaluations of one phase that a folder covers, and the parts finished.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PhaseParts {
+    /// Evaluations of the whole design (all shards).
+    pub evaluations: u64,
+    /// First id of this folder's slice.
+    pub start: u64,
+    /// One past its last id.
+    pub end: u64,
+    /// Finished parts, in id order.
+    pub parts: Vec<Part>,
+}
+
+impl PhaseParts {
+    /// The slice `shard` of a design of `evaluations`, with no part yet.
+    pub fn new(evaluations: u64, shard: Shard) -> Self {
+        let r = shard.slice(evaluations);
+        Self { evaluations, start: r.start, end: r.end, parts: Vec::new() }
+    }
+
+    /// Evaluations in the slice.
+    pub fn len(&self) -> u64 {
+        self.end - self.start
+    }
+
+    /// Whether the slice is empty.
+    pub fn is_empty(&self) -> bool {
+        self.end == self.start
+    }
+
+    /// Rows in the finished parts.
+    pub fn rows(&self) -> u64 {
+        self.parts.iter().map(|p| p.rows).sum()
+    }
+}
+
+/// What the computing took: summed over the sessions that wrote the folder.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Compute {
+    /// Wall time of the sessions, s.
+    pub wall_time_s: f64,
+    /// Worker threads of the last session.
+    pub threads: usize,
+    /// The host of the last session.
+    pub host: String,
+}
+
+/// The manifest of a results folder.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// Format version.
+    pub format: u32,
+    /// The study's name.
+    pub study: String,
+    /// `Study::hash` of the resolved study.
+    pub study_hash: String,
+    /// The study file's text, so that merge and resume need nothing else.
+    pub study_toml: String,
+    /// The cabsweep version that wrote the parts.
+    pub cabsweep_version: String,
+    /// The fingerprint of the numbers that version computes on this machine (see
+    /// `runner::numerics`): parts of two fingerprints are never mixed.
+    pub numerics: String,
+    /// The shard of every phase this folder covers (0/1: all of it).
+    pub shard: Shard,
+    /// Evaluations per part.
+    pub chunk_size: u64,
+    /// The configurations of the grid or samples.
+    pub configs: PhaseParts,
+    /// The evaluations of `[sensitivity]`, if the study has one.
+    pub sensitivity: Option<PhaseParts>,
+    /// What the computing took.
+    pub compute: Compute,
+    /// True once every part is written and ranked, and the summary is written.
+    pub complete: bool,
+}
+
+impl Manifest {
+    /// Reads the manifest of results folder `dir`.
+    pub fn read(dir: &Path) -> Result<Self> {
+        let path = dir.join(MANIFEST);
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!("reading {} (is {} a results folder?)", path.display(), dir.display())
+        })?;
+        let value: serde_json::Value =
+            serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+        let format = value.get("format").and_then(serde_json::Value::as_u64);
+        if format != Some(u64::from(FORMAT)) {
+            bail!(
+                "{} is in results format {}, this cabsweep reads format {FORMAT} (written by {}); compute the study again with `cabsweep run STUDY --force`",
+                dir.display(),
+                format.map_or_else(|| "unknown".to_owned(), |f| f.to_string()),
+                value
+                    .get("cabsweep_version")
+                    .and_then(|v| v.as_str())
+                    .unwrap_or("an older cabsweep"),
+            );
+        }
+        serde_json::from_value(value).with_context(|| format!("parsing {}", path.display()))
+    }
+
+    /// Reads the manifest of results folder `dir`, which must hold a finished run.
+    pub fn read_complete(dir: &Path) -> Result<Self> {
+        let m = Self::read(dir)?;
+        if !m.complete {
+            bail!(
+                "{} holds an unfinished run ({} of {} configurations); finish it with `cabsweep run STUDY --resume`",
+                dir.display(),
+                m.configs.rows(),
+                m.configs.len()
+            );
+        }
+        Ok(m)
+    }
+
+    /// The parts record of `phase` (`None`: the study has no such phase).
+    pub fn phase(&self, phase: Phase) -> Option<&PhaseParts> {
+        match phase {
+            Phase::Configs => Some(&self.configs),
+            Phase::Sensitivity => self.sensitivity.as_ref(),
+        }
+    }
+
+    /// The parts record of `phase`, to add parts to.
+    pub fn phase_mut(&mut self, phase: Phase) -> Option<&mut PhaseParts> {
+        match phase {
+            Phase::Configs => Some(&mut self.configs),
+            Phase::Sensitivity => self.sensitivity.as_mut(),
+        }
+    }
+
+    /// Evaluations still to compute, over every phase.
+    pub fn missing(&self) -> u64 {
+        Phase::ALL.iter().filter_map(|&p| self.phase(p)).map(|p| p.len() - p.rows()).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_are_contiguous_balanced_and_cover_the_design() {
+        for (total, count) in [(10u64, 3u64), (9261, 7), (2, 5), (1_000_000_007, 64)] {
+            let slices: Vec<Range<u64>> =
+                (0..count).map(|index| Shard { index, count }.slice(total)).collect();
+            assert_eq!(slices[0].start, 0);
+            assert_eq!(slices.last().unwrap().end, total);
+            for w in slices.windows(2) {
+                assert_eq!(w[0].end, w[1].start);
+            }
+            let lens: Vec<u64> = slices.iter().map(|r| r.end - r.start).collect();
+            assert!(lens.iter().max().unwrap() - lens.iter().min().unwrap() <= 1);
+        }
+    }
+}

@@ -1,0 +1,147 @@
+//! Ranking configurations by one metric (nulls last, ties in grid order), and the
+//! streaming ranking pass that writes the `rank_*` columns into every part.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use anyhow::{Result, bail};
+use polars::prelude::Column;
+use study_spec::{Order, Study};
+
+use crate::layout::Phase;
+use crate::manifest::Part;
+use crate::schema::{OK, Record, Schema, column_name};
+use crate::store::{Source, read_part};
+use crate::writer::ResultsWriter;
+
+/// Indices of `values` from best to worst under `order`; NaN (a missing value) last;
+/// ties (and the missing values) keep their index order.
+pub fn order_indices(values: &[f64], order: Order) -> Vec<usize> {
+    let present = |x: f64| if x.is_nan() { None } else { Some(x) };
+    let mut idx: Vec<usize> = (0..values.len()).collect();
+    idx.sort_by(|&a, &b| match (present(values[a]), present(values[b])) {
+        (Some(x), Some(y)) => match order {
+            Order::Asc => x.total_cmp(&y),
+            Order::Desc => y.total_cmp(&x),
+        },
+        (Some(_), None) => std::cmp::Ordering::Less,
+        (None, Some(_)) => std::cmp::Ordering::Greater,
+        (None, None) => std::cmp::Ordering::Equal,
+    });
+    idx
+}
+
+/// The 1-based rank of each position of `values` (1 = best; NaN = missing, last).
+pub fn ranks(values: &[f64], order: Order) -> Vec<u64> {
+    ranks_from_order(&order_indices(values, order))
+}
+
+/// The 1-based rank of each position, from the positions in rank order
+/// (as [`order_indices`] returns them).
+pub fn ranks_from_order(order: &[usize]) -> Vec<u64> {
+    let mut r = vec![0; order.len()];
+    for (pos, &i) in order.iter().enumerate() {
+        r[i] = pos as u64 + 1;
+    }
+    r
+}
+
+/// What the ranking pass found, for the summary and the curves.
+pub struct Ranked {
+    /// The parts written, in order.
+    pub parts: Vec<Part>,
+    /// Configurations in all.
+    pub rows: u64,
+    /// Failed configurations in all.
+    pub failed: u64,
+    /// The first failures (config_id, status).
+    pub first_failures: Vec<(u64, String)>,
+    /// Per drum point, the best configurations in rank order, as records.
+    pub best: Vec<Vec<Record>>,
+}
+
+/// Ranks the configurations of `sources` (parts in config_id order, possibly in
+/// several folders) over all of them, and writes them with their `rank_*` columns into
+/// the configurations folder of `out`, one output part per source part. Keeps in
+/// memory only the ranking metric of every configuration and one part at a time.
+pub fn rank_into(
+    study: &Study,
+    sources: &[Source],
+    out: &ResultsWriter,
+    keep_best: usize,
+    failures_listed: usize,
+) -> Result<Ranked> {
+    let schema = Schema::configs(study);
+    let ndrum = study.drum_tags.len();
+    let metric_cols: Vec<String> =
+        (0..ndrum).map(|d| column_name(study, study.rank.by, d)).collect();
+    // Pass 1: the ranking metric of every configuration, and the failures.
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); ndrum];
+    let (mut rows, mut failed, mut first_failures) = (0u64, 0u64, Vec::new());
+    for Source { path, part } in sources {
+        let mut want = vec!["config_id".to_owned(), "status".to_owned()];
+        want.extend(metric_cols.iter().cloned());
+        let df = read_part(path, Some(want))?;
+        if df.height() as u64 != part.rows {
+            bail!("{}: {} rows, the manifest says {}", path.display(), df.height(), part.rows);
+        }
+        let ids = df.column("config_id")?.u64()?.clone();
+        let status = df.column("status")?.str()?.clone();
+        for i in 0..df.height() {
+            let s = status.get(i).unwrap_or("missing status");
+            if s != OK {
+                failed += 1;
+                if first_failures.len() < failures_listed {
+                    first_failures.push((ids.get(i).unwrap_or(u64::MAX), s.to_owned()));
+                }
+            }
+        }
+        for (d, name) in metric_cols.iter().enumerate() {
+            let ca = df.column(name)?.f64()?;
+            values[d].extend((0..ca.len()).map(|i| ca.get(i).unwrap_or(f64::NAN)));
+        }
+        rows += part.rows;
+    }
+    let mut rank_cols: Vec<Vec<u64>> = Vec::with_capacity(ndrum);
+    let mut wanted: Vec<Vec<usize>> = Vec::with_capacity(ndrum);
+    for v in &values {
+        let order = order_indices(v, study.rank.order);
+        wanted.push(order.iter().copied().take(keep_best).collect());
+        rank_cols.push(ranks_from_order(&order));
+    }
+    drop(values);
+    let mut best_rows: BTreeMap<usize, Record> = BTreeMap::new();
+    let needed: BTreeSet<usize> = wanted.iter().flatten().copied().collect();
+
+    // Pass 2: each part with its ranks, into the output folder.
+    let mut parts = Vec::with_capacity(sources.len());
+    let mut offset = 0usize;
+    for Source { path, part } in sources {
+        let mut df = read_part(path, None)?;
+        let n = df.height();
+        for (d, name) in schema.ranks.iter().enumerate() {
+            let slice = rank_cols[d][offset..offset + n].to_vec();
+            df.with_column(Column::new(name.as_str().into(), slice))?;
+        }
+        for &i in needed.range(offset..offset + n) {
+            best_rows.insert(i, schema.record(&df, i - offset, &study.base)?);
+        }
+        out.part(Phase::Configs, &part.file, &mut df)?;
+        parts.push(part.clone());
+        offset += n;
+    }
+    let best = wanted.iter().map(|w| w.iter().map(|i| best_rows[i].clone()).collect()).collect();
+    Ok(Ranked { parts, rows, failed, first_failures, best })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nulls_rank_last_and_ties_keep_grid_order() {
+        let v = [3.0, f64::NAN, 1.0, 3.0, f64::NAN, 2.0];
+        assert_eq!(ranks(&v, Order::Asc), [3, 5, 1, 4, 6, 2]);
+        assert_eq!(ranks(&v, Order::Desc), [1, 5, 4, 2, 6, 3]);
+        assert_eq!(order_indices(&v, Order::Asc), [2, 5, 0, 3, 1, 4]);
+    }
+}

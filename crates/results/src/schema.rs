@@ -1,0 +1,297 @@
+//! The columns of the results tables, and the mapping between a [`Record`] (one
+//! evaluated configuration) and a row: one definition, used to write the parts and
+//! to read them back.
+//!
+//! A configurations part (`configs/`) has, in order: `config_id`; one column per
+//! axis; the 22 parameters; `status`; `mode{k}_hz`, `mode{k}_zeta`, `mode{k}_dof`
+//! for k = 1..5; every metric column ([`metric_columns`]); `rank_{drum}` per drum
+//! point. A sensitivity part (`sensitivity-evaluations/`) has `eval_id`, one column
+//! per parameter the analysis varies, `status` and the metric columns it analyses.
+
+use anyhow::Result;
+use polars::prelude::{Column, DataFrame, PolarsResult};
+use serde_json::{Value, json};
+use solver_core::modes::Mode;
+use solver_core::{Metric, Param, Params};
+use study_spec::Study;
+
+use crate::layout::Phase;
+
+/// Number of modes reported per configuration (`mode1_*` .. `mode5_*`).
+pub const MODE_COLUMNS: usize = 5;
+
+/// The `status` of an evaluated configuration.
+pub const OK: &str = "ok";
+
+/// The outcome of one evaluation, as stored in a row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    /// Its id in the phase's design (`config_id`, `eval_id`).
+    pub id: u64,
+    /// The values of the design's columns (the axes, or the varied parameters).
+    pub design_values: Vec<f64>,
+    /// The parameters used (all 22; read back only from tables that store them).
+    pub params: Params,
+    /// [`OK`], or why the configuration could not be evaluated.
+    pub status: String,
+    /// The first [`MODE_COLUMNS`] modes (fewer on failure; none when read back).
+    pub modes: Vec<Mode>,
+    /// One value per metric column (`None`: absent, or failed).
+    pub values: Vec<Option<f64>>,
+}
+
+impl Record {
+    /// Whether the configuration was evaluated.
+    pub fn is_ok(&self) -> bool {
+        self.status == OK
+    }
+}
+
+/// One Float64 metric column: which metric, at which drum point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MetricColumn {
+    /// Column name, e.g. `seat_peak_hz` or `seat_combined_peak_28hz`.
+    pub name: String,
+    /// The metric.
+    pub metric: Metric,
+    /// The drum point's index (0 for metrics that do not depend on it).
+    pub drum: usize,
+}
+
+/// The column name of `metric` at drum point `drum` of `study`.
+pub fn column_name(study: &Study, metric: Metric, drum: usize) -> String {
+    if metric.per_drum() {
+        format!("{}_{}", metric.name(), study.drum_tags[drum])
+    } else {
+        metric.name()
+    }
+}
+
+/// The rank column of drum point `drum` (`rank_28hz`).
+pub fn rank_column(study: &Study, drum: usize) -> String {
+    format!("rank_{}", study.drum_tags[drum])
+}
+
+/// All metric columns in schema order: per output the road metrics, then per drum
+/// point its drum, combined peak and combined RMS; then `seat_aw_*`, `cab_pitch_aw_*`.
+pub fn metric_columns(study: &Study) -> Vec<MetricColumn> {
+    let ndrum = study.drum_tags.len();
+    let all = Metric::all();
+    let mut cols = Vec::new();
+    let mut push = |metric: Metric, drum: usize| {
+        cols.push(MetricColumn { name: column_name(study, metric, drum), metric, drum });
+    };
+    // Metric::all() lists, per output, three road metrics then three drum metrics.
+    for per_output in all.chunks(6).filter(|c| c.len() == 6) {
+        for &m in &per_output[..3] {
+            push(m, 0);
+        }
+        for d in 0..ndrum {
+            for &m in &per_output[3..] {
+                push(m, d);
+            }
+        }
+    }
+    for m in [Metric::SeatAw, Metric::CabPitchAw] {
+        for d in 0..ndrum {
+            push(m, d);
+        }
+    }
+    cols
+}
+
+/// The layout of one phase's parts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Schema {
+    /// The phase whose parts these are.
+    pub phase: Phase,
+    /// The design's columns (Float64): the axes, or the varied parameters.
+    pub design: Vec<String>,
+    /// Whether the 22 parameters and the modes are stored.
+    pub params_and_modes: bool,
+    /// The metric columns (Float64, null when absent or failed).
+    pub metrics: Vec<MetricColumn>,
+    /// The rank columns (UInt64, null until the ranking pass fills them).
+    pub ranks: Vec<String>,
+}
+
+impl Schema {
+    /// The configurations table of `study`.
+    pub fn configs(study: &Study) -> Self {
+        Self {
+            phase: Phase::Configs,
+            design: study.axes.iter().map(|a| a.name.clone()).collect(),
+            params_and_modes: true,
+            metrics: metric_columns(study),
+            ranks: (0..study.drum_tags.len()).map(|d| rank_column(study, d)).collect(),
+        }
+    }
+
+    /// The sensitivity evaluations table: `varied` parameters, `metrics` analysed.
+    pub fn sensitivity(varied: &[Param], metrics: Vec<MetricColumn>) -> Self {
+        Self {
+            phase: Phase::Sensitivity,
+            design: varied.iter().map(|p| p.name().to_owned()).collect(),
+            params_and_modes: false,
+            metrics,
+            ranks: Vec::new(),
+        }
+    }
+
+    /// The rows of `records`, in their order.
+    pub fn frame(&self, records: &[Record]) -> PolarsResult<DataFrame> {
+        let n = records.len();
+        let mut cols: Vec<Column> = Vec::new();
+        let ids: Vec<u64> = records.iter().map(|r| r.id).collect();
+        cols.push(Column::new(self.phase.id_column().into(), ids));
+        for (k, name) in self.design.iter().enumerate() {
+            let v: Vec<f64> = records.iter().map(|r| r.design_values[k]).collect();
+            cols.push(Column::new(name.as_str().into(), v));
+        }
+        if self.params_and_modes {
+            for p in Param::ALL {
+                let v: Vec<f64> = records.iter().map(|r| r.params.get(p)).collect();
+                cols.push(Column::new(p.name().into(), v));
+            }
+        }
+        let status: Vec<&str> = records.iter().map(|r| r.status.as_str()).collect();
+        cols.push(Column::new("status".into(), status));
+        if self.params_and_modes {
+            for k in 0..MODE_COLUMNS {
+                let mode = |r: &Record| r.modes.get(k).copied();
+                let hz: Vec<Option<f64>> =
+                    records.iter().map(|r| mode(r).map(|m| m.natural_hz)).collect();
+                let zeta: Vec<Option<f64>> =
+                    records.iter().map(|r| mode(r).map(|m| m.zeta)).collect();
+                let dof: Vec<Option<&str>> =
+                    records.iter().map(|r| mode(r).map(|m| m.dominant.name())).collect();
+                cols.push(Column::new(format!("mode{}_hz", k + 1).into(), hz));
+                cols.push(Column::new(format!("mode{}_zeta", k + 1).into(), zeta));
+                cols.push(Column::new(format!("mode{}_dof", k + 1).into(), dof));
+            }
+        }
+        for (j, c) in self.metrics.iter().enumerate() {
+            let v: Vec<Option<f64>> = records.iter().map(|r| r.values[j]).collect();
+            cols.push(Column::new(c.name.as_str().into(), v));
+        }
+        for name in &self.ranks {
+            cols.push(Column::new(name.as_str().into(), vec![None::<u64>; n]));
+        }
+        DataFrame::new(n, cols)
+    }
+
+    /// The record of row `row` of a table of this schema (without modes; the
+    /// parameters are those of `base` where the table does not store them).
+    pub fn record(&self, df: &DataFrame, row: usize, base: &Params) -> Result<Record> {
+        let f = |name: &str| -> Result<Option<f64>> { Ok(df.column(name)?.f64()?.get(row)) };
+        let mut params = *base;
+        if self.params_and_modes {
+            for p in Param::ALL {
+                params.set(p, f(p.name())?.unwrap_or(f64::NAN));
+            }
+        }
+        Ok(Record {
+            id: df.column(self.phase.id_column())?.u64()?.get(row).unwrap_or(u64::MAX),
+            design_values: self
+                .design
+                .iter()
+                .map(|a| f(a).map(|v| v.unwrap_or(f64::NAN)))
+                .collect::<Result<_>>()?,
+            params,
+            status: df.column("status")?.str()?.get(row).unwrap_or("").to_owned(),
+            modes: Vec::new(),
+            values: self.metrics.iter().map(|c| f(&c.name)).collect::<Result<_>>()?,
+        })
+    }
+
+    /// A record as JSON: its id, status, design values and metric columns (those of
+    /// drum point `drum` and those that do not depend on it, when given), and `rank`.
+    pub fn record_json(&self, r: &Record, rank: Option<u64>, drum: Option<usize>) -> Value {
+        let design: serde_json::Map<String, Value> =
+            self.design.iter().zip(&r.design_values).map(|(a, v)| (a.clone(), json!(v))).collect();
+        let metrics: serde_json::Map<String, Value> = self
+            .metrics
+            .iter()
+            .zip(&r.values)
+            .filter(|(c, _)| drum.is_none_or(|d| !c.metric.per_drum() || c.drum == d))
+            .map(|(c, v)| (c.name.clone(), json!(v)))
+            .collect();
+        let key = if self.phase == Phase::Configs { "axes" } else { "params" };
+        let mut o = json!({
+            self.phase.id_column(): r.id, "status": r.status, key: design, "metrics": metrics
+        });
+        if let Some(rank) = rank {
+            o["rank"] = json!(rank);
+        }
+        o
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use solver_core::Dof;
+    use solver_core::modes::Mode;
+
+    use super::*;
+
+    fn paper() -> Study {
+        let text = include_str!("../../../studies/paper-alpha.toml");
+        Study::from_toml(text, "paper-alpha.toml").unwrap()
+    }
+
+    #[test]
+    fn columns_cover_every_metric_at_every_drum_point_once() {
+        let cols = metric_columns(&paper());
+        // 5 outputs x (3 + 2 drums x 3) + 2 weighted x 2 drums.
+        assert_eq!(cols.len(), 5 * 9 + 4);
+        let mut names: Vec<_> = cols.iter().map(|c| c.name.as_str()).collect();
+        assert_eq!(
+            &names[..6],
+            [
+                "seat_peak_hz",
+                "seat_peak_acc",
+                "seat_band_max_acc",
+                "seat_drum_acc_28hz",
+                "seat_combined_peak_28hz",
+                "seat_combined_rms_28hz"
+            ]
+        );
+        assert!(
+            names.contains(&"cab_pitch_aw_35hz") && names.contains(&"body_pitch_combined_rms_35hz")
+        );
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), cols.len());
+    }
+
+    #[test]
+    fn a_record_written_and_read_back_is_the_same_record() {
+        // The writer and the reader share this schema; a record survives the trip
+        // through a frame bit for bit (modes are not read back, by design).
+        let s = paper();
+        let schema = Schema::configs(&s);
+        let c = s.config(2);
+        let values: Vec<Option<f64>> = (0..schema.metrics.len())
+            .map(|j| if j % 5 == 3 { None } else { Some(0.1 + j as f64 / 7.0) })
+            .collect();
+        let mode = Mode {
+            natural_hz: 2.5,
+            zeta: 0.1,
+            overdamped: false,
+            dominant: Dof::Seat,
+            dominant_share: 0.9,
+        };
+        let r = Record {
+            id: c.id,
+            design_values: c.axis_values.clone(),
+            params: c.params,
+            status: OK.to_owned(),
+            modes: vec![mode],
+            values,
+        };
+        let df = schema.frame(std::slice::from_ref(&r)).unwrap();
+        assert_eq!(df.column("mode1_hz").unwrap().f64().unwrap().get(0), Some(2.5));
+        let back = schema.record(&df, 0, &Params::REFERENCE).unwrap();
+        assert_eq!(back, Record { modes: Vec::new(), ..r });
+    }
+}

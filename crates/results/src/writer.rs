@@ -1,0 +1,169 @@
+//! [`ResultsWriter`], the one way results reach the disk.
+//!
+//! It holds the folder's lock for as long as it lives. Each file is written under a
+//! temporary name (unique to the process), synced, and renamed when complete, as
+//! soon as its content is ready: a failure later in the run loses nothing already
+//! written and never leaves a half-written file under a final name.
+
+use std::fs::File;
+use std::io::{BufWriter, Write as _};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use polars::prelude::{DataFrame, ParquetCompression, ParquetWriter};
+use serde_json::Value;
+
+use crate::layout::{MANIFEST, Phase, entries};
+use crate::lock::FolderLock;
+use crate::manifest::{Manifest, Shard};
+
+/// What to do with results already in the folder.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Existing {
+    /// Refuse to touch them (the default of `run`).
+    Refuse,
+    /// Remove them first (`--force`), unless they are another shard's.
+    Replace,
+    /// Keep them (`--resume`).
+    Keep,
+}
+
+/// Writes the files of one results folder, each atomically, holding its lock.
+#[derive(Debug)]
+pub struct ResultsWriter {
+    dir: PathBuf,
+    _lock: FolderLock,
+}
+
+impl ResultsWriter {
+    /// Locks `dir` (creating it) and prepares it for the results of `shard`, dealing
+    /// with earlier results as `existing` says. `--force` never removes the results
+    /// of another shard of a sharded run: each shard needs a folder of its own.
+    pub fn create(dir: &Path, existing: Existing, shard: Shard) -> Result<Self> {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let lock = FolderLock::acquire(dir)?;
+        let found: Vec<&str> = entries().into_iter().filter(|f| dir.join(f).exists()).collect();
+        if !found.is_empty() {
+            match existing {
+                Existing::Keep => {}
+                Existing::Refuse => bail!(
+                    "{} already holds results ({}); pass --resume to finish an interrupted run or --force to overwrite them",
+                    dir.display(),
+                    found.join(", ")
+                ),
+                Existing::Replace => {
+                    if let Ok(m) = Manifest::read(dir)
+                        && m.shard != shard
+                        && !m.shard.is_whole()
+                    {
+                        bail!(
+                            "{} holds shard {} of {}; --force would remove it: give shard {shard} a folder of its own",
+                            dir.display(),
+                            m.shard,
+                            m.study
+                        );
+                    }
+                    for f in found {
+                        let p = dir.join(f);
+                        let r = if p.is_dir() {
+                            std::fs::remove_dir_all(&p)
+                        } else {
+                            std::fs::remove_file(&p)
+                        };
+                        r.with_context(|| format!("removing {}", p.display()))?;
+                    }
+                }
+            }
+        }
+        for phase in Phase::ALL {
+            let parts = dir.join(phase.dir());
+            if phase == Phase::Configs || parts.exists() {
+                std::fs::create_dir_all(&parts)
+                    .with_context(|| format!("creating {}", parts.display()))?;
+            }
+        }
+        // Files a killed run was writing: never listed, never complete. The lock says
+        // no other process is writing them.
+        for d in std::iter::once(dir.to_owned()).chain(Phase::ALL.map(|p| dir.join(p.dir()))) {
+            if !d.is_dir() {
+                continue;
+            }
+            for entry in
+                std::fs::read_dir(&d).with_context(|| format!("listing {}", d.display()))?
+            {
+                let path = entry?.path();
+                if path.extension().is_some_and(|e| e == "partial") {
+                    std::fs::remove_file(&path)
+                        .with_context(|| format!("removing {}", path.display()))?;
+                }
+            }
+        }
+        Ok(Self { dir: dir.to_owned(), _lock: lock })
+    }
+
+    /// The folder written to.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn atomically(&self, name: &str, write: impl FnOnce(&File) -> Result<()>) -> Result<PathBuf> {
+        let path = self.dir.join(name);
+        let file_name = path.file_name().unwrap_or_default().display().to_string();
+        let tmp = path.with_file_name(format!(".{file_name}.{}.partial", std::process::id()));
+        let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        write(&file).with_context(|| format!("writing {}", tmp.display()))?;
+        file.sync_all().with_context(|| format!("syncing {}", tmp.display()))?;
+        std::fs::rename(&tmp, &path)
+            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+        Ok(path)
+    }
+
+    /// Writes a table as zstd-compressed Parquet.
+    pub fn parquet(&self, name: &str, df: &mut DataFrame) -> Result<PathBuf> {
+        self.atomically(name, |f| {
+            let mut buf = BufWriter::with_capacity(1 << 20, f);
+            ParquetWriter::new(&mut buf)
+                .with_compression(ParquetCompression::Zstd(None))
+                .finish(df)?;
+            buf.flush()?;
+            Ok(())
+        })
+    }
+
+    /// Writes part `file` of `phase`, creating the phase's folder when needed.
+    pub fn part(&self, phase: Phase, file: &str, df: &mut DataFrame) -> Result<PathBuf> {
+        let folder = self.dir.join(phase.dir());
+        std::fs::create_dir_all(&folder)
+            .with_context(|| format!("creating {}", folder.display()))?;
+        self.parquet(&format!("{}/{file}", phase.dir()), df)
+    }
+
+    /// Copies the file `from` as part `file` of `phase`.
+    pub fn copy_part(&self, phase: Phase, from: &Path, file: &str) -> Result<PathBuf> {
+        let folder = self.dir.join(phase.dir());
+        std::fs::create_dir_all(&folder)
+            .with_context(|| format!("creating {}", folder.display()))?;
+        self.atomically(&format!("{}/{file}", phase.dir()), |mut f| {
+            let mut src =
+                File::open(from).with_context(|| format!("opening {}", from.display()))?;
+            std::io::copy(&mut src, &mut f)?;
+            Ok(())
+        })
+    }
+
+    /// Writes the manifest.
+    pub fn manifest(&self, m: &Manifest) -> Result<PathBuf> {
+        self.json(MANIFEST, &serde_json::to_value(m)?)
+    }
+
+    /// Writes pretty-printed JSON.
+    pub fn json(&self, name: &str, value: &Value) -> Result<PathBuf> {
+        self.atomically(name, |f| {
+            let mut buf = BufWriter::new(f);
+            serde_json::to_writer_pretty(&mut buf, value)?;
+            buf.write_all(b"\n")?;
+            buf.flush()?;
+            Ok(())
+        })
+    }
+}

@@ -1,0 +1,204 @@
+//! The one driver: every evaluation a study asks for, in every phase, goes through
+//! [`Driver::run_phase`]. It walks the folder's slice of a [`Design`] in chunks,
+//! evaluates each missing chunk on the rayon pool, writes it as a part and lists it
+//! in the manifest as soon as it is done, and stops between chunks when asked to.
+//! Resume, shards, interruption and failures-as-data therefore hold for every phase
+//! alike.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Context, Result, bail};
+use results::layout::{Phase, part_file};
+use results::lock::host_name;
+use results::manifest::{Compute, FORMAT, Manifest, Part, PhaseParts, Shard};
+use results::schema::Schema;
+use results::store::{Source, part_path, verify};
+use results::writer::ResultsWriter;
+use study_spec::Study;
+
+use crate::design::Design;
+use crate::evaluate::{Reporter, evaluate_range};
+use crate::numerics::fingerprint;
+
+/// How a phase ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Progress {
+    /// Every evaluation of the folder's slice is saved.
+    Done,
+    /// Stopped on request between two chunks; every finished chunk is saved.
+    Stopped,
+}
+
+/// What the driver evaluates with.
+pub struct Driver<'a> {
+    /// The study (its excitation is applied to every evaluation).
+    pub study: &'a Study,
+    /// The worker threads.
+    pub pool: &'a rayon::ThreadPool,
+    /// Progress.
+    pub reporter: &'a dyn Reporter,
+    /// Set (by a signal handler) to stop before the next chunk.
+    pub stop: &'a AtomicBool,
+}
+
+impl Driver<'_> {
+    /// Evaluates the parts of `phase` that `manifest` does not list yet, chunk by
+    /// chunk (chunks of `manifest.chunk_size` from the slice's start, so a resumed run
+    /// cuts the same chunks), writing each into `writer` with its manifest entry.
+    pub fn run_phase(
+        &self,
+        phase: Phase,
+        design: &dyn Design,
+        schema: &Schema,
+        writer: &ResultsWriter,
+        manifest: &mut Manifest,
+    ) -> Result<Progress> {
+        let chunk = manifest.chunk_size.max(1);
+        let Some(slice) = manifest.phase(phase).cloned() else {
+            bail!("the manifest has no {} phase", phase.noun())
+        };
+        if slice.evaluations != design.len() {
+            bail!(
+                "the manifest lists {} {}, the study has {}",
+                slice.evaluations,
+                phase.noun(),
+                design.len()
+            );
+        }
+        if slice.rows() < slice.len() {
+            self.reporter.phase(phase.noun());
+        }
+        let mut first = slice.start;
+        while first < slice.end {
+            let end = (first + chunk).min(slice.end);
+            let file = part_file(first);
+            if !slice.parts.iter().any(|p| p.file == file) {
+                if self.stop.load(Ordering::SeqCst) {
+                    return Ok(Progress::Stopped);
+                }
+                let records = evaluate_range(
+                    &self.study.excitation,
+                    design,
+                    &schema.metrics,
+                    first..end,
+                    self.pool,
+                    self.reporter,
+                );
+                let mut df = schema.frame(&records).context("building a part")?;
+                writer.part(phase, &file, &mut df)?;
+                let entry = manifest.phase_mut(phase).expect("the phase exists");
+                entry.parts.push(Part {
+                    file,
+                    rows: end - first,
+                    first_id: first,
+                    last_id: end - 1,
+                });
+                entry.parts.sort_by_key(|p| p.first_id);
+                writer.manifest(manifest)?;
+            }
+            first = end;
+        }
+        Ok(Progress::Done)
+    }
+}
+
+/// The manifest of a new run of `shard` of `study` (parsed from `study_toml`), with
+/// no part yet: the slice of every phase the study has (`sensitivity`: the number
+/// of evaluations of its `[sensitivity]` design), this build's version and numerics.
+pub fn new_manifest(
+    study: &Study,
+    study_toml: String,
+    shard: Shard,
+    chunk_size: u64,
+    sensitivity: Option<u64>,
+) -> Manifest {
+    Manifest {
+        format: FORMAT,
+        study: study.name.clone(),
+        study_hash: study.hash(),
+        study_toml,
+        cabsweep_version: env!("CARGO_PKG_VERSION").to_owned(),
+        numerics: fingerprint(),
+        shard,
+        chunk_size,
+        configs: PhaseParts::new(study.len(), shard),
+        sensitivity: sensitivity.map(|n| PhaseParts::new(n, shard)),
+        compute: Compute { wall_time_s: 0.0, threads: 0, host: host_name() },
+        complete: false,
+    }
+}
+
+/// The numbers a set of parts was computed by: the cabsweep version and the
+/// numerics fingerprint.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Numbers {
+    /// `cabsweep_version`.
+    pub version: String,
+    /// `numerics`.
+    pub numerics: String,
+}
+
+impl Numbers {
+    /// This build's, on this machine.
+    pub fn this_build() -> Self {
+        Self { version: env!("CARGO_PKG_VERSION").to_owned(), numerics: fingerprint() }
+    }
+
+    /// Those of the parts listed by `m`.
+    pub fn of(m: &Manifest) -> Self {
+        Self { version: m.cabsweep_version.clone(), numerics: m.numerics.clone() }
+    }
+}
+
+/// Why the parts listed by manifest `earlier` must not be joined with parts of
+/// `shard` of `study` computed by `numbers`: another study, another shard, or other
+/// numbers. `what` says where they are, e.g. the folder.
+pub fn check_compatible(
+    earlier: &Manifest,
+    study: &Study,
+    shard: Shard,
+    numbers: &Numbers,
+    what: &str,
+) -> Result<()> {
+    if earlier.study_hash != study.hash() {
+        bail!(
+            "{what} was computed from a different study (study hash {} there, {} now): joining them would mix two studies",
+            earlier.study_hash,
+            study.hash()
+        );
+    }
+    if Numbers::of(earlier) != *numbers {
+        bail!(
+            "{what} was computed by cabsweep {} (numerics {}), not by cabsweep {} (numerics {}): joining them would mix numbers from two builds",
+            earlier.cabsweep_version,
+            earlier.numerics,
+            numbers.version,
+            numbers.numerics
+        );
+    }
+    if earlier.shard != shard {
+        bail!("{what} holds shard {}, not {shard}", earlier.shard);
+    }
+    Ok(())
+}
+
+/// Drops from `m` (the manifest of `dir`) every part that is not whole, so that a
+/// resumed run computes it again; returns why each was dropped.
+pub fn drop_damaged(dir: &Path, m: &mut Manifest) -> Vec<String> {
+    let mut notes = Vec::new();
+    for phase in Phase::ALL {
+        let Some(p) = m.phase_mut(phase) else { continue };
+        p.parts.retain(|part| {
+            let source = Source { path: part_path(dir, phase, part), part: part.clone() };
+            match verify(&source, phase) {
+                Ok(()) => true,
+                Err(why) => {
+                    notes.push(format!("recomputing damaged part {}: {why}", part.file));
+                    false
+                }
+            }
+        });
+    }
+    notes
+}

@@ -1,0 +1,89 @@
+//! Evaluating configurations: one parameter set into a [`Record`] by solver-core's
+//! fast route, and a range of a [`Design`] on a rayon pool, in index order whatever
+//! the thread count.
+
+use std::ops::Range;
+
+use rayon::prelude::*;
+use results::schema::{MODE_COLUMNS, MetricColumn, OK, Record};
+use solver_core::fast::{Scratch, evaluate};
+use solver_core::{Excitation, Model, Params};
+
+use crate::design::Design;
+
+/// Observes the progress of a run. Every method has a no-op default.
+pub trait Reporter: Sync {
+    /// The run has `total` evaluations to do.
+    fn start(&self, _total: u64) {}
+    /// `n` more evaluations are done.
+    fn advance(&self, _n: u64) {}
+    /// A phase of the run begins (`what`: e.g. "sensitivity evaluations").
+    fn phase(&self, _what: &str) {}
+    /// The run is over.
+    fn finish(&self) {}
+}
+
+/// A reporter that reports nothing.
+pub struct Silent;
+
+impl Reporter for Silent {}
+
+/// Evaluates one parameter set into a record, by solver-core's fast route, with a
+/// thread's reusable `scratch`. A configuration that cannot be evaluated is a record
+/// with the reason in `status` and no values.
+pub fn evaluate_params(
+    excitation: &Excitation,
+    columns: &[MetricColumn],
+    id: u64,
+    design_values: Vec<f64>,
+    params: Params,
+    scratch: &mut Scratch,
+) -> Record {
+    let outcome = Model::new(params)
+        .map_err(|e| e.to_string())
+        .and_then(|m| evaluate(&m, excitation, scratch).map_err(|e| e.to_string()));
+    match outcome {
+        Ok(metrics) => Record {
+            id,
+            design_values,
+            params,
+            status: OK.to_owned(),
+            values: columns.iter().map(|c| metrics.value(c.metric, c.drum)).collect(),
+            modes: metrics.modes.into_iter().take(MODE_COLUMNS).collect(),
+        },
+        Err(reason) => Record {
+            id,
+            design_values,
+            params,
+            status: reason,
+            modes: Vec::new(),
+            values: vec![None; columns.len()],
+        },
+    }
+}
+
+/// Evaluates the points `range` of `design` on `pool`, in index order whatever the
+/// thread count, reporting each as it is done.
+pub fn evaluate_range(
+    excitation: &Excitation,
+    design: &dyn Design,
+    columns: &[MetricColumn],
+    range: Range<u64>,
+    pool: &rayon::ThreadPool,
+    reporter: &dyn Reporter,
+) -> Vec<Record> {
+    let n = usize::try_from(range.end - range.start).expect("a chunk fits in memory");
+    pool.install(|| {
+        (0..n)
+            .into_par_iter()
+            .with_min_len(16)
+            .map_init(Scratch::default, |scratch, k| {
+                let id = range.start + k as u64;
+                let (values, params) = design.point(id);
+                let r = evaluate_params(excitation, columns, id, values, params, scratch);
+                reporter.advance(1);
+                r
+            })
+            .collect()
+    })
+}

@@ -67,7 +67,7 @@ pub enum Command {
     Bench(BenchArgs),
     /// Print the modes and resonant peaks of the reference roller at a few alphas.
     ///
-    /// alpha is the paper's mass-stiffness distribution factor (MODEL.md section 7):
+    /// alpha is the paper's mass-stiffness distribution factor (docs/model.md section 7):
     /// cab mount stiffnesses times alpha, cab mass divided by alpha. The road is
     /// 0.01 m over 0.1 to 10 Hz; the drum runs at 28 Hz (1.9 mm) and 35 Hz (0.9 mm).
     Inspect(InspectArgs),

@@ -1,4 +1,4 @@
-//! The sweep's route to the metrics of MODEL.md section 6: the same definitions as
+//! The sweep's route to the metrics of docs/model.md section 6: the same definitions as
 //! [`crate::metrics::evaluate`], computed with a fraction of the work.
 //!
 //! - Modes on the stack ([`crate::modes::modes_fast`]): Rayleigh functional
@@ -132,7 +132,7 @@ fn unresolved(h: f64, a: &Point, b: &Point) -> bool {
     any
 }
 
-/// The samples of every curve at the lanes of a road batch (MODEL.md section 6: the
+/// The samples of every curve at the lanes of a road batch (docs/model.md section 6: the
 /// road acceleration of each output, then the weighted ones of
 /// [`crate::metrics::WEIGHTED`]), or the first lane whose H is not finite.
 fn points<const L: usize>(b: &Batch<L>, q0: f64) -> Result<[Point; L], usize> {
@@ -253,7 +253,7 @@ fn band_maxima(points: &[Point]) -> ([usize; WIDTH], [f64; WIDTH]) {
     (at, best)
 }
 
-/// Evaluates every metric of MODEL.md section 6 for `model` under `exc`, as
+/// Evaluates every metric of docs/model.md section 6 for `model` under `exc`, as
 /// [`crate::metrics::evaluate`] defines them, reusing `scratch`.
 pub fn evaluate(
     model: &Model,

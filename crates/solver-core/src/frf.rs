@@ -1,4 +1,4 @@
-//! Frequency response (MODEL.md section 3): `A(w) H = (k_e + j w c_e) g_e^T`.
+//! Frequency response (docs/model.md section 3): `A(w) H = (k_e + j w c_e) g_e^T`.
 //!
 //! The reference route solves the 5x5 complex system with faer's partially
 //! pivoted LU at each frequency; [`transfer_state_space`] is an independent
@@ -28,7 +28,7 @@ pub struct Transfer {
 }
 
 impl Transfer {
-    /// Acceleration amplitude per unit input amplitude, `w^2 |H_i|` (MODEL.md Eq. 6).
+    /// Acceleration amplitude per unit input amplitude, `w^2 |H_i|` (docs/model.md Eq. 6).
     pub fn acc(&self, i: usize) -> f64 {
         self.omega * self.omega * self.h[i].norm()
     }
@@ -149,7 +149,7 @@ pub fn transfer_state_space(model: &Model, input: Input, omega: f64) -> [C64; ND
 }
 
 impl Model {
-    /// The first-order state matrix `[[0, I], [-M^-1 K, -M^-1 C]]` (MODEL.md section 4).
+    /// The first-order state matrix `[[0, I], [-M^-1 K, -M^-1 C]]` (docs/model.md section 4).
     pub fn state_matrix(&self) -> [[f64; 2 * NDOF]; 2 * NDOF] {
         let mut s = [[0.0; 2 * NDOF]; 2 * NDOF];
         for i in 0..NDOF {
@@ -203,7 +203,7 @@ mod tests {
                     let w = omega(rng.around(3.0, 20.0));
                     let h1 = transfer(&model, input, w);
                     let h2 = transfer_state_space(&model, input, w);
-                    // Tolerance: 1e-9 relative to the largest component (MODEL.md section 9).
+                    // Tolerance: 1e-9 relative to the largest component (docs/model.md section 9).
                     let scale = h1.iter().map(|z| z.norm()).fold(0.0, f64::max);
                     for i in 0..NDOF {
                         assert_close((h1[i] - h2[i]).norm(), 0.0, 1e-9 * scale, "H routes");
@@ -242,7 +242,7 @@ mod tests {
             let phi_c = phi_b * (p.l6 - p.l4) / (p.l2 + p.l3);
             let z_c = z_b + p.l6 * phi_b - p.l2 * phi_c;
             let z_s = z_c + p.l1 * phi_c;
-            // MODEL.md section 9 holds when the mounts are vertical (l2 + l3 = l6 - l4);
+            // docs/model.md section 9 holds when the mounts are vertical (l2 + l3 = l6 - l4);
             // otherwise the limit is the static solution K H = k_t g_t, checked below.
             let k = model.stiffness;
             let b = model.road.k;

@@ -1,10 +1,10 @@
 //! # solver-core
 //!
 //! The physics of cabsweep: the plane 5-degree-of-freedom vibratory roller model
-//! of `MODEL.md` (seat, cab, cab pitch, body, body pitch), solved in the
+//! of `docs/model.md` (seat, cab, cab pitch, body, body pitch), solved in the
 //! frequency domain.
 //!
-//! - [`params`]: the 22 parameters by their MODEL.md names, validation, warnings.
+//! - [`params`]: the 22 parameters by their docs/model.md names, validation, warnings.
 //! - [`model`]: the element table and M, K, C assembled from it.
 //! - [`frf`]: transfer functions H(w) of the road and drum inputs (direct solve,
 //!   and an independent state-space route).

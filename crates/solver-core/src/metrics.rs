@@ -1,4 +1,4 @@
-//! Per-configuration metrics of MODEL.md section 6: road resonant peaks, drum
+//! Per-configuration metrics of docs/model.md section 6: road resonant peaks, drum
 //! response at each operating point, combined peak and RMS, ISO 2631-1 a_w.
 
 use crate::frf::{Transfer, omega, transfer, transfer_with_slope};
@@ -12,7 +12,7 @@ use crate::peaks::{Band, Extremum, PeakSearch, Sample, search};
 pub struct DrumPoint {
     /// Excitation frequency f_d, Hz.
     pub freq_hz: f64,
-    /// Nominal amplitude A_d, m (eccentric moment / drum mass, MODEL.md section 5).
+    /// Nominal amplitude A_d, m (eccentric moment / drum mass, docs/model.md section 5).
     pub amplitude: f64,
 }
 
@@ -212,7 +212,7 @@ pub(crate) fn hz(omega: f64) -> f64 {
     omega / (2.0 * std::f64::consts::PI)
 }
 
-/// Evaluates every metric of MODEL.md section 6 for `model` under `exc`: the
+/// Evaluates every metric of docs/model.md section 6 for `model` under `exc`: the
 /// reference route (faer eigensolver, a dense grid of `opts.points_per_decade`,
 /// each bracket refined in turn). [`crate::fast::evaluate`] is the sweep's route,
 /// tested against this one.
@@ -431,7 +431,7 @@ mod tests {
 
     #[test]
     fn reference_roller_matches_the_independent_implementation() {
-        // MODEL.md section 10: a separate NumPy/SciPy implementation, printed to 5-6
+        // docs/model.md section 10: a separate NumPy/SciPy implementation, printed to 5-6
         // significant digits; tolerance 5e-5 relative (the printed rounding).
         let m = reference_metrics();
         let f = [1.8002, 1.8999, 2.1904, 2.8247, 4.5091];

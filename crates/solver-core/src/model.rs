@@ -1,4 +1,4 @@
-//! The assembled model of MODEL.md sections 1 to 3: coordinates, the element
+//! The assembled model of docs/model.md sections 1 to 3: coordinates, the element
 //! table, and M, K, C built from it.
 
 use num_complex::Complex64 as C64;
@@ -8,7 +8,7 @@ use crate::params::{ParamError, Params, Warning};
 /// Number of generalised coordinates.
 pub const NDOF: usize = 5;
 
-/// A generalised coordinate of the model (MODEL.md section 1), in matrix order.
+/// A generalised coordinate of the model (docs/model.md section 1), in matrix order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Dof {
     /// Driver's seat, vertical (m).
@@ -27,7 +27,7 @@ impl Dof {
     /// All coordinates in matrix order.
     pub const ALL: [Dof; NDOF] = [Dof::Seat, Dof::Cab, Dof::CabPitch, Dof::Body, Dof::BodyPitch];
 
-    /// The coordinate's name in MODEL.md (`seat`, `cab`, `cab_pitch`, `body`, `body_pitch`).
+    /// The coordinate's name in docs/model.md (`seat`, `cab`, `cab_pitch`, `body`, `body_pitch`).
     pub const fn name(self) -> &'static str {
         match self {
             Dof::Seat => "seat",
@@ -54,7 +54,7 @@ impl Dof {
     }
 }
 
-/// A prescribed base motion (MODEL.md section 5).
+/// A prescribed base motion (docs/model.md section 5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Input {
     /// Road profile q_t under the tire.
@@ -73,7 +73,7 @@ impl Input {
     }
 }
 
-/// A massless spring-damper of the element table (MODEL.md section 2):
+/// A massless spring-damper of the element table (docs/model.md section 2):
 /// deflection `g . q - u`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Element {
@@ -89,7 +89,7 @@ pub struct Element {
     pub input: Option<Input>,
 }
 
-/// The element table of MODEL.md section 2 for parameters `p`.
+/// The element table of docs/model.md section 2 for parameters `p`.
 pub fn elements(p: &Params) -> [Element; 5] {
     [
         Element { name: "seat", k: p.k_s, c: p.c_s, g: [1.0, -1.0, -p.l1, 0.0, 0.0], input: None },
@@ -227,7 +227,7 @@ mod tests {
     use crate::testing::{Lcg, assert_close, random_params};
 
     /// Entries of A(w) and b derived by hand from the element table (not from the
-    /// paper's a_ij, whose printed signs are wrong: MODEL.md section 8).
+    /// paper's a_ij, whose printed signs are wrong: docs/model.md section 8).
     fn hand_derived(p: &Params, w: f64) -> ([[C64; 5]; 5], [C64; 5], [C64; 5]) {
         let z = |k: f64, c: f64| C64::new(k, w * c);
         let (l1, l2, l3, l4, l5, l6, l7) = (p.l1, p.l2, p.l3, p.l4, p.l5, p.l6, p.l7);

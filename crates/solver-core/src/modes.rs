@@ -1,4 +1,4 @@
-//! Modes (MODEL.md section 4): eigenvalues of the first-order state matrix.
+//! Modes (docs/model.md section 4): eigenvalues of the first-order state matrix.
 
 use crate::model::{Dof, Model, NDOF};
 use faer::Mat;

@@ -1,4 +1,4 @@
-//! The 22 parameters of the roller model, named as in MODEL.md, and their validation.
+//! The 22 parameters of the roller model, named as in docs/model.md, and their validation.
 
 use std::fmt;
 
@@ -13,7 +13,7 @@ pub enum ParamKind {
     Stiffness,
     /// A viscous damping coefficient in N s/m; must be finite and >= 0.
     Damping,
-    /// A signed longitudinal coordinate in m (MODEL.md section 1); must be finite.
+    /// A signed longitudinal coordinate in m (docs/model.md section 1); must be finite.
     Distance,
 }
 
@@ -51,17 +51,17 @@ impl ParamKind {
 
 macro_rules! define_params {
     ($( $variant:ident, $field:ident, $name:literal, $kind:ident, $reference:expr, $doc:literal; )*) => {
-        /// One of the 22 model parameters; [`Param::name`] is its MODEL.md name.
+        /// One of the 22 model parameters; [`Param::name`] is its docs/model.md name.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         pub enum Param {
             $( #[doc = $doc] $variant, )*
         }
 
         impl Param {
-            /// All parameters in MODEL.md order (masses, seat, mounts, drum, tire, distances).
+            /// All parameters in docs/model.md order (masses, seat, mounts, drum, tire, distances).
             pub const ALL: [Param; 22] = [$( Param::$variant ),*];
 
-            /// The parameter's name as written in MODEL.md (`m_s`, `I_c`, `k_c1`, `l7`, ...).
+            /// The parameter's name as written in docs/model.md (`m_s`, `I_c`, `k_c1`, `l7`, ...).
             pub const fn name(self) -> &'static str {
                 match self { $( Param::$variant => $name ),* }
             }
@@ -71,7 +71,7 @@ macro_rules! define_params {
                 match self { $( Param::$variant => ParamKind::$kind ),* }
             }
 
-            /// The parameter with MODEL.md name `name`, if there is one (case-sensitive).
+            /// The parameter with docs/model.md name `name`, if there is one (case-sensitive).
             pub fn from_name(name: &str) -> Option<Param> {
                 Param::ALL.into_iter().find(|p| p.name() == name)
             }
@@ -173,7 +173,7 @@ impl fmt::Display for Warning {
 }
 
 impl Params {
-    /// The paper's mass-stiffness distribution (MODEL.md section 7):
+    /// The paper's mass-stiffness distribution (docs/model.md section 7):
     /// `k_c1, k_c2` times `alpha`, `m_c` divided by `alpha`; `I_c` unchanged.
     pub fn with_alpha(mut self, alpha: f64) -> Self {
         self.k_c1 *= alpha;

@@ -1,4 +1,4 @@
-//! Resonant peaks of a smooth curve in a band (MODEL.md section 6).
+//! Resonant peaks of a smooth curve in a band (docs/model.md section 6).
 //!
 //! The curve is sampled on a grid that the caller seeds with the modes; every
 //! sign change `+ -` of its slope brackets an interior local maximum, which is

@@ -1,5 +1,5 @@
 //! The damped modes for the sweep: the eigenpairs of the quadratic eigenproblem
-//! `T(lambda) x = (K + lambda C + lambda^2 M) x = 0` (MODEL.md section 4, the
+//! `T(lambda) x = (K + lambda C + lambda^2 M) x = 0` (docs/model.md section 4, the
 //! eigenvalues of the state matrix) by Rayleigh functional iteration, all five
 //! modes at once in the lanes of one batch ([`crate::batch`]'s `L D L^T`).
 //!

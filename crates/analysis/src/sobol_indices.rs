@@ -238,6 +238,12 @@ impl Jansen {
         }
     }
 
+    /// The rows of output `o` used and dropped by the plain estimate (zero unless
+    /// this accumulator holds it).
+    pub fn rows(&self, o: usize) -> (u64, u64) {
+        (self.used[o], self.dropped[o])
+    }
+
     /// The indices of every output: `None` for an output with fewer than two usable
     /// rows. `parts` are the accumulators that hold the resamples (this one first; it
     /// must hold the plain estimate), in any order; intervals are the `confidence`
@@ -259,9 +265,12 @@ impl Jansen {
                     let slots = (acc.resamples.end - acc.resamples.start) as usize;
                     for s in usize::from(acc.plain)..usize::from(acc.plain) + slots {
                         let Some((f, t, _)) = indices(at(acc, s, o), d) else { continue };
+                        // A resample without variance has no indices; it is left out.
                         for i in 0..d {
-                            bf[i].push(f[i]);
-                            bt[i].push(t[i]);
+                            if f[i].is_finite() && t[i].is_finite() {
+                                bf[i].push(f[i]);
+                                bt[i].push(t[i]);
+                            }
                         }
                     }
                 }
@@ -486,6 +495,34 @@ mod tests {
                 "index {k}: bootstrap sd / replication sd = {ratio}"
             );
         }
+    }
+
+    #[test]
+    fn resamples_shared_among_accumulators_give_the_single_accumulators_intervals() {
+        // The runner gives each thread a range of resamples; fed the same rows, the
+        // accumulators between them hold the same sums as one, so the intervals agree
+        // to the last bit (each resample's sums are formed in the same order).
+        let design = Saltelli::new(256, 3).unwrap();
+        let values = evaluate(&design, ishigami);
+        let mut one = Jansen::new(3, 1, 30, 9);
+        let mut parts = [
+            Jansen::with_resamples(3, 1, true, 0..7, 9),
+            Jansen::with_resamples(3, 1, false, 7..30, 9),
+        ];
+        for (row, v) in values.chunks_exact(5).enumerate() {
+            one.push(row as u64, v);
+            for p in &mut parts {
+                p.push(row as u64, v);
+            }
+        }
+        let (a, b) = (Jansen::estimate(&[one], 0.9), Jansen::estimate(&parts, 0.9));
+        let (a, b) = (a[0].as_ref().unwrap(), b[0].as_ref().unwrap());
+        for i in 0..3 {
+            for (x, y) in [(a.first_ci[i], b.first_ci[i]), (a.total_ci[i], b.total_ci[i])] {
+                assert_eq!((x.0.to_bits(), x.1.to_bits()), (y.0.to_bits(), y.1.to_bits()));
+            }
+        }
+        assert_eq!(parts[0].rows(0), (256, 0));
     }
 
     #[test]

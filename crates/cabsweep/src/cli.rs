@@ -42,10 +42,11 @@ pub enum Command {
     /// phase exactly once, then writes one results folder with the ranks, the
     /// sensitivity analysis, the summary and the plots computed over the whole study.
     Merge(MergeArgs),
-    /// Check whether two results folders hold the same results, bit for bit.
+    /// Check whether two results folders hold the same results.
     ///
     /// Compares the configurations (every column), the sensitivity evaluations and
-    /// sensitivity.parquet; not timings or hosts. Exit code 0 when they are the same,
+    /// sensitivity.parquet, value for value (floats by their bits, nulls equal
+    /// nulls); not timings or hosts. Exit code 0 when they are the same,
     /// 1 when they differ (the first difference is printed).
     Compare(CompareArgs),
     /// Check a study file and show what it describes, without computing.

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use results::layout::{MANIFEST, PLOTS, Phase};
 use results::lock::host_name;
 use results::manifest::{Manifest, Shard};
-use results::store::{Source, sources, verify};
+use results::store::{Source, check_tiling, sources, verify};
 use results::writer::{Existing, ResultsWriter};
 use runner::driver::{Numbers, check_compatible, new_manifest};
 use runner::finish::{Inputs, finish};
@@ -20,8 +20,10 @@ use crate::cli::MergeArgs;
 /// The parts of `phase` over every shard, checked to cover the phase exactly once
 /// and to be whole.
 fn phase_sources(shards: &[(PathBuf, Manifest)], phase: Phase, total: u64) -> Result<Vec<Source>> {
+    // In shard order: slices of a small design can be empty, and several then start
+    // at the same id.
     let mut slices: Vec<(&PathBuf, &Manifest)> = shards.iter().map(|(d, m)| (d, m)).collect();
-    slices.sort_by_key(|(_, m)| m.phase(phase).map_or(0, |p| p.start));
+    slices.sort_by_key(|(_, m)| m.shard.index);
     let mut next = 0u64;
     let mut out = Vec::new();
     for (dir, m) in slices {
@@ -38,7 +40,10 @@ fn phase_sources(shards: &[(PathBuf, Manifest)], phase: Phase, total: u64) -> Re
             );
         }
         next = p.end;
-        for s in sources(dir, m, phase) {
+        let parts = sources(dir, m, phase);
+        check_tiling(&parts, p.start..p.end, phase.noun())
+            .with_context(|| format!("in {}", dir.display()))?;
+        for s in parts {
             verify(&s, phase).map_err(|why| anyhow!("damaged part: {why}"))?;
             out.push(s);
         }

@@ -2,6 +2,7 @@
 
 use anyhow::{Context, Result};
 use results::layout::PLOTS;
+use results::lock::FolderLock;
 use results::reader::study;
 use runner::plots::{heat_map_axes, write_all};
 
@@ -23,6 +24,8 @@ pub fn run(args: &PlotArgs) -> Result<Outcome> {
             )));
         }
     };
+    // Plots are written into the folder: not while a run or merge writes it.
+    let _lock = FolderLock::acquire(&args.results)?;
     let written = write_all(&args.results, &s, axes)
         .with_context(|| format!("plotting into {}", args.results.join(PLOTS).display()))?;
     for f in &written {

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use results::layout::{PLOTS, Phase};
 use results::lock::host_name;
 use results::manifest::{Manifest, Shard};
@@ -85,6 +85,13 @@ fn resumable(
     }
     let mut m = Manifest::read(dir)?;
     let what = dir.display().to_string();
+    if m.shard != shard {
+        bail!(
+            "{what} holds shard {} of {}, not {shard}: give each shard a results folder of its own (--out)",
+            m.shard,
+            m.study
+        );
+    }
     check_compatible(&m, study, shard, &Numbers::this_build(), &what)
         .map_err(|e| anyhow::anyhow!("{e:#}; use --force to start over"))?;
     if let Some(c) = chunk.filter(|&c| c != m.chunk_size) {
@@ -136,9 +143,20 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     });
     writer.manifest(&manifest)?;
 
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&stop);
+    // Ctrl-C or SIGTERM: while evaluating, stop after the chunk in flight; while
+    // finishing (ranking, sensitivity pass, summary, plots), stop at once: every
+    // part is saved and the manifest is marked complete only at the very end, so a
+    // resumed run finishes again.
+    let (stop, finishing) = (Arc::new(AtomicBool::new(false)), Arc::new(AtomicBool::new(false)));
+    let (flag, late) = (Arc::clone(&stop), Arc::clone(&finishing));
+    let resume = resume_command(args);
     ctrlc::set_handler(move || {
+        if late.load(Ordering::SeqCst) {
+            eprintln!(
+                "\ninterrupted while finishing; every evaluation is saved; resume with:\n  {resume}"
+            );
+            std::process::exit(i32::from(crate::EXIT_INTERRUPTED));
+        }
         if !flag.swap(true, Ordering::SeqCst) {
             eprintln!("\ninterrupted: stopping after the chunk in flight");
         }
@@ -173,6 +191,10 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         )?;
     }
     bar.finish();
+    if stop.load(Ordering::SeqCst) {
+        progress = Progress::Stopped;
+    }
+    finishing.store(true, Ordering::SeqCst);
     manifest.compute.wall_time_s += started.elapsed().as_secs_f64();
     manifest.compute.threads = pool.current_num_threads();
     manifest.compute.host = host_name();

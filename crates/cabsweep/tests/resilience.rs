@@ -198,7 +198,7 @@ fn failed_configurations_are_recorded_and_the_exit_code_says_so() {
 #[test]
 fn sigint_during_a_sobol_analysis_stops_within_a_chunk_and_resume_finishes_it() {
     // The grid phase (one baseline) is done at once; SIGINT arrives while the
-    // Saltelli design is being evaluated, in chunks of 512. The run must stop after
+    // Saltelli design is being evaluated, in 24 chunks of 256. The run must stop after
     // the chunk in flight: at most two more parts than the manifest listed when the
     // signal was sent (one finishing as it was read, one in flight), exit 130, say how
     // to resume, and leave every listed part whole. Resuming then gives the same
@@ -206,9 +206,9 @@ fn sigint_during_a_sobol_analysis_stops_within_a_chunk_and_resume_finishes_it() 
     let tmp = tempfile::tempdir().unwrap();
     let (out, full) = (tmp.path().join("int"), tmp.path().join("full"));
     let sobol = test_study("sobol-small");
-    ok(&cabsweep(&["run", &sobol, "--out", p(&full), "-q", "--chunk-size", "512"]));
+    ok(&cabsweep(&["run", &sobol, "--out", p(&full), "-q", "--chunk-size", "256"]));
     let child = Command::new(env!("CARGO_BIN_EXE_cabsweep"))
-        .args(["run", &sobol, "--out", p(&out), "-q", "--chunk-size", "512"])
+        .args(["run", &sobol, "--out", p(&out), "-q", "--chunk-size", "256"])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -230,7 +230,7 @@ fn sigint_during_a_sobol_analysis_stops_within_a_chunk_and_resume_finishes_it() 
     assert!(err.contains("--resume"), "{err}");
     let m = Manifest::read(&out).unwrap();
     let done = m.sensitivity.as_ref().unwrap().parts.len();
-    assert!(!m.complete && done <= at_signal + 2 && done < 12, "{at_signal} then {done} parts");
+    assert!(!m.complete && done <= at_signal + 2 && done < 24, "{at_signal} then {done} parts");
     ok(&cabsweep(&["run", &sobol, "--out", p(&out), "-q", "--resume"]));
     assert_same_results(&out, &full);
 }
@@ -272,10 +272,18 @@ fn a_sobol_analysis_does_not_depend_on_threads_chunks_or_shards() {
         assert!(!dir.join("sensitivity.parquet").exists(), "a shard computes no indices");
         assert!(!dir.join("plots").exists(), "a shard draws no plots");
     }
+    // Given out of order: two of the three grid slices (one configuration) are
+    // empty and start where the third does.
     let merged = tmp.path().join("merged");
-    let mut args = vec!["merge", "--out", p(&merged), "--quiet"];
-    args.extend(shards.iter().map(|d| p(d)));
-    let o = cabsweep(&args);
+    let o = cabsweep(&[
+        "merge",
+        "--out",
+        p(&merged),
+        "--quiet",
+        p(&shards[2]),
+        p(&shards[0]),
+        p(&shards[1]),
+    ]);
     ok(&o);
     assert!(o.stdout.is_empty(), "--quiet: {}", String::from_utf8_lossy(&o.stdout));
     assert_same_results(&merged, &a);
@@ -286,6 +294,10 @@ fn a_sobol_analysis_does_not_depend_on_threads_chunks_or_shards() {
     assert!(summary["compute"]["threads"].as_u64().unwrap() >= 3);
     assert_eq!(summary["sensitivity"]["method"], "sobol");
     assert!(merged.join("plots").exists(), "the merge draws the plots");
+    // A merged folder resumed: every evaluation is there (in the shards' chunks),
+    // nothing is computed again and the results stay the same.
+    ok(&cabsweep(&["run", &sobol, "--out", p(&merged), "-q", "--resume", "--no-plots"]));
+    assert_same_results(&merged, &a);
 }
 
 #[test]
@@ -393,4 +405,10 @@ fn an_io_error_names_the_path_and_leaves_no_part() {
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains(&out.join("configs").display().to_string()), "{err}");
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".parquet") || n.ends_with(".partial") || n == "manifest.json")
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
 }

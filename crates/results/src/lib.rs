@@ -10,8 +10,9 @@
 //! comparison of two folders) and the streaming ranking pass ([`ranking`]).
 //!
 //! Invariants: no physics (nothing here evaluates a roller; solver-core types are
-//! only stored and read), no terminal output; every file reaches its final name
-//! whole (written under a temporary name, synced, renamed).
+//! only stored and read), no terminal output; every file the writer writes
+//! reaches its final name whole (written under a temporary name, synced,
+//! renamed).
 
 pub mod layout;
 pub mod lock;

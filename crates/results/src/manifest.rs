@@ -91,6 +91,34 @@ impl PhaseParts {
     pub fn rows(&self) -> u64 {
         self.parts.iter().map(|p| p.rows).sum()
     }
+
+    /// The chunks still to evaluate: the gaps of the slice that no finished part
+    /// covers, cut into chunks of at most `chunk` from the start of each gap (so a
+    /// resumed run cuts the same chunks as the run it continues).
+    pub fn missing_chunks(&self, chunk: u64) -> Vec<Range<u64>> {
+        let chunk = chunk.max(1);
+        let mut covered: Vec<(u64, u64)> =
+            self.parts.iter().map(|p| (p.first_id, p.last_id + 1)).collect();
+        covered.sort_unstable();
+        let mut out = Vec::new();
+        let mut at = self.start;
+        let cut = |from: u64, to: u64, out: &mut Vec<Range<u64>>| {
+            let mut a = from;
+            while a < to {
+                let b = a.saturating_add(chunk).min(to);
+                out.push(a..b);
+                a = b;
+            }
+        };
+        for (a, b) in covered {
+            if a > at {
+                cut(at, a.min(self.end), &mut out);
+            }
+            at = at.max(b);
+        }
+        cut(at, self.end, &mut out);
+        out
+    }
 }
 
 /// What the computing took: summed over the sessions that wrote the folder.
@@ -163,11 +191,14 @@ impl Manifest {
     pub fn read_complete(dir: &Path) -> Result<Self> {
         let m = Self::read(dir)?;
         if !m.complete {
+            let shard =
+                if m.shard.is_whole() { String::new() } else { format!(" --shard {}", m.shard) };
             bail!(
-                "{} holds an unfinished run ({} of {} configurations); finish it with `cabsweep run STUDY --resume`",
+                "{} holds an unfinished run ({} of {} evaluations done); finish it with `cabsweep run STUDY --resume --out {}{shard}`",
                 dir.display(),
-                m.configs.rows(),
-                m.configs.len()
+                m.evaluations() - m.missing(),
+                m.evaluations(),
+                dir.display()
             );
         }
         Ok(m)
@@ -191,13 +222,39 @@ impl Manifest {
 
     /// Evaluations still to compute, over every phase.
     pub fn missing(&self) -> u64 {
-        Phase::ALL.iter().filter_map(|&p| self.phase(p)).map(|p| p.len() - p.rows()).sum()
+        Phase::ALL
+            .iter()
+            .filter_map(|&p| self.phase(p))
+            .map(|p| p.missing_chunks(u64::MAX).iter().map(|r| r.end - r.start).sum::<u64>())
+            .sum()
+    }
+
+    /// Evaluations in this folder's slices, over every phase.
+    pub fn evaluations(&self) -> u64 {
+        Phase::ALL.iter().filter_map(|&p| self.phase(p)).map(PhaseParts::len).sum()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn part(first: u64, last: u64) -> Part {
+        Part { file: format!("p{first}"), rows: last + 1 - first, first_id: first, last_id: last }
+    }
+
+    #[test]
+    fn missing_chunks_are_the_gaps_cut_from_their_start() {
+        let mut p = PhaseParts { evaluations: 100, start: 10, end: 60, parts: Vec::new() };
+        assert_eq!(p.missing_chunks(20), [10..30, 30..50, 50..60]);
+        // Parts of another chunking (a merged folder's) leave no gap: nothing to redo.
+        p.parts = vec![part(10, 24), part(25, 59)];
+        assert!(p.missing_chunks(20).is_empty());
+        // Gaps before, between and after the parts, whatever the parts' order.
+        p.parts = vec![part(40, 44), part(15, 19)];
+        assert_eq!(p.missing_chunks(20), [10..15, 20..40, 45..60]);
+        assert_eq!(p.missing_chunks(3)[..3], [10..13, 13..15, 20..23]);
+    }
 
     #[test]
     fn shards_are_contiguous_balanced_and_cover_the_design() {

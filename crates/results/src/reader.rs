@@ -114,8 +114,9 @@ pub fn sensitivity_evaluations(dir: &Path) -> Result<Option<DataFrame>> {
 
 /// Where two complete results folders differ in what they computed: the
 /// configurations (every column), the sensitivity evaluations and
-/// `sensitivity.parquet`, each bit for bit. `None` when they hold the same results.
-/// The timings, thread counts and host in the summaries are not compared.
+/// `sensitivity.parquet`, each column of the same type and value for value (nulls
+/// equal nulls; floats compared by their bits). `None` when they hold the same
+/// results. The timings, thread counts and host in the summaries are not compared.
 pub fn compare(a: &Path, b: &Path) -> Result<Option<String>> {
     let (ca, cb) = (configs(a)?, configs(b)?);
     if let Some(why) = frame_difference(&ca, &cb) {
@@ -148,11 +149,17 @@ fn frame_difference(a: &DataFrame, b: &DataFrame) -> Option<String> {
     if a.shape() != b.shape() {
         return Some(format!("shape {:?} against {:?}", a.shape(), b.shape()));
     }
-    if a.get_column_names() != b.get_column_names() {
-        return Some("the columns differ".to_owned());
+    if a.schema() != b.schema() {
+        return Some("the columns or their types differ".to_owned());
     }
     for (x, y) in a.columns().iter().zip(b.columns()) {
-        if !x.equals_missing(y) {
+        let same = match (x.f64(), y.f64()) {
+            (Ok(p), Ok(q)) => {
+                p.iter().zip(q.iter()).all(|(u, v)| u.map(f64::to_bits) == v.map(f64::to_bits))
+            }
+            _ => x.equals_missing(y),
+        };
+        if !same {
             return Some(format!("column `{}` differs", x.name()));
         }
     }

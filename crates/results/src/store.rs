@@ -69,6 +69,26 @@ pub fn verify(source: &Source, phase: Phase) -> std::result::Result<(), String> 
     Ok(())
 }
 
+/// Checks that `sources` (in id order) hold every evaluation of `range` exactly
+/// once; `what` names them in the message, e.g. "configurations".
+pub fn check_tiling(sources: &[Source], range: std::ops::Range<u64>, what: &str) -> Result<()> {
+    let mut next = range.start;
+    for s in sources {
+        let (a, b) = (s.part.first_id, s.part.last_id + 1);
+        if a > next {
+            bail!("{what} {next}..{a} are missing");
+        }
+        if a < next {
+            bail!("{what} {a}..{} are covered twice ({})", next.min(b), s.path.display());
+        }
+        next = b;
+    }
+    if next != range.end {
+        bail!("{what} {next}..{} are missing", range.end);
+    }
+    Ok(())
+}
+
 /// A lazy scan of the configurations of a complete results folder, in id order.
 pub fn scan(dir: &Path) -> Result<LazyFrame> {
     let m = Manifest::read_complete(dir)?;

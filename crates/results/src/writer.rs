@@ -1,4 +1,6 @@
-//! [`ResultsWriter`], the one way results reach the disk.
+//! [`ResultsWriter`], the one way the tables, the summary and the manifest reach
+//! the disk (plots are drawn into `plots/` by the runner while the writer, and so
+//! the folder's lock, is held).
 //!
 //! It holds the folder's lock for as long as it lives. Each file is written under a
 //! temporary name (unique to the process), synced, and renamed when complete, as
@@ -52,16 +54,18 @@ impl ResultsWriter {
                     found.join(", ")
                 ),
                 Existing::Replace => {
-                    if let Ok(m) = Manifest::read(dir)
-                        && m.shard != shard
-                        && !m.shard.is_whole()
-                    {
-                        bail!(
+                    match Manifest::read(dir) {
+                        Ok(m) if m.shard != shard && !m.shard.is_whole() => bail!(
                             "{} holds shard {} of {}; --force would remove it: give shard {shard} a folder of its own",
                             dir.display(),
                             m.shard,
                             m.study
-                        );
+                        ),
+                        Err(e) if !shard.is_whole() && dir.join(MANIFEST).exists() => bail!(
+                            "{} holds results whose manifest cannot be read ({e:#}); a shard does not remove them with --force: remove them by hand or choose another folder",
+                            dir.display()
+                        ),
+                        _ => {}
                     }
                     for f in found {
                         let p = dir.join(f);
@@ -115,6 +119,12 @@ impl ResultsWriter {
         file.sync_all().with_context(|| format!("syncing {}", tmp.display()))?;
         std::fs::rename(&tmp, &path)
             .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+        // The rename itself reaches the disk with the folder's entry.
+        if let Some(parent) = path.parent() {
+            File::open(parent)
+                .and_then(|d| d.sync_all())
+                .with_context(|| format!("syncing {}", parent.display()))?;
+        }
         Ok(path)
     }
 

@@ -43,9 +43,10 @@ pub struct Driver<'a> {
 }
 
 impl Driver<'_> {
-    /// Evaluates the parts of `phase` that `manifest` does not list yet, chunk by
-    /// chunk (chunks of `manifest.chunk_size` from the slice's start, so a resumed run
-    /// cuts the same chunks), writing each into `writer` with its manifest entry.
+    /// Evaluates the evaluations of `phase` that no part listed by `manifest` holds,
+    /// chunk by chunk (`PhaseParts::missing_chunks` of `manifest.chunk_size`, so a
+    /// resumed run cuts the same chunks), writing each into `writer` with its
+    /// manifest entry as soon as it is done.
     pub fn run_phase(
         &self,
         phase: Phase,
@@ -66,38 +67,30 @@ impl Driver<'_> {
                 design.len()
             );
         }
-        if slice.rows() < slice.len() {
+        let missing = slice.missing_chunks(chunk);
+        if !missing.is_empty() {
             self.reporter.phase(phase.noun());
         }
-        let mut first = slice.start;
-        while first < slice.end {
-            let end = (first + chunk).min(slice.end);
-            let file = part_file(first);
-            if !slice.parts.iter().any(|p| p.file == file) {
-                if self.stop.load(Ordering::SeqCst) {
-                    return Ok(Progress::Stopped);
-                }
-                let records = evaluate_range(
-                    &self.study.excitation,
-                    design,
-                    &schema.metrics,
-                    first..end,
-                    self.pool,
-                    self.reporter,
-                );
-                let mut df = schema.frame(&records).context("building a part")?;
-                writer.part(phase, &file, &mut df)?;
-                let entry = manifest.phase_mut(phase).expect("the phase exists");
-                entry.parts.push(Part {
-                    file,
-                    rows: end - first,
-                    first_id: first,
-                    last_id: end - 1,
-                });
-                entry.parts.sort_by_key(|p| p.first_id);
-                writer.manifest(manifest)?;
+        for range in missing {
+            if self.stop.load(Ordering::SeqCst) {
+                return Ok(Progress::Stopped);
             }
-            first = end;
+            let file = part_file(range.start);
+            let records = evaluate_range(
+                &self.study.excitation,
+                design,
+                &schema.metrics,
+                range.clone(),
+                self.pool,
+                self.reporter,
+            );
+            let mut df = schema.frame(&records).context("building a part")?;
+            writer.part(phase, &file, &mut df)?;
+            let entry = manifest.phase_mut(phase).expect("the phase exists");
+            let (first_id, last_id) = (range.start, range.end - 1);
+            entry.parts.push(Part { file, rows: range.end - range.start, first_id, last_id });
+            entry.parts.sort_by_key(|p| p.first_id);
+            writer.manifest(manifest)?;
         }
         Ok(Progress::Done)
     }

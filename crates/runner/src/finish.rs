@@ -8,7 +8,7 @@ use results::layout::{CURVES, SENSITIVITY, SUMMARY};
 use results::manifest::Manifest;
 use results::ranking::{Ranked, rank_into};
 use results::schema::{Schema, column_name, rank_column};
-use results::store::Source;
+use results::store::{Source, check_tiling};
 use results::writer::ResultsWriter;
 use serde_json::{Value, json};
 use solver_core::frf::frf;
@@ -57,6 +57,8 @@ pub fn finish(
     pool: &rayon::ThreadPool,
 ) -> Result<Finished> {
     let keep = study.rank.top.max(study.curves_top);
+    let slice = manifest.configs.start..manifest.configs.end;
+    check_tiling(inputs.configs, slice, "configurations")?;
     let ranked = rank_into(study, inputs.configs, out, keep, FAILURES_LISTED)?;
     // The analysis needs the whole design: a shard leaves it to the merge.
     let analysis = if manifest.shard.is_whole() {
@@ -79,7 +81,7 @@ pub fn finish(
     }
     out.parquet(CURVES, &mut curves_frame(study, &curve_configs)?)?;
     let mut summary = summary_json(study, &ranked, &inputs.compute);
-    if !study.rank.pareto.is_empty() {
+    if !study.rank.pareto.is_empty() && !inputs.configs.is_empty() {
         summary["pareto"] = pareto_json(study, inputs.configs)?;
     }
     if let Some(a) = &analysis {

@@ -5,16 +5,13 @@
 //! with other compiler settings, another instruction set (the FRF kernel runs
 //! AVX2+FMA where the CPU has it, scalar code elsewhere) or a change to the solver
 //! can move the last bits. The fingerprint evaluates a few probe rollers by the
-//! sweep's route and hashes every bit of what comes out, with the name of the
-//! instruction set. The manifest records it beside the version.
+//! sweep's route under a fixed excitation (its own, not a study file's) and hashes
+//! every bit of what comes out, with the name of the instruction set. The manifest
+//! records it beside the version.
 
-use results::schema::metric_columns;
-use solver_core::Params;
 use solver_core::batch::Isa;
-use solver_core::fast::Scratch;
-use study_spec::Study;
-
-use crate::evaluate::evaluate_params;
+use solver_core::fast::{Scratch, evaluate};
+use solver_core::{Excitation, Metric, Model, Params};
 
 /// The probe rollers: the reference at four alphas, soft to stiff mounts.
 const ALPHAS: [f64; 4] = [0.5, 1.0, 1.5, 3.0];
@@ -24,11 +21,10 @@ pub fn fingerprint() -> String {
     fingerprint_of(&ALPHAS)
 }
 
-/// The fingerprint from the reference roller at `alphas`.
+/// The fingerprint from the reference roller at `alphas`, under the reference
+/// excitation (road 0.01 m over 0.1 to 10 Hz, drum at 28 and 35 Hz).
 fn fingerprint_of(alphas: &[f64]) -> String {
-    let study = Study::from_toml(include_str!("../../../studies/paper-alpha.toml"), "probe")
-        .expect("the embedded probe study is valid");
-    let columns = metric_columns(&study);
+    let excitation = Excitation::reference();
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut feed = |x: u64| {
         for b in x.to_le_bytes() {
@@ -38,12 +34,19 @@ fn fingerprint_of(alphas: &[f64]) -> String {
     };
     let mut scratch = Scratch::default();
     for &alpha in alphas {
-        let p = Params::REFERENCE.with_alpha(alpha);
-        let r = evaluate_params(&study.excitation, &columns, 0, Vec::new(), p, &mut scratch);
-        for v in &r.values {
-            feed(v.map_or(u64::MAX, f64::to_bits));
+        let outcome = Model::new(Params::REFERENCE.with_alpha(alpha))
+            .map_err(|e| e.to_string())
+            .and_then(|m| evaluate(&m, &excitation, &mut scratch).map_err(|e| e.to_string()));
+        let Ok(metrics) = outcome else {
+            feed(u64::MAX);
+            continue;
+        };
+        for metric in Metric::all() {
+            for drum in 0..excitation.drums.len() {
+                feed(metrics.value(metric, drum).map_or(u64::MAX, f64::to_bits));
+            }
         }
-        for m in &r.modes {
+        for m in &metrics.modes {
             feed(m.natural_hz.to_bits());
             feed(m.zeta.to_bits());
         }
@@ -57,10 +60,10 @@ mod tests {
 
     #[test]
     fn the_fingerprint_follows_the_numbers() {
-        // Repeatable (no state carried between evaluations), and any change in a
-        // computed bit changes it: here, one probe roller more.
+        // Repeatable (no state carried between evaluations), and a change in the last
+        // bits of what the probes compute changes it: here alpha 1 moved by 1e-12.
         assert_eq!(fingerprint(), fingerprint());
-        assert_ne!(fingerprint_of(&ALPHAS), fingerprint_of(&[0.5, 1.0, 1.5, 3.0, 2.0]));
+        assert_ne!(fingerprint_of(&ALPHAS), fingerprint_of(&[0.5, 1.0 + 1e-12, 1.5, 3.0]));
         assert!(fingerprint().starts_with(&format!("{:?}/", Isa::best())));
     }
 }

@@ -8,8 +8,8 @@
 use anyhow::{Context, Result, bail};
 use polars::prelude::{Column, DataFrame};
 use rayon::prelude::*;
-use results::schema::{MetricColumn, Record, Schema, metric_columns};
-use results::store::{Source, read_part};
+use results::schema::{MetricColumn, OK, Record, Schema, metric_columns};
+use results::store::{Source, check_tiling, read_part};
 use serde_json::{Value, json};
 use solver_core::Param;
 use study_spec::{Sensitivity, SobolInput, Study};
@@ -108,33 +108,21 @@ pub fn analyse(
     Ok(Some(analysis))
 }
 
-/// Reads the records of `sources` part by part, in id order, checking that they are
-/// consecutive from 0 and number `total`.
+/// Reads `sources` part by part, in id order, checking that they are consecutive
+/// from 0 and number `total`; `columns`: the columns to read (all when `None`).
 fn for_each_part(
-    study: &Study,
-    schema: &Schema,
     sources: &[Source],
     total: u64,
-    mut each: impl FnMut(Vec<Record>) -> Result<()>,
+    columns: Option<Vec<String>>,
+    mut each: impl FnMut(&Source, DataFrame) -> Result<()>,
 ) -> Result<()> {
-    let mut next = 0u64;
+    check_tiling(sources, 0..total, "sensitivity evaluations")?;
     for s in sources {
-        if s.part.first_id != next {
-            bail!("sensitivity evaluations {next}..{} are missing", s.part.first_id.max(next));
-        }
-        let df = read_part(&s.path, None)?;
+        let df = read_part(&s.path, columns.clone())?;
         if df.height() as u64 != s.part.rows {
             bail!("{}: {} rows, the manifest says {}", s.path.display(), df.height(), s.part.rows);
         }
-        let records = (0..df.height())
-            .map(|i| schema.record(&df, i, &study.base))
-            .collect::<Result<Vec<_>>>()
-            .with_context(|| format!("reading {}", s.path.display()))?;
-        next = s.part.last_id + 1;
-        each(records)?;
-    }
-    if next != total {
-        bail!("sensitivity evaluations {next}..{total} are missing");
+        each(s, df).with_context(|| format!("reading {}", s.path.display()))?;
     }
     Ok(())
 }
@@ -150,8 +138,10 @@ fn oat(
     // 1 + 2 p evaluations (45 at most): the pass keeps them all.
     let mut records = Vec::new();
     let total = 1 + 2 * params.len() as u64;
-    for_each_part(study, schema, sources, total, |r| {
-        records.extend(r);
+    for_each_part(sources, total, None, |_, df| {
+        for i in 0..df.height() {
+            records.push(schema.record(&df, i, &study.base)?);
+        }
         Ok(())
     })?;
     let columns = &schema.metrics;
@@ -257,12 +247,35 @@ fn sobol(
     // complete rows of the current part.
     let mut row = vec![f64::NAN; outputs * w];
     let mut rows: Vec<(u64, Vec<f64>)> = Vec::new();
-    for_each_part(study, schema, sources, o.samples * w as u64, |records| {
-        for r in &records {
-            let (j, slot) = (r.id / w as u64, (r.id % w as u64) as usize);
-            failures.note(schema, r, || format!("design row {j} slot {slot}"));
-            for (k, v) in r.values.iter().enumerate() {
-                row[k * w + slot] = v.unwrap_or(f64::NAN);
+    // Only the ids, statuses and analysed metrics are read; a failed evaluation's
+    // row is read whole, for the summary.
+    let mut wanted = vec!["eval_id".to_owned(), "status".to_owned()];
+    wanted.extend(columns.iter().map(|c| c.name.clone()));
+    for_each_part(sources, o.samples * w as u64, Some(wanted), |source, df| {
+        let ids = df.column("eval_id")?.u64()?;
+        let status = df.column("status")?.str()?;
+        let values = columns
+            .iter()
+            .map(|c| Ok(df.column(&c.name)?.f64()?.clone()))
+            .collect::<Result<Vec<_>>>()?;
+        let mut whole: Option<DataFrame> = None;
+        for i in 0..df.height() {
+            let id = ids.get(i).unwrap_or(u64::MAX);
+            let (j, slot) = (id / w as u64, (id % w as u64) as usize);
+            if status.get(i) != Some(OK) {
+                if failures.listed.len() < FAILURES_LISTED {
+                    if whole.is_none() {
+                        whole = Some(read_part(&source.path, None)?);
+                    }
+                    let df = whole.as_ref().expect("just read");
+                    let r = schema.record(df, i, &study.base)?;
+                    failures.note(schema, &r, || format!("design row {j} slot {slot}"));
+                } else {
+                    failures.count += 1;
+                }
+            }
+            for (k, v) in values.iter().enumerate() {
+                row[k * w + slot] = v.get(i).unwrap_or(f64::NAN);
             }
             if slot == w - 1 {
                 rows.push((j, std::mem::replace(&mut row, vec![f64::NAN; outputs * w])));
@@ -282,10 +295,11 @@ fn sobol(
 
     let mut t = SobolTable::default();
     let mut by_metric = serde_json::Map::new();
-    for (c, e) in columns.iter().zip(&estimates) {
+    for (k, (c, e)) in columns.iter().zip(&estimates).enumerate() {
+        let (used, dropped) = accs[0].rows(k);
         let mut entries = serde_json::Map::new();
         for (i, input) in inputs.iter().enumerate() {
-            t.push(c, input, e.as_ref().map(|e| (e, i)));
+            t.push(c, input, e.as_ref().map(|e| (e, i)), (used, dropped));
             entries.insert(
                 input.param.name().to_owned(),
                 match e {
@@ -300,8 +314,8 @@ fn sobol(
         by_metric.insert(
             c.name.clone(),
             json!({
-                "rows_used": e.as_ref().map(|e| e.rows_used),
-                "rows_dropped": e.as_ref().map_or(o.samples, |e| e.rows_dropped),
+                "rows_used": used,
+                "rows_dropped": dropped,
                 "variance": e.as_ref().map(|e| e.variance),
                 "indices": entries,
             }),
@@ -333,8 +347,8 @@ struct SobolTable {
     lo: Vec<f64>,
     hi: Vec<f64>,
     est: [Vec<Option<f64>>; 6],
-    used: Vec<Option<u64>>,
-    dropped: Vec<Option<u64>>,
+    used: Vec<u64>,
+    dropped: Vec<u64>,
 }
 
 impl SobolTable {
@@ -343,6 +357,7 @@ impl SobolTable {
         c: &MetricColumn,
         input: &SobolInput,
         e: Option<(&analysis::Estimate, usize)>,
+        (used, dropped): (u64, u64),
     ) {
         self.metric.push(c.name.clone());
         self.param.push(input.param.name());
@@ -361,8 +376,8 @@ impl SobolTable {
         for (k, col) in self.est.iter_mut().enumerate() {
             col.push(v.map(|v| v[k]));
         }
-        self.used.push(e.map(|(e, _)| e.rows_used));
-        self.dropped.push(e.map(|(e, _)| e.rows_dropped));
+        self.used.push(used);
+        self.dropped.push(dropped);
     }
 
     fn frame(self, o: SobolOptions) -> Result<DataFrame> {

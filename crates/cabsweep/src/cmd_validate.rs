@@ -32,6 +32,17 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome> {
         println!("  {:<16} {:>5} values, {first} .. {last}; {}", a.name, a.values.len(), a.effect);
     }
     println!("grid: {} configurations", s.len());
+    if let Some(plan) = runner::sensitivity::plan(&s)? {
+        let method = match s.sensitivity {
+            Some(study_spec::Sensitivity::Oat { .. }) => "one-at-a-time",
+            _ => "Sobol",
+        };
+        println!(
+            "sensitivity ({method}): {} evaluations after the grid, parameters {}",
+            plan.design.len(),
+            plan.schema.design.join(", ")
+        );
+    }
     let order = match s.rank.order {
         study_spec::Order::Asc => "asc",
         study_spec::Order::Desc => "desc",

@@ -244,6 +244,15 @@ mod tests {
     }
 
     #[test]
+    fn a_manifest_of_another_format_is_refused_with_what_to_do() {
+        let tmp = tempfile::tempdir().unwrap();
+        let old = r#"{"format": 1, "study": "s", "cabsweep_version": "0.1.0", "parts": []}"#;
+        std::fs::write(tmp.path().join(MANIFEST), old).unwrap();
+        let err = format!("{:#}", Manifest::read(tmp.path()).unwrap_err());
+        assert!(err.contains("format 1") && err.contains("--force"), "{err}");
+    }
+
+    #[test]
     fn missing_chunks_are_the_gaps_cut_from_their_start() {
         let mut p = PhaseParts { evaluations: 100, start: 10, end: 60, parts: Vec::new() };
         assert_eq!(p.missing_chunks(20), [10..30, 30..50, 50..60]);

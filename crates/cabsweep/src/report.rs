@@ -68,8 +68,12 @@ fn compact(v: f64) -> String {
 /// Prints what was computed, where it is, and the best configuration per drum point.
 pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
     let r = &f.ranked;
+    let sensitivity = f.analysis.as_ref().map_or_else(String::new, |a| {
+        let n = a.summary["evaluations"].as_u64().unwrap_or(0);
+        format!(" and {n} sensitivity evaluations ({} failed)", a.failed)
+    });
     println!(
-        "{}: {} configurations ({} ok, {} failed) in {wall:.2} s",
+        "{}: {} configurations ({} ok, {} failed){sensitivity} in {wall:.2} s",
         study.name,
         r.rows,
         r.rows - r.failed,

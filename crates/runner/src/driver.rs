@@ -5,6 +5,7 @@
 //! Resume, shards, interruption and failures-as-data therefore hold for every phase
 //! alike.
 
+use std::ops::Range;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -12,7 +13,7 @@ use anyhow::{Context, Result, bail};
 use results::layout::{Phase, part_file};
 use results::lock::host_name;
 use results::manifest::{Compute, FORMAT, Manifest, Part, PhaseParts, Shard};
-use results::schema::Schema;
+use results::schema::{Record, Schema};
 use results::store::{Source, part_path, verify};
 use results::writer::ResultsWriter;
 use study_spec::Study;
@@ -46,7 +47,8 @@ impl Driver<'_> {
     /// Evaluates the evaluations of `phase` that no part listed by `manifest` holds,
     /// chunk by chunk (`PhaseParts::missing_chunks` of `manifest.chunk_size`, so a
     /// resumed run cuts the same chunks), writing each into `writer` with its
-    /// manifest entry as soon as it is done.
+    /// manifest entry as soon as it is done, on a thread of its own while the next
+    /// chunk is evaluated. Returns once every chunk evaluated is written.
     pub fn run_phase(
         &self,
         phase: Phase,
@@ -71,28 +73,48 @@ impl Driver<'_> {
         if !missing.is_empty() {
             self.reporter.phase(phase.noun());
         }
-        for range in missing {
-            if self.stop.load(Ordering::SeqCst) {
-                return Ok(Progress::Stopped);
+        // One thread writes the finished chunk (building the frame, Parquet, sync,
+        // rename, manifest) while the pool evaluates the next: at most one chunk waits
+        // to be written, and a part is listed only once it is whole on disk.
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(Range<u64>, Vec<Record>)>(1);
+        let mut store = |rx: std::sync::mpsc::Receiver<(Range<u64>, Vec<Record>)>| -> Result<()> {
+            for (range, records) in rx {
+                let file = part_file(range.start);
+                let mut df = schema.frame(&records).context("building a part")?;
+                writer.part(phase, &file, &mut df)?;
+                let entry = manifest.phase_mut(phase).expect("the phase exists");
+                let (first_id, last_id) = (range.start, range.end - 1);
+                entry.parts.push(Part { file, rows: range.end - range.start, first_id, last_id });
+                entry.parts.sort_by_key(|p| p.first_id);
+                writer.manifest(manifest)?;
             }
-            let file = part_file(range.start);
-            let records = evaluate_range(
-                &self.study.excitation,
-                design,
-                &schema.metrics,
-                range.clone(),
-                self.pool,
-                self.reporter,
-            );
-            let mut df = schema.frame(&records).context("building a part")?;
-            writer.part(phase, &file, &mut df)?;
-            let entry = manifest.phase_mut(phase).expect("the phase exists");
-            let (first_id, last_id) = (range.start, range.end - 1);
-            entry.parts.push(Part { file, rows: range.end - range.start, first_id, last_id });
-            entry.parts.sort_by_key(|p| p.first_id);
-            writer.manifest(manifest)?;
-        }
-        Ok(Progress::Done)
+            Ok(())
+        };
+        let mut progress = Progress::Done;
+        std::thread::scope(|scope| {
+            let storing = scope.spawn(move || store(rx));
+            for range in missing {
+                if self.stop.load(Ordering::SeqCst) {
+                    progress = Progress::Stopped;
+                    break;
+                }
+                let records = evaluate_range(
+                    &self.study.excitation,
+                    design,
+                    &schema.metrics,
+                    range.clone(),
+                    self.pool,
+                    self.reporter,
+                );
+                // A closed channel: the writer failed; its error is returned below.
+                if tx.send((range, records)).is_err() {
+                    break;
+                }
+            }
+            drop(tx);
+            storing.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        })?;
+        Ok(progress)
     }
 }
 

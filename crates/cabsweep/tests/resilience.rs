@@ -199,9 +199,9 @@ fn failed_configurations_are_recorded_and_the_exit_code_says_so() {
 fn sigint_during_a_sobol_analysis_stops_within_a_chunk_and_resume_finishes_it() {
     // The grid phase (one baseline) is done at once; SIGINT arrives while the
     // Saltelli design is being evaluated, in 24 chunks of 256. The run must stop after
-    // the chunk in flight: at most two more parts than the manifest listed when the
-    // signal was sent (one finishing as it was read, one in flight), exit 130, say how
-    // to resume, and leave every listed part whole. Resuming then gives the same
+    // the chunk in flight: at most two more parts than the manifest listed once the
+    // signal was sent (the chunk being written and the one being evaluated), exit 130,
+    // say how to resume, and leave every listed part whole. Resuming then gives the same
     // results as an uninterrupted run, bit for bit.
     let tmp = tempfile::tempdir().unwrap();
     let (out, full) = (tmp.path().join("int"), tmp.path().join("full"));
@@ -220,10 +220,10 @@ fn sigint_during_a_sobol_analysis_stops_within_a_chunk_and_resume_finishes_it() 
         assert!(Instant::now() < deadline, "no progress");
         std::thread::sleep(Duration::from_millis(2));
     }
-    let at_signal = sensitivity_parts(&out);
     // The shell's builtin kill: present wherever sh is.
     let kill = format!("kill -INT {}", child.id());
     assert!(Command::new("sh").args(["-c", &kill]).status().unwrap().success());
+    let at_signal = sensitivity_parts(&out);
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130));
     let err = String::from_utf8_lossy(&o.stderr);

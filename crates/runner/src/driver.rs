@@ -74,9 +74,10 @@ impl Driver<'_> {
             self.reporter.phase(phase.noun());
         }
         // One thread writes the finished chunk (building the frame, Parquet, sync,
-        // rename, manifest) while the pool evaluates the next: at most one chunk waits
-        // to be written, and a part is listed only once it is whole on disk.
-        let (tx, rx) = std::sync::mpsc::sync_channel::<(Range<u64>, Vec<Record>)>(1);
+        // rename, manifest) while the pool evaluates the next; the hand-over waits
+        // for the writer (a rendezvous), so at most two chunks are unsaved: one being
+        // written, one being evaluated. A part is listed only once it is whole on disk.
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(Range<u64>, Vec<Record>)>(0);
         let mut store = |rx: std::sync::mpsc::Receiver<(Range<u64>, Vec<Record>)>| -> Result<()> {
             for (range, records) in rx {
                 let file = part_file(range.start);

@@ -383,6 +383,25 @@ fn bad_arguments_exit_with_2() {
 }
 
 #[test]
+fn studies_too_large_to_hold_are_refused_before_anything_is_allocated() {
+    // An axis of 4e9 values and a Sobol design whose size overflows: `validate` and
+    // `run` name the key and the value and exit with 2, without allocating them.
+    let bad = repo().join("crates/study-spec/tests/data/bad");
+    for (file, key) in [
+        ("axis-too-many-values.toml", "axis[0].linspace"),
+        ("sensitivity-samples-overflow.toml", "sensitivity.samples"),
+    ] {
+        let path = bad.join(file);
+        for cmd in ["validate", "run"] {
+            let o = cabsweep(&[cmd, p(&path)]);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{cmd} {file}: {err}");
+            assert!(err.contains(key), "{cmd} {file}: {err}");
+        }
+    }
+}
+
+#[test]
 fn bench_runs_outside_the_repository() {
     let tmp = tempfile::tempdir().unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_cabsweep"))

@@ -14,8 +14,19 @@ use crate::{
 /// Column names that an axis may not take.
 const RESERVED: [&str; 2] = ["config_id", "status"];
 
-/// The largest grid a study may describe.
+/// The most configurations a study's grid or samples, and the most evaluations its
+/// sensitivity design, may have: 2^40, about 10^12 (months on a cluster).
 const MAX_GRID: u64 = 1 << 40;
+
+/// The most values one axis may have (a million; the grid is their product).
+const MAX_AXIS_VALUES: i64 = 1_000_000;
+
+/// The most configurations listed per drum point (`rank.top`) or given curves
+/// (`output.curves_top`): each is kept in memory and written to the summary.
+const MAX_LISTED: i64 = 100_000;
+
+/// The most bootstrap resamples (each holds its sums per metric column).
+const MAX_BOOTSTRAP: i64 = 100_000;
 
 fn invalid(
     key: impl Into<String>,
@@ -146,11 +157,7 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         Some("desc") => Order::Desc,
         Some(other) => return Err(invalid("rank.order", other, "must be \"asc\" or \"desc\"")),
     };
-    let top = match raw.rank.top {
-        None => 10,
-        Some(t) if t >= 1 => t as usize,
-        Some(t) => return Err(invalid("rank.top", t, "must be >= 1")),
-    };
+    let top = count("rank.top", raw.rank.top.unwrap_or(10), 1, MAX_LISTED)? as usize;
     let pareto = match &raw.rank.pareto {
         None => Vec::new(),
         Some(names) => {
@@ -164,11 +171,8 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
                 .collect::<Result<_, _>>()?
         }
     };
-    let curves_top = match raw.output.curves_top {
-        None => 10,
-        Some(t) if t >= 0 => t as usize,
-        Some(t) => return Err(invalid("output.curves_top", t, "must be >= 0")),
-    };
+    let curves_top =
+        count("output.curves_top", raw.output.curves_top.unwrap_or(10), 0, MAX_LISTED)? as usize;
     if let Some(dir) = &raw.output.dir
         && dir.trim().is_empty()
     {
@@ -201,9 +205,15 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
     })
 }
 
-/// A non-negative integer key as `u64`.
-fn count(key: &str, v: i64, min: i64) -> Result<u64, ErrorKind> {
-    if v >= min { Ok(v as u64) } else { Err(invalid(key, v, format!("must be >= {min}"))) }
+/// An integer key in `min..=max` as `u64`.
+fn count(key: &str, v: i64, min: i64, max: i64) -> Result<u64, ErrorKind> {
+    if v < min {
+        Err(invalid(key, v, format!("must be >= {min}")))
+    } else if v > max {
+        Err(invalid(key, v, format!("must be <= {max}")))
+    } else {
+        Ok(v as u64)
+    }
 }
 
 fn power_of_two_warning(key: &str, n: u64, warnings: &mut Vec<String>) {
@@ -225,11 +235,8 @@ fn sampling(
         "sobol" => SamplingMethod::Sobol,
         other => return Err(invalid("sampling.method", other, "must be \"lhs\" or \"sobol\"")),
     };
-    let samples = count("sampling.samples", r.samples, 1)?;
-    if samples > MAX_GRID {
-        return Err(invalid("sampling.samples", samples, format!("must be <= {MAX_GRID}")));
-    }
-    let seed = count("sampling.seed", r.seed.unwrap_or(0), 0)?;
+    let samples = count("sampling.samples", r.samples, 1, MAX_GRID as i64)?;
+    let seed = count("sampling.seed", r.seed.unwrap_or(0), 0, i64::MAX)?;
     if axes.is_empty() {
         return Err(invalid(
             "sampling",
@@ -400,14 +407,28 @@ fn sensitivity(
                     ));
                 }
             };
-            let samples = count("sensitivity.samples", r.samples.unwrap_or(1024), 2)?;
+            let samples =
+                count("sensitivity.samples", r.samples.unwrap_or(1024), 2, MAX_GRID as i64)?;
+            let evaluations = samples.checked_mul(inputs.len() as u64 + 2).unwrap_or(u64::MAX);
+            if evaluations > MAX_GRID {
+                return Err(invalid(
+                    "sensitivity.samples",
+                    samples,
+                    format!(
+                        "the design would have {samples} x ({} + 2) evaluations, more than {MAX_GRID}",
+                        inputs.len()
+                    ),
+                ));
+            }
             power_of_two_warning("sensitivity.samples", samples, warnings);
-            let bootstrap = count("sensitivity.bootstrap", r.bootstrap.unwrap_or(200), 0)? as usize;
+            let bootstrap =
+                count("sensitivity.bootstrap", r.bootstrap.unwrap_or(200), 0, MAX_BOOTSTRAP)?
+                    as usize;
             let confidence = r.confidence.unwrap_or(0.95);
             if !(confidence > 0.0 && confidence < 1.0) {
                 return Err(invalid("sensitivity.confidence", confidence, "must be in (0, 1)"));
             }
-            let seed = count("sensitivity.seed", r.seed.unwrap_or(1), 0)?;
+            let seed = count("sensitivity.seed", r.seed.unwrap_or(1), 0, i64::MAX)?;
             Ok(Sensitivity::Sobol { inputs, metrics, samples, bootstrap, confidence, seed })
         }
         other => Err(invalid("sensitivity.method", other, "must be \"oat\" or \"sobol\"")),
@@ -451,6 +472,9 @@ fn spaced(key: &str, (start, stop, n): (f64, f64, i64), log: bool) -> Result<Vec
     let value = (start, stop, n);
     if n < 1 {
         return Err(invalid(key, value, "n must be >= 1"));
+    }
+    if n > MAX_AXIS_VALUES {
+        return Err(invalid(key, value, format!("n must be <= {MAX_AXIS_VALUES}")));
     }
     if !start.is_finite() || !stop.is_finite() {
         return Err(invalid(key, value, "start and stop must be finite"));
@@ -502,6 +526,13 @@ fn axis(i: usize, a: &RawAxis, base: &Params) -> Result<Axis, ErrorKind> {
         (Some(v), None, None) => {
             if v.is_empty() {
                 return Err(invalid(key("values"), v, "must not be empty"));
+            }
+            if v.len() as i64 > MAX_AXIS_VALUES {
+                return Err(invalid(
+                    key("values"),
+                    v.len(),
+                    format!("an axis has at most {MAX_AXIS_VALUES} values"),
+                ));
             }
             if let Some(x) = v.iter().find(|x| !x.is_finite()) {
                 return Err(invalid(key("values"), x, "values must be finite"));

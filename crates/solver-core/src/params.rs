@@ -138,14 +138,53 @@ impl fmt::Display for Param {
     }
 }
 
-/// A parameter outside its admissible range.
+/// A parameter set that is not a physical roller.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("parameter `{param}` = {value} is not physical: it must be {} ({})", param.kind().requirement(), param.kind().unit())]
-pub struct ParamError {
-    /// The offending parameter.
-    pub param: Param,
+pub enum ParamError {
+    /// A parameter outside its admissible range.
+    #[error("parameter `{param}` = {value} is not physical: it must be {} ({})", param.kind().requirement(), param.kind().unit())]
+    Range {
+        /// The offending parameter.
+        param: Param,
+        /// Its value.
+        value: f64,
+    },
+    /// Two elements that are a body's only supports meet at one point of it (the
+    /// signed coordinates `a` and `-b` coincide): the body turns freely about that
+    /// point and the stiffness matrix is singular.
+    #[error(
+        "`{a}` = {a_value} and `{b}` = {b_value} put {what} at one point ({a} + {b} = 0): the body can turn freely about it, and the stiffness matrix is singular"
+    )]
+    Singular {
+        /// The first coordinate's parameter (`l2`, `l7`).
+        a: Param,
+        /// Its value.
+        a_value: f64,
+        /// The second's (`l3`, `l5`), whose element sits at `-b`.
+        b: Param,
+        /// Its value.
+        b_value: f64,
+        /// What meets at one point, e.g. "the cab mounts on the cab".
+        what: &'static str,
+    },
+}
+
+impl ParamError {
+    /// The parameter named first.
+    pub fn param(&self) -> Param {
+        match self {
+            Self::Range { param, .. } => *param,
+            Self::Singular { a, .. } => *a,
+        }
+    }
+
     /// Its value.
-    pub value: f64,
+    pub fn value(&self) -> f64 {
+        match self {
+            Self::Range { value, .. } => *value,
+            Self::Singular { a_value, .. } => *a_value,
+        }
+    }
 }
 
 /// Something admissible but suspicious about a parameter set; data, never printed here.
@@ -187,7 +226,20 @@ impl Params {
         for param in Param::ALL {
             let value = self.get(param);
             if !param.kind().admits(value) {
-                return Err(ParamError { param, value });
+                return Err(ParamError::Range { param, value });
+            }
+        }
+        // The cab stands on its two mounts only (at +l2 and -l3 on it; the seat is
+        // a mass on a spring, no support), the body on the tire and the drum (at -l5
+        // and +l7). Two supports at one point leave the body free to turn about it.
+        // Below a relative 1e-12 the coordinates are taken to coincide.
+        for (a, b, what) in [
+            (Param::L2, Param::L3, "the cab mounts on the cab"),
+            (Param::L7, Param::L5, "the tire and the drum on the body"),
+        ] {
+            let (va, vb) = (self.get(a), self.get(b));
+            if (va + vb).abs() <= 1e-12 * (va.abs() + vb.abs()) {
+                return Err(ParamError::Singular { a, a_value: va, b, b_value: vb, what });
             }
         }
         let on_cab = self.l2 + self.l3;
@@ -238,7 +290,7 @@ mod tests {
         let mut p = Params::REFERENCE;
         p.k_s = -1.0;
         let err = p.validate().unwrap_err();
-        assert_eq!(err.param, Param::KS);
+        assert_eq!(err.param(), Param::KS);
         let msg = err.to_string();
         assert!(msg.contains("k_s") && msg.contains("-1") && msg.contains("> 0"), "{msg}");
 
@@ -246,13 +298,83 @@ mod tests {
         p.c_t = 0.0;
         assert!(p.validate().is_ok(), "zero damping is admissible");
         p.c_t = f64::NAN;
-        assert_eq!(p.validate().unwrap_err().param, Param::CT);
+        assert_eq!(p.validate().unwrap_err().param(), Param::CT);
 
         let mut p = Params::REFERENCE;
         p.l4 = -2.0;
         assert!(matches!(p.validate().unwrap().as_slice(), [Warning::MountSpacingMismatch { .. }]));
         p.l7 = f64::INFINITY;
-        assert_eq!(p.validate().unwrap_err().param, Param::L7);
+        assert_eq!(p.validate().unwrap_err().param(), Param::L7);
+    }
+
+    /// The smallest eigenvalue of the stiffness matrix `K = sum k_e g_e g_e^T`, by
+    /// cyclic Jacobi rotations (K is symmetric), relative to the largest.
+    fn stiffness_condition(p: &Params) -> f64 {
+        let mut k = [[0.0f64; 5]; 5];
+        for e in crate::model::elements(p) {
+            for i in 0..5 {
+                for j in 0..5 {
+                    k[i][j] += e.k * e.g[i] * e.g[j];
+                }
+            }
+        }
+        for _ in 0..100 {
+            for i in 0..5 {
+                for j in i + 1..5 {
+                    if k[i][j].abs() < 1e-300 {
+                        continue;
+                    }
+                    let theta = (k[j][j] - k[i][i]) / (2.0 * k[i][j]);
+                    // signum(+0.0) = 1: theta = 0 gives t = 1, a rotation by pi / 4.
+                    let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                    let (c, s) = (1.0 / (t * t + 1.0).sqrt(), t / (t * t + 1.0).sqrt());
+                    for r in 0..5 {
+                        let (a, b) = (k[r][i], k[r][j]);
+                        k[r][i] = c * a - s * b;
+                        k[r][j] = s * a + c * b;
+                    }
+                    for r in 0..5 {
+                        let (a, b) = (k[i][r], k[j][r]);
+                        k[i][r] = c * a - s * b;
+                        k[j][r] = s * a + c * b;
+                    }
+                }
+            }
+        }
+        let eig: Vec<f64> = (0..5).map(|i| k[i][i].abs()).collect();
+        eig.iter().copied().fold(f64::INFINITY, f64::min) / eig.iter().copied().fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn rollers_with_a_singular_stiffness_matrix_are_rejected_naming_the_parameters() {
+        // The rule against an independent check: the stiffness matrix's smallest
+        // eigenvalue (Jacobi, relative to the largest) goes to zero as l3 -> -l2 and
+        // as l5 -> -l7, as the square of the gap (the supports' moment arm about their
+        // midpoint: ratio 100 per decade within 5 %), and
+        // is far from zero for the reference roller; at the coincidence validation
+        // names both parameters.
+        assert!(stiffness_condition(&Params::REFERENCE) > 1e-4);
+        fn cab(p: &mut Params, gap: f64) {
+            p.l3 = -p.l2 + gap;
+        }
+        fn body(p: &mut Params, gap: f64) {
+            p.l5 = -p.l7 + gap;
+        }
+        for (set, a, b) in [(cab as fn(&mut Params, f64), "l2", "l3"), (body, "l7", "l5")] {
+            let cond = |gap: f64| {
+                let mut p = Params::REFERENCE;
+                set(&mut p, gap);
+                stiffness_condition(&p)
+            };
+            let (c1, c2) = (cond(1e-3), cond(1e-4));
+            assert!(c1 < 1e-5 && (c1 / c2 - 100.0).abs() < 5.0, "{a}: {c1} {c2}");
+            let mut p = Params::REFERENCE;
+            set(&mut p, 0.0);
+            let msg = p.validate().unwrap_err().to_string();
+            assert!(msg.contains(a) && msg.contains(b) && msg.contains("singular"), "{msg}");
+            set(&mut p, 1e-3);
+            assert!(p.validate().is_ok(), "{a}: 1 mm apart is a roller");
+        }
     }
 
     #[test]

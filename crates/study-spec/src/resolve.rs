@@ -85,7 +85,7 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
     let warnings = match base.validate() {
         Ok(w) => w.iter().map(ToString::to_string).collect(),
         Err(e) => {
-            return Err(invalid(format!("model.params.{}", e.param), e.value, e.to_string()));
+            return Err(invalid(format!("model.params.{}", e.param()), e.value(), e.to_string()));
         }
     };
 
@@ -409,7 +409,7 @@ fn sensitivity(
             };
             let samples =
                 count("sensitivity.samples", r.samples.unwrap_or(1024), 2, MAX_GRID as i64)?;
-            let evaluations = samples.checked_mul(inputs.len() as u64 + 2).unwrap_or(u64::MAX);
+            let evaluations = samples.saturating_mul(inputs.len() as u64 + 2);
             if evaluations > MAX_GRID {
                 return Err(invalid(
                     "sensitivity.samples",

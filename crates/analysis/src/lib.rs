@@ -12,6 +12,7 @@
 //!   Jansen's estimators, bootstrap percentile intervals.
 //! - [`oat`]: one-at-a-time elasticities `d ln f / d ln p` by central differences.
 //! - [`pareto`]: the non-dominated set of rows under several objectives to minimise.
+//! - [`rng`]: SplitMix64, whose mix is the hash of the keyed designs and samples.
 //!
 //! The tests check each against an independent reference: the net property of
 //! Sobol points, the closed-form Sobol indices of the Ishigami function, power
@@ -20,7 +21,7 @@
 pub mod design;
 pub mod oat;
 pub mod pareto;
-mod rng;
+pub mod rng;
 pub mod sobol_indices;
 
 pub use design::{DesignError, LatinHypercube, SobolSequence};

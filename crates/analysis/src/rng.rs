@@ -1,8 +1,9 @@
 //! SplitMix64 (Steele, Lea and Flood 2014): a small, fast generator of 64-bit
 //! words, and the finaliser used as a hash for index-addressed designs.
 
-/// The SplitMix64 output function: a bijective mix of a 64-bit word.
-pub(crate) fn mix(mut z: u64) -> u64 {
+/// The SplitMix64 output function: a bijective mix of a 64-bit word, used as the
+/// hash of index-addressed designs and keyed samples.
+pub fn mix(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
     z ^ (z >> 31)

@@ -31,9 +31,11 @@ pub enum Command {
     /// `--out`, the study's `[output] dir`, or results/<study name>. One process at a
     /// time writes a folder (a second is refused, naming the first). Exit codes:
     /// 0 success, 1 error, 2 invalid study or arguments, 3 completed with failed
-    /// configurations (recorded in the `status` column), 130 interrupted (Ctrl-C or
-    /// SIGTERM: the run stops after the chunk in flight, every finished chunk is
-    /// saved; `--resume` continues).
+    /// configurations (recorded in the `status` column), 4 completed, but the
+    /// verification found the fast route off by more than 1e-6 somewhere (those
+    /// configurations hold the reference route's numbers; summary.json lists them),
+    /// 130 interrupted (Ctrl-C or SIGTERM: the run stops after the chunk in flight,
+    /// every finished chunk is saved; `--resume` continues).
     Run(RunArgs),
     /// Join the results folders of a sharded run into one.
     ///
@@ -109,6 +111,22 @@ pub struct RunArgs {
     /// Do not draw the plots (plots/ of the results folder; `cabsweep plot` draws them later).
     #[arg(long)]
     pub no_plots: bool,
+    /// Check this fraction of the configurations (0 to 1) by the reference route too,
+    /// besides the best of each ranking and one in every 8192 (which are always
+    /// checked). A configuration whose fast-route numbers are off by more than 1e-6
+    /// gets the reference route's, is reported, and the exit code is 4.
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.0, value_parser = fraction)]
+    pub verify: f64,
+    /// The relative deviation above which a checked configuration takes the reference
+    /// route's numbers (default 1e-6; lower only to exercise the replacement).
+    #[arg(long, hide = true, default_value_t = runner::verify::TOLERANCE)]
+    pub verify_tolerance: f64,
+}
+
+/// A fraction in [0, 1].
+fn fraction(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().parse().map_err(|_| format!("{s:?} is not a number"))?;
+    if (0.0..=1.0).contains(&v) { Ok(v) } else { Err(format!("{v} is not in [0, 1]")) }
 }
 
 /// Arguments of `cabsweep merge`.
@@ -132,6 +150,16 @@ pub struct MergeArgs {
     /// Do not draw the plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// Check this fraction of the configurations (0 to 1) by the reference route too,
+    /// besides the best of each ranking and one in every 8192 (which are always
+    /// checked). A configuration whose fast-route numbers are off by more than 1e-6
+    /// gets the reference route's, is reported, and the exit code is 4.
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.0, value_parser = fraction)]
+    pub verify: f64,
+    /// The relative deviation above which a checked configuration takes the reference
+    /// route's numbers (default 1e-6; lower only to exercise the replacement).
+    #[arg(long, hide = true, default_value_t = runner::verify::TOLERANCE)]
+    pub verify_tolerance: f64,
 }
 
 /// Arguments of `cabsweep compare`.

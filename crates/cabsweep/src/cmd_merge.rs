@@ -11,6 +11,7 @@ use results::store::{Source, check_tiling, sources, verify};
 use results::writer::{Existing, ResultsWriter};
 use runner::driver::{Numbers, check_compatible, new_manifest};
 use runner::finish::{Inputs, finish};
+use runner::verify::Settings;
 use serde_json::json;
 use study_spec::Study;
 
@@ -143,7 +144,12 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
         "shards": per_shard,
         "merge_wall_time_s": started.elapsed().as_secs_f64(),
     });
-    let inputs = Inputs { configs: &configs, sensitivity: &sensitivity, compute };
+    let inputs = Inputs {
+        configs: &configs,
+        sensitivity: &sensitivity,
+        compute,
+        verify: Settings { fraction: args.verify, tolerance: args.verify_tolerance },
+    };
     let finished = finish(&study, &inputs, &writer, manifest, &pool).context("merging")?;
     if !args.quiet {
         println!("merged {} shards", shards.len());
@@ -160,5 +166,11 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
         }
     }
     let failed = finished.ranked.failed + finished.analysis.as_ref().map_or(0, |a| a.failed);
-    Ok(if failed > 0 { Outcome::FailedConfigs } else { Outcome::Success })
+    Ok(if finished.replaced > 0 {
+        Outcome::Deviations
+    } else if failed > 0 {
+        Outcome::FailedConfigs
+    } else {
+        Outcome::Success
+    })
 }

@@ -17,6 +17,7 @@ use runner::design::Grid;
 use runner::driver::{Driver, Numbers, Progress, check_compatible, drop_damaged, new_manifest};
 use runner::evaluate::Reporter;
 use runner::finish::{Inputs, finish};
+use runner::verify::Settings;
 use serde_json::json;
 use study_spec::Study;
 
@@ -213,7 +214,12 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         (sources(&dir, &manifest, Phase::Configs), sources(&dir, &manifest, Phase::Sensitivity));
     let c = &manifest.compute;
     let compute = json!({ "wall_time_s": c.wall_time_s, "threads": c.threads, "host": c.host });
-    let inputs = Inputs { configs: &configs, sensitivity: &sensitivity, compute };
+    let inputs = Inputs {
+        configs: &configs,
+        sensitivity: &sensitivity,
+        compute,
+        verify: Settings { fraction: args.verify, tolerance: args.verify_tolerance },
+    };
     let wall = manifest.compute.wall_time_s;
     let finished = finish(&study, &inputs, &writer, manifest, &pool)?;
     crate::report::finished(&study, &dir, &finished, wall);
@@ -232,5 +238,11 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         println!("plots: {} files in {}", written.len(), dir.join(PLOTS).display());
     }
     let failed = finished.ranked.failed + finished.analysis.as_ref().map_or(0, |a| a.failed);
-    Ok(if failed > 0 { Outcome::FailedConfigs } else { Outcome::Success })
+    Ok(if finished.replaced > 0 {
+        Outcome::Deviations
+    } else if failed > 0 {
+        Outcome::FailedConfigs
+    } else {
+        Outcome::Success
+    })
 }

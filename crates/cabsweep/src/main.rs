@@ -28,6 +28,8 @@ const EXIT_ERROR: u8 = 1;
 const EXIT_BAD_INPUT: u8 = 2;
 /// Exit code of a run that completed with failed configurations.
 const EXIT_FAILED_CONFIGS: u8 = 3;
+/// Exit code of a run whose verification found the fast route off somewhere.
+const EXIT_VERIFICATION: u8 = 4;
 /// Exit code of a run stopped by SIGINT or SIGTERM (128 + SIGINT).
 const EXIT_INTERRUPTED: u8 = 130;
 
@@ -37,6 +39,8 @@ pub enum Outcome {
     Success,
     /// The run completed, but some configurations could not be evaluated.
     FailedConfigs,
+    /// The run completed, but the verification replaced some configurations' numbers.
+    Deviations,
     /// The run was stopped before the end; what was done is saved.
     Interrupted,
     /// A check found a difference (`compare`).
@@ -76,6 +80,7 @@ fn main() -> ExitCode {
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::FailedConfigs) => ExitCode::from(EXIT_FAILED_CONFIGS),
+        Ok(Outcome::Deviations) => ExitCode::from(EXIT_VERIFICATION),
         Ok(Outcome::Interrupted) => ExitCode::from(EXIT_INTERRUPTED),
         Ok(Outcome::Differs) => ExitCode::from(EXIT_ERROR),
         Err(err) => {

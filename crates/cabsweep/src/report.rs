@@ -109,6 +109,22 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             study.rank.by.unit()
         );
     }
+    let v = &f.verification;
+    let worst = &v["worst"];
+    println!(
+        "verified by the reference route: {} configurations ({} sampled, the rest the best of each ranking); largest relative deviation {} ({} of config {})",
+        v["checked"],
+        v["sampled"],
+        worst["relative_deviation"],
+        worst["quantity"].as_str().unwrap_or("-"),
+        worst["config_id"]
+    );
+    if f.replaced > 0 {
+        eprintln!(
+            "warning: the fast route was off by more than {} in {} configurations (first: {}); they hold the reference route's numbers; see `verification` in summary.json",
+            v["tolerance"], f.replaced, v["replaced_ids"]
+        );
+    }
     if let Some((id, status)) = r.first_failures.first() {
         eprintln!(
             "warning: {} configurations failed (first: config {id}: {status}); see the status column and summary.json",

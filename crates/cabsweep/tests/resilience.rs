@@ -184,7 +184,7 @@ fn failed_configurations_are_recorded_and_the_exit_code_says_so() {
     let status = df.column("status").unwrap().str().unwrap().clone();
     let statuses: Vec<&str> = (0..4).map(|i| status.get(i).unwrap()).collect();
     assert_eq!(&statuses[..3], ["ok", "ok", "ok"]);
-    assert!(statuses[3].contains("m_b") && statuses[3].contains("inf"), "{}", statuses[3]);
+    assert!(statuses[3].contains("l2") && statuses[3].contains("singular"), "{}", statuses[3]);
     let acc = df.column("seat_peak_acc").unwrap().f64().unwrap().clone();
     assert!(acc.get(3).is_none() && acc.get(0).is_some());
     let rank = df.column("rank_28hz").unwrap().u64().unwrap().clone();

@@ -63,20 +63,33 @@ pub struct Ranked {
 /// several folders) over all of them, and writes them with their `rank_*` columns into
 /// the configurations folder of `out`, one output part per source part. Keeps in
 /// memory only the ranking metric of every configuration and one part at a time.
+///
+/// `replaced` holds records that take the place of the stored rows (the reference
+/// route's, where the fast route was found off). `check` is asked about the best
+/// `keep_best` of every ranking not asked about before, and returns the records that
+/// replace some of them; the ranking is redone until the best are all checked.
 pub fn rank_into(
     study: &Study,
     sources: &[Source],
     out: &ResultsWriter,
     keep_best: usize,
     failures_listed: usize,
+    replaced: &mut BTreeMap<u64, Record>,
+    check: &mut dyn FnMut(&[u64]) -> Result<Vec<Record>>,
 ) -> Result<Ranked> {
     let schema = Schema::configs(study);
     let ndrum = study.drum_tags.len();
     let metric_cols: Vec<String> =
         (0..ndrum).map(|d| column_name(study, study.rank.by, d)).collect();
+    let metric_index: Vec<usize> = metric_cols
+        .iter()
+        .map(|n| schema.metrics.iter().position(|c| &c.name == n).expect("a metric column"))
+        .collect();
+    let first_id = sources.first().map_or(0, |s| s.part.first_id);
     // Pass 1: the ranking metric of every configuration, and the failures.
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); ndrum];
-    let (mut rows, mut failed, mut first_failures) = (0u64, 0u64, Vec::new());
+    let mut statuses: Vec<(u64, String)> = Vec::new();
+    let mut rows = 0u64;
     for Source { path, part } in sources {
         let mut want = vec!["config_id".to_owned(), "status".to_owned()];
         want.extend(metric_cols.iter().cloned());
@@ -89,10 +102,7 @@ pub fn rank_into(
         for i in 0..df.height() {
             let s = status.get(i).unwrap_or("missing status");
             if s != OK {
-                failed += 1;
-                if first_failures.len() < failures_listed {
-                    first_failures.push((ids.get(i).unwrap_or(u64::MAX), s.to_owned()));
-                }
+                statuses.push((ids.get(i).unwrap_or(u64::MAX), s.to_owned()));
             }
         }
         for (d, name) in metric_cols.iter().enumerate() {
@@ -101,23 +111,61 @@ pub fn rank_into(
         }
         rows += part.rows;
     }
-    let mut rank_cols: Vec<Vec<u64>> = Vec::with_capacity(ndrum);
-    let mut wanted: Vec<Vec<usize>> = Vec::with_capacity(ndrum);
-    for v in &values {
-        let order = order_indices(v, study.rank.order);
-        wanted.push(order.iter().copied().take(keep_best).collect());
-        rank_cols.push(ranks_from_order(&order));
+    let apply = |values: &mut Vec<Vec<f64>>, r: &Record| {
+        for (d, &j) in metric_index.iter().enumerate() {
+            values[d][(r.id - first_id) as usize] = r.values[j].unwrap_or(f64::NAN);
+        }
+    };
+    for r in replaced.values() {
+        apply(&mut values, r);
     }
+    let mut asked: BTreeSet<u64> = BTreeSet::new();
+    let (rank_cols, wanted) = loop {
+        let mut rank_cols: Vec<Vec<u64>> = Vec::with_capacity(ndrum);
+        let mut wanted: Vec<Vec<usize>> = Vec::with_capacity(ndrum);
+        for v in &values {
+            let order = order_indices(v, study.rank.order);
+            wanted.push(order.iter().copied().take(keep_best).collect());
+            rank_cols.push(ranks_from_order(&order));
+        }
+        let new: Vec<u64> = wanted
+            .iter()
+            .flatten()
+            .map(|&i| first_id + i as u64)
+            .filter(|id| asked.insert(*id))
+            .collect();
+        if new.is_empty() {
+            break (rank_cols, wanted);
+        }
+        let fixes = check(&new)?;
+        if fixes.is_empty() {
+            break (rank_cols, wanted);
+        }
+        for r in fixes {
+            apply(&mut values, &r);
+            replaced.insert(r.id, r);
+        }
+    };
     drop(values);
+    // The failures, with the replacements' statuses.
+    statuses.retain(|(id, _)| !replaced.contains_key(id));
+    statuses.extend(replaced.values().filter(|r| !r.is_ok()).map(|r| (r.id, r.status.clone())));
+    statuses.sort();
+    let failed = statuses.len() as u64;
+    let first_failures = statuses.into_iter().take(failures_listed).collect();
+
     let mut best_rows: BTreeMap<usize, Record> = BTreeMap::new();
     let needed: BTreeSet<usize> = wanted.iter().flatten().copied().collect();
 
-    // Pass 2: each part with its ranks, into the output folder.
+    // Pass 2: each part with its replacements and ranks, into the output folder.
     let mut parts = Vec::with_capacity(sources.len());
     let mut offset = 0usize;
     for Source { path, part } in sources {
         let mut df = read_part(path, None)?;
         let n = df.height();
+        for (id, r) in replaced.range(part.first_id..=part.last_id) {
+            df = schema.with_row(&df, (id - part.first_id) as usize, r)?;
+        }
         for (d, name) in schema.ranks.iter().enumerate() {
             let slice = rank_cols[d][offset..offset + n].to_vec();
             df.with_column(Column::new(name.as_str().into(), slice))?;

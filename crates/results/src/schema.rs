@@ -180,6 +180,22 @@ impl Schema {
         DataFrame::new(n, cols)
     }
 
+    /// `df` (a table of this schema) with row `row` holding `record` instead; the
+    /// rank columns are kept as they are.
+    pub fn with_row(&self, df: &DataFrame, row: usize, record: &Record) -> PolarsResult<DataFrame> {
+        let mut one = self.frame(std::slice::from_ref(record))?;
+        for name in &self.ranks {
+            let kept = df.column(name)?.slice(row as i64, 1);
+            one.with_column(kept)?;
+        }
+        let n = df.height();
+        let mut out = df.slice(0, row);
+        out.vstack_mut(&one)?;
+        out.vstack_mut(&df.slice(row as i64 + 1, n - row - 1))?;
+        out.rechunk_mut();
+        Ok(out)
+    }
+
     /// The record of row `row` of a table of this schema (without modes; the
     /// parameters are those of `base` where the table does not store them).
     pub fn record(&self, df: &DataFrame, row: usize, base: &Params) -> Result<Record> {

@@ -4,11 +4,13 @@
 
 use anyhow::{Context, Result};
 use polars::prelude::{Column, DataFrame};
+use results::layout::Phase;
 use results::layout::{CURVES, SENSITIVITY, SUMMARY};
 use results::manifest::Manifest;
 use results::ranking::{Ranked, rank_into};
+use results::schema::Record;
 use results::schema::{Schema, column_name, rank_column};
-use results::store::{Source, check_tiling};
+use results::store::{Source, check_tiling, part_path};
 use results::writer::ResultsWriter;
 use serde_json::{Value, json};
 use solver_core::frf::frf;
@@ -16,8 +18,15 @@ use solver_core::peaks::Band;
 use solver_core::{Dof, Input, Model, Params};
 use study_spec::{Order, Study};
 
+use std::collections::{BTreeMap, BTreeSet};
+
+use rayon::prelude::*;
+use solver_core::fast::Scratch;
+
+use crate::design::{Design, Grid};
 use crate::evaluate::evaluate_params;
 use crate::sensitivity::{Analysis, analyse};
+use crate::verify::{self, Check, check};
 
 /// Frequencies per curve: over the road band, and for the drum up to [`DRUM_CURVE_MAX_HZ`].
 pub const CURVE_POINTS: usize = 300;
@@ -33,6 +42,11 @@ pub struct Finished {
     pub ranked: Ranked,
     /// The sensitivity analysis, if the study has one.
     pub analysis: Option<Analysis>,
+    /// The `verification` section of the summary.
+    pub verification: Value,
+    /// Configurations whose fast-route numbers were off and were replaced by the
+    /// reference route's.
+    pub replaced: u64,
 }
 
 /// Where the parts to finish are, and what computing them took.
@@ -44,6 +58,8 @@ pub struct Inputs<'a> {
     /// The `compute` section of the summary (wall time, threads, hosts; per shard for
     /// a merge).
     pub compute: Value,
+    /// What the verification checks (see [`crate::verify`]).
+    pub verify: verify::Settings,
 }
 
 /// Ranks the configurations into `out`, runs the sensitivity pass and writes its
@@ -58,8 +74,54 @@ pub fn finish(
 ) -> Result<Finished> {
     let keep = study.rank.top.max(study.curves_top);
     let slice = manifest.configs.start..manifest.configs.end;
-    check_tiling(inputs.configs, slice, "configurations")?;
-    let ranked = rank_into(study, inputs.configs, out, keep, FAILURES_LISTED)?;
+    check_tiling(inputs.configs, slice.clone(), "configurations")?;
+
+    // Verification: the keyed sample first, then the best of each ranking, each by
+    // both routes; where the fast route is off, the reference route's record. The
+    // results depend on the sample and the ranking alone, so finishing again (a
+    // resume, a merge) holds the same.
+    let columns = Schema::configs(study).metrics;
+    let grid = Grid(study);
+    let run_checks = |ids: &[u64]| -> Vec<Check> {
+        pool.install(|| {
+            ids.par_iter()
+                .map_init(Scratch::default, |scratch, &id| {
+                    let (values, params) = grid.point(id);
+                    check(&study.excitation, &columns, id, values, params, scratch)
+                })
+                .collect()
+        })
+    };
+    let sampled = verify::sample(slice, study.len(), inputs.verify.fraction);
+    let tol = inputs.verify.tolerance;
+    let mut checks = run_checks(&sampled);
+    let mut replaced: BTreeMap<u64, Record> =
+        checks.iter().filter(|c| c.deviates(tol)).map(|c| (c.id, c.reference.clone())).collect();
+    // A shard's ranking is only of its slice: the best of the whole are checked by
+    // the merge (so that a merge holds what an unsharded run holds).
+    let whole = manifest.shard.is_whole();
+    let mut check_best = |ids: &[u64]| -> Result<Vec<Record>> {
+        if !whole {
+            return Ok(Vec::new());
+        }
+        let done: BTreeSet<u64> = checks.iter().map(|c| c.id).collect();
+        let new: Vec<u64> = ids.iter().copied().filter(|id| !done.contains(id)).collect();
+        let found = run_checks(&new);
+        let fixes = found.iter().filter(|c| c.deviates(tol)).map(|c| c.reference.clone()).collect();
+        checks.extend(found);
+        Ok(fixes)
+    };
+    let ranked = rank_into(
+        study,
+        inputs.configs,
+        out,
+        keep,
+        FAILURES_LISTED,
+        &mut replaced,
+        &mut check_best,
+    )?;
+    checks.sort_by_key(|c| c.id);
+    let verification = verify::summary(&checks, sampled.len(), inputs.verify, &columns);
     // The analysis needs the whole design: a shard leaves it to the merge.
     let analysis = if manifest.shard.is_whole() {
         analyse(study, inputs.sensitivity, pool).context("sensitivity analysis")?
@@ -81,8 +143,14 @@ pub fn finish(
     }
     out.parquet(CURVES, &mut curves_frame(study, &curve_configs)?)?;
     let mut summary = summary_json(study, &ranked, &inputs.compute);
-    if !study.rank.pareto.is_empty() && !inputs.configs.is_empty() {
-        summary["pareto"] = pareto_json(study, inputs.configs)?;
+    summary["verification"] = verification.clone();
+    if !study.rank.pareto.is_empty() && !ranked.parts.is_empty() {
+        let written: Vec<Source> = ranked
+            .parts
+            .iter()
+            .map(|p| Source { path: part_path(out.dir(), Phase::Configs, p), part: p.clone() })
+            .collect();
+        summary["pareto"] = pareto_json(study, &written)?;
     }
     if let Some(a) = &analysis {
         summary["sensitivity"] = a.summary.clone();
@@ -91,7 +159,8 @@ pub fn finish(
     manifest.configs.parts = ranked.parts.clone();
     manifest.complete = true;
     out.manifest(&manifest)?;
-    Ok(Finished { ranked, analysis })
+    let replaced = replaced.len() as u64;
+    Ok(Finished { ranked, analysis, verification, replaced })
 }
 
 fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {

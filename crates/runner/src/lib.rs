@@ -15,6 +15,7 @@
 //! - [`finish`]: ranking, the sensitivity pass, curves and summary, shared by
 //!   `run` and `merge`;
 //! - [`numerics`]: the fingerprint of the numbers this build computes;
+//! - [`verify`]: the fast route checked against the reference route at run time;
 //! - [`plots`]: the figures of a results folder.
 //!
 //! Invariants: no physics here (solver-core computes every number), no study
@@ -29,3 +30,4 @@ pub mod finish;
 pub mod numerics;
 pub mod plots;
 pub mod sensitivity;
+pub mod verify;

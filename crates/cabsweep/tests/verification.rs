@@ -1,0 +1,103 @@
+//! Verification at run time: the fast route checked against the reference route on
+//! the configurations reported and a keyed sample, end to end.
+
+mod common;
+
+use std::path::Path;
+
+use common::{cabsweep, f64s, study_path};
+use results::reader::configs;
+use results::schema::{column_name, metric_columns};
+use solver_core::{Model, SearchOptions, evaluate};
+use study_spec::Study;
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+fn same(a: &Path, b: &Path) {
+    let o = cabsweep(&["compare", p(a), p(b)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
+#[test]
+fn every_run_reports_its_verification_and_the_sample_does_not_depend_on_chunks() {
+    // design-grid (9261 configurations) with 1 % sampled: at least one per block of
+    // 8192 ids plus about 93, and the best 10 of each drum point; the fast route is
+    // within 1e-6 of the reference on all of them (the tests hold it to 1e-9), so
+    // nothing is replaced, and two chunkings give the same dataset.
+    let tmp = tempfile::tempdir().unwrap();
+    let grid = study_path("design-grid");
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    for (dir, chunk) in [(&a, "1000"), (&b, "333")] {
+        let args = ["run", p(&grid), "--out", p(dir), "-q", "--no-plots", "--verify", "0.01"];
+        let o = cabsweep(&[&args[..], &["--chunk-size", chunk]].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("verified by the reference route"));
+    }
+    same(&a, &b);
+    let v = &summary(&a)["verification"];
+    let (checked, sampled) = (v["checked"].as_u64().unwrap(), v["sampled"].as_u64().unwrap());
+    assert!((50..200).contains(&sampled) && checked > sampled, "{checked} {sampled}");
+    assert_eq!(v, &summary(&b)["verification"]);
+    assert_eq!(v["replaced"], 0);
+    let max = v["worst"]["relative_deviation"].as_f64().unwrap();
+    assert!(max < 1e-6, "worst deviation {max}");
+    assert!(v["max_relative_deviation"]["seat_combined_peak_28hz"].as_f64().unwrap() < 1e-6);
+}
+
+#[test]
+fn configurations_off_by_more_than_the_tolerance_hold_the_reference_numbers() {
+    // The tolerance lowered below round-off (1e-15) turns the last bits by which the
+    // two routes differ into deviations: every configuration checked then takes the
+    // reference route's numbers. They must equal what solver-core's reference route
+    // gives here (bit for bit: the same function), the ranks must follow the values
+    // as stored, the exit code must be 4, and a sharded run merged must hold the same.
+    let tmp = tempfile::tempdir().unwrap();
+    let seat = study_path("seat-tuning");
+    let out = tmp.path().join("out");
+    let flags = ["-q", "--no-plots", "--verify", "0.05", "--verify-tolerance", "1e-15"];
+    let o = cabsweep(&[&["run", p(&seat), "--out", p(&out)][..], &flags].concat());
+    assert_eq!(o.status.code(), Some(4), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("reference route's numbers"));
+    let v = &summary(&out)["verification"];
+    assert!(v["replaced"].as_u64().unwrap() > 5, "{v}");
+
+    let s = Study::load(&seat).unwrap();
+    let df = configs(&out).unwrap();
+    let columns = metric_columns(&s);
+    for id in v["replaced_ids"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()) {
+        let model = Model::new(s.config(id).params).unwrap();
+        let r = evaluate(&model, &s.excitation, SearchOptions::default()).unwrap();
+        for c in &columns {
+            let stored = f64s(&df, &c.name)[id as usize];
+            let want = r.value(c.metric, c.drum);
+            assert_eq!(stored.map(f64::to_bits), want.map(f64::to_bits), "{} of {id}", c.name);
+        }
+        let hz = f64s(&df, "mode1_hz")[id as usize].unwrap();
+        assert_eq!(hz.to_bits(), r.modes[0].natural_hz.to_bits(), "mode1_hz of {id}");
+    }
+    // Rank 1 holds the smallest stored value of the ranking metric.
+    let metric = f64s(&df, &column_name(&s, s.rank.by, 0));
+    let ranks = df.column("rank_28hz").unwrap().u64().unwrap().clone();
+    let best = (0..df.height()).find(|&i| ranks.get(i) == Some(1)).unwrap();
+    let min = metric.iter().flatten().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(metric[best].unwrap().to_bits(), min.to_bits());
+
+    let shards: Vec<_> = (0..2).map(|i| tmp.path().join(format!("s{i}"))).collect();
+    for (i, dir) in shards.iter().enumerate() {
+        let shard = format!("{i}/2");
+        let args = ["run", p(&seat), "--out", p(dir), "--shard", &shard];
+        let o = cabsweep(&[&args[..], &flags].concat());
+        assert_eq!(o.status.code(), Some(4), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let merged = tmp.path().join("merged");
+    let args = ["merge", p(&shards[0]), p(&shards[1]), "--out", p(&merged)];
+    let o = cabsweep(&[&args[..], &flags].concat());
+    assert_eq!(o.status.code(), Some(4), "{}", String::from_utf8_lossy(&o.stderr));
+    same(&merged, &out);
+}

@@ -1,0 +1,225 @@
+//! Verification at run time: the sweep's fast route (`solver_core::fast`) checked
+//! against the reference route (`solver_core::evaluate`: faer's eigensolver, 1000
+//! points per decade) on the configurations a run reports and on a keyed sample of
+//! the rest.
+//!
+//! The sample depends on the configuration ids alone, never on chunks, shards or
+//! threads: in every block of [`BLOCK`] consecutive ids of the design, the id of
+//! smallest key, and every id whose key is below `fraction` of the key range
+//! (`--verify FRACTION`). A configuration whose numbers deviate by more than
+//! [`TOLERANCE`] (relative, in any metric or mode; `Settings::tolerance`) gets the
+//! reference route's
+//! numbers in the results, so a run, its resumption and a merge of its shards hold
+//! the same dataset.
+
+use std::ops::Range;
+
+use analysis::rng::mix;
+use results::schema::{MODE_COLUMNS, MetricColumn, OK, Record};
+use serde_json::{Value, json};
+use solver_core::fast::Scratch;
+use solver_core::{Excitation, Model, Params, SearchOptions};
+
+use crate::evaluate::evaluate_params;
+
+/// The largest relative deviation of the fast route from the reference accepted
+/// by default (`Settings::tolerance`).
+pub const TOLERANCE: f64 = 1e-6;
+
+/// What a run verifies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// The fraction of ids sampled beyond one per block.
+    pub fraction: f64,
+    /// The relative deviation above which the reference route's numbers are used.
+    pub tolerance: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self { fraction: 0.0, tolerance: TOLERANCE }
+    }
+}
+
+/// Ids per block of the sample: at least one configuration of each is checked.
+pub const BLOCK: u64 = 8192;
+
+/// The key of the sample (any constant: it makes the sample reproducible).
+const KEY: u64 = 0x7665_7269_6679_2031;
+
+fn key(id: u64) -> u64 {
+    mix(KEY ^ mix(id))
+}
+
+/// The sampled ids of a design of `total` in `range`, ascending: the smallest key
+/// of each block of [`BLOCK`] ids (blocks of the whole design, so a shard samples
+/// what the unsharded run samples in its slice), and every key below `fraction`.
+pub fn sample(range: Range<u64>, total: u64, fraction: f64) -> Vec<u64> {
+    let threshold = (fraction.clamp(0.0, 1.0) * u64::MAX as f64) as u64;
+    let mut out = Vec::new();
+    let (first, last) = (range.start / BLOCK, range.end.div_ceil(BLOCK));
+    for b in first..last {
+        let block = b * BLOCK..((b + 1) * BLOCK).min(total);
+        let least = block.clone().min_by_key(|&id| key(id));
+        for id in block.filter(|id| range.contains(id)) {
+            if Some(id) == least || key(id) < threshold {
+                out.push(id);
+            }
+        }
+    }
+    out
+}
+
+/// One configuration evaluated by both routes.
+#[derive(Clone, Debug)]
+pub struct Check {
+    /// The configuration.
+    pub id: u64,
+    /// Per quantity (the metric columns, then `mode{k}_hz` and `mode{k}_zeta`), the
+    /// relative deviation of the fast route from the reference: `|f - r| / |r|`; 0
+    /// when both are absent, infinite when only one is (or when `r = 0 != f`).
+    pub deviations: Vec<f64>,
+    /// The record by the reference route.
+    pub reference: Record,
+}
+
+impl Check {
+    /// The largest deviation and the index of its quantity.
+    pub fn worst(&self) -> (f64, usize) {
+        self.deviations
+            .iter()
+            .copied()
+            .enumerate()
+            .map(|(k, d)| (d, k))
+            .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
+    }
+
+    /// Whether the fast route is off by more than `tolerance`.
+    pub fn deviates(&self, tolerance: f64) -> bool {
+        self.worst().0 > tolerance
+    }
+}
+
+/// The names of a check's quantities, for `columns`.
+pub fn quantities(columns: &[MetricColumn]) -> Vec<String> {
+    let mut names: Vec<String> = columns.iter().map(|c| c.name.clone()).collect();
+    for k in 1..=MODE_COLUMNS {
+        names.push(format!("mode{k}_hz"));
+        names.push(format!("mode{k}_zeta"));
+    }
+    names
+}
+
+fn relative(fast: Option<f64>, reference: Option<f64>) -> f64 {
+    match (fast, reference) {
+        (None, None) => 0.0,
+        (Some(f), Some(r)) if f.to_bits() == r.to_bits() => 0.0,
+        (Some(f), Some(r)) if r != 0.0 && f.is_finite() && r.is_finite() => (f - r).abs() / r.abs(),
+        _ => f64::INFINITY,
+    }
+}
+
+/// Evaluates configuration `id` (`design_values`, `params`) by both routes.
+pub fn check(
+    excitation: &Excitation,
+    columns: &[MetricColumn],
+    id: u64,
+    design_values: Vec<f64>,
+    params: Params,
+    scratch: &mut Scratch,
+) -> Check {
+    let fast = evaluate_params(excitation, columns, id, design_values.clone(), params, scratch);
+    let outcome = Model::new(params).map_err(|e| e.to_string()).and_then(|m| {
+        solver_core::evaluate(&m, excitation, SearchOptions::default()).map_err(|e| e.to_string())
+    });
+    let reference = match outcome {
+        Ok(metrics) => Record {
+            id,
+            design_values,
+            params,
+            status: OK.to_owned(),
+            values: columns.iter().map(|c| metrics.value(c.metric, c.drum)).collect(),
+            modes: metrics.modes.into_iter().take(MODE_COLUMNS).collect(),
+        },
+        Err(reason) => Record {
+            id,
+            design_values,
+            params,
+            status: reason,
+            modes: Vec::new(),
+            values: vec![None; columns.len()],
+        },
+    };
+    let mut deviations: Vec<f64> =
+        fast.values.iter().zip(&reference.values).map(|(&f, &r)| relative(f, r)).collect();
+    for k in 0..MODE_COLUMNS {
+        let (f, r) = (fast.modes.get(k), reference.modes.get(k));
+        deviations.push(relative(f.map(|m| m.natural_hz), r.map(|m| m.natural_hz)));
+        deviations.push(relative(f.map(|m| m.zeta), r.map(|m| m.zeta)));
+    }
+    if fast.is_ok() != reference.is_ok() {
+        deviations.iter_mut().for_each(|d| *d = f64::INFINITY);
+    }
+    Check { id, deviations, reference }
+}
+
+/// The `verification` section of the summary: what was checked and what was found.
+pub fn summary(checks: &[Check], sampled: usize, v: Settings, columns: &[MetricColumn]) -> Value {
+    let names = quantities(columns);
+    let mut max = vec![0.0f64; names.len()];
+    for c in checks {
+        for (m, d) in max.iter_mut().zip(&c.deviations) {
+            *m = m.max(*d);
+        }
+    }
+    let worst =
+        checks.iter().map(|c| (c.worst(), c.id)).fold(None, |a: Option<((f64, usize), u64)>, b| {
+            match a {
+                Some(a) if a.0.0 >= b.0.0 => Some(a),
+                _ => Some(b),
+            }
+        });
+    let replaced: Vec<u64> =
+        checks.iter().filter(|c| c.deviates(v.tolerance)).map(|c| c.id).collect();
+    let finite = |x: f64| if x.is_finite() { json!(x) } else { json!("inf") };
+    json!({
+        "tolerance": v.tolerance,
+        "rule": format!(
+            "the fast route against the reference route (faer, 1000 points per decade) on the configurations reported (the best of each ranking) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers"
+        ),
+        "fraction": v.fraction,
+        "checked": checks.len(),
+        "sampled": sampled,
+        "max_relative_deviation": names.iter().zip(&max)
+            .map(|(n, m)| (n.clone(), finite(*m))).collect::<serde_json::Map<_, _>>(),
+        "worst": worst.map(|((d, k), id)| json!({
+            "config_id": id, "quantity": names[k], "relative_deviation": finite(d),
+        })),
+        "replaced": replaced.len(),
+        "replaced_ids": replaced.iter().take(10).collect::<Vec<_>>(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sample_holds_one_per_block_and_does_not_depend_on_the_split() {
+        // One per block of 8192 ids at fraction 0, about fraction x n more with it,
+        // and the union of the shards' samples is the whole run's.
+        let total = 50_000;
+        let whole = sample(0..total, total, 0.0);
+        assert_eq!(whole.len() as u64, total.div_ceil(BLOCK));
+        for (b, id) in whole.iter().enumerate() {
+            assert_eq!(*id / BLOCK, b as u64);
+        }
+        let cuts = [0, 7, 9000, 30_001, total];
+        let split: Vec<u64> =
+            cuts.windows(2).flat_map(|w| sample(w[0]..w[1], total, 0.01)).collect();
+        let with = sample(0..total, total, 0.01);
+        assert_eq!(split, with);
+        let extra = with.len() as f64 - whole.len() as f64;
+        assert!((extra - 500.0).abs() < 100.0, "{extra} sampled at 1 %");
+    }
+}

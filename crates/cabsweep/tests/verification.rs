@@ -101,3 +101,67 @@ fn configurations_off_by_more_than_the_tolerance_hold_the_reference_numbers() {
     assert_eq!(o.status.code(), Some(4), "{}", String::from_utf8_lossy(&o.stderr));
     same(&merged, &out);
 }
+
+/// The corners of a study's parameter space: every combination of each axis at its
+/// smallest and largest value (grid or sampled range), and, for a Sobol analysis, up
+/// to 64 corners of its input ranges (all of them when there are few), about the
+/// baseline.
+fn corners(s: &Study) -> Vec<(String, solver_core::Params)> {
+    let mut out = Vec::new();
+    let n = s.axes.len();
+    for mask in 0..(1u64 << n) {
+        let mut p = s.base;
+        let mut label = Vec::new();
+        for (k, a) in s.axes.iter().enumerate() {
+            let (lo, hi) = a.range();
+            let v = if mask >> k & 1 == 1 { hi } else { lo };
+            a.apply(&mut p, v);
+            label.push(format!("{} = {v}", a.name));
+        }
+        out.push((label.join(", "), p));
+    }
+    if let Some(study_spec::Sensitivity::Sobol { inputs, .. }) = &s.sensitivity {
+        let d = inputs.len();
+        let masks: Vec<u64> = if d <= 6 {
+            (0..1u64 << d).collect()
+        } else {
+            (0..64u64).map(|k| analysis::rng::mix(k + 1) & ((1u64 << d) - 1)).collect()
+        };
+        for mask in masks {
+            let mut p = s.base;
+            for (k, i) in inputs.iter().enumerate() {
+                p.set(i.param, if mask >> k & 1 == 1 { i.hi } else { i.lo });
+            }
+            out.push((format!("sensitivity corner {mask:#b}"), p));
+        }
+    }
+    out
+}
+
+#[test]
+fn the_fast_route_agrees_with_the_reference_at_every_corner_of_every_shipped_study() {
+    // The shipped grids reach beyond the random rollers of solver-core's agreement
+    // tests (alpha 0.5 with mounts 0.6x is 0.3x the reference stiffness): at each
+    // corner, with the study's own excitation, every metric and mode of the fast route
+    // within 1e-9 (relative) of the reference route.
+    let mut dir: Vec<_> = std::fs::read_dir(common::repo().join("studies"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    dir.sort();
+    let mut checked = 0;
+    let mut scratch = Default::default();
+    for path in dir {
+        let s = Study::load(&path).unwrap();
+        let columns = metric_columns(&s);
+        let names = runner::verify::quantities(&columns);
+        for (label, params) in corners(&s) {
+            let c = runner::verify::check(&s.excitation, &columns, 0, vec![], params, &mut scratch);
+            let (dev, k) = c.worst();
+            assert!(dev <= 1e-9, "{}: {label}: {} off by {dev:e}", path.display(), names[k]);
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked} corners");
+}

@@ -371,17 +371,24 @@ fn refine_chunk<const L: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::metrics::DrumPoint;
     use crate::metrics::{self, Metric, SearchOptions};
     use crate::params::Params;
-    use crate::testing::{DAMPERS, Lcg, assert_close, random_params};
+    use crate::testing::{DAMPERS, Lcg, assert_close, random_params, scaled};
 
     /// The fast route against the reference route: modes, peak frequencies and
     /// amplitudes and every other metric within 1e-9 relative (the results' promise
     /// for peak frequencies; the contract asks only 1e-7 of peaks).
     #[track_caller]
     fn agrees(p: Params, scratch: &mut Scratch) {
+        agrees_under(p, &Excitation::reference(), scratch);
+    }
+
+    /// [`agrees`] under excitation `exc`.
+    #[track_caller]
+    fn agrees_under(p: Params, exc: &Excitation, scratch: &mut Scratch) {
         let model = Model::new(p).unwrap();
-        let exc = Excitation::reference();
+        let exc = exc.clone();
         let r = metrics::evaluate(&model, &exc, SearchOptions::default()).unwrap();
         let f = evaluate(&model, &exc, scratch).unwrap();
         assert_eq!(r.modes.len(), f.modes.len());
@@ -416,7 +423,7 @@ mod tests {
         let mut rng = Lcg::new(71);
         let mut scratch = Scratch::default();
         agrees(Params::REFERENCE, &mut scratch);
-        for _ in 0..2000 {
+        for _ in 0..scaled(2000) {
             agrees(random_params(&mut rng), &mut scratch);
         }
     }
@@ -427,7 +434,7 @@ mod tests {
         // than the coarse grid.
         let mut rng = Lcg::new(72);
         let mut scratch = Scratch::default();
-        for _ in 0..1000 {
+        for _ in 0..scaled(1000) {
             let mut p = random_params(&mut rng);
             for c in DAMPERS {
                 p.set(c, p.get(c) / 10f64.powf(rng.uniform(1.0, 3.0)));
@@ -494,12 +501,57 @@ mod tests {
         // two modes a coupling-width apart, and peaks that merge or split.
         let mut rng = Lcg::new(73);
         let mut scratch = Scratch::default();
-        for k in 0..1000 {
+        for k in 0..scaled(1000) {
             let mut p = random_params(&mut rng);
             p.c_s /= 10f64.powf(rng.uniform(0.0, 2.0));
             let modes = modes_fast(&Model::new(p).unwrap()).unwrap();
             let target = modes[k % modes.len()].natural_hz * rng.uniform(0.999, 1.001);
             p.k_s = p.m_s * (2.0 * std::f64::consts::PI * target).powi(2);
+            agrees(p, &mut scratch);
+        }
+    }
+
+    #[test]
+    fn fast_route_agrees_over_bands_from_0_05_to_25_hz_and_drums_from_20_to_45_hz() {
+        // Road bands with lower edges 0.05 to 2 Hz and upper edges 3 to 25 Hz (peaks at
+        // the edges, modes outside the band), two drum points 20 to 45 Hz.
+        let mut rng = Lcg::new(74);
+        let mut scratch = Scratch::default();
+        for _ in 0..scaled(1000) {
+            let p = random_params(&mut rng);
+            let lo = 0.05 * 40f64.powf(rng.next_f64());
+            let hi = (3f64.max(3.0 * lo)) * (25.0 / 3f64.max(3.0 * lo)).powf(rng.next_f64());
+            let d1 = rng.uniform(20.0, 32.0);
+            let d2 = rng.uniform(33.0, 45.0);
+            let exc = Excitation {
+                road_amplitude: rng.uniform(0.002, 0.02),
+                band: crate::Band::new(lo, hi).unwrap(),
+                drums: vec![
+                    DrumPoint { freq_hz: d1, amplitude: rng.uniform(0.5e-3, 2e-3) },
+                    DrumPoint { freq_hz: d2, amplitude: rng.uniform(0.5e-3, 2e-3) },
+                ],
+            };
+            agrees_under(p, &exc, &mut scratch);
+        }
+    }
+
+    #[test]
+    #[ignore = "known failure, issue 14: 4 of these 1000 rollers get a body or body-pitch road peak other than the reference route's (a higher shallow interior maximum missed, e.g. 5.61 Hz where the fast route reports 1.21 Hz); run with --ignored"]
+    fn fast_route_agrees_with_dampers_from_0_05_to_1_2_of_critical() {
+        // Every damper set to a damping ratio of its own element, log-uniform in 0.05 to
+        // 1.2 of critical for the mass it mainly carries (seat: m_s; each cab mount: half
+        // the cab; drum and tire: half the body): from ringing modes to overdamped ones.
+        let mut rng = Lcg::new(75);
+        let mut scratch = Scratch::default();
+        for _ in 0..scaled(1000) {
+            let mut p = random_params(&mut rng);
+            let mut zeta = || 0.05 * 24f64.powf(rng.next_f64());
+            let critical = |k: f64, m: f64| 2.0 * (k * m).sqrt();
+            p.c_s = zeta() * critical(p.k_s, p.m_s);
+            p.c_c1 = zeta() * critical(p.k_c1, p.m_c / 2.0);
+            p.c_c2 = zeta() * critical(p.k_c2, p.m_c / 2.0);
+            p.c_d = zeta() * critical(p.k_d, p.m_b / 2.0);
+            p.c_t = zeta() * critical(p.k_t, p.m_b / 2.0);
             agrees(p, &mut scratch);
         }
     }

@@ -31,6 +31,17 @@ impl Lcg {
     }
 }
 
+/// `n` times the factor in the environment variable `CABSWEEP_AGREEMENT_SCALE`
+/// (default 1): the counts of the agreement tests, raised for a longer check
+/// before a release (`CABSWEEP_AGREEMENT_SCALE=10 cargo test --release -p solver-core`).
+pub fn scaled(n: usize) -> usize {
+    let factor = std::env::var("CABSWEEP_AGREEMENT_SCALE")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .unwrap_or(1);
+    n * factor.max(1)
+}
+
 /// The five damping coefficients.
 pub const DAMPERS: [crate::Param; 5] = {
     use crate::Param::{CC1, CC2, CD, CS, CT};

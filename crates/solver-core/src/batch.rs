@@ -452,4 +452,58 @@ mod tests {
             assert_close((t.h[0] - one.h[0]).norm(), 0.0, 1e-10 * one.h[0].norm(), "H");
         }
     }
+
+    #[test]
+    fn every_instruction_set_agrees_with_the_single_frequency_route() {
+        // Each kernel this CPU can run, chosen explicitly (so an AVX2 machine still
+        // runs the SSE2 one without FMA): every lane that passes the pivot test against
+        // the one-frequency pivoted LU, 1e-10 relative to |H| and |dH/dw|.
+        let mut rng = Lcg::new(43);
+        let isas: Vec<Isa> = Isa::ALL.into_iter().filter(|i| i.available()).collect();
+        assert!(isas.contains(&Isa::Baseline));
+        for _ in 0..60 {
+            let model = Model::new(random_params(&mut rng)).unwrap();
+            let w: [f64; LANES] = std::array::from_fn(|_| omega(rng.around(3.0, 30.0)));
+            for &isa in &isas {
+                let (b, ok) = run_on(isa, Kernel { model: &model, input: Input::Road, omega: &w })
+                    .expect("available");
+                for l in (0..LANES).filter(|&l| ok[l]) {
+                    let (t, one) = (b.transfer(l), transfer_with_slope(&model, Input::Road, w[l]));
+                    let scale = one.h.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                    let dscale = one.dh.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                    for i in 0..NDOF {
+                        assert_close((t.h[i] - one.h[i]).norm(), 0.0, 1e-10 * scale, "H");
+                        assert_close((t.dh[i] - one.dh[i]).norm(), 0.0, 1e-10 * dscale, "dH");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_lane_failing_the_pivot_test_is_solved_again_by_the_pivoted_lu() {
+        // The seat all but undamped and the frequency at its own resonance on a fixed
+        // cab, sqrt(k_s / m_s): the first pivot, k_s - w^2 m_s + j w c_s, is tiny. That
+        // lane must fail the pivot test on every instruction set, and transfer_batch
+        // must still give the pivoted LU's answer (and faer's) to 1e-10 of |H|.
+        let mut p = Params::REFERENCE;
+        p.c_s = 1e-9;
+        let model = Model::new(p).unwrap();
+        let w0 = (p.k_s / p.m_s).sqrt();
+        let mut w: [f64; LANES] = std::array::from_fn(|l| omega(1.0 + l as f64));
+        w[3] = w0;
+        for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+            let (_, ok) = run_on(isa, Kernel { model: &model, input: Input::Road, omega: &w })
+                .expect("available");
+            assert!(!ok[3], "{isa:?}: the pivot at the seat's resonance passed the test");
+        }
+        let t = transfer_batch(&model, Input::Road, &w).transfer(3);
+        let (one, faer) =
+            (transfer_with_slope(&model, Input::Road, w0), transfer(&model, Input::Road, w0));
+        let scale = one.h.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        for i in 0..NDOF {
+            assert_close((t.h[i] - one.h[i]).norm(), 0.0, 1e-10 * scale, "H");
+            assert_close((t.h[i] - faer[i]).norm(), 0.0, 1e-10 * scale, "H faer");
+        }
+    }
 }

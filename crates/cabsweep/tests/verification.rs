@@ -48,6 +48,13 @@ fn every_run_reports_its_verification_and_the_sample_does_not_depend_on_chunks()
     let max = v["worst"]["relative_deviation"].as_f64().unwrap();
     assert!(max < 1e-6, "worst deviation {max}");
     assert!(v["max_relative_deviation"]["seat_combined_peak_28hz"].as_f64().unwrap() < 1e-6);
+    // The fallbacks: every count named, each the sum over the parts the manifest lists.
+    let fallbacks = &summary(&a)["fallbacks"]["configs"];
+    let m = results::manifest::Manifest::read(&a).unwrap();
+    for name in ["pivoted_lanes", "qr_spectra", "faer_spectra", "unconverged_refinements"] {
+        let sum: u64 = m.configs.parts.iter().map(|p| p.fallbacks[name]).sum();
+        assert_eq!(fallbacks[name].as_u64(), Some(sum), "{name}");
+    }
 }
 
 #[test]

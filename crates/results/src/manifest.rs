@@ -55,6 +55,10 @@ pub struct Part {
     pub first_id: u64,
     /// Id of the last row.
     pub last_id: u64,
+    /// How often the fast route fell back to a safer computation over its rows, by
+    /// name (`solver_core::Fallbacks::named`).
+    #[serde(default)]
+    pub fallbacks: std::collections::BTreeMap<String, u64>,
 }
 
 /// The evaluations of one phase that a folder covers, and the parts finished.
@@ -85,6 +89,15 @@ impl PhaseParts {
     /// Whether the slice is empty.
     pub fn is_empty(&self) -> bool {
         self.end == self.start
+    }
+
+    /// The fallbacks of the finished parts, summed by name.
+    pub fn fallbacks(&self) -> std::collections::BTreeMap<String, u64> {
+        let mut sum = std::collections::BTreeMap::new();
+        for (k, v) in self.parts.iter().flat_map(|p| &p.fallbacks) {
+            *sum.entry(k.clone()).or_insert(0) += v;
+        }
+        sum
     }
 
     /// Rows in the finished parts.
@@ -240,7 +253,13 @@ mod tests {
     use super::*;
 
     fn part(first: u64, last: u64) -> Part {
-        Part { file: format!("p{first}"), rows: last + 1 - first, first_id: first, last_id: last }
+        Part {
+            file: format!("p{first}"),
+            rows: last + 1 - first,
+            first_id: first,
+            last_id: last,
+            fallbacks: Default::default(),
+        }
     }
 
     #[test]

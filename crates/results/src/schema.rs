@@ -12,7 +12,7 @@ use anyhow::Result;
 use polars::prelude::{Column, DataFrame, PolarsResult};
 use serde_json::{Value, json};
 use solver_core::modes::Mode;
-use solver_core::{Metric, Param, Params};
+use solver_core::{Fallbacks, Metric, Param, Params};
 use study_spec::Study;
 
 use crate::layout::Phase;
@@ -38,6 +38,9 @@ pub struct Record {
     pub modes: Vec<Mode>,
     /// One value per metric column (`None`: absent, or failed).
     pub values: Vec<Option<f64>>,
+    /// The fallbacks the fast route took (counted per part in the manifest, not
+    /// stored in the rows; zero when read back).
+    pub fallbacks: Fallbacks,
 }
 
 impl Record {
@@ -217,6 +220,7 @@ impl Schema {
             status: df.column("status")?.str()?.get(row).unwrap_or("").to_owned(),
             modes: Vec::new(),
             values: self.metrics.iter().map(|c| f(&c.name)).collect::<Result<_>>()?,
+            fallbacks: Fallbacks::default(),
         })
     }
 
@@ -304,10 +308,11 @@ mod tests {
             status: OK.to_owned(),
             modes: vec![mode],
             values,
+            fallbacks: Fallbacks { qr_spectra: 1, ..Fallbacks::default() },
         };
         let df = schema.frame(std::slice::from_ref(&r)).unwrap();
         assert_eq!(df.column("mode1_hz").unwrap().f64().unwrap().get(0), Some(2.5));
         let back = schema.record(&df, 0, &Params::REFERENCE).unwrap();
-        assert_eq!(back, Record { modes: Vec::new(), ..r });
+        assert_eq!(back, Record { modes: Vec::new(), fallbacks: Fallbacks::default(), ..r });
     }
 }

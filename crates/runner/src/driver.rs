@@ -85,7 +85,14 @@ impl Driver<'_> {
                 writer.part(phase, &file, &mut df)?;
                 let entry = manifest.phase_mut(phase).expect("the phase exists");
                 let (first_id, last_id) = (range.start, range.end - 1);
-                entry.parts.push(Part { file, rows: range.end - range.start, first_id, last_id });
+                let mut fallbacks = std::collections::BTreeMap::new();
+                for r in &records {
+                    for (name, n) in r.fallbacks.named() {
+                        *fallbacks.entry(name.to_owned()).or_insert(0) += n;
+                    }
+                }
+                let rows = range.end - range.start;
+                entry.parts.push(Part { file, rows, first_id, last_id, fallbacks });
                 entry.parts.sort_by_key(|p| p.first_id);
                 writer.manifest(manifest)?;
             }

@@ -49,6 +49,7 @@ pub fn evaluate_params(
             params,
             status: OK.to_owned(),
             values: columns.iter().map(|c| metrics.value(c.metric, c.drum)).collect(),
+            fallbacks: metrics.fallbacks,
             modes: metrics.modes.into_iter().take(MODE_COLUMNS).collect(),
         },
         Err(reason) => Record {
@@ -58,6 +59,7 @@ pub fn evaluate_params(
             status: reason,
             modes: Vec::new(),
             values: vec![None; columns.len()],
+            fallbacks: Default::default(),
         },
     }
 }

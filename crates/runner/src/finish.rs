@@ -144,6 +144,7 @@ pub fn finish(
     out.parquet(CURVES, &mut curves_frame(study, &curve_configs)?)?;
     let mut summary = summary_json(study, &ranked, &inputs.compute);
     summary["verification"] = verification.clone();
+    summary["fallbacks"] = fallbacks_json(&manifest);
     if !study.rank.pareto.is_empty() && !ranked.parts.is_empty() {
         let written: Vec<Source> = ranked
             .parts
@@ -161,6 +162,27 @@ pub fn finish(
     out.manifest(&manifest)?;
     let replaced = replaced.len() as u64;
     Ok(Finished { ranked, analysis, verification, replaced })
+}
+
+/// The `fallbacks` section of the summary: per phase, how often the fast route fell
+/// back to a safer computation, summed over the parts.
+fn fallbacks_json(m: &Manifest) -> Value {
+    let phase = |p: &results::manifest::PhaseParts| {
+        let mut counts: serde_json::Map<String, Value> = solver_core::Fallbacks::default()
+            .named()
+            .iter()
+            .map(|(k, v)| ((*k).to_owned(), json!(v)))
+            .collect();
+        for (k, v) in p.fallbacks() {
+            counts.insert(k, json!(v));
+        }
+        Value::Object(counts)
+    };
+    json!({
+        "definition": "per phase, over its evaluations: pivoted_lanes, frequencies whose L D L^T failed its pivot test and were solved again by the pivoted LU; qr_spectra, spectra the Rayleigh functional iteration could not vouch for, computed by Francis QR; faer_spectra, spectra handed on from QR to faer; unconverged_refinements, peak refinements stopped at the iteration limit (the best point so far reported)",
+        "configs": phase(&m.configs),
+        "sensitivity": m.sensitivity.as_ref().map(phase),
+    })
 }
 
 fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {

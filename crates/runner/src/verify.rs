@@ -139,6 +139,7 @@ pub fn check(
             params,
             status: OK.to_owned(),
             values: columns.iter().map(|c| metrics.value(c.metric, c.drum)).collect(),
+            fallbacks: metrics.fallbacks,
             modes: metrics.modes.into_iter().take(MODE_COLUMNS).collect(),
         },
         Err(reason) => Record {
@@ -148,6 +149,7 @@ pub fn check(
             status: reason,
             modes: Vec::new(),
             values: vec![None; columns.len()],
+            fallbacks: Default::default(),
         },
     };
     let mut deviations: Vec<f64> =

@@ -160,6 +160,9 @@ pub struct Batch<const L: usize = LANES> {
     pub dh_re: [[f64; L]; NDOF],
     /// Im dH/dw.
     pub dh_im: [[f64; L]; NDOF],
+    /// Per lane, whether it failed the pivot test and was solved again by the pivoted
+    /// LU ([`transfer_batch`]).
+    pub redone: [bool; L],
 }
 
 impl<const L: usize> Batch<L> {
@@ -213,6 +216,7 @@ fn kernel<const FMA: bool, const L: usize>(
         h_im: std::array::from_fn(|i| omega.map(|w| w * iv.c[i])),
         dh_re: zero[0],
         dh_im: zero[0],
+        redone: [false; L],
     };
     lu.solve::<FMA>(&mut out.h_re, &mut out.h_im);
     // A H' = b' - A' H, with A' = -2 w M + j C and b' = j c.
@@ -245,6 +249,7 @@ fn kernel<const FMA: bool, const L: usize>(
 pub fn transfer_batch<const L: usize>(model: &Model, input: Input, omega: &[f64; L]) -> Batch<L> {
     let (mut batch, ok) = dispatch(model, input, omega);
     for l in (0..L).filter(|&l| !ok[l]) {
+        batch.redone[l] = true;
         let t = transfer_with_slope(model, input, omega[l]);
         for i in 0..NDOF {
             (batch.h_re[i][l], batch.h_im[i][l]) = (t.h[i].re, t.h[i].im);

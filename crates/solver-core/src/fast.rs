@@ -19,10 +19,10 @@
 use crate::batch::{Batch, LANES, transfer_batch};
 use crate::frf::omega;
 use crate::metrics::{
-    CURVES, EvalError, Excitation, Metrics, WEIGHTED, assemble, curve, hz, seeded_grid,
+    CURVES, EvalError, Excitation, Fallbacks, Metrics, WEIGHTED, assemble, curve, hz, seeded_grid,
 };
 use crate::model::{Input, Model, NDOF};
-use crate::modes::modes_fast;
+use crate::modes::modes_fast_counted;
 use crate::peaks::{Extremum, PeakSearch, Refinement, Sample, hermite_slope, with_peak};
 
 /// Density of the coarse log grid of the fast route, points per decade. The
@@ -172,20 +172,27 @@ fn road_sample<const L: usize>(b: &Batch<L>, l: usize, i: usize, q0: f64) -> Sam
 }
 
 /// Appends the samples of every curve at the frequencies `grid` to `out`.
+/// Counts in `pivoted` the frequencies the kernel solved again by the pivoted LU.
 fn sample_road(
     model: &Model,
     q0: f64,
     grid: &[f64],
     out: &mut Vec<Point>,
+    pivoted: &mut u64,
 ) -> Result<(), EvalError> {
     for chunk in grid.chunks(LANES) {
         match chunk.len() {
-            1..=2 => sample_chunk::<2>(model, q0, chunk, out)?,
-            3..=4 => sample_chunk::<4>(model, q0, chunk, out)?,
-            _ => sample_chunk::<LANES>(model, q0, chunk, out)?,
+            1..=2 => sample_chunk::<2>(model, q0, chunk, out, pivoted)?,
+            3..=4 => sample_chunk::<4>(model, q0, chunk, out, pivoted)?,
+            _ => sample_chunk::<LANES>(model, q0, chunk, out, pivoted)?,
         }
     }
     Ok(())
+}
+
+/// The frequencies among the first `n` lanes of `b` that the pivoted LU solved again.
+fn redone<const L: usize>(b: &Batch<L>, n: usize) -> u64 {
+    b.redone[..n].iter().filter(|&&r| r).count() as u64
 }
 
 /// [`sample_road`] for `chunk.len() <= L` frequencies, solved as one batch of `L` lanes
@@ -195,8 +202,10 @@ fn sample_chunk<const L: usize>(
     q0: f64,
     chunk: &[f64],
     out: &mut Vec<Point>,
+    pivoted: &mut u64,
 ) -> Result<(), EvalError> {
     let b = transfer_batch::<L>(model, Input::Road, &lanes(|l| chunk[l], chunk.len()));
+    *pivoted += redone(&b, chunk.len());
     let p = points(&b, q0).map_err(|l| EvalError::NonFinite {
         input: "road",
         freq_hz: chunk[l.min(chunk.len() - 1)],
@@ -260,13 +269,15 @@ pub fn evaluate(
     exc: &Excitation,
     scratch: &mut Scratch,
 ) -> Result<Metrics, EvalError> {
-    let modes = modes_fast(model)?;
+    let mut fallbacks = Fallbacks::default();
+    let modes = modes_fast_counted(model, &mut fallbacks)?;
+    let pivoted = &mut fallbacks.pivoted_lanes;
     let Scratch { grid, points, jobs, pending, extra } = scratch;
     seeded_grid(&modes, exc.band, COARSE_PER_DECADE, &SEEDS, grid);
     let q0 = exc.road_amplitude;
 
     points.clear();
-    sample_road(model, q0, grid, points)?;
+    sample_road(model, q0, grid, points, pivoted)?;
     // Adaptive subdivision: an interval whose curve the samples do not resolve may
     // hide a maximum and a minimum between two samples of equal slope sign.
     // Only the intervals that the last round split are checked again.
@@ -289,7 +300,7 @@ pub fn evaluate(
         new_grid.clear();
         new_grid.extend(flagged.iter().map(|&k| (grid[k] * grid[k + 1]).sqrt()));
         new_points.clear();
-        sample_road(model, q0, new_grid, new_points)?;
+        sample_road(model, q0, new_grid, new_points, pivoted)?;
         merge(grid, points, extra);
     }
 
@@ -323,11 +334,11 @@ pub fn evaluate(
             break;
         }
         for chunk in pending.chunks(LANES) {
-            match chunk.len() {
+            *pivoted += match chunk.len() {
                 1..=2 => refine_chunk::<2>(model, q0, chunk, jobs),
                 3..=4 => refine_chunk::<4>(model, q0, chunk, jobs),
                 _ => refine_chunk::<LANES>(model, q0, chunk, jobs),
-            }
+            };
         }
     }
     let (at, best) = band_maxima(points);
@@ -341,6 +352,7 @@ pub fn evaluate(
     // Two lanes: a roller has one or two drum operating points.
     for chunk in exc.drums.chunks(2) {
         let b = transfer_batch::<2>(model, Input::Drum, &lanes(|l| chunk[l].freq_hz, chunk.len()));
+        *pivoted += redone(&b, chunk.len());
         drum_acc.extend(chunk.iter().enumerate().map(|(l, d)| {
             let w = b.omega[l];
             std::array::from_fn(|i| {
@@ -349,7 +361,10 @@ pub fn evaluate(
             })
         }));
     }
-    assemble(modes, &searches, &drum_acc, exc)
+    fallbacks.unconverged_refinements = jobs.iter().filter(|(_, r)| r.gave_up()).count() as u64;
+    let mut metrics = assemble(modes, &searches, &drum_acc, exc)?;
+    metrics.fallbacks = fallbacks;
+    Ok(metrics)
 }
 
 /// Feeds the refinements `(job, frequency)` of `chunk` (at most `L`) the curve at their
@@ -359,13 +374,14 @@ fn refine_chunk<const L: usize>(
     q0: f64,
     chunk: &[(usize, f64)],
     jobs: &mut [(usize, Refinement)],
-) {
+) -> u64 {
     let b = transfer_batch::<L>(model, Input::Road, &lanes(|l| chunk[l].1, chunk.len()));
     for (l, &(j, _)) in chunk.iter().enumerate() {
         let (c, r) = &mut jobs[j];
         // One curve of [`points`].
         r.feed(curve(*c, hz(b.omega[l]), |i| road_sample(&b, l, i, q0)));
     }
+    redone(&b, chunk.len())
 }
 
 #[cfg(test)]
@@ -373,6 +389,7 @@ mod tests {
     use super::*;
     use crate::metrics::DrumPoint;
     use crate::metrics::{self, Metric, SearchOptions};
+    use crate::modes::modes_fast;
     use crate::params::Params;
     use crate::testing::{DAMPERS, Lcg, assert_close, random_params, scaled};
 
@@ -554,5 +571,33 @@ mod tests {
             p.c_t = zeta() * critical(p.k_t, p.m_b / 2.0);
             agrees(p, &mut scratch);
         }
+    }
+
+    #[test]
+    fn each_fallback_is_counted_when_it_runs_and_the_numbers_still_agree() {
+        // The reference roller takes none. Dampers 30x the reference's make every mode
+        // overdamped-leaning, which the Rayleigh iteration refuses to start from: Francis
+        // QR computes the spectrum (qr_spectra = 1). A seat damper 1e-4 of the reference's
+        // leaves the seat's own resonance (sqrt(k_s / m_s), on the cab) so sharp that the
+        // unpivoted L D L^T fails its pivot test at the frequencies sampled near it: those
+        // lanes are solved again by the pivoted LU (pivoted_lanes > 0). In each case the
+        // numbers agree with the reference route as everywhere else.
+        let exc = Excitation::reference();
+        let mut scratch = Scratch::default();
+        let model = Model::new(Params::REFERENCE).unwrap();
+        assert_eq!(evaluate(&model, &exc, &mut scratch).unwrap().fallbacks, Fallbacks::default());
+        let mut heavy = Params::REFERENCE;
+        for c in DAMPERS {
+            heavy.set(c, heavy.get(c) * 30.0);
+        }
+        let f = evaluate(&Model::new(heavy).unwrap(), &exc, &mut scratch).unwrap().fallbacks;
+        assert_eq!((f.qr_spectra, f.faer_spectra), (1, 0), "{f:?}");
+        agrees(heavy, &mut scratch);
+        let mut sharp = Params::REFERENCE;
+        sharp.c_s *= 1e-4;
+        let f = evaluate(&Model::new(sharp).unwrap(), &exc, &mut scratch).unwrap().fallbacks;
+        assert!(f.pivoted_lanes > 0, "{f:?}");
+        assert_eq!(f.unconverged_refinements, 0);
+        agrees(sharp, &mut scratch);
     }
 }

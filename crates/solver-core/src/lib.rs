@@ -35,7 +35,9 @@ pub mod qep;
 #[cfg(test)]
 mod testing;
 
-pub use metrics::{DrumPoint, EvalError, Excitation, Metric, Metrics, SearchOptions, evaluate};
+pub use metrics::{
+    DrumPoint, EvalError, Excitation, Fallbacks, Metric, Metrics, SearchOptions, evaluate,
+};
 pub use model::{Dof, Input, Model};
 pub use params::{Param, ParamError, ParamKind, Params, Warning};
 pub use peaks::{Band, Extremum};

@@ -97,6 +97,36 @@ pub struct Comfort {
     pub aw: Vec<f64>,
 }
 
+/// How often the sweep's route fell back to a slower, safer computation for one
+/// configuration (all zero for the reference route).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Fallbacks {
+    /// Frequencies at which the batched kernel's `L D L^T` failed its pivot test and
+    /// the pivoted LU solved the system again.
+    pub pivoted_lanes: u64,
+    /// Spectra the Rayleigh functional iteration could not vouch for, computed by
+    /// Francis QR instead.
+    pub qr_spectra: u64,
+    /// Spectra Francis QR could not give either (or whose shapes it could not
+    /// find), computed by faer.
+    pub faer_spectra: u64,
+    /// Peak refinements stopped at the iteration limit before their tolerance (the
+    /// best point so far is reported).
+    pub unconverged_refinements: u64,
+}
+
+impl Fallbacks {
+    /// The counts by name, as the results report them.
+    pub fn named(&self) -> [(&'static str, u64); 4] {
+        [
+            ("pivoted_lanes", self.pivoted_lanes),
+            ("qr_spectra", self.qr_spectra),
+            ("faer_spectra", self.faer_spectra),
+            ("unconverged_refinements", self.unconverged_refinements),
+        ]
+    }
+}
+
 /// Everything computed for one configuration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Metrics {
@@ -108,6 +138,8 @@ pub struct Metrics {
     pub seat_comfort: Comfort,
     /// Cab pitch with We.
     pub cab_pitch_comfort: Comfort,
+    /// The fallbacks the sweep's route took.
+    pub fallbacks: Fallbacks,
 }
 
 /// Why a configuration could not be evaluated.
@@ -287,6 +319,7 @@ pub(crate) fn assemble(
         cab_pitch_comfort: comfort(WEIGHTED[1]),
         modes,
         outputs,
+        fallbacks: Fallbacks::default(),
     };
     if metrics.all_finite() {
         Ok(metrics)

@@ -6,6 +6,7 @@ use num_complex::Complex64 as C64;
 
 use crate::eigen::eigenvalues;
 use crate::frf::Lu5;
+use crate::metrics::Fallbacks;
 
 /// One mode of the damped system.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,13 +63,24 @@ pub fn modes(model: &Model) -> Result<Vec<Mode>, ModeError> {
 /// inverse iteration with a 5x5 LU). Falls back to [`modes`] if the QR iteration
 /// does not converge or a shape is not finite.
 pub fn modes_fast(model: &Model) -> Result<Vec<Mode>, ModeError> {
+    modes_fast_counted(model, &mut Fallbacks::default())
+}
+
+/// [`modes_fast`], counting in `fallbacks` the spectra handed to Francis QR and to
+/// faer.
+pub fn modes_fast_counted(
+    model: &Model,
+    fallbacks: &mut Fallbacks,
+) -> Result<Vec<Mode>, ModeError> {
     if let Ok(pairs) = crate::qep::eigenpairs(model) {
         let mut out: Vec<Mode> =
             pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
         out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
         return Ok(out);
     }
+    fallbacks.qr_spectra += 1;
     let Ok(lambda) = eigenvalues(&model.state_matrix()) else {
+        fallbacks.faer_spectra += 1;
         return modes(model);
     };
     let mut out = Vec::with_capacity(2 * NDOF);
@@ -78,6 +90,7 @@ pub fn modes_fast(model: &Model) -> Result<Vec<Mode>, ModeError> {
             continue;
         }
         let Some(shape) = null_vector(model, l) else {
+            fallbacks.faer_spectra += 1;
             return modes(model);
         };
         out.extend(mode_of(model, l, |i| shape[i]));

@@ -181,6 +181,10 @@ pub struct Refinement {
     done: bool,
 }
 
+/// The steps after which a refinement stops, converged or not (Brent's method
+/// needs a few dozen at most on a bracket of a smooth curve).
+pub const MAX_ITERATIONS: u32 = 200;
+
 /// The refinement's default tolerance: a few ulps.
 pub const ULPS: f64 = 2.0 * f64::EPSILON;
 
@@ -224,7 +228,7 @@ impl Refinement {
         }
         let tol = self.rel_tol * b.abs();
         let m = 0.5 * (*c - *b);
-        if m.abs() <= tol || *fb == 0.0 || self.iterations >= 200 {
+        if m.abs() <= tol || *fb == 0.0 || self.iterations >= MAX_ITERATIONS {
             self.done = true;
             return None;
         }
@@ -284,6 +288,11 @@ impl Refinement {
     pub fn feed(&mut self, s: Sample) {
         self.fb = s.slope;
         self.vb = s.value;
+    }
+
+    /// Whether it stopped at the iteration limit before reaching its tolerance.
+    pub fn gave_up(&self) -> bool {
+        self.iterations >= MAX_ITERATIONS
     }
 
     /// The refined maximum (the best point so far, if not yet converged).

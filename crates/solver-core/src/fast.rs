@@ -553,7 +553,7 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "known failure, issue 14: in 4 of these 1000 rollers the heavily damped body or body-pitch curve has a local maximum only ppm above the minimum after it (e.g. 1.870802 at 5.61 Hz, 1.870795 at 5.65 Hz), which the reference route's dense grid sees and the fast route's samples do not: the peak definition of docs/model.md section 6 needs a prominence, or the fast route a finer grid; run with --ignored"]
+    #[ignore = "known failure, issue 14: in 4 of these 1000 rollers (32 of 10000) the heavily damped body or body-pitch curve has a local maximum only ppm above the minimum after it (e.g. 1.870802 at 5.61 Hz, 1.870795 at 5.65 Hz), which the reference route's dense grid sees and the fast route's samples do not: the peak definition of docs/model.md section 6 needs a prominence, or the fast route a finer grid; run with --ignored"]
     fn fast_route_agrees_with_dampers_from_0_05_to_1_2_of_critical() {
         // Every damper set to a damping ratio of its own element, log-uniform in 0.05 to
         // 1.2 of critical for the mass it mainly carries (seat: m_s; each cab mount: half

@@ -302,21 +302,31 @@ mod tests {
     use crate::testing::{Lcg, random_params};
 
     #[test]
-    fn converges_on_random_rollers_and_keeps_trace_and_pairs() {
-        // Independent checks: the sum of the eigenvalues is the trace of the state
-        // matrix (1e-10 relative to the largest |lambda|), and complex ones come in
-        // exact conjugate pairs, as the real QR iteration produces them.
+    fn eigenvalues_agree_with_faer_on_random_rollers() {
+        // An independent route: faer's general eigensolver on the same state matrix.
+        // Each Francis QR eigenvalue matches its own faer eigenvalue (nearest, each used
+        // once) within 1e-9 of the largest |lambda|; complex ones come in conjugate pairs.
         let mut rng = Lcg::new(61);
         for _ in 0..200 {
             let s = Model::new(random_params(&mut rng)).unwrap().state_matrix();
             let l = eigenvalues(&s).expect("converges");
-            let trace: f64 = (0..N).map(|i| s[i][i]).sum();
-            let sum: f64 = l.iter().map(|z| z.0).sum();
+            let eig = faer::Mat::from_fn(N, N, |i, j| s[i][j]).eigen().unwrap();
+            let mut faer: Vec<(f64, f64)> =
+                (0..N).map(|k| eig.S().column_vector()[k]).map(|z| (z.re, z.im)).collect();
             let scale = l.iter().map(|z| z.0.hypot(z.1)).fold(0.0, f64::max);
-            assert!((sum - trace).abs() <= 1e-10 * scale, "{sum} vs {trace}");
-            let imag: f64 = l.iter().map(|z| z.1).sum();
-            assert!(imag.abs() <= 1e-12 * scale);
-            assert!(scale.is_finite());
+            for &(re, im) in &l {
+                let (k, d) = faer
+                    .iter()
+                    .enumerate()
+                    .map(|(k, z)| (k, (z.0 - re).hypot(z.1 - im)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .unwrap();
+                assert!(d <= 1e-9 * scale, "({re}, {im}) is {d:e} from faer's nearest");
+                faer.swap_remove(k);
+                assert!(l.iter().any(
+                    |z| (z.0 - re).abs() <= 1e-12 * scale && (z.1 + im).abs() <= 1e-12 * scale
+                ));
+            }
         }
     }
 }

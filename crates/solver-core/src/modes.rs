@@ -60,8 +60,9 @@ pub fn modes(model: &Model) -> Result<Vec<Mode>, ModeError> {
 /// ([`crate::qep`]), or where it cannot vouch for them (overdamped or nearly
 /// coincident modes), the eigenvalues by Francis QR ([`crate::eigen`]) and each
 /// shape as the null vector of `A(lambda) = K + lambda C + lambda^2 M` (one step of
-/// inverse iteration with a 5x5 LU). Falls back to [`modes`] if the QR iteration
-/// does not converge or a shape is not finite.
+/// inverse iteration with a 5x5 LU), each pair held to the Rayleigh iteration's
+/// backward-error test ([`crate::qep::BACKWARD_TOL`]). Falls back to [`modes`] if
+/// the QR iteration does not converge or a pair fails that test.
 pub fn modes_fast(model: &Model) -> Result<Vec<Mode>, ModeError> {
     modes_fast_counted(model, &mut Fallbacks::default())
 }
@@ -89,7 +90,11 @@ pub fn modes_fast_counted(
         if is_conjugate_duplicate(l) {
             continue;
         }
-        let Some(shape) = null_vector(model, l) else {
+        // The pair passes the backward-error test of the Rayleigh iteration's, or the
+        // whole spectrum is faer's.
+        let Some(shape) = null_vector(model, l)
+            .filter(|x| crate::qep::backward_error(model, l, x) <= crate::qep::BACKWARD_TOL)
+        else {
             fallbacks.faer_spectra += 1;
             return modes(model);
         };

@@ -443,25 +443,27 @@ fn backward_ok(p: &Permuted, s: &State, [kr, ki, cr, ci, mr, mi]: [&[[f64; L]; N
     })
 }
 
+/// The backward error of the eigenpair `(l, x)` of `model`: the largest
+/// `|T(lambda) x|` over `|T(lambda)| |x|` (infinity norms), one scalar pair at a
+/// time. What the sweep's modes by Francis QR must pass, like the Rayleigh
+/// iteration's, before they are used ([`BACKWARD_TOL`]).
+pub(crate) fn backward_error(model: &Model, l: C64, x: &[C64; NDOF]) -> f64 {
+    let t = |i: usize, j: usize| {
+        let m = if i == j { model.mass[i] } else { 0.0 };
+        model.stiffness[i][j] + l * model.damping[i][j] + l * l * m
+    };
+    let r = (0..NDOF).map(|i| (0..NDOF).map(|j| t(i, j) * x[j]).sum::<C64>().norm());
+    let norm_t = (0..NDOF).map(|i| (0..NDOF).map(|j| t(i, j).norm()).sum::<f64>());
+    let norm_x = x.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    r.fold(0.0, f64::max) / (norm_t.fold(0.0, f64::max) * norm_x)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::eigen::eigenvalues;
     use crate::params::Params;
     use crate::testing::{DAMPERS, Lcg, assert_close, random_params};
-
-    /// The largest `|T(lambda) x|` over `|T(lambda)| |x|` (infinity norms), from the
-    /// matrices of `model`.
-    fn backward_error(model: &Model, l: C64, x: &[C64; NDOF]) -> f64 {
-        let t = |i: usize, j: usize| {
-            let m = if i == j { model.mass[i] } else { 0.0 };
-            model.stiffness[i][j] + l * model.damping[i][j] + l * l * m
-        };
-        let r = (0..NDOF).map(|i| (0..NDOF).map(|j| t(i, j) * x[j]).sum::<C64>().norm());
-        let norm_t = (0..NDOF).map(|i| (0..NDOF).map(|j| t(i, j).norm()).sum::<f64>());
-        let norm_x = x.iter().map(|z| z.norm()).fold(0.0, f64::max);
-        r.fold(0.0, f64::max) / (norm_t.fold(0.0, f64::max) * norm_x)
-    }
 
     #[test]
     fn eigenpairs_agree_with_francis_qr_on_random_rollers() {

@@ -23,13 +23,13 @@ if [[ -z "${SLURM_ARRAY_TASK_ID:-}" ]]; then
 fi
 
 # --resume continues a shard that an earlier attempt left unfinished, and starts
-# afresh where there is nothing yet; exit code 3 (some configurations failed) is
-# a completed shard.
+# afresh where there is nothing yet; exit codes 3 (some configurations failed) and
+# 4 (the verification corrected some) are completed shards.
 set +e
 "$bin" run "$study" --shard slurm --resume --threads "${SLURM_CPUS_PER_TASK:-1}" --quiet
 rc=$?
 set -e
-if [[ $rc -ne 0 && $rc -ne 3 ]]; then
+if [[ $rc -ne 0 && $rc -ne 3 && $rc -ne 4 ]]; then
     exit $rc
 fi
 

@@ -111,6 +111,14 @@ pub struct RunArgs {
     /// Do not draw the plots (plots/ of the results folder; `cabsweep plot` draws them later).
     #[arg(long)]
     pub no_plots: bool,
+    /// The verification of the run.
+    #[command(flatten)]
+    pub verify: VerifyArgs,
+}
+
+/// How a run or merge checks its numbers by the reference route.
+#[derive(Debug, Args)]
+pub struct VerifyArgs {
     /// Check this fraction of the configurations (0 to 1) by the reference route too,
     /// besides the best of each ranking and one in every 8192 (which are always
     /// checked). A configuration whose fast-route numbers are off by more than 1e-6
@@ -121,6 +129,13 @@ pub struct RunArgs {
     /// route's numbers (default 1e-6; lower only to exercise the replacement).
     #[arg(long, hide = true, default_value_t = runner::verify::TOLERANCE)]
     pub verify_tolerance: f64,
+}
+
+impl VerifyArgs {
+    /// The runner's settings.
+    pub fn settings(&self) -> runner::verify::Settings {
+        runner::verify::Settings { fraction: self.verify, tolerance: self.verify_tolerance }
+    }
 }
 
 /// A fraction in [0, 1].
@@ -150,16 +165,9 @@ pub struct MergeArgs {
     /// Do not draw the plots.
     #[arg(long)]
     pub no_plots: bool,
-    /// Check this fraction of the configurations (0 to 1) by the reference route too,
-    /// besides the best of each ranking and one in every 8192 (which are always
-    /// checked). A configuration whose fast-route numbers are off by more than 1e-6
-    /// gets the reference route's, is reported, and the exit code is 4.
-    #[arg(long, value_name = "FRACTION", default_value_t = 0.0, value_parser = fraction)]
-    pub verify: f64,
-    /// The relative deviation above which a checked configuration takes the reference
-    /// route's numbers (default 1e-6; lower only to exercise the replacement).
-    #[arg(long, hide = true, default_value_t = runner::verify::TOLERANCE)]
-    pub verify_tolerance: f64,
+    /// The verification of the run.
+    #[command(flatten)]
+    pub verify: VerifyArgs,
 }
 
 /// Arguments of `cabsweep compare`.

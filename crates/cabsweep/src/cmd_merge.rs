@@ -11,7 +11,6 @@ use results::store::{Source, check_tiling, sources, verify};
 use results::writer::{Existing, ResultsWriter};
 use runner::driver::{Numbers, check_compatible, new_manifest};
 use runner::finish::{Inputs, finish};
-use runner::verify::Settings;
 use serde_json::json;
 use study_spec::Study;
 
@@ -148,7 +147,7 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
         configs: &configs,
         sensitivity: &sensitivity,
         compute,
-        verify: Settings { fraction: args.verify, tolerance: args.verify_tolerance },
+        verify: args.verify.settings(),
     };
     let finished = finish(&study, &inputs, &writer, manifest, &pool).context("merging")?;
     if !args.quiet {
@@ -165,12 +164,5 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
             println!("plots: {} files in {}", written.len(), out.join(PLOTS).display());
         }
     }
-    let failed = finished.ranked.failed + finished.analysis.as_ref().map_or(0, |a| a.failed);
-    Ok(if finished.replaced > 0 {
-        Outcome::Deviations
-    } else if failed > 0 {
-        Outcome::FailedConfigs
-    } else {
-        Outcome::Success
-    })
+    Ok(Outcome::of(&finished))
 }

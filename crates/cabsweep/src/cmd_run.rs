@@ -17,7 +17,6 @@ use runner::design::Grid;
 use runner::driver::{Driver, Numbers, Progress, check_compatible, drop_damaged, new_manifest};
 use runner::evaluate::Reporter;
 use runner::finish::{Inputs, finish};
-use runner::verify::Settings;
 use serde_json::json;
 use study_spec::Study;
 
@@ -218,7 +217,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         configs: &configs,
         sensitivity: &sensitivity,
         compute,
-        verify: Settings { fraction: args.verify, tolerance: args.verify_tolerance },
+        verify: args.verify.settings(),
     };
     let wall = manifest.compute.wall_time_s;
     let finished = finish(&study, &inputs, &writer, manifest, &pool)?;
@@ -237,12 +236,5 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
             .with_context(|| format!("plotting into {}", dir.join(PLOTS).display()))?;
         println!("plots: {} files in {}", written.len(), dir.join(PLOTS).display());
     }
-    let failed = finished.ranked.failed + finished.analysis.as_ref().map_or(0, |a| a.failed);
-    Ok(if finished.replaced > 0 {
-        Outcome::Deviations
-    } else if failed > 0 {
-        Outcome::FailedConfigs
-    } else {
-        Outcome::Success
-    })
+    Ok(Outcome::of(&finished))
 }

@@ -47,6 +47,21 @@ pub enum Outcome {
     Differs,
 }
 
+impl Outcome {
+    /// How a finished run or merge ended: deviations corrected by the verification
+    /// first, then failed configurations or evaluations.
+    pub fn of(finished: &runner::finish::Finished) -> Self {
+        let failed = finished.ranked.failed + finished.analysis.as_ref().map_or(0, |a| a.failed);
+        if finished.replaced > 0 {
+            Outcome::Deviations
+        } else if failed > 0 {
+            Outcome::FailedConfigs
+        } else {
+            Outcome::Success
+        }
+    }
+}
+
 /// An invalid command-line argument (exit code 2), e.g. a `--shard` that is not
 /// `I/N`, a drum tag or axis the results do not have.
 #[derive(Debug)]

@@ -7,7 +7,7 @@ use std::ops::Range;
 use rayon::prelude::*;
 use results::schema::{MODE_COLUMNS, MetricColumn, OK, Record};
 use solver_core::fast::{Scratch, evaluate};
-use solver_core::{Excitation, Model, Params};
+use solver_core::{Excitation, Metrics, Model, Params};
 
 use crate::design::Design;
 
@@ -42,6 +42,18 @@ pub fn evaluate_params(
     let outcome = Model::new(params)
         .map_err(|e| e.to_string())
         .and_then(|m| evaluate(&m, excitation, scratch).map_err(|e| e.to_string()));
+    record_of(columns, id, design_values, params, outcome)
+}
+
+/// The record of configuration `id` from the outcome of an evaluation (either route):
+/// the metric columns' values and the modes, or the reason it failed in `status`.
+pub fn record_of(
+    columns: &[MetricColumn],
+    id: u64,
+    design_values: Vec<f64>,
+    params: Params,
+    outcome: Result<Metrics, String>,
+) -> Record {
     match outcome {
         Ok(metrics) => Record {
             id,

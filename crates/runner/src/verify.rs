@@ -15,12 +15,12 @@
 use std::ops::Range;
 
 use analysis::rng::mix;
-use results::schema::{MODE_COLUMNS, MetricColumn, OK, Record};
+use results::schema::{MODE_COLUMNS, MetricColumn, Record};
 use serde_json::{Value, json};
 use solver_core::fast::Scratch;
 use solver_core::{Excitation, Model, Params, SearchOptions};
 
-use crate::evaluate::evaluate_params;
+use crate::evaluate::{evaluate_params, record_of};
 
 /// The largest relative deviation of the fast route from the reference accepted
 /// by default (`Settings::tolerance`).
@@ -132,26 +132,7 @@ pub fn check(
     let outcome = Model::new(params).map_err(|e| e.to_string()).and_then(|m| {
         solver_core::evaluate(&m, excitation, SearchOptions::default()).map_err(|e| e.to_string())
     });
-    let reference = match outcome {
-        Ok(metrics) => Record {
-            id,
-            design_values,
-            params,
-            status: OK.to_owned(),
-            values: columns.iter().map(|c| metrics.value(c.metric, c.drum)).collect(),
-            fallbacks: metrics.fallbacks,
-            modes: metrics.modes.into_iter().take(MODE_COLUMNS).collect(),
-        },
-        Err(reason) => Record {
-            id,
-            design_values,
-            params,
-            status: reason,
-            modes: Vec::new(),
-            values: vec![None; columns.len()],
-            fallbacks: Default::default(),
-        },
-    };
+    let reference = record_of(columns, id, design_values, params, outcome);
     let mut deviations: Vec<f64> =
         fast.values.iter().zip(&reference.values).map(|(&f, &r)| relative(f, r)).collect();
     for k in 0..MODE_COLUMNS {

@@ -172,3 +172,40 @@ fn the_fast_route_agrees_with_the_reference_at_every_corner_of_every_shipped_stu
     }
     assert!(checked > 100, "{checked} corners");
 }
+
+#[test]
+fn the_members_of_the_pareto_fronts_are_checked_too() {
+    // mounts-lhs lists the Pareto front of two metrics. With the tolerance below
+    // round-off, every front member the fast route differs on takes the reference
+    // route's numbers and the fronts are taken again: in the end each member's stored
+    // objectives are the reference route's, bit for bit (equal bits need no
+    // replacing), computed here by solver-core directly.
+    let tmp = tempfile::tempdir().unwrap();
+    let path = study_path("mounts-lhs");
+    let out = tmp.path().join("out");
+    let args =
+        ["run", p(&path), "--out", p(&out), "-q", "--no-plots", "--verify-tolerance", "1e-15"];
+    let o = cabsweep(&args);
+    assert!(matches!(o.status.code(), Some(0 | 4)), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = Study::load(&path).unwrap();
+    let summary = summary(&out);
+    let df = configs(&out).unwrap();
+    let mut members = 0;
+    for front in summary["pareto"].as_array().unwrap() {
+        let objectives: Vec<&str> =
+            front["objectives"].as_array().unwrap().iter().map(|o| o.as_str().unwrap()).collect();
+        for row in front["front"].as_array().unwrap() {
+            let id = row["config_id"].as_u64().unwrap();
+            let model = Model::new(s.config(id).params).unwrap();
+            let r = evaluate(&model, &s.excitation, SearchOptions::default()).unwrap();
+            for name in &objectives {
+                let c = metric_columns(&s).into_iter().find(|c| c.name == *name).unwrap();
+                let stored = f64s(&df, name)[id as usize].map(f64::to_bits);
+                assert_eq!(stored, r.value(c.metric, c.drum).map(f64::to_bits), "{name} of {id}");
+            }
+            members += 1;
+        }
+    }
+    assert!(members > 0);
+    assert!(summary["verification"]["checked"].as_u64().unwrap() as usize >= members);
+}

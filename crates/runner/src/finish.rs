@@ -81,45 +81,52 @@ pub fn finish(
     // results depend on the sample and the ranking alone, so finishing again (a
     // resume, a merge) holds the same.
     let columns = Schema::configs(study).metrics;
-    let grid = Grid(study);
-    let run_checks = |ids: &[u64]| -> Vec<Check> {
-        pool.install(|| {
-            ids.par_iter()
-                .map_init(Scratch::default, |scratch, &id| {
-                    let (values, params) = grid.point(id);
-                    check(&study.excitation, &columns, id, values, params, scratch)
-                })
-                .collect()
-        })
-    };
     let sampled = verify::sample(slice, study.len(), inputs.verify.fraction);
-    let tol = inputs.verify.tolerance;
-    let mut checks = run_checks(&sampled);
-    let mut replaced: BTreeMap<u64, Record> =
-        checks.iter().filter(|c| c.deviates(tol)).map(|c| (c.id, c.reference.clone())).collect();
-    // A shard's ranking is only of its slice: the best of the whole are checked by
-    // the merge (so that a merge holds what an unsharded run holds).
-    let whole = manifest.shard.is_whole();
-    let mut check_best = |ids: &[u64]| -> Result<Vec<Record>> {
-        if !whole {
-            return Ok(Vec::new());
-        }
-        let done: BTreeSet<u64> = checks.iter().map(|c| c.id).collect();
-        let new: Vec<u64> = ids.iter().copied().filter(|id| !done.contains(id)).collect();
-        let found = run_checks(&new);
-        let fixes = found.iter().filter(|c| c.deviates(tol)).map(|c| c.reference.clone()).collect();
-        checks.extend(found);
-        Ok(fixes)
-    };
-    let ranked = rank_into(
+    let mut v = Verifier {
         study,
-        inputs.configs,
-        out,
-        keep,
-        FAILURES_LISTED,
-        &mut replaced,
-        &mut check_best,
-    )?;
+        columns: &columns,
+        pool,
+        tolerance: inputs.verify.tolerance,
+        // A shard's ranking and fronts are only of its slice: the best of the whole are
+        // checked by the merge (so that a merge holds what an unsharded run holds).
+        reported: manifest.shard.is_whole(),
+        checks: Vec::new(),
+    };
+    let mut replaced: BTreeMap<u64, Record> =
+        v.check_new(&sampled, true).into_iter().map(|r| (r.id, r)).collect();
+    let mut ranked =
+        rank_into(study, inputs.configs, out, keep, FAILURES_LISTED, &mut replaced, &mut |ids| {
+            Ok(v.check_new(ids, false))
+        })?;
+    // The Pareto fronts, over the ranked parts: a member the fast route got wrong
+    // takes the reference route's record, and the ranking and fronts are redone.
+    let mut pareto = None;
+    if !study.rank.pareto.is_empty() && !ranked.parts.is_empty() {
+        loop {
+            let written: Vec<Source> = ranked
+                .parts
+                .iter()
+                .map(|p| Source { path: part_path(out.dir(), Phase::Configs, p), part: p.clone() })
+                .collect();
+            let (fronts, members) = pareto_json(study, &written)?;
+            let fixes = v.check_new(&members, false);
+            if fixes.is_empty() {
+                pareto = Some(fronts);
+                break;
+            }
+            replaced.extend(fixes.into_iter().map(|r| (r.id, r)));
+            ranked = rank_into(
+                study,
+                &written,
+                out,
+                keep,
+                FAILURES_LISTED,
+                &mut replaced,
+                &mut |ids| Ok(v.check_new(ids, false)),
+            )?;
+        }
+    }
+    let mut checks = v.checks;
     checks.sort_by_key(|c| c.id);
     let verification = verify::summary(&checks, sampled.len(), inputs.verify, &columns);
     // The analysis needs the whole design: a shard leaves it to the merge.
@@ -145,13 +152,8 @@ pub fn finish(
     let mut summary = summary_json(study, &ranked, &inputs.compute);
     summary["verification"] = verification.clone();
     summary["fallbacks"] = fallbacks_json(&manifest);
-    if !study.rank.pareto.is_empty() && !ranked.parts.is_empty() {
-        let written: Vec<Source> = ranked
-            .parts
-            .iter()
-            .map(|p| Source { path: part_path(out.dir(), Phase::Configs, p), part: p.clone() })
-            .collect();
-        summary["pareto"] = pareto_json(study, &written)?;
+    if let Some(fronts) = pareto {
+        summary["pareto"] = fronts;
     }
     if let Some(a) = &analysis {
         summary["sensitivity"] = a.summary.clone();
@@ -258,12 +260,53 @@ fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {
     })
 }
 
-/// The Pareto front of `[rank] pareto` at each drum point, as JSON rows.
-fn pareto_json(study: &Study, configs: &[Source]) -> Result<Value> {
+/// The checks of the verification so far, and how to run more.
+struct Verifier<'a> {
+    study: &'a Study,
+    columns: &'a [results::schema::MetricColumn],
+    pool: &'a rayon::ThreadPool,
+    tolerance: f64,
+    /// Whether the configurations reported (best, fronts) are checked here.
+    reported: bool,
+    checks: Vec<Check>,
+}
+
+impl Verifier<'_> {
+    /// Checks those of `ids` not checked before (reported ones only where `reported`
+    /// allows, the sample always when `sample`); returns the reference route's records
+    /// of those the fast route got wrong.
+    fn check_new(&mut self, ids: &[u64], sample: bool) -> Vec<Record> {
+        if !sample && !self.reported {
+            return Vec::new();
+        }
+        let done: BTreeSet<u64> = self.checks.iter().map(|c| c.id).collect();
+        let new: Vec<u64> = ids.iter().copied().filter(|id| !done.contains(id)).collect();
+        let (study, columns, grid) = (self.study, self.columns, Grid(self.study));
+        let found: Vec<Check> = self.pool.install(|| {
+            new.par_iter()
+                .map_init(Scratch::default, |scratch, &id| {
+                    let (values, params) = grid.point(id);
+                    check(&study.excitation, columns, id, values, params, scratch)
+                })
+                .collect()
+        });
+        let fixes = found
+            .iter()
+            .filter(|c| c.deviates(self.tolerance))
+            .map(|c| c.reference.clone())
+            .collect();
+        self.checks.extend(found);
+        fixes
+    }
+}
+
+/// The Pareto front of `[rank] pareto` at each drum point, as JSON rows, and the ids
+/// of their members.
+fn pareto_json(study: &Study, configs: &[Source]) -> Result<(Value, Vec<u64>)> {
     let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
     let per_drum = study.rank.pareto.iter().any(|m| m.per_drum());
     let drums = if per_drum { study.drum_tags.len() } else { 1 };
-    let mut out = Vec::new();
+    let (mut out, mut members) = (Vec::new(), Vec::new());
     for d in 0..drums {
         let columns: Vec<String> =
             study.rank.pareto.iter().map(|&m| column_name(study, m, d)).collect();
@@ -274,6 +317,7 @@ fn pareto_json(study: &Study, configs: &[Source]) -> Result<Value> {
         let mut rows = Vec::new();
         for i in 0..df.height() {
             let mut row = serde_json::Map::new();
+            members.extend(ids.get(i));
             row.insert("config_id".into(), json!(ids.get(i)));
             for c in axes.iter().chain(&columns) {
                 row.insert(c.clone(), json!(value(c, i)?));
@@ -286,7 +330,7 @@ fn pareto_json(study: &Study, configs: &[Source]) -> Result<Value> {
             "front": rows,
         }));
     }
-    Ok(Value::Array(out))
+    Ok((Value::Array(out), members))
 }
 
 /// The `curves.parquet` table (long format) for `configs`: `(config_id, params)`,

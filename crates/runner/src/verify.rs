@@ -168,7 +168,7 @@ pub fn summary(checks: &[Check], sampled: usize, v: Settings, columns: &[MetricC
     json!({
         "tolerance": v.tolerance,
         "rule": format!(
-            "the fast route against the reference route (faer, 1000 points per decade) on the configurations reported (the best of each ranking) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers"
+            "the fast route against the reference route (faer, 1000 points per decade) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers"
         ),
         "fraction": v.fraction,
         "checked": checks.len(),

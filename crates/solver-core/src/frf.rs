@@ -230,72 +230,179 @@ mod tests {
         }
     }
 
-    #[test]
-    fn quasi_static_road_input_moves_the_roller_rigidly() {
-        let mut rng = Lcg::new(9);
-        for _ in 0..20 {
-            let p = random_params(&mut rng);
-            let model = Model::new(p).unwrap();
-            let h = transfer(&model, Input::Road, 1e-6);
-            let phi_b = -1.0 / (p.l5 + p.l7);
-            let z_b = p.l7 / (p.l5 + p.l7);
-            let phi_c = phi_b * (p.l6 - p.l4) / (p.l2 + p.l3);
-            let z_c = z_b + p.l6 * phi_b - p.l2 * phi_c;
-            let z_s = z_c + p.l1 * phi_c;
-            // docs/model.md section 9 holds when the mounts are vertical (l2 + l3 = l6 - l4);
-            // otherwise the limit is the static solution K H = k_t g_t, checked below.
-            let k = model.stiffness;
-            let b = model.road.k;
-            for (i, expected) in [z_s, z_c, phi_c, z_b, phi_b].into_iter().enumerate() {
-                // K h = b at w -> 0 (w = 1e-6 rad/s, so O(w) terms are ~1e-6 relative).
-                let r: f64 = (0..5).map(|j| k[i][j] * h[j].re).sum::<f64>() - b[i];
-                let scale = b.iter().map(|x| x.abs()).fold(0.0, f64::max);
-                assert_close(r, 0.0, 1e-6 * scale, "static equilibrium");
-                if (p.l2 + p.l3 - (p.l6 - p.l4)).abs() < 1e-12 {
-                    assert_close(h[i].re, expected, 1e-6, "rigid-body limit");
-                }
-            }
-        }
-        // The reference roller has vertical mounts: the rigid-body limit applies.
-        let p = Params::REFERENCE;
-        let h = transfer(&Model::new(p).unwrap(), Input::Road, 1e-6);
+    /// The rigid-body motion of docs/model.md section 9 per unit road input: the one in
+    /// which every element's deflection `g_e . q - u_e` is zero, in the order
+    /// (z_s, z_c, phi_c, z_b, phi_b).
+    fn rigid_body_road_motion(p: &Params) -> [f64; NDOF] {
         let phi_b = -1.0 / (p.l5 + p.l7);
         let z_b = p.l7 / (p.l5 + p.l7);
         let phi_c = phi_b * (p.l6 - p.l4) / (p.l2 + p.l3);
         let z_c = z_b + p.l6 * phi_b - p.l2 * phi_c;
         let z_s = z_c + p.l1 * phi_c;
-        for (i, expected) in [z_s, z_c, phi_c, z_b, phi_b].into_iter().enumerate() {
-            // Tolerance: 1e-6 absolute, the O(w) imaginary part at w = 1e-6 rad/s.
-            assert_close(h[i].re, expected, 1e-6, Dof::ALL[i].name());
-            assert_close(h[i].im, 0.0, 1e-6, "quasi-static phase");
+        [z_s, z_c, phi_c, z_b, phi_b]
+    }
+
+    #[test]
+    fn quasi_static_road_input_moves_the_roller_rigidly() {
+        // Independent reference: the closed-form rigid-body motion of docs/model.md
+        // section 9 (every deflection zero). It holds for any geometry, not only for
+        // vertical mounts: the five element rows g_e form an invertible 5x5 map G
+        // whenever l2 + l3 != 0 and l5 + l7 != 0 (what validation demands), and
+        // K h = b is G^T diag(k) (G h - e_tire) = 0, so G h = e_tire. The mount-spacing
+        // condition l2 + l3 = l6 - l4 (vertical mounts) decides only whether the cab
+        // pitches with the body, phi_c = phi_b; random rollers never satisfy it, so each
+        // random roller is checked both as drawn and with l4 moved to make its mounts
+        // vertical, and the test asserts that the vertical-mount branch ran for every one.
+        //
+        // Tolerance: 1e-10 absolute on real and imaginary parts (the values are O(0.1..1)).
+        // There is no O(w) term: A(w) - w^2 M = G^T diag(k_e + j w c_e) G and
+        // b = G^T diag(k_e + j w c_e) e_tire, so without the masses H = G^-1 e_tire at
+        // every w; the masses shift it by O(w^2 m / k) ~ 1e-14 at w = 1e-6 rad/s. What is
+        // left is round-off, ~1e-13 (cond(K) up to ~1e6).
+        let mut rng = Lcg::new(9);
+        let (mut drawn, mut vertical) = (0, 0);
+        for _ in 0..20 {
+            let p0 = random_params(&mut rng);
+            let mut pv = p0;
+            pv.l4 = pv.l6 - (pv.l2 + pv.l3);
+            for p in [p0, pv] {
+                let model = Model::new(p).unwrap();
+                let h = transfer(&model, Input::Road, 1e-6);
+                let expected = rigid_body_road_motion(&p);
+                for i in 0..NDOF {
+                    assert_close(h[i].re, expected[i], 1e-10, Dof::ALL[i].name());
+                    assert_close(h[i].im, 0.0, 1e-10, "quasi-static phase");
+                }
+                if (p.l2 + p.l3 - (p.l6 - p.l4)).abs() < 1e-12 {
+                    // Vertical mounts: the cab pitches with the body (same 1e-10), and
+                    // validation agrees that the mounts are vertical.
+                    assert!(model.warnings().is_empty(), "{:?}", model.warnings());
+                    assert_close(h[2].re, h[4].re, 1e-10, "phi_c = phi_b");
+                    vertical += 1;
+                } else {
+                    // Mounts not vertical: the cab pitches differently from the body
+                    // (|phi_c - phi_b| = |phi_b| |1 - (l6 - l4) / (l2 + l3)|, checked above).
+                    assert!(!model.warnings().is_empty());
+                    drawn += 1;
+                }
+            }
         }
+        // Both branches ran, the vertical one for every roller.
+        assert_eq!((drawn, vertical), (20, 20));
+        // The reference roller has vertical mounts too: phi_c = phi_b = -1 / (l5 + l7).
+        let p = Params::REFERENCE;
+        let h = transfer(&Model::new(p).unwrap(), Input::Road, 1e-6);
+        for (i, expected) in rigid_body_road_motion(&p).into_iter().enumerate() {
+            assert_close(h[i].re, expected, 1e-10, Dof::ALL[i].name());
+            assert_close(h[i].im, 0.0, 1e-10, "quasi-static phase");
+        }
+        assert_close(h[2].re, -1.0 / (p.l5 + p.l7), 1e-10, "reference phi_c");
     }
 
     #[test]
     fn seat_transmissibility_falls_off_at_high_frequency() {
         let model = Model::new(Params::REFERENCE).unwrap();
         let t = |f: f64| transfer(&model, Input::Road, omega(f))[0].norm();
-        // Above every mode the seat is isolated, and increasingly so.
+        // Reference: the high-frequency limit of docs/model.md section 9. Above every
+        // mode (the highest is 4.5 Hz) each isolating stage between road and seat (tire
+        // or drum isolator, cab mounts, seat) contributes at most |k + j w c| / (m w^2)
+        // ~ 1 / w, and there are three, so |H_seat| falls asymptotically as w^-3; the
+        // test asks for at least w^-2 (a factor 4 per octave from 20 Hz up, where the
+        // asymptote is not yet reached). No tolerance: strict inequalities.
         let (t20, t40, t80) = (t(20.0), t(40.0), t(80.0));
         assert!(t20 < 1e-1 && t40 < t20 / 4.0 && t80 < t40 / 4.0, "{t20} {t40} {t80}");
     }
 
-    #[test]
-    fn reciprocity_of_the_dynamic_compliance() {
-        // H_ij = (A^-1)_ij for unit forces: a force at i gives at j what a force at j gives at i.
-        let mut rng = Lcg::new(13);
-        let model = Model::new(random_params(&mut rng)).unwrap();
-        let w = omega(2.3);
+    /// The receptance matrix by route 1: column j is the response to a unit generalised
+    /// force at j, `A(w) x = e_j`, solved by faer's LU (the solver of [`transfer`]).
+    fn receptance_direct(model: &Model, w: f64) -> [[C64; NDOF]; NDOF] {
         let a = model.dynamic_stiffness(w);
-        let lu = Mat::from_fn(5, 5, |i, j| a[i][j]).partial_piv_lu();
-        let inv = lu.solve(Mat::<C64>::identity(5, 5));
-        for i in 0..5 {
-            for j in 0..5 {
-                // Tolerance: 1e-12 relative to the entry.
-                let d = (inv[(i, j)] - inv[(j, i)]).norm();
-                assert_close(d, 0.0, 1e-12 * inv[(i, j)].norm().max(1e-300), "reciprocity");
+        let inv = Mat::from_fn(NDOF, NDOF, |i, j| a[i][j])
+            .partial_piv_lu()
+            .solve(Mat::<C64>::identity(NDOF, NDOF));
+        std::array::from_fn(|i| std::array::from_fn(|j| inv[(i, j)]))
+    }
+
+    /// The receptance matrix by route 2, the first-order form of docs/model.md section 4:
+    /// a unit force at j enters as `x' = S x + [0; M^-1 e_j]`, so the displacements are
+    /// the first half of `(j w I - S)^-1 [0; e_j / m_j]`, solved by the test's own
+    /// Gaussian elimination on the 10x10 system. `S` holds `M^-1 K` and `M^-1 C`, which
+    /// are not symmetric, so nothing in this route is symmetric by construction.
+    fn receptance_state_space(model: &Model, w: f64) -> [[C64; NDOF]; NDOF] {
+        let s = model.state_matrix();
+        let n = 2 * NDOF;
+        let lhs: Vec<Vec<C64>> = (0..n)
+            .map(|i| (0..n).map(|j| C64::new(-s[i][j], if i == j { w } else { 0.0 })).collect())
+            .collect();
+        let mut h = [[C64::new(0.0, 0.0); NDOF]; NDOF];
+        for j in 0..NDOF {
+            let mut rhs = vec![C64::new(0.0, 0.0); n];
+            rhs[NDOF + j] = C64::new(1.0 / model.mass[j], 0.0);
+            let x = crate::testing::solve_dense(lhs.clone(), rhs);
+            for i in 0..NDOF {
+                h[i][j] = x[i];
             }
         }
+        h
+    }
+
+    /// The largest Maxwell-Betti defect `|H1_ij - H2_ji|` over pairs i != j, each
+    /// relative to the pair's natural scale `sqrt(|H1_ii| |H1_jj|)`.
+    fn reciprocity_defect(h1: &[[C64; NDOF]; NDOF], h2: &[[C64; NDOF]; NDOF]) -> f64 {
+        let mut worst = 0.0f64;
+        for i in 0..NDOF {
+            for j in 0..NDOF {
+                if i != j {
+                    let scale = (h1[i][i].norm() * h1[j][j].norm()).sqrt();
+                    worst = worst.max((h1[i][j] - h2[j][i]).norm() / scale);
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn receptance_is_reciprocal_through_two_routes_on_an_asymmetric_roller() {
+        // Maxwell-Betti reciprocity (docs/model.md section 9): the response of coordinate
+        // i to a unit force at j equals the response of j to a unit force at i. Route 1
+        // gives H1_ij (i due to a force at j) by faer's LU of A(w); route 2 gives H2_ji
+        // (j due to a force at i) by the state-space form, solved by a hand-written
+        // elimination (crate::testing::solve_dense). A roller with every lever arm
+        // different (l2 != l3, l6 != -l4, l5 != l7, mounts not vertical) and unequal
+        // mounts, so that no coupling term vanishes or mirrors another.
+        //
+        // Tolerance: 1e-10 relative to sqrt(|H_ii| |H_jj|): each route is backward stable,
+        // so differs from the exact H by ~eps x cond(A) (cond up to ~1e5 near the modes,
+        // i.e. ~1e-11); observed defects are ~1e-14. A 1 % asymmetry of one entry of K
+        // (below) gives ~1e-2.
+        let mut p = Params::REFERENCE;
+        (p.l1, p.l2, p.l3, p.l4, p.l5, p.l6, p.l7) = (0.31, 0.62, 0.91, -1.13, 1.27, 0.48, 1.71);
+        (p.k_c1, p.k_c2, p.c_c1, p.c_c2) = (1.1e5, 1.7e5, 2.2e3, 3.9e3);
+        let model = Model::new(p).unwrap();
+        assert!(!model.warnings().is_empty(), "mounts not vertical");
+        let mut rng = Lcg::new(13);
+        let mut freqs = vec![0.3, 1.8, 2.2, 2.8, 4.5, 9.0, 28.0];
+        freqs.extend((0..20).map(|_| rng.around(3.0, 10.0)));
+        for f in freqs {
+            let w = omega(f);
+            let (h1, h2) = (receptance_direct(&model, w), receptance_state_space(&model, w));
+            let d = reciprocity_defect(&h1, &h2);
+            assert_close(d, 0.0, 1e-10, "Maxwell-Betti reciprocity");
+            // The diagonal by both routes (same 1e-10): the two routes solve one system.
+            for i in 0..NDOF {
+                let rel = (h1[i][i] - h2[i][i]).norm() / h1[i][i].norm();
+                assert_close(rel, 0.0, 1e-10, "diagonal receptance");
+            }
+        }
+        // The check can fail: make the stiffness matrix 1 % asymmetric in one coupling
+        // (the paper's misprinted a23 / a32 are of this kind, docs/model.md section 8) and
+        // reciprocity breaks by far more than the tolerance.
+        let mut broken = model.clone();
+        broken.stiffness[1][2] *= 1.01;
+        let w = omega(2.2);
+        let d =
+            reciprocity_defect(&receptance_direct(&broken, w), &receptance_state_space(&broken, w));
+        assert!(d > 1e-4, "an asymmetric K must break reciprocity: {d:e}");
     }
 
     #[test]

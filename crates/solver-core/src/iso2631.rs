@@ -148,19 +148,99 @@ mod tests {
     use super::*;
     use crate::testing::{assert_close, assert_rel};
 
+    /// ISO 2631-1:1997 Table 3: the nominal one-third-octave band frequencies (Hz) from
+    /// 0.1 to 80 Hz and the Wk and We factors x 1000 as printed (3 significant digits,
+    /// 4 for values of 1000 and above), kept as text so that each entry carries its own
+    /// last printed digit.
+    const TABLE_3: [(f64, &str, &str); 30] = [
+        (0.1, "31.2", "62.5"),
+        (0.125, "48.6", "97.5"),
+        (0.16, "79.0", "159"),
+        (0.2, "121", "245"),
+        (0.25, "182", "368"),
+        (0.315, "263", "536"),
+        (0.4, "352", "723"),
+        (0.5, "418", "862"),
+        (0.63, "459", "939"),
+        (0.8, "477", "941"),
+        (1.0, "482", "880"),
+        (1.25, "484", "772"),
+        (1.6, "494", "632"),
+        (2.0, "531", "512"),
+        (2.5, "631", "409"),
+        (3.15, "804", "323"),
+        (4.0, "967", "253"),
+        (5.0, "1039", "202"),
+        (6.3, "1054", "160"),
+        (8.0, "1036", "125"),
+        (10.0, "988", "100"),
+        (12.5, "902", "80.1"),
+        (16.0, "768", "62.5"),
+        (20.0, "636", "50.0"),
+        (25.0, "513", "39.9"),
+        (31.5, "405", "31.6"),
+        (40.0, "314", "24.7"),
+        (50.0, "246", "19.4"),
+        (63.0, "186", "14.8"),
+        (80.0, "132", "10.5"),
+    ];
+
+    /// Entries the filters miss by more than the table's rounding: (weighting, nominal
+    /// frequency). The filter of Table A.2 gives Wk(1.25 Hz) = 484.55 and
+    /// Wk(16 Hz) = 768.70 (x 1000), which print as 485 and 769, not 484 and 768; every
+    /// other entry is within 0.48 of its last digit. Either the printed table or the
+    /// filter parameters (Table A.2) differ slightly from what the standard computed the
+    /// table with; reported, not hidden by a wider tolerance.
+    const KNOWN_OFF_BY_ONE_DIGIT: [(&str, f64); 2] = [("Wk", 1.25), ("Wk", 16.0)];
+
+    /// Compares `wt` with column `column` (1 = Wk, 2 = We) of [`TABLE_3`], entry by entry.
+    ///
+    /// Independent reference: the standard's printed table. The weighting is evaluated at
+    /// the nominal band frequency printed in the table (1.25, 1.6, 3.15, 16 Hz, ...), as
+    /// the table was computed: at the exact centres 10^(n/10) Hz (1.259, 1.585, 3.162,
+    /// 15.85 Hz) the values differ by up to 29 units of the last digit.
+    ///
+    /// Tolerance per entry: half a unit of its last printed digit (the table's rounding)
+    /// plus 0.02 unit (2 % of a unit, room for the standard's own arithmetic; round-off
+    /// here is ~1e-13 unit). Entries outside it must be exactly [`KNOWN_OFF_BY_ONE_DIGIT`],
+    /// each still within one unit.
+    fn check_against_table_3(wt: &Weighting, column: usize) {
+        let mut outside = Vec::new();
+        for &(f, wk, we) in &TABLE_3 {
+            let printed = if column == 1 { wk } else { we };
+            let decimals = printed.split_once('.').map_or(0, |(_, d)| d.len());
+            let unit = 10f64.powi(-(decimals as i32)) * 1e-3;
+            let value: f64 = printed.parse::<f64>().unwrap() * 1e-3;
+            let off = (wt.magnitude(f) - value).abs() / unit;
+            if off > 0.5 + 0.02 {
+                assert!(
+                    off < 1.0,
+                    "{} at {f} Hz: {} vs {printed}, {off} units",
+                    wt.name,
+                    wt.magnitude(f)
+                );
+                outside.push(f);
+            }
+        }
+        let known: Vec<f64> =
+            KNOWN_OFF_BY_ONE_DIGIT.iter().filter(|k| k.0 == wt.name).map(|k| k.1).collect();
+        // Frequencies copied from the table's literals: compared by bits, no tolerance.
+        assert_eq!(
+            outside.iter().map(|f| f.to_bits()).collect::<Vec<_>>(),
+            known.iter().map(|f| f.to_bits()).collect::<Vec<_>>(),
+            "{}: entries outside the table's rounding {outside:?}, documented {known:?}",
+            wt.name
+        );
+    }
+
     #[test]
     fn wk_matches_the_standards_table() {
-        // ISO 2631-1:1997 Table 3 (factors x 1000, rounded): within 1 %.
-        for (f, w) in [(1.0, 0.482), (2.0, 0.531), (4.0, 0.967), (8.0, 1.036), (16.0, 0.768)] {
-            assert_rel(WK.magnitude(f), w, 0.01, "Wk");
-        }
+        check_against_table_3(&WK, 1);
     }
 
     #[test]
     fn we_matches_the_standards_table() {
-        for (f, w) in [(1.0, 0.880), (2.0, 0.512), (4.0, 0.253)] {
-            assert_rel(WE.magnitude(f), w, 0.01, "We");
-        }
+        check_against_table_3(&WE, 2);
     }
 
     #[test]

@@ -452,7 +452,7 @@ impl Metrics {
 mod tests {
     use super::*;
     use crate::params::Params;
-    use crate::testing::{Lcg, assert_rel, random_params};
+    use crate::testing::{Lcg, assert_close, assert_rel, random_params};
 
     fn reference_metrics() -> Metrics {
         let exc = Excitation {
@@ -565,21 +565,145 @@ mod tests {
         assert!(coarse < 0.6 * peak.value, "coarse {coarse} vs {}", peak.value);
     }
 
-    #[test]
-    fn combined_metrics_follow_their_definitions() {
-        let m = reference_metrics();
-        for o in &m.outputs {
-            let peak = o.road.peak.unwrap().value;
-            let d = o.drum[0];
-            assert_rel(d.combined_peak.unwrap(), peak + d.acc, 1e-15, "combined peak");
-            assert_rel(
-                d.combined_rms.unwrap(),
-                ((peak * peak + d.acc * d.acc) / 2.0).sqrt(),
-                1e-15,
-                "rms",
-            );
-            assert!(o.road.band_max.value >= peak);
+    /// The reference roller with the cab mounts, the drum isolator and the tire `s`
+    /// times stiffer: cab and body then follow the base motion rigidly, and the seat is a
+    /// single degree of freedom on a moving base.
+    fn rigid_roller(s: f64) -> Params {
+        let mut p = Params::REFERENCE;
+        p.k_c1 *= s;
+        p.k_c2 *= s;
+        p.k_d *= s;
+        p.k_t *= s;
+        p
+    }
+
+    /// The seat's base (the point at l1 on the cab) for the rigid-body motion with the
+    /// tire's lower end at `tire` and the drum axle at `drum`: every deflection zero
+    /// (docs/model.md sections 2 and 9).
+    fn rigid_seat_base(p: &Params, tire: f64, drum: f64) -> f64 {
+        let phi_b = (drum - tire) / (p.l5 + p.l7);
+        let z_b = tire + p.l5 * phi_b;
+        let phi_c = phi_b * (p.l6 - p.l4) / (p.l2 + p.l3);
+        let z_c = z_b + p.l6 * phi_b - p.l2 * phi_c;
+        z_c + p.l1 * phi_c
+    }
+
+    /// Brute-force supremum over time of the two-tone signal
+    /// `a sin(2 pi fa t) + b sin(2 pi fb t + phase)`: at each of `n` crests of the first
+    /// tone, golden-section search for the local maximum between it and the nearest
+    /// crest of the second. The crests' relative phase is equidistributed for
+    /// incommensurate frequencies, so the best of them approaches the supremum.
+    fn two_tone_sup(a: f64, fa: f64, b: f64, fb: f64, phase: f64, n: usize) -> f64 {
+        use std::f64::consts::TAU;
+        let x = |t: f64| a * (TAU * fa * t).sin() + b * (TAU * fb * t + phase).sin();
+        let g = (5f64.sqrt() - 1.0) / 2.0;
+        let mut best = f64::NEG_INFINITY;
+        for k in 0..n {
+            let ta = (k as f64 + 0.25) / fa;
+            let tb = ((fb * ta - 0.25 + phase / TAU).round() + 0.25 - phase / TAU) / fb;
+            let (mut lo, mut hi) = (ta.min(tb), ta.max(tb));
+            for _ in 0..100 {
+                let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+                if x(x1) < x(x2) { lo = x1 } else { hi = x2 }
+            }
+            best = best.max(x(ta)).max(x(tb)).max(x(0.5 * (lo + hi)));
         }
+        best
+    }
+
+    /// Brute-force RMS over `periods` periods of the first tone of the same signal
+    /// (midpoint rule, 64 samples per period of the faster tone).
+    fn two_tone_rms(a: f64, fa: f64, b: f64, fb: f64, phase: f64, periods: usize) -> f64 {
+        use std::f64::consts::TAU;
+        let t_end = periods as f64 / fa;
+        let m = periods * 64 * (fb / fa).ceil() as usize;
+        let dt = t_end / m as f64;
+        let sum: f64 = (0..m)
+            .map(|i| {
+                let t = (i as f64 + 0.5) * dt;
+                let x = a * (TAU * fa * t).sin() + b * (TAU * fb * t + phase).sin();
+                x * x
+            })
+            .sum();
+        (sum / m as f64).sqrt()
+    }
+
+    #[test]
+    fn seat_metrics_of_a_rigid_roller_match_the_sdof_closed_form_and_the_two_tone_signal() {
+        // Independent references: (1) the single-degree-of-freedom limit: with cab mounts,
+        // drum isolator and tire S = 1e6 times stiffer, cab and body follow the road and
+        // the drum rigidly (their modes move from ~2-5 Hz to ~1.9-4.5 kHz), so the seat is
+        // the textbook mass m_s on k_s, c_s over a base moving by B_road q0 or B_drum A_d,
+        // B from the rigid-body motion of docs/model.md section 9; its acceleration
+        // w^2 |T(w)| B peaks where the closed-form cubic says (crate::testing). (2) The
+        // two-tone signal itself: docs/model.md section 6 defines the combined peak as the
+        // worst instantaneous amplitude of P sin(w_p t) + D sin(w_d t + phi) and the RMS
+        // as its RMS, both computed here by brute force in the time domain.
+        //
+        // Tolerances of (1): the flexibility left in the stiffened elements changes the
+        // seat's base motion at frequency f by ~(f / f_1)^2 relative, f_1 ~ 1.9 kHz the
+        // lowest stiffened mode (as 1 / S: measured 1.6e-6 and 1.9e-6 in frequency and
+        // value at the 2.3 Hz peak, 3.4e-5 at 10 Hz, 2.1e-4 at 28 Hz). Each quantity is
+        // held to 3 (f / 1800 Hz)^2. Round-off grows as S (cond ~ S k_c / k_s ~ 1e7 here):
+        // ~1e-7, below every tolerance; at S = 1e7 it would reach the peak's.
+        const S: f64 = 1e6;
+        let tol = |f: f64| 3.0 * (f / 1800.0).powi(2);
+        let p = rigid_roller(S);
+        let (q0, fd, ad) = (0.01, 28.0, 1.9e-3);
+        let exc = Excitation {
+            road_amplitude: q0,
+            band: Band { lo_hz: 0.1, hi_hz: 10.0 },
+            drums: vec![DrumPoint { freq_hz: fd, amplitude: ad }],
+        };
+        let m = evaluate(&Model::new(p).unwrap(), &exc, SearchOptions::default()).unwrap();
+        let seat = m.output(Dof::Seat);
+        let acc = |f: f64| {
+            let w = omega(f);
+            w * w * crate::testing::sdof_transmissibility(p.m_s, p.k_s, p.c_s, w).norm()
+        };
+        let (b_road, b_drum) = (rigid_seat_base(&p, 1.0, 0.0), rigid_seat_base(&p, 0.0, 1.0));
+        let zeta = p.c_s / (2.0 * (p.k_s * p.m_s).sqrt());
+        let f_n = (p.k_s / p.m_s).sqrt() / (2.0 * std::f64::consts::PI);
+        let f_peak = f_n * crate::testing::sdof_acc_peak_ratio(zeta);
+        let peak = seat.road.peak.unwrap();
+        assert_rel(peak.freq_hz, f_peak, tol(f_peak), "seat peak frequency");
+        let p_sdof = acc(f_peak) * b_road.abs() * q0;
+        assert_rel(peak.value, p_sdof, tol(f_peak), "seat peak value");
+        // Above the peak w^2 |T| dips and then rises as w c_s / m_s: the band maximum is
+        // the upper edge, 10 Hz (the grid's last point, 1e-12).
+        let band_max = seat.road.band_max;
+        assert_close(band_max.freq_hz, 10.0, 1e-12, "band maximum at the upper edge");
+        assert_rel(band_max.value, acc(10.0) * b_road.abs() * q0, tol(10.0), "band maximum");
+        let d_sdof = acc(fd) * b_drum.abs() * ad;
+        let drum = seat.drum[0];
+        assert_rel(drum.acc, d_sdof, tol(fd), "seat drum response");
+        // A limit, not a coincidence: 10 times less stiff, 10 times further off (8..12).
+        let m5 =
+            evaluate(&Model::new(rigid_roller(S / 10.0)).unwrap(), &exc, SearchOptions::default())
+                .unwrap();
+        let ratio = (m5.output(Dof::Seat).drum[0].acc / d_sdof - 1.0) / (drum.acc / d_sdof - 1.0);
+        assert!((8.0..12.0).contains(&ratio), "deviation ratio {ratio}");
+
+        // The combined metrics against the closed forms: the same relative tolerances,
+        // weighted by the two components' shares.
+        let (cp, cr) = (drum.combined_peak.unwrap(), drum.combined_rms.unwrap());
+        let tol_sum = (p_sdof * tol(f_peak) + d_sdof * tol(fd)) / (p_sdof + d_sdof);
+        assert_rel(cp, p_sdof + d_sdof, tol_sum, "combined peak vs closed form");
+        // (2) The combined metrics against the two-tone signal of the solver's own peak and
+        // drum response (P = 1.39, D = 1.27 m/s^2 here: comparable, so that a wrong rule,
+        // sqrt(P^2 + D^2) or max(P, D), is off by 29 % or more), at an arbitrary phase.
+        // Supremum: 20000 crests leave the best alignment within ~1 / (2 * 20000) of a
+        // drum period, a loss ~4e-11 relative; tolerance 1e-9, and never above P + D.
+        let (pv, dv) = (peak.value, drum.acc);
+        let sup = two_tone_sup(pv, peak.freq_hz, dv, fd, 1.0, 20_000);
+        assert!(sup <= cp * (1.0 + 1e-15), "sup {sup} above the combined peak {cp}");
+        assert_rel(cp, sup, 1e-9, "combined peak vs time-domain supremum");
+        // RMS over 2000 road periods (~870 s): the road tone's mean square is exact over
+        // whole periods; the drum tone's and the cross term's averages are off by at most
+        // ~1 / (2 pi (f_d - f_p) T) ~ 7e-6 of D^2 and P D, so the RMS by ~4e-6 (measured
+        // 7e-7). Tolerance 2e-5 relative.
+        let rms = two_tone_rms(pv, peak.freq_hz, dv, fd, 1.0, 2000);
+        assert_rel(cr, rms, 2e-5, "combined RMS vs time-domain RMS");
     }
 
     #[test]
@@ -612,15 +736,26 @@ mod tests {
         }
         assert_eq!(Metric::from_name("seat_combined_peak"), Some(Metric::CombinedPeak(Dof::Seat)));
         assert_eq!(Metric::from_name("seat_combined_peak_28hz"), None);
+        // Metrics::value copies a stored field unchanged: bit equality is the property
+        // (no tolerance), compared through f64::to_bits.
         let m = reference_metrics();
         let seat = m.output(Dof::Seat);
-        assert_eq!(m.value(Metric::CombinedPeak(Dof::Seat), 0), seat.drum[0].combined_peak);
-        assert_eq!(m.value(Metric::SeatAw, 0), Some(m.seat_comfort.aw[0]));
+        let bits = |x: Option<f64>| x.map(f64::to_bits);
+        assert_eq!(
+            bits(m.value(Metric::CombinedPeak(Dof::Seat), 0)),
+            bits(seat.drum[0].combined_peak)
+        );
+        assert_eq!(bits(m.value(Metric::SeatAw, 0)), bits(Some(m.seat_comfort.aw[0])));
+        assert!(m.value(Metric::DrumAcc(Dof::Seat), 1).is_none(), "one drum point only");
     }
 
     #[test]
     fn drum_point_from_eccentric_moment() {
-        let d = DrumPoint::from_eccentric_moment(28.0, 7.31, 3870.0);
-        assert_rel(d.amplitude, 1.889e-3, 1e-3, "nominal amplitude");
+        // docs/model.md section 5: nominal amplitude = eccentric moment / drum mass. Hand
+        // arithmetic: 7.6 kg m / 4000 kg = 1.9 mm exactly in decimals; one rounded
+        // division, so 2 ulp (4.4e-16 relative).
+        let d = DrumPoint::from_eccentric_moment(28.0, 7.6, 4000.0);
+        assert_rel(d.amplitude, 1.9e-3, 2.0 * f64::EPSILON, "nominal amplitude");
+        assert_rel(d.freq_hz, 28.0, 0.0, "frequency copied unchanged");
     }
 }

@@ -199,6 +199,10 @@ mod tests {
 
     #[test]
     fn overdamped_modes_are_reported() {
+        // Reference: a single degree of freedom with zeta > 1 has two real roots,
+        // -zeta wn +- wn sqrt(zeta^2 - 1) (closed form), and the seat at zeta ~ 25 stays
+        // overdamped when coupled to the cab; the other four modes stay underdamped pairs,
+        // so 2 + 4 = 6 modes for 10 eigenvalues. Counts: exact (integers, no tolerance).
         let mut p = Params::REFERENCE;
         p.c_s = 50.0 * (p.k_s * p.m_s).sqrt(); // zeta ~ 25 for the seat
         let m = modes(&Model::new(p).unwrap()).unwrap();
@@ -210,6 +214,9 @@ mod tests {
 
     #[test]
     fn modes_of_random_rollers_are_sorted_and_complete() {
+        // Reference: the 10x10 state matrix has exactly 10 eigenvalues (a pair per
+        // underdamped mode, one per overdamped); positive damping puts them all in the
+        // left half-plane (zeta > 0). Counts exact; inequalities strict, no tolerance.
         let mut rng = Lcg::new(23);
         for _ in 0..30 {
             let m = modes(&Model::new(random_params(&mut rng)).unwrap()).unwrap();

@@ -329,7 +329,7 @@ fn hermite_step(a: f64, va: f64, fa: f64, b: f64, vb: f64, fb: f64) -> Option<f6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testing::{assert_close, assert_rel};
+    use crate::testing::{assert_close, assert_rel, sdof_acc_peak_ratio as closed_form_peak_ratio};
     use num_complex::Complex64 as C64;
 
     /// Acceleration transmissibility of a base-excited SDOF, `w^2 |(k + jwc) / (k - w^2 m + jwc)|`,
@@ -344,27 +344,6 @@ mod tests {
             let mag = t.norm();
             Sample { value: w * w * mag, slope: 2.0 * w * mag + w * w * (t.conj() * dt).re / mag }
         }
-    }
-
-    /// The closed form: with x = (w / wn)^2 and b = 4 zeta^2, the acceleration
-    /// transmissibility peaks where b x^3 + 2 b (b - 2) x^2 + (4 b - 2) x + 2 = 0
-    /// (d/dx of x^2 (1 + b x) / ((1 - x)^2 + b x)), its root near 1, solved by bisection.
-    fn closed_form_peak_ratio(zeta: f64) -> f64 {
-        let b = 4.0 * zeta * zeta;
-        let poly = |x: f64| b * x * x * x + 2.0 * b * (b - 2.0) * x * x + (4.0 * b - 2.0) * x + 2.0;
-        // poly(1) = 2 b^2 + b > 0; step up to the first sign change (the maximum; the
-        // next one, far above, is the minimum before the curve's high-frequency rise).
-        let mut hi = 1.0;
-        while poly(hi) > 0.0 {
-            hi += 1e-3;
-            assert!(hi < 3.0, "no maximum for zeta = {zeta}");
-        }
-        let mut lo = hi - 1e-3;
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if poly(mid) > 0.0 { lo = mid } else { hi = mid }
-        }
-        (0.5 * (lo + hi)).sqrt()
     }
 
     fn run(curve: &impl Fn(f64) -> Sample, band: Band, n: usize) -> PeakSearch {

@@ -1,6 +1,8 @@
 //! Helpers shared by the unit tests: a tiny deterministic RNG, random rollers,
 //! tolerance assertions. Compiled only for tests.
 
+use num_complex::Complex64 as C64;
+
 use crate::model::Mat5;
 use crate::params::Params;
 
@@ -90,4 +92,63 @@ pub fn cholesky_ok(a: &Mat5) -> bool {
         }
     }
     true
+}
+
+/// Solves the dense complex system `a x = b` by Gaussian elimination with partial
+/// (row) pivoting, written out here so that a test has a solver that shares no code
+/// with faer or with [`crate::frf::Lu5`]. Any size; panics on an exactly zero pivot.
+pub fn solve_dense(mut a: Vec<Vec<C64>>, mut b: Vec<C64>) -> Vec<C64> {
+    let n = b.len();
+    assert!(a.len() == n && a.iter().all(|row| row.len() == n), "square system");
+    for k in 0..n {
+        let p = (k..n).max_by(|&x, &y| a[x][k].norm().total_cmp(&a[y][k].norm())).unwrap_or(k);
+        a.swap(k, p);
+        b.swap(k, p);
+        let pivot = a[k][k];
+        assert!(pivot.norm() > 0.0, "singular system");
+        for i in k + 1..n {
+            let l = a[i][k] / pivot;
+            for j in k..n {
+                let u = a[k][j];
+                a[i][j] -= l * u;
+            }
+            let bk = b[k];
+            b[i] -= l * bk;
+        }
+    }
+    let mut x = vec![C64::new(0.0, 0.0); n];
+    for i in (0..n).rev() {
+        let s: C64 = (i + 1..n).map(|j| a[i][j] * x[j]).sum();
+        x[i] = (b[i] - s) / a[i][i];
+    }
+    x
+}
+
+/// The textbook transmissibility of a mass `m` on a spring-damper `k, c` over a moving
+/// base, `(k + j w c) / (k - w^2 m + j w c)` (docs/model.md section 9).
+pub fn sdof_transmissibility(m: f64, k: f64, c: f64, w: f64) -> C64 {
+    C64::new(k, w * c) / C64::new(k - w * w * m, w * c)
+}
+
+/// Where the acceleration transmissibility `w^2 |T(w)|` of a base-excited single
+/// degree of freedom peaks, as a ratio to its undamped natural frequency: with
+/// x = (w / wn)^2 and b = 4 zeta^2, the root near 1 of
+/// b x^3 + 2 b (b - 2) x^2 + (4 b - 2) x + 2 = 0 (d/dx of x^2 (1 + b x) / ((1 - x)^2 + b x)),
+/// found by bisection to round-off. Independent of the crate's peak search.
+pub fn sdof_acc_peak_ratio(zeta: f64) -> f64 {
+    let b = 4.0 * zeta * zeta;
+    let poly = |x: f64| b * x * x * x + 2.0 * b * (b - 2.0) * x * x + (4.0 * b - 2.0) * x + 2.0;
+    // poly(1) = 2 b^2 + b > 0; step up to the first sign change (the maximum; the
+    // next one, far above, is the minimum before the curve's high-frequency rise).
+    let mut hi = 1.0;
+    while poly(hi) > 0.0 {
+        hi += 1e-3;
+        assert!(hi < 3.0, "no maximum for zeta = {zeta}");
+    }
+    let mut lo = hi - 1e-3;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if poly(mid) > 0.0 { lo = mid } else { hi = mid }
+    }
+    (0.5 * (lo + hi)).sqrt()
 }

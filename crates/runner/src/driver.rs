@@ -1,7 +1,8 @@
 //! The one driver: every evaluation a study asks for, in every phase, goes through
 //! [`Driver::run_phase`]. It walks the folder's slice of a [`Design`] in chunks,
-//! evaluates each missing chunk on the rayon pool, writes it as a part and lists it
-//! in the manifest as soon as it is done, and stops between chunks when asked to.
+//! evaluates each missing chunk on the rayon pool, has a writer thread write it as
+//! a part and list it in the manifest as soon as it is done, and stops between
+//! chunks when asked to.
 //! Resume, shards, interruption and failures-as-data therefore hold for every phase
 //! alike.
 

@@ -62,9 +62,10 @@ pub struct Inputs<'a> {
     pub verify: verify::Settings,
 }
 
-/// Ranks the configurations into `out`, runs the sensitivity pass and writes its
-/// table, writes curves and summary, and writes `manifest` with the ranked parts,
-/// marked complete.
+/// Verifies the fast route on the sample, the best and the Pareto fronts (see
+/// [`crate::verify`]), ranks the configurations into `out` with the corrections,
+/// runs the sensitivity pass and writes its table, writes curves and summary, and
+/// writes `manifest` with the ranked parts, marked complete.
 pub fn finish(
     study: &Study,
     inputs: &Inputs<'_>,
@@ -76,8 +77,8 @@ pub fn finish(
     let slice = manifest.configs.start..manifest.configs.end;
     check_tiling(inputs.configs, slice.clone(), "configurations")?;
 
-    // Verification: the keyed sample first, then the best of each ranking, each by
-    // both routes; where the fast route is off, the reference route's record. The
+    // Verification: the keyed sample first, then the best of each ranking and the
+    // members of the fronts, each by both routes; where the fast route is off, the reference route's record. The
     // results depend on the sample and the ranking alone, so finishing again (a
     // resume, a merge) holds the same.
     let columns = Schema::configs(study).metrics;

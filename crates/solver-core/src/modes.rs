@@ -109,10 +109,24 @@ fn is_conjugate_duplicate(l: C64) -> bool {
     !is_real(l) && l.im < 0.0
 }
 
-/// Whether `l` counts as a real (overdamped) eigenvalue.
+/// Whether `l` counts as a real (overdamped) eigenvalue: its imaginary part is at
+/// most [`NEAR_CRITICAL`] of its modulus.
+///
+/// The rule for modes near critical damping. Where two roots meet, every
+/// eigensolver scatters them by about `sqrt(eps)` times the state matrix's norm over
+/// the mode's `|lambda|` (1e-4 relative on a stiff roller), as a complex pair or two
+/// real roots, depending on the route and the instruction set. A threshold far above
+/// that scatter gives every route the same answer: a damping ratio above 0.99995 is
+/// critical, reported as two real roots (two overdamped modes), whichever form the
+/// solver returned them in.
 fn is_real(l: C64) -> bool {
-    l.im.abs() <= 1e-12 * l.norm()
+    l.im.abs() <= NEAR_CRITICAL * l.norm()
 }
+
+/// `|Im lambda| / |lambda|` at or below which an eigenvalue counts as real (damping
+/// ratio above 0.99995): the Rayleigh iteration's own limit
+/// ([`crate::qep::NEARLY_REAL`]), so the spectra it accepts hold no such roots.
+pub const NEAR_CRITICAL: f64 = crate::qep::NEARLY_REAL;
 
 /// A vector spanning the null space of `A(lambda)`, by inverse iteration: `A` is
 /// singular to round-off at an eigenvalue, so `A^-1 b` is dominated by it.
@@ -271,5 +285,32 @@ mod fast_tests {
         let m = modes_fast(&Model::new(p).unwrap()).unwrap();
         assert_eq!(m.len(), 5);
         assert!(m.iter().all(|m| m.zeta.abs() < 1e-9 && !m.overdamped));
+    }
+
+    #[test]
+    fn modes_near_critical_damping_are_classified_alike_by_both_routes() {
+        // The seat on an all but rigid roller (mounts, drum and tire 1e6 x stiffer), its
+        // damper swept through critical, c_s = 2 sqrt(k_s m_s) (1 + e), e from -2e-5 to
+        // 2e-5 in 4001 steps: the seat's two roots meet there, and the computed roots
+        // scatter by about 1e-4 of |lambda| (sqrt(eps) times the stiff roller's norm
+        // over the seat's |lambda|), as a complex pair or two real roots depending on
+        // the route. Under the rule of `is_real` (damping ratio above 0.99995 is
+        // critical) both routes report, at every step, the same overdamped flags: the
+        // seat as two overdamped modes. (With the former threshold, 1e-12 of |lambda|,
+        // the routes differ here: the test fails at its first step.)
+        let mut base = Params::REFERENCE;
+        for k in [crate::Param::KC1, crate::Param::KC2, crate::Param::KD, crate::Param::KT] {
+            base.set(k, base.get(k) * 1e6);
+        }
+        let critical = 2.0 * (base.k_s * base.m_s).sqrt();
+        let flags = |m: &[Mode]| m.iter().map(|x| x.overdamped).collect::<Vec<_>>();
+        for k in -2000i32..=2000 {
+            let mut p = base;
+            p.c_s = critical * (1.0 + f64::from(k) * 1e-8);
+            let model = Model::new(p).unwrap();
+            let (r, f) = (modes(&model).unwrap(), modes_fast(&model).unwrap());
+            assert_eq!(flags(&r), flags(&f), "e = {k}e-8");
+            assert_eq!(r.iter().filter(|m| m.overdamped).count(), 2, "e = {k}e-8");
+        }
     }
 }

@@ -93,6 +93,12 @@ fn terms(dims: usize) -> usize {
     3 + 2 * dims
 }
 
+/// The slots of an accumulator: the plain estimate, when it holds it, then its
+/// resamples.
+fn slots(plain: bool, resamples: &std::ops::Range<u64>) -> usize {
+    usize::from(plain) + (resamples.end - resamples.start) as usize
+}
+
 /// A Poisson(1) count from a uniform `u` in [0, 1), by inversion of its distribution
 /// function (`P(k) = e^-1 / k!`).
 fn poisson1(u: f64) -> u32 {
@@ -162,7 +168,7 @@ impl Jansen {
         resamples: std::ops::Range<u64>,
         seed: u64,
     ) -> Self {
-        let slots = usize::from(plain) + (resamples.end - resamples.start) as usize;
+        let slots = slots(plain, &resamples);
         Self {
             dims,
             outputs,
@@ -214,7 +220,7 @@ impl Jansen {
             }
         }
         let per_slot = self.outputs * nt;
-        let slots = usize::from(self.plain) + (self.resamples.end - self.resamples.start) as usize;
+        let slots = slots(self.plain, &self.resamples);
         for s in 0..slots {
             let weight = if self.plain && s == 0 {
                 1
@@ -262,8 +268,7 @@ impl Jansen {
                 let (first, total, variance) = indices(at(head, 0, o), d)?;
                 let (mut bf, mut bt) = (vec![Vec::new(); d], vec![Vec::new(); d]);
                 for acc in parts {
-                    let slots = (acc.resamples.end - acc.resamples.start) as usize;
-                    for s in usize::from(acc.plain)..usize::from(acc.plain) + slots {
+                    for s in usize::from(acc.plain)..slots(acc.plain, &acc.resamples) {
                         let Some((f, t, _)) = indices(at(acc, s, o), d) else { continue };
                         // A resample without variance has no indices; it is left out.
                         for i in 0..d {

@@ -4,8 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
-use results::layout::{MANIFEST, PLOTS, Phase};
-use results::lock::host_name;
+use results::layout::{MANIFEST, PLOTS, Phase, default_dir};
 use results::manifest::{Manifest, Shard};
 use results::store::{Source, check_tiling, sources, verify};
 use results::writer::{Existing, ResultsWriter};
@@ -66,10 +65,10 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     };
     let study =
         Study::from_toml(&first.study_toml, &first_dir.join(MANIFEST).display().to_string())?;
-    let numbers = Numbers::of(&first);
+    let (numbers, hash) = (Numbers::of(&first), study.hash());
     for (dir, m) in &shards {
         let what = dir.display().to_string();
-        check_compatible(m, &study, m.shard, &numbers, &what)?;
+        check_compatible(m, &hash, &numbers, &what)?;
         if m.shard.count != first.shard.count {
             bail!(
                 "{} is shard {} and {} is shard {}: shards of two different splits",
@@ -85,12 +84,7 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
         Some(p) => phase_sources(&shards, Phase::Sensitivity, p.evaluations)?,
         None => Vec::new(),
     };
-    let out = args.out.clone().unwrap_or_else(|| {
-        study
-            .output_dir
-            .as_ref()
-            .map_or_else(|| PathBuf::from("results").join(&study.name), PathBuf::from)
-    });
+    let out = args.out.clone().unwrap_or_else(|| default_dir(&study));
     if shards.iter().any(|(d, _)| d.canonicalize().ok() == out.canonicalize().ok()) {
         bail!("--out {} is one of the shards; choose another folder", out.display());
     }
@@ -126,7 +120,6 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     manifest.numerics = first.numerics.clone();
     manifest.compute.wall_time_s = longest;
     manifest.compute.threads = threads;
-    manifest.compute.host = host_name();
     manifest.configs.parts = configs.iter().map(|s| s.part.clone()).collect();
     if let Some(p) = manifest.sensitivity.as_mut() {
         p.parts = sensitivity.iter().map(|s| s.part.clone()).collect();
@@ -139,7 +132,7 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     let compute = json!({
         "wall_time_s": longest,
         "threads": threads,
-        "host": host_name(),
+        "host": manifest.compute.host,
         "shards": per_shard,
         "merge_wall_time_s": started.elapsed().as_secs_f64(),
     });

@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use results::layout::{PLOTS, Phase};
+use results::layout::{PLOTS, Phase, default_dir};
 use results::lock::host_name;
 use results::manifest::{Manifest, Shard};
 use results::schema::Schema;
@@ -60,10 +60,7 @@ fn results_dir(args: &RunArgs, study: &Study, shard: Shard) -> PathBuf {
     if let Some(out) = &args.out {
         return out.clone();
     }
-    let base = study
-        .output_dir
-        .as_ref()
-        .map_or_else(|| PathBuf::from("results").join(&study.name), PathBuf::from);
+    let base = default_dir(study);
     if shard.is_whole() {
         base
     } else {
@@ -92,7 +89,7 @@ fn resumable(
             m.study
         );
     }
-    check_compatible(&m, study, shard, &Numbers::this_build(), &what)
+    check_compatible(&m, &study.hash(), &Numbers::this_build(), &what)
         .map_err(|e| anyhow::anyhow!("{e:#}; use --force to start over"))?;
     if let Some(c) = chunk.filter(|&c| c != m.chunk_size) {
         eprintln!(

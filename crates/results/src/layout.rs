@@ -72,6 +72,15 @@ pub fn entries() -> [&'static str; 7] {
     [MANIFEST, Phase::Configs.dir(), Phase::Sensitivity.dir(), CURVES, SUMMARY, SENSITIVITY, PLOTS]
 }
 
+/// The results folder of `study` unless `--out` says otherwise: its `[output] dir`,
+/// else `results/<name>`.
+pub fn default_dir(study: &study_spec::Study) -> std::path::PathBuf {
+    study
+        .output_dir
+        .as_ref()
+        .map_or_else(|| std::path::Path::new("results").join(&study.name), Into::into)
+}
+
 /// The file name of the part whose first row is evaluation `first_id`: unique across
 /// the shards of a design, and in id order when sorted by name.
 pub fn part_file(first_id: u64) -> String {

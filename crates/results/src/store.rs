@@ -28,12 +28,15 @@ pub fn part_path(dir: &Path, phase: Phase, part: &Part) -> PathBuf {
 
 /// The parts of `phase` listed by `m`, the manifest of `dir`, in id order.
 pub fn sources(dir: &Path, m: &Manifest, phase: Phase) -> Vec<Source> {
-    m.phase(phase).map_or_else(Vec::new, |p| {
-        p.parts
-            .iter()
-            .map(|part| Source { path: part_path(dir, phase, part), part: part.clone() })
-            .collect()
-    })
+    m.phase(phase).map_or_else(Vec::new, |p| part_sources(dir, phase, &p.parts))
+}
+
+/// The `parts` of `phase` in results folder `dir`.
+pub fn part_sources(dir: &Path, phase: Phase, parts: &[Part]) -> Vec<Source> {
+    parts
+        .iter()
+        .map(|part| Source { path: part_path(dir, phase, part), part: part.clone() })
+        .collect()
 }
 
 /// Reads a Parquet file, only `columns` when given.

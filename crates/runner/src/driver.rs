@@ -175,21 +175,20 @@ impl Numbers {
     }
 }
 
-/// Why the parts listed by manifest `earlier` must not be joined with parts of
-/// `shard` of `study` computed by `numbers`: another study, another shard, or other
-/// numbers. `what` says where they are, e.g. the folder.
+/// Why the parts listed by manifest `earlier` must not be joined with parts of the
+/// study of hash `study_hash` computed by `numbers`: another study, or other
+/// numbers. `what` says where they are, e.g. the folder. (Which shard they are is
+/// for the caller: resume wants the same one, merge every one.)
 pub fn check_compatible(
     earlier: &Manifest,
-    study: &Study,
-    shard: Shard,
+    study_hash: &str,
     numbers: &Numbers,
     what: &str,
 ) -> Result<()> {
-    if earlier.study_hash != study.hash() {
+    if earlier.study_hash != study_hash {
         bail!(
-            "{what} was computed from a different study (study hash {} there, {} now): joining them would mix two studies",
+            "{what} was computed from a different study (study hash {} there, {study_hash} now): joining them would mix two studies",
             earlier.study_hash,
-            study.hash()
         );
     }
     if Numbers::of(earlier) != *numbers {
@@ -200,9 +199,6 @@ pub fn check_compatible(
             numbers.version,
             numbers.numerics
         );
-    }
-    if earlier.shard != shard {
-        bail!("{what} holds shard {}, not {shard}", earlier.shard);
     }
     Ok(())
 }

@@ -10,7 +10,7 @@ use results::manifest::Manifest;
 use results::ranking::{Ranked, rank_into};
 use results::schema::Record;
 use results::schema::{Schema, column_name, rank_column};
-use results::store::{Source, check_tiling, part_path};
+use results::store::{Source, check_tiling, part_sources};
 use results::writer::ResultsWriter;
 use serde_json::{Value, json};
 use solver_core::frf::frf;
@@ -78,9 +78,9 @@ pub fn finish(
     check_tiling(inputs.configs, slice.clone(), "configurations")?;
 
     // Verification: the keyed sample first, then the best of each ranking and the
-    // members of the fronts, each by both routes; where the fast route is off, the reference route's record. The
-    // results depend on the sample and the ranking alone, so finishing again (a
-    // resume, a merge) holds the same.
+    // members of the fronts, each by both routes; where the fast route is off, the
+    // reference route's record. The results depend on the sample and the ranking
+    // alone, so finishing again (a resume, a merge) holds the same.
     let columns = Schema::configs(study).metrics;
     let sampled = verify::sample(slice, study.len(), inputs.verify.fraction);
     let mut v = Verifier {
@@ -104,11 +104,7 @@ pub fn finish(
     let mut pareto = None;
     if !study.rank.pareto.is_empty() && !ranked.parts.is_empty() {
         loop {
-            let written: Vec<Source> = ranked
-                .parts
-                .iter()
-                .map(|p| Source { path: part_path(out.dir(), Phase::Configs, p), part: p.clone() })
-                .collect();
+            let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
             let (fronts, members) = pareto_json(study, &written)?;
             let fixes = v.check_new(&members, false);
             if fixes.is_empty() {

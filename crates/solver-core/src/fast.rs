@@ -112,6 +112,15 @@ pub const MAX_SUBDIVISIONS: usize = 6;
 /// change of value to this fraction of the values.
 pub const RESOLUTION: f64 = 0.05;
 
+/// ... or reproduces it to this fraction of the change itself (or of the slopes'
+/// integral, whichever is larger), where that change is above [`FLOOR`] of the values:
+/// a nearly flat stretch between a sample near a stationary point and a rising one
+/// may hold a maximum and a minimum that the slopes alone do not reveal.
+pub const RESOLUTION_OF_CHANGE: f64 = 0.2;
+
+/// Changes below this fraction of the values are resolved by [`RESOLUTION`] alone.
+pub const FLOOR: f64 = 1e-3;
+
 /// Whether any curve is unresolved between `a` and `b` (`h` apart in w): the
 /// trapezoidal rule on the two slopes misses the change in value by more than
 /// [`RESOLUTION`], or the cubic Hermite interpolant has a maximum and a minimum inside
@@ -120,7 +129,10 @@ fn unresolved(h: f64, a: &Point, b: &Point) -> bool {
     let mut any = false;
     for c in 0..WIDTH {
         let (p0, p1, m0, m1) = (a.value[c], b.value[c], a.slope[c] * h, b.slope[c] * h);
-        let coarse = ((p1 - p0) - 0.5 * (m0 + m1)).abs() > RESOLUTION * (p0.abs() + p1.abs());
+        let err = ((p1 - p0) - 0.5 * (m0 + m1)).abs();
+        let values = p0.abs() + p1.abs();
+        let change = (p1 - p0).abs().max(0.5 * (m0.abs() + m1.abs())).max(FLOOR * values);
+        let coarse = (err > RESOLUTION * values) | (err > RESOLUTION_OF_CHANGE * change);
         // p'(t) = qa t^2 + qb t + m0 on [0, 1]; two interior roots when its vertex lies
         // inside and has the other sign. (qa = 0 gives t = inf or NaN: no roots.)
         let (qa, qb) = hermite_slope(p0, p1, m0, m1);
@@ -553,7 +565,6 @@ mod tests {
     }
 
     #[test]
-    #[ignore = "known failure, issue 14: in 4 of these 1000 rollers (32 of 10000) the heavily damped body or body-pitch curve has a local maximum only ppm above the minimum after it (e.g. 1.870802 at 5.61 Hz, 1.870795 at 5.65 Hz), which the reference route's dense grid sees and the fast route's samples do not: the peak definition of docs/model.md section 6 needs a prominence, or the fast route a finer grid; run with --ignored"]
     fn fast_route_agrees_with_dampers_from_0_05_to_1_2_of_critical() {
         // Every damper set to a damping ratio of its own element, log-uniform in 0.05 to
         // 1.2 of critical for the mass it mainly carries (seat: m_s; each cab mount: half

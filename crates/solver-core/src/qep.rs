@@ -73,6 +73,16 @@ pub enum Rejected {
 /// (`T(lambda) x = 0`, unit 2-norm), in no particular order; an error when the
 /// iteration cannot vouch for the whole spectrum (see the module notes).
 pub fn eigenpairs(model: &Model) -> Result<[(C64, [C64; NDOF]); NDOF], Rejected> {
+    eigenpairs_with(model, NDOF - 1).map(|(pairs, _)| pairs)
+}
+
+/// [`eigenpairs`] with each lane's dominant coordinate at position `dominant_at`
+/// (the sweep's is the last: see [`Permuted`]), and the count of lane steps whose
+/// `L D L^T` failed the pivot test and were solved again by the pivoted LU.
+fn eigenpairs_with(
+    model: &Model,
+    dominant_at: usize,
+) -> Result<([(C64, [C64; NDOF]); NDOF], u32), Rejected> {
     let (_, shapes) = undamped(model, START_TOL);
     let mut start = State::default();
     let mut order = [[0; NDOF]; L];
@@ -92,7 +102,7 @@ pub fn eigenpairs(model: &Model) -> Result<[(C64, [C64; NDOF]); NDOF], Rejected>
         (start.lr[l], start.li[l]) = (-b / (2.0 * a), disc.sqrt() / (2.0 * a));
         let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
         order[l] = std::array::from_fn(|i| i);
-        order[l].swap(dominant, NDOF - 1);
+        order[l].swap(dominant, dominant_at);
         for (i, &dof) in order[l].iter().enumerate() {
             start.xr[i][l] = x[dof];
         }
@@ -117,7 +127,11 @@ pub fn eigenpairs(model: &Model) -> Result<[(C64, [C64; NDOF]); NDOF], Rejected>
             x[dof] = C64::new(s.xr[i][l], sign * s.xi[i][l]);
         }
     }
-    if whole_spectrum(model, &pairs) { Ok(pairs) } else { Err(Rejected::NotWholeSpectrum) }
+    if whole_spectrum(model, &pairs) {
+        Ok((pairs, s.pivoted))
+    } else {
+        Err(Rejected::NotWholeSpectrum)
+    }
 }
 
 /// `x^T A x` for a real vector.
@@ -214,6 +228,8 @@ struct State {
     li: [f64; L],
     xr: [[f64; L]; NDOF],
     xi: [[f64; L]; NDOF],
+    /// Lane steps solved again by the pivoted LU (the first [`NDOF`] lanes).
+    pivoted: u32,
 }
 
 /// M, C and K of every lane with its coordinates reordered: the one with the largest
@@ -335,6 +351,7 @@ fn iterate<const FMA: bool>(p: &Permuted, mut s: State) -> Result<State, Rejecte
         t.solve::<FMA>(&mut yr, &mut yi);
         // A lane whose pivots failed the test: solved again with partial pivoting.
         for l in (0..L).filter(|&l| !ok[l]) {
+            s.pivoted += u32::from(l < NDOF);
             let lam = C64::new(lr[l], li[l]);
             let a = std::array::from_fn(|i| {
                 std::array::from_fn(|j| {
@@ -497,6 +514,35 @@ mod tests {
         // The iteration is the sweep's route: measured 87.8 % of these rollers (whose
         // parameters span a factor 9, with overdamped and coincident modes among them).
         assert!(accepted >= 1700, "only {accepted} of 2000 rollers accepted");
+    }
+
+    #[test]
+    fn a_lane_failing_the_pivot_test_is_solved_again_by_the_pivoted_lu() {
+        // With each mode's dominant coordinate first instead of last, the first pivot
+        // of T(lambda) = K + lambda C + lambda^2 M, nearly singular in that coordinate
+        // as lambda converges, fails the pivot test: those lane steps are solved by the
+        // pivoted LU (counted), and the eigenvalues must still match Francis QR's on the
+        // state matrix to 1e-12 relative, the vectors pass the backward error test. The
+        // sweep's order (dominant last) needs no pivoted step on the same rollers.
+        // Measured: the pivoted LU ran on 145 of the 200.
+        let mut rng = Lcg::new(62);
+        let mut forced = 0;
+        for _ in 0..200 {
+            let model = Model::new(random_params(&mut rng)).unwrap();
+            let Ok((_, 0)) = eigenpairs_with(&model, NDOF - 1) else { continue };
+            let Ok((pairs, pivoted)) = eigenpairs_with(&model, 0) else { continue };
+            forced += u32::from(pivoted > 0);
+            let qr = eigenvalues(&model.state_matrix()).unwrap();
+            for (l, x) in &pairs {
+                let nearest = qr
+                    .iter()
+                    .map(|&(re, im)| (C64::new(re, im) - l).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert_close(nearest, 0.0, 1e-12 * l.norm(), "eigenvalue");
+                assert_close(backward_error(&model, *l, x), 0.0, 1e-8, "backward error");
+            }
+        }
+        assert!(forced >= 100, "the pivoted LU ran on only {forced} of 200 rollers");
     }
 
     #[test]

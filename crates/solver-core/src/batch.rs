@@ -195,6 +195,9 @@ fn kernel<const FMA: bool, const L: usize>(
     input: Input,
     omega: &[f64; L],
 ) -> (Batch<L>, [bool; L]) {
+    if model.frequency_dependent {
+        return kernel_laws::<FMA, L>(model, input, omega);
+    }
     let iv = model.input(input);
     let zero = [[[0.0; L]; NDOF]; NDOF];
     let mut lu = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
@@ -233,6 +236,86 @@ fn kernel<const FMA: bool, const L: usize>(
                 // -= j c H_j
                 out.dh_re[i][l] = fma::<FMA>(c, hi[j][l], out.dh_re[i][l]);
                 out.dh_im[i][l] = fma::<FMA>(-c, hr[j][l], out.dh_im[i][l]);
+            }
+        }
+    }
+    lu.solve::<FMA>(&mut out.dh_re, &mut out.dh_im);
+    (out, ok)
+}
+
+/// [`kernel`] for a model with element laws (docs/model.md section 11): `A(w) = -w^2 M
+/// + sum_e kappa_e(w) g_e^T g_e`, `b = kappa_in(w) g_in^T`, and `A H' = b' - A' H` with
+/// `A' = -2 w M + sum_e kappa_e'(w) g_e^T g_e`, `b' = kappa_in'(w) g_in^T`.
+#[inline(always)]
+fn kernel_laws<const FMA: bool, const L: usize>(
+    model: &Model,
+    input: Input,
+    omega: &[f64; L],
+) -> (Batch<L>, [bool; L]) {
+    const E: usize = 5;
+    // kappa_e and kappa_e' per element and lane (scalar: powf for fractional orders).
+    let (mut kr, mut ki, mut dkr, mut dki) =
+        ([[0.0; L]; E], [[0.0; L]; E], [[0.0; L]; E], [[0.0; L]; E]);
+    for (e, el) in model.elements.iter().enumerate() {
+        for l in 0..L {
+            let (k, d) = el.kappa(omega[l]);
+            (kr[e][l], ki[e][l], dkr[e][l], dki[e][l]) = (k.re, k.im, d.re, d.im);
+        }
+    }
+    let zero = [[[0.0; L]; NDOF]; NDOF];
+    let mut lu = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
+    for i in 0..NDOF {
+        for j in 0..=i {
+            let m = if i == j { model.mass[i] } else { 0.0 };
+            let (mut re, mut im) = (omega.map(|w| -w * w * m), [0.0; L]);
+            for (e, el) in model.elements.iter().enumerate() {
+                let g = el.g[i] * el.g[j];
+                for l in 0..L {
+                    re[l] = fma::<FMA>(kr[e][l], g, re[l]);
+                    im[l] = fma::<FMA>(ki[e][l], g, im[l]);
+                }
+            }
+            (lu.re[i][j], lu.im[i][j]) = (re, im);
+        }
+    }
+    let ok = lu.factor::<FMA>();
+    let e_in = model.elements.iter().position(|e| e.input == Some(input)).unwrap_or(0);
+    let g_in = model.elements[e_in].g;
+    let mut out = Batch {
+        omega: *omega,
+        h_re: std::array::from_fn(|i| kr[e_in].map(|k| k * g_in[i])),
+        h_im: std::array::from_fn(|i| ki[e_in].map(|k| k * g_in[i])),
+        dh_re: std::array::from_fn(|i| dkr[e_in].map(|k| k * g_in[i])),
+        dh_im: std::array::from_fn(|i| dki[e_in].map(|k| k * g_in[i])),
+        redone: [false; L],
+    };
+    lu.solve::<FMA>(&mut out.h_re, &mut out.h_im);
+    // b' - A' H = kappa_in' g_in + 2 w M H - sum_e kappa_e' g_e (g_e . H).
+    let (hr, hi) = (&out.h_re, &out.h_im);
+    for i in 0..NDOF {
+        for l in 0..L {
+            let two_wm = 2.0 * omega[l] * model.mass[i];
+            out.dh_re[i][l] = fma::<FMA>(two_wm, hr[i][l], out.dh_re[i][l]);
+            out.dh_im[i][l] = fma::<FMA>(two_wm, hi[i][l], out.dh_im[i][l]);
+        }
+    }
+    for (e, el) in model.elements.iter().enumerate() {
+        let (mut gr, mut gi) = ([0.0; L], [0.0; L]);
+        for i in 0..NDOF {
+            for l in 0..L {
+                gr[l] = fma::<FMA>(el.g[i], hr[i][l], gr[l]);
+                gi[l] = fma::<FMA>(el.g[i], hi[i][l], gi[l]);
+            }
+        }
+        // t = kappa_e' (g_e . H), then dh -= t g_e.
+        let tr = map2(&dkr[e], &gr, |a, b| a * b);
+        let tr: [f64; L] = std::array::from_fn(|l| fma::<FMA>(-dki[e][l], gi[l], tr[l]));
+        let ti = map2(&dkr[e], &gi, |a, b| a * b);
+        let ti: [f64; L] = std::array::from_fn(|l| fma::<FMA>(dki[e][l], gr[l], ti[l]));
+        for i in 0..NDOF {
+            for l in 0..L {
+                out.dh_re[i][l] = fma::<FMA>(-el.g[i], tr[l], out.dh_re[i][l]);
+                out.dh_im[i][l] = fma::<FMA>(-el.g[i], ti[l], out.dh_im[i][l]);
             }
         }
     }
@@ -392,7 +475,42 @@ mod tests {
     use super::*;
     use crate::frf::{omega, transfer, transfer_with_slope};
     use crate::params::Params;
-    use crate::testing::{Lcg, assert_close, random_params};
+    use crate::testing::{Lcg, assert_close, random_params, with_random_laws};
+
+    #[test]
+    fn with_element_laws_every_instruction_set_agrees_with_the_single_frequency_routes() {
+        // The kernel with laws (A assembled element by element, b = kappa_in g_in, and
+        // A H' = b' - A' H with kappa'), each instruction set chosen explicitly: every
+        // lane that passes the pivot test against the one-frequency stack LU (H and
+        // dH/dw) and faer (H), 1e-10 relative to |H| and |dH/dw|.
+        let mut rng = Lcg::new(44);
+        let isas: Vec<Isa> = Isa::ALL.into_iter().filter(|i| i.available()).collect();
+        let mut lanes = 0;
+        for _ in 0..60 {
+            let p = random_params(&mut rng);
+            let model = Model::new(with_random_laws(&mut rng, p)).unwrap();
+            for input in [Input::Road, Input::Drum] {
+                let w: [f64; LANES] = std::array::from_fn(|_| omega(rng.around(3.0, 30.0)));
+                for &isa in &isas {
+                    let (b, ok) =
+                        run_on(isa, Kernel { model: &model, input, omega: &w }).expect("available");
+                    for l in (0..LANES).filter(|&l| ok[l]) {
+                        lanes += 1;
+                        let (t, one) = (b.transfer(l), transfer_with_slope(&model, input, w[l]));
+                        let faer = transfer(&model, input, w[l]);
+                        let scale = one.h.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                        let dscale = one.dh.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                        for i in 0..NDOF {
+                            assert_close((t.h[i] - one.h[i]).norm(), 0.0, 1e-10 * scale, "H");
+                            assert_close((t.h[i] - faer[i]).norm(), 0.0, 1e-10 * scale, "faer");
+                            assert_close((t.dh[i] - one.dh[i]).norm(), 0.0, 1e-10 * dscale, "dH");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(lanes >= 60 * 2 * LANES * isas.len() * 9 / 10, "only {lanes} lanes passed");
+    }
 
     #[test]
     fn batch_agrees_with_the_single_frequency_routes() {

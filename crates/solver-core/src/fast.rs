@@ -503,6 +503,7 @@ mod tests {
             l5: 1.4373098276120349,
             l6: 0.7008685287113001,
             l7: 1.2425524454256869,
+            ..Params::REFERENCE
         };
         let model = Model::new(p).unwrap();
         let exc = Excitation::reference();
@@ -580,6 +581,26 @@ mod tests {
             p.c_c2 = zeta() * critical(p.k_c2, p.m_c / 2.0);
             p.c_d = zeta() * critical(p.k_d, p.m_b / 2.0);
             p.c_t = zeta() * critical(p.k_t, p.m_b / 2.0);
+            agrees(p, &mut scratch);
+        }
+    }
+
+    #[test]
+    fn fast_route_agrees_with_element_laws() {
+        // Random rollers with random laws on every element (loss factors to 0.4,
+        // stiffness ratios to 3, orders down to 0.3, transition frequencies 1-40 Hz),
+        // plus the corners a = 0.3 with r = 3 on the mounts and drum isolator: modes by
+        // the lanes' fixed point (or the literal iteration with QR) against faer's
+        // literal iteration, curves by the batched kernel with laws against faer's LU,
+        // every metric within 1e-9 as everywhere else.
+        let mut rng = Lcg::new(76);
+        let mut scratch = Scratch::default();
+        for k in 0..scaled(1000) {
+            let p = random_params(&mut rng);
+            let mut p = crate::testing::with_random_laws(&mut rng, p);
+            if k % 10 == 0 {
+                (p.a_c1, p.a_c2, p.a_d, p.r_c1, p.r_c2, p.r_d) = (0.3, 0.3, 0.3, 3.0, 3.0, 3.0);
+            }
             agrees(p, &mut scratch);
         }
     }

@@ -8,7 +8,7 @@ use faer::Mat;
 use faer::linalg::solvers::Solve;
 use num_complex::Complex64 as C64;
 
-use crate::model::{Input, Model, NDOF};
+use crate::model::{Input, Mat5, Model, NDOF};
 
 /// Converts a frequency in Hz to rad/s.
 pub fn omega(freq_hz: f64) -> f64 {
@@ -48,18 +48,27 @@ impl Transfer {
 /// H of `input` at `omega` rad/s by the direct complex solve (faer LU).
 pub fn transfer(model: &Model, input: Input, omega: f64) -> [C64; NDOF] {
     let a = model.dynamic_stiffness(omega);
-    let b = model.input(input).at(omega);
+    let (b, _) = model.input_at(input, omega);
     let lu = Mat::from_fn(NDOF, NDOF, |i, j| a[i][j]).partial_piv_lu();
     let x = lu.solve(Mat::from_fn(NDOF, 1, |i, _| b[i]));
     std::array::from_fn(|i| x[(i, 0)])
 }
 
 /// H and dH/dw of `input` at `omega` rad/s: one LU, two right-hand sides
-/// (`A H = b` and `A H' = b' - A' H`, with `A' = -2 w M + j C`, `b' = j c_e g_e`).
+/// (`A H = b` and `A H' = b' - A' H`, with `A' = -2 w M + j C`, `b' = j c_e g_e`;
+/// with element laws, `A' = -2 w M + sum_e kappa_e' g_e^T g_e`, `b' = kappa_e' g_e`).
 ///
 /// The hot path of a sweep: factorises with [`Lu5`] on the stack, no allocation.
 /// [`transfer`] (faer) is the reference it is tested against.
 pub fn transfer_with_slope(model: &Model, input: Input, omega: f64) -> Transfer {
+    if model.frequency_dependent {
+        let lu = Lu5::factor(model.dynamic_stiffness(omega));
+        let (b, db) = model.input_at(input, omega);
+        let h = lu.solve(b);
+        let da = model.dynamic_stiffness_slope(omega);
+        let rhs = std::array::from_fn(|i| db[i] - (0..NDOF).map(|j| da[i][j] * h[j]).sum::<C64>());
+        return Transfer { omega, h, dh: lu.solve(rhs) };
+    }
     let iv = model.input(input);
     let lu = Lu5::factor(model.dynamic_stiffness(omega));
     let h = lu.solve(iv.at(omega));
@@ -132,15 +141,17 @@ impl Lu5 {
 
 /// H of `input` at `omega` rad/s by the state-space route:
 /// `x = [q; q']`, `x' = S x + [0; M^-1 (k + j w c)] u`, `H = [I 0] (j w I - S)^-1 B`.
+/// With element laws, S holds the stiffness and damping the elements have at
+/// `omega` ([`Model::state_matrix_at`]), which give the same `A(w)` there.
 pub fn transfer_state_space(model: &Model, input: Input, omega: f64) -> [C64; NDOF] {
     let n = 2 * NDOF;
-    let s = model.state_matrix();
+    let s = model.state_matrix_at(omega);
     let jw = C64::new(0.0, omega);
     let lhs = Mat::from_fn(n, n, |i, j| {
         let d = if i == j { jw } else { C64::new(0.0, 0.0) };
         d - C64::new(s[i][j], 0.0)
     });
-    let b = model.input(input).at(omega);
+    let (b, _) = model.input_at(input, omega);
     let rhs = Mat::from_fn(n, 1, |i, _| {
         if i < NDOF { C64::new(0.0, 0.0) } else { b[i - NDOF] / model.mass[i - NDOF] }
     });
@@ -151,12 +162,34 @@ pub fn transfer_state_space(model: &Model, input: Input, omega: f64) -> [C64; ND
 impl Model {
     /// The first-order state matrix `[[0, I], [-M^-1 K, -M^-1 C]]` (docs/model.md section 4).
     pub fn state_matrix(&self) -> [[f64; 2 * NDOF]; 2 * NDOF] {
+        self.state_matrix_of(&self.stiffness, &self.damping)
+    }
+
+    /// The state matrix with the stiffness `K_w = sum Re kappa_e(w) g g^T` and damping
+    /// `C_w = sum Im kappa_e(w) / w g g^T` the elements have at `omega` > 0 rad/s
+    /// (docs/model.md section 11); [`Model::state_matrix`] when every law is viscous.
+    pub fn state_matrix_at(&self, omega: f64) -> [[f64; 2 * NDOF]; 2 * NDOF] {
+        if !self.frequency_dependent {
+            return self.state_matrix();
+        }
+        let (k, c) = self.matrices_at(omega);
+        self.state_matrix_of(&k, &c)
+    }
+
+    /// `K_w` and `C_w` of [`Model::state_matrix_at`].
+    pub fn matrices_at(&self, omega: f64) -> (Mat5, Mat5) {
+        let (k, b) = self.element_sum(omega);
+        (k, b.map(|row| row.map(|x| x / omega)))
+    }
+
+    /// `[[0, I], [-M^-1 k, -M^-1 c]]`.
+    fn state_matrix_of(&self, k: &Mat5, c: &Mat5) -> [[f64; 2 * NDOF]; 2 * NDOF] {
         let mut s = [[0.0; 2 * NDOF]; 2 * NDOF];
         for i in 0..NDOF {
             s[i][NDOF + i] = 1.0;
             for j in 0..NDOF {
-                s[NDOF + i][j] = -self.stiffness[i][j] / self.mass[i];
-                s[NDOF + i][NDOF + j] = -self.damping[i][j] / self.mass[i];
+                s[NDOF + i][j] = -k[i][j] / self.mass[i];
+                s[NDOF + i][NDOF + j] = -c[i][j] / self.mass[i];
             }
         }
         s
@@ -191,7 +224,63 @@ mod tests {
     use super::*;
     use crate::model::Dof;
     use crate::params::Params;
-    use crate::testing::{Lcg, assert_close, random_params};
+    use crate::testing::{Lcg, assert_close, assert_rel, random_params, with_random_laws};
+
+    #[test]
+    fn with_element_laws_the_direct_and_state_space_routes_and_the_slope_agree() {
+        // Random rollers with random laws on every element (fractional orders down to
+        // 0.3, stiffness ratios up to 3). H: faer's LU of A(w) = -w^2 M + sum kappa g g^T
+        // against the 10x10 state-space form with the elements frozen at w, 1e-9 of |H|
+        // (cond of A ~1e5 near resonances). dH/dw (the stack LU's A H' = b' - A' H)
+        // against central differences of H, h = 1e-5 w: truncation (h^2 times the third
+        // derivative) and round-off (eps |H| / h) both below 1e-6 of the slope's scale.
+        let mut rng = Lcg::new(5);
+        for _ in 0..60 {
+            let p = random_params(&mut rng);
+            let model = Model::new(with_random_laws(&mut rng, p)).unwrap();
+            assert!(model.frequency_dependent);
+            for input in [Input::Road, Input::Drum] {
+                let w = omega(rng.around(3.0, 20.0));
+                let (h1, h2) = (transfer(&model, input, w), transfer_state_space(&model, input, w));
+                let scale = h1.iter().map(|z| z.norm()).fold(0.0, f64::max);
+                let t = transfer_with_slope(&model, input, w);
+                let hstep = 1e-5 * w;
+                let up = transfer_with_slope(&model, input, w + hstep).h;
+                let dn = transfer_with_slope(&model, input, w - hstep).h;
+                let dscale = t.dh.iter().map(|z| z.norm()).fold(scale / w, f64::max);
+                for i in 0..NDOF {
+                    assert_close((h1[i] - h2[i]).norm(), 0.0, 1e-9 * scale, "H");
+                    assert_close((t.h[i] - h1[i]).norm(), 0.0, 1e-9 * scale, "stack LU");
+                    let fd = (up[i] - dn[i]) / (2.0 * hstep);
+                    assert_close((t.dh[i] - fd).norm(), 0.0, 1e-6 * dscale, "dH/dw");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_mass_on_a_structural_spring_has_the_closed_form_transmissibility() {
+        // The seat's equation is -w^2 m_s z_s + kappa_s (z_s - z_c - l1 phi_c) = 0 on any
+        // roller, so the seat over its base (z_c + l1 phi_c) is kappa_s / (kappa_s - w^2
+        // m_s). With c_s = 0 and kappa_s = k_s (1 + j eta), its modulus is the textbook
+        // sqrt((1 + eta^2) / ((1 - r^2)^2 + eta^2)), r = w / w_n, w_n = sqrt(k_s / m_s),
+        // largest at r = 1 exactly. Tolerance 1e-10 (round-off of the 5x5 solve).
+        for eta in [0.05, 0.2, 0.6] {
+            let mut p = Params::REFERENCE;
+            (p.c_s, p.eta_s, p.eta_c1, p.r_c2) = (0.0, eta, 0.15, 1.3);
+            let model = Model::new(p).unwrap();
+            let wn = (p.k_s / p.m_s).sqrt();
+            let t = |w: f64| {
+                let h = transfer(&model, Input::Road, w);
+                (h[0] / (h[1] + p.l1 * h[2])).norm()
+            };
+            for r in [0.1f64, 0.7, 1.0, 1.3, 4.0] {
+                let closed = ((1.0 + eta * eta) / ((1.0 - r * r).powi(2) + eta * eta)).sqrt();
+                assert_rel(t(r * wn), closed, 1e-10, "transmissibility");
+            }
+            assert!(t(wn) > t(wn * (1.0 + 1e-4)) && t(wn) > t(wn * (1.0 - 1e-4)));
+        }
+    }
 
     #[test]
     fn direct_and_state_space_routes_agree() {

@@ -25,6 +25,7 @@ pub mod eigen;
 pub mod fast;
 pub mod frf;
 pub mod iso2631;
+pub mod law;
 pub mod metrics;
 pub mod model;
 pub mod modes;

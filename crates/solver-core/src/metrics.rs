@@ -464,9 +464,30 @@ mod tests {
 
     #[test]
     fn reference_roller_matches_the_independent_implementation() {
-        // docs/model.md section 10: a separate NumPy/SciPy implementation, printed to 5-6
-        // significant digits; tolerance 5e-5 relative (the printed rounding).
-        let m = reference_metrics();
+        assert_section_10(&reference_metrics());
+    }
+
+    #[test]
+    fn the_element_law_route_with_the_default_laws_reproduces_section_10() {
+        // docs/model.md section 11: its defaults give the model of sections 2-10. A model
+        // with the defaults forced through the element-law route (A element by element,
+        // the modes by the fixed point, the batched kernel with laws) must reproduce
+        // section 10 too, by the reference route and by the sweep's.
+        let mut model = Model::new(Params::REFERENCE).unwrap();
+        model.frequency_dependent = true;
+        let exc = Excitation {
+            drums: vec![DrumPoint { freq_hz: 28.0, amplitude: 1.9e-3 }],
+            ..Excitation::reference()
+        };
+        assert_section_10(&evaluate(&model, &exc, SearchOptions::default()).unwrap());
+        let fast = crate::fast::evaluate(&model, &exc, &mut crate::fast::Scratch::default());
+        assert_section_10(&fast.unwrap());
+    }
+
+    /// docs/model.md section 10: a separate NumPy/SciPy implementation, printed to 5-6
+    /// significant digits; tolerance 5e-5 relative (the printed rounding).
+    #[track_caller]
+    fn assert_section_10(m: &Metrics) {
         let f = [1.8002, 1.8999, 2.1904, 2.8247, 4.5091];
         let z = [0.2658, 0.1263, 0.1864, 0.1156, 0.1472];
         assert_eq!(m.modes.len(), 5);

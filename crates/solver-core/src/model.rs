@@ -1,8 +1,9 @@
-//! The assembled model of docs/model.md sections 1 to 3: coordinates, the element
-//! table, and M, K, C built from it.
+//! The assembled model of docs/model.md sections 1 to 3 and 11: coordinates, the
+//! element table with each element's law, and M, K, C built from it.
 
 use num_complex::Complex64 as C64;
 
+use crate::law::Law;
 use crate::params::{ParamError, Params, Warning};
 
 /// Number of generalised coordinates.
@@ -87,18 +88,38 @@ pub struct Element {
     pub g: [f64; NDOF],
     /// The base motion at its lower end, if it is not on a modelled body.
     pub input: Option<Input>,
+    /// Its law (docs/model.md section 11): `kappa(w) = k (1 + j eta) + k (r - 1)
+    /// s^a / (1 + s^a) + j w c`.
+    pub law: Law,
 }
 
-/// The element table of docs/model.md section 2 for parameters `p`.
+impl Element {
+    /// The dynamic stiffness `kappa(w)` at `omega` rad/s, and `d kappa / d w`.
+    pub fn kappa(&self, omega: f64) -> (C64, C64) {
+        self.law.kappa(self.k, self.c, omega)
+    }
+}
+
+/// The element table of docs/model.md section 2 for parameters `p`, with the laws of
+/// section 11 (the seat and the tire have structural loss only).
 pub fn elements(p: &Params) -> [Element; 5] {
+    let loss = |eta: f64| Law { eta, ..Law::VISCOUS };
     [
-        Element { name: "seat", k: p.k_s, c: p.c_s, g: [1.0, -1.0, -p.l1, 0.0, 0.0], input: None },
+        Element {
+            name: "seat",
+            k: p.k_s,
+            c: p.c_s,
+            g: [1.0, -1.0, -p.l1, 0.0, 0.0],
+            input: None,
+            law: loss(p.eta_s),
+        },
         Element {
             name: "cab mount 1",
             k: p.k_c1,
             c: p.c_c1,
             g: [0.0, 1.0, p.l2, -1.0, -p.l6],
             input: None,
+            law: Law { eta: p.eta_c1, r: p.r_c1, fz_hz: p.fz_c1, a: p.a_c1 },
         },
         Element {
             name: "cab mount 2",
@@ -106,6 +127,7 @@ pub fn elements(p: &Params) -> [Element; 5] {
             c: p.c_c2,
             g: [0.0, 1.0, -p.l3, -1.0, -p.l4],
             input: None,
+            law: Law { eta: p.eta_c2, r: p.r_c2, fz_hz: p.fz_c2, a: p.a_c2 },
         },
         Element {
             name: "drum isolator",
@@ -113,6 +135,7 @@ pub fn elements(p: &Params) -> [Element; 5] {
             c: p.c_d,
             g: [0.0, 0.0, 0.0, 1.0, p.l7],
             input: Some(Input::Drum),
+            law: Law { eta: p.eta_d, r: p.r_d, fz_hz: p.fz_d, a: p.a_d },
         },
         Element {
             name: "tire",
@@ -120,6 +143,7 @@ pub fn elements(p: &Params) -> [Element; 5] {
             c: p.c_t,
             g: [0.0, 0.0, 0.0, 1.0, -p.l5],
             input: Some(Input::Road),
+            law: loss(p.eta_t),
         },
     ]
 }
@@ -158,6 +182,11 @@ pub struct Model {
     pub road: InputVector,
     /// Drum input vector (drum isolator element).
     pub drum: InputVector,
+    /// The element table the matrices were assembled from.
+    pub elements: [Element; 5],
+    /// Whether any element's law is other than a spring and a dashpot
+    /// (docs/model.md section 11). Without, `A(w) = K - w^2 M + j w C` as assembled.
+    pub frequency_dependent: bool,
 }
 
 impl Model {
@@ -168,7 +197,8 @@ impl Model {
         let mut damping = [[0.0; NDOF]; NDOF];
         let zero = InputVector { k: [0.0; NDOF], c: [0.0; NDOF] };
         let (mut road, mut drum) = (zero, zero);
-        for e in elements(&params) {
+        let table = elements(&params);
+        for e in table {
             // Upper triangle, mirrored: symmetric to the last bit by construction.
             for i in 0..NDOF {
                 for j in i..NDOF {
@@ -189,7 +219,18 @@ impl Model {
             }
         }
         let mass = [params.m_s, params.m_c, params.i_c, params.m_b, params.i_b];
-        Ok(Self { params, warnings, mass, stiffness, damping, road, drum })
+        let frequency_dependent = table.iter().any(|e| !e.law.is_viscous());
+        Ok(Self {
+            params,
+            warnings,
+            mass,
+            stiffness,
+            damping,
+            road,
+            drum,
+            elements: table,
+            frequency_dependent,
+        })
     }
 
     /// The parameters this model was built from.
@@ -210,14 +251,79 @@ impl Model {
         }
     }
 
-    /// The dynamic stiffness `A(w) = K - w^2 M + j w C` at `omega` rad/s.
+    /// The dynamic stiffness `A(w) = -w^2 M + sum_e kappa_e(w) g_e^T g_e` at `omega`
+    /// rad/s (docs/model.md section 11); `K - w^2 M + j w C` when every law is viscous.
     pub fn dynamic_stiffness(&self, omega: f64) -> [[C64; NDOF]; NDOF] {
+        if !self.frequency_dependent {
+            return std::array::from_fn(|i| {
+                std::array::from_fn(|j| {
+                    let m = if i == j { self.mass[i] } else { 0.0 };
+                    C64::new(self.stiffness[i][j] - omega * omega * m, omega * self.damping[i][j])
+                })
+            });
+        }
+        let (re, im) = self.element_sum(omega);
         std::array::from_fn(|i| {
             std::array::from_fn(|j| {
                 let m = if i == j { self.mass[i] } else { 0.0 };
-                C64::new(self.stiffness[i][j] - omega * omega * m, omega * self.damping[i][j])
+                C64::new(re[i][j] - omega * omega * m, im[i][j])
             })
         })
+    }
+
+    /// `dA/dw = -2 w M + sum_e kappa_e'(w) g_e^T g_e` at `omega` rad/s.
+    pub fn dynamic_stiffness_slope(&self, omega: f64) -> [[C64; NDOF]; NDOF] {
+        let mut a = [[C64::new(0.0, 0.0); NDOF]; NDOF];
+        for e in &self.elements {
+            let (_, slope) = e.kappa(omega);
+            for i in 0..NDOF {
+                for j in 0..NDOF {
+                    a[i][j] += slope * (e.g[i] * e.g[j]);
+                }
+            }
+        }
+        for (i, row) in a.iter_mut().enumerate() {
+            row[i] -= 2.0 * omega * self.mass[i];
+        }
+        a
+    }
+
+    /// `sum_e kappa_e(w) g_e^T g_e` at `omega` rad/s, as real and imaginary parts:
+    /// the stiffness and `w` times the damping that the elements have at `omega`.
+    pub fn element_sum(&self, omega: f64) -> (Mat5, Mat5) {
+        let (mut re, mut im) = ([[0.0; NDOF]; NDOF], [[0.0; NDOF]; NDOF]);
+        for e in &self.elements {
+            let (kappa, _) = e.kappa(omega);
+            for i in 0..NDOF {
+                for j in i..NDOF {
+                    let g = e.g[i] * e.g[j];
+                    re[i][j] += kappa.re * g;
+                    im[i][j] += kappa.im * g;
+                    (re[j][i], im[j][i]) = (re[i][j], im[i][j]);
+                }
+            }
+        }
+        (re, im)
+    }
+
+    /// The element whose lower end `input` moves (the tire for the road, the drum
+    /// isolator for the drum).
+    pub fn input_element(&self, input: Input) -> &Element {
+        let i = self.elements.iter().position(|e| e.input == Some(input));
+        &self.elements[i.expect("the element table has a tire and a drum isolator")]
+    }
+
+    /// The right-hand side `b(w) = kappa_e(w) g_e^T` of `input` per unit input at
+    /// `omega` rad/s, and `db/dw` (`(k_e + j w c_e) g_e^T` and `j c_e g_e^T` when
+    /// every law is viscous).
+    pub fn input_at(&self, input: Input, omega: f64) -> ([C64; NDOF], [C64; NDOF]) {
+        if !self.frequency_dependent {
+            let iv = self.input(input);
+            return (iv.at(omega), std::array::from_fn(|i| C64::new(0.0, iv.c[i])));
+        }
+        let e = self.input_element(input);
+        let (kappa, slope) = e.kappa(omega);
+        (e.g.map(|g| kappa * g), e.g.map(|g| slope * g))
     }
 }
 

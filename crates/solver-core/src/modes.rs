@@ -1,8 +1,9 @@
 //! Modes (docs/model.md section 4): eigenvalues of the first-order state matrix.
 
-use crate::model::{Dof, Model, NDOF};
+use crate::model::{Dof, Mat5, Model, NDOF};
 use faer::Mat;
 use num_complex::Complex64 as C64;
+use std::f64::consts::PI;
 
 use crate::eigen::eigenvalues;
 use crate::frf::Lu5;
@@ -32,8 +33,32 @@ impl Mode {
 
 /// Why the modes could not be computed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("the eigenvalue solver did not converge on the 10x10 state matrix")]
-pub struct ModeError;
+pub enum ModeError {
+    /// The eigensolver failed.
+    #[error("the eigenvalue solver did not converge on the 10x10 state matrix")]
+    Eigen,
+    /// The fixed point of a mode with element laws (docs/model.md section 11) was not
+    /// reached.
+    #[error(
+        "the mode starting from the undamped {start_hz} Hz did not settle within {MAX_FIXED_POINT_STEPS} steps of docs/model.md section 11's fixed-point iteration (last change {change:e} relative)"
+    )]
+    FixedPoint {
+        /// The undamped natural frequency it started from, Hz.
+        start_hz: f64,
+        /// The last step's relative change of `w_r`.
+        change: f64,
+    },
+}
+
+/// Steps at most of the fixed-point iteration of docs/model.md section 11. Each
+/// step contracts by `d|lambda|/dw`, about half the logarithmic slope of the
+/// elements' stiffness in frequency: below 1/2 for every admissible law, so 1e-12
+/// takes about 40 steps at worst.
+pub const MAX_FIXED_POINT_STEPS: usize = 200;
+
+/// The fixed point has settled when `w_r` changes by less than this fraction
+/// (docs/model.md section 11).
+pub const FIXED_POINT_TOL: f64 = 1e-12;
 
 /// The modes of `model`, ascending in natural frequency: one per underdamped
 /// conjugate pair, one per real eigenvalue (flagged overdamped, never dropped).
@@ -41,9 +66,12 @@ pub struct ModeError;
 /// The reference route: faer's general eigensolver on the 10x10 state matrix,
 /// eigenvectors included. [`modes_fast`] is the sweep's route.
 pub fn modes(model: &Model) -> Result<Vec<Mode>, ModeError> {
+    if model.frequency_dependent {
+        return modes_of_laws(model, faer_eigenpairs);
+    }
     let s = model.state_matrix();
     let n = 2 * NDOF;
-    let eig = Mat::from_fn(n, n, |i, j| s[i][j]).eigen().map_err(|_| ModeError)?;
+    let eig = Mat::from_fn(n, n, |i, j| s[i][j]).eigen().map_err(|_| ModeError::Eigen)?;
     let (u, lambda) = (eig.U(), eig.S().column_vector());
     let mut out = Vec::with_capacity(n);
     for k in 0..n {
@@ -53,6 +81,202 @@ pub fn modes(model: &Model) -> Result<Vec<Mode>, ModeError> {
     }
     out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
     Ok(out)
+}
+
+/// The eigenvalues of `state` (10x10) in the upper half plane and on the real axis,
+/// each with its displacement shape: faer's general eigensolver.
+fn faer_eigenpairs(
+    _: &Model,
+    state: &[[f64; 2 * NDOF]; 2 * NDOF],
+    _: f64,
+) -> Result<Vec<(C64, [C64; NDOF])>, ModeError> {
+    let n = 2 * NDOF;
+    let eig = Mat::from_fn(n, n, |i, j| state[i][j]).eigen().map_err(|_| ModeError::Eigen)?;
+    let (u, lambda) = (eig.U(), eig.S().column_vector());
+    Ok((0..n)
+        .filter(|&k| !is_conjugate_duplicate(lambda[k]))
+        .map(|k| (lambda[k], std::array::from_fn(|i| u[(i, k)])))
+        .collect())
+}
+
+/// The eigenvalues of `state` (10x10) in the upper half plane and on the real axis by
+/// Francis QR ([`crate::eigen`]), each shape the null vector of `K_w + lambda C_w +
+/// lambda^2 M` at `omega` held to the backward-error test
+/// ([`crate::qep::BACKWARD_TOL`]); an error where either fails.
+fn qr_eigenpairs(
+    model: &Model,
+    state: &[[f64; 2 * NDOF]; 2 * NDOF],
+    omega: f64,
+) -> Result<Vec<(C64, [C64; NDOF])>, ModeError> {
+    let lambda = eigenvalues(state).map_err(|_| ModeError::Eigen)?;
+    let (k, c) = model.matrices_at(omega);
+    let mut out = Vec::with_capacity(2 * NDOF);
+    for (re, im) in lambda {
+        let l = C64::new(re, im);
+        if is_conjugate_duplicate(l) {
+            continue;
+        }
+        let shape = null_vector_of(&model.mass, &k, &c, l)
+            .filter(|x| {
+                crate::qep::backward_error_of(&model.mass, &k, &c, l, x) <= crate::qep::BACKWARD_TOL
+            })
+            .ok_or(ModeError::Eigen)?;
+        out.push((l, shape));
+    }
+    Ok(out)
+}
+
+/// The modes of a model with element laws (docs/model.md section 11), one per
+/// undamped mode `w_r` (of M and the static K): the fixed point of "evaluate every
+/// element at `w_r`, take the eigenvalue of `lambda^2 M + lambda C_r + K_r` (upper
+/// half plane, not nearly real) that continues the mode, set `w_r = |lambda|`", until
+/// `w_r` changes by less than [`FIXED_POINT_TOL`]. `eig` gives the eigenpairs of the
+/// state matrix at `w_r` ([`Model::state_matrix_at`]).
+///
+/// The eigenvalue that continues the mode is the one nearest, in the complex plane,
+/// to the mode's last eigenvalue, and at the first step to the Rayleigh functional
+/// of the undamped shape (`x^T T(lambda) x = 0` with the elements at `w_r`). Section
+/// 11 takes the one whose `|lambda|` is closest to `w_r`: the same wherever the modes
+/// differ in frequency, but where damping brings two modes' `|lambda|` together, the
+/// modulus alone gives two modes one eigenvalue and none to a third (two thirds of
+/// the mismatches on random rubber rollers were such duplicates: docs/model.md
+/// section 11).
+fn modes_of_laws(
+    model: &Model,
+    mut eig: impl FnMut(
+        &Model,
+        &[[f64; 2 * NDOF]; 2 * NDOF],
+        f64,
+    ) -> Result<Vec<(C64, [C64; NDOF])>, ModeError>,
+) -> Result<Vec<Mode>, ModeError> {
+    let (w2, shapes) = crate::qep::undamped(model, 1e-28);
+    // Mode r from its undamped frequency, its first step's candidates other than
+    // `excluded`: the eigenpair it settles on, the first step's eigenvalue, and that
+    // eigenvector's MAC with the undamped shape.
+    type Followed = ((C64, [C64; NDOF]), C64, f64);
+    let mut follow = |r: usize, excluded: &[C64]| -> Result<Followed, ModeError> {
+        let start = w2[r].sqrt();
+        let mut w = start;
+        let mut first = None;
+        let mut last: Option<(C64, [C64; NDOF])> = None;
+        let mut change = f64::INFINITY;
+        for _ in 0..MAX_FIXED_POINT_STEPS {
+            let pairs = eig(model, &model.state_matrix_at(w), w)?;
+            let (l, v) = *match last {
+                None => {
+                    let alike =
+                        |l: C64| excluded.iter().any(|&e| (l - e).norm() <= 1e-9 * e.norm());
+                    let candidates: Vec<_> = pairs.iter().filter(|p| !alike(p.0)).collect();
+                    assigned(model, &shapes, &candidates, r)
+                }
+                Some((_, last)) => pairs
+                    .iter()
+                    .max_by(|a, b| cmac(model, &last, &a.1).total_cmp(&cmac(model, &last, &b.1))),
+            }
+            .ok_or(ModeError::Eigen)?;
+            let next = l.norm();
+            change = (next - w).abs() / next;
+            first.get_or_insert((l, mac(model, &shapes[r], &v)));
+            (w, last) = (next, Some((l, v)));
+            if change < FIXED_POINT_TOL {
+                let (l0, mac0) = first.unwrap_or((l, 1.0));
+                return Ok(((l, v), l0, mac0));
+            }
+        }
+        Err(ModeError::FixedPoint { start_hz: start / (2.0 * PI), change })
+    };
+    let mut excluded: [Vec<C64>; NDOF] = Default::default();
+    let mut found = Vec::with_capacity(NDOF);
+    for r in 0..NDOF {
+        found.push(follow(r, &[])?);
+    }
+    // Two modes that settled on one eigenvalue: the one whose first step matched its
+    // undamped shape less starts again from its next candidate, until none is shared
+    // or it has no candidate left.
+    'resolve: for _ in 0..NDOF * NDOF {
+        for i in 0..NDOF {
+            for j in 0..i {
+                let (a, b) = (found[j].0.0, found[i].0.0);
+                if (a - b).norm() <= crate::qep::ALIKE * a.norm() {
+                    let r = if found[i].2 < found[j].2 { i } else { j };
+                    excluded[r].push(found[r].1);
+                    match follow(r, &excluded[r]) {
+                        Ok(again) => found[r] = again,
+                        Err(_) => break 'resolve,
+                    }
+                    continue 'resolve;
+                }
+            }
+        }
+        break;
+    }
+    let mut out: Vec<Mode> =
+        found.iter().filter_map(|((l, v), _, _)| mode_of(model, *l, |i| v[i])).collect();
+    out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
+    Ok(out)
+}
+
+/// The candidate eigenpair that continues undamped mode `r` at the first step: the
+/// one-to-one assignment of the candidates' shapes to the undamped `shapes` with the
+/// largest sum of [`mac`] (every assignment tried), so that no two modes start from
+/// one eigenvalue; `None` if mode `r` gets none (fewer candidates than modes).
+fn assigned<'a>(
+    model: &Model,
+    shapes: &[[f64; NDOF]; NDOF],
+    candidates: &[&'a (C64, [C64; NDOF])],
+    r: usize,
+) -> Option<&'a (C64, [C64; NDOF])> {
+    let macs: Vec<[f64; NDOF]> =
+        candidates.iter().map(|c| std::array::from_fn(|s| mac(model, &shapes[s], &c.1))).collect();
+    // pick[s] = the candidate given to shape s, all distinct; every injective choice
+    // tried (at most 10 x 9 x 8 x 7 x 6).
+    fn search(
+        macs: &[[f64; NDOF]],
+        s: usize,
+        used: &mut Vec<bool>,
+        now: &mut [Option<usize>; NDOF],
+        total: f64,
+        best: &mut (f64, [Option<usize>; NDOF]),
+    ) {
+        if s == NDOF || used.iter().all(|&u| u) {
+            if total > best.0 {
+                *best = (total, *now);
+            }
+            return;
+        }
+        for k in 0..macs.len() {
+            if !used[k] {
+                used[k] = true;
+                now[s] = Some(k);
+                search(macs, s + 1, used, now, total + macs[k][s], best);
+                now[s] = None;
+                used[k] = false;
+            }
+        }
+    }
+    let mut best = (f64::NEG_INFINITY, [None; NDOF]);
+    search(&macs, 0, &mut vec![false; macs.len()], &mut [None; NDOF], 0.0, &mut best);
+    best.1[r].map(|k| candidates[k])
+}
+
+/// The modal assurance criterion of two complex shapes in the mass metric:
+/// `|u^H M v|^2 / ((u^H M u) (v^H M v))`.
+fn cmac(model: &Model, u: &[C64; NDOF], v: &[C64; NDOF]) -> f64 {
+    let m = &model.mass;
+    let uv: C64 = (0..NDOF).map(|i| m[i] * u[i].conj() * v[i]).sum();
+    let uu: f64 = (0..NDOF).map(|i| m[i] * u[i].norm_sqr()).sum();
+    let vv: f64 = (0..NDOF).map(|i| m[i] * v[i].norm_sqr()).sum();
+    uv.norm_sqr() / (uu * vv)
+}
+
+/// The modal assurance criterion of the real shape `x` and the complex shape `v`, in
+/// the mass metric: `|x^T M v|^2 / ((x^T M x) (v^H M v))`, 1 for parallel shapes.
+fn mac(model: &Model, x: &[f64; NDOF], v: &[C64; NDOF]) -> f64 {
+    let m = &model.mass;
+    let xv: C64 = (0..NDOF).map(|i| m[i] * x[i] * v[i]).sum();
+    let xx: f64 = (0..NDOF).map(|i| m[i] * x[i] * x[i]).sum();
+    let vv: f64 = (0..NDOF).map(|i| m[i] * v[i].norm_sqr()).sum();
+    xv.norm_sqr() / (xx * vv)
 }
 
 /// The modes of `model` as [`modes`] defines them, computed on the stack: the
@@ -73,6 +297,19 @@ pub fn modes_fast_counted(
     model: &Model,
     fallbacks: &mut Fallbacks,
 ) -> Result<Vec<Mode>, ModeError> {
+    if model.frequency_dependent {
+        if let Ok(pairs) = crate::qep::eigenpairs_of_laws(model) {
+            let mut out: Vec<Mode> =
+                pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
+            out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
+            return Ok(out);
+        }
+        fallbacks.qr_spectra += 1;
+        return modes_of_laws(model, qr_eigenpairs).or_else(|_| {
+            fallbacks.faer_spectra += 1;
+            modes(model)
+        });
+    }
     if let Ok(pairs) = crate::qep::eigenpairs(model) {
         let mut out: Vec<Mode> =
             pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
@@ -131,10 +368,15 @@ pub const NEAR_CRITICAL: f64 = crate::qep::NEARLY_REAL;
 /// A vector spanning the null space of `A(lambda)`, by inverse iteration: `A` is
 /// singular to round-off at an eigenvalue, so `A^-1 b` is dominated by it.
 fn null_vector(model: &Model, l: C64) -> Option<[C64; NDOF]> {
+    null_vector_of(&model.mass, &model.stiffness, &model.damping, l)
+}
+
+/// [`null_vector`] of `K + lambda C + lambda^2 M` for the matrices given.
+fn null_vector_of(mass: &[f64; NDOF], k: &Mat5, c: &Mat5, l: C64) -> Option<[C64; NDOF]> {
     let a = std::array::from_fn(|i| {
         std::array::from_fn(|j| {
-            let m = if i == j { model.mass[i] } else { 0.0 };
-            model.stiffness[i][j] + l * model.damping[i][j] + l * l * m
+            let m = if i == j { mass[i] } else { 0.0 };
+            k[i][j] + l * c[i][j] + l * l * m
         })
     });
     let x = Lu5::factor(a).solve([C64::new(1.0, 0.0); NDOF]);
@@ -169,7 +411,7 @@ fn mode_of(model: &Model, l: C64, shape: impl Fn(usize) -> C64) -> Option<Mode> 
 mod tests {
     use super::*;
     use crate::params::Params;
-    use crate::testing::{DAMPERS, Lcg, assert_rel, random_params};
+    use crate::testing::{DAMPERS, Lcg, assert_close, assert_rel, random_params};
 
     #[test]
     fn undamped_modes_match_the_generalised_eigenproblem() {
@@ -209,6 +451,79 @@ mod tests {
         assert_rel(seat.natural_hz, wn / (2.0 * std::f64::consts::PI), 1e-6, "seat f_n");
         assert_rel(seat.zeta, p.c_s / (2.0 * (p.k_s * p.m_s).sqrt()), 1e-6, "seat zeta");
         assert!(seat.dominant_share > 0.999);
+    }
+
+    /// The natural frequency (Hz) and damping ratio of docs/model.md section 11's
+    /// fixed point for a single mass `m` on a spring of dynamic stiffness `kappa`:
+    /// `|lambda|^2 = K_w / m` (the product of the roots of `m l^2 + C_w l + K_w`) and
+    /// `zeta = C_w / (2 m |lambda|) = Im kappa / (2 Re kappa)`, so `w^2 = Re kappa(w) / m`,
+    /// solved by bisection on [0.1, 10] times the static `sqrt(Re kappa(0) / m)`.
+    fn sdof_fixed_point(m: f64, kappa: impl Fn(f64) -> C64) -> (f64, f64) {
+        let f = |w: f64| w * w * m - kappa(w).re;
+        let w0 = (kappa(0.0).re / m).sqrt();
+        let (mut lo, mut hi) = (0.1 * w0, 10.0 * w0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) > 0.0 { hi = mid } else { lo = mid }
+        }
+        let w = 0.5 * (lo + hi);
+        (w / (2.0 * PI), kappa(w).im / (2.0 * kappa(w).re))
+    }
+
+    #[test]
+    fn single_masses_on_rubber_have_the_fixed_point_closed_forms() {
+        // Both routes (faer and the sweep's). The seat on a structural spring (c_s = 0)
+        // under a near-rigid cab: f_n = sqrt(k_s / m_s) / 2 pi and zeta = eta / 2 exactly
+        // at the fixed point (coupling to the 1e9 kg cab: ~1e-7; tolerance 1e-6). The
+        // cab's bounce on two equal Zener mounts (r 1.4, fz 3 Hz, a 0.5, eta 0.1, no
+        // dashpot), mounts symmetric, seat at the CG and 1e-6 kg, body 1e9 kg: the mass
+        // m_c on 2 kappa, against the scalar fixed point solved by bisection
+        // (perturbation ~1e-9 from seat and body; tolerance 1e-6).
+        for eta in [0.1, 0.3] {
+            let mut p = Params::REFERENCE;
+            (p.m_c, p.i_c, p.c_s, p.eta_s) = (1e9, 1e9, 0.0, eta);
+            let model = Model::new(p).unwrap();
+            for m in [modes(&model).unwrap(), modes_fast(&model).unwrap()] {
+                let seat = m.iter().find(|m| m.dominant == Dof::Seat).unwrap();
+                assert_rel(seat.natural_hz, (p.k_s / p.m_s).sqrt() / (2.0 * PI), 1e-6, "f_n");
+                assert_rel(seat.zeta, eta / 2.0, 1e-6, "zeta = eta / 2");
+            }
+        }
+        let mut p = Params::REFERENCE;
+        (p.m_s, p.l1, p.m_b, p.i_b) = (1e-6, 0.0, 1e9, 1e9);
+        (p.l3, p.l6, p.l4) = (p.l2, p.l2, -p.l2);
+        (p.c_c1, p.c_c2, p.k_c2) = (0.0, 0.0, p.k_c1);
+        (p.eta_c1, p.r_c1, p.fz_c1, p.a_c1) = (0.1, 1.4, 3.0, 0.5);
+        (p.eta_c2, p.r_c2, p.fz_c2, p.a_c2) = (0.1, 1.4, 3.0, 0.5);
+        let model = Model::new(p).unwrap();
+        let law = model.elements[1].law;
+        let (f_n, zeta) = sdof_fixed_point(p.m_c, |w| 2.0 * law.kappa(p.k_c1, 0.0, w).0);
+        for m in [modes(&model).unwrap(), modes_fast(&model).unwrap()] {
+            let cab = m.iter().find(|m| m.dominant == Dof::Cab).unwrap();
+            assert_rel(cab.natural_hz, f_n, 1e-6, "cab f_n");
+            assert_rel(cab.zeta, zeta, 1e-6, "cab zeta");
+        }
+    }
+
+    #[test]
+    fn with_viscous_laws_the_fixed_point_is_the_eigenproblem() {
+        // A model whose laws are viscous but that takes the element-law route: the
+        // fixed point of section 11 with K_w = K, C_w = C is the eigenproblem of section
+        // 4 (one step), on random rollers, 1e-10 relative in f_n, 1e-10 absolute in zeta.
+        let mut rng = Lcg::new(23);
+        for _ in 0..40 {
+            let plain = Model::new(random_params(&mut rng)).unwrap();
+            let mut forced = plain.clone();
+            forced.frequency_dependent = true;
+            let (a, b) = (modes(&plain).unwrap(), modes(&forced).unwrap());
+            if a.len() != NDOF || a.iter().any(|m| m.overdamped) {
+                continue;
+            }
+            for (x, y) in a.iter().zip(&b) {
+                assert_rel(y.natural_hz, x.natural_hz, 1e-10, "f_n");
+                assert_close(y.zeta, x.zeta, 1e-10, "zeta");
+            }
+        }
     }
 
     #[test]

@@ -1,4 +1,5 @@
-//! The 22 parameters of the roller model, named as in docs/model.md, and their validation.
+//! The 36 parameters of the roller model, named as in docs/model.md, and their
+//! validation: the 22 of sections 1-3 and the 14 element-law parameters of section 11.
 
 use std::fmt;
 
@@ -15,6 +16,14 @@ pub enum ParamKind {
     Damping,
     /// A signed longitudinal coordinate in m (docs/model.md section 1); must be finite.
     Distance,
+    /// A structural loss factor `eta` (docs/model.md section 11); 0 <= eta <= 2.
+    LossFactor,
+    /// A high-frequency over static stiffness ratio `r` (section 11); 1 <= r <= 10.
+    StiffnessRatio,
+    /// A transition frequency `fz` in Hz (section 11); finite and > 0.
+    Frequency,
+    /// A fractional order `a` (section 11); 0 < a <= 1.
+    FractionalOrder,
 }
 
 impl ParamKind {
@@ -26,15 +35,20 @@ impl ParamKind {
             Self::Stiffness => "N/m",
             Self::Damping => "N s/m",
             Self::Distance => "m",
+            Self::LossFactor | Self::StiffnessRatio | Self::FractionalOrder => "-",
+            Self::Frequency => "Hz",
         }
     }
 
     /// The admissible range, in words, for error messages.
     pub const fn requirement(self) -> &'static str {
         match self {
-            Self::Mass | Self::Inertia | Self::Stiffness => "finite and > 0",
+            Self::Mass | Self::Inertia | Self::Stiffness | Self::Frequency => "finite and > 0",
             Self::Damping => "finite and >= 0",
             Self::Distance => "finite",
+            Self::LossFactor => "in [0, 2]",
+            Self::StiffnessRatio => "in [1, 10]",
+            Self::FractionalOrder => "in (0, 1]",
         }
     }
 
@@ -42,24 +56,37 @@ impl ParamKind {
     pub fn admits(self, value: f64) -> bool {
         value.is_finite()
             && match self {
-                Self::Mass | Self::Inertia | Self::Stiffness => value > 0.0,
+                Self::Mass | Self::Inertia | Self::Stiffness | Self::Frequency => value > 0.0,
                 Self::Damping => value >= 0.0,
                 Self::Distance => true,
+                Self::LossFactor => (0.0..=2.0).contains(&value),
+                Self::StiffnessRatio => (1.0..=10.0).contains(&value),
+                Self::FractionalOrder => value > 0.0 && value <= 1.0,
             }
+    }
+
+    /// Whether this kind belongs to an element law (docs/model.md section 11) rather
+    /// than to the masses, springs, dampers and geometry of sections 1-3.
+    pub const fn is_law(self) -> bool {
+        matches!(
+            self,
+            Self::LossFactor | Self::StiffnessRatio | Self::Frequency | Self::FractionalOrder
+        )
     }
 }
 
 macro_rules! define_params {
     ($( $variant:ident, $field:ident, $name:literal, $kind:ident, $reference:expr, $doc:literal; )*) => {
-        /// One of the 22 model parameters; [`Param::name`] is its docs/model.md name.
+        /// One of the 36 model parameters; [`Param::name`] is its docs/model.md name.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         pub enum Param {
             $( #[doc = $doc] $variant, )*
         }
 
         impl Param {
-            /// All parameters in docs/model.md order (masses, seat, mounts, drum, tire, distances).
-            pub const ALL: [Param; 22] = [$( Param::$variant ),*];
+            /// All parameters in docs/model.md order (masses, seat, mounts, drum, tire,
+            /// distances, then the element laws of section 11).
+            pub const ALL: [Param; 36] = [$( Param::$variant ),*];
 
             /// The parameter's name as written in docs/model.md (`m_s`, `I_c`, `k_c1`, `l7`, ...).
             pub const fn name(self) -> &'static str {
@@ -77,7 +104,7 @@ macro_rules! define_params {
             }
         }
 
-        /// Values of the 22 parameters, SI units (kg, kg m^2, N/m, N s/m, m).
+        /// Values of the 36 parameters, SI units (kg, kg m^2, N/m, N s/m, m, Hz).
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Params {
             $( #[doc = $doc] pub $field: f64, )*
@@ -124,6 +151,20 @@ define_params! {
     L5,  l5,   "l5",   Distance,  1.4,     "Tire position on the body: at -l5 from the body CG (m).";
     L6,  l6,   "l6",   Distance,  0.55,    "Mount 1 position on the body: at +l6 from the body CG (m).";
     L7,  l7,   "l7",   Distance,  1.6,     "Drum isolator position on the body: at +l7 from the body CG (m).";
+    ETAS,  eta_s,  "eta_s",  LossFactor,      0.0,  "Seat structural loss factor (-).";
+    ETAC1, eta_c1, "eta_c1", LossFactor,      0.0,  "Cab mount 1 structural loss factor (-).";
+    ETAC2, eta_c2, "eta_c2", LossFactor,      0.0,  "Cab mount 2 structural loss factor (-).";
+    ETAD,  eta_d,  "eta_d",  LossFactor,      0.0,  "Drum isolator structural loss factor (-).";
+    ETAT,  eta_t,  "eta_t",  LossFactor,      0.0,  "Tire structural loss factor (-).";
+    RC1,   r_c1,   "r_c1",   StiffnessRatio,  1.0,  "Cab mount 1 high-frequency over static stiffness (-).";
+    RC2,   r_c2,   "r_c2",   StiffnessRatio,  1.0,  "Cab mount 2 high-frequency over static stiffness (-).";
+    RD,    r_d,    "r_d",    StiffnessRatio,  1.0,  "Drum isolator high-frequency over static stiffness (-).";
+    FZC1,  fz_c1,  "fz_c1",  Frequency,       10.0, "Cab mount 1 Zener transition frequency (Hz).";
+    FZC2,  fz_c2,  "fz_c2",  Frequency,       10.0, "Cab mount 2 Zener transition frequency (Hz).";
+    FZD,   fz_d,   "fz_d",   Frequency,       10.0, "Drum isolator Zener transition frequency (Hz).";
+    AC1,   a_c1,   "a_c1",   FractionalOrder, 1.0,  "Cab mount 1 fractional order of the Zener term (-).";
+    AC2,   a_c2,   "a_c2",   FractionalOrder, 1.0,  "Cab mount 2 fractional order of the Zener term (-).";
+    AD,    a_d,    "a_d",    FractionalOrder, 1.0,  "Drum isolator fractional order of the Zener term (-).";
 }
 
 impl Default for Params {
@@ -265,7 +306,7 @@ mod tests {
         let mut names: Vec<_> = Param::ALL.iter().map(|p| p.name()).collect();
         names.sort_unstable();
         names.dedup();
-        assert_eq!(names.len(), 22);
+        assert_eq!(names.len(), 36);
         assert_eq!(Param::from_name("k_x"), None);
     }
 

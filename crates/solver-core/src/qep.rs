@@ -22,6 +22,9 @@ use crate::frf::Lu5;
 use crate::model::{Mat5, Model, NDOF};
 use num_complex::Complex64 as C64;
 
+/// Five eigenpairs `(lambda, x)`.
+pub type Pairs = [(C64, [C64; NDOF]); NDOF];
+
 /// Lanes of the iteration: the five modes, padded (the padding repeats the last mode).
 const L: usize = LANES;
 const _: () = assert!(NDOF <= L);
@@ -72,17 +75,14 @@ pub enum Rejected {
 /// The five eigenvalues in the upper half plane, each with its eigenvector `x`
 /// (`T(lambda) x = 0`, unit 2-norm), in no particular order; an error when the
 /// iteration cannot vouch for the whole spectrum (see the module notes).
-pub fn eigenpairs(model: &Model) -> Result<[(C64, [C64; NDOF]); NDOF], Rejected> {
+pub fn eigenpairs(model: &Model) -> Result<Pairs, Rejected> {
     eigenpairs_with(model, NDOF - 1).map(|(pairs, _)| pairs)
 }
 
 /// [`eigenpairs`] with each lane's dominant coordinate at position `dominant_at`
 /// (the sweep's is the last: see [`Permuted`]), and the count of lane steps whose
 /// `L D L^T` failed the pivot test and were solved again by the pivoted LU.
-fn eigenpairs_with(
-    model: &Model,
-    dominant_at: usize,
-) -> Result<([(C64, [C64; NDOF]); NDOF], u32), Rejected> {
+fn eigenpairs_with(model: &Model, dominant_at: usize) -> Result<(Pairs, u32), Rejected> {
     let (_, shapes) = undamped(model, START_TOL);
     let mut start = State::default();
     let mut order = [[0; NDOF]; L];
@@ -134,6 +134,123 @@ fn eigenpairs_with(
     }
 }
 
+/// Outer steps at most of [`eigenpairs_of_laws`].
+pub const MAX_OUTER_STEPS: usize = 40;
+
+/// The five modes of a model with element laws (docs/model.md section 11) for the
+/// sweep: in each lane, the fixed point `w_r = |lambda_r|` where `lambda_r` is an
+/// eigenvalue of `lambda^2 M + lambda C(w_r) + K(w_r)` (the elements evaluated at
+/// `w_r`), from the r-th undamped mode. Each outer step evaluates the elements at
+/// the lanes' `w_r` and runs the Rayleigh iteration from the last eigenpairs (one
+/// or two steps once close); `w_r` moves by the secant on `|lambda(w)| - w`, so the
+/// fixed point settles in a few outer steps, to [`crate::modes::FIXED_POINT_TOL`].
+/// Accepted when every lane settled, passes the backward-error test on its own
+/// matrices, none is nearly real and no two are alike; otherwise the caller takes
+/// the section's iteration literally, with Francis QR.
+pub fn eigenpairs_of_laws(model: &Model) -> Result<Pairs, Rejected> {
+    let (w2, shapes) = undamped(model, START_TOL);
+    let mut w = [0.0; L];
+    let (mut ks, mut cs) = ([[[0.0; NDOF]; NDOF]; L], [[[0.0; NDOF]; NDOF]; L]);
+    let mut start = State::default();
+    let mut order = [[0; NDOF]; L];
+    for l in 0..NDOF {
+        w[l] = w2[l].sqrt();
+        (ks[l], cs[l]) = model.matrices_at(w[l]);
+        let x = &shapes[l];
+        let energy = |i: usize| model.mass[i] * x[i] * x[i];
+        let (a, b, c) =
+            ((0..NDOF).map(energy).sum::<f64>(), bilinear(&cs[l], x), bilinear(&ks[l], x));
+        let disc = 4.0 * a * c - b * b;
+        if disc <= 0.0 {
+            return Err(Rejected::OverdampedStart);
+        }
+        (start.lr[l], start.li[l]) = (-b / (2.0 * a), disc.sqrt() / (2.0 * a));
+        let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
+        order[l] = std::array::from_fn(|i| i);
+        order[l].swap(dominant, NDOF - 1);
+        for (i, &dof) in order[l].iter().enumerate() {
+            start.xr[i][l] = x[dof];
+        }
+    }
+    let pad = |s: &mut State, ks: &mut [Mat5; L], cs: &mut [Mat5; L], w: &mut [f64; L]| {
+        for l in NDOF..L {
+            (s.lr[l], s.li[l]) = (s.lr[NDOF - 1], s.li[NDOF - 1]);
+            for i in 0..NDOF {
+                s.xr[i][l] = s.xr[i][NDOF - 1];
+                s.xi[i][l] = s.xi[i][NDOF - 1];
+            }
+            (ks[l], cs[l], w[l]) = (ks[NDOF - 1], cs[NDOF - 1], w[NDOF - 1]);
+        }
+    };
+    for l in NDOF..L {
+        order[l] = order[NDOF - 1];
+    }
+    pad(&mut start, &mut ks, &mut cs, &mut w);
+    let mut last: [Option<(f64, f64)>; NDOF] = [None; NDOF];
+    for _ in 0..MAX_OUTER_STEPS {
+        let p = Permuted::with(model, &order, &ks, &cs, true);
+        let mut s = on_best_isa(Iteration { p: &p, start })?;
+        let mut settled = true;
+        for l in 0..NDOF {
+            let g = (s.lr[l] * s.lr[l] + s.li[l] * s.li[l]).sqrt();
+            let f = g - w[l];
+            settled &= f.abs() < crate::modes::FIXED_POINT_TOL * g;
+            let secant = match last[l] {
+                Some((w0, f0)) if (f - f0).abs() > 0.0 => w[l] - f * (w[l] - w0) / (f - f0),
+                _ => g,
+            };
+            last[l] = Some((w[l], f));
+            w[l] = if secant > 0.5 * g && secant < 2.0 * g { secant } else { g };
+        }
+        if settled {
+            let mut pairs = [(C64::new(0.0, 0.0), [C64::new(0.0, 0.0); NDOF]); NDOF];
+            for (l, (lambda, x)) in pairs.iter_mut().enumerate() {
+                let sign = if s.li[l] < 0.0 { -1.0 } else { 1.0 };
+                *lambda = C64::new(s.lr[l], sign * s.li[l]);
+                for (i, &dof) in order[l].iter().enumerate() {
+                    x[dof] = C64::new(s.xr[i][l], sign * s.xi[i][l]);
+                }
+            }
+            return if distinct_and_complex(&pairs) && followed_alike(&w2, &pairs) {
+                Ok(pairs)
+            } else {
+                Err(Rejected::NotWholeSpectrum)
+            };
+        }
+        for l in 0..NDOF {
+            (ks[l], cs[l]) = model.matrices_at(w[l]);
+        }
+        pad(&mut s, &mut ks, &mut cs, &mut w);
+        start = s;
+    }
+    Err(Rejected::NoConvergence)
+}
+
+/// Whether the lanes can vouch for having followed the same modes as the section's
+/// iteration ([`crate::modes::modes`], which identifies each by its shape): the modes
+/// keep the order in frequency of the undamped ones they started from, and none has
+/// a damping ratio above [`FOLLOWED_ZETA`]. Heavily damped modes in a cluster are
+/// where the two ways of following a mode from its undamped shape can part: on 1000
+/// random rollers with random laws (dampers to 3x the reference's), 2 differed with
+/// a limit of 0.5, none with 0.4.
+fn followed_alike(w2: &[f64; NDOF], pairs: &Pairs) -> bool {
+    let mut by_start: [usize; NDOF] = std::array::from_fn(|l| l);
+    by_start.sort_by(|&a, &b| w2[a].total_cmp(&w2[b]));
+    let ordered = by_start.windows(2).all(|p| abs(pairs[p[0]].0) < abs(pairs[p[1]].0));
+    ordered && pairs.iter().all(|(l, _)| -l.re <= FOLLOWED_ZETA * abs(*l))
+}
+
+/// The largest damping ratio [`followed_alike`] accepts.
+pub const FOLLOWED_ZETA: f64 = 0.4;
+
+/// Whether none of the eigenvalues is nearly real and no two are alike.
+fn distinct_and_complex(pairs: &Pairs) -> bool {
+    let l: [C64; NDOF] = std::array::from_fn(|k| pairs[k].0);
+    l.iter().all(|z| z.im > NEARLY_REAL * abs(*z))
+        && (0..NDOF)
+            .all(|i| (i + 1..NDOF).all(|j| abs(l[i] - l[j]) > ALIKE * abs(l[i]).max(abs(l[j]))))
+}
+
 /// `x^T A x` for a real vector.
 fn bilinear(a: &Mat5, x: &[f64; NDOF]) -> f64 {
     (0..NDOF).map(|i| x[i] * (0..NDOF).map(|j| a[i][j] * x[j]).sum::<f64>()).sum()
@@ -143,18 +260,11 @@ fn bilinear(a: &Mat5, x: &[f64; NDOF]) -> f64 {
 /// nearly real, no two alike, and their power sums those of the state matrix S:
 /// `sum lambda = tr S = -tr(M^-1 C)`, `sum lambda^2 = tr S^2 = tr((M^-1 C)^2) -
 /// 2 tr(M^-1 K)`.
-fn whole_spectrum(model: &Model, pairs: &[(C64, [C64; NDOF]); NDOF]) -> bool {
-    let l: [C64; NDOF] = std::array::from_fn(|k| pairs[k].0);
-    if !l.iter().all(|z| z.im > NEARLY_REAL * abs(*z)) {
+fn whole_spectrum(model: &Model, pairs: &Pairs) -> bool {
+    if !distinct_and_complex(pairs) {
         return false;
     }
-    for i in 0..NDOF {
-        for j in i + 1..NDOF {
-            if abs(l[i] - l[j]) <= ALIKE * abs(l[i]).max(abs(l[j])) {
-                return false;
-            }
-        }
-    }
+    let l: [C64; NDOF] = std::array::from_fn(|k| pairs[k].0);
     let (m, c, k) = (&model.mass, &model.damping, &model.stiffness);
     let tr1: f64 = -(0..NDOF).map(|i| c[i][i] / m[i]).sum::<f64>();
     let tr2: f64 = (0..NDOF)
@@ -241,19 +351,37 @@ struct Permuted {
     m: [[f64; L]; NDOF],
     c: [[[f64; L]; NDOF]; NDOF],
     k: [[[f64; L]; NDOF]; NDOF],
+    /// Whether the lanes have matrices of their own (element laws evaluated at each
+    /// lane's mode), rather than one K and C permuted.
+    own: bool,
 }
 
 impl Permuted {
     /// Lane `l` orders the coordinates by `order[l]` (position to coordinate).
     fn new(model: &Model, order: &[[usize; NDOF]; L]) -> Self {
-        let mut p =
-            Self { m: [[0.0; L]; NDOF], c: [[[0.0; L]; NDOF]; NDOF], k: [[[0.0; L]; NDOF]; NDOF] };
+        Self::with(model, order, &[model.stiffness; L], &[model.damping; L], false)
+    }
+
+    /// Lane `l` has stiffness `ks[l]` and damping `cs[l]`, ordered by `order[l]`.
+    fn with(
+        model: &Model,
+        order: &[[usize; NDOF]; L],
+        ks: &[Mat5; L],
+        cs: &[Mat5; L],
+        own: bool,
+    ) -> Self {
+        let mut p = Self {
+            m: [[0.0; L]; NDOF],
+            c: [[[0.0; L]; NDOF]; NDOF],
+            k: [[[0.0; L]; NDOF]; NDOF],
+            own,
+        };
         for (l, o) in order.iter().enumerate() {
             for i in 0..NDOF {
                 p.m[i][l] = model.mass[o[i]];
                 for j in 0..NDOF {
-                    p.c[i][j][l] = model.damping[o[i]][o[j]];
-                    p.k[i][j][l] = model.stiffness[o[i]][o[j]];
+                    p.c[i][j][l] = cs[l][o[i]][o[j]];
+                    p.k[i][j][l] = ks[l][o[i]][o[j]];
                 }
             }
         }
@@ -441,13 +569,15 @@ fn csqrt(z: C64) -> C64 {
 /// `|T(lambda) x| / ((|K| + |lambda| |C| + |lambda|^2 |M|) |x|)` (infinity norms) of
 /// at most [`BACKWARD_TOL`], given `K x`, `C x` and `M x` (real and imaginary parts).
 fn backward_ok(p: &Permuted, s: &State, [kr, ki, cr, ci, mr, mi]: [&[[f64; L]; NDOF]; 6]) -> bool {
-    // Infinity norms do not change under the lanes' permutations: lane 0's serve all.
-    let norm = |a: &[[[f64; L]; NDOF]; NDOF]| {
-        a.iter().map(|r| r.iter().map(|x| x[0].abs()).sum::<f64>()).fold(0.0, f64::max)
+    // Infinity norms do not change under the lanes' permutations: lane 0's serve all
+    // lanes that share K and C.
+    let norm = |a: &[[[f64; L]; NDOF]; NDOF], l: usize| {
+        a.iter().map(|r| r.iter().map(|x| x[l].abs()).sum::<f64>()).fold(0.0, f64::max)
     };
-    let (norm_k, norm_c) = (norm(&p.k), norm(&p.c));
-    let norm_m = p.m.iter().map(|m| m[0]).fold(0.0, f64::max);
     (0..NDOF).all(|l| {
+        let n = if p.own { l } else { 0 };
+        let (norm_k, norm_c) = (norm(&p.k, n), norm(&p.c, n));
+        let norm_m = p.m.iter().map(|m| m[n]).fold(0.0, f64::max);
         let lam = C64::new(s.lr[l], s.li[l]);
         let at =
             |re: &[[f64; L]; NDOF], im: &[[f64; L]; NDOF], i: usize| C64::new(re[i][l], im[i][l]);
@@ -465,9 +595,20 @@ fn backward_ok(p: &Permuted, s: &State, [kr, ki, cr, ci, mr, mi]: [&[[f64; L]; N
 /// time. What the sweep's modes by Francis QR must pass, like the Rayleigh
 /// iteration's, before they are used ([`BACKWARD_TOL`]).
 pub(crate) fn backward_error(model: &Model, l: C64, x: &[C64; NDOF]) -> f64 {
+    backward_error_of(&model.mass, &model.stiffness, &model.damping, l, x)
+}
+
+/// [`backward_error`] for `K + lambda C + lambda^2 M` with the matrices given.
+pub(crate) fn backward_error_of(
+    mass: &[f64; NDOF],
+    k: &Mat5,
+    c: &Mat5,
+    l: C64,
+    x: &[C64; NDOF],
+) -> f64 {
     let t = |i: usize, j: usize| {
-        let m = if i == j { model.mass[i] } else { 0.0 };
-        model.stiffness[i][j] + l * model.damping[i][j] + l * l * m
+        let m = if i == j { mass[i] } else { 0.0 };
+        k[i][j] + l * c[i][j] + l * l * m
     };
     let r = (0..NDOF).map(|i| (0..NDOF).map(|j| t(i, j) * x[j]).sum::<C64>().norm());
     let norm_t = (0..NDOF).map(|i| (0..NDOF).map(|j| t(i, j).norm()).sum::<f64>());

@@ -55,9 +55,34 @@ pub const DAMPERS: [crate::Param; 5] = {
 pub fn random_params(rng: &mut Lcg) -> Params {
     let r = Params::REFERENCE;
     let mut p = r;
-    for param in crate::Param::ALL {
+    for param in crate::Param::ALL.into_iter().filter(|p| !p.kind().is_law()) {
         let spread = if param.kind() == crate::ParamKind::Distance { 1.5 } else { 3.0 };
         p.set(param, rng.around(r.get(param), spread));
+    }
+    p
+}
+
+/// `p` with random element laws (docs/model.md section 11) on every element, which
+/// take over part of the dashpots' damping (each `c` times 0 to 1): loss factors 0 to
+/// 0.4, stiffness ratios 1 to 3, transition frequencies 1 to 40 Hz (log-uniform),
+/// fractional orders 0.3 to 1 (three in ten exactly 1).
+pub fn with_random_laws(rng: &mut Lcg, mut p: Params) -> Params {
+    use crate::Param;
+    for c in DAMPERS {
+        p.set(c, p.get(c) * rng.next_f64());
+    }
+    for eta in [Param::ETAS, Param::ETAC1, Param::ETAC2, Param::ETAD, Param::ETAT] {
+        p.set(eta, rng.uniform(0.0, 0.4));
+    }
+    for (r, fz, a) in [
+        (Param::RC1, Param::FZC1, Param::AC1),
+        (Param::RC2, Param::FZC2, Param::AC2),
+        (Param::RD, Param::FZD, Param::AD),
+    ] {
+        p.set(r, rng.uniform(1.0, 3.0));
+        p.set(fz, 40f64.powf(rng.next_f64()));
+        let order = rng.uniform(0.3, 1.3);
+        p.set(a, order.min(1.0));
     }
     p
 }

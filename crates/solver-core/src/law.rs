@@ -1,0 +1,170 @@
+//! Element laws (docs/model.md section 11): the complex dynamic stiffness of an
+//! element, `kappa(w) = k (1 + j eta) + k (r - 1) s^a / (1 + s^a) + j w c`, with
+//! `s^a = (f / fz)^a e^{j a pi / 2}` and `f = w / (2 pi)`: structural loss, a
+//! (fractional) Zener term and the viscous dashpot.
+
+use num_complex::Complex64 as C64;
+
+/// The frequency-dependent part of an element's law: everything but `k` and `c`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Law {
+    /// Structural loss factor `eta` (-).
+    pub eta: f64,
+    /// High-frequency over static stiffness `r` (-); 1 means no Zener term.
+    pub r: f64,
+    /// Transition frequency `fz` of the Zener term, Hz.
+    pub fz_hz: f64,
+    /// Fractional order `a` of the Zener term (1: the classical standard solid).
+    pub a: f64,
+}
+
+impl Law {
+    /// The defaults of docs/model.md section 11: `kappa = k + j w c`, a spring and a
+    /// dashpot.
+    pub const VISCOUS: Law = Law { eta: 0.0, r: 1.0, fz_hz: 10.0, a: 1.0 };
+
+    /// Whether the law is a spring and a dashpot (`eta = 0`, `r = 1`; `fz` and `a`
+    /// then do not enter).
+    #[allow(
+        clippy::float_cmp,
+        reason = "exactly the defaults, which must give sections 2-10 bit for bit"
+    )]
+    pub fn is_viscous(&self) -> bool {
+        self.eta == 0.0 && self.r == 1.0
+    }
+
+    /// `kappa(w) / k` without the viscous term, and its derivative in w (rad/s):
+    /// `(1 + j eta) + (r - 1) z / (1 + z)` with `z = s^a`, whose derivative is
+    /// `(r - 1) a z / (w (1 + z)^2)` (`dz/dw = a z / w`). At `w = 0` the ratio is 1
+    /// and the derivative is taken as 0 (it is infinite for `a < 1`).
+    #[allow(clippy::float_cmp, reason = "r = 1 exactly is the law without a Zener term")]
+    pub fn ratio(&self, omega: f64) -> (C64, C64) {
+        let structural = C64::new(1.0, self.eta);
+        if self.r == 1.0 || omega <= 0.0 {
+            return (structural, C64::new(0.0, 0.0));
+        }
+        let z = self.s_pow_a(omega);
+        let inv = (C64::new(1.0, 0.0) + z).inv();
+        let term = z * inv;
+        let slope = term * inv * (self.a / omega);
+        (structural + (self.r - 1.0) * term, (self.r - 1.0) * slope)
+    }
+
+    /// `s^a = (f / fz)^a e^{j a pi / 2}` at `omega` rad/s (`a = 1`: `j f / fz` exactly).
+    #[allow(clippy::float_cmp, reason = "a = 1 exactly has the closed form j f / fz")]
+    pub fn s_pow_a(&self, omega: f64) -> C64 {
+        let x = omega / (2.0 * std::f64::consts::PI * self.fz_hz);
+        if self.a == 1.0 {
+            return C64::new(0.0, x);
+        }
+        let (sin, cos) = (self.a * std::f64::consts::FRAC_PI_2).sin_cos();
+        let m = x.powf(self.a);
+        C64::new(m * cos, m * sin)
+    }
+
+    /// The dynamic stiffness `kappa(w)` of an element of static stiffness `k` and
+    /// viscous damping `c` under this law, and `d kappa / d w`.
+    pub fn kappa(&self, k: f64, c: f64, omega: f64) -> (C64, C64) {
+        let (ratio, slope) = self.ratio(omega);
+        (k * ratio + C64::new(0.0, omega * c), k * slope + C64::new(0.0, c))
+    }
+}
+
+impl Default for Law {
+    fn default() -> Self {
+        Self::VISCOUS
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testing::{assert_close, assert_rel};
+    use std::f64::consts::PI;
+
+    fn w(f: f64) -> f64 {
+        2.0 * PI * f
+    }
+
+    #[test]
+    fn the_viscous_law_is_a_spring_and_a_dashpot() {
+        // kappa = k + j w c to the last bit: the defaults must reproduce sections 2-10.
+        for f in [0.0, 0.1, 3.0, 28.0, 60.0] {
+            let (kappa, slope) = Law::VISCOUS.kappa(1.3e5, 3.0e3, w(f));
+            assert_eq!(kappa.re.to_bits(), 1.3e5f64.to_bits());
+            assert_eq!(kappa.im.to_bits(), (w(f) * 3.0e3).to_bits());
+            assert_eq!((slope.re.to_bits(), slope.im.to_bits()), (0, 3.0e3f64.to_bits()));
+        }
+    }
+
+    #[test]
+    fn the_zener_term_has_its_static_and_high_frequency_limits() {
+        // kappa(0) = k (1 + j eta); well above fz, kappa -> k (r + j eta): the Zener term
+        // tends to k (r - 1), the structural term stays k (1 + j eta). Where |s^a| is
+        // 1e-6 (or 1e6) the term differs from its limit by (r - 1) 1e-6 at most:
+        // tolerance 1e-6 of k, for every order a.
+        for a in [1.0, 0.5, 0.3] {
+            let law = Law { eta: 0.2, r: 1.4, fz_hz: 12.0, a };
+            let (low, _) = law.kappa(1.0, 0.0, w(12.0 * 1e-6f64.powf(1.0 / a)));
+            assert_close((low - C64::new(1.0, 0.2)).norm(), 0.0, 1e-6, "static limit");
+            let (high, _) = law.kappa(1.0, 0.0, w(12.0 * 1e6f64.powf(1.0 / a)));
+            assert_close((high - C64::new(1.4, 0.2)).norm(), 0.0, 1e-6, "high-frequency limit");
+        }
+    }
+
+    #[test]
+    fn the_standard_solid_has_its_loss_maximum_at_fz_over_sqrt_r() {
+        // For a = 1 and eta = 0: Im kappa / Re kappa = (r - 1) x / (1 + r x^2) with
+        // x = f / fz, maximal at x = 1 / sqrt(r) with value (r - 1) / (2 sqrt(r))
+        // (closed form). Found by a dense scan: tolerance 1e-3 relative on the
+        // frequency (scan spacing 1e-4 in log f), 1e-8 on the value (flat maximum).
+        for r in [1.2, 1.4, 3.0, 10.0] {
+            let law = Law { eta: 0.0, r, fz_hz: 8.0, a: 1.0 };
+            let loss = |f: f64| {
+                let (k, _) = law.kappa(1.0, 0.0, w(f));
+                k.im / k.re
+            };
+            let (f_best, best) = (0..40001)
+                .map(|i| 8.0 * 10f64.powf(-2.0 + 4.0 * f64::from(i) / 40000.0))
+                .map(|f| (f, loss(f)))
+                .fold((0.0, f64::NEG_INFINITY), |b, x| if x.1 > b.1 { x } else { b });
+            assert_rel(f_best, 8.0 / r.sqrt(), 1e-3, "frequency of the loss maximum");
+            assert_rel(best, (r - 1.0) / (2.0 * r.sqrt()), 1e-8, "loss maximum");
+            assert_rel(loss(8.0 / r.sqrt()), (r - 1.0) / (2.0 * r.sqrt()), 1e-12, "at fz/sqrt r");
+        }
+    }
+
+    #[test]
+    fn the_fractional_term_has_the_phase_a_pi_over_2() {
+        // s^a = (f / fz)^a e^{j a pi / 2}: its argument is a pi / 2 at every frequency
+        // and its modulus (f / fz)^a, against atan2 and powf: 1e-14.
+        for a in [0.3, 0.5, 0.77, 1.0] {
+            let law = Law { eta: 0.0, r: 2.0, fz_hz: 5.0, a };
+            for f in [0.01, 1.0, 5.0, 60.0] {
+                let z = law.s_pow_a(w(f));
+                assert_close(z.im.atan2(z.re), a * PI / 2.0, 1e-14, "phase");
+                assert_rel(z.norm(), (f / 5.0f64).powf(a), 1e-14, "modulus");
+            }
+        }
+    }
+
+    #[test]
+    fn the_slope_is_the_derivative() {
+        // d kappa / d w against central differences of kappa, h = 1e-5 w: truncation
+        // (h^2 |kappa'''|) and round-off (eps |kappa| / h) both below 1e-8 relative.
+        for law in [
+            Law { eta: 0.25, r: 1.3, fz_hz: 9.0, a: 1.0 },
+            Law { eta: 0.1, r: 3.0, fz_hz: 2.0, a: 0.3 },
+            Law { eta: 0.0, r: 10.0, fz_hz: 30.0, a: 0.6 },
+        ] {
+            for f in [0.2, 2.0, 9.0, 35.0] {
+                let (wc, h) = (w(f), 1e-5 * w(f));
+                let (_, slope) = law.kappa(2e5, 800.0, wc);
+                let (up, _) = law.kappa(2e5, 800.0, wc + h);
+                let (dn, _) = law.kappa(2e5, 800.0, wc - h);
+                let fd = (up - dn) / (2.0 * h);
+                assert_close((slope - fd).norm(), 0.0, 1e-8 * fd.norm().max(800.0), "slope");
+            }
+        }
+    }
+}

@@ -506,6 +506,74 @@ mod tests {
     }
 
     #[test]
+    fn on_rubber_mounts_the_shape_rule_is_section_11s_closest_modulus_rule() {
+        // docs/model.md section 11 as printed: from each undamped w_r, take the
+        // eigenvalue (Im > 0) whose |lambda| is closest to w_r, set w_r = |lambda|, until
+        // it changes by less than 1e-12; written here from faer's eigenvalues alone. On
+        // the reference roller with rubber mounts (eta 0-0.3, r 1-1.4, fz 3-20 Hz, a
+        // 0.5-1, the mounts' dashpots 0-100 %) and a rubber drum isolator, it must give
+        // the modes that following each mode by its shape gives, 1e-10 relative, except
+        // where it gives two modes one eigenvalue (and drops a third): there ours are
+        // distinct and the printed rule's are among them.
+        let literal = |model: &Model| -> Vec<f64> {
+            let (w2, _) = crate::qep::undamped(model, 1e-28);
+            let mut out: Vec<f64> = w2
+                .iter()
+                .map(|w2| {
+                    let mut w = w2.sqrt();
+                    for _ in 0..500 {
+                        let s = model.state_matrix_at(w);
+                        let eig = Mat::from_fn(10, 10, |i, j| s[i][j]).eigenvalues().unwrap();
+                        let next = eig
+                            .iter()
+                            .filter(|l| l.im > 0.0)
+                            .map(|l| l.norm())
+                            .min_by(|a, b| (a - w).abs().total_cmp(&(b - w).abs()))
+                            .unwrap();
+                        let done = (next - w).abs() < 1e-12 * next;
+                        w = next;
+                        if done {
+                            break;
+                        }
+                    }
+                    w / (2.0 * PI)
+                })
+                .collect();
+            out.sort_by(f64::total_cmp);
+            out
+        };
+        let mut rng = Lcg::new(29);
+        let mut duplicates = 0;
+        for _ in 0..200 {
+            let mut p = Params::REFERENCE;
+            let eta = rng.uniform(0.0, 0.3);
+            let (r, fz, a, keep) = (
+                rng.uniform(1.0, 1.4),
+                rng.uniform(3.0, 20.0),
+                rng.uniform(0.5, 1.0),
+                rng.next_f64(),
+            );
+            (p.eta_c1, p.eta_c2, p.r_c1, p.r_c2, p.fz_c1, p.fz_c2) = (eta, eta, r, r, fz, fz);
+            (p.a_c1, p.a_c2, p.c_c1, p.c_c2) = (a, a, p.c_c1 * keep, p.c_c2 * keep);
+            (p.eta_d, p.r_d, p.c_d) = (rng.uniform(0.0, 0.2), rng.uniform(1.0, 1.4), p.c_d * keep);
+            let model = Model::new(p).unwrap();
+            let ours: Vec<f64> = modes(&model).unwrap().iter().map(|m| m.natural_hz).collect();
+            let theirs = literal(&model);
+            assert_eq!(ours.len(), theirs.len());
+            // Ours are five distinct modes; each of the printed rule's is one of them.
+            let apart = |v: &[f64]| v.windows(2).all(|w| w[1] > w[0] * (1.0 + 1e-6));
+            assert!(apart(&ours), "{ours:?}");
+            for b in &theirs {
+                let near = ours.iter().map(|a| (a - b).abs() / b).fold(f64::INFINITY, f64::min);
+                assert_close(near, 0.0, 1e-10, "a mode of the printed rule");
+            }
+            duplicates += usize::from(!apart(&theirs));
+        }
+        // Measured: 15 of the 200; the test asks that the case is met at all.
+        assert!(duplicates > 0 && duplicates < 100, "{duplicates} of 200 with duplicates");
+    }
+
+    #[test]
     fn with_viscous_laws_the_fixed_point_is_the_eigenproblem() {
         // A model whose laws are viscous but that takes the element-law route: the
         // fixed point of section 11 with K_w = K, C_w = C is the eigenproblem of section

@@ -61,7 +61,7 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome> {
         } else {
             " "
         };
-        println!("  {mark} {:<5} = {v:<12} {}", p.name(), p.kind().unit());
+        println!("  {mark} {:<6} = {v:<12} {}", p.name(), p.kind().unit());
     }
     Ok(Outcome::Success)
 }

@@ -5,6 +5,8 @@
 //!   the road alone and with the drum's response at each operating point added (the
 //!   combined-peak metric is the road peak plus that drum response);
 //! - the drum transmissibility from 0.1 to 60 Hz with the operating points marked;
+//! - the cab mounts' dynamic stiffness `|kappa|` and loss factor `Im kappa / Re kappa`
+//!   (docs/model.md section 11) from 0.1 to 60 Hz, the operating points marked;
 //! - for a grid of two or more axes, a heat map of the ranking metric over the two
 //!   axes that matter most (or those asked for), the other axes at the best
 //!   configuration's values, the best configuration marked.
@@ -16,10 +18,11 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, anyhow, bail};
+use num_complex::Complex64 as C64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
-use solver_core::frf::frf;
+use solver_core::frf::{frf, omega};
 use solver_core::peaks::Band;
 use solver_core::{Dof, Input, Model, Params};
 use study_spec::{Order, Study};
@@ -114,6 +117,7 @@ pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Resul
         "drum-transmissibility",
         size,
     )?);
+    written.extend(Figure::MountStiffness(&curves).write(study, &out, "mount-stiffness", size)?);
     if study.sampling.is_none() && study.axes.iter().filter(|a| a.values.len() > 1).count() >= 2 {
         for d in 0..study.drum_tags.len() {
             let map = HeatMap::load(dir, study, d, axes)?;
@@ -132,6 +136,7 @@ type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBack
 enum Figure<'a> {
     Responses(&'a [Curve], Dof),
     Transmissibility(&'a [Curve]),
+    MountStiffness(&'a [Curve]),
     HeatMap(&'a HeatMap),
 }
 
@@ -141,6 +146,7 @@ impl Figure<'_> {
         match self {
             Figure::Responses(curves, dof) => responses(root, study, curves, *dof),
             Figure::Transmissibility(curves) => transmissibility(root, study, curves),
+            Figure::MountStiffness(curves) => mount_stiffness(root, study, curves),
             Figure::HeatMap(map) => map.draw(root, study),
         }
     }
@@ -379,23 +385,135 @@ fn transmissibility<DB: DrawingBackend>(
             let col = colour(j);
             labelled_line(&mut chart, r.iter().copied(), col, &c.label)?;
         }
-        for (d, p) in study.excitation.drums.iter().enumerate() {
-            let style = BLACK.mix(0.6).stroke_width(1);
-            chart.draw_series(DashedLineSeries::new(
-                [(p.freq_hz, y_lo), (p.freq_hz, y_hi)],
-                6,
-                4,
-                style,
-            ))?;
-            // Labels stacked downwards so that neighbouring operating points stay legible.
-            chart.draw_series([Text::new(
-                format!("{} Hz", short(p.freq_hz)),
-                (p.freq_hz * 1.03, y_hi / 1.5 / 3f64.powi(d as i32)),
-                ("sans-serif", 14),
-            )])?;
-        }
+        drum_markers(&mut chart, study, y_lo, y_hi, |d| y_hi / 1.5 / 3f64.powi(d as i32))?;
         legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
     }
+    Ok(())
+}
+
+/// A dashed vertical line at every drum operating point from `y_lo` to `y_hi`, its
+/// frequency written at height `label_y(d)`.
+fn drum_markers<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, Y>>,
+    study: &Study,
+    y_lo: f64,
+    y_hi: f64,
+    label_y: impl Fn(usize) -> f64,
+) -> Drawn<DB> {
+    for (d, p) in study.excitation.drums.iter().enumerate() {
+        let style = BLACK.mix(0.6).stroke_width(1);
+        chart.draw_series(DashedLineSeries::new(
+            [(p.freq_hz, y_lo), (p.freq_hz, y_hi)],
+            6,
+            4,
+            style,
+        ))?;
+        // Labels stacked downwards so that neighbouring operating points stay legible.
+        chart.draw_series([Text::new(
+            format!("{} Hz", short(p.freq_hz)),
+            (p.freq_hz * 1.03, label_y(d)),
+            ("sans-serif", 14),
+        )])?;
+    }
+    Ok(())
+}
+
+/// The cab mounts' dynamic stiffness `|kappa(w)|` (N/m) and loss factor
+/// `Im kappa / Re kappa` (docs/model.md section 11), 0.1 to 60 Hz: mount 1 solid,
+/// mount 2 dashed where it differs.
+fn mount_stiffness<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    study: &Study,
+    curves: &[Curve],
+) -> Drawn<DB> {
+    let band = Band { lo_hz: 0.1, hi_hz: DRUM_CURVE_MAX_HZ };
+    let freqs = band.log_grid(POINTS);
+    // Per curve, per mount (1, 2): kappa over the grid.
+    let kappas: Vec<[Vec<(f64, C64)>; 2]> = curves
+        .iter()
+        .map(|c| {
+            let Ok(model) = Model::new(c.params) else { return [Vec::new(), Vec::new()] };
+            [1, 2].map(|e| {
+                let el = model.elements[e];
+                freqs.iter().map(|&f| (f, el.kappa(omega(f)).0)).collect()
+            })
+        })
+        .collect();
+    let differs = |k: &[Vec<(f64, C64)>; 2]| {
+        k[0].iter().zip(&k[1]).any(|(a, b)| (a.1 - b.1).norm() > 1e-12 * a.1.norm())
+    };
+    let panels = root.split_evenly((1, 2));
+    let magnitude = |z: C64| z.norm();
+    let loss = |z: C64| z.im / z.re;
+    let all = |f: &dyn Fn(C64) -> f64| {
+        kappas
+            .iter()
+            .flatten()
+            .flatten()
+            .map(|(_, z)| f(*z))
+            .filter(|v| v.is_finite())
+            .collect::<Vec<_>>()
+    };
+    let mags = all(&magnitude);
+    let y_lo =
+        mags.iter().copied().filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min).max(1.0) / 1.5;
+    let y_hi = mags.iter().copied().fold(0.0, f64::max).max(y_lo * 10.0) * 1.5;
+    let mut chart = ChartBuilder::on(&panels[0])
+        .caption("Cab mounts: dynamic stiffness |κ|", ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((0.1..DRUM_CURVE_MAX_HZ).log_scale(), (y_lo..y_hi).log_scale())?;
+    frequency_mesh(&mut chart, "|κ| (N/m)")?;
+    for (j, (c, k)) in curves.iter().zip(&kappas).enumerate() {
+        let col = colour(j);
+        labelled_line(&mut chart, k[0].iter().map(|(f, z)| (*f, z.norm())), col, &c.label)?;
+        if differs(k) {
+            chart.draw_series(DashedLineSeries::new(
+                k[1].iter().map(|(f, z)| (*f, z.norm())),
+                8,
+                4,
+                col.stroke_width(2),
+            ))?;
+        }
+    }
+    drum_markers(&mut chart, study, y_lo, y_hi, |d| y_hi / 1.2 / 1.6f64.powi(d as i32))?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+
+    let losses = all(&loss);
+    let l_hi = losses.iter().copied().fold(0.0, f64::max).max(0.01) * 1.1;
+    let mut chart = ChartBuilder::on(&panels[1])
+        .caption("Cab mounts: loss factor Im κ / Re κ", ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((0.1..DRUM_CURVE_MAX_HZ).log_scale(), 0.0..l_hi)?;
+    chart
+        .configure_mesh()
+        .x_desc("Frequency (Hz)")
+        .y_desc("loss factor (-)")
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()?;
+    for (j, (c, k)) in curves.iter().zip(&kappas).enumerate() {
+        let col = colour(j);
+        chart
+            .draw_series(LineSeries::new(
+                k[0].iter().map(|(f, z)| (*f, loss(*z))),
+                col.stroke_width(2),
+            ))?
+            .label(&c.label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+        if differs(k) {
+            chart.draw_series(DashedLineSeries::new(
+                k[1].iter().map(|(f, z)| (*f, loss(*z))),
+                8,
+                4,
+                col.stroke_width(2),
+            ))?;
+        }
+    }
+    drum_markers(&mut chart, study, 0.0, l_hi, |d| l_hi * (0.95 - 0.06 * d as f64))?;
     Ok(())
 }
 

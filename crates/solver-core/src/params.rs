@@ -40,6 +40,14 @@ impl ParamKind {
         }
     }
 
+    /// ` (unit)` for error messages, nothing for a dimensionless kind.
+    pub fn unit_suffix(self) -> String {
+        match self.unit() {
+            "-" => String::new(),
+            u => format!(" ({u})"),
+        }
+    }
+
     /// The admissible range, in words, for error messages.
     pub const fn requirement(self) -> &'static str {
         match self {
@@ -183,7 +191,7 @@ impl fmt::Display for Param {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ParamError {
     /// A parameter outside its admissible range.
-    #[error("parameter `{param}` = {value} is not physical: it must be {} ({})", param.kind().requirement(), param.kind().unit())]
+    #[error("parameter `{param}` = {value} is not physical: it must be {}{}", param.kind().requirement(), param.kind().unit_suffix())]
     Range {
         /// The offending parameter.
         param: Param,

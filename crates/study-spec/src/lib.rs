@@ -57,8 +57,8 @@ pub enum ErrorKind {
 pub enum Effect {
     /// `p = p0 * v^e` for each (parameter, exponent).
     Scale(Vec<(Param, f64)>),
-    /// `p = v`.
-    Set(Param),
+    /// `p = v` for each parameter (one or more).
+    Set(Vec<Param>),
 }
 
 /// One axis of the grid.
@@ -97,7 +97,11 @@ impl Axis {
                     params.set(p, params.get(p) * v.powf(e));
                 }
             }
-            Effect::Set(p) => params.set(*p, v),
+            Effect::Set(ps) => {
+                for &p in ps {
+                    params.set(p, v);
+                }
+            }
         }
     }
 }
@@ -362,7 +366,10 @@ impl Study {
             Effect::Scale(terms) => json!({
                 "scale": terms.iter().map(|(p, x)| json!([p.name(), x])).collect::<Vec<_>>()
             }),
-            Effect::Set(p) => json!({ "set": p.name() }),
+            Effect::Set(ps) => match ps.as_slice() {
+                [p] => json!({ "set": p.name() }),
+                _ => json!({ "set": ps.iter().map(|p| p.name()).collect::<Vec<_>>() }),
+            },
         };
         let metric_names = |ms: &[Metric]| ms.iter().map(|m| m.name()).collect::<Vec<_>>();
         let sensitivity = sensitivity.as_ref().map(|s| match s {
@@ -426,7 +433,10 @@ impl fmt::Display for Effect {
                 let t: Vec<String> = terms.iter().map(|(p, e)| format!("{p} x v^{e}")).collect();
                 write!(f, "scales {}", t.join(", "))
             }
-            Effect::Set(p) => write!(f, "sets {p} = v"),
+            Effect::Set(ps) => {
+                let names: Vec<&str> = ps.iter().map(|p| p.name()).collect();
+                write!(f, "sets {} = v", names.join(", "))
+            }
         }
     }
 }

@@ -92,7 +92,17 @@ pub struct RawAxis {
     pub linspace: Option<(f64, f64, i64)>,
     pub logspace: Option<(f64, f64, i64)>,
     pub scale: Option<BTreeMap<String, f64>>,
-    pub set: Option<String>,
+    pub set: Option<OneOrMany>,
+}
+
+/// `set = "p"` or `set = ["p", "q"]`.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum OneOrMany {
+    /// One parameter.
+    One(String),
+    /// Several, all set to the axis value.
+    Many(Vec<String>),
 }
 
 /// `[rank]`.

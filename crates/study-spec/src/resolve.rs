@@ -5,7 +5,7 @@ use std::collections::BTreeSet;
 use solver_core::peaks::Band;
 use solver_core::{DrumPoint, Excitation, Metric, Param, Params};
 
-use crate::raw::{RawAxis, RawDrum, RawSampling, RawSensitivity, RawStudy};
+use crate::raw::{OneOrMany, RawAxis, RawDrum, RawSampling, RawSensitivity, RawStudy};
 use crate::{
     Axis, Effect, ErrorKind, Order, Ranking, SampleDesign, Sampling, SamplingMethod, Sensitivity,
     SobolInput, Study,
@@ -331,7 +331,16 @@ fn sensitivity(
             }
             let params = match &r.params {
                 Some(names) => params_list("sensitivity.params", names)?,
-                None => Param::ALL.to_vec(),
+                // The 22 of sections 1-3, and the element-law parameters that the
+                // baseline moves from their defaults (at the defaults, eta = 0 and r = 1,
+                // a relative step is zero or not physical, and fz, a do not enter).
+                None => Param::ALL
+                    .into_iter()
+                    .filter(|&p| {
+                        !p.kind().is_law()
+                            || base.get(p).to_bits() != Params::REFERENCE.get(p).to_bits()
+                    })
+                    .collect(),
             };
             for &p in &params {
                 for f in [1.0 + step, 1.0 - step] {
@@ -560,11 +569,27 @@ fn axis(i: usize, a: &RawAxis, base: &Params) -> Result<Axis, ErrorKind> {
                 if !e.is_finite() {
                     return Err(invalid(k, e, "exponent must be finite"));
                 }
-                out.push((param(&k, p)?, e));
+                let q = param(&k, p)?;
+                if base.get(q).to_bits() == 0.0f64.to_bits() {
+                    return Err(invalid(
+                        k,
+                        e,
+                        format!(
+                            "scales `{q}`, whose baseline value is 0, so every value would be 0: use `set = \"{q}\"` with the values themselves"
+                        ),
+                    ));
+                }
+                out.push((q, e));
             }
             Effect::Scale(out)
         }
-        (None, Some(p)) => Effect::Set(param(&key("set"), p)?),
+        (None, Some(OneOrMany::One(p))) => Effect::Set(vec![param(&key("set"), p)?]),
+        (None, Some(OneOrMany::Many(names))) => {
+            if names.is_empty() {
+                return Err(invalid(key("set"), "[]", "names no parameter"));
+            }
+            Effect::Set(params_list(&key("set"), names)?)
+        }
         _ => {
             return Err(invalid(
                 key("scale"),

@@ -79,41 +79,61 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
         reference * 1e9
     );
 
-    // The sweep, rounds interleaved between the thread counts so that a burst of load
-    // from another tenant hits both alike; the median round is reported.
+    // The sweep, rounds interleaved between the thread counts and between the study as
+    // written and the same grid with rubber element laws, so that a burst of load from
+    // another tenant hits all alike; the median round is reported.
     let columns = metric_columns(&study);
+    let rubber = with_rubber(&study);
     let threads = std::thread::available_parallelism().map_or(1, usize::from);
     let counts: Vec<usize> = if threads > 1 { vec![1, threads] } else { vec![1] };
     let mut pools = Vec::new();
     for &t in &counts {
         pools.push(rayon::ThreadPoolBuilder::new().num_threads(t).build().context("thread pool")?);
     }
-    let mut secs = vec![Vec::new(); counts.len()];
+    let studies = [&study, &rubber];
+    let mut secs = vec![[Vec::new(), Vec::new()]; counts.len()];
     for _ in 0..args.rounds.max(1) {
         for (pool, secs) in pools.iter().zip(&mut secs) {
-            let start = Instant::now();
-            black_box(evaluate_range(
-                &study.excitation,
-                &Grid(&study),
-                &columns,
-                0..n,
-                pool,
-                &Silent,
-            ));
-            secs.push(start.elapsed().as_secs_f64());
+            for (s, secs) in studies.iter().zip(secs.iter_mut()) {
+                let start = Instant::now();
+                black_box(evaluate_range(&s.excitation, &Grid(s), &columns, 0..n, pool, &Silent));
+                secs.push(start.elapsed().as_secs_f64());
+            }
         }
     }
-    for (t, secs) in counts.iter().zip(&mut secs) {
-        secs.sort_by(f64::total_cmp);
-        let (median, fastest) = (secs[secs.len() / 2], secs[0]);
-        println!(
-            "sweep, {t} thread(s): {:.0} configurations/s ({n} in {median:.2} s, median of {} rounds; fastest round {:.0}/s)",
-            n as f64 / median,
-            secs.len(),
-            n as f64 / fastest
-        );
+    for (t, [plain, laws]) in counts.iter().zip(&mut secs) {
+        let mut rate = [0.0; 2];
+        for (k, (secs, what)) in
+            [(plain, "sweep"), (laws, "sweep with rubber laws")].into_iter().enumerate()
+        {
+            secs.sort_by(f64::total_cmp);
+            let (median, fastest) = (secs[secs.len() / 2], secs[0]);
+            rate[k] = n as f64 / median;
+            println!(
+                "{what}, {t} thread(s): {:.0} configurations/s ({n} in {median:.2} s, median of {} rounds; fastest round {:.0}/s)",
+                rate[k],
+                secs.len(),
+                n as f64 / fastest
+            );
+        }
+        println!("  element laws cost {:.2}x the time of the study as written", rate[0] / rate[1]);
     }
+    println!("  (rubber laws: {RUBBER})");
     Ok(Outcome::Success)
+}
+
+/// The element laws of [`with_rubber`], in words.
+const RUBBER: &str = "both cab mounts eta 0.2, r 1.3, fz 10 Hz, a 0.6; drum isolator eta 0.15, r 1.2; seat and tire eta 0.1";
+
+/// `study` with rubber laws (docs/model.md section 11) added to its baseline: every
+/// configuration of its grid takes the frequency-dependent route.
+fn with_rubber(study: &Study) -> Study {
+    let mut s = study.clone();
+    let b = &mut s.base;
+    (b.eta_c1, b.eta_c2, b.r_c1, b.r_c2, b.fz_c1, b.fz_c2, b.a_c1, b.a_c2) =
+        (0.2, 0.2, 1.3, 1.3, 10.0, 10.0, 0.6, 0.6);
+    (b.eta_d, b.r_d, b.eta_s, b.eta_t) = (0.15, 1.2, 0.1, 0.1);
+    s
 }
 
 /// The CPU clock that the kernel reports, GHz (Linux: `cpu MHz` of /proc/cpuinfo).

@@ -270,6 +270,9 @@ fn kernel_laws<const FMA: bool, const L: usize>(
             let (mut re, mut im) = (omega.map(|w| -w * w * m), [0.0; L]);
             for (e, el) in model.elements.iter().enumerate() {
                 let g = el.g[i] * el.g[j];
+                if g == 0.0 {
+                    continue;
+                }
                 for l in 0..L {
                     re[l] = fma::<FMA>(kr[e][l], g, re[l]);
                     im[l] = fma::<FMA>(ki[e][l], g, im[l]);

@@ -176,6 +176,17 @@ impl Model {
         self.state_matrix_of(&k, &c)
     }
 
+    /// The model with its elements frozen at `omega` > 0 rad/s: stiffness `K_w`,
+    /// damping `C_w` ([`Model::matrices_at`]), no laws; for the eigenproblem of the
+    /// system evaluated at one frequency (its element table and input vectors are
+    /// this model's, and do not match those matrices).
+    pub fn frozen_at(&self, omega: f64) -> Model {
+        let mut m = self.clone();
+        (m.stiffness, m.damping) = self.matrices_at(omega);
+        m.frequency_dependent = false;
+        m
+    }
+
     /// `K_w` and `C_w` of [`Model::state_matrix_at`].
     pub fn matrices_at(&self, omega: f64) -> (Mat5, Mat5) {
         let (k, b) = self.element_sum(omega);

@@ -9,19 +9,54 @@ use num_complex::Complex64 as C64;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Law {
     /// Structural loss factor `eta` (-).
-    pub eta: f64,
+    eta: f64,
     /// High-frequency over static stiffness `r` (-); 1 means no Zener term.
-    pub r: f64,
+    r: f64,
     /// Transition frequency `fz` of the Zener term, Hz.
-    pub fz_hz: f64,
+    fz_hz: f64,
     /// Fractional order `a` of the Zener term (1: the classical standard solid).
-    pub a: f64,
+    a: f64,
+    /// `e^{j a pi / 2}`, the phase of `s^a`, computed once.
+    phase: C64,
 }
 
 impl Law {
     /// The defaults of docs/model.md section 11: `kappa = k + j w c`, a spring and a
     /// dashpot.
-    pub const VISCOUS: Law = Law { eta: 0.0, r: 1.0, fz_hz: 10.0, a: 1.0 };
+    pub const VISCOUS: Law =
+        Law { eta: 0.0, r: 1.0, fz_hz: 10.0, a: 1.0, phase: C64 { re: 0.0, im: 1.0 } };
+
+    /// The law of loss factor `eta`, stiffness ratio `r`, transition frequency `fz_hz`
+    /// and fractional order `a` (not validated: see [`crate::Params::validate`]).
+    pub fn new(eta: f64, r: f64, fz_hz: f64, a: f64) -> Self {
+        let (sin, cos) = (a * std::f64::consts::FRAC_PI_2).sin_cos();
+        Self { eta, r, fz_hz, a, phase: C64::new(cos, sin) }
+    }
+
+    /// A structural loss `eta` and nothing else (the seat's and the tire's law).
+    pub fn structural(eta: f64) -> Self {
+        Self { eta, ..Self::VISCOUS }
+    }
+
+    /// The structural loss factor `eta`.
+    pub fn eta(&self) -> f64 {
+        self.eta
+    }
+
+    /// The high-frequency over static stiffness ratio `r`.
+    pub fn r(&self) -> f64 {
+        self.r
+    }
+
+    /// The Zener term's transition frequency `fz`, Hz.
+    pub fn fz_hz(&self) -> f64 {
+        self.fz_hz
+    }
+
+    /// The Zener term's fractional order `a`.
+    pub fn a(&self) -> f64 {
+        self.a
+    }
 
     /// Whether the law is a spring and a dashpot (`eta = 0`, `r = 1`; `fz` and `a`
     /// then do not enter).
@@ -57,9 +92,7 @@ impl Law {
         if self.a == 1.0 {
             return C64::new(0.0, x);
         }
-        let (sin, cos) = (self.a * std::f64::consts::FRAC_PI_2).sin_cos();
-        let m = x.powf(self.a);
-        C64::new(m * cos, m * sin)
+        x.powf(self.a) * self.phase
     }
 
     /// The dynamic stiffness `kappa(w)` of an element of static stiffness `k` and
@@ -104,7 +137,7 @@ mod tests {
         // 1e-6 (or 1e6) the term differs from its limit by (r - 1) 1e-6 at most:
         // tolerance 1e-6 of k, for every order a.
         for a in [1.0, 0.5, 0.3] {
-            let law = Law { eta: 0.2, r: 1.4, fz_hz: 12.0, a };
+            let law = Law::new(0.2, 1.4, 12.0, a);
             let (low, _) = law.kappa(1.0, 0.0, w(12.0 * 1e-6f64.powf(1.0 / a)));
             assert_close((low - C64::new(1.0, 0.2)).norm(), 0.0, 1e-6, "static limit");
             let (high, _) = law.kappa(1.0, 0.0, w(12.0 * 1e6f64.powf(1.0 / a)));
@@ -119,7 +152,7 @@ mod tests {
         // (closed form). Found by a dense scan: tolerance 1e-3 relative on the
         // frequency (scan spacing 1e-4 in log f), 1e-8 on the value (flat maximum).
         for r in [1.2, 1.4, 3.0, 10.0] {
-            let law = Law { eta: 0.0, r, fz_hz: 8.0, a: 1.0 };
+            let law = Law::new(0.0, r, 8.0, 1.0);
             let loss = |f: f64| {
                 let (k, _) = law.kappa(1.0, 0.0, w(f));
                 k.im / k.re
@@ -139,7 +172,7 @@ mod tests {
         // s^a = (f / fz)^a e^{j a pi / 2}: its argument is a pi / 2 at every frequency
         // and its modulus (f / fz)^a, against atan2 and powf: 1e-14.
         for a in [0.3, 0.5, 0.77, 1.0] {
-            let law = Law { eta: 0.0, r: 2.0, fz_hz: 5.0, a };
+            let law = Law::new(0.0, 2.0, 5.0, a);
             for f in [0.01, 1.0, 5.0, 60.0] {
                 let z = law.s_pow_a(w(f));
                 assert_close(z.im.atan2(z.re), a * PI / 2.0, 1e-14, "phase");
@@ -153,9 +186,9 @@ mod tests {
         // d kappa / d w against central differences of kappa, h = 1e-5 w: truncation
         // (h^2 |kappa'''|) and round-off (eps |kappa| / h) both below 1e-8 relative.
         for law in [
-            Law { eta: 0.25, r: 1.3, fz_hz: 9.0, a: 1.0 },
-            Law { eta: 0.1, r: 3.0, fz_hz: 2.0, a: 0.3 },
-            Law { eta: 0.0, r: 10.0, fz_hz: 30.0, a: 0.6 },
+            Law::new(0.25, 1.3, 9.0, 1.0),
+            Law::new(0.1, 3.0, 2.0, 0.3),
+            Law::new(0.0, 10.0, 30.0, 0.6),
         ] {
             for f in [0.2, 2.0, 9.0, 35.0] {
                 let (wc, h) = (w(f), 1e-5 * w(f));

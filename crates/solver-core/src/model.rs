@@ -103,7 +103,6 @@ impl Element {
 /// The element table of docs/model.md section 2 for parameters `p`, with the laws of
 /// section 11 (the seat and the tire have structural loss only).
 pub fn elements(p: &Params) -> [Element; 5] {
-    let loss = |eta: f64| Law { eta, ..Law::VISCOUS };
     [
         Element {
             name: "seat",
@@ -111,7 +110,7 @@ pub fn elements(p: &Params) -> [Element; 5] {
             c: p.c_s,
             g: [1.0, -1.0, -p.l1, 0.0, 0.0],
             input: None,
-            law: loss(p.eta_s),
+            law: Law::structural(p.eta_s),
         },
         Element {
             name: "cab mount 1",
@@ -119,7 +118,7 @@ pub fn elements(p: &Params) -> [Element; 5] {
             c: p.c_c1,
             g: [0.0, 1.0, p.l2, -1.0, -p.l6],
             input: None,
-            law: Law { eta: p.eta_c1, r: p.r_c1, fz_hz: p.fz_c1, a: p.a_c1 },
+            law: Law::new(p.eta_c1, p.r_c1, p.fz_c1, p.a_c1),
         },
         Element {
             name: "cab mount 2",
@@ -127,7 +126,7 @@ pub fn elements(p: &Params) -> [Element; 5] {
             c: p.c_c2,
             g: [0.0, 1.0, -p.l3, -1.0, -p.l4],
             input: None,
-            law: Law { eta: p.eta_c2, r: p.r_c2, fz_hz: p.fz_c2, a: p.a_c2 },
+            law: Law::new(p.eta_c2, p.r_c2, p.fz_c2, p.a_c2),
         },
         Element {
             name: "drum isolator",
@@ -135,7 +134,7 @@ pub fn elements(p: &Params) -> [Element; 5] {
             c: p.c_d,
             g: [0.0, 0.0, 0.0, 1.0, p.l7],
             input: Some(Input::Drum),
-            law: Law { eta: p.eta_d, r: p.r_d, fz_hz: p.fz_d, a: p.a_d },
+            law: Law::new(p.eta_d, p.r_d, p.fz_d, p.a_d),
         },
         Element {
             name: "tire",
@@ -143,7 +142,7 @@ pub fn elements(p: &Params) -> [Element; 5] {
             c: p.c_t,
             g: [0.0, 0.0, 0.0, 1.0, -p.l5],
             input: Some(Input::Road),
-            law: loss(p.eta_t),
+            law: Law::structural(p.eta_t),
         },
     ]
 }
@@ -294,8 +293,8 @@ impl Model {
         let (mut re, mut im) = ([[0.0; NDOF]; NDOF], [[0.0; NDOF]; NDOF]);
         for e in &self.elements {
             let (kappa, _) = e.kappa(omega);
-            for i in 0..NDOF {
-                for j in i..NDOF {
+            for i in (0..NDOF).filter(|&i| e.g[i] != 0.0) {
+                for j in (i..NDOF).filter(|&j| e.g[j] != 0.0) {
                     let g = e.g[i] * e.g[j];
                     re[i][j] += kappa.re * g;
                     im[i][j] += kappa.im * g;

@@ -216,6 +216,25 @@ fn modes_of_laws(
     Ok(out)
 }
 
+/// Whether each lane of `found` chose, at its first step, the eigenvalue that
+/// [`modes_of_laws`] assigns to its mode there: the whole spectrum of the system with
+/// the elements frozen at the lane's undamped frequency by the Rayleigh iteration
+/// (five lanes, held to the whole-spectrum test), the one-to-one MAC assignment to
+/// the undamped shapes ([`assigned`]), and the lane's first eigenvalue alike the
+/// assigned one (1e-6). Five small eigensolves instead of the literal iteration's
+/// dozens of Francis QR runs, for the heavily damped rollers the lanes cannot vouch
+/// for alone.
+fn first_steps_agree(model: &Model, found: &crate::qep::LawPairs) -> bool {
+    let (_, shapes) = crate::qep::undamped(model, 1e-28);
+    (0..NDOF).all(|r| {
+        let frozen = model.frozen_at(found.start_w[r]);
+        let Ok(spectrum) = crate::qep::eigenpairs(&frozen) else { return false };
+        let candidates: Vec<&(C64, [C64; NDOF])> = spectrum.iter().collect();
+        assigned(model, &shapes, &candidates, r)
+            .is_some_and(|(l, _)| (l - found.first[r]).norm() <= 1e-6 * l.norm())
+    })
+}
+
 /// The candidate eigenpair that continues undamped mode `r` at the first step: the
 /// one-to-one assignment of the candidates' shapes to the undamped `shapes` with the
 /// largest sum of [`mac`] (every assignment tried), so that no two modes start from
@@ -298,9 +317,11 @@ pub fn modes_fast_counted(
     fallbacks: &mut Fallbacks,
 ) -> Result<Vec<Mode>, ModeError> {
     if model.frequency_dependent {
-        if let Ok(pairs) = crate::qep::eigenpairs_of_laws(model) {
+        if let Ok(found) = crate::qep::eigenpairs_of_laws(model)
+            && (found.plain || first_steps_agree(model, &found))
+        {
             let mut out: Vec<Mode> =
-                pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
+                found.pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
             out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
             return Ok(out);
         }

@@ -134,6 +134,21 @@ fn eigenpairs_with(model: &Model, dominant_at: usize) -> Result<(Pairs, u32), Re
     }
 }
 
+/// What [`eigenpairs_of_laws`] found.
+#[derive(Clone, Copy, Debug)]
+pub struct LawPairs {
+    /// The five settled eigenpairs, lane by lane (undamped mode by undamped mode).
+    pub pairs: Pairs,
+    /// Each lane's eigenvalue after the first outer step: the one it chose among those
+    /// of the system evaluated at its undamped frequency.
+    pub first: [C64; NDOF],
+    /// Each lane's undamped frequency, rad/s.
+    pub start_w: [f64; NDOF],
+    /// Whether [`followed_alike`] vouches for the lanes having followed the modes as
+    /// the section's iteration does; otherwise the caller checks the first steps.
+    pub plain: bool,
+}
+
 /// Outer steps at most of [`eigenpairs_of_laws`].
 pub const MAX_OUTER_STEPS: usize = 40;
 
@@ -145,9 +160,10 @@ pub const MAX_OUTER_STEPS: usize = 40;
 /// or two steps once close); `w_r` moves by the secant on `|lambda(w)| - w`, so the
 /// fixed point settles in a few outer steps, to [`crate::modes::FIXED_POINT_TOL`].
 /// Accepted when every lane settled, passes the backward-error test on its own
-/// matrices, none is nearly real and no two are alike; otherwise the caller takes
-/// the section's iteration literally, with Francis QR.
-pub fn eigenpairs_of_laws(model: &Model) -> Result<Pairs, Rejected> {
+/// matrices, none is nearly real and no two are alike (and [`LawPairs::plain`] says
+/// whether the first steps need a check); otherwise the caller takes the section's
+/// iteration literally, with Francis QR.
+pub fn eigenpairs_of_laws(model: &Model) -> Result<LawPairs, Rejected> {
     let (w2, shapes) = undamped(model, START_TOL);
     let mut w = [0.0; L];
     let (mut ks, mut cs) = ([[[0.0; NDOF]; NDOF]; L], [[[0.0; NDOF]; NDOF]; L]);
@@ -187,9 +203,13 @@ pub fn eigenpairs_of_laws(model: &Model) -> Result<Pairs, Rejected> {
     }
     pad(&mut start, &mut ks, &mut cs, &mut w);
     let mut last: [Option<(f64, f64)>; NDOF] = [None; NDOF];
+    let mut first = None;
     for _ in 0..MAX_OUTER_STEPS {
         let p = Permuted::with(model, &order, &ks, &cs, true);
         let mut s = on_best_isa(Iteration { p: &p, start })?;
+        if first.is_none() {
+            first = Some(std::array::from_fn(|l| C64::new(s.lr[l], s.li[l].abs())));
+        }
         let mut settled = true;
         for l in 0..NDOF {
             let g = (s.lr[l] * s.lr[l] + s.li[l] * s.li[l]).sqrt();
@@ -211,11 +231,13 @@ pub fn eigenpairs_of_laws(model: &Model) -> Result<Pairs, Rejected> {
                     x[dof] = C64::new(s.xr[i][l], sign * s.xi[i][l]);
                 }
             }
-            return if distinct_and_complex(&pairs) && followed_alike(&w2, &pairs) {
-                Ok(pairs)
-            } else {
-                Err(Rejected::NotWholeSpectrum)
-            };
+            if !distinct_and_complex(&pairs) {
+                return Err(Rejected::NotWholeSpectrum);
+            }
+            let first = first.unwrap_or([C64::new(0.0, 0.0); NDOF]);
+            let start_w = std::array::from_fn(|l| w2[l].sqrt());
+            let plain = followed_alike(&w2, &pairs);
+            return Ok(LawPairs { pairs, first, start_w, plain });
         }
         for l in 0..NDOF {
             (ks[l], cs[l]) = model.matrices_at(w[l]);

@@ -43,7 +43,11 @@ fn oat_elasticities_match_the_reference_route() {
     let s = Study::load(&path).unwrap();
     let df = read(&tmp.path().join("sensitivity.parquet"));
     let columns = metric_columns(&s);
-    assert_eq!(df.height(), columns.len() * solver_core::Param::ALL.len());
+    // The default parameters: the 22 of sections 1-3 (this baseline leaves the element
+    // laws at their defaults, which OAT skips).
+    let physical = solver_core::Param::ALL.iter().filter(|p| !p.kind().is_law()).count();
+    assert_eq!(physical, 22);
+    assert_eq!(df.height(), columns.len() * physical);
     let (metric, param) = (strings(&df, "metric"), strings(&df, "param"));
     let el = f64s(&df, "elasticity");
     let step = 1e-3;

@@ -3,7 +3,7 @@
 //! to read them back.
 //!
 //! A configurations part (`configs/`) has, in order: `config_id`; one column per
-//! axis; the 22 parameters; `status`; `mode{k}_hz`, `mode{k}_zeta`, `mode{k}_dof`
+//! axis; the 36 parameters; `status`; `mode{k}_hz`, `mode{k}_zeta`, `mode{k}_dof`
 //! for k = 1..5; every metric column ([`metric_columns`]); `rank_{drum}` per drum
 //! point. A sensitivity part (`sensitivity-evaluations/`) has `eval_id`, one column
 //! per parameter the analysis varies, `status` and the metric columns it analyses.
@@ -30,7 +30,7 @@ pub struct Record {
     pub id: u64,
     /// The values of the design's columns (the axes, or the varied parameters).
     pub design_values: Vec<f64>,
-    /// The parameters used (all 22; read back only from tables that store them).
+    /// The parameters used (all 36; read back only from tables that store them).
     pub params: Params,
     /// [`OK`], or why the configuration could not be evaluated.
     pub status: String,
@@ -110,7 +110,7 @@ pub struct Schema {
     pub phase: Phase,
     /// The design's columns (Float64): the axes, or the varied parameters.
     pub design: Vec<String>,
-    /// Whether the 22 parameters and the modes are stored.
+    /// Whether the 36 parameters and the modes are stored.
     pub params_and_modes: bool,
     /// The metric columns (Float64, null when absent or failed).
     pub metrics: Vec<MetricColumn>,

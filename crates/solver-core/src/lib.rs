@@ -4,7 +4,8 @@
 //! of `docs/model.md` (seat, cab, cab pitch, body, body pitch), solved in the
 //! frequency domain.
 //!
-//! - [`params`]: the 22 parameters by their docs/model.md names, validation, warnings.
+//! - [`params`]: the 36 parameters by their docs/model.md names, validation, warnings.
+//! - [`law`]: an element's complex dynamic stiffness (docs/model.md section 11).
 //! - [`model`]: the element table and M, K, C assembled from it.
 //! - [`frf`]: transfer functions H(w) of the road and drum inputs (direct solve,
 //!   and an independent state-space route).

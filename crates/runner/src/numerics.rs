@@ -13,17 +13,27 @@ use solver_core::batch::Isa;
 use solver_core::fast::{Scratch, evaluate};
 use solver_core::{Excitation, Metric, Model, Params};
 
-/// The probe rollers: the reference at four alphas, soft to stiff mounts.
-const ALPHAS: [f64; 4] = [0.5, 1.0, 1.5, 3.0];
+/// The probe rollers: the reference at four alphas, soft to stiff mounts, and with
+/// rubber laws on every element (docs/model.md section 11, fractional mounts).
+fn probes() -> Vec<Params> {
+    let mut rubber = Params::REFERENCE;
+    (rubber.eta_c1, rubber.eta_c2, rubber.r_c1, rubber.r_c2) = (0.2, 0.2, 1.3, 1.3);
+    (rubber.a_c1, rubber.a_c2, rubber.eta_d, rubber.r_d) = (0.6, 0.6, 0.15, 1.2);
+    (rubber.eta_s, rubber.eta_t) = (0.1, 0.1);
+    let mut out: Vec<Params> =
+        [0.5, 1.0, 1.5, 3.0].iter().map(|&a| Params::REFERENCE.with_alpha(a)).collect();
+    out.push(rubber);
+    out
+}
 
 /// The fingerprint of this build on this machine, e.g. `Avx2/3f2a...`.
 pub fn fingerprint() -> String {
-    fingerprint_of(&ALPHAS)
+    fingerprint_of(&probes())
 }
 
-/// The fingerprint from the reference roller at `alphas`, under the reference
-/// excitation (road 0.01 m over 0.1 to 10 Hz, drum at 28 and 35 Hz).
-fn fingerprint_of(alphas: &[f64]) -> String {
+/// The fingerprint from the rollers `probes`, under the reference excitation (road
+/// 0.01 m over 0.1 to 10 Hz, drum at 28 and 35 Hz).
+fn fingerprint_of(probes: &[Params]) -> String {
     let excitation = Excitation::reference();
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut feed = |x: u64| {
@@ -33,8 +43,8 @@ fn fingerprint_of(alphas: &[f64]) -> String {
         }
     };
     let mut scratch = Scratch::default();
-    for &alpha in alphas {
-        let outcome = Model::new(Params::REFERENCE.with_alpha(alpha))
+    for &params in probes {
+        let outcome = Model::new(params)
             .map_err(|e| e.to_string())
             .and_then(|m| evaluate(&m, &excitation, &mut scratch).map_err(|e| e.to_string()));
         let Ok(metrics) = outcome else {
@@ -61,9 +71,15 @@ mod tests {
     #[test]
     fn the_fingerprint_follows_the_numbers() {
         // Repeatable (no state carried between evaluations), and a change in the last
-        // bits of what the probes compute changes it: here alpha 1 moved by 1e-12.
+        // bits of what the probes compute changes it: here one probe's alpha moved by
+        // 1e-12, and the rubber probe's loss factor by as little.
         assert_eq!(fingerprint(), fingerprint());
-        assert_ne!(fingerprint_of(&ALPHAS), fingerprint_of(&[0.5, 1.0 + 1e-12, 1.5, 3.0]));
+        let mut moved = probes();
+        moved[1] = Params::REFERENCE.with_alpha(1.0 + 1e-12);
+        assert_ne!(fingerprint_of(&probes()), fingerprint_of(&moved));
+        let mut moved = probes();
+        moved[4].eta_c1 *= 1.0 + 1e-12;
+        assert_ne!(fingerprint_of(&probes()), fingerprint_of(&moved));
         assert!(fingerprint().starts_with(&format!("{:?}/", Isa::best())));
     }
 }

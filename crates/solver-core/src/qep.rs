@@ -117,21 +117,28 @@ fn eigenpairs_with(model: &Model, dominant_at: usize) -> Result<(Pairs, u32), Re
     }
     let p = Permuted::new(model, &order);
     let s = on_best_isa(Iteration { p: &p, start })?;
+    let pairs = pairs_of(&s, &order);
+    if whole_spectrum(model, &pairs) {
+        Ok((pairs, s.pivoted))
+    } else {
+        Err(Rejected::NotWholeSpectrum)
+    }
+}
+
+/// The eigenpairs of the first [`NDOF`] lanes of `s`, in the coordinates' own order
+/// (lane `l` ordered by `order[l]`). A lane may have converged to the conjugate of
+/// its mode (heavily damped modes lie close to the real axis): `(conj lambda, conj x)`
+/// is the pair above.
+fn pairs_of(s: &State, order: &[[usize; NDOF]; L]) -> Pairs {
     let mut pairs = [(C64::new(0.0, 0.0), [C64::new(0.0, 0.0); NDOF]); NDOF];
     for (l, (lambda, x)) in pairs.iter_mut().enumerate() {
-        // A lane may have converged to the conjugate of its mode (heavily damped
-        // modes lie close to the real axis): (conj lambda, conj x) is the pair above.
         let sign = if s.li[l] < 0.0 { -1.0 } else { 1.0 };
         *lambda = C64::new(s.lr[l], sign * s.li[l]);
         for (i, &dof) in order[l].iter().enumerate() {
             x[dof] = C64::new(s.xr[i][l], sign * s.xi[i][l]);
         }
     }
-    if whole_spectrum(model, &pairs) {
-        Ok((pairs, s.pivoted))
-    } else {
-        Err(Rejected::NotWholeSpectrum)
-    }
+    pairs
 }
 
 /// What [`eigenpairs_of_laws`] found.
@@ -223,14 +230,7 @@ pub fn eigenpairs_of_laws(model: &Model) -> Result<LawPairs, Rejected> {
             w[l] = if secant > 0.5 * g && secant < 2.0 * g { secant } else { g };
         }
         if settled {
-            let mut pairs = [(C64::new(0.0, 0.0), [C64::new(0.0, 0.0); NDOF]); NDOF];
-            for (l, (lambda, x)) in pairs.iter_mut().enumerate() {
-                let sign = if s.li[l] < 0.0 { -1.0 } else { 1.0 };
-                *lambda = C64::new(s.lr[l], sign * s.li[l]);
-                for (i, &dof) in order[l].iter().enumerate() {
-                    x[dof] = C64::new(s.xr[i][l], sign * s.xi[i][l]);
-                }
-            }
+            let pairs = pairs_of(&s, &order);
             if !distinct_and_complex(&pairs) {
                 return Err(Rejected::NotWholeSpectrum);
             }

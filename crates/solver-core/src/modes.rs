@@ -235,6 +235,23 @@ fn first_steps_agree(model: &Model, found: &crate::qep::LawPairs) -> bool {
     })
 }
 
+/// For each lane of the sweep's fixed point, the eigenpair that [`modes_of_laws`]
+/// takes at its first step: the whole spectrum of the system frozen at the lane's
+/// undamped frequency (the Rayleigh iteration, held to the whole-spectrum test) and
+/// the one-to-one MAC assignment to the undamped shapes. `None` where a spectrum
+/// cannot be vouched for or a mode gets no candidate.
+fn assigned_starts(model: &Model) -> Option<crate::qep::Pairs> {
+    let (_, shapes) = crate::qep::undamped(model, 1e-28);
+    let start_w = crate::qep::start_frequencies(model);
+    let mut out = [(C64::new(0.0, 0.0), [C64::new(0.0, 0.0); NDOF]); NDOF];
+    for (r, slot) in out.iter_mut().enumerate() {
+        let spectrum = crate::qep::eigenpairs(&model.frozen_at(start_w[r])).ok()?;
+        let candidates: Vec<&(C64, [C64; NDOF])> = spectrum.iter().collect();
+        *slot = *assigned(model, &shapes, &candidates, r)?;
+    }
+    Some(out)
+}
+
 /// The candidate eigenpair that continues undamped mode `r` at the first step: the
 /// one-to-one assignment of the candidates' shapes to the undamped `shapes` with the
 /// largest sum of [`mac`] (every assignment tried), so that no two modes start from
@@ -317,13 +334,24 @@ pub fn modes_fast_counted(
     fallbacks: &mut Fallbacks,
 ) -> Result<Vec<Mode>, ModeError> {
     if model.frequency_dependent {
-        if let Ok(found) = crate::qep::eigenpairs_of_laws(model)
-            && (found.plain || first_steps_agree(model, &found))
-        {
+        let of = |pairs: &crate::qep::Pairs| {
             let mut out: Vec<Mode> =
-                found.pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
+                pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
             out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
-            return Ok(out);
+            out
+        };
+        match crate::qep::eigenpairs_of_laws(model) {
+            Ok(found) if found.plain || first_steps_agree(model, &found) => {
+                return Ok(of(&found.pairs));
+            }
+            _ => {}
+        }
+        // Again, each lane started from the eigenpair that the section's iteration
+        // takes at its first step: its first step is then that one by construction.
+        if let Some(starts) = assigned_starts(model)
+            && let Ok(found) = crate::qep::eigenpairs_of_laws_from(model, &starts)
+        {
+            return Ok(of(&found.pairs));
         }
         fallbacks.qr_spectra += 1;
         return modes_of_laws(model, qr_eigenpairs).or_else(|_| {

@@ -171,6 +171,22 @@ pub const MAX_OUTER_STEPS: usize = 40;
 /// whether the first steps need a check); otherwise the caller takes the section's
 /// iteration literally, with Francis QR.
 pub fn eigenpairs_of_laws(model: &Model) -> Result<LawPairs, Rejected> {
+    laws_from(model, None)
+}
+
+/// [`eigenpairs_of_laws`] with lane `l` started from `starts[l]`, an eigenpair of the
+/// system with the elements at lane `l`'s undamped frequency ([`start_frequencies`]).
+pub fn eigenpairs_of_laws_from(model: &Model, starts: &Pairs) -> Result<LawPairs, Rejected> {
+    laws_from(model, Some(starts))
+}
+
+/// The undamped frequencies (rad/s) the lanes of [`eigenpairs_of_laws`] start from,
+/// lane by lane.
+pub fn start_frequencies(model: &Model) -> [f64; NDOF] {
+    undamped(model, START_TOL).0.map(f64::sqrt)
+}
+
+fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected> {
     let (w2, shapes) = undamped(model, START_TOL);
     let mut w = [0.0; L];
     let (mut ks, mut cs) = ([[[0.0; NDOF]; NDOF]; L], [[[0.0; NDOF]; NDOF]; L]);
@@ -179,6 +195,18 @@ pub fn eigenpairs_of_laws(model: &Model) -> Result<LawPairs, Rejected> {
     for l in 0..NDOF {
         w[l] = w2[l].sqrt();
         (ks[l], cs[l]) = model.matrices_at(w[l]);
+        order[l] = std::array::from_fn(|i| i);
+        if let Some(starts) = starts {
+            let (lambda, x) = starts[l];
+            let energy = |i: usize| model.mass[i] * x[i].norm_sqr();
+            let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
+            order[l].swap(dominant, NDOF - 1);
+            (start.lr[l], start.li[l]) = (lambda.re, lambda.im);
+            for (i, &dof) in order[l].iter().enumerate() {
+                (start.xr[i][l], start.xi[i][l]) = (x[dof].re, x[dof].im);
+            }
+            continue;
+        }
         let x = &shapes[l];
         let energy = |i: usize| model.mass[i] * x[i] * x[i];
         let (a, b, c) =
@@ -189,7 +217,6 @@ pub fn eigenpairs_of_laws(model: &Model) -> Result<LawPairs, Rejected> {
         }
         (start.lr[l], start.li[l]) = (-b / (2.0 * a), disc.sqrt() / (2.0 * a));
         let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
-        order[l] = std::array::from_fn(|i| i);
         order[l].swap(dominant, NDOF - 1);
         for (i, &dof) in order[l].iter().enumerate() {
             start.xr[i][l] = x[dof];

@@ -189,6 +189,7 @@ impl Model {
 
     /// `K_w` and `C_w` of [`Model::state_matrix_at`].
     pub fn matrices_at(&self, omega: f64) -> (Mat5, Mat5) {
+        debug_assert!(omega > 0.0, "the damping C_w = Im kappa / w needs w > 0");
         let (k, b) = self.element_sum(omega);
         (k, b.map(|row| row.map(|x| x / omega)))
     }

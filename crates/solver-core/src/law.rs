@@ -6,7 +6,7 @@
 use num_complex::Complex64 as C64;
 
 /// The frequency-dependent part of an element's law: everything but `k` and `c`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct Law {
     /// Structural loss factor `eta` (-).
     eta: f64,
@@ -70,8 +70,9 @@ impl Law {
 
     /// `kappa(w) / k` without the viscous term, and its derivative in w (rad/s):
     /// `(1 + j eta) + (r - 1) z / (1 + z)` with `z = s^a`, whose derivative is
-    /// `(r - 1) a z / (w (1 + z)^2)` (`dz/dw = a z / w`). At `w = 0` the ratio is 1
-    /// and the derivative is taken as 0 (it is infinite for `a < 1`).
+    /// `(r - 1) a z / (w (1 + z)^2)` (`dz/dw = a z / w`). At `w = 0` the ratio is
+    /// `1 + j eta` and the derivative is taken as 0 (it is infinite for `a < 1`,
+    /// `j (r - 1) / (2 pi fz)` for `a = 1`); no band starts at 0.
     #[allow(clippy::float_cmp, reason = "r = 1 exactly is the law without a Zener term")]
     pub fn ratio(&self, omega: f64) -> (C64, C64) {
         let structural = C64::new(1.0, self.eta);
@@ -100,6 +101,13 @@ impl Law {
     pub fn kappa(&self, k: f64, c: f64, omega: f64) -> (C64, C64) {
         let (ratio, slope) = self.ratio(omega);
         (k * ratio + C64::new(0.0, omega * c), k * slope + C64::new(0.0, c))
+    }
+}
+
+impl PartialEq for Law {
+    /// The same parameters (`phase` follows from `a`).
+    fn eq(&self, other: &Self) -> bool {
+        (self.eta, self.r, self.fz_hz, self.a) == (other.eta, other.r, other.fz_hz, other.a)
     }
 }
 

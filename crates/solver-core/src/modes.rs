@@ -52,8 +52,8 @@ pub enum ModeError {
 
 /// Steps at most of the fixed-point iteration of docs/model.md section 11. Each
 /// step contracts by `d|lambda|/dw`, about half the logarithmic slope of the
-/// elements' stiffness in frequency: below 1/2 for every admissible law, so 1e-12
-/// takes about 40 steps at worst.
+/// elements' stiffness in frequency: at most about 1/2 for every admissible law
+/// (0.52 for a standard solid of r = 10), so 1e-12 takes some 40 steps at worst.
 pub const MAX_FIXED_POINT_STEPS: usize = 200;
 
 /// The fixed point has settled when `w_r` changes by less than this fraction
@@ -133,14 +133,15 @@ fn qr_eigenpairs(
 /// `w_r` changes by less than [`FIXED_POINT_TOL`]. `eig` gives the eigenpairs of the
 /// state matrix at `w_r` ([`Model::state_matrix_at`]).
 ///
-/// The eigenvalue that continues the mode is the one nearest, in the complex plane,
-/// to the mode's last eigenvalue, and at the first step to the Rayleigh functional
-/// of the undamped shape (`x^T T(lambda) x = 0` with the elements at `w_r`). Section
-/// 11 takes the one whose `|lambda|` is closest to `w_r`: the same wherever the modes
-/// differ in frequency, but where damping brings two modes' `|lambda|` together, the
-/// modulus alone gives two modes one eigenvalue and none to a third (two thirds of
-/// the mismatches on random rubber rollers were such duplicates: docs/model.md
-/// section 11).
+/// The eigenvalue that continues the mode is found by its shape: at the first step
+/// the one-to-one MAC assignment of the eigenvectors to the undamped shapes
+/// ([`assigned`]), later the eigenvector of largest MAC with the mode's last one; a
+/// mode that settles on another's eigenvalue restarts from its next candidate (where
+/// none is left, both are reported as found). Section 11 takes the one whose
+/// `|lambda|` is closest to `w_r`: the same wherever that gives five distinct modes,
+/// but where damping brings two modes' `|lambda|` together the modulus alone gives
+/// two modes one eigenvalue and none to a third (15 of 200 rubber-mounted reference
+/// rollers; docs/model.md, "How cabsweep reads section 11").
 fn modes_of_laws(
     model: &Model,
     mut eig: impl FnMut(
@@ -217,7 +218,9 @@ fn modes_of_laws(
 }
 
 /// Whether each lane of `found` chose, at its first step, the eigenvalue that
-/// [`modes_of_laws`] assigns to its mode there: the whole spectrum of the system with
+/// [`modes_of_laws`]'s rule assigns to its mode there (at the lane's own undamped
+/// frequency, from a Jacobi stopped at 1e-3, within a fraction of a per cent of the
+/// reference's start): the whole spectrum of the system with
 /// the elements frozen at the lane's undamped frequency by the Rayleigh iteration
 /// (five lanes, held to the whole-spectrum test), the one-to-one MAC assignment to
 /// the undamped shapes ([`assigned`]), and the lane's first eigenvalue alike the
@@ -264,8 +267,9 @@ fn assigned<'a>(
 ) -> Option<&'a (C64, [C64; NDOF])> {
     let macs: Vec<[f64; NDOF]> =
         candidates.iter().map(|c| std::array::from_fn(|s| mac(model, &shapes[s], &c.1))).collect();
-    // pick[s] = the candidate given to shape s, all distinct; every injective choice
-    // tried (at most 10 x 9 x 8 x 7 x 6).
+    // now[s] = the candidate given to shape s, all distinct; every injective choice
+    // tried (at most 10 x 9 x 8 x 7 x 6). A shape goes without only where the shapes
+    // left outnumber the candidates left.
     fn search(
         macs: &[[f64; NDOF]],
         s: usize,
@@ -274,11 +278,15 @@ fn assigned<'a>(
         total: f64,
         best: &mut (f64, [Option<usize>; NDOF]),
     ) {
-        if s == NDOF || used.iter().all(|&u| u) {
+        let free = used.iter().filter(|&&u| !u).count();
+        if s == NDOF || free == 0 {
             if total > best.0 {
                 *best = (total, *now);
             }
             return;
+        }
+        if NDOF - s > free {
+            search(macs, s + 1, used, now, total, best);
         }
         for k in 0..macs.len() {
             if !used[k] {

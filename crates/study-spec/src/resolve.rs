@@ -280,6 +280,18 @@ fn params_list(key: &str, names: &[String]) -> Result<Vec<Param>, ErrorKind> {
     Ok(out)
 }
 
+/// Whether a default OAT analysis of `base` varies `p` (see its call).
+fn oat_by_default(base: &Params, p: Param) -> bool {
+    let moved = |q: Param| base.get(q).to_bits() != Params::REFERENCE.get(q).to_bits();
+    match p {
+        _ if !p.kind().is_law() => true,
+        Param::FZC1 => moved(p) || moved(Param::RC1),
+        Param::FZC2 => moved(p) || moved(Param::RC2),
+        Param::FZD => moved(p) || moved(Param::RD),
+        _ => moved(p),
+    }
+}
+
 /// The roller with `p` set to `v` (the rest at the baseline) must be physical.
 fn physical_at(key: &str, base: &Params, p: Param, v: f64) -> Result<(), ErrorKind> {
     let mut q = *base;
@@ -331,16 +343,11 @@ fn sensitivity(
             }
             let params = match &r.params {
                 Some(names) => params_list("sensitivity.params", names)?,
-                // The 22 of sections 1-3, and the element-law parameters that the
-                // baseline moves from their defaults (at the defaults, eta = 0 and r = 1,
-                // a relative step is zero or not physical, and fz, a do not enter).
-                None => Param::ALL
-                    .into_iter()
-                    .filter(|&p| {
-                        !p.kind().is_law()
-                            || base.get(p).to_bits() != Params::REFERENCE.get(p).to_bits()
-                    })
-                    .collect(),
+                // The 22 of sections 1-3, and the element-law parameters that enter:
+                // those the baseline moves from their defaults (at eta = 0, r = 1 and
+                // a = 1 a relative step is zero or leaves the admissible range), and
+                // fz of an element whose r is not 1 (with r = 1 it does not enter).
+                None => Param::ALL.into_iter().filter(|&p| oat_by_default(base, p)).collect(),
             };
             for &p in &params {
                 for f in [1.0 + step, 1.0 - step] {

@@ -123,3 +123,31 @@ fn the_hash_ignores_what_does_not_change_the_numbers_and_follows_what_does() {
         assert_ne!(hash(&text.replacen(from, to, 1)), h, "{from} -> {to}");
     }
 }
+
+#[test]
+fn a_default_oat_analysis_varies_the_law_parameters_that_enter() {
+    // r_c1 = 1.3 switches mount 1's Zener term on: its fz enters the numbers, and so
+    // does eta_d once set. The laws left at their defaults are left out: eta = 0 and
+    // r = 1 (a relative step of zero, or out of range), a = 1 (on its bound), and the
+    // fz of elements without a Zener term (which does not enter).
+    let text = r#"
+        name = "t"
+        [model.params]
+        r_c1 = 1.3
+        eta_d = 0.1
+        [[drum]]
+        frequency = 28.0
+        amplitude = 1.9e-3
+        [sensitivity]
+        method = "oat"
+    "#;
+    let study = Study::from_toml(text, "inline").unwrap();
+    let Some(study_spec::Sensitivity::Oat { params, .. }) = &study.sensitivity else {
+        panic!("an OAT analysis")
+    };
+    let names: Vec<&str> = params.iter().map(|p| p.name()).collect();
+    let laws: Vec<&str> = names[22..].to_vec();
+    let physical: Vec<&str> = solver_core::Param::ALL[..22].iter().map(|p| p.name()).collect();
+    assert_eq!(names[..22], physical[..]);
+    assert_eq!(laws, ["eta_d", "r_c1", "fz_c1"]);
+}

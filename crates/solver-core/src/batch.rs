@@ -253,14 +253,11 @@ fn kernel_laws<const FMA: bool, const L: usize>(
     omega: &[f64; L],
 ) -> (Batch<L>, [bool; L]) {
     const E: usize = 5;
-    // kappa_e and kappa_e' per element and lane (scalar: powf for fractional orders).
+    // kappa_e and kappa_e' per element and lane.
     let (mut kr, mut ki, mut dkr, mut dki) =
         ([[0.0; L]; E], [[0.0; L]; E], [[0.0; L]; E], [[0.0; L]; E]);
     for (e, el) in model.elements.iter().enumerate() {
-        for l in 0..L {
-            let (k, d) = el.kappa(omega[l]);
-            (kr[e][l], ki[e][l], dkr[e][l], dki[e][l]) = (k.re, k.im, d.re, d.im);
-        }
+        (kr[e], ki[e], dkr[e], dki[e]) = el.law.kappa_lanes(el.k, el.c, omega);
     }
     let zero = [[[0.0; L]; NDOF]; NDOF];
     let mut lu = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };

@@ -104,6 +104,52 @@ impl Law {
     }
 }
 
+/// `kappa` and `d kappa / d w` at `L` frequencies, real and imaginary parts.
+pub type KappaLanes<const L: usize> = ([f64; L], [f64; L], [f64; L], [f64; L]);
+
+impl Law {
+    /// [`Law::kappa`] at the `L` frequencies `omega` (rad/s, > 0), structure of arrays,
+    /// for the batched kernel: the branches on the law outside the loops over the
+    /// lanes, `powf` only for a fractional order.
+    #[inline(always)]
+    #[allow(clippy::float_cmp, reason = "r = 1 and a = 1 exactly are the closed forms")]
+    pub fn kappa_lanes<const L: usize>(&self, k: f64, c: f64, omega: &[f64; L]) -> KappaLanes<L> {
+        let mut kr = [k; L];
+        let mut ki: [f64; L] = std::array::from_fn(|l| k * self.eta + omega[l] * c);
+        let (mut dkr, mut dki) = ([0.0; L], [c; L]);
+        if self.r == 1.0 {
+            return (kr, ki, dkr, dki);
+        }
+        let wz = 2.0 * std::f64::consts::PI * self.fz_hz;
+        // z = s^a; T = z / (1 + z); T' = a T / (w (1 + z)).
+        let (mut zr, mut zi) = ([0.0; L], [0.0; L]);
+        if self.a == 1.0 {
+            for l in 0..L {
+                zi[l] = omega[l] / wz;
+            }
+        } else {
+            for l in 0..L {
+                let m = (omega[l] / wz).powf(self.a);
+                (zr[l], zi[l]) = (m * self.phase.re, m * self.phase.im);
+            }
+        }
+        let scale = k * (self.r - 1.0);
+        for l in 0..L {
+            let (dr, di) = (1.0 + zr[l], zi[l]);
+            let n = 1.0 / (dr * dr + di * di);
+            let (ir, ii) = (dr * n, -di * n);
+            let (tr, ti) = (zr[l] * ir - zi[l] * ii, zr[l] * ii + zi[l] * ir);
+            let f = self.a / omega[l];
+            let (sr, si) = ((tr * ir - ti * ii) * f, (tr * ii + ti * ir) * f);
+            kr[l] += scale * tr;
+            ki[l] += scale * ti;
+            dkr[l] = scale * sr;
+            dki[l] += scale * si;
+        }
+        (kr, ki, dkr, dki)
+    }
+}
+
 impl PartialEq for Law {
     /// The same parameters (`phase` follows from `a`).
     fn eq(&self, other: &Self) -> bool {
@@ -185,6 +231,24 @@ mod tests {
                 let z = law.s_pow_a(w(f));
                 assert_close(z.im.atan2(z.re), a * PI / 2.0, 1e-14, "phase");
                 assert_rel(z.norm(), (f / 5.0f64).powf(a), 1e-14, "modulus");
+            }
+        }
+    }
+
+    #[test]
+    fn the_lanes_agree_with_one_frequency_at_a_time() {
+        // The batched form against Law::kappa, for the three branches (no Zener term,
+        // a = 1, fractional): the same formula in another arrangement, 1e-14 relative.
+        let omega: [f64; 8] = std::array::from_fn(|l| w(0.3 * 2.5f64.powi(l as i32)));
+        for law in
+            [Law::structural(0.2), Law::new(0.1, 1.4, 9.0, 1.0), Law::new(0.3, 3.0, 4.0, 0.4)]
+        {
+            let (kr, ki, dkr, dki) = law.kappa_lanes(2e5, 900.0, &omega);
+            for l in 0..8 {
+                let (kappa, slope) = law.kappa(2e5, 900.0, omega[l]);
+                let (k, d) = (C64::new(kr[l], ki[l]), C64::new(dkr[l], dki[l]));
+                assert_close((k - kappa).norm(), 0.0, 1e-14 * kappa.norm(), "kappa");
+                assert_close((d - slope).norm(), 0.0, 1e-14 * slope.norm().max(900.0), "slope");
             }
         }
     }

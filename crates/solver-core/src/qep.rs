@@ -239,7 +239,7 @@ fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected
     let mut last: [Option<(f64, f64)>; NDOF] = [None; NDOF];
     let mut first = None;
     for _ in 0..MAX_OUTER_STEPS {
-        let p = Permuted::with(model, &order, &ks, &cs, true);
+        let p = Permuted::of_laws(model, &order, &w);
         let mut s = on_best_isa(Iteration { p: &p, start })?;
         if first.is_none() {
             first = Some(std::array::from_fn(|l| C64::new(s.lr[l], s.li[l].abs())));
@@ -265,9 +265,6 @@ fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected
             let start_w = std::array::from_fn(|l| w2[l].sqrt());
             let plain = followed_alike(&w2, &pairs);
             return Ok(LawPairs { pairs, first, start_w, plain });
-        }
-        for l in 0..NDOF {
-            (ks[l], cs[l]) = model.matrices_at(w[l]);
         }
         pad(&mut s, &mut ks, &mut cs, &mut w);
         start = s;
@@ -409,6 +406,38 @@ impl Permuted {
     /// Lane `l` orders the coordinates by `order[l]` (position to coordinate).
     fn new(model: &Model, order: &[[usize; NDOF]; L]) -> Self {
         Self::with(model, order, &[model.stiffness; L], &[model.damping; L], false)
+    }
+
+    /// Lane `l` has the stiffness `K_w` and damping `C_w` of the elements at `w[l]` > 0
+    /// rad/s ([`Model::matrices_at`]), ordered by `order[l]`; the laws evaluated over
+    /// the lanes at once ([`crate::law::Law::kappa_lanes`]).
+    fn of_laws(model: &Model, order: &[[usize; NDOF]; L], w: &[f64; L]) -> Self {
+        let mut p = Self {
+            m: [[0.0; L]; NDOF],
+            c: [[[0.0; L]; NDOF]; NDOF],
+            k: [[[0.0; L]; NDOF]; NDOF],
+            own: true,
+        };
+        for (l, o) in order.iter().enumerate() {
+            for i in 0..NDOF {
+                p.m[i][l] = model.mass[o[i]];
+            }
+        }
+        for e in &model.elements {
+            let (kr, ki, _, _) = e.law.kappa_lanes(e.k, e.c, w);
+            for (l, o) in order.iter().enumerate() {
+                let (kl, cl) = (kr[l], ki[l] / w[l]);
+                let g: [f64; NDOF] = std::array::from_fn(|i| e.g[o[i]]);
+                for i in (0..NDOF).filter(|&i| g[i] != 0.0) {
+                    for j in (0..NDOF).filter(|&j| g[j] != 0.0) {
+                        let gg = g[i] * g[j];
+                        p.k[i][j][l] += kl * gg;
+                        p.c[i][j][l] += cl * gg;
+                    }
+                }
+            }
+        }
+        p
     }
 
     /// Lane `l` has stiffness `ks[l]` and damping `cs[l]`, ordered by `order[l]`.

@@ -128,8 +128,10 @@ impl Law {
                 zi[l] = omega[l] / wz;
             }
         } else {
+            // x^a as exp(a ln x): a relative error of a few eps |ln x|, a third of powf's
+            // time.
             for l in 0..L {
-                let m = (omega[l] / wz).powf(self.a);
+                let m = (self.a * (omega[l] / wz).ln()).exp();
                 (zr[l], zi[l]) = (m * self.phase.re, m * self.phase.im);
             }
         }
@@ -238,7 +240,8 @@ mod tests {
     #[test]
     fn the_lanes_agree_with_one_frequency_at_a_time() {
         // The batched form against Law::kappa, for the three branches (no Zener term,
-        // a = 1, fractional): the same formula in another arrangement, 1e-14 relative.
+        // a = 1, fractional, whose x^a is exp(a ln x) against powf): the same formula
+        // in another arrangement, 1e-14 relative.
         let omega: [f64; 8] = std::array::from_fn(|l| w(0.3 * 2.5f64.powi(l as i32)));
         for law in
             [Law::structural(0.2), Law::new(0.1, 1.4, 9.0, 1.0), Law::new(0.3, 3.0, 4.0, 0.4)]

@@ -217,32 +217,14 @@ fn modes_of_laws(
     Ok(out)
 }
 
-/// Whether each lane of `found` chose, at its first step, the eigenvalue that
-/// [`modes_of_laws`]'s rule assigns to its mode there (at the lane's own undamped
-/// frequency, from a Jacobi stopped at 1e-3, within a fraction of a per cent of the
-/// reference's start): the whole spectrum of the system with
-/// the elements frozen at the lane's undamped frequency by the Rayleigh iteration
-/// (five lanes, held to the whole-spectrum test), the one-to-one MAC assignment to
-/// the undamped shapes ([`assigned`]), and the lane's first eigenvalue alike the
-/// assigned one (1e-6). Five small eigensolves instead of the literal iteration's
-/// dozens of Francis QR runs, for the heavily damped rollers the lanes cannot vouch
-/// for alone.
-fn first_steps_agree(model: &Model, found: &crate::qep::LawPairs) -> bool {
-    let (_, shapes) = crate::qep::undamped(model, 1e-28);
-    (0..NDOF).all(|r| {
-        let frozen = model.frozen_at(found.start_w[r]);
-        let Ok(spectrum) = crate::qep::eigenpairs(&frozen) else { return false };
-        let candidates: Vec<&(C64, [C64; NDOF])> = spectrum.iter().collect();
-        assigned(model, &shapes, &candidates, r)
-            .is_some_and(|(l, _)| (l - found.first[r]).norm() <= 1e-6 * l.norm())
-    })
-}
-
-/// For each lane of the sweep's fixed point, the eigenpair that [`modes_of_laws`]
-/// takes at its first step: the whole spectrum of the system frozen at the lane's
-/// undamped frequency (the Rayleigh iteration, held to the whole-spectrum test) and
-/// the one-to-one MAC assignment to the undamped shapes. `None` where a spectrum
-/// cannot be vouched for or a mode gets no candidate.
+/// For each lane of the sweep's fixed point, the eigenpair that [`modes_of_laws`]'s
+/// rule takes at its first step: the whole spectrum of the system frozen at the
+/// lane's undamped frequency (from a Jacobi stopped at 1e-3, within a fraction of a
+/// per cent of the reference's start) by the Rayleigh iteration, held to the
+/// whole-spectrum test, and the one-to-one MAC assignment to the undamped shapes
+/// ([`assigned`]). Five small eigensolves instead of the literal iteration's dozens
+/// of Francis QR runs. `None` where a spectrum cannot be vouched for or a mode gets
+/// no candidate.
 fn assigned_starts(model: &Model) -> Option<crate::qep::Pairs> {
     let (_, shapes) = crate::qep::undamped(model, 1e-28);
     let start_w = crate::qep::start_frequencies(model);
@@ -348,18 +330,26 @@ pub fn modes_fast_counted(
             out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
             out
         };
-        match crate::qep::eigenpairs_of_laws(model) {
-            Ok(found) if found.plain || first_steps_agree(model, &found) => {
-                return Ok(of(&found.pairs));
-            }
-            _ => {}
-        }
-        // Again, each lane started from the eigenpair that the section's iteration
-        // takes at its first step: its first step is then that one by construction.
-        if let Some(starts) = assigned_starts(model)
-            && let Ok(found) = crate::qep::eigenpairs_of_laws_from(model, &starts)
+        let found = crate::qep::eigenpairs_of_laws(model);
+        if let Ok(f) = &found
+            && f.plain
         {
-            return Ok(of(&found.pairs));
+            return Ok(of(&f.pairs));
+        }
+        // The lanes cannot vouch alone (a heavily damped mode, or the order of the
+        // undamped modes not kept): their result stands if each lane's first step took
+        // the eigenvalue the section's iteration takes there (1e-6); otherwise they run
+        // again, each started from that eigenpair, so that its first step is that one
+        // by construction.
+        if let Some(starts) = assigned_starts(model) {
+            if let Ok(f) = &found
+                && (0..NDOF).all(|r| (starts[r].0 - f.first[r]).norm() <= 1e-6 * starts[r].0.norm())
+            {
+                return Ok(of(&f.pairs));
+            }
+            if let Ok(again) = crate::qep::eigenpairs_of_laws_from(model, &starts) {
+                return Ok(of(&again.pairs));
+            }
         }
         fallbacks.qr_spectra += 1;
         return modes_of_laws(model, qr_eigenpairs).or_else(|_| {

@@ -149,8 +149,6 @@ pub struct LawPairs {
     /// Each lane's eigenvalue after the first outer step: the one it chose among those
     /// of the system evaluated at its undamped frequency.
     pub first: [C64; NDOF],
-    /// Each lane's undamped frequency, rad/s.
-    pub start_w: [f64; NDOF],
     /// Whether [`followed_alike`] vouches for the lanes having followed the modes as
     /// the section's iteration does; otherwise the caller checks the first steps.
     pub plain: bool,
@@ -262,9 +260,8 @@ fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected
                 return Err(Rejected::NotWholeSpectrum);
             }
             let first = first.unwrap_or([C64::new(0.0, 0.0); NDOF]);
-            let start_w = std::array::from_fn(|l| w2[l].sqrt());
             let plain = followed_alike(&w2, &pairs);
-            return Ok(LawPairs { pairs, first, start_w, plain });
+            return Ok(LawPairs { pairs, first, plain });
         }
         pad(&mut s, &mut ks, &mut cs, &mut w);
         start = s;

@@ -22,9 +22,11 @@ fn p(path: &Path) -> &str {
 }
 
 /// Every row of the results folder `out` of `study`: its 36 parameters those of its
-/// configuration, and every metric and mode within 1e-6 relative of the reference
-/// route (faer's LU at 1000 points per decade, the modes by faer's eigenvalues in
-/// the section's fixed point), an evaluation independent of the sweep's route.
+/// configuration (Parquet stores f64 exactly, so the round trip is exact), and every
+/// metric and mode within 1e-6 relative of the reference route (faer's LU at 1000
+/// points per decade, the modes by faer's eigenpairs in the section's fixed point),
+/// an evaluation independent of the sweep's route. 1e-6 is what the results promise
+/// (the run-time verification's limit); solver-core's tests hold the routes to 1e-9.
 fn agrees_with_the_reference_route(study: &Study, out: &Path) {
     let df = configs(out).unwrap();
     assert_eq!(df.height() as u64, study.len());

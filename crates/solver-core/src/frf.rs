@@ -245,7 +245,9 @@ mod tests {
         // against the 10x10 state-space form with the elements frozen at w, 1e-9 of |H|
         // (cond of A ~1e5 near resonances). dH/dw (the stack LU's A H' = b' - A' H)
         // against central differences of H, h = 1e-5 w: truncation (h^2 times the third
-        // derivative) and round-off (eps |H| / h) both below 1e-6 of the slope's scale.
+        // derivative) and round-off (eps cond(A) |H| / h, about 2e-6 |H| / w at cond 1e5)
+        // below 1e-6 of the slope's scale, max(|dH/dw|, |H| / w): the slopes near a
+        // resonance are far larger than |H| / w, and the test passes with margin there.
         let mut rng = Lcg::new(5);
         for _ in 0..60 {
             let p = random_params(&mut rng);

@@ -225,14 +225,16 @@ mod tests {
 
     #[test]
     fn the_fractional_term_has_the_phase_a_pi_over_2() {
-        // s^a = (f / fz)^a e^{j a pi / 2}: its argument is a pi / 2 at every frequency
-        // and its modulus (f / fz)^a, against atan2 and powf: 1e-14.
+        // s^a with s = j f / fz: against num-complex's principal power of the complex
+        // number j f / fz (through its polar form, an independent route), whose
+        // argument is a pi / 2 at every frequency: 1e-14 relative.
         for a in [0.3, 0.5, 0.77, 1.0] {
             let law = Law::new(0.0, 2.0, 5.0, a);
             for f in [0.01, 1.0, 5.0, 60.0] {
                 let z = law.s_pow_a(w(f));
-                assert_close(z.im.atan2(z.re), a * PI / 2.0, 1e-14, "phase");
-                assert_rel(z.norm(), (f / 5.0f64).powf(a), 1e-14, "modulus");
+                let reference = C64::new(0.0, f / 5.0).powf(a);
+                assert_close((z - reference).norm(), 0.0, 1e-14 * reference.norm(), "s^a");
+                assert_close(reference.im.atan2(reference.re), a * PI / 2.0, 1e-14, "phase");
             }
         }
     }

@@ -472,20 +472,36 @@ mod tests {
         // docs/model.md section 11: its defaults give the model of sections 2-10. A model
         // with the defaults forced through the element-law route (A element by element,
         // the modes by the fixed point, the batched kernel with laws) must reproduce
-        // section 10 too, by the reference route and by the sweep's.
+        // section 10 too, by the reference route and by the sweep's; and, closer than
+        // section 10's printed digits, every metric of the viscous route: 1e-10
+        // relative (both are direct solves of the same A(w), summed in another order).
         let mut model = Model::new(Params::REFERENCE).unwrap();
         model.frequency_dependent = true;
         let exc = Excitation {
             drums: vec![DrumPoint { freq_hz: 28.0, amplitude: 1.9e-3 }],
             ..Excitation::reference()
         };
-        assert_section_10(&evaluate(&model, &exc, SearchOptions::default()).unwrap());
+        let viscous = reference_metrics();
+        let laws = evaluate(&model, &exc, SearchOptions::default()).unwrap();
         let fast = crate::fast::evaluate(&model, &exc, &mut crate::fast::Scratch::default());
-        assert_section_10(&fast.unwrap());
+        let fast = fast.unwrap();
+        for m in [&laws, &fast] {
+            assert_section_10(m);
+            for metric in Metric::all() {
+                let (a, b) = (viscous.value(metric, 0), m.value(metric, 0));
+                let (a, b) = (a.unwrap(), b.unwrap());
+                assert_close(b, a, 1e-10 * a.abs(), &metric.name());
+            }
+            for (x, y) in viscous.modes.iter().zip(&m.modes) {
+                assert_close(y.natural_hz, x.natural_hz, 1e-10 * x.natural_hz, "f_n");
+                assert_close(y.zeta, x.zeta, 1e-10, "zeta");
+            }
+        }
     }
 
     /// docs/model.md section 10: a separate NumPy/SciPy implementation, printed to 5-6
-    /// significant digits; tolerance 5e-5 relative (the printed rounding).
+    /// significant digits; tolerance half a unit of the last printed digit, relative
+    /// (5e-5 for 4-5 digits, 5e-6 for 6, 5e-4 for the damping ratios' 4).
     #[track_caller]
     fn assert_section_10(m: &Metrics) {
         let f = [1.8002, 1.8999, 2.1904, 2.8247, 4.5091];

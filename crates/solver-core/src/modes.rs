@@ -553,7 +553,7 @@ mod tests {
     }
 
     #[test]
-    fn on_rubber_mounts_the_shape_rule_is_section_11s_closest_modulus_rule() {
+    fn on_rubber_mounts_every_mode_of_section_11s_printed_rule_is_one_of_ours() {
         // docs/model.md section 11 as printed: from each undamped w_r, take the
         // eigenvalue (Im > 0) whose |lambda| is closest to w_r, set w_r = |lambda|, until
         // it changes by less than 1e-12; written here from faer's eigenvalues alone. On
@@ -616,16 +616,19 @@ mod tests {
             }
             duplicates += usize::from(!apart(&theirs));
         }
-        // Measured: 15 of the 200; the test asks that the case is met at all.
-        assert!(duplicates > 0 && duplicates < 100, "{duplicates} of 200 with duplicates");
+        // Measured: 15 of the 200 (the figure the docs quote); the bracket allows for
+        // other instruction sets, not for a rule that stops giving duplicates.
+        assert!((10..=20).contains(&duplicates), "{duplicates} of 200 with duplicates");
     }
 
     #[test]
     fn with_viscous_laws_the_fixed_point_is_the_eigenproblem() {
         // A model whose laws are viscous but that takes the element-law route: the
         // fixed point of section 11 with K_w = K, C_w = C is the eigenproblem of section
-        // 4 (one step), on random rollers, 1e-10 relative in f_n, 1e-10 absolute in zeta.
+        // 4, on random rollers without overdamped modes, 1e-10 relative in f_n, 1e-10
+        // absolute in zeta.
         let mut rng = Lcg::new(23);
+        let mut compared = 0;
         for _ in 0..40 {
             let plain = Model::new(random_params(&mut rng)).unwrap();
             let mut forced = plain.clone();
@@ -634,11 +637,13 @@ mod tests {
             if a.len() != NDOF || a.iter().any(|m| m.overdamped) {
                 continue;
             }
+            compared += 1;
             for (x, y) in a.iter().zip(&b) {
                 assert_rel(y.natural_hz, x.natural_hz, 1e-10, "f_n");
                 assert_close(y.zeta, x.zeta, 1e-10, "zeta");
             }
         }
+        assert!(compared >= 30, "only {compared} of 40 rollers compared");
     }
 
     #[test]

@@ -738,8 +738,9 @@ mod tests {
         // of T(lambda) = K + lambda C + lambda^2 M, nearly singular in that coordinate
         // as lambda converges, fails the pivot test: those lane steps are solved by the
         // pivoted LU (counted), and the eigenvalues must still match Francis QR's on the
-        // state matrix to 1e-12 relative, the vectors pass the backward error test. The
-        // sweep's order (dominant last) needs no pivoted step on the same rollers.
+        // state matrix to 1e-12 relative, the vectors pass the backward error test. Only
+        // rollers whose run in the sweep's order (dominant last) took no pivoted step
+        // are used, so that the pivoted steps counted are those the order forces.
         // Measured: the pivoted LU ran on 145 of the 200.
         let mut rng = Lcg::new(62);
         let mut forced = 0;

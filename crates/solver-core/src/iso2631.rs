@@ -32,6 +32,10 @@ pub const WK: Weighting =
 /// We: rotational vibration of a seated person (pitch, roll, yaw).
 pub const WE: Weighting = Weighting::new("We", 0.4, 100.0, (1.0, 1.0, 0.63), None);
 
+/// Wd: horizontal whole-body vibration of a seated person (x and y axes;
+/// docs/model.md section 13: f1 0.4, f2 100, f3 = f4 = 2.0 Hz, Q4 0.63, no step).
+pub const WD: Weighting = Weighting::new("Wd", 0.4, 100.0, (2.0, 2.0, 0.63), None);
+
 /// A quadratic `c0 + c1 p + c2 p^2`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Quad([f64; 3]);

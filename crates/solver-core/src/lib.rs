@@ -11,7 +11,8 @@
 //!   and an independent state-space route).
 //! - [`modes`]: natural frequencies, damping ratios, dominant coordinates.
 //! - [`peaks`]: refined resonant peaks of a curve in a band.
-//! - [`iso2631`]: the Wk and We weightings of ISO 2631-1 Annex A.
+//! - [`iso2631`]: the Wk, We and Wd weightings of ISO 2631-1 Annex A.
+//! - [`exposure`]: a driver's day (random road, weighted rms, A(8); sections 12-13).
 //! - [`metrics`]: everything a sweep reports for one configuration (reference route).
 //! - [`fast`]: the same metrics by the sweep's route; [`batch`] is its batched FRF
 //!   kernel, [`qep`] and [`eigen`] its two stack eigensolvers (Rayleigh functional
@@ -23,6 +24,7 @@
 
 pub mod batch;
 pub mod eigen;
+pub mod exposure;
 pub mod fast;
 pub mod frf;
 pub mod iso2631;

@@ -87,34 +87,10 @@ fn eigenpairs_with(model: &Model, dominant_at: usize) -> Result<(Pairs, u32), Re
     let mut start = State::default();
     let mut order = [[0; NDOF]; L];
     for l in 0..NDOF {
-        let x = &shapes[l];
-        let energy = |i: usize| model.mass[i] * x[i] * x[i];
-        // The Rayleigh functional of a real vector: a l^2 + b l + c = 0, real a, b, c.
-        let (a, b, c) = (
-            (0..NDOF).map(energy).sum::<f64>(),
-            bilinear(&model.damping, x),
-            bilinear(&model.stiffness, x),
-        );
-        let disc = 4.0 * a * c - b * b;
-        if disc <= 0.0 {
-            return Err(Rejected::OverdampedStart);
-        }
-        (start.lr[l], start.li[l]) = (-b / (2.0 * a), disc.sqrt() / (2.0 * a));
-        let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
-        order[l] = std::array::from_fn(|i| i);
-        order[l].swap(dominant, dominant_at);
-        for (i, &dof) in order[l].iter().enumerate() {
-            start.xr[i][l] = x[dof];
-        }
+        let (k, c) = (&model.stiffness, &model.damping);
+        start_lane(model, &shapes[l], k, c, dominant_at, l, &mut start, &mut order[l])?;
     }
-    // The padding lanes repeat the last mode.
-    for l in NDOF..L {
-        order[l] = order[NDOF - 1];
-        (start.lr[l], start.li[l]) = (start.lr[NDOF - 1], start.li[NDOF - 1]);
-        for x in &mut start.xr {
-            x[l] = x[NDOF - 1];
-        }
-    }
+    pad(&mut start, &mut order);
     let p = Permuted::new(model, &order);
     let s = on_best_isa(Iteration { p: &p, start })?;
     let pairs = pairs_of(&s, &order);
@@ -187,53 +163,28 @@ pub fn start_frequencies(model: &Model) -> [f64; NDOF] {
 fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected> {
     let (w2, shapes) = undamped(model, START_TOL);
     let mut w = [0.0; L];
-    let (mut ks, mut cs) = ([[[0.0; NDOF]; NDOF]; L], [[[0.0; NDOF]; NDOF]; L]);
     let mut start = State::default();
     let mut order = [[0; NDOF]; L];
     for l in 0..NDOF {
         w[l] = w2[l].sqrt();
-        (ks[l], cs[l]) = model.matrices_at(w[l]);
-        order[l] = std::array::from_fn(|i| i);
         if let Some(starts) = starts {
             let (lambda, x) = starts[l];
             let energy = |i: usize| model.mass[i] * x[i].norm_sqr();
             let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
+            order[l] = std::array::from_fn(|i| i);
             order[l].swap(dominant, NDOF - 1);
             (start.lr[l], start.li[l]) = (lambda.re, lambda.im);
             for (i, &dof) in order[l].iter().enumerate() {
                 (start.xr[i][l], start.xi[i][l]) = (x[dof].re, x[dof].im);
             }
-            continue;
-        }
-        let x = &shapes[l];
-        let energy = |i: usize| model.mass[i] * x[i] * x[i];
-        let (a, b, c) =
-            ((0..NDOF).map(energy).sum::<f64>(), bilinear(&cs[l], x), bilinear(&ks[l], x));
-        let disc = 4.0 * a * c - b * b;
-        if disc <= 0.0 {
-            return Err(Rejected::OverdampedStart);
-        }
-        (start.lr[l], start.li[l]) = (-b / (2.0 * a), disc.sqrt() / (2.0 * a));
-        let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
-        order[l].swap(dominant, NDOF - 1);
-        for (i, &dof) in order[l].iter().enumerate() {
-            start.xr[i][l] = x[dof];
+        } else {
+            let (k, c) = model.matrices_at(w[l]);
+            start_lane(model, &shapes[l], &k, &c, NDOF - 1, l, &mut start, &mut order[l])?;
         }
     }
-    let pad = |s: &mut State, ks: &mut [Mat5; L], cs: &mut [Mat5; L], w: &mut [f64; L]| {
-        for l in NDOF..L {
-            (s.lr[l], s.li[l]) = (s.lr[NDOF - 1], s.li[NDOF - 1]);
-            for i in 0..NDOF {
-                s.xr[i][l] = s.xr[i][NDOF - 1];
-                s.xi[i][l] = s.xi[i][NDOF - 1];
-            }
-            (ks[l], cs[l], w[l]) = (ks[NDOF - 1], cs[NDOF - 1], w[NDOF - 1]);
-        }
-    };
-    for l in NDOF..L {
-        order[l] = order[NDOF - 1];
-    }
-    pad(&mut start, &mut ks, &mut cs, &mut w);
+    let tail = w[NDOF - 1];
+    w[NDOF..].fill(tail);
+    pad(&mut start, &mut order);
     let mut last: [Option<(f64, f64)>; NDOF] = [None; NDOF];
     let mut first = None;
     for _ in 0..MAX_OUTER_STEPS {
@@ -263,7 +214,9 @@ fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected
             let plain = followed_alike(&w2, &pairs);
             return Ok(LawPairs { pairs, first, plain });
         }
-        pad(&mut s, &mut ks, &mut cs, &mut w);
+        let tail = w[NDOF - 1];
+        w[NDOF..].fill(tail);
+        pad(&mut s, &mut order);
         start = s;
     }
     Err(Rejected::NoConvergence)
@@ -292,6 +245,51 @@ fn distinct_and_complex(pairs: &Pairs) -> bool {
     l.iter().all(|z| z.im > NEARLY_REAL * abs(*z))
         && (0..NDOF)
             .all(|i| (i + 1..NDOF).all(|j| abs(l[i] - l[j]) > ALIKE * abs(l[i]).max(abs(l[j]))))
+}
+
+/// Lane `l` of `start` at the undamped shape `x` and the root in the upper half
+/// plane of its Rayleigh functional `a l^2 + b l + c = 0` (`a = x^T M x`,
+/// `b = x^T C x`, `c = x^T K x`, all real), its coordinates ordered with the one of
+/// largest share of the shape's energy at position `dominant_at` (see [`Permuted`]);
+/// an error if the roots are real.
+#[allow(clippy::too_many_arguments, reason = "one lane of two structure-of-arrays outputs")]
+fn start_lane(
+    model: &Model,
+    x: &[f64; NDOF],
+    k: &Mat5,
+    c: &Mat5,
+    dominant_at: usize,
+    l: usize,
+    start: &mut State,
+    order: &mut [usize; NDOF],
+) -> Result<(), Rejected> {
+    let energy = |i: usize| model.mass[i] * x[i] * x[i];
+    let (a, b, c) = ((0..NDOF).map(energy).sum::<f64>(), bilinear(c, x), bilinear(k, x));
+    let disc = 4.0 * a * c - b * b;
+    if disc <= 0.0 {
+        return Err(Rejected::OverdampedStart);
+    }
+    (start.lr[l], start.li[l]) = (-b / (2.0 * a), disc.sqrt() / (2.0 * a));
+    let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
+    *order = std::array::from_fn(|i| i);
+    order.swap(dominant, dominant_at);
+    for (i, &dof) in order.iter().enumerate() {
+        start.xr[i][l] = x[dof];
+    }
+    Ok(())
+}
+
+/// The padding lanes (beyond [`NDOF`]) repeat the last mode: its eigenpair and its
+/// coordinates' order.
+fn pad(s: &mut State, order: &mut [[usize; NDOF]; L]) {
+    for l in NDOF..L {
+        order[l] = order[NDOF - 1];
+        (s.lr[l], s.li[l]) = (s.lr[NDOF - 1], s.li[NDOF - 1]);
+        for i in 0..NDOF {
+            s.xr[i][l] = s.xr[i][NDOF - 1];
+            s.xi[i][l] = s.xi[i][NDOF - 1];
+        }
+    }
 }
 
 /// `x^T A x` for a real vector.
@@ -402,7 +400,22 @@ struct Permuted {
 impl Permuted {
     /// Lane `l` orders the coordinates by `order[l]` (position to coordinate).
     fn new(model: &Model, order: &[[usize; NDOF]; L]) -> Self {
-        Self::with(model, order, &[model.stiffness; L], &[model.damping; L], false)
+        let mut p = Self {
+            m: [[0.0; L]; NDOF],
+            c: [[[0.0; L]; NDOF]; NDOF],
+            k: [[[0.0; L]; NDOF]; NDOF],
+            own: false,
+        };
+        for (l, o) in order.iter().enumerate() {
+            for i in 0..NDOF {
+                p.m[i][l] = model.mass[o[i]];
+                for j in 0..NDOF {
+                    p.c[i][j][l] = model.damping[o[i]][o[j]];
+                    p.k[i][j][l] = model.stiffness[o[i]][o[j]];
+                }
+            }
+        }
+        p
     }
 
     /// Lane `l` has the stiffness `K_w` and damping `C_w` of the elements at `w[l]` > 0
@@ -431,32 +444,6 @@ impl Permuted {
                         p.k[i][j][l] += kl * gg;
                         p.c[i][j][l] += cl * gg;
                     }
-                }
-            }
-        }
-        p
-    }
-
-    /// Lane `l` has stiffness `ks[l]` and damping `cs[l]`, ordered by `order[l]`.
-    fn with(
-        model: &Model,
-        order: &[[usize; NDOF]; L],
-        ks: &[Mat5; L],
-        cs: &[Mat5; L],
-        own: bool,
-    ) -> Self {
-        let mut p = Self {
-            m: [[0.0; L]; NDOF],
-            c: [[[0.0; L]; NDOF]; NDOF],
-            k: [[[0.0; L]; NDOF]; NDOF],
-            own,
-        };
-        for (l, o) in order.iter().enumerate() {
-            for i in 0..NDOF {
-                p.m[i][l] = model.mass[o[i]];
-                for j in 0..NDOF {
-                    p.c[i][j][l] = cs[l][o[i]][o[j]];
-                    p.k[i][j][l] = ks[l][o[i]][o[j]];
                 }
             }
         }

@@ -9,6 +9,7 @@ use runner::design::Grid;
 use runner::evaluate::{Silent, evaluate_range};
 use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, transfer_batch_on};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
+use solver_core::params::RUBBER_EXAMPLE;
 use solver_core::{Input, Model};
 use study_spec::Study;
 
@@ -118,21 +119,16 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
         }
         println!("  element laws cost {:.2}x the time of the study as written", rate[0] / rate[1]);
     }
-    println!("  (rubber laws: {RUBBER})");
+    println!("  (rubber laws: {RUBBER_EXAMPLE})");
     Ok(Outcome::Success)
 }
 
-/// The element laws of [`with_rubber`], in words.
-const RUBBER: &str = "both cab mounts eta 0.2, r 1.3, fz 10 Hz, a 0.6; drum isolator eta 0.15, r 1.2; seat and tire eta 0.1";
-
-/// `study` with rubber laws (docs/model.md section 11) added to its baseline: every
-/// configuration of its grid takes the frequency-dependent route.
+/// `study` with rubber laws (docs/model.md section 11) added to its baseline
+/// ([`Params::with_rubber`]): every configuration of its grid takes the
+/// frequency-dependent route.
 fn with_rubber(study: &Study) -> Study {
     let mut s = study.clone();
-    let b = &mut s.base;
-    (b.eta_c1, b.eta_c2, b.r_c1, b.r_c2, b.fz_c1, b.fz_c2, b.a_c1, b.a_c2) =
-        (0.2, 0.2, 1.3, 1.3, 10.0, 10.0, 0.6, 0.6);
-    (b.eta_d, b.r_d, b.eta_s, b.eta_t) = (0.15, 1.2, 0.1, 0.1);
+    s.base = s.base.with_rubber();
     s
 }
 

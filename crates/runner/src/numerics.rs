@@ -16,13 +16,9 @@ use solver_core::{Excitation, Metric, Model, Params};
 /// The probe rollers: the reference at four alphas, soft to stiff mounts, and with
 /// rubber laws on every element (docs/model.md section 11, fractional mounts).
 fn probes() -> Vec<Params> {
-    let mut rubber = Params::REFERENCE;
-    (rubber.eta_c1, rubber.eta_c2, rubber.r_c1, rubber.r_c2) = (0.2, 0.2, 1.3, 1.3);
-    (rubber.a_c1, rubber.a_c2, rubber.eta_d, rubber.r_d) = (0.6, 0.6, 0.15, 1.2);
-    (rubber.eta_s, rubber.eta_t) = (0.1, 0.1);
     let mut out: Vec<Params> =
         [0.5, 1.0, 1.5, 3.0].iter().map(|&a| Params::REFERENCE.with_alpha(a)).collect();
-    out.push(rubber);
+    out.push(Params::REFERENCE.with_rubber());
     out
 }
 

@@ -279,8 +279,7 @@ fn kernel_laws<const FMA: bool, const L: usize>(
         }
     }
     let ok = lu.factor::<FMA>();
-    let e_in = model.elements.iter().position(|e| e.input == Some(input));
-    let e_in = e_in.expect("the element table has a tire and a drum isolator");
+    let e_in = model.input_index(input);
     let g_in = model.elements[e_in].g;
     let mut out = Batch {
         omega: *omega,

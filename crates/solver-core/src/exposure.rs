@@ -8,7 +8,7 @@
 
 use num_complex::Complex64 as C64;
 
-use crate::frf::{omega, transfer};
+use crate::frf::{omega, transfer, transfers};
 use crate::iso2631::{WD, WE, WK};
 use crate::metrics::DrumPoint;
 use crate::model::{Dof, Input, Model};
@@ -112,7 +112,7 @@ impl Operation {
 /// tire `tau` s behind (or ahead of) the drum: `H_drum + H_tire e^{-j w tau}` drum
 /// first, `H_drum e^{-j w tau} + H_tire` tire first (docs/model.md section 12).
 pub fn profile_transfer(model: &Model, omega: f64, tau: f64, direction: Direction) -> [C64; 5] {
-    let (hd, ht) = (transfer(model, Input::Drum, omega), transfer(model, Input::Road, omega));
+    let [hd, ht] = transfers(model, [Input::Drum, Input::Road], omega);
     let delay = C64::from_polar(1.0, -omega * tau);
     std::array::from_fn(|i| match direction {
         Direction::DrumFirst => hd[i] + ht[i] * delay,

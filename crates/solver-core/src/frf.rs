@@ -47,11 +47,22 @@ impl Transfer {
 
 /// H of `input` at `omega` rad/s by the direct complex solve (faer LU).
 pub fn transfer(model: &Model, input: Input, omega: f64) -> [C64; NDOF] {
+    let [h] = transfers(model, [input], omega);
+    h
+}
+
+/// H of each of `inputs` at `omega` rad/s: one faer LU of `A(w)`, one right-hand
+/// side per input.
+pub fn transfers<const N: usize>(
+    model: &Model,
+    inputs: [Input; N],
+    omega: f64,
+) -> [[C64; NDOF]; N] {
     let a = model.dynamic_stiffness(omega);
-    let (b, _) = model.input_at(input, omega);
+    let b = inputs.map(|input| model.input_at(input, omega).0);
     let lu = Mat::from_fn(NDOF, NDOF, |i, j| a[i][j]).partial_piv_lu();
-    let x = lu.solve(Mat::from_fn(NDOF, 1, |i, _| b[i]));
-    std::array::from_fn(|i| x[(i, 0)])
+    let x = lu.solve(Mat::from_fn(NDOF, N, |i, k| b[k][i]));
+    std::array::from_fn(|k| std::array::from_fn(|i| x[(i, k)]))
 }
 
 /// H and dH/dw of `input` at `omega` rad/s: one LU, two right-hand sides

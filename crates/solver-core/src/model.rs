@@ -308,8 +308,13 @@ impl Model {
     /// The element whose lower end `input` moves (the tire for the road, the drum
     /// isolator for the drum).
     pub fn input_element(&self, input: Input) -> &Element {
+        &self.elements[self.input_index(input)]
+    }
+
+    /// The position of [`Model::input_element`] in the element table.
+    pub fn input_index(&self, input: Input) -> usize {
         let i = self.elements.iter().position(|e| e.input == Some(input));
-        &self.elements[i.expect("the element table has a tire and a drum isolator")]
+        i.expect("the element table has a tire and a drum isolator")
     }
 
     /// The right-hand side `b(w) = kappa_e(w) g_e^T` of `input` per unit input at

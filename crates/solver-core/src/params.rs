@@ -175,6 +175,9 @@ define_params! {
     AD,    a_d,    "a_d",    FractionalOrder, 1.0,  "Drum isolator fractional order of the Zener term (-).";
 }
 
+/// The laws of [`Params::with_rubber`], in words.
+pub const RUBBER_EXAMPLE: &str = "both cab mounts eta 0.2, r 1.3, fz 10 Hz, a 0.6; drum isolator eta 0.15, r 1.2; seat and tire eta 0.1";
+
 impl Default for Params {
     fn default() -> Self {
         Self::REFERENCE
@@ -267,6 +270,16 @@ impl Params {
         self.k_c1 *= alpha;
         self.k_c2 *= alpha;
         self.m_c /= alpha;
+        self
+    }
+
+    /// Rubber laws (docs/model.md section 11) on every element, as
+    /// [`RUBBER_EXAMPLE`] says: the example the benchmark and the numerics
+    /// fingerprint run the law route with.
+    pub fn with_rubber(mut self) -> Self {
+        (self.eta_c1, self.eta_c2, self.r_c1, self.r_c2) = (0.2, 0.2, 1.3, 1.3);
+        (self.fz_c1, self.fz_c2, self.a_c1, self.a_c2) = (10.0, 10.0, 0.6, 0.6);
+        (self.eta_d, self.r_d, self.eta_s, self.eta_t) = (0.15, 1.2, 0.1, 0.1);
         self
     }
 

@@ -7,7 +7,7 @@ use std::ops::Range;
 use rayon::prelude::*;
 use results::schema::{MODE_COLUMNS, MetricColumn, OK, Record};
 use solver_core::fast::{Scratch, evaluate};
-use solver_core::{Excitation, Metrics, Model, Params};
+use solver_core::{EvalError, Excitation, Metrics, Model, Params};
 
 use crate::design::Design;
 
@@ -39,10 +39,17 @@ pub fn evaluate_params(
     params: Params,
     scratch: &mut Scratch,
 ) -> Record {
-    let outcome = Model::new(params)
-        .map_err(|e| e.to_string())
-        .and_then(|m| evaluate(&m, excitation, scratch).map_err(|e| e.to_string()));
+    let outcome = outcome(params, |m| evaluate(m, excitation, scratch));
     record_of(columns, id, design_values, params, outcome)
+}
+
+/// The metrics of `params` by `route` (the fast or the reference route), or why the
+/// roller is not physical or could not be evaluated, in words.
+pub fn outcome(
+    params: Params,
+    route: impl FnOnce(&Model) -> Result<Metrics, EvalError>,
+) -> Result<Metrics, String> {
+    Model::new(params).map_err(|e| e.to_string()).and_then(|m| route(&m).map_err(|e| e.to_string()))
 }
 
 /// The record of configuration `id` from the outcome of an evaluation (either route):

@@ -11,7 +11,9 @@
 
 use solver_core::batch::Isa;
 use solver_core::fast::{Scratch, evaluate};
-use solver_core::{Excitation, Metric, Model, Params};
+use solver_core::{Excitation, Metric, Params};
+
+use crate::evaluate::outcome;
 
 /// The probe rollers: the reference at four alphas, soft to stiff mounts, and with
 /// rubber laws on every element (docs/model.md section 11, fractional mounts).
@@ -40,10 +42,7 @@ fn fingerprint_of(probes: &[Params]) -> String {
     };
     let mut scratch = Scratch::default();
     for &params in probes {
-        let outcome = Model::new(params)
-            .map_err(|e| e.to_string())
-            .and_then(|m| evaluate(&m, &excitation, &mut scratch).map_err(|e| e.to_string()));
-        let Ok(metrics) = outcome else {
+        let Ok(metrics) = outcome(params, |m| evaluate(m, &excitation, &mut scratch)) else {
             feed(u64::MAX);
             continue;
         };

@@ -18,9 +18,9 @@ use analysis::rng::mix;
 use results::schema::{MODE_COLUMNS, MetricColumn, Record};
 use serde_json::{Value, json};
 use solver_core::fast::Scratch;
-use solver_core::{Excitation, Model, Params, SearchOptions};
+use solver_core::{Excitation, Params, SearchOptions};
 
-use crate::evaluate::{evaluate_params, record_of};
+use crate::evaluate::{evaluate_params, outcome, record_of};
 
 /// The largest relative deviation of the fast route from the reference accepted
 /// by default (`Settings::tolerance`).
@@ -129,9 +129,8 @@ pub fn check(
     scratch: &mut Scratch,
 ) -> Check {
     let fast = evaluate_params(excitation, columns, id, design_values.clone(), params, scratch);
-    let outcome = Model::new(params).map_err(|e| e.to_string()).and_then(|m| {
-        solver_core::evaluate(&m, excitation, SearchOptions::default()).map_err(|e| e.to_string())
-    });
+    let outcome =
+        outcome(params, |m| solver_core::evaluate(m, excitation, SearchOptions::default()));
     let reference = record_of(columns, id, design_values, params, outcome);
     let mut deviations: Vec<f64> =
         fast.values.iter().zip(&reference.values).map(|(&f, &r)| relative(f, r)).collect();

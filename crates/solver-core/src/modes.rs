@@ -324,17 +324,11 @@ pub fn modes_fast_counted(
     fallbacks: &mut Fallbacks,
 ) -> Result<Vec<Mode>, ModeError> {
     if model.frequency_dependent {
-        let of = |pairs: &crate::qep::Pairs| {
-            let mut out: Vec<Mode> =
-                pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
-            out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
-            out
-        };
         let found = crate::qep::eigenpairs_of_laws(model);
         if let Ok(f) = &found
             && f.plain
         {
-            return Ok(of(&f.pairs));
+            return Ok(sorted_modes(model, &f.pairs));
         }
         // The lanes cannot vouch alone (a heavily damped mode, or the order of the
         // undamped modes not kept): their result stands if each lane's first step took
@@ -345,10 +339,10 @@ pub fn modes_fast_counted(
             if let Ok(f) = &found
                 && (0..NDOF).all(|r| (starts[r].0 - f.first[r]).norm() <= 1e-6 * starts[r].0.norm())
             {
-                return Ok(of(&f.pairs));
+                return Ok(sorted_modes(model, &f.pairs));
             }
             if let Ok(again) = crate::qep::eigenpairs_of_laws_from(model, &starts) {
-                return Ok(of(&again.pairs));
+                return Ok(sorted_modes(model, &again.pairs));
             }
         }
         fallbacks.qr_spectra += 1;
@@ -358,10 +352,7 @@ pub fn modes_fast_counted(
         });
     }
     if let Ok(pairs) = crate::qep::eigenpairs(model) {
-        let mut out: Vec<Mode> =
-            pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
-        out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
-        return Ok(out);
+        return Ok(sorted_modes(model, &pairs));
     }
     fallbacks.qr_spectra += 1;
     let Ok(lambda) = eigenvalues(&model.state_matrix()) else {
@@ -386,6 +377,14 @@ pub fn modes_fast_counted(
     }
     out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
     Ok(out)
+}
+
+/// The modes of the eigenpairs `pairs`, ascending in natural frequency.
+fn sorted_modes(model: &Model, pairs: &crate::qep::Pairs) -> Vec<Mode> {
+    let mut out: Vec<Mode> =
+        pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
+    out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
+    out
 }
 
 /// Whether `l` is the lower member of a complex conjugate pair (the upper one is taken).

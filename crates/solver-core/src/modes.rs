@@ -99,26 +99,36 @@ fn faer_eigenpairs(
         .collect())
 }
 
-/// The eigenvalues of `state` (10x10) in the upper half plane and on the real axis by
-/// Francis QR ([`crate::eigen`]), each shape the null vector of `K_w + lambda C_w +
-/// lambda^2 M` at `omega` held to the backward-error test
-/// ([`crate::qep::BACKWARD_TOL`]); an error where either fails.
+/// [`qr_pairs`] of the state matrix at `omega`, with the elements there.
 fn qr_eigenpairs(
     model: &Model,
     state: &[[f64; 2 * NDOF]; 2 * NDOF],
     omega: f64,
 ) -> Result<Vec<(C64, [C64; NDOF])>, ModeError> {
-    let lambda = eigenvalues(state).map_err(|_| ModeError::Eigen)?;
     let (k, c) = model.matrices_at(omega);
+    qr_pairs(model, state, &k, &c)
+}
+
+/// The eigenvalues of `state` (10x10, from `k` and `c`) in the upper half plane and on
+/// the real axis by Francis QR ([`crate::eigen`]), each shape the null vector of
+/// `k + lambda c + lambda^2 M` held to the Rayleigh iteration's backward-error test
+/// ([`crate::qep::BACKWARD_TOL`]); an error where either fails.
+fn qr_pairs(
+    model: &Model,
+    state: &[[f64; 2 * NDOF]; 2 * NDOF],
+    k: &Mat5,
+    c: &Mat5,
+) -> Result<Vec<(C64, [C64; NDOF])>, ModeError> {
+    let lambda = eigenvalues(state).map_err(|_| ModeError::Eigen)?;
     let mut out = Vec::with_capacity(2 * NDOF);
     for (re, im) in lambda {
         let l = C64::new(re, im);
         if is_conjugate_duplicate(l) {
             continue;
         }
-        let shape = null_vector_of(&model.mass, &k, &c, l)
+        let shape = null_vector_of(&model.mass, k, c, l)
             .filter(|x| {
-                crate::qep::backward_error_of(&model.mass, &k, &c, l, x) <= crate::qep::BACKWARD_TOL
+                crate::qep::backward_error_of(&model.mass, k, c, l, x) <= crate::qep::BACKWARD_TOL
             })
             .ok_or(ModeError::Eigen)?;
         out.push((l, shape));
@@ -355,32 +365,19 @@ pub fn modes_fast_counted(
         return Ok(sorted_modes(model, &pairs));
     }
     fallbacks.qr_spectra += 1;
-    let Ok(lambda) = eigenvalues(&model.state_matrix()) else {
-        fallbacks.faer_spectra += 1;
-        return modes(model);
-    };
-    let mut out = Vec::with_capacity(2 * NDOF);
-    for (re, im) in lambda {
-        let l = C64::new(re, im);
-        if is_conjugate_duplicate(l) {
-            continue;
-        }
-        // The pair passes the backward-error test of the Rayleigh iteration's, or the
-        // whole spectrum is faer's.
-        let Some(shape) = null_vector(model, l)
-            .filter(|x| crate::qep::backward_error(model, l, x) <= crate::qep::BACKWARD_TOL)
-        else {
+    // Every pair passes the backward-error test of the Rayleigh iteration's, or the
+    // whole spectrum is faer's.
+    match qr_pairs(model, &model.state_matrix(), &model.stiffness, &model.damping) {
+        Ok(pairs) => Ok(sorted_modes(model, &pairs)),
+        Err(_) => {
             fallbacks.faer_spectra += 1;
-            return modes(model);
-        };
-        out.extend(mode_of(model, l, |i| shape[i]));
+            modes(model)
+        }
     }
-    out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
-    Ok(out)
 }
 
 /// The modes of the eigenpairs `pairs`, ascending in natural frequency.
-fn sorted_modes(model: &Model, pairs: &crate::qep::Pairs) -> Vec<Mode> {
+fn sorted_modes(model: &Model, pairs: &[(C64, [C64; NDOF])]) -> Vec<Mode> {
     let mut out: Vec<Mode> =
         pairs.iter().filter_map(|(l, x)| mode_of(model, *l, |i| x[i])).collect();
     out.sort_by(|a, b| a.natural_hz.total_cmp(&b.natural_hz));
@@ -411,13 +408,9 @@ fn is_real(l: C64) -> bool {
 /// ([`crate::qep::NEARLY_REAL`]), so the spectra it accepts hold no such roots.
 pub const NEAR_CRITICAL: f64 = crate::qep::NEARLY_REAL;
 
-/// A vector spanning the null space of `A(lambda)`, by inverse iteration: `A` is
-/// singular to round-off at an eigenvalue, so `A^-1 b` is dominated by it.
-fn null_vector(model: &Model, l: C64) -> Option<[C64; NDOF]> {
-    null_vector_of(&model.mass, &model.stiffness, &model.damping, l)
-}
-
-/// [`null_vector`] of `K + lambda C + lambda^2 M` for the matrices given.
+/// A vector spanning the null space of `A(lambda) = k + lambda c + lambda^2 M`, by
+/// inverse iteration: `A` is singular to round-off at an eigenvalue, so `A^-1 b` is
+/// dominated by it.
 fn null_vector_of(mass: &[f64; NDOF], k: &Mat5, c: &Mat5, l: C64) -> Option<[C64; NDOF]> {
     let a = std::array::from_fn(|i| {
         std::array::from_fn(|j| {

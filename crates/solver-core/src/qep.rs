@@ -652,15 +652,10 @@ fn backward_ok(p: &Permuted, s: &State, [kr, ki, cr, ci, mr, mi]: [&[[f64; L]; N
     })
 }
 
-/// The backward error of the eigenpair `(l, x)` of `model`: the largest
-/// `|T(lambda) x|` over `|T(lambda)| |x|` (infinity norms), one scalar pair at a
-/// time. What the sweep's modes by Francis QR must pass, like the Rayleigh
-/// iteration's, before they are used ([`BACKWARD_TOL`]).
-pub(crate) fn backward_error(model: &Model, l: C64, x: &[C64; NDOF]) -> f64 {
-    backward_error_of(&model.mass, &model.stiffness, &model.damping, l, x)
-}
-
-/// [`backward_error`] for `K + lambda C + lambda^2 M` with the matrices given.
+/// The backward error of the eigenpair `(l, x)` of `K + lambda C + lambda^2 M` with the
+/// matrices given: the largest `|T(lambda) x|` over `|T(lambda)| |x|` (infinity
+/// norms), one scalar pair at a time. What the sweep's modes by Francis QR must pass,
+/// like the Rayleigh iteration's, before they are used ([`BACKWARD_TOL`]).
 pub(crate) fn backward_error_of(
     mass: &[f64; NDOF],
     k: &Mat5,
@@ -684,6 +679,11 @@ mod tests {
     use crate::eigen::eigenvalues;
     use crate::params::Params;
     use crate::testing::{DAMPERS, Lcg, assert_close, random_params};
+
+    /// [`backward_error_of`] with `model`'s own K and C.
+    fn backward_error(model: &Model, l: C64, x: &[C64; NDOF]) -> f64 {
+        backward_error_of(&model.mass, &model.stiffness, &model.damping, l, x)
+    }
 
     #[test]
     fn eigenpairs_agree_with_francis_qr_on_random_rollers() {

@@ -201,8 +201,8 @@ fn frequency_mesh<'a, DB: DrawingBackend + 'a>(
 }
 
 /// A curve of `points` in `col`, with `label` in the legend.
-fn labelled_line<'a, DB: DrawingBackend + 'a>(
-    chart: &mut LogLog<'a, DB>,
+fn labelled_line<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, Y>>,
     points: impl IntoIterator<Item = (f64, f64)>,
     col: RGBColor,
     label: &str,
@@ -439,9 +439,6 @@ fn mount_stiffness<DB: DrawingBackend>(
             })
         })
         .collect();
-    let differs = |k: &[Vec<(f64, C64)>; 2]| {
-        k[0].iter().zip(&k[1]).any(|(a, b)| (a.1 - b.1).norm() > 1e-12 * a.1.norm())
-    };
     let panels = root.split_evenly((1, 2));
     let magnitude = |z: C64| z.norm();
     let loss = |z: C64| z.im / z.re;
@@ -465,18 +462,7 @@ fn mount_stiffness<DB: DrawingBackend>(
         .y_label_area_size(70)
         .build_cartesian_2d((0.1..DRUM_CURVE_MAX_HZ).log_scale(), (y_lo..y_hi).log_scale())?;
     frequency_mesh(&mut chart, "|κ| (N/m)")?;
-    for (j, (c, k)) in curves.iter().zip(&kappas).enumerate() {
-        let col = colour(j);
-        labelled_line(&mut chart, k[0].iter().map(|(f, z)| (*f, z.norm())), col, &c.label)?;
-        if differs(k) {
-            chart.draw_series(DashedLineSeries::new(
-                k[1].iter().map(|(f, z)| (*f, z.norm())),
-                8,
-                4,
-                col.stroke_width(2),
-            ))?;
-        }
-    }
+    mount_lines(&mut chart, curves, &kappas, magnitude)?;
     drum_markers(&mut chart, study, y_lo, y_hi, |d| y_hi / 1.2 / 1.6f64.powi(d as i32))?;
     legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
 
@@ -495,25 +481,27 @@ fn mount_stiffness<DB: DrawingBackend>(
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
         .draw()?;
-    for (j, (c, k)) in curves.iter().zip(&kappas).enumerate() {
+    mount_lines(&mut chart, curves, &kappas, loss)?;
+    drum_markers(&mut chart, study, 0.0, l_hi, |d| l_hi * (0.95 - 0.06 * d as f64))?;
+    Ok(())
+}
+
+/// `f` of each curve's mount 1 `kappas` as a labelled line, and of mount 2 dashed where
+/// it differs from mount 1.
+fn mount_lines<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, Y>>,
+    curves: &[Curve],
+    kappas: &[[Vec<(f64, C64)>; 2]],
+    f: impl Fn(C64) -> f64,
+) -> Drawn<DB> {
+    for (j, (c, k)) in curves.iter().zip(kappas).enumerate() {
         let col = colour(j);
-        chart
-            .draw_series(LineSeries::new(
-                k[0].iter().map(|(f, z)| (*f, loss(*z))),
-                col.stroke_width(2),
-            ))?
-            .label(&c.label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
-        if differs(k) {
-            chart.draw_series(DashedLineSeries::new(
-                k[1].iter().map(|(f, z)| (*f, loss(*z))),
-                8,
-                4,
-                col.stroke_width(2),
-            ))?;
+        labelled_line(chart, k[0].iter().map(|(x, z)| (*x, f(*z))), col, &c.label)?;
+        if k[0].iter().zip(&k[1]).any(|(a, b)| (a.1 - b.1).norm() > 1e-12 * a.1.norm()) {
+            let dashed = k[1].iter().map(|(x, z)| (*x, f(*z)));
+            chart.draw_series(DashedLineSeries::new(dashed, 8, 4, col.stroke_width(2)))?;
         }
     }
-    drum_markers(&mut chart, study, 0.0, l_hi, |d| l_hi * (0.95 - 0.06 * d as f64))?;
     Ok(())
 }
 

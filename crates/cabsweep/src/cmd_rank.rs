@@ -17,7 +17,7 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
     }
     let by = match args.by.as_deref() {
         None => s.rank.by,
-        Some(name) => metric(name)?,
+        Some(name) => metric(&s, "--by", name)?,
     };
     let order = match args.order {
         Some(OrderArg::Asc) => Order::Asc,
@@ -37,14 +37,9 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
     Ok(Outcome::Success)
 }
 
-fn metric(name: &str) -> Result<Metric> {
-    match Metric::from_name(name) {
-        Some(m) => Ok(m),
-        None => {
-            let all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
-            Err(usage(format!("unknown metric `{name}`; the metrics are {}", all.join(", "))))
-        }
-    }
+/// The metric `name` of the results' study (`key` is the option that names it).
+fn metric(s: &Study, key: &str, name: &str) -> Result<Metric> {
+    s.metric_named(key, name).map_err(|e| usage(e.to_string()))
 }
 
 /// The drum points asked for: `--drum`, else every one when it matters.
@@ -69,7 +64,7 @@ fn pareto(args: &RankArgs, s: &Study, names: &[String]) -> Result<Outcome> {
     if names.len() < 2 {
         return Err(usage("--pareto needs two or more metrics, comma-separated".to_owned()));
     }
-    let metrics: Vec<Metric> = names.iter().map(|n| metric(n)).collect::<Result<_>>()?;
+    let metrics: Vec<Metric> = names.iter().map(|n| metric(s, "--pareto", n)).collect::<Result<_>>()?;
     let axes: Vec<String> = s.axes.iter().map(|a| a.name.clone()).collect();
     for d in drums(args, s, metrics.iter().any(|m| m.per_drum()))? {
         let columns: Vec<String> = metrics.iter().map(|&m| column_name(s, m, d)).collect();

@@ -4,7 +4,9 @@
 use std::path::Path;
 
 use results::layout::{CURVES, MANIFEST, Phase, SENSITIVITY, SUMMARY};
-use results::schema::{column_name, metric_columns};
+use results::schema::{metric_columns, rankings};
+use solver_core::Metric;
+use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
 use runner::finish::Finished;
 use runner::sensitivity::Analysis;
 use study_spec::{Order, Study};
@@ -60,6 +62,17 @@ pub fn sensitivity(dir: &Path, a: &Analysis, rank_by: &str) {
     }
 }
 
+/// Where A(8) = `a8` stands against Directive 2002/44/EC, in words.
+fn verdict_words(a8: f64) -> String {
+    match Verdict::of(a8) {
+        Verdict::BelowAction => format!("below the action value {ACTION_VALUE}"),
+        Verdict::BetweenActionAndLimit => {
+            format!("above the action value {ACTION_VALUE}, below the limit value {LIMIT_VALUE}")
+        }
+        Verdict::AboveLimit => format!("above the limit value {LIMIT_VALUE}"),
+    }
+}
+
 /// `v` in plain notation when it reads well so, else in scientific notation.
 fn compact(v: f64) -> String {
     if v != 0.0 && !(1e-4..1e7).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
@@ -86,14 +99,13 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
     files.extend([CURVES, SUMMARY, MANIFEST].map(str::to_owned));
     println!("results: {}/{{{}}}", dir.display(), files.join(", "));
     let order = if study.rank.order == Order::Asc { "lowest" } else { "highest" };
-    println!("best configuration by {} ({order} first):", study.rank.by.name());
-    for (d, best) in r.best.iter().enumerate() {
+    println!("best configuration by {} ({order} first):", study.metric_label(study.rank.by));
+    let columns = metric_columns(study);
+    let a8 = columns.iter().position(|c| c.metric == Metric::A8);
+    for (ranking, best) in rankings(study).iter().zip(&r.best) {
         let Some(b) = best.first() else { continue };
-        let name = column_name(study, study.rank.by, d);
-        let j = metric_columns(study)
-            .iter()
-            .position(|c| c.name == name)
-            .expect("ranking metric is a column");
+        let name = &ranking.metric_column;
+        let j = columns.iter().position(|c| &c.name == name).expect("ranking metric is a column");
         let axes: Vec<String> = study
             .axes
             .iter()
@@ -101,9 +113,13 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             .map(|(a, &v)| format!("{} = {}", a.name, compact(v)))
             .collect();
         let value = b.values[j].map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
+        let at = ranking.drum.map_or_else(String::new, |d| format!("drum {}: ", study.drum_tags[d]));
+        let day = match a8.and_then(|k| b.values[k]) {
+            Some(v) => format!("; A(8) = {v:.4} m/s^2, {}", verdict_words(v)),
+            None => String::new(),
+        };
         println!(
-            "  drum {}: config {} ({}): {name} = {value} {}",
-            study.drum_tags[d],
+            "  {at}config {} ({}): {name} = {value} {}{day}",
             b.id,
             if axes.is_empty() { "baseline".to_owned() } else { axes.join(", ") },
             study.rank.by.unit()

@@ -91,7 +91,7 @@ fn kill_9_then_resume_equals_an_uninterrupted_run() {
     let s = |d: &Path| -> serde_json::Value {
         serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
     };
-    assert_eq!(s(&killed)["drums"], s(&full)["drums"]);
+    assert_eq!(s(&killed)["rankings"], s(&full)["rankings"]);
 }
 
 #[test]

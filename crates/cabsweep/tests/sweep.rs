@@ -9,7 +9,7 @@ use common::{cabsweep, f64s, repo, study_path};
 
 use polars::prelude::*;
 use results::reader::{configs, ranked};
-use results::schema::{metric_columns, rank_column};
+use results::schema::{metric_columns, rankings};
 use solver_core::{Metric, Model, Param, Params, SearchOptions, evaluate};
 use study_spec::Study;
 
@@ -95,8 +95,9 @@ fn paper_study_metrics_equal_what_solver_core_computes() {
     assert_eq!(summary["study_hash"], study.hash());
     assert_eq!(summary["counts"]["configurations"], 3);
     assert_eq!(summary["counts"]["failed"], 0);
-    assert_eq!(summary["drums"][0]["tag"], "28hz");
-    assert_eq!(summary["drums"][1]["best"].as_array().unwrap().len(), 3);
+    assert_eq!(summary["rankings"][0]["drum"]["tag"], "28hz");
+    assert_eq!(summary["rankings"][0]["rank_column"], "rank_28hz");
+    assert_eq!(summary["rankings"][1]["best"].as_array().unwrap().len(), 3);
 }
 
 #[test]
@@ -119,8 +120,8 @@ fn rank_agrees_with_the_ranks_written_by_run() {
     let study = Study::load(&study_path("seat-tuning")).unwrap();
     let df = configs(&out).unwrap();
     let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
-    for (d, tag) in study.drum_tags.iter().enumerate() {
-        let ranks = u64s(&df, &rank_column(&study, d));
+    for (ranking, tag) in rankings(&study).iter().zip(&study.drum_tags) {
+        let ranks = u64s(&df, &ranking.name);
         let column = format!("seat_aw_{tag}");
         let top = ranked(&out, &column, study.rank.order, df.height(), &axes).unwrap();
         // The k-th row of the re-ranking is the configuration that run ranked k.
@@ -143,7 +144,7 @@ fn rank_agrees_with_the_ranks_written_by_run() {
     assert!(text.contains("cab_pitch_aw_35hz") && text.contains("shape: (4, 5)"), "{text}");
     let bad = cabsweep(&["rank", out.to_str().unwrap(), "--by", "nope"]);
     assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown metric `nope`"));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("`--by` = \"nope\": unknown metric"));
 }
 
 #[test]

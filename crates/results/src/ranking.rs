@@ -9,7 +9,7 @@ use study_spec::{Order, Study};
 
 use crate::layout::Phase;
 use crate::manifest::Part;
-use crate::schema::{OK, Record, Schema, column_name};
+use crate::schema::{OK, Record, Schema, rankings};
 use crate::store::{Source, read_part};
 use crate::writer::ResultsWriter;
 
@@ -55,7 +55,7 @@ pub struct Ranked {
     pub failed: u64,
     /// The first failures (config_id, status).
     pub first_failures: Vec<(u64, String)>,
-    /// Per drum point, the best configurations in rank order, as records.
+    /// Per ranking ([`rankings`]), the best configurations in rank order, as records.
     pub best: Vec<Vec<Record>>,
 }
 
@@ -78,16 +78,15 @@ pub fn rank_into(
     check: &mut dyn FnMut(&[u64]) -> Result<Vec<Record>>,
 ) -> Result<Ranked> {
     let schema = Schema::configs(study);
-    let ndrum = study.drum_tags.len();
-    let metric_cols: Vec<String> =
-        (0..ndrum).map(|d| column_name(study, study.rank.by, d)).collect();
+    let metric_cols: Vec<String> = rankings(study).into_iter().map(|r| r.metric_column).collect();
+    let nrank = metric_cols.len();
     let metric_index: Vec<usize> = metric_cols
         .iter()
         .map(|n| schema.metrics.iter().position(|c| &c.name == n).expect("a metric column"))
         .collect();
     let first_id = sources.first().map_or(0, |s| s.part.first_id);
     // Pass 1: the ranking metric of every configuration, and the failures.
-    let mut values: Vec<Vec<f64>> = vec![Vec::new(); ndrum];
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); nrank];
     let mut statuses: Vec<(u64, String)> = Vec::new();
     let mut rows = 0u64;
     for Source { path, part } in sources {
@@ -121,8 +120,8 @@ pub fn rank_into(
     }
     let mut asked: BTreeSet<u64> = BTreeSet::new();
     let (rank_cols, wanted) = loop {
-        let mut rank_cols: Vec<Vec<u64>> = Vec::with_capacity(ndrum);
-        let mut wanted: Vec<Vec<usize>> = Vec::with_capacity(ndrum);
+        let mut rank_cols: Vec<Vec<u64>> = Vec::with_capacity(nrank);
+        let mut wanted: Vec<Vec<usize>> = Vec::with_capacity(nrank);
         for v in &values {
             let order = order_indices(v, study.rank.order);
             wanted.push(order.iter().copied().take(keep_best).collect());

@@ -3,9 +3,9 @@
 //! to read them back.
 //!
 //! A configurations part (`configs/`) has, in order: `config_id`; one column per
-//! axis; the 36 parameters; `status`; `mode{k}_hz`, `mode{k}_zeta`, `mode{k}_dof`
-//! for k = 1..5; every metric column ([`metric_columns`]); `rank_{drum}` per drum
-//! point. A sensitivity part (`sensitivity-evaluations/`) has `eval_id`, one column
+//! axis; the 37 parameters; `status`; `mode{k}_hz`, `mode{k}_zeta`, `mode{k}_dof`
+//! for k = 1..5; every metric column ([`metric_columns`]); the rank columns
+//! ([`rankings`]: `rank_{drum}` per drum point, or one `rank_{metric}`). A sensitivity part (`sensitivity-evaluations/`) has `eval_id`, one column
 //! per parameter the analysis varies, `status` and the metric columns it analyses.
 
 use anyhow::Result;
@@ -30,7 +30,7 @@ pub struct Record {
     pub id: u64,
     /// The values of the design's columns (the axes, or the varied parameters).
     pub design_values: Vec<f64>,
-    /// The parameters used (all 36; read back only from tables that store them).
+    /// The parameters used (all 37; read back only from tables that store them).
     pub params: Params,
     /// [`OK`], or why the configuration could not be evaluated.
     pub status: String,
@@ -61,22 +61,46 @@ pub struct MetricColumn {
     pub drum: usize,
 }
 
-/// The column name of `metric` at drum point `drum` of `study`.
+/// The column name of `metric` at drum point `drum` of `study`: its
+/// [`Study::metric_label`], tagged with the drum point where it depends on it.
 pub fn column_name(study: &Study, metric: Metric, drum: usize) -> String {
-    if metric.per_drum() {
-        format!("{}_{}", metric.name(), study.drum_tags[drum])
+    let label = study.metric_label(metric);
+    if metric.per_drum() { format!("{label}_{}", study.drum_tags[drum]) } else { label }
+}
+
+/// One ranking of the configurations by `[rank] by`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RankColumn {
+    /// The rank column (`rank_28hz`, `rank_a8`).
+    pub name: String,
+    /// The metric column it ranks by (`seat_combined_peak_28hz`, `a8`).
+    pub metric_column: String,
+    /// The drum point, for a metric that depends on it.
+    pub drum: Option<usize>,
+}
+
+/// The rankings of `study`: one per drum point (`rank_{tag}`) when `[rank] by`
+/// depends on the drum point, else one (`rank_{metric}`: `rank_a8`).
+pub fn rankings(study: &Study) -> Vec<RankColumn> {
+    let by = study.rank.by;
+    if by.per_drum() {
+        (0..study.drum_tags.len())
+            .map(|d| RankColumn {
+                name: format!("rank_{}", study.drum_tags[d]),
+                metric_column: column_name(study, by, d),
+                drum: Some(d),
+            })
+            .collect()
     } else {
-        metric.name()
+        let metric_column = column_name(study, by, 0);
+        vec![RankColumn { name: format!("rank_{metric_column}"), metric_column, drum: None }]
     }
 }
 
-/// The rank column of drum point `drum` (`rank_28hz`).
-pub fn rank_column(study: &Study, drum: usize) -> String {
-    format!("rank_{}", study.drum_tags[drum])
-}
-
 /// All metric columns in schema order: per output the road metrics, then per drum
-/// point its drum, combined peak and combined RMS; then `seat_aw_*`, `cab_pitch_aw_*`.
+/// point its drum, combined peak and combined RMS; then `seat_aw_*`, `cab_pitch_aw_*`;
+/// then, with operations, per operation its four (`op_{o}_seat_z_aw`, `_seat_x_aw`,
+/// `_cab_pitch_aw`, `_av`) and the day's `a8_z`, `a8_x`, `a8`, `vdv_z`, `vdv_x`.
 pub fn metric_columns(study: &Study) -> Vec<MetricColumn> {
     let ndrum = study.drum_tags.len();
     let all = Metric::all();
@@ -100,6 +124,15 @@ pub fn metric_columns(study: &Study) -> Vec<MetricColumn> {
             push(m, d);
         }
     }
+    let nops = study.operation_names.len();
+    for m in (0..nops).flat_map(Metric::of_operation) {
+        push(m, 0);
+    }
+    if nops > 0 {
+        for m in Metric::EXPOSURE {
+            push(m, 0);
+        }
+    }
     cols
 }
 
@@ -110,7 +143,7 @@ pub struct Schema {
     pub phase: Phase,
     /// The design's columns (Float64): the axes, or the varied parameters.
     pub design: Vec<String>,
-    /// Whether the 36 parameters and the modes are stored.
+    /// Whether the 37 parameters and the modes are stored.
     pub params_and_modes: bool,
     /// The metric columns (Float64, null when absent or failed).
     pub metrics: Vec<MetricColumn>,
@@ -126,7 +159,7 @@ impl Schema {
             design: study.axes.iter().map(|a| a.name.clone()).collect(),
             params_and_modes: true,
             metrics: metric_columns(study),
-            ranks: (0..study.drum_tags.len()).map(|d| rank_column(study, d)).collect(),
+            ranks: rankings(study).into_iter().map(|r| r.name).collect(),
         }
     }
 

@@ -9,13 +9,14 @@ use results::layout::{CURVES, SENSITIVITY, SUMMARY};
 use results::manifest::Manifest;
 use results::ranking::{Ranked, rank_into};
 use results::schema::Record;
-use results::schema::{Schema, column_name, rank_column};
+use results::schema::{Schema, column_name, rankings};
 use results::store::{Source, check_tiling, part_sources};
 use results::writer::ResultsWriter;
 use serde_json::{Value, json};
 use solver_core::frf::frf;
 use solver_core::peaks::Band;
-use solver_core::{Dof, Input, Model, Params};
+use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
+use solver_core::{Dof, Input, Metric, Model, Params};
 use study_spec::{Order, Study};
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -195,26 +196,40 @@ fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {
         let s = s.spec();
         json!({ "method": format!("{:?}", s.method).to_lowercase(), "samples": s.samples, "seed": s.seed })
     });
-    let drums: Vec<Value> = (0..study.drum_tags.len())
-        .map(|d| {
-            let top: Vec<Value> = ranked.best[d]
+    let verdict = |r: &results::schema::Record, json: &mut Value| {
+        let a8 = schema.metrics.iter().position(|c| c.metric == Metric::A8);
+        if let Some(a8) = a8.and_then(|j| r.values[j]) {
+            json["a8"] = json!(a8);
+            json["a8_verdict"] = json!(Verdict::of(a8).name());
+        }
+    };
+    let rankings: Vec<Value> = rankings(study)
+        .into_iter()
+        .zip(&ranked.best)
+        .map(|(rc, best)| {
+            let top: Vec<Value> = best
                 .iter()
                 .take(study.rank.top)
                 .enumerate()
-                .map(|(k, r)| schema.record_json(r, Some(k as u64 + 1), Some(d)))
+                .map(|(k, r)| {
+                    let mut j = schema.record_json(r, Some(k as u64 + 1), rc.drum);
+                    verdict(r, &mut j);
+                    j
+                })
                 .collect();
-            let p = study.excitation.drums[d];
+            let drum = rc.drum.map(|d| {
+                let p = study.excitation.drums[d];
+                json!({ "tag": study.drum_tags[d], "frequency_hz": p.freq_hz, "amplitude_m": p.amplitude })
+            });
             json!({
-                "tag": study.drum_tags[d],
-                "frequency_hz": p.freq_hz,
-                "amplitude_m": p.amplitude,
-                "rank_column": rank_column(study, d),
-                "metric_column": column_name(study, study.rank.by, d),
+                "rank_column": rc.name,
+                "metric_column": rc.metric_column,
+                "drum": drum,
                 "best": top,
             })
         })
         .collect();
-    let baseline = evaluate_params(
+    let baseline_record = evaluate_params(
         &study.excitation,
         &schema.metrics,
         0,
@@ -222,9 +237,35 @@ fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {
         study.base,
         &mut Default::default(),
     );
-    let mut baseline = schema.record_json(&baseline, None, None);
+    let mut baseline = schema.record_json(&baseline_record, None, None);
     baseline["config_id"] = Value::Null;
     baseline.as_object_mut().map(|o| o.remove("axes"));
+    verdict(&baseline_record, &mut baseline);
+    let operations: Vec<Value> = study
+        .excitation
+        .operations
+        .iter()
+        .zip(&study.operation_names)
+        .map(|(o, name)| {
+            json!({
+                "name": name,
+                "speed_kmh": o.speed * 3.6,
+                "gd0_m3": o.gd0,
+                "waviness": o.waviness,
+                "direction": o.direction.name(),
+                "drum_hz": o.drum.map(|d| d.freq_hz),
+                "hours": o.hours,
+            })
+        })
+        .collect();
+    let exposure = (!operations.is_empty()).then(|| {
+        json!({
+            "operations": operations,
+            "action_value_m_s2": ACTION_VALUE,
+            "limit_value_m_s2": LIMIT_VALUE,
+            "verdicts": "a8_verdict of a configuration: below_action (A(8) <= 0.5 m/s^2), between_action_and_limit (<= 1.15), above_limit (Directive 2002/44/EC)",
+        })
+    });
     json!({
         "study": study.name,
         "description": study.description,
@@ -246,13 +287,14 @@ fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {
             "road_amplitude_m": study.excitation.road_amplitude,
             "road_band_hz": [study.excitation.band.lo_hz, study.excitation.band.hi_hz],
         },
+        "exposure": exposure,
         "rank": {
-            "by": study.rank.by.name(),
+            "by": study.metric_label(study.rank.by),
             "order": if study.rank.order == Order::Asc { "asc" } else { "desc" },
             "top": study.rank.top,
             "unit": study.rank.by.unit(),
         },
-        "drums": drums,
+        "rankings": rankings,
         "baseline": baseline,
     })
 }

@@ -29,7 +29,7 @@ use study_spec::{Order, Study};
 
 use results::layout::PLOTS;
 use results::reader::ranked;
-use results::schema::column_name;
+use results::schema::{column_name, rankings};
 use results::store::scan;
 
 use crate::finish::DRUM_CURVE_MAX_HZ;
@@ -119,8 +119,8 @@ pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Resul
     )?);
     written.extend(Figure::MountStiffness(&curves).write(study, &out, "mount-stiffness", size)?);
     if study.sampling.is_none() && study.axes.iter().filter(|a| a.values.len() > 1).count() >= 2 {
-        for d in 0..study.drum_tags.len() {
-            let map = HeatMap::load(dir, study, d, axes)?;
+        for ranking in rankings(study) {
+            let map = HeatMap::load(dir, study, ranking.metric_column, axes)?;
             let name = format!("heatmap-{}", map.column);
             written.extend(Figure::HeatMap(&map).write(study, &out, &name, (900, 700))?);
         }
@@ -539,8 +539,12 @@ struct HeatMap {
 }
 
 impl HeatMap {
-    fn load(dir: &Path, study: &Study, d: usize, named: Option<(&str, &str)>) -> Result<Self> {
-        let column = column_name(study, study.rank.by, d);
+    fn load(
+        dir: &Path,
+        study: &Study,
+        column: String,
+        named: Option<(&str, &str)>,
+    ) -> Result<Self> {
         let names: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
         let mut select: Vec<Expr> = names.iter().map(|n| col(n.as_str())).collect();
         select.push(col(column.as_str()));

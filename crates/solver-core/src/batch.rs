@@ -200,18 +200,7 @@ fn kernel<const FMA: bool, const L: usize>(
     }
     let iv = model.input(input);
     let zero = [[[0.0; L]; NDOF]; NDOF];
-    let mut lu = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
-    for i in 0..NDOF {
-        for j in 0..=i {
-            let (k, c) = (model.stiffness[i][j], model.damping[i][j]);
-            let m = if i == j { model.mass[i] } else { 0.0 };
-            for l in 0..L {
-                let w = omega[l];
-                lu.re[i][j][l] = fma::<FMA>(-w * w, m, k);
-                lu.im[i][j][l] = w * c;
-            }
-        }
-    }
+    let mut lu = viscous_lanes::<FMA, L>(model, omega);
     let ok = lu.factor::<FMA>();
     let mut out = Batch {
         omega: *omega,
@@ -252,32 +241,7 @@ fn kernel_laws<const FMA: bool, const L: usize>(
     input: Input,
     omega: &[f64; L],
 ) -> (Batch<L>, [bool; L]) {
-    const E: usize = 5;
-    // kappa_e and kappa_e' per element and lane.
-    let (mut kr, mut ki, mut dkr, mut dki) =
-        ([[0.0; L]; E], [[0.0; L]; E], [[0.0; L]; E], [[0.0; L]; E]);
-    for (e, el) in model.elements.iter().enumerate() {
-        (kr[e], ki[e], dkr[e], dki[e]) = el.law.kappa_lanes(el.k, el.c, omega);
-    }
-    let zero = [[[0.0; L]; NDOF]; NDOF];
-    let mut lu = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
-    for i in 0..NDOF {
-        for j in 0..=i {
-            let m = if i == j { model.mass[i] } else { 0.0 };
-            let (mut re, mut im) = (omega.map(|w| -w * w * m), [0.0; L]);
-            for (e, el) in model.elements.iter().enumerate() {
-                let g = el.g[i] * el.g[j];
-                if g == 0.0 {
-                    continue;
-                }
-                for l in 0..L {
-                    re[l] = fma::<FMA>(kr[e][l], g, re[l]);
-                    im[l] = fma::<FMA>(ki[e][l], g, im[l]);
-                }
-            }
-            (lu.re[i][j], lu.im[i][j]) = (re, im);
-        }
-    }
+    let (mut lu, [kr, ki, dkr, dki]) = law_lanes::<FMA, L>(model, omega);
     let ok = lu.factor::<FMA>();
     let e_in = model.input_index(input);
     let g_in = model.elements[e_in].g;
@@ -321,6 +285,162 @@ fn kernel_laws<const FMA: bool, const L: usize>(
     }
     lu.solve::<FMA>(&mut out.dh_re, &mut out.dh_im);
     (out, ok)
+}
+
+/// The lower triangle of `A(w) = K - w^2 M + j w C` in every lane, unfactored.
+#[inline(always)]
+fn viscous_lanes<const FMA: bool, const L: usize>(model: &Model, omega: &[f64; L]) -> Ldl<L> {
+    let zero = [[[0.0; L]; NDOF]; NDOF];
+    let mut lu = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
+    for i in 0..NDOF {
+        for j in 0..=i {
+            let (k, c) = (model.stiffness[i][j], model.damping[i][j]);
+            let m = if i == j { model.mass[i] } else { 0.0 };
+            for l in 0..L {
+                let w = omega[l];
+                lu.re[i][j][l] = fma::<FMA>(-w * w, m, k);
+                lu.im[i][j][l] = w * c;
+            }
+        }
+    }
+    lu
+}
+
+/// `kappa_e` (re, im) and `kappa_e'` (re, im) per element and lane.
+type ElementLanes<const L: usize> = [[[f64; L]; 5]; 4];
+
+/// The lower triangle of `A(w) = -w^2 M + sum_e kappa_e(w) g_e^T g_e` in every lane,
+/// unfactored, and the elements' `kappa_e`, `kappa_e'` it was built from.
+#[inline(always)]
+fn law_lanes<const FMA: bool, const L: usize>(
+    model: &Model,
+    omega: &[f64; L],
+) -> (Ldl<L>, ElementLanes<L>) {
+    let mut k = [[[0.0; L]; 5]; 4];
+    for (e, el) in model.elements.iter().enumerate() {
+        (k[0][e], k[1][e], k[2][e], k[3][e]) = el.law.kappa_lanes(el.k, el.c, omega);
+    }
+    let (kr, ki) = (&k[0], &k[1]);
+    let zero = [[[0.0; L]; NDOF]; NDOF];
+    let mut lu = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
+    for i in 0..NDOF {
+        for j in 0..=i {
+            let m = if i == j { model.mass[i] } else { 0.0 };
+            let (mut re, mut im) = (omega.map(|w| -w * w * m), [0.0; L]);
+            for (e, el) in model.elements.iter().enumerate() {
+                let g = el.g[i] * el.g[j];
+                if g == 0.0 {
+                    continue;
+                }
+                for l in 0..L {
+                    re[l] = fma::<FMA>(kr[e][l], g, re[l]);
+                    im[l] = fma::<FMA>(ki[e][l], g, im[l]);
+                }
+            }
+            (lu.re[i][j], lu.im[i][j]) = (re, im);
+        }
+    }
+    (lu, k)
+}
+
+/// A complex vector per lane: `(re, im)`, each `[coordinate][lane]`.
+pub type Lanes<const L: usize> = ([[f64; L]; NDOF], [[f64; L]; NDOF]);
+
+/// H of the drum and of the tire input at `L` frequencies (no slopes): one `L D L^T`
+/// of `A(w)`, two right-hand sides; the profile transfer of docs/model.md section 12
+/// is built from them. `[drum, tire]`, each `(re, im)` per coordinate and lane.
+pub struct Inputs<const L: usize = LANES> {
+    /// Circular frequencies, rad/s.
+    pub omega: [f64; L],
+    /// H of the drum input, then of the tire input.
+    pub h: [Lanes<L>; 2],
+    /// Per lane, whether it failed the pivot test and was solved again by the pivoted
+    /// LU.
+    pub redone: [bool; L],
+}
+
+#[inline(always)]
+fn inputs_kernel<const FMA: bool, const L: usize>(
+    model: &Model,
+    omega: &[f64; L],
+) -> (Inputs<L>, [bool; L]) {
+    let (mut lu, h) = if model.frequency_dependent {
+        let (lu, [kr, ki, _, _]) = law_lanes::<FMA, L>(model, omega);
+        let rhs = |input: Input| {
+            let e = model.input_index(input);
+            let g = model.elements[e].g;
+            let re: [[f64; L]; NDOF] = std::array::from_fn(|i| kr[e].map(|k| k * g[i]));
+            let im: [[f64; L]; NDOF] = std::array::from_fn(|i| ki[e].map(|k| k * g[i]));
+            (re, im)
+        };
+        (lu, [rhs(Input::Drum), rhs(Input::Road)])
+    } else {
+        let rhs = |input: Input| {
+            let iv = model.input(input);
+            let re: [[f64; L]; NDOF] = std::array::from_fn(|i| [iv.k[i]; L]);
+            let im: [[f64; L]; NDOF] = std::array::from_fn(|i| omega.map(|w| w * iv.c[i]));
+            (re, im)
+        };
+        (viscous_lanes::<FMA, L>(model, omega), [rhs(Input::Drum), rhs(Input::Road)])
+    };
+    let ok = lu.factor::<FMA>();
+    let mut out = Inputs { omega: *omega, h, redone: [false; L] };
+    for (re, im) in &mut out.h {
+        lu.solve::<FMA>(re, im);
+    }
+    (out, ok)
+}
+
+/// The [`inputs_kernel`] as a [`LaneOp`].
+#[derive(Clone, Copy)]
+struct InputsKernel<'a, const L: usize> {
+    model: &'a Model,
+    omega: &'a [f64; L],
+}
+
+impl<const L: usize> LaneOp for InputsKernel<'_, L> {
+    type Output = (Inputs<L>, [bool; L]);
+
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> Self::Output {
+        inputs_kernel::<FMA, L>(self.model, self.omega)
+    }
+}
+
+/// H of the drum and the tire input at `L` circular frequencies (rad/s), on the best
+/// instruction set, a lane that fails the pivot test solved again by the pivoted
+/// [`crate::frf::Lu5`]: what [`crate::frf::transfers`] gives, for the lanes at once.
+pub fn inputs_batch<const L: usize>(model: &Model, omega: &[f64; L]) -> Inputs<L> {
+    let (mut b, ok) = on_best_isa(InputsKernel { model, omega });
+    inputs_fallback(model, &mut b, ok);
+    b
+}
+
+/// [`inputs_batch`] compiled for `isa` (`None` when this CPU lacks it), with the
+/// pivoted fallback.
+pub fn inputs_batch_on<const L: usize>(
+    isa: Isa,
+    model: &Model,
+    omega: &[f64; L],
+) -> Option<Inputs<L>> {
+    run_on(isa, InputsKernel { model, omega }).map(|(mut b, ok)| {
+        inputs_fallback(model, &mut b, ok);
+        b
+    })
+}
+
+fn inputs_fallback<const L: usize>(model: &Model, b: &mut Inputs<L>, ok: [bool; L]) {
+    for l in (0..L).filter(|&l| !ok[l]) {
+        b.redone[l] = true;
+        let w = b.omega[l];
+        let lu = crate::frf::Lu5::factor(model.dynamic_stiffness(w));
+        for (k, input) in [Input::Drum, Input::Road].into_iter().enumerate() {
+            let h = lu.solve(model.input_at(input, w).0);
+            for i in 0..NDOF {
+                (b.h[k].0[i][l], b.h[k].1[i][l]) = (h[i].re, h[i].im);
+            }
+        }
+    }
 }
 
 /// H and dH/dw of `input` at `LANES` circular frequencies (rad/s), compiled for

@@ -17,6 +17,7 @@
 //! worker thread reuses from one configuration to the next.
 
 use crate::batch::{Batch, LANES, transfer_batch};
+use crate::exposure::day_rms;
 use crate::frf::omega;
 use crate::metrics::{
     CURVES, EvalError, Excitation, Fallbacks, Metrics, WEIGHTED, assemble, curve, hz, seeded_grid,
@@ -374,7 +375,13 @@ pub fn evaluate(
         }));
     }
     fallbacks.unconverged_refinements = jobs.iter().filter(|(_, r)| r.gave_up()).count() as u64;
-    let mut metrics = assemble(modes, &searches, &drum_acc, exc)?;
+    let ops = if exc.operations.is_empty() {
+        Vec::new()
+    } else {
+        let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
+        day_rms(model, &exc.operations, model.params().h_s, &modes_hz, pivoted)
+    };
+    let mut metrics = assemble(modes, &searches, &drum_acc, ops, exc)?;
     metrics.fallbacks = fallbacks;
     Ok(metrics)
 }
@@ -432,11 +439,15 @@ mod tests {
                 panic!("{:?}: reference {:?}\nfast {:?}\n{p:?}", ro.dof, ro.road, fo.road);
             }
         }
-        for m in Metric::all() {
+        // The weighted rms of the operations and the day's exposure are integrals
+        // to 1e-9 (reference) and 1e-6 (the sweep's estimate): held to 1e-7.
+        let day = (0..exc.operations.len()).flat_map(Metric::of_operation);
+        for m in Metric::all().into_iter().chain(day).chain(Metric::EXPOSURE) {
+            let tol = if m.needs_operations() { 1e-7 } else { 1e-9 };
             for d in 0..exc.drums.len() {
                 match (r.value(m, d), f.value(m, d)) {
                     (None, None) => {}
-                    (Some(a), Some(b)) => assert_close(b, a, 1e-9 * a.abs(), &m.name()),
+                    (Some(a), Some(b)) => assert_close(b, a, tol * a.abs(), &m.name()),
                     (a, b) => panic!("{}: reference {a:?}, fast {b:?} for {p:?}", m.name()),
                 }
             }
@@ -454,6 +465,25 @@ mod tests {
         agrees(Params::REFERENCE, &mut scratch);
         for _ in 0..scaled(2000) {
             agrees(random_params(&mut rng), &mut scratch);
+        }
+    }
+
+    #[test]
+    fn fast_route_agrees_through_a_driver_s_day() {
+        // Every metric, the operations' and the exposure's among them, through
+        // `evaluate` on random rollers (with laws on every other one) under the
+        // reference excitation and three random operations.
+        let mut rng = Lcg::new(1216);
+        let mut scratch = Scratch::default();
+        for k in 0..scaled(12) {
+            let mut p = random_params(&mut rng);
+            if k % 2 == 1 {
+                p = crate::testing::with_random_laws(&mut rng, p);
+            }
+            p.h_s = rng.uniform(0.3, 1.5);
+            let operations =
+                (0..3).map(|_| crate::exposure::tests::random_operation(&mut rng)).collect();
+            agrees_under(p, &Excitation { operations, ..Excitation::reference() }, &mut scratch);
         }
     }
 
@@ -560,6 +590,7 @@ mod tests {
                     DrumPoint { freq_hz: d1, amplitude: rng.uniform(0.5e-3, 2e-3) },
                     DrumPoint { freq_hz: d2, amplitude: rng.uniform(0.5e-3, 2e-3) },
                 ],
+                operations: Vec::new(),
             };
             agrees_under(p, &exc, &mut scratch);
         }

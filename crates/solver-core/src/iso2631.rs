@@ -141,6 +141,23 @@ impl Weighting {
         (gain * (num2 / den2).sqrt(), 2.0 * PI * dlog_dw)
     }
 
+    /// |W(f)|^2 in real arithmetic, as [`Weighting::magnitude_and_log_slope`] without
+    /// the slope: what the weighted rms integrals evaluate at every node.
+    pub fn squared(&self, f_hz: f64) -> f64 {
+        let x = (2.0 * PI * f_hz).powi(2);
+        let quad = |Quad([c0, c1, c2]): Quad| {
+            let re = c0 - c2 * x;
+            re * re + c1 * c1 * x
+        };
+        let (mut num2, mut den2, mut gain) = (1.0, 1.0, 1.0);
+        for (num, den, g) in self.stages() {
+            num2 *= quad(num);
+            den2 *= quad(den);
+            gain *= g;
+        }
+        gain * gain * num2 / den2
+    }
+
     /// `d ln |W| / d f` (1/Hz): the real part of `d ln W / d f`.
     pub fn log_slope(&self, f_hz: f64) -> f64 {
         self.response(f_hz).1.re
@@ -250,13 +267,14 @@ mod tests {
     #[test]
     fn real_and_complex_evaluations_agree() {
         // Two routes to |W| and d ln|W|/df: complex stage products and the real
-        // squared-magnitude form; 1e-12 relative.
-        for wt in [WK, WE] {
+        // squared-magnitude forms (with the slope, and |W|^2 alone); 1e-12 relative.
+        for wt in [WK, WE, WD] {
             for k in 0..200 {
                 let f = 0.05 * 1.04f64.powi(k);
                 let (w, dlog) = wt.response(f);
                 let (mag, slope) = wt.magnitude_and_log_slope(f);
                 assert_rel(mag, w.norm(), 1e-12, wt.name);
+                assert_rel(wt.squared(f), w.norm_sqr(), 1e-12, wt.name);
                 assert_close(slope, dlog.re, 1e-12 * dlog.re.abs().max(1e-3), wt.name);
             }
         }

@@ -4,7 +4,7 @@
 //! of `docs/model.md` (seat, cab, cab pitch, body, body pitch), solved in the
 //! frequency domain.
 //!
-//! - [`params`]: the 36 parameters by their docs/model.md names, validation, warnings.
+//! - [`params`]: the 37 parameters by their docs/model.md names, validation, warnings.
 //! - [`law`]: an element's complex dynamic stiffness (docs/model.md section 11).
 //! - [`model`]: the element table and M, K, C assembled from it.
 //! - [`frf`]: transfer functions H(w) of the road and drum inputs (direct solve,
@@ -40,7 +40,7 @@ pub mod qep;
 mod testing;
 
 pub use metrics::{
-    DrumPoint, EvalError, Excitation, Fallbacks, Metric, Metrics, SearchOptions, evaluate,
+    DrumPoint, EvalError, Excitation, Fallbacks, Metric, Metrics, SearchOptions, Tag, evaluate,
 };
 pub use model::{Dof, Input, Model};
 pub use params::{Param, ParamError, ParamKind, Params, Warning};

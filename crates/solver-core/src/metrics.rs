@@ -1,6 +1,8 @@
 //! Per-configuration metrics of docs/model.md section 6: road resonant peaks, drum
-//! response at each operating point, combined peak and RMS, ISO 2631-1 a_w.
+//! response at each operating point, combined peak and RMS, ISO 2631-1 a_w; and,
+//! with operations, the weighted rms and daily exposure of sections 12-13.
 
+use crate::exposure::{Exposure, Operation, OperationRms, operation_rms};
 use crate::frf::{Transfer, omega, transfer, transfer_with_slope};
 use crate::iso2631::{WE, WK, Weighting};
 use crate::model::{Dof, Input, Model, NDOF};
@@ -32,6 +34,9 @@ pub struct Excitation {
     pub band: Band,
     /// Drum operating points.
     pub drums: Vec<DrumPoint>,
+    /// The operations of a driver's day (docs/model.md sections 12-13); none for a
+    /// study without `[[operation]]`.
+    pub operations: Vec<Operation>,
 }
 
 impl Excitation {
@@ -45,6 +50,7 @@ impl Excitation {
                 DrumPoint { freq_hz: 28.0, amplitude: 1.9e-3 },
                 DrumPoint { freq_hz: 35.0, amplitude: 0.9e-3 },
             ],
+            operations: Vec::new(),
         }
     }
 }
@@ -138,6 +144,10 @@ pub struct Metrics {
     pub seat_comfort: Comfort,
     /// Cab pitch with We.
     pub cab_pitch_comfort: Comfort,
+    /// The weighted rms of each operation of the excitation, in order.
+    pub operations: Vec<OperationRms>,
+    /// The daily exposure over the operations; `None` without operations.
+    pub exposure: Option<Exposure>,
     /// The fallbacks the sweep's route took.
     pub fallbacks: Fallbacks,
 }
@@ -274,15 +284,20 @@ pub fn evaluate(
             std::array::from_fn(|i| w * w * h[i].norm() * d.amplitude)
         })
         .collect();
-    assemble(modes, &searches, &drum_acc, exc)
+    let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
+    let h_s = model.params().h_s;
+    let ops = exc.operations.iter().map(|op| operation_rms(model, op, h_s, &modes_hz)).collect();
+    assemble(modes, &searches, &drum_acc, ops, exc)
 }
 
-/// The metrics from the modes, the searches of the [`CURVES`] and the drum response
-/// `drum_acc[d][i]` of each output at each drum point; checks that all are finite.
+/// The metrics from the modes, the searches of the [`CURVES`], the drum response
+/// `drum_acc[d][i]` of each output at each drum point and the weighted rms of each
+/// operation; checks that all are finite.
 pub(crate) fn assemble(
     modes: Vec<Mode>,
     searches: &[PeakSearch; CURVES],
     drum_acc: &[[f64; NDOF]],
+    operations: Vec<OperationRms>,
     exc: &Excitation,
 ) -> Result<Metrics, EvalError> {
     let outputs = Dof::ALL.map(|dof| {
@@ -319,6 +334,12 @@ pub(crate) fn assemble(
         cab_pitch_comfort: comfort(WEIGHTED[1]),
         modes,
         outputs,
+        exposure: (!operations.is_empty()).then(|| {
+            let hours: Vec<(OperationRms, f64)> =
+                operations.iter().zip(&exc.operations).map(|(r, op)| (*r, op.hours)).collect();
+            Exposure::of(&hours)
+        }),
+        operations,
         fallbacks: Fallbacks::default(),
     };
     if metrics.all_finite() {
@@ -338,6 +359,10 @@ impl Metrics {
         }) && [&self.seat_comfort, &self.cab_pitch_comfort]
             .iter()
             .all(|c| ext(&c.road_weighted_max) && c.aw.iter().all(|a| a.is_finite()))
+            && self
+                .operations
+                .iter()
+                .all(|r| r.seat_z.is_finite() && r.seat_x.is_finite() && r.cab_pitch.is_finite())
     }
 
     /// The metrics of output `dof`.
@@ -369,11 +394,49 @@ pub enum Metric {
     SeatAw,
     /// ISO 2631-1 We-weighted cab pitch acceleration.
     CabPitchAw,
+    /// Operation `o`'s Wk-weighted rms seat acceleration (docs/model.md section 13).
+    OpSeatZAw(usize),
+    /// Operation `o`'s Wd-weighted rms fore-aft seat acceleration `h_s phi_c''`.
+    OpSeatXAw(usize),
+    /// Operation `o`'s We-weighted rms cab pitch acceleration.
+    OpCabPitchAw(usize),
+    /// Operation `o`'s comfort total `a_v`.
+    OpAv(usize),
+    /// Daily exposure `A_z(8)`.
+    A8Z,
+    /// Daily exposure `A_x(8)`.
+    A8X,
+    /// Daily exposure `A(8) = max(A_x(8), A_z(8))`.
+    A8,
+    /// Estimated vibration dose value, vertical.
+    VdvZ,
+    /// Estimated vibration dose value, fore-aft.
+    VdvX,
+}
+
+/// What a metric's result columns are tagged with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tag {
+    /// Nothing: one column (`seat_peak_acc`, `a8`).
+    None,
+    /// The drum point: one column per drum point (`seat_combined_peak_28hz`).
+    Drum,
+    /// The operation the metric carries (`op_compaction_seat_z_aw`).
+    Operation,
 }
 
 impl Metric {
-    /// Every metric: per output (in [`Dof::ALL`] order) the six road/drum metrics, then
-    /// the two weighted ones.
+    /// The metrics of operation `o`.
+    pub fn of_operation(o: usize) -> [Metric; 4] {
+        [Metric::OpSeatZAw(o), Metric::OpSeatXAw(o), Metric::OpCabPitchAw(o), Metric::OpAv(o)]
+    }
+
+    /// The metrics of the day, over all operations.
+    pub const EXPOSURE: [Metric; 5] =
+        [Metric::A8Z, Metric::A8X, Metric::A8, Metric::VdvZ, Metric::VdvX];
+
+    /// Every metric that does not depend on the operations: per output (in
+    /// [`Dof::ALL`] order) the six road/drum metrics, then the two weighted ones.
     pub fn all() -> Vec<Metric> {
         let per_output: [fn(Dof) -> Metric; 6] = [
             Metric::PeakHz,
@@ -389,7 +452,9 @@ impl Metric {
         all
     }
 
-    /// The metric's name, without a drum tag.
+    /// The metric's name, without a drum tag; an operation's metrics are named
+    /// without their operation (`seat_z_aw`), their columns with it
+    /// (`op_compaction_seat_z_aw`).
     pub fn name(self) -> String {
         let (dof, what) = match self {
             Metric::PeakHz(d) => (d, "peak_hz"),
@@ -400,18 +465,66 @@ impl Metric {
             Metric::CombinedRms(d) => (d, "combined_rms"),
             Metric::SeatAw => return "seat_aw".to_owned(),
             Metric::CabPitchAw => return "cab_pitch_aw".to_owned(),
+            Metric::OpSeatZAw(_) => return "seat_z_aw".to_owned(),
+            Metric::OpSeatXAw(_) => return "seat_x_aw".to_owned(),
+            Metric::OpCabPitchAw(_) => return "cab_pitch_aw".to_owned(),
+            Metric::OpAv(_) => return "av".to_owned(),
+            Metric::A8Z => return "a8_z".to_owned(),
+            Metric::A8X => return "a8_x".to_owned(),
+            Metric::A8 => return "a8".to_owned(),
+            Metric::VdvZ => return "vdv_z".to_owned(),
+            Metric::VdvX => return "vdv_x".to_owned(),
         };
         format!("{}_{what}", dof.name())
     }
 
-    /// The metric named `name` (as [`Metric::name`] writes it).
+    /// The metric named `name` (as [`Metric::name`] writes it), of those that do not
+    /// belong to one operation ([`Metric::all`] and [`Metric::EXPOSURE`]).
     pub fn from_name(name: &str) -> Option<Metric> {
-        Metric::all().into_iter().find(|m| m.name() == name)
+        Metric::all().into_iter().chain(Metric::EXPOSURE).find(|m| m.name() == name)
+    }
+
+    /// The metric of operation `o` named `name` (`seat_z_aw`, `av`, ...).
+    pub fn of_operation_named(name: &str, o: usize) -> Option<Metric> {
+        Metric::of_operation(o).into_iter().find(|m| m.name() == name)
+    }
+
+    /// What the metric's columns are tagged with.
+    pub fn tag(self) -> Tag {
+        match self {
+            Metric::PeakHz(_) | Metric::PeakAcc(_) | Metric::BandMaxAcc(_) => Tag::None,
+            Metric::DrumAcc(_)
+            | Metric::CombinedPeak(_)
+            | Metric::CombinedRms(_)
+            | Metric::SeatAw
+            | Metric::CabPitchAw => Tag::Drum,
+            Metric::OpSeatZAw(_)
+            | Metric::OpSeatXAw(_)
+            | Metric::OpCabPitchAw(_)
+            | Metric::OpAv(_) => Tag::Operation,
+            Metric::A8Z | Metric::A8X | Metric::A8 | Metric::VdvZ | Metric::VdvX => Tag::None,
+        }
     }
 
     /// Whether the metric depends on the drum operating point.
     pub fn per_drum(self) -> bool {
-        !matches!(self, Metric::PeakHz(_) | Metric::PeakAcc(_) | Metric::BandMaxAcc(_))
+        self.tag() == Tag::Drum
+    }
+
+    /// The operation a metric belongs to, if it does.
+    pub fn operation(self) -> Option<usize> {
+        match self {
+            Metric::OpSeatZAw(o)
+            | Metric::OpSeatXAw(o)
+            | Metric::OpCabPitchAw(o)
+            | Metric::OpAv(o) => Some(o),
+            _ => None,
+        }
+    }
+
+    /// Whether the metric needs the study's operations.
+    pub fn needs_operations(self) -> bool {
+        self.operation().is_some() || Metric::EXPOSURE.contains(&self)
     }
 
     /// The metric's unit.
@@ -423,8 +536,12 @@ impl Metric {
             | Metric::DrumAcc(d)
             | Metric::CombinedPeak(d)
             | Metric::CombinedRms(d) => d.acc_unit(),
-            Metric::SeatAw => Dof::Seat.acc_unit(),
-            Metric::CabPitchAw => Dof::CabPitch.acc_unit(),
+            Metric::SeatAw | Metric::OpSeatZAw(_) | Metric::OpSeatXAw(_) | Metric::OpAv(_) => {
+                Dof::Seat.acc_unit()
+            }
+            Metric::A8Z | Metric::A8X | Metric::A8 => Dof::Seat.acc_unit(),
+            Metric::CabPitchAw | Metric::OpCabPitchAw(_) => Dof::CabPitch.acc_unit(),
+            Metric::VdvZ | Metric::VdvX => "m/s^1.75",
         }
     }
 }
@@ -444,6 +561,15 @@ impl Metrics {
             Metric::CombinedRms(d) => o(d).drum.get(drum).and_then(|r| r.combined_rms),
             Metric::SeatAw => self.seat_comfort.aw.get(drum).copied(),
             Metric::CabPitchAw => self.cab_pitch_comfort.aw.get(drum).copied(),
+            Metric::OpSeatZAw(o) => self.operations.get(o).map(|r| r.seat_z),
+            Metric::OpSeatXAw(o) => self.operations.get(o).map(|r| r.seat_x),
+            Metric::OpCabPitchAw(o) => self.operations.get(o).map(|r| r.cab_pitch),
+            Metric::OpAv(o) => self.operations.get(o).map(OperationRms::av),
+            Metric::A8Z => self.exposure.map(|e| e.a8_z),
+            Metric::A8X => self.exposure.map(|e| e.a8_x),
+            Metric::A8 => self.exposure.map(|e| e.a8()),
+            Metric::VdvZ => self.exposure.map(|e| e.vdv_z),
+            Metric::VdvX => self.exposure.map(|e| e.vdv_x),
         }
     }
 }
@@ -691,6 +817,7 @@ mod tests {
             road_amplitude: q0,
             band: Band { lo_hz: 0.1, hi_hz: 10.0 },
             drums: vec![DrumPoint { freq_hz: fd, amplitude: ad }],
+            operations: Vec::new(),
         };
         let m = evaluate(&Model::new(p).unwrap(), &exc, SearchOptions::default()).unwrap();
         let seat = m.output(Dof::Seat);

@@ -1,5 +1,6 @@
-//! The 36 parameters of the roller model, named as in docs/model.md, and their
-//! validation: the 22 of sections 1-3 and the 14 element-law parameters of section 11.
+//! The 37 parameters of the roller model, named as in docs/model.md, and their
+//! validation: the 22 of sections 1-3, the 14 element-law parameters of section 11
+//! and the seat height `h_s` of section 13.
 
 use std::fmt;
 
@@ -24,6 +25,8 @@ pub enum ParamKind {
     Frequency,
     /// A fractional order `a` (section 11); 0 < a <= 1.
     FractionalOrder,
+    /// A height in m (the seat above the cab's CG, section 13); finite and > 0.
+    Height,
 }
 
 impl ParamKind {
@@ -34,7 +37,7 @@ impl ParamKind {
             Self::Inertia => "kg m^2",
             Self::Stiffness => "N/m",
             Self::Damping => "N s/m",
-            Self::Distance => "m",
+            Self::Distance | Self::Height => "m",
             Self::LossFactor | Self::StiffnessRatio | Self::FractionalOrder => "-",
             Self::Frequency => "Hz",
         }
@@ -51,7 +54,9 @@ impl ParamKind {
     /// The admissible range, in words, for error messages.
     pub const fn requirement(self) -> &'static str {
         match self {
-            Self::Mass | Self::Inertia | Self::Stiffness | Self::Frequency => "finite and > 0",
+            Self::Mass | Self::Inertia | Self::Stiffness | Self::Frequency | Self::Height => {
+                "finite and > 0"
+            }
             Self::Damping => "finite and >= 0",
             Self::Distance => "finite",
             Self::LossFactor => "in [0, 2]",
@@ -64,7 +69,9 @@ impl ParamKind {
     pub fn admits(self, value: f64) -> bool {
         value.is_finite()
             && match self {
-                Self::Mass | Self::Inertia | Self::Stiffness | Self::Frequency => value > 0.0,
+                Self::Mass | Self::Inertia | Self::Stiffness | Self::Frequency | Self::Height => {
+                    value > 0.0
+                }
                 Self::Damping => value >= 0.0,
                 Self::Distance => true,
                 Self::LossFactor => (0.0..=2.0).contains(&value),
@@ -85,7 +92,7 @@ impl ParamKind {
 
 macro_rules! define_params {
     ($( $variant:ident, $field:ident, $name:literal, $kind:ident, $reference:expr, $doc:literal; )*) => {
-        /// One of the 36 model parameters; [`Param::name`] is its docs/model.md name.
+        /// One of the 37 model parameters; [`Param::name`] is its docs/model.md name.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         pub enum Param {
             $( #[doc = $doc] $variant, )*
@@ -93,8 +100,8 @@ macro_rules! define_params {
 
         impl Param {
             /// All parameters in docs/model.md order (masses, seat, mounts, drum, tire,
-            /// distances, then the element laws of section 11).
-            pub const ALL: [Param; 36] = [$( Param::$variant ),*];
+            /// distances, the element laws of section 11, then the seat height of section 13).
+            pub const ALL: [Param; 37] = [$( Param::$variant ),*];
 
             /// The parameter's name as written in docs/model.md (`m_s`, `I_c`, `k_c1`, `l7`, ...).
             pub const fn name(self) -> &'static str {
@@ -112,7 +119,7 @@ macro_rules! define_params {
             }
         }
 
-        /// Values of the 36 parameters, SI units (kg, kg m^2, N/m, N s/m, m, Hz).
+        /// Values of the 37 parameters, SI units (kg, kg m^2, N/m, N s/m, m, Hz).
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Params {
             $( #[doc = $doc] pub $field: f64, )*
@@ -173,6 +180,7 @@ define_params! {
     AC1,   a_c1,   "a_c1",   FractionalOrder, 1.0,  "Cab mount 1 fractional order of the Zener term (-).";
     AC2,   a_c2,   "a_c2",   FractionalOrder, 1.0,  "Cab mount 2 fractional order of the Zener term (-).";
     AD,    a_d,    "a_d",    FractionalOrder, 1.0,  "Drum isolator fractional order of the Zener term (-).";
+    HS,    h_s,    "h_s",    Height,          0.8,  "Seat height above the cab CG, where cab pitch is felt fore and aft (m).";
 }
 
 /// The laws of [`Params::with_rubber`], in words.
@@ -327,7 +335,7 @@ mod tests {
         let mut names: Vec<_> = Param::ALL.iter().map(|p| p.name()).collect();
         names.sort_unstable();
         names.dedup();
-        assert_eq!(names.len(), 36);
+        assert_eq!(names.len(), 37);
         assert_eq!(Param::from_name("k_x"), None);
     }
 

@@ -50,12 +50,13 @@ pub const DAMPERS: [crate::Param; 5] = {
     [CS, CC1, CC2, CD, CT]
 };
 
-/// A random but plausible roller: every parameter of the reference scattered
-/// log-uniformly by up to a factor 3 (distances by up to 1.5, keeping signs).
+/// A random but plausible roller: every parameter of sections 1-3 of the reference
+/// scattered log-uniformly by up to a factor 3 (distances by up to 1.5, keeping
+/// signs); the element laws and the seat height `h_s` stay the reference's.
 pub fn random_params(rng: &mut Lcg) -> Params {
     let r = Params::REFERENCE;
     let mut p = r;
-    for param in crate::Param::ALL.into_iter().filter(|p| !p.kind().is_law()) {
+    for param in crate::Param::ALL.into_iter().take(22) {
         let spread = if param.kind() == crate::ParamKind::Distance { 1.5 } else { 3.0 };
         p.set(param, rng.around(r.get(param), spread));
     }

@@ -251,6 +251,8 @@ pub struct Study {
     pub excitation: Excitation,
     /// The drum points' tags, parallel to `excitation.drums`.
     pub drum_tags: Vec<String>,
+    /// The operations' names, parallel to `excitation.operations`.
+    pub operation_names: Vec<String>,
     /// Grid axes; the grid is their Cartesian product, the last varying fastest.
     pub axes: Vec<Axis>,
     /// The ranking.
@@ -351,6 +353,7 @@ impl Study {
             base,
             excitation,
             drum_tags,
+            operation_names,
             axes,
             rank,
             output_dir: _,
@@ -371,7 +374,7 @@ impl Study {
                 _ => json!({ "set": ps.iter().map(|p| p.name()).collect::<Vec<_>>() }),
             },
         };
-        let metric_names = |ms: &[Metric]| ms.iter().map(|m| m.name()).collect::<Vec<_>>();
+        let metric_names = |ms: &[Metric]| ms.iter().map(|&m| self.metric_label(m)).collect::<Vec<_>>();
         let sensitivity = sensitivity.as_ref().map(|s| match s {
             Sensitivity::Oat { step, params } => json!({
                 "method": "oat", "step": step,
@@ -391,11 +394,16 @@ impl Study {
             "band": [excitation.band.lo_hz, excitation.band.hi_hz],
             "drums": excitation.drums.iter().zip(drum_tags)
                 .map(|(d, t)| json!([t, d.freq_hz, d.amplitude])).collect::<Vec<_>>(),
+            "operations": excitation.operations.iter().zip(operation_names).map(|(o, n)| json!({
+                "name": n, "speed": o.speed, "gd0": o.gd0, "waviness": o.waviness,
+                "direction": o.direction.name(),
+                "drum": o.drum.map(|d| [d.freq_hz, d.amplitude]), "hours": o.hours,
+            })).collect::<Vec<_>>(),
             "axes": axes.iter().map(|a| json!({
                 "name": a.name, "values": a.values, "effect": effect(&a.effect), "log": a.log,
             })).collect::<Vec<_>>(),
             "rank": {
-                "by": rank.by.name(),
+                "by": self.metric_label(rank.by),
                 "order": if rank.order == Order::Asc { "asc" } else { "desc" },
                 "top": rank.top,
                 "pareto": metric_names(&rank.pareto),
@@ -411,6 +419,22 @@ impl Study {
             "sensitivity": sensitivity,
             "curves_top": curves_top,
         })
+    }
+
+    /// The name of `metric` as a study writes it: [`Metric::name`], prefixed with
+    /// `op_{operation}_` for the metrics of one operation (`op_compaction_seat_z_aw`);
+    /// result columns add the drum tag to those that depend on the drum point.
+    pub fn metric_label(&self, metric: Metric) -> String {
+        match metric.operation() {
+            Some(o) => format!("op_{}_{}", self.operation_names[o], metric.name()),
+            None => metric.name(),
+        }
+    }
+
+    /// The metric a study file or a command line names `name` (`key` names where, in
+    /// the error): see [`Study::metric_label`].
+    pub fn metric_named(&self, key: &str, name: &str) -> Result<Metric, ErrorKind> {
+        resolve::metric(key, name, &self.operation_names)
     }
 
     /// A stable 64-bit FNV-1a hash (hex) of [`Study::canonical`]: what resume and

@@ -21,6 +21,8 @@ pub struct RawStudy {
     #[serde(default)]
     pub drum: Vec<RawDrum>,
     #[serde(default)]
+    pub operation: Vec<RawOperation>,
+    #[serde(default)]
     pub axis: Vec<RawAxis>,
     #[serde(default)]
     pub rank: RawRank,
@@ -81,6 +83,20 @@ pub struct RawDrum {
     pub amplitude: Option<f64>,
     pub eccentric_moment: Option<f64>,
     pub drum_mass: Option<f64>,
+}
+
+/// One `[[operation]]` of a driver's day.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOperation {
+    pub name: String,
+    pub speed_kmh: f64,
+    pub road: Option<String>,
+    pub gd0: Option<f64>,
+    pub waviness: Option<f64>,
+    pub direction: Option<String>,
+    pub drum: Option<String>,
+    pub hours: f64,
 }
 
 /// One `[[axis]]`.

@@ -2,10 +2,13 @@
 
 use std::collections::BTreeSet;
 
+use solver_core::exposure::{Direction, Operation, RoadClass};
 use solver_core::peaks::Band;
 use solver_core::{DrumPoint, Excitation, Metric, Param, Params};
 
-use crate::raw::{OneOrMany, RawAxis, RawDrum, RawSampling, RawSensitivity, RawStudy};
+use crate::raw::{
+    OneOrMany, RawAxis, RawDrum, RawOperation, RawSampling, RawSensitivity, RawStudy,
+};
 use crate::{
     Axis, Effect, ErrorKind, Order, Ranking, SampleDesign, Sampling, SamplingMethod, Sensitivity,
     SobolInput, Study,
@@ -129,6 +132,26 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         drums.push(point);
     }
 
+    let mut operations = Vec::new();
+    let mut operation_names: Vec<String> = Vec::new();
+    for (i, o) in raw.operation.iter().enumerate() {
+        let op = operation(i, o, &drums, &drum_tags)?;
+        if operation_names.contains(&o.name) {
+            return Err(invalid(format!("operation[{i}].name"), &o.name, "two operations of one name"));
+        }
+        operation_names.push(o.name.clone());
+        operations.push(op);
+    }
+    let hours: f64 = operations.iter().map(|o| o.hours).sum();
+    if hours > 24.0 {
+        return Err(invalid(
+            "operation.hours",
+            hours,
+            "the operations' hours add up to more than the 24 of a day",
+        ));
+    }
+    let metric = |key: &str, name: &str| metric(key, name, &operation_names);
+
     let mut axes = Vec::new();
     let mut names = BTreeSet::new();
     for (i, a) in raw.axis.iter().enumerate() {
@@ -186,15 +209,16 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
     };
     let sensitivity = match &raw.sensitivity {
         None => None,
-        Some(r) => Some(sensitivity(r, &base, &mut warnings)?),
+        Some(r) => Some(sensitivity(r, &base, &metric, !operations.is_empty(), &mut warnings)?),
     };
 
     Ok(Study {
         name,
         description: raw.description,
         base,
-        excitation: Excitation { road_amplitude, band, drums },
+        excitation: Excitation { road_amplitude, band, drums, operations },
         drum_tags,
+        operation_names,
         axes,
         rank: Ranking { by, order, top, pareto },
         output_dir: raw.output.dir,
@@ -261,11 +285,97 @@ fn sampling(
     SampleDesign::new(spec, axes.len()).map_err(|e| invalid("sampling", axes.len(), e.to_string()))
 }
 
-fn metric(key: &str, name: &str) -> Result<Metric, ErrorKind> {
-    Metric::from_name(name).ok_or_else(|| {
-        let all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
-        invalid(key, name, format!("unknown metric; the metrics are {}", all.join(", ")))
-    })
+/// The metric `name` of a study with operations `ops`: one of [`Metric::all`], the
+/// day's exposure (`a8`, ...) or an operation's (`op_compaction_seat_z_aw`), the
+/// last two only with operations.
+pub(crate) fn metric(key: &str, name: &str, ops: &[String]) -> Result<Metric, ErrorKind> {
+    let of_op = ops.iter().enumerate().find_map(|(o, op)| {
+        let what = name.strip_prefix("op_")?.strip_prefix(op.as_str())?.strip_prefix('_')?;
+        Metric::of_operation_named(what, o)
+    });
+    match of_op.or_else(|| Metric::from_name(name)) {
+        Some(m) if m.needs_operations() && ops.is_empty() => Err(invalid(
+            key,
+            name,
+            "the daily exposure needs the operations of a day: add [[operation]] sections",
+        )),
+        Some(m) => Ok(m),
+        None => {
+            let mut all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
+            if !ops.is_empty() {
+                all.extend(Metric::EXPOSURE.iter().map(|m| m.name()));
+                all.extend(
+                    Metric::of_operation(0).iter().map(|m| format!("op_{{operation}}_{}", m.name())),
+                );
+            }
+            Err(invalid(key, name, format!("unknown metric; the metrics are {}", all.join(", "))))
+        }
+    }
+}
+
+/// Operation `i` of the study; `drums` and their `tags` are the study's drum points.
+fn operation(
+    i: usize,
+    o: &RawOperation,
+    drums: &[DrumPoint],
+    tags: &[String],
+) -> Result<Operation, ErrorKind> {
+    let key = |k: &str| format!("operation[{i}].{k}");
+    if o.name.is_empty() || !o.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        return Err(invalid(
+            key("name"),
+            &o.name,
+            "must be non-empty, of letters, digits and '_' (it names the operation's columns)",
+        ));
+    }
+    let speed_kmh = positive(&key("speed_kmh"), o.speed_kmh)?;
+    let gd0 = match (&o.road, o.gd0) {
+        (Some(class), None) => RoadClass::from_letter(class)
+            .ok_or_else(|| {
+                invalid(key("road"), class, "unknown ISO 8608 road class; the classes are A to H")
+            })?
+            .gd0(),
+        (None, Some(g)) => positive(&key("gd0"), g)?,
+        (Some(class), Some(g)) => {
+            return Err(invalid(
+                key("road"),
+                class,
+                format!("give one of `road` and `gd0`, not both (gd0 = {g})"),
+            ));
+        }
+        (None, None) => {
+            return Err(invalid(
+                key("road"),
+                "missing",
+                "give the road: `road` (ISO 8608 class A to H) or `gd0` (G_d(n0), m^3)",
+            ));
+        }
+    };
+    let waviness = o.waviness.unwrap_or(2.0);
+    if !(waviness.is_finite() && waviness > 0.0 && waviness <= 5.0) {
+        return Err(invalid(key("waviness"), waviness, "must be in (0, 5]"));
+    }
+    let direction = match o.direction.as_deref() {
+        None => Direction::DrumFirst,
+        Some(d) => Direction::from_name(d).ok_or_else(|| {
+            invalid(key("direction"), d, "must be \"drum_first\" or \"tire_first\"")
+        })?,
+    };
+    let drum = match &o.drum {
+        None => None,
+        Some(tag) => match tags.iter().position(|t| t == tag) {
+            Some(d) => Some(drums[d]),
+            None => {
+                return Err(invalid(
+                    key("drum"),
+                    tag,
+                    format!("no [[drum]] has this tag; the drum points are {}", tags.join(", ")),
+                ));
+            }
+        },
+    };
+    let hours = positive(&key("hours"), o.hours)?;
+    Ok(Operation { speed: speed_kmh / 3.6, gd0, waviness, direction, drum, hours })
 }
 
 fn params_list(key: &str, names: &[String]) -> Result<Vec<Param>, ErrorKind> {
@@ -280,10 +390,12 @@ fn params_list(key: &str, names: &[String]) -> Result<Vec<Param>, ErrorKind> {
     Ok(out)
 }
 
-/// Whether a default OAT analysis of `base` varies `p` (see its call).
-fn oat_by_default(base: &Params, p: Param) -> bool {
+/// Whether a default OAT analysis of `base` varies `p` (see its call); `h_s` only
+/// enters with operations.
+fn oat_by_default(base: &Params, p: Param, operations: bool) -> bool {
     let moved = |q: Param| base.get(q).to_bits() != Params::REFERENCE.get(q).to_bits();
     match p {
+        Param::HS => operations,
         _ if !p.kind().is_law() => true,
         Param::FZC1 => moved(p) || moved(Param::RC1),
         Param::FZC2 => moved(p) || moved(Param::RC2),
@@ -309,6 +421,8 @@ fn given<T: std::fmt::Debug>(v: &Option<T>) -> Option<String> {
 fn sensitivity(
     r: &RawSensitivity,
     base: &Params,
+    metric: &dyn Fn(&str, &str) -> Result<Metric, ErrorKind>,
+    operations: bool,
     warnings: &mut Vec<String>,
 ) -> Result<Sensitivity, ErrorKind> {
     // Keys of the other method, with their values as written.
@@ -347,7 +461,10 @@ fn sensitivity(
                 // those the baseline moves from their defaults (at eta = 0, r = 1 and
                 // a = 1 a relative step is zero or leaves the admissible range), and
                 // fz of an element whose r is not 1 (with r = 1 it does not enter).
-                None => Param::ALL.into_iter().filter(|&p| oat_by_default(base, p)).collect(),
+                None => Param::ALL
+                    .into_iter()
+                    .filter(|&p| oat_by_default(base, p, operations))
+                    .collect(),
             };
             for &p in &params {
                 for f in [1.0 + step, 1.0 - step] {

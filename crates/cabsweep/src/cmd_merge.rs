@@ -147,7 +147,7 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
         println!("merged {} shards", shards.len());
         crate::report::finished(&study, &out, &finished, longest);
         if let Some(a) = &finished.analysis {
-            crate::report::sensitivity(&out, a, &study.rank.by.name());
+            crate::report::sensitivity(&out, a, &study.metric_label(study.rank.by));
         }
     }
     if !args.no_plots {

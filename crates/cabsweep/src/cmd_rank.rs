@@ -64,7 +64,8 @@ fn pareto(args: &RankArgs, s: &Study, names: &[String]) -> Result<Outcome> {
     if names.len() < 2 {
         return Err(usage("--pareto needs two or more metrics, comma-separated".to_owned()));
     }
-    let metrics: Vec<Metric> = names.iter().map(|n| metric(s, "--pareto", n)).collect::<Result<_>>()?;
+    let metrics: Vec<Metric> =
+        names.iter().map(|n| metric(s, "--pareto", n)).collect::<Result<_>>()?;
     let axes: Vec<String> = s.axes.iter().map(|a| a.name.clone()).collect();
     for d in drums(args, s, metrics.iter().any(|m| m.per_drum()))? {
         let columns: Vec<String> = metrics.iter().map(|&m| column_name(s, m, d)).collect();

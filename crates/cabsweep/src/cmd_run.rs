@@ -220,7 +220,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     let finished = finish(&study, &inputs, &writer, manifest, &pool)?;
     crate::report::finished(&study, &dir, &finished, wall);
     if let Some(a) = &finished.analysis {
-        crate::report::sensitivity(&dir, a, &study.rank.by.name());
+        crate::report::sensitivity(&dir, a, &study.metric_label(study.rank.by));
     }
     if !shard.is_whole() {
         if study.sensitivity.is_some() {

@@ -22,6 +22,18 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome> {
     for (d, tag) in e.drums.iter().zip(&s.drum_tags) {
         println!("drum {tag}: {} Hz at {:.4} mm", d.freq_hz, d.amplitude * 1e3);
     }
+    for (o, name) in e.operations.iter().zip(&s.operation_names) {
+        let drum =
+            o.drum.map_or_else(|| "drum off".to_owned(), |d| format!("drum at {} Hz", d.freq_hz));
+        println!(
+            "operation {name}: {} h at {} km/h, G_d(n0) = {:e} m^3, waviness {}, {}, {drum}",
+            o.hours,
+            o.speed * 3.6,
+            o.gd0,
+            o.waviness,
+            o.direction.name().replace('_', " ")
+        );
+    }
     println!("axes (the last varies fastest):");
     if s.axes.is_empty() {
         println!("  none: the baseline alone");
@@ -47,7 +59,7 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome> {
         study_spec::Order::Asc => "asc",
         study_spec::Order::Desc => "desc",
     };
-    println!("rank by {} ({order}), top {}", s.rank.by.name(), s.rank.top);
+    println!("rank by {} ({order}), top {}", s.metric_label(s.rank.by), s.rank.top);
     let c = s.config(0);
     println!(
         "configuration 0 (* differs from the baseline, + baseline differs from the reference):"

@@ -5,10 +5,10 @@ use std::path::Path;
 
 use results::layout::{CURVES, MANIFEST, Phase, SENSITIVITY, SUMMARY};
 use results::schema::{metric_columns, rankings};
-use solver_core::Metric;
-use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
 use runner::finish::Finished;
 use runner::sensitivity::Analysis;
+use solver_core::Metric;
+use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
 use study_spec::{Order, Study};
 
 /// Prints the strongest influences found by the sensitivity analysis.
@@ -113,7 +113,8 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             .map(|(a, &v)| format!("{} = {}", a.name, compact(v)))
             .collect();
         let value = b.values[j].map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
-        let at = ranking.drum.map_or_else(String::new, |d| format!("drum {}: ", study.drum_tags[d]));
+        let at =
+            ranking.drum.map_or_else(String::new, |d| format!("drum {}: ", study.drum_tags[d]));
         let day = match a8.and_then(|k| b.values[k]) {
             Some(v) => format!("; A(8) = {v:.4} m/s^2, {}", verdict_words(v)),
             None => String::new(),

@@ -13,9 +13,11 @@ use results::schema::{Schema, column_name, rankings};
 use results::store::{Source, check_tiling, part_sources};
 use results::writer::ResultsWriter;
 use serde_json::{Value, json};
+use solver_core::exposure::{
+    ACTION_VALUE, LIMIT_VALUE, VDV_ACTION_VALUE, VDV_LIMIT_VALUE, Verdict,
+};
 use solver_core::frf::frf;
 use solver_core::peaks::Band;
-use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
 use solver_core::{Dof, Input, Metric, Model, Params};
 use study_spec::{Order, Study};
 
@@ -263,6 +265,8 @@ fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {
             "operations": operations,
             "action_value_m_s2": ACTION_VALUE,
             "limit_value_m_s2": LIMIT_VALUE,
+            "vdv_action_value_m_s1_75": VDV_ACTION_VALUE,
+            "vdv_limit_value_m_s1_75": VDV_LIMIT_VALUE,
             "verdicts": "a8_verdict of a configuration: below_action (A(8) <= 0.5 m/s^2), between_action_and_limit (<= 1.15), above_limit (Directive 2002/44/EC)",
         })
     });

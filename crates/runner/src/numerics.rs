@@ -10,6 +10,7 @@
 //! records it beside the version.
 
 use solver_core::batch::Isa;
+use solver_core::exposure::{Direction, Operation, RoadClass};
 use solver_core::fast::{Scratch, evaluate};
 use solver_core::{Excitation, Metric, Params};
 
@@ -30,9 +31,18 @@ pub fn fingerprint() -> String {
 }
 
 /// The fingerprint from the rollers `probes`, under the reference excitation (road
-/// 0.01 m over 0.1 to 10 Hz, drum at 28 and 35 Hz).
+/// 0.01 m over 0.1 to 10 Hz, drum at 28 and 35 Hz) and the reference day's
+/// compaction (docs/model.md section 13: class D at 4 km/h, the drum at 28 Hz).
 fn fingerprint_of(probes: &[Params]) -> String {
-    let excitation = Excitation::reference();
+    let mut excitation = Excitation::reference();
+    excitation.operations.push(Operation {
+        speed: 4.0 / 3.6,
+        gd0: RoadClass::D.gd0(),
+        waviness: 2.0,
+        direction: Direction::DrumFirst,
+        drum: Some(excitation.drums[0]),
+        hours: 6.0,
+    });
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     let mut feed = |x: u64| {
         for b in x.to_le_bytes() {
@@ -46,7 +56,8 @@ fn fingerprint_of(probes: &[Params]) -> String {
             feed(u64::MAX);
             continue;
         };
-        for metric in Metric::all() {
+        let day = Metric::of_operation(0).into_iter().chain(Metric::EXPOSURE);
+        for metric in Metric::all().into_iter().chain(day) {
             for drum in 0..excitation.drums.len() {
                 feed(metrics.value(metric, drum).map_or(u64::MAX, f64::to_bits));
             }

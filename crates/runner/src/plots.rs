@@ -9,7 +9,12 @@
 //!   (docs/model.md section 11) from 0.1 to 60 Hz, the operating points marked;
 //! - for a grid of two or more axes, a heat map of the ranking metric over the two
 //!   axes that matter most (or those asked for), the other axes at the best
-//!   configuration's values, the best configuration marked.
+//!   configuration's values, the best configuration marked;
+//! - with operations (docs/model.md sections 12-13): the weighted acceleration
+//!   spectrum at the seat under each operation (vertical Wk and fore-aft Wd, the
+//!   drum's line marked), and a bar chart of A(8) against the action and limit
+//!   values for every configuration of a small study (the best of a large one) and
+//!   the baseline.
 //!
 //! Every curve is computed here by solver-core from the configuration's parameters
 //! (the study rebuilds them from the id), so the plots need only the manifest and
@@ -22,9 +27,13 @@ use num_complex::Complex64 as C64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
+use solver_core::exposure::{
+    ACTION_VALUE, BAND_HZ, Exposure, LIMIT_VALUE, OperationRms, Verdict, operation_rms,
+    weighted_psd,
+};
 use solver_core::frf::{frf, omega};
 use solver_core::peaks::Band;
-use solver_core::{Dof, Input, Model, Params};
+use solver_core::{Dof, Input, Metric, Model, Params};
 use study_spec::{Order, Study};
 
 use results::layout::PLOTS;
@@ -58,6 +67,8 @@ fn register_font() -> Result<()> {
 /// A configuration to draw: its legend label and parameters.
 struct Curve {
     label: String,
+    /// `#id`, or `baseline`: for legends with no room for the axes' values.
+    short: String,
     params: Params,
 }
 
@@ -83,10 +94,17 @@ fn curves(dir: &Path, study: &Study) -> Result<Vec<Curve>> {
         let col = best.column("config_id")?.u64()?;
         ids.extend((0..col.len()).filter_map(|i| col.get(i)));
     }
-    let mut out: Vec<Curve> =
-        ids.iter().map(|&id| Curve { label: label(id), params: study.config(id).params }).collect();
+    let mut out: Vec<Curve> = ids
+        .iter()
+        .map(|&id| Curve {
+            label: label(id),
+            short: format!("#{id}"),
+            params: study.config(id).params,
+        })
+        .collect();
     if !out.iter().any(|c| c.params == study.base) {
-        out.insert(0, Curve { label: "baseline".to_owned(), params: study.base });
+        let short = "baseline".to_owned();
+        out.insert(0, Curve { label: short.clone(), short, params: study.base });
     }
     Ok(out)
 }
@@ -127,7 +145,222 @@ pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Resul
     } else if let Some((a, b)) = axes {
         bail!("--axes {a},{b}: a heat map needs a grid of two or more axes");
     }
+    let ops = study.excitation.operations.len();
+    if ops > 0 {
+        let size = (600 * ops as u32, 560);
+        written.extend(Figure::DaySpectra(&curves).write(study, &out, "day-spectra", size)?);
+        let bars = exposure_bars_of(dir, study)?;
+        let size = (1100, 140 + 26 * bars.len() as u32);
+        written.extend(Figure::Exposure(&bars).write(study, &out, "daily-exposure", size)?);
+    }
     Ok(written)
+}
+
+/// Studies up to this size get a bar of A(8) for every configuration; larger ones
+/// for their best [`BEST_BARS`].
+pub const ALL_BARS_UP_TO: u64 = 40;
+
+/// Configurations (besides the baseline) with a bar in a larger study: the best by A(8).
+pub const BEST_BARS: usize = 20;
+
+/// The bars of the A(8) chart: the baseline (computed here), then every
+/// configuration of a small study or the best by A(8) of a large one, in that order,
+/// with their stored A(8).
+fn exposure_bars_of(dir: &Path, study: &Study) -> Result<Vec<(String, f64)>> {
+    let a8 = Metric::A8.name();
+    let small = study.len() <= ALL_BARS_UP_TO;
+    let top = if small { study.len() as usize } else { BEST_BARS };
+    let df = ranked(dir, &a8, Order::Asc, top, &[])?;
+    let (ids, values) = (df.column("config_id")?.u64()?, df.column(&a8)?.f64()?);
+    let mut rows: Vec<(u64, f64)> =
+        (0..df.height()).filter_map(|i| Some((ids.get(i)?, values.get(i)?))).collect();
+    if small {
+        rows.sort_by_key(|r| r.0);
+    }
+    let mut bars = Vec::new();
+    if let Ok(model) = Model::new(study.base) {
+        let modes: Vec<f64> = solver_core::modes::modes(&model)
+            .map(|m| m.iter().map(|m| m.natural_hz).collect())
+            .unwrap_or_default();
+        let day: Vec<(OperationRms, f64)> = study
+            .excitation
+            .operations
+            .iter()
+            .map(|op| (operation_rms(&model, op, study.base.h_s, &modes), op.hours))
+            .collect();
+        bars.push(("baseline".to_owned(), Exposure::of(&day).a8()));
+    }
+    for (id, v) in rows {
+        let c = study.config(id);
+        let label: Vec<String> = study
+            .axes
+            .iter()
+            .zip(&c.axis_values)
+            .map(|(a, v)| format!("{} {}", a.name, short(*v)))
+            .collect();
+        bars.push((format!("#{id}: {}", label.join(", ")), v));
+    }
+    Ok(bars)
+}
+
+/// `(f, vertical, fore-aft)` weighted PSDs over a frequency grid.
+type Spectrum = Vec<(f64, f64, f64)>;
+
+/// The seat's weighted acceleration PSD under each operation, one panel each: the
+/// vertical (Wk, solid) and the fore-aft (Wd, dashed), the drum's frequency marked,
+/// each curve's weighted rms in the legend.
+fn day_spectra<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    study: &Study,
+    curves: &[Curve],
+) -> Drawn<DB> {
+    let (lo, hi) = BAND_HZ;
+    let freqs = Band { lo_hz: lo, hi_hz: hi }.log_grid(POINTS);
+    let ops = &study.excitation.operations;
+    let panels = root.split_evenly((1, ops.len()));
+    for ((area, op), name) in panels.iter().zip(ops).zip(&study.operation_names) {
+        // Per curve: (z, x) PSDs over the grid and the operation's weighted rms.
+        let data: Vec<(Spectrum, Option<OperationRms>)> = curves
+            .iter()
+            .map(|c| {
+                let Ok(model) = Model::new(c.params) else { return (Vec::new(), None) };
+                let h_s = c.params.h_s;
+                let psd = freqs
+                    .iter()
+                    .map(|&f| {
+                        let [z, x, _] = weighted_psd(&model, op, h_s, f);
+                        (f, z, x)
+                    })
+                    .collect();
+                let modes: Vec<f64> = solver_core::modes::modes(&model)
+                    .map(|m| m.iter().map(|m| m.natural_hz).collect())
+                    .unwrap_or_default();
+                (psd, Some(operation_rms(&model, op, h_s, &modes)))
+            })
+            .collect();
+        let all = data.iter().flat_map(|(d, _)| d.iter().flat_map(|p| [p.1, p.2]));
+        let y_hi = all.clone().fold(0.0, f64::max).max(1e-12) * 3.0;
+        let y_lo = y_hi * 1e-6;
+        let drum = op
+            .drum
+            .map_or_else(|| "drum off".to_owned(), |d| format!("drum {} Hz", short(d.freq_hz)));
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                format!("{name}: {} km/h, {} h, {drum}", short(op.speed * 3.6), short(op.hours)),
+                ("sans-serif", 20),
+            )
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(75)
+            .build_cartesian_2d((lo..hi).log_scale(), (y_lo..y_hi).log_scale())?;
+        frequency_mesh(&mut chart, "Seat weighted acceleration PSD ((m/s²)²/Hz)")?;
+        let clamp = |v: f64| v.max(y_lo);
+        for (j, (c, (psd, rms))) in curves.iter().zip(&data).enumerate() {
+            let col = colour(j);
+            let label = match rms {
+                Some(r) => format!("{}: {} / {}", c.short, short(r.seat_z), short(r.seat_x)),
+                None => c.short.clone(),
+            };
+            labelled_line(&mut chart, psd.iter().map(|p| (p.0, clamp(p.1))), col, &label)?;
+            chart.draw_series(DashedLineSeries::new(
+                psd.iter().map(|p| (p.0, clamp(p.2))),
+                5,
+                4,
+                col.stroke_width(1),
+            ))?;
+        }
+        if let Some(d) = op.drum {
+            let style = BLACK.mix(0.6).stroke_width(1);
+            chart.draw_series(DashedLineSeries::new(
+                [(d.freq_hz, y_lo), (d.freq_hz, y_hi)],
+                6,
+                4,
+                style,
+            ))?;
+            chart.draw_series([Text::new(
+                format!("drum line {} Hz", short(d.freq_hz)),
+                (d.freq_hz * 1.03, y_lo * 3.0),
+                ("sans-serif", 14),
+            )])?;
+        }
+        // The legend's heading, just above it (the legend sits at 57 % of the width,
+        // where 9.5 Hz is on this axis).
+        chart.draw_series([Text::new(
+            "a_w,z (Wk, solid) / a_w,x (Wd, dashed), m/s²",
+            (9.5, y_hi / 1.3),
+            ("sans-serif", 13),
+        )])?;
+        let x = (area.dim_in_pixel().0 as f64 * 0.5) as i32;
+        legend(&mut chart, SeriesLabelPosition::Coordinate(x, 30))?;
+    }
+    Ok(())
+}
+
+/// A horizontal bar per `(label, A(8))`, coloured by where it stands against the
+/// action value (dashed) and the limit value (solid) of Directive 2002/44/EC.
+fn exposure_bars<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    bars: &[(String, f64)],
+) -> Drawn<DB> {
+    let n = bars.len() as u32;
+    let x_hi = bars.iter().map(|b| b.1).fold(LIMIT_VALUE, f64::max) * 1.3;
+    let mut chart = ChartBuilder::on(root)
+        .caption("Daily exposure A(8) against Directive 2002/44/EC", ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(420)
+        .build_cartesian_2d(0.0..x_hi, (0..n).into_segmented())?;
+    // Bar k (from the top) is segment n - 1 - k.
+    let label = |v: &SegmentValue<u32>| match v {
+        SegmentValue::CenterOf(s) if *s < n => bars[(n - 1 - s) as usize].0.clone(),
+        _ => String::new(),
+    };
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .x_labels(12)
+        .y_labels(n as usize)
+        .y_label_formatter(&label)
+        .x_desc("A(8) (m/s²)")
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()?;
+    for (k, (_, v)) in bars.iter().enumerate() {
+        let col = match Verdict::of(*v) {
+            Verdict::BelowAction => RGBColor(44, 160, 44),
+            Verdict::BetweenActionAndLimit => RGBColor(255, 127, 14),
+            Verdict::AboveLimit => RGBColor(214, 39, 40),
+        };
+        let s = n - 1 - k as u32;
+        let mut bar = Rectangle::new(
+            [(0.0, SegmentValue::Exact(s)), (*v, SegmentValue::Exact(s + 1))],
+            col.filled(),
+        );
+        bar.set_margin(3, 3, 0, 0);
+        chart.draw_series([bar])?;
+        chart.draw_series([Text::new(
+            format!("{v:.3}"),
+            (*v + x_hi * 0.005, SegmentValue::CenterOf(s)),
+            ("sans-serif", 12),
+        )])?;
+    }
+    for (x, name, dashed) in
+        [(ACTION_VALUE, "action value 0.5", true), (LIMIT_VALUE, "limit value 1.15", false)]
+    {
+        let (lo, hi) = (SegmentValue::Exact(0), SegmentValue::Exact(n));
+        let style = BLACK.stroke_width(2);
+        if dashed {
+            chart.draw_series(DashedLineSeries::new([(x, lo), (x, hi)], 8, 5, style))?;
+        } else {
+            chart.draw_series(LineSeries::new([(x, lo), (x, hi)], style))?;
+        }
+        chart.draw_series([Text::new(
+            name,
+            (x + x_hi * 0.005, SegmentValue::CenterOf(n - 1)),
+            ("sans-serif", 13),
+        )])?;
+    }
+    Ok(())
 }
 
 type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -138,6 +371,8 @@ enum Figure<'a> {
     Transmissibility(&'a [Curve]),
     MountStiffness(&'a [Curve]),
     HeatMap(&'a HeatMap),
+    DaySpectra(&'a [Curve]),
+    Exposure(&'a [(String, f64)]),
 }
 
 impl Figure<'_> {
@@ -148,6 +383,8 @@ impl Figure<'_> {
             Figure::Transmissibility(curves) => transmissibility(root, study, curves),
             Figure::MountStiffness(curves) => mount_stiffness(root, study, curves),
             Figure::HeatMap(map) => map.draw(root, study),
+            Figure::DaySpectra(curves) => day_spectra(root, study, curves),
+            Figure::Exposure(bars) => exposure_bars(root, bars),
         }
     }
 

@@ -37,6 +37,12 @@ pub const ACTION_VALUE: f64 = 0.5;
 /// The EU limit value of A(8), m/s^2.
 pub const LIMIT_VALUE: f64 = 1.15;
 
+/// The EU action value of the vibration dose value, m/s^1.75.
+pub const VDV_ACTION_VALUE: f64 = 9.1;
+
+/// The EU limit value of the vibration dose value, m/s^1.75.
+pub const VDV_LIMIT_VALUE: f64 = 21.0;
+
 /// Where a daily exposure A(8) stands against the values of Directive 2002/44/EC.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Verdict {
@@ -201,28 +207,41 @@ impl OperationRms {
     }
 }
 
-/// The weighted rms of `model` under `op`, the seat `h_s` m above the cab's CG:
-/// `a_w^2 = integral over BAND_HZ of |W|^2 S(f) df + (|W(f_d)| a_d)^2 / 2`, the
-/// integral by adaptive Gauss-Kronrod quadrature ([`integrate`]) with the modes as
-/// break points, to [`REL_TOL`].
-pub fn operation_rms(model: &Model, op: &Operation, h_s: f64, modes_hz: &[f64]) -> OperationRms {
+/// The weighted acceleration PSDs `|W_i(f)|^2 S_i(f)` of the seat vertical (Wk),
+/// the seat fore-aft `h_s phi_c` (Wd) and the cab pitch (We) under the road of `op`
+/// at `f_hz` ((m/s^2)^2/Hz, (rad/s^2)^2/Hz): the integrand of [`operation_rms`].
+pub fn weighted_psd(model: &Model, op: &Operation, h_s: f64, f_hz: f64) -> [f64; 3] {
     let p = model.params();
     let tau = (p.l5 + p.l7) / op.speed;
     let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
-    let integrand = |f: f64| {
-        let w = omega(f);
-        let h = profile_transfer(model, w, tau, op.direction);
-        let s = w.powi(4) * op.road_psd(f);
-        [
-            WK.magnitude(f).powi(2) * s * h[seat].norm_sqr(),
-            WD.magnitude(f).powi(2) * s * (h_s * h[pitch]).norm_sqr(),
-            WE.magnitude(f).powi(2) * s * h[pitch].norm_sqr(),
-        ]
-    };
-    let mut sq = integrate(integrand, &breaks(modes_hz), REL_TOL);
+    let w = omega(f_hz);
+    let h = profile_transfer(model, w, tau, op.direction);
+    let s = w.powi(4) * op.road_psd(f_hz);
+    [
+        WK.squared(f_hz) * s * h[seat].norm_sqr(),
+        WD.squared(f_hz) * s * (h_s * h[pitch]).norm_sqr(),
+        WE.squared(f_hz) * s * h[pitch].norm_sqr(),
+    ]
+}
+
+/// The mean squares the drum's line adds under `op` (`(|W(f_d)| a_d)^2 / 2` for the
+/// seat vertical, fore-aft and the cab pitch), zero without the drum.
+pub fn drum_line(model: &Model, op: &Operation, h_s: f64) -> [f64; 3] {
+    let mut sq = [0.0; 3];
     if let Some(d) = op.drum {
-        let hd = transfer(model, Input::Drum, omega(d.freq_hz));
-        add_drum_line(&mut sq, d, h_s, hd);
+        add_drum_line(&mut sq, d, h_s, transfer(model, Input::Drum, omega(d.freq_hz)));
+    }
+    sq
+}
+
+/// The weighted rms of `model` under `op`, the seat `h_s` m above the cab's CG:
+/// `a_w^2 = integral over BAND_HZ of |W|^2 S(f) df + (|W(f_d)| a_d)^2 / 2`, the
+/// integral ([`weighted_psd`]) by adaptive Gauss-Kronrod quadrature ([`integrate`])
+/// with the modes as break points, to [`REL_TOL`].
+pub fn operation_rms(model: &Model, op: &Operation, h_s: f64, modes_hz: &[f64]) -> OperationRms {
+    let mut sq = integrate(|f| weighted_psd(model, op, h_s, f), &breaks(modes_hz), REL_TOL);
+    for (s, line) in sq.iter_mut().zip(drum_line(model, op, h_s)) {
+        *s += line;
     }
     OperationRms::of_squares(sq)
 }

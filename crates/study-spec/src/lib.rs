@@ -374,7 +374,8 @@ impl Study {
                 _ => json!({ "set": ps.iter().map(|p| p.name()).collect::<Vec<_>>() }),
             },
         };
-        let metric_names = |ms: &[Metric]| ms.iter().map(|&m| self.metric_label(m)).collect::<Vec<_>>();
+        let metric_names =
+            |ms: &[Metric]| ms.iter().map(|&m| self.metric_label(m)).collect::<Vec<_>>();
         let sensitivity = sensitivity.as_ref().map(|s| match s {
             Sensitivity::Oat { step, params } => json!({
                 "method": "oat", "step": step,

@@ -137,7 +137,11 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
     for (i, o) in raw.operation.iter().enumerate() {
         let op = operation(i, o, &drums, &drum_tags)?;
         if operation_names.contains(&o.name) {
-            return Err(invalid(format!("operation[{i}].name"), &o.name, "two operations of one name"));
+            return Err(invalid(
+                format!("operation[{i}].name"),
+                &o.name,
+                "two operations of one name",
+            ));
         }
         operation_names.push(o.name.clone());
         operations.push(op);
@@ -305,7 +309,9 @@ pub(crate) fn metric(key: &str, name: &str, ops: &[String]) -> Result<Metric, Er
             if !ops.is_empty() {
                 all.extend(Metric::EXPOSURE.iter().map(|m| m.name()));
                 all.extend(
-                    Metric::of_operation(0).iter().map(|m| format!("op_{{operation}}_{}", m.name())),
+                    Metric::of_operation(0)
+                        .iter()
+                        .map(|m| format!("op_{{operation}}_{}", m.name())),
                 );
             }
             Err(invalid(key, name, format!("unknown metric; the metrics are {}", all.join(", "))))

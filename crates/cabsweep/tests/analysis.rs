@@ -44,8 +44,9 @@ fn oat_elasticities_match_the_reference_route() {
     let df = read(&tmp.path().join("sensitivity.parquet"));
     let columns = metric_columns(&s);
     // The default parameters: the 22 of sections 1-3 (this baseline leaves the element
-    // laws at their defaults, which OAT skips).
-    let physical = solver_core::Param::ALL.iter().filter(|p| !p.kind().is_law()).count();
+    // laws at their defaults, which OAT skips, and has no operations, without which
+    // OAT skips h_s).
+    let physical = solver_core::Param::ALL.iter().take_while(|p| !p.kind().is_law()).count();
     assert_eq!(physical, 22);
     assert_eq!(df.height(), columns.len() * physical);
     let (metric, param) = (strings(&df, "metric"), strings(&df, "param"));

@@ -150,7 +150,8 @@ fn the_fast_route_agrees_with_the_reference_at_every_corner_of_every_shipped_stu
     // The shipped grids reach beyond the random rollers of solver-core's agreement
     // tests (alpha 0.5 with mounts 0.6x is 0.3x the reference stiffness): at each
     // corner, with the study's own excitation, every metric and mode of the fast route
-    // within 1e-9 (relative) of the reference route.
+    // within 1e-9 (relative) of the reference route; the integrals of the operations
+    // (docs/model.md section 13), within 1e-7.
     let mut dir: Vec<_> = std::fs::read_dir(common::repo().join("studies"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -165,8 +166,11 @@ fn the_fast_route_agrees_with_the_reference_at_every_corner_of_every_shipped_stu
         let names = runner::verify::quantities(&columns);
         for (label, params) in corners(&s) {
             let c = runner::verify::check(&s.excitation, &columns, 0, vec![], params, &mut scratch);
-            let (dev, k) = c.worst();
-            assert!(dev <= 1e-9, "{}: {label}: {} off by {dev:e}", path.display(), names[k]);
+            for (k, &dev) in c.deviations.iter().enumerate() {
+                let day = columns.get(k).is_some_and(|c| c.metric.needs_operations());
+                let tol = if day { 1e-7 } else { 1e-9 };
+                assert!(dev <= tol, "{}: {label}: {} off by {dev:e}", path.display(), names[k]);
+            }
             checked += 1;
         }
     }

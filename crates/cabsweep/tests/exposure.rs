@@ -1,0 +1,232 @@
+//! End-to-end tests of studies with operations (docs/model.md sections 12-13): the
+//! shipped daily-exposure study against an independent evaluation of the two
+//! sections, and a sampled study with a Sobol analysis of A(8) through run,
+//! shards, merge and rank.
+
+mod common;
+
+use std::path::Path;
+
+use common::{cabsweep, f64s, repo, study_path};
+use num_complex::Complex64 as C64;
+use polars::prelude::*;
+use results::reader::configs;
+use solver_core::exposure::{Direction, Operation};
+use solver_core::frf::transfer_state_space;
+use solver_core::iso2631::{WD, WE, WK};
+use solver_core::{Dof, Input, Model, Param, Params};
+use study_spec::Study;
+
+fn ok(o: &std::process::Output) {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// Nodes and weights of 5-point Gauss-Legendre on [-1, 1].
+const GL5: [(f64, f64); 5] = [
+    (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
+    (-0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
+    (0.0, 0.568_888_888_888_888_9),
+    (0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
+    (0.906_179_845_938_664, 0.236_926_885_056_189_1),
+];
+
+/// `[a_w,z, a_w,x, a_w,pitch]` of `params` under `op`, written out from docs/model.md
+/// sections 12-13 by another route than either of cabsweep's: the transfers by the
+/// state-space form (a 10x10 complex solve), the weightings by their complex stage
+/// products, the road spectrum from ISO 8608's formula, the integral by 5-point
+/// Gauss-Legendre on a fixed grid of 0.005 Hz panels (15 900 of them; the narrowest
+/// resonances of these rollers are ~0.05 Hz wide, the interference of the two
+/// contacts at 3 km/h ~0.3 Hz apart).
+fn independent_rms(params: &Params, op: &Operation) -> [f64; 3] {
+    let model = Model::new(*params).unwrap();
+    let tau = (params.l5 + params.l7) / op.speed;
+    let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
+    let panel = 0.005;
+    let panels = ((80.0 - 0.5) / panel) as usize;
+    let mut sq = [0.0; 3];
+    for k in 0..panels {
+        let (a, b) = (0.5 + panel * k as f64, 0.5 + panel * (k + 1) as f64);
+        for (x, w) in GL5 {
+            let f = 0.5 * (a + b) + 0.5 * (b - a) * x;
+            let om = 2.0 * std::f64::consts::PI * f;
+            let hd = transfer_state_space(&model, Input::Drum, om);
+            let ht = transfer_state_space(&model, Input::Road, om);
+            let delay = C64::from_polar(1.0, -om * tau);
+            let q = |i: usize| match op.direction {
+                Direction::DrumFirst => hd[i] + ht[i] * delay,
+                Direction::TireFirst => hd[i] * delay + ht[i],
+            };
+            let g = op.gd0 * (f / op.speed / 0.1).powf(-op.waviness) / op.speed;
+            let s = om.powi(4) * g;
+            let wt = 0.5 * (b - a) * w;
+            sq[0] += wt * WK.response(f).0.norm_sqr() * s * q(seat).norm_sqr();
+            sq[1] += wt * WD.response(f).0.norm_sqr() * s * (params.h_s * q(pitch)).norm_sqr();
+            sq[2] += wt * WE.response(f).0.norm_sqr() * s * q(pitch).norm_sqr();
+        }
+    }
+    if let Some(d) = op.drum {
+        let om = 2.0 * std::f64::consts::PI * d.freq_hz;
+        let h = transfer_state_space(&model, Input::Drum, om);
+        let acc = |h: C64| om * om * h.norm() * d.amplitude;
+        sq[0] += (WK.response(d.freq_hz).0.norm() * acc(h[seat])).powi(2) / 2.0;
+        sq[1] += (WD.response(d.freq_hz).0.norm() * acc(params.h_s * h[pitch])).powi(2) / 2.0;
+        sq[2] += (WE.response(d.freq_hz).0.norm() * acc(h[pitch])).powi(2) / 2.0;
+    }
+    sq.map(f64::sqrt)
+}
+
+fn close(got: Option<f64>, want: f64, what: &str) {
+    let got = got.unwrap_or_else(|| panic!("{what}: null"));
+    assert!((got - want).abs() <= 1e-6 * want.abs(), "{what}: stored {got}, independent {want}");
+}
+
+/// Rows `rows` of the results `out` of `study`: every operation's weighted rms and
+/// comfort total, and the day's A(8) and VDV, within 1e-6 of [`independent_rms`]
+/// and the formulas of section 13.
+fn agrees_with_an_independent_evaluation(study: &Study, out: &Path, rows: &[usize]) {
+    let df = configs(out).unwrap();
+    for &row in rows {
+        let mut params = Params::REFERENCE;
+        for q in Param::ALL {
+            params.set(q, f64s(&df, q.name())[row].unwrap());
+        }
+        let (mut z2t, mut x2t, mut z4t, mut x4t) = (0.0, 0.0, 0.0, 0.0);
+        for (op, name) in study.excitation.operations.iter().zip(&study.operation_names) {
+            let [z, x, pitch] = independent_rms(&params, op);
+            let col = |what: &str| f64s(&df, &format!("op_{name}_{what}"))[row];
+            close(col("seat_z_aw"), z, &format!("row {row} {name} a_w,z"));
+            close(col("seat_x_aw"), x, &format!("row {row} {name} a_w,x"));
+            close(col("cab_pitch_aw"), pitch, &format!("row {row} {name} a_w,pitch"));
+            let av = (x * x + z * z + (0.4 * pitch).powi(2)).sqrt();
+            close(col("av"), av, &format!("row {row} {name} a_v"));
+            (z2t, x2t) = (z2t + z * z * op.hours, x2t + x * x * op.hours);
+            z4t += (1.4 * z).powi(4) * op.hours * 3600.0;
+            x4t += (1.4 * 1.4 * x).powi(4) * op.hours * 3600.0;
+        }
+        let (a8z, a8x) = ((z2t / 8.0).sqrt(), 1.4 * (x2t / 8.0).sqrt());
+        let day = |c: &str| f64s(&df, c)[row];
+        close(day("a8_z"), a8z, "A_z(8)");
+        close(day("a8_x"), a8x, "A_x(8)");
+        close(day("a8"), a8z.max(a8x), "A(8)");
+        close(day("vdv_z"), z4t.powf(0.25), "VDV_z");
+        close(day("vdv_x"), x4t.powf(0.25), "VDV_x");
+    }
+}
+
+#[test]
+fn the_daily_exposure_study_agrees_with_an_independent_evaluation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("day");
+    let file = study_path("daily-exposure");
+    ok(&cabsweep(&["run", p(&file), "--out", p(&out), "-q"]));
+    let study = Study::load(&file).unwrap();
+    let df = configs(&out).unwrap();
+    let axis = |name: &str, row: usize| f64s(&df, name)[row].unwrap();
+    // The reference roller (mounts and seat 1x, no loss): its compaction is that of
+    // docs/model.md section 13, seat a_w,z 1.07264 (6 digits printed: 5e-6).
+    let reference = (0..df.height())
+        .find(|&r| {
+            axis("mount_scale", r) == 1.0
+                && axis("mount_eta", r) == 0.0
+                && axis("seat_scale", r) == 1.0
+        })
+        .unwrap();
+    let z = f64s(&df, "op_compaction_seat_z_aw")[reference].unwrap();
+    assert!((z / 1.07264 - 1.0).abs() < 5e-6, "{z}");
+    // The reference, the study's best and worst, and a spread of others.
+    let a8 = f64s(&df, "a8");
+    let order = results::ranking::order_indices(
+        &a8.iter().map(|v| v.unwrap()).collect::<Vec<_>>(),
+        study_spec::Order::Asc,
+    );
+    let mut rows = vec![reference, order[0], order[order.len() - 1]];
+    rows.extend((0..df.height()).step_by(97));
+    agrees_with_an_independent_evaluation(&study, &out, &rows);
+    // One ranking by A(8), written as rank_a8; the summary's verdicts.
+    let ranks = df.column("rank_a8").unwrap().u64().unwrap();
+    assert_eq!(ranks.get(order[0]), Some(1));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let ranking = &summary["rankings"][0];
+    assert_eq!(ranking["rank_column"], "rank_a8");
+    assert!(summary["rankings"].as_array().unwrap().len() == 1);
+    let best = &ranking["best"][0];
+    assert_eq!(
+        best["config_id"].as_u64(),
+        df.column("config_id").unwrap().u64().unwrap().get(order[0])
+    );
+    let verdict = |a8: f64| {
+        if a8 <= 0.5 {
+            "below_action"
+        } else if a8 <= 1.15 {
+            "between_action_and_limit"
+        } else {
+            "above_limit"
+        }
+    };
+    assert_eq!(best["a8_verdict"], verdict(best["a8"].as_f64().unwrap()));
+    let base = &summary["baseline"];
+    assert_eq!(base["a8_verdict"], verdict(base["a8"].as_f64().unwrap()));
+    assert!(
+        (base["a8"].as_f64().unwrap() - a8[reference].unwrap()).abs()
+            < 1e-6 * a8[reference].unwrap()
+    );
+    for plot in ["day-spectra.svg", "daily-exposure.png", "heatmap-a8.png"] {
+        assert!(out.join("plots").join(plot).is_file(), "{plot}");
+    }
+}
+
+#[test]
+fn a_sampled_day_runs_sharded_merged_ranked_and_in_a_sobol_analysis_of_a8() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = repo().join("crates/cabsweep/tests/data/day-sampled.toml");
+    let study = Study::load(&file).unwrap();
+    let full = tmp.path().join("full");
+    ok(&cabsweep(&["run", p(&file), "--out", p(&full), "-q", "--chunk-size", "8", "--no-plots"]));
+    agrees_with_an_independent_evaluation(&study, &full, &[0, 11, 23]);
+    let shards: Vec<_> = (0..2).map(|i| tmp.path().join(format!("s{i}"))).collect();
+    for (i, dir) in shards.iter().enumerate() {
+        let shard = format!("{i}/2");
+        ok(&cabsweep(&[
+            "run",
+            p(&file),
+            "--out",
+            p(dir),
+            "-q",
+            "--chunk-size",
+            "8",
+            "--shard",
+            &shard,
+            "--no-plots",
+        ]));
+    }
+    let merged = tmp.path().join("merged");
+    ok(&cabsweep(&["merge", p(&shards[0]), p(&shards[1]), "--out", p(&merged), "--no-plots"]));
+    let (a, b) = (configs(&merged).unwrap(), configs(&full).unwrap());
+    assert!(a.equals_missing(&b), "merged configs differ from the unsharded run");
+    let read = |d: &Path| {
+        let f = std::fs::File::open(d.join("sensitivity.parquet")).unwrap();
+        ParquetReader::new(f).finish().unwrap()
+    };
+    let (sa, sb) = (read(&merged), read(&full));
+    assert!(sa.equals_missing(&sb), "Sobol indices differ between merge and run");
+    let strings = |df: &DataFrame, c: &str| -> std::collections::BTreeSet<String> {
+        let s = df.column(c).unwrap().str().unwrap();
+        (0..s.len()).filter_map(|i| s.get(i).map(str::to_owned)).collect()
+    };
+    assert_eq!(strings(&sa, "metric"), ["a8", "op_back_seat_x_aw"].map(str::to_owned).into());
+    assert_eq!(strings(&sa, "param"), ["h_s", "k_c1", "k_s"].map(str::to_owned).into());
+    // Ranked by an operation's metric: one ranking, rank_op_compaction_av.
+    assert!(a.column("rank_op_compaction_av").is_ok());
+    let o = cabsweep(&["rank", p(&merged), "--by", "a8", "--top", "3"]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("a8 (m/s^2, lowest first), top 3") && text.contains("mounts"), "{text}");
+    let o = cabsweep(&["rank", p(&merged), "--by", "op_nowhere_av"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown metric"));
+}

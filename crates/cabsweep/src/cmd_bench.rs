@@ -8,6 +8,7 @@ use results::schema::metric_columns;
 use runner::design::Grid;
 use runner::evaluate::{Silent, evaluate_range};
 use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, transfer_batch_on};
+use solver_core::exposure::{Direction, Operation, RoadClass};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
 use solver_core::params::RUBBER_EXAMPLE;
 use solver_core::{Input, Model};
@@ -83,29 +84,33 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     // The sweep, rounds interleaved between the thread counts and between the study as
     // written and the same grid with rubber element laws, so that a burst of load from
     // another tenant hits all alike; the median round is reported.
-    let columns = metric_columns(&study);
     let rubber = with_rubber(&study);
+    let day = with_day(&study);
     let threads = std::thread::available_parallelism().map_or(1, usize::from);
     let counts: Vec<usize> = if threads > 1 { vec![1, threads] } else { vec![1] };
     let mut pools = Vec::new();
     for &t in &counts {
         pools.push(rayon::ThreadPoolBuilder::new().num_threads(t).build().context("thread pool")?);
     }
-    let studies = [&study, &rubber];
-    let mut secs = vec![[Vec::new(), Vec::new()]; counts.len()];
+    let studies = [&study, &rubber, &day];
+    let columns: Vec<_> = studies.iter().map(|s| metric_columns(s)).collect();
+    let mut secs = vec![[Vec::new(), Vec::new(), Vec::new()]; counts.len()];
     for _ in 0..args.rounds.max(1) {
         for (pool, secs) in pools.iter().zip(&mut secs) {
-            for (s, secs) in studies.iter().zip(secs.iter_mut()) {
+            for ((s, columns), secs) in studies.iter().zip(&columns).zip(secs.iter_mut()) {
                 let start = Instant::now();
-                black_box(evaluate_range(&s.excitation, &Grid(s), &columns, 0..n, pool, &Silent));
+                black_box(evaluate_range(&s.excitation, &Grid(s), columns, 0..n, pool, &Silent));
                 secs.push(start.elapsed().as_secs_f64());
             }
         }
     }
-    for (t, [plain, laws]) in counts.iter().zip(&mut secs) {
-        let mut rate = [0.0; 2];
+    let day_what = format!("sweep with {} operations", day.excitation.operations.len());
+    for (t, [plain, laws, ops]) in counts.iter().zip(&mut secs) {
+        let mut rate = [0.0; 3];
         for (k, (secs, what)) in
-            [(plain, "sweep"), (laws, "sweep with rubber laws")].into_iter().enumerate()
+            [(plain, "sweep"), (laws, "sweep with rubber laws"), (ops, day_what.as_str())]
+                .into_iter()
+                .enumerate()
         {
             secs.sort_by(f64::total_cmp);
             let (median, fastest) = (secs[secs.len() / 2], secs[0]);
@@ -118,9 +123,63 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
             );
         }
         println!("  element laws cost {:.2}x the time of the study as written", rate[0] / rate[1]);
+        println!(
+            "  the operations cost {:.2}x the time of the study as written ({:.0} us per configuration more)",
+            rate[0] / rate[2],
+            (1.0 / rate[2] - 1.0 / rate[0]) * 1e6 * *t as f64
+        );
     }
     println!("  (rubber laws: {RUBBER_EXAMPLE})");
+    println!("  (operations: {})", describe_day(&day));
     Ok(Outcome::Success)
+}
+
+/// `study` with a driver's day (docs/model.md sections 12-13): its own operations
+/// if it has some, else those of studies/daily-exposure.toml (compaction with the
+/// drum at the study's first drum point, finishing at its last, transport), so that
+/// every configuration also integrates the weighted rms of each.
+fn with_day(study: &Study) -> Study {
+    let mut s = study.clone();
+    if !s.excitation.operations.is_empty() {
+        return s;
+    }
+    let drums = &s.excitation.drums;
+    let (first, last) = (drums.first().copied(), drums.last().copied());
+    let op = |name: &str, speed_kmh: f64, class: RoadClass, drum, hours| {
+        let op = Operation {
+            speed: speed_kmh / 3.6,
+            gd0: class.gd0(),
+            waviness: 2.0,
+            direction: Direction::DrumFirst,
+            drum,
+            hours,
+        };
+        (name.to_owned(), op)
+    };
+    for (name, o) in [
+        op("compaction", 4.0, RoadClass::D, first, 5.0),
+        op("finishing", 5.0, RoadClass::C, last, 1.5),
+        op("transport", 11.0, RoadClass::B, None, 1.0),
+    ] {
+        s.operation_names.push(name);
+        s.excitation.operations.push(o);
+    }
+    s
+}
+
+/// The operations of `study`, in words.
+fn describe_day(study: &Study) -> String {
+    let ops: Vec<String> = study
+        .excitation
+        .operations
+        .iter()
+        .zip(&study.operation_names)
+        .map(|(o, n)| {
+            let drum = o.drum.map_or_else(String::new, |d| format!(", drum {} Hz", d.freq_hz));
+            format!("{n} {} km/h, G_d(n0) {:e} m^3{drum}", o.speed * 3.6, o.gd0)
+        })
+        .collect();
+    ops.join("; ")
 }
 
 /// `study` with rubber laws (docs/model.md section 11) added to its baseline

@@ -125,14 +125,13 @@ fn the_daily_exposure_study_agrees_with_an_independent_evaluation() {
     ok(&cabsweep(&["run", p(&file), "--out", p(&out), "-q"]));
     let study = Study::load(&file).unwrap();
     let df = configs(&out).unwrap();
-    let axis = |name: &str, row: usize| f64s(&df, name)[row].unwrap();
     // The reference roller (mounts and seat 1x, no loss): its compaction is that of
     // docs/model.md section 13, seat a_w,z 1.07264 (6 digits printed: 5e-6).
     let reference = (0..df.height())
         .find(|&r| {
-            axis("mount_scale", r) == 1.0
-                && axis("mount_eta", r) == 0.0
-                && axis("seat_scale", r) == 1.0
+            [("mount_scale", 1.0), ("mount_eta", 0.0), ("seat_scale", 1.0)]
+                .iter()
+                .all(|&(a, v)| f64s(&df, a)[r] == Some(v))
         })
         .unwrap();
     let z = f64s(&df, "op_compaction_seat_z_aw")[reference].unwrap();

@@ -12,13 +12,14 @@ use anyhow::Result;
 use polars::prelude::{Column, DataFrame, PolarsResult};
 use serde_json::{Value, json};
 use solver_core::modes::Mode;
-use solver_core::{Fallbacks, Metric, Param, Params};
+use solver_core::{Fallbacks, Param, Params};
 use study_spec::Study;
 
 use crate::layout::Phase;
 
-/// Number of modes reported per configuration (`mode1_*` .. `mode5_*`).
-pub const MODE_COLUMNS: usize = 5;
+pub use study_spec::columns::{
+    MODE_COLUMNS, MetricColumn, RankColumn, column_name, metric_columns, rankings,
+};
 
 /// The `status` of an evaluated configuration.
 pub const OK: &str = "ok";
@@ -48,92 +49,6 @@ impl Record {
     pub fn is_ok(&self) -> bool {
         self.status == OK
     }
-}
-
-/// One Float64 metric column: which metric, at which drum point.
-#[derive(Clone, Debug, PartialEq)]
-pub struct MetricColumn {
-    /// Column name, e.g. `seat_peak_hz` or `seat_combined_peak_28hz`.
-    pub name: String,
-    /// The metric.
-    pub metric: Metric,
-    /// The drum point's index (0 for metrics that do not depend on it).
-    pub drum: usize,
-}
-
-/// The column name of `metric` at drum point `drum` of `study`: its
-/// [`Study::metric_label`], tagged with the drum point where it depends on it.
-pub fn column_name(study: &Study, metric: Metric, drum: usize) -> String {
-    let label = study.metric_label(metric);
-    if metric.per_drum() { format!("{label}_{}", study.drum_tags[drum]) } else { label }
-}
-
-/// One ranking of the configurations by `[rank] by`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RankColumn {
-    /// The rank column (`rank_28hz`, `rank_a8`).
-    pub name: String,
-    /// The metric column it ranks by (`seat_combined_peak_28hz`, `a8`).
-    pub metric_column: String,
-    /// The drum point, for a metric that depends on it.
-    pub drum: Option<usize>,
-}
-
-/// The rankings of `study`: one per drum point (`rank_{tag}`) when `[rank] by`
-/// depends on the drum point, else one (`rank_{metric}`: `rank_a8`).
-pub fn rankings(study: &Study) -> Vec<RankColumn> {
-    let by = study.rank.by;
-    if by.per_drum() {
-        (0..study.drum_tags.len())
-            .map(|d| RankColumn {
-                name: format!("rank_{}", study.drum_tags[d]),
-                metric_column: column_name(study, by, d),
-                drum: Some(d),
-            })
-            .collect()
-    } else {
-        let metric_column = column_name(study, by, 0);
-        vec![RankColumn { name: format!("rank_{metric_column}"), metric_column, drum: None }]
-    }
-}
-
-/// All metric columns in schema order: per output the road metrics, then per drum
-/// point its drum, combined peak and combined RMS; then `seat_aw_*`, `cab_pitch_aw_*`;
-/// then, with operations, per operation its four (`op_{o}_seat_z_aw`, `_seat_x_aw`,
-/// `_cab_pitch_aw`, `_av`) and the day's `a8_z`, `a8_x`, `a8`, `vdv_z`, `vdv_x`.
-pub fn metric_columns(study: &Study) -> Vec<MetricColumn> {
-    let ndrum = study.drum_tags.len();
-    let all = Metric::all();
-    let mut cols = Vec::new();
-    let mut push = |metric: Metric, drum: usize| {
-        cols.push(MetricColumn { name: column_name(study, metric, drum), metric, drum });
-    };
-    // Metric::all() lists, per output, three road metrics then three drum metrics.
-    for per_output in all.chunks(6).filter(|c| c.len() == 6) {
-        for &m in &per_output[..3] {
-            push(m, 0);
-        }
-        for d in 0..ndrum {
-            for &m in &per_output[3..] {
-                push(m, d);
-            }
-        }
-    }
-    for m in [Metric::SeatAw, Metric::CabPitchAw] {
-        for d in 0..ndrum {
-            push(m, d);
-        }
-    }
-    let nops = study.operation_names.len();
-    for m in (0..nops).flat_map(Metric::of_operation) {
-        push(m, 0);
-    }
-    if nops > 0 {
-        for m in Metric::EXPOSURE {
-            push(m, 0);
-        }
-    }
-    cols
 }
 
 /// The layout of one phase's parts.
@@ -201,9 +116,10 @@ impl Schema {
                     records.iter().map(|r| mode(r).map(|m| m.zeta)).collect();
                 let dof: Vec<Option<&str>> =
                     records.iter().map(|r| mode(r).map(|m| m.dominant.name())).collect();
-                cols.push(Column::new(format!("mode{}_hz", k + 1).into(), hz));
-                cols.push(Column::new(format!("mode{}_zeta", k + 1).into(), zeta));
-                cols.push(Column::new(format!("mode{}_dof", k + 1).into(), dof));
+                let [hz_name, zeta_name, dof_name] = study_spec::columns::mode_columns(k + 1);
+                cols.push(Column::new(hz_name.into(), hz));
+                cols.push(Column::new(zeta_name.into(), zeta));
+                cols.push(Column::new(dof_name.into(), dof));
             }
         }
         for (j, c) in self.metrics.iter().enumerate() {
@@ -295,8 +211,9 @@ mod tests {
     #[test]
     fn columns_cover_every_metric_at_every_drum_point_once() {
         let cols = metric_columns(&paper());
-        // 5 outputs x (3 + 2 drums x 3) + 2 weighted x 2 drums.
-        assert_eq!(cols.len(), 5 * 9 + 4);
+        // 5 outputs x (3 + 2 drums x 3) + 2 weighted x 2 drums + 3 isolators x (sag,
+        // road stroke, 2 drum strokes).
+        assert_eq!(cols.len(), 5 * 9 + 4 + 3 * 4);
         let mut names: Vec<_> = cols.iter().map(|c| c.name.as_str()).collect();
         assert_eq!(
             &names[..6],

@@ -28,8 +28,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use polars::prelude::*;
 use solver_core::exposure::{
-    ACTION_VALUE, BAND_HZ, Exposure, LIMIT_VALUE, OperationRms, Verdict, operation_rms,
-    weighted_psd,
+    ACTION_VALUE, BAND_HZ, Exposure, LIMIT_VALUE, OperationRms, Verdict, day_psd, operation_rms,
 };
 use solver_core::frf::{frf, omega};
 use solver_core::peaks::Band;
@@ -228,7 +227,7 @@ fn day_spectra<DB: DrawingBackend>(
                 let psd = freqs
                     .iter()
                     .map(|&f| {
-                        let [z, x, _] = weighted_psd(&model, op, h_s, f);
+                        let [z, x, ..] = day_psd(&model, op, h_s, f);
                         (f, z, x)
                     })
                     .collect();

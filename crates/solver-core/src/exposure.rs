@@ -14,7 +14,8 @@ use crate::batch::{LANES, inputs_batch};
 use crate::frf::{Lu5, omega, transfer, transfers};
 use crate::iso2631::{WD, WE, WK};
 use crate::metrics::DrumPoint;
-use crate::model::{Dof, Input, Model};
+use crate::model::{Dof, Input, Model, NDOF};
+use crate::travel::deflection;
 
 /// The spatial reference frequency of ISO 8608, cycles/m.
 pub const N0: f64 = 0.1;
@@ -193,12 +194,19 @@ pub struct OperationRms {
     pub seat_x: f64,
     /// Cab pitch, We, rad/s^2.
     pub cab_pitch: f64,
+    /// The rms stroke of the seat and both cab mounts (docs/model.md section 14), m.
+    pub stroke: [f64; 3],
 }
 
 impl OperationRms {
-    /// The rms from the squares `[seat z, seat x, cab pitch]`.
-    fn of_squares(sq: [f64; 3]) -> Self {
-        Self { seat_z: sq[0].sqrt(), seat_x: sq[1].sqrt(), cab_pitch: sq[2].sqrt() }
+    /// The rms from the mean squares of [`day_psd`]'s components.
+    fn of_squares(sq: [f64; PER_OP]) -> Self {
+        Self {
+            seat_z: sq[0].sqrt(),
+            seat_x: sq[1].sqrt(),
+            cab_pitch: sq[2].sqrt(),
+            stroke: [sq[3].sqrt(), sq[4].sqrt(), sq[5].sqrt()],
+        }
     }
 
     /// The comfort total `a_v = sqrt(a_w,x^2 + a_w,z^2 + (0.40 a_w,pitch)^2)`.
@@ -207,39 +215,48 @@ impl OperationRms {
     }
 }
 
-/// The weighted acceleration PSDs `|W_i(f)|^2 S_i(f)` of the seat vertical (Wk),
-/// the seat fore-aft `h_s phi_c` (Wd) and the cab pitch (We) under the road of `op`
-/// at `f_hz` ((m/s^2)^2/Hz, (rad/s^2)^2/Hz): the integrand of [`operation_rms`].
-pub fn weighted_psd(model: &Model, op: &Operation, h_s: f64, f_hz: f64) -> [f64; 3] {
+/// The spectra integrated under the road of `op` at `f_hz`: the weighted
+/// acceleration PSDs `|W_i(f)|^2 S_i(f)` of the seat vertical (Wk), the seat
+/// fore-aft `h_s phi_c` (Wd) and the cab pitch (We), in (m/s^2)^2/Hz and
+/// (rad/s^2)^2/Hz; then the deflection PSDs `|D_e,q(w)|^2 G_q(f)` of the seat and
+/// the two cab mounts (docs/model.md section 14), m^2/Hz.
+pub fn day_psd(model: &Model, op: &Operation, h_s: f64, f_hz: f64) -> [f64; PER_OP] {
     let p = model.params();
     let tau = (p.l5 + p.l7) / op.speed;
-    let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
     let w = omega(f_hz);
     let h = profile_transfer(model, w, tau, op.direction);
-    let s = w.powi(4) * op.road_psd(f_hz);
+    let g = op.road_psd(f_hz);
+    let s = w.powi(4) * g;
+    let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
+    let stroke = |e: usize| deflection(&model.elements[e].g, &h).norm_sqr() * g;
     [
         WK.squared(f_hz) * s * h[seat].norm_sqr(),
         WD.squared(f_hz) * s * (h_s * h[pitch]).norm_sqr(),
         WE.squared(f_hz) * s * h[pitch].norm_sqr(),
+        stroke(0),
+        stroke(1),
+        stroke(2),
     ]
 }
 
-/// The mean squares the drum's line adds under `op` (`(|W(f_d)| a_d)^2 / 2` for the
-/// seat vertical, fore-aft and the cab pitch), zero without the drum.
-pub fn drum_line(model: &Model, op: &Operation, h_s: f64) -> [f64; 3] {
-    let mut sq = [0.0; 3];
+/// The mean squares the drum's line adds under `op` to [`day_psd`]'s components:
+/// `(|W(f_d)| a_d)^2 / 2` for the seat vertical, fore-aft and the cab pitch, and
+/// `|D_e,drum(w_d)|^2 A_d^2 / 2` for the strokes; zero without the drum.
+pub fn drum_line(model: &Model, op: &Operation, h_s: f64) -> [f64; PER_OP] {
+    let mut sq = [0.0; PER_OP];
     if let Some(d) = op.drum {
-        add_drum_line(&mut sq, d, h_s, transfer(model, Input::Drum, omega(d.freq_hz)));
+        let hd = transfer(model, Input::Drum, omega(d.freq_hz));
+        add_drum_line(&mut sq, model, d, h_s, hd);
     }
     sq
 }
 
 /// The weighted rms of `model` under `op`, the seat `h_s` m above the cab's CG:
 /// `a_w^2 = integral over BAND_HZ of |W|^2 S(f) df + (|W(f_d)| a_d)^2 / 2`, the
-/// integral ([`weighted_psd`]) by adaptive Gauss-Kronrod quadrature ([`integrate`])
-/// with the modes as break points, to [`REL_TOL`].
+/// integral ([`day_psd`]) by adaptive Gauss-Kronrod quadrature ([`integrate`])
+/// with the modes as break points, to [`REL_TOL`]; and the rms strokes alike.
 pub fn operation_rms(model: &Model, op: &Operation, h_s: f64, modes_hz: &[f64]) -> OperationRms {
-    let mut sq = integrate(|f| weighted_psd(model, op, h_s, f), &breaks(modes_hz), REL_TOL);
+    let mut sq = integrate(|f| day_psd(model, op, h_s, f), &breaks(modes_hz), REL_TOL);
     for (s, line) in sq.iter_mut().zip(drum_line(model, op, h_s)) {
         *s += line;
     }
@@ -257,19 +274,23 @@ fn breaks(modes_hz: &[f64]) -> Vec<f64> {
     breaks
 }
 
-/// Adds the drum's line `(|W(f_d)| w_d^2 |H_drum(w_d)| A_d)^2 / 2` to the squares
-/// `[seat z, seat x, cab pitch]`; `hd` is H of the drum input at `f_d`.
-fn add_drum_line(sq: &mut [f64], d: DrumPoint, h_s: f64, hd: [C64; 5]) {
+/// Adds the drum's line to the mean squares of [`day_psd`]'s components: `(|W(f_d)|
+/// w_d^2 |H_drum(w_d)| A_d)^2 / 2` for the accelerations, `|D_e,drum(w_d)|^2 A_d^2 / 2`
+/// for the strokes; `hd` is H of the drum input at `f_d`.
+fn add_drum_line(sq: &mut [f64], model: &Model, d: DrumPoint, h_s: f64, hd: [C64; 5]) {
     let (f, w) = (d.freq_hz, omega(d.freq_hz));
     let acc = |h: C64| w * w * h.norm() * d.amplitude;
     let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
     sq[0] += (WK.magnitude(f) * acc(hd[seat])).powi(2) / 2.0;
     sq[1] += (WD.magnitude(f) * acc(h_s * hd[pitch])).powi(2) / 2.0;
     sq[2] += (WE.magnitude(f) * acc(hd[pitch])).powi(2) / 2.0;
+    for e in 0..3 {
+        sq[3 + e] += (deflection(&model.elements[e].g, &hd).norm() * d.amplitude).powi(2) / 2.0;
+    }
 }
 
-/// Components of the integrand per operation in [`day_rms`].
-const PER_OP: usize = 3;
+/// Components of the integrand per operation: [`day_psd`]'s.
+pub const PER_OP: usize = 6;
 
 /// The weighted rms of `model` under every one of `ops` (the sweep's route, to
 /// [`SWEEP_REL_TOL`]): one partition of the band for all operations, so that each
@@ -317,9 +338,15 @@ pub fn day_rms(
                         Direction::DrumFirst => hd(i) + ht(i) * delay,
                         Direction::TireFirst => hd(i) * delay + ht(i),
                     };
-                    let s = w4 * (ln_g1 - op.waviness * ln_f).exp();
+                    let g = (ln_g1 - op.waviness * ln_f).exp();
+                    let s = w4 * g;
                     let (zs, zp) = (q(seat).norm_sqr() * s, q(pitch).norm_sqr() * s);
-                    o.copy_from_slice(&[wk * zs, wd * zp, we * zp]);
+                    // The strokes: D_e,q = g_e . H_q.
+                    let d = |e: usize| {
+                        let ge = &model.elements[e].g;
+                        (0..NDOF).map(|i| ge[i] * q(i)).sum::<C64>().norm_sqr() * g
+                    };
+                    o.copy_from_slice(&[wk * zs, wd * zp, we * zp, d(0), d(1), d(2)]);
                 }
             }
         }
@@ -328,12 +355,11 @@ pub fn day_rms(
     ops.iter()
         .zip(sq.chunks(PER_OP))
         .map(|(op, sq)| {
-            let mut sq = [sq[0], sq[1], sq[2]];
+            let mut sq: [f64; PER_OP] = std::array::from_fn(|k| sq[k]);
             if let Some(d) = op.drum {
                 let w = omega(d.freq_hz);
-                let hd =
-                    Lu5::factor(model.dynamic_stiffness(w)).solve(model.input_at(Input::Drum, w).0);
-                add_drum_line(&mut sq, d, h_s, hd);
+                let lu = Lu5::factor(model.dynamic_stiffness(w));
+                add_drum_line(&mut sq, model, d, h_s, lu.solve(model.input_at(Input::Drum, w).0));
             }
             OperationRms::of_squares(sq)
         })
@@ -664,6 +690,9 @@ pub(crate) mod tests {
                 assert_rel(f.seat_z, r.seat_z, 1e-7, "seat a_w,z");
                 assert_rel(f.seat_x, r.seat_x, 1e-7, "seat a_w,x");
                 assert_rel(f.cab_pitch, r.cab_pitch, 1e-7, "cab pitch a_w");
+                for e in 0..3 {
+                    assert_rel(f.stroke[e], r.stroke[e], 1e-7, "rms stroke");
+                }
             }
         }
     }
@@ -761,11 +790,13 @@ pub(crate) mod tests {
     #[test]
     fn quadrature_meets_closed_forms() {
         // A Lorentzian 1 / (1 + ((f - f0) / g)^2) over [a, b]: g (atan((b - f0) / g) -
-        // atan((a - f0) / g)), a peak 1e-3 of the band wide; and the displacement of a
-        // mass on a spring and dashpot under white-noise force, integral over w of
-        // 1 / ((wn^2 - w^2)^2 + (2 zeta wn w)^2) from 0 to infinity = pi / (4 zeta wn^3),
-        // integrated to 1e4 wn (the tail beyond, ~1 / (3 (1e4 wn)^3), is 1e-12 of it).
-        // Both to 1e-9 relative, the integrator's tolerance.
+        // atan((a - f0) / g)), a peak 1e-3 of the band wide; and the stroke of a mass
+        // on a spring and dashpot under white-noise base acceleration (its deflection
+        // over the base per unit base acceleration is 1 / (wn^2 - w^2 + 2 j zeta wn w),
+        // travel's tests tie the seat's stroke to it): the mean square, the integral
+        // over w of 1 / ((wn^2 - w^2)^2 + (2 zeta wn w)^2) from 0 to infinity, is
+        // pi / (4 zeta wn^3); integrated to 1e4 wn (the tail beyond, ~1 / (3 (1e4
+        // wn)^3), is 1e-12 of it). Both integrators, to 1e-9 relative.
         let (f0, g, a, b) = (7.3, 0.05, 0.5, 80.0);
         let [v] = integrate(|f| [1.0 / (1.0 + ((f - f0) / g).powi(2))], &[a, b], 1e-11);
         let exact = g * (((b - f0) / g).atan() - ((a - f0) / g).atan());
@@ -774,6 +805,13 @@ pub(crate) mod tests {
         let sdof = |w: f64| [1.0 / ((wn * wn - w * w).powi(2) + (2.0 * zeta * wn * w).powi(2))];
         let [v] = integrate(sdof, &[0.0, wn, 1e4 * wn], 1e-11);
         assert_rel(v, PI / (4.0 * zeta * wn.powi(3)), 1e-9, "SDOF white noise");
+        let eval = |ws: &[f64], out: &mut [f64]| {
+            for (o, &w) in out.iter_mut().zip(ws) {
+                *o = sdof(w)[0];
+            }
+        };
+        let v = integrate_batched(1, eval, &[0.0, wn, 1e4 * wn], 1e-11)[0];
+        assert_rel(v, PI / (4.0 * zeta * wn.powi(3)), 1e-9, "SDOF white noise, batched");
     }
 
     #[test]

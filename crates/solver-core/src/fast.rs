@@ -20,11 +20,14 @@ use crate::batch::{Batch, LANES, transfer_batch};
 use crate::exposure::day_rms;
 use crate::frf::omega;
 use crate::metrics::{
-    CURVES, EvalError, Excitation, Fallbacks, Metrics, WEIGHTED, assemble, curve, hz, seeded_grid,
+    CURVES, DrumResults, EvalError, Excitation, Fallbacks, Metrics, STROKES, WEIGHTED, assemble,
+    curve, hz, seeded_grid, stroke_sample,
 };
 use crate::model::{Input, Model, NDOF};
 use crate::modes::modes_fast_counted;
 use crate::peaks::{Extremum, PeakSearch, Refinement, Sample, hermite_slope, with_peak};
+use crate::travel::static_sag;
+use num_complex::Complex64 as C64;
 
 /// Density of the coarse log grid of the fast route, points per decade. The
 /// reference route uses 1000; the tests check that both find the same peaks.
@@ -59,8 +62,8 @@ struct Point {
     slope: [f64; WIDTH],
 }
 
-/// Lanes of a [`Point`]: the curves, padded to a vector width.
-const WIDTH: usize = 8;
+/// Lanes of a [`Point`]: the curves, padded to a multiple of the vector width.
+const WIDTH: usize = 12;
 const _: () = assert!(CURVES <= WIDTH);
 
 impl Point {
@@ -148,7 +151,11 @@ fn unresolved(h: f64, a: &Point, b: &Point) -> bool {
 /// The samples of every curve at the lanes of a road batch (docs/model.md section 6: the
 /// road acceleration of each output, then the weighted ones of
 /// [`crate::metrics::WEIGHTED`]), or the first lane whose H is not finite.
-fn points<const L: usize>(b: &Batch<L>, q0: f64) -> Result<[Point; L], usize> {
+fn points<const L: usize>(
+    b: &Batch<L>,
+    gs: &[[f64; NDOF]; 3],
+    q0: f64,
+) -> Result<[Point; L], usize> {
     let finite = |x: &[[f64; L]; NDOF], l: usize| x.iter().all(|r| r[l].is_finite());
     if let Some(l) = (0..L).find(|&l| {
         !(finite(&b.h_re, l) && finite(&b.h_im, l) && finite(&b.dh_re, l) && finite(&b.dh_im, l))
@@ -172,10 +179,30 @@ fn points<const L: usize>(b: &Batch<L>, q0: f64) -> Result<[Point; L], usize> {
             slope[c][l] = mag * (slope[i][l] + value[i][l] * dlog_dw);
         }
     }
+    for e in 0..3 {
+        for l in 0..L {
+            let s = stroke_lane(b, &gs[e], l, q0);
+            (value[STROKES + e][l], slope[STROKES + e][l]) = (s.value, s.slope);
+        }
+    }
     Ok(std::array::from_fn(|l| Point {
         value: std::array::from_fn(|c| value[c][l]),
         slope: std::array::from_fn(|c| slope[c][l]),
     }))
+}
+
+/// The road's stroke `|g . H| q0` of the isolator of row vector `g` at lane `l` of a
+/// batch, as a curve sample.
+fn stroke_lane<const L: usize>(b: &Batch<L>, g: &[f64; NDOF], l: usize, q0: f64) -> Sample {
+    let dot = |re: &[[f64; L]; NDOF], im: &[[f64; L]; NDOF]| {
+        (0..NDOF).fold(C64::new(0.0, 0.0), |acc, i| acc + g[i] * C64::new(re[i][l], im[i][l]))
+    };
+    stroke_sample(dot(&b.h_re, &b.h_im), dot(&b.dh_re, &b.dh_im), q0)
+}
+
+/// The isolators' row vectors `g_e` ([`crate::travel::Isolator::ALL`] order).
+fn isolator_rows(model: &Model) -> [[f64; NDOF]; 3] {
+    std::array::from_fn(|e| model.elements[e].g)
 }
 
 /// The road acceleration of output `i` at lane `l` of a batch, as a curve sample.
@@ -219,7 +246,7 @@ fn sample_chunk<const L: usize>(
 ) -> Result<(), EvalError> {
     let b = transfer_batch::<L>(model, Input::Road, &lanes(|l| chunk[l], chunk.len()));
     *pivoted += redone(&b, chunk.len());
-    let p = points(&b, q0).map_err(|l| EvalError::NonFinite {
+    let p = points(&b, &isolator_rows(model), q0).map_err(|l| EvalError::NonFinite {
         input: "road",
         freq_hz: chunk[l.min(chunk.len() - 1)],
     })?;
@@ -361,18 +388,28 @@ pub fn evaluate(
         with_peak(band_max, refined)
     });
 
-    let mut drum_acc = Vec::with_capacity(exc.drums.len());
+    let gs = isolator_rows(model);
+    let mut drums = DrumResults {
+        acc: Vec::with_capacity(exc.drums.len()),
+        stroke: Vec::with_capacity(exc.drums.len()),
+    };
     // Two lanes: a roller has one or two drum operating points.
     for chunk in exc.drums.chunks(2) {
         let b = transfer_batch::<2>(model, Input::Drum, &lanes(|l| chunk[l].freq_hz, chunk.len()));
         *pivoted += redone(&b, chunk.len());
-        drum_acc.extend(chunk.iter().enumerate().map(|(l, d)| {
+        drums.acc.extend(chunk.iter().enumerate().map(|(l, d)| {
             let w = b.omega[l];
             std::array::from_fn(|i| {
                 let (hr, hi) = (b.h_re[i][l], b.h_im[i][l]);
                 w * w * (hr * hr + hi * hi).sqrt() * d.amplitude
             })
         }));
+        drums.stroke.extend(
+            chunk
+                .iter()
+                .enumerate()
+                .map(|(l, d)| gs.map(|g| stroke_lane(&b, &g, l, 1.0).value * d.amplitude)),
+        );
     }
     fallbacks.unconverged_refinements = jobs.iter().filter(|(_, r)| r.gave_up()).count() as u64;
     let ops = if exc.operations.is_empty() {
@@ -381,7 +418,7 @@ pub fn evaluate(
         let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
         day_rms(model, &exc.operations, model.params().h_s, &modes_hz, pivoted)
     };
-    let mut metrics = assemble(modes, &searches, &drum_acc, ops, exc)?;
+    let mut metrics = assemble(modes, &searches, &drums, ops, static_sag(model), exc)?;
     metrics.fallbacks = fallbacks;
     Ok(metrics)
 }
@@ -395,10 +432,12 @@ fn refine_chunk<const L: usize>(
     jobs: &mut [(usize, Refinement)],
 ) -> u64 {
     let b = transfer_batch::<L>(model, Input::Road, &lanes(|l| chunk[l].1, chunk.len()));
+    let gs = isolator_rows(model);
     for (l, &(j, _)) in chunk.iter().enumerate() {
         let (c, r) = &mut jobs[j];
         // One curve of [`points`].
-        r.feed(curve(*c, hz(b.omega[l]), |i| road_sample(&b, l, i, q0)));
+        let stroke = |e: usize| stroke_lane(&b, &gs[e], l, q0);
+        r.feed(curve(*c, hz(b.omega[l]), |i| road_sample(&b, l, i, q0), stroke));
     }
     redone(&b, chunk.len())
 }

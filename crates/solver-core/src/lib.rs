@@ -13,6 +13,8 @@
 //! - [`peaks`]: refined resonant peaks of a curve in a band.
 //! - [`iso2631`]: the Wk, We and Wd weightings of ISO 2631-1 Annex A.
 //! - [`exposure`]: a driver's day (random road, weighted rms, A(8); sections 12-13).
+//! - [`travel`]: static sag and the deflection of the seat and the cab mounts
+//!   (section 14).
 //! - [`metrics`]: everything a sweep reports for one configuration (reference route).
 //! - [`fast`]: the same metrics by the sweep's route; [`batch`] is its batched FRF
 //!   kernel, [`qep`] and [`eigen`] its two stack eigensolvers (Rayleigh functional
@@ -35,6 +37,7 @@ pub mod modes;
 pub mod params;
 pub mod peaks;
 pub mod qep;
+pub mod travel;
 
 #[cfg(test)]
 mod testing;

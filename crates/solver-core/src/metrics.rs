@@ -8,6 +8,8 @@ use crate::iso2631::{WE, WK, Weighting};
 use crate::model::{Dof, Input, Model, NDOF};
 use crate::modes::{Mode, ModeError, modes};
 use crate::peaks::{Band, Extremum, PeakSearch, Sample, search};
+use crate::travel::{Isolator, deflection, static_sag};
+use num_complex::Complex64 as C64;
 
 /// A drum operating point: frequency and nominal amplitude of the axle's motion.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,6 +105,17 @@ pub struct Comfort {
     pub aw: Vec<f64>,
 }
 
+/// The travel of the seat and the cab mounts ([`Isolator::ALL`] order), m.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Travel {
+    /// Static sag under gravity, positive in compression.
+    pub sag: [f64; 3],
+    /// The road's stroke `|D_e,road| q0`, its maximum over the band (refined).
+    pub stroke_peak: [Extremum; 3],
+    /// The drum's stroke `|D_e,drum(w_d)| A_d`, per drum point.
+    pub stroke_drum: Vec<[f64; 3]>,
+}
+
 /// How often the sweep's route fell back to a slower, safer computation for one
 /// configuration (all zero for the reference route).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -148,6 +161,8 @@ pub struct Metrics {
     pub operations: Vec<OperationRms>,
     /// The daily exposure over the operations; `None` without operations.
     pub exposure: Option<Exposure>,
+    /// Sag and strokes of the seat and the cab mounts (docs/model.md section 14).
+    pub travel: Travel,
     /// The fallbacks the sweep's route took.
     pub fallbacks: Fallbacks,
 }
@@ -229,20 +244,45 @@ fn weighted(a: Sample, f_hz: f64, w: &Weighting) -> Sample {
 }
 
 /// The curves searched for maxima: the road acceleration of each output (in
-/// [`Dof::ALL`] order), then the Wk-weighted seat and the We-weighted cab pitch.
-pub(crate) const CURVES: usize = NDOF + 2;
+/// [`Dof::ALL`] order), then the Wk-weighted seat and the We-weighted cab pitch,
+/// then the road's stroke `|D_e,road| q0` of each of [`Isolator::ALL`] from [`STROKES`].
+pub(crate) const CURVES: usize = NDOF + 2 + 3;
+
+/// The first stroke curve.
+pub(crate) const STROKES: usize = NDOF + 2;
 
 /// The weighted curves: (index among the curves, output weighted, weighting).
 pub(crate) const WEIGHTED: [(usize, Dof, &Weighting); 2] =
     [(NDOF, Dof::Seat, &WK), (NDOF + 1, Dof::CabPitch, &WE)];
 
-/// Sample of curve `c` (see [`CURVES`]) from a road transfer.
-fn curve_sample(t: &Transfer, c: usize, q0: f64) -> Sample {
-    curve(c, hz(t.omega), |i| road_sample(t, i, q0))
+/// Sample of curve `c` (see [`CURVES`]) from a road transfer of `model`.
+fn curve_sample(model: &Model, t: &Transfer, c: usize, q0: f64) -> Sample {
+    let stroke = |e: usize| {
+        let g = &model.elements[e].g;
+        stroke_sample(deflection(g, &t.h), deflection(g, &t.dh), q0)
+    };
+    curve(c, hz(t.omega), |i| road_sample(t, i, q0), stroke)
 }
 
-/// Sample of curve `c` at `f_hz`, given the road acceleration sample of an output.
-pub(crate) fn curve(c: usize, f_hz: f64, road: impl Fn(usize) -> Sample) -> Sample {
+/// The stroke `|D| q0` and its slope `q0 Re(conj(D) D') / |D|` from the deflection `D`
+/// and its slope `dD`.
+pub(crate) fn stroke_sample(d: C64, dd: C64, q0: f64) -> Sample {
+    let m = d.norm();
+    let slope = if m > 0.0 { q0 * (d.conj() * dd).re / m } else { 0.0 };
+    Sample { value: q0 * m, slope }
+}
+
+/// Sample of curve `c` at `f_hz`, given the road acceleration sample of an output and
+/// the stroke sample of an isolator.
+pub(crate) fn curve(
+    c: usize,
+    f_hz: f64,
+    road: impl Fn(usize) -> Sample,
+    stroke: impl Fn(usize) -> Sample,
+) -> Sample {
+    if c >= STROKES {
+        return stroke(c - STROKES);
+    }
     match WEIGHTED.iter().find(|w| w.0 == c) {
         Some(&(_, dof, w)) => weighted(road(dof.index()), f_hz, w),
         None => road(c),
@@ -272,34 +312,47 @@ pub fn evaluate(
     // is caught by the final check on every metric.
     let at = |f: f64| transfer_with_slope(model, Input::Road, omega(f));
     let searches: [PeakSearch; CURVES] = std::array::from_fn(|c| {
-        let samples: Vec<Sample> = road.iter().map(|t| curve_sample(t, c, q0)).collect();
-        search(&grid, &samples, |f| curve_sample(&at(f), c, q0))
+        let samples: Vec<Sample> = road.iter().map(|t| curve_sample(model, t, c, q0)).collect();
+        search(&grid, &samples, |f| curve_sample(model, &at(f), c, q0))
     });
-    let drum_acc: Vec<[f64; NDOF]> = exc
+    let (drum_acc, drum_stroke): (Vec<[f64; NDOF]>, Vec<[f64; 3]>) = exc
         .drums
         .iter()
         .map(|d| {
             let w = omega(d.freq_hz);
             let h = transfer(model, Input::Drum, w);
-            std::array::from_fn(|i| w * w * h[i].norm() * d.amplitude)
+            let acc = std::array::from_fn(|i| w * w * h[i].norm() * d.amplitude);
+            let stroke = Isolator::ALL
+                .map(|e| deflection(&model.elements[e.index()].g, &h).norm() * d.amplitude);
+            (acc, stroke)
         })
-        .collect();
+        .unzip();
     let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
     let h_s = model.params().h_s;
     let ops = exc.operations.iter().map(|op| operation_rms(model, op, h_s, &modes_hz)).collect();
-    assemble(modes, &searches, &drum_acc, ops, exc)
+    let drums = DrumResults { acc: drum_acc, stroke: drum_stroke };
+    assemble(modes, &searches, &drums, ops, static_sag(model), exc)
 }
 
-/// The metrics from the modes, the searches of the [`CURVES`], the drum response
-/// `drum_acc[d][i]` of each output at each drum point and the weighted rms of each
-/// operation; checks that all are finite.
+/// The drum's response at each drum point: `acc[d][i]` of each output, `stroke[d][e]`
+/// of each isolator (`|D_e,drum(w_d)| A_d`).
+pub(crate) struct DrumResults {
+    pub(crate) acc: Vec<[f64; NDOF]>,
+    pub(crate) stroke: Vec<[f64; 3]>,
+}
+
+/// The metrics from the modes, the searches of the [`CURVES`], the drum's response at
+/// each drum point, the weighted rms of each operation and the static sag; checks
+/// that all are finite.
 pub(crate) fn assemble(
     modes: Vec<Mode>,
     searches: &[PeakSearch; CURVES],
-    drum_acc: &[[f64; NDOF]],
+    drums: &DrumResults,
     operations: Vec<OperationRms>,
+    sag: [f64; 3],
     exc: &Excitation,
 ) -> Result<Metrics, EvalError> {
+    let drum_acc = &drums.acc;
     let outputs = Dof::ALL.map(|dof| {
         let i = dof.index();
         let road = searches[i];
@@ -340,6 +393,11 @@ pub(crate) fn assemble(
             Exposure::of(&hours)
         }),
         operations,
+        travel: Travel {
+            sag,
+            stroke_peak: std::array::from_fn(|e| searches[STROKES + e].band_max),
+            stroke_drum: drums.stroke.clone(),
+        },
         fallbacks: Fallbacks::default(),
     };
     if metrics.all_finite() {
@@ -412,6 +470,14 @@ pub enum Metric {
     VdvZ,
     /// Estimated vibration dose value, fore-aft.
     VdvX,
+    /// Static sag of an isolator under gravity (docs/model.md section 14), m.
+    Sag(Isolator),
+    /// The road's stroke of an isolator, its maximum over the band, m.
+    StrokePeak(Isolator),
+    /// The drum's stroke of an isolator at the drum point, m.
+    StrokeDrum(Isolator),
+    /// Operation `o`'s rms stroke of an isolator, m.
+    OpStrokeRms(Isolator, usize),
 }
 
 /// What a metric's result columns are tagged with.
@@ -427,8 +493,17 @@ pub enum Tag {
 
 impl Metric {
     /// The metrics of operation `o`.
-    pub fn of_operation(o: usize) -> [Metric; 4] {
-        [Metric::OpSeatZAw(o), Metric::OpSeatXAw(o), Metric::OpCabPitchAw(o), Metric::OpAv(o)]
+    pub fn of_operation(o: usize) -> [Metric; 7] {
+        let stroke = |e| Metric::OpStrokeRms(e, o);
+        [
+            Metric::OpSeatZAw(o),
+            Metric::OpSeatXAw(o),
+            Metric::OpCabPitchAw(o),
+            Metric::OpAv(o),
+            stroke(Isolator::Seat),
+            stroke(Isolator::Mount1),
+            stroke(Isolator::Mount2),
+        ]
     }
 
     /// The metrics of the day, over all operations.
@@ -449,6 +524,9 @@ impl Metric {
         let mut all: Vec<Metric> =
             Dof::ALL.iter().flat_map(|&d| per_output.iter().map(move |m| m(d))).collect();
         all.extend([Metric::SeatAw, Metric::CabPitchAw]);
+        for travel in [Metric::Sag, Metric::StrokePeak, Metric::StrokeDrum] {
+            all.extend(Isolator::ALL.map(travel));
+        }
         all
     }
 
@@ -474,6 +552,10 @@ impl Metric {
             Metric::A8 => return "a8".to_owned(),
             Metric::VdvZ => return "vdv_z".to_owned(),
             Metric::VdvX => return "vdv_x".to_owned(),
+            Metric::Sag(e) => return format!("sag_{}", e.name()),
+            Metric::StrokePeak(e) => return format!("stroke_{}_peak", e.name()),
+            Metric::StrokeDrum(e) => return format!("stroke_{}_drum", e.name()),
+            Metric::OpStrokeRms(e, _) => return format!("stroke_{}_rms", e.name()),
         };
         format!("{}_{what}", dof.name())
     }
@@ -501,8 +583,11 @@ impl Metric {
             Metric::OpSeatZAw(_)
             | Metric::OpSeatXAw(_)
             | Metric::OpCabPitchAw(_)
-            | Metric::OpAv(_) => Tag::Operation,
+            | Metric::OpAv(_)
+            | Metric::OpStrokeRms(..) => Tag::Operation,
             Metric::A8Z | Metric::A8X | Metric::A8 | Metric::VdvZ | Metric::VdvX => Tag::None,
+            Metric::Sag(_) | Metric::StrokePeak(_) => Tag::None,
+            Metric::StrokeDrum(_) => Tag::Drum,
         }
     }
 
@@ -517,7 +602,8 @@ impl Metric {
             Metric::OpSeatZAw(o)
             | Metric::OpSeatXAw(o)
             | Metric::OpCabPitchAw(o)
-            | Metric::OpAv(o) => Some(o),
+            | Metric::OpAv(o)
+            | Metric::OpStrokeRms(_, o) => Some(o),
             _ => None,
         }
     }
@@ -542,6 +628,10 @@ impl Metric {
             Metric::A8Z | Metric::A8X | Metric::A8 => Dof::Seat.acc_unit(),
             Metric::CabPitchAw | Metric::OpCabPitchAw(_) => Dof::CabPitch.acc_unit(),
             Metric::VdvZ | Metric::VdvX => "m/s^1.75",
+            Metric::Sag(_)
+            | Metric::StrokePeak(_)
+            | Metric::StrokeDrum(_)
+            | Metric::OpStrokeRms(..) => "m",
         }
     }
 }
@@ -570,6 +660,10 @@ impl Metrics {
             Metric::A8 => self.exposure.map(|e| e.a8()),
             Metric::VdvZ => self.exposure.map(|e| e.vdv_z),
             Metric::VdvX => self.exposure.map(|e| e.vdv_x),
+            Metric::Sag(e) => Some(self.travel.sag[e.index()]),
+            Metric::StrokePeak(e) => Some(self.travel.stroke_peak[e.index()].value),
+            Metric::StrokeDrum(e) => self.travel.stroke_drum.get(drum).map(|s| s[e.index()]),
+            Metric::OpStrokeRms(e, o) => self.operations.get(o).map(|r| r.stroke[e.index()]),
         }
     }
 }
@@ -894,9 +988,14 @@ mod tests {
     #[test]
     fn metric_names_round_trip() {
         let all = Metric::all();
-        assert_eq!(all.len(), 32);
-        for m in &all {
+        // 5 outputs x 6, the two weighted, 3 isolators x (sag, road and drum stroke).
+        assert_eq!(all.len(), 41);
+        for m in all.iter().chain(&Metric::EXPOSURE) {
             assert_eq!(Metric::from_name(&m.name()), Some(*m));
+        }
+        for m in Metric::of_operation(2) {
+            assert_eq!(Metric::of_operation_named(&m.name(), 2), Some(m));
+            assert_eq!(m.operation(), Some(2));
         }
         assert_eq!(Metric::from_name("seat_combined_peak"), Some(Metric::CombinedPeak(Dof::Seat)));
         assert_eq!(Metric::from_name("seat_combined_peak_28hz"), None);

@@ -11,6 +11,7 @@
 //! the key path and the offending value; parse errors also carry the line and
 //! column that the TOML parser reports.
 
+pub mod columns;
 pub mod raw;
 mod resolve;
 

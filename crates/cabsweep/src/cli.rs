@@ -219,6 +219,14 @@ pub struct RankArgs {
     /// that depends on the drum point is taken at `--drum` (default: each in turn).
     #[arg(long, value_delimiter = ',', num_args = 1.., conflicts_with_all = ["by", "order"])]
     pub pareto: Option<Vec<String>>,
+    /// Rank under this bound instead of the study's `[constraints]`: `column<=value`
+    /// or `column>=value` on any numeric column, e.g. --constraint 'sag_c1<=0.04'
+    /// (repeat for several). Nothing is recomputed.
+    #[arg(long = "constraint", value_name = "BOUND")]
+    pub constraints: Vec<String>,
+    /// Rank every evaluated configuration, ignoring the study's `[constraints]`.
+    #[arg(long, conflicts_with = "constraints")]
+    pub unconstrained: bool,
 }
 
 /// Arguments of `cabsweep plot`.

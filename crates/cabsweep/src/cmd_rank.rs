@@ -1,9 +1,10 @@
 //! `cabsweep rank`: re-rank an existing results folder with polars.
 
 use anyhow::Result;
-use results::reader::{front, ranked, study};
+use results::reader::{Rows, front, ranked_where, study};
 use results::schema::column_name;
 use solver_core::Metric;
+use study_spec::Bound;
 use study_spec::{Order, Study};
 
 use crate::cli::{OrderArg, RankArgs};
@@ -29,12 +30,37 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
     let columns: Vec<String> = drums.iter().map(|&d| column_name(&s, by, d)).collect();
     let axes: Vec<String> = s.axes.iter().map(|a| a.name.clone()).collect();
     let dir = if order == Order::Asc { "lowest" } else { "highest" };
+    let (filter, under) = filter(args, &s)?;
     for column in columns {
-        let df = ranked(&args.results, &column, order, top, &axes)?;
-        println!("{column} ({}, {dir} first), top {}:", by.unit(), df.height());
+        let df = ranked_where(&args.results, &column, order, top, &axes, &filter)?;
+        println!("{column} ({}, {dir} first){under}, top {}:", by.unit(), df.height());
         println!("{df}");
     }
     Ok(Outcome::Success)
+}
+
+/// The rows to rank, and how to say so: those within `--constraint`s, all evaluated
+/// ones with `--unconstrained`, else the study's feasible ones.
+fn filter(args: &RankArgs, s: &Study) -> Result<(Rows, String)> {
+    if args.unconstrained {
+        return Ok((Rows::Evaluated, String::new()));
+    }
+    if !args.constraints.is_empty() {
+        let bounds: Vec<Bound> = args
+            .constraints
+            .iter()
+            .map(|c| Bound::parse(c, s).map_err(|e| usage(e.to_string())))
+            .collect::<Result<_>>()?;
+        let names: Vec<String> = bounds.iter().map(Bound::name).collect();
+        return Ok((Rows::Within(bounds), format!(" under {}", names.join(", "))));
+    }
+    let names: Vec<String> = s.constraints.iter().map(Bound::name).collect();
+    let under = if names.is_empty() {
+        String::new()
+    } else {
+        format!(" under the study's {}", names.join(", "))
+    };
+    Ok((Rows::Feasible, under))
 }
 
 /// The metric `name` of the results' study (`key` is the option that names it).
@@ -69,7 +95,7 @@ fn pareto(args: &RankArgs, s: &Study, names: &[String]) -> Result<Outcome> {
     let axes: Vec<String> = s.axes.iter().map(|a| a.name.clone()).collect();
     for d in drums(args, s, metrics.iter().any(|m| m.per_drum()))? {
         let columns: Vec<String> = metrics.iter().map(|&m| column_name(s, m, d)).collect();
-        let df = front(&args.results, &columns, &axes, args.top)?;
+        let df = front(&args.results, &columns, &axes, args.top, &filter(args, s)?.0)?;
         let at = if metrics.iter().any(|m| m.per_drum()) {
             format!(" with the drum at {}", s.drum_tags[d])
         } else {

@@ -99,11 +99,32 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
     files.extend([CURVES, SUMMARY, MANIFEST].map(str::to_owned));
     println!("results: {}/{{{}}}", dir.display(), files.join(", "));
     let order = if study.rank.order == Order::Asc { "lowest" } else { "highest" };
-    println!("best configuration by {} ({order} first):", study.metric_label(study.rank.by));
+    if !study.constraints.is_empty() {
+        let removed: Vec<String> = study
+            .constraints
+            .iter()
+            .zip(&r.removed)
+            .map(|(b, n)| format!("{} removes {n}", b.name()))
+            .collect();
+        println!(
+            "constraints: {} of {} evaluated configurations feasible ({})",
+            r.feasible,
+            r.rows - r.failed,
+            removed.join(", ")
+        );
+    }
+    let feasible = if study.constraints.is_empty() { "" } else { "feasible " };
+    println!(
+        "best {feasible}configuration by {} ({order} first):",
+        study.metric_label(study.rank.by)
+    );
     let columns = metric_columns(study);
     let a8 = columns.iter().position(|c| c.metric == Metric::A8);
     for (ranking, best) in rankings(study).iter().zip(&r.best) {
-        let Some(b) = best.first() else { continue };
+        let Some(b) = best.first() else {
+            println!("  {}: no {feasible}configuration", ranking.name);
+            continue;
+        };
         let name = &ranking.metric_column;
         let j = columns.iter().position(|c| &c.name == name).expect("ranking metric is a column");
         let axes: Vec<String> = study

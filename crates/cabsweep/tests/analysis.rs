@@ -169,7 +169,7 @@ fn pareto_front_matches_brute_force() {
     let tmp = tempfile::tempdir().unwrap();
     run(&study_path("mounts-lhs"), tmp.path(), &["--no-plots"]);
     let objectives = ["seat_peak_acc".to_owned(), "cab_pitch_peak_acc".to_owned()];
-    let got = front(tmp.path(), &objectives, &[], None).unwrap();
+    let got = front(tmp.path(), &objectives, &[], None, &results::reader::Rows::Feasible).unwrap();
     let ids = got.column("config_id").unwrap().u64().unwrap();
     let mut got: Vec<u64> = (0..ids.len()).filter_map(|i| ids.get(i)).collect();
     got.sort_unstable();

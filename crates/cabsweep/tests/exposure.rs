@@ -1,7 +1,7 @@
-//! End-to-end tests of studies with operations (docs/model.md sections 12-13): the
-//! shipped daily-exposure study against an independent evaluation of the two
-//! sections, and a sampled study with a Sobol analysis of A(8) through run,
-//! shards, merge and rank.
+//! End-to-end tests of studies with operations and constraints (docs/model.md
+//! sections 12-14): the shipped daily-exposure study against an independent
+//! evaluation of the three sections, and a sampled study with a Sobol analysis of
+//! A(8) through run, shards, merge and rank.
 
 mod common;
 
@@ -34,20 +34,31 @@ const GL5: [(f64, f64); 5] = [
     (0.906_179_845_938_664, 0.236_926_885_056_189_1),
 ];
 
-/// `[a_w,z, a_w,x, a_w,pitch]` of `params` under `op`, written out from docs/model.md
-/// sections 12-13 by another route than either of cabsweep's: the transfers by the
-/// state-space form (a 10x10 complex solve), the weightings by their complex stage
-/// products, the road spectrum from ISO 8608's formula, the integral by 5-point
-/// Gauss-Legendre on a fixed grid of 0.005 Hz panels (15 900 of them; the narrowest
-/// resonances of these rollers are ~0.05 Hz wide, the interference of the two
-/// contacts at 3 km/h ~0.3 Hz apart).
-fn independent_rms(params: &Params, op: &Operation) -> [f64; 3] {
+/// The row vectors `g_e` of the seat and the two cab mounts, typed in from the
+/// element table of docs/model.md section 2 (over z_s, z_c, phi_c, z_b, phi_b).
+fn isolator_rows(p: &Params) -> [[f64; 5]; 3] {
+    [[1.0, -1.0, -p.l1, 0.0, 0.0], [0.0, 1.0, p.l2, -1.0, -p.l6], [0.0, 1.0, -p.l3, -1.0, -p.l4]]
+}
+
+fn dot(g: &[f64; 5], h: &[C64; 5]) -> C64 {
+    g.iter().zip(h).map(|(g, h)| *g * *h).sum()
+}
+
+/// `[a_w,z, a_w,x, a_w,pitch, stroke_s, stroke_c1, stroke_c2]` (rms) of `params` under
+/// `op`, written out from docs/model.md sections 12-14 by another route than either
+/// of cabsweep's: the transfers by the state-space form (a 10x10 complex solve), the
+/// weightings by their complex stage products, the road spectrum from ISO 8608's
+/// formula, the integral by 5-point Gauss-Legendre on a fixed grid of 0.005 Hz
+/// panels (15 900 of them; the narrowest resonances of these rollers are ~0.05 Hz
+/// wide, the interference of the two contacts at 3 km/h ~0.3 Hz apart).
+fn independent_rms(params: &Params, op: &Operation) -> [f64; 6] {
     let model = Model::new(*params).unwrap();
     let tau = (params.l5 + params.l7) / op.speed;
     let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
     let panel = 0.005;
     let panels = ((80.0 - 0.5) / panel) as usize;
-    let mut sq = [0.0; 3];
+    let g = isolator_rows(params);
+    let mut sq = [0.0; 6];
     for k in 0..panels {
         let (a, b) = (0.5 + panel * k as f64, 0.5 + panel * (k + 1) as f64);
         for (x, w) in GL5 {
@@ -60,12 +71,16 @@ fn independent_rms(params: &Params, op: &Operation) -> [f64; 3] {
                 Direction::DrumFirst => hd[i] + ht[i] * delay,
                 Direction::TireFirst => hd[i] * delay + ht[i],
             };
-            let g = op.gd0 * (f / op.speed / 0.1).powf(-op.waviness) / op.speed;
-            let s = om.powi(4) * g;
+            let gq = op.gd0 * (f / op.speed / 0.1).powf(-op.waviness) / op.speed;
+            let s = om.powi(4) * gq;
             let wt = 0.5 * (b - a) * w;
             sq[0] += wt * WK.response(f).0.norm_sqr() * s * q(seat).norm_sqr();
             sq[1] += wt * WD.response(f).0.norm_sqr() * s * (params.h_s * q(pitch)).norm_sqr();
             sq[2] += wt * WE.response(f).0.norm_sqr() * s * q(pitch).norm_sqr();
+            let hq: [C64; 5] = std::array::from_fn(q);
+            for e in 0..3 {
+                sq[3 + e] += wt * dot(&g[e], &hq).norm_sqr() * gq;
+            }
         }
     }
     if let Some(d) = op.drum {
@@ -75,8 +90,47 @@ fn independent_rms(params: &Params, op: &Operation) -> [f64; 3] {
         sq[0] += (WK.response(d.freq_hz).0.norm() * acc(h[seat])).powi(2) / 2.0;
         sq[1] += (WD.response(d.freq_hz).0.norm() * acc(params.h_s * h[pitch])).powi(2) / 2.0;
         sq[2] += (WE.response(d.freq_hz).0.norm() * acc(h[pitch])).powi(2) / 2.0;
+        for e in 0..3 {
+            sq[3 + e] += (dot(&g[e], &h).norm() * d.amplitude).powi(2) / 2.0;
+        }
     }
     sq.map(f64::sqrt)
+}
+
+/// The static sags `[s, c1, c2]` of docs/model.md section 14, hand-solved: the seat
+/// hangs `m_s g` on its spring; the cab and the seat's weight at `l1` stand on the
+/// mounts at `+l2` and `-l3` (forces and moments on the cab alone).
+fn independent_sag(p: &Params) -> [f64; 3] {
+    let g = 9.81;
+    let span = p.l2 + p.l3;
+    let f1 = g * (p.m_c * p.l3 + p.m_s * (p.l1 + p.l3)) / span;
+    let f2 = g * (p.m_c * p.l2 + p.m_s * (p.l2 - p.l1)) / span;
+    [p.m_s * g / p.k_s, f1 / p.k_c1, f2 / p.k_c2]
+}
+
+/// The maximum over `[lo, hi]` Hz of `q0 |g_e . H_road|` for each isolator: a log grid
+/// of 4000 points, then golden-section search around the highest sample to 1e-12 of
+/// the frequency, by the state-space transfers.
+fn independent_stroke_peak(p: &Params, q0: f64, lo: f64, hi: f64) -> [f64; 3] {
+    let model = Model::new(*p).unwrap();
+    let g = isolator_rows(p);
+    let at = |e: usize, f: f64| {
+        let h = transfer_state_space(&model, Input::Road, 2.0 * std::f64::consts::PI * f);
+        q0 * dot(&g[e], &h).norm()
+    };
+    std::array::from_fn(|e| {
+        let n = 4000;
+        let grid: Vec<f64> = (0..=n).map(|k| lo * (hi / lo).powf(k as f64 / n as f64)).collect();
+        let vals: Vec<f64> = grid.iter().map(|&f| at(e, f)).collect();
+        let k = (0..=n).max_by(|&a, &b| vals[a].total_cmp(&vals[b])).unwrap();
+        let (mut a, mut b) = (grid[k.saturating_sub(1)], grid[(k + 1).min(n)]);
+        let r = (5f64.sqrt() - 1.0) / 2.0;
+        while b - a > 1e-12 * b {
+            let (x1, x2) = (b - r * (b - a), a + r * (b - a));
+            if at(e, x1) < at(e, x2) { a = x1 } else { b = x2 }
+        }
+        at(e, 0.5 * (a + b)).max(vals[k])
+    })
 }
 
 fn close(got: Option<f64>, want: f64, what: &str) {
@@ -96,13 +150,17 @@ fn agrees_with_an_independent_evaluation(study: &Study, out: &Path, rows: &[usiz
         }
         let (mut z2t, mut x2t, mut z4t, mut x4t) = (0.0, 0.0, 0.0, 0.0);
         for (op, name) in study.excitation.operations.iter().zip(&study.operation_names) {
-            let [z, x, pitch] = independent_rms(&params, op);
+            let [z, x, pitch, strokes @ ..] = independent_rms(&params, op);
             let col = |what: &str| f64s(&df, &format!("op_{name}_{what}"))[row];
             close(col("seat_z_aw"), z, &format!("row {row} {name} a_w,z"));
             close(col("seat_x_aw"), x, &format!("row {row} {name} a_w,x"));
             close(col("cab_pitch_aw"), pitch, &format!("row {row} {name} a_w,pitch"));
             let av = (x * x + z * z + (0.4 * pitch).powi(2)).sqrt();
             close(col("av"), av, &format!("row {row} {name} a_v"));
+            for (e, tag) in ["s", "c1", "c2"].iter().enumerate() {
+                let what = format!("row {row} {name} rms stroke {tag}");
+                close(col(&format!("stroke_{tag}_rms")), strokes[e], &what);
+            }
             (z2t, x2t) = (z2t + z * z * op.hours, x2t + x * x * op.hours);
             z4t += (1.4 * z).powi(4) * op.hours * 3600.0;
             x4t += (1.4 * 1.4 * x).powi(4) * op.hours * 3600.0;
@@ -114,6 +172,66 @@ fn agrees_with_an_independent_evaluation(study: &Study, out: &Path, rows: &[usiz
         close(day("a8"), a8z.max(a8x), "A(8)");
         close(day("vdv_z"), z4t.powf(0.25), "VDV_z");
         close(day("vdv_x"), x4t.powf(0.25), "VDV_x");
+        // Section 14: the sags, the road's stroke over the band, the drum's.
+        let exc = &study.excitation;
+        let sag = independent_sag(&params);
+        let peak =
+            independent_stroke_peak(&params, exc.road_amplitude, exc.band.lo_hz, exc.band.hi_hz);
+        let model = Model::new(params).unwrap();
+        for (e, tag) in ["s", "c1", "c2"].iter().enumerate() {
+            close(day(&format!("sag_{tag}")), sag[e], &format!("row {row} sag_{tag}"));
+            close(day(&format!("stroke_{tag}_peak")), peak[e], &format!("row {row} stroke peak"));
+            for (d, dtag) in exc.drums.iter().zip(&study.drum_tags) {
+                let om = 2.0 * std::f64::consts::PI * d.freq_hz;
+                let h = transfer_state_space(&model, Input::Drum, om);
+                let want = dot(&isolator_rows(&params)[e], &h).norm() * d.amplitude;
+                close(day(&format!("stroke_{tag}_drum_{dtag}")), want, "drum stroke");
+            }
+        }
+    }
+}
+
+/// Every row of `out`: `feasible` and `violations` as the study's bounds say of
+/// the stored values; the ranks put every feasible row before every infeasible one;
+/// the summary's best are feasible and its counts those of the rows.
+fn feasibility_follows_the_bounds(study: &Study, out: &Path) {
+    let df = configs(out).unwrap();
+    let feasible = df.column("feasible").unwrap().bool().unwrap().clone();
+    let violations = df.column("violations").unwrap().str().unwrap().clone();
+    let mut removed = vec![0u64; study.constraints.len()];
+    for row in 0..df.height() {
+        let broken: Vec<String> = study
+            .constraints
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| !b.admits(f64s(&df, &b.column)[row]))
+            .map(|(k, b)| {
+                removed[k] += 1;
+                b.name()
+            })
+            .collect();
+        assert_eq!(feasible.get(row), Some(broken.is_empty()), "row {row}");
+        assert_eq!(violations.get(row), Some(broken.join(",").as_str()), "row {row}");
+    }
+    let rank_column = results::schema::rankings(study)[0].name.clone();
+    let ranks = df.column(&rank_column).unwrap().u64().unwrap();
+    let n_feasible = (0..df.height()).filter(|&r| feasible.get(r) == Some(true)).count() as u64;
+    for row in 0..df.height() {
+        let r = ranks.get(row).unwrap();
+        assert_eq!(feasible.get(row) == Some(true), r <= n_feasible, "row {row} rank {r}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let c = &summary["constraints"];
+    assert_eq!(c["feasible"].as_u64(), Some(n_feasible));
+    for (b, n) in c["bounds"].as_array().unwrap().iter().zip(&removed) {
+        assert_eq!(b["removed"].as_u64(), Some(*n), "{b}");
+    }
+    let ids = df.column("config_id").unwrap().u64().unwrap();
+    for best in summary["rankings"][0]["best"].as_array().unwrap() {
+        let id = best["config_id"].as_u64().unwrap();
+        let row = (0..df.height()).find(|&r| ids.get(r) == Some(id)).unwrap();
+        assert_eq!(feasible.get(row), Some(true), "best config {id}");
     }
 }
 
@@ -145,9 +263,15 @@ fn the_daily_exposure_study_agrees_with_an_independent_evaluation() {
     let mut rows = vec![reference, order[0], order[order.len() - 1]];
     rows.extend((0..df.height()).step_by(97));
     agrees_with_an_independent_evaluation(&study, &out, &rows);
+    feasibility_follows_the_bounds(&study, &out);
     // One ranking by A(8), written as rank_a8; the summary's verdicts.
+    // The best of all is the softest corner; under the study's bounds it is not
+    // feasible, and rank 1 goes to the best feasible.
     let ranks = df.column("rank_a8").unwrap().u64().unwrap();
-    assert_eq!(ranks.get(order[0]), Some(1));
+    let feasible = df.column("feasible").unwrap().bool().unwrap();
+    assert_eq!(feasible.get(order[0]), Some(false));
+    let first = *order.iter().find(|&&r| feasible.get(r) == Some(true)).unwrap();
+    assert_eq!(ranks.get(first), Some(1));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let ranking = &summary["rankings"][0];
@@ -156,7 +280,7 @@ fn the_daily_exposure_study_agrees_with_an_independent_evaluation() {
     let best = &ranking["best"][0];
     assert_eq!(
         best["config_id"].as_u64(),
-        df.column("config_id").unwrap().u64().unwrap().get(order[0])
+        df.column("config_id").unwrap().u64().unwrap().get(first)
     );
     let verdict = |a8: f64| {
         if a8 <= 0.5 {
@@ -177,6 +301,20 @@ fn the_daily_exposure_study_agrees_with_an_independent_evaluation() {
     for plot in ["day-spectra.svg", "daily-exposure.png", "heatmap-a8.png"] {
         assert!(out.join("plots").join(plot).is_file(), "{plot}");
     }
+    // Re-ranked under other bounds without recomputing: every row listed meets them,
+    // in order; a bound on a column the results lack is refused with the closest.
+    let o = cabsweep(&["rank", p(&out), "--constraint", "sag_c1<=0.04", "--top", "400"]);
+    ok(&o);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("under sag_c1<=0.04"), "{text}");
+    let within = (0..df.height())
+        .filter(|&r| f64s(&df, "sag_c1")[r].unwrap() <= 0.04 && f64s(&df, "a8")[r].is_some())
+        .count();
+    assert!(text.contains(&format!("top {within}:")), "{within} rows in\n{text}");
+    let o = cabsweep(&["rank", p(&out), "--constraint", "sag_c3<=0.04"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("the closest are sag_c1, sag_c2"), "{err}");
 }
 
 #[test]
@@ -187,6 +325,7 @@ fn a_sampled_day_runs_sharded_merged_ranked_and_in_a_sobol_analysis_of_a8() {
     let full = tmp.path().join("full");
     ok(&cabsweep(&["run", p(&file), "--out", p(&full), "-q", "--chunk-size", "8", "--no-plots"]));
     agrees_with_an_independent_evaluation(&study, &full, &[0, 11, 23]);
+    feasibility_follows_the_bounds(&study, &full);
     let shards: Vec<_> = (0..2).map(|i| tmp.path().join(format!("s{i}"))).collect();
     for (i, dir) in shards.iter().enumerate() {
         let shard = format!("{i}/2");
@@ -207,6 +346,7 @@ fn a_sampled_day_runs_sharded_merged_ranked_and_in_a_sobol_analysis_of_a8() {
     ok(&cabsweep(&["merge", p(&shards[0]), p(&shards[1]), "--out", p(&merged), "--no-plots"]));
     let (a, b) = (configs(&merged).unwrap(), configs(&full).unwrap());
     assert!(a.equals_missing(&b), "merged configs differ from the unsharded run");
+    feasibility_follows_the_bounds(&study, &merged);
     let read = |d: &Path| {
         let f = std::fs::File::open(d.join("sensitivity.parquet")).unwrap();
         ParquetReader::new(f).finish().unwrap()
@@ -224,7 +364,8 @@ fn a_sampled_day_runs_sharded_merged_ranked_and_in_a_sobol_analysis_of_a8() {
     let o = cabsweep(&["rank", p(&merged), "--by", "a8", "--top", "3"]);
     ok(&o);
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("a8 (m/s^2, lowest first), top 3") && text.contains("mounts"), "{text}");
+    assert!(text.contains("a8 (m/s^2, lowest first) under the study's") && text.contains("mounts"));
+    assert!(text.contains("top 3:"), "{text}");
     let o = cabsweep(&["rank", p(&merged), "--by", "op_nowhere_av"]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("unknown metric"));

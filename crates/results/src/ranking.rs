@@ -9,7 +9,7 @@ use study_spec::{Order, Study};
 
 use crate::layout::Phase;
 use crate::manifest::Part;
-use crate::schema::{OK, Record, Schema, rankings};
+use crate::schema::{FEASIBLE, OK, Record, Schema, VIOLATIONS, rankings};
 use crate::store::{Source, read_part};
 use crate::writer::ResultsWriter;
 
@@ -28,6 +28,15 @@ pub fn order_indices(values: &[f64], order: Order) -> Vec<usize> {
         (None, None) => std::cmp::Ordering::Equal,
     });
     idx
+}
+
+/// [`order_indices`] with the feasible positions first: the infeasible follow them,
+/// in their own order by value.
+pub fn order_feasible_first(values: &[f64], feasible: &[bool], order: Order) -> Vec<usize> {
+    let all = order_indices(values, order);
+    let (mut first, rest): (Vec<usize>, Vec<usize>) = all.into_iter().partition(|&i| feasible[i]);
+    first.extend(rest);
+    first
 }
 
 /// The 1-based rank of each position of `values` (1 = best; NaN = missing, last).
@@ -55,8 +64,13 @@ pub struct Ranked {
     pub failed: u64,
     /// The first failures (config_id, status).
     pub first_failures: Vec<(u64, String)>,
-    /// Per ranking ([`rankings`]), the best configurations in rank order, as records.
+    /// Per ranking ([`rankings`]), the best feasible configurations in rank order, as
+    /// records.
     pub best: Vec<Vec<Record>>,
+    /// Evaluated configurations that meet every bound.
+    pub feasible: u64,
+    /// Per bound of the study, the evaluated configurations that violate it.
+    pub removed: Vec<u64>,
 }
 
 /// Ranks the configurations of `sources` (parts in config_id order, possibly in
@@ -87,10 +101,11 @@ pub fn rank_into(
     let first_id = sources.first().map_or(0, |s| s.part.first_id);
     // Pass 1: the ranking metric of every configuration, and the failures.
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); nrank];
+    let mut feasible: Vec<bool> = Vec::new();
     let mut statuses: Vec<(u64, String)> = Vec::new();
     let mut rows = 0u64;
     for Source { path, part } in sources {
-        let mut want = vec!["config_id".to_owned(), "status".to_owned()];
+        let mut want = vec!["config_id".to_owned(), "status".to_owned(), FEASIBLE.to_owned()];
         want.extend(metric_cols.iter().cloned());
         let df = read_part(path, Some(want))?;
         if df.height() as u64 != part.rows {
@@ -108,23 +123,27 @@ pub fn rank_into(
             let ca = df.column(name)?.f64()?;
             values[d].extend((0..ca.len()).map(|i| ca.get(i).unwrap_or(f64::NAN)));
         }
+        let fe = df.column(FEASIBLE)?.bool()?;
+        feasible.extend((0..fe.len()).map(|i| fe.get(i).unwrap_or(false)));
         rows += part.rows;
     }
-    let apply = |values: &mut Vec<Vec<f64>>, r: &Record| {
+    let apply = |values: &mut Vec<Vec<f64>>, feasible: &mut Vec<bool>, r: &Record| {
+        let at = (r.id - first_id) as usize;
         for (d, &j) in metric_index.iter().enumerate() {
-            values[d][(r.id - first_id) as usize] = r.values[j].unwrap_or(f64::NAN);
+            values[d][at] = r.values[j].unwrap_or(f64::NAN);
         }
+        feasible[at] = schema.feasible(r);
     };
     for r in replaced.values() {
-        apply(&mut values, r);
+        apply(&mut values, &mut feasible, r);
     }
     let mut asked: BTreeSet<u64> = BTreeSet::new();
     let (rank_cols, wanted) = loop {
         let mut rank_cols: Vec<Vec<u64>> = Vec::with_capacity(nrank);
         let mut wanted: Vec<Vec<usize>> = Vec::with_capacity(nrank);
         for v in &values {
-            let order = order_indices(v, study.rank.order);
-            wanted.push(order.iter().copied().take(keep_best).collect());
+            let order = order_feasible_first(v, &feasible, study.rank.order);
+            wanted.push(order.iter().copied().filter(|&i| feasible[i]).take(keep_best).collect());
             rank_cols.push(ranks_from_order(&order));
         }
         let new: Vec<u64> = wanted
@@ -141,11 +160,15 @@ pub fn rank_into(
             break (rank_cols, wanted);
         }
         for r in fixes {
-            apply(&mut values, &r);
+            apply(&mut values, &mut feasible, &r);
             replaced.insert(r.id, r);
         }
     };
     drop(values);
+    let feasible_count = feasible.iter().filter(|&&f| f).count() as u64;
+    drop(feasible);
+    let bound_names: Vec<String> = schema.bounds.iter().map(|(b, _)| b.name()).collect();
+    let mut removed = vec![0u64; bound_names.len()];
     // The failures, with the replacements' statuses.
     statuses.retain(|(id, _)| !replaced.contains_key(id));
     statuses.extend(replaced.values().filter(|r| !r.is_ok()).map(|r| (r.id, r.status.clone())));
@@ -169,6 +192,14 @@ pub fn rank_into(
             let slice = rank_cols[d][offset..offset + n].to_vec();
             df.with_column(Column::new(name.as_str().into(), slice))?;
         }
+        let violations = df.column(VIOLATIONS)?.str()?;
+        for v in (0..violations.len()).filter_map(|i| violations.get(i)).filter(|v| !v.is_empty()) {
+            for name in v.split(',') {
+                if let Some(k) = bound_names.iter().position(|b| b == name) {
+                    removed[k] += 1;
+                }
+            }
+        }
         for &i in needed.range(offset..offset + n) {
             best_rows.insert(i, schema.record(&df, i - offset, &study.base)?);
         }
@@ -177,7 +208,7 @@ pub fn rank_into(
         offset += n;
     }
     let best = wanted.iter().map(|w| w.iter().map(|i| best_rows[i].clone()).collect()).collect();
-    Ok(Ranked { parts, rows, failed, first_failures, best })
+    Ok(Ranked { parts, rows, failed, first_failures, best, feasible: feasible_count, removed })
 }
 
 #[cfg(test)]
@@ -190,5 +221,8 @@ mod tests {
         assert_eq!(ranks(&v, Order::Asc), [3, 5, 1, 4, 6, 2]);
         assert_eq!(ranks(&v, Order::Desc), [1, 5, 4, 2, 6, 3]);
         assert_eq!(order_indices(&v, Order::Asc), [2, 5, 0, 3, 1, 4]);
+        // The infeasible (positions 2 and 3) after the feasible, each in value order.
+        let feasible = [true, true, false, false, true, true];
+        assert_eq!(order_feasible_first(&v, &feasible, Order::Asc), [5, 0, 1, 4, 2, 3]);
     }
 }

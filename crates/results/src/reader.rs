@@ -4,11 +4,12 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use polars::prelude::{DataFrame, IdxCa, IdxSize, SortMultipleOptions, col};
-use study_spec::{Order, Study};
+use polars::prelude::{DataFrame, Expr, IdxCa, IdxSize, SortMultipleOptions, col, lit};
+use study_spec::{Bound, Order, Side, Study};
 
 use crate::layout::{MANIFEST, Phase, SENSITIVITY};
 use crate::manifest::Manifest;
+use crate::schema::{FEASIBLE, OK};
 use crate::store::{read_part, scan, scan_sources, sources};
 
 /// The study a results folder was computed from (kept in its manifest).
@@ -32,7 +33,19 @@ pub fn ranked(
     top: usize,
     keep: &[String],
 ) -> Result<DataFrame> {
-    let lf = scan(dir)?;
+    ranked_where(dir, column, order, top, keep, &Rows::All)
+}
+
+/// [`ranked`] over `rows`.
+pub fn ranked_where(
+    dir: &Path,
+    column: &str,
+    order: Order,
+    top: usize,
+    keep: &[String],
+    rows: &Rows,
+) -> Result<DataFrame> {
+    let lf = scan(dir)?.filter(rows.expr());
     let schema =
         lf.clone().collect_schema().with_context(|| format!("reading {}", dir.display()))?;
     if schema.get(column).is_none() {
@@ -61,8 +74,43 @@ pub fn front(
     objectives: &[String],
     keep: &[String],
     top: Option<usize>,
+    rows: &Rows,
 ) -> Result<DataFrame> {
-    front_of(scan(dir)?, &dir.display().to_string(), objectives, keep, top)
+    front_of(scan(dir)?.filter(rows.expr()), &dir.display().to_string(), objectives, keep, top)
+}
+
+/// Which configurations a ranking or a front is taken over.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Rows {
+    /// Every row.
+    All,
+    /// The evaluated rows.
+    Evaluated,
+    /// The rows the study's own bounds admit (evaluated and `feasible`).
+    Feasible,
+    /// The evaluated rows that meet every one of these bounds (a null meets none),
+    /// in place of the study's: `cabsweep rank --constraint`.
+    Within(Vec<Bound>),
+}
+
+impl Rows {
+    /// The filter as a polars expression.
+    pub fn expr(&self) -> Expr {
+        let evaluated = || col("status").eq(lit(OK));
+        match self {
+            Rows::All => lit(true),
+            Rows::Evaluated => evaluated(),
+            Rows::Feasible => col(FEASIBLE),
+            Rows::Within(bounds) => bounds.iter().fold(evaluated(), |e, b| {
+                let c = col(b.column.as_str());
+                let ok = match b.side {
+                    Side::Min => c.gt_eq(lit(b.value)),
+                    Side::Max => c.lt_eq(lit(b.value)),
+                };
+                e.and(ok.fill_null(lit(false)))
+            }),
+        }
+    }
 }
 
 /// [`front`] of the configurations `lf` (`what` names them in messages).

@@ -4,7 +4,8 @@
 //!
 //! A configurations part (`configs/`) has, in order: `config_id`; one column per
 //! axis; the 37 parameters; `status`; `mode{k}_hz`, `mode{k}_zeta`, `mode{k}_dof`
-//! for k = 1..5; every metric column ([`metric_columns`]); the rank columns
+//! for k = 1..5; every metric column ([`metric_columns`]); `feasible` and
+//! `violations` (the study's bounds, [`Schema::violations`]); the rank columns
 //! ([`rankings`]: `rank_{drum}` per drum point, or one `rank_{metric}`). A sensitivity part (`sensitivity-evaluations/`) has `eval_id`, one column
 //! per parameter the analysis varies, `status` and the metric columns it analyses.
 
@@ -13,7 +14,7 @@ use polars::prelude::{Column, DataFrame, PolarsResult};
 use serde_json::{Value, json};
 use solver_core::modes::Mode;
 use solver_core::{Fallbacks, Param, Params};
-use study_spec::Study;
+use study_spec::{Bound, Study};
 
 use crate::layout::Phase;
 
@@ -64,7 +65,31 @@ pub struct Schema {
     pub metrics: Vec<MetricColumn>,
     /// The rank columns (UInt64, null until the ranking pass fills them).
     pub ranks: Vec<String>,
+    /// The study's bounds and where each finds its value in a record: they decide
+    /// the `feasible` and `violations` columns of a configurations table.
+    pub bounds: Vec<(Bound, Source)>,
 }
+
+/// Where a bound finds its column's value in a [`Record`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Source {
+    /// A design column (an axis).
+    Design(usize),
+    /// A parameter.
+    Param(Param),
+    /// `mode{k+1}_hz`.
+    ModeHz(usize),
+    /// `mode{k+1}_zeta`.
+    ModeZeta(usize),
+    /// A metric column.
+    Metric(usize),
+}
+
+/// The column that says whether a configuration meets every bound.
+pub const FEASIBLE: &str = "feasible";
+
+/// The column that names the bounds a configuration violates, comma-separated.
+pub const VIOLATIONS: &str = "violations";
 
 impl Schema {
     /// The configurations table of `study`.
@@ -75,7 +100,59 @@ impl Schema {
             params_and_modes: true,
             metrics: metric_columns(study),
             ranks: rankings(study).into_iter().map(|r| r.name).collect(),
+            bounds: Vec::new(),
         }
+        .with_bounds(&study.constraints)
+    }
+
+    /// The schema with `bounds` in place of its own (each column must be one of the
+    /// study's numeric columns, as validation ensures).
+    pub fn with_bounds(mut self, bounds: &[Bound]) -> Self {
+        let source = |c: &str| -> Source {
+            if let Some(k) = self.design.iter().position(|d| d == c) {
+                return Source::Design(k);
+            }
+            if let Some(p) = Param::from_name(c) {
+                return Source::Param(p);
+            }
+            for k in 0..MODE_COLUMNS {
+                let [hz, zeta, _] = study_spec::columns::mode_columns(k + 1);
+                if c == hz {
+                    return Source::ModeHz(k);
+                }
+                if c == zeta {
+                    return Source::ModeZeta(k);
+                }
+            }
+            let j = self.metrics.iter().position(|m| m.name == c);
+            Source::Metric(j.expect("a bound's column is a numeric column of the study"))
+        };
+        self.bounds = bounds.iter().map(|b| (b.clone(), source(&b.column))).collect();
+        self
+    }
+
+    /// The indices of the bounds an evaluated configuration violates (a missing
+    /// value violates its bound); none for a failed one, which is not feasible
+    /// either.
+    pub fn violations(&self, r: &Record) -> Vec<usize> {
+        if !r.is_ok() {
+            return Vec::new();
+        }
+        let value = |s: Source| match s {
+            Source::Design(k) => r.design_values.get(k).copied(),
+            Source::Param(p) => Some(r.params.get(p)),
+            Source::ModeHz(k) => r.modes.get(k).map(|m| m.natural_hz),
+            Source::ModeZeta(k) => r.modes.get(k).map(|m| m.zeta),
+            Source::Metric(j) => r.values[j],
+        };
+        (0..self.bounds.len())
+            .filter(|&k| !self.bounds[k].0.admits(value(self.bounds[k].1)))
+            .collect()
+    }
+
+    /// Whether a configuration was evaluated and meets every bound.
+    pub fn feasible(&self, r: &Record) -> bool {
+        r.is_ok() && self.violations(r).is_empty()
     }
 
     /// The sensitivity evaluations table: `varied` parameters, `metrics` analysed.
@@ -86,6 +163,7 @@ impl Schema {
             params_and_modes: false,
             metrics,
             ranks: Vec::new(),
+            bounds: Vec::new(),
         }
     }
 
@@ -125,6 +203,18 @@ impl Schema {
         for (j, c) in self.metrics.iter().enumerate() {
             let v: Vec<Option<f64>> = records.iter().map(|r| r.values[j]).collect();
             cols.push(Column::new(c.name.as_str().into(), v));
+        }
+        if self.params_and_modes {
+            let feasible: Vec<bool> = records.iter().map(|r| self.feasible(r)).collect();
+            let names: Vec<String> = records
+                .iter()
+                .map(|r| {
+                    let v = self.violations(r);
+                    v.iter().map(|&k| self.bounds[k].0.name()).collect::<Vec<_>>().join(",")
+                })
+                .collect();
+            cols.push(Column::new(FEASIBLE.into(), feasible));
+            cols.push(Column::new(VIOLATIONS.into(), names));
         }
         for name in &self.ranks {
             cols.push(Column::new(name.as_str().into(), vec![None::<u64>; n]));

@@ -8,6 +8,7 @@ use results::layout::Phase;
 use results::layout::{CURVES, SENSITIVITY, SUMMARY};
 use results::manifest::Manifest;
 use results::ranking::{Ranked, rank_into};
+use results::reader::Rows;
 use results::schema::Record;
 use results::schema::{Schema, column_name, rankings};
 use results::store::{Source, check_tiling, part_sources};
@@ -292,6 +293,7 @@ fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {
             "road_band_hz": [study.excitation.band.lo_hz, study.excitation.band.hi_hz],
         },
         "exposure": exposure,
+        "constraints": constraints_json(study, ranked),
         "rank": {
             "by": study.metric_label(study.rank.by),
             "order": if study.rank.order == Order::Asc { "asc" } else { "desc" },
@@ -300,6 +302,27 @@ fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {
         },
         "rankings": rankings,
         "baseline": baseline,
+    })
+}
+
+/// The `constraints` section of the summary: each bound and how many evaluated
+/// configurations it removed (one that violates two bounds counts for both), and
+/// how many are feasible.
+fn constraints_json(study: &Study, ranked: &Ranked) -> Value {
+    let bounds: Vec<Value> = study
+        .constraints
+        .iter()
+        .zip(&ranked.removed)
+        .map(|(b, n)| {
+            let side = if b.side == study_spec::Side::Min { "min" } else { "max" };
+            json!({ "name": b.name(), "column": b.column, side: b.value, "removed": n })
+        })
+        .collect();
+    json!({
+        "rule": "a configuration is feasible when it was evaluated and every bound holds (a missing value holds none); rankings list the feasible first (rank 1 the best feasible), then the infeasible by the same metric; the best lists and the Pareto fronts are of the feasible alone",
+        "bounds": bounds,
+        "feasible": ranked.feasible,
+        "infeasible": ranked.rows - ranked.failed - ranked.feasible,
     })
 }
 
@@ -353,7 +376,8 @@ fn pareto_json(study: &Study, configs: &[Source]) -> Result<(Value, Vec<u64>)> {
     for d in 0..drums {
         let columns: Vec<String> =
             study.rank.pareto.iter().map(|&m| column_name(study, m, d)).collect();
-        let lf = results::store::scan_sources(configs)?;
+        // Over the feasible configurations (all, without bounds).
+        let lf = results::store::scan_sources(configs)?.filter(Rows::Feasible.expr());
         let df = results::reader::front_of(lf, "the configurations", &columns, &axes, None)?;
         let ids = df.column("config_id")?.u64()?;
         let value = |c: &str, i: usize| -> Result<Option<f64>> { Ok(df.column(c)?.f64()?.get(i)) };

@@ -36,7 +36,8 @@ use solver_core::{Dof, Input, Metric, Model, Params};
 use study_spec::{Order, Study};
 
 use results::layout::PLOTS;
-use results::reader::ranked;
+use results::reader::{Rows, ranked_where};
+use results::schema::FEASIBLE;
 use results::schema::{column_name, rankings};
 use results::store::scan;
 
@@ -89,7 +90,8 @@ fn curves(dir: &Path, study: &Study) -> Result<Vec<Curve>> {
     } else {
         let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
         let column = column_name(study, study.rank.by, 0);
-        let best = ranked(dir, &column, study.rank.order, BEST_CURVES, &axes)?;
+        let best =
+            ranked_where(dir, &column, study.rank.order, BEST_CURVES, &axes, &Rows::Feasible)?;
         let col = best.column("config_id")?.u64()?;
         ids.extend((0..col.len()).filter_map(|i| col.get(i)));
     }
@@ -169,7 +171,7 @@ fn exposure_bars_of(dir: &Path, study: &Study) -> Result<Vec<(String, f64)>> {
     let a8 = Metric::A8.name();
     let small = study.len() <= ALL_BARS_UP_TO;
     let top = if small { study.len() as usize } else { BEST_BARS };
-    let df = ranked(dir, &a8, Order::Asc, top, &[])?;
+    let df = ranked_where(dir, &a8, Order::Asc, top, &[], &Rows::Feasible)?;
     let (ids, values) = (df.column("config_id")?.u64()?, df.column(&a8)?.f64()?);
     let mut rows: Vec<(u64, f64)> =
         (0..df.height()).filter_map(|i| Some((ids.get(i)?, values.get(i)?))).collect();
@@ -768,8 +770,9 @@ pub fn heat_map_axes(study: &Study, a: &str, b: &str) -> Result<(usize, usize)> 
 struct HeatMap {
     column: String,
     axes: (usize, usize),
-    /// (value of axis a, value of axis b, metric), for the slice through the best.
-    cells: Vec<(f64, f64, Option<f64>)>,
+    /// (value of axis a, value of axis b, metric, feasible), for the slice through the
+    /// best.
+    cells: Vec<(f64, f64, Option<f64>, bool)>,
     best: (f64, f64, f64),
     fixed: Vec<(String, f64)>,
 }
@@ -783,7 +786,7 @@ impl HeatMap {
     ) -> Result<Self> {
         let names: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
         let mut select: Vec<Expr> = names.iter().map(|n| col(n.as_str())).collect();
-        select.push(col(column.as_str()));
+        select.extend([col(column.as_str()), col(FEASIBLE)]);
         let df = scan(dir)?.select(select).collect();
         let df = anyhow::Context::context(df, "reading the configurations")?;
         let floats = |name: &str| -> Result<Vec<Option<f64>>> {
@@ -795,10 +798,15 @@ impl HeatMap {
             .map(|n| Ok(floats(n)?.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect()))
             .collect::<Result<_>>()?;
         let metric = floats(&column)?;
+        let fe = df.column(FEASIBLE)?.bool()?;
+        let feasible: Vec<bool> = (0..fe.len()).map(|i| fe.get(i).unwrap_or(false)).collect();
         let better = |a: f64, b: f64| if study.rank.order == Order::Asc { a < b } else { a > b };
+        // The best feasible configuration, or the best of all when none is.
+        let any_feasible = feasible.iter().any(|&f| f);
         let best = metric
             .iter()
             .enumerate()
+            .filter(|&(i, _)| feasible[i] || !any_feasible)
             .filter_map(|(i, v)| v.map(|v| (i, v)))
             .reduce(|x, y| if better(y.1, x.1) { y } else { x })
             .ok_or_else(|| anyhow!("no configuration has a value of {column}"))?;
@@ -845,7 +853,7 @@ impl HeatMap {
         };
         let cells = (0..metric.len())
             .filter(|&i| on_slice(i))
-            .map(|i| (axis_values[axes.0][i], axis_values[axes.1][i], metric[i]))
+            .map(|i| (axis_values[axes.0][i], axis_values[axes.1][i], metric[i], feasible[i]))
             .collect();
         let fixed = (0..names.len())
             .filter(|&k| k != axes.0 && k != axes.1)
@@ -896,7 +904,7 @@ impl HeatMap {
             let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
             ViridisRGB::get_color(t)
         };
-        chart.draw_series(self.cells.iter().filter_map(|&(x, y, v)| {
+        chart.draw_series(self.cells.iter().filter_map(|&(x, y, v, _)| {
             let (i, j) = (cell(&ea, x)?, cell(&eb, y)?);
             let style = match v {
                 Some(v) => shade(v).filled(),
@@ -904,10 +912,30 @@ impl HeatMap {
             };
             Some(Rectangle::new([(ea[i], eb[j]), (ea[i + 1], eb[j + 1])], style))
         }))?;
+        // Infeasible cells (outside the study's bounds): faded and struck through.
+        let struck: Vec<(usize, usize)> = self
+            .cells
+            .iter()
+            .filter(|c| !c.3)
+            .filter_map(|&(x, y, _, _)| Some((cell(&ea, x)?, cell(&eb, y)?)))
+            .collect();
+        chart.draw_series(struck.iter().map(|&(i, j)| {
+            Rectangle::new([(ea[i], eb[j]), (ea[i + 1], eb[j + 1])], WHITE.mix(0.55).filled())
+        }))?;
+        let stroke = BLACK.mix(0.55).stroke_width(1);
+        let drawn = chart.draw_series(struck.iter().map(|&(i, j)| {
+            PathElement::new(vec![(ea[i], eb[j]), (ea[i + 1], eb[j + 1])], stroke)
+        }))?;
+        if !struck.is_empty() {
+            drawn.label("infeasible (outside [constraints])").legend(move |(x, y)| {
+                PathElement::new(vec![(x, y + 6), (x + 20, y - 6)], BLACK.mix(0.55).stroke_width(1))
+            });
+        }
         let (bx, by, bv) = self.best;
+        let what = if study.constraints.is_empty() { "best" } else { "best feasible" };
         chart
             .draw_series([Cross::new((bx, by), 9, RED.stroke_width(3))])?
-            .label(format!("best: {} = {bv:.4}", self.column))
+            .label(format!("{what}: {} = {bv:.4}", self.column))
             .legend(|(x, y)| Cross::new((x + 10, y), 6, RED.stroke_width(3)));
         legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         // Colour bar.

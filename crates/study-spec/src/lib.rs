@@ -268,6 +268,78 @@ pub struct Study {
     pub sampling: Option<SampleDesign>,
     /// The sensitivity analysis to run, if any.
     pub sensitivity: Option<Sensitivity>,
+    /// The bounds of `[constraints]`, each side of a column's range one bound.
+    pub constraints: Vec<Bound>,
+}
+
+/// Which side of a column's range a [`Bound`] limits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// `column >= value`.
+    Min,
+    /// `column <= value`.
+    Max,
+}
+
+/// A bound on a numeric result column: a configuration whose value is outside it,
+/// or missing, is infeasible (docs/model.md section 14).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bound {
+    /// The column, e.g. `sag_c1`.
+    pub column: String,
+    /// Lower or upper.
+    pub side: Side,
+    /// The limit, in the column's unit.
+    pub value: f64,
+}
+
+impl Bound {
+    /// The bound as text, `sag_c1<=0.045`, `mode1_hz>=1`: its name in the results.
+    pub fn name(&self) -> String {
+        let op = if self.side == Side::Min { ">=" } else { "<=" };
+        format!("{}{op}{}", self.column, self.value)
+    }
+
+    /// Whether `value` (`None`: missing) satisfies the bound.
+    pub fn admits(&self, value: Option<f64>) -> bool {
+        match (value, self.side) {
+            (Some(v), Side::Min) => v >= self.value,
+            (Some(v), Side::Max) => v <= self.value,
+            (None, _) => false,
+        }
+    }
+
+    /// A bound written `column<=value` or `column>=value` (spaces allowed), as
+    /// `cabsweep rank --constraint` takes it; the column is checked against `study`'s.
+    pub fn parse(text: &str, study: &Study) -> Result<Bound, ErrorKind> {
+        let key = "--constraint";
+        let (column, side, value) = if let Some((c, v)) = text.split_once("<=") {
+            (c, Side::Max, v)
+        } else if let Some((c, v)) = text.split_once(">=") {
+            (c, Side::Min, v)
+        } else {
+            return Err(ErrorKind::Invalid {
+                key: key.into(),
+                value: format!("{text:?}"),
+                reason: "write `column<=value` or `column>=value`, e.g. 'sag_c1<=0.04'".into(),
+            });
+        };
+        let column = column.trim().to_owned();
+        let value: f64 = value.trim().parse().map_err(|_| ErrorKind::Invalid {
+            key: key.into(),
+            value: format!("{text:?}"),
+            reason: format!("`{}` is not a number", value.trim()),
+        })?;
+        resolve::known_column(key, &column, study)?;
+        if !value.is_finite() {
+            return Err(ErrorKind::Invalid {
+                key: key.into(),
+                value: format!("{text:?}"),
+                reason: "the bound must be finite".into(),
+            });
+        }
+        Ok(Bound { column, side, value })
+    }
 }
 
 /// One point of the grid.
@@ -362,6 +434,7 @@ impl Study {
             warnings: _,
             sampling,
             sensitivity,
+            constraints,
         } = self;
         let params = |p: &Params| -> serde_json::Map<String, serde_json::Value> {
             Param::ALL.iter().map(|&q| (q.name().to_owned(), json!(p.get(q)))).collect()
@@ -420,6 +493,7 @@ impl Study {
             }),
             "sensitivity": sensitivity,
             "curves_top": curves_top,
+            "constraints": constraints.iter().map(Bound::name).collect::<Vec<_>>(),
         })
     }
 

@@ -30,6 +30,10 @@ pub struct RawStudy {
     pub output: RawOutput,
     pub sampling: Option<RawSampling>,
     pub sensitivity: Option<RawSensitivity>,
+    /// `[constraints]`: column name to `{ min = .., max = .. }`, values as written
+    /// (checked to be numbers in stage two, with the key in the message).
+    #[serde(default)]
+    pub constraints: BTreeMap<String, toml::Value>,
 }
 
 /// `[sampling]`.

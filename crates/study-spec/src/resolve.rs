@@ -10,8 +10,8 @@ use crate::raw::{
     OneOrMany, RawAxis, RawDrum, RawOperation, RawSampling, RawSensitivity, RawStudy,
 };
 use crate::{
-    Axis, Effect, ErrorKind, Order, Ranking, SampleDesign, Sampling, SamplingMethod, Sensitivity,
-    SobolInput, Study,
+    Axis, Bound, Effect, ErrorKind, Order, Ranking, SampleDesign, Sampling, SamplingMethod,
+    Sensitivity, Side, SobolInput, Study,
 };
 
 /// Column names that an axis may not take.
@@ -216,7 +216,7 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         Some(r) => Some(sensitivity(r, &base, &metric, !operations.is_empty(), &mut warnings)?),
     };
 
-    Ok(Study {
+    let mut study = Study {
         name,
         description: raw.description,
         base,
@@ -230,7 +230,95 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         warnings,
         sampling,
         sensitivity,
-    })
+        constraints: Vec::new(),
+    };
+    study.constraints = constraints(&raw.constraints, &study)?;
+    Ok(study)
+}
+
+/// The bounds of `[constraints]` (a table `{ min = .., max = .. }` per column).
+fn constraints(
+    raw: &std::collections::BTreeMap<String, toml::Value>,
+    study: &Study,
+) -> Result<Vec<Bound>, ErrorKind> {
+    let mut out = Vec::new();
+    for (column, v) in raw {
+        let key = format!("constraints.{column}");
+        known_column(&key, column, study)?;
+        let Some(table) = v.as_table() else {
+            return Err(invalid(key, v, "must be a table: { min = .., max = .. }"));
+        };
+        let mut bounds = [None, None];
+        for (k, x) in table {
+            let side = match k.as_str() {
+                "min" => 0,
+                "max" => 1,
+                other => {
+                    return Err(invalid(
+                        format!("{key}.{other}"),
+                        x,
+                        "unknown key; a bound has `min` and/or `max`",
+                    ));
+                }
+            };
+            let value = match x {
+                toml::Value::Float(f) => *f,
+                toml::Value::Integer(i) => *i as f64,
+                other => return Err(invalid(format!("{key}.{k}"), other, "must be a number")),
+            };
+            if !value.is_finite() {
+                return Err(invalid(format!("{key}.{k}"), value, "must be finite"));
+            }
+            bounds[side] = Some(value);
+        }
+        match bounds {
+            [None, None] => return Err(invalid(key, v, "give `min`, `max` or both")),
+            [Some(lo), Some(hi)] if lo > hi => {
+                return Err(invalid(key, [lo, hi], "`min` is above `max`"));
+            }
+            _ => {}
+        }
+        for (side, b) in [(Side::Min, bounds[0]), (Side::Max, bounds[1])] {
+            if let Some(value) = b {
+                out.push(Bound { column: column.clone(), side, value });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// `Ok` when `column` is a numeric result column of `study`, else an error naming the
+/// closest column names.
+pub(crate) fn known_column(key: &str, column: &str, study: &Study) -> Result<(), ErrorKind> {
+    let names = crate::columns::numeric_columns(study);
+    if names.iter().any(|n| n == column) {
+        return Ok(());
+    }
+    let mut by_distance: Vec<(usize, &String)> =
+        names.iter().map(|n| (edit_distance(column, n), n)).collect();
+    by_distance.sort();
+    let closest: Vec<&str> = by_distance.iter().take(3).map(|(_, n)| n.as_str()).collect();
+    Err(invalid(
+        key,
+        column,
+        format!("the results have no such numeric column; the closest are {}", closest.join(", ")),
+    ))
+}
+
+/// The Levenshtein distance between `a` and `b` (insertions, deletions, substitutions).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
 }
 
 /// An integer key in `min..=max` as `u64`.

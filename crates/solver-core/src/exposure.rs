@@ -15,6 +15,9 @@ use crate::frf::{Lu5, omega, transfer, transfers};
 use crate::iso2631::{WD, WE, WK};
 use crate::metrics::DrumPoint;
 use crate::model::{Dof, Input, Model, NDOF};
+use crate::quadrature::{
+    GAUSS_AT, NODES, Oscillatory, adaptive, integrate, kronrod_gauss, panel_nodes,
+};
 use crate::travel::deflection;
 
 /// The spatial reference frequency of ISO 8608, cycles/m.
@@ -293,11 +296,18 @@ fn add_drum_line(sq: &mut [f64], model: &Model, d: DrumPoint, h_s: f64, hd: [C64
 pub const PER_OP: usize = 6;
 
 /// The weighted rms of `model` under every one of `ops` (the sweep's route, to
-/// [`SWEEP_REL_TOL`]): one partition of the band for all operations, so that each
-/// node's `H_drum` and `H_tire` (one `L D L^T`, two right-hand sides, in lanes) serve
-/// them all; adaptive 7-15 Gauss-Kronrod from [`BREAK_PIECES`] panels between break
-/// points, each round splitting every panel whose error is above its share of the
-/// tolerance. Counts in `pivoted` the nodes the pivoted LU solved again.
+/// [`SWEEP_REL_TOL`]), with the rms strokes.
+///
+/// One partition of the band serves all operations: each node's `H_drum` and
+/// `H_tire` (one `L D L^T`, two right-hand sides, in lanes) are shared. Each
+/// component's integrand `|A + B e^{-j w tau}|^2 c(f)` (drum first; `A`, `B` the
+/// component's response to the drum and the tire input, `c` the weighting and road
+/// spectrum) is split as `(|A|^2 + |B|^2) c + 2 Re(A conj(B) c e^{j w tau})`: the
+/// first part by the 7-15 rule, the second by its oscillatory weights
+/// ([`Oscillatory`]). Both parts are as smooth as the responses, so the panels
+/// resolve the resonances, not the interference of the two contacts. Adaptive from
+/// [`crate::quadrature::BREAK_PIECES`] panels between break points ([`adaptive`]).
+/// Counts in `pivoted` the nodes the pivoted LU solved again.
 pub fn day_rms(
     model: &Model,
     ops: &[Operation],
@@ -310,48 +320,85 @@ pub fn day_rms(
     }
     let p = model.params();
     let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
-    // Per operation: tau, and ln of G_q(f) = gd0 / v (f / (v n0))^-w at f = 1 Hz.
-    let per_op: Vec<(f64, f64)> = ops
+    let g: [[f64; NDOF]; 3] = std::array::from_fn(|e| model.elements[e].g);
+    // Per operation: tau, the sign of the delay's phase in the cross term (+ drum
+    // first), and ln of G_q(f) = gd0 / v (f / (v n0))^-w at f = 1 Hz.
+    let per_op: Vec<(f64, f64, f64)> = ops
         .iter()
         .map(|op| {
             let tau = (p.l5 + p.l7) / op.speed;
+            let sign = if op.direction == Direction::DrumFirst { 1.0 } else { -1.0 };
             let ln_g1 = (op.gd0 / op.speed).ln() + op.waviness * (op.speed * N0).ln();
-            (tau, ln_g1)
+            (tau, sign, ln_g1)
         })
         .collect();
-    let eval = |freqs: &[f64], out: &mut [f64]| {
-        for (chunk, out) in freqs.chunks(LANES).zip(out.chunks_mut(LANES * PER_OP * ops.len())) {
+    let n = PER_OP * ops.len();
+    // Per node, per operation and component: the smooth part P and the cross term's
+    // Q (re, im).
+    let (mut nodes, mut values) = (Vec::new(), Vec::new());
+    let estimate = |panels: &[(f64, f64)], out: &mut [f64]| {
+        nodes.clear();
+        nodes.extend(panels.iter().flat_map(|&(a, b)| panel_nodes(a, b)));
+        values.clear();
+        values.resize(nodes.len() * n * 3, 0.0);
+        for (chunk, out) in nodes.chunks(LANES).zip(values.chunks_mut(LANES * n * 3)) {
             let w: [f64; LANES] = std::array::from_fn(|l| omega(chunk[l.min(chunk.len() - 1)]));
             let b = inputs_batch(model, &w);
             *pivoted += b.redone[..chunk.len()].iter().filter(|&&r| r).count() as u64;
             for (l, &f) in chunk.iter().enumerate() {
                 let [(dr, di), (tr, ti)] = &b.h;
-                let hd = |i: usize| C64::new(dr[i][l], di[i][l]);
-                let ht = |i: usize| C64::new(tr[i][l], ti[i][l]);
-                let (wk, wd, we) = (WK.squared(f), WD.squared(f) * h_s * h_s, WE.squared(f));
+                let hd: [C64; NDOF] = std::array::from_fn(|i| C64::new(dr[i][l], di[i][l]));
+                let ht: [C64; NDOF] = std::array::from_fn(|i| C64::new(tr[i][l], ti[i][l]));
+                // The components' responses to each input (A, B).
+                let pairs: [(C64, C64); PER_OP] = [
+                    (hd[seat], ht[seat]),
+                    (hd[pitch], ht[pitch]),
+                    (hd[pitch], ht[pitch]),
+                    (deflection(&g[0], &hd), deflection(&g[0], &ht)),
+                    (deflection(&g[1], &hd), deflection(&g[1], &ht)),
+                    (deflection(&g[2], &hd), deflection(&g[2], &ht)),
+                ];
+                let weights = [WK.squared(f), WD.squared(f) * h_s * h_s, WE.squared(f)];
                 let (w4, ln_f) = (w[l].powi(4), f.ln());
-                let node = &mut out[l * PER_OP * ops.len()..(l + 1) * PER_OP * ops.len()];
-                for ((op, &(tau, ln_g1)), o) in ops.iter().zip(&per_op).zip(node.chunks_mut(PER_OP))
+                let node = &mut out[l * n * 3..(l + 1) * n * 3];
+                for (&(_, _, ln_g1), (op, o)) in
+                    per_op.iter().zip(ops.iter().zip(node.chunks_mut(PER_OP * 3)))
                 {
-                    let delay = C64::from_polar(1.0, -w[l] * tau);
-                    let q = |i: usize| match op.direction {
-                        Direction::DrumFirst => hd(i) + ht(i) * delay,
-                        Direction::TireFirst => hd(i) * delay + ht(i),
-                    };
-                    let g = (ln_g1 - op.waviness * ln_f).exp();
-                    let s = w4 * g;
-                    let (zs, zp) = (q(seat).norm_sqr() * s, q(pitch).norm_sqr() * s);
-                    // The strokes: D_e,q = g_e . H_q.
-                    let d = |e: usize| {
-                        let ge = &model.elements[e].g;
-                        (0..NDOF).map(|i| ge[i] * q(i)).sum::<C64>().norm_sqr() * g
-                    };
-                    o.copy_from_slice(&[wk * zs, wd * zp, we * zp, d(0), d(1), d(2)]);
+                    let gq = (ln_g1 - op.waviness * ln_f).exp();
+                    for (m, &(a, bt)) in pairs.iter().enumerate() {
+                        let c = if m < 3 { weights[m] * w4 * gq } else { gq };
+                        let q = a * bt.conj() * c;
+                        o[3 * m..3 * m + 3].copy_from_slice(&[
+                            (a.norm_sqr() + bt.norm_sqr()) * c,
+                            q.re,
+                            q.im,
+                        ]);
+                    }
+                }
+            }
+        }
+        for (k, (&(a, b), out)) in panels.iter().zip(out.chunks_mut(2 * n)).enumerate() {
+            let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+            let at = |j: usize, m: usize, part: usize| values[((NODES * k + j) * n + m) * 3 + part];
+            for (o, &(tau, sign, _)) in per_op.iter().enumerate() {
+                let two_pi_tau = 2.0 * std::f64::consts::PI * tau;
+                let rule = Oscillatory::new(sign * two_pi_tau * h);
+                let phase = C64::from_polar(1.0, sign * two_pi_tau * c);
+                for m in PER_OP * o..PER_OP * (o + 1) {
+                    let (pk, pg) = kronrod_gauss(|j| at(j, m, 0));
+                    let q = |j: usize| C64::new(at(j, m, 1), at(j, m, 2));
+                    let qk: C64 = (0..NODES).map(|j| rule.kronrod[j] * q(j)).sum();
+                    let qg: C64 = (0..7).map(|j| rule.gauss[j] * q(GAUSS_AT[j])).sum();
+                    let kr = pk + 2.0 * (phase * qk).re;
+                    let gs = pg + 2.0 * (phase * qg).re;
+                    out[m] = kr * h;
+                    out[n + m] = ((kr - gs) * h).abs();
                 }
             }
         }
     };
-    let sq = integrate_batched(PER_OP * ops.len(), eval, &breaks(modes_hz), SWEEP_REL_TOL);
+    let sq = adaptive(n, &breaks(modes_hz), SWEEP_REL_TOL, estimate);
+
     ops.iter()
         .zip(sq.chunks(PER_OP))
         .map(|(op, sq)| {
@@ -364,105 +411,6 @@ pub fn day_rms(
             OperationRms::of_squares(sq)
         })
         .collect()
-}
-
-/// Panels [`integrate_batched`] starts with between two break points.
-pub const BREAK_PIECES: usize = 4;
-
-/// Panels at most of [`integrate_batched`].
-const MAX_PANELS: usize = 4096;
-
-/// The integrals of the `n` components of a function from the first to the last of
-/// `breaks` (ascending): `eval(freqs, out)` writes the `n` components at each of
-/// `freqs` into `out` (node after node). Adaptive 7-15 Gauss-Kronrod: each round
-/// evaluates the new panels' nodes in one call, then, unless every component's
-/// estimated error is below `rel_tol` of its total, splits every panel whose error
-/// (relative to the totals) is above the mean share of the tolerance, and at least
-/// the worst.
-pub fn integrate_batched(
-    n: usize,
-    mut eval: impl FnMut(&[f64], &mut [f64]),
-    breaks: &[f64],
-    rel_tol: f64,
-) -> Vec<f64> {
-    let mut pending: Vec<(f64, f64)> = breaks
-        .windows(2)
-        .flat_map(|w| {
-            let piece = (w[1] - w[0]) / BREAK_PIECES as f64;
-            (0..BREAK_PIECES).map(move |k| (w[0] + piece * k as f64, w[0] + piece * (k + 1) as f64))
-        })
-        .collect();
-    // Every panel: its ends, then n values and n errors in `sums`.
-    let mut panels: Vec<(f64, f64)> = Vec::new();
-    let mut sums: Vec<f64> = Vec::new();
-    let (mut nodes, mut values) = (Vec::new(), Vec::new());
-    loop {
-        nodes.clear();
-        for &(a, b) in &pending {
-            let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
-            nodes.extend(XGK[..7].iter().flat_map(|x| [c - h * x, c + h * x]));
-            nodes.push(c);
-        }
-        values.clear();
-        values.resize(nodes.len() * n, 0.0);
-        eval(&nodes, &mut values);
-        for (k, &(a, b)) in pending.iter().enumerate() {
-            let v = |j: usize, m: usize| values[(15 * k + j) * n + m];
-            let h = 0.5 * (b - a);
-            panels.push((a, b));
-            let at = sums.len();
-            sums.resize(at + 2 * n, 0.0);
-            for m in 0..n {
-                let (mut kr, mut g) = (WGK[7] * v(14, m), WG[3] * v(14, m));
-                for j in 0..7 {
-                    let pair = v(2 * j, m) + v(2 * j + 1, m);
-                    kr += WGK[j] * pair;
-                    if j % 2 == 1 {
-                        g += WG[j / 2] * pair;
-                    }
-                }
-                sums[at + m] = kr * h;
-                sums[at + n + m] = ((kr - g) * h).abs();
-            }
-        }
-        pending.clear();
-        let mut total = vec![0.0; n];
-        let mut error = vec![0.0; n];
-        for s in sums.chunks(2 * n) {
-            for m in 0..n {
-                total[m] += s[m];
-                error[m] += s[n + m];
-            }
-        }
-        if (0..n).all(|m| error[m] <= rel_tol * total[m].abs()) || panels.len() >= MAX_PANELS {
-            return total;
-        }
-        // A panel's error as a fraction of the tolerance, its worst component.
-        let allowed: Vec<f64> =
-            total.iter().map(|t| 1.0 / (rel_tol * t.abs()).max(f64::MIN_POSITIVE)).collect();
-        let score = |s: &[f64]| (0..n).map(|m| s[n + m] * allowed[m]).fold(0.0, f64::max);
-        let share = 1.0 / panels.len() as f64;
-        let worst = (0..panels.len())
-            .max_by(|&i, &j| score(&sums[2 * n * i..]).total_cmp(&score(&sums[2 * n * j..])))
-            .unwrap_or(0);
-        let split: Vec<bool> = (0..panels.len())
-            .map(|k| k == worst || score(&sums[2 * n * k..2 * n * (k + 1)]) > share)
-            .collect();
-        let mut kept = 0;
-        for k in 0..panels.len() {
-            let (a, b) = panels[k];
-            if split[k] {
-                let m = 0.5 * (a + b);
-                pending.extend([(a, m), (m, b)]);
-            } else {
-                panels[kept] = (a, b);
-                sums.copy_within(2 * n * k..2 * n * (k + 1), 2 * n * kept);
-                kept += 1;
-            }
-        }
-        panels.truncate(kept);
-        sums.truncate(2 * n * kept);
-    }
 }
 
 /// The daily exposure over the operations (Directive 2002/44/EC; hours `T_o`).
@@ -496,104 +444,11 @@ impl Exposure {
     }
 }
 
-/// Nodes (0 to 1, the last the centre) and weights of the 15-point Kronrod rule and
-/// the embedded 7-point Gauss rule (at the odd-indexed nodes) on [-1, 1].
-const XGK: [f64; 8] = [
-    0.991_455_371_120_812_6,
-    0.949_107_912_342_758_5,
-    0.864_864_423_359_769_1,
-    0.741_531_185_599_394_4,
-    0.586_087_235_467_691_1,
-    0.405_845_151_377_397_2,
-    0.207_784_955_007_898_5,
-    0.0,
-];
-const WGK: [f64; 8] = [
-    0.022_935_322_010_529_22,
-    0.063_092_092_629_978_55,
-    0.104_790_010_322_250_18,
-    0.140_653_259_715_525_92,
-    0.169_004_726_639_267_9,
-    0.190_350_578_064_785_4,
-    0.204_432_940_075_298_9,
-    0.209_482_141_084_727_83,
-];
-const WG: [f64; 4] = [
-    0.129_484_966_168_869_7,
-    0.279_705_391_489_276_7,
-    0.381_830_050_505_118_9,
-    0.417_959_183_673_469_4,
-];
-
-/// The Kronrod estimate over `[a, b]` of each of the `N` components of `f`, and
-/// `|Kronrod - Gauss|` as its error.
-fn kronrod<const N: usize>(f: &impl Fn(f64) -> [f64; N], a: f64, b: f64) -> ([f64; N], [f64; N]) {
-    let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
-    let centre = f(c);
-    let mut k: [f64; N] = centre.map(|v| v * WGK[7]);
-    let mut g: [f64; N] = centre.map(|v| v * WG[3]);
-    for j in 0..7 {
-        let (lo, hi) = (f(c - h * XGK[j]), f(c + h * XGK[j]));
-        for n in 0..N {
-            k[n] += WGK[j] * (lo[n] + hi[n]);
-            if j % 2 == 1 {
-                g[n] += WG[j / 2] * (lo[n] + hi[n]);
-            }
-        }
-    }
-    (k.map(|v| v * h), std::array::from_fn(|n| ((k[n] - g[n]) * h).abs()))
-}
-
-/// Intervals at most of [`integrate`]; far more than the resonances and the
-/// interference of the two contacts need.
-const MAX_INTERVALS: usize = 20_000;
-
-/// The integrals of the `N` components of `f` from the first to the last of
-/// `breaks` (ascending): adaptive 7-15 Gauss-Kronrod, starting from the intervals
-/// between the break points, each cut into 16 equal pieces, splitting the interval
-/// of largest relative error until every component's estimated error is below
-/// `rel_tol` of its value.
-pub fn integrate<const N: usize>(
-    f: impl Fn(f64) -> [f64; N],
-    breaks: &[f64],
-    rel_tol: f64,
-) -> [f64; N] {
-    let mut parts: Vec<(f64, f64, [f64; N], [f64; N])> = Vec::new();
-    for w in breaks.windows(2) {
-        for k in 0..16 {
-            let a = w[0] + (w[1] - w[0]) * f64::from(k) / 16.0;
-            let b = w[0] + (w[1] - w[0]) * f64::from(k + 1) / 16.0;
-            let (v, e) = kronrod(&f, a, b);
-            parts.push((a, b, v, e));
-        }
-    }
-    loop {
-        let total: [f64; N] = std::array::from_fn(|n| parts.iter().map(|p| p.2[n]).sum());
-        let error: [f64; N] = std::array::from_fn(|n| parts.iter().map(|p| p.3[n]).sum());
-        let done = (0..N).all(|n| error[n] <= rel_tol * total[n].abs());
-        if done || parts.len() >= MAX_INTERVALS {
-            return total;
-        }
-        // The part of largest error relative to its component's total.
-        let score = |p: &(f64, f64, [f64; N], [f64; N])| {
-            (0..N).map(|n| p.3[n] / total[n].abs().max(f64::MIN_POSITIVE)).fold(0.0, f64::max)
-        };
-        let worst = (0..parts.len())
-            .max_by(|&i, &j| score(&parts[i]).total_cmp(&score(&parts[j])))
-            .unwrap_or(0);
-        let (a, b, _, _) = parts.swap_remove(worst);
-        let m = 0.5 * (a + b);
-        for (x, y) in [(a, m), (m, b)] {
-            let (v, e) = kronrod(&f, x, y);
-            parts.push((x, y, v, e));
-        }
-    }
-}
-
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
     use crate::params::Params;
+    use crate::quadrature::integrate_batched;
     use crate::testing::{assert_close, assert_rel};
     use std::f64::consts::PI;
 

@@ -13,6 +13,8 @@
 //! - [`peaks`]: refined resonant peaks of a curve in a band.
 //! - [`iso2631`]: the Wk, We and Wd weightings of ISO 2631-1 Annex A.
 //! - [`exposure`]: a driver's day (random road, weighted rms, A(8); sections 12-13).
+//! - [`quadrature`]: adaptive Gauss-Kronrod on the frequency axis, with the
+//!   weights of an oscillating factor.
 //! - [`travel`]: static sag and the deflection of the seat and the cab mounts
 //!   (section 14).
 //! - [`metrics`]: everything a sweep reports for one configuration (reference route).
@@ -37,6 +39,7 @@ pub mod modes;
 pub mod params;
 pub mod peaks;
 pub mod qep;
+pub mod quadrature;
 pub mod travel;
 
 #[cfg(test)]

@@ -7,7 +7,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{cabsweep, f64s, repo, study_path};
+use common::{cabsweep, f64s, repo, sharded_and_merged, study_path};
 use num_complex::Complex64 as C64;
 use polars::prelude::*;
 use results::reader::configs;
@@ -326,24 +326,7 @@ fn a_sampled_day_runs_sharded_merged_ranked_and_in_a_sobol_analysis_of_a8() {
     ok(&cabsweep(&["run", p(&file), "--out", p(&full), "-q", "--chunk-size", "8", "--no-plots"]));
     agrees_with_an_independent_evaluation(&study, &full, &[0, 11, 23]);
     feasibility_follows_the_bounds(&study, &full);
-    let shards: Vec<_> = (0..2).map(|i| tmp.path().join(format!("s{i}"))).collect();
-    for (i, dir) in shards.iter().enumerate() {
-        let shard = format!("{i}/2");
-        ok(&cabsweep(&[
-            "run",
-            p(&file),
-            "--out",
-            p(dir),
-            "-q",
-            "--chunk-size",
-            "8",
-            "--shard",
-            &shard,
-            "--no-plots",
-        ]));
-    }
-    let merged = tmp.path().join("merged");
-    ok(&cabsweep(&["merge", p(&shards[0]), p(&shards[1]), "--out", p(&merged), "--no-plots"]));
+    let merged = sharded_and_merged(&file, tmp.path(), "8", &["--no-plots"], &["--no-plots"]);
     let (a, b) = (configs(&merged).unwrap(), configs(&full).unwrap());
     assert!(a.equals_missing(&b), "merged configs differ from the unsharded run");
     feasibility_follows_the_bounds(&study, &merged);

@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{cabsweep, f64s, repo, study_path};
+use common::{cabsweep, f64s, repo, sharded_and_merged, study_path};
 use polars::prelude::*;
 use results::reader::configs;
 use results::schema::metric_columns;
@@ -90,23 +90,7 @@ fn a_sampled_study_with_laws_runs_sharded_merged_ranked_and_in_a_sobol_analysis(
     let full = tmp.path().join("full");
     ok(&cabsweep(&["run", p(&file), "--out", p(&full), "-q", "--chunk-size", "16"]));
     agrees_with_the_reference_route(&study, &full);
-    let shards: Vec<_> = (0..2).map(|i| tmp.path().join(format!("s{i}"))).collect();
-    for (i, dir) in shards.iter().enumerate() {
-        let shard = format!("{i}/2");
-        ok(&cabsweep(&[
-            "run",
-            p(&file),
-            "--out",
-            p(dir),
-            "-q",
-            "--chunk-size",
-            "16",
-            "--shard",
-            &shard,
-        ]));
-    }
-    let merged = tmp.path().join("merged");
-    ok(&cabsweep(&["merge", p(&shards[0]), p(&shards[1]), "--out", p(&merged)]));
+    let merged = sharded_and_merged(&file, tmp.path(), "16", &[], &[]);
     // The same dataset and the same Sobol indices, bit for bit.
     let (a, b) = (configs(&merged).unwrap(), configs(&full).unwrap());
     assert!(a.equals_missing(&b), "merged configs differ from the unsharded run");

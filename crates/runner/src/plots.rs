@@ -271,18 +271,8 @@ fn day_spectra<DB: DrawingBackend>(
             ))?;
         }
         if let Some(d) = op.drum {
-            let style = BLACK.mix(0.6).stroke_width(1);
-            chart.draw_series(DashedLineSeries::new(
-                [(d.freq_hz, y_lo), (d.freq_hz, y_hi)],
-                6,
-                4,
-                style,
-            ))?;
-            chart.draw_series([Text::new(
-                format!("drum line {} Hz", short(d.freq_hz)),
-                (d.freq_hz * 1.03, y_lo * 3.0),
-                ("sans-serif", 14),
-            )])?;
+            let label = format!("drum line {} Hz", short(d.freq_hz));
+            marker(&mut chart, d.freq_hz, (y_lo, y_hi), label, y_lo * 3.0)?;
         }
         // The legend's heading, just above it (the legend sits at 57 % of the width,
         // where 9.5 Hz is on this axis).
@@ -639,20 +629,24 @@ fn drum_markers<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
     label_y: impl Fn(usize) -> f64,
 ) -> Drawn<DB> {
     for (d, p) in study.excitation.drums.iter().enumerate() {
-        let style = BLACK.mix(0.6).stroke_width(1);
-        chart.draw_series(DashedLineSeries::new(
-            [(p.freq_hz, y_lo), (p.freq_hz, y_hi)],
-            6,
-            4,
-            style,
-        ))?;
         // Labels stacked downwards so that neighbouring operating points stay legible.
-        chart.draw_series([Text::new(
-            format!("{} Hz", short(p.freq_hz)),
-            (p.freq_hz * 1.03, label_y(d)),
-            ("sans-serif", 14),
-        )])?;
+        marker(chart, p.freq_hz, (y_lo, y_hi), format!("{} Hz", short(p.freq_hz)), label_y(d))?;
     }
+    Ok(())
+}
+
+/// A dashed vertical line at `f_hz` from `y_lo` to `y_hi`, `label` written at height
+/// `label_y` just right of it.
+fn marker<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, Y>>,
+    f_hz: f64,
+    (y_lo, y_hi): (f64, f64),
+    label: String,
+    label_y: f64,
+) -> Drawn<DB> {
+    let style = BLACK.mix(0.6).stroke_width(1);
+    chart.draw_series(DashedLineSeries::new([(f_hz, y_lo), (f_hz, y_hi)], 6, 4, style))?;
+    chart.draw_series([Text::new(label, (f_hz * 1.03, label_y), ("sans-serif", 14))])?;
     Ok(())
 }
 

@@ -26,3 +26,32 @@ pub fn f64s(df: &DataFrame, name: &str) -> Vec<Option<f64>> {
     let c = df.column(name).unwrap().f64().unwrap();
     (0..c.len()).map(|i| c.get(i)).collect()
 }
+
+/// Runs `study` in two shards (`--shard 0/2`, `1/2`) into `dir/s0`, `dir/s1` with
+/// `--chunk-size chunk` and `extra` arguments, merges them into `dir/merged`
+/// (with `merge_extra`), and returns the merged folder.
+pub fn sharded_and_merged(
+    study: &Path,
+    dir: &Path,
+    chunk: &str,
+    extra: &[&str],
+    merge_extra: &[&str],
+) -> PathBuf {
+    let text = |p: &Path| p.to_str().expect("a UTF-8 path").to_owned();
+    let shards: Vec<PathBuf> = (0..2).map(|i| dir.join(format!("s{i}"))).collect();
+    for (i, shard_dir) in shards.iter().enumerate() {
+        let shard = format!("{i}/2");
+        let (s, d) = (text(study), text(shard_dir));
+        let mut args = vec!["run", &s, "--out", &d, "-q", "--chunk-size", chunk, "--shard", &shard];
+        args.extend(extra);
+        let o = cabsweep(&args);
+        assert!(o.status.success(), "shard {i}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    let merged = dir.join("merged");
+    let (a, b, m) = (text(&shards[0]), text(&shards[1]), text(&merged));
+    let mut args = vec!["merge", &a, &b, "--out", &m];
+    args.extend(merge_extra);
+    let o = cabsweep(&args);
+    assert!(o.status.success(), "merge: {}", String::from_utf8_lossy(&o.stderr));
+    merged
+}

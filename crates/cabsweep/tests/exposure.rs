@@ -15,7 +15,7 @@ use solver_core::exposure::{Direction, Operation};
 use solver_core::frf::transfer_state_space;
 use solver_core::iso2631::{WD, WE, WK};
 use solver_core::{Dof, Input, Model, Param, Params};
-use study_spec::Study;
+use study_spec::{Side, Study};
 
 fn ok(o: &std::process::Output) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -192,25 +192,32 @@ fn agrees_with_an_independent_evaluation(study: &Study, out: &Path, rows: &[usiz
 }
 
 /// Every row of `out`: `feasible` and `violations` as the study's bounds say of
-/// the stored values; the ranks put every feasible row before every infeasible one;
-/// the summary's best are feasible and its counts those of the rows.
+/// the stored values (written out here from docs/study-format.md: a bound
+/// `column>=value` or `column<=value` holds of a present value on its side, a
+/// failed row is infeasible and violates none); the ranks put every feasible row
+/// before every infeasible one; the summary's best are feasible and its counts
+/// those of the rows.
 fn feasibility_follows_the_bounds(study: &Study, out: &Path) {
     let df = configs(out).unwrap();
     let feasible = df.column("feasible").unwrap().bool().unwrap().clone();
     let violations = df.column("violations").unwrap().str().unwrap().clone();
+    let status = df.column("status").unwrap().str().unwrap().clone();
     let mut removed = vec![0u64; study.constraints.len()];
     for row in 0..df.height() {
-        let broken: Vec<String> = study
-            .constraints
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| !b.admits(f64s(&df, &b.column)[row]))
-            .map(|(k, b)| {
+        let ok = status.get(row) == Some("ok");
+        let mut broken = Vec::new();
+        for (k, b) in study.constraints.iter().enumerate() {
+            let v = f64s(&df, &b.column)[row];
+            let (holds, op) = match b.side {
+                Side::Min => (v.is_some_and(|v| v >= b.value), ">="),
+                Side::Max => (v.is_some_and(|v| v <= b.value), "<="),
+            };
+            if ok && !holds {
                 removed[k] += 1;
-                b.name()
-            })
-            .collect();
-        assert_eq!(feasible.get(row), Some(broken.is_empty()), "row {row}");
+                broken.push(format!("{}{op}{}", b.column, b.value));
+            }
+        }
+        assert_eq!(feasible.get(row), Some(ok && broken.is_empty()), "row {row}");
         assert_eq!(violations.get(row), Some(broken.join(",").as_str()), "row {row}");
     }
     let rank_column = results::schema::rankings(study)[0].name.clone();

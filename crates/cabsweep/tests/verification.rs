@@ -51,7 +51,13 @@ fn every_run_reports_its_verification_and_the_sample_does_not_depend_on_chunks()
     // The fallbacks: every count named, each the sum over the parts the manifest lists.
     let fallbacks = &summary(&a)["fallbacks"]["configs"];
     let m = results::manifest::Manifest::read(&a).unwrap();
-    for name in ["pivoted_lanes", "qr_spectra", "faer_spectra", "unconverged_refinements"] {
+    for name in [
+        "pivoted_lanes",
+        "qr_spectra",
+        "faer_spectra",
+        "unconverged_refinements",
+        "unconverged_integrals",
+    ] {
         let sum: u64 = m.configs.parts.iter().map(|p| p.fallbacks[name]).sum();
         assert_eq!(fallbacks[name].as_u64(), Some(sum), "{name}");
     }

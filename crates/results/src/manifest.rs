@@ -9,8 +9,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::layout::{MANIFEST, Phase};
 
-/// Format version of the manifest (2: phases, numerics fingerprint, compute record).
-pub const FORMAT: u32 = 2;
+/// Format version of the results folder (2: phases, numerics fingerprint, compute
+/// record; 3: the day's and the travel's columns, `h_s`, `feasible` and `violations`,
+/// the summary's `rankings`).
+pub const FORMAT: u32 = 3;
 
 /// Shard `index` of `count` of every phase of a study.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

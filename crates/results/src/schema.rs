@@ -13,7 +13,7 @@ use anyhow::Result;
 use polars::prelude::{Column, DataFrame, PolarsResult};
 use serde_json::{Value, json};
 use solver_core::modes::Mode;
-use solver_core::{Fallbacks, Param, Params};
+use solver_core::{Dof, Fallbacks, Param, Params};
 use study_spec::{Bound, Study};
 
 use crate::layout::Phase;
@@ -36,7 +36,8 @@ pub struct Record {
     pub params: Params,
     /// [`OK`], or why the configuration could not be evaluated.
     pub status: String,
-    /// The first [`MODE_COLUMNS`] modes (fewer on failure; none when read back).
+    /// The first [`MODE_COLUMNS`] modes (fewer on failure; read back without their
+    /// `dominant_share`, which is not stored).
     pub modes: Vec<Mode>,
     /// One value per metric column (`None`: absent, or failed).
     pub values: Vec<Option<f64>>,
@@ -248,6 +249,26 @@ impl Schema {
                 params.set(p, f(p.name())?.unwrap_or(f64::NAN));
             }
         }
+        // The modes as stored: frequency, damping ratio and dominant coordinate (its
+        // share of the kinetic energy is not stored: NaN; a real eigenvalue is the
+        // one of damping ratio 1).
+        let mut modes = Vec::new();
+        if self.params_and_modes {
+            for k in 0..MODE_COLUMNS {
+                let [hz, zeta, dof] = study_spec::columns::mode_columns(k + 1);
+                let (Some(natural_hz), Some(zeta)) = (f(&hz)?, f(&zeta)?) else { break };
+                let dof = df.column(&dof)?.str()?.get(row).unwrap_or("");
+                let dominant = Dof::ALL.into_iter().find(|d| d.name() == dof).unwrap_or(Dof::Seat);
+                let overdamped = zeta >= 1.0;
+                modes.push(Mode {
+                    natural_hz,
+                    zeta,
+                    overdamped,
+                    dominant,
+                    dominant_share: f64::NAN,
+                });
+            }
+        }
         Ok(Record {
             id: df.column(self.phase.id_column())?.u64()?.get(row).unwrap_or(u64::MAX),
             design_values: self
@@ -257,7 +278,7 @@ impl Schema {
                 .collect::<Result<_>>()?,
             params,
             status: df.column("status")?.str()?.get(row).unwrap_or("").to_owned(),
-            modes: Vec::new(),
+            modes,
             values: self.metrics.iter().map(|c| f(&c.name)).collect::<Result<_>>()?,
             fallbacks: Fallbacks::default(),
         })
@@ -288,9 +309,6 @@ impl Schema {
 
 #[cfg(test)]
 mod tests {
-    use solver_core::Dof;
-    use solver_core::modes::Mode;
-
     use super::*;
 
     fn paper() -> Study {
@@ -353,6 +371,11 @@ mod tests {
         let df = schema.frame(std::slice::from_ref(&r)).unwrap();
         assert_eq!(df.column("mode1_hz").unwrap().f64().unwrap().get(0), Some(2.5));
         let back = schema.record(&df, 0, &Params::REFERENCE).unwrap();
-        assert_eq!(back, Record { modes: Vec::new(), fallbacks: Fallbacks::default(), ..r });
+        // The mode's share of kinetic energy is not stored (NaN when read back).
+        assert!(back.modes.len() == 1 && back.modes[0].dominant_share.is_nan());
+        let modes = vec![Mode { dominant_share: f64::NAN, ..mode }];
+        let expected = Record { modes: Vec::new(), fallbacks: Fallbacks::default(), ..r };
+        assert_eq!(Record { modes: Vec::new(), ..back.clone() }, expected);
+        assert_eq!(format!("{:?}", back.modes), format!("{modes:?}"));
     }
 }

@@ -182,7 +182,7 @@ fn fallbacks_json(m: &Manifest) -> Value {
         Value::Object(counts)
     };
     json!({
-        "definition": "per phase, over its evaluations: pivoted_lanes, frequencies whose L D L^T failed its pivot test and were solved again by the pivoted LU; qr_spectra, spectra the Rayleigh functional iteration could not vouch for, computed by Francis QR; faer_spectra, spectra handed on from QR to faer; unconverged_refinements, peak refinements stopped at the iteration limit (the best point so far reported)",
+        "definition": "per phase, over its evaluations: pivoted_lanes, frequencies whose L D L^T failed its pivot test and were solved again by the pivoted LU; qr_spectra, spectra the Rayleigh functional iteration could not vouch for, computed by Francis QR; faer_spectra, spectra handed on from QR to faer; unconverged_refinements, peak refinements stopped at the iteration limit (the best point so far reported); unconverged_integrals, days whose integrals stopped at the panel limit (the sums so far reported)",
         "configs": phase(&m.configs),
         "sensitivity": m.sensitivity.as_ref().map(phase),
     })

@@ -768,6 +768,9 @@ struct HeatMap {
     /// best.
     cells: Vec<(f64, f64, Option<f64>, bool)>,
     best: (f64, f64, f64),
+    /// Whether the best is the best feasible (the study has bounds, and some
+    /// configuration meets them).
+    feasible_best: bool,
     fixed: Vec<(String, f64)>,
 }
 
@@ -854,7 +857,8 @@ impl HeatMap {
             .map(|k| (names[k].clone(), axis_values[k][best.0]))
             .collect();
         let best = (axis_values[axes.0][best.0], axis_values[axes.1][best.0], best.1);
-        Ok(Self { column, axes, cells, best, fixed })
+        let feasible_best = any_feasible && !study.constraints.is_empty();
+        Ok(Self { column, axes, cells, best, feasible_best, fixed })
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, study: &Study) -> Drawn<DB> {
@@ -926,7 +930,7 @@ impl HeatMap {
             });
         }
         let (bx, by, bv) = self.best;
-        let what = if study.constraints.is_empty() { "best" } else { "best feasible" };
+        let what = if self.feasible_best { "best feasible" } else { "best" };
         chart
             .draw_series([Cross::new((bx, by), 9, RED.stroke_width(3))])?
             .label(format!("{what}: {} = {bv:.4}", self.column))

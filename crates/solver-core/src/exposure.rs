@@ -13,7 +13,7 @@ use num_complex::Complex64 as C64;
 use crate::batch::{LANES, inputs_batch};
 use crate::frf::{Lu5, omega, transfer, transfers};
 use crate::iso2631::{WD, WE, WK};
-use crate::metrics::DrumPoint;
+use crate::metrics::{DrumPoint, Fallbacks};
 use crate::model::{Dof, Input, Model, NDOF};
 use crate::quadrature::{
     GAUSS_AT, NODES, Oscillatory, adaptive, integrate, kronrod_gauss, panel_nodes,
@@ -31,7 +31,7 @@ pub const REL_TOL: f64 = 1e-9;
 
 /// The relative accuracy the sweep's route ([`day_rms`]) integrates to: the error
 /// estimate `|Kronrod - Gauss|` is pessimistic by orders of magnitude on resolved
-/// panels, so that the results stay within 1e-8 of the reference (tested), well
+/// panels, and the tests hold the results to 1e-7 of the reference route's, well
 /// inside the 1e-6 docs/model.md section 13 asks for.
 pub const SWEEP_REL_TOL: f64 = 1e-6;
 
@@ -307,19 +307,33 @@ pub const PER_OP: usize = 6;
 /// ([`Oscillatory`]). Both parts are as smooth as the responses, so the panels
 /// resolve the resonances, not the interference of the two contacts. Adaptive from
 /// [`crate::quadrature::BREAK_PIECES`] panels between break points ([`adaptive`]).
-/// Counts in `pivoted` the nodes the pivoted LU solved again.
+/// Counts in `fallbacks` the nodes the pivoted LU solved again, and a day whose
+/// integrals stopped at the panel limit.
 pub fn day_rms(
     model: &Model,
     ops: &[Operation],
     h_s: f64,
     modes_hz: &[f64],
-    pivoted: &mut u64,
+    fallbacks: &mut Fallbacks,
 ) -> Vec<OperationRms> {
+    day_rms_with_nodes(model, ops, h_s, modes_hz, fallbacks).0
+}
+
+/// [`day_rms`], and how many nodes its integrals took.
+pub(crate) fn day_rms_with_nodes(
+    model: &Model,
+    ops: &[Operation],
+    h_s: f64,
+    modes_hz: &[f64],
+    fallbacks: &mut Fallbacks,
+) -> (Vec<OperationRms>, usize) {
     if ops.is_empty() {
-        return Vec::new();
+        return (Vec::new(), 0);
     }
     let p = model.params();
     let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
+    let mut counted = 0;
+    let pivoted = &mut fallbacks.pivoted_lanes;
     let g: [[f64; NDOF]; 3] = std::array::from_fn(|e| model.elements[e].g);
     // Per operation: tau, the sign of the delay's phase in the cross term (+ drum
     // first), and ln of G_q(f) = gd0 / v (f / (v n0))^-w at f = 1 Hz.
@@ -339,6 +353,7 @@ pub fn day_rms(
     let estimate = |panels: &[(f64, f64)], out: &mut [f64]| {
         nodes.clear();
         nodes.extend(panels.iter().flat_map(|&(a, b)| panel_nodes(a, b)));
+        counted += nodes.len();
         values.clear();
         values.resize(nodes.len() * n * 3, 0.0);
         for (chunk, out) in nodes.chunks(LANES).zip(values.chunks_mut(LANES * n * 3)) {
@@ -397,9 +412,10 @@ pub fn day_rms(
             }
         }
     };
-    let sq = adaptive(n, &breaks(modes_hz), SWEEP_REL_TOL, estimate);
-
-    ops.iter()
+    let (sq, converged) = adaptive(n, &breaks(modes_hz), SWEEP_REL_TOL, estimate);
+    fallbacks.unconverged_integrals += u64::from(!converged);
+    let rms = ops
+        .iter()
         .zip(sq.chunks(PER_OP))
         .map(|(op, sq)| {
             let mut sq: [f64; PER_OP] = std::array::from_fn(|k| sq[k]);
@@ -410,7 +426,8 @@ pub fn day_rms(
             }
             OperationRms::of_squares(sq)
         })
-        .collect()
+        .collect();
+    (rms, counted)
 }
 
 /// The daily exposure over the operations (Directive 2002/44/EC; hours `T_o`).
@@ -521,8 +538,8 @@ pub(crate) mod tests {
             drum: Some(DrumPoint { freq_hz: 28.0, amplitude: 1.9e-3 }),
             hours: 6.0,
         };
-        let mut pivoted = 0;
-        let [c] = day_rms(&model, &[compaction], 0.8, &modes, &mut pivoted)[..] else {
+        let mut fallbacks = Fallbacks::default();
+        let [c] = day_rms(&model, &[compaction], 0.8, &modes, &mut fallbacks)[..] else {
             panic!("one operation, one result")
         };
         assert_rel(c.seat_z, 1.07264, 5e-6, "seat a_w,z");
@@ -539,7 +556,7 @@ pub(crate) mod tests {
             let modes: Vec<f64> =
                 crate::modes::modes(&model).unwrap().iter().map(|m| m.natural_hz).collect();
             let ops: Vec<Operation> = (0..3).map(|_| random_operation(&mut rng)).collect();
-            let fast = day_rms(&model, &ops, p.h_s, &modes, &mut pivoted);
+            let fast = day_rms(&model, &ops, p.h_s, &modes, &mut fallbacks);
             for (op, f) in ops.iter().zip(&fast) {
                 let r = operation_rms(&model, op, p.h_s, &modes);
                 assert_rel(f.seat_z, r.seat_z, 1e-7, "seat a_w,z");
@@ -550,6 +567,48 @@ pub(crate) mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_oscillatory_split_leaves_the_panels_to_the_resonances() {
+        // The reference roller's three operations (compaction at 4 km/h, finishing at
+        // 5, transport at 11): the sweep's route, the contacts' interference by
+        // oscillatory weights, takes fewer than 700 nodes (540 when written); the plain
+        // 7-15 rule on the same integrands, to the same tolerance, more than 1200
+        // (1530): it has to resolve every turn of e^{-j w tau}, 0.37 Hz apart at 4 km/h.
+        let model = Model::new(Params::REFERENCE).unwrap();
+        let modes: Vec<f64> =
+            crate::modes::modes(&model).unwrap().iter().map(|m| m.natural_hz).collect();
+        let op = |v: f64, class: RoadClass, drum| Operation {
+            speed: v / 3.6,
+            gd0: class.gd0(),
+            waviness: 2.0,
+            direction: Direction::DrumFirst,
+            drum,
+            hours: 1.0,
+        };
+        let ops = [
+            op(4.0, RoadClass::D, Some(DrumPoint { freq_hz: 28.0, amplitude: 1.9e-3 })),
+            op(5.0, RoadClass::C, Some(DrumPoint { freq_hz: 35.0, amplitude: 0.9e-3 })),
+            op(11.0, RoadClass::B, None),
+        ];
+        let mut fallbacks = Fallbacks::default();
+        let (_, nodes) = day_rms_with_nodes(&model, &ops, 0.8, &modes, &mut fallbacks);
+        assert!(nodes < 700, "{nodes} nodes");
+        assert_eq!(fallbacks.unconverged_integrals, 0);
+        let plain = std::cell::Cell::new(0);
+        let n = PER_OP * ops.len();
+        let eval = |fs: &[f64], out: &mut [f64]| {
+            plain.set(plain.get() + fs.len());
+            for (k, &f) in fs.iter().enumerate() {
+                for (o, op) in ops.iter().enumerate() {
+                    let v = day_psd(&model, op, 0.8, f);
+                    out[k * n + o * PER_OP..k * n + (o + 1) * PER_OP].copy_from_slice(&v);
+                }
+            }
+        };
+        integrate_batched(n, eval, &breaks(&modes), SWEEP_REL_TOL);
+        assert!(plain.get() > 1200, "{} nodes by the plain rule", plain.get());
     }
 
     #[test]

@@ -416,7 +416,7 @@ pub fn evaluate(
         Vec::new()
     } else {
         let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
-        day_rms(model, &exc.operations, model.params().h_s, &modes_hz, pivoted)
+        day_rms(model, &exc.operations, model.params().h_s, &modes_hz, &mut fallbacks)
     };
     let mut metrics = assemble(modes, &searches, &drums, ops, static_sag(model), exc)?;
     metrics.fallbacks = fallbacks;

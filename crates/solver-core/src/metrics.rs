@@ -132,16 +132,20 @@ pub struct Fallbacks {
     /// Peak refinements stopped at the iteration limit before their tolerance (the
     /// best point so far is reported).
     pub unconverged_refinements: u64,
+    /// A day's integrals stopped at the panel limit before their tolerance (the sums
+    /// so far are reported).
+    pub unconverged_integrals: u64,
 }
 
 impl Fallbacks {
     /// The counts by name, as the results report them.
-    pub fn named(&self) -> [(&'static str, u64); 4] {
+    pub fn named(&self) -> [(&'static str, u64); 5] {
         [
             ("pivoted_lanes", self.pivoted_lanes),
             ("qr_spectra", self.qr_spectra),
             ("faer_spectra", self.faer_spectra),
             ("unconverged_refinements", self.unconverged_refinements),
+            ("unconverged_integrals", self.unconverged_integrals),
         ]
     }
 }
@@ -417,10 +421,15 @@ impl Metrics {
         }) && [&self.seat_comfort, &self.cab_pitch_comfort]
             .iter()
             .all(|c| ext(&c.road_weighted_max) && c.aw.iter().all(|a| a.is_finite()))
-            && self
-                .operations
-                .iter()
-                .all(|r| r.seat_z.is_finite() && r.seat_x.is_finite() && r.cab_pitch.is_finite())
+            && self.operations.iter().all(|r| {
+                r.seat_z.is_finite()
+                    && r.seat_x.is_finite()
+                    && r.cab_pitch.is_finite()
+                    && r.stroke.iter().all(|s| s.is_finite())
+            })
+            && self.travel.sag.iter().all(|s| s.is_finite())
+            && self.travel.stroke_peak.iter().all(ext)
+            && self.travel.stroke_drum.iter().flatten().all(|s| s.is_finite())
     }
 
     /// The metrics of output `dof`.

@@ -111,8 +111,8 @@ pub fn integrate<const N: usize>(
 /// Panels [`integrate_batched`] starts with between two break points.
 pub const BREAK_PIECES: usize = 4;
 
-/// Panels at most of [`integrate_batched`].
-const MAX_PANELS: usize = 4096;
+/// Panels at most of [`adaptive`].
+pub const MAX_PANELS: usize = 4096;
 
 /// Nodes per panel of the 7-15 rule.
 pub const NODES: usize = 15;
@@ -157,7 +157,7 @@ pub fn integrate_batched(
     rel_tol: f64,
 ) -> Vec<f64> {
     let (mut nodes, mut values) = (Vec::new(), Vec::new());
-    adaptive(n, breaks, rel_tol, |panels, out| {
+    let (total, _) = adaptive(n, breaks, rel_tol, |panels, out| {
         nodes.clear();
         nodes.extend(panels.iter().flat_map(|&(a, b)| panel_nodes(a, b)));
         values.clear();
@@ -171,7 +171,8 @@ pub fn integrate_batched(
                 out[n + m] = ((kr - g) * h).abs();
             }
         }
-    })
+    });
+    total
 }
 
 /// Adaptive quadrature of `n` components from the first to the last of `breaks`
@@ -180,13 +181,14 @@ pub fn integrate_batched(
 /// and then their `n` error estimates. Each round estimates the new panels in one
 /// call, then, unless every component's estimated error is below `rel_tol` of its
 /// total, splits every panel whose error (relative to the totals) is above the mean
-/// share of the tolerance, and at least the worst.
+/// share of the tolerance, and at least the worst. Returns the integrals, and
+/// whether they met the tolerance before [`MAX_PANELS`] panels.
 pub fn adaptive(
     n: usize,
     breaks: &[f64],
     rel_tol: f64,
     mut estimate: impl FnMut(&[(f64, f64)], &mut [f64]),
-) -> Vec<f64> {
+) -> (Vec<f64>, bool) {
     let mut pending: Vec<(f64, f64)> = breaks
         .windows(2)
         .flat_map(|w| {
@@ -210,8 +212,9 @@ pub fn adaptive(
                 error[m] += s[n + m];
             }
         }
-        if (0..n).all(|m| error[m] <= rel_tol * total[m].abs()) || panels.len() >= MAX_PANELS {
-            return total;
+        let converged = (0..n).all(|m| error[m] <= rel_tol * total[m].abs());
+        if converged || panels.len() >= MAX_PANELS {
+            return (total, converged);
         }
         // A panel's error as a fraction of the tolerance, its worst component.
         let allowed: Vec<f64> =
@@ -429,7 +432,6 @@ impl Oscillatory {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::testing::assert_rel;
 
     #[test]
     fn spherical_bessel_functions_meet_their_closed_forms_and_each_other() {
@@ -494,6 +496,5 @@ mod tests {
                 "theta {theta}: Gauss {g}"
             );
         }
-        let _ = assert_rel;
     }
 }

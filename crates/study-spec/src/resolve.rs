@@ -15,7 +15,7 @@ use crate::{
 };
 
 /// Column names that an axis may not take.
-const RESERVED: [&str; 2] = ["config_id", "status"];
+const RESERVED: [&str; 4] = ["config_id", "status", "feasible", "violations"];
 
 /// The most configurations a study's grid or samples, and the most evaluations its
 /// sensitivity design, may have: 2^40, about 10^12 (months on a cluster).
@@ -232,6 +232,20 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         sensitivity,
         constraints: Vec::new(),
     };
+    // The metric and mode columns depend on the drum points and operations: an axis
+    // may take none of their names either.
+    let taken: Vec<String> = crate::columns::metric_columns(&study)
+        .into_iter()
+        .map(|c| c.name)
+        .chain((1..=crate::columns::MODE_COLUMNS).flat_map(crate::columns::mode_columns))
+        .collect();
+    if let Some((i, a)) = study.axes.iter().enumerate().find(|(_, a)| taken.contains(&a.name)) {
+        return Err(invalid(
+            format!("axis[{i}].name"),
+            &a.name,
+            "clashes with a results column; choose another name",
+        ));
+    }
     study.constraints = constraints(&raw.constraints, &study)?;
     Ok(study)
 }

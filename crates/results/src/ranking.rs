@@ -54,6 +54,10 @@ pub fn ranks_from_order(order: &[usize]) -> Vec<u64> {
     r
 }
 
+/// What rewriting one part found: per bound, the rows that violate it; the best rows
+/// it holds (by position over all parts).
+type Rewritten = (Vec<u64>, Vec<(usize, Record)>);
+
 /// What the ranking pass found, for the summary and the curves.
 pub struct Ranked {
     /// The parts written, in order.
@@ -176,13 +180,22 @@ pub fn rank_into(
     let failed = statuses.len() as u64;
     let first_failures = statuses.into_iter().take(failures_listed).collect();
 
-    let mut best_rows: BTreeMap<usize, Record> = BTreeMap::new();
     let needed: BTreeSet<usize> = wanted.iter().flatten().copied().collect();
 
-    // Pass 2: each part with its replacements and ranks, into the output folder.
-    let mut parts = Vec::with_capacity(sources.len());
-    let mut offset = 0usize;
-    for Source { path, part } in sources {
+    // Pass 2: each part with its replacements and ranks, into the output folder, on
+    // as many threads as the machine has (each part read, ranked and written on its
+    // own; polars' encoding of one part is mostly one thread's work).
+    let offsets: Vec<usize> = sources
+        .iter()
+        .scan(0usize, |at, s| {
+            let o = *at;
+            *at += s.part.rows as usize;
+            Some(o)
+        })
+        .collect();
+    let rewrite = |k: usize| -> Result<Rewritten> {
+        let Source { path, part } = &sources[k];
+        let offset = offsets[k];
         let mut df = read_part(path, None)?;
         let n = df.height();
         for (id, r) in replaced.range(part.first_id..=part.last_id) {
@@ -192,21 +205,56 @@ pub fn rank_into(
             let slice = rank_cols[d][offset..offset + n].to_vec();
             df.with_column(Column::new(name.as_str().into(), slice))?;
         }
+        let mut removed = vec![0u64; bound_names.len()];
         let violations = df.column(VIOLATIONS)?.str()?;
         for v in (0..violations.len()).filter_map(|i| violations.get(i)).filter(|v| !v.is_empty()) {
             for name in v.split(',') {
-                if let Some(k) = bound_names.iter().position(|b| b == name) {
-                    removed[k] += 1;
+                if let Some(b) = bound_names.iter().position(|b| b == name) {
+                    removed[b] += 1;
                 }
             }
         }
-        for &i in needed.range(offset..offset + n) {
-            best_rows.insert(i, schema.record(&df, i - offset, &study.base)?);
-        }
+        let best = needed
+            .range(offset..offset + n)
+            .map(|&i| Ok((i, schema.record(&df, i - offset, &study.base)?)))
+            .collect::<Result<_>>()?;
         out.part(Phase::Configs, &part.file, &mut df)?;
-        parts.push(part.clone());
-        offset += n;
+        Ok((removed, best))
+    };
+    let workers =
+        std::thread::available_parallelism().map_or(1, usize::from).min(sources.len().max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let done: Vec<Vec<(usize, Result<Rewritten>)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if k >= sources.len() {
+                            break mine;
+                        }
+                        mine.push((k, rewrite(k)));
+                    }
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    });
+    let mut results: Vec<(usize, Result<Rewritten>)> = done.into_iter().flatten().collect();
+    results.sort_by_key(|(k, _)| *k);
+    let mut best_rows: BTreeMap<usize, Record> = BTreeMap::new();
+    for (_, r) in results {
+        let (part_removed, best) = r?;
+        for (total, n) in removed.iter_mut().zip(part_removed) {
+            *total += n;
+        }
+        best_rows.extend(best);
     }
+    let parts: Vec<Part> = sources.iter().map(|s| s.part.clone()).collect();
     let best = wanted.iter().map(|w| w.iter().map(|i| best_rows[i].clone()).collect()).collect();
     Ok(Ranked { parts, rows, failed, first_failures, best, feasible: feasible_count, removed })
 }

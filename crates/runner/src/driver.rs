@@ -74,11 +74,12 @@ impl Driver<'_> {
         if !missing.is_empty() {
             self.reporter.phase(phase.noun());
         }
-        // One thread writes the finished chunk (building the frame, Parquet, sync,
-        // rename, manifest) while the pool evaluates the next; the hand-over waits
-        // for the writer (a rendezvous), so at most two chunks are unsaved: one being
-        // written, one being evaluated. A part is listed only once it is whole on disk.
-        let (tx, rx) = std::sync::mpsc::sync_channel::<(Range<u64>, Vec<Record>)>(0);
+        // One thread writes the finished chunks (building the frame, Parquet, sync,
+        // rename, manifest) while the pool evaluates the next. One finished chunk may
+        // wait for the writer, so that a slow sync does not stall the pool: at most
+        // three chunks are unsaved (one being written, one waiting, one being
+        // evaluated). A part is listed only once it is whole on disk.
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(Range<u64>, Vec<Record>)>(1);
         let mut store = |rx: std::sync::mpsc::Receiver<(Range<u64>, Vec<Record>)>| -> Result<()> {
             for (range, records) in rx {
                 let file = part_file(range.start);

@@ -92,9 +92,10 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     for &t in &counts {
         pools.push(rayon::ThreadPoolBuilder::new().num_threads(t).build().context("thread pool")?);
     }
-    let studies = [&study, &rubber, &day];
+    let both = with_day(&rubber);
+    let studies = [&study, &rubber, &day, &both];
     let columns: Vec<_> = studies.iter().map(|s| metric_columns(s)).collect();
-    let mut secs = vec![[Vec::new(), Vec::new(), Vec::new()]; counts.len()];
+    let mut secs = vec![[Vec::new(), Vec::new(), Vec::new(), Vec::new()]; counts.len()];
     for _ in 0..args.rounds.max(1) {
         for (pool, secs) in pools.iter().zip(&mut secs) {
             for ((s, columns), secs) in studies.iter().zip(&columns).zip(secs.iter_mut()) {
@@ -105,12 +106,17 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
         }
     }
     let day_what = format!("sweep with {} operations", day.excitation.operations.len());
-    for (t, [plain, laws, ops]) in counts.iter().zip(&mut secs) {
-        let mut rate = [0.0; 3];
-        for (k, (secs, what)) in
-            [(plain, "sweep"), (laws, "sweep with rubber laws"), (ops, day_what.as_str())]
-                .into_iter()
-                .enumerate()
+    let both_what = format!("{day_what} and rubber laws");
+    for (t, [plain, laws, ops, all]) in counts.iter().zip(&mut secs) {
+        let mut rate = [0.0; 4];
+        for (k, (secs, what)) in [
+            (plain, "sweep"),
+            (laws, "sweep with rubber laws"),
+            (ops, day_what.as_str()),
+            (all, both_what.as_str()),
+        ]
+        .into_iter()
+        .enumerate()
         {
             secs.sort_by(f64::total_cmp);
             let (median, fastest) = (secs[secs.len() / 2], secs[0]);
@@ -127,6 +133,11 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
             "  the operations cost {:.2}x the time of the study as written ({:.0} us per configuration more)",
             rate[0] / rate[2],
             (1.0 / rate[2] - 1.0 / rate[0]) * 1e6 * *t as f64
+        );
+        println!(
+            "  both cost {:.2}x ({:.0} us per configuration in all, per thread)",
+            rate[0] / rate[3],
+            1e6 * *t as f64 / rate[3]
         );
     }
     println!("  (rubber laws: {RUBBER_EXAMPLE})");

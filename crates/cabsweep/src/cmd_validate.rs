@@ -60,6 +60,10 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome> {
         study_spec::Order::Desc => "desc",
     };
     println!("rank by {} ({order}), top {}", s.metric_label(s.rank.by), s.rank.top);
+    if !s.constraints.is_empty() {
+        let bounds: Vec<String> = s.constraints.iter().map(study_spec::Bound::name).collect();
+        println!("constraints (rankings take the feasible first): {}", bounds.join(", "));
+    }
     let c = s.config(0);
     println!(
         "configuration 0 (* differs from the baseline, + baseline differs from the reference):"

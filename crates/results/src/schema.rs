@@ -206,14 +206,15 @@ impl Schema {
             cols.push(Column::new(c.name.as_str().into(), v));
         }
         if self.params_and_modes {
-            let feasible: Vec<bool> = records.iter().map(|r| self.feasible(r)).collect();
-            let names: Vec<String> = records
+            // One judgement per record, for both columns.
+            let (feasible, names): (Vec<bool>, Vec<String>) = records
                 .iter()
                 .map(|r| {
                     let v = self.violations(r);
-                    v.iter().map(|&k| self.bounds[k].0.name()).collect::<Vec<_>>().join(",")
+                    let names: Vec<String> = v.iter().map(|&k| self.bounds[k].0.name()).collect();
+                    (r.is_ok() && v.is_empty(), names.join(","))
                 })
-                .collect();
+                .unzip();
             cols.push(Column::new(FEASIBLE.into(), feasible));
             cols.push(Column::new(VIOLATIONS.into(), names));
         }

@@ -75,13 +75,7 @@ struct Curve {
 /// The configurations whose responses are drawn.
 fn curves(dir: &Path, study: &Study) -> Result<Vec<Curve>> {
     let label = |id: u64| {
-        let c = study.config(id);
-        let parts: Vec<String> = study
-            .axes
-            .iter()
-            .zip(&c.axis_values)
-            .map(|(a, v)| format!("{} = {}", a.name, short(*v)))
-            .collect();
+        let parts = axis_values_text(study, id, " = ");
         if parts.is_empty() { "baseline".to_owned() } else { parts.join(", ") }
     };
     let mut ids: Vec<u64> = Vec::new();
@@ -108,6 +102,17 @@ fn curves(dir: &Path, study: &Study) -> Result<Vec<Curve>> {
         out.insert(0, Curve { label: short.clone(), short, params: study.base });
     }
     Ok(out)
+}
+
+/// Configuration `id`'s axis values as `name{sep}value`, one per axis.
+fn axis_values_text(study: &Study, id: u64, sep: &str) -> Vec<String> {
+    let c = study.config(id);
+    study
+        .axes
+        .iter()
+        .zip(&c.axis_values)
+        .map(|(a, v)| format!("{}{sep}{}", a.name, short(*v)))
+        .collect()
 }
 
 /// `v` with at most four significant digits.
@@ -192,13 +197,7 @@ fn exposure_bars_of(dir: &Path, study: &Study) -> Result<Vec<(String, f64)>> {
         bars.push(("baseline".to_owned(), Exposure::of(&day).a8()));
     }
     for (id, v) in rows {
-        let c = study.config(id);
-        let label: Vec<String> = study
-            .axes
-            .iter()
-            .zip(&c.axis_values)
-            .map(|(a, v)| format!("{} {}", a.name, short(*v)))
-            .collect();
+        let label = axis_values_text(study, id, " ");
         bars.push((format!("#{id}: {}", label.join(", ")), v));
     }
     Ok(bars)

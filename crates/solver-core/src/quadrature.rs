@@ -46,20 +46,10 @@ pub(crate) const WG: [f64; 4] = [
 /// The Kronrod estimate over `[a, b]` of each of the `N` components of `f`, and
 /// `|Kronrod - Gauss|` as its error.
 fn kronrod<const N: usize>(f: &impl Fn(f64) -> [f64; N], a: f64, b: f64) -> ([f64; N], [f64; N]) {
-    let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
-    let centre = f(c);
-    let mut k: [f64; N] = centre.map(|v| v * WGK[7]);
-    let mut g: [f64; N] = centre.map(|v| v * WG[3]);
-    for j in 0..7 {
-        let (lo, hi) = (f(c - h * XGK[j]), f(c + h * XGK[j]));
-        for n in 0..N {
-            k[n] += WGK[j] * (lo[n] + hi[n]);
-            if j % 2 == 1 {
-                g[n] += WG[j / 2] * (lo[n] + hi[n]);
-            }
-        }
-    }
-    (k.map(|v| v * h), std::array::from_fn(|n| ((k[n] - g[n]) * h).abs()))
+    let h = 0.5 * (b - a);
+    let values = panel_nodes(a, b).map(f);
+    let sums: [(f64, f64); N] = std::array::from_fn(|n| kronrod_gauss(|j| values[j][n]));
+    (sums.map(|(k, _)| k * h), sums.map(|(k, g)| ((k - g) * h).abs()))
 }
 
 /// Intervals at most of [`integrate`]; far more than the resonances and the

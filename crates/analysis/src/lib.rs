@@ -12,6 +12,7 @@
 //!   Jansen's estimators, bootstrap percentile intervals.
 //! - [`oat`]: one-at-a-time elasticities `d ln f / d ln p` by central differences.
 //! - [`pareto`]: the non-dominated set of rows under several objectives to minimise.
+//! - [`shares`]: the fewest parameters that explain a share of the variance.
 //! - [`rng`]: SplitMix64, whose mix is the hash of the keyed designs and samples.
 //!
 //! The tests check each against an independent reference: the net property of
@@ -22,6 +23,7 @@ pub mod design;
 pub mod oat;
 pub mod pareto;
 pub mod rng;
+pub mod shares;
 pub mod sobol_indices;
 
 pub use design::{DesignError, LatinHypercube, SobolSequence};

@@ -27,7 +27,7 @@ pub enum Command {
     /// its [sensitivity] analysis) is computed in chunks, each saved as a Parquet part
     /// as soon as it is done: configs/ (one row per configuration, grid order) and
     /// sensitivity-evaluations/. Then the configurations are ranked and
-    /// sensitivity.parquet, curves.parquet, summary.json and plots/ written, into
+    /// sensitivity.parquet, curves.parquet, summary.json, plots/ and report.html written, into
     /// `--out`, the study's `[output] dir`, or results/<study name>. One process at a
     /// time writes a folder (a second is refused, naming the first). Exit codes:
     /// 0 success, 1 error, 2 invalid study or arguments, 3 completed with failed
@@ -61,8 +61,21 @@ pub enum Command {
     /// configurations (every one for a small study, else the baseline and the best),
     /// road only and with the drum's response at each operating point; the drum
     /// transmissibility from 0.1 to 60 Hz; for a grid of two or more axes, a heat map
-    /// of the ranking metric per drum point with the best configuration marked.
+    /// of the ranking metric per drum point with the best configuration marked; with
+    /// operations, the day's spectra and the A(8) bars; with [sensitivity], the
+    /// indices (or elasticities) per metric; with [rank] pareto, the front among all
+    /// configurations.
     Plot(PlotArgs),
+    /// Write report.html, one self-contained page of a results folder for a review.
+    ///
+    /// The study, the run's counts, failures and verification, the best
+    /// configurations of each ranking beside the baseline (what changed, A(8) and its
+    /// verdict, sags and strokes against the bounds), the sensitivity sentence and
+    /// chart, the Pareto front and every plot of plots/, inlined. The page makes no
+    /// request: it opens offline, from a mail attachment, and prints. `run` and
+    /// `merge` write it unless `--no-report`; after `cabsweep plot`, run this again to
+    /// take the new plots in.
+    Report(ReportArgs),
     /// Measure the speed of the FRF kernel and of the sweep on this machine.
     ///
     /// Reports ns per frequency point of the FRF kernel (one thread) and
@@ -111,6 +124,9 @@ pub struct RunArgs {
     /// Do not draw the plots (plots/ of the results folder; `cabsweep plot` draws them later).
     #[arg(long)]
     pub no_plots: bool,
+    /// Do not write report.html (`cabsweep report` writes it later).
+    #[arg(long)]
+    pub no_report: bool,
     /// The verification of the run.
     #[command(flatten)]
     pub verify: VerifyArgs,
@@ -165,6 +181,9 @@ pub struct MergeArgs {
     /// Do not draw the plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// Do not write report.html.
+    #[arg(long)]
+    pub no_report: bool,
     /// The verification of the run.
     #[command(flatten)]
     pub verify: VerifyArgs,
@@ -238,6 +257,13 @@ pub struct PlotArgs {
     /// varies most), e.g. `--axes alpha,mount_scale`.
     #[arg(long, value_delimiter = ',')]
     pub axes: Option<Vec<String>>,
+}
+
+/// Arguments of `cabsweep report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// A complete results folder (written by `cabsweep run` or `merge`).
+    pub results: PathBuf,
 }
 
 /// Arguments of `cabsweep bench`.

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
-use results::layout::{MANIFEST, PLOTS, Phase, default_dir};
+use results::layout::{MANIFEST, PLOTS, Phase, REPORT, default_dir};
 use results::manifest::{Manifest, Shard};
 use results::store::{Source, check_tiling, sources, verify};
 use results::writer::{Existing, ResultsWriter};
@@ -155,6 +155,13 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
             .with_context(|| format!("plotting into {}", out.join(PLOTS).display()))?;
         if !args.quiet {
             println!("plots: {} files in {}", written.len(), out.join(PLOTS).display());
+        }
+    }
+    if !args.no_report {
+        let html = runner::report::render(&out, &study).context("rendering the report")?;
+        let path = writer.text(REPORT, &html)?;
+        if !args.quiet {
+            println!("report: {}", path.display());
         }
     }
     Ok(Outcome::of(&finished))

@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use results::layout::{PLOTS, Phase, default_dir};
+use results::layout::{PLOTS, Phase, REPORT, default_dir};
 use results::lock::host_name;
 use results::manifest::{Manifest, Shard};
 use results::schema::Schema;
@@ -232,6 +232,10 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         let written = runner::plots::write_all(&dir, &study, None)
             .with_context(|| format!("plotting into {}", dir.join(PLOTS).display()))?;
         println!("plots: {} files in {}", written.len(), dir.join(PLOTS).display());
+    }
+    if shard.is_whole() && !args.no_report {
+        let html = runner::report::render(&dir, &study).context("rendering the report")?;
+        println!("report: {}", writer.text(REPORT, &html)?.display());
     }
     Ok(Outcome::of(&finished))
 }

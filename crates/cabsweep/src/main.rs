@@ -11,6 +11,7 @@ mod cmd_compare;
 mod cmd_merge;
 mod cmd_plot;
 mod cmd_rank;
+mod cmd_report;
 mod cmd_run;
 mod cmd_validate;
 mod inspect;
@@ -90,6 +91,7 @@ fn main() -> ExitCode {
         cli::Command::Compare(args) => cmd_compare::run(&args),
         cli::Command::Inspect(args) => inspect::run(&args),
         cli::Command::Plot(args) => cmd_plot::run(&args),
+        cli::Command::Report(args) => cmd_report::run(&args),
         cli::Command::Bench(args) => cmd_bench::run(&args),
     };
     match result {

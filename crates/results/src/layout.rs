@@ -24,6 +24,8 @@ pub const SUMMARY: &str = "summary.json";
 pub const SENSITIVITY: &str = "sensitivity.parquet";
 /// The plots folder.
 pub const PLOTS: &str = "plots";
+/// The report: one self-contained HTML page of the folder.
+pub const REPORT: &str = "report.html";
 /// The lock file of the process writing the folder.
 pub const LOCK: &str = ".lock";
 
@@ -68,8 +70,17 @@ impl Phase {
 }
 
 /// Everything a results folder may hold besides the lock: what `--force` replaces.
-pub fn entries() -> [&'static str; 7] {
-    [MANIFEST, Phase::Configs.dir(), Phase::Sensitivity.dir(), CURVES, SUMMARY, SENSITIVITY, PLOTS]
+pub fn entries() -> [&'static str; 8] {
+    [
+        MANIFEST,
+        Phase::Configs.dir(),
+        Phase::Sensitivity.dir(),
+        CURVES,
+        SUMMARY,
+        SENSITIVITY,
+        PLOTS,
+        REPORT,
+    ]
 }
 
 /// The results folder of `study` unless `--out` says otherwise: its `[output] dir`,

@@ -112,20 +112,13 @@ impl ResultsWriter {
 
     fn atomically(&self, name: &str, write: impl FnOnce(&File) -> Result<()>) -> Result<PathBuf> {
         let path = self.dir.join(name);
-        let file_name = path.file_name().unwrap_or_default().display().to_string();
-        let tmp = path.with_file_name(format!(".{file_name}.{}.partial", std::process::id()));
-        let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-        write(&file).with_context(|| format!("writing {}", tmp.display()))?;
-        file.sync_all().with_context(|| format!("syncing {}", tmp.display()))?;
-        std::fs::rename(&tmp, &path)
-            .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-        // The rename itself reaches the disk with the folder's entry.
-        if let Some(parent) = path.parent() {
-            File::open(parent)
-                .and_then(|d| d.sync_all())
-                .with_context(|| format!("syncing {}", parent.display()))?;
-        }
+        atomically(&path, write)?;
         Ok(path)
+    }
+
+    /// Writes a text file (the report).
+    pub fn text(&self, name: &str, text: &str) -> Result<PathBuf> {
+        self.atomically(name, |mut f| Ok(f.write_all(text.as_bytes())?))
     }
 
     /// Writes a table as LZ4-compressed Parquet (LZ4_RAW: read by polars, pandas with
@@ -177,4 +170,25 @@ impl ResultsWriter {
             Ok(())
         })
     }
+}
+
+/// Writes `path` as [`ResultsWriter`] writes every file: under a temporary name
+/// (unique to the process), synced, then renamed, the folder's entry synced too. For
+/// a file written into a folder whose lock the caller holds without a writer
+/// (`cabsweep report`).
+pub fn atomically(path: &Path, write: impl FnOnce(&File) -> Result<()>) -> Result<()> {
+    let file_name = path.file_name().unwrap_or_default().display().to_string();
+    let tmp = path.with_file_name(format!(".{file_name}.{}.partial", std::process::id()));
+    let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    write(&file).with_context(|| format!("writing {}", tmp.display()))?;
+    file.sync_all().with_context(|| format!("syncing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+    // The rename itself reaches the disk with the folder's entry.
+    if let Some(parent) = path.parent() {
+        File::open(parent)
+            .and_then(|d| d.sync_all())
+            .with_context(|| format!("syncing {}", parent.display()))?;
+    }
+    Ok(())
 }

@@ -29,5 +29,6 @@ pub mod evaluate;
 pub mod finish;
 pub mod numerics;
 pub mod plots;
+pub mod report;
 pub mod sensitivity;
 pub mod verify;

@@ -14,7 +14,11 @@
 //!   spectrum at the seat under each operation (vertical Wk and fore-aft Wd, the
 //!   drum's line marked), and a bar chart of A(8) against the action and limit
 //!   values for every configuration of a small study (the best of a large one) and
-//!   the baseline.
+//!   the baseline;
+//! - with `[sensitivity]`: the first-order and total Sobol indices with their
+//!   intervals, or the elasticities, per metric, largest first ([`sensitivity`]);
+//! - with `[rank] pareto`: the configurations over the first two objectives, the
+//!   front highlighted and the baseline marked ([`pareto`]).
 //!
 //! Every curve is computed here by solver-core from the configuration's parameters
 //! (the study rebuilds them from the id), so the plots need only the manifest and
@@ -42,6 +46,9 @@ use results::schema::{column_name, rankings};
 use results::store::scan;
 
 use crate::finish::DRUM_CURVE_MAX_HZ;
+
+pub mod pareto;
+pub mod sensitivity;
 
 /// Studies up to this size get a curve for every configuration.
 pub const ALL_CURVES_UP_TO: u64 = 8;
@@ -158,6 +165,14 @@ pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Resul
         let bars = exposure_bars_of(dir, study)?;
         let size = (1100, 140 + 26 * bars.len() as u32);
         written.extend(Figure::Exposure(&bars).write(study, &out, "daily-exposure", size)?);
+    }
+    if let Some(chart) = sensitivity::load(dir, study)?.filter(|c| !c.panels.is_empty()) {
+        let size = chart.size();
+        written.extend(Figure::Sensitivity(&chart).write(study, &out, "sensitivity", size)?);
+    }
+    for scatter in pareto::load(dir, study)? {
+        let name = scatter.name();
+        written.extend(Figure::Pareto(&scatter).write(study, &out, &name, (900, 650))?);
     }
     Ok(written)
 }
@@ -363,6 +378,8 @@ enum Figure<'a> {
     HeatMap(&'a HeatMap),
     DaySpectra(&'a [Curve]),
     Exposure(&'a [(String, f64)]),
+    Sensitivity(&'a sensitivity::Chart),
+    Pareto(&'a pareto::Scatter),
 }
 
 impl Figure<'_> {
@@ -375,6 +392,8 @@ impl Figure<'_> {
             Figure::HeatMap(map) => map.draw(root, study),
             Figure::DaySpectra(curves) => day_spectra(root, study, curves),
             Figure::Exposure(bars) => exposure_bars(root, bars),
+            Figure::Sensitivity(chart) => chart.draw(root),
+            Figure::Pareto(scatter) => scatter.draw(root),
         }
     }
 

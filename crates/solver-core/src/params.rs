@@ -113,6 +113,11 @@ macro_rules! define_params {
                 match self { $( Param::$variant => ParamKind::$kind ),* }
             }
 
+            /// What the parameter is, in a sentence with its unit (its doc comment).
+            pub const fn description(self) -> &'static str {
+                match self { $( Param::$variant => $doc ),* }
+            }
+
             /// The parameter with docs/model.md name `name`, if there is one (case-sensitive).
             pub fn from_name(name: &str) -> Option<Param> {
                 Param::ALL.into_iter().find(|p| p.name() == name)

@@ -1,0 +1,28 @@
+//! `cabsweep report`: report.html of an existing results folder.
+
+use anyhow::{Context, Result};
+use results::layout::REPORT;
+use results::lock::FolderLock;
+use results::manifest::Manifest;
+use results::reader::study;
+
+use crate::Outcome;
+use crate::cli::ReportArgs;
+
+/// Runs `cabsweep report`.
+pub fn run(args: &ReportArgs) -> Result<Outcome> {
+    let dir = &args.results;
+    // The report is of a finished folder: its summary and its plots.
+    Manifest::read_complete(dir)?;
+    let s = study(dir)?;
+    let html = runner::report::render(dir, &s).context("rendering the report")?;
+    // Written into the folder: not while a run or merge writes it.
+    let _lock = FolderLock::acquire(dir)?;
+    let path = dir.join(REPORT);
+    results::writer::atomically(&path, |mut f| {
+        std::io::Write::write_all(&mut f, html.as_bytes())?;
+        Ok(())
+    })?;
+    println!("{}", path.display());
+    Ok(Outcome::Success)
+}

@@ -1,0 +1,190 @@
+//! The Pareto scatter of `[rank] pareto`: the study's configurations over the first
+//! two objectives, the front highlighted and the baseline marked.
+
+use std::path::Path;
+
+use anyhow::Result;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use polars::prelude::*;
+use results::reader::{Rows, front};
+use results::schema::{FEASIBLE, Schema, column_name};
+use results::store::scan;
+use study_spec::Study;
+
+use super::Drawn;
+use crate::evaluate::evaluate_params;
+
+/// Configurations drawn at most: every k-th of a larger study (its front whole).
+pub const MAX_POINTS: usize = 5_000;
+
+/// One scatter: per drum point when an objective depends on it.
+#[derive(Clone, Debug)]
+pub struct Scatter {
+    /// The objectives' columns (x, y).
+    pub columns: (String, String),
+    /// The drum point's tag, for objectives that have one.
+    pub drum: Option<String>,
+    /// `(x, y, feasible)` of the configurations drawn.
+    pub points: Vec<(f64, f64, bool)>,
+    /// Every `step`-th configuration is drawn (1: all of them).
+    pub step: usize,
+    /// The configurations with both values.
+    pub total: usize,
+    /// The front, by x.
+    pub front: Vec<(f64, f64)>,
+    /// The baseline, when it could be evaluated.
+    pub baseline: Option<(f64, f64)>,
+}
+
+/// The scatters of `dir`: none unless `[rank] pareto` names two or more objectives.
+pub fn load(dir: &Path, study: &Study) -> Result<Vec<Scatter>> {
+    let objectives = &study.rank.pareto;
+    if objectives.len() < 2 {
+        return Ok(Vec::new());
+    }
+    let per_drum = objectives.iter().any(|m| m.per_drum());
+    let drums = if per_drum { study.drum_tags.len() } else { 1 };
+    let schema = Schema::configs(study);
+    let record = evaluate_params(
+        &study.excitation,
+        &schema.metrics,
+        0,
+        vec![f64::NAN; study.axes.len()],
+        study.base,
+        &mut Default::default(),
+    );
+    let base = schema.record_json(&record, None, None);
+    let mut out = Vec::new();
+    for d in 0..drums {
+        let (x, y) = (column_name(study, objectives[0], d), column_name(study, objectives[1], d));
+        let df = scan(dir)?.select([col(x.as_str()), col(y.as_str()), col(FEASIBLE)]).collect();
+        let df = anyhow::Context::context(df, "reading the configurations")?;
+        let (xs, ys, fe) =
+            (df.column(&x)?.f64()?, df.column(&y)?.f64()?, df.column(FEASIBLE)?.bool()?);
+        let all: Vec<(f64, f64, bool)> = (0..df.height())
+            .filter_map(|i| Some((xs.get(i)?, ys.get(i)?, fe.get(i).unwrap_or(false))))
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .collect();
+        let step = all.len().div_ceil(MAX_POINTS).max(1);
+        let points = all.iter().step_by(step).copied().collect();
+        let f = front(dir, &[x.clone(), y.clone()], &[], None, &Rows::Feasible)?;
+        let (fx, fy) = (f.column(&x)?.f64()?, f.column(&y)?.f64()?);
+        let front = (0..f.height()).filter_map(|i| Some((fx.get(i)?, fy.get(i)?))).collect();
+        let value = |c: &str| base["metrics"][c].as_f64();
+        let baseline = value(&x).zip(value(&y));
+        let drum = per_drum.then(|| study.drum_tags[d].clone());
+        out.push(Scatter {
+            columns: (x, y),
+            drum,
+            points,
+            step,
+            total: all.len(),
+            front,
+            baseline,
+        });
+    }
+    Ok(out)
+}
+
+impl Scatter {
+    /// The corner of the chart with the fewest points in its quarter-by-third box:
+    /// where the legend hides the least.
+    fn emptiest_corner(&self, xy: &[(f64, f64)]) -> SeriesLabelPosition {
+        let (x0, x1) = xy
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+        let (y0, y1) = xy
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let (wx, wy) = ((x1 - x0) * 0.35, (y1 - y0) * 0.3);
+        let corners = [
+            (SeriesLabelPosition::UpperRight, x1 - wx, x1, y1 - wy, y1),
+            (SeriesLabelPosition::UpperLeft, x0, x0 + wx, y1 - wy, y1),
+            (SeriesLabelPosition::LowerRight, x1 - wx, x1, y0, y0 + wy),
+            (SeriesLabelPosition::LowerLeft, x0, x0 + wx, y0, y0 + wy),
+        ];
+        let count = |&(_, a, b, c, d): &(SeriesLabelPosition, f64, f64, f64, f64)| {
+            xy.iter().filter(|p| p.0 >= a && p.0 <= b && p.1 >= c && p.1 <= d).count()
+        };
+        let best = (0..corners.len()).min_by_key(|&k| count(&corners[k])).unwrap_or(0);
+        corners.into_iter().nth(best).map_or(SeriesLabelPosition::UpperRight, |c| c.0)
+    }
+
+    /// The file name's stem: `pareto` or `pareto-{drum}`.
+    pub fn name(&self) -> String {
+        self.drum.as_ref().map_or_else(|| "pareto".to_owned(), |d| format!("pareto-{d}"))
+    }
+
+    /// Draws the scatter.
+    pub fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
+        let xy = self.points.iter().map(|p| (p.0, p.1)).chain(self.front.iter().copied());
+        let xy: Vec<(f64, f64)> = xy.chain(self.baseline).collect();
+        let range = |v: Vec<f64>| {
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+            let pad = ((hi - lo) * 0.05).max(hi.abs() * 1e-3).max(1e-12);
+            (lo - pad)..(hi + pad)
+        };
+        let (xr, yr) =
+            (range(xy.iter().map(|p| p.0).collect()), range(xy.iter().map(|p| p.1).collect()));
+        let shown = if self.step > 1 {
+            format!("1 in {} of {} configurations", self.step, self.total)
+        } else {
+            format!("all {} configurations", self.total)
+        };
+        let mut chart = ChartBuilder::on(root)
+            .caption(format!("Pareto front, {shown}"), ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(75)
+            .build_cartesian_2d(xr, yr)?;
+        chart
+            .configure_mesh()
+            .x_desc(self.columns.0.as_str())
+            .y_desc(self.columns.1.as_str())
+            .label_style(("sans-serif", 13))
+            .axis_desc_style(("sans-serif", 15))
+            .light_line_style(WHITE)
+            .draw()?;
+        let size = match self.points.len() {
+            0..200 => 5,
+            200..2000 => 3,
+            _ => 2,
+        };
+        let (grey, blue, red) =
+            (RGBColor(170, 170, 170), RGBColor(31, 119, 180), RGBColor(214, 39, 40));
+        for (feasible, colour, name) in [(false, grey, "infeasible"), (true, blue, "feasible")] {
+            let pts: Vec<(f64, f64)> =
+                self.points.iter().filter(|p| p.2 == feasible).map(|p| (p.0, p.1)).collect();
+            if pts.is_empty() {
+                continue;
+            }
+            let style = colour.mix(0.6).filled();
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, size, style)))?
+                .label(format!("{name} ({})", pts.len()))
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
+        }
+        // The front as a staircase: every point on it is no worse in one objective.
+        let mut stairs = Vec::new();
+        for w in self.front.windows(2) {
+            stairs.extend([w[0], (w[1].0, w[0].1)]);
+        }
+        stairs.extend(self.front.last());
+        chart.draw_series([PathElement::new(stairs, red.stroke_width(2))])?;
+        chart
+            .draw_series(self.front.iter().map(|&p| Circle::new(p, 5, red.filled())))?
+            .label(format!("front ({})", self.front.len()))
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, red.filled()));
+        if let Some(b) = self.baseline {
+            chart
+                .draw_series([Cross::new(b, 8, BLACK.stroke_width(3))])?
+                .label("baseline")
+                .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
+        }
+        super::legend(&mut chart, self.emptiest_corner(&xy))?;
+        Ok(())
+    }
+}

@@ -88,7 +88,7 @@ fn the_report_of_a_day_holds_every_section_and_asks_for_nothing() {
         let id = b["config_id"].as_u64().unwrap();
         assert!(row.contains(&format!("<td>{id}</td>")), "row of {id}: {row}");
         let verdict = b["a8_verdict"].as_str().unwrap();
-        assert!(row.contains(&format!("class=\"text {verdict}\"")), "verdict of {id}");
+        assert!(row.contains(&format!("class=\"text verdict {verdict}\"")), "verdict of {id}");
         assert!(!row.contains("violates"), "a feasible configuration is past a bound: {row}");
         for (c, max) in &bounds {
             let v = b["metrics"][c.as_str()].as_f64().unwrap();
@@ -153,11 +153,10 @@ fn the_sensitivity_sentence_names_the_parameters_that_explain_90_percent() {
             sum += v.max(0.0);
             named.push(p);
         }
-        let at = html
-            .find(&format!("Of the variance of <b>{m}</b>, "))
-            .or_else(|| html.find(&format!("variance of <b>{m}</b> by first-order")));
+        let at = html.find(&format!("the variance of <b>{m}</b>"));
         let at = at.unwrap_or_else(|| panic!("no sentence for {m}"));
-        let sentence = &html[at..at + html[at..].find("</li>").unwrap()];
+        let start = html[..at].rfind("<li>").unwrap();
+        let sentence = &html[start..at + html[at..].find("</li>").unwrap()];
         if sum >= 0.9 {
             for p in &named {
                 assert!(sentence.contains(&format!("{p} (")), "{m}: {p} missing from {sentence:?}");

@@ -58,7 +58,7 @@ const FIGURES: [(&str, &str); 9] = [
     ),
     (
         "seat-response",
-        "Seat acceleration per metre of road (left) and the road response with each drum point's response added (the combined peak), for the baseline and the best configurations.",
+        "Seat acceleration under the road alone (left: the road's amplitude over its band) and with each drum point's response added (the combined peak), for the baseline and the best configurations (every configuration of a small study).",
     ),
     ("cab-pitch-response", "Cab pitch acceleration, as for the seat."),
     (
@@ -271,11 +271,12 @@ nav a { margin-right: 14px; color: #24588f; text-decoration: none; }
 .findings li { margin: 4px 0; }
 .table-wrap { overflow-x: auto; margin: 8px 0 14px; }
 table { border-collapse: collapse; font-size: 13px; font-variant-numeric: tabular-nums; }
-th, td { padding: 4px 7px; border-bottom: 1px solid var(--rule); text-align: right; white-space: nowrap; }
-th { background: var(--band); font-weight: 600; vertical-align: bottom; white-space: normal; min-width: 4em; }
+th, td { padding: 4px 5px; border-bottom: 1px solid var(--rule); text-align: right; white-space: nowrap; }
+th { background: var(--band); font-weight: 600; vertical-align: bottom; white-space: normal; min-width: 3.2em; }
 th.sort { cursor: pointer; }
-th.sort::after { content: " ⇅"; color: var(--muted); font-weight: 400; }
+th.sort::after { content: " ⇅"; color: var(--muted); font-weight: 400; font-size: 10px; }
 td.text, th.text { text-align: left; white-space: normal; }
+td.verdict { white-space: nowrap; }
 tr.baseline td { background: #fff8e1; font-style: italic; }
 tr.bounds th { font-weight: 400; color: var(--muted); font-size: 12px; }
 td.binds { background: #fff1d6; font-weight: 600; }
@@ -376,15 +377,16 @@ impl Page<'_> {
         let c = &s["compute"];
         let _ = writeln!(
             h,
-            "<p class=\"meta\">cabsweep {} · {} configurations · computed on {} with {} threads in {} s · study hash {}</p>",
+            "<p class=\"meta\">cabsweep {} · {} · computed on {} with {} threads in {} s · study hash {}</p>",
             esc(s["cabsweep_version"].as_str().unwrap_or("?")),
-            s["counts"]["configurations"].as_u64().unwrap_or(0),
+            plural(s["counts"]["configurations"].as_u64().unwrap_or(0) as usize, "configuration"),
             esc(c["host"].as_str().unwrap_or("?")),
             c["threads"].as_u64().unwrap_or(0),
             num(c["wall_time_s"].as_f64().unwrap_or(f64::NAN)),
             esc(s["study_hash"].as_str().unwrap_or("?")),
         );
-        let mut nav = vec![("findings", "Findings"), ("rankings", "Best configurations")];
+        let ranked = if self.baseline_alone() { "The baseline" } else { "Best configurations" };
+        let mut nav = vec![("findings", "Findings"), ("rankings", ranked)];
         if !st.excitation.operations.is_empty() {
             nav.push(("exposure", "Daily exposure"));
         }
@@ -432,7 +434,7 @@ impl Page<'_> {
     fn findings(&self, h: &mut String) {
         let (st, s) = (self.study, self.s);
         let mut items: Vec<String> = Vec::new();
-        for r in s["rankings"].as_array().into_iter().flatten() {
+        for r in s["rankings"].as_array().into_iter().flatten().filter(|_| !self.baseline_alone()) {
             let metric = r["metric_column"].as_str().unwrap_or("?");
             let Some(best) = r["best"].as_array().and_then(|b| b.first()) else {
                 items.push(format!(
@@ -444,8 +446,16 @@ impl Page<'_> {
             let id = best["config_id"].as_u64().unwrap_or(0);
             let v = best["metrics"][metric].as_f64().unwrap_or(f64::NAN);
             let feasible = if st.constraints.is_empty() { "Best" } else { "Best feasible" };
+            let day = match best["a8"].as_f64() {
+                Some(a8) => format!(
+                    "; its A(8) is {} m/s², {}",
+                    num(a8),
+                    verdict_words(best["a8_verdict"].as_str().unwrap_or(""))
+                ),
+                None => String::new(),
+            };
             items.push(format!(
-                "{feasible} by <b>{}</b>: configuration {id}, {}.",
+                "{feasible} by <b>{}</b>: configuration {id}, {}{day}.",
                 esc(metric),
                 esc(&self.change_words(id, metric, v))
             ));
@@ -476,13 +486,22 @@ impl Page<'_> {
                 if binding.is_empty() { "none".to_owned() } else { binding.join(", ") }
             ));
         }
-        for sentence in self.sensitivity_sentences() {
-            items.push(sentence);
+        let strongest = self.strongest();
+        if !strongest.is_empty() {
+            items.push(format!(
+                "The strongest influences ({}): {} (see Sensitivity).",
+                if s["sensitivity"]["method"].as_str() == Some("sobol") {
+                    "total Sobol index"
+                } else {
+                    "elasticity at the baseline"
+                },
+                strongest.join("; ")
+            ));
         }
         let v = &s["verification"];
         items.push(format!(
-            "The reference route re-evaluated {} configurations; the largest relative deviation was {} (tolerance {}), {} replaced.",
-            v["checked"],
+            "The reference route re-evaluated {}; the largest relative deviation was {} (tolerance {}), {} replaced.",
+            plural(v["checked"].as_u64().unwrap_or(0) as usize, "configuration"),
             num(v["worst"]["relative_deviation"].as_f64().unwrap_or(0.0)),
             num(v["tolerance"].as_f64().unwrap_or(f64::NAN)),
             v["replaced"]
@@ -511,10 +530,11 @@ impl Page<'_> {
         if !st.excitation.operations.is_empty() {
             cols.push("a8".to_owned());
         }
-        cols.extend(
-            ["sag_s", "sag_c1", "sag_c2", "stroke_s_peak", "stroke_c1_peak", "stroke_c2_peak"]
-                .map(String::from),
-        );
+        cols.extend(["sag_s", "sag_c1", "sag_c2"].map(String::from));
+        // The peak strokes, unless the study bounds strokes of its own choosing.
+        if !st.constraints.iter().any(|b| b.column.contains("stroke")) {
+            cols.extend(["stroke_s_peak", "stroke_c1_peak", "stroke_c2_peak"].map(String::from));
+        }
         for b in &st.constraints {
             cols.push(b.column.clone());
         }
@@ -528,8 +548,66 @@ impl Page<'_> {
         cols
     }
 
+    /// Whether the study is its baseline alone (no grid, no samples): nothing to rank.
+    fn baseline_alone(&self) -> bool {
+        self.study.len() == 1 && self.study.axes.is_empty()
+    }
+
+    /// Per analysed metric, its three strongest parameters: `metric: a 0.38, b 0.21`.
+    fn strongest(&self) -> Vec<String> {
+        let sens = &self.s["sensitivity"];
+        let top = |mut v: Vec<(String, f64)>| {
+            v.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+            v.into_iter()
+                .take(3)
+                .map(|(p, x)| format!("{p} {}", num(x)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        match sens["method"].as_str() {
+            Some("sobol") => sens["indices"]
+                .as_object()
+                .into_iter()
+                .flatten()
+                .filter_map(|(m, v)| {
+                    let idx = v["indices"].as_object()?;
+                    let st = idx
+                        .iter()
+                        .map(|(p, e)| (p.clone(), e["total"].as_f64().unwrap_or(f64::NAN)));
+                    Some(format!(
+                        "<b>{}</b>: {}",
+                        esc(m),
+                        esc(&top(st.filter(|x| x.1.is_finite()).collect()))
+                    ))
+                })
+                .collect(),
+            Some("oat") => study_spec::columns::rankings(self.study)
+                .into_iter()
+                .filter_map(|rc| {
+                    let e = sens["elasticities"][rc.metric_column.as_str()].as_object()?;
+                    let el = e.iter().map(|(p, v)| (p.clone(), v.as_f64().unwrap_or(f64::NAN)));
+                    let el = el.filter(|x| x.1.is_finite()).collect();
+                    Some(format!("<b>{}</b>: {}", esc(&rc.metric_column), esc(&top(el))))
+                })
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+
     fn rankings(&self, h: &mut String) {
         let (st, s) = (self.study, self.s);
+        if self.baseline_alone() {
+            let _ = writeln!(h, "<h2 id=\"rankings\">The baseline</h2>");
+            let _ =
+                writeln!(h, "<p>The study evaluates its baseline alone: nothing is ranked.</p>");
+            for r in s["rankings"].as_array().into_iter().flatten() {
+                let metric = r["metric_column"].as_str().unwrap_or("?");
+                let drum = r["drum"]["tag"].as_str();
+                let cols = self.ranking_columns(metric, drum);
+                self.ranking_table(h, &[], &cols, metric, &[]);
+            }
+            return;
+        }
         let _ = writeln!(h, "<h2 id=\"rankings\">Best configurations</h2>");
         let order = match st.rank.order {
             study_spec::Order::Asc => "lowest first",
@@ -674,7 +752,7 @@ impl Page<'_> {
                 if c == "a8" && has_ops {
                     let _ = write!(
                         h,
-                        "<td class=\"text {verdict}\">{}</td>",
+                        "<td class=\"text verdict {verdict}\">{}</td>",
                         esc(&verdict_short(verdict))
                     );
                 }
@@ -709,7 +787,7 @@ impl Page<'_> {
             );
         }
         let _ = writeln!(h, "</tbody></table></div>");
-        if best.is_empty() {
+        if best.is_empty() && !self.baseline_alone() {
             let _ = writeln!(h, "<p>No configuration meets every bound.</p>");
         }
     }
@@ -788,10 +866,10 @@ impl Page<'_> {
                                 .map(|&i| format!("{} (ST {})", names[i], num(total[i])))
                                 .collect();
                             format!(
-                                "No set of parameters explains {} % of the variance of <b>{}</b> by first-order effects alone (all together {}): the rest is in their interactions. By total index the strongest are {}.",
-                                pct,
+                                "First-order effects explain {} % of the variance of <b>{}</b>, short of {} %: the rest is in the parameters' interactions. By total index (each parameter's share with its interactions) the strongest are {}.",
+                                num(sum * 100.0),
                                 esc(metric),
-                                num(sum),
+                                pct,
                                 esc(&list(&named))
                             )
                         }
@@ -840,7 +918,7 @@ impl Page<'_> {
                 .flatten()
                 .map(|(p, r)| {
                     format!(
-                        "{p} {}–{}",
+                        "{p} {} to {}",
                         num(r[0].as_f64().unwrap_or(f64::NAN)),
                         num(r[1].as_f64().unwrap_or(f64::NAN))
                     )
@@ -1081,8 +1159,8 @@ impl Page<'_> {
         let v = &s["verification"];
         let _ = writeln!(
             h,
-            "<dt>verification</dt><dd>{} configurations re-evaluated by the reference route ({} sampled, the rest the best of each ranking and the fronts); largest relative deviation {} ({} of configuration {}), tolerance {}; {} replaced by the reference route's numbers</dd>",
-            v["checked"],
+            "<dt>verification</dt><dd>{} re-evaluated by the reference route ({} sampled, the rest the best of each ranking and the fronts); largest relative deviation {} ({} of configuration {}), tolerance {}; {} replaced by the reference route's numbers</dd>",
+            plural(v["checked"].as_u64().unwrap_or(0) as usize, "configuration"),
             v["sampled"],
             num(v["worst"]["relative_deviation"].as_f64().unwrap_or(0.0)),
             esc(v["worst"]["quantity"].as_str().unwrap_or("–")),

@@ -212,6 +212,11 @@ fn unit_of(study: &Study, column: &str) -> (&'static str, f64) {
     ("", 1.0)
 }
 
+/// Whether two parameter values differ by more than rounding (1e-12 relative).
+fn differs(a: f64, b: f64) -> bool {
+    (a - b).abs() > 1e-12 * a.abs().max(b.abs())
+}
+
 /// What changed from the baseline to `params`, in words: the parameters grouped by
 /// their common factor (`k_c1, k_c2 ×0.6`), or their new value where a factor says
 /// little (a loss factor from 0, a distance).
@@ -219,7 +224,7 @@ pub fn changes(base: &Params, params: &Params) -> Vec<String> {
     let mut groups: Vec<(String, Vec<&'static str>)> = Vec::new();
     for p in Param::ALL {
         let (b, v) = (base.get(p), params.get(p));
-        if (v - b).abs() <= 1e-12 * b.abs().max(v.abs()) {
+        if !differs(v, b) {
             continue;
         }
         let ratio = matches!(
@@ -1121,14 +1126,13 @@ impl Page<'_> {
         );
         let laws = Param::ALL
             .iter()
-            .any(|&p| p.kind().is_law() && st.base.get(p) != Params::REFERENCE.get(p));
+            .any(|&p| p.kind().is_law() && differs(st.base.get(p), Params::REFERENCE.get(p)));
         for p in Param::ALL {
             if p.kind().is_law() && !laws {
                 continue;
             }
             let v = st.base.get(p);
-            let differs = (v - Params::REFERENCE.get(p)).abs() > 1e-12 * v.abs();
-            let (b0, b1) = if differs { ("<b>", "</b>") } else { ("", "") };
+            let (b0, b1) = if differs(v, Params::REFERENCE.get(p)) { ("<b>", "</b>") } else { ("", "") };
             let _ = writeln!(
                 h,
                 "<tr><td class=\"text\">{b0}{}{b1}</td><td>{b0}{}{b1}</td><td class=\"text\">{}</td><td class=\"text\">{}</td></tr>",

@@ -12,7 +12,8 @@ pub fn fewest_reaching(shares: &[f64], target: f64) -> Option<Vec<usize>> {
     let mut sum = 0.0;
     for (n, &i) in order.iter().enumerate() {
         sum += shares[i].max(0.0);
-        if sum >= target {
+        // Rounding alone must not miss the target (0.6 + 0.3 < 0.9 in binary).
+        if sum >= target - 1e-12 {
             return Some(order[..=n].to_vec());
         }
     }

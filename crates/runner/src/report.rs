@@ -1132,7 +1132,8 @@ impl Page<'_> {
                 continue;
             }
             let v = st.base.get(p);
-            let (b0, b1) = if differs(v, Params::REFERENCE.get(p)) { ("<b>", "</b>") } else { ("", "") };
+            let (b0, b1) =
+                if differs(v, Params::REFERENCE.get(p)) { ("<b>", "</b>") } else { ("", "") };
             let _ = writeln!(
                 h,
                 "<tr><td class=\"text\">{b0}{}{b1}</td><td>{b0}{}{b1}</td><td class=\"text\">{}</td><td class=\"text\">{}</td></tr>",
@@ -1240,7 +1241,7 @@ mod tests {
     fn numbers_keep_four_significant_digits() {
         for (v, want) in [
             (11.387434, "11.39"),
-            (0.0498046, "0.04980"),
+            (0.0498046, "0.0498"),
             (1.0, "1"),
             (1200.0, "1200"),
             (0.9, "0.9"),

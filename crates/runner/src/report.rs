@@ -264,7 +264,7 @@ const STYLE: &str = r#"
 :root { --ink: #1d2430; --muted: #5b6472; --rule: #d8dce3; --band: #f4f6f9; --good: #1e7d32; --warn: #b25e00; --bad: #b3261e; }
 * { box-sizing: border-box; }
 body { font: 15px/1.5 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif; color: var(--ink); margin: 0; background: #fff; }
-main { max-width: 1180px; margin: 0 auto; padding: 24px 28px 60px; }
+main { max-width: 1240px; margin: 0 auto; padding: 24px 20px 60px; }
 h1 { font-size: 26px; margin: 0 0 4px; }
 h2 { font-size: 20px; margin: 36px 0 10px; padding-bottom: 4px; border-bottom: 2px solid var(--rule); }
 h3 { font-size: 16px; margin: 22px 0 8px; }
@@ -275,8 +275,8 @@ nav a { margin-right: 14px; color: #24588f; text-decoration: none; }
 .findings { background: var(--band); border-left: 4px solid #24588f; padding: 10px 16px; margin: 18px 0; }
 .findings li { margin: 4px 0; }
 .table-wrap { overflow-x: auto; margin: 8px 0 14px; }
-table { border-collapse: collapse; font-size: 13px; font-variant-numeric: tabular-nums; }
-th, td { padding: 4px 5px; border-bottom: 1px solid var(--rule); text-align: right; white-space: nowrap; }
+table { border-collapse: collapse; font-size: 12.5px; font-variant-numeric: tabular-nums; }
+th, td { padding: 3px 4px; border-bottom: 1px solid var(--rule); text-align: right; white-space: nowrap; }
 th { background: var(--band); font-weight: 600; vertical-align: bottom; white-space: normal; min-width: 3.2em; }
 th.sort { cursor: pointer; }
 th.sort::after { content: " ⇅"; color: var(--muted); font-weight: 400; font-size: 10px; }

@@ -1038,8 +1038,22 @@ impl Page<'_> {
                 esc(&f.stem),
                 f.svg,
                 esc(&f.stem),
-                esc(caption(&f.stem))
+                esc(self.caption(&f.stem))
             );
+        }
+    }
+
+    /// The caption of plot `stem`: as [`FIGURES`] has it, the sensitivity chart's
+    /// by the study's method.
+    fn caption(&self, stem: &str) -> &'static str {
+        match (stem, &self.study.sensitivity) {
+            ("sensitivity", Some(study_spec::Sensitivity::Oat { .. })) => {
+                "Elasticities d ln(metric) / d ln(parameter) at the baseline, largest in size first: a bar to the right, the metric grows with the parameter."
+            }
+            ("sensitivity", _) => {
+                "First-order (S1, the parameter alone) and total (ST, with its interactions) Sobol indices with their bootstrap intervals, largest ST first."
+            }
+            _ => caption(stem),
         }
     }
 

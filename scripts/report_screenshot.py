@@ -19,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import urllib.parse
 import urllib.request
 
 import websocket  # websocket-client
@@ -60,7 +61,7 @@ def main():
         targets = json.load(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list"))
         ws_url = next(t["webSocketDebuggerUrl"] for t in targets if t["type"] == "page")
         ws = websocket.create_connection(ws_url, timeout=60, suppress_origin=True)
-        problems = run(ws, "file://" + page, out, width)
+        problems = run(ws, "file://" + urllib.parse.quote(page), out, width)
     finally:
         proc.terminate()
         try:

@@ -20,6 +20,28 @@ pub fn fewest_reaching(shares: &[f64], target: f64) -> Option<Vec<usize>> {
     None
 }
 
+/// The fewest of the parameters whose total Sobol indices are `totals` that leave
+/// out at most `rest` of the variance, largest first: their indices. The parameters
+/// left out have total indices summing to at most `rest`; a group's total index is
+/// at most the sum of its members' (each interaction is counted at least once), so
+/// the group kept explains, with its own interactions, at least `1 - rest` of the
+/// variance. NaNs count as zero; an empty set when every total is within `rest`.
+pub fn fewest_leaving(totals: &[f64], rest: f64) -> Vec<usize> {
+    let t = |i: usize| if totals[i].is_nan() { 0.0 } else { totals[i].max(0.0) };
+    let mut order: Vec<usize> = (0..totals.len()).collect();
+    order.sort_by(|&a, &b| t(b).total_cmp(&t(a)).then(a.cmp(&b)));
+    let mut left: f64 = order.iter().map(|&i| t(i)).sum();
+    let mut kept = Vec::new();
+    for &i in &order {
+        if left <= rest + 1e-12 {
+            break;
+        }
+        left -= t(i);
+        kept.push(i);
+    }
+    kept
+}
+
 /// The shares of the variance of `ln(metric)` that a first-order (linear) model puts
 /// on each parameter when every parameter varies by the same small relative spread
 /// and independently: `e_i^2 / sum_j e_j^2` for the elasticities `e_i =
@@ -47,6 +69,17 @@ mod tests {
         // A negative estimate adds nothing, a NaN is passed over.
         assert_eq!(fewest_reaching(&[-0.02, f64::NAN, 0.95], 0.9), Some(vec![2]));
         assert_eq!(fewest_reaching(&[0.6, -0.1, 0.3], 0.9), Some(vec![0, 2]));
+    }
+
+    #[test]
+    fn the_fewest_whose_complement_leaves_at_most_the_rest() {
+        // Totals 0.5, 0.4, 0.08, 0.04, 0.02: leaving out the last three leaves 0.14,
+        // the last two 0.06.
+        let t = [0.08, 0.5, 0.02, 0.4, 0.04];
+        assert_eq!(fewest_leaving(&t, 0.1), vec![1, 3, 0]);
+        assert_eq!(fewest_leaving(&t, 0.15), vec![1, 3]);
+        assert_eq!(fewest_leaving(&t, 1.5), Vec::<usize>::new());
+        assert_eq!(fewest_leaving(&[0.9, f64::NAN, -0.01], 0.1), vec![0]);
     }
 
     #[test]

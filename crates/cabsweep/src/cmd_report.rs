@@ -15,9 +15,10 @@ pub fn run(args: &ReportArgs) -> Result<Outcome> {
     // The report is of a finished folder: its summary and its plots.
     Manifest::read_complete(dir)?;
     let s = study(dir)?;
-    let html = runner::report::render(dir, &s).context("rendering the report")?;
-    // Written into the folder: not while a run or merge writes it.
+    // Read and written under the folder's lock: not while a run, a merge or `plot`
+    // writes it.
     let _lock = FolderLock::acquire(dir)?;
+    let html = runner::report::render(dir, &s).context("rendering the report")?;
     let path = dir.join(REPORT);
     results::writer::atomically(&path, |mut f| {
         std::io::Write::write_all(&mut f, html.as_bytes())?;

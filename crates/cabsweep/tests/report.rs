@@ -33,6 +33,73 @@ fn assert_self_contained(html: &str) {
     }
 }
 
+/// Every element the report opens, it closes.
+fn assert_balanced(html: &str) {
+    for tag in [
+        "table",
+        "thead",
+        "tbody",
+        "tr",
+        "td",
+        "figure",
+        "figcaption",
+        "section",
+        "ul",
+        "li",
+        "h2",
+        "h3",
+        "p",
+        "dl",
+        "svg",
+        "script",
+        "style",
+    ] {
+        let opens =
+            html.matches(&format!("<{tag}>")).count() + html.matches(&format!("<{tag} ")).count();
+        assert_eq!(opens, html.matches(&format!("</{tag}>")).count(), "<{tag}> opened and closed");
+    }
+    let th = html.matches("<th>").count() + html.matches("<th ").count();
+    assert_eq!(th, html.matches("</th>").count(), "<th> opened and closed");
+}
+
+/// Checks the table of ranking `k` of summary `s` under `heading`: the baseline, then
+/// every one of the summary's best, in order; the best are feasible, so none of their
+/// cells is past a bound; a cell binds where its value is within 5 % of its bound
+/// (docs/study-format.md), whichever side the bound is on. Returns the best.
+fn check_ranking_table(html: &str, s: &Value, heading: &str, k: usize) -> Vec<Value> {
+    let best = s["rankings"][k]["best"].as_array().unwrap().clone();
+    let rows = body_rows(html, heading);
+    assert_eq!(rows.len(), best.len() + 1);
+    assert!(rows[0].contains("class=\"baseline\""));
+    let bounds: Vec<(String, f64, bool)> = s["constraints"]["bounds"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|b| {
+            let c = b["column"].as_str().unwrap().to_owned();
+            let max = b["max"].as_f64().map(|v| (c.clone(), v, true));
+            let min = b["min"].as_f64().map(|v| (c.clone(), v, false));
+            max.into_iter().chain(min)
+        })
+        .collect();
+    assert!(!bounds.is_empty());
+    let mut binds = 0;
+    for (row, b) in rows[1..].iter().zip(&best) {
+        let id = b["config_id"].as_u64().unwrap();
+        assert!(row.contains(&format!("<td>{id}</td>")), "row of {id}: {row}");
+        assert!(!row.contains("violates"), "a feasible configuration is past a bound: {row}");
+        for (c, bound, max) in &bounds {
+            let v = b["metrics"][c.as_str()].as_f64().or_else(|| b["modes"][c.as_str()].as_f64());
+            let v = v.unwrap_or_else(|| panic!("the summary holds {c} of {id}"));
+            assert!(if *max { v <= *bound } else { v >= *bound });
+            binds += usize::from((v - bound).abs() <= 0.05 * bound.abs());
+        }
+    }
+    let marked: usize = rows[1..].iter().map(|r| r.matches("class=\"binds\"").count()).sum();
+    assert_eq!(marked, binds);
+    best
+}
+
 /// The rows of the `<tbody>` of the table that follows `heading` in `html`.
 fn body_rows<'a>(html: &'a str, heading: &str) -> Vec<&'a str> {
     let at = html.find(heading).unwrap_or_else(|| panic!("no {heading:?}"));
@@ -48,6 +115,7 @@ fn the_report_of_a_day_holds_every_section_and_asks_for_nothing() {
     run(&study_path("daily-exposure"), dir, &[]);
     let html = report(dir);
     assert_self_contained(&html);
+    assert_balanced(&html);
     let s = summary(dir);
     for id in ["findings", "rankings", "exposure", "pareto", "plots", "study", "run", "data"] {
         assert!(html.contains(&format!("id=\"{id}\"")), "no section {id}");
@@ -68,44 +136,32 @@ fn the_report_of_a_day_holds_every_section_and_asks_for_nothing() {
         assert_eq!(html.matches(&format!("<figure id=\"fig-{stem}\"")).count(), 1, "{stem}");
     }
 
-    // The ranking by a8: the baseline, then every one of the summary's best, in order,
-    // each with its verdict; the best are feasible, so none of their cells is past a
-    // bound, and a cell binds where its value is within 5 % of its bound.
     let ranking = &s["rankings"][0];
     assert_eq!(ranking["metric_column"], "a8");
-    let best = ranking["best"].as_array().unwrap();
-    let rows = body_rows(&html, "<h3>By a8</h3>");
-    assert_eq!(rows.len(), best.len() + 1);
-    assert!(rows[0].contains("class=\"baseline\""));
-    let bounds: Vec<(String, f64)> = s["constraints"]["bounds"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|b| (b["column"].as_str().unwrap().to_owned(), b["max"].as_f64().unwrap()))
-        .collect();
-    let mut binds = 0;
-    for (row, b) in rows[1..].iter().zip(best) {
-        let id = b["config_id"].as_u64().unwrap();
-        assert!(row.contains(&format!("<td>{id}</td>")), "row of {id}: {row}");
+    let best = check_ranking_table(&html, &s, "<h3>By a8</h3>", 0);
+    for (row, b) in body_rows(&html, "<h3>By a8</h3>")[1..].iter().zip(&best) {
         let verdict = b["a8_verdict"].as_str().unwrap();
-        assert!(row.contains(&format!("class=\"text verdict {verdict}\"")), "verdict of {id}");
-        assert!(!row.contains("violates"), "a feasible configuration is past a bound: {row}");
-        for (c, max) in &bounds {
-            let v = b["metrics"][c.as_str()].as_f64().unwrap();
-            assert!(v <= *max);
-            binds += usize::from(max - v <= 0.05 * max);
-        }
+        assert!(row.contains(&format!("class=\"text verdict {verdict}\"")), "verdict: {row}");
     }
-    assert_eq!(
-        rows[1..].iter().map(|r| r.matches("class=\"binds\"").count()).sum::<usize>(),
-        binds
-    );
     // The bounds head their columns in the table's units (mm for sags).
     assert!(html.contains("<th>≤ 60</th>") && html.contains("<th>≤ 110</th>"));
-    // The words of what changed name the parameters the axes move, by their factor.
-    let first = best[0]["config_id"].as_u64().unwrap();
-    assert!(html.contains(&format!("(configuration {first}): ")));
-    assert!(html.contains("eta_c1, eta_c2 0 → 0.3") || html.contains("eta_c1, eta_c2 0 →"));
+    // What changed, in words, from the axes' values as the study defines them:
+    // mount_scale scales k_c1 and k_c2, mount_eta sets eta_c1 and eta_c2 (0 in the
+    // baseline), seat_scale scales k_s.
+    for b in &best {
+        let id = b["config_id"].as_u64().unwrap();
+        let at = html.find(&format!("(configuration {id}): ")).expect("a sentence per best");
+        let words = &html[at..at + html[at..].find("</li>").unwrap()];
+        let axis = |n: &str| b["axes"][n].as_f64().unwrap();
+        let expect = [
+            (axis("seat_scale"), 1.0, format!("k_s ×{}", axis("seat_scale"))),
+            (axis("mount_scale"), 1.0, format!("k_c1, k_c2 ×{}", axis("mount_scale"))),
+            (axis("mount_eta"), 0.0, format!("eta_c1, eta_c2 0 → {}", axis("mount_eta"))),
+        ];
+        for (v, base, text) in expect {
+            assert_eq!(words.contains(&text), (v - base).abs() > 1e-12, "{text:?} in {words:?}");
+        }
+    }
 
     // The front: its size in the table's heading and in the scatter's legend.
     let front = s["pareto"][0]["front"].as_array().unwrap().len();
@@ -119,6 +175,24 @@ fn the_report_of_a_day_holds_every_section_and_asks_for_nothing() {
 }
 
 #[test]
+fn a_bound_on_a_mode_is_judged_from_the_modes_and_min_bounds_bind_from_below() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    run(&study_path("design-grid"), dir, &["--no-plots"]);
+    let html = report(dir);
+    assert_self_contained(&html);
+    assert_balanced(&html);
+    let s = summary(dir);
+    assert!(
+        s["constraints"]["bounds"].as_array().unwrap().iter().any(|b| b["column"] == "mode1_hz")
+    );
+    for (k, tag) in ["28", "35"].iter().enumerate() {
+        check_ranking_table(&html, &s, &format!("<h3>With the drum at {tag} Hz"), k);
+    }
+    assert!(html.contains("<th>≥ 1</th>"));
+}
+
+#[test]
 fn the_sensitivity_sentence_names_the_parameters_that_explain_90_percent() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
@@ -127,45 +201,65 @@ fn the_sensitivity_sentence_names_the_parameters_that_explain_90_percent() {
     assert_self_contained(&html);
     assert!(html.contains("<figure id=\"fig-sensitivity\""));
     // From sensitivity.parquet, not the summary the report reads: per metric, the
-    // parameters by decreasing S1 until their sum reaches 0.9.
+    // parameters by decreasing S1 until their sum reaches 0.9; short of that, by
+    // decreasing ST until the others' ST sum to at most 0.1.
     let file = std::fs::File::open(dir.join("sensitivity.parquet")).unwrap();
     let df = ParquetReader::new(file).finish().unwrap();
-    let (metric, param, s1) = (
-        df.column("metric").unwrap().str().unwrap(),
-        df.column("param").unwrap().str().unwrap(),
-        df.column("s1").unwrap().f64().unwrap(),
-    );
+    let col = |n: &str| df.column(n).unwrap().clone();
+    let (metric, param, s1, st) = (col("metric"), col("param"), col("s1"), col("st"));
+    let (metric, param) = (metric.str().unwrap(), param.str().unwrap());
+    let (s1, st) = (s1.f64().unwrap(), st.f64().unwrap());
     let mut metrics: Vec<&str> = (0..df.height()).filter_map(|i| metric.get(i)).collect();
     metrics.dedup();
     assert_eq!(metrics.len(), 2);
+    let mut branches = (0, 0);
     for m in metrics {
-        let mut rows: Vec<(&str, f64)> = (0..df.height())
-            .filter(|&i| metric.get(i) == Some(m))
-            .map(|i| (param.get(i).unwrap(), s1.get(i).unwrap()))
-            .collect();
-        rows.sort_by(|a, b| b.1.total_cmp(&a.1));
-        let mut sum = 0.0;
-        let mut named = Vec::new();
-        for (p, v) in rows {
-            if sum >= 0.9 {
+        let rows = |of: &polars::prelude::Float64Chunked| -> Vec<(&str, f64)> {
+            let mut r: Vec<(&str, f64)> = (0..df.height())
+                .filter(|&i| metric.get(i) == Some(m))
+                .map(|i| (param.get(i).unwrap(), of.get(i).unwrap().max(0.0)))
+                .collect();
+            r.sort_by(|a, b| b.1.total_cmp(&a.1));
+            r
+        };
+        let (mut sum, mut named) = (0.0, Vec::new());
+        for (p, v) in rows(s1) {
+            if sum >= 0.9 - 1e-12 {
                 break;
             }
-            sum += v.max(0.0);
+            sum += v;
             named.push(p);
         }
         let at = html.find(&format!("the variance of <b>{m}</b>"));
         let at = at.unwrap_or_else(|| panic!("no sentence for {m}"));
         let start = html[..at].rfind("<li>").unwrap();
         let sentence = &html[start..at + html[at..].find("</li>").unwrap()];
-        if sum >= 0.9 {
+        if sum >= 0.9 - 1e-12 {
+            branches.0 += 1;
             for p in &named {
                 assert!(sentence.contains(&format!("{p} (")), "{m}: {p} missing from {sentence:?}");
             }
             assert_eq!(sentence.matches(" (").count(), named.len() + 1, "{sentence:?}");
         } else {
-            assert!(sentence.contains("interactions"), "{sentence:?}");
+            branches.1 += 1;
+            let totals = rows(st);
+            let mut left: f64 = totals.iter().map(|t| t.1).sum();
+            let mut kept = Vec::new();
+            for (p, t) in &totals {
+                if left <= 0.1 + 1e-12 {
+                    break;
+                }
+                left -= t;
+                kept.push(*p);
+            }
+            for (p, _) in &totals {
+                let named = sentence.contains(&format!("{p} (ST"));
+                assert_eq!(named, kept.contains(p), "{m}: {p} in {sentence:?}");
+            }
         }
     }
+    // sobol-small has one metric of each kind.
+    assert_eq!(branches, (1, 1));
 }
 
 #[test]

@@ -286,7 +286,8 @@ impl Schema {
     }
 
     /// A record as JSON: its id, status, design values and metric columns (those of
-    /// drum point `drum` and those that do not depend on it, when given), and `rank`.
+    /// drum point `drum` and those that do not depend on it, when given), `rank`, and
+    /// for the configurations its modes under their column names (`mode1_hz`, ...).
     pub fn record_json(&self, r: &Record, rank: Option<u64>, drum: Option<usize>) -> Value {
         let design: serde_json::Map<String, Value> =
             self.design.iter().zip(&r.design_values).map(|(a, v)| (a.clone(), json!(v))).collect();
@@ -301,6 +302,16 @@ impl Schema {
         let mut o = json!({
             self.phase.id_column(): r.id, "status": r.status, key: design, "metrics": metrics
         });
+        if self.params_and_modes {
+            let mut modes = serde_json::Map::new();
+            for (k, m) in r.modes.iter().enumerate().take(MODE_COLUMNS) {
+                let [hz, zeta, dof] = study_spec::columns::mode_columns(k + 1);
+                modes.insert(hz, json!(m.natural_hz));
+                modes.insert(zeta, json!(m.zeta));
+                modes.insert(dof, json!(m.dominant.name()));
+            }
+            o["modes"] = Value::Object(modes);
+        }
         if let Some(rank) = rank {
             o["rank"] = json!(rank);
         }

@@ -8,8 +8,9 @@
 //! need). A few lines of inline script sort a table by a click on its header; the
 //! page reads the same without them and prints on A4.
 //!
-//! Every number on the page is one of the summary's or a ratio of two of them (the
-//! change against the baseline); nothing is computed anew but the words.
+//! Every number on the page is one of the summary's, a ratio of two of them (the
+//! change against the baseline, a parameter's factor from the study's baseline), or
+//! a sum of the summary's indices (the sensitivity sentence, `analysis::shares`).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -50,7 +51,7 @@ const FIGURES: [(&str, &str); 9] = [
     ),
     (
         "pareto",
-        "Every configuration over the first two objectives of [rank] pareto: the front (red, the configurations no other beats in both), the feasible (blue), those outside the bounds (grey), and the baseline (cross).",
+        "Every configuration over the first two objectives of [rank] pareto: the front (red: no other configuration is as good in both and better in one), the feasible (blue), those outside the bounds (grey), and the baseline (cross).",
     ),
     (
         "heatmap-",
@@ -132,6 +133,14 @@ fn inline_svg(svg: &str) -> String {
 /// The caption of plot `stem`.
 fn caption(stem: &str) -> &'static str {
     FIGURES.iter().find(|(p, _)| stem.starts_with(p)).map_or("", |(_, c)| c)
+}
+
+/// A table header for column `c`: its name, breakable after each `_`, and its unit.
+fn column_head(study: &Study, c: &str) -> String {
+    match unit_of(study, c).0 {
+        "" | "-" => head(c),
+        unit => format!("{}<br>({})", head(c), esc(&pretty(unit))),
+    }
 }
 
 /// A column name for a table header: escaped, breakable after each `_`.
@@ -414,7 +423,7 @@ impl Page<'_> {
 
     /// The baseline's value of metric column `c`.
     fn base_value(&self, c: &str) -> f64 {
-        self.s["baseline"]["metrics"][c].as_f64().unwrap_or(f64::NAN)
+        value_of(&self.s["baseline"], c)
     }
 
     /// The sentence of what changed from the baseline to configuration `id`, and what
@@ -507,7 +516,7 @@ impl Page<'_> {
         items.push(format!(
             "The reference route re-evaluated {}; the largest relative deviation was {} (tolerance {}), {} replaced.",
             plural(v["checked"].as_u64().unwrap_or(0) as usize, "configuration"),
-            num(v["worst"]["relative_deviation"].as_f64().unwrap_or(0.0)),
+            deviation(&v["worst"]),
             num(v["tolerance"].as_f64().unwrap_or(f64::NAN)),
             v["replaced"]
         ));
@@ -518,7 +527,9 @@ impl Page<'_> {
         let _ = writeln!(h, "</ul>\n</section>");
     }
 
-    /// The columns of a ranking's table beyond the axes: (column, bound if any).
+    /// The columns of a ranking's table beyond the axes: the ranking metric, the
+    /// combined peaks, A(8), the sags, the peak strokes (unless strokes are bounded)
+    /// and every bounded column, each once.
     fn ranking_columns(&self, metric: &str, drum: Option<&str>) -> Vec<String> {
         let st = self.study;
         let mut cols = vec![metric.to_owned()];
@@ -638,11 +649,7 @@ impl Page<'_> {
             };
             let _ = writeln!(h, "<h3>{title}</h3>");
             let best = r["best"].as_array().cloned().unwrap_or_default();
-            let axes: Vec<String> = best
-                .first()
-                .and_then(|b| b["axes"].as_object())
-                .map(|o| o.keys().cloned().collect())
-                .unwrap_or_else(|| st.axes.iter().map(|a| a.name.clone()).collect());
+            let axes: Vec<String> = st.axes.iter().map(|a| a.name.clone()).collect();
             let cols = self.ranking_columns(metric, drum);
             self.ranking_table(h, &axes, &cols, metric, &best);
             if !best.is_empty() {
@@ -682,13 +689,7 @@ impl Page<'_> {
             let _ = write!(h, "<th>{}</th>", head(a));
         }
         for c in cols {
-            let (unit, _) = unit_of(st, c);
-            let unit = if unit.is_empty() || unit == "-" {
-                String::new()
-            } else {
-                format!("<br>({})", esc(&pretty(unit)))
-            };
-            let _ = write!(h, "<th>{}{unit}</th>", head(c));
+            let _ = write!(h, "<th>{}</th>", column_head(st, c));
             if c == metric {
                 let _ = write!(h, "<th>vs baseline</th>");
             }
@@ -730,17 +731,18 @@ impl Page<'_> {
                    rank: String,
                    id: String,
                    axis: Vec<String>,
-                   m: &Value,
+                   record: &Value,
                    verdict: &str| {
             let _ = write!(h, "<tr class=\"{class}\"><td>{rank}</td><td>{id}</td>");
             for a in axis {
                 let _ = write!(h, "<td>{a}</td>");
             }
             for c in cols {
-                let v = m[c.as_str()].as_f64().unwrap_or(f64::NAN);
+                let v = value_of(record, c);
                 let (_, k) = unit_of(st, c);
                 let mut cls = "";
-                for b in bounds_of(c) {
+                // A value the summary does not hold is shown as such, not judged.
+                for b in bounds_of(c).into_iter().filter(|_| v.is_finite()) {
                     if !b.admits(Some(v)) {
                         cls = "violates";
                     } else if cls.is_empty() && (v - b.value).abs() <= BINDS_WITHIN * b.value.abs()
@@ -757,7 +759,8 @@ impl Page<'_> {
                 if c == "a8" && has_ops {
                     let _ = write!(
                         h,
-                        "<td class=\"text verdict {verdict}\">{}</td>",
+                        "<td class=\"text verdict {}\">{}</td>",
+                        esc(verdict),
                         esc(&verdict_short(verdict))
                     );
                 }
@@ -772,7 +775,7 @@ impl Page<'_> {
             "–".into(),
             "baseline".into(),
             base_axes,
-            &base["metrics"],
+            base,
             base["a8_verdict"].as_str().unwrap_or(""),
         );
         for b in best {
@@ -781,15 +784,7 @@ impl Page<'_> {
                 .map(|a| num(b["axes"][a.as_str()].as_f64().unwrap_or(f64::NAN)))
                 .collect();
             let id = b["config_id"].as_u64().map_or_else(String::new, |i| i.to_string());
-            row(
-                h,
-                "",
-                b["rank"].to_string(),
-                id,
-                axis,
-                &b["metrics"],
-                b["a8_verdict"].as_str().unwrap_or(""),
-            );
+            row(h, "", b["rank"].to_string(), id, axis, b, b["a8_verdict"].as_str().unwrap_or(""));
         }
         let _ = writeln!(h, "</tbody></table></div>");
         if best.is_empty() && !self.baseline_alone() {
@@ -854,28 +849,35 @@ impl Page<'_> {
                                 .collect();
                             let got: f64 = set.iter().map(|&i| first[i].max(0.0)).sum();
                             format!(
-                                "Of the variance of <b>{}</b>, {} explain {} % by their first-order effects (S1 together {}).",
+                                "Of the variance of <b>{}</b>, {} explain {} % by their first-order effects alone (their S1 indices), the fewest parameters that reach {} %.",
                                 esc(metric),
                                 esc(&list(&named)),
-                                pct,
-                                num(got)
+                                num(got * 100.0),
+                                pct
                             )
                         }
                         None => {
-                            let mut by_total: Vec<usize> =
-                                (0..total.len()).filter(|&i| total[i].is_finite()).collect();
-                            by_total.sort_by(|&a, &b| total[b].total_cmp(&total[a]));
-                            let named: Vec<String> = by_total
+                            // The fewest whose complement's total indices sum to at
+                            // most the rest: the group explains at least 90 % with its
+                            // own interactions.
+                            let set = analysis::shares::fewest_leaving(&total, 1.0 - EXPLAINED);
+                            let left: f64 = (0..total.len())
+                                .filter(|i| !set.contains(i))
+                                .map(|i| total[i].max(0.0))
+                                .filter(|t| t.is_finite())
+                                .sum();
+                            let named: Vec<String> = set
                                 .iter()
-                                .take(4)
                                 .map(|&i| format!("{} (ST {})", names[i], num(total[i])))
                                 .collect();
                             format!(
-                                "First-order effects explain {} % of the variance of <b>{}</b>, short of {} %: the rest is in the parameters' interactions. By total index (each parameter's share with its interactions) the strongest are {}.",
+                                "First-order effects explain {} % of the variance of <b>{}</b>, short of {} %: the rest is in the parameters' interactions (and the estimates' spread). With their interactions, {} explain at least {} % (the total indices of the others sum to {}).",
                                 num(sum * 100.0),
                                 esc(metric),
                                 pct,
-                                esc(&list(&named))
+                                esc(&list(&named)),
+                                pct,
+                                num(left)
                             )
                         }
                     };
@@ -956,7 +958,7 @@ impl Page<'_> {
         let _ = writeln!(h, "<h2 id=\"pareto\">Pareto front</h2>");
         let _ = writeln!(
             h,
-            "<p>The configurations that no other beats in every objective of <code>[rank] pareto</code> (all minimised){}.</p>",
+            "<p>The configurations that no other dominates in the objectives of <code>[rank] pareto</code> (all minimised): none is as good in every objective and better in one{}.</p>",
             if self.study.constraints.is_empty() { "" } else { ", among the feasible" }
         );
         self.figures_matching(h, &["pareto"]);
@@ -986,13 +988,7 @@ impl Page<'_> {
                 "<div class=\"table-wrap\"><table class=\"sortable\">\n<thead><tr><th>config</th>"
             );
             for c in axes.iter().chain(&objectives) {
-                let (unit, _) = unit_of(self.study, c);
-                let unit = if unit.is_empty() || unit == "-" {
-                    String::new()
-                } else {
-                    format!("<br>({})", esc(&pretty(unit)))
-                };
-                let _ = write!(h, "<th>{}{unit}</th>", head(c));
+                let _ = write!(h, "<th>{}</th>", column_head(self.study, c));
             }
             let _ = writeln!(h, "</tr></thead>\n<tbody>");
             for r in rows.iter().take(FRONT_ROWS) {
@@ -1043,15 +1039,12 @@ impl Page<'_> {
         }
     }
 
-    /// The caption of plot `stem`: as [`FIGURES`] has it, the sensitivity chart's
-    /// by the study's method.
+    /// The caption of plot `stem`: as [`FIGURES`] has it (for the sensitivity chart,
+    /// Sobol's), the one-at-a-time sensitivity chart's of its own.
     fn caption(&self, stem: &str) -> &'static str {
         match (stem, &self.study.sensitivity) {
             ("sensitivity", Some(study_spec::Sensitivity::Oat { .. })) => {
                 "Elasticities d ln(metric) / d ln(parameter) at the baseline, largest in size first: a bar to the right, the metric grows with the parameter."
-            }
-            ("sensitivity", _) => {
-                "First-order (S1, the parameter alone) and total (ST, with its interactions) Sobol indices with their bootstrap intervals, largest ST first."
             }
             _ => caption(stem),
         }
@@ -1082,12 +1075,21 @@ impl Page<'_> {
                 let spec = sd.spec();
                 let _ = writeln!(
                     h,
-                    "<dt>sampling</dt><dd>{:?}, {} samples, seed {}</dd>",
-                    spec.method, spec.samples, spec.seed
+                    "<dt>sampling</dt><dd>{}, {} samples, seed {}</dd>",
+                    match spec.method {
+                        study_spec::SamplingMethod::Lhs => "Latin hypercube",
+                        study_spec::SamplingMethod::Sobol => "Sobol sequence",
+                    },
+                    spec.samples,
+                    spec.seed
                 );
             }
             None => {
-                let _ = writeln!(h, "<dt>grid</dt><dd>{} configurations</dd>", st.len());
+                let _ = writeln!(
+                    h,
+                    "<dt>grid</dt><dd>{}</dd>",
+                    plural(st.len() as usize, "configuration")
+                );
             }
         }
         let _ = writeln!(h, "</dl>");
@@ -1097,7 +1099,11 @@ impl Page<'_> {
                 "<h3>Axes</h3>\n<div class=\"table-wrap\"><table>\n<thead><tr><th class=\"text\">axis</th><th class=\"text\">what it does at value v</th><th>values</th></tr></thead>\n<tbody>"
             );
             for a in &st.axes {
-                let values = if a.values.len() <= 12 {
+                let values = if st.sampling.is_some() {
+                    let (lo, hi) = a.range();
+                    let log = if a.log { ", uniform in ln v" } else { "" };
+                    format!("sampled from {} to {}{log}", num(lo), num(hi))
+                } else if a.values.len() <= 12 {
                     a.values.iter().map(|v| num(*v)).collect::<Vec<_>>().join(", ")
                 } else {
                     let (lo, hi) = a.range();
@@ -1154,7 +1160,7 @@ impl Page<'_> {
                 p.name(),
                 num(v),
                 esc(&pretty(p.kind().unit())),
-                esc(&p.description().replace("^2", "²"))
+                esc(&pretty(p.description()))
             );
         }
         let _ = writeln!(h, "</tbody></table></div>");
@@ -1181,7 +1187,7 @@ impl Page<'_> {
             "<dt>verification</dt><dd>{} re-evaluated by the reference route ({} sampled, the rest the best of each ranking and the fronts); largest relative deviation {} ({} of configuration {}), tolerance {}; {} replaced by the reference route's numbers</dd>",
             plural(v["checked"].as_u64().unwrap_or(0) as usize, "configuration"),
             v["sampled"],
-            num(v["worst"]["relative_deviation"].as_f64().unwrap_or(0.0)),
+            deviation(&v["worst"]),
             esc(v["worst"]["quantity"].as_str().unwrap_or("–")),
             v["worst"]["config_id"],
             num(v["tolerance"].as_f64().unwrap_or(f64::NAN)),
@@ -1197,8 +1203,12 @@ impl Page<'_> {
         let _ = writeln!(h, "</dl>");
         let failures = s["failures"].as_array().cloned().unwrap_or_default();
         if !failures.is_empty() {
-            let _ =
-                writeln!(h, "<h3>Failed configurations (the first {})</h3>\n<ul>", failures.len());
+            let _ = writeln!(
+                h,
+                "<h3>Failed configurations (the first {} of {})</h3>\n<ul>",
+                failures.len(),
+                counts["failed"]
+            );
             for f in &failures {
                 let _ = writeln!(
                     h,
@@ -1212,6 +1222,12 @@ impl Page<'_> {
     }
 }
 
+/// Column `c` of a summary record (a best configuration or the baseline): among its
+/// metrics, else its modes; NaN when it holds neither.
+fn value_of(record: &Value, c: &str) -> f64 {
+    record["metrics"][c].as_f64().or_else(|| record["modes"][c].as_f64()).unwrap_or(f64::NAN)
+}
+
 /// `1 configuration`, `3 configurations`.
 fn plural(n: usize, noun: &str) -> String {
     if n == 1 { format!("1 {noun}") } else { format!("{n} {noun}s") }
@@ -1223,6 +1239,16 @@ fn list(items: &[String]) -> String {
         [] => String::new(),
         [one] => one.clone(),
         [rest @ .., last] => format!("{} and {last}", rest.join(", ")),
+    }
+}
+
+/// The verification's worst relative deviation: a number, `inf` (one route gave no
+/// value where the other did) or none (nothing was checked).
+fn deviation(worst: &Value) -> String {
+    match &worst["relative_deviation"] {
+        Value::Number(n) => num(n.as_f64().unwrap_or(f64::NAN)),
+        Value::String(s) if s == "inf" => "infinite (one route gave no value)".to_owned(),
+        _ => "none (nothing checked)".to_owned(),
     }
 }
 

@@ -37,7 +37,9 @@ pub struct Scatter {
     pub baseline: Option<(f64, f64)>,
 }
 
-/// The scatters of `dir`: none unless `[rank] pareto` names two or more objectives.
+/// The scatters of `dir`: none unless `[rank] pareto` names two or more objectives
+/// (with three or more, the front drawn is that of the first two), and none of a
+/// drum point where no configuration has both values.
 pub fn load(dir: &Path, study: &Study) -> Result<Vec<Scatter>> {
     let objectives = &study.rank.pareto;
     if objectives.len() < 2 {
@@ -73,6 +75,10 @@ pub fn load(dir: &Path, study: &Study) -> Result<Vec<Scatter>> {
         let front = (0..f.height()).filter_map(|i| Some((fx.get(i)?, fy.get(i)?))).collect();
         let value = |c: &str| base["metrics"][c].as_f64();
         let baseline = value(&x).zip(value(&y));
+        if all.is_empty() {
+            // Nothing evaluated has both values: no scatter to draw.
+            continue;
+        }
         let drum = per_drum.then(|| study.drum_tags[d].clone());
         out.push(Scatter {
             columns: (x, y),

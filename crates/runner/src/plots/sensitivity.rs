@@ -170,7 +170,13 @@ impl Chart {
             .filter(|v| v.is_finite())
             .collect();
         let (x_lo, x_hi) = if self.sobol {
-            (0.0, ends.iter().copied().fold(0.1, f64::max).min(1.5) * 1.05)
+            // Estimates and interval ends below zero (sampling noise) stay in view.
+            let lows = p
+                .bars
+                .iter()
+                .flat_map(|b| [Some(b.value), b.value_ci.map(|c| c.0), b.total.map(|t| t.1.0)]);
+            let lo = lows.flatten().filter(|v| v.is_finite()).fold(0.0, f64::min);
+            (lo * 1.05, ends.iter().copied().fold(0.1, f64::max).min(1.5) * 1.05)
         } else {
             let m = ends.iter().map(|v| v.abs()).fold(0.05, f64::max) * 1.1;
             (-m, m)
@@ -225,7 +231,7 @@ impl Chart {
                 if !v.is_finite() {
                     continue;
                 }
-                let r = Rectangle::new([(0.0_f64.max(x_lo), y0), (v, y1)], colour.filled());
+                let r = Rectangle::new([(0.0, y0), (v, y1)], colour.filled());
                 let drawn = chart.draw_series([r])?;
                 if k == 0 && b.total.is_some() {
                     let name = if colour == first { "first-order S1" } else { "total ST" };
@@ -244,13 +250,14 @@ impl Chart {
                 }
             }
         }
-        if self.sobol {
-            super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
-        } else {
+        if x_lo < 0.0 {
             chart.draw_series([PathElement::new(
                 vec![(0.0, -0.5), (0.0, top)],
                 BLACK.stroke_width(1),
             )])?;
+        }
+        if self.sobol {
+            super::legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         }
         Ok(())
     }

@@ -198,18 +198,18 @@ fn failed_configurations_are_recorded_and_the_exit_code_says_so() {
 #[test]
 fn sigint_during_a_sobol_analysis_stops_within_a_chunk_and_resume_finishes_it() {
     // The grid phase (one baseline) is done at once; SIGINT arrives while the
-    // Saltelli design is being evaluated, in 6 chunks of 1024 (long enough that the
-    // signal handler's own latency, a thread to schedule, is small beside a chunk). The run must stop after
-    // the chunk in flight: at most two more parts than the manifest listed once the
-    // signal was sent (the chunk being written and the one being evaluated), exit 130,
-    // say how to resume, and leave every listed part whole. Resuming then gives the same
-    // results as an uninterrupted run, bit for bit.
+    // Saltelli design is being evaluated, in 12 chunks of 512. The run must stop after
+    // the chunks in flight: at most three more parts than the manifest listed once the
+    // signal was sent (the chunk being evaluated, the finished one waiting for the
+    // writer, the one being written), exit 130, say how to resume, and leave every
+    // listed part whole. Resuming then gives the same results as an uninterrupted run,
+    // bit for bit.
     let tmp = tempfile::tempdir().unwrap();
     let (out, full) = (tmp.path().join("int"), tmp.path().join("full"));
     let sobol = test_study("sobol-small");
-    ok(&cabsweep(&["run", &sobol, "--out", p(&full), "-q", "--chunk-size", "1024"]));
+    ok(&cabsweep(&["run", &sobol, "--out", p(&full), "-q", "--chunk-size", "512"]));
     let child = Command::new(env!("CARGO_BIN_EXE_cabsweep"))
-        .args(["run", &sobol, "--out", p(&out), "-q", "--chunk-size", "1024"])
+        .args(["run", &sobol, "--out", p(&out), "-q", "--chunk-size", "512"])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -231,7 +231,7 @@ fn sigint_during_a_sobol_analysis_stops_within_a_chunk_and_resume_finishes_it() 
     assert!(err.contains("--resume"), "{err}");
     let m = Manifest::read(&out).unwrap();
     let done = m.sensitivity.as_ref().unwrap().parts.len();
-    assert!(!m.complete && done <= at_signal + 2 && done < 6, "{at_signal} then {done} parts");
+    assert!(!m.complete && done <= at_signal + 3 && done < 12, "{at_signal} then {done} parts");
     ok(&cabsweep(&["run", &sobol, "--out", p(&out), "-q", "--resume"]));
     assert_same_results(&out, &full);
 }

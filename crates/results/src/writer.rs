@@ -12,7 +12,7 @@ use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use polars::prelude::{DataFrame, ParquetCompression, ParquetWriter};
+use polars::prelude::DataFrame;
 use serde_json::Value;
 
 use crate::layout::{MANIFEST, Phase, entries};
@@ -121,14 +121,11 @@ impl ResultsWriter {
         self.atomically(name, |mut f| Ok(f.write_all(text.as_bytes())?))
     }
 
-    /// Writes a table as LZ4-compressed Parquet (LZ4_RAW: read by polars, pandas with
-    /// pyarrow, DuckDB). LZ4 encodes several times faster than zstd, and these
-    /// floats compress little either way (a 388 311-configuration grid: 208 MB
-    /// against 185 MB).
+    /// Writes a table as Parquet ([`write_parquet`]).
     pub fn parquet(&self, name: &str, df: &mut DataFrame) -> Result<PathBuf> {
         self.atomically(name, |f| {
             let mut buf = BufWriter::with_capacity(1 << 20, f);
-            ParquetWriter::new(&mut buf).with_compression(ParquetCompression::Lz4Raw).finish(df)?;
+            write_parquet(&mut buf, df)?;
             buf.flush()?;
             Ok(())
         })
@@ -170,6 +167,51 @@ impl ResultsWriter {
             Ok(())
         })
     }
+}
+
+/// Writes `df` as LZ4-compressed Parquet (LZ4_RAW: read by polars, pandas with
+/// pyarrow, DuckDB), one row group per chunk of `df`, with min, max and null-count
+/// statistics (for readers' predicate pushdown). Numbers and Booleans are written
+/// plain: polars' own writer tries a dictionary for every number column and, to decide,
+/// estimates the column's distinct values, which for these floats (all distinct) cost
+/// as much as the rest of the encoding and never pays. Strings (`status`,
+/// `violations`, the modes' coordinates: a few distinct values) keep the dictionary.
+/// LZ4 encodes several times faster than zstd, and these floats compress little
+/// either way (a 388 311-configuration grid: 208 MB against 185 MB).
+pub fn write_parquet(w: impl std::io::Write, df: &mut DataFrame) -> Result<()> {
+    use polars::prelude::{CompatLevel, SchemaExt as _};
+    use polars_parquet::write::{
+        CompressionOptions, Encoding, FileWriter, StatisticsOptions, Version, WriteOptions,
+        get_dtype_encoding, row_group_iter, to_parquet_schema,
+    };
+    df.rechunk_mut();
+    let level = CompatLevel::newest();
+    let schema = df.schema().to_arrow(level);
+    let encodings: Vec<Vec<Encoding>> = schema
+        .iter_values()
+        .map(|f| {
+            if f.dtype.is_numeric() || f.dtype == polars_arrow::datatypes::ArrowDataType::Boolean {
+                vec![Encoding::Plain]
+            } else {
+                get_dtype_encoding(&f.dtype)
+            }
+        })
+        .collect();
+    let encodings = polars_buffer::Buffer::from(encodings);
+    let options = WriteOptions {
+        statistics: StatisticsOptions::default(),
+        version: Version::V1,
+        compression: CompressionOptions::Lz4Raw,
+        data_page_size: None,
+    };
+    let fields = to_parquet_schema(&schema)?.fields().to_vec();
+    let mut file = FileWriter::try_new(w, schema, options)?;
+    for batch in df.iter_chunks(level, false) {
+        let rows = batch.len() as u64;
+        file.write(rows, row_group_iter(batch, encodings.clone(), fields.clone(), options))?;
+    }
+    file.end(None)?;
+    Ok(())
 }
 
 /// Writes `path` as [`ResultsWriter`] writes every file: under a temporary name

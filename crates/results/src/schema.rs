@@ -189,21 +189,16 @@ impl Schema {
         if self.params_and_modes {
             for k in 0..MODE_COLUMNS {
                 let mode = |r: &Record| r.modes.get(k).copied();
-                let hz: Vec<Option<f64>> =
-                    records.iter().map(|r| mode(r).map(|m| m.natural_hz)).collect();
-                let zeta: Vec<Option<f64>> =
-                    records.iter().map(|r| mode(r).map(|m| m.zeta)).collect();
                 let dof: Vec<Option<&str>> =
                     records.iter().map(|r| mode(r).map(|m| m.dominant.name())).collect();
                 let [hz_name, zeta_name, dof_name] = study_spec::columns::mode_columns(k + 1);
-                cols.push(Column::new(hz_name.into(), hz));
-                cols.push(Column::new(zeta_name.into(), zeta));
+                cols.push(floats(&hz_name, records.iter().map(|r| mode(r).map(|m| m.natural_hz))));
+                cols.push(floats(&zeta_name, records.iter().map(|r| mode(r).map(|m| m.zeta))));
                 cols.push(Column::new(dof_name.into(), dof));
             }
         }
         for (j, c) in self.metrics.iter().enumerate() {
-            let v: Vec<Option<f64>> = records.iter().map(|r| r.values[j]).collect();
-            cols.push(Column::new(c.name.as_str().into(), v));
+            cols.push(floats(&c.name, records.iter().map(|r| r.values[j])));
         }
         if self.params_and_modes {
             // One judgement per record, for both columns.
@@ -316,6 +311,17 @@ impl Schema {
             o["rank"] = json!(rank);
         }
         o
+    }
+}
+
+/// A Float64 column of `values`, a null for each `None`. A column with no null (the
+/// common case: every configuration evaluated) is built from its values at once,
+/// not value by value as polars builds a column of options.
+fn floats(name: &str, values: impl Iterator<Item = Option<f64>> + Clone) -> Column {
+    let all: Option<Vec<f64>> = values.clone().collect();
+    match all {
+        Some(plain) => Column::new(name.into(), plain),
+        None => Column::new(name.into(), values.collect::<Vec<Option<f64>>>()),
     }
 }
 

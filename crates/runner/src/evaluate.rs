@@ -43,6 +43,15 @@ pub fn evaluate_params(
     record_of(columns, id, design_values, params, outcome)
 }
 
+/// The study's baseline roller as a record of the configurations table (`schema`):
+/// what the summary and the plots set the configurations against. Its axis values
+/// are NaN (the baseline is no point of the grid).
+pub fn baseline_record(study: &study_spec::Study, schema: &results::schema::Schema) -> Record {
+    let design = vec![f64::NAN; study.axes.len()];
+    let (excitation, columns) = (&study.excitation, &schema.metrics);
+    evaluate_params(excitation, columns, 0, design, study.base, &mut Default::default())
+}
+
 /// The metrics of `params` by `route` (the fast or the reference route), or why the
 /// roller is not physical or could not be evaluated, in words.
 pub fn outcome(

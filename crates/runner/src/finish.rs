@@ -28,7 +28,7 @@ use rayon::prelude::*;
 use solver_core::fast::Scratch;
 
 use crate::design::{Design, Grid};
-use crate::evaluate::evaluate_params;
+use crate::evaluate::baseline_record;
 use crate::sensitivity::{Analysis, analyse};
 use crate::verify::{self, Check, check};
 
@@ -232,18 +232,11 @@ fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {
             })
         })
         .collect();
-    let baseline_record = evaluate_params(
-        &study.excitation,
-        &schema.metrics,
-        0,
-        vec![f64::NAN; study.axes.len()],
-        study.base,
-        &mut Default::default(),
-    );
-    let mut baseline = schema.record_json(&baseline_record, None, None);
+    let base_record = baseline_record(study, &schema);
+    let mut baseline = schema.record_json(&base_record, None, None);
     baseline["config_id"] = Value::Null;
     baseline.as_object_mut().map(|o| o.remove("axes"));
-    verdict(&baseline_record, &mut baseline);
+    verdict(&base_record, &mut baseline);
     let operations: Vec<Value> = study
         .excitation
         .operations

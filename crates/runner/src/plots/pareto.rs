@@ -13,7 +13,7 @@ use results::store::scan;
 use study_spec::Study;
 
 use super::Drawn;
-use crate::evaluate::evaluate_params;
+use crate::evaluate::baseline_record;
 
 /// Configurations drawn at most: every k-th of a larger study (its front whole).
 pub const MAX_POINTS: usize = 5_000;
@@ -48,15 +48,7 @@ pub fn load(dir: &Path, study: &Study) -> Result<Vec<Scatter>> {
     let per_drum = objectives.iter().any(|m| m.per_drum());
     let drums = if per_drum { study.drum_tags.len() } else { 1 };
     let schema = Schema::configs(study);
-    let record = evaluate_params(
-        &study.excitation,
-        &schema.metrics,
-        0,
-        vec![f64::NAN; study.axes.len()],
-        study.base,
-        &mut Default::default(),
-    );
-    let base = schema.record_json(&record, None, None);
+    let base = schema.record_json(&baseline_record(study, &schema), None, None);
     let mut out = Vec::new();
     for d in 0..drums {
         let (x, y) = (column_name(study, objectives[0], d), column_name(study, objectives[1], d));

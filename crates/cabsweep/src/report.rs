@@ -8,7 +8,7 @@ use results::schema::{metric_columns, rankings};
 use runner::finish::Finished;
 use runner::sensitivity::Analysis;
 use solver_core::Metric;
-use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
+use solver_core::exposure::Verdict;
 use study_spec::{Order, Study};
 
 /// Prints the strongest influences found by the sensitivity analysis.
@@ -59,17 +59,6 @@ pub fn sensitivity(dir: &Path, a: &Analysis, rank_by: &str) {
     }
     if a.failed > 0 {
         eprintln!("warning: {} sensitivity evaluations failed; see summary.json", a.failed);
-    }
-}
-
-/// Where A(8) = `a8` stands against Directive 2002/44/EC, in words.
-fn verdict_words(a8: f64) -> String {
-    match Verdict::of(a8) {
-        Verdict::BelowAction => format!("below the action value {ACTION_VALUE}"),
-        Verdict::BetweenActionAndLimit => {
-            format!("above the action value {ACTION_VALUE}, below the limit value {LIMIT_VALUE}")
-        }
-        Verdict::AboveLimit => format!("above the limit value {LIMIT_VALUE}"),
     }
 }
 
@@ -137,7 +126,7 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
         let at =
             ranking.drum.map_or_else(String::new, |d| format!("drum {}: ", study.drum_tags[d]));
         let day = match a8.and_then(|k| b.values[k]) {
-            Some(v) => format!("; A(8) = {v:.4} m/s^2, {}", verdict_words(v)),
+            Some(v) => format!("; A(8) = {v:.4} m/s^2, {}", Verdict::of(v).words()),
             None => String::new(),
         };
         println!(

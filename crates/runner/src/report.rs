@@ -17,7 +17,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde_json::Value;
-use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE};
+use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
 use solver_core::{Param, ParamKind, Params};
 use study_spec::columns::metric_columns;
 use study_spec::{Side, Study};
@@ -464,7 +464,7 @@ impl Page<'_> {
                 Some(a8) => format!(
                     "; its A(8) is {} m/s², {}",
                     num(a8),
-                    verdict_words(best["a8_verdict"].as_str().unwrap_or(""))
+                    verdict_words(&best["a8_verdict"])
                 ),
                 None => String::new(),
             };
@@ -477,11 +477,10 @@ impl Page<'_> {
         if !st.excitation.operations.is_empty() {
             let b = &s["baseline"];
             let a8 = b["a8"].as_f64().unwrap_or(f64::NAN);
-            let verdict = b["a8_verdict"].as_str().unwrap_or("");
             items.push(format!(
-                "The baseline's daily exposure A(8) is {} m/s², {} (action value {ACTION_VALUE}, limit value {LIMIT_VALUE} m/s²).",
+                "The baseline's daily exposure A(8) is {} m/s², {} (Directive 2002/44/EC).",
                 num(a8),
-                verdict_words(verdict)
+                verdict_words(&b["a8_verdict"])
             ));
         }
         let c = &s["constraints"];
@@ -761,7 +760,7 @@ impl Page<'_> {
                         h,
                         "<td class=\"text verdict {}\">{}</td>",
                         esc(verdict),
-                        esc(&verdict_short(verdict))
+                        verdict_short(verdict)
                     );
                 }
             }
@@ -1252,25 +1251,21 @@ fn deviation(worst: &Value) -> String {
     }
 }
 
-/// A summary verdict in words.
-fn verdict_words(v: &str) -> &'static str {
-    match v {
-        "below_action" => "below the action value",
-        "between_action_and_limit" => "above the action value but below the limit value",
-        "above_limit" => "above the limit value",
-        _ => "not evaluated",
-    }
+/// A summary's `a8_verdict` in words ([`Verdict::words`]).
+fn verdict_words(v: &Value) -> String {
+    v.as_str()
+        .and_then(Verdict::from_name)
+        .map_or_else(|| "not evaluated".to_owned(), Verdict::words)
 }
 
-/// A summary verdict in a table cell.
-fn verdict_short(v: &str) -> String {
-    match v {
-        "below_action" => "passes",
-        "between_action_and_limit" => "above action",
-        "above_limit" => "above limit",
-        _ => "–",
+/// A summary's `a8_verdict` in a table cell.
+fn verdict_short(v: &str) -> &'static str {
+    match Verdict::from_name(v) {
+        Some(Verdict::BelowAction) => "passes",
+        Some(Verdict::BetweenActionAndLimit) => "above action",
+        Some(Verdict::AboveLimit) => "above limit",
+        None => "–",
     }
-    .to_owned()
 }
 
 #[cfg(test)]

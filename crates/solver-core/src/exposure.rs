@@ -79,6 +79,27 @@ impl Verdict {
             Verdict::AboveLimit => "above_limit",
         }
     }
+
+    /// The verdict written as `name` ([`Verdict::name`]), if it is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Verdict::BelowAction, Verdict::BetweenActionAndLimit, Verdict::AboveLimit]
+            .into_iter()
+            .find(|v| v.name() == name)
+    }
+
+    /// Where it stands, in words, with the values (m/s^2): `above the action value
+    /// 0.5, below the limit value 1.15`.
+    pub fn words(self) -> String {
+        match self {
+            Verdict::BelowAction => format!("below the action value {ACTION_VALUE}"),
+            Verdict::BetweenActionAndLimit => {
+                format!(
+                    "above the action value {ACTION_VALUE}, below the limit value {LIMIT_VALUE}"
+                )
+            }
+            Verdict::AboveLimit => format!("above the limit value {LIMIT_VALUE}"),
+        }
+    }
 }
 
 /// An ISO 8608 road class, A (very good) to H, by the geometric mean of its range.

@@ -19,8 +19,8 @@ use anyhow::{Context, Result};
 use serde_json::Value;
 use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
 use solver_core::{Param, ParamKind, Params};
-use study_spec::columns::metric_columns;
-use study_spec::{Side, Study};
+use study_spec::columns::{MetricColumn, metric_columns};
+use study_spec::{Bound, Side, Study};
 
 use results::layout::{PLOTS, SUMMARY};
 
@@ -80,7 +80,7 @@ pub fn render(dir: &Path, study: &Study) -> Result<String> {
     let summary: Value =
         serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
     let figures = figures(&dir.join(PLOTS))?;
-    Ok(Page { study, s: &summary, figures }.html())
+    Ok(Page { study, columns: metric_columns(study), s: &summary, figures }.html())
 }
 
 /// An inlined plot: its file stem and SVG markup.
@@ -135,9 +135,10 @@ fn caption(stem: &str) -> &'static str {
     FIGURES.iter().find(|(p, _)| stem.starts_with(p)).map_or("", |(_, c)| c)
 }
 
-/// A table header for column `c`: its name, breakable after each `_`, and its unit.
-fn column_head(study: &Study, c: &str) -> String {
-    match unit_of(study, c).0 {
+/// A table header for column `c` of `columns`' study: its name, breakable after
+/// each `_`, and its unit.
+fn column_head(columns: &[MetricColumn], c: &str) -> String {
+    match unit_of(columns, c).0 {
         "" | "-" => head(c),
         unit => format!("{}<br>({})", head(c), esc(&pretty(unit))),
     }
@@ -206,9 +207,10 @@ fn pretty(unit: &str) -> String {
     unit.replace("^2", "²")
 }
 
-/// How a column is shown: its unit and the factor from SI (sags and strokes in mm).
-fn unit_of(study: &Study, column: &str) -> (&'static str, f64) {
-    if let Some(c) = metric_columns(study).into_iter().find(|c| c.name == column) {
+/// How a column is shown, given the study's metric columns: its unit and the factor
+/// from SI (sags and strokes in mm).
+fn unit_of(columns: &[MetricColumn], column: &str) -> (&'static str, f64) {
+    if let Some(c) = columns.iter().find(|c| c.name == column) {
         let unit = c.metric.unit();
         return if unit == "m" { ("mm", 1e3) } else { (unit, 1.0) };
     }
@@ -261,9 +263,21 @@ pub fn changes(base: &Params, params: &Params) -> Vec<String> {
     groups.into_iter().map(|(what, names)| format!("{} {what}", names.join(", "))).collect()
 }
 
+/// One analysed metric of the summary's sensitivity section ([`Page::analysed`]).
+struct Analysed {
+    metric: String,
+    params: Vec<String>,
+    /// First-order Sobol indices, or the elasticities of a one-at-a-time analysis.
+    first: Vec<f64>,
+    /// Total Sobol indices (none one at a time).
+    total: Option<Vec<f64>>,
+}
+
 /// The page being written.
 struct Page<'a> {
     study: &'a Study,
+    /// The study's metric columns (their units).
+    columns: Vec<MetricColumn>,
     s: &'a Value,
     figures: Vec<Figure>,
 }
@@ -435,7 +449,7 @@ impl Page<'_> {
         let what =
             if what.is_empty() { "the baseline's parameters".to_owned() } else { what.join("; ") };
         let base = self.base_value(metric);
-        let (unit, k) = unit_of(st, metric);
+        let (unit, k) = unit_of(&self.columns, metric);
         format!(
             "{what}: {metric} {} ({} → {} {})",
             change(value, base),
@@ -553,10 +567,10 @@ impl Page<'_> {
         for b in &st.constraints {
             cols.push(b.column.clone());
         }
-        let names: Vec<String> = metric_columns(st).into_iter().map(|c| c.name).collect();
         let mut seen = Vec::new();
         cols.retain(|c| {
-            let keep = !seen.contains(c) && (names.contains(c) || c.starts_with("mode"));
+            let known = self.columns.iter().any(|m| m.name == *c) || c.starts_with("mode");
+            let keep = !seen.contains(c) && known;
             seen.push(c.clone());
             keep
         });
@@ -568,45 +582,61 @@ impl Page<'_> {
         self.study.len() == 1 && self.study.axes.is_empty()
     }
 
-    /// Per analysed metric, its three strongest parameters: `metric: a 0.38, b 0.21`.
-    fn strongest(&self) -> Vec<String> {
+    /// The metrics of the summary's sensitivity analysis, each with its parameters'
+    /// indices: every metric of a Sobol analysis; the ranking metrics of a one-at-a-time
+    /// analysis (it covers every metric), their elasticities in `first`.
+    fn analysed(&self) -> Vec<Analysed> {
         let sens = &self.s["sensitivity"];
-        let top = |mut v: Vec<(String, f64)>| {
-            v.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
-            v.into_iter()
-                .take(3)
-                .map(|(p, x)| format!("{p} {}", num(x)))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
+        let floats = |v: &Value, key: &str| v[key].as_f64().unwrap_or(f64::NAN);
         match sens["method"].as_str() {
             Some("sobol") => sens["indices"]
                 .as_object()
                 .into_iter()
                 .flatten()
-                .filter_map(|(m, v)| {
+                .filter_map(|(metric, v)| {
                     let idx = v["indices"].as_object()?;
-                    let st = idx
-                        .iter()
-                        .map(|(p, e)| (p.clone(), e["total"].as_f64().unwrap_or(f64::NAN)));
-                    Some(format!(
-                        "<b>{}</b>: {}",
-                        esc(m),
-                        esc(&top(st.filter(|x| x.1.is_finite()).collect()))
-                    ))
+                    Some(Analysed {
+                        metric: metric.clone(),
+                        params: idx.keys().cloned().collect(),
+                        first: idx.values().map(|e| floats(e, "first")).collect(),
+                        total: Some(idx.values().map(|e| floats(e, "total")).collect()),
+                    })
                 })
                 .collect(),
             Some("oat") => study_spec::columns::rankings(self.study)
                 .into_iter()
                 .filter_map(|rc| {
                     let e = sens["elasticities"][rc.metric_column.as_str()].as_object()?;
-                    let el = e.iter().map(|(p, v)| (p.clone(), v.as_f64().unwrap_or(f64::NAN)));
-                    let el = el.filter(|x| x.1.is_finite()).collect();
-                    Some(format!("<b>{}</b>: {}", esc(&rc.metric_column), esc(&top(el))))
+                    Some(Analysed {
+                        metric: rc.metric_column,
+                        params: e.keys().cloned().collect(),
+                        first: e.values().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect(),
+                        total: None,
+                    })
                 })
                 .collect(),
             _ => Vec::new(),
         }
+    }
+
+    /// Per analysed metric, its three strongest parameters (by total Sobol index, or
+    /// by the elasticity's size): `metric: a 0.38, b 0.21`.
+    fn strongest(&self) -> Vec<String> {
+        self.analysed()
+            .into_iter()
+            .map(|a| {
+                let size = a.total.as_ref().unwrap_or(&a.first);
+                let mut order: Vec<usize> =
+                    (0..size.len()).filter(|&i| size[i].is_finite()).collect();
+                order.sort_by(|&x, &y| size[y].abs().total_cmp(&size[x].abs()));
+                let top: Vec<String> = order
+                    .iter()
+                    .take(3)
+                    .map(|&i| format!("{} {}", a.params[i], num(size[i])))
+                    .collect();
+                format!("<b>{}</b>: {}", esc(&a.metric), esc(&top.join(", ")))
+            })
+            .collect()
     }
 
     fn rankings(&self, h: &mut String) {
@@ -677,8 +707,12 @@ impl Page<'_> {
         best: &[Value],
     ) {
         let st = self.study;
-        let bounds_of =
-            |c: &str| st.constraints.iter().filter(|b| b.column == c).collect::<Vec<_>>();
+        // Per column, once: its factor from SI and its bounds.
+        let scale: Vec<f64> = cols.iter().map(|c| unit_of(&self.columns, c).1).collect();
+        let bounds: Vec<Vec<&Bound>> = cols
+            .iter()
+            .map(|c| st.constraints.iter().filter(|b| b.column == *c).collect())
+            .collect();
         let has_ops = !st.excitation.operations.is_empty();
         let _ = write!(
             h,
@@ -688,7 +722,7 @@ impl Page<'_> {
             let _ = write!(h, "<th>{}</th>", head(a));
         }
         for c in cols {
-            let _ = write!(h, "<th>{}</th>", column_head(st, c));
+            let _ = write!(h, "<th>{}</th>", column_head(&self.columns, c));
             if c == metric {
                 let _ = write!(h, "<th>vs baseline</th>");
             }
@@ -702,9 +736,9 @@ impl Page<'_> {
             for _ in axes {
                 let _ = write!(h, "<th></th>");
             }
-            for c in cols {
-                let (_, k) = unit_of(st, c);
-                let text: Vec<String> = bounds_of(c)
+            for (j, c) in cols.iter().enumerate() {
+                let k = scale[j];
+                let text: Vec<String> = bounds[j]
                     .iter()
                     .map(|b| {
                         format!(
@@ -736,12 +770,11 @@ impl Page<'_> {
             for a in axis {
                 let _ = write!(h, "<td>{a}</td>");
             }
-            for c in cols {
-                let v = value_of(record, c);
-                let (_, k) = unit_of(st, c);
+            for (j, c) in cols.iter().enumerate() {
+                let (v, k) = (value_of(record, c), scale[j]);
                 let mut cls = "";
                 // A value the summary does not hold is shown as such, not judged.
-                for b in bounds_of(c).into_iter().filter(|_| v.is_finite()) {
+                for b in bounds[j].iter().filter(|_| v.is_finite()) {
                     if !b.admits(Some(v)) {
                         cls = "violates";
                     } else if cls.is_empty() && (v - b.value).abs() <= BINDS_WITHIN * b.value.abs()
@@ -827,85 +860,65 @@ impl Page<'_> {
     /// The sentences naming the parameters that explain [`EXPLAINED`] of each
     /// analysed metric's variance.
     fn sensitivity_sentences(&self) -> Vec<String> {
-        let sens = &self.s["sensitivity"];
         let pct = EXPLAINED * 100.0;
         let mut out = Vec::new();
-        match sens["method"].as_str() {
-            Some("sobol") => {
-                for (metric, v) in sens["indices"].as_object().into_iter().flatten() {
-                    let Some(idx) = v["indices"].as_object() else { continue };
-                    let names: Vec<&String> = idx.keys().collect();
-                    let first: Vec<f64> =
-                        idx.values().map(|e| e["first"].as_f64().unwrap_or(f64::NAN)).collect();
-                    let total: Vec<f64> =
-                        idx.values().map(|e| e["total"].as_f64().unwrap_or(f64::NAN)).collect();
-                    let sum: f64 = first.iter().filter(|x| x.is_finite()).map(|x| x.max(0.0)).sum();
-                    let sentence = match analysis::shares::fewest_reaching(&first, EXPLAINED) {
-                        Some(set) => {
-                            let named: Vec<String> = set
-                                .iter()
-                                .map(|&i| format!("{} ({})", names[i], num(first[i])))
-                                .collect();
-                            let got: f64 = set.iter().map(|&i| first[i].max(0.0)).sum();
-                            format!(
-                                "Of the variance of <b>{}</b>, {} explain {} % by their first-order effects alone (their S1 indices), the fewest parameters that reach {} %.",
-                                esc(metric),
-                                esc(&list(&named)),
-                                num(got * 100.0),
-                                pct
-                            )
-                        }
-                        None => {
-                            // The fewest whose complement's total indices sum to at
-                            // most the rest: the group explains at least 90 % with its
-                            // own interactions.
-                            let set = analysis::shares::fewest_leaving(&total, 1.0 - EXPLAINED);
-                            let left: f64 = (0..total.len())
-                                .filter(|i| !set.contains(i))
-                                .map(|i| total[i].max(0.0))
-                                .filter(|t| t.is_finite())
-                                .sum();
-                            let named: Vec<String> = set
-                                .iter()
-                                .map(|&i| format!("{} (ST {})", names[i], num(total[i])))
-                                .collect();
-                            format!(
-                                "First-order effects explain {} % of the variance of <b>{}</b>, short of {} %: the rest is in the parameters' interactions (and the estimates' spread). With their interactions, {} explain at least {} % (the total indices of the others sum to {}).",
-                                num(sum * 100.0),
-                                esc(metric),
-                                pct,
-                                esc(&list(&named)),
-                                pct,
-                                num(left)
-                            )
-                        }
-                    };
-                    out.push(sentence);
-                }
-            }
-            Some("oat") => {
-                for rc in study_spec::columns::rankings(self.study) {
-                    let Some(e) = sens["elasticities"][rc.metric_column.as_str()].as_object()
-                    else {
-                        continue;
-                    };
-                    let names: Vec<&String> = e.keys().collect();
-                    let el: Vec<f64> = e.values().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect();
-                    let shares = analysis::shares::linear_shares(&el);
-                    let Some(set) = analysis::shares::fewest_reaching(&shares, EXPLAINED) else {
-                        continue;
-                    };
+        for a in self.analysed() {
+            let (names, first, metric) = (&a.params, &a.first, &a.metric);
+            let Some(total) = &a.total else {
+                // One at a time: the elasticities' linear shares.
+                let shares = analysis::shares::linear_shares(first);
+                let Some(set) = analysis::shares::fewest_reaching(&shares, EXPLAINED) else {
+                    continue;
+                };
+                let named: Vec<String> =
+                    set.iter().map(|&i| format!("{} ({})", names[i], num(first[i]))).collect();
+                out.push(format!(
+                    "At the baseline, <b>{}</b> responds most to {} (elasticities, d ln metric / d ln parameter): under equal small relative changes of every parameter, a linear estimate puts {} % of its variance on them.",
+                    esc(metric),
+                    esc(&list(&named)),
+                    pct
+                ));
+                continue;
+            };
+            let sum: f64 = first.iter().filter(|x| x.is_finite()).map(|x| x.max(0.0)).sum();
+            let sentence = match analysis::shares::fewest_reaching(first, EXPLAINED) {
+                Some(set) => {
                     let named: Vec<String> =
-                        set.iter().map(|&i| format!("{} ({})", names[i], num(el[i]))).collect();
-                    out.push(format!(
-                        "At the baseline, <b>{}</b> responds most to {} (elasticities, d ln metric / d ln parameter): under equal small relative changes of every parameter, a linear estimate puts {} % of its variance on them.",
-                        esc(&rc.metric_column),
+                        set.iter().map(|&i| format!("{} ({})", names[i], num(first[i]))).collect();
+                    let got: f64 = set.iter().map(|&i| first[i].max(0.0)).sum();
+                    format!(
+                        "Of the variance of <b>{}</b>, {} explain {} % by their first-order effects alone (their S1 indices), the fewest parameters that reach {} %.",
+                        esc(metric),
                         esc(&list(&named)),
+                        num(got * 100.0),
                         pct
-                    ));
+                    )
                 }
-            }
-            _ => {}
+                None => {
+                    // The fewest whose complement's total indices sum to at most the
+                    // rest: the group explains at least 90 % with its own interactions.
+                    let set = analysis::shares::fewest_leaving(total, 1.0 - EXPLAINED);
+                    let left: f64 = (0..total.len())
+                        .filter(|i| !set.contains(i))
+                        .map(|i| total[i].max(0.0))
+                        .filter(|t| t.is_finite())
+                        .sum();
+                    let named: Vec<String> = set
+                        .iter()
+                        .map(|&i| format!("{} (ST {})", names[i], num(total[i])))
+                        .collect();
+                    format!(
+                        "First-order effects explain {} % of the variance of <b>{}</b>, short of {} %: the rest is in the parameters' interactions (and the estimates' spread). With their interactions, {} explain at least {} % (the total indices of the others sum to {}).",
+                        num(sum * 100.0),
+                        esc(metric),
+                        pct,
+                        esc(&list(&named)),
+                        pct,
+                        num(left)
+                    )
+                }
+            };
+            out.push(sentence);
         }
         out
     }
@@ -987,14 +1000,14 @@ impl Page<'_> {
                 "<div class=\"table-wrap\"><table class=\"sortable\">\n<thead><tr><th>config</th>"
             );
             for c in axes.iter().chain(&objectives) {
-                let _ = write!(h, "<th>{}</th>", column_head(self.study, c));
+                let _ = write!(h, "<th>{}</th>", column_head(&self.columns, c));
             }
             let _ = writeln!(h, "</tr></thead>\n<tbody>");
             for r in rows.iter().take(FRONT_ROWS) {
                 let _ = write!(h, "<tr><td>{}</td>", r["config_id"]);
                 for c in axes.iter().chain(&objectives) {
                     let v = r[c.as_str()].as_f64().unwrap_or(f64::NAN);
-                    let (_, k) = unit_of(self.study, c);
+                    let k = unit_of(&self.columns, c).1;
                     let _ = write!(h, "<td data-v=\"{v}\">{}</td>", num(v * k));
                 }
                 let _ = writeln!(h, "</tr>");

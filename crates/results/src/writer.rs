@@ -204,8 +204,9 @@ pub fn write_parquet(w: impl std::io::Write, df: &mut DataFrame) -> Result<()> {
         compression: CompressionOptions::Lz4Raw,
         data_page_size: None,
     };
-    let fields = to_parquet_schema(&schema)?.fields().to_vec();
-    let mut file = FileWriter::try_new(w, schema, options)?;
+    let parquet_schema = to_parquet_schema(&schema)?;
+    let fields = parquet_schema.fields().to_vec();
+    let mut file = FileWriter::new_with_parquet_schema(w, schema, parquet_schema, options);
     for batch in df.iter_chunks(level, false) {
         let rows = batch.len() as u64;
         file.write(rows, row_group_iter(batch, encodings.clone(), fields.clone(), options))?;

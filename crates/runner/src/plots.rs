@@ -122,6 +122,13 @@ fn axis_values_text(study: &Study, id: u64, sep: &str) -> Vec<String> {
         .collect()
 }
 
+/// The smallest and the largest of `values` (`(inf, -inf)` when there are none).
+fn extent(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+}
+
 /// `v` with at most four significant digits.
 fn short(v: f64) -> String {
     let s = format!("{v:.4}");
@@ -850,9 +857,8 @@ impl HeatMap {
                             })
                             .filter(|m| m.is_finite())
                             .collect();
-                        let spread = means.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-                            - means.iter().copied().fold(f64::INFINITY, f64::min);
-                        (k, spread)
+                        let (lo, hi) = extent(means);
+                        (k, hi - lo)
                     })
                     .collect();
                 effect.sort_by(|x, y| y.1.total_cmp(&x.1));
@@ -892,9 +898,7 @@ impl HeatMap {
         };
         let (ea, eb) = (edges(&a.values), edges(&b.values));
         let cell = |e: &[f64], x: f64| e.windows(2).position(|w| x >= w[0] && x <= w[1]);
-        let vals = self.cells.iter().filter_map(|c| c.2);
-        let (lo, hi) =
-            (vals.clone().fold(f64::INFINITY, f64::min), vals.fold(f64::NEG_INFINITY, f64::max));
+        let (lo, hi) = extent(self.cells.iter().filter_map(|c| c.2));
         let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 130);
         let mut caption = format!("{} ({})", self.column, study.rank.by.unit());
         if !self.fixed.is_empty() {

@@ -12,7 +12,7 @@ use results::schema::{FEASIBLE, Schema, column_name};
 use results::store::scan;
 use study_spec::Study;
 
-use super::Drawn;
+use super::{Drawn, extent};
 use crate::evaluate::baseline_record;
 
 /// Configurations drawn at most: every k-th of a larger study (its front whole).
@@ -86,15 +86,11 @@ pub fn load(dir: &Path, study: &Study) -> Result<Vec<Scatter>> {
 }
 
 impl Scatter {
-    /// The corner of the chart with the fewest points in its quarter-by-third box:
-    /// where the legend hides the least.
-    fn emptiest_corner(&self, xy: &[(f64, f64)]) -> SeriesLabelPosition {
-        let (x0, x1) = xy
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
-        let (y0, y1) = xy
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    /// The corner of the chart with the fewest of the points `xy` in its
+    /// quarter-by-third box, the points spanning `x` and `y`: where the legend hides
+    /// the least.
+    fn emptiest_corner(xy: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
+        let ((x0, x1), (y0, y1)) = (x, y);
         let (wx, wy) = ((x1 - x0) * 0.35, (y1 - y0) * 0.3);
         let corners = [
             (SeriesLabelPosition::UpperRight, x1 - wx, x1, y1 - wy, y1),
@@ -105,8 +101,7 @@ impl Scatter {
         let count = |&(_, a, b, c, d): &(SeriesLabelPosition, f64, f64, f64, f64)| {
             xy.iter().filter(|p| p.0 >= a && p.0 <= b && p.1 >= c && p.1 <= d).count()
         };
-        let best = (0..corners.len()).min_by_key(|&k| count(&corners[k])).unwrap_or(0);
-        corners.into_iter().nth(best).map_or(SeriesLabelPosition::UpperRight, |c| c.0)
+        corners.into_iter().min_by_key(count).map_or(SeriesLabelPosition::UpperRight, |c| c.0)
     }
 
     /// The file name's stem: `pareto` or `pareto-{drum}`.
@@ -118,15 +113,11 @@ impl Scatter {
     pub fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         let xy = self.points.iter().map(|p| (p.0, p.1)).chain(self.front.iter().copied());
         let xy: Vec<(f64, f64)> = xy.chain(self.baseline).collect();
-        let range = |v: Vec<f64>| {
-            let (lo, hi) = v
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let (x, y) = (extent(xy.iter().map(|p| p.0)), extent(xy.iter().map(|p| p.1)));
+        let padded = |(lo, hi): (f64, f64)| {
             let pad = ((hi - lo) * 0.05).max(hi.abs() * 1e-3).max(1e-12);
             (lo - pad)..(hi + pad)
         };
-        let (xr, yr) =
-            (range(xy.iter().map(|p| p.0).collect()), range(xy.iter().map(|p| p.1).collect()));
         let shown = if self.step > 1 {
             format!("1 in {} of {} configurations", self.step, self.total)
         } else {
@@ -137,7 +128,7 @@ impl Scatter {
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(75)
-            .build_cartesian_2d(xr, yr)?;
+            .build_cartesian_2d(padded(x), padded(y))?;
         chart
             .configure_mesh()
             .x_desc(self.columns.0.as_str())
@@ -182,7 +173,7 @@ impl Scatter {
                 .label("baseline")
                 .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(3)));
         }
-        super::legend(&mut chart, self.emptiest_corner(&xy))?;
+        super::legend(&mut chart, Self::emptiest_corner(&xy, x, y))?;
         Ok(())
     }
 }

@@ -6,20 +6,13 @@ mod common;
 
 use std::path::Path;
 
-use common::{cabsweep, f64s, study_path};
+use common::{cabsweep, f64s, run, study_path};
 
 use polars::prelude::*;
 use results::reader::{configs, front};
 use results::schema::metric_columns;
 use solver_core::{Model, SearchOptions, evaluate};
 use study_spec::Study;
-
-fn run(study: &Path, out: &Path, extra: &[&str]) {
-    let mut args = vec!["run", study.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"];
-    args.extend(extra);
-    let o = cabsweep(&args);
-    assert!(o.status.success(), "failed: {}", String::from_utf8_lossy(&o.stderr));
-}
 
 fn read(path: &Path) -> DataFrame {
     let f = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

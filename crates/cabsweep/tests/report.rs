@@ -5,20 +5,9 @@ mod common;
 
 use std::path::Path;
 
-use common::{cabsweep, repo, study_path};
+use common::{cabsweep, repo, run, study_path, summary};
 use polars::prelude::*;
 use serde_json::Value;
-
-fn run(study: &Path, out: &Path, extra: &[&str]) {
-    let mut args = vec!["run", study.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"];
-    args.extend(extra);
-    let o = cabsweep(&args);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
-
-fn summary(dir: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
-}
 
 fn report(dir: &Path) -> String {
     std::fs::read_to_string(dir.join("report.html")).expect("run writes report.html")

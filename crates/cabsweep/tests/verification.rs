@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use common::{cabsweep, f64s, study_path};
+use common::{cabsweep, f64s, study_path, summary};
 use results::reader::configs;
 use results::schema::{column_name, metric_columns};
 use solver_core::{Model, SearchOptions, evaluate};
@@ -13,10 +13,6 @@ use study_spec::Study;
 
 fn p(path: &Path) -> &str {
     path.to_str().unwrap()
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
 fn same(a: &Path, b: &Path) {

@@ -21,6 +21,19 @@ pub fn cabsweep(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_cabsweep")).args(args).output().expect("cabsweep runs")
 }
 
+/// Runs `cabsweep run study --out out -q` with `extra` arguments; it must succeed.
+pub fn run(study: &Path, out: &Path, extra: &[&str]) {
+    let mut args = vec!["run", study.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"];
+    args.extend(extra);
+    let o = cabsweep(&args);
+    assert!(o.status.success(), "failed: {}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The `summary.json` of results folder `dir`.
+pub fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
 /// The f64 column `name` of `df`, nulls as `None`.
 pub fn f64s(df: &DataFrame, name: &str) -> Vec<Option<f64>> {
     let c = df.column(name).unwrap().f64().unwrap();

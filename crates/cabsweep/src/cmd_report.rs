@@ -20,10 +20,7 @@ pub fn run(args: &ReportArgs) -> Result<Outcome> {
     let _lock = FolderLock::acquire(dir)?;
     let html = runner::report::render(dir, &s).context("rendering the report")?;
     let path = dir.join(REPORT);
-    results::writer::atomically(&path, |mut f| {
-        std::io::Write::write_all(&mut f, html.as_bytes())?;
-        Ok(())
-    })?;
+    results::writer::text_atomically(&path, &html)?;
     println!("{}", path.display());
     Ok(Outcome::Success)
 }

@@ -118,7 +118,9 @@ impl ResultsWriter {
 
     /// Writes a text file (the report).
     pub fn text(&self, name: &str, text: &str) -> Result<PathBuf> {
-        self.atomically(name, |mut f| Ok(f.write_all(text.as_bytes())?))
+        let path = self.dir.join(name);
+        text_atomically(&path, text)?;
+        Ok(path)
     }
 
     /// Writes a table as Parquet ([`write_parquet`]).
@@ -213,6 +215,11 @@ pub fn write_parquet(w: impl std::io::Write, df: &mut DataFrame) -> Result<()> {
     }
     file.end(None)?;
     Ok(())
+}
+
+/// Writes `text` to `path` [`atomically`].
+pub fn text_atomically(path: &Path, text: &str) -> Result<()> {
+    atomically(path, |mut f| Ok(f.write_all(text.as_bytes())?))
 }
 
 /// Writes `path` as [`ResultsWriter`] writes every file: under a temporary name

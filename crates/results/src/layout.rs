@@ -4,6 +4,7 @@
 //! results/<study>/
 //!   manifest.json                 what the folder holds (Manifest)
 //!   configs/part-*.parquet        the grid or samples: one row per configuration
+//!   ranks.parquet                 every configuration's rank in each ranking
 //!   sensitivity-evaluations/part-*.parquet   the [sensitivity] design's evaluations
 //!   sensitivity.parquet           the indices or elasticities computed from them
 //!   curves.parquet                response curves of the baseline and the best
@@ -16,6 +17,9 @@ use serde::{Deserialize, Serialize};
 
 /// The manifest.
 pub const MANIFEST: &str = "manifest.json";
+/// The ranks: `config_id` and one rank column per ranking, in config_id order,
+/// written when the sweep is complete (the parts are not rewritten to hold them).
+pub const RANKS: &str = "ranks.parquet";
 /// The response curves of the baseline and the best configurations.
 pub const CURVES: &str = "curves.parquet";
 /// The summary.
@@ -70,10 +74,11 @@ impl Phase {
 }
 
 /// Everything a results folder may hold besides the lock: what `--force` replaces.
-pub fn entries() -> [&'static str; 8] {
+pub fn entries() -> [&'static str; 9] {
     [
         MANIFEST,
         Phase::Configs.dir(),
+        RANKS,
         Phase::Sensitivity.dir(),
         CURVES,
         SUMMARY,

@@ -11,8 +11,8 @@ use crate::layout::{MANIFEST, Phase};
 
 /// Format version of the results folder (2: phases, numerics fingerprint, compute
 /// record; 3: the day's and the travel's columns, `h_s`, `feasible` and `violations`,
-/// the summary's `rankings`).
-pub const FORMAT: u32 = 3;
+/// the summary's `rankings`; 4: the ranks in `ranks.parquet`, not in the parts).
+pub const FORMAT: u32 = 4;
 
 /// Shard `index` of `count` of every phase of a study.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -1,16 +1,19 @@
 //! Ranking configurations by one metric (nulls last, ties in grid order), and the
-//! streaming ranking pass that writes the `rank_*` columns into every part.
+//! ranking pass that writes every configuration's rank in each ranking into
+//! `ranks.parquet` ([`RANKS`]), reading only the ranking columns of the parts and
+//! writing again only the parts that hold replaced rows.
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
 
 use anyhow::{Result, bail};
-use polars::prelude::Column;
+use polars::prelude::{Column, DataFrame};
 use study_spec::{Order, Study};
 
-use crate::layout::Phase;
+use crate::layout::{Phase, RANKS};
 use crate::manifest::Part;
 use crate::schema::{FEASIBLE, OK, Record, Schema, VIOLATIONS, rankings};
-use crate::store::{Source, read_part};
+use crate::store::{Source, part_path, read_part};
 use crate::writer::ResultsWriter;
 
 /// Indices of `values` from best to worst under `order`; NaN (a missing value) last;
@@ -54,9 +57,9 @@ pub fn ranks_from_order(order: &[usize]) -> Vec<u64> {
     r
 }
 
-/// What rewriting one part found: per bound, the rows that violate it; the best rows
-/// it holds (by position over all parts).
-type Rewritten = (Vec<u64>, Vec<(usize, Record)>);
+/// What pass 2 found in one part: per bound, the change its replacements make to the
+/// rows that violate it; the best rows it holds (by position over all parts).
+type Handled = (Vec<i64>, Vec<(usize, Record)>);
 
 /// What the ranking pass found, for the summary and the curves.
 pub struct Ranked {
@@ -78,9 +81,11 @@ pub struct Ranked {
 }
 
 /// Ranks the configurations of `sources` (parts in config_id order, possibly in
-/// several folders) over all of them, and writes them with their `rank_*` columns into
-/// the configurations folder of `out`, one output part per source part. Keeps in
-/// memory only the ranking metric of every configuration and one part at a time.
+/// several folders) over all of them and writes their ranks into [`RANKS`] of `out`;
+/// the configurations folder of `out` ends up with one part per source part: a part
+/// with replaced rows written again, one in another folder copied, the others left
+/// alone. Keeps in memory the ranking metrics of every configuration and one part
+/// per thread.
 ///
 /// `replaced` holds records that take the place of the stored rows (the reference
 /// route's, where the fast route was found off). `check` is asked about the best
@@ -103,13 +108,20 @@ pub fn rank_into(
         .map(|n| schema.metrics.iter().position(|c| &c.name == n).expect("a metric column"))
         .collect();
     let first_id = sources.first().map_or(0, |s| s.part.first_id);
-    // Pass 1: the ranking metric of every configuration, and the failures.
+    let rank_names: Vec<String> = rankings(study).into_iter().map(|r| r.name).collect();
+    let bound_names: Vec<String> = schema.bounds.iter().map(|(b, _)| b.name()).collect();
+    // Per bound, the configurations that violate it: counted as stored, then changed
+    // by the replacements in pass 2.
+    let mut removed = vec![0i64; bound_names.len()];
+    // Pass 1: the ranking metric of every configuration, its violations, and the
+    // failures.
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); nrank];
     let mut feasible: Vec<bool> = Vec::new();
     let mut statuses: Vec<(u64, String)> = Vec::new();
     let mut rows = 0u64;
     for Source { path, part } in sources {
         let mut want = vec!["config_id".to_owned(), "status".to_owned(), FEASIBLE.to_owned()];
+        want.push(VIOLATIONS.to_owned());
         want.extend(metric_cols.iter().cloned());
         let df = read_part(path, Some(want))?;
         if df.height() as u64 != part.rows {
@@ -126,6 +138,10 @@ pub fn rank_into(
         for (d, name) in metric_cols.iter().enumerate() {
             let ca = df.column(name)?.f64()?;
             values[d].extend((0..ca.len()).map(|i| ca.get(i).unwrap_or(f64::NAN)));
+        }
+        let violations = df.column(VIOLATIONS)?.str()?;
+        for v in (0..violations.len()).filter_map(|i| violations.get(i)) {
+            count_violations(&bound_names, v, &mut removed, 1);
         }
         let fe = df.column(FEASIBLE)?.bool()?;
         feasible.extend((0..fe.len()).map(|i| fe.get(i).unwrap_or(false)));
@@ -171,8 +187,6 @@ pub fn rank_into(
     drop(values);
     let feasible_count = feasible.iter().filter(|&&f| f).count() as u64;
     drop(feasible);
-    let bound_names: Vec<String> = schema.bounds.iter().map(|(b, _)| b.name()).collect();
-    let mut removed = vec![0u64; bound_names.len()];
     // The failures, with the replacements' statuses.
     statuses.retain(|(id, _)| !replaced.contains_key(id));
     statuses.extend(replaced.values().filter(|r| !r.is_ok()).map(|r| (r.id, r.status.clone())));
@@ -182,9 +196,10 @@ pub fn rank_into(
 
     let needed: BTreeSet<usize> = wanted.iter().flatten().copied().collect();
 
-    // Pass 2: each part with its replacements and ranks, into the output folder, on
-    // as many threads as the machine has (each part read, ranked and written on its
-    // own; polars' encoding of one part is mostly one thread's work).
+    // Pass 2, each part on its own, on as many threads as the machine has: a part
+    // that holds replacements is written again with them, the others stay as they
+    // are (or are copied, into another folder); the best rows are read from the
+    // parts that hold them.
     let offsets: Vec<usize> = sources
         .iter()
         .scan(0usize, |at, s| {
@@ -193,38 +208,45 @@ pub fn rank_into(
             Some(o)
         })
         .collect();
-    let rewrite = |k: usize| -> Result<Rewritten> {
+    let handle = |k: usize| -> Result<Handled> {
         let Source { path, part } = &sources[k];
         let offset = offsets[k];
-        let mut df = read_part(path, None)?;
-        let n = df.height();
-        for (id, r) in replaced.range(part.first_id..=part.last_id) {
-            df = schema.with_row(&df, (id - part.first_id) as usize, r)?;
-        }
-        for (d, name) in schema.ranks.iter().enumerate() {
-            let slice = rank_cols[d][offset..offset + n].to_vec();
-            df.with_column(Column::new(name.as_str().into(), slice))?;
-        }
-        let mut removed = vec![0u64; bound_names.len()];
-        let violations = df.column(VIOLATIONS)?.str()?;
-        for v in (0..violations.len()).filter_map(|i| violations.get(i)).filter(|v| !v.is_empty()) {
-            for name in v.split(',') {
-                if let Some(b) = bound_names.iter().position(|b| b == name) {
-                    removed[b] += 1;
-                }
+        let rows = offset..offset + part.rows as usize;
+        let mut change = vec![0i64; bound_names.len()];
+        let replacements: Vec<(&u64, &Record)> =
+            replaced.range(part.first_id..=part.last_id).collect();
+        let df = if replacements.is_empty() {
+            if !same_file(path, &part_path(out.dir(), Phase::Configs, part)) {
+                out.copy_part(Phase::Configs, path, &part.file)?;
             }
-        }
+            if needed.range(rows.clone()).next().is_none() {
+                return Ok((change, Vec::new()));
+            }
+            read_part(path, None)?
+        } else {
+            let mut df = read_part(path, None)?;
+            let stored = df.column(VIOLATIONS)?.str()?.clone();
+            for (id, r) in replacements {
+                let row = (id - part.first_id) as usize;
+                count_violations(&bound_names, stored.get(row).unwrap_or(""), &mut change, -1);
+                for b in schema.violations(r) {
+                    change[b] += 1;
+                }
+                df = schema.with_row(&df, row, r)?;
+            }
+            out.part(Phase::Configs, &part.file, &mut df)?;
+            df
+        };
         let best = needed
-            .range(offset..offset + n)
+            .range(rows)
             .map(|&i| Ok((i, schema.record(&df, i - offset, &study.base)?)))
             .collect::<Result<_>>()?;
-        out.part(Phase::Configs, &part.file, &mut df)?;
-        Ok((removed, best))
+        Ok((change, best))
     };
     let workers =
         std::thread::available_parallelism().map_or(1, usize::from).min(sources.len().max(1));
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let done: Vec<Vec<(usize, Result<Rewritten>)>> = std::thread::scope(|scope| {
+    let done: Vec<Vec<(usize, Result<Handled>)>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..workers)
             .map(|_| {
                 scope.spawn(|| {
@@ -234,7 +256,7 @@ pub fn rank_into(
                         if k >= sources.len() {
                             break mine;
                         }
-                        mine.push((k, rewrite(k)));
+                        mine.push((k, handle(k)));
                     }
                 })
             })
@@ -244,19 +266,44 @@ pub fn rank_into(
             .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
             .collect()
     });
-    let mut results: Vec<(usize, Result<Rewritten>)> = done.into_iter().flatten().collect();
+    let mut results: Vec<(usize, Result<Handled>)> = done.into_iter().flatten().collect();
     results.sort_by_key(|(k, _)| *k);
     let mut best_rows: BTreeMap<usize, Record> = BTreeMap::new();
     for (_, r) in results {
-        let (part_removed, best) = r?;
-        for (total, n) in removed.iter_mut().zip(part_removed) {
+        let (change, best) = r?;
+        for (total, n) in removed.iter_mut().zip(change) {
             *total += n;
         }
         best_rows.extend(best);
     }
+
+    let mut columns =
+        vec![Column::new("config_id".into(), (first_id..first_id + rows).collect::<Vec<u64>>())];
+    for (name, r) in rank_names.iter().zip(rank_cols) {
+        columns.push(Column::new(name.as_str().into(), r));
+    }
+    out.parquet(RANKS, &mut DataFrame::new(rows as usize, columns)?)?;
+
     let parts: Vec<Part> = sources.iter().map(|s| s.part.clone()).collect();
     let best = wanted.iter().map(|w| w.iter().map(|i| best_rows[i].clone()).collect()).collect();
+    // Never below 0: a replacement takes off only what its own stored row counted.
+    let removed = removed.into_iter().map(|n| u64::try_from(n).unwrap_or(0)).collect();
     Ok(Ranked { parts, rows, failed, first_failures, best, feasible: feasible_count, removed })
+}
+
+/// Adds `by` to the count of every bound of `names` that `violations` (a row's
+/// `violations` value) names.
+fn count_violations(names: &[String], violations: &str, counts: &mut [i64], by: i64) {
+    for name in violations.split(',').filter(|v| !v.is_empty()) {
+        if let Some(b) = names.iter().position(|b| b == name) {
+            counts[b] += by;
+        }
+    }
+}
+
+/// Whether `a` and `b` are the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use polars::prelude::{DataFrame, Expr, IdxCa, IdxSize, SortMultipleOptions, col, lit};
 use study_spec::{Bound, Order, Side, Study};
 
-use crate::layout::{MANIFEST, Phase, SENSITIVITY};
+use crate::layout::{MANIFEST, Phase, RANKS, SENSITIVITY};
 use crate::manifest::Manifest;
 use crate::schema::{FEASIBLE, OK};
 use crate::store::{read_part, scan, scan_sources, sources};
@@ -19,9 +19,28 @@ pub fn study(dir: &Path) -> Result<Study> {
     Ok(Study::from_toml(&m.study_toml, &origin)?)
 }
 
-/// Every configuration of a complete results folder, in config_id order.
+/// Every configuration of a complete results folder, in config_id order, with its
+/// ranks: the parts' columns, then those of `ranks.parquet` but its `config_id`.
 pub fn configs(dir: &Path) -> Result<DataFrame> {
-    scan(dir)?.collect().with_context(|| format!("reading the configurations of {}", dir.display()))
+    let mut df = scan(dir)?
+        .collect()
+        .with_context(|| format!("reading the configurations of {}", dir.display()))?;
+    let ranks = ranks(dir)?;
+    let ids = |d: &DataFrame| d.column("config_id").map(|c| c.as_materialized_series().clone());
+    if !ids(&df)?.equals(&ids(&ranks)?) {
+        bail!("{} does not list the configurations of {}", RANKS, Phase::Configs.dir());
+    }
+    for c in ranks.columns().iter().skip(1) {
+        df.with_column(c.clone())?;
+    }
+    Ok(df)
+}
+
+/// The ranks of a complete results folder (`ranks.parquet`): `config_id`, then one
+/// rank column per ranking (1 = best, the feasible first).
+pub fn ranks(dir: &Path) -> Result<DataFrame> {
+    Manifest::read_complete(dir)?;
+    read_part(&dir.join(RANKS), None)
 }
 
 /// The best `top` rows of a results folder by `column` (nulls last, ties in grid

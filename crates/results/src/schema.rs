@@ -5,9 +5,10 @@
 //! A configurations part (`configs/`) has, in order: `config_id`; one column per
 //! axis; the 37 parameters; `status`; `mode{k}_hz`, `mode{k}_zeta`, `mode{k}_dof`
 //! for k = 1..5; every metric column ([`metric_columns`]); `feasible` and
-//! `violations` (the study's bounds, [`Schema::violations`]); the rank columns
-//! ([`rankings`]: `rank_{drum}` per drum point, or one `rank_{metric}`). A sensitivity part (`sensitivity-evaluations/`) has `eval_id`, one column
-//! per parameter the analysis varies, `status` and the metric columns it analyses.
+//! `violations` (the study's bounds, [`Schema::violations`]). The ranks are not in
+//! the parts but in `ranks.parquet` ([`crate::ranking`]). A sensitivity part
+//! (`sensitivity-evaluations/`) has `eval_id`, one column per parameter the analysis
+//! varies, `status` and the metric columns it analyses.
 
 use anyhow::Result;
 use polars::prelude::{Column, DataFrame, PolarsResult};
@@ -64,8 +65,6 @@ pub struct Schema {
     pub params_and_modes: bool,
     /// The metric columns (Float64, null when absent or failed).
     pub metrics: Vec<MetricColumn>,
-    /// The rank columns (UInt64, null until the ranking pass fills them).
-    pub ranks: Vec<String>,
     /// The study's bounds and where each finds its value in a record: they decide
     /// the `feasible` and `violations` columns of a configurations table.
     pub bounds: Vec<(Bound, Source)>,
@@ -100,7 +99,6 @@ impl Schema {
             design: study.axes.iter().map(|a| a.name.clone()).collect(),
             params_and_modes: true,
             metrics: metric_columns(study),
-            ranks: rankings(study).into_iter().map(|r| r.name).collect(),
             bounds: Vec::new(),
         }
         .with_bounds(&study.constraints)
@@ -163,7 +161,6 @@ impl Schema {
             design: varied.iter().map(|p| p.name().to_owned()).collect(),
             params_and_modes: false,
             metrics,
-            ranks: Vec::new(),
             bounds: Vec::new(),
         }
     }
@@ -213,20 +210,12 @@ impl Schema {
             cols.push(Column::new(FEASIBLE.into(), feasible));
             cols.push(Column::new(VIOLATIONS.into(), names));
         }
-        for name in &self.ranks {
-            cols.push(Column::new(name.as_str().into(), vec![None::<u64>; n]));
-        }
         DataFrame::new(n, cols)
     }
 
-    /// `df` (a table of this schema) with row `row` holding `record` instead; the
-    /// rank columns are kept as they are.
+    /// `df` (a table of this schema) with row `row` holding `record` instead.
     pub fn with_row(&self, df: &DataFrame, row: usize, record: &Record) -> PolarsResult<DataFrame> {
-        let mut one = self.frame(std::slice::from_ref(record))?;
-        for name in &self.ranks {
-            let kept = df.column(name)?.slice(row as i64, 1);
-            one.with_column(kept)?;
-        }
+        let one = self.frame(std::slice::from_ref(record))?;
         let n = df.height();
         let mut out = df.slice(0, row);
         out.vstack_mut(&one)?;

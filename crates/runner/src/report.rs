@@ -382,7 +382,8 @@ impl Page<'_> {
             "<h2 id=\"data\">The data</h2>\n<p>Every number here is in this folder: \
              <code>summary.json</code>, one row per configuration in <code>configs/</code> \
              (Parquet; polars: <code>pl.scan_parquet(\"configs/*.parquet\")</code>, DuckDB: \
-             <code>SELECT * FROM 'configs/*.parquet'</code>), the curves of the best in \
+             <code>SELECT * FROM 'configs/*.parquet'</code>), their ranks in \
+             <code>ranks.parquet</code> (join on <code>config_id</code>), the curves of the best in \
              <code>curves.parquet</code>{}, and the plots as SVG and PNG in <code>plots/</code>. \
              The model is docs/model.md of cabsweep {}.</p>\n",
             if st.sensitivity.is_some() {

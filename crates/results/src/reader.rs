@@ -4,13 +4,15 @@
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use polars::prelude::{DataFrame, Expr, IdxCa, IdxSize, SortMultipleOptions, col, lit};
+use polars::prelude::{
+    BooleanChunked, DataFrame, IdxCa, IdxSize, NewChunkedArray, SortMultipleOptions,
+};
 use study_spec::{Bound, Order, Side, Study};
 
 use crate::layout::{MANIFEST, Phase, RANKS, SENSITIVITY};
 use crate::manifest::Manifest;
 use crate::schema::{FEASIBLE, OK};
-use crate::store::{read_part, scan, scan_sources, sources};
+use crate::store::{Source, config_columns, read_configs, read_part, read_sources, sources};
 
 /// The study a results folder was computed from (kept in its manifest).
 pub fn study(dir: &Path) -> Result<Study> {
@@ -22,9 +24,7 @@ pub fn study(dir: &Path) -> Result<Study> {
 /// Every configuration of a complete results folder, in config_id order, with its
 /// ranks: the parts' columns, then those of `ranks.parquet` but its `config_id`.
 pub fn configs(dir: &Path) -> Result<DataFrame> {
-    let mut df = scan(dir)?
-        .collect()
-        .with_context(|| format!("reading the configurations of {}", dir.display()))?;
+    let mut df = read_configs(dir, None)?;
     let ranks = ranks(dir)?;
     let ids = |d: &DataFrame| d.column("config_id").map(|c| c.as_materialized_series().clone());
     if !ids(&df)?.equals(&ids(&ranks)?) {
@@ -64,25 +64,29 @@ pub fn ranked_where(
     keep: &[String],
     rows: &Rows,
 ) -> Result<DataFrame> {
-    let lf = scan(dir)?.filter(rows.expr());
-    let schema =
-        lf.clone().collect_schema().with_context(|| format!("reading {}", dir.display()))?;
-    if schema.get(column).is_none() {
-        let names: Vec<&str> = schema.iter_names().map(|n| n.as_str()).collect();
-        bail!("{} has no column `{column}`; its columns are {}", dir.display(), names.join(", "));
-    }
-    let mut select = vec![col("config_id")];
-    select.extend(keep.iter().map(|k| col(k.as_str())));
-    select.push(col(column));
+    has_columns(dir, std::slice::from_ref(&column.to_owned()))?;
+    let mut select = vec!["config_id".to_owned()];
+    select.extend(keep.iter().cloned());
+    select.push(column.to_owned());
+    let df = rows.read(dir, &select)?;
     let opts = SortMultipleOptions::default()
         .with_order_descending_multi([order == Order::Desc, false])
         .with_nulls_last(true)
         .with_maintain_order(true);
-    lf.select(select)
-        .sort_by_exprs([col(column), col("config_id")], opts)
-        .limit(top as IdxSize)
-        .collect()
-        .with_context(|| format!("ranking {}", dir.display()))
+    let sorted = df
+        .select(select)?
+        .sort([column, "config_id"], opts)
+        .with_context(|| format!("ranking {}", dir.display()))?;
+    Ok(sorted.head(Some(top)))
+}
+
+/// Fails, naming the columns there are, unless the parts of `dir` have `columns`.
+fn has_columns(dir: &Path, columns: &[String]) -> Result<()> {
+    let names = config_columns(dir)?;
+    if let Some(c) = columns.iter().find(|c| !names.contains(c)) {
+        bail!("{} has no column `{c}`; its columns are {}", dir.display(), names.join(", "));
+    }
+    Ok(())
 }
 
 /// The Pareto front of a results folder over `objectives` (columns, all minimised):
@@ -95,7 +99,17 @@ pub fn front(
     top: Option<usize>,
     rows: &Rows,
 ) -> Result<DataFrame> {
-    front_of(scan(dir)?.filter(rows.expr()), &dir.display().to_string(), objectives, keep, top)
+    has_columns(dir, objectives)?;
+    let df = rows.read(dir, &front_columns(objectives, keep))?;
+    front_of(&df, objectives, keep, top)
+}
+
+/// The columns [`front_of`] reads: `config_id`, `keep`, the objectives.
+pub fn front_columns(objectives: &[String], keep: &[String]) -> Vec<String> {
+    std::iter::once("config_id".to_owned())
+        .chain(keep.iter().cloned())
+        .chain(objectives.iter().cloned())
+        .collect()
 }
 
 /// Which configurations a ranking or a front is taken over.
@@ -113,42 +127,74 @@ pub enum Rows {
 }
 
 impl Rows {
-    /// The filter as a polars expression.
-    pub fn expr(&self) -> Expr {
-        let evaluated = || col("status").eq(lit(OK));
+    /// The columns the filter reads.
+    pub fn columns(&self) -> Vec<String> {
         match self {
-            Rows::All => lit(true),
-            Rows::Evaluated => evaluated(),
-            Rows::Feasible => col(FEASIBLE),
-            Rows::Within(bounds) => bounds.iter().fold(evaluated(), |e, b| {
-                let c = col(b.column.as_str());
-                let ok = match b.side {
-                    Side::Min => c.gt_eq(lit(b.value)),
-                    Side::Max => c.lt_eq(lit(b.value)),
-                };
-                e.and(ok.fill_null(lit(false)))
-            }),
+            Rows::All => Vec::new(),
+            Rows::Evaluated => vec!["status".to_owned()],
+            Rows::Feasible => vec![FEASIBLE.to_owned()],
+            Rows::Within(bounds) => std::iter::once("status".to_owned())
+                .chain(bounds.iter().map(|b| b.column.clone()))
+                .collect(),
         }
+    }
+
+    /// Which rows of `df` (a table with [`Rows::columns`]) pass the filter.
+    pub fn mask(&self, df: &DataFrame) -> Result<BooleanChunked> {
+        let n = df.height();
+        let evaluated = || -> Result<Vec<bool>> {
+            let status = df.column("status")?.str()?;
+            Ok((0..n).map(|i| status.get(i) == Some(OK)).collect())
+        };
+        let keep: Vec<bool> = match self {
+            Rows::All => vec![true; n],
+            Rows::Evaluated => evaluated()?,
+            Rows::Feasible => {
+                let f = df.column(FEASIBLE)?.bool()?;
+                (0..n).map(|i| f.get(i).unwrap_or(false)).collect()
+            }
+            Rows::Within(bounds) => {
+                let mut keep = evaluated()?;
+                for b in bounds {
+                    let c = df.column(&b.column)?.f64()?;
+                    for (i, k) in keep.iter_mut().enumerate() {
+                        *k &= c.get(i).is_some_and(|v| match b.side {
+                            Side::Min => v >= b.value,
+                            Side::Max => v <= b.value,
+                        });
+                    }
+                }
+                keep
+            }
+        };
+        Ok(BooleanChunked::from_slice("rows".into(), &keep))
+    }
+
+    /// The rows of the configurations of `dir` that pass, with `columns`.
+    pub fn read(&self, dir: &Path, columns: &[String]) -> Result<DataFrame> {
+        self.read_sources(&sources(dir, &Manifest::read_complete(dir)?, Phase::Configs), columns)
+            .with_context(|| format!("reading the configurations of {}", dir.display()))
+    }
+
+    /// The rows of the parts `sources` that pass, with `columns` (and those the
+    /// filter reads).
+    pub fn read_sources(&self, sources: &[Source], columns: &[String]) -> Result<DataFrame> {
+        let mut want: Vec<String> = columns.to_vec();
+        want.extend(self.columns().into_iter().filter(|c| !columns.contains(c)));
+        let df = read_sources(sources, Some(&want))?;
+        Ok(df.filter(&self.mask(&df)?)?)
     }
 }
 
-/// [`front`] of the configurations `lf` (`what` names them in messages).
+/// The Pareto front of the rows of `df` (with the [`front_columns`]) over
+/// `objectives`, all minimised, by the first objective; at most `top` rows.
 pub fn front_of(
-    lf: polars::prelude::LazyFrame,
-    what: &str,
+    df: &DataFrame,
     objectives: &[String],
     keep: &[String],
     top: Option<usize>,
 ) -> Result<DataFrame> {
-    let schema = lf.clone().collect_schema().with_context(|| format!("reading {what}"))?;
-    if let Some(c) = objectives.iter().find(|c| schema.get(c.as_str()).is_none()) {
-        let names: Vec<&str> = schema.iter_names().map(|n| n.as_str()).collect();
-        bail!("{what} has no column `{c}`; its columns are {}", names.join(", "));
-    }
-    let mut select = vec![col("config_id")];
-    select.extend(keep.iter().map(|k| col(k.as_str())));
-    select.extend(objectives.iter().map(|k| col(k.as_str())));
-    let df = lf.select(select).collect().with_context(|| format!("reading {what}"))?;
+    let df = df.select(front_columns(objectives, keep))?;
     let values: Vec<Vec<f64>> = objectives
         .iter()
         .map(|c| {
@@ -175,8 +221,9 @@ pub fn sensitivity_evaluations(dir: &Path) -> Result<Option<DataFrame>> {
     if m.sensitivity.is_none() {
         return Ok(None);
     }
-    let lf = scan_sources(&sources(dir, &m, Phase::Sensitivity))?;
-    Ok(Some(lf.collect().with_context(|| format!("reading {}", dir.display()))?))
+    let df = read_sources(&sources(dir, &m, Phase::Sensitivity), None)
+        .with_context(|| format!("reading {}", dir.display()))?;
+    Ok(Some(df))
 }
 
 /// Where two complete results folders differ in what they computed: the

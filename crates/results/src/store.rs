@@ -1,13 +1,12 @@
-//! The parts of a phase: where they are, whether they are whole, and lazy scans of
-//! them, in the order of their ids (possibly across the folders of several shards).
+//! The parts of a phase: where they are, whether they are whole, and reading them
+//! as one table, in the order of their ids (possibly across the folders of several
+//! shards).
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use polars::prelude::{
-    DataFrame, LazyFrame, ParquetReader, PlRefPath, ScanArgsParquet, SerReader, UnionArgs, concat,
-};
+use polars::prelude::{DataFrame, ParquetReader, SerReader};
 
 use crate::layout::Phase;
 use crate::manifest::{Manifest, Part};
@@ -92,25 +91,58 @@ pub fn check_tiling(sources: &[Source], range: std::ops::Range<u64>, what: &str)
     Ok(())
 }
 
-/// A lazy scan of the configurations of a complete results folder, in id order.
-pub fn scan(dir: &Path) -> Result<LazyFrame> {
+/// The configurations of a complete results folder as stored in its parts (without
+/// the ranks), in id order: only `columns` when given.
+pub fn read_configs(dir: &Path, columns: Option<&[String]>) -> Result<DataFrame> {
     let m = Manifest::read_complete(dir)?;
-    scan_sources(&sources(dir, &m, Phase::Configs))
+    read_sources(&sources(dir, &m, Phase::Configs), columns)
         .with_context(|| format!("reading the configurations of {}", dir.display()))
 }
 
-/// The `sources` as one lazy frame.
-pub fn scan_sources(sources: &[Source]) -> Result<LazyFrame> {
-    let lfs: Vec<LazyFrame> = sources
-        .iter()
-        .map(|s| {
-            let pl = PlRefPath::try_from_path(&s.path)?;
-            LazyFrame::scan_parquet(pl, ScanArgsParquet::default())
-                .with_context(|| format!("opening {}", s.path.display()))
-        })
-        .collect::<Result<_>>()?;
-    if lfs.is_empty() {
+/// The column names of the parts of a complete results folder.
+pub fn config_columns(dir: &Path) -> Result<Vec<String>> {
+    let m = Manifest::read_complete(dir)?;
+    let first = sources(dir, &m, Phase::Configs).into_iter().next();
+    let Some(Source { path, .. }) = first else { bail!("{}: no parts to read", dir.display()) };
+    let f = File::open(&path).with_context(|| format!("opening {}", path.display()))?;
+    let schema =
+        ParquetReader::new(f).schema().with_context(|| format!("reading {}", path.display()))?;
+    Ok(schema.iter_names().map(|n| n.to_string()).collect())
+}
+
+/// The `sources` as one table, in their order: only `columns` when given. The
+/// parts are read on as many threads as the machine has.
+pub fn read_sources(sources: &[Source], columns: Option<&[String]>) -> Result<DataFrame> {
+    if sources.is_empty() {
         bail!("no parts to read");
     }
-    Ok(concat(lfs, UnionArgs::default())?)
+    let want = columns.map(<[String]>::to_vec);
+    let workers = std::thread::available_parallelism().map_or(1, usize::from).min(sources.len());
+    let per = sources.len().div_ceil(workers);
+    let frames: Vec<Result<Vec<DataFrame>>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = sources
+            .chunks(per)
+            .map(|chunk| {
+                let want = want.clone();
+                scope
+                    .spawn(move || chunk.iter().map(|s| read_part(&s.path, want.clone())).collect())
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    });
+    let mut out: Option<DataFrame> = None;
+    for df in frames.into_iter().collect::<Result<Vec<_>>>()?.into_iter().flatten() {
+        match &mut out {
+            None => out = Some(df),
+            Some(o) => {
+                o.vstack_mut(&df)?;
+            }
+        }
+    }
+    let mut out = out.expect("at least one part");
+    out.rechunk_mut();
+    Ok(out)
 }

@@ -8,7 +8,7 @@ use results::layout::Phase;
 use results::layout::{CURVES, SENSITIVITY, SUMMARY};
 use results::manifest::Manifest;
 use results::ranking::{Ranked, rank_into};
-use results::reader::Rows;
+use results::reader::{Rows, front_columns, front_of};
 use results::schema::Record;
 use results::schema::{Schema, column_name, rankings};
 use results::store::{Source, check_tiling, part_sources};
@@ -370,8 +370,8 @@ fn pareto_json(study: &Study, configs: &[Source]) -> Result<(Value, Vec<u64>)> {
         let columns: Vec<String> =
             study.rank.pareto.iter().map(|&m| column_name(study, m, d)).collect();
         // Over the feasible configurations (all, without bounds).
-        let lf = results::store::scan_sources(configs)?.filter(Rows::Feasible.expr());
-        let df = results::reader::front_of(lf, "the configurations", &columns, &axes, None)?;
+        let df = Rows::Feasible.read_sources(configs, &front_columns(&columns, &axes))?;
+        let df = front_of(&df, &columns, &axes, None)?;
         let ids = df.column("config_id")?.u64()?;
         let value = |c: &str, i: usize| -> Result<Option<f64>> { Ok(df.column(c)?.f64()?.get(i)) };
         let mut rows = Vec::new();

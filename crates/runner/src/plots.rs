@@ -30,7 +30,6 @@ use anyhow::{Context, Result, anyhow, bail};
 use num_complex::Complex64 as C64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use polars::prelude::*;
 use solver_core::exposure::{
     ACTION_VALUE, BAND_HZ, Exposure, LIMIT_VALUE, OperationRms, Verdict, day_psd, operation_rms,
 };
@@ -43,7 +42,7 @@ use results::layout::PLOTS;
 use results::reader::{Rows, ranked_where};
 use results::schema::FEASIBLE;
 use results::schema::{column_name, rankings};
-use results::store::scan;
+use results::store::read_configs;
 
 use crate::finish::DRUM_CURVE_MAX_HZ;
 
@@ -807,10 +806,9 @@ impl HeatMap {
         named: Option<(&str, &str)>,
     ) -> Result<Self> {
         let names: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
-        let mut select: Vec<Expr> = names.iter().map(|n| col(n.as_str())).collect();
-        select.extend([col(column.as_str()), col(FEASIBLE)]);
-        let df = scan(dir)?.select(select).collect();
-        let df = anyhow::Context::context(df, "reading the configurations")?;
+        let mut select = names.clone();
+        select.extend([column.clone(), FEASIBLE.to_owned()]);
+        let df = read_configs(dir, Some(&select))?;
         let floats = |name: &str| -> Result<Vec<Option<f64>>> {
             let c = df.column(name)?.f64()?;
             Ok((0..c.len()).map(|i| c.get(i)).collect())

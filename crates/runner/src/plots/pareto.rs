@@ -6,10 +6,9 @@ use std::path::Path;
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use polars::prelude::*;
 use results::reader::{Rows, front};
 use results::schema::{FEASIBLE, Schema, column_name};
-use results::store::scan;
+use results::store::read_configs;
 use study_spec::Study;
 
 use super::{Drawn, extent};
@@ -52,8 +51,7 @@ pub fn load(dir: &Path, study: &Study) -> Result<Vec<Scatter>> {
     let mut out = Vec::new();
     for d in 0..drums {
         let (x, y) = (column_name(study, objectives[0], d), column_name(study, objectives[1], d));
-        let df = scan(dir)?.select([col(x.as_str()), col(y.as_str()), col(FEASIBLE)]).collect();
-        let df = anyhow::Context::context(df, "reading the configurations")?;
+        let df = read_configs(dir, Some(&[x.clone(), y.clone(), FEASIBLE.to_owned()]))?;
         let (xs, ys, fe) =
             (df.column(&x)?.f64()?, df.column(&y)?.f64()?, df.column(FEASIBLE)?.bool()?);
         let all: Vec<(f64, f64, bool)> = (0..df.height())

@@ -1,60 +1,77 @@
 #!/usr/bin/env bash
-# cabsweep against the straightforward NumPy dense-grid approach, on the same
-# grid, in one run, one after the other on the same machine; prints the ratio
-# of configurations per second with all cores busy on both sides.
+# cabsweep's speed as a user sees it, against the straightforward NumPy
+# dense-grid approach, in one run on one machine; every figure of the README's
+# "Speed" section comes from one run of this script.
 #
-#   scripts/bench-side-by-side.sh [STUDY] [N]
+#   scripts/bench-side-by-side.sh
 #
-# STUDY defaults to studies/design-grid.toml, N (configurations evaluated by
-# each side in memory) to 4000. Each pair also times `cabsweep run` on the whole
-# study from start to finish (writing, ranking, summary; --no-plots), as a user
-# sees it. Then cabsweep alone on a 10^6-configuration grid (MILLION=0 skips it).
+# 1. The machine: CPU, cores, the vector instructions the kernel can use.
+# 2. `cabsweep bench` on design-grid: the FRF kernel against its flop-count
+#    limit on each instruction set, and the sweep in memory as written, with
+#    rubber element laws, with a driver's day (three operations), and both.
+# 3. PAIRS turns (default 3) on studies/speed-400k.toml (388311
+#    configurations), each turn three commands back to back: `cabsweep bench
+#    --plain` on the whole grid in memory; the NumPy baseline on its first N
+#    configurations (default 4000; scripts/numpy_baseline.py, one process per
+#    core, the five road peaks on a 2000-point grid); `cabsweep run` of the
+#    whole grid from start to finish (sweep, Parquet parts, verification,
+#    ranks, Pareto front, curves, summary; --no-plots --no-report). Printed per
+#    turn and as medians: run / bench, bench / NumPy, run / NumPy.
+# 4. The 10^7-configuration studies/overnight-1e7.toml run from start to
+#    finish: wall time, peak RSS, size on disk (OVERNIGHT=0 skips it, ~4 min).
+#
 # cabsweep computes the full metric set (modes, five refined peaks, every drum
-# point, ISO weighting); the baseline only the five road peaks on a 2000-point
-# grid.
+# point, ISO weighting, sags, strokes, bounds); the baseline only the five
+# road peaks, as good as its grid spacing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-study=${1:-studies/design-grid.toml}
-n=${2:-4000}
+n=${N:-4000}
 procs=$(nproc)
+study=studies/speed-400k.toml
+bin=target/release/cabsweep
 
 python3 -c 'import numpy' 2>/dev/null || python3 -m pip install -q -r scripts/requirements.txt
 cargo build --release --quiet --bin cabsweep
 
-# The two sides take turns, PAIRS times (default 3), each turn the median of a few
-# timed rounds, and the ratio of every pair is printed, then their median: a
-# shared machine's other tenants slow one side or the other at random, and a pair
-# measured back to back sees about the same load.
-total=$(target/release/cabsweep validate "$study" | sed -n 's/^grid: \([0-9]*\) configurations.*/\1/p')
+echo "== machine, $(date -u +%Y-%m-%dT%H:%MZ)"
+echo "cpu: $(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1), $procs cores, $(free -g | awk '/^Mem:/ {print $2}') GiB"
+flags=$(grep -m1 '^flags' /proc/cpuinfo)
+isa=""
+for f in avx2 fma avx512f; do [[ " $flags " == *" $f "* ]] && isa+="$f "; done
+echo "vector instructions: ${isa:-none of avx2, fma, avx512f}"
+
+echo "== cabsweep bench (design-grid, in memory; kernel, laws, operations)"
+$bin bench --limit 4000 --rounds "${ROUNDS:-5}"
+
+echo "== $study: bench (whole grid, in memory), NumPy, run (start to finish), in turns"
+total=$($bin validate "$study" | sed -n 's/^grid: \([0-9]*\) configurations.*/\1/p')
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
-ratios=()
-runs=()
+runs=() benches=() ours=()
 for pair in $(seq "${PAIRS:-3}"); do
-    ours=$(target/release/cabsweep bench "$study" --limit "$n" --rounds 15)
+    b=$($bin bench "$study" --plain --rounds 1 | sed -n "s/^sweep, $procs thread(s): \([0-9.]*\) configurations\/s.*/\1/p")
     theirs=$(python3 scripts/numpy_baseline.py "$study" --procs "$procs" --limit "$n" --rounds 1)
-    if [[ $pair == 1 ]]; then echo "$ours"; else grep '^sweep' <<<"$ours"; fi
-    echo "$theirs"
-    a=$(sed -n "s/^sweep, $procs thread(s): \([0-9.]*\) configurations\/s.*/\1/p" <<<"$ours")
-    b=$(sed -n 's/.*, \([0-9.]*\) configurations\/s$/\1/p' <<<"$theirs")
-    r=$(python3 -c "print(f'{float($a) / float($b):.1f}')")
-    echo "pair $pair: cabsweep $a / numpy $b configurations/s = ${r}x"
-    ratios+=("$r")
+    np=$(sed -n 's/.*, \([0-9.]*\) configurations\/s$/\1/p' <<<"$theirs")
     start=$(date +%s.%N)
-    target/release/cabsweep run "$study" --out "$scratch/run" --force --no-plots -q >/dev/null
+    $bin run "$study" --out "$scratch/run" --force --no-plots --no-report -q >/dev/null
     end=$(date +%s.%N)
-    e=$(python3 -c "print(f'{$total / ($end - $start):.0f}')")
-    re=$(python3 -c "print(f'{float($e) / float($b):.1f}')")
-    echo "pair $pair: cabsweep run, start to finish, $total configurations in $(python3 -c "print(f'{$end - $start:.2f}')") s: $e configurations/s = ${re}x numpy"
-    runs+=("$re")
+    read -r secs r <<<"$(python3 -c "t = $end - $start; print(f'{t:.2f} {$total / t:.0f}')")"
+    read -r rb bn rn <<<"$(python3 -c "print(f'{$r / $b * 100:.0f} {$b / $np:.1f} {$r / $np:.1f}')")"
+    echo "turn $pair: bench $b/s; numpy $np/s ($n configurations); run $total in $secs s = $r/s; run/bench $rb %; bench/numpy ${bn}x; run/numpy ${rn}x"
+    runs+=("$rb") benches+=("$bn") ours+=("$rn")
 done
-median() {
-    python3 -c "import statistics, sys; r = sorted(map(float, sys.argv[2:])); print(f'{sys.argv[1]}, all $procs cores each, median of {len(r)} pairs: {statistics.median(r):.1f}x (pairs: ' + ', '.join(f'{x:.1f}x' for x in r) + ')')" "$@"
-}
-median "ratio in memory (bench)" "${ratios[@]}"
-median "ratio end to end (run)" "${runs[@]}"
+python3 - "${runs[*]}" "${benches[*]}" "${ours[*]}" <<'EOF'
+import statistics, sys
+for name, unit, xs in zip(["run / bench", "bench / numpy", "run / numpy"], [" %", "x", "x"], sys.argv[1:]):
+    v = [float(x) for x in xs.split()]
+    print(f"median {name}: {statistics.median(v):g}{unit} (turns: {', '.join(f'{x:g}{unit}' for x in v)})")
+EOF
 
-# The same sweep on a 10^6-configuration grid (the first 10^6 of the overnight study).
-if [[ "${MILLION:-1}" == 1 ]]; then
-    target/release/cabsweep bench studies/overnight-1e7.toml --limit 1000000 --rounds 1 | grep "^sweep"
+if [[ "${OVERNIGHT:-1}" == 1 ]]; then
+    echo "== studies/overnight-1e7.toml, start to finish"
+    out="$scratch/overnight"
+    /usr/bin/time -f "wall %e s, peak RSS %M KiB, CPU %P" \
+        $bin run studies/overnight-1e7.toml --out "$out" --force --no-plots --no-report -q 2>&1 >/dev/null | tail -1
+    python3 -c "import json; c = json.load(open('$out/summary.json'))['compute']; print(f\"sweep {c['wall_time_s']:.1f} s on {c['threads']} threads\")"
+    echo "on disk: $(du -sh "$out" | cut -f1), $(ls "$out/configs" | wc -l) parts"
 fi

@@ -279,6 +279,10 @@ pub struct BenchArgs {
     /// Times the sweep is repeated on each thread count; the median is reported.
     #[arg(long, default_value_t = 5)]
     pub rounds: usize,
+    /// Time only the study as written, not also with rubber element laws, a
+    /// driver's day, and both (which cost up to 8x as much).
+    #[arg(long)]
+    pub plain: bool,
 }
 
 /// Arguments of `cabsweep inspect`.

@@ -82,66 +82,69 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     );
 
     // The sweep, rounds interleaved between the thread counts and between the study as
-    // written and the same grid with rubber element laws, so that a burst of load from
-    // another tenant hits all alike; the median round is reported.
+    // written and the same grid with rubber element laws and with a driver's day, so
+    // that a burst of load from another tenant hits all alike; the median round is
+    // reported.
     let rubber = with_rubber(&study);
     let day = with_day(&study);
+    let both = with_day(&rubber);
     let threads = std::thread::available_parallelism().map_or(1, usize::from);
     let counts: Vec<usize> = if threads > 1 { vec![1, threads] } else { vec![1] };
     let mut pools = Vec::new();
     for &t in &counts {
         pools.push(rayon::ThreadPoolBuilder::new().num_threads(t).build().context("thread pool")?);
     }
-    let both = with_day(&rubber);
-    let studies = [&study, &rubber, &day, &both];
-    let columns: Vec<_> = studies.iter().map(|s| metric_columns(s)).collect();
-    let mut secs = vec![[Vec::new(), Vec::new(), Vec::new(), Vec::new()]; counts.len()];
+    let day_what = format!("sweep with {} operations", day.excitation.operations.len());
+    let both_what = format!("{day_what} and rubber laws");
+    let mut sweeps = vec![(&study, "sweep")];
+    if !args.plain {
+        sweeps.extend([
+            (&rubber, "sweep with rubber laws"),
+            (&day, day_what.as_str()),
+            (&both, both_what.as_str()),
+        ]);
+    }
+    let columns: Vec<_> = sweeps.iter().map(|(s, _)| metric_columns(s)).collect();
+    let mut secs = vec![vec![Vec::new(); sweeps.len()]; counts.len()];
     for _ in 0..args.rounds.max(1) {
         for (pool, secs) in pools.iter().zip(&mut secs) {
-            for ((s, columns), secs) in studies.iter().zip(&columns).zip(secs.iter_mut()) {
+            for (((s, _), columns), secs) in sweeps.iter().zip(&columns).zip(secs.iter_mut()) {
                 let start = Instant::now();
                 black_box(evaluate_range(&s.excitation, &Grid(s), columns, 0..n, pool, &Silent));
                 secs.push(start.elapsed().as_secs_f64());
             }
         }
     }
-    let day_what = format!("sweep with {} operations", day.excitation.operations.len());
-    let both_what = format!("{day_what} and rubber laws");
-    for (t, [plain, laws, ops, all]) in counts.iter().zip(&mut secs) {
-        let mut rate = [0.0; 4];
-        for (k, (secs, what)) in [
-            (plain, "sweep"),
-            (laws, "sweep with rubber laws"),
-            (ops, day_what.as_str()),
-            (all, both_what.as_str()),
-        ]
-        .into_iter()
-        .enumerate()
-        {
+    for (t, secs) in counts.iter().zip(&mut secs) {
+        let mut rate = Vec::new();
+        for (secs, (_, what)) in secs.iter_mut().zip(&sweeps) {
             secs.sort_by(f64::total_cmp);
             let (median, fastest) = (secs[secs.len() / 2], secs[0]);
-            rate[k] = n as f64 / median;
+            rate.push(n as f64 / median);
             println!(
                 "{what}, {t} thread(s): {:.0} configurations/s ({n} in {median:.2} s, median of {} rounds; fastest round {:.0}/s)",
-                rate[k],
+                n as f64 / median,
                 secs.len(),
                 n as f64 / fastest
             );
         }
-        println!("  element laws cost {:.2}x the time of the study as written", rate[0] / rate[1]);
+        let [plain, laws, ops, all] = rate[..] else { continue };
+        println!("  element laws cost {:.2}x the time of the study as written", plain / laws);
         println!(
             "  the operations cost {:.2}x the time of the study as written ({:.0} us per configuration more)",
-            rate[0] / rate[2],
-            (1.0 / rate[2] - 1.0 / rate[0]) * 1e6 * *t as f64
+            plain / ops,
+            (1.0 / ops - 1.0 / plain) * 1e6 * *t as f64
         );
         println!(
             "  both cost {:.2}x ({:.0} us per configuration in all, per thread)",
-            rate[0] / rate[3],
-            1e6 * *t as f64 / rate[3]
+            plain / all,
+            1e6 * *t as f64 / all
         );
     }
-    println!("  (rubber laws: {RUBBER_EXAMPLE})");
-    println!("  (operations: {})", describe_day(&day));
+    if !args.plain {
+        println!("  (rubber laws: {RUBBER_EXAMPLE})");
+        println!("  (operations: {})", describe_day(&day));
+    }
     Ok(Outcome::Success)
 }
 

@@ -171,6 +171,29 @@ fn three_shards_merged_equal_the_unsharded_run() {
     ok(&cabsweep(&["merge", p(&shards[2]), p(&shards[0]), p(&shards[1]), "--out", p(&merged)]));
     // Chunks are aligned to each shard, so the parts differ, but the dataset is the same.
     assert_same_dataset(&merged, &full);
+    // The ranks are a table of their own: the merge copies the shards' parts byte for
+    // byte (the verification replaced no row here) and writes no rank into them.
+    let summary = common::summary(&merged);
+    assert_eq!(
+        summary["verification"]["replaced"].as_u64(),
+        Some(0),
+        "{}",
+        summary["verification"]
+    );
+    let mut copied = 0;
+    for dir in &shards {
+        for part in Manifest::read(dir).unwrap().configs.parts {
+            let read = |d: &PathBuf| std::fs::read(d.join("configs").join(&part.file)).unwrap();
+            assert!(read(dir) == read(&merged), "{} differs from its shard's", part.file);
+            let df = results::store::read_part(&dir.join("configs").join(&part.file), None);
+            let df = df.unwrap();
+            assert!(df.get_column_names().iter().all(|c| !c.starts_with("rank_")), "{df:?}");
+            copied += 1;
+        }
+    }
+    assert_eq!(copied, 9, "3 shards of 99 in chunks of 40");
+    let ranks = results::reader::ranks(&merged).unwrap();
+    assert_eq!(ranks.height(), 297);
 }
 
 #[test]

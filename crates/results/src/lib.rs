@@ -5,7 +5,7 @@
 //! the columns of its tables and the mapping between a [`schema::Record`] and a
 //! row ([`schema`], one definition for writing and reading), the atomic writer
 //! ([`writer`]), the exclusive lock a writer holds on the folder ([`lock`]), the
-//! parts of a phase ([`store`]: verification, lazy scans), reading back
+//! parts of a phase ([`store`]: verification, reading them as one table), reading back
 //! ([`reader`]: the study, the configurations, rankings, Pareto fronts,
 //! comparison of two folders) and the streaming ranking pass ([`ranking`]).
 //!

@@ -9,7 +9,7 @@
 # 2. `cabsweep bench` on design-grid: the FRF kernel against its flop-count
 #    limit on each instruction set, and the sweep in memory as written, with
 #    rubber element laws, with a driver's day (three operations), and both.
-# 3. PAIRS turns (default 3) on studies/speed-400k.toml (388311
+# 3. PAIRS turns (default 5) on studies/speed-400k.toml (388311
 #    configurations), each turn three commands back to back: `cabsweep bench
 #    --plain` on the whole grid in memory; the NumPy baseline on its first N
 #    configurations (default 4000; scripts/numpy_baseline.py, one process per
@@ -48,12 +48,13 @@ total=$($bin validate "$study" | sed -n 's/^grid: \([0-9]*\) configurations.*/\1
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 runs=() benches=() ours=()
-for pair in $(seq "${PAIRS:-3}"); do
+for pair in $(seq "${PAIRS:-5}"); do
     b=$($bin bench "$study" --plain --rounds 1 | sed -n "s/^sweep, $procs thread(s): \([0-9.]*\) configurations\/s.*/\1/p")
     theirs=$(python3 scripts/numpy_baseline.py "$study" --procs "$procs" --limit "$n" --rounds 1)
     np=$(sed -n 's/.*, \([0-9.]*\) configurations\/s$/\1/p' <<<"$theirs")
+    rm -rf "$scratch/run" # a first run: no earlier results to remove
     start=$(date +%s.%N)
-    $bin run "$study" --out "$scratch/run" --force --no-plots --no-report -q >/dev/null
+    $bin run "$study" --out "$scratch/run" --no-plots --no-report -q >/dev/null
     end=$(date +%s.%N)
     read -r secs r <<<"$(python3 -c "t = $end - $start; print(f'{t:.2f} {$total / t:.0f}')")"
     read -r rb bn rn <<<"$(python3 -c "print(f'{$r / $b * 100:.0f} {$b / $np:.1f} {$r / $np:.1f}')")"
@@ -71,7 +72,7 @@ if [[ "${OVERNIGHT:-1}" == 1 ]]; then
     echo "== studies/overnight-1e7.toml, start to finish"
     out="$scratch/overnight"
     /usr/bin/time -f "wall %e s, peak RSS %M KiB, CPU %P" \
-        $bin run studies/overnight-1e7.toml --out "$out" --force --no-plots --no-report -q 2>&1 >/dev/null | tail -1
+            $bin run studies/overnight-1e7.toml --out "$out" --no-plots --no-report -q 2>&1 >/dev/null | tail -1
     python3 -c "import json; c = json.load(open('$out/summary.json'))['compute']; print(f\"sweep {c['wall_time_s']:.1f} s on {c['threads']} threads\")"
     echo "on disk: $(du -sh "$out" | cut -f1), $(ls "$out/configs" | wc -l) parts"
 fi

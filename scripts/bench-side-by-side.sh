@@ -72,7 +72,7 @@ if [[ "${OVERNIGHT:-1}" == 1 ]]; then
     echo "== studies/overnight-1e7.toml, start to finish"
     out="$scratch/overnight"
     /usr/bin/time -f "wall %e s, peak RSS %M KiB, CPU %P" \
-            $bin run studies/overnight-1e7.toml --out "$out" --no-plots --no-report -q 2>&1 >/dev/null | tail -1
+        $bin run studies/overnight-1e7.toml --out "$out" --no-plots --no-report -q 2>&1 >/dev/null | tail -1
     python3 -c "import json; c = json.load(open('$out/summary.json'))['compute']; print(f\"sweep {c['wall_time_s']:.1f} s on {c['threads']} threads\")"
     echo "on disk: $(du -sh "$out" | cut -f1), $(ls "$out/configs" | wc -l) parts"
 fi

@@ -81,7 +81,31 @@ pub fn usage(message: String) -> anyhow::Error {
     anyhow::Error::new(Usage(message))
 }
 
+/// Exit code when stdout is closed early (`cabsweep rank ... | head`): 128 + SIGPIPE,
+/// what a shell reports for a program the signal ended.
+const EXIT_BROKEN_PIPE: i32 = 141;
+
+/// Ends the process quietly with [`EXIT_BROKEN_PIPE`] when printing to stdout panics
+/// because the reader has gone (Rust ignores SIGPIPE, so `println!` panics instead);
+/// every other panic is reported as usual.
+fn quiet_on_broken_pipe() {
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(EXIT_BROKEN_PIPE);
+        }
+        report(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_on_broken_pipe();
     let cli = cli::Cli::parse();
     let result = match cli.command {
         cli::Command::Run(args) => cmd_run::run(&args),

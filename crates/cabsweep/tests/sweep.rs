@@ -178,3 +178,22 @@ fn validate_describes_the_grid() {
     assert!(text.contains("grid: 9261 configurations"), "{text}");
     assert!(text.contains("cab_mass_scale") && text.contains("k_c1"), "{text}");
 }
+
+#[test]
+fn a_reader_that_goes_away_ends_the_output_quietly() {
+    // `cabsweep validate STUDY | head -0`: the pipe is closed before the first line
+    // is printed; the command ends with 141 (128 + SIGPIPE), as a shell reports a
+    // program SIGPIPE ended, and no panic message.
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cabsweep"))
+        .args(["validate", study_path("design-grid").to_str().unwrap()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(141), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

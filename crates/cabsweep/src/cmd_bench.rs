@@ -123,7 +123,7 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
             rate.push(n as f64 / median);
             println!(
                 "{what}, {t} thread(s): {:.0} configurations/s ({n} in {median:.2} s, median of {} rounds; fastest round {:.0}/s)",
-                n as f64 / median,
+                rate[rate.len() - 1],
                 secs.len(),
                 n as f64 / fastest
             );

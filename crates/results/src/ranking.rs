@@ -13,7 +13,7 @@ use study_spec::{Order, Study};
 use crate::layout::{Phase, RANKS};
 use crate::manifest::Part;
 use crate::schema::{FEASIBLE, OK, Record, Schema, VIOLATIONS, rankings};
-use crate::store::{Source, part_path, read_part};
+use crate::store::{Source, map_parts, part_path, read_part};
 use crate::writer::ResultsWriter;
 
 /// Indices of `values` from best to worst under `order`; NaN (a missing value) last;
@@ -243,34 +243,8 @@ pub fn rank_into(
             .collect::<Result<_>>()?;
         Ok((change, best))
     };
-    let workers =
-        std::thread::available_parallelism().map_or(1, usize::from).min(sources.len().max(1));
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let done: Vec<Vec<(usize, Result<Handled>)>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                scope.spawn(|| {
-                    let mut mine = Vec::new();
-                    loop {
-                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        if k >= sources.len() {
-                            break mine;
-                        }
-                        mine.push((k, handle(k)));
-                    }
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
-            .collect()
-    });
-    let mut results: Vec<(usize, Result<Handled>)> = done.into_iter().flatten().collect();
-    results.sort_by_key(|(k, _)| *k);
     let mut best_rows: BTreeMap<usize, Record> = BTreeMap::new();
-    for (_, r) in results {
-        let (change, best) = r?;
+    for (change, best) in map_parts(sources.len(), handle)? {
         for (total, n) in removed.iter_mut().zip(change) {
             *total += n;
         }

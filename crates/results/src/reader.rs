@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use polars::prelude::{
     BooleanChunked, DataFrame, IdxCa, IdxSize, NewChunkedArray, SortMultipleOptions,
 };
-use study_spec::{Bound, Order, Side, Study};
+use study_spec::{Bound, Order, Study};
 
 use crate::layout::{MANIFEST, Phase, RANKS, SENSITIVITY};
 use crate::manifest::Manifest;
@@ -158,10 +158,7 @@ impl Rows {
                 for b in bounds {
                     let c = df.column(&b.column)?.f64()?;
                     for (i, k) in keep.iter_mut().enumerate() {
-                        *k &= c.get(i).is_some_and(|v| match b.side {
-                            Side::Min => v >= b.value,
-                            Side::Max => v <= b.value,
-                        });
+                        *k &= b.admits(c.get(i));
                     }
                 }
                 keep

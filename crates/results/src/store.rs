@@ -111,38 +111,51 @@ pub fn config_columns(dir: &Path) -> Result<Vec<String>> {
 }
 
 /// The `sources` as one table, in their order: only `columns` when given. The
-/// parts are read on as many threads as the machine has.
+/// parts are read on as many threads as the machine has ([`map_parts`]).
 pub fn read_sources(sources: &[Source], columns: Option<&[String]>) -> Result<DataFrame> {
     if sources.is_empty() {
         bail!("no parts to read");
     }
     let want = columns.map(<[String]>::to_vec);
-    let workers = std::thread::available_parallelism().map_or(1, usize::from).min(sources.len());
-    let per = sources.len().div_ceil(workers);
-    let frames: Vec<Result<Vec<DataFrame>>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = sources
-            .chunks(per)
-            .map(|chunk| {
-                let want = want.clone();
-                scope
-                    .spawn(move || chunk.iter().map(|s| read_part(&s.path, want.clone())).collect())
+    let mut frames =
+        map_parts(sources.len(), |k| read_part(&sources[k].path, want.clone()))?.into_iter();
+    let mut out = frames.next().expect("at least one part");
+    for df in frames {
+        out.vstack_mut(&df)?;
+    }
+    out.rechunk_mut();
+    Ok(out)
+}
+
+/// `f` of every part index `0..n`, in index order, the parts shared out among as many
+/// threads as the machine has, each thread taking the next part when it is done; the
+/// first error by index, if any.
+pub(crate) fn map_parts<T: Send>(
+    n: usize,
+    f: impl Fn(usize) -> Result<T> + Sync,
+) -> Result<Vec<T>> {
+    let workers = std::thread::available_parallelism().map_or(1, usize::from).min(n.max(1));
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut done: Vec<(usize, Result<T>)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut mine = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if k >= n {
+                            break mine;
+                        }
+                        mine.push((k, f(k)));
+                    }
+                })
             })
             .collect();
         handles
             .into_iter()
-            .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .flat_map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
             .collect()
     });
-    let mut out: Option<DataFrame> = None;
-    for df in frames.into_iter().collect::<Result<Vec<_>>>()?.into_iter().flatten() {
-        match &mut out {
-            None => out = Some(df),
-            Some(o) => {
-                o.vstack_mut(&df)?;
-            }
-        }
-    }
-    let mut out = out.expect("at least one part");
-    out.rechunk_mut();
-    Ok(out)
+    done.sort_by_key(|(k, _)| *k);
+    done.into_iter().map(|(_, r)| r).collect()
 }

@@ -35,6 +35,14 @@ fn map2<const L: usize>(a: &[f64; L], b: &[f64; L], f: impl Fn(f64, f64) -> f64)
     out
 }
 
+/// `[f(0), .., f(4)]`, written out: unlike `std::array::from_fn` (a loop with a drop
+/// guard), each row is computed and stored once, with nothing zeroed before.
+#[inline(always)]
+pub(crate) fn rows<T>(f: impl Fn(usize) -> T) -> [T; NDOF] {
+    const _: () = assert!(NDOF == 5);
+    [f(0), f(1), f(2), f(3), f(4)]
+}
+
 /// `a b + c`, fused where the kernel is compiled for FMA.
 #[inline(always)]
 pub(crate) fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
@@ -65,52 +73,67 @@ pub const PIVOT_RATIO: f64 = 0.1;
 
 /// `A = L D L^T` of `L` complex symmetric 5x5 matrices, without pivoting.
 pub(crate) struct Ldl<const L: usize> {
-    /// The lower triangle: L's multipliers below the diagonal, D on it.
+    /// On entry, A's lower triangle (the rest is not read). Factorised: L's
+    /// multipliers below the diagonal, the reciprocal of D on it, and above it the
+    /// unscaled column entries `t_ij = l_ij d_j` at `[j][i]`, which later columns need.
     pub(crate) re: [[[f64; L]; NDOF]; NDOF],
     pub(crate) im: [[[f64; L]; NDOF]; NDOF],
-    /// Reciprocal of D.
-    pub(crate) inv_re: [[f64; L]; NDOF],
-    pub(crate) inv_im: [[f64; L]; NDOF],
 }
 
 impl<const L: usize> Ldl<L> {
-    /// Factorises in place (`re`, `im` hold the lower triangle of A on entry). Returns,
-    /// per lane, whether every pivot passed the [`PIVOT_RATIO`] test.
+    /// A's lower triangle, entry `(i, j)` (`j <= i`) `re(i, j) + j im(i, j)` per lane;
+    /// the upper triangle, written by [`Ldl::factor`], starts at zero.
+    #[inline(always)]
+    pub(crate) fn lower(
+        re: impl Fn(usize, usize) -> [f64; L],
+        im: impl Fn(usize, usize) -> [f64; L],
+    ) -> Self {
+        Ldl {
+            re: rows(|i| rows(|j| if j <= i { re(i, j) } else { [0.0; L] })),
+            im: rows(|i| rows(|j| if j <= i { im(i, j) } else { [0.0; L] })),
+        }
+    }
+
+    /// Factorises in place, column by column (left-looking): column `j` of the
+    /// Schur complement is `a_ij - sum_{k<j} l_ik t_jk`, summed in registers over `k`
+    /// in ascending order: the operations, in the order, of eliminating one column
+    /// after another, with one load and one store of each entry. Returns, per lane,
+    /// whether every pivot passed the [`PIVOT_RATIO`] test.
     #[inline(always)]
     pub(crate) fn factor<const FMA: bool>(&mut self) -> [bool; L] {
         let (re, im) = (&mut self.re, &mut self.im);
         let mut ok = [true; L];
-        for k in 0..NDOF {
+        for j in 0..NDOF {
             let mut col_max = [0.0; L];
-            for i in k + 1..NDOF {
-                let m = map2(&re[i][k], &im[i][k], |r, i| r * r + i * i);
-                col_max = map2(&col_max, &m, f64::max);
+            for i in j..NDOF {
+                let (mut vr, mut vi) = (re[i][j], im[i][j]);
+                for k in 0..j {
+                    cmsub::<FMA, L>(&mut vr, &mut vi, &re[i][k], &im[i][k], &re[k][j], &im[k][j]);
+                }
+                if i > j {
+                    let m = map2(&vr, &vi, |r, i| r * r + i * i);
+                    col_max = map2(&col_max, &m, f64::max);
+                    // t_ij, for the columns to come.
+                    (re[j][i], im[j][i]) = (vr, vi);
+                }
+                (re[i][j], im[i][j]) = (vr, vi);
             }
+            let (mut inv_re, mut inv_im) = ([0.0; L], [0.0; L]);
             for l in 0..L {
-                let (r, i) = (re[k][k][l], im[k][k][l]);
+                let (r, i) = (re[j][j][l], im[j][j][l]);
                 let d2 = r * r + i * i;
                 ok[l] &= d2 >= PIVOT_RATIO * PIVOT_RATIO * col_max[l];
                 let inv = 1.0 / d2;
-                self.inv_re[k][l] = r * inv;
-                self.inv_im[k][l] = -i * inv;
+                (inv_re[l], inv_im[l]) = (r * inv, -i * inv);
             }
-            // t_i = a_ik (= l_ik d_k) before scaling, then l_ik = t_i / d_k.
-            let mut tr = [[0.0; L]; NDOF];
-            let mut ti = [[0.0; L]; NDOF];
-            for i in k + 1..NDOF {
-                tr[i] = re[i][k];
-                ti[i] = im[i][k];
+            (re[j][j], im[j][j]) = (inv_re, inv_im);
+            // l_ij = t_ij / d_j.
+            for i in j + 1..NDOF {
                 for l in 0..L {
-                    let (ar, ai) = (tr[i][l], ti[i][l]);
-                    let (vr, vi) = (self.inv_re[k][l], self.inv_im[k][l]);
-                    re[i][k][l] = fma::<FMA>(ar, vr, -ai * vi);
-                    im[i][k][l] = fma::<FMA>(ar, vi, ai * vr);
-                }
-            }
-            for i in k + 1..NDOF {
-                for j in k + 1..=i {
-                    let (lr, li) = (re[i][k], im[i][k]);
-                    cmsub::<FMA, L>(&mut re[i][j], &mut im[i][j], &lr, &li, &tr[j], &ti[j]);
+                    let (ar, ai) = (re[i][j][l], im[i][j][l]);
+                    let (vr, vi) = (inv_re[l], inv_im[l]);
+                    re[i][j][l] = fma::<FMA>(ar, vr, -ai * vi);
+                    im[i][j][l] = fma::<FMA>(ar, vi, ai * vr);
                 }
             }
         }
@@ -133,7 +156,7 @@ impl<const L: usize> Ldl<L> {
         for i in 0..NDOF {
             for l in 0..L {
                 let (r, m) = (br[i][l], bi[i][l]);
-                let (vr, vi) = (self.inv_re[i][l], self.inv_im[i][l]);
+                let (vr, vi) = (self.re[i][i][l], self.im[i][i][l]);
                 br[i][l] = fma::<FMA>(r, vr, -m * vi);
                 bi[i][l] = fma::<FMA>(r, vi, m * vr);
             }
@@ -161,7 +184,7 @@ pub struct Batch<const L: usize = LANES> {
     /// Im dH/dw.
     pub dh_im: [[f64; L]; NDOF],
     /// Per lane, whether it failed the pivot test and was solved again by the pivoted
-    /// LU ([`transfer_batch`]).
+    /// LU ([`transfer_batch`]; [`transfer_batch_on`] only marks the lanes that failed).
     pub redone: [bool; L],
 }
 
@@ -194,7 +217,7 @@ fn kernel<const FMA: bool, const L: usize>(
     model: &Model,
     input: Input,
     omega: &[f64; L],
-) -> (Batch<L>, [bool; L]) {
+) -> Batch<L> {
     if model.frequency_dependent {
         return kernel_laws::<FMA, L>(model, input, omega);
     }
@@ -204,32 +227,35 @@ fn kernel<const FMA: bool, const L: usize>(
     let ok = lu.factor::<FMA>();
     let mut out = Batch {
         omega: *omega,
-        h_re: std::array::from_fn(|i| [iv.k[i]; L]),
-        h_im: std::array::from_fn(|i| omega.map(|w| w * iv.c[i])),
+        h_re: rows(|i| [iv.k[i]; L]),
+        h_im: rows(|i| omega.map(|w| w * iv.c[i])),
         dh_re: zero[0],
         dh_im: zero[0],
-        redone: [false; L],
+        redone: ok.map(|ok| !ok),
     };
     lu.solve::<FMA>(&mut out.h_re, &mut out.h_im);
     // A H' = b' - A' H, with A' = -2 w M + j C and b' = j c.
     let (hr, hi) = (&out.h_re, &out.h_im);
     for i in 0..NDOF {
+        // Accumulated in registers, then stored once.
+        let (mut re, mut im) = ([0.0; L], [0.0; L]);
         for l in 0..L {
             let two_wm = 2.0 * omega[l] * model.mass[i];
-            out.dh_re[i][l] = two_wm * hr[i][l];
-            out.dh_im[i][l] = fma::<FMA>(two_wm, hi[i][l], iv.c[i]);
+            re[l] = two_wm * hr[i][l];
+            im[l] = fma::<FMA>(two_wm, hi[i][l], iv.c[i]);
         }
         for j in 0..NDOF {
             let c = model.damping[i][j];
             for l in 0..L {
                 // -= j c H_j
-                out.dh_re[i][l] = fma::<FMA>(c, hi[j][l], out.dh_re[i][l]);
-                out.dh_im[i][l] = fma::<FMA>(-c, hr[j][l], out.dh_im[i][l]);
+                re[l] = fma::<FMA>(c, hi[j][l], re[l]);
+                im[l] = fma::<FMA>(-c, hr[j][l], im[l]);
             }
         }
+        (out.dh_re[i], out.dh_im[i]) = (re, im);
     }
     lu.solve::<FMA>(&mut out.dh_re, &mut out.dh_im);
-    (out, ok)
+    out
 }
 
 /// [`kernel`] for a model with element laws (docs/model.md section 11): `A(w) = -w^2 M
@@ -240,18 +266,18 @@ fn kernel_laws<const FMA: bool, const L: usize>(
     model: &Model,
     input: Input,
     omega: &[f64; L],
-) -> (Batch<L>, [bool; L]) {
+) -> Batch<L> {
     let (mut lu, [kr, ki, dkr, dki]) = law_lanes::<FMA, L>(model, omega);
     let ok = lu.factor::<FMA>();
     let e_in = model.input_index(input);
     let g_in = model.elements[e_in].g;
     let mut out = Batch {
         omega: *omega,
-        h_re: std::array::from_fn(|i| kr[e_in].map(|k| k * g_in[i])),
-        h_im: std::array::from_fn(|i| ki[e_in].map(|k| k * g_in[i])),
-        dh_re: std::array::from_fn(|i| dkr[e_in].map(|k| k * g_in[i])),
-        dh_im: std::array::from_fn(|i| dki[e_in].map(|k| k * g_in[i])),
-        redone: [false; L],
+        h_re: rows(|i| kr[e_in].map(|k| k * g_in[i])),
+        h_im: rows(|i| ki[e_in].map(|k| k * g_in[i])),
+        dh_re: rows(|i| dkr[e_in].map(|k| k * g_in[i])),
+        dh_im: rows(|i| dki[e_in].map(|k| k * g_in[i])),
+        redone: ok.map(|ok| !ok),
     };
     lu.solve::<FMA>(&mut out.h_re, &mut out.h_im);
     // b' - A' H = kappa_in' g_in + 2 w M H - sum_e kappa_e' g_e (g_e . H).
@@ -272,10 +298,11 @@ fn kernel_laws<const FMA: bool, const L: usize>(
             }
         }
         // t = kappa_e' (g_e . H), then dh -= t g_e.
-        let tr = map2(&dkr[e], &gr, |a, b| a * b);
-        let tr: [f64; L] = std::array::from_fn(|l| fma::<FMA>(-dki[e][l], gi[l], tr[l]));
-        let ti = map2(&dkr[e], &gi, |a, b| a * b);
-        let ti: [f64; L] = std::array::from_fn(|l| fma::<FMA>(dki[e][l], gr[l], ti[l]));
+        let (mut tr, mut ti) = ([0.0; L], [0.0; L]);
+        for l in 0..L {
+            tr[l] = fma::<FMA>(-dki[e][l], gi[l], dkr[e][l] * gr[l]);
+            ti[l] = fma::<FMA>(dki[e][l], gr[l], dkr[e][l] * gi[l]);
+        }
         for i in 0..NDOF {
             for l in 0..L {
                 out.dh_re[i][l] = fma::<FMA>(-el.g[i], tr[l], out.dh_re[i][l]);
@@ -284,26 +311,19 @@ fn kernel_laws<const FMA: bool, const L: usize>(
         }
     }
     lu.solve::<FMA>(&mut out.dh_re, &mut out.dh_im);
-    (out, ok)
+    out
 }
 
 /// The lower triangle of `A(w) = K - w^2 M + j w C` in every lane, unfactored.
 #[inline(always)]
 fn viscous_lanes<const FMA: bool, const L: usize>(model: &Model, omega: &[f64; L]) -> Ldl<L> {
-    let zero = [[[0.0; L]; NDOF]; NDOF];
-    let mut lu = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
-    for i in 0..NDOF {
-        for j in 0..=i {
-            let (k, c) = (model.stiffness[i][j], model.damping[i][j]);
+    Ldl::lower(
+        |i, j| {
             let m = if i == j { model.mass[i] } else { 0.0 };
-            for l in 0..L {
-                let w = omega[l];
-                lu.re[i][j][l] = fma::<FMA>(-w * w, m, k);
-                lu.im[i][j][l] = w * c;
-            }
-        }
-    }
-    lu
+            omega.map(|w| fma::<FMA>(-w * w, m, model.stiffness[i][j]))
+        },
+        |i, j| omega.map(|w| w * model.damping[i][j]),
+    )
 }
 
 /// `kappa_e` (re, im) and `kappa_e'` (re, im) per element and lane.
@@ -321,26 +341,36 @@ fn law_lanes<const FMA: bool, const L: usize>(
         (k[0][e], k[1][e], k[2][e], k[3][e]) = el.law.kappa_lanes(el.k, el.c, omega);
     }
     let (kr, ki) = (&k[0], &k[1]);
-    let zero = [[[0.0; L]; NDOF]; NDOF];
-    let mut lu = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
-    for i in 0..NDOF {
-        for j in 0..=i {
+    let lu = Ldl::lower(
+        |i, j| {
             let m = if i == j { model.mass[i] } else { 0.0 };
-            let (mut re, mut im) = (omega.map(|w| -w * w * m), [0.0; L]);
-            for (e, el) in model.elements.iter().enumerate() {
-                let g = el.g[i] * el.g[j];
-                if g == 0.0 {
-                    continue;
-                }
-                for l in 0..L {
-                    re[l] = fma::<FMA>(kr[e][l], g, re[l]);
-                    im[l] = fma::<FMA>(ki[e][l], g, im[l]);
-                }
-            }
-            (lu.re[i][j], lu.im[i][j]) = (re, im);
+            element_sum::<FMA, L>(model, kr, i, j, omega.map(|w| -w * w * m))
+        },
+        |i, j| element_sum::<FMA, L>(model, ki, i, j, [0.0; L]),
+    );
+    (lu, k)
+}
+
+/// `acc + sum_e kappa_e g_ei g_ej`, over the elements that reach `(i, j)`, in
+/// element order.
+#[inline(always)]
+fn element_sum<const FMA: bool, const L: usize>(
+    model: &Model,
+    kappa: &[[f64; L]; 5],
+    i: usize,
+    j: usize,
+    mut acc: [f64; L],
+) -> [f64; L] {
+    for (e, el) in model.elements.iter().enumerate() {
+        let g = el.g[i] * el.g[j];
+        if g == 0.0 {
+            continue;
+        }
+        for l in 0..L {
+            acc[l] = fma::<FMA>(kappa[e][l], g, acc[l]);
         }
     }
-    (lu, k)
+    acc
 }
 
 /// A complex vector per lane: `(re, im)`, each `[coordinate][lane]`.
@@ -363,32 +393,32 @@ pub struct Inputs<const L: usize = LANES> {
 fn inputs_kernel<const FMA: bool, const L: usize>(
     model: &Model,
     omega: &[f64; L],
-) -> (Inputs<L>, [bool; L]) {
+) -> Inputs<L> {
     let (mut lu, h) = if model.frequency_dependent {
         let (lu, [kr, ki, _, _]) = law_lanes::<FMA, L>(model, omega);
         let rhs = |input: Input| {
             let e = model.input_index(input);
             let g = model.elements[e].g;
-            let re: [[f64; L]; NDOF] = std::array::from_fn(|i| kr[e].map(|k| k * g[i]));
-            let im: [[f64; L]; NDOF] = std::array::from_fn(|i| ki[e].map(|k| k * g[i]));
+            let re: [[f64; L]; NDOF] = rows(|i| kr[e].map(|k| k * g[i]));
+            let im: [[f64; L]; NDOF] = rows(|i| ki[e].map(|k| k * g[i]));
             (re, im)
         };
         (lu, [rhs(Input::Drum), rhs(Input::Road)])
     } else {
         let rhs = |input: Input| {
             let iv = model.input(input);
-            let re: [[f64; L]; NDOF] = std::array::from_fn(|i| [iv.k[i]; L]);
-            let im: [[f64; L]; NDOF] = std::array::from_fn(|i| omega.map(|w| w * iv.c[i]));
+            let re: [[f64; L]; NDOF] = rows(|i| [iv.k[i]; L]);
+            let im: [[f64; L]; NDOF] = rows(|i| omega.map(|w| w * iv.c[i]));
             (re, im)
         };
         (viscous_lanes::<FMA, L>(model, omega), [rhs(Input::Drum), rhs(Input::Road)])
     };
     let ok = lu.factor::<FMA>();
-    let mut out = Inputs { omega: *omega, h, redone: [false; L] };
+    let mut out = Inputs { omega: *omega, h, redone: ok.map(|ok| !ok) };
     for (re, im) in &mut out.h {
         lu.solve::<FMA>(re, im);
     }
-    (out, ok)
+    out
 }
 
 /// The [`inputs_kernel`] as a [`LaneOp`].
@@ -399,7 +429,7 @@ struct InputsKernel<'a, const L: usize> {
 }
 
 impl<const L: usize> LaneOp for InputsKernel<'_, L> {
-    type Output = (Inputs<L>, [bool; L]);
+    type Output = Inputs<L>;
 
     #[inline(always)]
     fn run<const FMA: bool>(self) -> Self::Output {
@@ -411,8 +441,8 @@ impl<const L: usize> LaneOp for InputsKernel<'_, L> {
 /// instruction set, a lane that fails the pivot test solved again by the pivoted
 /// [`crate::frf::Lu5`]: what [`crate::frf::transfers`] gives, for the lanes at once.
 pub fn inputs_batch<const L: usize>(model: &Model, omega: &[f64; L]) -> Inputs<L> {
-    let (mut b, ok) = on_best_isa(InputsKernel { model, omega });
-    inputs_fallback(model, &mut b, ok);
+    let mut b = on_best_isa(InputsKernel { model, omega });
+    inputs_fallback(model, &mut b);
     b
 }
 
@@ -423,15 +453,16 @@ pub fn inputs_batch_on<const L: usize>(
     model: &Model,
     omega: &[f64; L],
 ) -> Option<Inputs<L>> {
-    run_on(isa, InputsKernel { model, omega }).map(|(mut b, ok)| {
-        inputs_fallback(model, &mut b, ok);
+    run_on(isa, InputsKernel { model, omega }).map(|mut b| {
+        inputs_fallback(model, &mut b);
         b
     })
 }
 
-fn inputs_fallback<const L: usize>(model: &Model, b: &mut Inputs<L>, ok: [bool; L]) {
-    for l in (0..L).filter(|&l| !ok[l]) {
-        b.redone[l] = true;
+/// Solves the lanes that failed the pivot test (marked `redone`) again by the pivoted
+/// LU.
+fn inputs_fallback<const L: usize>(model: &Model, b: &mut Inputs<L>) {
+    for l in (0..L).filter(|&l| b.redone[l]) {
         let w = b.omega[l];
         let lu = crate::frf::Lu5::factor(model.dynamic_stiffness(w));
         for (k, input) in [Input::Drum, Input::Road].into_iter().enumerate() {
@@ -450,9 +481,8 @@ fn inputs_fallback<const L: usize>(model: &Model, b: &mut Inputs<L>, ok: [bool; 
 /// fail the [`PIVOT_RATIO`] test (rare: near a lightly damped sub-system's own
 /// resonance) is solved again by the pivoted [`crate::frf::transfer_with_slope`].
 pub fn transfer_batch<const L: usize>(model: &Model, input: Input, omega: &[f64; L]) -> Batch<L> {
-    let (mut batch, ok) = dispatch(model, input, omega);
-    for l in (0..L).filter(|&l| !ok[l]) {
-        batch.redone[l] = true;
+    let mut batch = on_best_isa(Kernel { model, input, omega });
+    for l in (0..L).filter(|&l| batch.redone[l]) {
         let t = transfer_with_slope(model, input, omega[l]);
         for i in 0..NDOF {
             (batch.h_re[i][l], batch.h_im[i][l]) = (t.h[i].re, t.h[i].im);
@@ -462,19 +492,11 @@ pub fn transfer_batch<const L: usize>(model: &Model, input: Input, omega: &[f64;
     batch
 }
 
-fn dispatch<const L: usize>(
-    model: &Model,
-    input: Input,
-    omega: &[f64; L],
-) -> (Batch<L>, [bool; L]) {
-    on_best_isa(Kernel { model, input, omega })
-}
-
 /// A computation over lanes, compiled once per instruction set: `run::<true>` inside
 /// a function built for AVX2 and FMA, `run::<false>` for the target's baseline.
 /// `run` must be `#[inline(always)]`, so that its body is compiled with the
 /// caller's instruction set.
-pub(crate) trait LaneOp: Copy {
+pub(crate) trait LaneOp {
     /// What the computation returns.
     type Output;
     /// The computation, with fused multiply-adds where `FMA`.
@@ -494,7 +516,11 @@ pub(crate) fn run_on<O: LaneOp>(isa: Isa, op: O) -> Option<O::Output> {
 
 /// `op` on the first instruction set that this CPU has (the baseline always runs).
 pub(crate) fn on_best_isa<O: LaneOp>(op: O) -> O::Output {
-    Isa::ALL.into_iter().find_map(|isa| run_on(isa, op)).expect("the baseline always runs")
+    #[cfg(target_arch = "x86_64")]
+    if let Some(simd) = pulp::x86::V3::try_new() {
+        return pulp::Simd::vectorize(simd, OnSimd(op));
+    }
+    op.run::<false>()
 }
 
 /// A [`LaneOp`] as a `pulp` operation: `with_simd` is inlined into a function compiled
@@ -560,7 +586,7 @@ pub fn transfer_batch_on<const L: usize>(
     input: Input,
     omega: &[f64; L],
 ) -> Option<Batch<L>> {
-    run_on(isa, Kernel { model, input, omega }).map(|(b, _)| b)
+    run_on(isa, Kernel { model, input, omega })
 }
 
 /// The kernel as a [`LaneOp`].
@@ -572,7 +598,7 @@ struct Kernel<'a, const L: usize> {
 }
 
 impl<const L: usize> LaneOp for Kernel<'_, L> {
-    type Output = (Batch<L>, [bool; L]);
+    type Output = Batch<L>;
 
     #[inline(always)]
     fn run<const FMA: bool>(self) -> Self::Output {
@@ -612,9 +638,9 @@ mod tests {
             for input in [Input::Road, Input::Drum] {
                 let w: [f64; LANES] = std::array::from_fn(|_| omega(rng.around(3.0, 30.0)));
                 for &isa in &isas {
-                    let (b, ok) =
+                    let b =
                         run_on(isa, Kernel { model: &model, input, omega: &w }).expect("available");
-                    for l in (0..LANES).filter(|&l| ok[l]) {
+                    for l in (0..LANES).filter(|&l| !b.redone[l]) {
                         lanes += 1;
                         let (t, one) = (b.transfer(l), transfer_with_slope(&model, input, w[l]));
                         let faer = transfer(&model, input, w[l]);
@@ -708,9 +734,9 @@ mod tests {
             let model = Model::new(random_params(&mut rng)).unwrap();
             let w: [f64; LANES] = std::array::from_fn(|_| omega(rng.around(3.0, 30.0)));
             for &isa in &isas {
-                let (b, ok) = run_on(isa, Kernel { model: &model, input: Input::Road, omega: &w })
+                let b = run_on(isa, Kernel { model: &model, input: Input::Road, omega: &w })
                     .expect("available");
-                for l in (0..LANES).filter(|&l| ok[l]) {
+                for l in (0..LANES).filter(|&l| !b.redone[l]) {
                     let (t, one) = (b.transfer(l), transfer_with_slope(&model, Input::Road, w[l]));
                     let scale = one.h.iter().map(|z| z.norm()).fold(0.0, f64::max);
                     let dscale = one.dh.iter().map(|z| z.norm()).fold(0.0, f64::max);
@@ -736,9 +762,9 @@ mod tests {
         let mut w: [f64; LANES] = std::array::from_fn(|l| omega(1.0 + l as f64));
         w[3] = w0;
         for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
-            let (_, ok) = run_on(isa, Kernel { model: &model, input: Input::Road, omega: &w })
+            let b = run_on(isa, Kernel { model: &model, input: Input::Road, omega: &w })
                 .expect("available");
-            assert!(!ok[3], "{isa:?}: the pivot at the seat's resonance passed the test");
+            assert!(b.redone[3], "{isa:?}: the pivot at the seat's resonance passed the test");
         }
         let t = transfer_batch(&model, Input::Road, &w).transfer(3);
         let (one, faer) =

@@ -16,7 +16,7 @@
 //! Nothing allocates per frequency; the buffers live in a [`Scratch`] that a
 //! worker thread reuses from one configuration to the next.
 
-use crate::batch::{Batch, LANES, transfer_batch};
+use crate::batch::{Batch, LANES, LaneOp, on_best_isa, transfer_batch};
 use crate::exposure::day_rms;
 use crate::frf::omega;
 use crate::metrics::{
@@ -129,6 +129,7 @@ pub const FLOOR: f64 = 1e-3;
 /// trapezoidal rule on the two slopes misses the change in value by more than
 /// [`RESOLUTION`], or the cubic Hermite interpolant has a maximum and a minimum inside
 /// while the slopes at both ends have the same sign. Branch-free across the lanes.
+#[inline(always)]
 fn unresolved(h: f64, a: &Point, b: &Point) -> bool {
     let mut any = false;
     for c in 0..WIDTH {
@@ -146,6 +147,31 @@ fn unresolved(h: f64, a: &Point, b: &Point) -> bool {
         any |= coarse | hidden;
     }
     any
+}
+
+/// Appends to `flagged` the intervals `k` of `check` (between samples `k` and `k + 1`)
+/// that are [`unresolved`]: a [`LaneOp`], so that the curves' lanes are checked in
+/// the widest vectors the CPU has.
+struct FlagUnresolved<'a> {
+    grid: &'a [f64],
+    points: &'a [Point],
+    check: &'a [usize],
+    flagged: &'a mut Vec<usize>,
+}
+
+impl LaneOp for FlagUnresolved<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<const FMA: bool>(self) {
+        let (grid, points) = (self.grid, self.points);
+        // A loop, not a filter: a closure would be compiled apart, for the baseline.
+        for &k in self.check {
+            if unresolved(omega(grid[k + 1]) - omega(grid[k]), &points[k], &points[k + 1]) {
+                self.flagged.push(k);
+            }
+        }
+    }
 }
 
 /// The samples of every curve at the lanes of a road batch (docs/model.md section 6: the
@@ -327,9 +353,7 @@ pub fn evaluate(
     for _ in 0..MAX_SUBDIVISIONS {
         let Subdivision { check, flagged, new_grid, new_points, .. } = &mut **extra;
         flagged.clear();
-        flagged.extend(check.iter().copied().filter(|&k| {
-            unresolved(omega(grid[k + 1]) - omega(grid[k]), &points[k], &points[k + 1])
-        }));
+        on_best_isa(FlagUnresolved { grid, points, check, flagged });
         // Interval k of the old grid becomes intervals k + j and k + j + 1 of the new
         // one, where j is its position among the flagged.
         check.clear();

@@ -269,9 +269,12 @@ fn curve_sample(model: &Model, t: &Transfer, c: usize, q0: f64) -> Sample {
 }
 
 /// The stroke `|D| q0` and its slope `q0 Re(conj(D) D') / |D|` from the deflection `D`
-/// and its slope `dD`.
+/// and its slope `dD`. `|D|` is `sqrt(re^2 + im^2)`, as for the accelerations
+/// in the sweep ([`crate::batch::Batch::acc`]), not `hypot`, which guards against overflow and
+/// underflow that a deflection per metre of input never comes near, at several
+/// times the cost.
 pub(crate) fn stroke_sample(d: C64, dd: C64, q0: f64) -> Sample {
-    let m = d.norm();
+    let m = d.norm_sqr().sqrt();
     let slope = if m > 0.0 { q0 * (d.conj() * dd).re / m } else { 0.0 };
     Sample { value: q0 * m, slope }
 }

@@ -304,7 +304,7 @@ impl Refinement {
 /// The cubic Hermite interpolant on `t` in [0, 1] with values `p0`, `p1` and slopes
 /// (per unit t) `m0`, `m1` at its ends has the derivative `qa t^2 + qb t + m0`:
 /// returns `(qa, qb)`.
-#[inline]
+#[inline(always)]
 pub(crate) fn hermite_slope(p0: f64, p1: f64, m0: f64, m1: f64) -> (f64, f64) {
     (6.0 * p0 + 3.0 * m0 - 6.0 * p1 + 3.0 * m1, -6.0 * p0 - 4.0 * m0 + 6.0 * p1 - 2.0 * m1)
 }

@@ -511,7 +511,7 @@ fn iterate<const FMA: bool>(p: &Permuted, mut s: State) -> Result<State, Rejecte
     let (m, c, k) = (&p.m, &p.c, &p.k);
     // Every step overwrites the lower triangle and the pivots (the rest is never read).
     let zero = [[[0.0; L]; NDOF]; NDOF];
-    let mut t = Ldl { re: zero, im: zero, inv_re: zero[0], inv_im: zero[0] };
+    let mut t = Ldl { re: zero, im: zero };
     let (mut cxr, mut cxi) = matvec::<FMA>(c, &s.xr, &s.xi);
     for _ in 0..MAX_STEPS {
         let (lr, li) = (s.lr, s.li);

@@ -21,30 +21,21 @@ fn main() {
         f();
         t.elapsed().as_secs_f64() * 1e9 / n as f64
     };
-    if std::env::var_os("KERNEL_ONLY").is_some() {
-        let t8 = (0..15).map(|_| per_point(&mut || {
-            for c in w[..n / 4].chunks_exact(8) {
-                let c: &[f64; 8] = c.try_into().expect("exact chunks");
-                black_box(transfer_batch_on(Isa::Avx2, &model, Input::Road, black_box(c)));
-            }
-        })).fold(f64::INFINITY, f64::min);
-        println!("{:.1}", t8 * 4.0);
-        return;
-    }
+    // The fastest of seven rounds: other tenants of a shared machine only slow one down.
     for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
-        let t8 = (0..7).map(|_| per_point(&mut || {
-            for c in w.chunks_exact(8) {
-                let c: &[f64; 8] = c.try_into().expect("exact chunks");
-                black_box(transfer_batch_on(isa, &model, Input::Road, black_box(c)));
-            }
-        })).fold(f64::INFINITY, f64::min);
-        let t4 = (0..7).map(|_| per_point(&mut || {
-            for c in w.chunks_exact(4) {
-                let c: &[f64; 4] = c.try_into().expect("exact chunks");
-                black_box(transfer_batch_on(isa, &model, Input::Road, black_box(c)));
-            }
-        })).fold(f64::INFINITY, f64::min);
-        println!("batched ({isa:?}), H and dH/dw: 8 lanes {t8:.1} ns, 4 lanes {t4:.1} ns per point");
+        let t = (0..7)
+            .map(|_| {
+                per_point(&mut || {
+                    for c in w.chunks_exact(LANES) {
+                        let c: &[f64; LANES] = c.try_into().expect("exact chunks");
+                        black_box(transfer_batch_on(isa, &model, Input::Road, black_box(c)));
+                    }
+                })
+            })
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "batched ({LANES} lanes, {isa:?}), H and dH/dw: {t:.1} ns per point (fastest of 7)"
+        );
     }
     let single = per_point(&mut || {
         for &x in &w {

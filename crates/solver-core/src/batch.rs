@@ -201,6 +201,7 @@ impl<const L: usize> Batch<L> {
     /// The acceleration per unit input `w^2 |H_i|` of coordinate `i` at lane `l`, and
     /// its derivative in w, `2 w |H| + w^2 Re(conj(H) H') / |H|` (0 where H = 0):
     /// [`Transfer::acc`] and [`Transfer::acc_slope`] without building the `Transfer`.
+    #[inline(always)]
     pub fn acc(&self, i: usize, l: usize) -> (f64, f64) {
         let (w, hr, hi) = (self.omega[l], self.h_re[i][l], self.h_im[i][l]);
         let mag = (hr * hr + hi * hi).sqrt();
@@ -390,10 +391,7 @@ pub struct Inputs<const L: usize = LANES> {
 }
 
 #[inline(always)]
-fn inputs_kernel<const FMA: bool, const L: usize>(
-    model: &Model,
-    omega: &[f64; L],
-) -> Inputs<L> {
+fn inputs_kernel<const FMA: bool, const L: usize>(model: &Model, omega: &[f64; L]) -> Inputs<L> {
     let (mut lu, h) = if model.frequency_dependent {
         let (lu, [kr, ki, _, _]) = law_lanes::<FMA, L>(model, omega);
         let rhs = |input: Input| {

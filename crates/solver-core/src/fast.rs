@@ -174,56 +174,80 @@ impl LaneOp for FlagUnresolved<'_> {
     }
 }
 
-/// The samples of every curve at the lanes of a road batch (docs/model.md section 6: the
-/// road acceleration of each output, then the weighted ones of
-/// [`crate::metrics::WEIGHTED`]), or the first lane whose H is not finite.
-fn points<const L: usize>(
-    b: &Batch<L>,
-    gs: &[[f64; NDOF]; 3],
+/// The samples of every curve at the first `n` lanes of a road batch (docs/model.md
+/// section 6: the road acceleration of each output, then the weighted ones of
+/// [`crate::metrics::WEIGHTED`], then the strokes), appended to `out`; or the first
+/// lane whose H is not finite. A [`LaneOp`], so that the lanes are computed in the
+/// widest vectors the CPU has; loops, not closures, which would be compiled apart.
+struct Points<'a, const L: usize> {
+    b: &'a Batch<L>,
+    gs: &'a [[f64; NDOF]; 3],
     q0: f64,
-) -> Result<[Point; L], usize> {
-    let finite = |x: &[[f64; L]; NDOF], l: usize| x.iter().all(|r| r[l].is_finite());
-    if let Some(l) = (0..L).find(|&l| {
-        !(finite(&b.h_re, l) && finite(&b.h_im, l) && finite(&b.dh_re, l) && finite(&b.dh_im, l))
-    }) {
-        return Err(l);
-    }
-    let mut value = [[0.0; L]; WIDTH];
-    let mut slope = [[0.0; L]; WIDTH];
-    for i in 0..NDOF {
+    n: usize,
+    out: &'a mut Vec<Point>,
+}
+
+impl<const L: usize> LaneOp for Points<'_, L> {
+    type Output = Result<(), usize>;
+
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> Result<(), usize> {
+        let Points { b, gs, q0, n, out } = self;
         for l in 0..L {
-            let s = road_sample(b, l, i, q0);
-            (value[i][l], slope[i][l]) = (s.value, s.slope);
+            let mut finite = true;
+            for i in 0..NDOF {
+                for x in [b.h_re[i][l], b.h_im[i][l], b.dh_re[i][l], b.dh_im[i][l]] {
+                    finite &= x.is_finite();
+                }
+            }
+            if !finite {
+                return Err(l);
+            }
         }
-    }
-    for (c, dof, weighting) in WEIGHTED {
-        let i = dof.index();
-        for l in 0..L {
-            let (mag, dlog_df) = weighting.magnitude_and_log_slope(hz(b.omega[l]));
-            let dlog_dw = dlog_df / (2.0 * std::f64::consts::PI);
-            value[c][l] = mag * value[i][l];
-            slope[c][l] = mag * (slope[i][l] + value[i][l] * dlog_dw);
+        let mut value = [[0.0; L]; WIDTH];
+        let mut slope = [[0.0; L]; WIDTH];
+        for i in 0..NDOF {
+            for l in 0..L {
+                let s = road_sample(b, l, i, q0);
+                (value[i][l], slope[i][l]) = (s.value, s.slope);
+            }
         }
-    }
-    for e in 0..3 {
-        for l in 0..L {
-            let s = stroke_lane(b, &gs[e], l, q0);
-            (value[STROKES + e][l], slope[STROKES + e][l]) = (s.value, s.slope);
+        for (c, dof, weighting) in WEIGHTED {
+            let i = dof.index();
+            for l in 0..L {
+                let (mag, dlog_df) = weighting.magnitude_and_log_slope(hz(b.omega[l]));
+                let dlog_dw = dlog_df / (2.0 * std::f64::consts::PI);
+                value[c][l] = mag * value[i][l];
+                slope[c][l] = mag * (slope[i][l] + value[i][l] * dlog_dw);
+            }
         }
+        for e in 0..3 {
+            for l in 0..L {
+                let s = stroke_lane(b, &gs[e], l, q0);
+                (value[STROKES + e][l], slope[STROKES + e][l]) = (s.value, s.slope);
+            }
+        }
+        for l in 0..n {
+            let mut p = Point::default();
+            for c in 0..WIDTH {
+                (p.value[c], p.slope[c]) = (value[c][l], slope[c][l]);
+            }
+            out.push(p);
+        }
+        Ok(())
     }
-    Ok(std::array::from_fn(|l| Point {
-        value: std::array::from_fn(|c| value[c][l]),
-        slope: std::array::from_fn(|c| slope[c][l]),
-    }))
 }
 
 /// The road's stroke `|g . H| q0` of the isolator of row vector `g` at lane `l` of a
 /// batch, as a curve sample.
+#[inline(always)]
 fn stroke_lane<const L: usize>(b: &Batch<L>, g: &[f64; NDOF], l: usize, q0: f64) -> Sample {
-    let dot = |re: &[[f64; L]; NDOF], im: &[[f64; L]; NDOF]| {
-        (0..NDOF).fold(C64::new(0.0, 0.0), |acc, i| acc + g[i] * C64::new(re[i][l], im[i][l]))
-    };
-    stroke_sample(dot(&b.h_re, &b.h_im), dot(&b.dh_re, &b.dh_im), q0)
+    let (mut d, mut dd) = (C64::new(0.0, 0.0), C64::new(0.0, 0.0));
+    for i in 0..NDOF {
+        d += g[i] * C64::new(b.h_re[i][l], b.h_im[i][l]);
+        dd += g[i] * C64::new(b.dh_re[i][l], b.dh_im[i][l]);
+    }
+    stroke_sample(d, dd, q0)
 }
 
 /// The isolators' row vectors `g_e` ([`crate::travel::Isolator::ALL`] order).
@@ -232,6 +256,7 @@ fn isolator_rows(model: &Model) -> [[f64; NDOF]; 3] {
 }
 
 /// The road acceleration of output `i` at lane `l` of a batch, as a curve sample.
+#[inline(always)]
 fn road_sample<const L: usize>(b: &Batch<L>, l: usize, i: usize, q0: f64) -> Sample {
     let (value, slope) = b.acc(i, l);
     Sample { value: q0 * value, slope: q0 * slope }
@@ -272,12 +297,9 @@ fn sample_chunk<const L: usize>(
 ) -> Result<(), EvalError> {
     let b = transfer_batch::<L>(model, Input::Road, &lanes(|l| chunk[l], chunk.len()));
     *pivoted += redone(&b, chunk.len());
-    let p = points(&b, &isolator_rows(model), q0).map_err(|l| EvalError::NonFinite {
-        input: "road",
-        freq_hz: chunk[l.min(chunk.len() - 1)],
-    })?;
-    out.extend_from_slice(&p[..chunk.len()]);
-    Ok(())
+    let gs = isolator_rows(model);
+    on_best_isa(Points { b: &b, gs: &gs, q0, n: chunk.len(), out })
+        .map_err(|l| EvalError::NonFinite { input: "road", freq_hz: chunk[l.min(chunk.len() - 1)] })
 }
 
 /// Inserts the new points (one inside each flagged interval, in order) into the grid

@@ -96,6 +96,7 @@ impl Weighting {
     }
 
     /// The stages, computed once by [`Weighting::new`].
+    #[inline(always)]
     fn stages(&self) -> [(Quad, Quad, f64); 4] {
         self.stages
     }
@@ -124,6 +125,7 @@ impl Weighting {
     /// for a quadratic `q(j w) = (c0 - c2 w^2) + j c1 w`, `|q|^2 = re^2 + im^2` and
     /// `d ln |q| / dw = (c1 im - 2 c2 w re) / |q|^2`. (The sweep evaluates this at
     /// every sample; [`Weighting::response`] is the complex route it is tested against.)
+    #[inline(always)]
     pub fn magnitude_and_log_slope(&self, f_hz: f64) -> (f64, f64) {
         let w = 2.0 * PI * f_hz;
         let quad = |Quad([c0, c1, c2]): Quad| {

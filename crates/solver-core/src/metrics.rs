@@ -273,6 +273,7 @@ fn curve_sample(model: &Model, t: &Transfer, c: usize, q0: f64) -> Sample {
 /// in the sweep ([`crate::batch::Batch::acc`]), not `hypot`, which guards against overflow and
 /// underflow that a deflection per metre of input never comes near, at several
 /// times the cost.
+#[inline(always)]
 pub(crate) fn stroke_sample(d: C64, dd: C64, q0: f64) -> Sample {
     let m = d.norm_sqr().sqrt();
     let slope = if m > 0.0 { q0 * (d.conj() * dd).re / m } else { 0.0 };
@@ -297,6 +298,7 @@ pub(crate) fn curve(
 }
 
 /// Hz from rad/s.
+#[inline(always)]
 pub(crate) fn hz(omega: f64) -> f64 {
     omega / (2.0 * std::f64::consts::PI)
 }

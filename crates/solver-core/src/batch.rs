@@ -71,6 +71,17 @@ fn cmsub<const FMA: bool, const L: usize>(
 /// factorisation, and its error, stay bounded (at most ~1e4 eps, typically ~eps).
 pub const PIVOT_RATIO: f64 = 0.1;
 
+/// The entries `(i, j)`, `j <= i`, of a complex symmetric matrix in every lane, for
+/// [`Ldl::lower`]. A trait with `#[inline(always)]` methods rather than closures: a
+/// large closure is not inlined into the kernel's AVX2 function, and is then compiled
+/// for the baseline, its fused multiply-adds calls into libm.
+pub(crate) trait Entries<const L: usize> {
+    /// Re `a_ij` per lane.
+    fn re(&self, i: usize, j: usize) -> [f64; L];
+    /// Im `a_ij` per lane.
+    fn im(&self, i: usize, j: usize) -> [f64; L];
+}
+
 /// `A = L D L^T` of `L` complex symmetric 5x5 matrices, without pivoting.
 pub(crate) struct Ldl<const L: usize> {
     /// On entry, A's lower triangle (the rest is not read). Factorised: L's
@@ -81,17 +92,25 @@ pub(crate) struct Ldl<const L: usize> {
 }
 
 impl<const L: usize> Ldl<L> {
-    /// A's lower triangle, entry `(i, j)` (`j <= i`) `re(i, j) + j im(i, j)` per lane;
-    /// the upper triangle, written by [`Ldl::factor`], starts at zero.
+    /// A's lower triangle from `a`; the upper triangle, written by [`Ldl::factor`],
+    /// starts at zero. Each entry is computed where it is stored, with nothing zeroed
+    /// first.
     #[inline(always)]
-    pub(crate) fn lower(
-        re: impl Fn(usize, usize) -> [f64; L],
-        im: impl Fn(usize, usize) -> [f64; L],
-    ) -> Self {
-        Ldl {
-            re: rows(|i| rows(|j| if j <= i { re(i, j) } else { [0.0; L] })),
-            im: rows(|i| rows(|j| if j <= i { im(i, j) } else { [0.0; L] })),
+    pub(crate) fn lower(a: &impl Entries<L>) -> Self {
+        const _: () = assert!(NDOF == 5);
+        let z = [0.0; L];
+        macro_rules! tri {
+            ($part:ident) => {
+                [
+                    [a.$part(0, 0), z, z, z, z],
+                    [a.$part(1, 0), a.$part(1, 1), z, z, z],
+                    [a.$part(2, 0), a.$part(2, 1), a.$part(2, 2), z, z],
+                    [a.$part(3, 0), a.$part(3, 1), a.$part(3, 2), a.$part(3, 3), z],
+                    [a.$part(4, 0), a.$part(4, 1), a.$part(4, 2), a.$part(4, 3), a.$part(4, 4)],
+                ]
+            };
         }
+        Ldl { re: tri!(re), im: tri!(im) }
     }
 
     /// Factorises in place, column by column (left-looking): column `j` of the
@@ -318,13 +337,35 @@ fn kernel_laws<const FMA: bool, const L: usize>(
 /// The lower triangle of `A(w) = K - w^2 M + j w C` in every lane, unfactored.
 #[inline(always)]
 fn viscous_lanes<const FMA: bool, const L: usize>(model: &Model, omega: &[f64; L]) -> Ldl<L> {
-    Ldl::lower(
-        |i, j| {
-            let m = if i == j { model.mass[i] } else { 0.0 };
-            omega.map(|w| fma::<FMA>(-w * w, m, model.stiffness[i][j]))
-        },
-        |i, j| omega.map(|w| w * model.damping[i][j]),
-    )
+    Ldl::lower(&Viscous::<FMA, L> { model, omega })
+}
+
+/// The entries of `K - w^2 M + j w C`.
+struct Viscous<'a, const FMA: bool, const L: usize> {
+    model: &'a Model,
+    omega: &'a [f64; L],
+}
+
+impl<const FMA: bool, const L: usize> Entries<L> for Viscous<'_, FMA, L> {
+    #[inline(always)]
+    fn re(&self, i: usize, j: usize) -> [f64; L] {
+        let m = if i == j { self.model.mass[i] } else { 0.0 };
+        let mut a = [0.0; L];
+        for l in 0..L {
+            let w = self.omega[l];
+            a[l] = fma::<FMA>(-w * w, m, self.model.stiffness[i][j]);
+        }
+        a
+    }
+
+    #[inline(always)]
+    fn im(&self, i: usize, j: usize) -> [f64; L] {
+        let mut a = [0.0; L];
+        for l in 0..L {
+            a[l] = self.omega[l] * self.model.damping[i][j];
+        }
+        a
+    }
 }
 
 /// `kappa_e` (re, im) and `kappa_e'` (re, im) per element and lane.
@@ -342,36 +383,52 @@ fn law_lanes<const FMA: bool, const L: usize>(
         (k[0][e], k[1][e], k[2][e], k[3][e]) = el.law.kappa_lanes(el.k, el.c, omega);
     }
     let (kr, ki) = (&k[0], &k[1]);
-    let lu = Ldl::lower(
-        |i, j| {
-            let m = if i == j { model.mass[i] } else { 0.0 };
-            element_sum::<FMA, L>(model, kr, i, j, omega.map(|w| -w * w * m))
-        },
-        |i, j| element_sum::<FMA, L>(model, ki, i, j, [0.0; L]),
-    );
+    let lu = Ldl::lower(&Laws::<FMA, L> { model, omega, kr, ki });
     (lu, k)
 }
 
-/// `acc + sum_e kappa_e g_ei g_ej`, over the elements that reach `(i, j)`, in
-/// element order.
-#[inline(always)]
-fn element_sum<const FMA: bool, const L: usize>(
-    model: &Model,
-    kappa: &[[f64; L]; 5],
-    i: usize,
-    j: usize,
-    mut acc: [f64; L],
-) -> [f64; L] {
-    for (e, el) in model.elements.iter().enumerate() {
-        let g = el.g[i] * el.g[j];
-        if g == 0.0 {
-            continue;
+/// The entries of `-w^2 M + sum_e kappa_e g_e^T g_e`.
+struct Laws<'a, const FMA: bool, const L: usize> {
+    model: &'a Model,
+    omega: &'a [f64; L],
+    /// Re and Im `kappa_e` per element and lane.
+    kr: &'a [[f64; L]; 5],
+    ki: &'a [[f64; L]; 5],
+}
+
+impl<const FMA: bool, const L: usize> Laws<'_, FMA, L> {
+    /// `acc + sum_e kappa_e g_ei g_ej`, over the elements that reach `(i, j)`, in
+    /// element order.
+    #[inline(always)]
+    fn sum(&self, kappa: &[[f64; L]; 5], i: usize, j: usize, mut acc: [f64; L]) -> [f64; L] {
+        for (e, el) in self.model.elements.iter().enumerate() {
+            let g = el.g[i] * el.g[j];
+            if g == 0.0 {
+                continue;
+            }
+            for l in 0..L {
+                acc[l] = fma::<FMA>(kappa[e][l], g, acc[l]);
+            }
         }
-        for l in 0..L {
-            acc[l] = fma::<FMA>(kappa[e][l], g, acc[l]);
-        }
+        acc
     }
-    acc
+}
+
+impl<const FMA: bool, const L: usize> Entries<L> for Laws<'_, FMA, L> {
+    #[inline(always)]
+    fn re(&self, i: usize, j: usize) -> [f64; L] {
+        let m = if i == j { self.model.mass[i] } else { 0.0 };
+        let mut acc = [0.0; L];
+        for l in 0..L {
+            acc[l] = -self.omega[l] * self.omega[l] * m;
+        }
+        self.sum(self.kr, i, j, acc)
+    }
+
+    #[inline(always)]
+    fn im(&self, i: usize, j: usize) -> [f64; L] {
+        self.sum(self.ki, i, j, [0.0; L])
+    }
 }
 
 /// A complex vector per lane: `(re, im)`, each `[coordinate][lane]`.

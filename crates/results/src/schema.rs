@@ -134,19 +134,21 @@ impl Schema {
     /// value violates its bound); none for a failed one, which is not feasible
     /// either.
     pub fn violations(&self, r: &Record) -> Vec<usize> {
-        if !r.is_ok() {
-            return Vec::new();
-        }
-        let value = |s: Source| match s {
+        (0..self.bounds.len()).filter(|&k| self.violates(r, k)).collect()
+    }
+
+    /// Whether an evaluated configuration violates bound `k` (see
+    /// [`Schema::violations`]).
+    fn violates(&self, r: &Record, k: usize) -> bool {
+        let (bound, source) = &self.bounds[k];
+        let value = match *source {
             Source::Design(k) => r.design_values.get(k).copied(),
             Source::Param(p) => Some(r.params.get(p)),
             Source::ModeHz(k) => r.modes.get(k).map(|m| m.natural_hz),
             Source::ModeZeta(k) => r.modes.get(k).map(|m| m.zeta),
             Source::Metric(j) => r.values[j],
         };
-        (0..self.bounds.len())
-            .filter(|&k| !self.bounds[k].0.admits(value(self.bounds[k].1)))
-            .collect()
+        r.is_ok() && !bound.admits(value)
     }
 
     /// Whether a configuration was evaluated and meets every bound.
@@ -171,15 +173,34 @@ impl Schema {
         let mut cols: Vec<Column> = Vec::new();
         let ids: Vec<u64> = records.iter().map(|r| r.id).collect();
         cols.push(Column::new(self.phase.id_column().into(), ids));
-        for (k, name) in self.design.iter().enumerate() {
-            let v: Vec<f64> = records.iter().map(|r| r.design_values[k]).collect();
-            cols.push(Column::new(name.as_str().into(), v));
-        }
-        if self.params_and_modes {
-            for p in Param::ALL {
-                let v: Vec<f64> = records.iter().map(|r| r.params.get(p)).collect();
-                cols.push(Column::new(p.name().into(), v));
+        // The design values, parameters and metrics in one pass over the records,
+        // each record's values read once and in order (a pass per column would fetch
+        // every record's heap vectors again for each of a hundred columns).
+        let params: &[Param] = if self.params_and_modes { &Param::ALL } else { &[] };
+        let (d, m) = (self.design.len(), self.metrics.len());
+        let mut numbers: Vec<Vec<f64>> =
+            (0..d + params.len() + m).map(|_| Vec::with_capacity(n)).collect();
+        let mut missing = vec![false; m];
+        for r in records {
+            let (design, rest) = numbers.split_at_mut(d);
+            let (by_param, metrics) = rest.split_at_mut(params.len());
+            for (col, &v) in design.iter_mut().zip(&r.design_values) {
+                col.push(v);
             }
+            for (col, &p) in by_param.iter_mut().zip(params) {
+                col.push(r.params.get(p));
+            }
+            for ((col, v), gap) in metrics.iter_mut().zip(&r.values).zip(&mut missing) {
+                *gap |= v.is_none();
+                col.push(v.unwrap_or(f64::NAN));
+            }
+        }
+        let mut numbers = numbers.into_iter();
+        for name in &self.design {
+            cols.push(Column::new(name.as_str().into(), numbers.next().expect("a design column")));
+        }
+        for p in params {
+            cols.push(Column::new(p.name().into(), numbers.next().expect("a parameter column")));
         }
         let status: Vec<&str> = records.iter().map(|r| r.status.as_str()).collect();
         cols.push(Column::new("status".into(), status));
@@ -194,17 +215,31 @@ impl Schema {
                 cols.push(Column::new(dof_name.into(), dof));
             }
         }
-        for (j, c) in self.metrics.iter().enumerate() {
-            cols.push(floats(&c.name, records.iter().map(|r| r.values[j])));
+        for ((j, c), plain) in self.metrics.iter().enumerate().zip(numbers) {
+            cols.push(if missing[j] {
+                // Nulls where a value is absent: a second pass, only for such columns.
+                Column::new(
+                    c.name.as_str().into(),
+                    records.iter().map(|r| r.values[j]).collect::<Vec<_>>(),
+                )
+            } else {
+                Column::new(c.name.as_str().into(), plain)
+            });
         }
         if self.params_and_modes {
-            // One judgement per record, for both columns.
+            // One judgement per record, for both columns; the bounds' names once.
+            let bound_names: Vec<String> = self.bounds.iter().map(|b| b.0.name()).collect();
             let (feasible, names): (Vec<bool>, Vec<String>) = records
                 .iter()
                 .map(|r| {
-                    let v = self.violations(r);
-                    let names: Vec<String> = v.iter().map(|&k| self.bounds[k].0.name()).collect();
-                    (r.is_ok() && v.is_empty(), names.join(","))
+                    let mut names = String::new();
+                    for k in (0..self.bounds.len()).filter(|&k| self.violates(r, k)) {
+                        if !names.is_empty() {
+                            names.push(',');
+                        }
+                        names.push_str(&bound_names[k]);
+                    }
+                    (r.is_ok() && names.is_empty(), names)
                 })
                 .unzip();
             cols.push(Column::new(FEASIBLE.into(), feasible));
@@ -384,5 +419,43 @@ mod tests {
         let expected = Record { modes: Vec::new(), fallbacks: Fallbacks::default(), ..r };
         assert_eq!(Record { modes: Vec::new(), ..back.clone() }, expected);
         assert_eq!(format!("{:?}", back.modes), format!("{modes:?}"));
+    }
+
+    #[test]
+    fn each_record_of_a_frame_keeps_its_row_with_nulls_only_where_values_are_absent() {
+        // Three records: every value present; every other value absent; failed, none
+        // present. Each is read back from its own row, and a metric column holds
+        // exactly as many nulls as records lack its value.
+        let s = paper();
+        let schema = Schema::configs(&s);
+        let m = schema.metrics.len();
+        let record = |k: u64, status: &str, values: Vec<Option<f64>>| {
+            let c = s.config(k);
+            Record {
+                id: c.id,
+                design_values: c.axis_values.clone(),
+                params: c.params,
+                status: status.to_owned(),
+                modes: Vec::new(),
+                values,
+                fallbacks: Fallbacks::default(),
+            }
+        };
+        let records = [
+            record(0, OK, (0..m).map(|j| Some(j as f64)).collect()),
+            record(1, OK, (0..m).map(|j| (j % 2 == 0).then_some(100.0 + j as f64)).collect()),
+            record(2, "failed: not finite", vec![None; m]),
+        ];
+        let df = schema.frame(&records).unwrap();
+        for (row, r) in records.iter().enumerate() {
+            assert_eq!(&schema.record(&df, row, &Params::REFERENCE).unwrap(), r, "row {row}");
+        }
+        for (j, c) in schema.metrics.iter().enumerate() {
+            let nulls = df.column(&c.name).unwrap().null_count();
+            assert_eq!(nulls, 1 + j % 2, "{}", c.name);
+        }
+        let feasible = df.column(FEASIBLE).unwrap().bool().unwrap();
+        let feasible: Vec<Option<bool>> = (0..3).map(|row| feasible.get(row)).collect();
+        assert_eq!(feasible, [Some(true), Some(true), Some(false)]);
     }
 }

@@ -269,10 +269,10 @@ fn curve_sample(model: &Model, t: &Transfer, c: usize, q0: f64) -> Sample {
 }
 
 /// The stroke `|D| q0` and its slope `q0 Re(conj(D) D') / |D|` from the deflection `D`
-/// and its slope `dD`. `|D|` is `sqrt(re^2 + im^2)`, as for the accelerations
-/// in the sweep ([`crate::batch::Batch::acc`]), not `hypot`, which guards against overflow and
-/// underflow that a deflection per metre of input never comes near, at several
-/// times the cost.
+/// and its slope `dD`. `|D|` is `sqrt(re^2 + im^2)`, as the sweep's accelerations
+/// ([`crate::batch::Batch::acc`]), not `hypot`: that guards, at several times the
+/// cost, against an overflow or underflow that a deflection per metre of input
+/// never comes near.
 #[inline(always)]
 pub(crate) fn stroke_sample(d: C64, dd: C64, q0: f64) -> Sample {
     let m = d.norm_sqr().sqrt();

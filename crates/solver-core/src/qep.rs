@@ -509,7 +509,7 @@ fn dot<const FMA: bool>(
 #[inline(always)]
 fn iterate<const FMA: bool>(p: &Permuted, mut s: State) -> Result<State, Rejected> {
     let (m, c, k) = (&p.m, &p.c, &p.k);
-    // Every step overwrites the lower triangle and the pivots (the rest is never read).
+    // Every step overwrites the lower triangle, which is all the factorisation reads.
     let zero = [[[0.0; L]; NDOF]; NDOF];
     let mut t = Ldl { re: zero, im: zero };
     let (mut cxr, mut cxi) = matvec::<FMA>(c, &s.xr, &s.xi);

@@ -120,10 +120,10 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
         for (secs, (_, what)) in secs.iter_mut().zip(&sweeps) {
             secs.sort_by(f64::total_cmp);
             let (median, fastest) = (secs[secs.len() / 2], secs[0]);
-            rate.push(n as f64 / median);
+            let r = n as f64 / median;
+            rate.push(r);
             println!(
-                "{what}, {t} thread(s): {:.0} configurations/s ({n} in {median:.2} s, median of {} rounds; fastest round {:.0}/s)",
-                rate[rate.len() - 1],
+                "{what}, {t} thread(s): {r:.0} configurations/s ({n} in {median:.2} s, median of {} rounds; fastest round {:.0}/s)",
                 secs.len(),
                 n as f64 / fastest
             );

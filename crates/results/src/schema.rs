@@ -218,10 +218,7 @@ impl Schema {
         for ((j, c), plain) in self.metrics.iter().enumerate().zip(numbers) {
             cols.push(if missing[j] {
                 // Nulls where a value is absent: a second pass, only for such columns.
-                Column::new(
-                    c.name.as_str().into(),
-                    records.iter().map(|r| r.values[j]).collect::<Vec<_>>(),
-                )
+                floats(&c.name, records.iter().map(|r| r.values[j]))
             } else {
                 Column::new(c.name.as_str().into(), plain)
             });

@@ -242,15 +242,14 @@ fn kernel<const FMA: bool, const L: usize>(
         return kernel_laws::<FMA, L>(model, input, omega);
     }
     let iv = model.input(input);
-    let zero = [[[0.0; L]; NDOF]; NDOF];
     let mut lu = viscous_lanes::<FMA, L>(model, omega);
     let ok = lu.factor::<FMA>();
     let mut out = Batch {
         omega: *omega,
         h_re: rows(|i| [iv.k[i]; L]),
         h_im: rows(|i| omega.map(|w| w * iv.c[i])),
-        dh_re: zero[0],
-        dh_im: zero[0],
+        dh_re: [[0.0; L]; NDOF],
+        dh_im: [[0.0; L]; NDOF],
         redone: ok.map(|ok| !ok),
     };
     lu.solve::<FMA>(&mut out.h_re, &mut out.h_im);

@@ -225,8 +225,10 @@ impl<const L: usize> Batch<L> {
         let (w, hr, hi) = (self.omega[l], self.h_re[i][l], self.h_im[i][l]);
         let mag = (hr * hr + hi * hi).sqrt();
         let dot = hr * self.dh_re[i][l] + hi * self.dh_im[i][l];
-        let slope = if mag > 0.0 { 2.0 * w * mag + w * w * dot / mag } else { 0.0 };
-        (w * w * mag, slope)
+        // Computed on every lane and then selected, so that a loop over lanes needs no
+        // branch and the compiler turns it into vector instructions.
+        let slope = 2.0 * w * mag + w * w * dot / mag;
+        (w * w * mag, if mag > 0.0 { slope } else { 0.0 })
     }
 }
 

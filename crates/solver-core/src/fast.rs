@@ -98,15 +98,19 @@ pub struct Scratch {
     extra: Box<Subdivision>,
 }
 
-/// Buffers of the adaptive subdivision.
+/// Buffers of the adaptive subdivision. The samples stay where they were appended
+/// (`sampled`); what is kept in frequency order is their index (`order`, beside the
+/// grid), so a round moves 4 bytes per sample rather than a [`Point`] of 192.
 #[derive(Debug, Default)]
 struct Subdivision {
     check: Vec<usize>,
     flagged: Vec<usize>,
     new_grid: Vec<f64>,
-    new_points: Vec<Point>,
+    sampled: Vec<Point>,
+    order: Vec<u32>,
+    new_order: Vec<u32>,
     merged_grid: Vec<f64>,
-    merged: Vec<Point>,
+    merged_order: Vec<u32>,
 }
 
 /// Rounds of subdivision at most (each halves the flagged intervals, in log f).
@@ -151,10 +155,11 @@ fn unresolved(h: f64, a: &Point, b: &Point) -> bool {
 
 /// Appends to `flagged` the intervals `k` of `check` (between samples `k` and `k + 1`)
 /// that are [`unresolved`]: a [`LaneOp`], so that the curves' lanes are checked in
-/// the widest vectors the CPU has.
+/// the widest vectors the CPU has. Sample `k` is `points[order[k]]`.
 struct FlagUnresolved<'a> {
     grid: &'a [f64],
     points: &'a [Point],
+    order: &'a [u32],
     check: &'a [usize],
     flagged: &'a mut Vec<usize>,
 }
@@ -164,10 +169,11 @@ impl LaneOp for FlagUnresolved<'_> {
 
     #[inline(always)]
     fn run<const FMA: bool>(self) {
-        let (grid, points) = (self.grid, self.points);
+        let (grid, points, order) = (self.grid, self.points, self.order);
         // A loop, not a filter: a closure would be compiled apart, for the baseline.
         for &k in self.check {
-            if unresolved(omega(grid[k + 1]) - omega(grid[k]), &points[k], &points[k + 1]) {
+            let (a, b) = (&points[order[k] as usize], &points[order[k + 1] as usize]);
+            if unresolved(omega(grid[k + 1]) - omega(grid[k]), a, b) {
                 self.flagged.push(k);
             }
         }
@@ -212,13 +218,17 @@ impl<const L: usize> LaneOp for Points<'_, L> {
                 (value[i][l], slope[i][l]) = (s.value, s.slope);
             }
         }
+        let mut f_hz = [0.0; L];
+        for l in 0..L {
+            f_hz[l] = hz(b.omega[l]);
+        }
         for (c, dof, weighting) in WEIGHTED {
             let i = dof.index();
+            let (mag, dlog_df) = weighting.magnitude_and_log_slope_lanes(&f_hz);
             for l in 0..L {
-                let (mag, dlog_df) = weighting.magnitude_and_log_slope(hz(b.omega[l]));
-                let dlog_dw = dlog_df / (2.0 * std::f64::consts::PI);
-                value[c][l] = mag * value[i][l];
-                slope[c][l] = mag * (slope[i][l] + value[i][l] * dlog_dw);
+                let dlog_dw = dlog_df[l] / (2.0 * std::f64::consts::PI);
+                value[c][l] = mag[l] * value[i][l];
+                slope[c][l] = mag[l] * (slope[i][l] + value[i][l] * dlog_dw);
             }
         }
         for e in 0..3 {
@@ -302,10 +312,10 @@ fn sample_chunk<const L: usize>(
         .map_err(|l| EvalError::NonFinite { input: "road", freq_hz: chunk[l.min(chunk.len() - 1)] })
 }
 
-/// Inserts the new points (one inside each flagged interval, in order) into the grid
-/// and the samples.
-fn merge(grid: &mut Vec<f64>, points: &mut Vec<Point>, sub: &mut Subdivision) {
-    let Subdivision { flagged, new_grid, new_points, merged_grid, merged, .. } = sub;
+/// Inserts the new frequencies (one inside each flagged interval, in order) and the
+/// indices of their samples into the grid and its order.
+fn merge(grid: &mut Vec<f64>, sub: &mut Subdivision) {
+    let Subdivision { flagged, new_grid, order, new_order, merged_grid, merged_order, .. } = sub;
     fn interleave<T: Copy>(old: &[T], new: &[T], flagged: &[usize], out: &mut Vec<T>) {
         out.clear();
         let mut from = 0;
@@ -318,8 +328,8 @@ fn merge(grid: &mut Vec<f64>, points: &mut Vec<Point>, sub: &mut Subdivision) {
     }
     interleave(grid, new_grid, flagged, merged_grid);
     std::mem::swap(grid, merged_grid);
-    interleave(points, new_points, flagged, merged);
-    std::mem::swap(points, merged);
+    interleave(order, new_order, flagged, merged_order);
+    std::mem::swap(order, merged_order);
 }
 
 /// The first `n` frequencies of `f_hz` as a full batch of circular frequencies
@@ -364,18 +374,20 @@ pub fn evaluate(
     seeded_grid(&modes, exc.band, COARSE_PER_DECADE, &SEEDS, grid);
     let q0 = exc.road_amplitude;
 
-    points.clear();
-    sample_road(model, q0, grid, points, pivoted)?;
+    let Subdivision { check, sampled, order, .. } = &mut **extra;
+    sampled.clear();
+    sample_road(model, q0, grid, sampled, pivoted)?;
+    order.clear();
+    order.extend(0..grid.len() as u32);
     // Adaptive subdivision: an interval whose curve the samples do not resolve may
     // hide a maximum and a minimum between two samples of equal slope sign.
     // Only the intervals that the last round split are checked again.
-    let Subdivision { check, .. } = &mut **extra;
     check.clear();
     check.extend(0..grid.len() - 1);
     for _ in 0..MAX_SUBDIVISIONS {
-        let Subdivision { check, flagged, new_grid, new_points, .. } = &mut **extra;
+        let Subdivision { check, flagged, new_grid, sampled, order, new_order, .. } = &mut **extra;
         flagged.clear();
-        on_best_isa(FlagUnresolved { grid, points, check, flagged });
+        on_best_isa(FlagUnresolved { grid, points: sampled, order, check, flagged });
         // Interval k of the old grid becomes intervals k + j and k + j + 1 of the new
         // one, where j is its position among the flagged.
         check.clear();
@@ -385,10 +397,14 @@ pub fn evaluate(
         }
         new_grid.clear();
         new_grid.extend(flagged.iter().map(|&k| (grid[k] * grid[k + 1]).sqrt()));
-        new_points.clear();
-        sample_road(model, q0, new_grid, new_points, pivoted)?;
-        merge(grid, points, extra);
+        new_order.clear();
+        new_order.extend(sampled.len() as u32..(sampled.len() + new_grid.len()) as u32);
+        sample_road(model, q0, new_grid, sampled, pivoted)?;
+        merge(grid, extra);
     }
+    let Subdivision { sampled, order, .. } = &**extra;
+    points.clear();
+    points.extend(order.iter().map(|&i| sampled[i as usize]));
 
     jobs.clear();
     for c in 0..CURVES {

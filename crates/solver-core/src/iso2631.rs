@@ -45,6 +45,15 @@ impl Quad {
         let [c0, c1, c2] = self.0;
         (c0 + p * (c1 + p * c2), c1 + 2.0 * c2 * p)
     }
+
+    /// `|q(j w)|^2 = re^2 + im^2` and `|q|^2 d ln |q| / dw = c1 im - 2 c2 w re`, for
+    /// `q(j w) = (c0 - c2 w^2) + j c1 w`.
+    #[inline(always)]
+    fn squared_and_log_slope(self, w: f64) -> (f64, f64) {
+        let [c0, c1, c2] = self.0;
+        let (re, im) = (c0 - c2 * w * w, c1 * w);
+        (re * re + im * im, c1 * im - 2.0 * c2 * w * re)
+    }
 }
 
 impl Weighting {
@@ -127,20 +136,39 @@ impl Weighting {
     /// every sample; [`Weighting::response`] is the complex route it is tested against.)
     #[inline(always)]
     pub fn magnitude_and_log_slope(&self, f_hz: f64) -> (f64, f64) {
-        let w = 2.0 * PI * f_hz;
-        let quad = |Quad([c0, c1, c2]): Quad| {
-            let (re, im) = (c0 - c2 * w * w, c1 * w);
-            (re * re + im * im, c1 * im - 2.0 * c2 * w * re)
-        };
-        let (mut num2, mut den2, mut gain, mut dlog_dw) = (1.0, 1.0, 1.0, 0.0);
-        for (num, den, g) in self.stages() {
-            let ((n2, dn), (d2, dd)) = (quad(num), quad(den));
-            num2 *= n2;
-            den2 *= d2;
-            gain *= g;
-            dlog_dw += dn / n2 - dd / d2;
+        let ([mag], [slope]) = self.magnitude_and_log_slope_lanes(&[f_hz]);
+        (mag, slope)
+    }
+
+    /// [`Weighting::magnitude_and_log_slope`] at `L` frequencies (Hz) at once: the same
+    /// operations lane by lane, written as loops over the lanes so that the compiler
+    /// turns them into vector instructions (the divisions and the square root among them).
+    #[inline(always)]
+    pub fn magnitude_and_log_slope_lanes<const L: usize>(
+        &self,
+        f_hz: &[f64; L],
+    ) -> ([f64; L], [f64; L]) {
+        let mut w = [0.0; L];
+        for l in 0..L {
+            w[l] = 2.0 * PI * f_hz[l];
         }
-        (gain * (num2 / den2).sqrt(), 2.0 * PI * dlog_dw)
+        let (mut num2, mut den2, mut dlog_dw, mut gain) = ([1.0; L], [1.0; L], [0.0; L], 1.0);
+        for (num, den, g) in self.stages() {
+            for l in 0..L {
+                let ((n2, dn), (d2, dd)) =
+                    (num.squared_and_log_slope(w[l]), den.squared_and_log_slope(w[l]));
+                num2[l] *= n2;
+                den2[l] *= d2;
+                dlog_dw[l] += dn / n2 - dd / d2;
+            }
+            gain *= g;
+        }
+        let (mut mag, mut slope) = ([0.0; L], [0.0; L]);
+        for l in 0..L {
+            mag[l] = gain * (num2[l] / den2[l]).sqrt();
+            slope[l] = 2.0 * PI * dlog_dw[l];
+        }
+        (mag, slope)
     }
 
     /// |W(f)|^2 in real arithmetic, as [`Weighting::magnitude_and_log_slope`] without

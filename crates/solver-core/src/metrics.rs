@@ -276,8 +276,9 @@ fn curve_sample(model: &Model, t: &Transfer, c: usize, q0: f64) -> Sample {
 #[inline(always)]
 pub(crate) fn stroke_sample(d: C64, dd: C64, q0: f64) -> Sample {
     let m = d.norm_sqr().sqrt();
-    let slope = if m > 0.0 { q0 * (d.conj() * dd).re / m } else { 0.0 };
-    Sample { value: q0 * m, slope }
+    // Computed and then selected: branch-free across the lanes of a batch.
+    let slope = q0 * (d.conj() * dd).re / m;
+    Sample { value: q0 * m, slope: if m > 0.0 { slope } else { 0.0 } }
 }
 
 /// Sample of curve `c` at `f_hz`, given the road acceleration sample of an output and

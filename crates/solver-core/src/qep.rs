@@ -17,7 +17,7 @@
 //! the state matrix. Otherwise [`eigenpairs`] says why not, and the caller takes
 //! Francis QR ([`crate::eigen`]): overdamped or nearly coincident modes, mostly.
 
-use crate::batch::{LANES, LaneOp, Ldl, fma, on_best_isa};
+use crate::batch::{Entries, LANES, LaneOp, Ldl, fma, on_best_isa};
 use crate::frf::Lu5;
 use crate::model::{Mat5, Model, NDOF};
 use num_complex::Complex64 as C64;
@@ -451,6 +451,39 @@ impl Permuted {
     }
 }
 
+/// The entries of `T(lambda) = lambda^2 M + lambda C + K` in every lane, for
+/// [`Ldl::lower`].
+struct Quadratic<'a, const FMA: bool> {
+    p: &'a Permuted,
+    lr: &'a [f64; L],
+    li: &'a [f64; L],
+}
+
+impl<const FMA: bool> Entries<L> for Quadratic<'_, FMA> {
+    #[inline(always)]
+    fn re(&self, i: usize, j: usize) -> [f64; L] {
+        let mut a = [0.0; L];
+        for l in 0..L {
+            let (lr, li) = (self.lr[l], self.li[l]);
+            let mij = if i == j { self.p.m[i][l] } else { 0.0 };
+            let (cij, kij) = (self.p.c[i][j][l], self.p.k[i][j][l]);
+            a[l] = fma::<FMA>(lr * lr - li * li, mij, fma::<FMA>(lr, cij, kij));
+        }
+        a
+    }
+
+    #[inline(always)]
+    fn im(&self, i: usize, j: usize) -> [f64; L] {
+        let mut a = [0.0; L];
+        for l in 0..L {
+            let (lr, li) = (self.lr[l], self.li[l]);
+            let mij = if i == j { self.p.m[i][l] } else { 0.0 };
+            a[l] = fma::<FMA>(2.0 * lr * li, mij, li * self.p.c[i][j][l]);
+        }
+        a
+    }
+}
+
 /// The iteration as a [`LaneOp`].
 #[derive(Clone, Copy)]
 struct Iteration<'a> {
@@ -509,24 +542,11 @@ fn dot<const FMA: bool>(
 #[inline(always)]
 fn iterate<const FMA: bool>(p: &Permuted, mut s: State) -> Result<State, Rejected> {
     let (m, c, k) = (&p.m, &p.c, &p.k);
-    // Every step overwrites the lower triangle, which is all the factorisation reads.
-    let zero = [[[0.0; L]; NDOF]; NDOF];
-    let mut t = Ldl { re: zero, im: zero };
     let (mut cxr, mut cxi) = matvec::<FMA>(c, &s.xr, &s.xi);
     for _ in 0..MAX_STEPS {
         let (lr, li) = (s.lr, s.li);
         // T(lambda), lower triangle, and T'(lambda) x = C x + 2 lambda M x.
-        for i in 0..NDOF {
-            for j in 0..=i {
-                for l in 0..L {
-                    let (sq_re, sq_im) = (lr[l] * lr[l] - li[l] * li[l], 2.0 * lr[l] * li[l]);
-                    let mij = if i == j { m[i][l] } else { 0.0 };
-                    let (cij, kij) = (c[i][j][l], k[i][j][l]);
-                    t.re[i][j][l] = fma::<FMA>(sq_re, mij, fma::<FMA>(lr[l], cij, kij));
-                    t.im[i][j][l] = fma::<FMA>(sq_im, mij, li[l] * cij);
-                }
-            }
-        }
+        let mut t = Ldl::lower(&Quadratic::<FMA> { p, lr: &lr, li: &li });
         let (mut yr, mut yi) = (cxr, cxi);
         for i in 0..NDOF {
             for l in 0..L {

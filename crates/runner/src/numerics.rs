@@ -3,11 +3,11 @@
 //! Parts of a results folder are only ever joined (by resume or merge) when they
 //! were computed by the same numbers. The version alone does not say so: a build
 //! with other compiler settings, another instruction set (the FRF kernel runs
-//! AVX2+FMA where the CPU has it, scalar code elsewhere) or a change to the solver
-//! can move the last bits. The fingerprint evaluates a few probe rollers by the
-//! sweep's route under a fixed excitation (its own, not a study file's) and hashes
-//! every bit of what comes out, with the name of the instruction set. The manifest
-//! records it beside the version.
+//! AVX-512 or AVX2 with FMA where the CPU has them, scalar code elsewhere) or a
+//! change to the solver can move the last bits. The fingerprint evaluates a few
+//! probe rollers by the sweep's route under a fixed excitation (its own, not a
+//! study file's) and hashes every bit of what comes out, with the name of the
+//! instruction set. The manifest records it beside the version.
 
 use solver_core::batch::Isa;
 use solver_core::exposure::{Direction, Operation, RoadClass};

@@ -5,8 +5,10 @@
 //! lanes that the compiler turns into vector instructions. The symmetric systems
 //! are factorised as `L D L^T` without pivoting, guarded: a lane with a small
 //! pivot is solved again with partial pivoting. [`transfer_batch`]
-//! compiles the kernel for the best instruction set the CPU has (AVX2+FMA when
-//! present, through `pulp`'s runtime dispatch; SSE2 otherwise).
+//! compiles the kernel for the best instruction set the CPU has (AVX-512 or
+//! AVX2, with FMA, when present, through `pulp`'s runtime dispatch; SSE2
+//! otherwise). Every instruction set the CPU has is tested against the same
+//! one-frequency routes.
 //!
 //! [`crate::frf::transfer_with_slope`] (one frequency) and [`crate::frf::transfer`]
 //! (faer) are the routes it is tested against.
@@ -23,7 +25,7 @@ pub const LANES: usize = 8;
 /// triangle 45; `L D L^T` 280 (pivot tests 30, reciprocals 30, multipliers 60, 20
 /// complex multiply-subtracts 160); each of the two solves 190 (20 multiply-subtracts,
 /// 5 complex products); right-hand sides 130. The speed limit of the kernel on a
-/// core is this count over its peak rate (AVX2 with two FMA units: 16 per cycle).
+/// core is this count over its peak rate ([`Isa::peak_flops_per_cycle`]).
 pub const FLOPS_PER_POINT: f64 = 835.0;
 
 #[inline(always)]
@@ -73,7 +75,7 @@ pub const PIVOT_RATIO: f64 = 0.1;
 
 /// The entries `(i, j)`, `j <= i`, of a complex symmetric matrix in every lane, for
 /// [`Ldl::lower`]. A trait with `#[inline(always)]` methods rather than closures: a
-/// large closure is not inlined into the kernel's AVX2 function, and is then compiled
+/// large closure is not inlined into the kernel's vector function, and is then compiled
 /// for the baseline, its fused multiply-adds calls into libm.
 pub(crate) trait Entries<const L: usize> {
     /// Re `a_ij` per lane.
@@ -531,7 +533,8 @@ fn inputs_fallback<const L: usize>(model: &Model, b: &mut Inputs<L>) {
 }
 
 /// H and dH/dw of `input` at `LANES` circular frequencies (rad/s), compiled for
-/// AVX2 and FMA when the CPU has them (detected at run time), plain SSE2 otherwise.
+/// AVX-512 or AVX2, with FMA, when the CPU has them (detected at run time), plain
+/// SSE2 otherwise.
 ///
 /// The systems are factorised as `L D L^T` without pivoting; a lane whose pivots
 /// fail the [`PIVOT_RATIO`] test (rare: near a lightly damped sub-system's own
@@ -549,7 +552,8 @@ pub fn transfer_batch<const L: usize>(model: &Model, input: Input, omega: &[f64;
 }
 
 /// A computation over lanes, compiled once per instruction set: `run::<true>` inside
-/// a function built for AVX2 and FMA, `run::<false>` for the target's baseline.
+/// functions built for AVX-512 and for AVX2 (both with FMA), `run::<false>` for the
+/// target's baseline.
 /// `run` must be `#[inline(always)]`, so that its body is compiled with the
 /// caller's instruction set.
 pub(crate) trait LaneOp {
@@ -563,15 +567,21 @@ pub(crate) trait LaneOp {
 pub(crate) fn run_on<O: LaneOp>(isa: Isa, op: O) -> Option<O::Output> {
     match isa {
         #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => pulp::x86::V4::try_new().map(|simd| pulp::Simd::vectorize(simd, OnSimd(op))),
+        #[cfg(target_arch = "x86_64")]
         Isa::Avx2 => pulp::x86::V3::try_new().map(|simd| pulp::Simd::vectorize(simd, OnSimd(op))),
         #[cfg(not(target_arch = "x86_64"))]
-        Isa::Avx2 => None,
+        Isa::Avx512 | Isa::Avx2 => None,
         Isa::Baseline => Some(op.run::<false>()),
     }
 }
 
 /// `op` on the first instruction set that this CPU has (the baseline always runs).
 pub(crate) fn on_best_isa<O: LaneOp>(op: O) -> O::Output {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(simd) = pulp::x86::V4::try_new() {
+        return pulp::Simd::vectorize(simd, OnSimd(op));
+    }
     #[cfg(target_arch = "x86_64")]
     if let Some(simd) = pulp::x86::V3::try_new() {
         return pulp::Simd::vectorize(simd, OnSimd(op));
@@ -580,7 +590,8 @@ pub(crate) fn on_best_isa<O: LaneOp>(op: O) -> O::Output {
 }
 
 /// A [`LaneOp`] as a `pulp` operation: `with_simd` is inlined into a function compiled
-/// with AVX2 and FMA, and `run` into it.
+/// with the instruction set of `pulp`'s `S` (AVX-512 or AVX2, with FMA), and `run`
+/// into it.
 #[cfg(target_arch = "x86_64")]
 struct OnSimd<O>(O);
 
@@ -597,6 +608,8 @@ impl<O: LaneOp> pulp::WithSimd for OnSimd<O> {
 /// The instruction sets the kernel is compiled for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Isa {
+    /// AVX-512 (F, VL, DQ, BW, CD) with FMA (x86-64-v4): eight lanes to a register.
+    Avx512,
     /// AVX2 with FMA (x86-64-v3).
     Avx2,
     /// Whatever the target's baseline is (SSE2 on x86-64), no FMA.
@@ -605,15 +618,17 @@ pub enum Isa {
 
 impl Isa {
     /// All of them, best first.
-    pub const ALL: [Isa; 2] = [Isa::Avx2, Isa::Baseline];
+    pub const ALL: [Isa; 3] = [Isa::Avx512, Isa::Avx2, Isa::Baseline];
 
     /// Whether this CPU can run the kernel compiled for `self`.
     pub fn available(self) -> bool {
         match self {
             #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => pulp::x86::V4::try_new().is_some(),
+            #[cfg(target_arch = "x86_64")]
             Isa::Avx2 => pulp::x86::V3::try_new().is_some(),
             #[cfg(not(target_arch = "x86_64"))]
-            Isa::Avx2 => false,
+            Isa::Avx512 | Isa::Avx2 => false,
             Isa::Baseline => true,
         }
     }
@@ -625,9 +640,11 @@ impl Isa {
 
     /// Peak double-precision flops per cycle of one core with this instruction set,
     /// for the kernel's speed limit: two vector units, each `width` lanes x 2 flops
-    /// for a fused multiply-add (AVX2: 2 x 4 x 2), or 1 flop per lane of SSE2.
+    /// for a fused multiply-add (AVX-512: 2 x 8 x 2, AVX2: 2 x 4 x 2), or 1 flop per
+    /// lane of SSE2. (A Xeon with one 512-bit FMA unit peaks at half the AVX-512 figure.)
     pub fn peak_flops_per_cycle(self) -> f64 {
         match self {
+            Isa::Avx512 => 32.0,
             Isa::Avx2 => 16.0,
             Isa::Baseline => 4.0,
         }

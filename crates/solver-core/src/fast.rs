@@ -95,6 +95,7 @@ pub struct Scratch {
     points: Vec<Point>,
     jobs: Vec<(usize, Refinement)>,
     pending: Vec<(usize, f64)>,
+    masks: Vec<u16>,
     extra: Box<Subdivision>,
 }
 
@@ -338,13 +339,25 @@ fn lanes<const L: usize>(f_hz: impl Fn(usize) -> f64, n: usize) -> [f64; L] {
     std::array::from_fn(|l| omega(f_hz(l.min(n - 1))))
 }
 
-/// The brackets of interior maxima of curve `c` (as [`crate::peaks::brackets`]).
-fn brackets_of(points: &[Point], c: usize) -> impl Iterator<Item = usize> + '_ {
+/// For each interval `k` (between samples `k` and `k + 1`), bit `c` set where it
+/// brackets an interior maximum of curve `c` (as [`crate::peaks::brackets`]): one
+/// pass over the samples for all the curves.
+fn bracket_masks(points: &[Point], masks: &mut Vec<u16>) {
+    const _: () = assert!(CURVES <= 16);
     let last = points.len() - 1;
-    (0..last).filter(move |&k| {
-        let (a, b) = (points[k].slope[c], points[k + 1].slope[c]);
-        a > 0.0 && b <= 0.0 && !(k + 1 == last && b >= 0.0)
-    })
+    masks.clear();
+    masks.extend(points.windows(2).enumerate().map(|(k, w)| {
+        let (a, b) = (&w[0].slope, &w[1].slope);
+        (0..CURVES).fold(0, |m, c| {
+            let bracket = a[c] > 0.0 && b[c] <= 0.0 && !(k + 1 == last && b[c] >= 0.0);
+            m | u16::from(bracket) << c
+        })
+    }));
+}
+
+/// The brackets of interior maxima of curve `c`, in order, from [`bracket_masks`].
+fn brackets_of(masks: &[u16], c: usize) -> impl Iterator<Item = usize> + '_ {
+    masks.iter().enumerate().filter(move |(_, m)| *m >> c & 1 == 1).map(|(k, _)| k)
 }
 
 /// The highest sample of every curve (the first of equals), as (index, value).
@@ -370,7 +383,7 @@ pub fn evaluate(
     let mut fallbacks = Fallbacks::default();
     let modes = modes_fast_counted(model, &mut fallbacks)?;
     let pivoted = &mut fallbacks.pivoted_lanes;
-    let Scratch { grid, points, jobs, pending, extra } = scratch;
+    let Scratch { grid, points, jobs, pending, masks, extra } = scratch;
     seeded_grid(&modes, exc.band, COARSE_PER_DECADE, &SEEDS, grid);
     let q0 = exc.road_amplitude;
 
@@ -407,14 +420,15 @@ pub fn evaluate(
     points.extend(order.iter().map(|&i| sampled[i as usize]));
 
     jobs.clear();
+    bracket_masks(points, masks);
     for c in 0..CURVES {
         // A bracket's maximum is at least the lower of its two samples; one whose
         // interpolated maximum is below half of that bound elsewhere cannot be the peak.
-        let floor = brackets_of(points, c)
+        let floor = brackets_of(masks, c)
             .map(|k| points[k].value[c].min(points[k + 1].value[c]))
             .fold(0.0, f64::max);
         jobs.extend(
-            brackets_of(points, c)
+            brackets_of(masks, c)
                 .filter(|&k| {
                     let h = omega(grid[k + 1]) - omega(grid[k]);
                     PRUNE_MARGIN * hermite_max(h, &points[k], &points[k + 1], c) >= floor

@@ -248,10 +248,11 @@ fn kernel<const FMA: bool, const L: usize>(
     let iv = model.input(input);
     let mut lu = viscous_lanes::<FMA, L>(model, omega);
     let ok = lu.factor::<FMA>();
+    let (h_re, h_im) = viscous_rhs(model, input, omega);
     let mut out = Batch {
         omega: *omega,
-        h_re: rows(|i| [iv.k[i]; L]),
-        h_im: rows(|i| omega.map(|w| w * iv.c[i])),
+        h_re,
+        h_im,
         dh_re: [[0.0; L]; NDOF],
         dh_im: [[0.0; L]; NDOF],
         redone: ok.map(|ok| !ok),
@@ -296,10 +297,10 @@ fn kernel_laws<const FMA: bool, const L: usize>(
     let g_in = model.elements[e_in].g;
     let mut out = Batch {
         omega: *omega,
-        h_re: rows(|i| kr[e_in].map(|k| k * g_in[i])),
-        h_im: rows(|i| ki[e_in].map(|k| k * g_in[i])),
-        dh_re: rows(|i| dkr[e_in].map(|k| k * g_in[i])),
-        dh_im: rows(|i| dki[e_in].map(|k| k * g_in[i])),
+        h_re: scaled(&kr[e_in], &g_in),
+        h_im: scaled(&ki[e_in], &g_in),
+        dh_re: scaled(&dkr[e_in], &g_in),
+        dh_im: scaled(&dki[e_in], &g_in),
         redone: ok.map(|ok| !ok),
     };
     lu.solve::<FMA>(&mut out.h_re, &mut out.h_im);
@@ -335,6 +336,21 @@ fn kernel_laws<const FMA: bool, const L: usize>(
     }
     lu.solve::<FMA>(&mut out.dh_re, &mut out.dh_im);
     out
+}
+
+/// The right-hand side `b = k_in + j w c_in` of `input` in every lane, for a model
+/// without element laws.
+#[inline(always)]
+fn viscous_rhs<const L: usize>(model: &Model, input: Input, omega: &[f64; L]) -> Lanes<L> {
+    let iv = model.input(input);
+    (rows(|i| [iv.k[i]; L]), rows(|i| omega.map(|w| w * iv.c[i])))
+}
+
+/// `kappa g_i` per coordinate `i` and lane, for one part (re or im) of `kappa` per
+/// lane: the right-hand side `b = kappa_in g_in` with element laws, and its slope.
+#[inline(always)]
+fn scaled<const L: usize>(kappa: &[f64; L], g: &[f64; NDOF]) -> [[f64; L]; NDOF] {
+    rows(|i| kappa.map(|k| k * g[i]))
 }
 
 /// The lower triangle of `A(w) = K - w^2 M + j w C` in every lane, unfactored.
@@ -457,18 +473,11 @@ fn inputs_kernel<const FMA: bool, const L: usize>(model: &Model, omega: &[f64; L
         let rhs = |input: Input| {
             let e = model.input_index(input);
             let g = model.elements[e].g;
-            let re: [[f64; L]; NDOF] = rows(|i| kr[e].map(|k| k * g[i]));
-            let im: [[f64; L]; NDOF] = rows(|i| ki[e].map(|k| k * g[i]));
-            (re, im)
+            (scaled(&kr[e], &g), scaled(&ki[e], &g))
         };
         (lu, [rhs(Input::Drum), rhs(Input::Road)])
     } else {
-        let rhs = |input: Input| {
-            let iv = model.input(input);
-            let re: [[f64; L]; NDOF] = rows(|i| [iv.k[i]; L]);
-            let im: [[f64; L]; NDOF] = rows(|i| omega.map(|w| w * iv.c[i]));
-            (re, im)
-        };
+        let rhs = |input: Input| viscous_rhs(model, input, omega);
         (viscous_lanes::<FMA, L>(model, omega), [rhs(Input::Drum), rhs(Input::Road)])
     };
     let ok = lu.factor::<FMA>();

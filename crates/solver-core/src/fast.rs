@@ -95,7 +95,7 @@ pub struct Scratch {
     points: Vec<Point>,
     jobs: Vec<(usize, Refinement)>,
     pending: Vec<(usize, f64)>,
-    masks: Vec<u16>,
+    masks: Vec<(usize, u16)>,
     extra: Box<Subdivision>,
 }
 
@@ -339,25 +339,36 @@ fn lanes<const L: usize>(f_hz: impl Fn(usize) -> f64, n: usize) -> [f64; L] {
     std::array::from_fn(|l| omega(f_hz(l.min(n - 1))))
 }
 
-/// For each interval `k` (between samples `k` and `k + 1`), bit `c` set where it
-/// brackets an interior maximum of curve `c` (as [`crate::peaks::brackets`]): one
-/// pass over the samples for all the curves.
-fn bracket_masks(points: &[Point], masks: &mut Vec<u16>) {
+/// The intervals `k` (between samples `k` and `k + 1`) that bracket an interior
+/// maximum of some curve (as [`crate::peaks::brackets`]), in order, each with bit `c`
+/// of its mask set where it brackets one of curve `c`: one pass over the samples for
+/// all the curves.
+fn bracket_masks(points: &[Point], masks: &mut Vec<(usize, u16)>) {
     const _: () = assert!(CURVES <= 16);
-    let last = points.len() - 1;
+    let last = points.len().saturating_sub(2);
     masks.clear();
-    masks.extend(points.windows(2).enumerate().map(|(k, w)| {
+    for (k, w) in points.windows(2).enumerate() {
         let (a, b) = (&w[0].slope, &w[1].slope);
-        (0..CURVES).fold(0, |m, c| {
-            let bracket = a[c] > 0.0 && b[c] <= 0.0 && !(k + 1 == last && b[c] >= 0.0);
-            m | u16::from(bracket) << c
-        })
-    }));
+        let mut m = 0;
+        for c in 0..CURVES {
+            m |= u16::from((a[c] > 0.0) & (b[c] <= 0.0)) << c;
+        }
+        if k == last {
+            // The band's upper edge is no maximum: a curve still level there is not
+            // bracketed.
+            for c in 0..CURVES {
+                m &= !(u16::from(b[c] >= 0.0) << c);
+            }
+        }
+        if m != 0 {
+            masks.push((k, m));
+        }
+    }
 }
 
 /// The brackets of interior maxima of curve `c`, in order, from [`bracket_masks`].
-fn brackets_of(masks: &[u16], c: usize) -> impl Iterator<Item = usize> + '_ {
-    masks.iter().enumerate().filter(move |(_, m)| *m >> c & 1 == 1).map(|(k, _)| k)
+fn brackets_of(masks: &[(usize, u16)], c: usize) -> impl Iterator<Item = usize> + '_ {
+    masks.iter().filter(move |(_, m)| *m >> c & 1 == 1).map(|&(k, _)| k)
 }
 
 /// The highest sample of every curve (the first of equals), as (index, value).
@@ -421,12 +432,16 @@ pub fn evaluate(
 
     jobs.clear();
     bracket_masks(points, masks);
-    for c in 0..CURVES {
-        // A bracket's maximum is at least the lower of its two samples; one whose
-        // interpolated maximum is below half of that bound elsewhere cannot be the peak.
-        let floor = brackets_of(masks, c)
-            .map(|k| points[k].value[c].min(points[k + 1].value[c]))
-            .fold(0.0, f64::max);
+    // A bracket's maximum is at least the lower of its two samples; one whose
+    // interpolated maximum is below 1 / PRUNE_MARGIN of that bound elsewhere cannot be
+    // the peak.
+    let mut floor = [0.0f64; CURVES];
+    for &(k, m) in masks.iter() {
+        for (c, f) in floor.iter_mut().enumerate().filter(|(c, _)| m >> c & 1 == 1) {
+            *f = f.max(points[k].value[c].min(points[k + 1].value[c]));
+        }
+    }
+    for (c, &floor) in floor.iter().enumerate() {
         jobs.extend(
             brackets_of(masks, c)
                 .filter(|&k| {

@@ -21,11 +21,11 @@ use crate::exposure::day_rms;
 use crate::frf::omega;
 use crate::metrics::{
     CURVES, DrumResults, EvalError, Excitation, Fallbacks, Metrics, STROKES, WEIGHTED, assemble,
-    curve, hz, seeded_grid, stroke_sample,
+    curve, drum_weights, hz, log_grid, seeded_grid, stroke_sample,
 };
 use crate::model::{Input, Model, NDOF};
 use crate::modes::modes_fast_counted;
-use crate::peaks::{Extremum, PeakSearch, Refinement, Sample, hermite_slope, with_peak};
+use crate::peaks::{Band, Extremum, PeakSearch, Refinement, Sample, hermite_slope, with_peak};
 use crate::travel::static_sag;
 use num_complex::Complex64 as C64;
 
@@ -97,6 +97,37 @@ pub struct Scratch {
     pending: Vec<(usize, f64)>,
     masks: Vec<(usize, u16)>,
     extra: Box<Subdivision>,
+    fixed: Fixed,
+}
+
+/// What depends on the excitation alone, computed for the first configuration a
+/// thread evaluates and again only when the excitation changes: the coarse grid of
+/// the band, and the weightings at the drum points.
+#[derive(Debug, Default)]
+struct Fixed {
+    band: Option<Band>,
+    drums_hz: Vec<f64>,
+    coarse: Vec<f64>,
+    weights: Vec<[f64; 2]>,
+}
+
+impl Fixed {
+    fn update(&mut self, exc: &Excitation) {
+        let same_drums = self.drums_hz.len() == exc.drums.len()
+            && self
+                .drums_hz
+                .iter()
+                .zip(&exc.drums)
+                .all(|(f, d)| f.to_bits() == d.freq_hz.to_bits());
+        if self.band != Some(exc.band) {
+            log_grid(exc.band, COARSE_PER_DECADE, &mut self.coarse);
+            self.band = Some(exc.band);
+        }
+        if !same_drums {
+            self.weights = drum_weights(exc);
+            self.drums_hz = exc.drums.iter().map(|d| d.freq_hz).collect();
+        }
+    }
 }
 
 /// Buffers of the adaptive subdivision. The samples stay where they were appended
@@ -394,8 +425,9 @@ pub fn evaluate(
     let mut fallbacks = Fallbacks::default();
     let modes = modes_fast_counted(model, &mut fallbacks)?;
     let pivoted = &mut fallbacks.pivoted_lanes;
-    let Scratch { grid, points, jobs, pending, masks, extra } = scratch;
-    seeded_grid(&modes, exc.band, COARSE_PER_DECADE, &SEEDS, grid);
+    let Scratch { grid, points, jobs, pending, masks, extra, fixed } = scratch;
+    fixed.update(exc);
+    seeded_grid(&modes, exc.band, &fixed.coarse, &SEEDS, grid);
     let q0 = exc.road_amplitude;
 
     let Subdivision { check, sampled, order, .. } = &mut **extra;
@@ -483,6 +515,7 @@ pub fn evaluate(
     let mut drums = DrumResults {
         acc: Vec::with_capacity(exc.drums.len()),
         stroke: Vec::with_capacity(exc.drums.len()),
+        weights: &fixed.weights,
     };
     // Two lanes: a roller has one or two drum operating points.
     for chunk in exc.drums.chunks(2) {

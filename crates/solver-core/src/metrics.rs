@@ -191,29 +191,38 @@ pub enum EvalError {
 /// plus seeds at and around each mode's natural frequency, so that a lightly damped
 /// peak narrower than the grid spacing is bracketed.
 pub fn search_grid(modes: &[Mode], band: Band, opts: SearchOptions) -> Vec<f64> {
-    let mut grid = Vec::new();
-    seeded_grid(modes, band, opts.points_per_decade, &SEEDS, &mut grid);
+    let (mut coarse, mut grid) = (Vec::new(), Vec::new());
+    log_grid(band, opts.points_per_decade, &mut coarse);
+    seeded_grid(modes, band, &coarse, &SEEDS, &mut grid);
     grid
 }
 
 /// Offsets of the seeds around a mode, in units of `zeta f_n`.
 const SEEDS: [f64; 7] = [-1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0];
 
-/// [`search_grid`] with `per_decade` points per decade and the given seed offsets
-/// (in units of `zeta f_n`), into `grid` (cleared first).
-pub(crate) fn seeded_grid(
-    modes: &[Mode],
-    band: Band,
-    per_decade: usize,
-    seeds: &[f64],
-    grid: &mut Vec<f64>,
-) {
+/// The log grid over `band` with `per_decade` points per decade (at least three),
+/// both ends included, into `grid` (cleared first): the part of [`seeded_grid`] that
+/// depends on the band alone.
+pub(crate) fn log_grid(band: Band, per_decade: usize, grid: &mut Vec<f64>) {
     let decades = (band.hi_hz / band.lo_hz).log10();
     let n = ((decades * per_decade as f64).ceil() as usize + 1).max(3);
     let ratio = (band.hi_hz / band.lo_hz).ln();
     grid.clear();
     grid.extend((0..n - 1).map(|k| band.lo_hz * (ratio * k as f64 / (n - 1) as f64).exp()));
     grid.push(band.hi_hz);
+}
+
+/// [`search_grid`] from the log grid `coarse` over `band` ([`log_grid`]) and the
+/// given seed offsets (in units of `zeta f_n`), into `grid` (cleared first).
+pub(crate) fn seeded_grid(
+    modes: &[Mode],
+    band: Band,
+    coarse: &[f64],
+    seeds: &[f64],
+    grid: &mut Vec<f64>,
+) {
+    grid.clear();
+    grid.extend_from_slice(coarse);
     for m in modes.iter().filter(|m| !m.overdamped) {
         for &k in seeds {
             let f = m.natural_hz * (1.0 + k * m.zeta);
@@ -340,15 +349,23 @@ pub fn evaluate(
     let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
     let h_s = model.params().h_s;
     let ops = exc.operations.iter().map(|op| operation_rms(model, op, h_s, &modes_hz)).collect();
-    let drums = DrumResults { acc: drum_acc, stroke: drum_stroke };
+    let weights = drum_weights(exc);
+    let drums = DrumResults { acc: drum_acc, stroke: drum_stroke, weights: &weights };
     assemble(modes, &searches, &drums, ops, static_sag(model), exc)
 }
 
 /// The drum's response at each drum point: `acc[d][i]` of each output, `stroke[d][e]`
-/// of each isolator (`|D_e,drum(w_d)| A_d`).
-pub(crate) struct DrumResults {
+/// of each isolator (`|D_e,drum(w_d)| A_d`); `weights[d][k]` the magnitude of the
+/// weighting of `WEIGHTED[k]` there ([`drum_weights`]).
+pub(crate) struct DrumResults<'a> {
     pub(crate) acc: Vec<[f64; NDOF]>,
     pub(crate) stroke: Vec<[f64; 3]>,
+    pub(crate) weights: &'a [[f64; 2]],
+}
+
+/// `|W(f_d)|` of each weighting of [`WEIGHTED`] at each drum point of `exc`.
+pub(crate) fn drum_weights(exc: &Excitation) -> Vec<[f64; 2]> {
+    exc.drums.iter().map(|d| WEIGHTED.map(|(_, _, w)| w.magnitude(d.freq_hz))).collect()
 }
 
 /// The metrics from the modes, the searches of the [`CURVES`], the drum's response at
@@ -357,7 +374,7 @@ pub(crate) struct DrumResults {
 pub(crate) fn assemble(
     modes: Vec<Mode>,
     searches: &[PeakSearch; CURVES],
-    drums: &DrumResults,
+    drums: &DrumResults<'_>,
     operations: Vec<OperationRms>,
     sag: [f64; 3],
     exc: &Excitation,
@@ -379,22 +396,23 @@ pub(crate) fn assemble(
             .collect();
         OutputMetrics { dof, road, drum }
     });
-    let comfort = |(c, dof, w): (usize, Dof, &'static Weighting)| {
+    let comfort = |k: usize| {
+        let (c, dof, w) = WEIGHTED[k];
         let max = searches[c].band_max;
-        let aw = exc
-            .drums
+        let aw = drums
+            .weights
             .iter()
             .zip(drum_acc)
-            .map(|(d, acc)| {
-                let wd = w.magnitude(d.freq_hz) * acc[dof.index()];
+            .map(|(weights, acc)| {
+                let wd = weights[k] * acc[dof.index()];
                 ((max.value * max.value + wd * wd) / 2.0).sqrt()
             })
             .collect();
         Comfort { weighting: w.name, road_weighted_max: max, aw }
     };
     let metrics = Metrics {
-        seat_comfort: comfort(WEIGHTED[0]),
-        cab_pitch_comfort: comfort(WEIGHTED[1]),
+        seat_comfort: comfort(0),
+        cab_pitch_comfort: comfort(1),
         modes,
         outputs,
         exposure: (!operations.is_empty()).then(|| {

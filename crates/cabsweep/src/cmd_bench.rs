@@ -6,6 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use results::schema::metric_columns;
 use runner::design::Grid;
+use runner::driver::DEFAULT_CHUNK;
 use runner::evaluate::{Silent, evaluate_range};
 use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, transfer_batch_on};
 use solver_core::exposure::{Direction, Operation, RoadClass};
@@ -109,8 +110,20 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     for _ in 0..args.rounds.max(1) {
         for (pool, secs) in pools.iter().zip(&mut secs) {
             for (((s, _), columns), secs) in sweeps.iter().zip(&columns).zip(secs.iter_mut()) {
+                // In the run's chunks, each dropped once evaluated: the sweep as `run`
+                // computes it, without the writing (and without holding every record).
                 let start = Instant::now();
-                black_box(evaluate_range(&s.excitation, &Grid(s), columns, 0..n, pool, &Silent));
+                for lo in (0..n).step_by(DEFAULT_CHUNK as usize) {
+                    let range = lo..(lo + DEFAULT_CHUNK).min(n);
+                    black_box(evaluate_range(
+                        &s.excitation,
+                        &Grid(s),
+                        columns,
+                        range,
+                        pool,
+                        &Silent,
+                    ));
+                }
                 secs.push(start.elapsed().as_secs_f64());
             }
         }

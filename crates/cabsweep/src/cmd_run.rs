@@ -24,9 +24,6 @@ use crate::cli::RunArgs;
 use crate::progress::Bar;
 use crate::{Outcome, usage};
 
-/// Evaluations per chunk unless `--chunk-size` says otherwise.
-const DEFAULT_CHUNK: u64 = 8192;
-
 /// The shard of `--shard` (the whole study without it).
 pub fn shard_of(arg: Option<&str>) -> Result<Shard> {
     let Some(arg) = arg else { return Ok(Shard::WHOLE) };
@@ -135,7 +132,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     let writer = ResultsWriter::create(&dir, existing, shard)?;
     let earlier = if args.resume { resumable(&dir, &study, shard, args.chunk_size)? } else { None };
     let mut manifest = earlier.unwrap_or_else(|| {
-        let chunk = args.chunk_size.unwrap_or(DEFAULT_CHUNK);
+        let chunk = args.chunk_size.unwrap_or(runner::driver::DEFAULT_CHUNK);
         new_manifest(&study, study_toml, shard, chunk, plan.as_ref().map(|p| p.design.len()))
     });
     writer.manifest(&manifest)?;

@@ -23,6 +23,9 @@ use crate::design::Design;
 use crate::evaluate::{Reporter, evaluate_range};
 use crate::numerics::fingerprint;
 
+/// Evaluations per chunk (and rows per part) unless the run says otherwise.
+pub const DEFAULT_CHUNK: u64 = 8192;
+
 /// How a phase ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Progress {

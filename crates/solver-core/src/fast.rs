@@ -161,15 +161,50 @@ pub const RESOLUTION_OF_CHANGE: f64 = 0.2;
 /// Changes below this fraction of the values are resolved by [`RESOLUTION`] alone.
 pub const FLOOR: f64 = 1e-3;
 
-/// Whether any curve is unresolved between `a` and `b` (`h` apart in w): the
-/// trapezoidal rule on the two slopes misses the change in value by more than
-/// [`RESOLUTION`], or the cubic Hermite interpolant has a maximum and a minimum inside
-/// while the slopes at both ends have the same sign. Branch-free across the lanes.
+/// An interval unresolved for a curve is subdivided only where the curve might reach
+/// the highest interior maximum it is known to have: where this multiple of its
+/// higher sample, plus the change its slopes span over the interval, is at least the
+/// lower sample of its highest bracket (see [`known_maxima`]). Below that, a maximum
+/// hidden in the interval would be lower than one already bracketed, and could be
+/// neither the peak nor the band maximum. The seeds put samples a half-power
+/// half-width from every mode, where a resonance is at about 1/sqrt 2 of its peak: a
+/// resonance above the known maximum has a sample above half of it beside it, so a
+/// factor of 2 leaves that margin. (1.0 also holds every agreement test at ten times
+/// their counts; 0.5, which discards intervals at the top of a curve, does not.) What
+/// is cut is mostly the sharp minima of anti-resonances, which the trapezoidal test
+/// flags round after round.
+pub const RELEVANCE: f64 = 2.0;
+
+/// For each curve, the lower sample of its highest bracket of an interior maximum (as
+/// [`bracket_masks`]) among the samples so far, in frequency order (sample `k` is
+/// `points[order[k]]`); zero for a curve with none, whose every interval stays
+/// relevant.
+fn known_maxima(points: &[Point], order: &[u32]) -> [f64; WIDTH] {
+    let mut known = [0.0f64; WIDTH];
+    let last = order.len().saturating_sub(2);
+    for (k, pair) in order.windows(2).enumerate() {
+        let (a, b) = (&points[pair[0] as usize], &points[pair[1] as usize]);
+        for c in 0..CURVES {
+            let (sa, sb) = (a.slope[c], b.slope[c]);
+            let bracket = (sa > 0.0) & (sb <= 0.0) & !(k == last && sb >= 0.0);
+            let lower = a.value[c].min(b.value[c]);
+            known[c] = if bracket { known[c].max(lower) } else { known[c] };
+        }
+    }
+    known
+}
+
+/// Whether any curve is unresolved between `a` and `b` (`h` apart in w) where it
+/// matters: the trapezoidal rule on the two slopes misses the change in value by more
+/// than [`RESOLUTION`], or the cubic Hermite interpolant has a maximum and a minimum
+/// inside while the slopes at both ends have the same sign; and the curve might reach
+/// its `known` maximum there ([`RELEVANCE`]). Branch-free across the lanes.
 #[inline(always)]
-fn unresolved(h: f64, a: &Point, b: &Point) -> bool {
+fn unresolved(h: f64, a: &Point, b: &Point, known: &[f64; WIDTH]) -> bool {
     let mut any = false;
     for c in 0..WIDTH {
         let (p0, p1, m0, m1) = (a.value[c], b.value[c], a.slope[c] * h, b.slope[c] * h);
+        let relevant = RELEVANCE * p0.max(p1) + m0.abs() + m1.abs() >= known[c];
         let err = ((p1 - p0) - 0.5 * (m0 + m1)).abs();
         let values = p0.abs() + p1.abs();
         let change = (p1 - p0).abs().max(0.5 * (m0.abs() + m1.abs())).max(FLOOR * values);
@@ -180,7 +215,7 @@ fn unresolved(h: f64, a: &Point, b: &Point) -> bool {
         let t = -qb / (2.0 * qa);
         let hidden =
             (m0 * m1 > 0.0) & (t > 0.0) & (t < 1.0) & ((m0 - qb * qb / (4.0 * qa)) * m0 < 0.0);
-        any |= coarse | hidden;
+        any |= (coarse | hidden) & relevant;
     }
     any
 }
@@ -192,6 +227,7 @@ struct FlagUnresolved<'a> {
     grid: &'a [f64],
     points: &'a [Point],
     order: &'a [u32],
+    known: &'a [f64; WIDTH],
     check: &'a [usize],
     flagged: &'a mut Vec<usize>,
 }
@@ -205,7 +241,7 @@ impl LaneOp for FlagUnresolved<'_> {
         // A loop, not a filter: a closure would be compiled apart, for the baseline.
         for &k in self.check {
             let (a, b) = (&points[order[k] as usize], &points[order[k + 1] as usize]);
-            if unresolved(omega(grid[k + 1]) - omega(grid[k]), a, b) {
+            if unresolved(omega(grid[k + 1]) - omega(grid[k]), a, b, self.known) {
                 self.flagged.push(k);
             }
         }
@@ -443,7 +479,8 @@ pub fn evaluate(
     for _ in 0..MAX_SUBDIVISIONS {
         let Subdivision { check, flagged, new_grid, sampled, order, new_order, .. } = &mut **extra;
         flagged.clear();
-        on_best_isa(FlagUnresolved { grid, points: sampled, order, check, flagged });
+        let known = known_maxima(sampled, order);
+        on_best_isa(FlagUnresolved { grid, points: sampled, order, known: &known, check, flagged });
         // Interval k of the old grid becomes intervals k + j and k + j + 1 of the new
         // one, where j is its position among the flagged.
         check.clear();

@@ -184,11 +184,10 @@ fn known_maxima(points: &[Point], order: &[u32]) -> [f64; WIDTH] {
     let last = order.len().saturating_sub(2);
     for (k, pair) in order.windows(2).enumerate() {
         let (a, b) = (&points[pair[0] as usize], &points[pair[1] as usize]);
+        let m = bracket_mask(a, b, k == last);
         for c in 0..CURVES {
-            let (sa, sb) = (a.slope[c], b.slope[c]);
-            let bracket = (sa > 0.0) & (sb <= 0.0) & !(k == last && sb >= 0.0);
             let lower = a.value[c].min(b.value[c]);
-            known[c] = if bracket { known[c].max(lower) } else { known[c] };
+            known[c] = if m >> c & 1 == 1 { known[c].max(lower) } else { known[c] };
         }
     }
     known
@@ -406,27 +405,33 @@ fn lanes<const L: usize>(f_hz: impl Fn(usize) -> f64, n: usize) -> [f64; L] {
     std::array::from_fn(|l| omega(f_hz(l.min(n - 1))))
 }
 
-/// The intervals `k` (between samples `k` and `k + 1`) that bracket an interior
-/// maximum of some curve (as [`crate::peaks::brackets`]), in order, each with bit `c`
-/// of its mask set where it brackets one of curve `c`: one pass over the samples for
-/// all the curves.
-fn bracket_masks(points: &[Point], masks: &mut Vec<(usize, u16)>) {
+/// Bit `c` set where the interval from `a` to `b` brackets an interior maximum of
+/// curve `c` (as [`crate::peaks::brackets`]): the slope from positive to not
+/// positive, and, where `b` is the band's upper edge (`last`), negative there (a
+/// curve still level at the edge has no interior maximum in that interval).
+#[inline(always)]
+fn bracket_mask(a: &Point, b: &Point, last: bool) -> u16 {
     const _: () = assert!(CURVES <= 16);
+    let mut m = 0;
+    for c in 0..CURVES {
+        m |= u16::from((a.slope[c] > 0.0) & (b.slope[c] <= 0.0)) << c;
+    }
+    if last {
+        for c in 0..CURVES {
+            m &= !(u16::from(b.slope[c] >= 0.0) << c);
+        }
+    }
+    m
+}
+
+/// The intervals `k` (between samples `k` and `k + 1`) that bracket an interior
+/// maximum of some curve, in order, each with its [`bracket_mask`]: one pass over the
+/// samples for all the curves.
+fn bracket_masks(points: &[Point], masks: &mut Vec<(usize, u16)>) {
     let last = points.len().saturating_sub(2);
     masks.clear();
     for (k, w) in points.windows(2).enumerate() {
-        let (a, b) = (&w[0].slope, &w[1].slope);
-        let mut m = 0;
-        for c in 0..CURVES {
-            m |= u16::from((a[c] > 0.0) & (b[c] <= 0.0)) << c;
-        }
-        if k == last {
-            // The band's upper edge is no maximum: a curve still level there is not
-            // bracketed.
-            for c in 0..CURVES {
-                m &= !(u16::from(b[c] >= 0.0) << c);
-            }
-        }
+        let m = bracket_mask(&w[0], &w[1], k == last);
         if m != 0 {
             masks.push((k, m));
         }

@@ -4,8 +4,7 @@
 
 use num_complex::Complex64 as C64;
 
-use crate::frf::Lu5;
-use crate::model::{Model, NDOF};
+use crate::model::{Mat5, Model, NDOF};
 
 /// Gravity, m/s^2 (docs/model.md section 14).
 pub const GRAVITY: f64 = 9.81;
@@ -50,15 +49,40 @@ pub fn deflection(g: &[f64; NDOF], h: &[C64; NDOF]) -> C64 {
 /// `sag_e = -g_e . q0` with `K q0 = -g [m_s, m_c, 0, m_b, 0]^T`, `K` the static
 /// stiffness (`kappa_e(0) = k_e`).
 pub fn static_sag(model: &Model) -> [f64; 3] {
-    let k: [[C64; NDOF]; NDOF] =
-        std::array::from_fn(|i| std::array::from_fn(|j| C64::new(model.stiffness[i][j], 0.0)));
     // The pitch coordinates carry no weight: both CGs are the rotation centres.
-    let load: [C64; NDOF] = std::array::from_fn(|i| {
+    let load: [f64; NDOF] = std::array::from_fn(|i| {
         let pitch = i == 2 || i == 4;
-        C64::new(if pitch { 0.0 } else { -GRAVITY * model.mass[i] }, 0.0)
+        if pitch { 0.0 } else { -GRAVITY * model.mass[i] }
     });
-    let q0 = Lu5::factor(k).solve(load);
-    Isolator::ALL.map(|e| -deflection(&model.elements[e.index()].g, &q0).re)
+    let q0 = cholesky_solve(&model.stiffness, load);
+    Isolator::ALL.map(|e| {
+        let g = &model.elements[e.index()].g;
+        -(0..NDOF).map(|i| g[i] * q0[i]).sum::<f64>()
+    })
+}
+
+/// `x` with `K x = b` for a symmetric positive definite `K` (the static stiffness of
+/// docs/model.md section 14, positive definite for positive parameters by section 9),
+/// by Cholesky, `K = L L^T`, in real arithmetic. A `K` that is not positive definite
+/// gives NaN, which the metrics' final check reports.
+fn cholesky_solve(k: &Mat5, b: [f64; NDOF]) -> [f64; NDOF] {
+    let mut l = [[0.0; NDOF]; NDOF];
+    for j in 0..NDOF {
+        let d = k[j][j] - (0..j).map(|p| l[j][p] * l[j][p]).sum::<f64>();
+        l[j][j] = d.sqrt();
+        for i in j + 1..NDOF {
+            l[i][j] = (k[i][j] - (0..j).map(|p| l[i][p] * l[j][p]).sum::<f64>()) / l[j][j];
+        }
+    }
+    let mut y = [0.0; NDOF];
+    for i in 0..NDOF {
+        y[i] = (b[i] - (0..i).map(|p| l[i][p] * y[p]).sum::<f64>()) / l[i][i];
+    }
+    let mut x = [0.0; NDOF];
+    for i in (0..NDOF).rev() {
+        x[i] = (y[i] - (i + 1..NDOF).map(|p| l[p][i] * x[p]).sum::<f64>()) / l[i][i];
+    }
+    x
 }
 
 #[cfg(test)]

@@ -879,4 +879,42 @@ mod tests {
         assert_eq!(f.unconverged_refinements, 0);
         agrees(sharp, &mut scratch);
     }
+
+    #[test]
+    fn a_peak_too_flat_for_its_values_is_refined_by_its_slopes() {
+        // Found by a 30x run of the dampers test: the cab's road curve of this heavily
+        // damped roller is so flat at its peak (6.5907 Hz) that over 1e-9 of frequency
+        // its values differ by rounding alone, while its slope still falls linearly
+        // through zero. The cubic through two such values put its step anywhere, and
+        // the refinement stopped on a step below its tolerance 1.2e-9 short of the
+        // maximum (the slope there 1.1e-9, positive). The slopes' secant must now
+        // agree before a step ends it: within 1e-9 of the reference route, which
+        // refines to a few ulps, as on every other roller.
+        let p = Params {
+            m_s: 178.2337051492814,
+            m_c: 1025.3706125635542,
+            i_c: 750.2826559225642,
+            m_b: 3145.930990352411,
+            i_b: 21627.825366600693,
+            k_s: 28634.86671805544,
+            c_s: 1160.0697522298617,
+            k_c1: 48088.33227963413,
+            c_c1: 861.352529395622,
+            k_c2: 88250.69956170213,
+            c_c2: 2126.5244139872334,
+            k_d: 1857873.036852931,
+            c_d: 31673.307010552744,
+            k_t: 3155587.3719022074,
+            c_t: 147298.8482034023,
+            l1: 0.21696940025779268,
+            l2: 1.0204549714105355,
+            l3: 0.6521666154758541,
+            l4: -1.0874020435584577,
+            l5: 1.5148355573719527,
+            l6: 0.6465049172391611,
+            l7: 1.2625209671797806,
+            ..Params::REFERENCE
+        };
+        agrees(p, &mut Scratch::default());
+    }
 }

@@ -158,8 +158,9 @@ pub fn with_peak(sampled_max: Extremum, refined: impl IntoIterator<Item = Extrem
 /// maximum of the cubic Hermite interpolant through the values and slopes at the last
 /// two points (order-2 convergence instead of ~1.8), with his inverse quadratic or
 /// secant step where the cubic has no maximum. It stops when the bracket is within
-/// the tolerance, or when an accepted interpolation step is: the maximum is then
-/// taken at the step's end, with the value of the last point (equal to second order).
+/// the tolerance, or when an accepted interpolation step is and the secant of the
+/// slopes agrees: the maximum is then taken at the step's end, with the value of the
+/// last point (equal to second order).
 #[derive(Clone, Copy, Debug)]
 pub struct Refinement {
     a: f64,
@@ -261,7 +262,11 @@ impl Refinement {
                 {
                     *e = *d;
                     *d = step;
-                    if step.abs() <= tol {
+                    // The slopes' secant must agree: on a peak so flat that the two
+                    // values differ by rounding alone, the cubic through them may put
+                    // its step anywhere, and the slopes still tell.
+                    let secant = -*fb * (*b - *a) / (*fb - *fa);
+                    if step.abs() <= tol && secant.abs() <= tol {
                         // Converged: the interpolation says the maximum is closer to
                         // b than tol; its value differs from b's in second order.
                         *b += step;

@@ -19,38 +19,27 @@ use crate::writer::ResultsWriter;
 /// Indices of `values` from best to worst under `order`; NaN (a missing value) last;
 /// ties (and the missing values) keep their index order.
 pub fn order_indices(values: &[f64], order: Order) -> Vec<usize> {
-    sorted_positions(values, |_| false, order)
+    let present = |x: f64| if x.is_nan() { None } else { Some(x) };
+    let mut idx: Vec<usize> = (0..values.len()).collect();
+    idx.sort_by(|&a, &b| match (present(values[a]), present(values[b])) {
+        (Some(x), Some(y)) => match order {
+            Order::Asc => x.total_cmp(&y),
+            Order::Desc => y.total_cmp(&x),
+        },
+        (Some(_), None) => std::cmp::Ordering::Less,
+        (None, Some(_)) => std::cmp::Ordering::Greater,
+        (None, None) => std::cmp::Ordering::Equal,
+    });
+    idx
 }
 
 /// [`order_indices`] with the feasible positions first: the infeasible follow them,
 /// in their own order by value.
 pub fn order_feasible_first(values: &[f64], feasible: &[bool], order: Order) -> Vec<usize> {
-    sorted_positions(values, |i| !feasible[i], order)
-}
-
-/// The positions of `values` sorted by (`later(i)`, value under `order` with NaN
-/// last, position). Each position's key is distinct, so an unstable sort of the keys
-/// (without the indirection of comparing `values[i]`) gives the stable order.
-fn sorted_positions(values: &[f64], later: impl Fn(usize) -> bool, order: Order) -> Vec<usize> {
-    let mut keys: Vec<(bool, u64, usize)> =
-        values.iter().enumerate().map(|(i, &x)| (later(i), sort_key(x, order), i)).collect();
-    keys.sort_unstable();
-    keys.into_iter().map(|(_, _, i)| i).collect()
-}
-
-/// A key whose unsigned order is `order` on the values (`f64::total_cmp`'s, reversed
-/// for descending), with NaN after every other value: the bits with the sign bit set
-/// for a positive number and all bits flipped for a negative one.
-fn sort_key(x: f64, order: Order) -> u64 {
-    if x.is_nan() {
-        return u64::MAX;
-    }
-    let b = x.to_bits();
-    let ascending = if b >> 63 == 1 { !b } else { b | 1 << 63 };
-    match order {
-        Order::Asc => ascending,
-        Order::Desc => !ascending,
-    }
+    let all = order_indices(values, order);
+    let (mut first, rest): (Vec<usize>, Vec<usize>) = all.into_iter().partition(|&i| feasible[i]);
+    first.extend(rest);
+    first
 }
 
 /// The 1-based rank of each position of `values` (1 = best; NaN = missing, last).
@@ -304,28 +293,5 @@ mod tests {
         // The infeasible (positions 2 and 3) after the feasible, each in value order.
         let feasible = [true, true, false, false, true, true];
         assert_eq!(order_feasible_first(&v, &feasible, Order::Asc), [5, 0, 1, 4, 2, 3]);
-    }
-
-    #[test]
-    fn the_order_is_that_of_a_stable_sort_by_total_cmp() {
-        // A second route: a stable sort of the positions by f64::total_cmp (reversed
-        // for descending), NaN last, on values with signed zeros, infinities,
-        // subnormals, repeats and NaNs of both signs.
-        let special = [0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, 5e-324, -5e-324, f64::NAN];
-        let mut v: Vec<f64> = (0..500).map(|i| ((i * 7919) % 41) as f64 - 20.0).collect();
-        v.extend(special);
-        v.push(-f64::NAN);
-        v.extend((0..50).map(|i| 1e300 * f64::from(i % 3) - 1e300));
-        for order in [Order::Asc, Order::Desc] {
-            let mut expected: Vec<usize> = (0..v.len()).collect();
-            expected.sort_by(|&a, &b| match (v[a].is_nan(), v[b].is_nan()) {
-                (false, false) => match order {
-                    Order::Asc => v[a].total_cmp(&v[b]),
-                    Order::Desc => v[b].total_cmp(&v[a]),
-                },
-                (x, y) => x.cmp(&y),
-            });
-            assert_eq!(order_indices(&v, order), expected, "{order:?}");
-        }
     }
 }

@@ -6,7 +6,10 @@
 //! - The road response sampled on a coarse log grid ([`COARSE_PER_DECADE`]) plus
 //!   seeds at and around every mode: a resonance lies near its mode, so the seeds
 //!   bracket the peaks and the coarse grid the broad, heavily damped ones.
-//! - Every bracket of every curve refined by Brent's method on the slope (with a
+//! - Intervals the samples do not resolve halved, round by round
+//!   ([`MAX_SUBDIVISIONS`]), where a curve might reach the highest maximum it is
+//!   known to have ([`RELEVANCE`]): a maximum hidden lower down cannot be a result.
+//! - Every bracket of every curve that may hold the peak ([`PRUNE_MARGIN`]) refined by Brent's method on the slope (with a
 //!   cubic Hermite step), all refinements in step: the points they need next are
 //!   solved together by the batched kernel ([`crate::batch`]), in batches of 8, 4
 //!   or 2 lanes, the narrowest that holds them.
@@ -164,13 +167,14 @@ pub const FLOOR: f64 = 1e-3;
 /// An interval unresolved for a curve is subdivided only where the curve might reach
 /// the highest interior maximum it is known to have: where this multiple of its
 /// higher sample, plus the change its slopes span over the interval, is at least the
-/// lower sample of its highest bracket (see [`known_maxima`]). Below that, a maximum
+/// lower sample of its highest bracket (see `known_maxima`). Below that, a maximum
 /// hidden in the interval would be lower than one already bracketed, and could be
 /// neither the peak nor the band maximum. The seeds put samples a half-power
 /// half-width from every mode, where a resonance is at about 1/sqrt 2 of its peak: a
 /// resonance above the known maximum has a sample above half of it beside it, so a
-/// factor of 2 leaves that margin. (1.0 also holds every agreement test at ten times
-/// their counts; 0.5, which discards intervals at the top of a curve, does not.) What
+/// factor of 2 leaves that margin. (With 2.0 every agreement test holds at thirty
+/// times its counts; 1.0 held them at ten times; 0.5, which discards intervals at
+/// the top of a curve, does not.) What
 /// is cut is mostly the sharp minima of anti-resonances, which the trapezoidal test
 /// flags round after round.
 pub const RELEVANCE: f64 = 2.0;

@@ -9,10 +9,11 @@
 //! - Intervals the samples do not resolve halved, round by round
 //!   ([`MAX_SUBDIVISIONS`]), where a curve might reach the highest maximum it is
 //!   known to have ([`RELEVANCE`]): a maximum hidden lower down cannot be a result.
-//! - Every bracket of every curve that may hold the peak ([`PRUNE_MARGIN`]) refined by Brent's method on the slope (with a
-//!   cubic Hermite step), all refinements in step: the points they need next are
-//!   solved together by the batched kernel ([`crate::batch`]), in batches of 8, 4
-//!   or 2 lanes, the narrowest that holds them.
+//! - Every bracket of every curve that may hold the peak ([`PRUNE_MARGIN`]) refined
+//!   by Brent's method on the slope (with a cubic Hermite step), all refinements in
+//!   step: the points they need next are solved together by the batched kernel
+//!   ([`crate::batch`]), in batches of 8, 4 or 2 lanes, the narrowest that holds
+//!   them.
 //! - The samples of all curves at one frequency sit side by side ([`Point`]), so
 //!   that the checks over an interval run across the curves at once.
 //!
@@ -167,34 +168,30 @@ pub const FLOOR: f64 = 1e-3;
 /// An interval unresolved for a curve is subdivided only where the curve might reach
 /// the highest interior maximum it is known to have: where this multiple of its
 /// higher sample, plus the change its slopes span over the interval, is at least the
-/// lower sample of its highest bracket (see `known_maxima`). Below that, a maximum
+/// lower sample of its highest bracket (see [`bracket_floors`]). Below that, a maximum
 /// hidden in the interval would be lower than one already bracketed, and could be
 /// neither the peak nor the band maximum. The seeds put samples a half-power
 /// half-width from every mode, where a resonance is at about 1/sqrt 2 of its peak: a
 /// resonance above the known maximum has a sample above half of it beside it, so a
 /// factor of 2 leaves that margin. (With 2.0 every agreement test holds at thirty
 /// times its counts; 1.0 held them at ten times; 0.5, which discards intervals at
-/// the top of a curve, does not.) What
-/// is cut is mostly the sharp minima of anti-resonances, which the trapezoidal test
-/// flags round after round.
+/// the top of a curve, does not.) What is cut is mostly the sharp minima of
+/// anti-resonances, which the trapezoidal test flags round after round.
 pub const RELEVANCE: f64 = 2.0;
 
-/// For each curve, the lower sample of its highest bracket of an interior maximum (as
-/// [`bracket_masks`]) among the samples so far, in frequency order (sample `k` is
-/// `points[order[k]]`); zero for a curve with none, whose every interval stays
-/// relevant.
-fn known_maxima(points: &[Point], order: &[u32]) -> [f64; WIDTH] {
-    let mut known = [0.0f64; WIDTH];
-    let last = order.len().saturating_sub(2);
-    for (k, pair) in order.windows(2).enumerate() {
-        let (a, b) = (&points[pair[0] as usize], &points[pair[1] as usize]);
-        let m = bracket_mask(a, b, k == last);
-        for c in 0..CURVES {
-            let lower = a.value[c].min(b.value[c]);
-            known[c] = if m >> c & 1 == 1 { known[c].max(lower) } else { known[c] };
+/// For each curve, the lower sample of its highest bracket of an interior maximum
+/// (sample `k` is `at(k)`, `masks` from [`bracket_masks`]), a bound its highest
+/// maximum reaches; zero for a curve with none. The subdivision's known maxima
+/// ([`RELEVANCE`]) and the refinement's pruning floor ([`PRUNE_MARGIN`]).
+fn bracket_floors<'a>(masks: &[(usize, u16)], at: impl Fn(usize) -> &'a Point) -> [f64; WIDTH] {
+    let mut floor = [0.0f64; WIDTH];
+    for &(k, m) in masks {
+        let (a, b) = (at(k), at(k + 1));
+        for (c, f) in floor.iter_mut().enumerate().filter(|(c, _)| m >> c & 1 == 1) {
+            *f = f.max(a.value[c].min(b.value[c]));
         }
     }
-    known
+    floor
 }
 
 /// Whether any curve is unresolved between `a` and `b` (`h` apart in w) where it
@@ -428,14 +425,14 @@ fn bracket_mask(a: &Point, b: &Point, last: bool) -> u16 {
     m
 }
 
-/// The intervals `k` (between samples `k` and `k + 1`) that bracket an interior
-/// maximum of some curve, in order, each with its [`bracket_mask`]: one pass over the
-/// samples for all the curves.
-fn bracket_masks(points: &[Point], masks: &mut Vec<(usize, u16)>) {
-    let last = points.len().saturating_sub(2);
+/// The intervals `k` (between samples `k` and `k + 1`; sample `k` is `at(k)`, of `n`)
+/// that bracket an interior maximum of some curve, in order, each with its
+/// [`bracket_mask`]: one pass over the samples for all the curves.
+fn bracket_masks<'a>(n: usize, at: impl Fn(usize) -> &'a Point, masks: &mut Vec<(usize, u16)>) {
+    let last = n.saturating_sub(2);
     masks.clear();
-    for (k, w) in points.windows(2).enumerate() {
-        let m = bracket_mask(&w[0], &w[1], k == last);
+    for k in 0..n.saturating_sub(1) {
+        let m = bracket_mask(at(k), at(k + 1), k == last);
         if m != 0 {
             masks.push((k, m));
         }
@@ -488,7 +485,9 @@ pub fn evaluate(
     for _ in 0..MAX_SUBDIVISIONS {
         let Subdivision { check, flagged, new_grid, sampled, order, new_order, .. } = &mut **extra;
         flagged.clear();
-        let known = known_maxima(sampled, order);
+        let at = |k: usize| &sampled[order[k] as usize];
+        bracket_masks(order.len(), at, masks);
+        let known = bracket_floors(masks, at);
         on_best_isa(FlagUnresolved { grid, points: sampled, order, known: &known, check, flagged });
         // Interval k of the old grid becomes intervals k + j and k + j + 1 of the new
         // one, where j is its position among the flagged.
@@ -509,17 +508,9 @@ pub fn evaluate(
     points.extend(order.iter().map(|&i| sampled[i as usize]));
 
     jobs.clear();
-    bracket_masks(points, masks);
-    // A bracket's maximum is at least the lower of its two samples; one whose
-    // interpolated maximum is below 1 / PRUNE_MARGIN of that bound elsewhere cannot be
-    // the peak.
-    let mut floor = [0.0f64; CURVES];
-    for &(k, m) in masks.iter() {
-        for (c, f) in floor.iter_mut().enumerate().filter(|(c, _)| m >> c & 1 == 1) {
-            *f = f.max(points[k].value[c].min(points[k + 1].value[c]));
-        }
-    }
-    for (c, &floor) in floor.iter().enumerate() {
+    bracket_masks(points.len(), |k| &points[k], masks);
+    let floor = bracket_floors(masks, |k| &points[k]);
+    for (c, &floor) in floor[..CURVES].iter().enumerate() {
         jobs.extend(
             brackets_of(masks, c)
                 .filter(|&k| {

@@ -64,6 +64,11 @@ struct Point {
     value: [f64; WIDTH],
     /// d value / dw.
     slope: [f64; WIDTH],
+    /// Bit `c` set where curve `c`'s slope is positive: computed once per sample
+    /// (across the batch's lanes), for the [`bracket_mask`] of every round.
+    rising: u16,
+    /// Bit `c` set where curve `c`'s slope is zero or negative (neither bit for NaN).
+    falling: u16,
 }
 
 /// Lanes of a [`Point`]: the curves, padded to a multiple of the vector width.
@@ -305,8 +310,16 @@ impl<const L: usize> LaneOp for Points<'_, L> {
                 (value[STROKES + e][l], slope[STROKES + e][l]) = (s.value, s.slope);
             }
         }
+        const _: () = assert!(CURVES <= 16);
+        let (mut rising, mut falling) = ([0u16; L], [0u16; L]);
+        for c in 0..CURVES {
+            for l in 0..L {
+                rising[l] |= u16::from(slope[c][l] > 0.0) << c;
+                falling[l] |= u16::from(slope[c][l] <= 0.0) << c;
+            }
+        }
         for l in 0..n {
-            let mut p = Point::default();
+            let mut p = Point { rising: rising[l], falling: falling[l], ..Point::default() };
             for c in 0..WIDTH {
                 (p.value[c], p.slope[c]) = (value[c][l], slope[c][l]);
             }
@@ -412,11 +425,7 @@ fn lanes<const L: usize>(f_hz: impl Fn(usize) -> f64, n: usize) -> [f64; L] {
 /// curve still level at the edge has no interior maximum in that interval).
 #[inline(always)]
 fn bracket_mask(a: &Point, b: &Point, last: bool) -> u16 {
-    const _: () = assert!(CURVES <= 16);
-    let mut m = 0;
-    for c in 0..CURVES {
-        m |= u16::from((a.slope[c] > 0.0) & (b.slope[c] <= 0.0)) << c;
-    }
+    let mut m = a.rising & b.falling;
     if last {
         for c in 0..CURVES {
             m &= !(u16::from(b.slope[c] >= 0.0) << c);

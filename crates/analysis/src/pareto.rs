@@ -12,7 +12,9 @@ pub fn front(objectives: &[&[f64]]) -> Vec<usize> {
     let Some(n) = objectives.first().map(|o| o.len()) else { return Vec::new() };
     let key = |r: usize| objectives.iter().map(move |o| o[r]);
     let mut order: Vec<usize> = (0..n).filter(|&r| key(r).all(f64::is_finite)).collect();
-    order.sort_by(|&a, &b| {
+    // Ties broken by row: a total order, so an in-place unstable sort gives the stable
+    // sort's order without its scratch buffer.
+    order.sort_unstable_by(|&a, &b| {
         key(a).zip(key(b)).map(|(x, y)| x.total_cmp(&y)).find(|o| o.is_ne()).unwrap_or(a.cmp(&b))
     });
     let dominates = |a: usize, b: usize| {

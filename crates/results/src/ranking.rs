@@ -19,27 +19,40 @@ use crate::writer::ResultsWriter;
 /// Indices of `values` from best to worst under `order`; NaN (a missing value) last;
 /// ties (and the missing values) keep their index order.
 pub fn order_indices(values: &[f64], order: Order) -> Vec<usize> {
-    let present = |x: f64| if x.is_nan() { None } else { Some(x) };
-    let mut idx: Vec<usize> = (0..values.len()).collect();
-    idx.sort_by(|&a, &b| match (present(values[a]), present(values[b])) {
-        (Some(x), Some(y)) => match order {
-            Order::Asc => x.total_cmp(&y),
-            Order::Desc => y.total_cmp(&x),
-        },
-        (Some(_), None) => std::cmp::Ordering::Less,
-        (None, Some(_)) => std::cmp::Ordering::Greater,
-        (None, None) => std::cmp::Ordering::Equal,
-    });
-    idx
+    order_by(values.len(), |i| (false, order_key(values[i], order)))
 }
 
 /// [`order_indices`] with the feasible positions first: the infeasible follow them,
 /// in their own order by value.
 pub fn order_feasible_first(values: &[f64], feasible: &[bool], order: Order) -> Vec<usize> {
-    let all = order_indices(values, order);
-    let (mut first, rest): (Vec<usize>, Vec<usize>) = all.into_iter().partition(|&i| feasible[i]);
-    first.extend(rest);
-    first
+    order_by(values.len(), |i| (!feasible[i], order_key(values[i], order)))
+}
+
+/// The positions `0..n` by `key`, ties in position order: an unstable sort by
+/// `(key, position)`, a total order, so the result is that of a stable sort by `key`
+/// without a stable sort's scratch buffer (half the positions again).
+fn order_by(n: usize, key: impl Fn(usize) -> (bool, u64)) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..n).collect();
+    idx.sort_unstable_by_key(|&i| (key(i), i));
+    idx
+}
+
+/// An integer that orders the values as `order` ranks them (`f64::total_cmp`'s
+/// order, reversed for [`Order::Desc`]), with every NaN (missing) after them all.
+fn order_key(x: f64, order: Order) -> u64 {
+    if x.is_nan() {
+        return u64::MAX;
+    }
+    // The bits of a negative value flipped, of a positive one with the sign bit set:
+    // unsigned order is then total_cmp's. `ascending` is below u64::MAX for any number
+    // (+inf gives 0xfff0...) and above zero (-inf gives 0x000f...), so its complement
+    // for descending is below u64::MAX too.
+    let b = x.to_bits();
+    let ascending = if b >> 63 == 1 { !b } else { b | 1 << 63 };
+    match order {
+        Order::Asc => ascending,
+        Order::Desc => !ascending,
+    }
 }
 
 /// The 1-based rank of each position of `values` (1 = best; NaN = missing, last).
@@ -129,22 +142,22 @@ pub fn rank_into(
         }
         let ids = df.column("config_id")?.u64()?.clone();
         let status = df.column("status")?.str()?.clone();
-        for i in 0..df.height() {
-            let s = status.get(i).unwrap_or("missing status");
+        for (id, s) in ids.iter().zip(status.iter()) {
+            let s = s.unwrap_or("missing status");
             if s != OK {
-                statuses.push((ids.get(i).unwrap_or(u64::MAX), s.to_owned()));
+                statuses.push((id.unwrap_or(u64::MAX), s.to_owned()));
             }
         }
         for (d, name) in metric_cols.iter().enumerate() {
             let ca = df.column(name)?.f64()?;
-            values[d].extend((0..ca.len()).map(|i| ca.get(i).unwrap_or(f64::NAN)));
+            values[d].extend(ca.iter().map(|v| v.unwrap_or(f64::NAN)));
         }
         let violations = df.column(VIOLATIONS)?.str()?;
-        for v in (0..violations.len()).filter_map(|i| violations.get(i)) {
+        for v in violations.iter().flatten() {
             count_violations(&bound_names, v, &mut removed, 1);
         }
         let fe = df.column(FEASIBLE)?.bool()?;
-        feasible.extend((0..fe.len()).map(|i| fe.get(i).unwrap_or(false)));
+        feasible.extend(fe.iter().map(|v| v.unwrap_or(false)));
         rows += part.rows;
     }
     let apply = |values: &mut Vec<Vec<f64>>, feasible: &mut Vec<bool>, r: &Record| {
@@ -293,5 +306,40 @@ mod tests {
         // The infeasible (positions 2 and 3) after the feasible, each in value order.
         let feasible = [true, true, false, false, true, true];
         assert_eq!(order_feasible_first(&v, &feasible, Order::Asc), [5, 0, 1, 4, 2, 3]);
+    }
+
+    /// The integer keys against `f64::total_cmp` itself, on every pair of a set of
+    /// values with both zeros, both infinities, subnormals and the extremes.
+    #[test]
+    fn order_keys_order_as_total_cmp_does() {
+        let v = [
+            f64::NEG_INFINITY,
+            f64::MIN,
+            -1.5,
+            -f64::MIN_POSITIVE,
+            -5e-324,
+            -0.0,
+            0.0,
+            5e-324,
+            f64::MIN_POSITIVE,
+            1.0,
+            2.5e300,
+            f64::MAX,
+            f64::INFINITY,
+        ];
+        for &x in &v {
+            for &y in &v {
+                let asc = x.total_cmp(&y);
+                assert_eq!(order_key(x, Order::Asc).cmp(&order_key(y, Order::Asc)), asc);
+                assert_eq!(
+                    order_key(x, Order::Desc).cmp(&order_key(y, Order::Desc)),
+                    asc.reverse()
+                );
+            }
+            for nan in [f64::NAN, -f64::NAN] {
+                assert!(order_key(x, Order::Asc) < order_key(nan, Order::Asc));
+                assert!(order_key(x, Order::Desc) < order_key(nan, Order::Desc));
+            }
+        }
     }
 }

@@ -727,7 +727,9 @@ mod tests {
         // the modes by the fixed point, the batched kernel with laws) must reproduce
         // section 10 too, by the reference route and by the sweep's; and, closer than
         // section 10's printed digits, every metric of the viscous route: 1e-10
-        // relative (both are direct solves of the same A(w), summed in another order).
+        // relative (both are direct solves of the same A(w), summed in another order),
+        // but the sweep's peak frequencies, which it refines to within
+        // `fast::REL_TOL` (the reference route to a few ulps).
         let mut model = Model::new(Params::REFERENCE).unwrap();
         model.frequency_dependent = true;
         let exc = Excitation {
@@ -738,12 +740,13 @@ mod tests {
         let laws = evaluate(&model, &exc, SearchOptions::default()).unwrap();
         let fast = crate::fast::evaluate(&model, &exc, &mut crate::fast::Scratch::default());
         let fast = fast.unwrap();
-        for m in [&laws, &fast] {
+        for (m, peak_hz_tol) in [(&laws, 1e-10), (&fast, crate::fast::REL_TOL)] {
             assert_section_10(m);
             for metric in Metric::all() {
                 let (a, b) = (viscous.value(metric, 0), m.value(metric, 0));
                 let (a, b) = (a.unwrap(), b.unwrap());
-                assert_close(b, a, 1e-10 * a.abs(), &metric.name());
+                let tol = if matches!(metric, Metric::PeakHz(_)) { peak_hz_tol } else { 1e-10 };
+                assert_close(b, a, tol * a.abs(), &metric.name());
             }
             for (x, y) in viscous.modes.iter().zip(&m.modes) {
                 assert_close(y.natural_hz, x.natural_hz, 1e-10 * x.natural_hz, "f_n");

@@ -156,11 +156,16 @@ pub fn with_peak(sampled_max: Extremum, refined: impl IntoIterator<Item = Extrem
 ///
 /// Brent's bracket and safeguards are kept; his interpolation step is replaced by the
 /// maximum of the cubic Hermite interpolant through the values and slopes at the last
-/// two points (order-2 convergence instead of ~1.8), with his inverse quadratic or
-/// secant step where the cubic has no maximum. It stops when the bracket is within
-/// the tolerance, or when an accepted interpolation step is and the secant of the
-/// slopes agrees: the maximum is then taken at the step's end, with the value of the
-/// last point (equal to second order).
+/// two points (order-2 convergence instead of ~1.8) of `-1 / v^2` rather than of the
+/// curve `v` itself ([`inverse_square`]: a resonance's peak is then found in one or two
+/// evaluations), with his inverse quadratic or secant step where the cubic has no
+/// maximum. An interpolation step within the tolerance is taken whichever way it
+/// points (the point then goes the tolerance towards the bracket's far end, as in
+/// Brent's method): a step that rounding turns the wrong way at the maximum would
+/// otherwise fall back to bisection, halving the bracket down to the tolerance. It
+/// stops when the bracket is within the tolerance, or when an accepted interpolation
+/// step is and the secant of the slopes agrees: the maximum is then taken at the
+/// step's end, with the value of the last point (equal to second order).
 #[derive(Clone, Copy, Debug)]
 pub struct Refinement {
     a: f64,
@@ -234,11 +239,12 @@ impl Refinement {
             return None;
         }
         if e.abs() >= tol && fa.abs() > fb.abs() {
-            // The stationary point of the cubic through the values and slopes at a and
+            // The stationary point of the cubic through -1/v^2 and its slopes at a and
             // b (order-2 convergence), else inverse quadratic interpolation, or the
             // secant step when a is c (the bracket was just reset: an identity of
             // copies, hence the bitwise test).
-            let step = hermite_step(*a, *va, *fa, *b, *vb, *fb).or_else(|| {
+            let ((ga, sa), (gb, sb)) = (inverse_square(*va, *fa), inverse_square(*vb, *fb));
+            let step = hermite_step(*a, ga, sa, *b, gb, sb).or_else(|| {
                 let s = *fb / *fa;
                 let (p, q) = if a.to_bits() == c.to_bits() {
                     (2.0 * m * s, 1.0 - s)
@@ -254,11 +260,13 @@ impl Refinement {
             });
             match step {
                 // Towards c, within three quarters of the bracket, and less than half
-                // the step before last (Brent's safeguards).
+                // the step before last (Brent's safeguards); or, either way, within
+                // tol, where the point goes tol towards c (below) to close the bracket.
                 Some(step)
-                    if step * m > 0.0
-                        && 2.0 * step.abs() < 3.0 * m.abs() - tol
-                        && 2.0 * step.abs() < e.abs() =>
+                    if step.abs() <= tol
+                        || step * m > 0.0
+                            && 2.0 * step.abs() < 3.0 * m.abs() - tol
+                            && 2.0 * step.abs() < e.abs() =>
                 {
                     *e = *d;
                     *d = step;
@@ -312,6 +320,20 @@ impl Refinement {
 #[inline(always)]
 pub(crate) fn hermite_slope(p0: f64, p1: f64, m0: f64, m1: f64) -> (f64, f64) {
     (6.0 * p0 + 3.0 * m0 - 6.0 * p1 + 3.0 * m1, -6.0 * p0 - 4.0 * m0 + 6.0 * p1 - 2.0 * m1)
+}
+
+/// `-1 / v^2` and its slope `2 v' / v^3`, for a curve's value `v > 0` and slope `v'`:
+/// it rises and falls where the curve does, so its maximum is the curve's. Near a
+/// resonance the curve is `|N / D|`, `D` a polynomial in w that vanishes at the mode's
+/// eigenvalue, `zeta w_n` off the real axis, so the curve's Taylor series converges
+/// no further than that from the peak; `-|D / N|^2` is smooth out to the numerator's
+/// zeros, and a cubic through two points a half-power width apart puts its maximum
+/// several digits closer. (For `v <= 0` the step is meaningless; Brent's safeguards
+/// and the slopes' secant still hold the bracket.)
+fn inverse_square(v: f64, slope: f64) -> (f64, f64) {
+    let inv = 1.0 / v;
+    let inv2 = inv * inv;
+    (-inv2, 2.0 * slope * inv2 * inv)
 }
 
 /// The step from `b` to the local maximum of the cubic Hermite interpolant of the

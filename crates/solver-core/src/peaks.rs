@@ -258,6 +258,10 @@ impl Refinement {
                 };
                 Some(-p / q)
             });
+            // The slopes' secant must agree with a step that ends the refinement: on a
+            // peak so flat that the two values differ by rounding alone, the cubic
+            // through them may put its step anywhere, and the slopes still tell.
+            let secant = -*fb * (*b - *a) / (*fb - *fa);
             match step {
                 // Towards c, within three quarters of the bracket, and less than half
                 // the step before last (Brent's safeguards); or, either way, within
@@ -270,10 +274,6 @@ impl Refinement {
                 {
                     *e = *d;
                     *d = step;
-                    // The slopes' secant must agree: on a peak so flat that the two
-                    // values differ by rounding alone, the cubic through them may put
-                    // its step anywhere, and the slopes still tell.
-                    let secant = -*fb * (*b - *a) / (*fb - *fa);
                     if step.abs() <= tol && secant.abs() <= tol {
                         // Converged: the interpolation says the maximum is closer to
                         // b than tol; its value differs from b's in second order.
@@ -281,6 +281,14 @@ impl Refinement {
                         self.done = true;
                         return None;
                     }
+                }
+                // The cubic's step is noise (two points so close that their values
+                // differ by rounding) while the slopes put the maximum within tol:
+                // converged at the secant's end, rather than a bisection away from it.
+                _ if secant.abs() <= tol => {
+                    *b += secant;
+                    self.done = true;
+                    return None;
                 }
                 _ => {
                     *d = m;

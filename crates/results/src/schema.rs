@@ -134,11 +134,14 @@ impl Schema {
     /// value violates its bound); none for a failed one, which is not feasible
     /// either.
     pub fn violations(&self, r: &Record) -> Vec<usize> {
+        if !r.is_ok() {
+            return Vec::new();
+        }
         (0..self.bounds.len()).filter(|&k| self.violates(r, k)).collect()
     }
 
-    /// Whether an evaluated configuration violates bound `k` (see
-    /// [`Schema::violations`]).
+    /// Whether configuration `r`, if evaluated, violates bound `k` (see
+    /// [`Schema::violations`]; the caller asks whether it was evaluated, once).
     fn violates(&self, r: &Record, k: usize) -> bool {
         let (bound, source) = &self.bounds[k];
         let value = match *source {
@@ -148,7 +151,7 @@ impl Schema {
             Source::ModeZeta(k) => r.modes.get(k).map(|m| m.zeta),
             Source::Metric(j) => r.values[j],
         };
-        r.is_ok() && !bound.admits(value)
+        !bound.admits(value)
     }
 
     /// Whether a configuration was evaluated and meets every bound.
@@ -229,14 +232,15 @@ impl Schema {
             let (feasible, names): (Vec<bool>, Vec<String>) = records
                 .iter()
                 .map(|r| {
+                    let ok = r.is_ok();
                     let mut names = String::new();
-                    for k in (0..self.bounds.len()).filter(|&k| self.violates(r, k)) {
+                    for k in (0..self.bounds.len()).filter(|&k| ok && self.violates(r, k)) {
                         if !names.is_empty() {
                             names.push(',');
                         }
                         names.push_str(&bound_names[k]);
                     }
-                    (r.is_ok() && names.is_empty(), names)
+                    (ok && names.is_empty(), names)
                 })
                 .unzip();
             cols.push(Column::new(FEASIBLE.into(), feasible));

@@ -157,9 +157,8 @@ pub fn with_peak(sampled_max: Extremum, refined: impl IntoIterator<Item = Extrem
 /// Brent's bracket and safeguards are kept; his interpolation step is replaced by the
 /// maximum of the cubic Hermite interpolant through the values and slopes at the last
 /// two points (order-2 convergence instead of ~1.8) of `-1 / v^2` rather than of the
-/// curve `v` itself ([`inverse_square`]: a resonance's peak is then found in one or two
-/// evaluations), with his inverse quadratic or secant step where the cubic has no
-/// maximum. An interpolation step within the tolerance is taken whichever way it
+/// curve `v` itself (see `inverse_square`), with his inverse quadratic or secant step
+/// where the cubic has no maximum. An interpolation step within the tolerance is taken whichever way it
 /// points (the point then goes the tolerance towards the bracket's far end, as in
 /// Brent's method): a step that rounding turns the wrong way at the maximum would
 /// otherwise fall back to bisection, halving the bracket down to the tolerance. It
@@ -334,10 +333,14 @@ pub(crate) fn hermite_slope(p0: f64, p1: f64, m0: f64, m1: f64) -> (f64, f64) {
 /// it rises and falls where the curve does, so its maximum is the curve's. Near a
 /// resonance the curve is `|N / D|`, `D` a polynomial in w that vanishes at the mode's
 /// eigenvalue, `zeta w_n` off the real axis, so the curve's Taylor series converges
-/// no further than that from the peak; `-|D / N|^2` is smooth out to the numerator's
-/// zeros, and a cubic through two points a half-power width apart puts its maximum
-/// several digits closer. (For `v <= 0` the step is meaningless; Brent's safeguards
-/// and the slopes' secant still hold the bracket.)
+/// no further than that from the peak; `-|D / N|^2` has no such pole, and for a
+/// lightly damped mode the cubic puts its maximum closer (one evaluation fewer from
+/// the seeds' bracket for zeta 1e-3 and 1e-2; for zeta 0.1 to 0.3 the bracket spans
+/// enough of w_n that the numerator's and w's own variation count as much: the same
+/// counts, one more at 0.3). On the sweep bench's grid (with the other rules of
+/// [`Refinement`] but the secant's end): 3.15 points per bracket through `v`, 2.99
+/// through `-1/v^2`. (For `v <= 0` the step is meaningless; Brent's safeguards and
+/// the slopes' secant still hold the bracket.)
 fn inverse_square(v: f64, slope: f64) -> (f64, f64) {
     let inv = 1.0 / v;
     let inv2 = inv * inv;
@@ -431,6 +434,37 @@ mod tests {
                 assert_rel(found.value, curve(expected).value, 1e-12, "peak value");
                 assert!(evaluations <= 5, "zeta {zeta}: {evaluations} evaluations");
             }
+        }
+    }
+
+    #[test]
+    fn a_resonance_is_refined_in_few_evaluations_from_the_seeds_bracket() {
+        // The sweep's seeds put samples at the mode and a half-power half-width either
+        // side: the peak's bracket is [f_n (1 - zeta), f_n] or [f_n, f_n (1 + zeta)].
+        // From there, within 3e-10 of the closed form: a lightly damped mode in one or
+        // two evaluations (the cubic through v itself took two and three for zeta 1e-3
+        // and 1e-2), a heavily damped one, whose bracket spans a good part of f_n, in
+        // at most five.
+        for zeta in [1e-3, 1e-2, 0.05, 0.1, 0.2, 0.3] {
+            let (m, k) = (90.0f64, 1.2e4f64);
+            let c = 2.0 * zeta * (k * m).sqrt();
+            let fn_hz = (k / m).sqrt() / (2.0 * std::f64::consts::PI);
+            let curve = sdof(m, k, c);
+            let expected = fn_hz * closed_form_peak_ratio(zeta);
+            let brackets = [(fn_hz * (1.0 - zeta), fn_hz), (fn_hz, fn_hz * (1.0 + zeta))];
+            let (lo, hi) = brackets
+                .into_iter()
+                .find(|&(lo, hi)| lo < expected && expected <= hi)
+                .expect("the seeds bracket the peak");
+            let mut r = Refinement::new(lo, curve(lo), hi, curve(hi), 3e-10);
+            let mut evaluations = 0;
+            while let Some(f) = r.next_point() {
+                r.feed(curve(f));
+                evaluations += 1;
+            }
+            assert_rel(r.result().freq_hz, expected, 3e-10, "peak frequency");
+            let most = if zeta <= 0.01 { 2 } else { 5 };
+            assert!(evaluations <= most, "zeta {zeta}: {evaluations} evaluations");
         }
     }
 

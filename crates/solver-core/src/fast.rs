@@ -667,6 +667,73 @@ mod tests {
         }
     }
 
+    /// Two rollers on which the sweep misses a road peak that the reference route
+    /// finds, from the agreement tests at `CABSWEEP_AGREEMENT_SCALE=100` (200 000
+    /// random rollers, 100 000 with dampers to 1.2 of critical; each test stops at its
+    /// first miss). The body's peak at 3.865 Hz of the first is not bracketed at all;
+    /// the second's body pitch has its highest peak at 3.318 Hz and the sweep reports a
+    /// lower one at 2.169 Hz. Both are missed as well with the relevance test off
+    /// (`RELEVANCE` = 1e9) and with the refinement through `v` rather than `-1/v^2`:
+    /// the seeds and the subdivision's resolution test miss them. Ignored until that
+    /// is fixed: `cargo test -p solver-core -- --ignored known_misses` shows them.
+    #[test]
+    #[ignore = "known misses of the seeds and the subdivision, not yet fixed"]
+    fn known_misses_of_the_subdivision_at_a_hundred_times_the_counts() {
+        let heavily_damped = Params {
+            m_s: 105.24845408284604,
+            m_c: 2385.176484337927,
+            i_c: 394.1625827720272,
+            m_b: 8460.356376971284,
+            i_b: 7267.467039872867,
+            k_s: 4186.627925856973,
+            c_s: 423.4402284279337,
+            k_c1: 127439.4473845557,
+            c_c1: 11116.073184556511,
+            k_c2: 105666.47691118726,
+            c_c2: 3858.2588057154235,
+            k_d: 1680579.3026664327,
+            c_d: 115910.49728864476,
+            k_t: 1014566.3695033657,
+            c_t: 42399.69740431529,
+            l1: 0.170590863044409,
+            l2: 0.73087429801674,
+            l3: 0.5110212482909534,
+            l4: -0.712155510391101,
+            l5: 1.0755753710533715,
+            l6: 0.6351721198880125,
+            l7: 1.455376586303876,
+            ..Params::REFERENCE
+        };
+        let random = Params {
+            m_s: 30.74996186455546,
+            m_c: 576.5182726100021,
+            i_c: 1233.5866816489445,
+            m_b: 8192.661654598158,
+            i_b: 7657.546927519007,
+            k_s: 28119.59593300531,
+            c_s: 379.6575184845305,
+            k_c1: 117342.52032633038,
+            c_c1: 2167.6292907534394,
+            k_c2: 67029.19499367998,
+            c_c2: 1523.8746365885027,
+            k_d: 1738916.7088853326,
+            c_d: 85817.1383376901,
+            k_t: 455730.33610323264,
+            c_t: 14110.581238581126,
+            l1: 0.20036075806549627,
+            l2: 0.9021192260150188,
+            l3: 1.0253103564174668,
+            l4: -0.93265271068119,
+            l5: 1.6307207934079329,
+            l6: 0.7090573206530659,
+            l7: 1.424096090389603,
+            ..Params::REFERENCE
+        };
+        let mut scratch = Scratch::default();
+        agrees(heavily_damped, &mut scratch);
+        agrees(random, &mut scratch);
+    }
+
     #[test]
     fn fast_route_agrees_with_the_reference_on_random_rollers() {
         let mut rng = Lcg::new(71);

@@ -674,8 +674,13 @@ mod tests {
     /// the second's body pitch has its highest peak at 3.318 Hz and the sweep reports a
     /// lower one at 2.169 Hz. Both are missed as well with the relevance test off
     /// (`RELEVANCE` = 1e9) and with the refinement through `v` rather than `-1/v^2`:
-    /// the seeds and the subdivision's resolution test miss them. Ignored until that
-    /// is fixed: `cargo test -p solver-core -- --ignored known_misses` shows them.
+    /// the seeds and the subdivision's resolution test miss them. Both maxima are
+    /// shoulders: a maximum and a minimum about 1e-5 of the value apart, between two
+    /// samples (3.83 and 4.08 Hz; 3.29 and 3.42 Hz) whose slopes are both positive and
+    /// whose values differ by less than [`FLOOR`] of them, so that the interval counts
+    /// as resolved by [`RESOLUTION`] alone and the cubic through it shows no maximum.
+    /// Ignored until that is fixed: `cargo test -p solver-core -- --ignored
+    /// known_misses` shows them.
     #[test]
     #[ignore = "known misses of the seeds and the subdivision, not yet fixed"]
     fn known_misses_of_the_subdivision_at_a_hundred_times_the_counts() {

@@ -448,6 +448,14 @@ fn bracket_masks<'a>(n: usize, at: impl Fn(usize) -> &'a Point, masks: &mut Vec<
     }
 }
 
+/// The [`bracket_masks`] of the subdivision's samples in frequency order, into
+/// `masks`, and their [`bracket_floors`].
+fn ordered_brackets(sub: &Subdivision, masks: &mut Vec<(usize, u16)>) -> [f64; WIDTH] {
+    let at = |k: usize| &sub.sampled[sub.order[k] as usize];
+    bracket_masks(sub.order.len(), at, masks);
+    bracket_floors(masks, at)
+}
+
 /// The brackets of interior maxima of curve `c`, in order, from [`bracket_masks`].
 fn brackets_of(masks: &[(usize, u16)], c: usize) -> impl Iterator<Item = usize> + '_ {
     masks.iter().filter(move |(_, m)| *m >> c & 1 == 1).map(|&(k, _)| k)
@@ -491,13 +499,13 @@ pub fn evaluate(
     // Only the intervals that the last round split are checked again.
     check.clear();
     check.extend(0..grid.len() - 1);
+    // The brackets of the samples as they stand, and their floors: kept up to date
+    // after every round, for the next round's relevance test and the refinement.
+    let mut floor = ordered_brackets(extra, masks);
     for _ in 0..MAX_SUBDIVISIONS {
         let Subdivision { check, flagged, new_grid, sampled, order, new_order, .. } = &mut **extra;
         flagged.clear();
-        let at = |k: usize| &sampled[order[k] as usize];
-        bracket_masks(order.len(), at, masks);
-        let known = bracket_floors(masks, at);
-        on_best_isa(FlagUnresolved { grid, points: sampled, order, known: &known, check, flagged });
+        on_best_isa(FlagUnresolved { grid, points: sampled, order, known: &floor, check, flagged });
         // Interval k of the old grid becomes intervals k + j and k + j + 1 of the new
         // one, where j is its position among the flagged.
         check.clear();
@@ -511,14 +519,14 @@ pub fn evaluate(
         new_order.extend(sampled.len() as u32..(sampled.len() + new_grid.len()) as u32);
         sample_road(model, q0, new_grid, sampled, pivoted)?;
         merge(grid, extra);
+        floor = ordered_brackets(extra, masks);
     }
     let Subdivision { sampled, order, .. } = &**extra;
     points.clear();
     points.extend(order.iter().map(|&i| sampled[i as usize]));
 
+    // `masks` and `floor` are those of `points`: sample k of the order is points[k].
     jobs.clear();
-    bracket_masks(points.len(), |k| &points[k], masks);
-    let floor = bracket_floors(masks, |k| &points[k]);
     for (c, &floor) in floor[..CURVES].iter().enumerate() {
         jobs.extend(
             brackets_of(masks, c)

@@ -158,13 +158,15 @@ pub fn with_peak(sampled_max: Extremum, refined: impl IntoIterator<Item = Extrem
 /// maximum of the cubic Hermite interpolant through the values and slopes at the last
 /// two points (order-2 convergence instead of ~1.8) of `-1 / v^2` rather than of the
 /// curve `v` itself (see `inverse_square`), with his inverse quadratic or secant step
-/// where the cubic has no maximum. An interpolation step within the tolerance is taken whichever way it
-/// points (the point then goes the tolerance towards the bracket's far end, as in
-/// Brent's method): a step that rounding turns the wrong way at the maximum would
-/// otherwise fall back to bisection, halving the bracket down to the tolerance. It
-/// stops when the bracket is within the tolerance, or when an accepted interpolation
-/// step is and the secant of the slopes agrees: the maximum is then taken at the
-/// step's end, with the value of the last point (equal to second order).
+/// where the cubic has no maximum. An interpolation step within the tolerance is
+/// taken whichever way it points (the point then goes the tolerance towards the
+/// bracket's far end, as in Brent's method): a step that rounding turns the wrong way
+/// at the maximum would otherwise fall back to bisection, halving the bracket down to
+/// the tolerance. It stops when the bracket is within the tolerance; when an accepted
+/// interpolation step is and the secant of the slopes agrees (the maximum then at the
+/// step's end); or when the safeguards reject the step and the secant is within the
+/// tolerance (the maximum then at the secant's end). The value is the last point's
+/// (equal to second order).
 #[derive(Clone, Copy, Debug)]
 pub struct Refinement {
     a: f64,

@@ -167,8 +167,12 @@ pub const RESOLUTION: f64 = 0.05;
 /// may hold a maximum and a minimum that the slopes alone do not reveal.
 pub const RESOLUTION_OF_CHANGE: f64 = 0.2;
 
-/// Changes below this fraction of the values are resolved by [`RESOLUTION`] alone.
-pub const FLOOR: f64 = 1e-3;
+/// Changes below this fraction of the values are resolved by [`RESOLUTION`] alone: they
+/// are rounding, far below it (the values and slopes are good to about 1e-15), and
+/// above it a shoulder is real. (At 1e-3 the test passed over shoulders whose maximum
+/// and minimum are 2e-6 of the value apart, and missed the peak of two rollers in the
+/// agreement tests at a hundred times their counts; 1e-9 costs 0.4-0.8 % more samples.)
+pub const FLOOR: f64 = 1e-9;
 
 /// An interval unresolved for a curve is subdivided only where the curve might reach
 /// the highest interior maximum it is known to have: where this multiple of its
@@ -200,19 +204,30 @@ fn bracket_floors<'a>(masks: &[(usize, u16)], at: impl Fn(usize) -> &'a Point) -
 }
 
 /// Whether any curve is unresolved between `a` and `b` (`h` apart in w) where it
-/// matters: the trapezoidal rule on the two slopes misses the change in value by more
-/// than [`RESOLUTION`], or the cubic Hermite interpolant has a maximum and a minimum
-/// inside while the slopes at both ends have the same sign; and the curve might reach
-/// its `known` maximum there ([`RELEVANCE`]). Branch-free across the lanes.
+/// matters. Unresolved where the curve might reach its `known` maximum there
+/// ([`RELEVANCE`]) and
+/// - the trapezoidal rule on the two slopes misses the change in value by more than
+///   [`RESOLUTION`] of the values or [`RESOLUTION_OF_CHANGE`] of the change,
+/// - or the cubic Hermite interpolant has a maximum and a minimum inside while the
+///   slopes at both ends have the same sign;
+///
+/// or where the slope [`heads_for_zero`] inside, from the interval before or after
+/// (`near`), though both ends have the same sign: a shoulder's maximum and minimum
+/// may sit there, too shallow for the trapezoidal rule over a long interval. That
+/// maximum lies within the interval, where the slope falls linearly to zero from at
+/// most that of the end beside it, so it is below the higher sample plus the change
+/// the slopes span: relevant only if that reaches the `known` maximum.
+/// Branch-free across the lanes.
 #[inline(always)]
-fn unresolved(h: f64, a: &Point, b: &Point, known: &[f64; WIDTH]) -> bool {
+fn unresolved(h: f64, a: &Point, b: &Point, known: &[f64; WIDTH], near: &Neighbours) -> bool {
     let mut any = false;
     for c in 0..WIDTH {
         let (p0, p1, m0, m1) = (a.value[c], b.value[c], a.slope[c] * h, b.slope[c] * h);
-        let relevant = RELEVANCE * p0.max(p1) + m0.abs() + m1.abs() >= known[c];
+        let rise = m0.abs() + m1.abs();
+        let relevant = RELEVANCE * p0.max(p1) + rise >= known[c];
         let err = ((p1 - p0) - 0.5 * (m0 + m1)).abs();
         let values = p0.abs() + p1.abs();
-        let change = (p1 - p0).abs().max(0.5 * (m0.abs() + m1.abs())).max(FLOOR * values);
+        let change = (p1 - p0).abs().max(0.5 * rise).max(FLOOR * values);
         let coarse = (err > RESOLUTION * values) | (err > RESOLUTION_OF_CHANGE * change);
         // p'(t) = qa t^2 + qb t + m0 on [0, 1]; two interior roots when its vertex lies
         // inside and has the other sign. (qa = 0 gives t = inf or NaN: no roots.)
@@ -220,9 +235,34 @@ fn unresolved(h: f64, a: &Point, b: &Point, known: &[f64; WIDTH]) -> bool {
         let t = -qb / (2.0 * qa);
         let hidden =
             (m0 * m1 > 0.0) & (t > 0.0) & (t < 1.0) & ((m0 - qb * qb / (4.0 * qa)) * m0 < 0.0);
-        any |= (coarse | hidden) & relevant;
+        let (s0, s1) = (a.slope[c], b.slope[c]);
+        let shoulder = (s0 * s1 > 0.0)
+            & (heads_for_zero(s0, near.before.slope[c], near.h_before, h)
+                | heads_for_zero(s1, near.after.slope[c], near.h_after, h))
+            & (p0.max(p1) + rise >= known[c]);
+        any |= ((coarse | hidden) & relevant) | shoulder;
     }
     any
+}
+
+/// Whether the slope `s` at one end of an interval `h` wide, extrapolated linearly
+/// from the slope `far` of the sample `h_far` beyond that end, reaches zero inside the
+/// interval, no further than `h_far` from the end (as far as the two samples reach):
+/// `far` and `s` of one sign, and `|s|` falling by more than itself over that
+/// distance. False where there is no sample beyond (`h_far` zero).
+#[inline(always)]
+fn heads_for_zero(s: f64, far: f64, h_far: f64, h: f64) -> bool {
+    (s * far > 0.0) & (s.abs() * h_far < (far.abs() - s.abs()) * h.min(h_far))
+}
+
+/// The samples beside an interval, for [`unresolved`]'s [`heads_for_zero`]: the one
+/// before its lower end and the one after its upper end, each with its distance in w
+/// (at the band's edges, the end itself at a distance of zero).
+struct Neighbours<'a> {
+    before: &'a Point,
+    h_before: f64,
+    after: &'a Point,
+    h_after: f64,
 }
 
 /// Appends to `flagged` the intervals `k` of `check` (between samples `k` and `k + 1`)
@@ -244,9 +284,18 @@ impl LaneOp for FlagUnresolved<'_> {
     fn run<const FMA: bool>(self) {
         let (grid, points, order) = (self.grid, self.points, self.order);
         // A loop, not a filter: a closure would be compiled apart, for the baseline.
+        let n = order.len();
         for &k in self.check {
-            let (a, b) = (&points[order[k] as usize], &points[order[k + 1] as usize]);
-            if unresolved(omega(grid[k + 1]) - omega(grid[k]), a, b, self.known) {
+            let at = |i: usize| &points[order[i] as usize];
+            let (before, after) = (k.saturating_sub(1), (k + 2).min(n - 1));
+            let near = Neighbours {
+                before: at(before),
+                h_before: omega(grid[k]) - omega(grid[before]),
+                after: at(after),
+                h_after: omega(grid[after]) - omega(grid[k + 1]),
+            };
+            if unresolved(omega(grid[k + 1]) - omega(grid[k]), at(k), at(k + 1), self.known, &near)
+            {
                 self.flagged.push(k);
             }
         }
@@ -642,8 +691,22 @@ mod tests {
     fn agrees_under(p: Params, exc: &Excitation, scratch: &mut Scratch) {
         let model = Model::new(p).unwrap();
         let exc = exc.clone();
-        let r = metrics::evaluate(&model, &exc, SearchOptions::default()).unwrap();
         let f = evaluate(&model, &exc, scratch).unwrap();
+        let mut r = metrics::evaluate(&model, &exc, SearchOptions::default()).unwrap();
+        // A shoulder whose maximum and minimum are closer together than the reference's
+        // grid (0.23 %) is a peak its grid cannot see: where the peaks differ, the
+        // reference looks again on a grid a hundred times finer.
+        let peaks_differ =
+            r.outputs.iter().zip(&f.outputs).any(|(ro, fo)| match (ro.road.peak, fo.road.peak) {
+                (Some(a), Some(b)) => (a.freq_hz - b.freq_hz).abs() > 1e-9 * a.freq_hz,
+                (a, b) => a.is_some() != b.is_some(),
+            });
+        if peaks_differ {
+            let finer = SearchOptions {
+                points_per_decade: 100 * SearchOptions::default().points_per_decade,
+            };
+            r = metrics::evaluate(&model, &exc, finer).unwrap();
+        }
         assert_eq!(r.modes.len(), f.modes.len());
         for (x, y) in r.modes.iter().zip(&f.modes) {
             assert_close(y.natural_hz, x.natural_hz, 1e-9 * x.natural_hz, "f_n");
@@ -675,23 +738,27 @@ mod tests {
         }
     }
 
-    /// Two rollers on which the sweep misses a road peak that the reference route
-    /// finds, from the agreement tests at `CABSWEEP_AGREEMENT_SCALE=100` (200 000
-    /// random rollers, 100 000 with dampers to 1.2 of critical; each test stops at its
-    /// first miss). The body's peak at 3.865 Hz of the first is not bracketed at all;
-    /// the second's body pitch has its highest peak at 3.318 Hz and the sweep reports a
-    /// lower one at 2.169 Hz. Both are missed as well with the relevance test off
-    /// (`RELEVANCE` = 1e9) and with the refinement through `v` rather than `-1/v^2`:
-    /// the seeds and the subdivision's resolution test miss them. Both maxima are
-    /// shoulders: a maximum and a minimum about 1e-5 of the value apart, between two
-    /// samples (3.83 and 4.08 Hz; 3.29 and 3.42 Hz) whose slopes are both positive and
-    /// whose values differ by less than [`FLOOR`] of them, so that the interval counts
-    /// as resolved by [`RESOLUTION`] alone and the cubic through it shows no maximum.
-    /// Ignored until that is fixed: `cargo test -p solver-core -- --ignored
-    /// known_misses` shows them.
+    /// Three rollers whose road peak is a shoulder, on which the sweep missed the peak
+    /// that the reference route finds: the first failures of the agreement tests at
+    /// `CABSWEEP_AGREEMENT_SCALE=100` (200 000 random rollers, 100 000 with dampers to
+    /// 1.2 of critical; each test stops at its first miss). Each curve rises through a
+    /// maximum and a minimum 2e-6 to 2.5e-5 of the value apart and on; the shoulder's
+    /// maximum is its highest interior one (docs/model.md section 6):
+    /// - the body at 3.865 Hz, between samples at 3.83 and 4.08 Hz whose slopes are
+    ///   both positive and whose values differ by 1.4e-4 of them: the trapezoidal rule
+    ///   missed the change by all of it, but the change was below a [`FLOOR`] of 1e-3;
+    /// - body pitch at 3.318 Hz (the sweep reported a lower peak at 2.169 Hz), the same
+    ///   way, between 3.29 and 3.42 Hz;
+    /// - cab pitch at 2.166 Hz, with dampers near critical, 0.01 Hz above a sample of the
+    ///   coarse grid and 1 Hz below the next: the trapezoidal rule holds over that
+    ///   interval, but the slope falls from 2.4e-3 to 2.5e-4 over the 0.044 Hz before
+    ///   it ([`heads_for_zero`]).
+    ///
+    /// A fourth has a shoulder only 1e-8 of the value deep, its maximum and minimum
+    /// 0.1 % apart at 1.467 Hz: the sweep finds it and the reference's grid (0.23 %) does
+    /// not, until it looks again a hundred times finer ([`agrees_under`]).
     #[test]
-    #[ignore = "known misses of the seeds and the subdivision, not yet fixed"]
-    fn known_misses_of_the_subdivision_at_a_hundred_times_the_counts() {
+    fn shallow_shoulders_that_the_sweep_missed_are_found() {
         let heavily_damped = Params {
             m_s: 105.24845408284604,
             m_c: 2385.176484337927,
@@ -742,9 +809,61 @@ mod tests {
             l7: 1.424096090389603,
             ..Params::REFERENCE
         };
+        let damped_pitch = Params {
+            m_s: 157.91120965390493,
+            m_c: 3378.288412854702,
+            i_c: 359.4346251710467,
+            m_b: 11332.735886516972,
+            i_b: 6512.075764761067,
+            k_s: 4764.895020457179,
+            c_s: 169.8929369793148,
+            k_c1: 171167.73232542153,
+            c_c1: 27231.493510449574,
+            k_c2: 173427.6909437546,
+            c_c2: 4957.003730917205,
+            k_d: 8582887.98719913,
+            c_d: 312332.29655541305,
+            k_t: 1678662.148784688,
+            c_t: 175753.13778468125,
+            l1: 0.3298869223675547,
+            l2: 0.9167495210709427,
+            l3: 0.6792119711004037,
+            l4: -0.9433320918936386,
+            l5: 1.2564691315722734,
+            l6: 0.48858867614756907,
+            l7: 1.12577215178798,
+            ..Params::REFERENCE
+        };
         let mut scratch = Scratch::default();
         agrees(heavily_damped, &mut scratch);
         agrees(random, &mut scratch);
+        agrees(damped_pitch, &mut scratch);
+        let finer_than_the_reference = Params {
+            m_s: 219.73637788695422,
+            m_c: 1275.3034871846428,
+            i_c: 353.6002156280408,
+            m_b: 19320.66566553046,
+            i_b: 32861.03044380854,
+            k_s: 31903.93679448394,
+            c_s: 6349.7911838946875,
+            k_c1: 105320.88213769917,
+            c_c1: 18994.174291219526,
+            k_c2: 60518.4720650186,
+            c_c2: 916.6778752413918,
+            k_d: 1584734.8650287478,
+            c_d: 98553.8998366877,
+            k_t: 468507.1972046158,
+            c_t: 129646.31967442011,
+            l1: 0.21110469806642457,
+            l2: 0.7887087974797908,
+            l3: 0.6281592441474269,
+            l4: -1.123784479891717,
+            l5: 1.1719824348514498,
+            l6: 0.46292002528923304,
+            l7: 1.4484132156648066,
+            ..Params::REFERENCE
+        };
+        agrees(finer_than_the_reference, &mut scratch);
     }
 
     #[test]

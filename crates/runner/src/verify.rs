@@ -1,7 +1,8 @@
 //! Verification at run time: the sweep's fast route (`solver_core::fast`) checked
 //! against the reference route (`solver_core::evaluate`: faer's eigensolver, 1000
-//! points per decade) on the configurations a run reports and on a keyed sample of
-//! the rest.
+//! points per decade, and a hundred times that where the two differ: see
+//! [`AGREEMENT`]) on the configurations a run reports and on a keyed sample of the
+//! rest.
 //!
 //! The sample depends on the configuration ids alone, never on chunks, shards or
 //! threads: in every block of [`BLOCK`] consecutive ids of the design, the id of
@@ -129,21 +130,36 @@ pub fn check(
     scratch: &mut Scratch,
 ) -> Check {
     let fast = evaluate_params(excitation, columns, id, design_values.clone(), params, scratch);
-    let outcome =
-        outcome(params, |m| solver_core::evaluate(m, excitation, SearchOptions::default()));
-    let reference = record_of(columns, id, design_values, params, outcome);
-    let mut deviations: Vec<f64> =
-        fast.values.iter().zip(&reference.values).map(|(&f, &r)| relative(f, r)).collect();
-    for k in 0..MODE_COLUMNS {
-        let (f, r) = (fast.modes.get(k), reference.modes.get(k));
-        deviations.push(relative(f.map(|m| m.natural_hz), r.map(|m| m.natural_hz)));
-        deviations.push(relative(f.map(|m| m.zeta), r.map(|m| m.zeta)));
+    let against = |opts: SearchOptions| {
+        let outcome = outcome(params, |m| solver_core::evaluate(m, excitation, opts));
+        let reference = record_of(columns, id, design_values.clone(), params, outcome);
+        let mut deviations: Vec<f64> =
+            fast.values.iter().zip(&reference.values).map(|(&f, &r)| relative(f, r)).collect();
+        for k in 0..MODE_COLUMNS {
+            let (f, r) = (fast.modes.get(k), reference.modes.get(k));
+            deviations.push(relative(f.map(|m| m.natural_hz), r.map(|m| m.natural_hz)));
+            deviations.push(relative(f.map(|m| m.zeta), r.map(|m| m.zeta)));
+        }
+        if fast.is_ok() != reference.is_ok() {
+            deviations.iter_mut().for_each(|d| *d = f64::INFINITY);
+        }
+        Check { id, deviations, reference }
+    };
+    let first = against(SearchOptions::default());
+    if !first.deviates(AGREEMENT) {
+        return first;
     }
-    if fast.is_ok() != reference.is_ok() {
-        deviations.iter_mut().for_each(|d| *d = f64::INFINITY);
-    }
-    Check { id, deviations, reference }
+    against(SearchOptions { points_per_decade: FINER * SearchOptions::default().points_per_decade })
 }
+
+/// The routes agree to well within this where the reference's grid resolves the curves
+/// (the tests hold them within 1e-9); beyond it the reference looks again on a grid
+/// [`FINER`] times denser. A shoulder whose maximum and minimum are closer together
+/// than its grid (0.23 %) is a peak the grid cannot see, and the sweep finds.
+pub const AGREEMENT: f64 = 1e-7;
+
+/// How much denser the reference's second grid is (100 000 points per decade).
+pub const FINER: usize = 100;
 
 /// The `verification` section of the summary: what was checked and what was found.
 pub fn summary(checks: &[Check], sampled: usize, v: Settings, columns: &[MetricColumn]) -> Value {
@@ -167,7 +183,7 @@ pub fn summary(checks: &[Check], sampled: usize, v: Settings, columns: &[MetricC
     json!({
         "tolerance": v.tolerance,
         "rule": format!(
-            "the fast route against the reference route (faer, 1000 points per decade) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers"
+            "the fast route against the reference route (faer, 1000 points per decade, and 100000 where the two differ by more than 1e-7) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers"
         ),
         "fraction": v.fraction,
         "checked": checks.len(),
@@ -185,6 +201,59 @@ pub fn summary(checks: &[Check], sampled: usize, v: Settings, columns: &[MetricC
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_shoulder_finer_than_the_reference_grid_is_checked_on_a_finer_one() {
+        // The body's road acceleration of this heavily damped roller has a maximum and
+        // a minimum 1e-8 of the value and 0.1 % apart at 1.467 Hz, its highest interior
+        // maximum: the sweep finds that peak, the reference's grid of 1000 points per
+        // decade (0.23 % apart) does not, and on the finer grid the two agree (the
+        // 1e-9 that the fast route's tests hold them to).
+        let study = study_spec::Study::from_toml(
+            "name = \"shoulder\"\n[model]\npreset = \"reference\"\n\
+             [[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n",
+            "shoulder.toml",
+        )
+        .unwrap();
+        let params = Params {
+            m_s: 219.73637788695422,
+            m_c: 1275.3034871846428,
+            i_c: 353.6002156280408,
+            m_b: 19320.66566553046,
+            i_b: 32861.03044380854,
+            k_s: 31903.93679448394,
+            c_s: 6349.7911838946875,
+            k_c1: 105320.88213769917,
+            c_c1: 18994.174291219526,
+            k_c2: 60518.4720650186,
+            c_c2: 916.6778752413918,
+            k_d: 1584734.8650287478,
+            c_d: 98553.8998366877,
+            k_t: 468507.1972046158,
+            c_t: 129646.31967442011,
+            l1: 0.21110469806642457,
+            l2: 0.7887087974797908,
+            l3: 0.6281592441474269,
+            l4: -1.123784479891717,
+            l5: 1.1719824348514498,
+            l6: 0.46292002528923304,
+            l7: 1.4484132156648066,
+            ..Params::REFERENCE
+        };
+        let columns = study_spec::columns::metric_columns(&study);
+        let body_peak = columns.iter().position(|c| c.name == "body_peak_hz").unwrap();
+        let coarse = solver_core::evaluate(
+            &solver_core::Model::new(params).unwrap(),
+            &study.excitation,
+            SearchOptions::default(),
+        )
+        .unwrap();
+        assert!(coarse.outputs[3].road.peak.is_none(), "the reference's grid sees no peak");
+        let c = check(&study.excitation, &columns, 0, vec![], params, &mut Scratch::default());
+        let peak = c.reference.values[body_peak].expect("the finer grid finds the peak");
+        assert!((peak - 1.46693).abs() < 1e-4, "{peak} Hz");
+        assert!(!c.deviates(1e-9), "{:?}", c.worst());
+    }
 
     #[test]
     fn the_sample_holds_one_per_block_and_does_not_depend_on_the_split() {

@@ -210,36 +210,41 @@ mod tests {
         // decade (0.23 % apart) does not, and on the finer grid the two agree (the
         // 1e-9 that the fast route's tests hold them to).
         let study = study_spec::Study::from_toml(
-            "name = \"shoulder\"\n[model]\npreset = \"reference\"\n\
-             [[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n",
+            r#"
+            name = "shoulder"
+            [model]
+            preset = "reference"
+            [model.params]
+            m_s = 219.73637788695422
+            m_c = 1275.3034871846428
+            I_c = 353.6002156280408
+            m_b = 19320.66566553046
+            I_b = 32861.03044380854
+            k_s = 31903.93679448394
+            c_s = 6349.7911838946875
+            k_c1 = 105320.88213769917
+            c_c1 = 18994.174291219526
+            k_c2 = 60518.4720650186
+            c_c2 = 916.6778752413918
+            k_d = 1584734.8650287478
+            c_d = 98553.8998366877
+            k_t = 468507.1972046158
+            c_t = 129646.31967442011
+            l1 = 0.21110469806642457
+            l2 = 0.7887087974797908
+            l3 = 0.6281592441474269
+            l4 = -1.123784479891717
+            l5 = 1.1719824348514498
+            l6 = 0.46292002528923304
+            l7 = 1.4484132156648066
+            [[drum]]
+            frequency = 28.0
+            amplitude = 1.9e-3
+            "#,
             "shoulder.toml",
         )
         .unwrap();
-        let params = Params {
-            m_s: 219.73637788695422,
-            m_c: 1275.3034871846428,
-            i_c: 353.6002156280408,
-            m_b: 19320.66566553046,
-            i_b: 32861.03044380854,
-            k_s: 31903.93679448394,
-            c_s: 6349.7911838946875,
-            k_c1: 105320.88213769917,
-            c_c1: 18994.174291219526,
-            k_c2: 60518.4720650186,
-            c_c2: 916.6778752413918,
-            k_d: 1584734.8650287478,
-            c_d: 98553.8998366877,
-            k_t: 468507.1972046158,
-            c_t: 129646.31967442011,
-            l1: 0.21110469806642457,
-            l2: 0.7887087974797908,
-            l3: 0.6281592441474269,
-            l4: -1.123784479891717,
-            l5: 1.1719824348514498,
-            l6: 0.46292002528923304,
-            l7: 1.4484132156648066,
-            ..Params::REFERENCE
-        };
+        let params = study.base;
         let columns = study_spec::columns::metric_columns(&study);
         let body_peak = columns.iter().position(|c| c.name == "body_peak_hz").unwrap();
         let coarse = solver_core::evaluate(

@@ -223,15 +223,17 @@ pub(crate) fn seeded_grid(
 ) {
     grid.clear();
     grid.extend_from_slice(coarse);
+    // Each seed inserted where it belongs in the sorted grid (the coarse grid is
+    // sorted): a handful of seeds into a short grid, cheaper than sorting it all.
     for m in modes.iter().filter(|m| !m.overdamped) {
         for &k in seeds {
             let f = m.natural_hz * (1.0 + k * m.zeta);
             if f > band.lo_hz && f < band.hi_hz {
-                grid.push(f);
+                let at = grid.partition_point(|g| g.total_cmp(&f).is_le());
+                grid.insert(at, f);
             }
         }
     }
-    grid.sort_by(f64::total_cmp);
     grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
 }
 

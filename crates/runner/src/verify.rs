@@ -149,18 +149,16 @@ pub fn check(
     if !first.deviates(AGREEMENT) {
         return first;
     }
-    against(SearchOptions { points_per_decade: FINER * SearchOptions::default().points_per_decade })
+    against(SearchOptions::finer())
 }
 
 /// The routes agree to well within this where the reference's grid resolves the curves
 /// (the tests hold peaks and modes within 1e-9, a day's integrals within 1e-6); beyond
-/// it the two found different peaks, and the reference looks again on a grid [`FINER`]
-/// times denser. A shoulder whose maximum and minimum are closer together than its
-/// grid (0.23 %) is a peak the grid cannot see, and the sweep finds.
+/// it the two found different peaks, and the reference looks again on a grid a hundred
+/// times denser ([`SearchOptions::finer`]). A shoulder whose maximum and minimum are
+/// closer together than its grid (0.23 %) is a peak the grid cannot see, and the
+/// sweep finds.
 pub const AGREEMENT: f64 = 1e-4;
-
-/// How much denser the reference's second grid is (100 000 points per decade).
-pub const FINER: usize = 100;
 
 /// The `verification` section of the summary: what was checked and what was found.
 pub fn summary(checks: &[Check], sampled: usize, v: Settings, columns: &[MetricColumn]) -> Value {
@@ -185,7 +183,7 @@ pub fn summary(checks: &[Check], sampled: usize, v: Settings, columns: &[MetricC
         "tolerance": v.tolerance,
         "rule": format!(
             "the fast route against the reference route (faer, 1000 points per decade, and {} where the two differ by more than {AGREEMENT:e}) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers",
-            FINER * SearchOptions::default().points_per_decade,
+            SearchOptions::finer().points_per_decade,
         ),
         "fraction": v.fraction,
         "checked": checks.len(),

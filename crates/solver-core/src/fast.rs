@@ -702,10 +702,7 @@ mod tests {
                 (a, b) => a.is_some() != b.is_some(),
             });
         if peaks_differ {
-            let finer = SearchOptions {
-                points_per_decade: 100 * SearchOptions::default().points_per_decade,
-            };
-            r = metrics::evaluate(&model, &exc, finer).unwrap();
+            r = metrics::evaluate(&model, &exc, SearchOptions::finer()).unwrap();
         }
         assert_eq!(r.modes.len(), f.modes.len());
         for (x, y) in r.modes.iter().zip(&f.modes) {

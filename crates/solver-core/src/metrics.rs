@@ -72,6 +72,16 @@ impl Default for SearchOptions {
     }
 }
 
+impl SearchOptions {
+    /// A grid a hundred times denser than the default (100 000 points per decade,
+    /// 0.0023 % apart), for a second look where the sweep and the default grid find
+    /// different peaks: a shoulder whose maximum and minimum are closer together than
+    /// the default grid's spacing is a peak only this one resolves.
+    pub fn finer() -> Self {
+        Self { points_per_decade: 100 * Self::default().points_per_decade }
+    }
+}
+
 /// The response of one output coordinate at one drum operating point.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DrumResponse {

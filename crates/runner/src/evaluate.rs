@@ -107,13 +107,107 @@ pub fn evaluate_range(
         (0..n)
             .into_par_iter()
             .with_min_len(16)
-            .map_init(Scratch::default, |scratch, k| {
-                let id = range.start + k as u64;
-                let (values, params) = design.point(id);
-                let r = evaluate_params(excitation, columns, id, values, params, scratch);
-                reporter.advance(1);
-                r
-            })
+            .map_init(
+                || (Scratch::default(), Tally { reporter, done: 0 }),
+                |(scratch, tally), k| {
+                    let id = range.start + k as u64;
+                    let (values, params) = design.point(id);
+                    let r = evaluate_params(excitation, columns, id, values, params, scratch);
+                    tally.add_one();
+                    r
+                },
+            )
             .collect()
     })
+}
+
+/// Evaluations done on one rayon job and not yet reported: reported [`Tally::EVERY`]
+/// at a time and the rest when the job ends, so that the threads do not meet at the
+/// reporter (a progress bar's counter and clock) after every evaluation.
+struct Tally<'a> {
+    reporter: &'a dyn Reporter,
+    done: u64,
+}
+
+impl Tally<'_> {
+    const EVERY: u64 = 64;
+
+    fn add_one(&mut self) {
+        self.done += 1;
+        if self.done == Self::EVERY {
+            self.reporter.advance(self.done);
+            self.done = 0;
+        }
+    }
+}
+
+impl Drop for Tally<'_> {
+    fn drop(&mut self) {
+        if self.done > 0 {
+            self.reporter.advance(self.done);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    use super::*;
+    use crate::design::Grid;
+
+    /// Sums what it is told and counts how often.
+    #[derive(Default)]
+    struct Counting {
+        done: AtomicU64,
+        calls: AtomicU64,
+    }
+
+    impl Reporter for Counting {
+        fn advance(&self, n: u64) {
+            self.done.fetch_add(n, Ordering::Relaxed);
+            self.calls.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    #[test]
+    fn every_evaluation_is_reported_once_in_a_few_calls() {
+        // 300 evaluations: not a multiple of the tally's 64, so every job's remainder
+        // must reach the reporter too; on one thread and on three.
+        let study = study_spec::Study::from_toml(
+            r#"
+            name = "tally"
+            [model]
+            preset = "reference"
+            [[drum]]
+            frequency = 28.0
+            amplitude = 1.9e-3
+            [[axis]]
+            name = "alpha"
+            linspace = [0.8, 1.2, 300]
+            scale = { k_c1 = 1, k_c2 = 1, m_c = -1 }
+            "#,
+            "tally.toml",
+        )
+        .expect("a valid study");
+        let columns = results::schema::Schema::configs(&study).metrics;
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+            let counting = Counting::default();
+            let records = evaluate_range(
+                &study.excitation,
+                &Grid(&study),
+                &columns,
+                0..300,
+                &pool,
+                &counting,
+            );
+            assert_eq!(records.len(), 300);
+            assert_eq!(counting.done.load(Ordering::Relaxed), 300, "{threads} thread(s)");
+            // At most one call per 64 evaluations and one per rayon job (at least 16
+            // evaluations each): far fewer than one per evaluation.
+            let calls = counting.calls.load(Ordering::Relaxed);
+            assert!(calls <= 300 / 16 + 300 / 64, "{calls} calls on {threads} thread(s)");
+        }
+    }
 }

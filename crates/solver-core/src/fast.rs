@@ -101,7 +101,6 @@ fn hermite_max(h: f64, a: &Point, b: &Point, c: usize) -> f64 {
 #[derive(Debug, Default)]
 pub struct Scratch {
     grid: Vec<f64>,
-    points: Vec<Point>,
     jobs: Vec<(usize, Refinement)>,
     pending: Vec<(usize, f64)>,
     masks: Vec<(usize, u16)>,
@@ -511,9 +510,10 @@ fn brackets_of(masks: &[(usize, u16)], c: usize) -> impl Iterator<Item = usize> 
 }
 
 /// The highest sample of every curve (the first of equals), as (index, value).
-fn band_maxima(points: &[Point]) -> ([usize; WIDTH], [f64; WIDTH]) {
-    let (mut at, mut best) = ([0; WIDTH], points[0].value);
-    for (k, p) in points.iter().enumerate().skip(1) {
+fn band_maxima<'a>(mut points: impl Iterator<Item = &'a Point>) -> ([usize; WIDTH], [f64; WIDTH]) {
+    let first = points.next().expect("the grid has samples");
+    let (mut at, mut best) = ([0; WIDTH], first.value);
+    for (k, p) in points.enumerate().map(|(k, p)| (k + 1, p)) {
         for c in 0..WIDTH {
             if p.value[c] > best[c] {
                 (at[c], best[c]) = (k, p.value[c]);
@@ -533,7 +533,7 @@ pub fn evaluate(
     let mut fallbacks = Fallbacks::default();
     let modes = modes_fast_counted(model, &mut fallbacks)?;
     let pivoted = &mut fallbacks.pivoted_lanes;
-    let Scratch { grid, points, jobs, pending, masks, extra, fixed } = scratch;
+    let Scratch { grid, jobs, pending, masks, extra, fixed } = scratch;
     fixed.update(exc);
     seeded_grid(&modes, exc.band, &fixed.coarse, &SEEDS, grid);
     let q0 = exc.road_amplitude;
@@ -570,21 +570,20 @@ pub fn evaluate(
         merge(grid, extra);
         floor = ordered_brackets(extra, masks);
     }
+    // `masks` and `floor` are those of the samples in frequency order: sample k of the
+    // order is `point(k)`.
     let Subdivision { sampled, order, .. } = &**extra;
-    points.clear();
-    points.extend(order.iter().map(|&i| sampled[i as usize]));
-
-    // `masks` and `floor` are those of `points`: sample k of the order is points[k].
+    let point = |k: usize| &sampled[order[k] as usize];
     jobs.clear();
     for (c, &floor) in floor[..CURVES].iter().enumerate() {
         jobs.extend(
             brackets_of(masks, c)
                 .filter(|&k| {
                     let h = omega(grid[k + 1]) - omega(grid[k]);
-                    PRUNE_MARGIN * hermite_max(h, &points[k], &points[k + 1], c) >= floor
+                    PRUNE_MARGIN * hermite_max(h, point(k), point(k + 1), c) >= floor
                 })
                 .map(|k| {
-                    let (a, b) = (points[k].sample(c), points[k + 1].sample(c));
+                    let (a, b) = (point(k).sample(c), point(k + 1).sample(c));
                     (c, Refinement::new(grid[k], a, grid[k + 1], b, REL_TOL))
                 }),
         );
@@ -607,7 +606,7 @@ pub fn evaluate(
             };
         }
     }
-    let (at, best) = band_maxima(points);
+    let (at, best) = band_maxima((0..grid.len()).map(point));
     let searches: [PeakSearch; CURVES] = std::array::from_fn(|c| {
         let band_max = Extremum { freq_hz: grid[at[c]], value: best[c] };
         let refined = jobs.iter().filter(|(jc, _)| *jc == c).map(|(_, r)| r.result());
@@ -662,7 +661,7 @@ fn refine_chunk<const L: usize>(
     let gs = isolator_rows(model);
     for (l, &(j, _)) in chunk.iter().enumerate() {
         let (c, r) = &mut jobs[j];
-        // One curve of [`points`].
+        // One curve of a [`Point`].
         let stroke = |e: usize| stroke_lane(&b, &gs[e], l, q0);
         r.feed(curve(*c, hz(b.omega[l]), |i| road_sample(&b, l, i, q0), stroke));
     }

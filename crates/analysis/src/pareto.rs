@@ -20,9 +20,12 @@ pub fn front(objectives: &[&[f64]]) -> Vec<usize> {
     let dominates = |a: usize, b: usize| {
         key(a).zip(key(b)).all(|(x, y)| x <= y) && key(a).zip(key(b)).any(|(x, y)| x < y)
     };
+    // Latest members first: with two objectives the front's second objective falls
+    // member by member, so a dominated row is dominated by the latest (and is told
+    // so at the first comparison); with more, the latest are the likeliest.
     let mut out: Vec<usize> = Vec::new();
     for r in order {
-        if !out.iter().any(|&f| dominates(f, r)) {
+        if !out.iter().rev().any(|&f| dominates(f, r)) {
             out.push(r);
         }
     }

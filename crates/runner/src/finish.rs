@@ -365,13 +365,20 @@ fn pareto_json(study: &Study, configs: &[Source]) -> Result<(Value, Vec<u64>)> {
     let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
     let per_drum = study.rank.pareto.iter().any(|m| m.per_drum());
     let drums = if per_drum { study.drum_tags.len() } else { 1 };
+    let objectives: Vec<Vec<String>> = (0..drums)
+        .map(|d| study.rank.pareto.iter().map(|&m| column_name(study, m, d)).collect())
+        .collect();
+    // Over the feasible configurations (all, without bounds), read once for every drum.
+    let mut all: Vec<String> = Vec::new();
+    for c in objectives.iter().flatten() {
+        if !all.contains(c) {
+            all.push(c.clone());
+        }
+    }
+    let feasible = Rows::Feasible.read_sources(configs, &front_columns(&all, &axes))?;
     let (mut out, mut members) = (Vec::new(), Vec::new());
-    for d in 0..drums {
-        let columns: Vec<String> =
-            study.rank.pareto.iter().map(|&m| column_name(study, m, d)).collect();
-        // Over the feasible configurations (all, without bounds).
-        let df = Rows::Feasible.read_sources(configs, &front_columns(&columns, &axes))?;
-        let df = front_of(&df, &columns, &axes, None)?;
+    for (d, columns) in objectives.iter().enumerate() {
+        let df = front_of(&feasible, columns, &axes, None)?;
         let ids = df.column("config_id")?.u64()?;
         let value = |c: &str, i: usize| -> Result<Option<f64>> { Ok(df.column(c)?.f64()?.get(i)) };
         let mut rows = Vec::new();
@@ -379,7 +386,7 @@ fn pareto_json(study: &Study, configs: &[Source]) -> Result<(Value, Vec<u64>)> {
             let mut row = serde_json::Map::new();
             members.extend(ids.get(i));
             row.insert("config_id".into(), json!(ids.get(i)));
-            for c in axes.iter().chain(&columns) {
+            for c in axes.iter().chain(columns) {
                 row.insert(c.clone(), json!(value(c, i)?));
             }
             rows.push(Value::Object(row));

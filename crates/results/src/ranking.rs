@@ -28,13 +28,22 @@ pub fn order_feasible_first(values: &[f64], feasible: &[bool], order: Order) -> 
     order_by(values.len(), |i| (!feasible[i], order_key(values[i], order)))
 }
 
-/// The positions `0..n` by `key`, ties in position order: an unstable sort by
-/// `(key, position)`, a total order, so the result is that of a stable sort by `key`
-/// without a stable sort's scratch buffer (half the positions again).
+/// The positions `0..n` by `key`, ties in position order: an unstable sort of
+/// `(key, position)`, a total order, so the result is that of a stable sort by `key`.
+/// Each key is computed once and packed with its position into one integer
+/// (`bool` in bit 127, the `u64` in bits 63-126, the position below), so that the
+/// sort compares integers in place instead of looking the keys up at every
+/// comparison.
 fn order_by(n: usize, key: impl Fn(usize) -> (bool, u64)) -> Vec<usize> {
-    let mut idx: Vec<usize> = (0..n).collect();
-    idx.sort_unstable_by_key(|&i| (key(i), i));
-    idx
+    const POSITION: u128 = (1 << 63) - 1;
+    let mut packed: Vec<u128> = (0..n)
+        .map(|i| {
+            let (last, k) = key(i);
+            u128::from(last) << 127 | u128::from(k) << 63 | i as u128 & POSITION
+        })
+        .collect();
+    packed.sort_unstable();
+    packed.into_iter().map(|p| (p & POSITION) as usize).collect()
 }
 
 /// An integer that orders the values as `order` ranks them (`f64::total_cmp`'s
@@ -68,6 +77,17 @@ pub fn ranks_from_order(order: &[usize]) -> Vec<u64> {
         r[i] = pos as u64 + 1;
     }
     r
+}
+
+/// What pass 1 read from one part: the failures (config_id, status), the values of
+/// each ranking's metric (NaN where missing), per bound the rows that violate it, and
+/// whether each row is feasible.
+#[derive(Default)]
+struct PassOne {
+    statuses: Vec<(u64, String)>,
+    values: Vec<Vec<f64>>,
+    removed: Vec<i64>,
+    feasible: Vec<bool>,
 }
 
 /// What pass 2 found in one part: per bound, the change its replacements make to the
@@ -127,37 +147,49 @@ pub fn rank_into(
     // by the replacements in pass 2.
     let mut removed = vec![0i64; bound_names.len()];
     // Pass 1: the ranking metric of every configuration, its violations, and the
-    // failures.
+    // failures; the parts read on as many threads as the machine has, then joined in
+    // their order.
+    let mut want = vec!["config_id".to_owned(), "status".to_owned(), FEASIBLE.to_owned()];
+    want.push(VIOLATIONS.to_owned());
+    want.extend(metric_cols.iter().cloned());
+    let read = |k: usize| -> Result<PassOne> {
+        let Source { path, part } = &sources[k];
+        let df = read_part(path, Some(want.clone()))?;
+        if df.height() as u64 != part.rows {
+            bail!("{}: {} rows, the manifest says {}", path.display(), df.height(), part.rows);
+        }
+        let ids = df.column("config_id")?.u64()?;
+        let status = df.column("status")?.str()?;
+        let mut one = PassOne { removed: vec![0; bound_names.len()], ..PassOne::default() };
+        for (id, s) in ids.iter().zip(status.iter()) {
+            let s = s.unwrap_or("missing status");
+            if s != OK {
+                one.statuses.push((id.unwrap_or(u64::MAX), s.to_owned()));
+            }
+        }
+        for name in &metric_cols {
+            let ca = df.column(name)?.f64()?;
+            one.values.push(ca.iter().map(|v| v.unwrap_or(f64::NAN)).collect());
+        }
+        for v in df.column(VIOLATIONS)?.str()?.iter().flatten() {
+            count_violations(&bound_names, v, &mut one.removed, 1);
+        }
+        one.feasible = df.column(FEASIBLE)?.bool()?.iter().map(|v| v.unwrap_or(false)).collect();
+        Ok(one)
+    };
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); nrank];
     let mut feasible: Vec<bool> = Vec::new();
     let mut statuses: Vec<(u64, String)> = Vec::new();
     let mut rows = 0u64;
-    for Source { path, part } in sources {
-        let mut want = vec!["config_id".to_owned(), "status".to_owned(), FEASIBLE.to_owned()];
-        want.push(VIOLATIONS.to_owned());
-        want.extend(metric_cols.iter().cloned());
-        let df = read_part(path, Some(want))?;
-        if df.height() as u64 != part.rows {
-            bail!("{}: {} rows, the manifest says {}", path.display(), df.height(), part.rows);
+    for (one, Source { part, .. }) in map_parts(sources.len(), read)?.into_iter().zip(sources) {
+        statuses.extend(one.statuses);
+        for (all, part_values) in values.iter_mut().zip(one.values) {
+            all.extend(part_values);
         }
-        let ids = df.column("config_id")?.u64()?.clone();
-        let status = df.column("status")?.str()?.clone();
-        for (id, s) in ids.iter().zip(status.iter()) {
-            let s = s.unwrap_or("missing status");
-            if s != OK {
-                statuses.push((id.unwrap_or(u64::MAX), s.to_owned()));
-            }
+        for (total, n) in removed.iter_mut().zip(one.removed) {
+            *total += n;
         }
-        for (d, name) in metric_cols.iter().enumerate() {
-            let ca = df.column(name)?.f64()?;
-            values[d].extend(ca.iter().map(|v| v.unwrap_or(f64::NAN)));
-        }
-        let violations = df.column(VIOLATIONS)?.str()?;
-        for v in violations.iter().flatten() {
-            count_violations(&bound_names, v, &mut removed, 1);
-        }
-        let fe = df.column(FEASIBLE)?.bool()?;
-        feasible.extend(fe.iter().map(|v| v.unwrap_or(false)));
+        feasible.extend(one.feasible);
         rows += part.rows;
     }
     let apply = |values: &mut Vec<Vec<f64>>, feasible: &mut Vec<bool>, r: &Record| {

@@ -90,12 +90,11 @@ impl Driver<'_> {
                 writer.part(phase, &file, &mut df)?;
                 let entry = manifest.phase_mut(phase).expect("the phase exists");
                 let (first_id, last_id) = (range.start, range.end - 1);
-                let mut fallbacks = std::collections::BTreeMap::new();
+                let mut total = solver_core::Fallbacks::default();
                 for r in &records {
-                    for (name, n) in r.fallbacks.named() {
-                        *fallbacks.entry(name.to_owned()).or_insert(0) += n;
-                    }
+                    total += r.fallbacks;
                 }
+                let fallbacks = total.named().map(|(name, n)| (name.to_owned(), n)).into();
                 let rows = range.end - range.start;
                 entry.parts.push(Part { file, rows, first_id, last_id, fallbacks });
                 entry.parts.sort_by_key(|p| p.first_id);

@@ -160,6 +160,24 @@ impl Fallbacks {
     }
 }
 
+impl std::ops::AddAssign for Fallbacks {
+    /// Counts summed field by field (over the configurations of a part).
+    fn add_assign(&mut self, other: Self) {
+        let Self {
+            pivoted_lanes,
+            qr_spectra,
+            faer_spectra,
+            unconverged_refinements,
+            unconverged_integrals,
+        } = other;
+        self.pivoted_lanes += pivoted_lanes;
+        self.qr_spectra += qr_spectra;
+        self.faer_spectra += faer_spectra;
+        self.unconverged_refinements += unconverged_refinements;
+        self.unconverged_integrals += unconverged_integrals;
+    }
+}
+
 /// Everything computed for one configuration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Metrics {

@@ -550,6 +550,18 @@ fn inputs_fallback<const L: usize>(model: &Model, b: &mut Inputs<L>) {
 /// resonance) is solved again by the pivoted [`crate::frf::transfer_with_slope`].
 pub fn transfer_batch<const L: usize>(model: &Model, input: Input, omega: &[f64; L]) -> Batch<L> {
     let mut batch = on_best_isa(Kernel { model, input, omega });
+    redo_failed(model, input, omega, &mut batch);
+    batch
+}
+
+/// The lanes of `batch` that failed the pivot test, solved again by the pivoted LU.
+#[inline(always)]
+fn redo_failed<const L: usize>(
+    model: &Model,
+    input: Input,
+    omega: &[f64; L],
+    batch: &mut Batch<L>,
+) {
     for l in (0..L).filter(|&l| batch.redone[l]) {
         let t = transfer_with_slope(model, input, omega[l]);
         for i in 0..NDOF {
@@ -557,7 +569,46 @@ pub fn transfer_batch<const L: usize>(model: &Model, input: Input, omega: &[f64;
             (batch.dh_re[i][l], batch.dh_im[i][l]) = (t.dh[i].re, t.dh[i].im);
         }
     }
-    batch
+}
+
+/// A computation on a batch of [`transfer_batch`], run by [`transfer_batch_then`] in
+/// the function that computed the batch (compiled for the CPU's instruction set), so
+/// that the batch (1.4 KB at 8 lanes) is never copied out of it. `run` must be
+/// `#[inline(always)]`, as [`LaneOp::run`].
+pub(crate) trait OnBatch<const L: usize> {
+    /// What the computation returns.
+    type Output;
+    /// The computation, with fused multiply-adds where `FMA`.
+    fn run<const FMA: bool>(self, batch: &Batch<L>) -> Self::Output;
+}
+
+/// `then` on [`transfer_batch`] of `omega`, both in one function compiled for the best
+/// instruction set this CPU has ([`on_best_isa`]).
+pub(crate) fn transfer_batch_then<const L: usize, T: OnBatch<L>>(
+    model: &Model,
+    input: Input,
+    omega: &[f64; L],
+    then: T,
+) -> T::Output {
+    on_best_isa(KernelThen { kernel: Kernel { model, input, omega }, then })
+}
+
+/// [`transfer_batch_then`] as a [`LaneOp`].
+struct KernelThen<'a, const L: usize, T> {
+    kernel: Kernel<'a, L>,
+    then: T,
+}
+
+impl<const L: usize, T: OnBatch<L>> LaneOp for KernelThen<'_, L, T> {
+    type Output = T::Output;
+
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> T::Output {
+        let Kernel { model, input, omega } = self.kernel;
+        let mut batch = kernel::<FMA, L>(model, input, omega);
+        redo_failed(model, input, omega, &mut batch);
+        self.then.run::<FMA>(&batch)
+    }
 }
 
 /// A computation over lanes, compiled once per instruction set: `run::<true>` inside

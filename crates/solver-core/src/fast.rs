@@ -20,7 +20,9 @@
 //! Nothing allocates per frequency; the buffers live in a [`Scratch`] that a
 //! worker thread reuses from one configuration to the next.
 
-use crate::batch::{Batch, LANES, LaneOp, on_best_isa, transfer_batch};
+use crate::batch::{
+    Batch, LANES, LaneOp, OnBatch, on_best_isa, transfer_batch, transfer_batch_then,
+};
 use crate::exposure::day_rms;
 use crate::frf::omega;
 use crate::metrics::{
@@ -304,22 +306,24 @@ impl LaneOp for FlagUnresolved<'_> {
 /// The samples of every curve at the first `n` lanes of a road batch (docs/model.md
 /// section 6: the road acceleration of each output, then the weighted ones of
 /// [`crate::metrics::WEIGHTED`], then the strokes), appended to `out`; or the first
-/// lane whose H is not finite. A [`LaneOp`], so that the lanes are computed in the
-/// widest vectors the CPU has; loops, not closures, which would be compiled apart.
-struct Points<'a, const L: usize> {
-    b: &'a Batch<L>,
+/// lane whose H is not finite. The lanes the pivoted LU solved again are counted in
+/// `pivoted`. An [`OnBatch`], so that the lanes are computed in the widest vectors the
+/// CPU has; loops, not closures, which would be compiled apart.
+struct Points<'a> {
     gs: &'a [[f64; NDOF]; 3],
     q0: f64,
     n: usize,
     out: &'a mut Vec<Point>,
+    pivoted: &'a mut u64,
 }
 
-impl<const L: usize> LaneOp for Points<'_, L> {
+impl<const L: usize> OnBatch<L> for Points<'_> {
     type Output = Result<(), usize>;
 
     #[inline(always)]
-    fn run<const FMA: bool>(self) -> Result<(), usize> {
-        let Points { b, gs, q0, n, out } = self;
+    fn run<const FMA: bool>(self, b: &Batch<L>) -> Result<(), usize> {
+        let Points { gs, q0, n, out, pivoted } = self;
+        *pivoted += redone(b, n);
         for l in 0..L {
             let mut finite = true;
             for i in 0..NDOF {
@@ -434,10 +438,10 @@ fn sample_chunk<const L: usize>(
     out: &mut Vec<Point>,
     pivoted: &mut u64,
 ) -> Result<(), EvalError> {
-    let b = transfer_batch::<L>(model, Input::Road, &lanes(|l| chunk[l], chunk.len()));
-    *pivoted += redone(&b, chunk.len());
     let gs = isolator_rows(model);
-    on_best_isa(Points { b: &b, gs: &gs, q0, n: chunk.len(), out })
+    let omega = lanes::<L>(|l| chunk[l], chunk.len());
+    let points = Points { gs: &gs, q0, n: chunk.len(), out, pivoted };
+    transfer_batch_then(model, Input::Road, &omega, points)
         .map_err(|l| EvalError::NonFinite { input: "road", freq_hz: chunk[l.min(chunk.len() - 1)] })
 }
 
@@ -657,15 +661,34 @@ fn refine_chunk<const L: usize>(
     chunk: &[(usize, f64)],
     jobs: &mut [(usize, Refinement)],
 ) -> u64 {
-    let b = transfer_batch::<L>(model, Input::Road, &lanes(|l| chunk[l].1, chunk.len()));
     let gs = isolator_rows(model);
-    for (l, &(j, _)) in chunk.iter().enumerate() {
-        let (c, r) = &mut jobs[j];
-        // One curve of a [`Point`].
-        let stroke = |e: usize| stroke_lane(&b, &gs[e], l, q0);
-        r.feed(curve(*c, hz(b.omega[l]), |i| road_sample(&b, l, i, q0), stroke));
+    let omega = lanes::<L>(|l| chunk[l].1, chunk.len());
+    transfer_batch_then(model, Input::Road, &omega, Feed { gs: &gs, q0, chunk, jobs })
+}
+
+/// Feeds each refinement of `chunk` the sample of its curve at its lane of a road
+/// batch, and returns the lanes the pivoted LU solved again ([`refine_chunk`]).
+struct Feed<'a> {
+    gs: &'a [[f64; NDOF]; 3],
+    q0: f64,
+    chunk: &'a [(usize, f64)],
+    jobs: &'a mut [(usize, Refinement)],
+}
+
+impl<const L: usize> OnBatch<L> for Feed<'_> {
+    type Output = u64;
+
+    #[inline(always)]
+    fn run<const FMA: bool>(self, b: &Batch<L>) -> u64 {
+        let Feed { gs, q0, chunk, jobs } = self;
+        for (l, &(j, _)) in chunk.iter().enumerate() {
+            let (c, r) = &mut jobs[j];
+            // One curve of a [`Point`].
+            let stroke = |e: usize| stroke_lane(b, &gs[e], l, q0);
+            r.feed(curve(*c, hz(b.omega[l]), |i| road_sample(b, l, i, q0), stroke));
+        }
+        redone(b, chunk.len())
     }
-    redone(&b, chunk.len())
 }
 
 #[cfg(test)]

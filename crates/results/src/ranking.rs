@@ -177,8 +177,10 @@ pub fn rank_into(
         one.feasible = df.column(FEASIBLE)?.bool()?.iter().map(|v| v.unwrap_or(false)).collect();
         Ok(one)
     };
-    let mut values: Vec<Vec<f64>> = vec![Vec::new(); nrank];
-    let mut feasible: Vec<bool> = Vec::new();
+    // Sized once for all the rows: each part's vectors are freed as they are joined.
+    let total = sources.iter().map(|s| s.part.rows as usize).sum();
+    let mut values: Vec<Vec<f64>> = (0..nrank).map(|_| Vec::with_capacity(total)).collect();
+    let mut feasible: Vec<bool> = Vec::with_capacity(total);
     let mut statuses: Vec<(u64, String)> = Vec::new();
     let mut rows = 0u64;
     for (one, Source { part, .. }) in map_parts(sources.len(), read)?.into_iter().zip(sources) {

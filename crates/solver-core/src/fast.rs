@@ -286,17 +286,18 @@ impl LaneOp for FlagUnresolved<'_> {
         let (grid, points, order) = (self.grid, self.points, self.order);
         // A loop, not a filter: a closure would be compiled apart, for the baseline.
         let n = order.len();
+        let at = |i: usize| &points[order[i] as usize];
+        let w = |i: usize| omega(grid[i]);
         for &k in self.check {
-            let at = |i: usize| &points[order[i] as usize];
             let (before, after) = (k.saturating_sub(1), (k + 2).min(n - 1));
+            let (w0, w1) = (w(k), w(k + 1));
             let near = Neighbours {
                 before: at(before),
-                h_before: omega(grid[k]) - omega(grid[before]),
+                h_before: w0 - w(before),
                 after: at(after),
-                h_after: omega(grid[after]) - omega(grid[k + 1]),
+                h_after: w(after) - w1,
             };
-            if unresolved(omega(grid[k + 1]) - omega(grid[k]), at(k), at(k + 1), self.known, &near)
-            {
+            if unresolved(w1 - w0, at(k), at(k + 1), self.known, &near) {
                 self.flagged.push(k);
             }
         }

@@ -11,12 +11,25 @@
 pub fn front(objectives: &[&[f64]]) -> Vec<usize> {
     let Some(n) = objectives.first().map(|o| o.len()) else { return Vec::new() };
     let key = |r: usize| objectives.iter().map(move |o| o[r]);
-    let mut order: Vec<usize> = (0..n).filter(|&r| key(r).all(f64::is_finite)).collect();
-    // Ties broken by row: a total order, so an in-place unstable sort gives the stable
-    // sort's order without its scratch buffer.
-    order.sort_unstable_by(|&a, &b| {
-        key(a).zip(key(b)).map(|(x, y)| x.total_cmp(&y)).find(|o| o.is_ne()).unwrap_or(a.cmp(&b))
-    });
+    // The lexicographic order, ties broken by row (a total order): sorted by the
+    // first objective with the row packed into one integer, so that the sort compares
+    // integers in place, then each run of rows equal in it by the others.
+    let first = objectives[0];
+    let mut packed: Vec<u128> = (0..n)
+        .filter(|&r| key(r).all(f64::is_finite))
+        .map(|r| u128::from(total_order_bits(first[r])) << 64 | r as u128)
+        .collect();
+    packed.sort_unstable();
+    let mut order: Vec<usize> = packed.into_iter().map(|p| p as u64 as usize).collect();
+    for run in order.chunk_by_mut(|&a, &b| first[a].to_bits() == first[b].to_bits()) {
+        run.sort_unstable_by(|&a, &b| {
+            key(a)
+                .zip(key(b))
+                .map(|(x, y)| x.total_cmp(&y))
+                .find(|o| o.is_ne())
+                .unwrap_or(a.cmp(&b))
+        });
+    }
     let dominates = |a: usize, b: usize| {
         key(a).zip(key(b)).all(|(x, y)| x <= y) && key(a).zip(key(b)).any(|(x, y)| x < y)
     };
@@ -31,6 +44,13 @@ pub fn front(objectives: &[&[f64]]) -> Vec<usize> {
     }
     out.sort_unstable();
     out
+}
+
+/// An integer whose unsigned order is `f64::total_cmp`'s: the bits of a negative
+/// number flipped, those of a positive one with the sign bit set.
+pub fn total_order_bits(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 { !b } else { b | 1 << 63 }
 }
 
 #[cfg(test)]
@@ -67,6 +87,33 @@ mod tests {
                     (0..k).map(|_| (0..60).map(|_| next()).collect()).collect();
                 let refs: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
                 assert_eq!(front(&refs), brute(&refs));
+            }
+        }
+    }
+
+    #[test]
+    fn total_order_bits_order_as_total_cmp() {
+        // Signed zeros, infinities, subnormals, NaNs of both signs: every pair.
+        let xs = [
+            f64::NEG_INFINITY,
+            -1e300,
+            -1.0,
+            -f64::MIN_POSITIVE / 4.0,
+            -0.0,
+            0.0,
+            f64::MIN_POSITIVE / 4.0,
+            2.5,
+            f64::INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        for a in xs {
+            for b in xs {
+                assert_eq!(
+                    total_order_bits(a).cmp(&total_order_bits(b)),
+                    a.total_cmp(&b),
+                    "{a} {b}"
+                );
             }
         }
     }

@@ -52,12 +52,10 @@ fn order_key(x: f64, order: Order) -> u64 {
     if x.is_nan() {
         return u64::MAX;
     }
-    // The bits of a negative value flipped, of a positive one with the sign bit set:
-    // unsigned order is then total_cmp's. `ascending` is below u64::MAX for any number
-    // (+inf gives 0xfff0...) and above zero (-inf gives 0x000f...), so its complement
-    // for descending is below u64::MAX too.
-    let b = x.to_bits();
-    let ascending = if b >> 63 == 1 { !b } else { b | 1 << 63 };
+    // `ascending` is below u64::MAX for any number (+inf gives 0xfff0...) and above
+    // zero (-inf gives 0x000f...), so its complement for descending is below u64::MAX
+    // too.
+    let ascending = analysis::pareto::total_order_bits(x);
     match order {
         Order::Asc => ascending,
         Order::Desc => !ascending,

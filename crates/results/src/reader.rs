@@ -194,10 +194,7 @@ pub fn front_of(
     let df = df.select(front_columns(objectives, keep))?;
     let values: Vec<Vec<f64>> = objectives
         .iter()
-        .map(|c| {
-            let s = df.column(c)?.f64()?;
-            Ok((0..s.len()).map(|i| s.get(i).unwrap_or(f64::NAN)).collect())
-        })
+        .map(|c| Ok(df.column(c)?.f64()?.iter().map(|v| v.unwrap_or(f64::NAN)).collect()))
         .collect::<Result<_>>()?;
     let refs: Vec<&[f64]> = values.iter().map(Vec::as_slice).collect();
     let rows: Vec<IdxSize> =

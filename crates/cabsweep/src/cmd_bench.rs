@@ -4,7 +4,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use results::schema::metric_columns;
+use results::schema::Schema;
 use runner::design::Grid;
 use runner::driver::DEFAULT_CHUNK;
 use runner::evaluate::{Silent, evaluate_range};
@@ -105,24 +105,28 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
             (&both, both_what.as_str()),
         ]);
     }
-    let columns: Vec<_> = sweeps.iter().map(|(s, _)| metric_columns(s)).collect();
+    let schemas: Vec<_> = sweeps.iter().map(|(s, _)| Schema::configs(s)).collect();
     let mut secs = vec![vec![Vec::new(); sweeps.len()]; counts.len()];
     for _ in 0..args.rounds.max(1) {
         for (pool, secs) in pools.iter().zip(&mut secs) {
-            for (((s, _), columns), secs) in sweeps.iter().zip(&columns).zip(secs.iter_mut()) {
-                // In the run's chunks, each dropped once evaluated: the sweep as `run`
-                // computes it, without the writing (and without holding every record).
+            for (((s, _), schema), secs) in sweeps.iter().zip(&schemas).zip(secs.iter_mut()) {
+                // In the run's chunks, each evaluated into the rows of a part, as
+                // `run` fills them, and then overwritten by the next: the sweep as
+                // `run` computes it, without the writing (and without holding every row).
                 let start = Instant::now();
+                let mut rows = schema.rows(0);
                 for lo in (0..n).step_by(DEFAULT_CHUNK as usize) {
                     let range = lo..(lo + DEFAULT_CHUNK).min(n);
-                    black_box(evaluate_range(
+                    evaluate_range(
                         &s.excitation,
                         &Grid(s),
-                        columns,
+                        schema,
                         range,
                         pool,
                         &Silent,
-                    ));
+                        &mut rows,
+                    );
+                    black_box(&rows);
                 }
                 secs.push(start.elapsed().as_secs_f64());
             }

@@ -11,7 +11,10 @@
 //! varies, `status` and the metric columns it analyses.
 
 use anyhow::Result;
-use polars::prelude::{Column, DataFrame, PolarsResult};
+use polars::prelude::{
+    Column, DataFrame, Float64Chunked, IntoColumn, NewChunkedArray, PlSmallStr, PolarsResult,
+    UInt64Chunked,
+};
 use serde_json::{Value, json};
 use solver_core::modes::Mode;
 use solver_core::{Dof, Fallbacks, Param, Params};
@@ -68,6 +71,8 @@ pub struct Schema {
     /// The study's bounds and where each finds its value in a record: they decide
     /// the `feasible` and `violations` columns of a configurations table.
     pub bounds: Vec<(Bound, Source)>,
+    /// The bounds' names, as the `violations` column lists them.
+    bound_names: Vec<String>,
 }
 
 /// Where a bound finds its column's value in a [`Record`].
@@ -91,6 +96,73 @@ pub const FEASIBLE: &str = "feasible";
 /// The column that names the bounds a configuration violates, comma-separated.
 pub const VIOLATIONS: &str = "violations";
 
+/// Rows of a table of one [`Schema`], as the sweep fills them and
+/// [`Schema::frame_of`] makes a table of them: each row's Float64 values side by
+/// side in one buffer (the table's Float64 columns in order: the design's, the
+/// parameters, each stored mode's frequency and damping ratio, the metrics; NaN where
+/// absent), and the rest of the row beside. The workers fill the rows in place
+/// ([`Rows::slots`], [`Schema::fill`]), each row on the thread that computed it,
+/// while its record is in the cache; nothing is allocated per row but a failure's
+/// reason and a violating row's bounds.
+#[derive(Clone, Debug)]
+pub struct Rows {
+    width: usize,
+    numbers: Vec<f64>,
+    rest: Vec<RowRest>,
+}
+
+/// What a row holds besides its Float64 values.
+#[derive(Clone, Debug, Default)]
+pub struct RowRest {
+    id: u64,
+    /// Why it could not be evaluated (`None`: [`OK`]).
+    failed: Option<String>,
+    /// The Float64 columns where its value is absent (a null).
+    absent: Vec<u32>,
+    /// Each stored mode's dominant coordinate.
+    dofs: [Option<&'static str>; MODE_COLUMNS],
+    /// The `feasible` and `violations` columns (configurations only).
+    feasible: bool,
+    violations: String,
+    /// The fallbacks the fast route took in this row (for the manifest, not stored).
+    fallbacks: Fallbacks,
+}
+
+impl Rows {
+    /// The number of rows.
+    pub fn len(&self) -> usize {
+        self.rest.len()
+    }
+
+    /// Whether there is no row.
+    pub fn is_empty(&self) -> bool {
+        self.rest.is_empty()
+    }
+
+    /// The rows' slots, for [`Schema::fill`]: row `k`'s Float64 values are
+    /// `numbers[k * width..(k + 1) * width]` (`width` at least 1), its rest `rest[k]`.
+    pub fn slots(&mut self) -> (usize, &mut [f64], &mut [RowRest]) {
+        (self.width, &mut self.numbers, &mut self.rest)
+    }
+
+    /// Makes these `n` rows, to be filled again (each slot keeps what it held, and
+    /// [`Schema::fill`] overwrites all of it): a buffer used for chunk after chunk
+    /// is allocated, and its pages touched, once.
+    pub fn resize(&mut self, n: usize) {
+        self.numbers.resize(n * self.width, 0.0);
+        self.rest.resize_with(n, RowRest::default);
+    }
+
+    /// The fallbacks of all the rows, summed.
+    pub fn fallbacks(&self) -> Fallbacks {
+        let mut total = Fallbacks::default();
+        for r in &self.rest {
+            total += r.fallbacks;
+        }
+        total
+    }
+}
+
 impl Schema {
     /// The configurations table of `study`.
     pub fn configs(study: &Study) -> Self {
@@ -100,6 +172,7 @@ impl Schema {
             params_and_modes: true,
             metrics: metric_columns(study),
             bounds: Vec::new(),
+            bound_names: Vec::new(),
         }
         .with_bounds(&study.constraints)
     }
@@ -127,6 +200,7 @@ impl Schema {
             Source::Metric(j.expect("a bound's column is a numeric column of the study"))
         };
         self.bounds = bounds.iter().map(|b| (b.clone(), source(&b.column))).collect();
+        self.bound_names = bounds.iter().map(Bound::name).collect();
         self
     }
 
@@ -167,84 +241,135 @@ impl Schema {
             params_and_modes: false,
             metrics,
             bounds: Vec::new(),
+            bound_names: Vec::new(),
         }
     }
 
     /// The rows of `records`, in their order.
     pub fn frame(&self, records: &[Record]) -> PolarsResult<DataFrame> {
-        let n = records.len();
-        let mut cols: Vec<Column> = Vec::new();
-        let ids: Vec<u64> = records.iter().map(|r| r.id).collect();
-        cols.push(Column::new(self.phase.id_column().into(), ids));
-        // The design values, parameters and metrics in one pass over the records,
-        // each record's values read once and in order (a pass per column would fetch
-        // every record's heap vectors again for each of a hundred columns).
-        let params: &[Param] = if self.params_and_modes { &Param::ALL } else { &[] };
-        let (d, m) = (self.design.len(), self.metrics.len());
-        let mut numbers: Vec<Vec<f64>> =
-            (0..d + params.len() + m).map(|_| Vec::with_capacity(n)).collect();
-        let mut missing = vec![false; m];
-        for r in records {
-            let (design, rest) = numbers.split_at_mut(d);
-            let (by_param, metrics) = rest.split_at_mut(params.len());
-            for (col, &v) in design.iter_mut().zip(&r.design_values) {
-                col.push(v);
-            }
-            for (col, &p) in by_param.iter_mut().zip(params) {
-                col.push(r.params.get(p));
-            }
-            for ((col, v), gap) in metrics.iter_mut().zip(&r.values).zip(&mut missing) {
-                *gap |= v.is_none();
-                col.push(v.unwrap_or(f64::NAN));
-            }
+        let mut rows = self.rows(records.len());
+        let (width, numbers, rest) = rows.slots();
+        for ((r, numbers), rest) in records.iter().zip(numbers.chunks_exact_mut(width)).zip(rest) {
+            self.fill(r, numbers, rest);
         }
-        let mut numbers = numbers.into_iter();
-        for name in &self.design {
-            cols.push(Column::new(name.as_str().into(), numbers.next().expect("a design column")));
-        }
-        for p in params {
-            cols.push(Column::new(p.name().into(), numbers.next().expect("a parameter column")));
-        }
-        let status: Vec<&str> = records.iter().map(|r| r.status.as_str()).collect();
-        cols.push(Column::new("status".into(), status));
+        self.frame_of(&rows)
+    }
+
+    /// `n` rows of this schema, each to be filled once ([`Schema::fill`]).
+    pub fn rows(&self, n: usize) -> Rows {
+        let width = self.float_columns().max(1);
+        Rows { width, numbers: vec![0.0; n * width], rest: vec![RowRest::default(); n] }
+    }
+
+    /// The number of Float64 columns: design, parameters, modes, metrics.
+    fn float_columns(&self) -> usize {
+        let modes = if self.params_and_modes { MODE_COLUMNS } else { 0 };
+        self.design.len() + self.stored_params().len() + 2 * modes + self.metrics.len()
+    }
+
+    /// The parameters a table of this schema stores: all or none.
+    fn stored_params(&self) -> &'static [Param] {
+        if self.params_and_modes { &Param::ALL } else { &[] }
+    }
+
+    /// Writes record `r` into a row's slot ([`Rows::slots`]): its Float64 `numbers`
+    /// and the `rest`.
+    pub fn fill(&self, r: &Record, numbers: &mut [f64], rest: &mut RowRest) {
+        rest.id = r.id;
+        let absent = &mut rest.absent;
+        absent.clear();
+        let mut k = 0;
+        let mut put = |value: Option<f64>| {
+            numbers[k] = value.unwrap_or(f64::NAN);
+            if value.is_none() {
+                absent.push(k as u32);
+            }
+            k += 1;
+        };
+        r.design_values.iter().for_each(|&v| put(Some(v)));
+        self.stored_params().iter().for_each(|&p| put(Some(r.params.get(p))));
         if self.params_and_modes {
-            for k in 0..MODE_COLUMNS {
-                let mode = |r: &Record| r.modes.get(k).copied();
-                let dof: Vec<Option<&str>> =
-                    records.iter().map(|r| mode(r).map(|m| m.dominant.name())).collect();
-                let [hz_name, zeta_name, dof_name] = study_spec::columns::mode_columns(k + 1);
-                cols.push(floats(&hz_name, records.iter().map(|r| mode(r).map(|m| m.natural_hz))));
-                cols.push(floats(&zeta_name, records.iter().map(|r| mode(r).map(|m| m.zeta))));
-                cols.push(Column::new(dof_name.into(), dof));
+            for (k, dof) in rest.dofs.iter_mut().enumerate() {
+                let mode = r.modes.get(k);
+                put(mode.map(|m| m.natural_hz));
+                put(mode.map(|m| m.zeta));
+                *dof = mode.map(|m| m.dominant.name());
             }
         }
-        for ((j, c), plain) in self.metrics.iter().enumerate().zip(numbers) {
-            cols.push(if missing[j] {
-                // Nulls where a value is absent: a second pass, only for such columns.
-                floats(&c.name, records.iter().map(|r| r.values[j]))
+        r.values.iter().for_each(|&v| put(v));
+        let ok = r.is_ok();
+        rest.failed = (!ok).then(|| r.status.clone());
+        if self.params_and_modes {
+            let names = &mut rest.violations;
+            names.clear();
+            for k in (0..self.bounds.len()).filter(|&k| ok && self.violates(r, k)) {
+                if !names.is_empty() {
+                    names.push(',');
+                }
+                names.push_str(&self.bound_names[k]);
+            }
+            rest.feasible = ok && names.is_empty();
+        }
+        rest.fallbacks = r.fallbacks;
+    }
+
+    /// The table of `rows` (of this schema), in their order.
+    pub fn frame_of(&self, rows: &Rows) -> PolarsResult<DataFrame> {
+        let Rows { width, numbers, rest } = rows;
+        let (width, n) = (*width, rest.len());
+        // Column by column, a block of rows at a time, so that the block being read
+        // stays in the cache while every column takes its share.
+        const BLOCK: usize = 64;
+        let mut columns: Vec<Vec<f64>> =
+            (0..self.float_columns()).map(|_| Vec::with_capacity(n)).collect();
+        for block in numbers.chunks(width * BLOCK) {
+            for (c, column) in columns.iter_mut().enumerate() {
+                column.extend(block[c..].iter().step_by(width));
+            }
+        }
+        let mut nulls: Vec<Vec<usize>> = vec![Vec::new(); columns.len()];
+        for (row, r) in rest.iter().enumerate() {
+            r.absent.iter().for_each(|&c| nulls[c as usize].push(row));
+        }
+        let mut floats = columns.into_iter().zip(nulls).map(|(values, nulls)| {
+            if nulls.is_empty() {
+                Float64Chunked::from_vec(PlSmallStr::EMPTY, values)
             } else {
-                Column::new(c.name.as_str().into(), plain)
-            });
+                // Nulls where a value is absent (rare: failed configurations).
+                let mut options: Vec<Option<f64>> = values.into_iter().map(Some).collect();
+                nulls.into_iter().for_each(|row| options[row] = None);
+                Float64Chunked::from_iter_options(PlSmallStr::EMPTY, options.into_iter())
+            }
+        });
+        let mut float = |name: &str| -> Column {
+            floats
+                .next()
+                .expect("a Float64 column of the schema")
+                .with_name(name.into())
+                .into_column()
+        };
+        let params = self.stored_params();
+        let modes = if self.params_and_modes { MODE_COLUMNS } else { 0 };
+        let mut cols: Vec<Column> = Vec::with_capacity(self.float_columns() + modes + 4);
+        let ids: Vec<u64> = rest.iter().map(|r| r.id).collect();
+        cols.push(UInt64Chunked::from_vec(self.phase.id_column().into(), ids).into_column());
+        cols.extend(self.design.iter().map(|name| float(name)));
+        cols.extend(params.iter().map(|p| float(p.name())));
+        let status: Vec<&str> = rest.iter().map(|r| r.failed.as_deref().unwrap_or(OK)).collect();
+        cols.push(Column::new("status".into(), status));
+        for k in 0..modes {
+            let [hz_name, zeta_name, dof_name] = study_spec::columns::mode_columns(k + 1);
+            cols.push(float(&hz_name));
+            cols.push(float(&zeta_name));
+            let dofs: Vec<Option<&str>> = rest.iter().map(|r| r.dofs[k]).collect();
+            cols.push(Column::new(dof_name.into(), dofs));
         }
+        cols.extend(self.metrics.iter().map(|c| float(&c.name)));
         if self.params_and_modes {
-            // One judgement per record, for both columns; the bounds' names once.
-            let bound_names: Vec<String> = self.bounds.iter().map(|b| b.0.name()).collect();
-            let (feasible, names): (Vec<bool>, Vec<String>) = records
-                .iter()
-                .map(|r| {
-                    let ok = r.is_ok();
-                    let mut names = String::new();
-                    for k in (0..self.bounds.len()).filter(|&k| ok && self.violates(r, k)) {
-                        if !names.is_empty() {
-                            names.push(',');
-                        }
-                        names.push_str(&bound_names[k]);
-                    }
-                    (ok && names.is_empty(), names)
-                })
-                .unzip();
+            let feasible: Vec<bool> = rest.iter().map(|r| r.feasible).collect();
             cols.push(Column::new(FEASIBLE.into(), feasible));
-            cols.push(Column::new(VIOLATIONS.into(), names));
+            let violations: Vec<&str> = rest.iter().map(|r| r.violations.as_str()).collect();
+            cols.push(Column::new(VIOLATIONS.into(), violations));
         }
         DataFrame::new(n, cols)
     }
@@ -336,17 +461,6 @@ impl Schema {
             o["rank"] = json!(rank);
         }
         o
-    }
-}
-
-/// A Float64 column of `values`, a null for each `None`. A column with no null (the
-/// common case: every configuration evaluated) is built from its values at once,
-/// not value by value as polars builds a column of options.
-fn floats(name: &str, values: impl Iterator<Item = Option<f64>> + Clone) -> Column {
-    let all: Option<Vec<f64>> = values.clone().collect();
-    match all {
-        Some(plain) => Column::new(name.into(), plain),
-        None => Column::new(name.into(), values.collect::<Vec<Option<f64>>>()),
     }
 }
 
@@ -458,5 +572,82 @@ mod tests {
         let feasible = df.column(FEASIBLE).unwrap().bool().unwrap();
         let feasible: Vec<Option<bool>> = (0..3).map(|row| feasible.get(row)).collect();
         assert_eq!(feasible, [Some(true), Some(true), Some(false)]);
+    }
+
+    #[test]
+    fn rows_filled_again_hold_the_new_records_alone() {
+        // A buffer whose rows held a failure, absent values, a violated bound and
+        // fallbacks, made smaller and filled again, gives the table of the new records:
+        // nothing of the old rows is left (each slot is overwritten whole).
+        let s = paper();
+        let m = metric_columns(&s).len();
+        let first = metric_columns(&s)[0].name.clone();
+        let bound = Bound { column: first, side: study_spec::Side::Max, value: 50.0 };
+        let schema = Schema::configs(&s).with_bounds(&[bound]);
+        let record = |k: u64, status: &str, values: Vec<Option<f64>>, fallbacks: Fallbacks| {
+            let c = s.config(k);
+            let modes = vec![Mode {
+                natural_hz: 1.0 + k as f64,
+                zeta: 0.2,
+                overdamped: false,
+                dominant: Dof::Cab,
+                dominant_share: 0.5,
+            }];
+            let modes = if status == OK { modes } else { Vec::new() };
+            Record {
+                id: c.id,
+                design_values: c.axis_values.clone(),
+                params: c.params,
+                status: status.to_owned(),
+                modes,
+                values,
+                fallbacks,
+            }
+        };
+        let some = Fallbacks { pivoted_lanes: 3, ..Fallbacks::default() };
+        let old = [
+            record(0, "failed: not finite", vec![None; m], some),
+            record(1, OK, (0..m).map(|j| (j % 2 == 0).then_some(100.0)).collect(), some),
+            record(2, OK, vec![Some(100.0); m], some),
+        ];
+        let new = [
+            record(3, OK, vec![Some(1.0); m], Fallbacks::default()),
+            record(4, OK, vec![Some(2.0); m], Fallbacks::default()),
+        ];
+        let mut rows = schema.rows(old.len());
+        let fill = |rows: &mut Rows, records: &[Record]| {
+            let (width, numbers, rest) = rows.slots();
+            for ((r, numbers), rest) in
+                records.iter().zip(numbers.chunks_exact_mut(width)).zip(rest)
+            {
+                schema.fill(r, numbers, rest);
+            }
+        };
+        fill(&mut rows, &old);
+        let df = schema.frame_of(&rows).unwrap();
+        assert_eq!(df.column("status").unwrap().str().unwrap().get(0), Some("failed: not finite"));
+        assert_eq!(df.column(VIOLATIONS).unwrap().str().unwrap().get(2), Some("seat_peak_hz<=50"));
+        assert_eq!(rows.fallbacks().pivoted_lanes, 9);
+        rows.resize(new.len());
+        fill(&mut rows, &new);
+        let again = schema.frame_of(&rows).unwrap();
+        assert!(again.equals_missing(&schema.frame(&new).unwrap()));
+        assert_eq!(again.height(), 2);
+        // One mode each: mode2..5 are null, everything else is present.
+        let one_mode: Vec<String> =
+            (2..=MODE_COLUMNS).flat_map(study_spec::columns::mode_columns).collect();
+        for c in again.columns().iter().filter(|c| !one_mode.contains(&c.name().to_string())) {
+            assert_eq!(c.null_count(), 0, "{}", c.name());
+        }
+        let violations = again.column(VIOLATIONS).unwrap().str().unwrap();
+        assert_eq!((violations.get(0), violations.get(1)), (Some(""), Some("")));
+        assert_eq!(rows.fallbacks(), Fallbacks::default());
+        for (row, r) in new.iter().enumerate() {
+            let back = schema.record(&again, row, &Params::REFERENCE).unwrap();
+            assert_eq!(
+                Record { modes: Vec::new(), fallbacks: Fallbacks::default(), ..back },
+                Record { modes: Vec::new(), ..r.clone() }
+            );
+        }
     }
 }

@@ -14,7 +14,7 @@ use anyhow::{Context, Result, bail};
 use results::layout::{Phase, part_file};
 use results::lock::host_name;
 use results::manifest::{Compute, FORMAT, Manifest, Part, PhaseParts, Shard};
-use results::schema::{Record, Schema};
+use results::schema::{Rows, Schema};
 use results::store::{Source, part_path, verify};
 use results::writer::ResultsWriter;
 use study_spec::Study;
@@ -81,19 +81,20 @@ impl Driver<'_> {
         // rename, manifest) while the pool evaluates the next. One finished chunk may
         // wait for the writer, so that a slow sync does not stall the pool: at most
         // three chunks are unsaved (one being written, one waiting, one being
-        // evaluated). A part is listed only once it is whole on disk.
-        let (tx, rx) = std::sync::mpsc::sync_channel::<(Range<u64>, Vec<Record>)>(1);
-        let mut store = |rx: std::sync::mpsc::Receiver<(Range<u64>, Vec<Record>)>| -> Result<()> {
-            for (range, records) in rx {
+        // evaluated). A part is listed only once it is whole on disk. The writer hands
+        // each chunk's rows back, to be filled again: three buffers at most.
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(Range<u64>, Rows)>(1);
+        let (spare_tx, spare_rx) = std::sync::mpsc::channel::<Rows>();
+        let mut store = |rx: std::sync::mpsc::Receiver<(Range<u64>, Rows)>| -> Result<()> {
+            for (range, rows) in rx {
                 let file = part_file(range.start);
-                let mut df = schema.frame(&records).context("building a part")?;
+                let mut df = schema.frame_of(&rows).context("building a part")?;
+                let total = rows.fallbacks();
+                // A closed channel: the pool has no more chunks to fill.
+                let _ = spare_tx.send(rows);
                 writer.part(phase, &file, &mut df)?;
                 let entry = manifest.phase_mut(phase).expect("the phase exists");
                 let (first_id, last_id) = (range.start, range.end - 1);
-                let mut total = solver_core::Fallbacks::default();
-                for r in &records {
-                    total += r.fallbacks;
-                }
                 let fallbacks = total.named().map(|(name, n)| (name.to_owned(), n)).into();
                 let rows = range.end - range.start;
                 entry.parts.push(Part { file, rows, first_id, last_id, fallbacks });
@@ -110,16 +111,18 @@ impl Driver<'_> {
                     progress = Progress::Stopped;
                     break;
                 }
-                let records = evaluate_range(
+                let mut rows = spare_rx.try_recv().unwrap_or_else(|_| schema.rows(0));
+                evaluate_range(
                     &self.study.excitation,
                     design,
-                    &schema.metrics,
+                    schema,
                     range.clone(),
                     self.pool,
                     self.reporter,
+                    &mut rows,
                 );
                 // A closed channel: the writer failed; its error is returned below.
-                if tx.send((range, records)).is_err() {
+                if tx.send((range, rows)).is_err() {
                     break;
                 }
             }

@@ -5,7 +5,7 @@
 use std::ops::Range;
 
 use rayon::prelude::*;
-use results::schema::{MODE_COLUMNS, MetricColumn, OK, Record};
+use results::schema::{MODE_COLUMNS, MetricColumn, OK, Record, Rows, Schema};
 use solver_core::fast::{Scratch, evaluate};
 use solver_core::{EvalError, Excitation, Metrics, Model, Params};
 
@@ -92,33 +92,35 @@ pub fn record_of(
     }
 }
 
-/// Evaluates the points `range` of `design` on `pool`, in index order whatever the
-/// thread count, reporting each as it is done.
+/// Evaluates the points `range` of `design` on `pool` into `rows` (of `schema`,
+/// made as many as the points), in index order whatever the thread count,
+/// reporting each as it is done; each row is filled by the thread that evaluated
+/// it, as soon as it is evaluated.
 pub fn evaluate_range(
     excitation: &Excitation,
     design: &dyn Design,
-    columns: &[MetricColumn],
+    schema: &Schema,
     range: Range<u64>,
     pool: &rayon::ThreadPool,
     reporter: &dyn Reporter,
-) -> Vec<Record> {
+    rows: &mut Rows,
+) {
     let n = usize::try_from(range.end - range.start).expect("a chunk fits in memory");
+    rows.resize(n);
+    let (width, numbers, rest) = rows.slots();
+    let columns = &schema.metrics;
     pool.install(|| {
-        (0..n)
-            .into_par_iter()
-            .with_min_len(16)
-            .map_init(
-                || (Scratch::default(), Tally { reporter, done: 0 }),
-                |(scratch, tally), k| {
-                    let id = range.start + k as u64;
-                    let (values, params) = design.point(id);
-                    let r = evaluate_params(excitation, columns, id, values, params, scratch);
-                    tally.add_one();
-                    r
-                },
-            )
-            .collect()
-    })
+        numbers.par_chunks_exact_mut(width).zip(rest).enumerate().with_min_len(16).for_each_init(
+            || (Scratch::default(), Tally { reporter, done: 0 }),
+            |(scratch, tally), (k, (numbers, rest))| {
+                let id = range.start + k as u64;
+                let (values, params) = design.point(id);
+                let r = evaluate_params(excitation, columns, id, values, params, scratch);
+                schema.fill(&r, numbers, rest);
+                tally.add_one();
+            },
+        );
+    });
 }
 
 /// Evaluations done on one rayon job and not yet reported: reported [`Tally::EVERY`]
@@ -190,19 +192,14 @@ mod tests {
             "tally.toml",
         )
         .expect("a valid study");
-        let columns = results::schema::Schema::configs(&study).metrics;
+        let schema = Schema::configs(&study);
         for threads in [1, 3] {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
             let counting = Counting::default();
-            let records = evaluate_range(
-                &study.excitation,
-                &Grid(&study),
-                &columns,
-                0..300,
-                &pool,
-                &counting,
-            );
-            assert_eq!(records.len(), 300);
+            let mut rows = schema.rows(0);
+            let grid = Grid(&study);
+            evaluate_range(&study.excitation, &grid, &schema, 0..300, &pool, &counting, &mut rows);
+            assert_eq!(rows.len(), 300);
             assert_eq!(counting.done.load(Ordering::Relaxed), 300, "{threads} thread(s)");
             // At most one call per 64 evaluations and one per rayon job (at least 16
             // evaluations each): far fewer than one per evaluation.

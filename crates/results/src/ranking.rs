@@ -7,7 +7,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use anyhow::{Result, bail};
-use polars::prelude::{Column, DataFrame};
+use polars::prelude::{DataFrame, IntoColumn, UInt64Chunked};
 use study_spec::{Order, Study};
 
 use crate::layout::{Phase, RANKS};
@@ -204,13 +204,14 @@ pub fn rank_into(
     }
     let mut asked: BTreeSet<u64> = BTreeSet::new();
     let (rank_cols, wanted) = loop {
-        let mut rank_cols: Vec<Vec<u64>> = Vec::with_capacity(nrank);
-        let mut wanted: Vec<Vec<usize>> = Vec::with_capacity(nrank);
-        for v in &values {
-            let order = order_feasible_first(v, &feasible, study.rank.order);
-            wanted.push(order.iter().copied().filter(|&i| feasible[i]).take(keep_best).collect());
-            rank_cols.push(ranks_from_order(&order));
-        }
+        // The rankings sorted side by side, one per thread.
+        let sorted = map_parts(nrank, |d| {
+            let order = order_feasible_first(&values[d], &feasible, study.rank.order);
+            let best: Vec<usize> =
+                order.iter().copied().filter(|&i| feasible[i]).take(keep_best).collect();
+            Ok((ranks_from_order(&order), best))
+        })?;
+        let (rank_cols, wanted): (Vec<Vec<u64>>, Vec<Vec<usize>>) = sorted.into_iter().unzip();
         let new: Vec<u64> = wanted
             .iter()
             .flatten()
@@ -288,20 +289,29 @@ pub fn rank_into(
             .collect::<Result<_>>()?;
         Ok((change, best))
     };
+    // The ranks are written while pass 2 runs.
+    let write_ranks = || -> Result<()> {
+        let ids: Vec<u64> = (first_id..first_id + rows).collect();
+        let mut columns = vec![UInt64Chunked::from_vec("config_id".into(), ids).into_column()];
+        for (name, r) in rank_names.iter().zip(rank_cols) {
+            columns.push(UInt64Chunked::from_vec(name.as_str().into(), r).into_column());
+        }
+        out.parquet(RANKS, &mut DataFrame::new(rows as usize, columns)?)?;
+        Ok(())
+    };
+    let (ranks_written, handled) = std::thread::scope(|scope| {
+        let ranks = scope.spawn(write_ranks);
+        let handled = map_parts(sources.len(), handle);
+        (ranks.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)), handled)
+    });
+    ranks_written?;
     let mut best_rows: BTreeMap<usize, Record> = BTreeMap::new();
-    for (change, best) in map_parts(sources.len(), handle)? {
+    for (change, best) in handled? {
         for (total, n) in removed.iter_mut().zip(change) {
             *total += n;
         }
         best_rows.extend(best);
     }
-
-    let mut columns =
-        vec![Column::new("config_id".into(), (first_id..first_id + rows).collect::<Vec<u64>>())];
-    for (name, r) in rank_names.iter().zip(rank_cols) {
-        columns.push(Column::new(name.as_str().into(), r));
-    }
-    out.parquet(RANKS, &mut DataFrame::new(rows as usize, columns)?)?;
 
     let parts: Vec<Part> = sources.iter().map(|s| s.part.clone()).collect();
     let best = wanted.iter().map(|w| w.iter().map(|i| best_rows[i].clone()).collect()).collect();

@@ -109,7 +109,7 @@ pub fn finish(
     if !study.rank.pareto.is_empty() && !ranked.parts.is_empty() {
         loop {
             let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
-            let (fronts, members) = pareto_json(study, &written)?;
+            let (fronts, members) = pareto_json(study, &written, pool)?;
             let fixes = v.check_new(&members, false);
             if fixes.is_empty() {
                 pareto = Some(fronts);
@@ -361,7 +361,11 @@ impl Verifier<'_> {
 
 /// The Pareto front of `[rank] pareto` at each drum point, as JSON rows, and the ids
 /// of their members.
-fn pareto_json(study: &Study, configs: &[Source]) -> Result<(Value, Vec<u64>)> {
+fn pareto_json(
+    study: &Study,
+    configs: &[Source],
+    pool: &rayon::ThreadPool,
+) -> Result<(Value, Vec<u64>)> {
     let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
     let per_drum = study.rank.pareto.iter().any(|m| m.per_drum());
     let drums = if per_drum { study.drum_tags.len() } else { 1 };
@@ -376,9 +380,15 @@ fn pareto_json(study: &Study, configs: &[Source]) -> Result<(Value, Vec<u64>)> {
         }
     }
     let feasible = Rows::Feasible.read_sources(configs, &front_columns(&all, &axes))?;
+    // The drum points' fronts side by side.
+    let fronts = pool.install(|| {
+        objectives
+            .par_iter()
+            .map(|columns| front_of(&feasible, columns, &axes, None))
+            .collect::<Result<Vec<DataFrame>>>()
+    })?;
     let (mut out, mut members) = (Vec::new(), Vec::new());
-    for (d, columns) in objectives.iter().enumerate() {
-        let df = front_of(&feasible, columns, &axes, None)?;
+    for ((d, columns), df) in objectives.iter().enumerate().zip(fronts) {
         let ids = df.column("config_id")?.u64()?;
         let value = |c: &str, i: usize| -> Result<Option<f64>> { Ok(df.column(c)?.f64()?.get(i)) };
         let mut rows = Vec::new();

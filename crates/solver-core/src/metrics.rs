@@ -251,17 +251,14 @@ pub(crate) fn seeded_grid(
 ) {
     grid.clear();
     grid.extend_from_slice(coarse);
-    // Each seed inserted where it belongs in the sorted grid (the coarse grid is
-    // sorted): a handful of seeds into a short grid, cheaper than sorting it all.
     for m in modes.iter().filter(|m| !m.overdamped) {
-        for &k in seeds {
-            let f = m.natural_hz * (1.0 + k * m.zeta);
-            if f > band.lo_hz && f < band.hi_hz {
-                let at = grid.partition_point(|g| g.total_cmp(&f).is_le());
-                grid.insert(at, f);
-            }
-        }
+        let seeded = seeds.iter().map(|&k| m.natural_hz * (1.0 + k * m.zeta));
+        grid.extend(seeded.filter(|&f| f > band.lo_hz && f < band.hi_hz));
     }
+    // The coarse grid is sorted: the stable sort finds it as one run, sorts the seeds
+    // after it and merges the two (on the stack, for grids this short); a seed equal
+    // to a point of the grid follows it.
+    grid.sort_by(f64::total_cmp);
     grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
 }
 

@@ -278,25 +278,33 @@ impl Schema {
         rest.id = r.id;
         let absent = &mut rest.absent;
         absent.clear();
-        let mut k = 0;
-        let mut put = |value: Option<f64>| {
-            numbers[k] = value.unwrap_or(f64::NAN);
-            if value.is_none() {
-                absent.push(k as u32);
-            }
-            k += 1;
-        };
-        r.design_values.iter().for_each(|&v| put(Some(v)));
-        self.stored_params().iter().for_each(|&p| put(Some(r.params.get(p))));
+        let (design, numbers) = numbers.split_at_mut(self.design.len());
+        for (slot, &v) in design.iter_mut().zip(&r.design_values) {
+            *slot = v;
+        }
+        let (params, numbers) = numbers.split_at_mut(self.stored_params().len());
         if self.params_and_modes {
-            for (k, dof) in rest.dofs.iter_mut().enumerate() {
+            params.copy_from_slice(&r.params.values());
+            let (modes, _) = numbers.split_at_mut(2 * MODE_COLUMNS);
+            let first = (design.len() + params.len()) as u32;
+            for (k, (slot, dof)) in modes.chunks_exact_mut(2).zip(&mut rest.dofs).enumerate() {
                 let mode = r.modes.get(k);
-                put(mode.map(|m| m.natural_hz));
-                put(mode.map(|m| m.zeta));
+                slot[0] = mode.map_or(f64::NAN, |m| m.natural_hz);
+                slot[1] = mode.map_or(f64::NAN, |m| m.zeta);
                 *dof = mode.map(|m| m.dominant.name());
+                if mode.is_none() {
+                    absent.extend([first + 2 * k as u32, first + 2 * k as u32 + 1]);
+                }
             }
         }
-        r.values.iter().for_each(|&v| put(v));
+        let first = self.float_columns() - self.metrics.len();
+        let metrics = numbers.len() - self.metrics.len();
+        for (j, (slot, v)) in numbers[metrics..].iter_mut().zip(&r.values).enumerate() {
+            *slot = v.unwrap_or(f64::NAN);
+            if v.is_none() {
+                absent.push((first + j) as u32);
+            }
+        }
         let ok = r.is_ok();
         rest.failed = (!ok).then(|| r.status.clone());
         if self.params_and_modes {

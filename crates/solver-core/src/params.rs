@@ -140,6 +140,11 @@ macro_rules! define_params {
                 match p { $( Param::$variant => self.$field ),* }
             }
 
+            /// The values of all 37, in [`Param::ALL`]'s order.
+            pub const fn values(&self) -> [f64; 37] {
+                [$( self.$field ),*]
+            }
+
             /// Sets parameter `p` to `value` (not validated; see [`Params::validate`]).
             pub fn set(&mut self, p: Param, value: f64) {
                 match p { $( Param::$variant => self.$field = value ),* }

@@ -110,17 +110,37 @@ pub fn evaluate_range(
     let (width, numbers, rest) = rows.slots();
     let columns = &schema.metrics;
     pool.install(|| {
-        numbers.par_chunks_exact_mut(width).zip(rest).enumerate().with_min_len(16).for_each_init(
-            || (Scratch::default(), Tally { reporter, done: 0 }),
-            |(scratch, tally), (k, (numbers, rest))| {
-                let id = range.start + k as u64;
-                let (values, params) = design.point(id);
-                let r = evaluate_params(excitation, columns, id, values, params, scratch);
-                schema.fill(&r, numbers, rest);
-                tally.add_one();
-            },
-        );
+        // Jobs of at most JOB rows, so that a thread that has run out of work finds
+        // some to take over and the chunk does not end on one thread alone.
+        numbers
+            .par_chunks_exact_mut(width)
+            .zip(rest)
+            .enumerate()
+            .with_min_len(16)
+            .with_max_len(JOB)
+            .for_each_init(
+                || Tally { reporter, done: 0 },
+                |tally, (k, (numbers, rest))| {
+                    let id = range.start + k as u64;
+                    let (values, params) = design.point(id);
+                    let r = SCRATCH.with_borrow_mut(|scratch| {
+                        evaluate_params(excitation, columns, id, values, params, scratch)
+                    });
+                    schema.fill(&r, numbers, rest);
+                    tally.add_one();
+                },
+            );
     });
+}
+
+/// Rows per rayon job at most: about a millisecond of work.
+const JOB: usize = 64;
+
+thread_local! {
+    /// Each worker thread's buffers for the fast route, kept from job to job and
+    /// chunk to chunk (what they cache depends on the excitation and is computed
+    /// again when it changes).
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
 }
 
 /// Evaluations done on one rayon job and not yet reported: reported [`Tally::EVERY`]

@@ -263,13 +263,20 @@ impl Schema {
 
     /// The number of Float64 columns: design, parameters, modes, metrics.
     fn float_columns(&self) -> usize {
-        let modes = if self.params_and_modes { MODE_COLUMNS } else { 0 };
-        self.design.len() + self.stored_params().len() + 2 * modes + self.metrics.len()
+        self.design.len()
+            + self.stored_params().len()
+            + 2 * self.stored_modes()
+            + self.metrics.len()
     }
 
     /// The parameters a table of this schema stores: all or none.
     fn stored_params(&self) -> &'static [Param] {
         if self.params_and_modes { &Param::ALL } else { &[] }
+    }
+
+    /// The modes a table of this schema stores: [`MODE_COLUMNS`] or none.
+    fn stored_modes(&self) -> usize {
+        if self.params_and_modes { MODE_COLUMNS } else { 0 }
     }
 
     /// Writes record `r` into a row's slot ([`Rows::slots`]): its Float64 `numbers`
@@ -285,24 +292,23 @@ impl Schema {
         let (params, numbers) = numbers.split_at_mut(self.stored_params().len());
         if self.params_and_modes {
             params.copy_from_slice(&r.params.values());
-            let (modes, _) = numbers.split_at_mut(2 * MODE_COLUMNS);
-            let first = (design.len() + params.len()) as u32;
-            for (k, (slot, dof)) in modes.chunks_exact_mut(2).zip(&mut rest.dofs).enumerate() {
-                let mode = r.modes.get(k);
-                slot[0] = mode.map_or(f64::NAN, |m| m.natural_hz);
-                slot[1] = mode.map_or(f64::NAN, |m| m.zeta);
-                *dof = mode.map(|m| m.dominant.name());
-                if mode.is_none() {
-                    absent.extend([first + 2 * k as u32, first + 2 * k as u32 + 1]);
-                }
+        }
+        let (modes, metrics) = numbers.split_at_mut(2 * self.stored_modes());
+        let first = (design.len() + params.len()) as u32;
+        for (k, (slot, dof)) in modes.chunks_exact_mut(2).zip(&mut rest.dofs).enumerate() {
+            let mode = r.modes.get(k);
+            slot[0] = mode.map_or(f64::NAN, |m| m.natural_hz);
+            slot[1] = mode.map_or(f64::NAN, |m| m.zeta);
+            *dof = mode.map(|m| m.dominant.name());
+            if mode.is_none() {
+                absent.extend([first + 2 * k as u32, first + 2 * k as u32 + 1]);
             }
         }
-        let first = self.float_columns() - self.metrics.len();
-        let metrics = numbers.len() - self.metrics.len();
-        for (j, (slot, v)) in numbers[metrics..].iter_mut().zip(&r.values).enumerate() {
+        let first = first + modes.len() as u32;
+        for (j, (slot, v)) in metrics.iter_mut().zip(&r.values).enumerate() {
             *slot = v.unwrap_or(f64::NAN);
             if v.is_none() {
-                absent.push((first + j) as u32);
+                absent.push(first + j as u32);
             }
         }
         let ok = r.is_ok();
@@ -356,8 +362,7 @@ impl Schema {
                 .with_name(name.into())
                 .into_column()
         };
-        let params = self.stored_params();
-        let modes = if self.params_and_modes { MODE_COLUMNS } else { 0 };
+        let (params, modes) = (self.stored_params(), self.stored_modes());
         let mut cols: Vec<Column> = Vec::with_capacity(self.float_columns() + modes + 4);
         let ids: Vec<u64> = rest.iter().map(|r| r.id).collect();
         cols.push(UInt64Chunked::from_vec(self.phase.id_column().into(), ids).into_column());

@@ -49,7 +49,8 @@ pub enum Command {
     /// Compares the configurations (every column), the sensitivity evaluations and
     /// sensitivity.parquet, value for value (floats by their bits, nulls equal
     /// nulls); not timings or hosts. Exit code 0 when they are the same,
-    /// 1 when they differ (the first difference is printed).
+    /// 1 when they differ (the first difference is printed: the column, the row and
+    /// its id, both values), 2 when a folder cannot be read as finished results.
     Compare(CompareArgs),
     /// Check a study file and show what it describes, without computing.
     Validate(ValidateArgs),

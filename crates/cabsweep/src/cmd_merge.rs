@@ -7,10 +7,10 @@ use anyhow::{Context, Result, anyhow, bail};
 use results::layout::{MANIFEST, PLOTS, Phase, REPORT, default_dir};
 use results::manifest::{Manifest, Shard};
 use results::store::{Source, check_tiling, sources, verify};
+use results::summary::{Compute, ShardCompute};
 use results::writer::{Existing, ResultsWriter};
 use runner::driver::{Numbers, check_compatible, new_manifest};
 use runner::finish::{Inputs, finish};
-use serde_json::json;
 use study_spec::Study;
 
 use crate::Outcome;
@@ -105,14 +105,14 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     // computing; the merge's own time is recorded beside it.
     let longest = shards.iter().map(|(_, m)| m.compute.wall_time_s).fold(0.0, f64::max);
     let threads: usize = shards.iter().map(|(_, m)| m.compute.threads).sum();
-    let per_shard: Vec<serde_json::Value> = shards
+    let per_shard: Vec<ShardCompute> = shards
         .iter()
-        .map(|(d, m)| {
-            json!({
-                "shard": m.shard.to_string(), "folder": d.display().to_string(),
-                "wall_time_s": m.compute.wall_time_s, "threads": m.compute.threads,
-                "host": m.compute.host,
-            })
+        .map(|(d, m)| ShardCompute {
+            shard: m.shard.to_string(),
+            folder: d.display().to_string(),
+            wall_time_s: m.compute.wall_time_s,
+            threads: m.compute.threads,
+            host: m.compute.host.clone(),
         })
         .collect();
     // The parts were computed by the shards' build, whichever build merges them.
@@ -129,13 +129,13 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     for s in &sensitivity {
         writer.copy_part(Phase::Sensitivity, &s.path, &s.part.file)?;
     }
-    let compute = json!({
-        "wall_time_s": longest,
-        "threads": threads,
-        "host": manifest.compute.host,
-        "shards": per_shard,
-        "merge_wall_time_s": started.elapsed().as_secs_f64(),
-    });
+    let compute = Compute {
+        wall_time_s: longest,
+        threads,
+        host: manifest.compute.host.clone(),
+        shards: per_shard,
+        merge_wall_time_s: Some(started.elapsed().as_secs_f64()),
+    };
     let inputs = Inputs {
         configs: &configs,
         sensitivity: &sensitivity,

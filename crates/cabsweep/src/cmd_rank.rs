@@ -3,8 +3,8 @@
 use anyhow::Result;
 use results::reader::{Rows, front, ranked_where, study};
 use results::schema::column_name;
-use solver_core::Metric;
 use study_spec::Bound;
+use study_spec::Metric;
 use study_spec::{Order, Study};
 
 use crate::cli::{OrderArg, RankArgs};

@@ -17,7 +17,6 @@ use runner::design::Grid;
 use runner::driver::{Driver, Numbers, Progress, check_compatible, drop_damaged, new_manifest};
 use runner::evaluate::Reporter;
 use runner::finish::{Inputs, finish};
-use serde_json::json;
 use study_spec::Study;
 
 use crate::cli::RunArgs;
@@ -206,7 +205,13 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     let (configs, sensitivity) =
         (sources(&dir, &manifest, Phase::Configs), sources(&dir, &manifest, Phase::Sensitivity));
     let c = &manifest.compute;
-    let compute = json!({ "wall_time_s": c.wall_time_s, "threads": c.threads, "host": c.host });
+    let compute = results::summary::Compute {
+        wall_time_s: c.wall_time_s,
+        threads: c.threads,
+        host: c.host.clone(),
+        shards: Vec::new(),
+        merge_wall_time_s: None,
+    };
     let inputs = Inputs {
         configs: &configs,
         sensitivity: &sensitivity,

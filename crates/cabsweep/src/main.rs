@@ -76,6 +76,23 @@ impl std::fmt::Display for Usage {
 
 impl std::error::Error for Usage {}
 
+/// A results folder that cannot be read as results, where the command's exit code
+/// tells that apart from a difference or a failure (`compare`: exit code 2).
+#[derive(Debug)]
+pub struct Unreadable(pub results::Error);
+
+impl std::fmt::Display for Unreadable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for Unreadable {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        std::error::Error::source(&self.0)
+    }
+}
+
 /// A [`Usage`] error saying `message`.
 pub fn usage(message: String) -> anyhow::Error {
     anyhow::Error::new(Usage(message))
@@ -127,7 +144,8 @@ fn main() -> ExitCode {
         Err(err) => {
             eprintln!("error: {err:#}");
             let bad_input = err.downcast_ref::<study_spec::StudyError>().is_some()
-                || err.downcast_ref::<Usage>().is_some();
+                || err.downcast_ref::<Usage>().is_some()
+                || err.downcast_ref::<Unreadable>().is_some();
             ExitCode::from(if bad_input { EXIT_BAD_INPUT } else { EXIT_ERROR })
         }
     }

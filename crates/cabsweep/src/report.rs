@@ -5,56 +5,57 @@ use std::path::Path;
 
 use results::layout::{CURVES, MANIFEST, Phase, SENSITIVITY, SUMMARY};
 use results::schema::{metric_columns, rankings};
+use results::summary::SensitivitySummary;
 use runner::finish::Finished;
 use runner::sensitivity::Analysis;
-use solver_core::Metric;
 use solver_core::exposure::Verdict;
+use study_spec::Metric;
 use study_spec::{Order, Study};
 
 /// Prints the strongest influences found by the sensitivity analysis.
 pub fn sensitivity(dir: &Path, a: &Analysis, rank_by: &str) {
-    let s = &a.summary;
-    println!(
-        "sensitivity ({}): {}/{SENSITIVITY}",
-        s["method"].as_str().unwrap_or("?"),
-        dir.display()
-    );
-    let strongest = |entries: Vec<(String, f64, String)>| {
-        let mut e = entries;
-        e.sort_by(|x, y| y.1.abs().total_cmp(&x.1.abs()));
-        e.into_iter().take(4).map(|(_, _, t)| t).collect::<Vec<_>>().join(", ")
+    let method = match &a.summary {
+        SensitivitySummary::Oat(_) => "oat",
+        SensitivitySummary::Sobol(_) => "sobol",
     };
-    if let Some(m) = s["indices"].as_object() {
-        for (metric, v) in m {
-            let Some(idx) = v["indices"].as_object() else { continue };
-            let entries = idx
-                .iter()
-                .filter_map(|(p, x)| {
-                    let (st, s1) = (x["total"].as_f64()?, x["first"].as_f64()?);
-                    Some((p.clone(), st, format!("{p} ST {st:.3} S1 {s1:.3}")))
-                })
-                .collect();
-            println!("  {metric}: {}", strongest(entries));
+    println!("sensitivity ({method}): {}/{SENSITIVITY}", dir.display());
+    let strongest = |entries: Vec<(f64, String)>| {
+        let mut e = entries;
+        e.sort_by(|x, y| y.0.abs().total_cmp(&x.0.abs()));
+        e.into_iter().take(4).map(|(_, t)| t).collect::<Vec<_>>().join(", ")
+    };
+    match &a.summary {
+        SensitivitySummary::Sobol(s) => {
+            for (metric, m) in &s.indices {
+                let entries = m
+                    .indices
+                    .iter()
+                    .filter_map(|(p, x)| {
+                        let x = x.as_ref()?;
+                        Some((x.total, format!("{p} ST {:.3} S1 {:.3}", x.total, x.first)))
+                    })
+                    .collect();
+                println!("  {metric}: {}", strongest(entries));
+            }
         }
-    }
-    if let Some(m) = s["elasticities"].as_object() {
-        // The ranking metric's columns first.
-        let mut keys: Vec<&String> = m.keys().collect();
-        keys.sort_by_key(|k| !k.starts_with(rank_by));
-        let shown = keys.len().min(6);
-        for metric in keys.into_iter().take(shown) {
-            let v = &m[metric];
-            let Some(e) = v.as_object() else { continue };
-            let entries = e
-                .iter()
-                .filter_map(|(p, x)| {
-                    Some((p.clone(), x.as_f64()?, format!("{p} {:+.3}", x.as_f64()?)))
-                })
-                .collect();
-            println!("  {metric}: {}", strongest(entries));
-        }
-        if m.len() > shown {
-            println!("  ... and {} more metrics in {SENSITIVITY}", m.len() - shown);
+        SensitivitySummary::Oat(o) => {
+            // The ranking metric's columns first.
+            let mut keys: Vec<&String> = o.elasticities.keys().collect();
+            keys.sort_by_key(|k| !k.starts_with(rank_by));
+            let shown = keys.len().min(6);
+            for metric in keys.into_iter().take(shown) {
+                let entries = o.elasticities[metric]
+                    .iter()
+                    .filter_map(|(p, x)| Some((x.as_ref().copied()?, format!("{p} {:+.3}", (*x)?))))
+                    .collect();
+                println!("  {metric}: {}", strongest(entries));
+            }
+            if o.elasticities.len() > shown {
+                println!(
+                    "  ... and {} more metrics in {SENSITIVITY}",
+                    o.elasticities.len() - shown
+                );
+            }
         }
     }
     if a.failed > 0 {
@@ -71,8 +72,7 @@ fn compact(v: f64) -> String {
 pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
     let r = &f.ranked;
     let sensitivity = f.analysis.as_ref().map_or_else(String::new, |a| {
-        let n = a.summary["evaluations"].as_u64().unwrap_or(0);
-        format!(" and {n} sensitivity evaluations ({} failed)", a.failed)
+        format!(" and {} sensitivity evaluations ({} failed)", a.summary.evaluations(), a.failed)
     });
     println!(
         "{}: {} configurations ({} ok, {} failed){sensitivity} in {wall:.2} s",
@@ -136,20 +136,22 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             study.rank.by.unit()
         );
     }
-    let v = &f.verification;
-    let worst = &v["worst"];
+    let v = &f.summary.verification;
+    let worst = match &v.worst {
+        Some(w) => format!(
+            "largest relative deviation {:e} ({} of config {})",
+            w.relative_deviation.0, w.quantity, w.config_id
+        ),
+        None => "nothing to compare".to_owned(),
+    };
     println!(
-        "verified by the reference route: {} configurations ({} sampled, the rest the best of each ranking); largest relative deviation {} ({} of config {})",
-        v["checked"],
-        v["sampled"],
-        worst["relative_deviation"],
-        worst["quantity"].as_str().unwrap_or("-"),
-        worst["config_id"]
+        "verified by the reference route: {} configurations ({} sampled, the rest the best of each ranking); {worst}",
+        v.checked, v.sampled,
     );
     if f.replaced > 0 {
         eprintln!(
-            "warning: the fast route was off by more than {} in {} configurations (first: {}); they hold the reference route's numbers; see `verification` in summary.json",
-            v["tolerance"], f.replaced, v["replaced_ids"]
+            "warning: the fast route was off by more than {} in {} configurations (first: {:?}); they hold the reference route's numbers; see `verification` in summary.json",
+            v.tolerance, f.replaced, v.replaced_ids
         );
     }
     if let Some((id, status)) = r.first_failures.first() {

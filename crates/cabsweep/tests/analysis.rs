@@ -57,7 +57,7 @@ fn oat_elasticities_match_the_reference_route() {
             let mut x = s.base;
             x.set(q, x.get(q) * f);
             let r = evaluate(&Model::new(x).unwrap(), &s.excitation, SearchOptions::default());
-            r.unwrap().value(c.metric, c.drum)
+            c.metric.of(&r.unwrap(), c.drum)
         };
         let (fp, fm, f0) = (at(1.0 + step), at(1.0 - step), at(1.0));
         let want = match (fp, fm, f0) {
@@ -72,11 +72,11 @@ fn oat_elasticities_match_the_reference_route() {
         checked += 1;
     }
     assert!(checked > 100);
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("summary.json")).unwrap())
-            .unwrap();
-    assert_eq!(summary["sensitivity"]["method"], "oat");
-    assert_eq!(summary["sensitivity"]["failed"], 0);
+    let summary = common::summary(tmp.path());
+    let Some(results::summary::SensitivitySummary::Oat(oat)) = &summary.sensitivity else {
+        panic!("a one-at-a-time analysis: {:?}", summary.sensitivity)
+    };
+    assert_eq!(oat.failed, 0);
 }
 
 #[test]
@@ -149,10 +149,7 @@ fn latin_hypercube_study_samples_every_stratum_of_every_axis() {
         }
     }
     // The summary lists the Pareto front the study asks for.
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("summary.json")).unwrap())
-            .unwrap();
-    assert!(!summary["pareto"][0]["front"].as_array().unwrap().is_empty());
+    assert!(!common::summary(tmp.path()).pareto[0].front.is_empty());
 }
 
 #[test]

@@ -227,16 +227,15 @@ fn feasibility_follows_the_bounds(study: &Study, out: &Path) {
         let r = ranks.get(row).unwrap();
         assert_eq!(feasible.get(row) == Some(true), r <= n_feasible, "row {row} rank {r}");
     }
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let c = &summary["constraints"];
-    assert_eq!(c["feasible"].as_u64(), Some(n_feasible));
-    for (b, n) in c["bounds"].as_array().unwrap().iter().zip(&removed) {
-        assert_eq!(b["removed"].as_u64(), Some(*n), "{b}");
+    let summary = common::summary(out);
+    let c = &summary.constraints;
+    assert_eq!(c.feasible, n_feasible);
+    for (b, n) in c.bounds.iter().zip(&removed) {
+        assert_eq!(b.removed, *n, "{b:?}");
     }
     let ids = df.column("config_id").unwrap().u64().unwrap();
-    for best in summary["rankings"][0]["best"].as_array().unwrap() {
-        let id = best["config_id"].as_u64().unwrap();
+    for best in &summary.rankings[0].best {
+        let id = best.config_id.unwrap();
         let row = (0..df.height()).find(|&r| ids.get(r) == Some(id)).unwrap();
         assert_eq!(feasible.get(row), Some(true), "best config {id}");
     }
@@ -279,16 +278,12 @@ fn the_daily_exposure_study_agrees_with_an_independent_evaluation() {
     assert_eq!(feasible.get(order[0]), Some(false));
     let first = *order.iter().find(|&&r| feasible.get(r) == Some(true)).unwrap();
     assert_eq!(ranks.get(first), Some(1));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let ranking = &summary["rankings"][0];
-    assert_eq!(ranking["rank_column"], "rank_a8");
-    assert!(summary["rankings"].as_array().unwrap().len() == 1);
-    let best = &ranking["best"][0];
-    assert_eq!(
-        best["config_id"].as_u64(),
-        df.column("config_id").unwrap().u64().unwrap().get(first)
-    );
+    let summary = common::summary(&out);
+    let ranking = &summary.rankings[0];
+    assert_eq!(ranking.rank_column, "rank_a8");
+    assert!(summary.rankings.len() == 1);
+    let best = &ranking.best[0];
+    assert_eq!(best.config_id, df.column("config_id").unwrap().u64().unwrap().get(first));
     let verdict = |a8: f64| {
         if a8 <= 0.5 {
             "below_action"
@@ -298,13 +293,11 @@ fn the_daily_exposure_study_agrees_with_an_independent_evaluation() {
             "above_limit"
         }
     };
-    assert_eq!(best["a8_verdict"], verdict(best["a8"].as_f64().unwrap()));
-    let base = &summary["baseline"];
-    assert_eq!(base["a8_verdict"], verdict(base["a8"].as_f64().unwrap()));
-    assert!(
-        (base["a8"].as_f64().unwrap() - a8[reference].unwrap()).abs()
-            < 1e-6 * a8[reference].unwrap()
-    );
+    let name = |c: &results::summary::Configuration| c.a8_verdict.unwrap().name();
+    assert_eq!(name(best), verdict(best.a8.unwrap()));
+    let base = &summary.baseline;
+    assert_eq!(name(base), verdict(base.a8.unwrap()));
+    assert!((base.a8.unwrap() - a8[reference].unwrap()).abs() < 1e-6 * a8[reference].unwrap());
     for plot in ["day-spectra.svg", "daily-exposure.png", "heatmap-a8.png"] {
         assert!(out.join("plots").join(plot).is_file(), "{plot}");
     }

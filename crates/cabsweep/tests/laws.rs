@@ -44,7 +44,7 @@ fn agrees_with_the_reference_route(study: &Study, out: &Path) {
         let m = evaluate(&Model::new(params).unwrap(), &study.excitation, SearchOptions::default())
             .unwrap();
         for c in &cols {
-            match (f64s(&df, &c.name)[row], m.value(c.metric, c.drum)) {
+            match (f64s(&df, &c.name)[row], c.metric.of(&m, c.drum)) {
                 (Some(g), Some(e)) => {
                     assert!((g - e).abs() <= 1e-6 * e.abs(), "config {id} {}: {g} {e}", c.name)
                 }

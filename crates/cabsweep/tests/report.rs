@@ -7,7 +7,7 @@ use std::path::Path;
 
 use common::{cabsweep, repo, run, study_path, summary};
 use polars::prelude::*;
-use serde_json::Value;
+use results::summary::Summary;
 
 fn report(dir: &Path) -> String {
     std::fs::read_to_string(dir.join("report.html")).expect("run writes report.html")
@@ -55,31 +55,34 @@ fn assert_balanced(html: &str) {
 /// every one of the summary's best, in order; the best are feasible, so none of their
 /// cells is past a bound; a cell binds where its value is within 5 % of its bound
 /// (docs/study-format.md), whichever side the bound is on. Returns the best.
-fn check_ranking_table(html: &str, s: &Value, heading: &str, k: usize) -> Vec<Value> {
-    let best = s["rankings"][k]["best"].as_array().unwrap().clone();
+fn check_ranking_table(
+    html: &str,
+    s: &Summary,
+    heading: &str,
+    k: usize,
+) -> Vec<results::summary::Configuration> {
+    let best = s.rankings[k].best.clone();
     let rows = body_rows(html, heading);
     assert_eq!(rows.len(), best.len() + 1);
     assert!(rows[0].contains("class=\"baseline\""));
-    let bounds: Vec<(String, f64, bool)> = s["constraints"]["bounds"]
-        .as_array()
-        .unwrap()
+    let bounds: Vec<(String, f64, bool)> = s
+        .constraints
+        .bounds
         .iter()
         .flat_map(|b| {
-            let c = b["column"].as_str().unwrap().to_owned();
-            let max = b["max"].as_f64().map(|v| (c.clone(), v, true));
-            let min = b["min"].as_f64().map(|v| (c.clone(), v, false));
+            let max = b.max.map(|v| (b.column.clone(), v, true));
+            let min = b.min.map(|v| (b.column.clone(), v, false));
             max.into_iter().chain(min)
         })
         .collect();
     assert!(!bounds.is_empty());
     let mut binds = 0;
     for (row, b) in rows[1..].iter().zip(&best) {
-        let id = b["config_id"].as_u64().unwrap();
+        let id = b.config_id.unwrap();
         assert!(row.contains(&format!("<td>{id}</td>")), "row of {id}: {row}");
         assert!(!row.contains("violates"), "a feasible configuration is past a bound: {row}");
         for (c, bound, max) in &bounds {
-            let v = b["metrics"][c.as_str()].as_f64().or_else(|| b["modes"][c.as_str()].as_f64());
-            let v = v.unwrap_or_else(|| panic!("the summary holds {c} of {id}"));
+            let v = b.value(c).unwrap_or_else(|| panic!("the summary holds {c} of {id}"));
             assert!(if *max { v <= *bound } else { v >= *bound });
             binds += usize::from((v - bound).abs() <= 0.05 * bound.abs());
         }
@@ -125,11 +128,11 @@ fn the_report_of_a_day_holds_every_section_and_asks_for_nothing() {
         assert_eq!(html.matches(&format!("<figure id=\"fig-{stem}\"")).count(), 1, "{stem}");
     }
 
-    let ranking = &s["rankings"][0];
-    assert_eq!(ranking["metric_column"], "a8");
+    let ranking = &s.rankings[0];
+    assert_eq!(ranking.metric_column, "a8");
     let best = check_ranking_table(&html, &s, "<h3>By a8</h3>", 0);
     for (row, b) in body_rows(&html, "<h3>By a8</h3>")[1..].iter().zip(&best) {
-        let verdict = b["a8_verdict"].as_str().unwrap();
+        let verdict = b.a8_verdict.unwrap().name();
         assert!(row.contains(&format!("class=\"text verdict {verdict}\"")), "verdict: {row}");
     }
     // The bounds head their columns in the table's units (mm for sags).
@@ -138,10 +141,10 @@ fn the_report_of_a_day_holds_every_section_and_asks_for_nothing() {
     // mount_scale scales k_c1 and k_c2, mount_eta sets eta_c1 and eta_c2 (0 in the
     // baseline), seat_scale scales k_s.
     for b in &best {
-        let id = b["config_id"].as_u64().unwrap();
+        let id = b.config_id.unwrap();
         let at = html.find(&format!("(configuration {id}): ")).expect("a sentence per best");
         let words = &html[at..at + html[at..].find("</li>").unwrap()];
-        let axis = |n: &str| b["axes"][n].as_f64().unwrap();
+        let axis = |n: &str| b.axes[n];
         let expect = [
             (axis("seat_scale"), 1.0, format!("k_s ×{}", axis("seat_scale"))),
             (axis("mount_scale"), 1.0, format!("k_c1, k_c2 ×{}", axis("mount_scale"))),
@@ -153,7 +156,7 @@ fn the_report_of_a_day_holds_every_section_and_asks_for_nothing() {
     }
 
     // The front: its size in the table's heading and in the scatter's legend.
-    let front = s["pareto"][0]["front"].as_array().unwrap().len();
+    let front = s.pareto[0].front.len();
     assert!(html.contains(&format!("front ({front})")), "the scatter's legend");
     let plural = if front == 1 { "configuration" } else { "configurations" };
     assert!(html.contains(&format!(": {front} {plural}")));
@@ -172,9 +175,7 @@ fn a_bound_on_a_mode_is_judged_from_the_modes_and_min_bounds_bind_from_below() {
     assert_self_contained(&html);
     assert_balanced(&html);
     let s = summary(dir);
-    assert!(
-        s["constraints"]["bounds"].as_array().unwrap().iter().any(|b| b["column"] == "mode1_hz")
-    );
+    assert!(s.constraints.bounds.iter().any(|b| b.column == "mode1_hz"));
     for (k, tag) in ["28", "35"].iter().enumerate() {
         check_ranking_table(&html, &s, &format!("<h3>With the drum at {tag} Hz"), k);
     }

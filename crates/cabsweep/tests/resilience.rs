@@ -88,10 +88,7 @@ fn kill_9_then_resume_equals_an_uninterrupted_run() {
     assert_eq!(cabsweep(&["run", &grid, "--out", p(&killed), "-q"]).status.code(), Some(1));
     ok(&cabsweep(&["run", &grid, "--out", p(&killed), "-q", "--resume"]));
     assert_same_dataset(&killed, &full);
-    let s = |d: &Path| -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
-    };
-    assert_eq!(s(&killed)["rankings"], s(&full)["rankings"]);
+    assert_eq!(common::summary(&killed).rankings, common::summary(&full).rankings);
 }
 
 #[test]
@@ -174,12 +171,7 @@ fn three_shards_merged_equal_the_unsharded_run() {
     // The ranks are a table of their own: the merge copies the shards' parts byte for
     // byte (the verification replaced no row here) and writes no rank into them.
     let summary = common::summary(&merged);
-    assert_eq!(
-        summary["verification"]["replaced"].as_u64(),
-        Some(0),
-        "{}",
-        summary["verification"]
-    );
+    assert_eq!(summary.verification.replaced, 0, "{:?}", summary.verification);
     let mut copied = 0;
     for dir in &shards {
         for part in Manifest::read(dir).unwrap().configs.parts {
@@ -212,10 +204,9 @@ fn failed_configurations_are_recorded_and_the_exit_code_says_so() {
     assert!(acc.get(3).is_none() && acc.get(0).is_some());
     let rank = df.column("rank_28hz").unwrap().u64().unwrap().clone();
     assert_eq!(rank.get(3), Some(4), "a failed configuration ranks last");
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["counts"]["failed"], 1);
-    assert_eq!(summary["failures"][0]["config_id"], 3);
+    let summary = common::summary(&out);
+    assert_eq!(summary.counts.failed, 1);
+    assert_eq!(summary.failures[0].config_id, 3);
 }
 
 #[test]
@@ -311,12 +302,10 @@ fn a_sobol_analysis_does_not_depend_on_threads_chunks_or_shards() {
     ok(&o);
     assert!(o.stdout.is_empty(), "--quiet: {}", String::from_utf8_lossy(&o.stdout));
     assert_same_results(&merged, &a);
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(merged.join("summary.json")).unwrap())
-            .unwrap();
-    assert_eq!(summary["compute"]["shards"].as_array().unwrap().len(), 3);
-    assert!(summary["compute"]["threads"].as_u64().unwrap() >= 3);
-    assert_eq!(summary["sensitivity"]["method"], "sobol");
+    let summary = common::summary(&merged);
+    assert_eq!(summary.compute.shards.len(), 3);
+    assert!(summary.compute.threads >= 3);
+    assert!(matches!(summary.sensitivity, Some(results::summary::SensitivitySummary::Sobol(_))));
     assert!(merged.join("plots").exists(), "the merge draws the plots");
     // A merged folder resumed: every evaluation is there (in the shards' chunks),
     // nothing is computed again and the results stay the same.

@@ -10,7 +10,8 @@ use common::{cabsweep, f64s, repo, study_path};
 use polars::prelude::*;
 use results::reader::{configs, ranked};
 use results::schema::{metric_columns, rankings};
-use solver_core::{Metric, Model, Param, Params, SearchOptions, evaluate};
+use solver_core::{Model, Param, Params, SearchOptions, evaluate};
+use study_spec::Metric;
 use study_spec::Study;
 
 fn run_study(name: &str, out: &Path, extra: &[&str]) -> Output {
@@ -65,7 +66,7 @@ fn paper_study_metrics_equal_what_solver_core_computes() {
             } else {
                 1e-9
             };
-            match (got, m.value(c.metric, c.drum)) {
+            match (got, c.metric.of(&m, c.drum)) {
                 (Some(g), Some(e)) => {
                     assert!((g - e).abs() <= tol * e.abs(), "{}: {g} {e}", c.name)
                 }
@@ -89,15 +90,14 @@ fn paper_study_metrics_equal_what_solver_core_computes() {
     // Baseline (null id) plus the three alphas, 2 inputs x 5 outputs x 300 points each.
     assert_eq!(curves.height(), 4 * 2 * 5 * 300);
 
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["study"], "paper-alpha");
-    assert_eq!(summary["study_hash"], study.hash());
-    assert_eq!(summary["counts"]["configurations"], 3);
-    assert_eq!(summary["counts"]["failed"], 0);
-    assert_eq!(summary["rankings"][0]["drum"]["tag"], "28hz");
-    assert_eq!(summary["rankings"][0]["rank_column"], "rank_28hz");
-    assert_eq!(summary["rankings"][1]["best"].as_array().unwrap().len(), 3);
+    let summary = common::summary(&out);
+    assert_eq!(summary.study, "paper-alpha");
+    assert_eq!(summary.study_hash, study.hash());
+    assert_eq!(summary.counts.configurations, 3);
+    assert_eq!(summary.counts.failed, 0);
+    assert_eq!(summary.rankings[0].drum.as_ref().unwrap().tag, "28hz");
+    assert_eq!(summary.rankings[0].rank_column, "rank_28hz");
+    assert_eq!(summary.rankings[1].best.len(), 3);
 }
 
 #[test]

@@ -36,16 +36,16 @@ fn every_run_reports_its_verification_and_the_sample_does_not_depend_on_chunks()
         assert!(String::from_utf8_lossy(&o.stdout).contains("verified by the reference route"));
     }
     same(&a, &b);
-    let v = &summary(&a)["verification"];
-    let (checked, sampled) = (v["checked"].as_u64().unwrap(), v["sampled"].as_u64().unwrap());
+    let v = summary(&a).verification;
+    let (checked, sampled) = (v.checked, v.sampled);
     assert!((50..200).contains(&sampled) && checked > sampled, "{checked} {sampled}");
-    assert_eq!(v, &summary(&b)["verification"]);
-    assert_eq!(v["replaced"], 0);
-    let max = v["worst"]["relative_deviation"].as_f64().unwrap();
+    assert_eq!(v, summary(&b).verification);
+    assert_eq!(v.replaced, 0);
+    let max = v.worst.as_ref().unwrap().relative_deviation.0;
     assert!(max < 1e-6, "worst deviation {max}");
-    assert!(v["max_relative_deviation"]["seat_combined_peak_28hz"].as_f64().unwrap() < 1e-6);
+    assert!(v.max_relative_deviation["seat_combined_peak_28hz"].0 < 1e-6);
     // The fallbacks: every count named, each the sum over the parts the manifest lists.
-    let fallbacks = &summary(&a)["fallbacks"]["configs"];
+    let fallbacks = summary(&a).fallbacks.configs.named();
     let m = results::manifest::Manifest::read(&a).unwrap();
     for name in [
         "pivoted_lanes",
@@ -55,7 +55,8 @@ fn every_run_reports_its_verification_and_the_sample_does_not_depend_on_chunks()
         "unconverged_integrals",
     ] {
         let sum: u64 = m.configs.parts.iter().map(|p| p.fallbacks[name]).sum();
-        assert_eq!(fallbacks[name].as_u64(), Some(sum), "{name}");
+        let count = fallbacks.iter().find(|(n, _)| *n == name).unwrap().1;
+        assert_eq!(count, sum, "{name}");
     }
 }
 
@@ -73,18 +74,18 @@ fn configurations_off_by_more_than_the_tolerance_hold_the_reference_numbers() {
     let o = cabsweep(&[&["run", p(&seat), "--out", p(&out)][..], &flags].concat());
     assert_eq!(o.status.code(), Some(4), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("reference route's numbers"));
-    let v = &summary(&out)["verification"];
-    assert!(v["replaced"].as_u64().unwrap() > 5, "{v}");
+    let v = summary(&out).verification;
+    assert!(v.replaced > 5, "{v:?}");
 
     let s = Study::load(&seat).unwrap();
     let df = configs(&out).unwrap();
     let columns = metric_columns(&s);
-    for id in v["replaced_ids"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()) {
+    for &id in &v.replaced_ids {
         let model = Model::new(s.config(id).params).unwrap();
         let r = evaluate(&model, &s.excitation, SearchOptions::default()).unwrap();
         for c in &columns {
             let stored = f64s(&df, &c.name)[id as usize];
-            let want = r.value(c.metric, c.drum);
+            let want = c.metric.of(&r, c.drum);
             assert_eq!(stored.map(f64::to_bits), want.map(f64::to_bits), "{} of {id}", c.name);
         }
         let hz = f64s(&df, "mode1_hz")[id as usize].unwrap();
@@ -197,21 +198,20 @@ fn the_members_of_the_pareto_fronts_are_checked_too() {
     let summary = summary(&out);
     let df = configs(&out).unwrap();
     let mut members = 0;
-    for front in summary["pareto"].as_array().unwrap() {
-        let objectives: Vec<&str> =
-            front["objectives"].as_array().unwrap().iter().map(|o| o.as_str().unwrap()).collect();
-        for row in front["front"].as_array().unwrap() {
-            let id = row["config_id"].as_u64().unwrap();
+    for front in &summary.pareto {
+        let objectives = &front.objectives;
+        for row in &front.front {
+            let id = row.config_id;
             let model = Model::new(s.config(id).params).unwrap();
             let r = evaluate(&model, &s.excitation, SearchOptions::default()).unwrap();
-            for name in &objectives {
+            for name in objectives {
                 let c = metric_columns(&s).into_iter().find(|c| c.name == *name).unwrap();
                 let stored = f64s(&df, name)[id as usize].map(f64::to_bits);
-                assert_eq!(stored, r.value(c.metric, c.drum).map(f64::to_bits), "{name} of {id}");
+                assert_eq!(stored, c.metric.of(&r, c.drum).map(f64::to_bits), "{name} of {id}");
             }
             members += 1;
         }
     }
     assert!(members > 0);
-    assert!(summary["verification"]["checked"].as_u64().unwrap() as usize >= members);
+    assert!(summary.verification.checked as usize >= members);
 }

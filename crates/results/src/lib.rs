@@ -14,6 +14,8 @@
 //! reaches its final name whole (written under a temporary name, synced,
 //! renamed).
 
+pub mod error;
+pub mod figures;
 pub mod layout;
 pub mod lock;
 pub mod manifest;
@@ -21,4 +23,8 @@ pub mod ranking;
 pub mod reader;
 pub mod schema;
 pub mod store;
+pub mod summary;
+pub mod tables;
 pub mod writer;
+
+pub use error::{Error, Kind, Result};

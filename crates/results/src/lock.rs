@@ -10,7 +10,7 @@ use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read as _, Seek as _, Write as _};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Error, Result};
 
 use crate::layout::LOCK;
 
@@ -41,7 +41,7 @@ impl FolderLock {
             .create(true)
             .truncate(false)
             .open(&path)
-            .with_context(|| format!("opening the lock file {}", path.display()))?;
+            .map_err(|e| Error::io("opening the lock file", &path, e))?;
         match file.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => {
@@ -49,14 +49,13 @@ impl FolderLock {
                 // The holder's note is informative only: an unreadable one is not an error.
                 let _ = file.read_to_string(&mut holder);
                 let holder = holder.trim();
-                bail!(
-                    "{} is being written by another cabsweep ({}); wait for it to finish or stop it, or choose another folder",
-                    dir.display(),
-                    if holder.is_empty() { "holder unknown" } else { holder }
-                );
+                return Err(Error::Locked {
+                    dir: dir.to_owned(),
+                    holder: if holder.is_empty() { "holder unknown" } else { holder }.to_owned(),
+                });
             }
             Err(TryLockError::Error(e)) => {
-                return Err(e).with_context(|| format!("locking {}", path.display()));
+                return Err(Error::io("locking", &path, e));
             }
         }
         let since = std::time::SystemTime::now()
@@ -70,7 +69,7 @@ impl FolderLock {
         file.set_len(0)
             .and_then(|()| file.rewind())
             .and_then(|()| file.write_all(note.as_bytes()))
-            .with_context(|| format!("writing {}", path.display()))?;
+            .map_err(|e| Error::io("writing", &path, e))?;
         Ok(Self { _file: file, path })
     }
 

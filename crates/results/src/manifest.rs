@@ -4,9 +4,9 @@
 use std::ops::Range;
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result};
 use crate::layout::{MANIFEST, Phase};
 
 /// Format version of the results folder (2: phases, numerics fingerprint, compute
@@ -182,24 +182,30 @@ impl Manifest {
     /// Reads the manifest of results folder `dir`.
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join(MANIFEST);
-        let text = std::fs::read_to_string(&path).with_context(|| {
-            format!("reading {} (is {} a results folder?)", path.display(), dir.display())
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
+            action: "reading the manifest (is it a results folder?)",
+            path: path.clone(),
+            source: e,
         })?;
         let value: serde_json::Value =
-            serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+            serde_json::from_str(&text).map_err(|e| Error::json(&path, e))?;
         let format = value.get("format").and_then(serde_json::Value::as_u64);
         if format != Some(u64::from(FORMAT)) {
-            bail!(
-                "{} is in results format {}, this cabsweep reads format {FORMAT} (written by {}); compute the study again with `cabsweep run STUDY --force`",
-                dir.display(),
-                format.map_or_else(|| "unknown".to_owned(), |f| f.to_string()),
-                value
-                    .get("cabsweep_version")
-                    .and_then(|v| v.as_str())
-                    .unwrap_or("an older cabsweep"),
-            );
+            let by = value
+                .get("cabsweep_version")
+                .and_then(|v| v.as_str())
+                .unwrap_or("an older cabsweep")
+                .to_owned();
+            return Err(Error::Format {
+                path,
+                found: format.map_or_else(|| "unknown".to_owned(), |f| f.to_string()),
+                expected: FORMAT,
+                fix: format!(
+                    "it was written by {by}; compute the study again with `cabsweep run STUDY --force`"
+                ),
+            });
         }
-        serde_json::from_value(value).with_context(|| format!("parsing {}", path.display()))
+        serde_json::from_value(value).map_err(|e| Error::json(&path, e))
     }
 
     /// Reads the manifest of results folder `dir`, which must hold a finished run.
@@ -208,13 +214,12 @@ impl Manifest {
         if !m.complete {
             let shard =
                 if m.shard.is_whole() { String::new() } else { format!(" --shard {}", m.shard) };
-            bail!(
-                "{} holds an unfinished run ({} of {} evaluations done); finish it with `cabsweep run STUDY --resume --out {}{shard}`",
-                dir.display(),
-                m.evaluations() - m.missing(),
-                m.evaluations(),
-                dir.display()
-            );
+            return Err(Error::Unfinished {
+                dir: dir.to_owned(),
+                done: m.evaluations() - m.missing(),
+                total: m.evaluations(),
+                fix: format!("cabsweep run STUDY --resume --out {}{shard}", dir.display()),
+            });
         }
         Ok(m)
     }

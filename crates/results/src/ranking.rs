@@ -6,10 +6,10 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-use anyhow::{Result, bail};
 use polars::prelude::{DataFrame, IntoColumn, UInt64Chunked};
 use study_spec::{Order, Study};
 
+use crate::error::{Error, Result};
 use crate::layout::{Phase, RANKS};
 use crate::manifest::Part;
 use crate::schema::{FEASIBLE, OK, Record, Schema, VIOLATIONS, rankings};
@@ -154,7 +154,8 @@ pub fn rank_into(
         let Source { path, part } = &sources[k];
         let df = read_part(path, Some(want.clone()))?;
         if df.height() as u64 != part.rows {
-            bail!("{}: {} rows, the manifest says {}", path.display(), df.height(), part.rows);
+            let why = format!("{} rows, the manifest says {}", df.height(), part.rows);
+            return Err(Error::damaged(path, why));
         }
         let ids = df.column("config_id")?.u64()?;
         let status = df.column("status")?.str()?;

@@ -3,12 +3,12 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result, bail};
 use polars::prelude::{
     BooleanChunked, DataFrame, IdxCa, IdxSize, NewChunkedArray, SortMultipleOptions,
 };
 use study_spec::{Bound, Order, Study};
 
+use crate::error::{Error, Result};
 use crate::layout::{MANIFEST, Phase, RANKS, SENSITIVITY};
 use crate::manifest::Manifest;
 use crate::schema::{FEASIBLE, OK};
@@ -28,7 +28,10 @@ pub fn configs(dir: &Path) -> Result<DataFrame> {
     let ranks = ranks(dir)?;
     let ids = |d: &DataFrame| d.column("config_id").map(|c| c.as_materialized_series().clone());
     if !ids(&df)?.equals(&ids(&ranks)?) {
-        bail!("{} does not list the configurations of {}", RANKS, Phase::Configs.dir());
+        return Err(Error::damaged(
+            &dir.join(RANKS),
+            format!("it does not list the configurations of {}", Phase::Configs.dir()),
+        ));
     }
     for c in ranks.columns().iter().skip(1) {
         df.with_column(c.clone())?;
@@ -73,10 +76,7 @@ pub fn ranked_where(
         .with_order_descending_multi([order == Order::Desc, false])
         .with_nulls_last(true)
         .with_maintain_order(true);
-    let sorted = df
-        .select(select)?
-        .sort([column, "config_id"], opts)
-        .with_context(|| format!("ranking {}", dir.display()))?;
+    let sorted = df.select(select)?.sort([column, "config_id"], opts)?;
     Ok(sorted.head(Some(top)))
 }
 
@@ -84,7 +84,11 @@ pub fn ranked_where(
 fn has_columns(dir: &Path, columns: &[String]) -> Result<()> {
     let names = config_columns(dir)?;
     if let Some(c) = columns.iter().find(|c| !names.contains(c)) {
-        bail!("{} has no column `{c}`; its columns are {}", dir.display(), names.join(", "));
+        return Err(Error::NoColumn {
+            dir: dir.to_owned(),
+            column: c.clone(),
+            columns: names.join(", "),
+        });
     }
     Ok(())
 }
@@ -170,7 +174,6 @@ impl Rows {
     /// The rows of the configurations of `dir` that pass, with `columns`.
     pub fn read(&self, dir: &Path, columns: &[String]) -> Result<DataFrame> {
         self.read_sources(&sources(dir, &Manifest::read_complete(dir)?, Phase::Configs), columns)
-            .with_context(|| format!("reading the configurations of {}", dir.display()))
     }
 
     /// The rows of the parts `sources` that pass, with `columns` (and those the
@@ -215,8 +218,7 @@ pub fn sensitivity_evaluations(dir: &Path) -> Result<Option<DataFrame>> {
     if m.sensitivity.is_none() {
         return Ok(None);
     }
-    let df = read_sources(&sources(dir, &m, Phase::Sensitivity), None)
-        .with_context(|| format!("reading {}", dir.display()))?;
+    let df = read_sources(&sources(dir, &m, Phase::Sensitivity), None)?;
     Ok(Some(df))
 }
 
@@ -252,7 +254,8 @@ pub fn compare(a: &Path, b: &Path) -> Result<Option<String>> {
 }
 
 /// How two tables differ (shape, columns, or the first column whose values differ,
-/// nulls equal to nulls), or `None` when they are equal.
+/// nulls equal to nulls, and its first row that differs, with the row's id), or
+/// `None` when they are equal.
 fn frame_difference(a: &DataFrame, b: &DataFrame) -> Option<String> {
     if a.shape() != b.shape() {
         return Some(format!("shape {:?} against {:?}", a.shape(), b.shape()));
@@ -260,15 +263,27 @@ fn frame_difference(a: &DataFrame, b: &DataFrame) -> Option<String> {
     if a.schema() != b.schema() {
         return Some("the columns or their types differ".to_owned());
     }
+    let id = |row: usize| -> String {
+        let named = ["config_id", "eval_id"].into_iter().find_map(|n| {
+            let v = a.column(n).ok()?.u64().ok()?.get(row)?;
+            Some(format!(" ({n} {v})"))
+        });
+        named.unwrap_or_default()
+    };
     for (x, y) in a.columns().iter().zip(b.columns()) {
-        let same = match (x.f64(), y.f64()) {
-            (Ok(p), Ok(q)) => {
-                p.iter().zip(q.iter()).all(|(u, v)| u.map(f64::to_bits) == v.map(f64::to_bits))
-            }
-            _ => x.equals_missing(y),
+        let row = match (x.f64(), y.f64()) {
+            (Ok(p), Ok(q)) => p
+                .iter()
+                .zip(q.iter())
+                .position(|(u, v)| u.map(f64::to_bits) != v.map(f64::to_bits))
+                .map(|r| (r, format!("{:?} against {:?}", p.get(r), q.get(r)))),
+            _ if x.equals_missing(y) => None,
+            _ => (0..x.len())
+                .find(|&r| x.get(r).ok() != y.get(r).ok())
+                .map(|r| (r, format!("{:?} against {:?}", x.get(r).ok(), y.get(r).ok()))),
         };
-        if !same {
-            return Some(format!("column `{}` differs", x.name()));
+        if let Some((r, values)) = row {
+            return Some(format!("column `{}` differs at row {r}{}: {values}", x.name(), id(r)));
         }
     }
     None

@@ -10,16 +10,15 @@
 //! (`sensitivity-evaluations/`) has `eval_id`, one column per parameter the analysis
 //! varies, `status` and the metric columns it analyses.
 
-use anyhow::Result;
 use polars::prelude::{
     Column, DataFrame, Float64Chunked, IntoColumn, NewChunkedArray, PlSmallStr, PolarsResult,
     UInt64Chunked,
 };
-use serde_json::{Value, json};
 use solver_core::modes::Mode;
 use solver_core::{Dof, Fallbacks, Param, Params};
 use study_spec::{Bound, Study};
 
+use crate::error::Result;
 use crate::layout::Phase;
 
 pub use study_spec::columns::{
@@ -441,39 +440,6 @@ impl Schema {
             values: self.metrics.iter().map(|c| f(&c.name)).collect::<Result<_>>()?,
             fallbacks: Fallbacks::default(),
         })
-    }
-
-    /// A record as JSON: its id, status, design values and metric columns (those of
-    /// drum point `drum` and those that do not depend on it, when given), `rank`, and
-    /// for the configurations its modes under their column names (`mode1_hz`, ...).
-    pub fn record_json(&self, r: &Record, rank: Option<u64>, drum: Option<usize>) -> Value {
-        let design: serde_json::Map<String, Value> =
-            self.design.iter().zip(&r.design_values).map(|(a, v)| (a.clone(), json!(v))).collect();
-        let metrics: serde_json::Map<String, Value> = self
-            .metrics
-            .iter()
-            .zip(&r.values)
-            .filter(|(c, _)| drum.is_none_or(|d| !c.metric.per_drum() || c.drum == d))
-            .map(|(c, v)| (c.name.clone(), json!(v)))
-            .collect();
-        let key = if self.phase == Phase::Configs { "axes" } else { "params" };
-        let mut o = json!({
-            self.phase.id_column(): r.id, "status": r.status, key: design, "metrics": metrics
-        });
-        if self.params_and_modes {
-            let mut modes = serde_json::Map::new();
-            for (k, m) in r.modes.iter().enumerate().take(MODE_COLUMNS) {
-                let [hz, zeta, dof] = study_spec::columns::mode_columns(k + 1);
-                modes.insert(hz, json!(m.natural_hz));
-                modes.insert(zeta, json!(m.zeta));
-                modes.insert(dof, json!(m.dominant.name()));
-            }
-            o["modes"] = Value::Object(modes);
-        }
-        if let Some(rank) = rank {
-            o["rank"] = json!(rank);
-        }
-        o
     }
 }
 

@@ -5,9 +5,9 @@
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
 use polars::prelude::{DataFrame, ParquetReader, SerReader};
 
+use crate::error::{Error, Result};
 use crate::layout::Phase;
 use crate::manifest::{Manifest, Part};
 
@@ -40,11 +40,8 @@ pub fn part_sources(dir: &Path, phase: Phase, parts: &[Part]) -> Vec<Source> {
 
 /// Reads a Parquet file, only `columns` when given.
 pub fn read_part(path: &Path, columns: Option<Vec<String>>) -> Result<DataFrame> {
-    let f = File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    ParquetReader::new(f)
-        .with_columns(columns)
-        .finish()
-        .with_context(|| format!("reading {}", path.display()))
+    let f = File::open(path).map_err(|e| Error::io("opening", path, e))?;
+    ParquetReader::new(f).with_columns(columns).finish().map_err(|e| Error::table(path, e))
 }
 
 /// Checks that a part of `phase` is whole: readable to the end, with the rows and
@@ -52,7 +49,7 @@ pub fn read_part(path: &Path, columns: Option<Vec<String>>) -> Result<DataFrame>
 pub fn verify(source: &Source, phase: Phase) -> std::result::Result<(), String> {
     let (path, part) = (&source.path, &source.part);
     // Every column is decoded, so damage anywhere in the file is found here.
-    let df = read_part(path, None).map_err(|e| format!("{e:#}"))?;
+    let df = read_part(path, None).map_err(|e| e.to_string())?;
     let ids = df
         .column(phase.id_column())
         .and_then(|c| c.u64().cloned())
@@ -77,16 +74,29 @@ pub fn check_tiling(sources: &[Source], range: std::ops::Range<u64>, what: &str)
     let mut next = range.start;
     for s in sources {
         let (a, b) = (s.part.first_id, s.part.last_id + 1);
+        let tiling = |from, to, how, in_file| Error::Tiling {
+            what: what.to_owned(),
+            from,
+            to,
+            how,
+            in_file,
+        };
         if a > next {
-            bail!("{what} {next}..{a} are missing");
+            return Err(tiling(next, a, "missing", None));
         }
         if a < next {
-            bail!("{what} {a}..{} are covered twice ({})", next.min(b), s.path.display());
+            return Err(tiling(a, next.min(b), "covered twice", Some(s.path.clone())));
         }
         next = b;
     }
     if next != range.end {
-        bail!("{what} {next}..{} are missing", range.end);
+        return Err(Error::Tiling {
+            what: what.to_owned(),
+            from: next,
+            to: range.end,
+            how: "missing",
+            in_file: None,
+        });
     }
     Ok(())
 }
@@ -96,17 +106,20 @@ pub fn check_tiling(sources: &[Source], range: std::ops::Range<u64>, what: &str)
 pub fn read_configs(dir: &Path, columns: Option<&[String]>) -> Result<DataFrame> {
     let m = Manifest::read_complete(dir)?;
     read_sources(&sources(dir, &m, Phase::Configs), columns)
-        .with_context(|| format!("reading the configurations of {}", dir.display()))
 }
 
 /// The column names of the parts of a complete results folder.
 pub fn config_columns(dir: &Path) -> Result<Vec<String>> {
     let m = Manifest::read_complete(dir)?;
     let first = sources(dir, &m, Phase::Configs).into_iter().next();
-    let Some(Source { path, .. }) = first else { bail!("{}: no parts to read", dir.display()) };
-    let f = File::open(&path).with_context(|| format!("opening {}", path.display()))?;
-    let schema =
-        ParquetReader::new(f).schema().with_context(|| format!("reading {}", path.display()))?;
+    let Some(Source { path, .. }) = first else {
+        return Err(Error::Manifest {
+            path: dir.join(crate::layout::MANIFEST),
+            what: "lists no configuration part".to_owned(),
+        });
+    };
+    let f = File::open(&path).map_err(|e| Error::io("opening", &path, e))?;
+    let schema = ParquetReader::new(f).schema().map_err(|e| Error::table(&path, e))?;
     Ok(schema.iter_names().map(|n| n.to_string()).collect())
 }
 
@@ -114,7 +127,7 @@ pub fn config_columns(dir: &Path) -> Result<Vec<String>> {
 /// parts are read on as many threads as the machine has ([`map_parts`]).
 pub fn read_sources(sources: &[Source], columns: Option<&[String]>) -> Result<DataFrame> {
     if sources.is_empty() {
-        bail!("no parts to read");
+        return Err(Error::NoParts);
     }
     let want = columns.map(<[String]>::to_vec);
     let mut frames =

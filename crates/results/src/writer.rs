@@ -11,10 +11,10 @@ use std::fs::File;
 use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
 use polars::prelude::DataFrame;
-use serde_json::Value;
+use serde::Serialize;
 
+use crate::error::{Error, Result};
 use crate::layout::{MANIFEST, Phase, entries};
 use crate::lock::FolderLock;
 use crate::manifest::{Manifest, Shard};
@@ -42,29 +42,35 @@ impl ResultsWriter {
     /// with earlier results as `existing` says. `--force` never removes the results
     /// of another shard of a sharded run: each shard needs a folder of its own.
     pub fn create(dir: &Path, existing: Existing, shard: Shard) -> Result<Self> {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|e| Error::io("creating", dir, e))?;
         let lock = FolderLock::acquire(dir)?;
         let found: Vec<&str> = entries().into_iter().filter(|f| dir.join(f).exists()).collect();
         if !found.is_empty() {
             match existing {
                 Existing::Keep => {}
-                Existing::Refuse => bail!(
-                    "{} already holds results ({}); pass --resume to finish an interrupted run or --force to overwrite them",
-                    dir.display(),
-                    found.join(", ")
-                ),
+                Existing::Refuse => {
+                    return Err(Error::Refused(format!(
+                        "{} already holds results ({}); pass --resume to finish an interrupted run or --force to overwrite them",
+                        dir.display(),
+                        found.join(", ")
+                    )));
+                }
                 Existing::Replace => {
                     match Manifest::read(dir) {
-                        Ok(m) if m.shard != shard && !m.shard.is_whole() => bail!(
-                            "{} holds shard {} of {}; --force would remove it: give shard {shard} a folder of its own",
-                            dir.display(),
-                            m.shard,
-                            m.study
-                        ),
-                        Err(e) if !shard.is_whole() && dir.join(MANIFEST).exists() => bail!(
-                            "{} holds results whose manifest cannot be read ({e:#}); a shard does not remove them with --force: remove them by hand or choose another folder",
-                            dir.display()
-                        ),
+                        Ok(m) if m.shard != shard && !m.shard.is_whole() => {
+                            return Err(Error::Refused(format!(
+                                "{} holds shard {} of {}; --force would remove it: give shard {shard} a folder of its own",
+                                dir.display(),
+                                m.shard,
+                                m.study
+                            )));
+                        }
+                        Err(e) if !shard.is_whole() && dir.join(MANIFEST).exists() => {
+                            return Err(Error::Refused(format!(
+                                "{} holds results whose manifest cannot be read ({e}); a shard does not remove them with --force: remove them by hand or choose another folder",
+                                dir.display()
+                            )));
+                        }
                         _ => {}
                     }
                     for f in found {
@@ -74,7 +80,7 @@ impl ResultsWriter {
                         } else {
                             std::fs::remove_file(&p)
                         };
-                        r.with_context(|| format!("removing {}", p.display()))?;
+                        r.map_err(|e| Error::io("removing", &p, e))?;
                     }
                 }
             }
@@ -82,8 +88,7 @@ impl ResultsWriter {
         for phase in Phase::ALL {
             let parts = dir.join(phase.dir());
             if phase == Phase::Configs || parts.exists() {
-                std::fs::create_dir_all(&parts)
-                    .with_context(|| format!("creating {}", parts.display()))?;
+                std::fs::create_dir_all(&parts).map_err(|e| Error::io("creating", &parts, e))?;
             }
         }
         // Files a killed run was writing: never listed, never complete. The lock says
@@ -92,13 +97,10 @@ impl ResultsWriter {
             if !d.is_dir() {
                 continue;
             }
-            for entry in
-                std::fs::read_dir(&d).with_context(|| format!("listing {}", d.display()))?
-            {
-                let path = entry?.path();
+            for entry in std::fs::read_dir(&d).map_err(|e| Error::io("listing", &d, e))? {
+                let path = entry.map_err(|e| Error::io("listing", &d, e))?.path();
                 if path.extension().is_some_and(|e| e == "partial") {
-                    std::fs::remove_file(&path)
-                        .with_context(|| format!("removing {}", path.display()))?;
+                    std::fs::remove_file(&path).map_err(|e| Error::io("removing", &path, e))?;
                 }
             }
         }
@@ -110,7 +112,7 @@ impl ResultsWriter {
         &self.dir
     }
 
-    fn atomically(&self, name: &str, write: impl FnOnce(&File) -> Result<()>) -> Result<PathBuf> {
+    fn atomically(&self, name: &str, write: impl FnOnce(&File) -> WriteResult) -> Result<PathBuf> {
         let path = self.dir.join(name);
         atomically(&path, write)?;
         Ok(path)
@@ -136,19 +138,16 @@ impl ResultsWriter {
     /// Writes part `file` of `phase`, creating the phase's folder when needed.
     pub fn part(&self, phase: Phase, file: &str, df: &mut DataFrame) -> Result<PathBuf> {
         let folder = self.dir.join(phase.dir());
-        std::fs::create_dir_all(&folder)
-            .with_context(|| format!("creating {}", folder.display()))?;
+        std::fs::create_dir_all(&folder).map_err(|e| Error::io("creating", &folder, e))?;
         self.parquet(&format!("{}/{file}", phase.dir()), df)
     }
 
     /// Copies the file `from` as part `file` of `phase`.
     pub fn copy_part(&self, phase: Phase, from: &Path, file: &str) -> Result<PathBuf> {
         let folder = self.dir.join(phase.dir());
-        std::fs::create_dir_all(&folder)
-            .with_context(|| format!("creating {}", folder.display()))?;
+        std::fs::create_dir_all(&folder).map_err(|e| Error::io("creating", &folder, e))?;
+        let mut src = File::open(from).map_err(|e| Error::io("opening", from, e))?;
         self.atomically(&format!("{}/{file}", phase.dir()), |mut f| {
-            let mut src =
-                File::open(from).with_context(|| format!("opening {}", from.display()))?;
             std::io::copy(&mut src, &mut f)?;
             Ok(())
         })
@@ -156,11 +155,16 @@ impl ResultsWriter {
 
     /// Writes the manifest.
     pub fn manifest(&self, m: &Manifest) -> Result<PathBuf> {
-        self.json(MANIFEST, &serde_json::to_value(m)?)
+        self.json(MANIFEST, m)
     }
 
-    /// Writes pretty-printed JSON.
-    pub fn json(&self, name: &str, value: &Value) -> Result<PathBuf> {
+    /// Writes the summary.
+    pub fn summary(&self, s: &crate::summary::Summary) -> Result<PathBuf> {
+        self.json(crate::layout::SUMMARY, s)
+    }
+
+    /// Writes `value` as pretty-printed JSON.
+    fn json(&self, name: &str, value: &impl Serialize) -> Result<PathBuf> {
         self.atomically(name, |f| {
             let mut buf = BufWriter::new(f);
             serde_json::to_writer_pretty(&mut buf, value)?;
@@ -180,7 +184,10 @@ impl ResultsWriter {
 /// `violations`, the modes' coordinates: a few distinct values) keep the dictionary.
 /// LZ4 encodes several times faster than zstd, and these floats compress little
 /// either way (a 388 311-configuration grid: 208 MB against 185 MB).
-pub fn write_parquet(w: impl std::io::Write, df: &mut DataFrame) -> Result<()> {
+pub fn write_parquet(
+    w: impl std::io::Write,
+    df: &mut DataFrame,
+) -> Result<(), polars::prelude::PolarsError> {
     use polars::prelude::{CompatLevel, SchemaExt as _};
     use polars_parquet::write::{
         CompressionOptions, Encoding, FileWriter, StatisticsOptions, Version, WriteOptions,
@@ -226,19 +233,22 @@ pub fn text_atomically(path: &Path, text: &str) -> Result<()> {
 /// (unique to the process), synced, then renamed, the folder's entry synced too. For
 /// a file written into a folder whose lock the caller holds without a writer
 /// (`cabsweep report`).
-pub fn atomically(path: &Path, write: impl FnOnce(&File) -> Result<()>) -> Result<()> {
+pub fn atomically(path: &Path, write: impl FnOnce(&File) -> WriteResult) -> Result<()> {
     let file_name = path.file_name().unwrap_or_default().display().to_string();
     let tmp = path.with_file_name(format!(".{file_name}.{}.partial", std::process::id()));
-    let file = File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-    write(&file).with_context(|| format!("writing {}", tmp.display()))?;
-    file.sync_all().with_context(|| format!("syncing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+    let file = File::create(&tmp).map_err(|e| Error::io("creating", &tmp, e))?;
+    write(&file).map_err(|source| Error::Write { path: tmp.clone(), source })?;
+    file.sync_all().map_err(|e| Error::io("syncing", &tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::io("renaming into place", &tmp, e))?;
     // The rename itself reaches the disk with the folder's entry.
     if let Some(parent) = path.parent() {
         File::open(parent)
             .and_then(|d| d.sync_all())
-            .with_context(|| format!("syncing {}", parent.display()))?;
+            .map_err(|e| Error::io("syncing", parent, e))?;
     }
     Ok(())
 }
+
+/// What a function that writes a file's content returns: any error, which
+/// [`atomically`] reports as [`Error::Write`] of the file.
+pub type WriteResult = std::result::Result<(), Box<dyn std::error::Error + Send + Sync>>;

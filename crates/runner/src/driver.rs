@@ -95,7 +95,10 @@ impl Driver<'_> {
                 writer.part(phase, &file, &mut df)?;
                 let entry = manifest.phase_mut(phase).expect("the phase exists");
                 let (first_id, last_id) = (range.start, range.end - 1);
-                let fallbacks = total.named().map(|(name, n)| (name.to_owned(), n)).into();
+                let fallbacks = results::summary::FallbackCounts::from(total)
+                    .named()
+                    .map(|(name, n)| (name.to_owned(), n))
+                    .into();
                 let rows = range.end - range.start;
                 entry.parts.push(Part { file, rows, first_id, last_id, fallbacks });
                 entry.parts.sort_by_key(|p| p.first_id);

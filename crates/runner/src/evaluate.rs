@@ -76,7 +76,7 @@ pub fn record_of(
             design_values,
             params,
             status: OK.to_owned(),
-            values: columns.iter().map(|c| metrics.value(c.metric, c.drum)).collect(),
+            values: columns.iter().map(|c| c.metric.of(&metrics, c.drum)).collect(),
             fallbacks: metrics.fallbacks,
             modes: metrics.modes.into_iter().take(MODE_COLUMNS).collect(),
         },

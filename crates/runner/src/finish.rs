@@ -3,39 +3,31 @@
 //! summary, and mark the manifest complete.
 
 use anyhow::{Context, Result};
-use polars::prelude::{Column, DataFrame};
+use polars::prelude::DataFrame;
+use rayon::prelude::*;
 use results::layout::Phase;
-use results::layout::{CURVES, SENSITIVITY, SUMMARY};
+use results::layout::{CURVES, SENSITIVITY};
 use results::manifest::Manifest;
 use results::ranking::{Ranked, rank_into};
 use results::reader::{Rows, front_columns, front_of};
 use results::schema::Record;
 use results::schema::{Schema, column_name, rankings};
 use results::store::{Source, check_tiling, part_sources};
+use results::summary::{self, Summary};
+use results::tables::{Curve, CurvesTable};
 use results::writer::ResultsWriter;
-use serde_json::{Value, json};
-use solver_core::exposure::{
-    ACTION_VALUE, LIMIT_VALUE, VDV_ACTION_VALUE, VDV_LIMIT_VALUE, Verdict,
-};
+use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, VDV_ACTION_VALUE, VDV_LIMIT_VALUE};
+use solver_core::fast::Scratch;
 use solver_core::frf::frf;
-use solver_core::peaks::Band;
-use solver_core::{Dof, Input, Metric, Model, Params};
+use solver_core::{Dof, Input, Model, Params};
 use study_spec::{Order, Study};
 
 use std::collections::{BTreeMap, BTreeSet};
-
-use rayon::prelude::*;
-use solver_core::fast::Scratch;
 
 use crate::design::{Design, Grid};
 use crate::evaluate::baseline_record;
 use crate::sensitivity::{Analysis, analyse};
 use crate::verify::{self, Check, check};
-
-/// Frequencies per curve: over the road band, and for the drum up to [`DRUM_CURVE_MAX_HZ`].
-pub const CURVE_POINTS: usize = 300;
-/// Upper end of the drum transmissibility curves, Hz.
-pub const DRUM_CURVE_MAX_HZ: f64 = 60.0;
 
 /// How many failed configurations the summary lists.
 pub const FAILURES_LISTED: usize = 10;
@@ -46,8 +38,8 @@ pub struct Finished {
     pub ranked: Ranked,
     /// The sensitivity analysis, if the study has one.
     pub analysis: Option<Analysis>,
-    /// The `verification` section of the summary.
-    pub verification: Value,
+    /// The summary written.
+    pub summary: Summary,
     /// Configurations whose fast-route numbers were off and were replaced by the
     /// reference route's.
     pub replaced: u64,
@@ -61,7 +53,7 @@ pub struct Inputs<'a> {
     pub sensitivity: &'a [Source],
     /// The `compute` section of the summary (wall time, threads, hosts; per shard for
     /// a merge).
-    pub compute: Value,
+    pub compute: summary::Compute,
     /// What the verification checks (see [`crate::verify`]).
     pub verify: verify::Settings,
 }
@@ -109,7 +101,7 @@ pub fn finish(
     if !study.rank.pareto.is_empty() && !ranked.parts.is_empty() {
         loop {
             let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
-            let (fronts, members) = pareto_json(study, &written, pool)?;
+            let (fronts, members) = pareto_fronts(study, &written, pool)?;
             let fixes = v.check_new(&members, false);
             if fixes.is_empty() {
                 pareto = Some(fronts);
@@ -137,186 +129,200 @@ pub fn finish(
         None
     };
     if let Some(a) = &analysis {
-        let mut table = a.table.clone();
-        out.parquet(SENSITIVITY, &mut table)?;
+        out.parquet(SENSITIVITY, &mut a.table.frame()?)?;
     }
 
+    let schema = Schema::configs(study);
     let mut curve_configs = vec![(None, study.base)];
+    let mut curve_records =
+        vec![summary::Configuration::of(&schema, &baseline_record(study, &schema), None, None)];
     for best in &ranked.best {
         for r in best.iter().filter(|r| r.is_ok()).take(study.curves_top) {
             if !curve_configs.iter().any(|(id, _)| *id == Some(r.id)) {
                 curve_configs.push((Some(r.id), r.params));
+                curve_records.push(summary::Configuration::of(&schema, r, Some(r.id), None));
             }
         }
     }
-    out.parquet(CURVES, &mut curves_frame(study, &curve_configs)?)?;
-    let mut summary = summary_json(study, &ranked, &inputs.compute);
-    summary["verification"] = verification.clone();
-    summary["fallbacks"] = fallbacks_json(&manifest);
-    if let Some(fronts) = pareto {
-        summary["pareto"] = fronts;
-    }
-    if let Some(a) = &analysis {
-        summary["sensitivity"] = a.summary.clone();
-    }
-    out.json(SUMMARY, &summary)?;
+    out.parquet(CURVES, &mut curves_table(study, &curve_configs).frame()?)?;
+    let found = Found {
+        curves: curve_records,
+        verification,
+        fallbacks: fallbacks(&manifest)?,
+        pareto: pareto.unwrap_or_default(),
+        sensitivity: analysis.as_ref().map(|a| a.summary.clone()),
+    };
+    let summary = summary_of(study, &ranked, &inputs.compute, found);
+    out.summary(&summary)?;
     manifest.configs.parts = ranked.parts.clone();
     manifest.complete = true;
     out.manifest(&manifest)?;
     let replaced = replaced.len() as u64;
-    Ok(Finished { ranked, analysis, verification, replaced })
+    Ok(Finished { ranked, analysis, summary, replaced })
 }
 
 /// The `fallbacks` section of the summary: per phase, how often the fast route fell
 /// back to a safer computation, summed over the parts.
-fn fallbacks_json(m: &Manifest) -> Value {
+fn fallbacks(m: &Manifest) -> Result<summary::Fallbacks> {
     let phase = |p: &results::manifest::PhaseParts| {
-        let mut counts: serde_json::Map<String, Value> = solver_core::Fallbacks::default()
-            .named()
-            .iter()
-            .map(|(k, v)| ((*k).to_owned(), json!(v)))
-            .collect();
-        for (k, v) in p.fallbacks() {
-            counts.insert(k, json!(v));
-        }
-        Value::Object(counts)
+        summary::FallbackCounts::from_named(&p.fallbacks()).map_err(anyhow::Error::msg)
     };
-    json!({
-        "definition": "per phase, over its evaluations: pivoted_lanes, frequencies whose L D L^T failed its pivot test and were solved again by the pivoted LU; qr_spectra, spectra the Rayleigh functional iteration could not vouch for, computed by Francis QR; faer_spectra, spectra handed on from QR to faer; unconverged_refinements, peak refinements stopped at the iteration limit (the best point so far reported); unconverged_integrals, days whose integrals stopped at the panel limit (the sums so far reported)",
-        "configs": phase(&m.configs),
-        "sensitivity": m.sensitivity.as_ref().map(phase),
+    Ok(summary::Fallbacks {
+        definition: "per phase, over its evaluations: pivoted_lanes, frequencies whose L D L^T failed its pivot test and were solved again by the pivoted LU; qr_spectra, spectra the Rayleigh functional iteration could not vouch for, computed by Francis QR; faer_spectra, spectra handed on from QR to faer; unconverged_refinements, peak refinements stopped at the iteration limit (the best point so far reported); unconverged_integrals, days whose integrals stopped at the panel limit (the sums so far reported)".to_owned(),
+        configs: phase(&m.configs)?,
+        sensitivity: m.sensitivity.as_ref().map(phase).transpose()?,
     })
 }
 
-fn summary_json(study: &Study, ranked: &Ranked, compute: &Value) -> Value {
+/// A drum point of `study` as the summary lists it.
+fn drum_point(study: &Study, d: usize) -> summary::DrumPoint {
+    let p = study.excitation.drums[d];
+    summary::DrumPoint {
+        tag: study.drum_tags[d].clone(),
+        frequency_hz: p.freq_hz,
+        amplitude_m: p.amplitude,
+    }
+}
+
+/// The summary's sections that are found after the ranking pass.
+struct Found {
+    curves: Vec<summary::Configuration>,
+    verification: summary::Verification,
+    fallbacks: summary::Fallbacks,
+    pareto: Vec<summary::Front>,
+    sensitivity: Option<summary::SensitivitySummary>,
+}
+
+/// The summary of `study` from the ranking pass, what the computing took and the
+/// rest that was `found`.
+fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found: Found) -> Summary {
     let schema = Schema::configs(study);
-    let axes: Vec<Value> = study
+    let axes = study
         .axes
         .iter()
-        .map(|a| json!({ "name": a.name, "values": a.values, "effect": a.effect.to_string() }))
+        .map(|a| summary::Axis {
+            name: a.name.clone(),
+            values: a.values.clone(),
+            effect: a.effect.to_string(),
+        })
         .collect();
     let sampling = study.sampling.as_ref().map(|s| {
         let s = s.spec();
-        json!({ "method": format!("{:?}", s.method).to_lowercase(), "samples": s.samples, "seed": s.seed })
-    });
-    let verdict = |r: &results::schema::Record, json: &mut Value| {
-        let a8 = schema.metrics.iter().position(|c| c.metric == Metric::A8);
-        if let Some(a8) = a8.and_then(|j| r.values[j]) {
-            json["a8"] = json!(a8);
-            json["a8_verdict"] = json!(Verdict::of(a8).name());
+        summary::Sampling {
+            method: format!("{:?}", s.method).to_lowercase(),
+            samples: s.samples,
+            seed: s.seed,
         }
-    };
-    let rankings: Vec<Value> = rankings(study)
+    });
+    let rankings = rankings(study)
         .into_iter()
         .zip(&ranked.best)
-        .map(|(rc, best)| {
-            let top: Vec<Value> = best
+        .map(|(rc, best)| summary::Ranking {
+            best: best
                 .iter()
                 .take(study.rank.top)
                 .enumerate()
                 .map(|(k, r)| {
-                    let mut j = schema.record_json(r, Some(k as u64 + 1), rc.drum);
-                    verdict(r, &mut j);
-                    j
+                    summary::Configuration::of(&schema, r, Some(r.id), Some(k as u64 + 1))
                 })
-                .collect();
-            let drum = rc.drum.map(|d| {
-                let p = study.excitation.drums[d];
-                json!({ "tag": study.drum_tags[d], "frequency_hz": p.freq_hz, "amplitude_m": p.amplitude })
-            });
-            json!({
-                "rank_column": rc.name,
-                "metric_column": rc.metric_column,
-                "drum": drum,
-                "best": top,
-            })
+                .collect(),
+            drum: rc.drum.map(|d| drum_point(study, d)),
+            rank_column: rc.name,
+            metric_column: rc.metric_column,
         })
         .collect();
-    let base_record = baseline_record(study, &schema);
-    let mut baseline = schema.record_json(&base_record, None, None);
-    baseline["config_id"] = Value::Null;
-    baseline.as_object_mut().map(|o| o.remove("axes"));
-    verdict(&base_record, &mut baseline);
-    let operations: Vec<Value> = study
+    let baseline =
+        summary::Configuration::of(&schema, &baseline_record(study, &schema), None, None);
+    let operations: Vec<summary::Operation> = study
         .excitation
         .operations
         .iter()
         .zip(&study.operation_names)
-        .map(|(o, name)| {
-            json!({
-                "name": name,
-                "speed_kmh": o.speed * 3.6,
-                "gd0_m3": o.gd0,
-                "waviness": o.waviness,
-                "direction": o.direction.name(),
-                "drum_hz": o.drum.map(|d| d.freq_hz),
-                "hours": o.hours,
-            })
+        .map(|(o, name)| summary::Operation {
+            name: name.clone(),
+            speed_kmh: o.speed * 3.6,
+            gd0_m3: o.gd0,
+            waviness: o.waviness,
+            direction: o.direction.name().to_owned(),
+            drum_hz: o.drum.map(|d| d.freq_hz),
+            hours: o.hours,
         })
         .collect();
-    let exposure = (!operations.is_empty()).then(|| {
-        json!({
-            "operations": operations,
-            "action_value_m_s2": ACTION_VALUE,
-            "limit_value_m_s2": LIMIT_VALUE,
-            "vdv_action_value_m_s1_75": VDV_ACTION_VALUE,
-            "vdv_limit_value_m_s1_75": VDV_LIMIT_VALUE,
-            "verdicts": "a8_verdict of a configuration: below_action (A(8) <= 0.5 m/s^2), between_action_and_limit (<= 1.15), above_limit (Directive 2002/44/EC)",
-        })
+    let exposure = (!operations.is_empty()).then(|| summary::Exposure {
+        operations,
+        action_value_m_s2: ACTION_VALUE,
+        limit_value_m_s2: LIMIT_VALUE,
+        vdv_action_value_m_s1_75: VDV_ACTION_VALUE,
+        vdv_limit_value_m_s1_75: VDV_LIMIT_VALUE,
+        verdicts: "a8_verdict of a configuration: below_action (A(8) <= 0.5 m/s^2), between_action_and_limit (<= 1.15), above_limit (Directive 2002/44/EC)".to_owned(),
     });
-    json!({
-        "study": study.name,
-        "description": study.description,
-        "study_hash": study.hash(),
-        "cabsweep_version": env!("CARGO_PKG_VERSION"),
-        "counts": {
-            "configurations": ranked.rows,
-            "ok": ranked.rows - ranked.failed,
-            "failed": ranked.failed,
+    Summary {
+        format: summary::FORMAT,
+        study: study.name.clone(),
+        description: study.description.clone(),
+        study_hash: study.hash(),
+        cabsweep_version: env!("CARGO_PKG_VERSION").to_owned(),
+        counts: summary::Counts {
+            configurations: ranked.rows,
+            ok: ranked.rows - ranked.failed,
+            failed: ranked.failed,
         },
-        "failures": ranked.first_failures.iter()
-            .map(|(id, s)| json!({ "config_id": id, "status": s })).collect::<Vec<_>>(),
-        "wall_time_s": compute["wall_time_s"],
-        "threads": compute["threads"],
-        "compute": compute,
-        "axes": axes,
-        "sampling": sampling,
-        "excitation": {
-            "road_amplitude_m": study.excitation.road_amplitude,
-            "road_band_hz": [study.excitation.band.lo_hz, study.excitation.band.hi_hz],
+        failures: ranked
+            .first_failures
+            .iter()
+            .map(|(id, s)| summary::Failure { config_id: *id, status: s.clone() })
+            .collect(),
+        compute: compute.clone(),
+        axes,
+        sampling,
+        excitation: summary::Excitation {
+            road_amplitude_m: study.excitation.road_amplitude,
+            road_band_hz: [study.excitation.band.lo_hz, study.excitation.band.hi_hz],
         },
-        "exposure": exposure,
-        "constraints": constraints_json(study, ranked),
-        "rank": {
-            "by": study.metric_label(study.rank.by),
-            "order": if study.rank.order == Order::Asc { "asc" } else { "desc" },
-            "top": study.rank.top,
-            "unit": study.rank.by.unit(),
+        exposure,
+        constraints: constraints(study, ranked),
+        rank: summary::Rank {
+            by: study.metric_label(study.rank.by),
+            order: if study.rank.order == Order::Asc { "asc" } else { "desc" }.to_owned(),
+            top: study.rank.top,
+            unit: study.rank.by.unit().to_owned(),
         },
-        "rankings": rankings,
-        "baseline": baseline,
-    })
+        rankings,
+        baseline,
+        curves: found.curves,
+        verification: found.verification,
+        fallbacks: found.fallbacks,
+        pareto: found.pareto,
+        sensitivity: found.sensitivity,
+    }
 }
 
 /// The `constraints` section of the summary: each bound and how many evaluated
 /// configurations it removed (one that violates two bounds counts for both), and
 /// how many are feasible.
-fn constraints_json(study: &Study, ranked: &Ranked) -> Value {
-    let bounds: Vec<Value> = study
+fn constraints(study: &Study, ranked: &Ranked) -> summary::Constraints {
+    let bounds = study
         .constraints
         .iter()
         .zip(&ranked.removed)
         .map(|(b, n)| {
-            let side = if b.side == study_spec::Side::Min { "min" } else { "max" };
-            json!({ "name": b.name(), "column": b.column, side: b.value, "removed": n })
+            let min = (b.side == study_spec::Side::Min).then_some(b.value);
+            let max = (b.side == study_spec::Side::Max).then_some(b.value);
+            summary::BoundSummary {
+                name: b.name(),
+                column: b.column.clone(),
+                min,
+                max,
+                removed: *n,
+            }
         })
         .collect();
-    json!({
-        "rule": "a configuration is feasible when it was evaluated and every bound holds (a missing value holds none); rankings list the feasible first (rank 1 the best feasible), then the infeasible by the same metric; the best lists and the Pareto fronts are of the feasible alone",
-        "bounds": bounds,
-        "feasible": ranked.feasible,
-        "infeasible": ranked.rows - ranked.failed - ranked.feasible,
-    })
+    summary::Constraints {
+        rule: "a configuration is feasible when it was evaluated and every bound holds (a missing value holds none); rankings list the feasible first (rank 1 the best feasible), then the infeasible by the same metric; the best lists and the Pareto fronts are of the feasible alone".to_owned(),
+        bounds,
+        feasible: ranked.feasible,
+        infeasible: ranked.rows - ranked.failed - ranked.feasible,
+    }
 }
 
 /// The checks of the verification so far, and how to run more.
@@ -359,13 +365,13 @@ impl Verifier<'_> {
     }
 }
 
-/// The Pareto front of `[rank] pareto` at each drum point, as JSON rows, and the ids
-/// of their members.
-fn pareto_json(
+/// The Pareto front of `[rank] pareto` at each drum point, and the ids of their
+/// members.
+fn pareto_fronts(
     study: &Study,
     configs: &[Source],
     pool: &rayon::ThreadPool,
-) -> Result<(Value, Vec<u64>)> {
+) -> Result<(Vec<summary::Front>, Vec<u64>)> {
     let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
     let per_drum = study.rank.pareto.iter().any(|m| m.per_drum());
     let drums = if per_drum { study.drum_tags.len() } else { 1 };
@@ -385,69 +391,61 @@ fn pareto_json(
         objectives
             .par_iter()
             .map(|columns| front_of(&feasible, columns, &axes, None))
-            .collect::<Result<Vec<DataFrame>>>()
+            .collect::<results::Result<Vec<DataFrame>>>()
     })?;
     let (mut out, mut members) = (Vec::new(), Vec::new());
     for ((d, columns), df) in objectives.iter().enumerate().zip(fronts) {
         let ids = df.column("config_id")?.u64()?;
         let value = |c: &str, i: usize| -> Result<Option<f64>> { Ok(df.column(c)?.f64()?.get(i)) };
-        let mut rows = Vec::new();
+        let mut front = Vec::new();
         for i in 0..df.height() {
-            let mut row = serde_json::Map::new();
-            members.extend(ids.get(i));
-            row.insert("config_id".into(), json!(ids.get(i)));
-            for c in axes.iter().chain(columns) {
-                row.insert(c.clone(), json!(value(c, i)?));
+            let Some(id) = ids.get(i) else { continue };
+            members.push(id);
+            let mut axis_values = BTreeMap::new();
+            for a in &axes {
+                axis_values.insert(a.clone(), value(a, i)?.unwrap_or(f64::NAN));
             }
-            rows.push(Value::Object(row));
+            let mut values = BTreeMap::new();
+            for c in columns {
+                values.insert(c.clone(), value(c, i)?);
+            }
+            front.push(summary::FrontMember {
+                config_id: id,
+                axes: axis_values,
+                objectives: values,
+            });
         }
-        out.push(json!({
-            "drum": if per_drum { json!(study.drum_tags[d]) } else { Value::Null },
-            "objectives": columns,
-            "front": rows,
-        }));
+        out.push(summary::Front {
+            drum: per_drum.then(|| drum_point(study, d)),
+            objectives: columns.clone(),
+            front,
+        });
     }
-    Ok((Value::Array(out), members))
+    Ok((out, members))
 }
 
-/// The `curves.parquet` table (long format) for `configs`: `(config_id, params)`,
-/// `None` for the baseline. Road over the study's band, drum from the band's lower
-/// edge to [`DRUM_CURVE_MAX_HZ`]; `acc_per_unit = w^2 |H|`, `re`/`im` of H.
-pub fn curves_frame(study: &Study, configs: &[(Option<u64>, Params)]) -> Result<DataFrame> {
-    let road_f = study.excitation.band.log_grid(CURVE_POINTS);
-    let drum_band = Band::new(study.excitation.band.lo_hz.min(0.1), DRUM_CURVE_MAX_HZ)?;
-    let drum_f = drum_band.log_grid(CURVE_POINTS);
-    let (mut id, mut input, mut output) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut freq, mut acc, mut re, mut im) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    for &(cid, params) in configs {
+/// The `curves.parquet` table for `configs`: `(config_id, params)`, `None` for the
+/// baseline; the road over the study's band, the drum over the table's drum band
+/// ([`CurvesTable`]).
+pub fn curves_table(study: &Study, configs: &[(Option<u64>, Params)]) -> CurvesTable {
+    let mut curves = Vec::new();
+    for &(config_id, params) in configs {
         let Ok(model) = Model::new(params) else { continue };
-        for (inp, freqs) in [(Input::Road, &road_f), (Input::Drum, &drum_f)] {
-            let points = frf(&model, inp, freqs);
-            for dof in Dof::ALL {
-                let i = dof.index();
-                for p in &points {
-                    id.push(cid);
-                    input.push(inp.name());
-                    output.push(dof.name());
-                    freq.push(p.freq_hz);
-                    acc.push(p.acc[i]);
-                    re.push(p.h[i].re);
-                    im.push(p.h[i].im);
-                }
+        for input in [Input::Road, Input::Drum] {
+            let points = frf(&model, input, &CurvesTable::frequencies(study, input));
+            for output in Dof::ALL {
+                let i = output.index();
+                curves.push(Curve {
+                    config_id,
+                    input,
+                    output,
+                    freq_hz: points.iter().map(|p| p.freq_hz).collect(),
+                    acc_per_unit: points.iter().map(|p| p.acc[i]).collect(),
+                    re: points.iter().map(|p| p.h[i].re).collect(),
+                    im: points.iter().map(|p| p.h[i].im).collect(),
+                });
             }
         }
     }
-    let n = id.len();
-    Ok(DataFrame::new(
-        n,
-        vec![
-            Column::new("config_id".into(), id),
-            Column::new("input".into(), input),
-            Column::new("output".into(), output),
-            Column::new("freq_hz".into(), freq),
-            Column::new("acc_per_unit".into(), acc),
-            Column::new("re".into(), re),
-            Column::new("im".into(), im),
-        ],
-    )?)
+    CurvesTable { curves }
 }

@@ -12,7 +12,8 @@
 use solver_core::batch::Isa;
 use solver_core::exposure::{Direction, Operation, RoadClass};
 use solver_core::fast::{Scratch, evaluate};
-use solver_core::{Excitation, Metric, Params};
+use solver_core::{Excitation, Params};
+use study_spec::Metric;
 
 use crate::evaluate::outcome;
 
@@ -59,7 +60,7 @@ fn fingerprint_of(probes: &[Params]) -> String {
         let day = Metric::of_operation(0).into_iter().chain(Metric::EXPOSURE);
         for metric in Metric::all().into_iter().chain(day) {
             for drum in 0..excitation.drums.len() {
-                feed(metrics.value(metric, drum).map_or(u64::MAX, f64::to_bits));
+                feed(metric.of(&metrics, drum).map_or(u64::MAX, f64::to_bits));
             }
         }
         for m in &metrics.modes {

@@ -6,12 +6,16 @@
 //! depend on how they were chunked, sharded or threaded.
 
 use anyhow::{Context, Result, bail};
-use polars::prelude::{Column, DataFrame};
+use polars::prelude::DataFrame;
 use rayon::prelude::*;
 use results::schema::{MetricColumn, OK, Record, Schema, metric_columns};
 use results::store::{Source, check_tiling, read_part};
-use serde_json::{Value, json};
+use results::summary::{
+    EvaluationFailure, OatSummary, SensitivitySummary, SobolIndex, SobolMetric, SobolSummary,
+};
+use results::tables::{OatRow, SensitivityTable, SobolRow};
 use solver_core::Param;
+use std::collections::BTreeMap;
 use study_spec::{Sensitivity, SobolInput, Study};
 
 use crate::design::{Design, OatDesign, SaltelliDesign};
@@ -50,9 +54,9 @@ pub fn plan(study: &Study) -> Result<Option<Plan>> {
 /// The outcome of an analysis: the table for `sensitivity.parquet` and the summary.
 pub struct Analysis {
     /// One row per (metric column, parameter).
-    pub table: DataFrame,
+    pub table: SensitivityTable,
     /// The `sensitivity` section of `summary.json`.
-    pub summary: Value,
+    pub summary: SensitivitySummary,
     /// Evaluations that failed.
     pub failed: u64,
 }
@@ -62,7 +66,7 @@ pub struct Analysis {
 #[derive(Default)]
 struct Failures {
     count: u64,
-    listed: Vec<Value>,
+    listed: Vec<EvaluationFailure>,
 }
 
 impl Failures {
@@ -72,15 +76,14 @@ impl Failures {
         }
         self.count += 1;
         if self.listed.len() < FAILURES_LISTED {
-            let params: serde_json::Map<String, Value> = schema
-                .design
-                .iter()
-                .zip(&r.design_values)
-                .map(|(p, v)| (p.clone(), json!(v)))
-                .collect();
-            self.listed.push(json!({
-                "eval_id": r.id, "evaluation": what(), "params": params, "status": r.status,
-            }));
+            let params =
+                schema.design.iter().cloned().zip(r.design_values.iter().copied()).collect();
+            self.listed.push(EvaluationFailure {
+                eval_id: r.id,
+                evaluation: what(),
+                params,
+                status: r.status.clone(),
+            });
         }
     }
 }
@@ -146,11 +149,10 @@ fn oat(
     })?;
     let columns = &schema.metrics;
     let (base, varied) = records.split_first().expect("the baseline is evaluated");
-    let (mut metric, mut param) = (Vec::new(), Vec::new());
-    let (mut v0, mut vp, mut vm, mut el) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut by_metric = serde_json::Map::new();
+    let mut rows = Vec::new();
+    let mut elasticities = BTreeMap::new();
     for (j, c) in columns.iter().enumerate() {
-        let mut entries = Vec::new();
+        let mut by_param = BTreeMap::new();
         for (k, &p) in params.iter().enumerate() {
             let (rp, rm) = (&varied[2 * k], &varied[2 * k + 1]);
             let (f0, fp, fm) = (base.values[j], rp.values[j], rm.values[j]);
@@ -158,35 +160,19 @@ fn oat(
                 (Some(f0), Some(fp), Some(fm)) => analysis::oat::elasticity(fp, fm, f0, step),
                 _ => None,
             };
-            metric.push(c.name.clone());
-            param.push(p.name());
-            v0.push(f0);
-            vp.push(fp);
-            vm.push(fm);
-            el.push(e);
-            entries.push((p.name(), e));
+            rows.push(OatRow {
+                metric: c.name.clone(),
+                param: p.name().to_owned(),
+                baseline: f0,
+                value_plus: fp,
+                value_minus: fm,
+                elasticity: e,
+                step,
+            });
+            by_param.insert(p.name().to_owned(), e.filter(|e| e.is_finite()));
         }
-        entries.sort_by(|a, b| {
-            let key = |e: Option<f64>| e.map_or(f64::NEG_INFINITY, f64::abs);
-            key(b.1).total_cmp(&key(a.1))
-        });
-        let listed: serde_json::Map<String, Value> =
-            entries.into_iter().map(|(p, e)| (p.to_owned(), json!(e))).collect();
-        by_metric.insert(c.name.clone(), Value::Object(listed));
+        elasticities.insert(c.name.clone(), by_param);
     }
-    let n = metric.len();
-    let table = DataFrame::new(
-        n,
-        vec![
-            Column::new("metric".into(), metric),
-            Column::new("param".into(), param),
-            Column::new("baseline".into(), v0),
-            Column::new("value_plus".into(), vp),
-            Column::new("value_minus".into(), vm),
-            Column::new("elasticity".into(), el),
-            Column::new("step".into(), vec![step; n]),
-        ],
-    )?;
     let what = |k: usize| {
         if k == 0 {
             "baseline".to_owned()
@@ -200,16 +186,15 @@ fn oat(
         failures.note(schema, r, || what(k));
     }
     let (failed, listed) = (failures.count, failures.listed);
-    let summary = json!({
-        "method": "oat",
-        "definition": "elasticity d ln(metric) / d ln(param) at the baseline, central differences: (ln f(p (1 + step)) - ln f(p (1 - step))) / (ln(1 + step) - ln(1 - step))",
-        "step": step,
-        "evaluations": records.len(),
-        "failed": failed,
-        "failures": listed,
-        "elasticities": by_metric,
+    let summary = SensitivitySummary::Oat(OatSummary {
+        definition: "elasticity d ln(metric) / d ln(param) at the baseline, central differences: (ln f(p (1 + step)) - ln f(p (1 - step))) / (ln(1 + step) - ln(1 - step))".to_owned(),
+        step,
+        evaluations: records.len() as u64,
+        failed,
+        failures: listed,
+        elasticities,
     });
-    Ok(Analysis { table, summary, failed })
+    Ok(Analysis { table: SensitivityTable::Oat(rows), summary, failed })
 }
 
 /// Settings of a Sobol analysis.
@@ -293,109 +278,64 @@ fn sobol(
     })?;
     let estimates = analysis::Jansen::estimate(&accs, o.confidence);
 
-    let mut t = SobolTable::default();
-    let mut by_metric = serde_json::Map::new();
+    let mut rows = Vec::new();
+    let mut by_metric = BTreeMap::new();
     for (k, (c, e)) in columns.iter().zip(&estimates).enumerate() {
-        let (used, dropped) = accs[0].rows(k);
-        let mut entries = serde_json::Map::new();
+        let (rows_used, rows_dropped) = accs[0].rows(k);
+        let mut entries = BTreeMap::new();
         for (i, input) in inputs.iter().enumerate() {
-            t.push(c, input, e.as_ref().map(|e| (e, i)), (used, dropped));
-            entries.insert(
-                input.param.name().to_owned(),
-                match e {
-                    Some(e) => json!({
-                        "first": e.first[i], "first_ci": [e.first_ci[i].0, e.first_ci[i].1],
-                        "total": e.total[i], "total_ci": [e.total_ci[i].0, e.total_ci[i].1],
-                    }),
-                    None => Value::Null,
-                },
-            );
+            let v = e.as_ref().map(|e| {
+                [
+                    e.first[i],
+                    e.first_ci[i].0,
+                    e.first_ci[i].1,
+                    e.total[i],
+                    e.total_ci[i].0,
+                    e.total_ci[i].1,
+                ]
+            });
+            rows.push(SobolRow {
+                metric: c.name.clone(),
+                param: input.param.name().to_owned(),
+                range_lo: input.lo,
+                range_hi: input.hi,
+                indices: v,
+                rows_used,
+                rows_dropped,
+                samples: o.samples,
+                confidence: o.confidence,
+            });
+            // JSON has no NaN: a metric without variance has no indices.
+            let index = v.filter(|v| v.iter().all(|x| x.is_finite())).map(|v| SobolIndex {
+                first: v[0],
+                first_ci: [v[1], v[2]],
+                total: v[3],
+                total_ci: [v[4], v[5]],
+            });
+            entries.insert(input.param.name().to_owned(), index);
         }
         by_metric.insert(
             c.name.clone(),
-            json!({
-                "rows_used": used,
-                "rows_dropped": dropped,
-                "variance": e.as_ref().map(|e| e.variance),
-                "indices": entries,
-            }),
+            SobolMetric {
+                rows_used,
+                rows_dropped,
+                variance: e.as_ref().map(|e| e.variance).filter(|v| v.is_finite()),
+                indices: entries,
+            },
         );
     }
-    let ranges: serde_json::Map<String, Value> =
-        inputs.iter().map(|i| (i.param.name().to_owned(), json!([i.lo, i.hi]))).collect();
-    let summary = json!({
-        "method": "sobol",
-        "definition": "first-order and total Sobol indices, Jansen estimators over a Saltelli design from a Sobol sequence; percentile intervals from a Poisson bootstrap over the design rows (each row weighted by a Poisson(1) count drawn from the seed, the row and the resample)",
-        "samples": o.samples,
-        "evaluations": o.samples * w as u64,
-        "bootstrap": o.bootstrap,
-        "confidence": o.confidence,
-        "seed": o.seed,
-        "ranges": ranges,
-        "failed": failures.count,
-        "failures": failures.listed,
-        "indices": by_metric,
+    let ranges = inputs.iter().map(|i| (i.param.name().to_owned(), [i.lo, i.hi])).collect();
+    let summary = SensitivitySummary::Sobol(SobolSummary {
+        definition: "first-order and total Sobol indices, Jansen estimators over a Saltelli design from a Sobol sequence; percentile intervals from a Poisson bootstrap over the design rows (each row weighted by a Poisson(1) count drawn from the seed, the row and the resample)".to_owned(),
+        samples: o.samples,
+        evaluations: o.samples * w as u64,
+        bootstrap: o.bootstrap,
+        confidence: o.confidence,
+        seed: o.seed,
+        ranges,
+        failed: failures.count,
+        failures: failures.listed,
+        indices: by_metric,
     });
-    Ok(Analysis { table: t.frame(o)?, summary, failed: failures.count })
-}
-
-/// The rows of the Sobol table, column by column.
-#[derive(Default)]
-struct SobolTable {
-    metric: Vec<String>,
-    param: Vec<&'static str>,
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    est: [Vec<Option<f64>>; 6],
-    used: Vec<u64>,
-    dropped: Vec<u64>,
-}
-
-impl SobolTable {
-    fn push(
-        &mut self,
-        c: &MetricColumn,
-        input: &SobolInput,
-        e: Option<(&analysis::Estimate, usize)>,
-        (used, dropped): (u64, u64),
-    ) {
-        self.metric.push(c.name.clone());
-        self.param.push(input.param.name());
-        self.lo.push(input.lo);
-        self.hi.push(input.hi);
-        let v = e.map(|(e, i)| {
-            [
-                e.first[i],
-                e.first_ci[i].0,
-                e.first_ci[i].1,
-                e.total[i],
-                e.total_ci[i].0,
-                e.total_ci[i].1,
-            ]
-        });
-        for (k, col) in self.est.iter_mut().enumerate() {
-            col.push(v.map(|v| v[k]));
-        }
-        self.used.push(used);
-        self.dropped.push(dropped);
-    }
-
-    fn frame(self, o: SobolOptions) -> Result<DataFrame> {
-        let n = self.metric.len();
-        let mut cols = vec![
-            Column::new("metric".into(), self.metric),
-            Column::new("param".into(), self.param),
-            Column::new("range_lo".into(), self.lo),
-            Column::new("range_hi".into(), self.hi),
-        ];
-        let names = ["s1", "s1_lo", "s1_hi", "st", "st_lo", "st_hi"];
-        for (name, v) in names.iter().zip(self.est) {
-            cols.push(Column::new((*name).into(), v));
-        }
-        cols.push(Column::new("rows_used".into(), self.used));
-        cols.push(Column::new("rows_dropped".into(), self.dropped));
-        cols.push(Column::new("samples".into(), vec![o.samples; n]));
-        cols.push(Column::new("confidence".into(), vec![o.confidence; n]));
-        Ok(DataFrame::new(n, cols)?)
-    }
+    Ok(Analysis { table: SensitivityTable::Sobol(rows), summary, failed: failures.count })
 }

@@ -17,7 +17,7 @@ use std::ops::Range;
 
 use analysis::rng::mix;
 use results::schema::{MODE_COLUMNS, MetricColumn, Record};
-use serde_json::{Value, json};
+use results::summary::{Deviation, Verification, Worst};
 use solver_core::fast::Scratch;
 use solver_core::{Excitation, Params, SearchOptions};
 
@@ -161,7 +161,12 @@ pub fn check(
 pub const AGREEMENT: f64 = 1e-4;
 
 /// The `verification` section of the summary: what was checked and what was found.
-pub fn summary(checks: &[Check], sampled: usize, v: Settings, columns: &[MetricColumn]) -> Value {
+pub fn summary(
+    checks: &[Check],
+    sampled: usize,
+    v: Settings,
+    columns: &[MetricColumn],
+) -> Verification {
     let names = quantities(columns);
     let mut max = vec![0.0f64; names.len()];
     for c in checks {
@@ -178,24 +183,24 @@ pub fn summary(checks: &[Check], sampled: usize, v: Settings, columns: &[MetricC
         });
     let replaced: Vec<u64> =
         checks.iter().filter(|c| c.deviates(v.tolerance)).map(|c| c.id).collect();
-    let finite = |x: f64| if x.is_finite() { json!(x) } else { json!("inf") };
-    json!({
-        "tolerance": v.tolerance,
-        "rule": format!(
+    Verification {
+        tolerance: v.tolerance,
+        rule: format!(
             "the fast route against the reference route (faer, 1000 points per decade, and {} where the two differ by more than {AGREEMENT:e}) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers",
             SearchOptions::finer().points_per_decade,
         ),
-        "fraction": v.fraction,
-        "checked": checks.len(),
-        "sampled": sampled,
-        "max_relative_deviation": names.iter().zip(&max)
-            .map(|(n, m)| (n.clone(), finite(*m))).collect::<serde_json::Map<_, _>>(),
-        "worst": worst.map(|((d, k), id)| json!({
-            "config_id": id, "quantity": names[k], "relative_deviation": finite(d),
-        })),
-        "replaced": replaced.len(),
-        "replaced_ids": replaced.iter().take(10).collect::<Vec<_>>(),
-    })
+        fraction: v.fraction,
+        checked: checks.len() as u64,
+        sampled: sampled as u64,
+        max_relative_deviation: names.iter().cloned().zip(max.into_iter().map(Deviation)).collect(),
+        worst: worst.map(|((d, k), id)| Worst {
+            config_id: id,
+            quantity: names[k].clone(),
+            relative_deviation: Deviation(d),
+        }),
+        replaced: replaced.len() as u64,
+        replaced_ids: replaced.iter().copied().take(10).collect(),
+    }
 }
 
 #[cfg(test)]

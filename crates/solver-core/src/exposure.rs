@@ -11,9 +11,10 @@
 use num_complex::Complex64 as C64;
 
 use crate::batch::{LANES, inputs_batch};
+use crate::drum::DrumPoint;
+use crate::fallbacks::Fallbacks;
 use crate::frf::{Lu5, omega, transfer, transfers};
 use crate::iso2631::{WD, WE, WK};
-use crate::metrics::{DrumPoint, Fallbacks};
 use crate::model::{Dof, Input, Model, NDOF};
 use crate::quadrature::{
     GAUSS_AT, NODES, Oscillatory, adaptive, integrate, kronrod_gauss, panel_nodes,

@@ -695,11 +695,12 @@ impl<const L: usize> OnBatch<L> for Feed<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::metrics::DrumPoint;
-    use crate::metrics::{self, Metric, SearchOptions};
+    use crate::DrumPoint;
+    use crate::metrics::{self, SearchOptions};
     use crate::modes::modes_fast;
     use crate::params::Params;
     use crate::testing::{DAMPERS, Lcg, assert_close, random_params, scaled};
+    use crate::testing::{NumberKind, numbers};
 
     /// The fast route against the reference route: modes, peak frequencies and
     /// amplitudes and every other metric within 1e-9 relative (the results' promise
@@ -741,15 +742,14 @@ mod tests {
         }
         // The weighted rms of the operations and the day's exposure are integrals
         // to 1e-9 (reference) and 1e-6 (the sweep's estimate): held to 1e-7.
-        let day = (0..exc.operations.len()).flat_map(Metric::of_operation);
-        for m in Metric::all().into_iter().chain(day).chain(Metric::EXPOSURE) {
-            let tol = if m.needs_operations() { 1e-7 } else { 1e-9 };
-            for d in 0..exc.drums.len() {
-                match (r.value(m, d), f.value(m, d)) {
-                    (None, None) => {}
-                    (Some(a), Some(b)) => assert_close(b, a, tol * a.abs(), &m.name()),
-                    (a, b) => panic!("{}: reference {a:?}, fast {b:?} for {p:?}", m.name()),
-                }
+        let (rs, fs) = (numbers(&r), numbers(&f));
+        assert_eq!(rs.len(), fs.len());
+        for (x, y) in rs.iter().zip(&fs) {
+            let tol = if x.kind == NumberKind::Day { 1e-7 } else { 1e-9 };
+            match (x.value, y.value) {
+                (None, None) => {}
+                (Some(a), Some(b)) => assert_close(b, a, tol * a.abs(), &x.name),
+                (a, b) => panic!("{}: reference {a:?}, fast {b:?} for {p:?}", x.name),
             }
         }
         for (ro, fo) in r.outputs.iter().zip(&f.outputs) {

@@ -17,7 +17,10 @@
 //!   weights of an oscillating factor.
 //! - [`travel`]: static sag and the deflection of the seat and the cab mounts
 //!   (section 14).
-//! - [`metrics`]: everything a sweep reports for one configuration (reference route).
+//! - [`metrics`]: everything a sweep reports for one configuration (reference route),
+//!   as numbers: their names are the results' (study-spec's `Metric`).
+//! - [`drum`], [`fallbacks`]: the drum's operating point and the sweep's fallback
+//!   counts, small types the modules above share.
 //! - [`fast`]: the same metrics by the sweep's route; [`batch`] is its batched FRF
 //!   kernel, [`qep`] and [`eigen`] its two stack eigensolvers (Rayleigh functional
 //!   iteration on the quadratic eigenproblem, and Francis QR where that cannot
@@ -27,8 +30,10 @@
 //! pulp and thiserror only (no serde, rayon, polars or indicatif).
 
 pub mod batch;
+pub mod drum;
 pub mod eigen;
 pub mod exposure;
+pub mod fallbacks;
 pub mod fast;
 pub mod frf;
 pub mod iso2631;
@@ -45,9 +50,9 @@ pub mod travel;
 #[cfg(test)]
 mod testing;
 
-pub use metrics::{
-    DrumPoint, EvalError, Excitation, Fallbacks, Metric, Metrics, SearchOptions, Tag, evaluate,
-};
+pub use drum::DrumPoint;
+pub use fallbacks::Fallbacks;
+pub use metrics::{EvalError, Excitation, Metrics, SearchOptions, evaluate};
 pub use model::{Dof, Input, Model};
 pub use params::{Param, ParamError, ParamKind, Params, Warning};
 pub use peaks::{Band, Extremum};

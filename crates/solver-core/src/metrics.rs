@@ -2,7 +2,9 @@
 //! response at each operating point, combined peak and RMS, ISO 2631-1 a_w; and,
 //! with operations, the weighted rms and daily exposure of sections 12-13.
 
+pub use crate::drum::DrumPoint;
 use crate::exposure::{Exposure, Operation, OperationRms, operation_rms};
+pub use crate::fallbacks::Fallbacks;
 use crate::frf::{Transfer, omega, transfer, transfer_with_slope};
 use crate::iso2631::{WE, WK, Weighting};
 use crate::model::{Dof, Input, Model, NDOF};
@@ -10,22 +12,6 @@ use crate::modes::{Mode, ModeError, modes};
 use crate::peaks::{Band, Extremum, PeakSearch, Sample, search};
 use crate::travel::{Isolator, deflection, static_sag};
 use num_complex::Complex64 as C64;
-
-/// A drum operating point: frequency and nominal amplitude of the axle's motion.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DrumPoint {
-    /// Excitation frequency f_d, Hz.
-    pub freq_hz: f64,
-    /// Nominal amplitude A_d, m (eccentric moment / drum mass, docs/model.md section 5).
-    pub amplitude: f64,
-}
-
-impl DrumPoint {
-    /// An operating point given by eccentric moment `m_e e` (kg m) and drum mass (kg).
-    pub fn from_eccentric_moment(freq_hz: f64, eccentric_moment: f64, drum_mass: f64) -> Self {
-        Self { freq_hz, amplitude: eccentric_moment / drum_mass }
-    }
-}
 
 /// What the roller is excited with: the road over a band, and the drum points.
 #[derive(Clone, Debug, PartialEq)]
@@ -124,58 +110,6 @@ pub struct Travel {
     pub stroke_peak: [Extremum; 3],
     /// The drum's stroke `|D_e,drum(w_d)| A_d`, per drum point.
     pub stroke_drum: Vec<[f64; 3]>,
-}
-
-/// How often the sweep's route fell back to a slower, safer computation for one
-/// configuration (all zero for the reference route).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Fallbacks {
-    /// Frequencies at which the batched kernel's `L D L^T` failed its pivot test and
-    /// the pivoted LU solved the system again.
-    pub pivoted_lanes: u64,
-    /// Spectra the Rayleigh functional iteration could not vouch for, computed by
-    /// Francis QR instead.
-    pub qr_spectra: u64,
-    /// Spectra Francis QR could not give either (or whose shapes it could not
-    /// find), computed by faer.
-    pub faer_spectra: u64,
-    /// Peak refinements stopped at the iteration limit before their tolerance (the
-    /// best point so far is reported).
-    pub unconverged_refinements: u64,
-    /// A day's integrals stopped at the panel limit before their tolerance (the sums
-    /// so far are reported).
-    pub unconverged_integrals: u64,
-}
-
-impl Fallbacks {
-    /// The counts by name, as the results report them.
-    pub fn named(&self) -> [(&'static str, u64); 5] {
-        [
-            ("pivoted_lanes", self.pivoted_lanes),
-            ("qr_spectra", self.qr_spectra),
-            ("faer_spectra", self.faer_spectra),
-            ("unconverged_refinements", self.unconverged_refinements),
-            ("unconverged_integrals", self.unconverged_integrals),
-        ]
-    }
-}
-
-impl std::ops::AddAssign for Fallbacks {
-    /// Counts summed field by field (over the configurations of a part).
-    fn add_assign(&mut self, other: Self) {
-        let Self {
-            pivoted_lanes,
-            qr_spectra,
-            faer_spectra,
-            unconverged_refinements,
-            unconverged_integrals,
-        } = other;
-        self.pivoted_lanes += pivoted_lanes;
-        self.qr_spectra += qr_spectra;
-        self.faer_spectra += faer_spectra;
-        self.unconverged_refinements += unconverged_refinements;
-        self.unconverged_integrals += unconverged_integrals;
-    }
 }
 
 /// Everything computed for one configuration.
@@ -489,250 +423,11 @@ impl Metrics {
     }
 }
 
-/// A scalar metric of a configuration that results report and studies rank by.
-///
-/// Names are `{output}_{what}` (`seat_peak_acc`, `cab_pitch_combined_peak`) and the
-/// ISO 2631-1 `seat_aw`, `cab_pitch_aw`; those that depend on the drum point are
-/// tagged with its frequency in result columns (`seat_combined_peak_28hz`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Metric {
-    /// Frequency of the road resonant peak, Hz.
-    PeakHz(Dof),
-    /// Road resonant peak acceleration.
-    PeakAcc(Dof),
-    /// Maximum road acceleration over the band.
-    BandMaxAcc(Dof),
-    /// Acceleration due to the drum at its operating point.
-    DrumAcc(Dof),
-    /// Road peak plus drum response.
-    CombinedPeak(Dof),
-    /// RMS of road peak and drum response.
-    CombinedRms(Dof),
-    /// ISO 2631-1 Wk-weighted seat acceleration.
-    SeatAw,
-    /// ISO 2631-1 We-weighted cab pitch acceleration.
-    CabPitchAw,
-    /// Operation `o`'s Wk-weighted rms seat acceleration (docs/model.md section 13).
-    OpSeatZAw(usize),
-    /// Operation `o`'s Wd-weighted rms fore-aft seat acceleration `h_s phi_c''`.
-    OpSeatXAw(usize),
-    /// Operation `o`'s We-weighted rms cab pitch acceleration.
-    OpCabPitchAw(usize),
-    /// Operation `o`'s comfort total `a_v`.
-    OpAv(usize),
-    /// Daily exposure `A_z(8)`.
-    A8Z,
-    /// Daily exposure `A_x(8)`.
-    A8X,
-    /// Daily exposure `A(8) = max(A_x(8), A_z(8))`.
-    A8,
-    /// Estimated vibration dose value, vertical.
-    VdvZ,
-    /// Estimated vibration dose value, fore-aft.
-    VdvX,
-    /// Static sag of an isolator under gravity (docs/model.md section 14), m.
-    Sag(Isolator),
-    /// The road's stroke of an isolator, its maximum over the band, m.
-    StrokePeak(Isolator),
-    /// The drum's stroke of an isolator at the drum point, m.
-    StrokeDrum(Isolator),
-    /// Operation `o`'s rms stroke of an isolator, m.
-    OpStrokeRms(Isolator, usize),
-}
-
-/// What a metric's result columns are tagged with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Tag {
-    /// Nothing: one column (`seat_peak_acc`, `a8`).
-    None,
-    /// The drum point: one column per drum point (`seat_combined_peak_28hz`).
-    Drum,
-    /// The operation the metric carries (`op_compaction_seat_z_aw`).
-    Operation,
-}
-
-impl Metric {
-    /// The metrics of operation `o`.
-    pub fn of_operation(o: usize) -> [Metric; 7] {
-        let stroke = |e| Metric::OpStrokeRms(e, o);
-        [
-            Metric::OpSeatZAw(o),
-            Metric::OpSeatXAw(o),
-            Metric::OpCabPitchAw(o),
-            Metric::OpAv(o),
-            stroke(Isolator::Seat),
-            stroke(Isolator::Mount1),
-            stroke(Isolator::Mount2),
-        ]
-    }
-
-    /// The metrics of the day, over all operations.
-    pub const EXPOSURE: [Metric; 5] =
-        [Metric::A8Z, Metric::A8X, Metric::A8, Metric::VdvZ, Metric::VdvX];
-
-    /// Every metric that does not depend on the operations: per output (in
-    /// [`Dof::ALL`] order) the six road/drum metrics, then the two weighted ones.
-    pub fn all() -> Vec<Metric> {
-        let per_output: [fn(Dof) -> Metric; 6] = [
-            Metric::PeakHz,
-            Metric::PeakAcc,
-            Metric::BandMaxAcc,
-            Metric::DrumAcc,
-            Metric::CombinedPeak,
-            Metric::CombinedRms,
-        ];
-        let mut all: Vec<Metric> =
-            Dof::ALL.iter().flat_map(|&d| per_output.iter().map(move |m| m(d))).collect();
-        all.extend([Metric::SeatAw, Metric::CabPitchAw]);
-        for travel in [Metric::Sag, Metric::StrokePeak, Metric::StrokeDrum] {
-            all.extend(Isolator::ALL.map(travel));
-        }
-        all
-    }
-
-    /// The metric's name, without a drum tag; an operation's metrics are named
-    /// without their operation (`seat_z_aw`), their columns with it
-    /// (`op_compaction_seat_z_aw`).
-    pub fn name(self) -> String {
-        let (dof, what) = match self {
-            Metric::PeakHz(d) => (d, "peak_hz"),
-            Metric::PeakAcc(d) => (d, "peak_acc"),
-            Metric::BandMaxAcc(d) => (d, "band_max_acc"),
-            Metric::DrumAcc(d) => (d, "drum_acc"),
-            Metric::CombinedPeak(d) => (d, "combined_peak"),
-            Metric::CombinedRms(d) => (d, "combined_rms"),
-            Metric::SeatAw => return "seat_aw".to_owned(),
-            Metric::CabPitchAw => return "cab_pitch_aw".to_owned(),
-            Metric::OpSeatZAw(_) => return "seat_z_aw".to_owned(),
-            Metric::OpSeatXAw(_) => return "seat_x_aw".to_owned(),
-            Metric::OpCabPitchAw(_) => return "cab_pitch_aw".to_owned(),
-            Metric::OpAv(_) => return "av".to_owned(),
-            Metric::A8Z => return "a8_z".to_owned(),
-            Metric::A8X => return "a8_x".to_owned(),
-            Metric::A8 => return "a8".to_owned(),
-            Metric::VdvZ => return "vdv_z".to_owned(),
-            Metric::VdvX => return "vdv_x".to_owned(),
-            Metric::Sag(e) => return format!("sag_{}", e.name()),
-            Metric::StrokePeak(e) => return format!("stroke_{}_peak", e.name()),
-            Metric::StrokeDrum(e) => return format!("stroke_{}_drum", e.name()),
-            Metric::OpStrokeRms(e, _) => return format!("stroke_{}_rms", e.name()),
-        };
-        format!("{}_{what}", dof.name())
-    }
-
-    /// The metric named `name` (as [`Metric::name`] writes it), of those that do not
-    /// belong to one operation ([`Metric::all`] and [`Metric::EXPOSURE`]).
-    pub fn from_name(name: &str) -> Option<Metric> {
-        Metric::all().into_iter().chain(Metric::EXPOSURE).find(|m| m.name() == name)
-    }
-
-    /// The metric of operation `o` named `name` (`seat_z_aw`, `av`, ...).
-    pub fn of_operation_named(name: &str, o: usize) -> Option<Metric> {
-        Metric::of_operation(o).into_iter().find(|m| m.name() == name)
-    }
-
-    /// What the metric's columns are tagged with.
-    pub fn tag(self) -> Tag {
-        match self {
-            Metric::PeakHz(_) | Metric::PeakAcc(_) | Metric::BandMaxAcc(_) => Tag::None,
-            Metric::DrumAcc(_)
-            | Metric::CombinedPeak(_)
-            | Metric::CombinedRms(_)
-            | Metric::SeatAw
-            | Metric::CabPitchAw => Tag::Drum,
-            Metric::OpSeatZAw(_)
-            | Metric::OpSeatXAw(_)
-            | Metric::OpCabPitchAw(_)
-            | Metric::OpAv(_)
-            | Metric::OpStrokeRms(..) => Tag::Operation,
-            Metric::A8Z | Metric::A8X | Metric::A8 | Metric::VdvZ | Metric::VdvX => Tag::None,
-            Metric::Sag(_) | Metric::StrokePeak(_) => Tag::None,
-            Metric::StrokeDrum(_) => Tag::Drum,
-        }
-    }
-
-    /// Whether the metric depends on the drum operating point.
-    pub fn per_drum(self) -> bool {
-        self.tag() == Tag::Drum
-    }
-
-    /// The operation a metric belongs to, if it does.
-    pub fn operation(self) -> Option<usize> {
-        match self {
-            Metric::OpSeatZAw(o)
-            | Metric::OpSeatXAw(o)
-            | Metric::OpCabPitchAw(o)
-            | Metric::OpAv(o)
-            | Metric::OpStrokeRms(_, o) => Some(o),
-            _ => None,
-        }
-    }
-
-    /// Whether the metric needs the study's operations.
-    pub fn needs_operations(self) -> bool {
-        self.operation().is_some() || Metric::EXPOSURE.contains(&self)
-    }
-
-    /// The metric's unit.
-    pub fn unit(self) -> &'static str {
-        match self {
-            Metric::PeakHz(_) => "Hz",
-            Metric::PeakAcc(d)
-            | Metric::BandMaxAcc(d)
-            | Metric::DrumAcc(d)
-            | Metric::CombinedPeak(d)
-            | Metric::CombinedRms(d) => d.acc_unit(),
-            Metric::SeatAw | Metric::OpSeatZAw(_) | Metric::OpSeatXAw(_) | Metric::OpAv(_) => {
-                Dof::Seat.acc_unit()
-            }
-            Metric::A8Z | Metric::A8X | Metric::A8 => Dof::Seat.acc_unit(),
-            Metric::CabPitchAw | Metric::OpCabPitchAw(_) => Dof::CabPitch.acc_unit(),
-            Metric::VdvZ | Metric::VdvX => "m/s^1.75",
-            Metric::Sag(_)
-            | Metric::StrokePeak(_)
-            | Metric::StrokeDrum(_)
-            | Metric::OpStrokeRms(..) => "m",
-        }
-    }
-}
-
-impl Metrics {
-    /// The value of `metric` with the drum at operating point `drum` (an index into the
-    /// excitation's drum points; ignored by metrics that do not depend on it). `None`
-    /// where the metric is absent (no road peak).
-    pub fn value(&self, metric: Metric, drum: usize) -> Option<f64> {
-        let o = |d: Dof| self.output(d);
-        match metric {
-            Metric::PeakHz(d) => o(d).road.peak.map(|p| p.freq_hz),
-            Metric::PeakAcc(d) => o(d).road.peak.map(|p| p.value),
-            Metric::BandMaxAcc(d) => Some(o(d).road.band_max.value),
-            Metric::DrumAcc(d) => o(d).drum.get(drum).map(|r| r.acc),
-            Metric::CombinedPeak(d) => o(d).drum.get(drum).and_then(|r| r.combined_peak),
-            Metric::CombinedRms(d) => o(d).drum.get(drum).and_then(|r| r.combined_rms),
-            Metric::SeatAw => self.seat_comfort.aw.get(drum).copied(),
-            Metric::CabPitchAw => self.cab_pitch_comfort.aw.get(drum).copied(),
-            Metric::OpSeatZAw(o) => self.operations.get(o).map(|r| r.seat_z),
-            Metric::OpSeatXAw(o) => self.operations.get(o).map(|r| r.seat_x),
-            Metric::OpCabPitchAw(o) => self.operations.get(o).map(|r| r.cab_pitch),
-            Metric::OpAv(o) => self.operations.get(o).map(OperationRms::av),
-            Metric::A8Z => self.exposure.map(|e| e.a8_z),
-            Metric::A8X => self.exposure.map(|e| e.a8_x),
-            Metric::A8 => self.exposure.map(|e| e.a8()),
-            Metric::VdvZ => self.exposure.map(|e| e.vdv_z),
-            Metric::VdvX => self.exposure.map(|e| e.vdv_x),
-            Metric::Sag(e) => Some(self.travel.sag[e.index()]),
-            Metric::StrokePeak(e) => Some(self.travel.stroke_peak[e.index()].value),
-            Metric::StrokeDrum(e) => self.travel.stroke_drum.get(drum).map(|s| s[e.index()]),
-            Metric::OpStrokeRms(e, o) => self.operations.get(o).map(|r| r.stroke[e.index()]),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::params::Params;
-    use crate::testing::{Lcg, assert_close, assert_rel, random_params};
+    use crate::testing::{Lcg, NumberKind, assert_close, assert_rel, numbers, random_params};
 
     fn reference_metrics() -> Metrics {
         let exc = Excitation {
@@ -769,11 +464,12 @@ mod tests {
         let fast = fast.unwrap();
         for (m, peak_hz_tol) in [(&laws, 1e-10), (&fast, crate::fast::REL_TOL)] {
             assert_section_10(m);
-            for metric in Metric::all() {
-                let (a, b) = (viscous.value(metric, 0), m.value(metric, 0));
-                let (a, b) = (a.unwrap(), b.unwrap());
-                let tol = if matches!(metric, Metric::PeakHz(_)) { peak_hz_tol } else { 1e-10 };
-                assert_close(b, a, tol * a.abs(), &metric.name());
+            let (xs, ys) = (numbers(&viscous), numbers(m));
+            assert_eq!(xs.len(), ys.len());
+            for (x, y) in xs.iter().zip(&ys) {
+                let (a, b) = (x.value.unwrap(), y.value.unwrap());
+                let tol = if x.kind == NumberKind::PeakHz { peak_hz_tol } else { 1e-10 };
+                assert_close(b, a, tol * a.abs(), &x.name);
             }
             for (x, y) in viscous.modes.iter().zip(&m.modes) {
                 assert_close(y.natural_hz, x.natural_hz, 1e-10 * x.natural_hz, "f_n");
@@ -1046,42 +742,5 @@ mod tests {
         // grid's quadratic error (spacing 1e-4 relative -> ~1e-7).
         assert!(found >= dense * (1.0 - 1e-14) && found <= dense * (1.0 + 1e-6), "{found} {dense}");
         assert_rel(wa(m.seat_comfort.road_weighted_max.freq_hz), found, 1e-14, "consistent");
-    }
-
-    #[test]
-    fn metric_names_round_trip() {
-        let all = Metric::all();
-        // 5 outputs x 6, the two weighted, 3 isolators x (sag, road and drum stroke).
-        assert_eq!(all.len(), 41);
-        for m in all.iter().chain(&Metric::EXPOSURE) {
-            assert_eq!(Metric::from_name(&m.name()), Some(*m));
-        }
-        for m in Metric::of_operation(2) {
-            assert_eq!(Metric::of_operation_named(&m.name(), 2), Some(m));
-            assert_eq!(m.operation(), Some(2));
-        }
-        assert_eq!(Metric::from_name("seat_combined_peak"), Some(Metric::CombinedPeak(Dof::Seat)));
-        assert_eq!(Metric::from_name("seat_combined_peak_28hz"), None);
-        // Metrics::value copies a stored field unchanged: bit equality is the property
-        // (no tolerance), compared through f64::to_bits.
-        let m = reference_metrics();
-        let seat = m.output(Dof::Seat);
-        let bits = |x: Option<f64>| x.map(f64::to_bits);
-        assert_eq!(
-            bits(m.value(Metric::CombinedPeak(Dof::Seat), 0)),
-            bits(seat.drum[0].combined_peak)
-        );
-        assert_eq!(bits(m.value(Metric::SeatAw, 0)), bits(Some(m.seat_comfort.aw[0])));
-        assert!(m.value(Metric::DrumAcc(Dof::Seat), 1).is_none(), "one drum point only");
-    }
-
-    #[test]
-    fn drum_point_from_eccentric_moment() {
-        // docs/model.md section 5: nominal amplitude = eccentric moment / drum mass. Hand
-        // arithmetic: 7.6 kg m / 4000 kg = 1.9 mm exactly in decimals; one rounded
-        // division, so 2 ulp (4.4e-16 relative).
-        let d = DrumPoint::from_eccentric_moment(28.0, 7.6, 4000.0);
-        assert_rel(d.amplitude, 1.9e-3, 2.0 * f64::EPSILON, "nominal amplitude");
-        assert_rel(d.freq_hz, 28.0, 0.0, "frequency copied unchanged");
     }
 }

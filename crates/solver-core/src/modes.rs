@@ -6,8 +6,9 @@ use num_complex::Complex64 as C64;
 use std::f64::consts::PI;
 
 use crate::eigen::eigenvalues;
+use crate::fallbacks::Fallbacks;
 use crate::frf::Lu5;
-use crate::metrics::Fallbacks;
+pub use crate::qep::FIXED_POINT_TOL;
 
 /// One mode of the damped system.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -55,10 +56,6 @@ pub enum ModeError {
 /// elements' stiffness in frequency: at most about 1/2 for every admissible law
 /// (0.52 for a standard solid of r = 10), so 1e-12 takes some 40 steps at worst.
 pub const MAX_FIXED_POINT_STEPS: usize = 200;
-
-/// The fixed point has settled when `w_r` changes by less than this fraction
-/// (docs/model.md section 11).
-pub const FIXED_POINT_TOL: f64 = 1e-12;
 
 /// The modes of `model`, ascending in natural frequency: one per underdamped
 /// conjugate pair, one per real eigenvalue (flagged overdamped, never dropped).

@@ -22,6 +22,10 @@ use crate::frf::Lu5;
 use crate::model::{Mat5, Model, NDOF};
 use num_complex::Complex64 as C64;
 
+/// The fixed point of docs/model.md section 11 has settled when `w_r` changes by
+/// less than this fraction (both routes: [`crate::modes`] and the iteration here).
+pub const FIXED_POINT_TOL: f64 = 1e-12;
+
 /// Five eigenpairs `(lambda, x)`.
 pub type Pairs = [(C64, [C64; NDOF]); NDOF];
 
@@ -139,7 +143,7 @@ pub const MAX_OUTER_STEPS: usize = 40;
 /// `w_r`), from the r-th undamped mode. Each outer step evaluates the elements at
 /// the lanes' `w_r` and runs the Rayleigh iteration from the last eigenpairs (one
 /// or two steps once close); `w_r` moves by the secant on `|lambda(w)| - w`, so the
-/// fixed point settles in a few outer steps, to [`crate::modes::FIXED_POINT_TOL`].
+/// fixed point settles in a few outer steps, to [`FIXED_POINT_TOL`].
 /// Accepted when every lane settled, passes the backward-error test on its own
 /// matrices, none is nearly real and no two are alike (and [`LawPairs::plain`] says
 /// whether the first steps need a check); otherwise the caller takes the section's
@@ -197,7 +201,7 @@ fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected
         for l in 0..NDOF {
             let g = (s.lr[l] * s.lr[l] + s.li[l] * s.li[l]).sqrt();
             let f = g - w[l];
-            settled &= f.abs() < crate::modes::FIXED_POINT_TOL * g;
+            settled &= f.abs() < FIXED_POINT_TOL * g;
             let secant = match last[l] {
                 Some((w0, f0)) if (f - f0).abs() > 0.0 => w[l] - f * (w[l] - w0) / (f - f0),
                 _ => g,

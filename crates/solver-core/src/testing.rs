@@ -178,3 +178,73 @@ pub fn sdof_acc_peak_ratio(zeta: f64) -> f64 {
     }
     (0.5 * (lo + hi)).sqrt()
 }
+
+/// One number of a [`Metrics`], where it is held and what kind of number it is: the
+/// fields of two evaluations compared one by one ([`numbers`]).
+#[derive(Clone, Debug)]
+pub struct Number {
+    /// Where it is held, e.g. `outputs[0].drum[1].combined_peak`.
+    pub name: String,
+    /// What it is (its tolerance in a comparison of two routes).
+    pub kind: NumberKind,
+    /// Its value (`None`: absent, e.g. no road peak).
+    pub value: Option<f64>,
+}
+
+/// The kinds of [`Number`] that two routes compute to different precisions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NumberKind {
+    /// A road peak's frequency (refined to `fast::REL_TOL` by the sweep).
+    PeakHz,
+    /// An integral of a driver's day (an operation's rms, the exposure).
+    Day,
+    /// Anything else.
+    Other,
+}
+
+/// Every number `m` holds but its modes, field by field, with the drum points and
+/// operations of the evaluation: what the agreement tests compare.
+pub fn numbers(m: &crate::Metrics) -> Vec<Number> {
+    use NumberKind::{Day, Other, PeakHz};
+    let mut out = Vec::new();
+    let mut push = |name: String, kind, value| out.push(Number { name, kind, value });
+    for (d, o) in m.outputs.iter().enumerate() {
+        push(format!("outputs[{d}].road.peak.freq_hz"), PeakHz, o.road.peak.map(|p| p.freq_hz));
+        push(format!("outputs[{d}].road.peak.value"), Other, o.road.peak.map(|p| p.value));
+        push(format!("outputs[{d}].road.band_max"), Other, Some(o.road.band_max.value));
+        for (k, r) in o.drum.iter().enumerate() {
+            push(format!("outputs[{d}].drum[{k}].acc"), Other, Some(r.acc));
+            push(format!("outputs[{d}].drum[{k}].combined_peak"), Other, r.combined_peak);
+            push(format!("outputs[{d}].drum[{k}].combined_rms"), Other, r.combined_rms);
+        }
+    }
+    for (name, c) in [("seat", &m.seat_comfort), ("cab_pitch", &m.cab_pitch_comfort)] {
+        for (k, aw) in c.aw.iter().enumerate() {
+            push(format!("{name}_comfort.aw[{k}]"), Other, Some(*aw));
+        }
+    }
+    for e in 0..3 {
+        push(format!("travel.sag[{e}]"), Other, Some(m.travel.sag[e]));
+        push(format!("travel.stroke_peak[{e}]"), Other, Some(m.travel.stroke_peak[e].value));
+        for (k, s) in m.travel.stroke_drum.iter().enumerate() {
+            push(format!("travel.stroke_drum[{k}][{e}]"), Other, Some(s[e]));
+        }
+    }
+    for (o, r) in m.operations.iter().enumerate() {
+        push(format!("operations[{o}].seat_z"), Day, Some(r.seat_z));
+        push(format!("operations[{o}].seat_x"), Day, Some(r.seat_x));
+        push(format!("operations[{o}].cab_pitch"), Day, Some(r.cab_pitch));
+        push(format!("operations[{o}].av"), Day, Some(r.av()));
+        for e in 0..3 {
+            push(format!("operations[{o}].stroke[{e}]"), Day, Some(r.stroke[e]));
+        }
+    }
+    if let Some(x) = &m.exposure {
+        push("exposure.a8_z".to_owned(), Day, Some(x.a8_z));
+        push("exposure.a8_x".to_owned(), Day, Some(x.a8_x));
+        push("exposure.a8".to_owned(), Day, Some(x.a8()));
+        push("exposure.vdv_z".to_owned(), Day, Some(x.vdv_z));
+        push("exposure.vdv_x".to_owned(), Day, Some(x.vdv_x));
+    }
+    out
+}

@@ -1,7 +1,7 @@
 //! The names of a study's result columns: one definition, which the results store
 //! writes by, the constraints are checked against and the rankings read.
 
-use solver_core::Metric;
+use crate::Metric;
 use solver_core::travel::Isolator;
 
 use crate::Study;

@@ -12,13 +12,16 @@
 //! column that the TOML parser reports.
 
 pub mod columns;
+pub mod metric;
 pub mod raw;
 mod resolve;
 
 use std::fmt;
 use std::path::Path;
 
-use solver_core::{Excitation, Metric, Param, Params};
+use solver_core::{Excitation, Param, Params};
+
+pub use metric::{Metric, Tag};
 
 pub use resolve::drum_tag;
 

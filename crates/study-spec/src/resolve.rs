@@ -4,7 +4,9 @@ use std::collections::BTreeSet;
 
 use solver_core::exposure::{Direction, Operation, RoadClass};
 use solver_core::peaks::Band;
-use solver_core::{DrumPoint, Excitation, Metric, Param, Params};
+use solver_core::{DrumPoint, Excitation, Param, Params};
+
+use crate::Metric;
 
 use crate::raw::{
     OneOrMany, RawAxis, RawDrum, RawOperation, RawSampling, RawSensitivity, RawStudy,

@@ -30,8 +30,8 @@ pub fn run(study: &Path, out: &Path, extra: &[&str]) {
 }
 
 /// The `summary.json` of results folder `dir`.
-pub fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+pub fn summary(dir: &Path) -> results::summary::Summary {
+    results::summary::Summary::read(dir).expect("a summary of this format")
 }
 
 /// The f64 column `name` of `df`, nulls as `None`.

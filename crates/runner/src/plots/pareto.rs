@@ -1,18 +1,13 @@
 //! The Pareto scatter of `[rank] pareto`: the study's configurations over the first
 //! two objectives, the front highlighted and the baseline marked.
 
-use std::path::Path;
-
 use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use results::reader::{Rows, front};
-use results::schema::{FEASIBLE, Schema, column_name};
+use results::schema::{FEASIBLE, column_name};
 use results::store::read_configs;
-use study_spec::Study;
 
-use super::{Drawn, extent};
-use crate::evaluate::baseline_record;
+use super::{Drawn, Sources, drawing, extent};
 
 /// Configurations drawn at most: every k-th of a larger study (its front whole).
 pub const MAX_POINTS: usize = 5_000;
@@ -36,40 +31,50 @@ pub struct Scatter {
     pub baseline: Option<(f64, f64)>,
 }
 
-/// The scatters of `dir`: none unless `[rank] pareto` names two or more objectives
-/// (with three or more, the front drawn is that of the first two), and none of a
-/// drum point where no configuration has both values.
-pub fn load(dir: &Path, study: &Study) -> Result<Vec<Scatter>> {
+/// The scatters of the folder: none unless `[rank] pareto` names two or more
+/// objectives (with three or more, the front drawn is that of the first two), and
+/// none of a drum point where no configuration has both values. The points are the
+/// folder's configurations; the front and the baseline, the summary's.
+pub fn load(src: &Sources<'_>) -> Result<Vec<Scatter>> {
+    let (study, summary) = (src.study, src.summary);
     let objectives = &study.rank.pareto;
     if objectives.len() < 2 {
         return Ok(Vec::new());
     }
     let per_drum = objectives.iter().any(|m| m.per_drum());
     let drums = if per_drum { study.drum_tags.len() } else { 1 };
-    let schema = Schema::configs(study);
-    let base = schema.record_json(&baseline_record(study, &schema), None, None);
     let mut out = Vec::new();
     for d in 0..drums {
         let (x, y) = (column_name(study, objectives[0], d), column_name(study, objectives[1], d));
-        let df = read_configs(dir, Some(&[x.clone(), y.clone(), FEASIBLE.to_owned()]))?;
+        let df = read_configs(src.dir, Some(&[x.clone(), y.clone(), FEASIBLE.to_owned()]))?;
         let (xs, ys, fe) =
             (df.column(&x)?.f64()?, df.column(&y)?.f64()?, df.column(FEASIBLE)?.bool()?);
         let all: Vec<(f64, f64, bool)> = (0..df.height())
             .filter_map(|i| Some((xs.get(i)?, ys.get(i)?, fe.get(i).unwrap_or(false))))
             .filter(|p| p.0.is_finite() && p.1.is_finite())
             .collect();
-        let step = all.len().div_ceil(MAX_POINTS).max(1);
-        let points = all.iter().step_by(step).copied().collect();
-        let f = front(dir, &[x.clone(), y.clone()], &[], None, &Rows::Feasible)?;
-        let (fx, fy) = (f.column(&x)?.f64()?, f.column(&y)?.f64()?);
-        let front = (0..f.height()).filter_map(|i| Some((fx.get(i)?, fy.get(i)?))).collect();
-        let value = |c: &str| base["metrics"][c].as_f64();
-        let baseline = value(&x).zip(value(&y));
         if all.is_empty() {
             // Nothing evaluated has both values: no scatter to draw.
             continue;
         }
+        let step = all.len().div_ceil(MAX_POINTS).max(1);
+        let points = all.iter().step_by(step).copied().collect();
         let drum = per_drum.then(|| study.drum_tags[d].clone());
+        let listed = summary
+            .pareto
+            .iter()
+            .find(|f| f.drum.as_ref().map(|p| &p.tag) == drum.as_ref() && f.objectives.len() >= 2);
+        // The summary's front is over every objective; drawn over the first two, the
+        // members that the first two alone leave undominated.
+        let members: Vec<(f64, f64)> = listed
+            .into_iter()
+            .flat_map(|f| &f.front)
+            .filter_map(|m| {
+                Some((m.objectives.get(&x).copied()??, m.objectives.get(&y).copied()??))
+            })
+            .collect();
+        let front = two_objective_front(&members);
+        let baseline = summary.baseline.value(&x).zip(summary.baseline.value(&y));
         out.push(Scatter {
             columns: (x, y),
             drum,
@@ -81,6 +86,16 @@ pub fn load(dir: &Path, study: &Study) -> Result<Vec<Scatter>> {
         });
     }
     Ok(out)
+}
+
+/// The points of `xy` that no other dominates in both coordinates (both
+/// minimised), by x.
+fn two_objective_front(xy: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let (xs, ys): (Vec<f64>, Vec<f64>) = xy.iter().copied().unzip();
+    let mut front: Vec<(f64, f64)> =
+        analysis::pareto::front(&[&xs, &ys]).into_iter().map(|i| xy[i]).collect();
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    front
 }
 
 impl Scatter {
@@ -102,9 +117,8 @@ impl Scatter {
         corners.into_iter().min_by_key(count).map_or(SeriesLabelPosition::UpperRight, |c| c.0)
     }
 
-    /// The file name's stem: `pareto` or `pareto-{drum}`.
-    pub fn name(&self) -> String {
-        self.drum.as_ref().map_or_else(|| "pareto".to_owned(), |d| format!("pareto-{d}"))
+    fn size(&self) -> (u32, u32) {
+        (900, 650)
     }
 
     /// Draws the scatter.
@@ -175,3 +189,5 @@ impl Scatter {
         Ok(())
     }
 }
+
+drawing!(Scatter);

@@ -1,17 +1,14 @@
 //! The sensitivity chart: per metric, the first-order and total Sobol indices with
 //! their bootstrap intervals, or the one-at-a-time elasticities, largest first.
 
-use std::path::Path;
-
-use anyhow::{Context, Result};
+use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use polars::prelude::*;
-use results::layout::SENSITIVITY;
 use results::schema::rankings;
-use study_spec::{Sensitivity, Study};
+use results::tables::SensitivityTable;
+use study_spec::Sensitivity;
 
-use super::Drawn;
+use super::{Drawn, Sources, drawing};
 
 /// Bars per metric: the largest; the rest are named in the caption's count.
 pub const MAX_BARS: usize = 12;
@@ -51,72 +48,63 @@ pub struct Chart {
     pub panels: Vec<Panel>,
 }
 
-/// The chart of `dir`'s `sensitivity.parquet`: every metric of a Sobol analysis;
-/// the ranking metrics of a one-at-a-time analysis (it covers every metric). `None`
-/// when the study has no `[sensitivity]`.
-pub fn load(dir: &Path, study: &Study) -> Result<Option<Chart>> {
-    let Some(sensitivity) = &study.sensitivity else { return Ok(None) };
-    let path = dir.join(SENSITIVITY);
-    let file = std::fs::File::open(&path).with_context(|| format!("opening {}", path.display()))?;
-    let df = ParquetReader::new(file).finish();
-    let df = anyhow::Context::with_context(df, || format!("reading {}", path.display()))?;
-    let metric = df.column("metric")?.str()?;
-    let param = df.column("param")?.str()?;
-    let f = |name: &str| -> Result<Vec<f64>> {
-        let c = df.column(name)?.f64()?;
-        Ok((0..c.len()).map(|i| c.get(i).unwrap_or(f64::NAN)).collect())
-    };
-    let sobol = matches!(sensitivity, Sensitivity::Sobol { .. });
-    let (confidence, wanted): (f64, Vec<String>) = match sensitivity {
-        Sensitivity::Sobol { confidence, .. } => {
-            let mut seen: Vec<String> = Vec::new();
-            for m in (0..metric.len()).filter_map(|i| metric.get(i)) {
-                if !seen.iter().any(|s| s == m) {
-                    seen.push(m.to_owned());
-                }
-            }
-            (*confidence, seen)
-        }
-        Sensitivity::Oat { .. } => {
-            (0.0, rankings(study).into_iter().map(|r| r.metric_column).collect())
-        }
-    };
-    let rows = |m: &str| -> Vec<usize> {
-        (0..df.height()).filter(|&i| metric.get(i) == Some(m)).collect()
+/// The chart of the folder's `sensitivity.parquet`: every metric of a Sobol
+/// analysis; the ranking metrics of a one-at-a-time analysis (it covers every
+/// metric). `None` when the study has no `[sensitivity]`.
+pub fn load(src: &Sources<'_>) -> Result<Option<Chart>> {
+    let Some(sensitivity) = &src.study.sensitivity else { return Ok(None) };
+    let table = SensitivityTable::read(src.dir)?;
+    let confidence = match sensitivity {
+        Sensitivity::Sobol { confidence, .. } => *confidence,
+        Sensitivity::Oat { .. } => 0.0,
     };
     let mut panels = Vec::new();
-    if sobol {
-        let (s1, s1_lo, s1_hi) = (f("s1")?, f("s1_lo")?, f("s1_hi")?);
-        let (st, st_lo, st_hi) = (f("st")?, f("st_lo")?, f("st_hi")?);
-        for m in &wanted {
-            let bars: Vec<Bar> = rows(m)
-                .into_iter()
-                .map(|i| Bar {
-                    param: param.get(i).unwrap_or("?").to_owned(),
-                    value: s1[i],
-                    value_ci: Some((s1_lo[i], s1_hi[i])),
-                    total: Some((st[i], (st_lo[i], st_hi[i]))),
-                })
-                .collect();
-            panels.push(panel(m, bars, |b| b.total.map_or(b.value, |t| t.0)));
-        }
-    } else {
-        let e = f("elasticity")?;
-        for m in &wanted {
-            let bars: Vec<Bar> = rows(m)
-                .into_iter()
-                .map(|i| Bar {
-                    param: param.get(i).unwrap_or("?").to_owned(),
-                    value: e[i],
-                    value_ci: None,
-                    total: None,
-                })
-                .collect();
-            if !bars.is_empty() {
-                panels.push(panel(m, bars, |b| b.value.abs()));
+    let sobol = match &table {
+        SensitivityTable::Sobol(rows) => {
+            // Every metric, in the table's order.
+            let mut metrics: Vec<&str> = Vec::new();
+            for r in rows {
+                if !metrics.contains(&r.metric.as_str()) {
+                    metrics.push(&r.metric);
+                }
             }
+            for m in metrics {
+                let bars: Vec<Bar> = rows
+                    .iter()
+                    .filter(|r| r.metric == m)
+                    .map(|r| {
+                        let v = r.indices.unwrap_or([f64::NAN; 6]);
+                        Bar {
+                            param: r.param.clone(),
+                            value: v[0],
+                            value_ci: Some((v[1], v[2])),
+                            total: Some((v[3], (v[4], v[5]))),
+                        }
+                    })
+                    .collect();
+                panels.push(panel(m, bars, |b| b.total.map_or(b.value, |t| t.0)));
+            }
+            true
         }
-    }
+        SensitivityTable::Oat(rows) => {
+            for m in rankings(src.study).into_iter().map(|r| r.metric_column) {
+                let bars: Vec<Bar> = rows
+                    .iter()
+                    .filter(|r| r.metric == m)
+                    .map(|r| Bar {
+                        param: r.param.clone(),
+                        value: r.elasticity.unwrap_or(f64::NAN),
+                        value_ci: None,
+                        total: None,
+                    })
+                    .collect();
+                if !bars.is_empty() {
+                    panels.push(panel(&m, bars, |b| b.value.abs()));
+                }
+            }
+            false
+        }
+    };
     Ok(Some(Chart { sobol, confidence, panels }))
 }
 
@@ -262,3 +250,5 @@ impl Chart {
         Ok(())
     }
 }
+
+drawing!(Chart);

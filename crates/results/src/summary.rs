@@ -1,0 +1,728 @@
+//! `summary.json`: what a finished results folder found, as one type.
+//!
+//! [`Summary`] is written by the end of a run or a merge (`runner::finish`) and read
+//! by everything that reports on a folder (the printed summary, `report.html`, the
+//! plots). Each section is a type of its own; a field renamed here is renamed for
+//! every reader, or fails to compile. Reading a summary of another [`FORMAT`] is
+//! refused with what to do.
+//!
+//! Numbers that may be absent are `Option`s (`null` in the file), never NaN: JSON
+//! has no NaN, and a summary must read back as the value it was written from.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use solver_core::exposure::Verdict;
+
+use crate::error::{Error, Result};
+use crate::layout::SUMMARY;
+use crate::schema::{MODE_COLUMNS, OK, Record, Schema};
+
+/// Format of `summary.json` (1: untyped, before this field; 2: the typed sections,
+/// every metric of a listed configuration, `curves`, the modes as a list, a drum
+/// point always an object, `compute` once).
+pub const FORMAT: u32 = 2;
+
+/// The summary of a finished results folder.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Summary {
+    /// [`FORMAT`].
+    pub format: u32,
+    /// The study's name.
+    pub study: String,
+    /// The study's description.
+    pub description: Option<String>,
+    /// `Study::hash` of the resolved study.
+    pub study_hash: String,
+    /// The cabsweep version that wrote the summary.
+    pub cabsweep_version: String,
+    /// How many configurations were evaluated and how many failed.
+    pub counts: Counts,
+    /// The first failed configurations (all are counted in `counts`).
+    pub failures: Vec<Failure>,
+    /// What the computing took.
+    pub compute: Compute,
+    /// The study's axes.
+    pub axes: Vec<Axis>,
+    /// The study's `[sampling]`, if it samples instead of a grid.
+    pub sampling: Option<Sampling>,
+    /// The harmonic road.
+    pub excitation: Excitation,
+    /// The day's operations and the Directive's values, if the study has operations.
+    pub exposure: Option<Exposure>,
+    /// The study's bounds and what they removed.
+    pub constraints: Constraints,
+    /// The study's `[rank]`.
+    pub rank: Rank,
+    /// One per ranking: its best configurations.
+    pub rankings: Vec<Ranking>,
+    /// The study's baseline roller, evaluated as a configuration (`config_id` null).
+    pub baseline: Configuration,
+    /// The configurations whose curves `curves.parquet` holds, in its order: the
+    /// baseline first, then the best of each ranking (`[output] curves_top`).
+    pub curves: Vec<Configuration>,
+    /// The fast route checked against the reference route.
+    pub verification: Verification,
+    /// How often the fast route fell back to a safer computation.
+    pub fallbacks: Fallbacks,
+    /// The Pareto fronts of `[rank] pareto` (none without it).
+    pub pareto: Vec<Front>,
+    /// The sensitivity analysis, if the study has one (and the folder is no shard).
+    pub sensitivity: Option<SensitivitySummary>,
+}
+
+impl Summary {
+    /// Reads the summary of results folder `dir`.
+    pub fn read(dir: &Path) -> Result<Self> {
+        let path = dir.join(SUMMARY);
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::io("reading", &path, e))?;
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| Error::json(&path, e))?;
+        let format = value.get("format").and_then(serde_json::Value::as_u64);
+        if format != Some(u64::from(FORMAT)) {
+            return Err(Error::Format {
+                path,
+                found: format.map_or_else(|| "1".to_owned(), |f| f.to_string()),
+                expected: FORMAT,
+                fix: format!(
+                    "write it again with `cabsweep run STUDY --resume --out {}`",
+                    dir.display()
+                ),
+            });
+        }
+        serde_json::from_value(value).map_err(|e| Error::json(&path, e))
+    }
+
+    /// The ranking whose rank column is `rank_column`.
+    pub fn ranking(&self, rank_column: &str) -> Option<&Ranking> {
+        self.rankings.iter().find(|r| r.rank_column == rank_column)
+    }
+
+    /// The listed configuration `id` (a ranking's best or a curve's), if any.
+    pub fn configuration(&self, id: u64) -> Option<&Configuration> {
+        let best = self.rankings.iter().flat_map(|r| &r.best);
+        self.curves.iter().chain(best).find(|c| c.config_id == Some(id))
+    }
+}
+
+/// How many configurations there are.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Counts {
+    /// In the folder's slice.
+    pub configurations: u64,
+    /// Evaluated.
+    pub ok: u64,
+    /// That could not be evaluated (their reason is in the `status` column).
+    pub failed: u64,
+}
+
+/// A failed configuration.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Failure {
+    /// The configuration.
+    pub config_id: u64,
+    /// Why it failed.
+    pub status: String,
+}
+
+/// What the computing took.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Compute {
+    /// Wall time of the sessions that evaluated, s (of a merge: the longest shard's).
+    pub wall_time_s: f64,
+    /// Worker threads (of a merge: the shards' sum).
+    pub threads: usize,
+    /// The host of the last session.
+    pub host: String,
+    /// Of a merge: each shard's.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub shards: Vec<ShardCompute>,
+    /// Of a merge: its own wall time, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub merge_wall_time_s: Option<f64>,
+}
+
+/// What one shard's computing took.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShardCompute {
+    /// `I/N`.
+    pub shard: String,
+    /// Its results folder.
+    pub folder: String,
+    /// Its wall time, s.
+    pub wall_time_s: f64,
+    /// Its worker threads.
+    pub threads: usize,
+    /// Its host.
+    pub host: String,
+}
+
+/// An axis of the study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// Its name (a column of the configurations).
+    pub name: String,
+    /// Its values (of a sampled study: the range's ends).
+    pub values: Vec<f64>,
+    /// What it does to the parameters, in words.
+    pub effect: String,
+}
+
+/// The study's `[sampling]`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sampling {
+    /// `lhs` or `sobol`.
+    pub method: String,
+    /// Samples.
+    pub samples: u64,
+    /// Seed.
+    pub seed: u64,
+}
+
+/// The harmonic road of the study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Excitation {
+    /// Amplitude, m.
+    pub road_amplitude_m: f64,
+    /// The band searched for resonant peaks, Hz.
+    pub road_band_hz: [f64; 2],
+}
+
+/// A drum operating point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrumPoint {
+    /// Its tag in column names (`28hz`).
+    pub tag: String,
+    /// Frequency, Hz.
+    pub frequency_hz: f64,
+    /// Displacement amplitude, m.
+    pub amplitude_m: f64,
+}
+
+/// The day's operations and the Directive's values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Exposure {
+    /// The operations of the day.
+    pub operations: Vec<Operation>,
+    /// Directive 2002/44/EC's daily exposure action value, m/s^2.
+    pub action_value_m_s2: f64,
+    /// Its daily exposure limit value, m/s^2.
+    pub limit_value_m_s2: f64,
+    /// Its VDV action value, m/s^1.75.
+    pub vdv_action_value_m_s1_75: f64,
+    /// Its VDV limit value, m/s^1.75.
+    pub vdv_limit_value_m_s1_75: f64,
+    /// What `a8_verdict` says.
+    pub verdicts: String,
+}
+
+/// One operation of the day.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Operation {
+    /// Its name (in its columns: `op_{name}_...`).
+    pub name: String,
+    /// Travel speed, km/h.
+    pub speed_kmh: f64,
+    /// The road's `G_d(n0)`, m^3.
+    pub gd0_m3: f64,
+    /// The road's waviness.
+    pub waviness: f64,
+    /// `forward` or `reverse`.
+    pub direction: String,
+    /// The drum's frequency while it runs, Hz (`None`: off).
+    pub drum_hz: Option<f64>,
+    /// Hours of the day.
+    pub hours: f64,
+}
+
+/// The study's bounds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Constraints {
+    /// The rule, in words.
+    pub rule: String,
+    /// Each bound and how many evaluated configurations it removed.
+    pub bounds: Vec<BoundSummary>,
+    /// Evaluated configurations that meet every bound.
+    pub feasible: u64,
+    /// Evaluated configurations that break one or more.
+    pub infeasible: u64,
+}
+
+/// A bound and what it removed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundSummary {
+    /// As the `violations` column names it (`sag_c1<=0.06`).
+    pub name: String,
+    /// The bounded column.
+    pub column: String,
+    /// The lower bound.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min: Option<f64>,
+    /// The upper bound.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max: Option<f64>,
+    /// Evaluated configurations that break it (one that breaks two bounds counts for
+    /// both).
+    pub removed: u64,
+}
+
+/// The study's `[rank]`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rank {
+    /// The metric ranked by.
+    pub by: String,
+    /// `asc` (lowest first) or `desc`.
+    pub order: String,
+    /// Configurations listed per ranking.
+    pub top: usize,
+    /// The metric's unit.
+    pub unit: String,
+}
+
+/// One ranking and its best configurations.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ranking {
+    /// Its column in `ranks.parquet` (`rank_28hz`, `rank_a8`).
+    pub rank_column: String,
+    /// The metric column it ranks by.
+    pub metric_column: String,
+    /// The drum point, for a metric that depends on it.
+    pub drum: Option<DrumPoint>,
+    /// The best feasible configurations, in rank order (`[rank] top` at most).
+    pub best: Vec<Configuration>,
+}
+
+/// A configuration as the summary lists it: the baseline, a ranking's best, a
+/// curve's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Configuration {
+    /// Its id (`None`: the study's baseline, no point of the design).
+    pub config_id: Option<u64>,
+    /// Its rank in the ranking that lists it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rank: Option<u64>,
+    /// `ok`, or why it could not be evaluated.
+    pub status: String,
+    /// Its axis values (none for the baseline).
+    pub axes: BTreeMap<String, f64>,
+    /// Every metric column (`None`: absent, or failed).
+    pub metrics: BTreeMap<String, Option<f64>>,
+    /// Its first modes.
+    pub modes: Vec<ModeSummary>,
+    /// Its daily exposure A(8), m/s^2, with operations.
+    pub a8: Option<f64>,
+    /// Where A(8) stands against Directive 2002/44/EC.
+    #[serde(with = "verdict_name")]
+    pub a8_verdict: Option<Verdict>,
+}
+
+impl Configuration {
+    /// Record `r` of a configurations table of `schema` as the summary lists it: its
+    /// id, status, axis values, every metric column, its modes, `rank` when given,
+    /// and its A(8) with the verdict where the study has operations. `id` is `None` for the baseline (its
+    /// axes are left out: it is no point of the grid).
+    pub fn of(schema: &Schema, r: &Record, id: Option<u64>, rank: Option<u64>) -> Self {
+        let axes = match id {
+            Some(_) => schema.design.iter().cloned().zip(r.design_values.iter().copied()).collect(),
+            None => Default::default(),
+        };
+        // JSON has no infinity: a value that is not finite is written as absent.
+        let finite = |v: &Option<f64>| v.filter(|x| x.is_finite());
+        let metrics = schema
+            .metrics
+            .iter()
+            .map(|c| c.name.clone())
+            .zip(r.values.iter().map(finite))
+            .collect();
+        let modes = r
+            .modes
+            .iter()
+            .take(MODE_COLUMNS)
+            .map(|m| ModeSummary {
+                natural_hz: m.natural_hz,
+                zeta: m.zeta,
+                dominant: m.dominant.name().to_owned(),
+            })
+            .collect();
+        let a8 = schema
+            .metrics
+            .iter()
+            .position(|c| c.metric == study_spec::Metric::A8)
+            .and_then(|j| finite(&r.values[j]));
+        Self {
+            config_id: id,
+            rank,
+            status: r.status.clone(),
+            axes,
+            metrics,
+            modes,
+            a8,
+            a8_verdict: a8.map(solver_core::exposure::Verdict::of),
+        }
+    }
+
+    /// Its value of numeric column `column`: a metric, an axis, or a mode's
+    /// `mode{k}_hz` / `mode{k}_zeta`; `None` when it holds none.
+    pub fn value(&self, column: &str) -> Option<f64> {
+        if let Some(v) = self.metrics.get(column) {
+            return *v;
+        }
+        if let Some(v) = self.axes.get(column) {
+            return Some(*v);
+        }
+        let rest = column.strip_prefix("mode")?;
+        let (k, what) = rest.split_once('_')?;
+        let mode = self.modes.get(k.parse::<usize>().ok()?.checked_sub(1)?)?;
+        match what {
+            "hz" => Some(mode.natural_hz),
+            "zeta" => Some(mode.zeta),
+            _ => None,
+        }
+    }
+
+    /// Whether it was evaluated.
+    pub fn is_ok(&self) -> bool {
+        self.status == OK
+    }
+}
+
+/// A mode as the summary lists it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeSummary {
+    /// Natural frequency, Hz (`mode{k}_hz`).
+    pub natural_hz: f64,
+    /// Damping ratio (`mode{k}_zeta`).
+    pub zeta: f64,
+    /// The coordinate with the largest share of its kinetic energy (`mode{k}_dof`).
+    pub dominant: String,
+}
+
+/// The verification at run time.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Verification {
+    /// The relative deviation above which the reference route's numbers are used.
+    pub tolerance: f64,
+    /// What is checked and how, in words.
+    pub rule: String,
+    /// The fraction of ids sampled beyond one per block (`--verify`).
+    pub fraction: f64,
+    /// Configurations checked.
+    pub checked: u64,
+    /// Of those, sampled.
+    pub sampled: u64,
+    /// Per quantity (metric column, `mode{k}_hz`, `mode{k}_zeta`), the largest
+    /// relative deviation found.
+    pub max_relative_deviation: BTreeMap<String, Deviation>,
+    /// The largest deviation of all (`None`: nothing checked).
+    pub worst: Option<Worst>,
+    /// Configurations whose numbers were replaced by the reference route's.
+    pub replaced: u64,
+    /// The first of them.
+    pub replaced_ids: Vec<u64>,
+}
+
+/// The largest deviation the verification found.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Worst {
+    /// Where.
+    pub config_id: u64,
+    /// In which quantity.
+    pub quantity: String,
+    /// How large.
+    pub relative_deviation: Deviation,
+}
+
+/// A relative deviation `|fast - reference| / |reference|`: a number, or infinite
+/// (one route gave no value where the other did), written `"inf"`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Deviation(pub f64);
+
+impl Serialize for Deviation {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        if self.0.is_finite() { s.serialize_f64(self.0) } else { s.serialize_str("inf") }
+    }
+}
+
+impl<'de> Deserialize<'de> for Deviation {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Number(f64),
+            Text(String),
+        }
+        match Raw::deserialize(d)? {
+            Raw::Number(x) => Ok(Deviation(x)),
+            Raw::Text(t) if t == "inf" => Ok(Deviation(f64::INFINITY)),
+            Raw::Text(t) => Err(serde::de::Error::custom(format!(
+                "a relative deviation is a number or \"inf\", not {t:?}"
+            ))),
+        }
+    }
+}
+
+/// How often the fast route fell back to a safer computation, per phase.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fallbacks {
+    /// What each count is, in words.
+    pub definition: String,
+    /// Over the configurations.
+    pub configs: FallbackCounts,
+    /// Over the sensitivity evaluations, if the study has them.
+    pub sensitivity: Option<FallbackCounts>,
+}
+
+/// The fallbacks of a phase's evaluations (`solver_core::Fallbacks`, summed).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FallbackCounts {
+    /// Frequencies whose `L D L^T` failed its pivot test, solved by the pivoted LU.
+    pub pivoted_lanes: u64,
+    /// Spectra computed by Francis QR.
+    pub qr_spectra: u64,
+    /// Spectra handed on from QR to faer.
+    pub faer_spectra: u64,
+    /// Peak refinements stopped at the iteration limit.
+    pub unconverged_refinements: u64,
+    /// Days whose integrals stopped at the panel limit.
+    pub unconverged_integrals: u64,
+}
+
+impl From<solver_core::Fallbacks> for FallbackCounts {
+    fn from(f: solver_core::Fallbacks) -> Self {
+        let solver_core::Fallbacks {
+            pivoted_lanes,
+            qr_spectra,
+            faer_spectra,
+            unconverged_refinements,
+            unconverged_integrals,
+        } = f;
+        Self {
+            pivoted_lanes,
+            qr_spectra,
+            faer_spectra,
+            unconverged_refinements,
+            unconverged_integrals,
+        }
+    }
+}
+
+impl FallbackCounts {
+    /// The counts by name, as the manifest's parts record them ([`Self::named`]): a
+    /// name this build does not know is refused.
+    pub fn from_named(named: &BTreeMap<String, u64>) -> std::result::Result<Self, String> {
+        let mut f = Self::default();
+        for (k, &v) in named {
+            let slot = match k.as_str() {
+                "pivoted_lanes" => &mut f.pivoted_lanes,
+                "qr_spectra" => &mut f.qr_spectra,
+                "faer_spectra" => &mut f.faer_spectra,
+                "unconverged_refinements" => &mut f.unconverged_refinements,
+                "unconverged_integrals" => &mut f.unconverged_integrals,
+                other => return Err(format!("unknown fallback count `{other}`")),
+            };
+            *slot = v;
+        }
+        Ok(f)
+    }
+
+    /// `(name, count)`, the names as the results write them (the fields' names).
+    pub fn named(&self) -> [(&'static str, u64); 5] {
+        [
+            ("pivoted_lanes", self.pivoted_lanes),
+            ("qr_spectra", self.qr_spectra),
+            ("faer_spectra", self.faer_spectra),
+            ("unconverged_refinements", self.unconverged_refinements),
+            ("unconverged_integrals", self.unconverged_integrals),
+        ]
+    }
+}
+
+/// A Pareto front of `[rank] pareto`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Front {
+    /// The drum point, when an objective depends on it.
+    pub drum: Option<DrumPoint>,
+    /// The objectives' columns, all minimised.
+    pub objectives: Vec<String>,
+    /// The members, by the first objective.
+    pub front: Vec<FrontMember>,
+}
+
+/// A member of a Pareto front.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrontMember {
+    /// The configuration.
+    pub config_id: u64,
+    /// Its axis values.
+    pub axes: BTreeMap<String, f64>,
+    /// Its objectives' values, by column.
+    pub objectives: BTreeMap<String, Option<f64>>,
+}
+
+/// The sensitivity analysis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "lowercase", deny_unknown_fields)]
+pub enum SensitivitySummary {
+    /// One at a time: elasticities at the baseline.
+    Oat(OatSummary),
+    /// First-order and total Sobol indices.
+    Sobol(SobolSummary),
+}
+
+impl SensitivitySummary {
+    /// Its evaluations.
+    pub fn evaluations(&self) -> u64 {
+        match self {
+            SensitivitySummary::Oat(o) => o.evaluations,
+            SensitivitySummary::Sobol(s) => s.evaluations,
+        }
+    }
+
+    /// Its failed evaluations.
+    pub fn failed(&self) -> u64 {
+        match self {
+            SensitivitySummary::Oat(o) => o.failed,
+            SensitivitySummary::Sobol(s) => s.failed,
+        }
+    }
+
+    /// What its numbers are, in words.
+    pub fn definition(&self) -> &str {
+        match self {
+            SensitivitySummary::Oat(o) => &o.definition,
+            SensitivitySummary::Sobol(s) => &s.definition,
+        }
+    }
+}
+
+/// A one-at-a-time analysis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OatSummary {
+    /// What an elasticity is, in words.
+    pub definition: String,
+    /// The relative step.
+    pub step: f64,
+    /// Evaluations (the baseline and two per parameter).
+    pub evaluations: u64,
+    /// Of those, failed.
+    pub failed: u64,
+    /// The first failed evaluations.
+    pub failures: Vec<EvaluationFailure>,
+    /// Per metric column, per parameter, the elasticity (`None`: a value missing).
+    pub elasticities: BTreeMap<String, BTreeMap<String, Option<f64>>>,
+}
+
+/// A Sobol analysis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SobolSummary {
+    /// What the indices and intervals are, in words.
+    pub definition: String,
+    /// Base samples.
+    pub samples: u64,
+    /// Evaluations.
+    pub evaluations: u64,
+    /// Bootstrap resamples.
+    pub bootstrap: u64,
+    /// Confidence of the intervals.
+    pub confidence: f64,
+    /// Seed of the bootstrap.
+    pub seed: u64,
+    /// Per parameter, the range it is uniform over.
+    pub ranges: BTreeMap<String, [f64; 2]>,
+    /// Failed evaluations.
+    pub failed: u64,
+    /// The first of them.
+    pub failures: Vec<EvaluationFailure>,
+    /// Per metric column.
+    pub indices: BTreeMap<String, SobolMetric>,
+}
+
+/// The Sobol indices of one metric column.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SobolMetric {
+    /// Design rows used.
+    pub rows_used: u64,
+    /// Design rows dropped (a failed or missing value in the row).
+    pub rows_dropped: u64,
+    /// The metric's variance (`None`: it could not be estimated).
+    pub variance: Option<f64>,
+    /// Per parameter (`None`: no estimate, or none finite: a metric of no variance).
+    pub indices: BTreeMap<String, Option<SobolIndex>>,
+}
+
+/// One parameter's indices.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SobolIndex {
+    /// First-order index S1.
+    pub first: f64,
+    /// Its interval.
+    pub first_ci: [f64; 2],
+    /// Total index ST.
+    pub total: f64,
+    /// Its interval.
+    pub total_ci: [f64; 2],
+}
+
+/// A failed sensitivity evaluation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvaluationFailure {
+    /// Its id.
+    pub eval_id: u64,
+    /// Which evaluation of the design it is, in words.
+    pub evaluation: String,
+    /// The varied parameters' values.
+    pub params: BTreeMap<String, f64>,
+    /// Why it failed.
+    pub status: String,
+}
+
+/// A verdict as the results write it ([`Verdict::name`]).
+mod verdict_name {
+    use serde::{Deserialize, Deserializer, Serializer};
+    use solver_core::exposure::Verdict;
+
+    pub fn serialize<S: Serializer>(v: &Option<Verdict>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(v) => s.serialize_str(v.name()),
+            None => s.serialize_none(),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Verdict>, D::Error> {
+        match Option::<String>::deserialize(d)? {
+            None => Ok(None),
+            Some(name) => Verdict::from_name(&name)
+                .map(Some)
+                .ok_or_else(|| serde::de::Error::custom(format!("unknown verdict {name:?}"))),
+        }
+    }
+}

@@ -1,0 +1,381 @@
+//! The figures of a results folder (plotters; SVG and PNG into `plots/`), one module
+//! each, each a [`results::figures::Figure`]:
+//!
+//! - [`responses`]: the acceleration-frequency response of the seat and of the cab
+//!   pitch under the road alone and with the drum's response at each operating
+//!   point added (the combined-peak metric is the road peak plus that response);
+//! - [`transmissibility`]: the drum transmissibility, the operating points marked;
+//! - [`mount_stiffness`]: the cab mounts' dynamic stiffness `|kappa|` and loss
+//!   factor (docs/model.md section 11), the operating points marked;
+//! - [`heatmap`]: for a grid of two or more axes, a ranking metric over the two axes
+//!   that matter most (or those asked for), the other axes at the best
+//!   configuration's values;
+//! - [`day_spectra`] and [`exposure_bars`], with operations (docs/model.md sections
+//!   12-13): the weighted spectrum at the seat under each operation, and A(8)
+//!   against the action and limit values;
+//! - [`sensitivity`]: the Sobol indices with their intervals, or the elasticities;
+//! - [`pareto`]: the configurations over the first two objectives of `[rank]
+//!   pareto`, the front highlighted.
+//!
+//! The responses and the transmissibility are the curves of `curves.parquet`; every
+//! value marked or written on a figure (a drum point's response, an operation's
+//! rms, A(8), a front) is the summary's. The configurations drawn are the
+//! summary's `curves` (the baseline and the best), all of them in a small study,
+//! the first [`BEST_CURVES`] of a larger one. What no table holds, the mounts'
+//! `kappa` and the day's spectra, is computed by solver-core from those
+//! configurations' parameters.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, anyhow, bail};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use results::figures::Figure;
+use results::layout::PLOTS;
+use results::summary::{Configuration, Summary};
+use results::tables::CurvesTable;
+use solver_core::Params;
+use study_spec::Study;
+
+pub mod day_spectra;
+pub mod exposure_bars;
+pub mod heatmap;
+pub mod mount_stiffness;
+pub mod pareto;
+pub mod responses;
+pub mod sensitivity;
+pub mod transmissibility;
+
+pub use heatmap::heat_map_axes;
+
+/// Studies up to this size get a curve for every configuration the summary lists.
+pub const ALL_CURVES_UP_TO: u64 = 8;
+
+/// Configurations (besides the baseline) drawn for a larger study: the best.
+pub const BEST_CURVES: usize = 5;
+
+/// The embedded font (DejaVu Sans, Bitstream Vera licence: assets/DejaVuSans-LICENSE.txt),
+/// so that text renders the same on any machine, with no system fonts.
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+fn register_font() -> Result<()> {
+    static ONCE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let ok = *ONCE.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
+    });
+    if ok { Ok(()) } else { bail!("the embedded font could not be loaded") }
+}
+
+/// A configuration drawn: its legend labels, its parameters and its listing in the
+/// summary.
+pub struct Shown<'a> {
+    /// Its id (`None`: the baseline).
+    pub id: Option<u64>,
+    /// The axes' values, or `baseline`.
+    pub label: String,
+    /// `#id`, or `baseline`: for legends with no room for the axes' values.
+    pub short: String,
+    /// Its parameters.
+    pub params: Params,
+    /// The summary's record of it.
+    pub record: &'a Configuration,
+}
+
+/// What the figures of a folder are drawn from.
+pub struct Sources<'a> {
+    /// The folder.
+    pub dir: &'a Path,
+    /// Its study.
+    pub study: &'a Study,
+    /// Its summary.
+    pub summary: &'a Summary,
+    /// Its `curves.parquet`.
+    pub curves: &'a CurvesTable,
+    /// The configurations drawn, the baseline first (unless a configuration of the
+    /// study is the baseline roller).
+    pub shown: Vec<Shown<'a>>,
+}
+
+/// The configurations of the summary's curves that are drawn.
+fn shown<'a>(study: &Study, summary: &'a Summary) -> Vec<Shown<'a>> {
+    let listed = summary.curves.iter().filter(|c| c.config_id.is_some());
+    let n = if study.len() <= ALL_CURVES_UP_TO { usize::MAX } else { BEST_CURVES };
+    let mut out: Vec<Shown<'a>> = listed
+        .take(n)
+        .filter_map(|c| {
+            let id = c.config_id?;
+            let parts = axis_values_text(study, id, " = ");
+            let label = if parts.is_empty() { "baseline".to_owned() } else { parts.join(", ") };
+            Some(Shown {
+                id: Some(id),
+                label,
+                short: format!("#{id}"),
+                params: study.config(id).params,
+                record: c,
+            })
+        })
+        .collect();
+    if !out.iter().any(|c| c.params == study.base) {
+        let short = "baseline".to_owned();
+        if let Some(base) = summary.curves.iter().find(|c| c.config_id.is_none()) {
+            out.insert(
+                0,
+                Shown { id: None, label: short.clone(), short, params: study.base, record: base },
+            );
+        }
+    }
+    out
+}
+
+/// Configuration `id`'s axis values as `name{sep}value`, one per axis.
+fn axis_values_text(study: &Study, id: u64, sep: &str) -> Vec<String> {
+    let c = study.config(id);
+    study
+        .axes
+        .iter()
+        .zip(&c.axis_values)
+        .map(|(a, v)| format!("{}{sep}{}", a.name, short(*v)))
+        .collect()
+}
+
+/// The smallest and the largest of `values` (`(inf, -inf)` when there are none).
+fn extent(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+}
+
+/// `v` with at most four significant digits.
+fn short(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if v != 0.0 && !(1e-3..1e5).contains(&v.abs()) { format!("{v:.3e}") } else { s.to_owned() }
+}
+
+/// Draws every figure of the results folder `dir` into `dir/plots`; `axes` names the
+/// heat map's two axes (default: the two that matter most). Returns the files written.
+pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Result<Vec<PathBuf>> {
+    register_font()?;
+    let out = dir.join(PLOTS);
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let summary = Summary::read(dir)?;
+    let curves = CurvesTable::read(dir)?;
+    let src =
+        Sources { dir, study, summary: &summary, curves: &curves, shown: shown(study, &summary) };
+    let mut written = Vec::new();
+    let mut draw = |figure: Figure, variant: Option<&str>, d: &dyn Drawing| -> Result<()> {
+        written.extend(write(&out, &figure.stem(variant), d)?);
+        Ok(())
+    };
+    for dof in [solver_core::Dof::Seat, solver_core::Dof::CabPitch] {
+        let figure = match dof {
+            solver_core::Dof::Seat => Figure::SeatResponse,
+            _ => Figure::CabPitchResponse,
+        };
+        draw(figure, None, &responses::Responses::new(&src, dof))?;
+    }
+    draw(Figure::DrumTransmissibility, None, &transmissibility::Transmissibility::new(&src))?;
+    draw(Figure::MountStiffness, None, &mount_stiffness::MountStiffness::new(&src))?;
+    if heatmap::applies(study) {
+        for map in heatmap::load(&src, axes)? {
+            let variant = map.column.clone();
+            draw(Figure::HeatMap, Some(&variant), &map)?;
+        }
+    } else if let Some((a, b)) = axes {
+        bail!("--axes {a},{b}: a heat map needs a grid of two or more axes");
+    }
+    if !study.excitation.operations.is_empty() {
+        draw(Figure::DaySpectra, None, &day_spectra::DaySpectra::new(&src))?;
+        draw(Figure::DailyExposure, None, &exposure_bars::ExposureBars::load(&src)?)?;
+    }
+    if let Some(chart) = sensitivity::load(&src)?.filter(|c| !c.panels.is_empty()) {
+        draw(Figure::Sensitivity, None, &chart)?;
+    }
+    for scatter in pareto::load(&src)? {
+        let variant = scatter.drum.clone();
+        draw(Figure::Pareto, variant.as_deref(), &scatter)?;
+    }
+    Ok(written)
+}
+
+type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+/// A figure's drawing, on either backend.
+trait Drawing {
+    /// Its size in pixels.
+    fn size(&self) -> (u32, u32);
+    /// Draws it on an SVG backend.
+    fn svg<'b>(&self, root: &DrawingArea<SVGBackend<'b>, Shift>) -> Drawn<SVGBackend<'b>>;
+    /// Draws it on a bitmap backend.
+    fn png<'b>(&self, root: &DrawingArea<BitMapBackend<'b>, Shift>) -> Drawn<BitMapBackend<'b>>;
+}
+
+/// Implements [`Drawing`] for a type with `fn draw<DB>(&self, root) -> Drawn<DB>` and
+/// `fn size(&self)`.
+macro_rules! drawing {
+    ($t:ty) => {
+        impl $crate::plots::Drawing for $t {
+            fn size(&self) -> (u32, u32) {
+                <$t>::size(self)
+            }
+            fn svg<'b>(
+                &self,
+                root: &plotters::drawing::DrawingArea<
+                    plotters::prelude::SVGBackend<'b>,
+                    plotters::coord::Shift,
+                >,
+            ) -> $crate::plots::Drawn<plotters::prelude::SVGBackend<'b>> {
+                root.fill(&plotters::style::WHITE)?;
+                self.draw(root)
+            }
+            fn png<'b>(
+                &self,
+                root: &plotters::drawing::DrawingArea<
+                    plotters::prelude::BitMapBackend<'b>,
+                    plotters::coord::Shift,
+                >,
+            ) -> $crate::plots::Drawn<plotters::prelude::BitMapBackend<'b>> {
+                root.fill(&plotters::style::WHITE)?;
+                self.draw(root)
+            }
+        }
+    };
+}
+use drawing;
+
+/// Writes `{stem}.svg` and `{stem}.png` of `d` into `out`, each under a temporary
+/// name renamed when complete.
+fn write(out: &Path, stem: &str, d: &dyn Drawing) -> Result<Vec<PathBuf>> {
+    let [svg_name, png_name] = Figure::files(stem);
+    let (svg, png) = (out.join(&svg_name), out.join(&png_name));
+    let (svg_tmp, png_tmp) =
+        (out.join(format!(".{stem}.partial.svg")), out.join(format!(".{stem}.partial.png")));
+    let size = d.size();
+    {
+        let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
+        d.svg(&root).map_err(|e| anyhow!("drawing {svg_name}: {e}"))?;
+        root.present().map_err(|e| anyhow!("writing {svg_name}: {e}"))?;
+    }
+    {
+        let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
+        d.png(&root).map_err(|e| anyhow!("drawing {png_name}: {e}"))?;
+        root.present().map_err(|e| anyhow!("writing {png_name}: {e}"))?;
+    }
+    for (tmp, dst) in [(&svg_tmp, &svg), (&png_tmp, &png)] {
+        std::fs::rename(tmp, dst).with_context(|| format!("renaming {}", tmp.display()))?;
+    }
+    Ok(vec![svg, png])
+}
+
+/// A log-log chart, as every response and transmissibility figure draws.
+type LogLog<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+/// The mesh and axis labels of a response chart: frequency in Hz along x, `y_desc`
+/// along a logarithmic y in powers of ten.
+fn frequency_mesh<'a, DB: DrawingBackend + 'a>(
+    chart: &mut LogLog<'a, DB>,
+    y_desc: &str,
+) -> Drawn<DB> {
+    chart
+        .configure_mesh()
+        .x_desc("Frequency (Hz)")
+        .y_desc(y_desc)
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .draw()?;
+    Ok(())
+}
+
+/// A curve of `points` in `col`, with `label` in the legend.
+fn labelled_line<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, Y>>,
+    points: impl IntoIterator<Item = (f64, f64)>,
+    col: RGBColor,
+    label: &str,
+) -> Drawn<DB> {
+    chart
+        .draw_series(LineSeries::new(points, col.stroke_width(2)))?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+    Ok(())
+}
+
+/// The legend of `chart`'s labelled series, boxed, at `pos`.
+fn legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    pos: SeriesLabelPosition,
+) -> Drawn<DB> {
+    chart
+        .configure_series_labels()
+        .position(pos)
+        .label_font(("sans-serif", 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+}
+
+/// A palette that stays readable for up to ten curves.
+fn colour(k: usize) -> RGBColor {
+    const C: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    C[k % C.len()]
+}
+
+/// The title of a coordinate.
+fn dof_title(dof: solver_core::Dof) -> &'static str {
+    use solver_core::Dof;
+    match dof {
+        Dof::Seat => "Seat",
+        Dof::CabPitch => "Cab pitch",
+        Dof::Cab => "Cab",
+        Dof::Body => "Body",
+        Dof::BodyPitch => "Body pitch",
+    }
+}
+
+/// A dashed vertical line at every drum operating point (`drums_hz`) from `y_lo` to
+/// `y_hi`, its frequency written at height `label_y(d)`.
+fn drum_markers<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, Y>>,
+    drums_hz: &[f64],
+    y_lo: f64,
+    y_hi: f64,
+    label_y: impl Fn(usize) -> f64,
+) -> Drawn<DB> {
+    for (d, &f) in drums_hz.iter().enumerate() {
+        // Labels stacked downwards so that neighbouring operating points stay legible.
+        marker(chart, f, (y_lo, y_hi), format!("{} Hz", short(f)), label_y(d))?;
+    }
+    Ok(())
+}
+
+/// The frequencies of the study's drum points, Hz.
+fn drums_hz(study: &Study) -> Vec<f64> {
+    study.excitation.drums.iter().map(|p| p.freq_hz).collect()
+}
+
+/// A dashed vertical line at `f_hz` from `y_lo` to `y_hi`, `label` written at height
+/// `label_y` just right of it.
+fn marker<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, Y>>,
+    f_hz: f64,
+    (y_lo, y_hi): (f64, f64),
+    label: String,
+    label_y: f64,
+) -> Drawn<DB> {
+    let style = BLACK.mix(0.6).stroke_width(1);
+    chart.draw_series(DashedLineSeries::new([(f_hz, y_lo), (f_hz, y_hi)], 6, 4, style))?;
+    chart.draw_series([Text::new(label, (f_hz * 1.03, label_y), ("sans-serif", 14))])?;
+    Ok(())
+}

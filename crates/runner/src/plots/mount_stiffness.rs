@@ -1,0 +1,127 @@
+//! The cab mounts' dynamic stiffness `|kappa(w)|` (N/m) and loss factor
+//! `Im kappa / Re kappa` (docs/model.md section 11) over the drum curves' band
+//! ([`Figure::MountStiffness`]): mount 1 solid, mount 2 dashed where it differs. No
+//! table holds `kappa`: solver-core's element laws give it from each drawn
+//! configuration's parameters.
+//!
+//! [`Figure::MountStiffness`]: results::figures::Figure::MountStiffness
+
+use num_complex::Complex64 as C64;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use results::tables::{CURVE_POINTS, CurvesTable};
+use solver_core::Model;
+use solver_core::frf::omega;
+
+use super::{
+    Drawn, Sources, colour, drawing, drum_markers, drums_hz, frequency_mesh, labelled_line, legend,
+};
+
+/// A configuration's label and, per mount (1, 2), `kappa` over the band.
+type Kappas = (String, [Vec<(f64, C64)>; 2]);
+
+/// The mounts' figure.
+pub struct MountStiffness {
+    drums_hz: Vec<f64>,
+    /// The band, Hz.
+    band: (f64, f64),
+    /// Per configuration drawn.
+    kappas: Vec<Kappas>,
+}
+
+impl MountStiffness {
+    /// The mounts of the configurations `src` shows.
+    pub fn new(src: &Sources<'_>) -> Self {
+        let band = CurvesTable::drum_band(src.study);
+        let freqs = band.log_grid(CURVE_POINTS);
+        let kappas = src
+            .shown
+            .iter()
+            .map(|c| {
+                let k = match Model::new(c.params) {
+                    Ok(model) => [1, 2].map(|e| {
+                        let el = model.elements[e];
+                        freqs.iter().map(|&f| (f, el.kappa(omega(f)).0)).collect()
+                    }),
+                    Err(_) => [Vec::new(), Vec::new()],
+                };
+                (c.label.clone(), k)
+            })
+            .collect();
+        Self { drums_hz: drums_hz(src.study), band: (band.lo_hz, band.hi_hz), kappas }
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (1100, 480)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
+        let (lo, hi) = self.band;
+        let panels = root.split_evenly((1, 2));
+        let magnitude = |z: C64| z.norm();
+        let loss = |z: C64| z.im / z.re;
+        let all = |f: &dyn Fn(C64) -> f64| {
+            self.kappas
+                .iter()
+                .flat_map(|(_, k)| k.iter().flatten())
+                .map(|(_, z)| f(*z))
+                .filter(|v| v.is_finite())
+                .collect::<Vec<_>>()
+        };
+        let mags = all(&magnitude);
+        let y_lo =
+            mags.iter().copied().filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min).max(1.0) / 1.5;
+        let y_hi = mags.iter().copied().fold(0.0, f64::max).max(y_lo * 10.0) * 1.5;
+        let mut chart = ChartBuilder::on(&panels[0])
+            .caption("Cab mounts: dynamic stiffness |κ|", ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d((lo..hi).log_scale(), (y_lo..y_hi).log_scale())?;
+        frequency_mesh(&mut chart, "|κ| (N/m)")?;
+        self.lines(&mut chart, magnitude)?;
+        drum_markers(&mut chart, &self.drums_hz, y_lo, y_hi, |d| {
+            y_hi / 1.2 / 1.6f64.powi(d as i32)
+        })?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+
+        let losses = all(&loss);
+        let l_hi = losses.iter().copied().fold(0.0, f64::max).max(0.01) * 1.1;
+        let mut chart = ChartBuilder::on(&panels[1])
+            .caption("Cab mounts: loss factor Im κ / Re κ", ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d((lo..hi).log_scale(), 0.0..l_hi)?;
+        chart
+            .configure_mesh()
+            .x_desc("Frequency (Hz)")
+            .y_desc("loss factor (-)")
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()?;
+        self.lines(&mut chart, loss)?;
+        drum_markers(&mut chart, &self.drums_hz, 0.0, l_hi, |d| l_hi * (0.95 - 0.06 * d as f64))?;
+        Ok(())
+    }
+
+    /// `f` of each configuration's mount 1 as a labelled line, and of mount 2 dashed
+    /// where it differs from mount 1.
+    fn lines<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, Y>>,
+        f: impl Fn(C64) -> f64,
+    ) -> Drawn<DB> {
+        for (j, (label, k)) in self.kappas.iter().enumerate() {
+            let col = colour(j);
+            labelled_line(chart, k[0].iter().map(|(x, z)| (*x, f(*z))), col, label)?;
+            if k[0].iter().zip(&k[1]).any(|(a, b)| (a.1 - b.1).norm() > 1e-12 * a.1.norm()) {
+                let dashed = k[1].iter().map(|(x, z)| (*x, f(*z)));
+                chart.draw_series(DashedLineSeries::new(dashed, 8, 4, col.stroke_width(2)))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+drawing!(MountStiffness);

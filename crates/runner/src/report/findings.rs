@@ -1,0 +1,116 @@
+//! The findings at the top of the page: the best of each ranking and what changed
+//! from the baseline, the baseline's A(8), what the bounds removed, the strongest
+//! influences, the verification.
+
+use std::fmt::Write as _;
+
+use results::summary::SensitivitySummary;
+
+use super::Page;
+use super::format::{change, changes, deviation, esc, num, plural, pretty, unit_of, verdict_words};
+
+impl Page<'_> {
+    /// The baseline's value of column `c` (NaN when it holds none).
+    pub(super) fn base_value(&self, c: &str) -> f64 {
+        self.s.baseline.value(c).unwrap_or(f64::NAN)
+    }
+
+    /// The sentence of what changed from the baseline to configuration `id`, and what
+    /// it did to metric column `metric`.
+    pub(super) fn change_words(&self, id: u64, metric: &str, value: f64) -> String {
+        let st = self.study;
+        let params = st.config(id).params;
+        let what = changes(&st.base, &params);
+        let what =
+            if what.is_empty() { "the baseline's parameters".to_owned() } else { what.join("; ") };
+        let base = self.base_value(metric);
+        let (unit, k) = unit_of(&self.columns, metric);
+        format!(
+            "{what}: {metric} {} ({} → {} {})",
+            change(value, base),
+            num(base * k),
+            num(value * k),
+            pretty(unit)
+        )
+    }
+
+    pub(super) fn findings(&self, h: &mut String) {
+        let (st, s) = (self.study, self.s);
+        let mut items: Vec<String> = Vec::new();
+        for r in s.rankings.iter().filter(|_| !self.baseline_alone()) {
+            let metric = &r.metric_column;
+            let Some(best) = r.best.first() else {
+                items.push(format!(
+                    "No configuration is feasible for <b>{}</b>: every one breaks a bound (see the constraints below).",
+                    esc(metric)
+                ));
+                continue;
+            };
+            let id = best.config_id.unwrap_or(0);
+            let v = best.value(metric).unwrap_or(f64::NAN);
+            let feasible = if st.constraints.is_empty() { "Best" } else { "Best feasible" };
+            let day = match best.a8 {
+                Some(a8) => {
+                    format!("; its A(8) is {} m/s², {}", num(a8), verdict_words(best.a8_verdict))
+                }
+                None => String::new(),
+            };
+            items.push(format!(
+                "{feasible} by <b>{}</b>: configuration {id}, {}{day}.",
+                esc(metric),
+                esc(&self.change_words(id, metric, v))
+            ));
+        }
+        if !st.excitation.operations.is_empty() {
+            let b = &s.baseline;
+            items.push(format!(
+                "The baseline's daily exposure A(8) is {} m/s², {} (Directive 2002/44/EC).",
+                num(b.a8.unwrap_or(f64::NAN)),
+                verdict_words(b.a8_verdict)
+            ));
+        }
+        let c = &s.constraints;
+        if !st.constraints.is_empty() {
+            let binding: Vec<String> = c
+                .bounds
+                .iter()
+                .filter(|b| b.removed > 0)
+                .map(|b| format!("{} ({})", esc(&b.name), b.removed))
+                .collect();
+            items.push(format!(
+                "{} of {} configurations meet every bound; the bounds that remove configurations: {}.",
+                c.feasible,
+                s.counts.configurations,
+                if binding.is_empty() { "none".to_owned() } else { binding.join(", ") }
+            ));
+        }
+        let strongest = self.strongest();
+        if !strongest.is_empty() {
+            items.push(format!(
+                "The strongest influences ({}): {} (see Sensitivity).",
+                if matches!(s.sensitivity, Some(SensitivitySummary::Sobol(_))) {
+                    "total Sobol index"
+                } else {
+                    "elasticity at the baseline"
+                },
+                strongest.join("; ")
+            ));
+        }
+        let v = &s.verification;
+        items.push(format!(
+            "The reference route re-evaluated {}; the largest relative deviation was {} (tolerance {}), {} replaced.",
+            plural(v.checked, "configuration"),
+            v.worst.as_ref().map_or_else(
+                || "none (nothing checked)".to_owned(),
+                |w| deviation(w.relative_deviation.0)
+            ),
+            num(v.tolerance),
+            v.replaced
+        ));
+        let _ = writeln!(h, "<section class=\"findings\" id=\"findings\">\n<ul>");
+        for i in items {
+            let _ = writeln!(h, "<li>{i}</li>");
+        }
+        let _ = writeln!(h, "</ul>\n</section>");
+    }
+}

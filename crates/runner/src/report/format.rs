@@ -1,0 +1,214 @@
+//! How the report writes things: HTML escaping, numbers to four significant
+//! digits, changes as percentages, units, column headers, plurals, and a
+//! configuration's change from the baseline in words.
+
+use solver_core::exposure::Verdict;
+use solver_core::{Param, ParamKind, Params};
+use study_spec::columns::MetricColumn;
+
+/// A table header for column `c` of `columns`' study: its name, breakable after
+/// each `_`, and its unit.
+pub fn column_head(columns: &[MetricColumn], c: &str) -> String {
+    match unit_of(columns, c).0 {
+        "" | "-" => head(c),
+        unit => format!("{}<br>({})", head(c), esc(&pretty(unit))),
+    }
+}
+
+/// A column name for a table header: escaped, breakable after each `_`.
+pub fn head(name: &str) -> String {
+    esc(name).replace('_', "_<wbr>")
+}
+
+/// Escapes text for HTML.
+pub fn esc(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// `v` to four significant digits, plainly (no exponent between 1e-3 and 1e6).
+pub fn num(v: f64) -> String {
+    if !v.is_finite() {
+        return "–".to_owned();
+    }
+    if v == 0.0 {
+        return "0".to_owned();
+    }
+    let a = v.abs();
+    if !(1e-3..1e6).contains(&a) {
+        // 3.100e6 -> 3.1e6, 1.000e-6 -> 1e-6.
+        let e = format!("{v:.3e}");
+        return match e.split_once('e') {
+            Some((m, x)) if m.contains('.') => {
+                format!("{}e{x}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => e,
+        };
+    }
+    let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_owned() } else { s }
+}
+
+/// The relative change from `base` to `v`, as a signed percentage.
+pub fn change(v: f64, base: f64) -> String {
+    if !(v.is_finite() && base.is_finite()) || base == 0.0 {
+        return String::new();
+    }
+    let pct = (v - base) / base.abs() * 100.0;
+    if pct.abs() < 0.005 {
+        return "±0 %".to_owned();
+    }
+    let sign = if pct < 0.0 { "−" } else { "+" };
+    format!("{sign}{} %", num(pct.abs()).trim_end_matches(".0"))
+}
+
+/// A unit as printed: `m/s^2` as `m/s²`.
+pub fn pretty(unit: &str) -> String {
+    unit.replace("^2", "²")
+}
+
+/// How a column is shown, given the study's metric columns: its unit and the factor
+/// from SI (sags and strokes in mm).
+pub fn unit_of(columns: &[MetricColumn], column: &str) -> (&'static str, f64) {
+    if let Some(c) = columns.iter().find(|c| c.name == column) {
+        let unit = c.metric.unit();
+        return if unit == "m" { ("mm", 1e3) } else { (unit, 1.0) };
+    }
+    if column.ends_with("_hz") {
+        return ("Hz", 1.0);
+    }
+    if let Some(p) = Param::from_name(column) {
+        return (p.kind().unit(), 1.0);
+    }
+    ("", 1.0)
+}
+
+/// Whether two parameter values differ by more than rounding (1e-12 relative).
+pub fn differs(a: f64, b: f64) -> bool {
+    (a - b).abs() > 1e-12 * a.abs().max(b.abs())
+}
+
+/// What changed from the baseline to `params`, in words: the parameters grouped by
+/// their common factor (`k_c1, k_c2 ×0.6`), or their new value where a factor says
+/// little (a loss factor from 0, a distance).
+pub fn changes(base: &Params, params: &Params) -> Vec<String> {
+    let mut groups: Vec<(String, Vec<&'static str>)> = Vec::new();
+    for p in Param::ALL {
+        let (b, v) = (base.get(p), params.get(p));
+        if !differs(v, b) {
+            continue;
+        }
+        let ratio = matches!(
+            p.kind(),
+            ParamKind::Mass
+                | ParamKind::Inertia
+                | ParamKind::Stiffness
+                | ParamKind::Damping
+                | ParamKind::Height
+        ) && b != 0.0;
+        let what = if ratio {
+            format!("×{}", num(v / b))
+        } else {
+            let unit = match p.kind().unit() {
+                "-" => String::new(),
+                u => format!(" {u}"),
+            };
+            format!("{} → {}{unit}", num(b), num(v))
+        };
+        match groups.iter_mut().find(|g| g.0 == what) {
+            Some(g) => g.1.push(p.name()),
+            None => groups.push((what, vec![p.name()])),
+        }
+    }
+    groups.into_iter().map(|(what, names)| format!("{} {what}", names.join(", "))).collect()
+}
+
+/// `1 configuration`, `3 configurations`.
+pub fn plural(n: u64, noun: &str) -> String {
+    if n == 1 { format!("1 {noun}") } else { format!("{n} {noun}s") }
+}
+
+/// `a, b and c`.
+pub fn list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [rest @ .., last] => format!("{} and {last}", rest.join(", ")),
+    }
+}
+
+/// A relative deviation of the verification: a number, or infinite (one route gave
+/// no value where the other did).
+pub fn deviation(d: f64) -> String {
+    if d.is_finite() { num(d) } else { "infinite (one route gave no value)".to_owned() }
+}
+
+/// A verdict in words ([`Verdict::words`]), or that A(8) was not evaluated.
+pub fn verdict_words(v: Option<Verdict>) -> String {
+    v.map_or_else(|| "not evaluated".to_owned(), Verdict::words)
+}
+
+/// A verdict in a table cell.
+pub fn verdict_short(v: Option<Verdict>) -> &'static str {
+    match v {
+        Some(Verdict::BelowAction) => "passes",
+        Some(Verdict::BetweenActionAndLimit) => "above action",
+        Some(Verdict::AboveLimit) => "above limit",
+        None => "–",
+    }
+}
+
+/// A verdict's CSS class: its name.
+pub fn verdict_class(v: Option<Verdict>) -> &'static str {
+    v.map_or("", Verdict::name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_keep_four_significant_digits() {
+        for (v, want) in [
+            (11.387434, "11.39"),
+            (0.0498046, "0.0498"),
+            (1.0, "1"),
+            (1200.0, "1200"),
+            (0.9, "0.9"),
+            (-38.26, "-38.26"),
+            (3.1e6, "3.1e6"),
+            (2.2e-9, "2.2e-9"),
+            (1e-6, "1e-6"),
+            (6.268012e-11, "6.268e-11"),
+        ] {
+            assert_eq!(num(v), want, "{v}");
+        }
+    }
+
+    #[test]
+    fn changes_group_parameters_by_their_factor() {
+        let base = Params::REFERENCE;
+        let mut p = base;
+        p.k_c1 *= 0.6;
+        p.k_c2 *= 0.6;
+        p.m_c *= 1.1;
+        p.eta_c1 = 0.3;
+        p.l1 = 0.3;
+        assert_eq!(
+            changes(&base, &p),
+            ["m_c ×1.1", "k_c1, k_c2 ×0.6", "l1 0.25 → 0.3 m", "eta_c1 0 → 0.3"]
+        );
+        assert!(changes(&base, &base).is_empty());
+    }
+}

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
-use results::layout::{MANIFEST, PLOTS, Phase, REPORT, default_dir};
+use results::layout::{MANIFEST, Phase, default_dir};
 use results::manifest::{Manifest, Shard};
 use results::store::{Source, check_tiling, sources, verify};
 use results::summary::{Compute, ShardCompute};
@@ -43,7 +43,13 @@ fn phase_sources(shards: &[(PathBuf, Manifest)], phase: Phase, total: u64) -> Re
         check_tiling(&parts, p.start..p.end, phase.noun())
             .with_context(|| format!("in {}", dir.display()))?;
         for s in parts {
-            verify(&s, phase).map_err(|why| anyhow!("damaged part: {why}"))?;
+            verify(&s, phase).map_err(|why| {
+                anyhow!(
+                    "{why}; a merge does not compute a shard's parts: compute it again there with `cabsweep run STUDY --resume --shard {} --out {}`",
+                    m.shard,
+                    dir.display()
+                )
+            })?;
             out.push(s);
         }
     }
@@ -56,6 +62,11 @@ fn phase_sources(shards: &[(PathBuf, Manifest)], phase: Phase, total: u64) -> Re
 /// Runs `cabsweep merge`.
 pub fn run(args: &MergeArgs) -> Result<Outcome> {
     let started = Instant::now();
+    crate::signals::Signals::install_merge(
+        args.out
+            .as_ref()
+            .map_or_else(|| "the study's results folder".to_owned(), |o| o.display().to_string()),
+    )?;
     let mut shards: Vec<(PathBuf, Manifest)> = Vec::new();
     for dir in &args.dirs {
         shards.push((dir.clone(), Manifest::read_complete(dir)?));
@@ -88,7 +99,11 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     if shards.iter().any(|(d, _)| d.canonicalize().ok() == out.canonicalize().ok()) {
         bail!("--out {} is one of the shards; choose another folder", out.display());
     }
-    let existing = if args.force { Existing::Replace } else { Existing::Refuse };
+    let existing = if args.force {
+        Existing::Replace
+    } else {
+        Existing::Refuse("pass --force to replace them, or --out another folder")
+    };
     let writer = ResultsWriter::create(&out, existing, Shard::WHOLE)?;
     let mut manifest = new_manifest(
         &study,
@@ -127,7 +142,7 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     // The merged folder holds every part: the configurations are ranked into it, the
     // sensitivity evaluations copied.
     for s in &sensitivity {
-        writer.copy_part(Phase::Sensitivity, &s.path, &s.part.file)?;
+        writer.copy_part(Phase::Sensitivity, s, &s.part.file)?;
     }
     let compute = Compute {
         wall_time_s: longest,
@@ -150,19 +165,9 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
             crate::report::sensitivity(&out, a, &study.metric_label(study.rank.by));
         }
     }
-    if !args.no_plots {
-        let written = runner::plots::write_all(&out, &study, None)
-            .with_context(|| format!("plotting into {}", out.join(PLOTS).display()))?;
-        if !args.quiet {
-            println!("plots: {} files in {}", written.len(), out.join(PLOTS).display());
-        }
-    }
-    if !args.no_report {
-        let html = runner::report::render(&out, &study).context("rendering the report")?;
-        let path = writer.text(REPORT, &html)?;
-        if !args.quiet {
-            println!("report: {}", path.display());
-        }
-    }
+    crate::report::draw(&writer, &study, !args.no_plots, !args.no_report, args.quiet)?;
+    let mut manifest = finished.manifest.clone();
+    manifest.complete = true;
+    writer.manifest(&manifest)?;
     Ok(Outcome::of(&finished))
 }

@@ -26,10 +26,13 @@ pub fn run(args: &PlotArgs) -> Result<Outcome> {
     };
     // Plots are written into the folder: not while a run or merge writes it.
     let _lock = FolderLock::acquire(&args.results)?;
-    let written = write_all(&args.results, &s, axes)
+    let plotted = write_all(&args.results, &s, axes)
         .with_context(|| format!("plotting into {}", args.results.join(PLOTS).display()))?;
-    for f in &written {
+    for f in &plotted.files {
         println!("{}", f.display());
+    }
+    for note in &plotted.skipped {
+        eprintln!("note: {note}");
     }
     Ok(Outcome::Success)
 }

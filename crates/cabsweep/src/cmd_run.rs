@@ -2,12 +2,11 @@
 //! driver, chunk by chunk, resumable, interruptible, optionally one shard.
 
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use results::layout::{PLOTS, Phase, REPORT, default_dir};
+use results::layout::{Phase, default_dir};
 use results::lock::host_name;
 use results::manifest::{Manifest, Shard};
 use results::schema::Schema;
@@ -96,7 +95,7 @@ fn resumable(
     for note in drop_damaged(dir, &mut m) {
         eprintln!("note: {note}");
     }
-    m.complete = false;
+    (m.ranked, m.complete) = (false, false);
     Ok(Some(m))
 }
 
@@ -121,12 +120,15 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     let shard = shard_of(args.shard.as_deref())?;
     let plan = runner::sensitivity::plan(&study)?;
     let dir = results_dir(args, &study, shard);
+    // Before anything is written: a signal from now on is the run's to handle.
+    let resume = resume_command(args);
+    let signals = crate::signals::Signals::install(resume.clone())?;
     let existing = if args.force {
         Existing::Replace
     } else if args.resume {
         Existing::Keep
     } else {
-        Existing::Refuse
+        Existing::Refuse("pass --resume to finish an interrupted run or --force to overwrite them")
     };
     let writer = ResultsWriter::create(&dir, existing, shard)?;
     let earlier = if args.resume { resumable(&dir, &study, shard, args.chunk_size)? } else { None };
@@ -135,26 +137,6 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         new_manifest(&study, study_toml, shard, chunk, plan.as_ref().map(|p| p.design.len()))
     });
     writer.manifest(&manifest)?;
-
-    // Ctrl-C or SIGTERM: while evaluating, stop after the chunk in flight; while
-    // finishing (ranking, sensitivity pass, summary, plots), stop at once: every
-    // part is saved and the manifest is marked complete only at the very end, so a
-    // resumed run finishes again.
-    let (stop, finishing) = (Arc::new(AtomicBool::new(false)), Arc::new(AtomicBool::new(false)));
-    let (flag, late) = (Arc::clone(&stop), Arc::clone(&finishing));
-    let resume = resume_command(args);
-    ctrlc::set_handler(move || {
-        if late.load(Ordering::SeqCst) {
-            eprintln!(
-                "\ninterrupted while finishing; every evaluation is saved; resume with:\n  {resume}"
-            );
-            std::process::exit(i32::from(crate::EXIT_INTERRUPTED));
-        }
-        if !flag.swap(true, Ordering::SeqCst) {
-            eprintln!("\ninterrupted: stopping after the chunk in flight");
-        }
-    })
-    .context("installing the Ctrl-C handler")?;
 
     let threads = args.threads.map_or(0, usize::from);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -166,7 +148,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     let total: u64 = Phase::ALL.iter().filter_map(|&p| manifest.phase(p)).map(|p| p.len()).sum();
     bar.start(total);
     bar.advance(total - manifest.missing());
-    let driver = Driver { study: &study, pool: &pool, reporter: &bar, stop: &stop };
+    let driver = Driver { study: &study, pool: &pool, reporter: &bar, stop: signals.stop() };
     let mut progress = driver.run_phase(
         Phase::Configs,
         &Grid(&study),
@@ -184,20 +166,19 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         )?;
     }
     bar.finish();
-    if stop.load(Ordering::SeqCst) {
+    if signals.stop().load(Ordering::SeqCst) {
         progress = Progress::Stopped;
     }
-    finishing.store(true, Ordering::SeqCst);
+    signals.finishing();
     manifest.compute.wall_time_s += started.elapsed().as_secs_f64();
     manifest.compute.threads = pool.current_num_threads();
     manifest.compute.host = host_name();
     writer.manifest(&manifest)?;
     if progress == Progress::Stopped {
         eprintln!(
-            "stopped with {} of {total} evaluations done, all of them saved in {}; resume with:\n  {}",
+            "stopped with {} of {total} evaluations done, all of them saved in {}; resume with:\n  {resume}",
             total - manifest.missing(),
             dir.display(),
-            resume_command(args)
         );
         return Ok(Outcome::Interrupted);
     }
@@ -230,14 +211,11 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
                 "note: the sensitivity analysis needs every shard: `cabsweep merge` computes it"
             );
         }
-    } else if !args.no_plots {
-        let written = runner::plots::write_all(&dir, &study, None)
-            .with_context(|| format!("plotting into {}", dir.join(PLOTS).display()))?;
-        println!("plots: {} files in {}", written.len(), dir.join(PLOTS).display());
+    } else {
+        crate::report::draw(&writer, &study, !args.no_plots, !args.no_report, false)?;
     }
-    if shard.is_whole() && !args.no_report {
-        let html = runner::report::render(&dir, &study).context("rendering the report")?;
-        println!("report: {}", writer.text(REPORT, &html)?.display());
-    }
+    let mut manifest = finished.manifest.clone();
+    manifest.complete = true;
+    writer.manifest(&manifest)?;
     Ok(Outcome::of(&finished))
 }

@@ -17,6 +17,7 @@ mod cmd_validate;
 mod inspect;
 mod progress;
 mod report;
+mod signals;
 
 use std::process::ExitCode;
 

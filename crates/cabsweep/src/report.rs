@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use results::layout::{CURVES, MANIFEST, Phase, SENSITIVITY, SUMMARY};
+use results::layout::{CURVES, MANIFEST, PLOTS, Phase, RANKS, REPORT, SENSITIVITY, SUMMARY};
 use results::schema::{metric_columns, rankings};
 use results::summary::SensitivitySummary;
 use runner::finish::Finished;
@@ -81,7 +81,7 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
         r.rows - r.failed,
         r.failed
     );
-    let mut files = vec![format!("{}/", Phase::Configs.dir())];
+    let mut files = vec![format!("{}/", Phase::Configs.dir()), RANKS.to_owned()];
     if f.analysis.is_some() {
         files.extend([format!("{}/", Phase::Sensitivity.dir()), SENSITIVITY.to_owned()]);
     }
@@ -160,4 +160,36 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             r.failed
         );
     }
+}
+
+/// Draws the plots (`plots`) and writes the report (`report`) of the finished folder
+/// of `writer`, saying where they are unless `quiet`; a figure that cannot be drawn
+/// is skipped with a note.
+pub fn draw(
+    writer: &results::writer::ResultsWriter,
+    study: &Study,
+    plots: bool,
+    report: bool,
+    quiet: bool,
+) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    let dir = writer.dir();
+    if plots {
+        let plotted = runner::plots::write_all(dir, study, None)
+            .with_context(|| format!("plotting into {}", dir.join(PLOTS).display()))?;
+        for note in &plotted.skipped {
+            eprintln!("note: {note}");
+        }
+        if !quiet {
+            println!("plots: {} files in {}", plotted.files.len(), dir.join(PLOTS).display());
+        }
+    }
+    if report {
+        let html = runner::report::render(dir, study).context("rendering the report")?;
+        let path = writer.text(REPORT, &html)?;
+        if !quiet {
+            println!("report: {}", path.display());
+        }
+    }
+    Ok(())
 }

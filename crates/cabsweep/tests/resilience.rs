@@ -103,9 +103,9 @@ fn a_truncated_part_is_detected_and_recomputed() {
     std::fs::write(&part, &bytes[..bytes.len() / 2]).unwrap();
     let o = cabsweep(&["run", &seat, "--out", p(&damaged), "-q", "--resume"]);
     ok(&o);
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("recomputing damaged part part-000000000100")
-    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("damaged part") && err.contains("part-000000000100"), "{err}");
+    assert!(err.contains("computing it again"), "{err}");
     assert_same_dataset(&damaged, &full);
 }
 
@@ -430,8 +430,9 @@ fn bench_runs_outside_the_repository() {
 fn an_io_error_names_the_path_and_leaves_no_part() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("io");
-    std::fs::create_dir_all(&out).unwrap();
-    // The parts folder cannot be created: a file stands in its way.
+    ok(&cabsweep(&["run", &study("paper-alpha"), "--out", p(&out), "-q", "--no-plots"]));
+    // The parts folder cannot be created again: a file stands in its way.
+    std::fs::remove_dir_all(out.join("configs")).unwrap();
     std::fs::write(out.join("configs"), b"not a folder").unwrap();
     let o = cabsweep(&["run", &study("paper-alpha"), "--out", p(&out), "-q", "--resume"]);
     assert_eq!(o.status.code(), Some(1));
@@ -440,7 +441,7 @@ fn an_io_error_names_the_path_and_leaves_no_part() {
     let left: Vec<_> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".parquet") || n.ends_with(".partial") || n == "manifest.json")
+        .filter(|n| n.ends_with(".partial"))
         .collect();
     assert!(left.is_empty(), "{left:?}");
 }

@@ -80,6 +80,14 @@ fn compare_finds_one_ulp_and_names_its_column_and_row_and_cannot_read_is_2() {
     let mut f = std::fs::File::create(&path).unwrap();
     results::writer::write_parquet(&mut f, &mut df).unwrap();
     drop(f);
+    // The manifest holds the new part's digest, as the run that wrote it would have:
+    // compare reads it as results, and finds what differs in them.
+    let manifest = b.join("manifest.json");
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&manifest).unwrap()).unwrap();
+    let digest = results::store::digest(&std::fs::read(&path).unwrap());
+    m["configs"]["parts"][1]["digest"] = digest.into();
+    std::fs::write(&manifest, m.to_string()).unwrap();
     let o = cabsweep(&["compare", p(&a), p(&b)]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{out}");

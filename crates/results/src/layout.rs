@@ -33,6 +33,9 @@ pub const REPORT: &str = "report.html";
 /// The lock file of the process writing the folder.
 pub const LOCK: &str = ".lock";
 
+/// The tables written from the parts, whose digests the manifest records.
+pub const TABLES: [&str; 3] = [RANKS, CURVES, SENSITIVITY];
+
 /// A set of evaluations that a study asks for, each numbered `0..n` by its design and
 /// stored as Parquet parts in a folder of its own.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -101,4 +104,85 @@ pub fn default_dir(study: &study_spec::Study) -> std::path::PathBuf {
 /// the shards of a design, and in id order when sorted by name.
 pub fn part_file(first_id: u64) -> String {
     format!("part-{first_id:012}.parquet")
+}
+
+/// Whether `name` is a part's file name ([`part_file`] of some id).
+pub fn is_part_file(name: &str) -> bool {
+    name.strip_prefix("part-")
+        .and_then(|r| r.strip_suffix(".parquet"))
+        .and_then(|id| id.parse::<u64>().ok())
+        .is_some_and(|id| part_file(id) == name)
+}
+
+/// The temporary name under which this process writes `name`: hidden, with the pid,
+/// `.partial`; a figure's name keeps its extension after that (the image encoder
+/// goes by it): `.summary.json.4242.partial`, `.seat-response.4242.partial.png`.
+pub fn partial_name(name: &str) -> String {
+    let pid = std::process::id();
+    match name.rsplit_once('.') {
+        Some((stem, ext @ ("svg" | "png"))) => format!(".{stem}.{pid}.partial.{ext}"),
+        _ => format!(".{name}.{pid}.partial"),
+    }
+}
+
+/// Whether `name`, a file in folder `sub` of a results folder (`""` for the folder
+/// itself, [`Phase::dir`], [`PLOTS`]), is one that cabsweep writes there: its own
+/// files, parts, figures, and the temporary names of those ([`partial_name`]).
+pub fn is_ours(sub: &str, name: &str) -> bool {
+    let own = |n: &str| match sub {
+        "" => [MANIFEST, RANKS, CURVES, SUMMARY, SENSITIVITY, REPORT, LOCK].contains(&n),
+        PLOTS => n.rsplit_once('.').is_some_and(|(stem, ext)| {
+            matches!(ext, "svg" | "png") && crate::figures::Figure::of_stem(stem).is_some()
+        }),
+        _ if Phase::ALL.iter().any(|p| p.dir() == sub) => is_part_file(n),
+        _ => false,
+    };
+    own(name) || partial_of(name).is_some_and(|n| own(&n))
+}
+
+/// The name that `name` is the temporary of ([`partial_name`]), if it is one.
+fn partial_of(name: &str) -> Option<String> {
+    let rest = name.strip_prefix('.')?;
+    let (inner, ext) = match rest.rsplit_once(".partial") {
+        Some((inner, "")) => (inner, None),
+        Some((inner, ext @ (".svg" | ".png"))) => (inner, Some(ext)),
+        _ => return None,
+    };
+    let (stem, pid) = inner.rsplit_once('.')?;
+    pid.parse::<u32>().ok()?;
+    Some(match ext {
+        Some(ext) => format!("{stem}{ext}"),
+        None => stem.to_owned(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporary_names_are_known_as_ours_and_a_users_files_are_not() {
+        for (sub, name) in [
+            ("", SUMMARY),
+            ("", REPORT),
+            ("configs", "part-000000008192.parquet"),
+            ("plots", "heatmap-a8.svg"),
+            ("plots", "seat-response.png"),
+        ] {
+            assert!(is_ours(sub, name), "{sub}/{name}");
+            assert!(is_ours(sub, &partial_name(name)), "{sub}/{}", partial_name(name));
+        }
+        for (sub, name) in [
+            ("", "notes.partial"),
+            ("", ".notes.txt.12.partial"),
+            ("", "notes.txt"),
+            ("configs", "settings.yaml"),
+            ("configs", "part-1.parquet"),
+            ("plots", "mine.svg"),
+            ("plots", ".mine.12.partial.svg"),
+            ("elsewhere", SUMMARY),
+        ] {
+            assert!(!is_ours(sub, name), "{sub}/{name}");
+        }
+    }
 }

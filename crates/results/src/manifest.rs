@@ -11,8 +11,9 @@ use crate::layout::{MANIFEST, Phase};
 
 /// Format version of the results folder (2: phases, numerics fingerprint, compute
 /// record; 3: the day's and the travel's columns, `h_s`, `feasible` and `violations`,
-/// the summary's `rankings`; 4: the ranks in `ranks.parquet`, not in the parts).
-pub const FORMAT: u32 = 4;
+/// the summary's `rankings`; 4: the ranks in `ranks.parquet`, not in the parts; 5:
+/// every part's and table's content digest).
+pub const FORMAT: u32 = 5;
 
 /// Shard `index` of `count` of every phase of a study.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -58,9 +59,12 @@ pub struct Part {
     /// Id of the last row.
     pub last_id: u64,
     /// How often the fast route fell back to a safer computation over its rows, by
-    /// name (`solver_core::Fallbacks::named`).
+    /// name (`summary::FallbackCounts::named`).
     #[serde(default)]
     pub fallbacks: std::collections::BTreeMap<String, u64>,
+    /// The digest of the file's bytes as written ([`crate::store::digest`]): a part
+    /// whose content no longer has it is damaged.
+    pub digest: String,
 }
 
 /// The evaluations of one phase that a folder covers, and the parts finished.
@@ -174,7 +178,16 @@ pub struct Manifest {
     pub sensitivity: Option<PhaseParts>,
     /// What the computing took.
     pub compute: Compute,
-    /// True once every part is written and ranked, and the summary is written.
+    /// The digests of the tables written from the parts (`ranks.parquet`,
+    /// `curves.parquet`, `sensitivity.parquet`), by file name.
+    #[serde(default)]
+    pub tables: std::collections::BTreeMap<String, String>,
+    /// True once every part is written and ranked, and the tables and the summary
+    /// from them are written: the results can be read.
+    pub ranked: bool,
+    /// True once every file of the run is written: the parts, ranked, the tables,
+    /// the summary, the plots and the report. A folder ranked but not complete (a run
+    /// stopped while drawing) is finished by `--resume`.
     pub complete: bool,
 }
 
@@ -205,13 +218,82 @@ impl Manifest {
                 ),
             });
         }
-        serde_json::from_value(value).map_err(|e| Error::json(&path, e))
+        let m: Self = serde_json::from_value(value).map_err(|e| Error::json(&path, e))?;
+        m.check().map_err(|what| Error::Manifest { path, what })?;
+        Ok(m)
     }
 
-    /// Reads the manifest of results folder `dir`, which must hold a finished run.
+    /// What a manifest read back must hold for its folder to be read or resumed: a
+    /// chunk size above 0, parts that are plain file names of this folder's naming
+    /// within their phase's slice, each of as many rows as ids, tables of the
+    /// folder's names, digests and a study hash of their form.
+    fn check(&self) -> std::result::Result<(), String> {
+        let hex = |s: &str, n: usize| s.len() == n && s.bytes().all(|b| b.is_ascii_hexdigit());
+        if self.chunk_size == 0 {
+            return Err("chunk_size is 0; a part holds at least one evaluation".to_owned());
+        }
+        if !hex(&self.study_hash, 16) {
+            return Err(format!("study_hash {:?} is not 16 hexadecimal digits", self.study_hash));
+        }
+        if self.shard.count == 0 || self.shard.index >= self.shard.count {
+            return Err(format!("shard {} is not I/N with I < N", self.shard));
+        }
+        for phase in Phase::ALL {
+            let Some(p) = self.phase(phase) else { continue };
+            if p.start > p.end || p.end > p.evaluations {
+                return Err(format!(
+                    "{}: the slice {}..{} is not within 0..{}",
+                    phase.dir(),
+                    p.start,
+                    p.end,
+                    p.evaluations
+                ));
+            }
+            for part in &p.parts {
+                let named = crate::layout::part_file(part.first_id);
+                if part.file != named {
+                    return Err(format!(
+                        "{}: part {:?} is not a file of this folder (a part of first id {} is {named})",
+                        phase.dir(),
+                        part.file,
+                        part.first_id
+                    ));
+                }
+                if part.last_id < part.first_id
+                    || part.rows != part.last_id - part.first_id + 1
+                    || part.first_id < p.start
+                    || part.last_id >= p.end
+                {
+                    return Err(format!(
+                        "{}/{}: {} rows, ids {}..={}, outside the slice {}..{} or not one row per id",
+                        phase.dir(),
+                        part.file,
+                        part.rows,
+                        part.first_id,
+                        part.last_id,
+                        p.start,
+                        p.end
+                    ));
+                }
+                if !hex(&part.digest, 16) {
+                    return Err(format!("{}/{}: digest {:?}", phase.dir(), part.file, part.digest));
+                }
+            }
+        }
+        for (name, digest) in &self.tables {
+            if !crate::layout::TABLES.contains(&name.as_str()) || !hex(digest, 16) {
+                return Err(format!("tables: {name:?} = {digest:?} is no table of this folder"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads the manifest of results folder `dir`, which must hold results: every
+    /// part written and ranked ([`Manifest::ranked`]; its plots and report may still
+    /// be being drawn, by the run that holds the folder).
     pub fn read_complete(dir: &Path) -> Result<Self> {
         let m = Self::read(dir)?;
-        if !m.complete {
+        if !m.ranked {
             let shard =
                 if m.shard.is_whole() { String::new() } else { format!(" --shard {}", m.shard) };
             return Err(Error::Unfinished {
@@ -266,6 +348,7 @@ mod tests {
             first_id: first,
             last_id: last,
             fallbacks: Default::default(),
+            digest: "0123456789abcdef".to_owned(),
         }
     }
 

@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::layout::{Phase, RANKS};
 use crate::manifest::Part;
 use crate::schema::{FEASIBLE, OK, Record, Schema, VIOLATIONS, rankings};
-use crate::store::{Source, map_parts, part_path, read_part};
+use crate::store::{Source, map_parts, part_path, read_source};
 use crate::writer::ResultsWriter;
 
 /// Indices of `values` from best to worst under `order`; NaN (a missing value) last;
@@ -89,13 +89,16 @@ struct PassOne {
 }
 
 /// What pass 2 found in one part: per bound, the change its replacements make to the
-/// rows that violate it; the best rows it holds (by position over all parts).
-type Handled = (Vec<i64>, Vec<(usize, Record)>);
+/// rows that violate it; the best rows it holds (by position over all parts); the
+/// digest of the part written again, if it was.
+type Handled = (Vec<i64>, Vec<(usize, Record)>, Option<String>);
 
 /// What the ranking pass found, for the summary and the curves.
 pub struct Ranked {
-    /// The parts written, in order.
+    /// The parts written, in order (a part written again with its new digest).
     pub parts: Vec<Part>,
+    /// The digest of `ranks.parquet`.
+    pub ranks_digest: String,
     /// Configurations in all.
     pub rows: u64,
     /// Failed configurations in all.
@@ -152,7 +155,7 @@ pub fn rank_into(
     want.extend(metric_cols.iter().cloned());
     let read = |k: usize| -> Result<PassOne> {
         let Source { path, part } = &sources[k];
-        let df = read_part(path, Some(want.clone()))?;
+        let df = read_source(&sources[k], Some(want.clone()))?;
         if df.height() as u64 != part.rows {
             let why = format!("{} rows, the manifest says {}", df.height(), part.rows);
             return Err(Error::damaged(path, why));
@@ -262,16 +265,17 @@ pub fn rank_into(
         let mut change = vec![0i64; bound_names.len()];
         let replacements: Vec<(&u64, &Record)> =
             replaced.range(part.first_id..=part.last_id).collect();
+        let mut rewritten = None;
         let df = if replacements.is_empty() {
             if !same_file(path, &part_path(out.dir(), Phase::Configs, part)) {
-                out.copy_part(Phase::Configs, path, &part.file)?;
+                out.copy_part(Phase::Configs, &sources[k], &part.file)?;
             }
             if needed.range(rows.clone()).next().is_none() {
-                return Ok((change, Vec::new()));
+                return Ok((change, Vec::new(), None));
             }
-            read_part(path, None)?
+            read_source(&sources[k], None)?
         } else {
-            let mut df = read_part(path, None)?;
+            let mut df = read_source(&sources[k], None)?;
             let stored = df.column(VIOLATIONS)?.str()?.clone();
             for (id, r) in replacements {
                 let row = (id - part.first_id) as usize;
@@ -281,44 +285,55 @@ pub fn rank_into(
                 }
                 df = schema.with_row(&df, row, r)?;
             }
-            out.part(Phase::Configs, &part.file, &mut df)?;
+            rewritten = Some(out.part(Phase::Configs, &part.file, &mut df)?);
             df
         };
         let best = needed
             .range(rows)
             .map(|&i| Ok((i, schema.record(&df, i - offset, &study.base)?)))
             .collect::<Result<_>>()?;
-        Ok((change, best))
+        Ok((change, best, rewritten))
     };
     // The ranks are written while pass 2 runs.
-    let write_ranks = || -> Result<()> {
+    let write_ranks = || -> Result<String> {
         let ids: Vec<u64> = (first_id..first_id + rows).collect();
         let mut columns = vec![UInt64Chunked::from_vec("config_id".into(), ids).into_column()];
         for (name, r) in rank_names.iter().zip(rank_cols) {
             columns.push(UInt64Chunked::from_vec(name.as_str().into(), r).into_column());
         }
-        out.parquet(RANKS, &mut DataFrame::new(rows as usize, columns)?)?;
-        Ok(())
+        out.parquet(RANKS, &mut DataFrame::new(rows as usize, columns)?)
     };
     let (ranks_written, handled) = std::thread::scope(|scope| {
         let ranks = scope.spawn(write_ranks);
         let handled = map_parts(sources.len(), handle);
         (ranks.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)), handled)
     });
-    ranks_written?;
+    let ranks_digest = ranks_written?;
     let mut best_rows: BTreeMap<usize, Record> = BTreeMap::new();
-    for (change, best) in handled? {
+    let mut parts: Vec<Part> = sources.iter().map(|s| s.part.clone()).collect();
+    for ((change, best, rewritten), part) in handled?.into_iter().zip(&mut parts) {
         for (total, n) in removed.iter_mut().zip(change) {
             *total += n;
         }
         best_rows.extend(best);
+        if let Some(digest) = rewritten {
+            part.digest = digest;
+        }
     }
 
-    let parts: Vec<Part> = sources.iter().map(|s| s.part.clone()).collect();
     let best = wanted.iter().map(|w| w.iter().map(|i| best_rows[i].clone()).collect()).collect();
     // Never below 0: a replacement takes off only what its own stored row counted.
     let removed = removed.into_iter().map(|n| u64::try_from(n).unwrap_or(0)).collect();
-    Ok(Ranked { parts, rows, failed, first_failures, best, feasible: feasible_count, removed })
+    Ok(Ranked {
+        parts,
+        ranks_digest,
+        rows,
+        failed,
+        first_failures,
+        best,
+        feasible: feasible_count,
+        removed,
+    })
 }
 
 /// Adds `by` to the count of every bound of `names` that `violations` (a row's

@@ -12,7 +12,7 @@ use crate::error::{Error, Result};
 use crate::layout::{MANIFEST, Phase, RANKS, SENSITIVITY};
 use crate::manifest::Manifest;
 use crate::schema::{FEASIBLE, OK};
-use crate::store::{Source, config_columns, read_configs, read_part, read_sources, sources};
+use crate::store::{Source, config_columns, read_configs, read_sources, read_table, sources};
 
 /// The study a results folder was computed from (kept in its manifest).
 pub fn study(dir: &Path) -> Result<Study> {
@@ -42,8 +42,8 @@ pub fn configs(dir: &Path) -> Result<DataFrame> {
 /// The ranks of a complete results folder (`ranks.parquet`): `config_id`, then one
 /// rank column per ranking (1 = best, the feasible first).
 pub fn ranks(dir: &Path) -> Result<DataFrame> {
-    Manifest::read_complete(dir)?;
-    read_part(&dir.join(RANKS), None)
+    let m = Manifest::read_complete(dir)?;
+    read_table(dir, &m, RANKS)
 }
 
 /// The best `top` rows of a results folder by `column` (nulls last, ties in grid
@@ -243,8 +243,12 @@ pub fn compare(a: &Path, b: &Path) -> Result<Option<String>> {
         _ => return Ok(Some("only one of them has a sensitivity analysis".to_owned())),
     }
     let table = |d: &Path| -> Result<Option<DataFrame>> {
-        let p = d.join(SENSITIVITY);
-        if p.exists() { read_part(&p, None).map(Some) } else { Ok(None) }
+        let m = Manifest::read_complete(d)?;
+        if m.tables.contains_key(SENSITIVITY) {
+            read_table(d, &m, SENSITIVITY).map(Some)
+        } else {
+            Ok(None)
+        }
     };
     match (table(a)?, table(b)?) {
         (Some(x), Some(y)) => Ok(frame_difference(&x, &y).map(|w| format!("{SENSITIVITY}: {w}"))),

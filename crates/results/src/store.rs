@@ -1,6 +1,7 @@
 //! The parts of a phase: where they are, whether they are whole, and reading them
 //! as one table, in the order of their ids (possibly across the folders of several
-//! shards).
+//! shards). Every part is read through its digest: a file whose bytes are not
+//! those the manifest records is a damaged part, whatever it would decode to.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -38,31 +39,85 @@ pub fn part_sources(dir: &Path, phase: Phase, parts: &[Part]) -> Vec<Source> {
         .collect()
 }
 
-/// Reads a Parquet file, only `columns` when given.
+/// The content digest of a file's bytes, as the manifest records it: XXH3 (64 bits)
+/// in 16 hexadecimal digits.
+pub fn digest(bytes: &[u8]) -> String {
+    format!("{:016x}", xxhash_rust::xxh3::xxh3_64(bytes))
+}
+
+/// Reads a Parquet file, only `columns` when given, without checking its content
+/// (for a file of no manifest: one a test or a user wrote).
 pub fn read_part(path: &Path, columns: Option<Vec<String>>) -> Result<DataFrame> {
     let f = File::open(path).map_err(|e| Error::io("opening", path, e))?;
     ParquetReader::new(f).with_columns(columns).finish().map_err(|e| Error::table(path, e))
 }
 
-/// Checks that a part of `phase` is whole: readable to the end, with the rows and
-/// ids the manifest says. The reason it is not, otherwise.
-pub fn verify(source: &Source, phase: Phase) -> std::result::Result<(), String> {
+/// Reads the Parquet file `path`, whose bytes must have digest `expected`, only
+/// `columns` when given: a file of other bytes is a damaged part ([`Error::Damaged`]).
+pub fn read_checked(
+    path: &Path,
+    expected: &str,
+    columns: Option<Vec<String>>,
+) -> Result<DataFrame> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
+    let found = digest(&bytes);
+    if found != expected {
+        return Err(Error::damaged(
+            path,
+            format!(
+                "its content changed since it was written (digest {found}, the manifest says {expected})"
+            ),
+        ));
+    }
+    ParquetReader::new(std::io::Cursor::new(bytes))
+        .with_columns(columns)
+        .finish()
+        .map_err(|e| Error::table(path, e))
+}
+
+/// Reads part `source`, checked against its digest, only `columns` when given.
+pub fn read_source(source: &Source, columns: Option<Vec<String>>) -> Result<DataFrame> {
+    read_checked(&source.path, &source.part.digest, columns)
+}
+
+/// Reads table `name` of results folder `dir` (one of [`crate::layout::TABLES`]),
+/// checked against the digest manifest `m` records.
+pub fn read_table(dir: &Path, m: &Manifest, name: &str) -> Result<DataFrame> {
+    let path = dir.join(name);
+    let Some(expected) = m.tables.get(name) else {
+        return Err(Error::Manifest {
+            path: dir.join(crate::layout::MANIFEST),
+            what: format!("records no digest of {name}"),
+        });
+    };
+    read_checked(&path, expected, None)
+}
+
+/// Checks that a part of `phase` is whole: its bytes those it was written with,
+/// readable to the end, with the rows and ids the manifest says. The reason it is
+/// not, otherwise.
+pub fn verify(source: &Source, phase: Phase) -> Result<()> {
     let (path, part) = (&source.path, &source.part);
     // Every column is decoded, so damage anywhere in the file is found here.
-    let df = read_part(path, None).map_err(|e| e.to_string())?;
+    let df = read_source(source, None).map_err(|e| match e {
+        Error::Damaged { .. } => e,
+        other => Error::damaged(path, other.to_string()),
+    })?;
     let ids = df
         .column(phase.id_column())
         .and_then(|c| c.u64().cloned())
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+        .map_err(|e| Error::damaged(path, e.to_string()))?;
     let (first, last) = (ids.get(0), ids.get(ids.len().saturating_sub(1)));
     if ids.len() as u64 != part.rows || first != Some(part.first_id) || last != Some(part.last_id) {
-        return Err(format!(
-            "{}: {} rows, ids {first:?}..{last:?}; expected {} rows, ids {}..{}",
-            path.display(),
-            ids.len(),
-            part.rows,
-            part.first_id,
-            part.last_id
+        return Err(Error::damaged(
+            path,
+            format!(
+                "{} rows, ids {first:?}..{last:?}; expected {} rows, ids {}..{}",
+                ids.len(),
+                part.rows,
+                part.first_id,
+                part.last_id
+            ),
         ));
     }
     Ok(())
@@ -131,7 +186,7 @@ pub fn read_sources(sources: &[Source], columns: Option<&[String]>) -> Result<Da
     }
     let want = columns.map(<[String]>::to_vec);
     let mut frames =
-        map_parts(sources.len(), |k| read_part(&sources[k].path, want.clone()))?.into_iter();
+        map_parts(sources.len(), |k| read_source(&sources[k], want.clone()))?.into_iter();
     let mut out = frames.next().expect("at least one part");
     for df in frames {
         out.vstack_mut(&df)?;

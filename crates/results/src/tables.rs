@@ -12,7 +12,8 @@ use study_spec::Study;
 
 use crate::error::{Error, Result};
 use crate::layout::{CURVES, SENSITIVITY};
-use crate::store::read_part;
+use crate::manifest::Manifest;
+use crate::store::read_table;
 
 /// Frequencies per curve of `curves.parquet`.
 pub const CURVE_POINTS: usize = 300;
@@ -109,7 +110,7 @@ impl CurvesTable {
     /// The curves of results folder `dir`.
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join(CURVES);
-        let df = read_part(&path, None)?;
+        let df = read_table(dir, &Manifest::read(dir)?, CURVES)?;
         let bad = |what: String| Error::damaged(&path, what);
         let ids = df.column("config_id")?.u64()?;
         let (inputs, outputs) = (df.column("input")?.str()?, df.column("output")?.str()?);
@@ -273,8 +274,7 @@ impl SensitivityTable {
 
     /// The table of results folder `dir`.
     pub fn read(dir: &Path) -> Result<Self> {
-        let path = dir.join(SENSITIVITY);
-        let df = read_part(&path, None)?;
+        let df = read_table(dir, &Manifest::read(dir)?, SENSITIVITY)?;
         let text = |name: &str| -> Result<Vec<String>> {
             Ok(df.column(name)?.str()?.iter().map(|v| v.unwrap_or("").to_owned()).collect())
         };

@@ -8,22 +8,23 @@
 //! written and never leaves a half-written file under a final name.
 
 use std::fs::File;
-use std::io::{BufWriter, Write as _};
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use polars::prelude::DataFrame;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::layout::{MANIFEST, Phase, entries};
+use crate::layout::{LOCK, MANIFEST, PLOTS, Phase, entries};
 use crate::lock::FolderLock;
 use crate::manifest::{Manifest, Shard};
 
 /// What to do with results already in the folder.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Existing {
-    /// Refuse to touch them (the default of `run`).
-    Refuse,
+    /// Refuse to touch them (the default of `run` and `merge`); the message ends with
+    /// this hint, the options that would (e.g. "pass --force to replace them").
+    Refuse(&'static str),
     /// Remove them first (`--force`), unless they are another shard's.
     Replace,
     /// Keep them (`--resume`).
@@ -37,20 +38,103 @@ pub struct ResultsWriter {
     _lock: FolderLock,
 }
 
+/// Files in `dir` (a results folder, or one that is to be) that cabsweep did not
+/// write ([`crate::layout::is_ours`]), as paths relative to it; at most `max`.
+pub fn foreign_files(dir: &Path, max: usize) -> Result<Vec<String>> {
+    let mut out = Vec::new();
+    let list = |d: &Path| -> Result<Vec<(String, bool)>> {
+        if !d.is_dir() {
+            return Ok(Vec::new());
+        }
+        let mut v = Vec::new();
+        for entry in std::fs::read_dir(d).map_err(|e| Error::io("listing", d, e))? {
+            let entry = entry.map_err(|e| Error::io("listing", d, e))?;
+            let is_dir = entry.file_type().map_err(|e| Error::io("listing", d, e))?.is_dir();
+            v.push((entry.file_name().to_string_lossy().into_owned(), is_dir));
+        }
+        v.sort();
+        Ok(v)
+    };
+    let subs: Vec<&str> = Phase::ALL.iter().map(|p| p.dir()).chain([PLOTS]).collect();
+    for (name, is_dir) in list(dir)? {
+        if is_dir && subs.contains(&name.as_str()) {
+            for (inner, inner_dir) in list(&dir.join(&name))? {
+                if inner_dir || !crate::layout::is_ours(&name, &inner) {
+                    out.push(format!("{name}/{inner}"));
+                }
+            }
+        } else if is_dir || !crate::layout::is_ours("", &name) {
+            out.push(name);
+        }
+        if out.len() >= max {
+            out.truncate(max);
+            break;
+        }
+    }
+    Ok(out)
+}
+
+/// Removes the files of `dir` that cabsweep writes: with `all`, every one of them
+/// (`--force`), else only the temporary files of a killed run; then the folders of
+/// parts and plots left empty. Another's files stay where they are.
+fn remove_ours(dir: &Path, all: bool) -> Result<()> {
+    let remove = |sub: &str, d: &Path| -> Result<()> {
+        if !d.is_dir() {
+            return Ok(());
+        }
+        for entry in std::fs::read_dir(d).map_err(|e| Error::io("listing", d, e))? {
+            let entry = entry.map_err(|e| Error::io("listing", d, e))?;
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let path = entry.path();
+            let ours = crate::layout::is_ours(sub, &name) && name != LOCK;
+            let temporary = ours && name.starts_with('.');
+            if path.is_file() && (temporary || (all && ours)) {
+                std::fs::remove_file(&path).map_err(|e| Error::io("removing", &path, e))?;
+            }
+        }
+        Ok(())
+    };
+    remove("", dir)?;
+    for sub in Phase::ALL.iter().map(|p| p.dir()).chain([PLOTS]) {
+        let d = dir.join(sub);
+        remove(sub, &d)?;
+        if all && d.is_dir() && std::fs::read_dir(&d).is_ok_and(|mut e| e.next().is_none()) {
+            std::fs::remove_dir(&d).map_err(|e| Error::io("removing", &d, e))?;
+        }
+    }
+    Ok(())
+}
+
 impl ResultsWriter {
     /// Locks `dir` (creating it) and prepares it for the results of `shard`, dealing
-    /// with earlier results as `existing` says. `--force` never removes the results
-    /// of another shard of a sharded run: each shard needs a folder of its own.
+    /// with earlier results as `existing` says. Only a folder of cabsweep's own is
+    /// written: one that holds a manifest, or nothing but files cabsweep writes; a
+    /// folder with another's files and no manifest is refused before anything is
+    /// written into it (no lock file either). `--force` removes only the files
+    /// cabsweep writes, and never the results of another shard of a sharded run:
+    /// each shard needs a folder of its own.
     pub fn create(dir: &Path, existing: Existing, shard: Shard) -> Result<Self> {
+        let has_manifest = dir.join(MANIFEST).exists();
+        if !has_manifest {
+            let foreign = foreign_files(dir, 6)?;
+            if !foreign.is_empty() {
+                return Err(Error::Refused(format!(
+                    "{} holds files that cabsweep did not write ({}{}) and no cabsweep manifest; cabsweep writes only into a folder of its own results: choose another folder",
+                    dir.display(),
+                    foreign[..foreign.len().min(5)].join(", "),
+                    if foreign.len() > 5 { ", ..." } else { "" }
+                )));
+            }
+        }
         std::fs::create_dir_all(dir).map_err(|e| Error::io("creating", dir, e))?;
         let lock = FolderLock::acquire(dir)?;
         let found: Vec<&str> = entries().into_iter().filter(|f| dir.join(f).exists()).collect();
         if !found.is_empty() {
             match existing {
                 Existing::Keep => {}
-                Existing::Refuse => {
+                Existing::Refuse(hint) => {
                     return Err(Error::Refused(format!(
-                        "{} already holds results ({}); pass --resume to finish an interrupted run or --force to overwrite them",
+                        "{} already holds results ({}); {hint}",
                         dir.display(),
                         found.join(", ")
                     )));
@@ -65,7 +149,7 @@ impl ResultsWriter {
                                 m.study
                             )));
                         }
-                        Err(e) if !shard.is_whole() && dir.join(MANIFEST).exists() => {
+                        Err(e) if !shard.is_whole() && has_manifest => {
                             return Err(Error::Refused(format!(
                                 "{} holds results whose manifest cannot be read ({e}); a shard does not remove them with --force: remove them by hand or choose another folder",
                                 dir.display()
@@ -73,15 +157,7 @@ impl ResultsWriter {
                         }
                         _ => {}
                     }
-                    for f in found {
-                        let p = dir.join(f);
-                        let r = if p.is_dir() {
-                            std::fs::remove_dir_all(&p)
-                        } else {
-                            std::fs::remove_file(&p)
-                        };
-                        r.map_err(|e| Error::io("removing", &p, e))?;
-                    }
+                    remove_ours(dir, true)?;
                 }
             }
         }
@@ -93,17 +169,7 @@ impl ResultsWriter {
         }
         // Files a killed run was writing: never listed, never complete. The lock says
         // no other process is writing them.
-        for d in std::iter::once(dir.to_owned()).chain(Phase::ALL.map(|p| dir.join(p.dir()))) {
-            if !d.is_dir() {
-                continue;
-            }
-            for entry in std::fs::read_dir(&d).map_err(|e| Error::io("listing", &d, e))? {
-                let path = entry.map_err(|e| Error::io("listing", &d, e))?.path();
-                if path.extension().is_some_and(|e| e == "partial") {
-                    std::fs::remove_file(&path).map_err(|e| Error::io("removing", &path, e))?;
-                }
-            }
-        }
+        remove_ours(dir, false)?;
         Ok(Self { dir: dir.to_owned(), _lock: lock })
     }
 
@@ -112,10 +178,13 @@ impl ResultsWriter {
         &self.dir
     }
 
-    fn atomically(&self, name: &str, write: impl FnOnce(&File) -> WriteResult) -> Result<PathBuf> {
-        let path = self.dir.join(name);
-        atomically(&path, write)?;
-        Ok(path)
+    /// Writes `name` [`atomically`]; the digest of what was written.
+    fn atomically(
+        &self,
+        name: &str,
+        write: impl FnOnce(&mut dyn Write) -> WriteResult,
+    ) -> Result<String> {
+        atomically(&self.dir.join(name), write)
     }
 
     /// Writes a text file (the report).
@@ -125,53 +194,63 @@ impl ResultsWriter {
         Ok(path)
     }
 
-    /// Writes a table as Parquet ([`write_parquet`]).
-    pub fn parquet(&self, name: &str, df: &mut DataFrame) -> Result<PathBuf> {
-        self.atomically(name, |f| {
-            let mut buf = BufWriter::with_capacity(1 << 20, f);
-            write_parquet(&mut buf, df)?;
-            buf.flush()?;
-            Ok(())
-        })
+    /// Writes a table as Parquet ([`write_parquet`]); the digest of its bytes, for
+    /// the manifest.
+    pub fn parquet(&self, name: &str, df: &mut DataFrame) -> Result<String> {
+        self.atomically(name, |f| Ok(write_parquet(f, df)?))
     }
 
-    /// Writes part `file` of `phase`, creating the phase's folder when needed.
-    pub fn part(&self, phase: Phase, file: &str, df: &mut DataFrame) -> Result<PathBuf> {
+    /// Writes part `file` of `phase`, creating the phase's folder when needed; the
+    /// digest of its bytes, for the manifest.
+    pub fn part(&self, phase: Phase, file: &str, df: &mut DataFrame) -> Result<String> {
         let folder = self.dir.join(phase.dir());
         std::fs::create_dir_all(&folder).map_err(|e| Error::io("creating", &folder, e))?;
         self.parquet(&format!("{}/{file}", phase.dir()), df)
     }
 
-    /// Copies the file `from` as part `file` of `phase`.
-    pub fn copy_part(&self, phase: Phase, from: &Path, file: &str) -> Result<PathBuf> {
+    /// Copies part `from` of another folder as part `file` of `phase`, its bytes
+    /// checked against its digest on the way (a damaged part is refused).
+    pub fn copy_part(&self, phase: Phase, from: &crate::store::Source, file: &str) -> Result<()> {
         let folder = self.dir.join(phase.dir());
         std::fs::create_dir_all(&folder).map_err(|e| Error::io("creating", &folder, e))?;
-        let mut src = File::open(from).map_err(|e| Error::io("opening", from, e))?;
-        self.atomically(&format!("{}/{file}", phase.dir()), |mut f| {
-            std::io::copy(&mut src, &mut f)?;
+        let path = &from.path;
+        let mut src = File::open(path).map_err(|e| Error::io("opening", path, e))?;
+        let written = self.atomically(&format!("{}/{file}", phase.dir()), |f| {
+            std::io::copy(&mut src, f)?;
             Ok(())
-        })
+        })?;
+        if written != from.part.digest {
+            let dst = self.dir.join(phase.dir()).join(file);
+            let _ = std::fs::remove_file(&dst);
+            return Err(Error::damaged(
+                path,
+                format!(
+                    "its content changed since it was written (digest {written}, the manifest says {})",
+                    from.part.digest
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Writes the manifest.
-    pub fn manifest(&self, m: &Manifest) -> Result<PathBuf> {
+    pub fn manifest(&self, m: &Manifest) -> Result<()> {
         self.json(MANIFEST, m)
     }
 
     /// Writes the summary.
-    pub fn summary(&self, s: &crate::summary::Summary) -> Result<PathBuf> {
+    pub fn summary(&self, s: &crate::summary::Summary) -> Result<()> {
         self.json(crate::layout::SUMMARY, s)
     }
 
     /// Writes `value` as pretty-printed JSON.
-    fn json(&self, name: &str, value: &impl Serialize) -> Result<PathBuf> {
+    fn json(&self, name: &str, value: &impl Serialize) -> Result<()> {
         self.atomically(name, |f| {
-            let mut buf = BufWriter::new(f);
-            serde_json::to_writer_pretty(&mut buf, value)?;
-            buf.write_all(b"\n")?;
-            buf.flush()?;
+            serde_json::to_writer_pretty(&mut *f, value)?;
+            f.write_all(b"\n")?;
             Ok(())
-        })
+        })?;
+        Ok(())
     }
 }
 
@@ -226,18 +305,47 @@ pub fn write_parquet(
 
 /// Writes `text` to `path` [`atomically`].
 pub fn text_atomically(path: &Path, text: &str) -> Result<()> {
-    atomically(path, |mut f| Ok(f.write_all(text.as_bytes())?))
+    atomically(path, |f| Ok(f.write_all(text.as_bytes())?))?;
+    Ok(())
+}
+
+/// A writer that passes every byte on and digests them ([`crate::store::digest`]).
+struct Digesting<W: Write> {
+    inner: W,
+    state: xxhash_rust::xxh3::Xxh3,
+}
+
+impl<W: Write> Write for Digesting<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.state.update(&buf[..n]);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
 }
 
 /// Writes `path` as [`ResultsWriter`] writes every file: under a temporary name
-/// (unique to the process), synced, then renamed, the folder's entry synced too. For
-/// a file written into a folder whose lock the caller holds without a writer
-/// (`cabsweep report`).
-pub fn atomically(path: &Path, write: impl FnOnce(&File) -> WriteResult) -> Result<()> {
+/// (unique to the process), buffered, synced, then renamed, the folder's entry
+/// synced too; returns the digest of the bytes written. For a file written into a
+/// folder whose lock the caller holds without a writer (`cabsweep report`).
+pub fn atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> WriteResult,
+) -> Result<String> {
     let file_name = path.file_name().unwrap_or_default().display().to_string();
-    let tmp = path.with_file_name(format!(".{file_name}.{}.partial", std::process::id()));
+    let tmp = path.with_file_name(crate::layout::partial_name(&file_name));
     let file = File::create(&tmp).map_err(|e| Error::io("creating", &tmp, e))?;
-    write(&file).map_err(|source| Error::Write { path: tmp.clone(), source })?;
+    let mut out = Digesting {
+        inner: BufWriter::with_capacity(1 << 20, file),
+        state: xxhash_rust::xxh3::Xxh3::new(),
+    };
+    let written = write(&mut out).and_then(|()| Ok(out.flush()?));
+    written.map_err(|source| Error::Write { path: tmp.clone(), source })?;
+    let digest = format!("{:016x}", out.state.digest());
+    let file = out.inner.into_inner().map_err(|e| Error::io("writing", &tmp, e.into_error()))?;
     file.sync_all().map_err(|e| Error::io("syncing", &tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| Error::io("renaming into place", &tmp, e))?;
     // The rename itself reaches the disk with the folder's entry.
@@ -246,7 +354,7 @@ pub fn atomically(path: &Path, write: impl FnOnce(&File) -> WriteResult) -> Resu
             .and_then(|d| d.sync_all())
             .map_err(|e| Error::io("syncing", parent, e))?;
     }
-    Ok(())
+    Ok(digest)
 }
 
 /// What a function that writes a file's content returns: any error, which

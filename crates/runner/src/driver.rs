@@ -92,7 +92,7 @@ impl Driver<'_> {
                 let total = rows.fallbacks();
                 // A closed channel: the pool has no more chunks to fill.
                 let _ = spare_tx.send(rows);
-                writer.part(phase, &file, &mut df)?;
+                let digest = writer.part(phase, &file, &mut df)?;
                 let entry = manifest.phase_mut(phase).expect("the phase exists");
                 let (first_id, last_id) = (range.start, range.end - 1);
                 let fallbacks = results::summary::FallbackCounts::from(total)
@@ -100,7 +100,7 @@ impl Driver<'_> {
                     .map(|(name, n)| (name.to_owned(), n))
                     .into();
                 let rows = range.end - range.start;
-                entry.parts.push(Part { file, rows, first_id, last_id, fallbacks });
+                entry.parts.push(Part { file, rows, first_id, last_id, fallbacks, digest });
                 entry.parts.sort_by_key(|p| p.first_id);
                 writer.manifest(manifest)?;
             }
@@ -158,6 +158,8 @@ pub fn new_manifest(
         configs: PhaseParts::new(study.len(), shard),
         sensitivity: sensitivity.map(|n| PhaseParts::new(n, shard)),
         compute: Compute { wall_time_s: 0.0, threads: 0, host: host_name() },
+        tables: Default::default(),
+        ranked: false,
         complete: false,
     }
 }
@@ -222,8 +224,8 @@ pub fn drop_damaged(dir: &Path, m: &mut Manifest) -> Vec<String> {
             let source = Source { path: part_path(dir, phase, part), part: part.clone() };
             match verify(&source, phase) {
                 Ok(()) => true,
-                Err(why) => {
-                    notes.push(format!("recomputing damaged part {}: {why}", part.file));
+                Err(e) => {
+                    notes.push(format!("{e}; computing it again"));
                     false
                 }
             }

@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use polars::prelude::DataFrame;
 use rayon::prelude::*;
 use results::layout::Phase;
-use results::layout::{CURVES, SENSITIVITY};
+use results::layout::{CURVES, RANKS, SENSITIVITY};
 use results::manifest::Manifest;
 use results::ranking::{Ranked, rank_into};
 use results::reader::{Rows, front_columns, front_of};
@@ -43,6 +43,9 @@ pub struct Finished {
     /// Configurations whose fast-route numbers were off and were replaced by the
     /// reference route's.
     pub replaced: u64,
+    /// The manifest written, ranked: the caller marks it complete once the plots and
+    /// the report are drawn too.
+    pub manifest: Manifest,
 }
 
 /// Where the parts to finish are, and what computing them took.
@@ -61,7 +64,8 @@ pub struct Inputs<'a> {
 /// Verifies the fast route on the sample, the best and the Pareto fronts (see
 /// [`crate::verify`]), ranks the configurations into `out` with the corrections,
 /// runs the sensitivity pass and writes its table, writes curves and summary, and
-/// writes `manifest` with the ranked parts, marked complete.
+/// writes `manifest` with the ranked parts and the tables' digests, marked ranked
+/// (not yet complete: the caller draws the plots and the report first).
 pub fn finish(
     study: &Study,
     inputs: &Inputs<'_>,
@@ -128,8 +132,9 @@ pub fn finish(
     } else {
         None
     };
+    let mut tables = std::collections::BTreeMap::new();
     if let Some(a) = &analysis {
-        out.parquet(SENSITIVITY, &mut a.table.frame()?)?;
+        tables.insert(SENSITIVITY.to_owned(), out.parquet(SENSITIVITY, &mut a.table.frame()?)?);
     }
 
     let schema = Schema::configs(study);
@@ -144,7 +149,9 @@ pub fn finish(
             }
         }
     }
-    out.parquet(CURVES, &mut curves_table(study, &curve_configs).frame()?)?;
+    let curves = out.parquet(CURVES, &mut curves_table(study, &curve_configs).frame()?)?;
+    tables.insert(CURVES.to_owned(), curves);
+    tables.insert(RANKS.to_owned(), ranked.ranks_digest.clone());
     let found = Found {
         curves: curve_records,
         verification,
@@ -155,10 +162,11 @@ pub fn finish(
     let summary = summary_of(study, &ranked, &inputs.compute, found);
     out.summary(&summary)?;
     manifest.configs.parts = ranked.parts.clone();
-    manifest.complete = true;
+    manifest.tables = tables;
+    manifest.ranked = true;
     out.manifest(&manifest)?;
     let replaced = replaced.len() as u64;
-    Ok(Finished { ranked, analysis, summary, replaced })
+    Ok(Finished { ranked, analysis, summary, replaced, manifest })
 }
 
 /// The `fallbacks` section of the summary: per phase, how often the fast route fell

@@ -9,7 +9,7 @@ use anyhow::{Context, Result, bail};
 use polars::prelude::DataFrame;
 use rayon::prelude::*;
 use results::schema::{MetricColumn, OK, Record, Schema, metric_columns};
-use results::store::{Source, check_tiling, read_part};
+use results::store::{Source, check_tiling, read_source};
 use results::summary::{
     EvaluationFailure, OatSummary, SensitivitySummary, SobolIndex, SobolMetric, SobolSummary,
 };
@@ -121,7 +121,7 @@ fn for_each_part(
 ) -> Result<()> {
     check_tiling(sources, 0..total, "sensitivity evaluations")?;
     for s in sources {
-        let df = read_part(&s.path, columns.clone())?;
+        let df = read_source(s, columns.clone())?;
         if df.height() as u64 != s.part.rows {
             bail!("{}: {} rows, the manifest says {}", s.path.display(), df.height(), s.part.rows);
         }
@@ -250,7 +250,7 @@ fn sobol(
             if status.get(i) != Some(OK) {
                 if failures.listed.len() < FAILURES_LISTED {
                     if whole.is_none() {
-                        whole = Some(read_part(&source.path, None)?);
+                        whole = Some(read_source(source, None)?);
                     }
                     let df = whole.as_ref().expect("just read");
                     let r = schema.record(df, i, &study.base)?;

@@ -14,12 +14,23 @@ const N: usize = 10;
 /// published algorithms, so that the translation can be checked line by line.
 type Mat1 = [[f64; N + 1]; N + 1];
 
-/// Too many QR iterations for one eigenvalue.
+/// Too many QR iterations for one eigenvalue, or a matrix with an entry that is not
+/// finite (whose balancing and iteration would not end).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct NoConvergence;
 
+/// Sweeps of the balancing at most: it converges in a few (each sweep scales by
+/// powers of 2 only where that cuts a row and column's norm by 5 % or more).
+pub const MAX_BALANCE_SWEEPS: usize = 64;
+
 /// The 10 eigenvalues `(re, im)` of `s`, complex ones in conjugate pairs, in no order.
+/// Every loop is bounded: the balancing by [`MAX_BALANCE_SWEEPS`] (and, for finite
+/// entries, its scaling by the exponent range), the QR iteration by 60 steps per
+/// eigenvalue; a matrix with an entry that is not finite is refused.
 pub fn eigenvalues(s: &[[f64; N]; N]) -> Result<[(f64, f64); N], NoConvergence> {
+    if !s.iter().flatten().all(|x| x.is_finite()) {
+        return Err(NoConvergence);
+    }
     let mut a: Mat1 = [[0.0; N + 1]; N + 1];
     for i in 0..N {
         a[i + 1][1..].copy_from_slice(&s[i]);
@@ -35,12 +46,17 @@ pub fn eigenvalues(s: &[[f64; N]; N]) -> Result<[(f64, f64); N], NoConvergence> 
 }
 
 /// Scales rows and columns by powers of 2 so that their norms are comparable
-/// (`balanc`); the eigenvalues are unchanged, their accuracy improves.
+/// (`balanc`); the eigenvalues are unchanged, their accuracy improves. At most
+/// [`MAX_BALANCE_SWEEPS`] sweeps (a matrix still not balanced then is left as it is:
+/// balancing is for accuracy, the QR iteration and its backward-error checks do the
+/// rest).
 fn balance(a: &mut Mat1) {
     const RADIX: f64 = 2.0;
     let sqrdx = RADIX * RADIX;
     let mut done = false;
-    while !done {
+    let mut sweeps = 0;
+    while !done && sweeps < MAX_BALANCE_SWEEPS {
+        sweeps += 1;
         done = true;
         for i in 1..=N {
             let (mut r, mut c) = (0.0, 0.0);
@@ -48,7 +64,9 @@ fn balance(a: &mut Mat1) {
                 c += a[j][i].abs();
                 r += a[i][j].abs();
             }
-            if c > 0.0 && r > 0.0 {
+            // Both norms finite and positive (the entries are finite): the scaling
+            // loops below end within the exponent range.
+            if c > 0.0 && r > 0.0 && c.is_finite() && r.is_finite() {
                 let mut g = r / RADIX;
                 let mut f = 1.0;
                 let s = c + r;
@@ -327,6 +345,37 @@ mod tests {
                     |z| (z.0 - re).abs() <= 1e-12 * scale && (z.1 + im).abs() <= 1e-12 * scale
                 ));
             }
+        }
+    }
+
+    #[test]
+    fn a_matrix_with_an_entry_that_is_not_finite_is_refused_and_extreme_ones_end() {
+        // The balancing scaled a row with an infinite norm for ever (c = inf never
+        // falls below g). Refused at once now; and matrices whose entries span the
+        // whole exponent range end, converged or not, in bounded work (the loops'
+        // bounds, not a clock, are what this checks: the call returns).
+        let mut s = [[0.0; N]; N];
+        for (i, row) in s.iter_mut().enumerate() {
+            row[(i + 1) % N] = 1.0;
+        }
+        s[3][4] = f64::INFINITY;
+        assert_eq!(eigenvalues(&s), Err(NoConvergence));
+        s[3][4] = f64::NAN;
+        assert_eq!(eigenvalues(&s), Err(NoConvergence));
+        let mut rng = Lcg::new(5);
+        for _ in 0..200 {
+            let mut s = [[0.0; N]; N];
+            for row in s.iter_mut() {
+                for x in row.iter_mut() {
+                    // Log-uniform magnitudes from 1e-300 to 1e300, either sign, some 0.
+                    let e = rng.uniform(-300.0, 300.0);
+                    let sign = if rng.next_f64() < 0.5 { -1.0 } else { 1.0 };
+                    *x = if rng.next_f64() < 0.2 { 0.0 } else { sign * 10f64.powf(e) };
+                }
+            }
+            // Its result is checked by the callers (backward errors, faer after it);
+            // what this checks is that it returns.
+            let _ = eigenvalues(&s);
         }
     }
 }

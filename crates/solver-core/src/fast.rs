@@ -1141,3 +1141,60 @@ mod tests {
         agrees(p, &mut Scratch::default());
     }
 }
+
+#[cfg(test)]
+mod edges {
+    use super::*;
+    use crate::exposure::{Direction, Operation};
+    use crate::testing::{Lcg, edge_params};
+    use crate::{DrumPoint, Model};
+
+    /// Every roller of the admissible ranges, their edges most of all, ends: the
+    /// sweep's route evaluates it or says why not, and never panics. The work is
+    /// bounded by the iterations' limits (`eigen::MAX_BALANCE_SWEEPS` and 60 QR steps,
+    /// `qep::MAX_OUTER_STEPS`, `peaks::MAX_ITERATIONS`, `MAX_SUBDIVISIONS`,
+    /// `quadrature::MAX_PANELS`); what this measures against them is the time of the
+    /// slowest evaluation, which a loop without a bound would take past any limit:
+    /// 2 s (in the test build; the sweep takes well under 1 ms a roller). Operations
+    /// at random speeds and roughnesses over their ranges too.
+    #[test]
+    fn every_roller_of_the_admissible_ranges_ends_evaluated_or_failed() {
+        let mut rng = Lcg::new(2026);
+        let mut scratch = Scratch::default();
+        let (mut ok, mut failed, mut slowest) = (0, 0, std::time::Duration::ZERO);
+        for _ in 0..crate::testing::scaled(400) {
+            let p = edge_params(&mut rng);
+            let Ok(model) = Model::new(p) else {
+                failed += 1;
+                continue;
+            };
+            let drum = DrumPoint { freq_hz: rng.uniform(1.0, 500.0), amplitude: 1e-3 };
+            let mut exc = Excitation { drums: vec![drum], ..Excitation::reference() };
+            if rng.next_f64() < 0.5 {
+                exc.operations = vec![Operation {
+                    speed: rng.uniform(0.1, 100.0) / 3.6,
+                    gd0: (1e-9f64.ln() * rng.next_f64()).exp(),
+                    waviness: 2.0,
+                    direction: Direction::DrumFirst,
+                    drum: Some(drum),
+                    hours: 8.0,
+                }];
+            }
+            let start = std::time::Instant::now();
+            match evaluate(&model, &exc, &mut scratch) {
+                Ok(m) => {
+                    ok += 1;
+                    assert!(m.modes.len() <= 5);
+                }
+                Err(e) => {
+                    failed += 1;
+                    assert!(!e.to_string().is_empty(), "a failure says why");
+                }
+            }
+            let took = start.elapsed();
+            slowest = slowest.max(took);
+            assert!(took.as_secs_f64() < 2.0, "{p:?} took {took:?}");
+        }
+        assert!(ok > 0 && failed > 0, "{ok} evaluated, {failed} failed, slowest {slowest:?}");
+    }
+}

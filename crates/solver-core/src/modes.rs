@@ -49,6 +49,18 @@ pub enum ModeError {
         /// The last step's relative change of `w_r`.
         change: f64,
     },
+    /// The fixed point of a mode with element laws reached a frequency at which the
+    /// elements have no damping matrix (`w_r` not finite and positive: a mode of no
+    /// frequency, or a spectrum of no finite number).
+    #[error(
+        "the mode starting from the undamped {start_hz} Hz reached w = {omega} rad/s in docs/model.md section 11's fixed-point iteration, where the elements' damping C_w = Im kappa / w is not defined"
+    )]
+    NoFrequency {
+        /// The undamped natural frequency it started from, Hz.
+        start_hz: f64,
+        /// The frequency reached, rad/s.
+        omega: f64,
+    },
 }
 
 /// Steps at most of the fixed-point iteration of docs/model.md section 11. Each
@@ -169,6 +181,9 @@ fn modes_of_laws(
         let mut last: Option<(C64, [C64; NDOF])> = None;
         let mut change = f64::INFINITY;
         for _ in 0..MAX_FIXED_POINT_STEPS {
+            if !(w.is_finite() && w > 0.0) {
+                return Err(ModeError::NoFrequency { start_hz: start / (2.0 * PI), omega: w });
+            }
             let pairs = eig(model, &model.state_matrix_at(w), w)?;
             let (l, v) = *match last {
                 None => {

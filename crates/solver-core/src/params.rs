@@ -4,28 +4,33 @@
 
 use std::fmt;
 
-/// What physical kind a parameter is; decides its unit and its admissible range.
+/// What physical kind a parameter is; decides its unit, the values that make a
+/// model ([`ParamKind::admits`]) and those that make a roller
+/// ([`ParamKind::plausible`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ParamKind {
-    /// A mass in kg; must be finite and > 0.
+    /// A mass in kg; finite and > 0; a roller's from 1e-3 to 1e6.
     Mass,
-    /// A pitch moment of inertia in kg m^2; must be finite and > 0.
+    /// A pitch moment of inertia in kg m^2; finite and > 0; a roller's from 1e-4 to 1e7.
     Inertia,
-    /// A spring stiffness in N/m; must be finite and > 0.
+    /// A spring stiffness in N/m; finite and > 0; a roller's from 1 to 1e10.
     Stiffness,
-    /// A viscous damping coefficient in N s/m; must be finite and >= 0.
+    /// A viscous damping coefficient in N s/m; finite and >= 0; a roller's up to 1e8.
     Damping,
-    /// A signed longitudinal coordinate in m (docs/model.md section 1); must be finite.
+    /// A signed longitudinal coordinate in m (docs/model.md section 1); finite; a
+    /// roller's from -20 to 20.
     Distance,
     /// A structural loss factor `eta` (docs/model.md section 11); 0 <= eta <= 2.
     LossFactor,
     /// A high-frequency over static stiffness ratio `r` (section 11); 1 <= r <= 10.
     StiffnessRatio,
-    /// A transition frequency `fz` in Hz (section 11); finite and > 0.
+    /// A transition frequency `fz` in Hz (section 11); finite and > 0; a roller's
+    /// from 1e-2 to 1e4.
     Frequency,
     /// A fractional order `a` (section 11); 0 < a <= 1.
     FractionalOrder,
-    /// A height in m (the seat above the cab's CG, section 13); finite and > 0.
+    /// A height in m (the seat above the cab's CG, section 13); finite and > 0; a
+    /// roller's from 1e-3 to 10.
     Height,
 }
 
@@ -65,7 +70,9 @@ impl ParamKind {
         }
     }
 
-    /// Whether `value` is admissible for a parameter of this kind.
+    /// Whether `value` makes a model: the matrices of docs/model.md are defined and
+    /// its masses invertible. The limit cases the tests take (a cab of 1e9 kg, a seat
+    /// of 1e-6 kg) are such values.
     pub fn admits(self, value: f64) -> bool {
         value.is_finite()
             && match self {
@@ -78,6 +85,71 @@ impl ParamKind {
                 Self::StiffnessRatio => (1.0..=10.0).contains(&value),
                 Self::FractionalOrder => value > 0.0 && value <= 1.0,
             }
+    }
+
+    /// The range `[lo, hi]` of a roller's parameter of this kind (a fractional order
+    /// excludes its 0): every roller cabsweep is for, with room to spare, and nothing
+    /// that is none. A study is refused outside it (study-spec); the solver is tested
+    /// over the whole of it, and its iterations are bounded for any value it
+    /// [admits](ParamKind::admits).
+    pub const fn range(self) -> (f64, f64) {
+        match self {
+            Self::Mass => (1e-3, 1e6),
+            Self::Inertia => (1e-4, 1e7),
+            Self::Stiffness => (1.0, 1e10),
+            Self::Damping => (0.0, 1e8),
+            Self::Distance => (-20.0, 20.0),
+            Self::LossFactor => (0.0, 2.0),
+            Self::StiffnessRatio => (1.0, 10.0),
+            Self::Frequency => (1e-2, 1e4),
+            Self::FractionalOrder => (0.0, 1.0),
+            Self::Height => (1e-3, 10.0),
+        }
+    }
+
+    /// What a parameter of this kind is, in words: `mass`, `loss factor`.
+    pub const fn noun(self) -> &'static str {
+        match self {
+            Self::Mass => "mass",
+            Self::Inertia => "pitch inertia",
+            Self::Stiffness => "stiffness",
+            Self::Damping => "damping",
+            Self::Distance => "position",
+            Self::LossFactor => "loss factor",
+            Self::StiffnessRatio => "stiffness ratio",
+            Self::Frequency => "transition frequency",
+            Self::FractionalOrder => "fractional order",
+            Self::Height => "height",
+        }
+    }
+
+    /// [`ParamKind::range`] in words: `from 1e-3 to 1e6 kg`.
+    pub fn range_words(self) -> String {
+        let text = |v: f64| {
+            if v == 0.0 || (1e-2..1e4).contains(&v.abs()) {
+                format!("{v}")
+            } else {
+                format!("{v:e}")
+            }
+        };
+        let (lo, hi) = self.range();
+        let unit = match self.unit() {
+            "-" => String::new(),
+            u => format!(" {u}"),
+        };
+        match self {
+            Self::FractionalOrder => format!("above {} and at most {}", text(lo), text(hi)),
+            _ => format!("from {} to {}{unit}", text(lo), text(hi)),
+        }
+    }
+
+    /// Whether `value` is within [`ParamKind::range`].
+    pub fn plausible(self, value: f64) -> bool {
+        let (lo, hi) = self.range();
+        match self {
+            Self::FractionalOrder => value > lo && value <= hi,
+            _ => (lo..=hi).contains(&value),
+        }
     }
 
     /// Whether this kind belongs to an element law (docs/model.md section 11) rather
@@ -299,6 +371,12 @@ impl Params {
         (self.fz_c1, self.fz_c2, self.a_c1, self.a_c2) = (10.0, 10.0, 0.6, 0.6);
         (self.eta_d, self.r_d, self.eta_s, self.eta_t) = (0.15, 1.2, 0.1, 0.1);
         self
+    }
+
+    /// The first parameter outside its roller's range ([`ParamKind::plausible`]), with
+    /// its value: what a study may not ask for.
+    pub fn implausible(&self) -> Option<(Param, f64)> {
+        Param::ALL.into_iter().map(|p| (p, self.get(p))).find(|&(p, v)| !p.kind().plausible(v))
     }
 
     /// Checks every parameter's range; returns the warnings of an admissible set.

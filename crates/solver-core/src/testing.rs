@@ -248,3 +248,35 @@ pub fn numbers(m: &crate::Metrics) -> Vec<Number> {
     }
     out
 }
+
+/// A roller anywhere in the admissible ranges ([`crate::ParamKind::range`]), most
+/// often near their edges: each parameter at one of its range's ends one time in
+/// four, else log-uniform over the whole range (uniform for positions and the
+/// dimensionless laws); dampings 0 one time in eight. What no roller is built like
+/// but a study may still ask for: the solver must end on it, evaluated or failed.
+pub fn edge_params(rng: &mut Lcg) -> Params {
+    use crate::ParamKind;
+    let mut p = Params::REFERENCE;
+    for param in crate::Param::ALL {
+        let kind = param.kind();
+        let (lo, hi) = kind.range();
+        let lo = if kind == ParamKind::FractionalOrder { 1e-3 } else { lo };
+        let u = rng.next_f64();
+        let log_uniform = |rng: &mut Lcg, lo: f64, hi: f64| {
+            (lo.ln() + (hi.ln() - lo.ln()) * rng.next_f64()).exp()
+        };
+        let v = match kind {
+            _ if u < 0.125 => lo,
+            _ if u < 0.25 => hi,
+            ParamKind::Damping if u < 0.375 => 0.0,
+            ParamKind::Damping => log_uniform(rng, 1e-3, hi),
+            ParamKind::Distance
+            | ParamKind::LossFactor
+            | ParamKind::StiffnessRatio
+            | ParamKind::FractionalOrder => rng.uniform(lo, hi),
+            _ => log_uniform(rng, lo, hi),
+        };
+        p.set(param, v);
+    }
+    p
+}

@@ -60,8 +60,56 @@ fn positive(key: &str, v: f64) -> Result<f64, ErrorKind> {
     if v.is_finite() && v > 0.0 { Ok(v) } else { Err(invalid(key, v, "must be finite and > 0")) }
 }
 
+/// The ranges of a study's scalars outside the parameters (those are
+/// `solver_core::ParamKind::range`): every roller and site cabsweep is for, with room
+/// to spare; docs/study-format.md states them.
+pub mod ranges {
+    /// The harmonic road's amplitude, m.
+    pub const ROAD_AMPLITUDE_M: (f64, f64) = (1e-6, 1.0);
+    /// The road band's ends, Hz.
+    pub const BAND_HZ: (f64, f64) = (1e-3, 1e3);
+    /// A drum point's frequency, Hz.
+    pub const DRUM_HZ: (f64, f64) = (1.0, 500.0);
+    /// A drum point's amplitude, m.
+    pub const DRUM_AMPLITUDE_M: (f64, f64) = (1e-6, 0.1);
+    /// An operation's speed, km/h.
+    pub const SPEED_KMH: (f64, f64) = (0.1, 100.0);
+    /// An operation's road roughness `G_d(n0)`, m^3 (ISO 8608 A to H: 1.6e-5 to 0.26).
+    pub const GD0_M3: (f64, f64) = (1e-9, 1.0);
+}
+
+/// `v`, if it is within `[lo, hi]` (in `unit`).
+fn within(key: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64, ErrorKind> {
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        let text = |v: f64| {
+            if v == 0.0 || (1e-2..1e4).contains(&v.abs()) {
+                format!("{v}")
+            } else {
+                format!("{v:e}")
+            }
+        };
+        Err(invalid(key, v, format!("must be from {} to {} {unit}", text(lo), text(hi))))
+    }
+}
+
+/// Characters of a study's name at most (it names the results folder, and a shard's
+/// `-shard-I-of-N` beside it).
+pub const MAX_NAME: usize = 100;
+
 pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
     let name = raw.name.trim().to_owned();
+    if name.len() > MAX_NAME {
+        return Err(invalid(
+            "name",
+            format!("{}...", name.chars().take(40).collect::<String>()),
+            format!(
+                "is {} characters long; at most {MAX_NAME} (it names the results folder)",
+                name.len()
+            ),
+        ));
+    }
     if name.is_empty()
         || name.starts_with('.')
         || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
@@ -93,15 +141,23 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
             return Err(invalid(format!("model.params.{}", e.param()), e.value(), e.to_string()));
         }
     };
+    if let Some((p, v)) = base.implausible() {
+        return Err(invalid(format!("model.params.{p}"), v, outside(p)));
+    }
 
     let (road_amplitude, band) = match &raw.road {
         None => (0.01, Band { lo_hz: 0.1, hi_hz: 10.0 }),
         Some(r) => {
             let amp = positive("road.amplitude", r.amplitude.unwrap_or(0.01))?;
+            let amp = within("road.amplitude", amp, ranges::ROAD_AMPLITUDE_M, "m")?;
             let band = match r.band.as_deref() {
                 None => Band { lo_hz: 0.1, hi_hz: 10.0 },
                 Some(&[lo, hi]) => {
-                    Band::new(lo, hi).map_err(|e| invalid("road.band", [lo, hi], e.to_string()))?
+                    let band = Band::new(lo, hi)
+                        .map_err(|e| invalid("road.band", [lo, hi], e.to_string()))?;
+                    within("road.band", lo, ranges::BAND_HZ, "Hz")?;
+                    within("road.band", hi, ranges::BAND_HZ, "Hz")?;
+                    band
                 }
                 Some(other) => {
                     return Err(invalid("road.band", other, "must be [lo, hi] in Hz"));
@@ -193,11 +249,16 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
             if names.len() < 2 {
                 return Err(invalid("rank.pareto", names, "name two or more metrics"));
             }
-            names
-                .iter()
-                .enumerate()
-                .map(|(i, n)| metric(&format!("rank.pareto[{i}]"), n))
-                .collect::<Result<_, _>>()?
+            let mut metrics: Vec<Metric> = Vec::new();
+            for (i, n) in names.iter().enumerate() {
+                let key = format!("rank.pareto[{i}]");
+                let m = metric(&key, n)?;
+                if metrics.contains(&m) {
+                    return Err(invalid(key, n, "is named twice: a front's objectives differ"));
+                }
+                metrics.push(m);
+            }
+            metrics
         }
     };
     let curves_top =
@@ -439,13 +500,14 @@ fn operation(
         ));
     }
     let speed_kmh = positive(&key("speed_kmh"), o.speed_kmh)?;
+    let speed_kmh = within(&key("speed_kmh"), speed_kmh, ranges::SPEED_KMH, "km/h")?;
     let gd0 = match (&o.road, o.gd0) {
         (Some(class), None) => RoadClass::from_letter(class)
             .ok_or_else(|| {
                 invalid(key("road"), class, "unknown ISO 8608 road class; the classes are A to H")
             })?
             .gd0(),
-        (None, Some(g)) => positive(&key("gd0"), g)?,
+        (None, Some(g)) => within(&key("gd0"), positive(&key("gd0"), g)?, ranges::GD0_M3, "m^3")?,
         (Some(class), Some(g)) => {
             return Err(invalid(
                 key("road"),
@@ -514,13 +576,27 @@ fn oat_by_default(base: &Params, p: Param, operations: bool) -> bool {
     }
 }
 
-/// The roller with `p` set to `v` (the rest at the baseline) must be physical.
+/// The roller with `p` set to `v` (the rest at the baseline) must be physical and
+/// a roller's.
 fn physical_at(key: &str, base: &Params, p: Param, v: f64) -> Result<(), ErrorKind> {
     let mut q = *base;
     q.set(p, v);
-    q.validate().map(|_| ()).map_err(|e| {
+    q.validate().map_err(|e| {
         invalid(key, v, format!("makes the roller non-physical at this value of {p}: {e}"))
-    })
+    })?;
+    match q.implausible() {
+        Some((p, x)) => Err(invalid(key, v, format!("makes {p} = {x}, which {}", outside(p)))),
+        None => Ok(()),
+    }
+}
+
+/// Why a value of `p` outside its roller's range is refused.
+fn outside(p: Param) -> String {
+    format!(
+        "is outside any roller: a {} must be {} (docs/study-format.md, Validation)",
+        p.kind().noun(),
+        p.kind().range_words()
+    )
 }
 
 /// The value of an optional key as written, if given.
@@ -681,6 +757,15 @@ fn sensitivity(
 fn drum_point(i: usize, d: &RawDrum) -> Result<DrumPoint, ErrorKind> {
     let key = |k: &str| format!("drum[{i}].{k}");
     let freq_hz = positive(&key("frequency"), d.frequency)?;
+    let freq_hz = within(&key("frequency"), freq_hz, ranges::DRUM_HZ, "Hz")?;
+    let point = drum_amplitude(i, d, freq_hz)?;
+    within(&key("amplitude"), point.amplitude, ranges::DRUM_AMPLITUDE_M, "m")?;
+    Ok(point)
+}
+
+/// Drum point `i` of frequency `freq_hz`, its amplitude as `d` gives it.
+fn drum_amplitude(i: usize, d: &RawDrum, freq_hz: f64) -> Result<DrumPoint, ErrorKind> {
+    let key = |k: &str| format!("drum[{i}].{k}");
     match (d.amplitude, d.eccentric_moment, d.drum_mass) {
         (Some(a), None, None) => {
             Ok(DrumPoint { freq_hz, amplitude: positive(&key("amplitude"), a)? })
@@ -845,6 +930,9 @@ fn axis(i: usize, a: &RawAxis, base: &Params) -> Result<Axis, ErrorKind> {
                 v,
                 format!("makes the roller non-physical at this value: {e}"),
             ));
+        }
+        if let Some((q, x)) = p.implausible() {
+            return Err(invalid(values_key, v, format!("makes {q} = {x}, which {}", outside(q))));
         }
     }
     Ok(axis)

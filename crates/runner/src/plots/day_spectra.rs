@@ -16,7 +16,7 @@ use solver_core::peaks::Band;
 use study_spec::Metric;
 
 use super::{
-    Drawn, Sources, colour, drawing, frequency_mesh, labelled_line, legend, marker, short,
+    Drawn, Sources, axis, colour, drawing, frequency_mesh, labelled_line, legend, marker, short,
 };
 
 /// Frequencies per spectrum.
@@ -80,11 +80,14 @@ impl DaySpectra {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         let (lo, hi) = BAND_HZ;
+        if self.panels.iter().all(|p| p.2.iter().all(|c| c.1.is_empty())) {
+            return Err(DrawingAreaErrorKind::LayoutError);
+        }
         let areas = root.split_evenly((1, self.panels.len()));
         for (area, (name, op, curves)) in areas.iter().zip(&self.panels) {
             let all = curves.iter().flat_map(|(_, d)| d.iter().flat_map(|p| [p.1, p.2]));
-            let y_hi = all.clone().fold(0.0, f64::max).max(1e-12) * 3.0;
-            let y_lo = y_hi * 1e-6;
+            let (y_lo, y_hi) = axis(0.0, all.clone().fold(0.0, f64::max).max(1e-12) * 3.0, false)?;
+            let y_lo = y_lo.max(y_hi * 1e-6);
             let drum = op
                 .drum
                 .map_or_else(|| "drum off".to_owned(), |d| format!("drum {} Hz", short(d.freq_hz)));

@@ -13,7 +13,7 @@ use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
 use study_spec::Metric;
 use study_spec::Order;
 
-use super::{Drawn, Sources, axis_values_text, drawing};
+use super::{Drawn, Sources, axis, axis_values_text, drawing};
 
 /// Studies up to this size get a bar of A(8) for every configuration; larger ones
 /// for their best [`BEST_BARS`].
@@ -60,7 +60,8 @@ impl ExposureBars {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         let bars = &self.bars;
         let n = bars.len() as u32;
-        let x_hi = bars.iter().map(|b| b.1).fold(LIMIT_VALUE, f64::max) * 1.3;
+        let (_, x_hi) =
+            axis(0.0, bars.iter().map(|b| b.1).fold(LIMIT_VALUE, f64::max) * 1.3, false)?;
         let mut chart = ChartBuilder::on(root)
             .caption("Daily exposure A(8) against Directive 2002/44/EC", ("sans-serif", 20))
             .margin(12)

@@ -11,7 +11,7 @@ use results::schema::{FEASIBLE, rankings};
 use results::store::read_configs;
 use study_spec::{Order, Study};
 
-use super::{Drawn, Sources, drawing, extent, legend, short};
+use super::{Drawn, Sources, axis, drawing, extent, legend, short};
 
 /// Whether `study` gets heat maps: a grid of two or more axes of two or more values.
 pub fn applies(study: &Study) -> bool {
@@ -92,7 +92,11 @@ impl HeatMap {
             .filter(|&(i, _)| feasible[i] || !any_feasible)
             .filter_map(|(i, v)| v.map(|v| (i, v)))
             .reduce(|x, y| if better(y.1, x.1) { y } else { x })
-            .ok_or_else(|| anyhow!("no configuration has a value of {column}"))?;
+            .ok_or_else(|| {
+                anyhow::Error::new(super::NothingToDraw(format!(
+                    "no configuration has a value of {column}"
+                )))
+            })?;
         let axes = match named {
             Some((a, b)) => heat_map_axes(study, a, b)?,
             None => {
@@ -178,7 +182,10 @@ impl HeatMap {
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(70)
-            .build_cartesian_2d(ea[0]..ea[ea.len() - 1], eb[0]..eb[eb.len() - 1])?;
+            .build_cartesian_2d(
+                axis(ea[0], ea[ea.len() - 1], false).map(|(a, b)| a..b)?,
+                axis(eb[0], eb[eb.len() - 1], false).map(|(a, b)| a..b)?,
+            )?;
         chart
             .configure_mesh()
             .disable_mesh()
@@ -231,7 +238,11 @@ impl HeatMap {
             .margin_bottom(57)
             .margin_right(10)
             .y_label_area_size(70)
-            .build_cartesian_2d(0.0..1.0, lo..hi.max(lo + f64::EPSILON))?;
+            .build_cartesian_2d(
+                0.0..1.0,
+                axis(lo, hi.max(lo + lo.abs() * 1e-9 + f64::MIN_POSITIVE), false)
+                    .map(|(a, b)| a..b)?,
+            )?;
         scale
             .configure_mesh()
             .disable_mesh()

@@ -152,50 +152,122 @@ fn short(v: f64) -> String {
     if v != 0.0 && !(1e-3..1e5).contains(&v.abs()) { format!("{v:.3e}") } else { s.to_owned() }
 }
 
+/// What [`write_all`] drew.
+#[derive(Debug, Default)]
+pub struct Plotted {
+    /// The files written.
+    pub files: Vec<PathBuf>,
+    /// The figures that could not be drawn, each with why (nothing finite to draw,
+    /// say: a study whose every configuration failed).
+    pub skipped: Vec<String>,
+}
+
 /// Draws every figure of the results folder `dir` into `dir/plots`; `axes` names the
-/// heat map's two axes (default: the two that matter most). Returns the files written.
-pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Result<Vec<PathBuf>> {
+/// heat map's two axes (default: the two that matter most). A figure that cannot be
+/// drawn is skipped, with why in [`Plotted::skipped`]; the others are drawn.
+pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Result<Plotted> {
     register_font()?;
+    if let (Some((a, b)), false) = (axes, heatmap::applies(study)) {
+        bail!("--axes {a},{b}: a heat map needs a grid of two or more axes");
+    }
     let out = dir.join(PLOTS);
     std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
     let summary = Summary::read(dir)?;
     let curves = CurvesTable::read(dir)?;
     let src =
         Sources { dir, study, summary: &summary, curves: &curves, shown: shown(study, &summary) };
-    let mut written = Vec::new();
-    let mut draw = |figure: Figure, variant: Option<&str>, d: &dyn Drawing| -> Result<()> {
-        written.extend(write(&out, &figure.stem(variant), d)?);
-        Ok(())
-    };
-    for dof in [solver_core::Dof::Seat, solver_core::Dof::CabPitch] {
-        let figure = match dof {
-            solver_core::Dof::Seat => Figure::SeatResponse,
-            _ => Figure::CabPitchResponse,
-        };
-        draw(figure, None, &responses::Responses::new(&src, dof))?;
-    }
-    draw(Figure::DrumTransmissibility, None, &transmissibility::Transmissibility::new(&src))?;
-    draw(Figure::MountStiffness, None, &mount_stiffness::MountStiffness::new(&src))?;
-    if heatmap::applies(study) {
-        for map in heatmap::load(&src, axes)? {
-            let variant = map.column.clone();
-            draw(Figure::HeatMap, Some(&variant), &map)?;
+    let mut plotted = Plotted::default();
+    // Each figure loaded and drawn on its own: one with nothing to draw is a note;
+    // any other error (a damaged part, a full disk) stops the plotting.
+    let mut fatal: Option<anyhow::Error> = None;
+    let mut draw = |figure: Figure, variant: Option<&str>, d: Result<&dyn Drawing>| {
+        let stem = figure.stem(variant);
+        match d.and_then(|d| write(&out, &stem, d)) {
+            Ok(files) => plotted.files.extend(files),
+            Err(e) if e.downcast_ref::<NothingToDraw>().is_some() => {
+                plotted.skipped.push(format!("{stem} not drawn: {e:#}"));
+            }
+            Err(e) => {
+                fatal.get_or_insert(e.context(format!("drawing {stem}")));
+            }
         }
-    } else if let Some((a, b)) = axes {
-        bail!("--axes {a},{b}: a heat map needs a grid of two or more axes");
+    };
+    for (dof, figure) in [
+        (solver_core::Dof::Seat, Figure::SeatResponse),
+        (solver_core::Dof::CabPitch, Figure::CabPitchResponse),
+    ] {
+        draw(figure, None, Ok(&responses::Responses::new(&src, dof)));
+    }
+    let transmissibility = transmissibility::Transmissibility::new(&src);
+    draw(Figure::DrumTransmissibility, None, Ok(&transmissibility));
+    draw(Figure::MountStiffness, None, Ok(&mount_stiffness::MountStiffness::new(&src)));
+    if heatmap::applies(study) {
+        match heatmap::load(&src, axes) {
+            Ok(maps) => {
+                for map in maps {
+                    let variant = map.column.clone();
+                    draw(Figure::HeatMap, Some(&variant), Ok(&map));
+                }
+            }
+            Err(e) => draw(Figure::HeatMap, None, Err(e)),
+        }
     }
     if !study.excitation.operations.is_empty() {
-        draw(Figure::DaySpectra, None, &day_spectra::DaySpectra::new(&src))?;
-        draw(Figure::DailyExposure, None, &exposure_bars::ExposureBars::load(&src)?)?;
+        draw(Figure::DaySpectra, None, Ok(&day_spectra::DaySpectra::new(&src)));
+        match exposure_bars::ExposureBars::load(&src) {
+            Ok(bars) => draw(Figure::DailyExposure, None, Ok(&bars)),
+            Err(e) => draw(Figure::DailyExposure, None, Err(e)),
+        }
     }
-    if let Some(chart) = sensitivity::load(&src)?.filter(|c| !c.panels.is_empty()) {
-        draw(Figure::Sensitivity, None, &chart)?;
+    match sensitivity::load(&src) {
+        Ok(Some(chart)) if !chart.panels.is_empty() => draw(Figure::Sensitivity, None, Ok(&chart)),
+        Ok(_) => {}
+        Err(e) => draw(Figure::Sensitivity, None, Err(e)),
     }
-    for scatter in pareto::load(&src)? {
-        let variant = scatter.drum.clone();
-        draw(Figure::Pareto, variant.as_deref(), &scatter)?;
+    match pareto::load(&src) {
+        Ok(scatters) => {
+            for scatter in scatters {
+                let variant = scatter.drum.clone();
+                draw(Figure::Pareto, variant.as_deref(), Ok(&scatter));
+            }
+        }
+        Err(e) => draw(Figure::Pareto, None, Err(e)),
     }
-    Ok(written)
+    match fatal {
+        Some(e) => Err(e),
+        None => Ok(plotted),
+    }
+}
+
+/// Why a figure is not drawn: nothing finite to draw (no configuration with a value,
+/// a curve of values that are not finite). A note, not an error.
+#[derive(Debug)]
+pub struct NothingToDraw(pub String);
+
+impl std::fmt::Display for NothingToDraw {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for NothingToDraw {}
+
+/// The range `(lo, hi)` of a chart's axis, if it can be drawn: both ends finite,
+/// `lo < hi`, and on a logarithmic axis `lo > 0` and at most 30 decades (its lower
+/// end raised to `hi / 1e30`); else the drawing stops with a layout error, which
+/// [`write_all`] reports as a figure not drawn. plotters takes a range as it is given:
+/// one of infinite or NaN ends loops for ever placing its ticks.
+fn axis<E: std::error::Error + Send + Sync>(
+    lo: f64,
+    hi: f64,
+    log: bool,
+) -> std::result::Result<(f64, f64), DrawingAreaErrorKind<E>> {
+    let lo = if log { lo.max(hi * 1e-30) } else { lo };
+    if lo.is_finite() && hi.is_finite() && lo < hi && (!log || lo > 0.0) {
+        Ok((lo, hi))
+    } else {
+        Err(DrawingAreaErrorKind::LayoutError)
+    }
 }
 
 type Drawn<DB> = std::result::Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -248,23 +320,50 @@ use drawing;
 fn write(out: &Path, stem: &str, d: &dyn Drawing) -> Result<Vec<PathBuf>> {
     let [svg_name, png_name] = Figure::files(stem);
     let (svg, png) = (out.join(&svg_name), out.join(&png_name));
-    let (svg_tmp, png_tmp) =
-        (out.join(format!(".{stem}.partial.svg")), out.join(format!(".{stem}.partial.png")));
+    let (svg_tmp, png_tmp) = (
+        out.join(results::layout::partial_name(&svg_name)),
+        out.join(results::layout::partial_name(&png_name)),
+    );
     let size = d.size();
-    {
-        let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
-        d.svg(&root).map_err(|e| anyhow!("drawing {svg_name}: {e}"))?;
-        root.present().map_err(|e| anyhow!("writing {svg_name}: {e}"))?;
+    if size.0 == 0 || size.1 == 0 || size.0 > 20_000 || size.1 > 20_000 {
+        let why = format!("a figure of {} x {} pixels is not drawn", size.0, size.1);
+        return Err(anyhow::Error::new(NothingToDraw(why)));
     }
-    {
+    let drawn = (|| -> Result<()> {
+        {
+            let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
+            d.svg(&root).map_err(|e| drawing_error(&svg_name, &e))?;
+            root.present().map_err(|e| anyhow!("writing {svg_name}: {e}"))?;
+        }
         let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
-        d.png(&root).map_err(|e| anyhow!("drawing {png_name}: {e}"))?;
+        d.png(&root).map_err(|e| drawing_error(&png_name, &e))?;
         root.present().map_err(|e| anyhow!("writing {png_name}: {e}"))?;
+        Ok(())
+    })();
+    if let Err(e) = drawn {
+        // Nothing of a figure not drawn is left, under any name.
+        let _ = std::fs::remove_file(&svg_tmp);
+        let _ = std::fs::remove_file(&png_tmp);
+        return Err(e);
     }
     for (tmp, dst) in [(&svg_tmp, &svg), (&png_tmp, &png)] {
         std::fs::rename(tmp, dst).with_context(|| format!("renaming {}", tmp.display()))?;
     }
     Ok(vec![svg, png])
+}
+
+/// What stopped the drawing of `name`: nothing finite to draw ([`axis`]), or the
+/// backend's error.
+fn drawing_error<E: std::error::Error + Send + Sync>(
+    name: &str,
+    e: &DrawingAreaErrorKind<E>,
+) -> anyhow::Error {
+    match e {
+        DrawingAreaErrorKind::LayoutError => anyhow::Error::new(NothingToDraw(
+            "nothing finite to draw (no curve, or values that are not finite)".to_owned(),
+        )),
+        e => anyhow!("drawing {name}: {e}"),
+    }
 }
 
 /// A log-log chart, as every response and transmissibility figure draws.
@@ -378,4 +477,35 @@ fn marker<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
     chart.draw_series(DashedLineSeries::new([(f_hz, y_lo), (f_hz, y_hi)], 6, 4, style))?;
     chart.draw_series([Text::new(label, (f_hz * 1.03, label_y), ("sans-serif", 14))])?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_complex::Complex64 as C64;
+
+    /// Figures of nothing, or of values that are not finite (a study whose every
+    /// configuration failed, the baseline too), are not drawn: `write` says so at
+    /// once instead of handing plotters a range it would place ticks on for ever.
+    #[test]
+    fn a_figure_of_nothing_finite_is_not_drawn_and_says_why() {
+        register_font().unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let nothing = |d: &dyn Drawing| {
+            let e = write(tmp.path(), "x", d).unwrap_err();
+            assert!(e.downcast_ref::<NothingToDraw>().is_some(), "{e:#}");
+        };
+        let label = "baseline".to_owned();
+        nothing(&mount_stiffness::MountStiffness::of(vec![(label.clone(), [vec![], vec![]])]));
+        let inf = vec![(1.0, C64::new(f64::INFINITY, 0.0)), (2.0, C64::new(f64::NAN, 1.0))];
+        nothing(&mount_stiffness::MountStiffness::of(vec![(label.clone(), [inf.clone(), inf])]));
+        nothing(&transmissibility::Transmissibility::of([vec![(label.clone(), vec![])], vec![]]));
+        let infinite = vec![(1.0, f64::INFINITY), (2.0, f64::INFINITY)];
+        nothing(&transmissibility::Transmissibility::of([
+            vec![(label.clone(), infinite.clone())],
+            vec![(label, infinite)],
+        ]));
+        // Nothing was left behind under a final or a temporary name.
+        assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
+    }
 }

@@ -14,7 +14,8 @@ use solver_core::Model;
 use solver_core::frf::omega;
 
 use super::{
-    Drawn, Sources, colour, drawing, drum_markers, drums_hz, frequency_mesh, labelled_line, legend,
+    Drawn, Sources, axis, colour, drawing, drum_markers, drums_hz, frequency_mesh, labelled_line,
+    legend,
 };
 
 /// A configuration's label and, per mount (1, 2), `kappa` over the band.
@@ -51,6 +52,12 @@ impl MountStiffness {
         Self { drums_hz: drums_hz(src.study), band: (band.lo_hz, band.hi_hz), kappas }
     }
 
+    /// The figure of `kappas`, over the default band and drum points (for tests).
+    #[cfg(test)]
+    pub(super) fn of(kappas: Vec<Kappas>) -> Self {
+        Self { drums_hz: vec![28.0], band: (0.1, 60.0), kappas }
+    }
+
     fn size(&self) -> (u32, u32) {
         (1100, 480)
     }
@@ -69,9 +76,13 @@ impl MountStiffness {
                 .collect::<Vec<_>>()
         };
         let mags = all(&magnitude);
+        if mags.is_empty() {
+            return Err(DrawingAreaErrorKind::LayoutError);
+        }
         let y_lo =
             mags.iter().copied().filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min).max(1.0) / 1.5;
         let y_hi = mags.iter().copied().fold(0.0, f64::max).max(y_lo * 10.0) * 1.5;
+        let (y_lo, y_hi) = axis(y_lo, y_hi, true)?;
         let mut chart = ChartBuilder::on(&panels[0])
             .caption("Cab mounts: dynamic stiffness |κ|", ("sans-serif", 20))
             .margin(12)
@@ -87,6 +98,7 @@ impl MountStiffness {
 
         let losses = all(&loss);
         let l_hi = losses.iter().copied().fold(0.0, f64::max).max(0.01) * 1.1;
+        let (_, l_hi) = axis(0.0, l_hi, false)?;
         let mut chart = ChartBuilder::on(&panels[1])
             .caption("Cab mounts: loss factor Im κ / Re κ", ("sans-serif", 20))
             .margin(12)

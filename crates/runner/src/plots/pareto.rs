@@ -7,7 +7,7 @@ use plotters::prelude::*;
 use results::schema::{FEASIBLE, column_name};
 use results::store::read_configs;
 
-use super::{Drawn, Sources, drawing, extent};
+use super::{Drawn, Sources, axis, drawing, extent};
 
 /// Configurations drawn at most: every k-th of a larger study (its front whole).
 pub const MAX_POINTS: usize = 5_000;
@@ -128,7 +128,7 @@ impl Scatter {
         let (x, y) = (extent(xy.iter().map(|p| p.0)), extent(xy.iter().map(|p| p.1)));
         let padded = |(lo, hi): (f64, f64)| {
             let pad = ((hi - lo) * 0.05).max(hi.abs() * 1e-3).max(1e-12);
-            (lo - pad)..(hi + pad)
+            axis(lo - pad, hi + pad, false).map(|(a, b)| a..b)
         };
         let shown = if self.step > 1 {
             format!("1 in {} of {} configurations", self.step, self.total)
@@ -140,7 +140,7 @@ impl Scatter {
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(75)
-            .build_cartesian_2d(padded(x), padded(y))?;
+            .build_cartesian_2d(padded(x)?, padded(y)?)?;
         chart
             .configure_mesh()
             .x_desc(self.columns.0.as_str())

@@ -13,7 +13,7 @@ use solver_core::{Dof, Input};
 use study_spec::Metric;
 
 use super::{
-    Drawn, Sources, colour, dof_title, drawing, frequency_mesh, labelled_line, legend, short,
+    Drawn, Sources, axis, colour, dof_title, drawing, frequency_mesh, labelled_line, legend, short,
 };
 
 /// A configuration's label, its road acceleration curve, and its drum response at
@@ -67,6 +67,9 @@ impl Responses {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         let dof = self.dof;
+        if self.curves.iter().all(|c| c.1.is_empty()) {
+            return Err(DrawingAreaErrorKind::LayoutError);
+        }
         let panels = root.split_evenly((1, 1 + self.drums.len()));
         let road_max = self.curves.iter().flat_map(|c| &c.1).map(|p| p.1).fold(0.0, f64::max);
         for (k, area) in panels.iter().enumerate() {
@@ -95,13 +98,15 @@ impl Responses {
                 points.iter().flatten().map(|p| p.1).fold(road_max, f64::max).max(1e-12) * 2.0;
             let y_min = (y_max * 1e-5)
                 .min(points.iter().flatten().map(|p| p.1 / 3.0).fold(y_max, f64::min));
+            let (y_min, y_max) = axis(y_min, y_max, true)?;
+            let (x_lo, x_hi) = axis(self.band.0, hi, true)?;
             let clamp = |(f, a): (f64, f64)| (f, a.max(y_min));
             let mut chart = ChartBuilder::on(area)
                 .caption(title, ("sans-serif", 20))
                 .margin(12)
                 .x_label_area_size(45)
                 .y_label_area_size(75)
-                .build_cartesian_2d((self.band.0..hi).log_scale(), (y_min..y_max).log_scale())?;
+                .build_cartesian_2d((x_lo..x_hi).log_scale(), (y_min..y_max).log_scale())?;
             let unit = if dof.acc_unit() == "rad/s^2" { "rad/s²" } else { "m/s²" };
             frequency_mesh(&mut chart, &format!("{} acceleration ({unit})", dof_title(dof)))?;
             for (j, (label, road, _)) in self.curves.iter().enumerate() {

@@ -8,7 +8,7 @@ use results::schema::rankings;
 use results::tables::SensitivityTable;
 use study_spec::Sensitivity;
 
-use super::{Drawn, Sources, drawing};
+use super::{Drawn, Sources, axis, drawing};
 
 /// Bars per metric: the largest; the rest are named in the caption's count.
 pub const MAX_BARS: usize = 12;
@@ -181,7 +181,7 @@ impl Chart {
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(70)
-            .build_cartesian_2d(x_lo..x_hi, -0.5..top)?;
+            .build_cartesian_2d(axis(x_lo, x_hi, false).map(|(a, b)| a..b)?, -0.5..top)?;
         let label = |y: &f64| {
             let k = n as f64 - 1.0 - y;
             if (k - k.round()).abs() < 1e-6 && k >= -0.5 {

@@ -10,7 +10,7 @@ use results::tables::CurvesTable;
 use solver_core::{Dof, Input};
 
 use super::{
-    Drawn, Sources, colour, dof_title, drawing, drum_markers, drums_hz, frequency_mesh,
+    Drawn, Sources, axis, colour, dof_title, drawing, drum_markers, drums_hz, frequency_mesh,
     labelled_line, legend,
 };
 
@@ -49,6 +49,12 @@ impl Transmissibility {
         }
     }
 
+    /// The figure of `panels`, over the default band and drum points (for tests).
+    #[cfg(test)]
+    pub(super) fn of(panels: [Vec<Line>; 2]) -> Self {
+        Self { drums_hz: vec![28.0], band: (0.1, 60.0), panels }
+    }
+
     fn size(&self) -> (u32, u32) {
         (1100, 480)
     }
@@ -62,6 +68,10 @@ impl Transmissibility {
             let pos = data.iter().flat_map(|c| &c.1).map(|p| p.1).filter(|v| *v > 0.0);
             let y_lo = pos.clone().fold(f64::INFINITY, f64::min).max(1e-12) / 2.0;
             let y_hi = pos.fold(0.0, f64::max).max(y_lo * 10.0) * 2.0;
+            if data.iter().all(|c| c.1.is_empty()) {
+                return Err(DrawingAreaErrorKind::LayoutError);
+            }
+            let (y_lo, y_hi) = axis(y_lo, y_hi, true)?;
             let mut chart = ChartBuilder::on(area)
                 .caption(
                     format!("Drum transmissibility to the {}", dof_title(dof).to_lowercase()),

@@ -20,14 +20,15 @@ start=$(date +%s.%N)
 whole=$(echo "$(date +%s.%N) - $start" | bc)
 echo "uninterrupted run: ${whole} s"
 
-# Moments spread over a whole run (the sweep and the finishing passes), each kill
-# after a random share of it; a resume starts where the last one stopped.
+# Moments spread over a whole run (the sweep and the finishing passes): each resume
+# is killed after a random 0.5 s to twice the run's time over the kills, so that the
+# kills together span about one run; each resume starts where the last one stopped.
 for k in $(seq 1 "$kills"); do
   flag=--resume
   [ "$k" -eq 1 ] && flag=--force
   "$bin" run "$study" --out "$soaked" -q --no-plots --no-report "$flag" &
   pid=$!
-  wait_s=$(python3 -c "import random; print(round(random.uniform(0.2, $whole / 4), 2))")
+  wait_s=$(python3 -c "import random; print(round(random.uniform(0.5, 2 * $whole / $kills), 2))")
   sleep "$wait_s"
   if kill -9 "$pid" 2>/dev/null; then
     wait "$pid" 2>/dev/null || true

@@ -13,6 +13,8 @@
 //! - [`oat`]: one-at-a-time elasticities `d ln f / d ln p` by central differences.
 //! - [`pareto`]: the non-dominated set of rows under several objectives to minimise.
 //! - [`shares`]: the fewest parameters that explain a share of the variance.
+//! - [`optimize`]: a constrained local search without derivatives (COBYLA), over
+//!   variables scaled to their ranges, each point evaluated once, deterministic.
 //! - [`rng`]: SplitMix64, whose mix is the hash of the keyed designs and samples.
 //!
 //! The tests check each against an independent reference: the net property of
@@ -21,6 +23,7 @@
 
 pub mod design;
 pub mod oat;
+pub mod optimize;
 pub mod pareto;
 pub mod rng;
 pub mod shares;

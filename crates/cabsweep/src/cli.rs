@@ -247,6 +247,11 @@ pub struct RankArgs {
     /// Rank every evaluated configuration, ignoring the study's `[constraints]`.
     #[arg(long, conflicts_with = "constraints")]
     pub unconstrained: bool,
+    /// List the optima of `[optimize]` instead (optimum.parquet): each search's best
+    /// and each front point's, with the variables, the objective, whether it is
+    /// feasible and which bounds it binds.
+    #[arg(long, conflicts_with_all = ["by", "order", "pareto", "constraints", "unconstrained"])]
+    pub optimum: bool,
 }
 
 /// Arguments of `cabsweep plot`.

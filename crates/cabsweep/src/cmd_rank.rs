@@ -13,6 +13,9 @@ use crate::{Outcome, usage};
 /// Runs `cabsweep rank`.
 pub fn run(args: &RankArgs) -> Result<Outcome> {
     let s = study(&args.results)?;
+    if args.optimum {
+        return optimum(args, &s);
+    }
     if let Some(names) = &args.pareto {
         return pareto(args, &s, names);
     }
@@ -108,5 +111,32 @@ fn pareto(args: &RankArgs, s: &Study, names: &[String]) -> Result<Outcome> {
         );
         println!("{df}");
     }
+    Ok(Outcome::Success)
+}
+
+/// `rank --optimum`: the rows of optimum.parquet.
+fn optimum(args: &RankArgs, s: &Study) -> Result<Outcome> {
+    let Some(opt) = &s.optimize else {
+        return Err(usage(format!("{} has no [optimize]: there is no optimum to list", s.name)));
+    };
+    let Some(df) = results::reader::table(&args.results, results::layout::OPTIMUM)? else {
+        return Err(usage(format!(
+            "{} holds no optimum.parquet (a shard: `cabsweep merge` computes it)",
+            args.results.display()
+        )));
+    };
+    let mut columns = vec!["start".to_owned(), "front_value".to_owned()];
+    columns.extend(opt.variables.iter().map(|v| v.name.clone()));
+    columns.extend([opt.objective.clone(), "feasible".to_owned(), "converged".to_owned()]);
+    columns.extend(["evaluations".to_owned(), "binding".to_owned()]);
+    let df = df.select(columns)?;
+    let top = args.top.unwrap_or(df.height());
+    println!(
+        "optima of {} ({}), each search's best, then each front point's: {}",
+        opt.objective,
+        if opt.order == Order::Asc { "minimised" } else { "maximised" },
+        df.height()
+    );
+    println!("{}", crate::table::text(&df.head(Some(top))));
     Ok(Outcome::Success)
 }

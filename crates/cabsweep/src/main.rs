@@ -18,6 +18,7 @@ mod inspect;
 mod progress;
 mod report;
 mod signals;
+mod table;
 
 use std::process::ExitCode;
 

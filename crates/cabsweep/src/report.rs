@@ -3,7 +3,9 @@
 
 use std::path::Path;
 
-use results::layout::{CURVES, MANIFEST, PLOTS, Phase, RANKS, REPORT, SENSITIVITY, SUMMARY};
+use results::layout::{
+    CURVES, MANIFEST, OPTIMUM, PLOTS, Phase, RANKS, REPORT, SENSITIVITY, SUMMARY,
+};
 use results::schema::{metric_columns, rankings};
 use results::summary::SensitivitySummary;
 use runner::finish::Finished;
@@ -85,6 +87,9 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
     if f.analysis.is_some() {
         files.extend([format!("{}/", Phase::Sensitivity.dir()), SENSITIVITY.to_owned()]);
     }
+    if f.summary.optimize.is_some() {
+        files.extend([format!("{}/", Phase::Optimize.dir()), OPTIMUM.to_owned()]);
+    }
     files.extend([CURVES, SUMMARY, MANIFEST].map(str::to_owned));
     println!("results: {}/{{{}}}", dir.display(), files.join(", "));
     let order = if study.rank.order == Order::Asc { "lowest" } else { "highest" };
@@ -135,6 +140,9 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             if axes.is_empty() { "baseline".to_owned() } else { axes.join(", ") },
             study.rank.by.unit()
         );
+    }
+    if let Some(o) = &f.summary.optimize {
+        optimized(o);
     }
     let v = &f.summary.verification;
     let worst = match &v.worst {
@@ -192,4 +200,102 @@ pub fn draw(
         }
     }
     Ok(())
+}
+
+/// Prints what the optimisation found: the optimum beside the grid's best, what it
+/// binds and what relaxing each binding bound buys, the trade-off.
+fn optimized(o: &results::summary::OptimizeSummary) {
+    let metric = &o.objective;
+    println!(
+        "optimum by {metric} ({} searches, {} evaluations, {:.1} s{}):",
+        o.searches,
+        o.evaluations,
+        o.wall_time_s,
+        if o.unconverged > 0 {
+            format!("; {} stopped at their limit", o.unconverged)
+        } else {
+            String::new()
+        }
+    );
+    let Some(b) = &o.best else {
+        println!("  nothing evaluated");
+        return;
+    };
+    let vars: Vec<String> =
+        b.variables.iter().map(|(n, v)| format!("{n} = {}", compact(round4(*v)))).collect();
+    let value =
+        b.configuration.value(metric).map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
+    let grid = o
+        .grid_best
+        .as_ref()
+        .and_then(|g| g.value(metric))
+        .map_or_else(|| "no feasible configuration".to_owned(), |v| format!("{v:.6}"));
+    let day = match b.configuration.a8 {
+        Some(v) => format!(
+            "; A(8) = {v:.4} m/s^2, {}",
+            b.configuration.a8_verdict.map_or_else(String::new, Verdict::words)
+        ),
+        None => String::new(),
+    };
+    println!(
+        "  {}{}: {metric} = {value} (the grid's best {grid}){day}",
+        if b.feasible { "" } else { "INFEASIBLE " },
+        vars.join(", ")
+    );
+    if !b.binding.is_empty() {
+        println!("  binds {}", b.binding.join(", "));
+    }
+    for r in &o.relaxations {
+        match (r.objective, r.change) {
+            (Some(v), Some(d)) => println!(
+                "  relaxing {} by 10 % to {}: {metric} = {v:.6} ({d:+.6})",
+                r.bound,
+                compact(r.relaxed)
+            ),
+            _ => println!(
+                "  relaxing {} by 10 % to {}: nothing feasible",
+                r.bound,
+                compact(r.relaxed)
+            ),
+        }
+    }
+    if let Some(t) = &o.front {
+        let points: Vec<String> = t
+            .points
+            .iter()
+            .map(|p| {
+                let v = p
+                    .optimum
+                    .as_ref()
+                    .filter(|q| q.feasible)
+                    .and_then(|q| q.configuration.value(metric));
+                format!(
+                    "{} -> {}",
+                    compact(p.value),
+                    v.map_or_else(|| "none".to_owned(), |v| format!("{v:.4}"))
+                )
+            })
+            .collect();
+        println!("  front of {} ({}): {}", t.columns.join(", "), t.side, points.join(", "));
+        if let Some(g) = &t.target {
+            match g.reached_at {
+                Some(at) => println!(
+                    "  {metric} reaches {} at {} = {}",
+                    g.objective,
+                    t.columns.join(", "),
+                    compact(round4(at))
+                ),
+                None => println!("  no value of the front reaches {metric} {}", g.objective),
+            }
+        }
+    }
+}
+
+/// `v` to four significant digits (for printing, not storing).
+fn round4(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let scale = 10f64.powi(3 - v.abs().log10().floor() as i32);
+    (v * scale).round() / scale
 }

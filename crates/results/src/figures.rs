@@ -24,6 +24,8 @@ pub enum Figure {
     DrumTransmissibility,
     /// The cab mounts' dynamic stiffness and loss factor.
     MountStiffness,
+    /// `[optimize.front]`: the optimum against the bound's value.
+    TradeOff,
 }
 
 /// Where the report shows a figure.
@@ -35,13 +37,16 @@ pub enum Section {
     Sensitivity,
     /// "Pareto front".
     Pareto,
+    /// "What it takes".
+    Optimize,
     /// "Responses".
     Responses,
 }
 
 impl Figure {
     /// Every figure, in the order the report shows them.
-    pub const ALL: [Figure; 9] = [
+    pub const ALL: [Figure; 10] = [
+        Figure::TradeOff,
         Figure::DailyExposure,
         Figure::DaySpectra,
         Figure::Sensitivity,
@@ -66,6 +71,7 @@ impl Figure {
             Figure::CabPitchResponse => "cab-pitch-response",
             Figure::DrumTransmissibility => "drum-transmissibility",
             Figure::MountStiffness => "mount-stiffness",
+            Figure::TradeOff => "trade-off",
         }
     }
 
@@ -102,6 +108,7 @@ impl Figure {
             Figure::DailyExposure | Figure::DaySpectra => Section::Exposure,
             Figure::Sensitivity => Section::Sensitivity,
             Figure::Pareto => Section::Pareto,
+            Figure::TradeOff => Section::Optimize,
             Figure::HeatMap
             | Figure::SeatResponse
             | Figure::CabPitchResponse
@@ -141,6 +148,9 @@ impl Figure {
             }
             Figure::MountStiffness => {
                 "The cab mounts' dynamic stiffness |κ| and loss factor from 0.1 to 60 Hz (docs/model.md section 11)."
+            }
+            Figure::TradeOff => {
+                "The optimum (line) as the front's bound takes each value, against the best configuration of the grid under the same bound (crosses); an exposure's action value (dashed) and limit value (solid)."
             }
         }
     }

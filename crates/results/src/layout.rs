@@ -7,6 +7,8 @@
 //!   ranks.parquet                 every configuration's rank in each ranking
 //!   sensitivity-evaluations/part-*.parquet   the [sensitivity] design's evaluations
 //!   sensitivity.parquet           the indices or elasticities computed from them
+//!   optimize-evaluations/part-*.parquet      every evaluation of [optimize]'s searches
+//!   optimum.parquet               the optimum of each search, and of each front point
 //!   curves.parquet                response curves of the baseline and the best
 //!   summary.json                  counts, best configurations, fronts, sensitivity
 //!   plots/                        SVG and PNG figures
@@ -26,6 +28,8 @@ pub const CURVES: &str = "curves.parquet";
 pub const SUMMARY: &str = "summary.json";
 /// The table of sensitivity indices or elasticities.
 pub const SENSITIVITY: &str = "sensitivity.parquet";
+/// The optima of `[optimize]`.
+pub const OPTIMUM: &str = "optimum.parquet";
 /// The plots folder.
 pub const PLOTS: &str = "plots";
 /// The report: one self-contained HTML page of the folder.
@@ -34,7 +38,7 @@ pub const REPORT: &str = "report.html";
 pub const LOCK: &str = ".lock";
 
 /// The tables written from the parts, whose digests the manifest records.
-pub const TABLES: [&str; 3] = [RANKS, CURVES, SENSITIVITY];
+pub const TABLES: [&str; 4] = [RANKS, CURVES, SENSITIVITY, OPTIMUM];
 
 /// A set of evaluations that a study asks for, each numbered `0..n` by its design and
 /// stored as Parquet parts in a folder of its own.
@@ -45,17 +49,26 @@ pub enum Phase {
     Configs,
     /// The evaluations of the `[sensitivity]` design (Saltelli rows, +-step points).
     Sensitivity,
+    /// The evaluations of `[optimize]`'s local searches: one part per search, its
+    /// ids `search * stride + iteration` (a search ends when it ends, so they do not
+    /// tile their slice, and are computed again by every finish).
+    Optimize,
 }
 
 impl Phase {
-    /// Both phases, in the order they run.
+    /// The phases the driver evaluates, in the order they run: their parts tile their
+    /// slices.
     pub const ALL: [Phase; 2] = [Phase::Configs, Phase::Sensitivity];
+
+    /// Every phase whose parts a folder holds.
+    pub const EVERY: [Phase; 3] = [Phase::Configs, Phase::Sensitivity, Phase::Optimize];
 
     /// The folder of its parts.
     pub fn dir(self) -> &'static str {
         match self {
             Phase::Configs => "configs",
             Phase::Sensitivity => "sensitivity-evaluations",
+            Phase::Optimize => "optimize-evaluations",
         }
     }
 
@@ -63,7 +76,7 @@ impl Phase {
     pub fn id_column(self) -> &'static str {
         match self {
             Phase::Configs => "config_id",
-            Phase::Sensitivity => "eval_id",
+            Phase::Sensitivity | Phase::Optimize => "eval_id",
         }
     }
 
@@ -72,12 +85,13 @@ impl Phase {
         match self {
             Phase::Configs => "configurations",
             Phase::Sensitivity => "sensitivity evaluations",
+            Phase::Optimize => "optimisation evaluations",
         }
     }
 }
 
 /// Everything a results folder may hold besides the lock: what `--force` replaces.
-pub fn entries() -> [&'static str; 9] {
+pub fn entries() -> [&'static str; 11] {
     [
         MANIFEST,
         Phase::Configs.dir(),
@@ -86,6 +100,8 @@ pub fn entries() -> [&'static str; 9] {
         CURVES,
         SUMMARY,
         SENSITIVITY,
+        Phase::Optimize.dir(),
+        OPTIMUM,
         PLOTS,
         REPORT,
     ]
@@ -130,11 +146,11 @@ pub fn partial_name(name: &str) -> String {
 /// files, parts, figures, and the temporary names of those ([`partial_name`]).
 pub fn is_ours(sub: &str, name: &str) -> bool {
     let own = |n: &str| match sub {
-        "" => [MANIFEST, RANKS, CURVES, SUMMARY, SENSITIVITY, REPORT, LOCK].contains(&n),
+        "" => [MANIFEST, RANKS, CURVES, SUMMARY, SENSITIVITY, OPTIMUM, REPORT, LOCK].contains(&n),
         PLOTS => n.rsplit_once('.').is_some_and(|(stem, ext)| {
             matches!(ext, "svg" | "png") && crate::figures::Figure::of_stem(stem).is_some()
         }),
-        _ if Phase::ALL.iter().any(|p| p.dir() == sub) => is_part_file(n),
+        _ if Phase::EVERY.iter().any(|p| p.dir() == sub) => is_part_file(n),
         _ => false,
     };
     own(name) || partial_of(name).is_some_and(|n| own(&n))

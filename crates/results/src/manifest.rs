@@ -176,6 +176,9 @@ pub struct Manifest {
     pub configs: PhaseParts,
     /// The evaluations of `[sensitivity]`, if the study has one.
     pub sensitivity: Option<PhaseParts>,
+    /// The evaluations of `[optimize]`'s searches, once a finish has run them.
+    #[serde(default)]
+    pub optimize: Option<PhaseParts>,
     /// What the computing took.
     pub compute: Compute,
     /// The digests of the tables written from the parts (`ranks.parquet`,
@@ -238,7 +241,7 @@ impl Manifest {
         if self.shard.count == 0 || self.shard.index >= self.shard.count {
             return Err(format!("shard {} is not I/N with I < N", self.shard));
         }
-        for phase in Phase::ALL {
+        for phase in Phase::EVERY {
             let Some(p) = self.phase(phase) else { continue };
             if p.start > p.end || p.end > p.evaluations {
                 return Err(format!(
@@ -311,6 +314,7 @@ impl Manifest {
         match phase {
             Phase::Configs => Some(&self.configs),
             Phase::Sensitivity => self.sensitivity.as_ref(),
+            Phase::Optimize => self.optimize.as_ref(),
         }
     }
 
@@ -319,6 +323,7 @@ impl Manifest {
         match phase {
             Phase::Configs => Some(&mut self.configs),
             Phase::Sensitivity => self.sensitivity.as_mut(),
+            Phase::Optimize => self.optimize.as_mut(),
         }
     }
 

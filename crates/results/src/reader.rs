@@ -9,10 +9,12 @@ use polars::prelude::{
 use study_spec::{Bound, Order, Study};
 
 use crate::error::{Error, Result};
-use crate::layout::{MANIFEST, Phase, RANKS, SENSITIVITY};
+use crate::layout::{MANIFEST, OPTIMUM, Phase, RANKS, SENSITIVITY};
 use crate::manifest::Manifest;
 use crate::schema::{FEASIBLE, OK};
-use crate::store::{Source, config_columns, read_configs, read_sources, read_table, sources};
+use crate::store::{
+    Source, config_columns, read_configs, read_source, read_sources, read_table, sources,
+};
 
 /// The study a results folder was computed from (kept in its manifest).
 pub fn study(dir: &Path) -> Result<Study> {
@@ -211,56 +213,121 @@ pub fn front_of(
     })
 }
 
+/// Every evaluation of phase `phase` of a complete results folder, in id order
+/// (`None`: the folder has no such phase).
+pub fn phase_evaluations(dir: &Path, phase: Phase) -> Result<Option<DataFrame>> {
+    let m = Manifest::read_complete(dir)?;
+    match m.phase(phase) {
+        Some(p) if !p.parts.is_empty() => Ok(Some(read_sources(&sources(dir, &m, phase), None)?)),
+        _ => Ok(None),
+    }
+}
+
 /// Every evaluation of the sensitivity design of a complete results folder, in id
 /// order (`None`: the study has no `[sensitivity]`).
 pub fn sensitivity_evaluations(dir: &Path) -> Result<Option<DataFrame>> {
+    phase_evaluations(dir, Phase::Sensitivity)
+}
+
+/// Table `name` of a complete results folder (one of [`crate::layout::TABLES`]),
+/// checked against its digest; `None` when the folder has none.
+pub fn table(dir: &Path, name: &str) -> Result<Option<DataFrame>> {
     let m = Manifest::read_complete(dir)?;
-    if m.sensitivity.is_none() {
-        return Ok(None);
-    }
-    let df = read_sources(&sources(dir, &m, Phase::Sensitivity), None)?;
-    Ok(Some(df))
+    if m.tables.contains_key(name) { read_table(dir, &m, name).map(Some) } else { Ok(None) }
 }
 
 /// Where two complete results folders differ in what they computed: the
-/// configurations (every column), the sensitivity evaluations and
-/// `sensitivity.parquet`, each column of the same type and value for value (nulls
-/// equal nulls; floats compared by their bits). `None` when they hold the same
-/// results. The timings, thread counts and host in the summaries are not compared.
+/// configurations (every column), their ranks, the sensitivity and optimisation
+/// evaluations, `sensitivity.parquet` and `optimum.parquet`, each column of the same
+/// type and value for value (nulls equal nulls; floats compared by their bits).
+/// `None` when they hold the same results. The timings, thread counts and host in the
+/// summaries are not compared. The parts are compared a part of each at a time, so
+/// that the memory does not depend on the number of evaluations.
 pub fn compare(a: &Path, b: &Path) -> Result<Option<String>> {
-    let (ca, cb) = (configs(a)?, configs(b)?);
-    if let Some(why) = frame_difference(&ca, &cb) {
-        return Ok(Some(format!("configs/: {why}")));
+    let (ma, mb) = (Manifest::read_complete(a)?, Manifest::read_complete(b)?);
+    if let Some(why) = compare_parts(a, &ma, b, &mb, Phase::Configs)? {
+        return Ok(Some(format!("{}/: {why}", Phase::Configs.dir())));
     }
-    let (sa, sb) = (sensitivity_evaluations(a)?, sensitivity_evaluations(b)?);
-    match (&sa, &sb) {
-        (Some(x), Some(y)) => {
-            if let Some(why) = frame_difference(x, y) {
-                return Ok(Some(format!("{}/: {why}", Phase::Sensitivity.dir())));
+    if let Some(why) = frame_difference(&read_table(a, &ma, RANKS)?, &read_table(b, &mb, RANKS)?, 0)
+    {
+        return Ok(Some(format!("{RANKS}: {why}")));
+    }
+    for phase in [Phase::Sensitivity, Phase::Optimize] {
+        let has = |m: &Manifest| m.phase(phase).is_some_and(|p| !p.parts.is_empty());
+        match (has(&ma), has(&mb)) {
+            (true, true) => {
+                if let Some(why) = compare_parts(a, &ma, b, &mb, phase)? {
+                    return Ok(Some(format!("{}/: {why}", phase.dir())));
+                }
             }
+            (false, false) => {}
+            _ => return Ok(Some(format!("only one of them has {}", phase.noun()))),
         }
-        (None, None) => {}
-        _ => return Ok(Some("only one of them has a sensitivity analysis".to_owned())),
     }
-    let table = |d: &Path| -> Result<Option<DataFrame>> {
-        let m = Manifest::read_complete(d)?;
-        if m.tables.contains_key(SENSITIVITY) {
-            read_table(d, &m, SENSITIVITY).map(Some)
-        } else {
-            Ok(None)
+    for name in [SENSITIVITY, OPTIMUM] {
+        match (table(a, name)?, table(b, name)?) {
+            (Some(x), Some(y)) => {
+                if let Some(w) = frame_difference(&x, &y, 0) {
+                    return Ok(Some(format!("{name}: {w}")));
+                }
+            }
+            (None, None) => {}
+            _ => return Ok(Some(format!("only one of them has {name}"))),
         }
-    };
-    match (table(a)?, table(b)?) {
-        (Some(x), Some(y)) => Ok(frame_difference(&x, &y).map(|w| format!("{SENSITIVITY}: {w}"))),
-        (None, None) => Ok(None),
-        _ => Ok(Some(format!("only one of them has {SENSITIVITY}"))),
     }
+    Ok(None)
+}
+
+/// How the parts of `phase` of folders `a` and `b` (manifests `ma`, `mb`) differ, read
+/// a part of each at a time (their chunkings may differ), or `None`.
+fn compare_parts(
+    a: &Path,
+    ma: &Manifest,
+    b: &Path,
+    mb: &Manifest,
+    phase: Phase,
+) -> Result<Option<String>> {
+    let (sa, sb) = (sources(a, ma, phase), sources(b, mb, phase));
+    let rows = |s: &[Source]| s.iter().map(|x| x.part.rows).sum::<u64>();
+    if rows(&sa) != rows(&sb) {
+        return Ok(Some(format!("{} rows against {}", rows(&sa), rows(&sb))));
+    }
+    // The current part of each, and how far into it the comparison is.
+    let (mut ia, mut ib) = (0, 0);
+    let (mut fa, mut fb): (Option<DataFrame>, Option<DataFrame>) = (None, None);
+    let (mut oa, mut ob, mut done) = (0usize, 0usize, 0usize);
+    loop {
+        if fa.is_none() {
+            let Some(s) = sa.get(ia) else { break };
+            fa = Some(read_source(s, None)?);
+            oa = 0;
+        }
+        if fb.is_none() {
+            let Some(s) = sb.get(ib) else { break };
+            fb = Some(read_source(s, None)?);
+            ob = 0;
+        }
+        let (da, db) = (fa.as_ref().expect("read"), fb.as_ref().expect("read"));
+        let n = (da.height() - oa).min(db.height() - ob);
+        let (x, y) = (da.slice(oa as i64, n), db.slice(ob as i64, n));
+        if let Some(why) = frame_difference(&x, &y, done) {
+            return Ok(Some(why));
+        }
+        (oa, ob, done) = (oa + n, ob + n, done + n);
+        if oa == da.height() {
+            (fa, ia) = (None, ia + 1);
+        }
+        if ob == db.height() {
+            (fb, ib) = (None, ib + 1);
+        }
+    }
+    Ok(None)
 }
 
 /// How two tables differ (shape, columns, or the first column whose values differ,
-/// nulls equal to nulls, and its first row that differs, with the row's id), or
-/// `None` when they are equal.
-fn frame_difference(a: &DataFrame, b: &DataFrame) -> Option<String> {
+/// nulls equal to nulls, and its first row that differs, counted from `first_row`,
+/// with the row's id), or `None` when they are equal.
+fn frame_difference(a: &DataFrame, b: &DataFrame, first_row: usize) -> Option<String> {
     if a.shape() != b.shape() {
         return Some(format!("shape {:?} against {:?}", a.shape(), b.shape()));
     }
@@ -287,7 +354,8 @@ fn frame_difference(a: &DataFrame, b: &DataFrame) -> Option<String> {
                 .map(|r| (r, format!("{:?} against {:?}", x.get(r).ok(), y.get(r).ok()))),
         };
         if let Some((r, values)) = row {
-            return Some(format!("column `{}` differs at row {r}{}: {values}", x.name(), id(r)));
+            let at = first_row + r;
+            return Some(format!("column `{}` differs at row {at}{}: {values}", x.name(), id(r)));
         }
     }
     None

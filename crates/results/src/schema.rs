@@ -176,6 +176,58 @@ impl Schema {
         .with_bounds(&study.constraints)
     }
 
+    /// The evaluations of `[optimize]`'s searches (and `optimum.parquet`): `start`,
+    /// `iteration` and the `variables` as design columns, then as the configurations
+    /// (the parameters, modes, every metric column, `feasible` and `violations`
+    /// under the study's bounds).
+    pub fn optimize(study: &Study, variables: &[String]) -> Self {
+        let mut design = vec!["start".to_owned(), "iteration".to_owned()];
+        design.extend(variables.iter().cloned());
+        Self {
+            phase: Phase::Optimize,
+            design,
+            params_and_modes: true,
+            metrics: metric_columns(study),
+            bounds: Vec::new(),
+            bound_names: Vec::new(),
+        }
+        .with_bounds(&study.constraints)
+    }
+
+    /// The value of bound `k`'s column in record `r` (`None`: absent).
+    pub fn bound_value(&self, r: &Record, k: usize) -> Option<f64> {
+        match self.bounds[k].1 {
+            Source::Design(j) => r.design_values.get(j).copied(),
+            Source::Param(p) => Some(r.params.get(p)),
+            Source::ModeHz(j) => r.modes.get(j).map(|m| m.natural_hz),
+            Source::ModeZeta(j) => r.modes.get(j).map(|m| m.zeta),
+            Source::Metric(j) => r.values[j],
+        }
+    }
+
+    /// The value of numeric column `name` in record `r`: a design column, a
+    /// parameter, a mode's frequency or damping ratio, a metric column (`None`:
+    /// absent, or no column of this schema).
+    pub fn value(&self, r: &Record, name: &str) -> Option<f64> {
+        if let Some(j) = self.design.iter().position(|d| d == name) {
+            return r.design_values.get(j).copied();
+        }
+        if let Some(p) = Param::from_name(name) {
+            return Some(r.params.get(p));
+        }
+        for k in 0..MODE_COLUMNS {
+            let [hz, zeta, _] = study_spec::columns::mode_columns(k + 1);
+            if name == hz {
+                return r.modes.get(k).map(|m| m.natural_hz);
+            }
+            if name == zeta {
+                return r.modes.get(k).map(|m| m.zeta);
+            }
+        }
+        let j = self.metrics.iter().position(|m| m.name == name)?;
+        r.values[j]
+    }
+
     /// The schema with `bounds` in place of its own (each column must be one of the
     /// study's numeric columns, as validation ensures).
     pub fn with_bounds(mut self, bounds: &[Bound]) -> Self {
@@ -216,15 +268,7 @@ impl Schema {
     /// Whether configuration `r`, if evaluated, violates bound `k` (see
     /// [`Schema::violations`]; the caller asks whether it was evaluated, once).
     fn violates(&self, r: &Record, k: usize) -> bool {
-        let (bound, source) = &self.bounds[k];
-        let value = match *source {
-            Source::Design(k) => r.design_values.get(k).copied(),
-            Source::Param(p) => Some(r.params.get(p)),
-            Source::ModeHz(k) => r.modes.get(k).map(|m| m.natural_hz),
-            Source::ModeZeta(k) => r.modes.get(k).map(|m| m.zeta),
-            Source::Metric(j) => r.values[j],
-        };
-        !bound.admits(value)
+        !self.bounds[k].0.admits(self.bound_value(r, k))
     }
 
     /// Whether a configuration was evaluated and meets every bound.

@@ -71,6 +71,9 @@ pub struct Summary {
     pub pareto: Vec<Front>,
     /// The sensitivity analysis, if the study has one (and the folder is no shard).
     pub sensitivity: Option<SensitivitySummary>,
+    /// The optimisation, if the study has `[optimize]` (and the folder is no shard).
+    #[serde(default)]
+    pub optimize: Option<OptimizeSummary>,
 }
 
 impl Summary {
@@ -557,6 +560,131 @@ impl FallbackCounts {
             ("unconverged_integrals", self.unconverged_integrals),
         ]
     }
+}
+
+/// `[optimize]`: the best design between the grid points under the study's bounds,
+/// what relaxing each binding bound buys, and the trade-off along a bound.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimizeSummary {
+    /// What was searched and how, in words.
+    pub definition: String,
+    /// The objective's column.
+    pub objective: String,
+    /// `asc` (minimised) or `desc`.
+    pub order: String,
+    /// The variables, each continuous over its range (`values`: its ends).
+    pub variables: Vec<Axis>,
+    /// Local searches run (of the problem, its relaxations and the front).
+    pub searches: u64,
+    /// Evaluations in all (`optimize-evaluations/`).
+    pub evaluations: u64,
+    /// Searches that stopped at `max_evaluations` (or that COBYLA gave up) before
+    /// their tolerance.
+    pub unconverged: u64,
+    /// Wall time of the searches, s.
+    pub wall_time_s: f64,
+    /// The best optimum of the problem's searches (`None`: nothing evaluated).
+    pub best: Option<Optimum>,
+    /// The best feasible configuration of the design by the objective, to set the
+    /// optimum against (`None`: none is feasible).
+    pub grid_best: Option<Configuration>,
+    /// Per bound the best optimum binds (within 1e-4 of its limit): what relaxing it
+    /// by 10 % buys, re-optimised.
+    pub relaxations: Vec<Relaxation>,
+    /// The trade-off along `[optimize.front]`'s bound.
+    pub front: Option<TradeOff>,
+}
+
+/// One optimum: the best point of a search (or of the searches of a front point).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Optimum {
+    /// The search it is of (the `start` column of its evaluations).
+    pub search: u64,
+    /// Its evaluation (`eval_id`).
+    pub eval_id: u64,
+    /// The variables' values.
+    pub variables: BTreeMap<String, f64>,
+    /// Its evaluation, as a configuration is listed (`config_id` null).
+    pub configuration: Configuration,
+    /// Whether it meets every bound by the reference route too (the run-time
+    /// verification: only such an optimum is feasible).
+    pub feasible: bool,
+    /// Whether its search met the tolerance.
+    pub converged: bool,
+    /// Its search's evaluations.
+    pub evaluations: u64,
+    /// The bounds it binds: within 1e-4 of their limits (relative).
+    pub binding: Vec<String>,
+    /// The reference route's largest relative deviation from it.
+    pub deviation: Deviation,
+    /// Whether it holds the reference route's numbers (off by more than the
+    /// verification's tolerance).
+    pub replaced: bool,
+}
+
+/// What relaxing one binding bound buys.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Relaxation {
+    /// The bound, as the `violations` column names it.
+    pub bound: String,
+    /// Its column.
+    pub column: String,
+    /// Its limit.
+    pub limit: f64,
+    /// The limit relaxed by 10 % of itself.
+    pub relaxed: f64,
+    /// The objective re-optimised under the relaxed bound (`None`: nothing feasible).
+    pub objective: Option<f64>,
+    /// Its change from the optimum's.
+    pub change: Option<f64>,
+}
+
+/// The optimum as one bound (one value on several columns) takes each value of
+/// `[optimize.front]`, by epsilon-constraint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TradeOff {
+    /// The bounded columns.
+    pub columns: Vec<String>,
+    /// `max` or `min`: which side the values bound.
+    pub side: String,
+    /// One per value, increasing.
+    pub points: Vec<FrontPoint>,
+    /// Whether the objective improves (or holds, within the tolerance) as the bound
+    /// relaxes.
+    pub monotone: bool,
+    /// For an exposure: where the front reaches the action value.
+    pub target: Option<Target>,
+}
+
+/// One point of a trade-off.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrontPoint {
+    /// The bound's value.
+    pub value: f64,
+    /// The best optimum under it (`None`: nothing evaluated).
+    pub optimum: Option<Optimum>,
+    /// The objective of the design's best configuration under it (`None`: none is
+    /// feasible).
+    pub grid_best: Option<f64>,
+}
+
+/// Where a trade-off reaches a value of its objective.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Target {
+    /// The objective's value (the action value 0.5 of an exposure).
+    pub objective: f64,
+    /// What it is, in words.
+    pub what: String,
+    /// The bound's value at which the front reaches it (linear between the two
+    /// front points around it; the first point's own value where that already
+    /// does); `None`: no value of the front reaches it.
+    pub reached_at: Option<f64>,
 }
 
 /// A Pareto front of `[rank] pareto`.

@@ -55,7 +55,7 @@ pub fn foreign_files(dir: &Path, max: usize) -> Result<Vec<String>> {
         v.sort();
         Ok(v)
     };
-    let subs: Vec<&str> = Phase::ALL.iter().map(|p| p.dir()).chain([PLOTS]).collect();
+    let subs: Vec<&str> = Phase::EVERY.iter().map(|p| p.dir()).chain([PLOTS]).collect();
     for (name, is_dir) in list(dir)? {
         if is_dir && subs.contains(&name.as_str()) {
             for (inner, inner_dir) in list(&dir.join(&name))? {
@@ -95,7 +95,7 @@ fn remove_ours(dir: &Path, all: bool) -> Result<()> {
         Ok(())
     };
     remove("", dir)?;
-    for sub in Phase::ALL.iter().map(|p| p.dir()).chain([PLOTS]) {
+    for sub in Phase::EVERY.iter().map(|p| p.dir()).chain([PLOTS]) {
         let d = dir.join(sub);
         remove(sub, &d)?;
         if all && d.is_dir() && std::fs::read_dir(&d).is_ok_and(|mut e| e.next().is_none()) {

@@ -157,6 +157,7 @@ pub fn new_manifest(
         chunk_size,
         configs: PhaseParts::new(study.len(), shard),
         sensitivity: sensitivity.map(|n| PhaseParts::new(n, shard)),
+        optimize: None,
         compute: Compute { wall_time_s: 0.0, threads: 0, host: host_name() },
         tables: Default::default(),
         ranked: false,
@@ -218,7 +219,7 @@ pub fn check_compatible(
 /// resumed run computes it again; returns why each was dropped.
 pub fn drop_damaged(dir: &Path, m: &mut Manifest) -> Vec<String> {
     let mut notes = Vec::new();
-    for phase in Phase::ALL {
+    for phase in Phase::EVERY {
         let Some(p) = m.phase_mut(phase) else { continue };
         p.parts.retain(|part| {
             let source = Source { path: part_path(dir, phase, part), part: part.clone() };

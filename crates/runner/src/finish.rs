@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use polars::prelude::DataFrame;
 use rayon::prelude::*;
 use results::layout::Phase;
-use results::layout::{CURVES, RANKS, SENSITIVITY};
+use results::layout::{CURVES, OPTIMUM, RANKS, SENSITIVITY};
 use results::manifest::Manifest;
 use results::ranking::{Ranked, rank_into};
 use results::reader::{Rows, front_columns, front_of};
@@ -136,6 +136,17 @@ pub fn finish(
     if let Some(a) = &analysis {
         tables.insert(SENSITIVITY.to_owned(), out.parquet(SENSITIVITY, &mut a.table.frame()?)?);
     }
+    // The optimisation needs the whole design too, to start from its best.
+    let optimized = if manifest.shard.is_whole() {
+        let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
+        crate::optimize::optimize(study, &written, out, pool, inputs.verify)
+            .context("optimisation")?
+    } else {
+        None
+    };
+    if let Some(o) = &optimized {
+        tables.insert(OPTIMUM.to_owned(), o.optimum_digest.clone());
+    }
 
     let schema = Schema::configs(study);
     let mut curve_configs = vec![(None, study.base)];
@@ -158,11 +169,13 @@ pub fn finish(
         fallbacks: fallbacks(&manifest)?,
         pareto: pareto.unwrap_or_default(),
         sensitivity: analysis.as_ref().map(|a| a.summary.clone()),
+        optimize: optimized.as_ref().map(|o| o.summary.clone()),
     };
     let summary = summary_of(study, &ranked, &inputs.compute, found);
     out.summary(&summary)?;
     manifest.configs.parts = ranked.parts.clone();
     manifest.tables = tables;
+    manifest.optimize = optimized.map(|o| o.parts);
     manifest.ranked = true;
     out.manifest(&manifest)?;
     let replaced = replaced.len() as u64;
@@ -199,6 +212,7 @@ struct Found {
     fallbacks: summary::Fallbacks,
     pareto: Vec<summary::Front>,
     sensitivity: Option<summary::SensitivitySummary>,
+    optimize: Option<summary::OptimizeSummary>,
 }
 
 /// The summary of `study` from the ranking pass, what the computing took and the
@@ -302,6 +316,7 @@ fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found:
         fallbacks: found.fallbacks,
         pareto: found.pareto,
         sensitivity: found.sensitivity,
+        optimize: found.optimize,
     }
 }
 

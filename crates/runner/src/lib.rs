@@ -28,6 +28,7 @@ pub mod driver;
 pub mod evaluate;
 pub mod finish;
 pub mod numerics;
+pub mod optimize;
 pub mod plots;
 pub mod report;
 pub mod sensitivity;

@@ -110,6 +110,64 @@ impl Axis {
     }
 }
 
+/// `[optimize]`: the best design between the grid points, under the study's bounds
+/// (its `[constraints]`), by local searches from the design's best configurations.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Optimize {
+    /// The result column minimised (or maximised): a metric column or a mode's.
+    pub objective: String,
+    /// Its order: [`Order::Asc`] minimises.
+    pub order: Order,
+    /// Local searches, from the best feasible (else least infeasible)
+    /// configurations of the design.
+    pub starts: usize,
+    /// Evaluations at most of each local search.
+    pub max_evaluations: usize,
+    /// The relative tolerance on the objective and the variables.
+    pub tolerance: f64,
+    /// The variables, each continuous over its range (`values`' smallest to
+    /// largest), acting as an axis does; searched in `ln v` where `log`.
+    pub variables: Vec<Axis>,
+    /// Whether the variables are the study's axes (applied as the grid applies
+    /// them), else the study's own (applied to the baseline alone).
+    pub from_axes: bool,
+    /// The trade-off, if asked for.
+    pub front: Option<FrontSpec>,
+}
+
+impl Optimize {
+    /// The parameters of `study` at the variables' values `x`: the baseline with the
+    /// study's axes applied as the grid applies them (the variables at `x`, an axis of
+    /// one value at it), or, for variables of their own, the baseline with them alone.
+    pub fn params(&self, study: &Study, x: &[f64]) -> Params {
+        let mut p = study.base;
+        if self.from_axes {
+            for a in &study.axes {
+                match self.variables.iter().position(|v| v.name == a.name) {
+                    Some(k) => a.apply(&mut p, x[k]),
+                    None => a.apply(&mut p, a.values[0]),
+                }
+            }
+        } else {
+            for (v, &xv) in self.variables.iter().zip(x) {
+                v.apply(&mut p, xv);
+            }
+        }
+        p
+    }
+}
+
+/// `[optimize.front]`: the optimum as the bound on `columns` takes each of `values`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrontSpec {
+    /// The bounded result columns, sharing one value.
+    pub columns: Vec<String>,
+    /// Which side the value bounds (`Min` where the study bounds them from below).
+    pub side: Side,
+    /// The bound's values, increasing.
+    pub values: Vec<f64>,
+}
+
 /// Ascending or descending ranking.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Order {
@@ -273,6 +331,8 @@ pub struct Study {
     pub sensitivity: Option<Sensitivity>,
     /// The bounds of `[constraints]`, each side of a column's range one bound.
     pub constraints: Vec<Bound>,
+    /// `[optimize]`, if the study asks for the best design between its points.
+    pub optimize: Option<Optimize>,
 }
 
 /// Which side of a column's range a [`Bound`] limits.
@@ -438,6 +498,7 @@ impl Study {
             sampling,
             sensitivity,
             constraints,
+            optimize,
         } = self;
         let params = |p: &Params| -> serde_json::Map<String, serde_json::Value> {
             Param::ALL.iter().map(|&q| (q.name().to_owned(), json!(p.get(q)))).collect()
@@ -465,7 +526,7 @@ impl Study {
                 "confidence": confidence, "seed": seed,
             }),
         });
-        json!({
+        let mut canonical = json!({
             "name": name,
             "base": params(base),
             "road_amplitude": excitation.road_amplitude,
@@ -497,7 +558,26 @@ impl Study {
             "sensitivity": sensitivity,
             "curves_top": curves_top,
             "constraints": constraints.iter().map(Bound::name).collect::<Vec<_>>(),
-        })
+        });
+        // Only where the study has one: the hash of a study without is what it was.
+        if let Some(o) = optimize {
+            let axis = |a: &Axis| json!({ "name": a.name, "values": a.values, "effect": effect(&a.effect), "log": a.log });
+            canonical["optimize"] = json!({
+                "objective": o.objective,
+                "order": if o.order == Order::Asc { "asc" } else { "desc" },
+                "starts": o.starts,
+                "max_evaluations": o.max_evaluations,
+                "tolerance": o.tolerance,
+                "variables": o.variables.iter().map(axis).collect::<Vec<_>>(),
+                "from_axes": o.from_axes,
+                "front": o.front.as_ref().map(|f| json!({
+                    "columns": f.columns,
+                    "side": if f.side == Side::Min { "min" } else { "max" },
+                    "values": f.values,
+                })),
+            });
+        }
+        canonical
     }
 
     /// The name of `metric` as a study writes it: [`Metric::name`], prefixed with

@@ -34,6 +34,41 @@ pub struct RawStudy {
     /// (checked to be numbers in stage two, with the key in the message).
     #[serde(default)]
     pub constraints: BTreeMap<String, toml::Value>,
+    pub optimize: Option<RawOptimize>,
+}
+
+/// `[optimize]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOptimize {
+    pub objective: String,
+    pub order: Option<String>,
+    pub starts: Option<i64>,
+    pub max_evaluations: Option<i64>,
+    pub tolerance: Option<f64>,
+    #[serde(default)]
+    pub variable: Vec<RawVariable>,
+    pub front: Option<RawFront>,
+}
+
+/// One `[[optimize.variable]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawVariable {
+    pub name: String,
+    pub range: Vec<f64>,
+    pub scale: Option<BTreeMap<String, f64>>,
+    pub set: Option<OneOrMany>,
+    pub log: Option<bool>,
+}
+
+/// `[optimize.front]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFront {
+    pub bound: OneOrMany,
+    /// As written (each checked to be a number in stage two, with the key).
+    pub values: Vec<toml::Value>,
 }
 
 /// `[sampling]`.

@@ -9,11 +9,11 @@ use solver_core::{DrumPoint, Excitation, Param, Params};
 use crate::Metric;
 
 use crate::raw::{
-    OneOrMany, RawAxis, RawDrum, RawOperation, RawSampling, RawSensitivity, RawStudy,
+    OneOrMany, RawAxis, RawDrum, RawOperation, RawOptimize, RawSampling, RawSensitivity, RawStudy,
 };
 use crate::{
-    Axis, Bound, Effect, ErrorKind, Order, Ranking, SampleDesign, Sampling, SamplingMethod,
-    Sensitivity, Side, SobolInput, Study,
+    Axis, Bound, Effect, ErrorKind, FrontSpec, Optimize, Order, Ranking, SampleDesign, Sampling,
+    SamplingMethod, Sensitivity, Side, SobolInput, Study,
 };
 
 /// Column names that an axis may not take.
@@ -294,6 +294,7 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         sampling,
         sensitivity,
         constraints: Vec::new(),
+        optimize: None,
     };
     // The metric and mode columns depend on the drum points and operations: an axis
     // may take none of their names either.
@@ -310,6 +311,9 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         ));
     }
     study.constraints = constraints(&raw.constraints, &study)?;
+    if let Some(o) = &raw.optimize {
+        study.optimize = Some(optimize(o, &study)?);
+    }
     Ok(study)
 }
 
@@ -877,14 +881,35 @@ fn axis(i: usize, a: &RawAxis, base: &Params) -> Result<Axis, ErrorKind> {
             ));
         }
     };
-    let effect = match (&a.scale, &a.set) {
+    let effect = effect(&format!("axis[{i}]"), &a.name, a.scale.as_ref(), a.set.as_ref(), base)?;
+    let log = a.logspace.is_some();
+    let axis = Axis { name, values, effect, log };
+    // Every value must keep the roller physical on its own (the other axes at
+    // their baseline); what a combination of axes does is checked per configuration.
+    for &v in &axis.values {
+        roller_at(&values_key, &axis, base, v)?;
+    }
+    Ok(axis)
+}
+
+/// What `scale` or `set` of the axis or variable at `at` (`axis[0]`, named `name`)
+/// does to the parameters.
+fn effect(
+    at: &str,
+    name: &str,
+    scale: Option<&std::collections::BTreeMap<String, f64>>,
+    set: Option<&OneOrMany>,
+    base: &Params,
+) -> Result<Effect, ErrorKind> {
+    let key = |k: &str| format!("{at}.{k}");
+    Ok(match (scale, set) {
         (Some(terms), None) => {
             if terms.is_empty() {
                 return Err(invalid(key("scale"), "{}", "names no parameter"));
             }
             let mut out = Vec::new();
             for (p, &e) in terms {
-                let k = format!("axis[{i}].scale.{p}");
+                let k = format!("{at}.scale.{p}");
                 if !e.is_finite() {
                     return Err(invalid(k, e, "exponent must be finite"));
                 }
@@ -912,28 +937,238 @@ fn axis(i: usize, a: &RawAxis, base: &Params) -> Result<Axis, ErrorKind> {
         _ => {
             return Err(invalid(
                 key("scale"),
-                &a.name,
+                name,
                 "give exactly one of `scale = { param = exponent, ... }` or `set = \"param\"`",
             ));
         }
+    })
+}
+
+/// The roller with `axis` at `v` (the rest at the baseline) must be physical and a
+/// roller's; else `key = v` is refused.
+fn roller_at(key: &str, axis: &Axis, base: &Params, v: f64) -> Result<(), ErrorKind> {
+    let mut p = *base;
+    axis.apply(&mut p, v);
+    if let Err(e) = p.validate() {
+        return Err(invalid(key, v, format!("makes the roller non-physical at this value: {e}")));
+    }
+    if let Some((q, x)) = p.implausible() {
+        return Err(invalid(key, v, format!("makes {q} = {x}, which {}", outside(q))));
+    }
+    Ok(())
+}
+
+/// The most local searches an `[optimize]` runs from the design's configurations.
+pub const MAX_STARTS: i64 = 64;
+
+/// The most evaluations of one local search.
+pub const MAX_EVALUATIONS: i64 = 1_000_000;
+
+/// `[optimize]`: the objective among the study's numeric result columns, the
+/// variables (the axes, or its own), the front's bound columns and values.
+pub(crate) fn optimize(raw: &RawOptimize, study: &Study) -> Result<Optimize, ErrorKind> {
+    let objective = result_column("optimize.objective", &raw.objective, study)?;
+    let order = match raw.order.as_deref() {
+        None | Some("asc") => Order::Asc,
+        Some("desc") => Order::Desc,
+        Some(other) => {
+            return Err(invalid("optimize.order", other, "must be \"asc\" or \"desc\""));
+        }
     };
-    let log = a.logspace.is_some();
-    let axis = Axis { name, values, effect, log };
-    // Every value must keep the roller physical on its own (the other axes at
-    // their baseline); what a combination of axes does is checked per configuration.
-    for &v in &axis.values {
-        let mut p = *base;
-        axis.apply(&mut p, v);
-        if let Err(e) = p.validate() {
+    let starts = count("optimize.starts", raw.starts.unwrap_or(8), 1, MAX_STARTS)? as usize;
+    let max_evaluations = count(
+        "optimize.max_evaluations",
+        raw.max_evaluations.unwrap_or(4000),
+        10,
+        MAX_EVALUATIONS,
+    )? as usize;
+    let tolerance = raw.tolerance.unwrap_or(1e-6);
+    if !(tolerance > 0.0 && tolerance <= 0.1) {
+        return Err(invalid("optimize.tolerance", tolerance, "must be in (0, 0.1]"));
+    }
+    let from_axes = raw.variable.is_empty();
+    let variables: Vec<Axis> = if from_axes {
+        let varied: Vec<Axis> =
+            study.axes.iter().filter(|a| a.range().0 < a.range().1).cloned().collect();
+        if varied.is_empty() {
             return Err(invalid(
-                values_key,
-                v,
-                format!("makes the roller non-physical at this value: {e}"),
+                "optimize",
+                "no variable",
+                "has nothing to vary: give the study axes of two or more values, or [[optimize.variable]]s",
             ));
         }
-        if let Some((q, x)) = p.implausible() {
-            return Err(invalid(values_key, v, format!("makes {q} = {x}, which {}", outside(q))));
+        varied
+    } else {
+        let mut out: Vec<Axis> = Vec::new();
+        for (i, v) in raw.variable.iter().enumerate() {
+            let at = format!("optimize.variable[{i}]");
+            let name = v.name.trim().to_owned();
+            let columns = crate::columns::numeric_columns(study);
+            let is_axis = study.axes.iter().any(|a| a.name == name);
+            if name.is_empty()
+                || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+                || (!is_axis && columns.contains(&name))
+                || RESERVED.contains(&name.as_str())
+                || ["eval_id", "start", "iteration"].contains(&name.as_str())
+            {
+                return Err(invalid(
+                    format!("{at}.name"),
+                    &v.name,
+                    "must be of letters, digits and '_', and no other result column (an axis's name is one: it starts at the axis's value)",
+                ));
+            }
+            if out.iter().any(|o| o.name == name) {
+                return Err(invalid(format!("{at}.name"), &v.name, "names two variables"));
+            }
+            let (lo, hi) = match v.range.as_slice() {
+                &[lo, hi] if lo.is_finite() && hi.is_finite() && lo < hi => (lo, hi),
+                other => {
+                    return Err(invalid(
+                        format!("{at}.range"),
+                        other,
+                        "must be [lo, hi] with lo < hi, both finite",
+                    ));
+                }
+            };
+            let log = v.log.unwrap_or(false);
+            if log && lo <= 0.0 {
+                return Err(invalid(
+                    format!("{at}.range"),
+                    [lo, hi],
+                    "a log variable needs lo > 0",
+                ));
+            }
+            let effect = effect(&at, &v.name, v.scale.as_ref(), v.set.as_ref(), &study.base)?;
+            let axis = Axis { name, values: vec![lo, hi], effect, log };
+            for x in [lo, hi] {
+                roller_at(&format!("{at}.range"), &axis, &study.base, x)?;
+            }
+            out.push(axis);
+        }
+        out
+    };
+    // A bound on an axis the variables leave alone has no value in a search.
+    if !from_axes
+        && let Some(b) = study.constraints.iter().find(|b| {
+            study.axes.iter().any(|a| a.name == b.column)
+                && !variables.iter().any(|v| v.name == b.column)
+        })
+    {
+        return Err(invalid(
+            format!("constraints.{}", b.column),
+            &b.column,
+            "bounds an axis that no [[optimize.variable]] is: the searches apply their variables to the baseline alone",
+        ));
+    }
+    // No parameter set by two variables (the second would undo the first).
+    let mut owner: Vec<(Param, String)> = Vec::new();
+    for (i, v) in variables.iter().enumerate() {
+        let params: Vec<Param> = match &v.effect {
+            Effect::Scale(t) => t.iter().map(|(p, _)| *p).collect(),
+            Effect::Set(ps) => ps.clone(),
+        };
+        for p in params {
+            if let Some((_, other)) = owner.iter().find(|(q, _)| *q == p) {
+                let key = if from_axes {
+                    format!("axis[{i}]")
+                } else {
+                    format!("optimize.variable[{i}]")
+                };
+                return Err(invalid(
+                    key,
+                    &v.name,
+                    format!(
+                        "sets {p}, which variable `{other}` sets too: give each parameter one variable"
+                    ),
+                ));
+            }
+            owner.push((p, v.name.clone()));
         }
     }
-    Ok(axis)
+    let front = match &raw.front {
+        None => None,
+        Some(f) => {
+            let names: Vec<String> = match &f.bound {
+                OneOrMany::One(c) => vec![c.clone()],
+                OneOrMany::Many(cs) => cs.clone(),
+            };
+            if names.is_empty() {
+                return Err(invalid("optimize.front.bound", "[]", "names no column"));
+            }
+            let mut columns = Vec::new();
+            for (i, c) in names.iter().enumerate() {
+                let c = result_column(&format!("optimize.front.bound[{i}]"), c, study)?;
+                if columns.contains(&c) {
+                    return Err(invalid(format!("optimize.front.bound[{i}]"), &c, "named twice"));
+                }
+                columns.push(c);
+            }
+            // A column the study bounds from below keeps that side.
+            let side = if study
+                .constraints
+                .iter()
+                .any(|b| columns.contains(&b.column) && b.side == Side::Min)
+            {
+                Side::Min
+            } else {
+                Side::Max
+            };
+            let mut values: Vec<f64> = Vec::new();
+            for (i, v) in f.values.iter().enumerate() {
+                let key = format!("optimize.front.values[{i}]");
+                let x = v
+                    .as_float()
+                    .or_else(|| v.as_integer().map(|n| n as f64))
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| invalid(&key, v, "must be a number"))?;
+                if values.last().is_some_and(|&last| x <= last) {
+                    return Err(invalid(key, x, "the front's values must increase"));
+                }
+                values.push(x);
+            }
+            if values.is_empty() {
+                return Err(invalid("optimize.front.values", "[]", "names no value"));
+            }
+            Some(FrontSpec { columns, side, values })
+        }
+    };
+    Ok(Optimize {
+        objective,
+        order,
+        starts,
+        max_evaluations,
+        tolerance,
+        variables,
+        from_axes,
+        front,
+    })
+}
+
+/// `name`, if it is a numeric result column of `study` that a configuration's
+/// evaluation gives (a metric column or a mode's `mode{k}_hz` / `mode{k}_zeta`); a
+/// metric of drum tags named without one is refused with the columns it has.
+fn result_column(key: &str, name: &str, study: &Study) -> Result<String, ErrorKind> {
+    let metrics = crate::columns::metric_columns(study);
+    let modes: Vec<String> = (1..=crate::columns::MODE_COLUMNS)
+        .flat_map(|k| {
+            let [hz, zeta, _] = crate::columns::mode_columns(k);
+            [hz, zeta]
+        })
+        .collect();
+    if metrics.iter().any(|c| c.name == name) || modes.iter().any(|c| c == name) {
+        return Ok(name.to_owned());
+    }
+    if let Ok(m) = study.metric_named(key, name)
+        && m.per_drum()
+    {
+        let tagged: Vec<String> =
+            (0..study.drum_tags.len()).map(|d| crate::columns::column_name(study, m, d)).collect();
+        return Err(invalid(
+            key,
+            name,
+            format!("depends on the drum point: name one of its columns, {}", tagged.join(", ")),
+        ));
+    }
+    known_column(key, name, study)?;
+    Err(invalid(key, name, "is a column of the design, not of an evaluation's results"))
 }

@@ -44,6 +44,7 @@ pub mod mount_stiffness;
 pub mod pareto;
 pub mod responses;
 pub mod sensitivity;
+pub mod trade_off;
 pub mod transmissibility;
 
 pub use heatmap::heat_map_axes;
@@ -223,6 +224,9 @@ pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Resul
         Ok(Some(chart)) if !chart.panels.is_empty() => draw(Figure::Sensitivity, None, Ok(&chart)),
         Ok(_) => {}
         Err(e) => draw(Figure::Sensitivity, None, Err(e)),
+    }
+    if let Some(t) = trade_off::TradeOff::load(&src) {
+        draw(Figure::TradeOff, None, Ok(&t));
     }
     match pareto::load(&src) {
         Ok(scatters) => {

@@ -61,6 +61,7 @@ impl Page<'_> {
                 esc(&self.change_words(id, metric, v))
             ));
         }
+        items.extend(self.optimize_finding());
         if !st.excitation.operations.is_empty() {
             let b = &s.baseline;
             items.push(format!(

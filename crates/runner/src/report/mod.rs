@@ -29,6 +29,7 @@ pub mod assets;
 mod exposure;
 mod findings;
 pub mod format;
+mod optimize;
 mod pareto;
 mod rankings;
 mod run;
@@ -127,6 +128,7 @@ impl Page<'_> {
         self.header(&mut h);
         self.findings(&mut h);
         self.rankings(&mut h);
+        self.optimize(&mut h);
         self.exposure(&mut h);
         self.sensitivity(&mut h);
         self.pareto(&mut h);
@@ -172,6 +174,9 @@ impl Page<'_> {
         );
         let ranked = if self.baseline_alone() { "The baseline" } else { "Best configurations" };
         let mut nav = vec![("findings", "Findings"), ("rankings", ranked)];
+        if s.optimize.is_some() {
+            nav.push(("optimize", "What it takes"));
+        }
         if !st.excitation.operations.is_empty() {
             nav.push(("exposure", "Daily exposure"));
         }
@@ -364,6 +369,7 @@ mod tests {
             },
             pareto: Vec::new(),
             sensitivity: None,
+            optimize: None,
         }
     }
 

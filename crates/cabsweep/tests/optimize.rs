@@ -1,0 +1,168 @@
+//! `[optimize]`: the best design between the grid points, against optima known
+//! otherwise (a closed form on the only active bound, a golden-section search of an
+//! interior minimum), on the shipped study (never worse than the grid, a monotone
+//! front), the same on one thread or two, and once for a sharded study, in the merge.
+
+mod common;
+
+use std::path::Path;
+
+use common::{cabsweep, run, study_path, summary};
+use results::summary::{OptimizeSummary, Optimum};
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// The reference roller's day of studies/daily-exposure.toml: its drum points and
+/// its three operations, for a study of its own.
+fn day() -> String {
+    let text = std::fs::read_to_string(study_path("daily-exposure")).unwrap();
+    let from = text.find("[model]").unwrap();
+    let to = text.find("[[axis]]").unwrap();
+    text[from..to].to_owned()
+}
+
+fn optimize_of(dir: &Path) -> OptimizeSummary {
+    summary(dir).optimize.expect("an [optimize] section")
+}
+
+fn best(o: &OptimizeSummary) -> &Optimum {
+    o.best.as_ref().expect("an optimum")
+}
+
+#[test]
+fn an_optimum_on_its_only_active_bound_is_where_the_sag_reaches_it() {
+    // A(8) falls as the mounts soften (at the reference seat, no loss: 1.17 at 1.5x,
+    // 0.345 at 0.3x), and their sag grows as 1 / s: bounded by 8 cm, the optimum
+    // is the softest mounts that sag 8 cm, s* = sag(1) / 0.08, a closed form of the
+    // statics (the mounts' static deflection is their load over their stiffness).
+    // Tolerances: the sag on its bound within 1e-6 (it is held 1e-7 inside it), the
+    // stiffness within 1e-6 of s*.
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("on-the-bound.toml");
+    let study = format!(
+        "name = \"on-the-bound\"\n{}\n[[axis]]\nname = \"mount_scale\"\nvalues = [0.3, 0.6, 0.9, 1.2, 1.5]\nscale = {{ k_c1 = 1, k_c2 = 1 }}\n[rank]\nby = \"a8\"\n[constraints]\nsag_c1 = {{ max = 0.08 }}\n[optimize]\nobjective = \"a8\"\ntolerance = 1e-9\n",
+        day()
+    );
+    std::fs::write(&file, study).unwrap();
+    let out = tmp.path().join("out");
+    run(&file, &out, &["--no-plots", "--no-report"]);
+    let s = summary(&out);
+    let o = s.optimize.as_ref().unwrap();
+    let b = best(o);
+    assert!(b.feasible && b.converged, "{b:?}");
+    let sag1 = s.baseline.value("sag_c1").unwrap();
+    let expected = sag1 / 0.08;
+    let scale = b.variables["mount_scale"];
+    assert!((scale / expected - 1.0).abs() < 1e-6, "mount_scale {scale}, closed form {expected}");
+    let sag = b.configuration.value("sag_c1").unwrap();
+    assert!(sag <= 0.08 && (sag - 0.08).abs() < 1e-6 * 0.08, "sag {sag}");
+    assert_eq!(b.binding, ["sag_c1<=0.08"]);
+}
+
+#[test]
+fn an_interior_optimum_equals_a_golden_section_search_of_the_same_column() {
+    // The mounts' loss factor at 1.5x their stiffness: A(8) falls from 1.17 at eta 0
+    // to a minimum near 1.4 and rises again (measured on a 0.05 grid). A golden-section
+    // search of A(8) in eta (the sweep's route, to 1e-10 in eta) against the
+    // optimisation's: the minimum to 1e-9 of its value, its eta to 1e-3 (a flat
+    // minimum: A(8) changes by 1e-7 within 1e-3 of it).
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("interior.toml");
+    let study = day().replace("[model.params]\n", "[model.params]\nk_c1 = 1.95e5\nk_c2 = 1.95e5\n");
+    let study = format!(
+        "name = \"interior\"\n{study}\n[rank]\nby = \"a8\"\n[optimize]\nobjective = \"a8\"\ntolerance = 1e-10\nstarts = 1\n[[optimize.variable]]\nname = \"loss\"\nrange = [0.5, 1.7]\nset = [\"eta_c1\", \"eta_c2\"]\n"
+    );
+    std::fs::write(&file, &study).unwrap();
+    let out = tmp.path().join("out");
+    run(&file, &out, &["--no-plots", "--no-report"]);
+    let o = optimize_of(&out);
+    let b = best(&o);
+    let (eta, a8) = (b.variables["loss"], b.configuration.value("a8").unwrap());
+
+    let s = study_spec::Study::from_toml(&study, "interior.toml").unwrap();
+    let mut scratch = solver_core::fast::Scratch::default();
+    let mut f = |eta: f64| {
+        let mut params = s.base;
+        (params.eta_c1, params.eta_c2) = (eta, eta);
+        let model = solver_core::Model::new(params).unwrap();
+        let m = solver_core::fast::evaluate(&model, &s.excitation, &mut scratch).unwrap();
+        study_spec::Metric::A8.of(&m, 0).unwrap()
+    };
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut lo, mut hi) = (0.5, 1.7);
+    while hi - lo > 1e-10 {
+        let (x1, x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if f(x1) < f(x2) { hi = x2 } else { lo = x1 }
+    }
+    let golden = 0.5 * (lo + hi);
+    let min = f(golden);
+    assert!((1.2..1.6).contains(&golden), "an interior minimum: {golden}");
+    assert!((a8 / min - 1.0).abs() < 1e-9, "a8 {a8} against {min}");
+    assert!((eta - golden).abs() < 1e-3, "eta {eta} against {golden}");
+}
+
+#[test]
+fn the_shipped_optimisation_beats_the_grid_its_front_is_monotone_and_threads_do_not_matter() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = study_path("what-it-takes");
+    let (one, two) = (tmp.path().join("one"), tmp.path().join("two"));
+    run(&study, &one, &["--no-plots", "--no-report", "--threads", "1"]);
+    run(&study, &two, &["--threads", "2"]);
+    let o = optimize_of(&two);
+    let b = best(&o);
+    assert!(b.feasible && b.converged && o.unconverged == 0, "{b:?}");
+    // Never worse than a feasible point of the grid, which the searches start from.
+    let df = results::reader::configs(&two).unwrap();
+    let a8 = df.column("a8").unwrap().f64().unwrap().clone();
+    let feasible = df.column("feasible").unwrap().bool().unwrap().clone();
+    let grid = (0..df.height())
+        .filter(|&i| feasible.get(i) == Some(true))
+        .filter_map(|i| a8.get(i))
+        .fold(f64::INFINITY, f64::min);
+    let optimum = b.configuration.value("a8").unwrap();
+    assert!(optimum <= grid, "{optimum} against the grid's {grid}");
+    assert_eq!(o.grid_best.as_ref().and_then(|g| g.value("a8")), Some(grid));
+    // The front: monotone as the sag relaxes, each point at least the grid's under it.
+    let front = o.front.as_ref().unwrap();
+    assert!(front.monotone);
+    let values: Vec<f64> = front
+        .points
+        .iter()
+        .map(|p| p.optimum.as_ref().unwrap().configuration.value("a8").unwrap())
+        .collect();
+    for (w, pt) in values.windows(2).zip(&front.points) {
+        assert!(w[1] <= w[0] * (1.0 + 1e-6), "{values:?}");
+        assert!(w[0] <= pt.grid_best.unwrap_or(f64::INFINITY), "{pt:?}");
+    }
+    assert!(front.target.as_ref().unwrap().reached_at.is_some());
+    // One thread or two: the same evaluations and optima, bit for bit.
+    let o = cabsweep(&["compare", p(&one), p(&two)]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    // The report says what it takes, and draws the trade-off.
+    let html = std::fs::read_to_string(two.join("report.html")).unwrap();
+    assert!(html.contains("id=\"optimize\"") && html.contains("<figure id=\"fig-trade-off\""));
+    assert!(html.contains("must be allowed up to"), "the sentence a reviewer reads");
+}
+
+#[test]
+fn a_sharded_study_is_optimised_once_in_the_merge() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = study_path("what-it-takes");
+    let whole = tmp.path().join("whole");
+    run(&study, &whole, &["--no-plots", "--no-report"]);
+    let merged =
+        common::sharded_and_merged(&study, tmp.path(), "64", &["--no-plots"], &["--no-plots"]);
+    for shard in ["s0", "s1"] {
+        let d = tmp.path().join(shard);
+        assert!(summary(&d).optimize.is_none() && !d.join("optimum.parquet").exists(), "{shard}");
+    }
+    let o = cabsweep(&["compare", p(&whole), p(&merged)]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    // rank lists the optima.
+    let o = cabsweep(&["rank", p(&merged), "--optimum"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("seat_damping") && text.contains("sag_c1<=0.06"), "{text}");
+}

@@ -1,0 +1,654 @@
+//! `[optimize]`: the best design between the grid points, under the study's bounds.
+//!
+//! Each local search (COBYLA, `analysis::optimize`) starts from one of the best
+//! feasible (else least infeasible) configurations of the study's design and moves
+//! its variables continuously within their ranges; every point it visits is
+//! evaluated by the sweep's route (the fast route, as every phase), recorded as a
+//! row of `optimize-evaluations/` (one part per search, written as the search
+//! ends) with the search, the iteration and the variables beside the usual
+//! columns. The study's `[constraints]` are the searches' constraints, each held
+//! with a margin of [`MARGIN`] of its limit, so that an optimum on a bound meets it
+//! by either route.
+//!
+//! What a finish runs: the problem's searches (side by side on the pool, each
+//! sequential, so the optimum is the same bit for bit on any thread count); for each
+//! bound the best optimum binds, a search from it under the bound relaxed by 10 %;
+//! and for `[optimize.front]`, the problem again under each of the front's values
+//! (epsilon-constraint), from the design's best under that value. The best optimum
+//! and every front point are evaluated again by the reference route (the run-time
+//! verification): an optimum is feasible only if it meets every bound there too.
+
+use std::collections::BTreeMap;
+
+use analysis::optimize::{Search, Value, Variable, minimize};
+use anyhow::{Context, Result};
+use polars::prelude::{
+    BooleanChunked, Column, DataFrame, IntoColumn, NewChunkedArray, UInt64Chunked,
+};
+use rayon::prelude::*;
+use results::layout::{OPTIMUM, Phase, part_file};
+use results::manifest::{Part, PhaseParts};
+use results::schema::{Record, Schema};
+use results::store::{Source, read_sources};
+use results::summary::{self, Configuration, Deviation, FrontPoint, OptimizeSummary, Optimum};
+use results::writer::ResultsWriter;
+use solver_core::exposure::ACTION_VALUE;
+use solver_core::fast::Scratch;
+use study_spec::{Axis, Bound, Effect, Optimize, Order, Side, Study};
+
+use crate::evaluate::evaluate_params;
+use crate::verify::{self, check};
+
+/// The margin by which a search holds each bound: `(limit - value) / |limit|` at
+/// least this (relative). Above the routes' disagreement (1e-9 and below on every
+/// agreement test), below the 1e-4 within which an optimum "binds" a bound.
+pub const MARGIN: f64 = 1e-7;
+
+/// A value within this fraction of its bound's limit binds it.
+pub const BINDS_WITHIN: f64 = 1e-4;
+
+/// How far a binding bound is relaxed to see what it costs: 10 % of its limit.
+pub const RELAX: f64 = 0.1;
+
+/// What an optimisation wrote, for the manifest and the summary.
+pub struct Optimized {
+    /// The summary's section.
+    pub summary: OptimizeSummary,
+    /// The parts of `optimize-evaluations/`.
+    pub parts: PhaseParts,
+    /// The digest of `optimum.parquet`.
+    pub optimum_digest: String,
+}
+
+/// One local search to run: its index, its bounds, where it starts.
+#[derive(Clone)]
+struct Task {
+    index: u64,
+    bounds: Vec<Bound>,
+    start: Vec<f64>,
+    /// The front's value it is of (`None`: the problem or a relaxation).
+    front: Option<f64>,
+}
+
+/// A search that ran: its evaluations (in order), the index of its best, whether it
+/// converged, its part.
+struct Ran {
+    task: Task,
+    records: Vec<Record>,
+    best: Option<usize>,
+    converged: bool,
+    part: Part,
+}
+
+/// The problem as the searches see it.
+struct Problem<'a> {
+    study: &'a Study,
+    opt: &'a Optimize,
+    /// The evaluations' layout, with the study's own bounds.
+    schema: Schema,
+    /// `+1` to minimise, `-1` to maximise.
+    sign: f64,
+    /// Evaluation ids per search.
+    stride: u64,
+}
+
+impl Problem<'_> {
+    /// The objective of `r`, signed to be minimised (NaN where absent).
+    fn objective(&self, r: &Record) -> f64 {
+        self.schema.value(r, &self.opt.objective).map_or(f64::NAN, |v| self.sign * v)
+    }
+
+    /// Each of `bounds`' slack at `r`: `>= 0` where it holds with [`MARGIN`] to spare.
+    fn slacks(&self, r: &Record, bounds: &[Bound]) -> Vec<f64> {
+        bounds
+            .iter()
+            .map(|b| match self.schema.value(r, &b.column) {
+                Some(v) if r.is_ok() => slack(b, v) - MARGIN,
+                _ => -1.0,
+            })
+            .collect()
+    }
+
+    /// Runs one search, writing its part into `out`.
+    fn run(&self, task: Task, out: &ResultsWriter) -> Result<Ran> {
+        let variables: Vec<Variable> = self
+            .opt
+            .variables
+            .iter()
+            .map(|a| {
+                let (lo, hi) = a.range();
+                Variable { lo, hi, log: a.log }
+            })
+            .collect();
+        let search = Search {
+            variables,
+            start: task.start.clone(),
+            constraints: task.bounds.len(),
+            max_evaluations: self.opt.max_evaluations,
+            tolerance: self.opt.tolerance,
+        };
+        let columns = &self.schema.metrics;
+        let mut scratch = Scratch::default();
+        let mut records: Vec<Record> = Vec::new();
+        let first_id = task.index * self.stride;
+        let outcome = minimize(&search, |x| {
+            let k = records.len() as u64;
+            let mut design = vec![task.index as f64, k as f64];
+            design.extend_from_slice(x);
+            let params = self.opt.params(self.study, x);
+            let excitation = &self.study.excitation;
+            let r =
+                evaluate_params(excitation, columns, first_id + k, design, params, &mut scratch);
+            let value =
+                Value { objective: self.objective(&r), constraints: self.slacks(&r, &task.bounds) };
+            // A search's ids end at its stride: one that went past would share them.
+            if k < self.stride {
+                records.push(r);
+            }
+            value
+        });
+        let best = outcome.best.filter(|&b| b < records.len());
+        let schema = self.schema.clone().with_bounds(&task.bounds);
+        let file = part_file(first_id);
+        let digest = out.part(Phase::Optimize, &file, &mut schema.frame(&records)?)?;
+        let rows = records.len() as u64;
+        let part = Part {
+            file,
+            rows,
+            first_id,
+            last_id: first_id + rows.max(1) - 1,
+            fallbacks: Default::default(),
+            digest,
+        };
+        Ok(Ran { task, records, best, converged: outcome.converged, part })
+    }
+
+    /// The variables' values of configuration `row` of the design table `t`.
+    fn start_of(&self, t: &Design, row: usize) -> Vec<f64> {
+        self.opt
+            .variables
+            .iter()
+            .map(|v| {
+                let from_axis = t.axes.iter().find(|(name, _)| *name == v.name);
+                let x = match (from_axis, &v.effect) {
+                    (Some((_, values)), _) => values[row],
+                    (None, Effect::Set(ps)) => self.study.base.get(ps[0]),
+                    (None, Effect::Scale(_)) => 1.0,
+                };
+                let (lo, hi) = v.range();
+                x.clamp(lo, hi)
+            })
+            .collect()
+    }
+}
+
+/// How far value `v` is inside bound `b`, as a fraction of its limit (negative:
+/// outside).
+fn slack(b: &Bound, v: f64) -> f64 {
+    let scale = if b.value == 0.0 { 1.0 } else { b.value.abs() };
+    match b.side {
+        Side::Max => (b.value - v) / scale,
+        Side::Min => (v - b.value) / scale,
+    }
+}
+
+/// The design's configurations as the searches' starts need them: each one's axis
+/// values, whether it was evaluated, and every column a bound or the objective reads.
+struct Design {
+    ids: Vec<u64>,
+    ok: Vec<bool>,
+    axes: Vec<(String, Vec<f64>)>,
+    columns: BTreeMap<String, Vec<Option<f64>>>,
+}
+
+impl Design {
+    /// Reads `configs` (the parts of the ranked folder).
+    fn read(configs: &[Source], study: &Study, opt: &Optimize) -> Result<Self> {
+        let mut wanted: Vec<String> = vec![opt.objective.clone()];
+        wanted.extend(study.constraints.iter().map(|b| b.column.clone()));
+        if let Some(f) = &opt.front {
+            wanted.extend(f.columns.iter().cloned());
+        }
+        let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
+        wanted.retain(|c| !axes.contains(c));
+        wanted.sort();
+        wanted.dedup();
+        let mut select = vec!["config_id".to_owned(), "status".to_owned()];
+        select.extend(axes.iter().cloned());
+        select.extend(wanted.iter().cloned());
+        let df = read_sources(configs, Some(&select))?;
+        let floats = |name: &str| -> Result<Vec<Option<f64>>> {
+            Ok(df.column(name)?.f64()?.iter().collect())
+        };
+        let ids = df.column("config_id")?.u64()?.iter().map(|v| v.unwrap_or(u64::MAX)).collect();
+        let ok = df.column("status")?.str()?.iter().map(|s| s == Some("ok")).collect();
+        let mut columns = BTreeMap::new();
+        for a in &axes {
+            columns.insert(a.clone(), floats(a)?);
+        }
+        for c in &wanted {
+            columns.insert(c.clone(), floats(c)?);
+        }
+        let axes = axes
+            .iter()
+            .map(|a| (a.clone(), columns[a].iter().map(|v| v.unwrap_or(f64::NAN)).collect()))
+            .collect();
+        Ok(Self { ids, ok, axes, columns })
+    }
+
+    /// The rows in the order the searches start from them: the feasible under
+    /// `bounds` by the objective (signed by `sign`, missing last), then the
+    /// infeasible by their total relative violation.
+    fn order(&self, objective: &str, sign: f64, bounds: &[Bound]) -> (Vec<usize>, usize) {
+        let n = self.ids.len();
+        let violation = |i: usize| -> f64 {
+            if !self.ok[i] {
+                return f64::INFINITY;
+            }
+            bounds
+                .iter()
+                .map(|b| match self.columns[&b.column][i] {
+                    Some(v) => (-slack(b, v)).max(0.0),
+                    None => 1.0,
+                })
+                .sum()
+        };
+        let objective_of = |i: usize| self.columns[objective][i].map_or(f64::NAN, |v| sign * v);
+        let mut rows: Vec<(usize, f64, f64)> =
+            (0..n).map(|i| (i, violation(i), objective_of(i))).collect();
+        let feasible = rows.iter().filter(|r| r.1 == 0.0).count();
+        rows.sort_by(|a, b| {
+            let key = |r: &(usize, f64, f64)| if r.1 == 0.0 { (0.0, r.2) } else { (r.1, 0.0) };
+            let (ka, kb) = (key(a), key(b));
+            ka.0.total_cmp(&kb.0)
+                .then(ka.1.is_nan().cmp(&kb.1.is_nan()))
+                .then(ka.1.total_cmp(&kb.1))
+                .then(a.0.cmp(&b.0))
+        });
+        (rows.into_iter().map(|r| r.0).collect(), feasible)
+    }
+}
+
+/// `bounds` with the bound on `columns` at `side` set to `value` (added where the
+/// study has none).
+fn with_front(bounds: &[Bound], columns: &[String], side: Side, value: f64) -> Vec<Bound> {
+    let mut out: Vec<Bound> = bounds
+        .iter()
+        .filter(|b| !(columns.contains(&b.column) && b.side == side))
+        .cloned()
+        .collect();
+    out.extend(columns.iter().map(|c| Bound { column: c.clone(), side, value }));
+    out
+}
+
+/// Runs the study's `[optimize]` over the ranked configurations `configs`, writing
+/// `optimize-evaluations/` and `optimum.parquet` into `out`; `None` without one.
+pub fn optimize(
+    study: &Study,
+    configs: &[Source],
+    out: &ResultsWriter,
+    pool: &rayon::ThreadPool,
+    settings: verify::Settings,
+) -> Result<Option<Optimized>> {
+    let Some(opt) = &study.optimize else { return Ok(None) };
+    let started = std::time::Instant::now();
+    let names: Vec<String> = opt.variables.iter().map(|v| v.name.clone()).collect();
+    let problem = Problem {
+        study,
+        opt,
+        schema: Schema::optimize(study, &names),
+        sign: if opt.order == Order::Asc { 1.0 } else { -1.0 },
+        stride: opt.max_evaluations as u64 + 8,
+    };
+    let design =
+        Design::read(configs, study, opt).context("reading the design's configurations")?;
+    // Searches are numbered in the order they are made: their ids follow.
+    let next = std::cell::Cell::new(0u64);
+    let number = || {
+        next.set(next.get() + 1);
+        next.get() - 1
+    };
+    let tasks_from = |bounds: &[Bound], front: Option<f64>| -> Vec<Task> {
+        let (order, _) = design.order(&opt.objective, problem.sign, bounds);
+        let mut starts: Vec<Vec<f64>> = Vec::new();
+        for row in order {
+            let x = problem.start_of(&design, row);
+            if !starts.iter().any(|s| s.iter().zip(&x).all(|(a, b)| a.to_bits() == b.to_bits())) {
+                starts.push(x);
+            }
+            if starts.len() == opt.starts {
+                break;
+            }
+        }
+        starts
+            .into_iter()
+            .map(|start| Task { index: number(), bounds: bounds.to_vec(), start, front })
+            .collect()
+    };
+    let run_all = |tasks: Vec<Task>| -> Result<Vec<Ran>> {
+        pool.install(|| tasks.into_par_iter().map(|t| problem.run(t, out)).collect())
+    };
+
+    // The problem.
+    let mut ran = run_all(tasks_from(&study.constraints, None))?;
+    let problem_runs = ran.len();
+    let best_run = best_of(&problem, &ran[..problem_runs]);
+    let best = best_run.map(|k| optimum_of(&problem, &ran[k], &study.constraints, settings));
+
+    // What relaxing each binding bound buys, from the optimum.
+    let mut relaxations = Vec::new();
+    if let (Some(k), Some(b)) = (best_run, &best) {
+        let at = ran[k].best.expect("a best run has a best point");
+        let x: Vec<f64> = ran[k].records[at].design_values[2..].to_vec();
+        let binding: Vec<usize> = (0..study.constraints.len())
+            .filter(|&j| b.binding.contains(&study.constraints[j].name()))
+            .collect();
+        let tasks: Vec<Task> = binding
+            .iter()
+            .map(|&j| {
+                let mut bounds = study.constraints.clone();
+                let limit = bounds[j].value;
+                let loosen = RELAX * if limit == 0.0 { 1.0 } else { limit.abs() };
+                bounds[j].value = match bounds[j].side {
+                    Side::Max => limit + loosen,
+                    Side::Min => limit - loosen,
+                };
+                Task { index: number(), bounds, start: x.clone(), front: None }
+            })
+            .collect();
+        let relaxed = run_all(tasks)?;
+        for (&j, r) in binding.iter().zip(&relaxed) {
+            let objective = r.best.and_then(|i| {
+                let rec = &r.records[i];
+                problem
+                    .schema
+                    .clone()
+                    .with_bounds(&r.task.bounds)
+                    .feasible(rec)
+                    .then(|| problem.schema.value(rec, &opt.objective).unwrap_or(f64::NAN))
+            });
+            let base = b.configuration.value(&opt.objective);
+            let bound = &study.constraints[j];
+            relaxations.push(summary::Relaxation {
+                bound: bound.name(),
+                column: bound.column.clone(),
+                limit: bound.value,
+                relaxed: r.task.bounds[j].value,
+                objective,
+                change: objective.zip(base).map(|(o, b)| o - b),
+            });
+        }
+        ran.extend(relaxed);
+    }
+
+    // The trade-off, by epsilon-constraint on the front's bound.
+    let mut front_rows: Vec<(usize, f64)> = Vec::new();
+    let front = match &opt.front {
+        None => None,
+        Some(f) => {
+            let mut tasks = Vec::new();
+            for &v in &f.values {
+                tasks.extend(tasks_from(
+                    &with_front(&study.constraints, &f.columns, f.side, v),
+                    Some(v),
+                ));
+            }
+            let first = ran.len();
+            ran.extend(run_all(tasks)?);
+            let mut points = Vec::new();
+            for &v in &f.values {
+                let bounds = with_front(&study.constraints, &f.columns, f.side, v);
+                let of: Vec<usize> =
+                    (first..ran.len()).filter(|&k| ran[k].task.front == Some(v)).collect();
+                let runs: Vec<&Ran> = of.iter().map(|&k| &ran[k]).collect();
+                let best_k = best_of_refs(&problem, &runs).map(|i| of[i]);
+                if let Some(k) = best_k {
+                    front_rows.push((k, v));
+                }
+                let (order, feasible) = design.order(&opt.objective, problem.sign, &bounds);
+                let grid_best =
+                    (feasible > 0).then(|| design.columns[&opt.objective][order[0]]).flatten();
+                points.push(FrontPoint {
+                    value: v,
+                    optimum: best_k.map(|k| optimum_of(&problem, &ran[k], &bounds, settings)),
+                    grid_best,
+                });
+            }
+            Some(trade_off(&problem, f, points))
+        }
+    };
+
+    // optimum.parquet: each problem search's best, then each front point's.
+    let mut rows: Vec<(usize, Option<f64>)> = (0..problem_runs).map(|k| (k, None)).collect();
+    rows.extend(front_rows.iter().map(|&(k, v)| (k, Some(v))));
+    let mut table = optimum_table(&problem, &ran, &rows)?;
+    let optimum_digest = out.parquet(OPTIMUM, &mut table)?;
+
+    let grid_best = {
+        let (order, feasible) = design.order(&opt.objective, problem.sign, &study.constraints);
+        (feasible > 0).then(|| grid_configuration(study, design.ids[order[0]]))
+    };
+    let evaluations: u64 = ran.iter().map(|r| r.records.len() as u64).sum();
+    let mut parts: Vec<Part> = ran.iter().map(|r| r.part.clone()).collect();
+    parts.sort_by_key(|p| p.first_id);
+    let span = next.get() * problem.stride;
+    let summary = OptimizeSummary {
+        definition: format!(
+            "local searches by COBYLA (Powell 1994; the cobyla crate, a port of NLopt 2.7.1) of {} ({}) over {} between their ranges' ends, each started from one of the {} best feasible (else least infeasible) configurations of the design, under every bound of [constraints] held with a margin of {MARGIN:e} of its limit, to a relative tolerance of {} on the objective and the variables (a fraction of each range), at most {} evaluations a search, each by the sweep's route; the best optimum and each front point evaluated again by the reference route, feasible only if they meet every bound there too; a bound binds within {BINDS_WITHIN:e} of its limit, and is relaxed by {} % of it to see what it costs",
+            opt.objective,
+            if opt.order == Order::Asc { "minimised" } else { "maximised" },
+            names.join(", "),
+            opt.starts,
+            opt.tolerance,
+            opt.max_evaluations,
+            RELAX * 100.0,
+        ),
+        objective: opt.objective.clone(),
+        order: if opt.order == Order::Asc { "asc" } else { "desc" }.to_owned(),
+        variables: opt
+            .variables
+            .iter()
+            .map(|a: &Axis| {
+                let (lo, hi) = a.range();
+                summary::Axis {
+                    name: a.name.clone(),
+                    values: vec![lo, hi],
+                    effect: a.effect.to_string(),
+                }
+            })
+            .collect(),
+        searches: ran.len() as u64,
+        evaluations,
+        unconverged: ran.iter().filter(|r| !r.converged).count() as u64,
+        wall_time_s: started.elapsed().as_secs_f64(),
+        best,
+        grid_best,
+        relaxations,
+        front,
+    };
+    let parts = PhaseParts { evaluations: span, start: 0, end: span, parts };
+    Ok(Some(Optimized { summary, parts, optimum_digest }))
+}
+
+/// The index (into `runs`) of the best of `runs`' best points: the feasible (under
+/// each search's bounds) of least signed objective, else the least infeasible.
+fn best_of(p: &Problem<'_>, runs: &[Ran]) -> Option<usize> {
+    best_of_refs(p, &runs.iter().collect::<Vec<_>>())
+}
+
+fn best_of_refs(p: &Problem<'_>, runs: &[&Ran]) -> Option<usize> {
+    let key = |r: &Ran| -> Option<(f64, f64)> {
+        let rec = &r.records[r.best?];
+        let violation: f64 = p.slacks(rec, &r.task.bounds).iter().map(|s| (-s).max(0.0)).sum();
+        Some(if violation == 0.0 { (0.0, p.objective(rec)) } else { (violation, 0.0) })
+    };
+    (0..runs.len()).filter(|&k| key(runs[k]).is_some()).reduce(|a, b| {
+        let (ka, kb) = (key(runs[a]).expect("filtered"), key(runs[b]).expect("filtered"));
+        if kb.0.total_cmp(&ka.0).then(kb.1.total_cmp(&ka.1)).is_lt() { b } else { a }
+    })
+}
+
+/// The best point of `run`, verified by the reference route, as the summary lists
+/// an optimum under `bounds`.
+fn optimum_of(p: &Problem<'_>, run: &Ran, bounds: &[Bound], settings: verify::Settings) -> Optimum {
+    let at = run.best.expect("a run listed has a best point");
+    let fast = &run.records[at];
+    let schema = p.schema.clone().with_bounds(bounds);
+    let c = check(
+        &p.study.excitation,
+        &schema.metrics,
+        fast.id,
+        fast.design_values.clone(),
+        fast.params,
+        &mut Scratch::default(),
+    );
+    let replaced = c.deviates(settings.tolerance);
+    let used = if replaced { &c.reference } else { fast };
+    let feasible = schema.feasible(used) && schema.feasible(&c.reference);
+    let binding = bounds
+        .iter()
+        .filter(|b| {
+            schema.value(used, &b.column).is_some_and(|v| slack(b, v).abs() <= BINDS_WITHIN)
+        })
+        .map(Bound::name)
+        .collect();
+    let mut configuration = Configuration::of(&schema, used, None, None);
+    configuration.axes.clear();
+    let variables = p
+        .opt
+        .variables
+        .iter()
+        .zip(&used.design_values[2..])
+        .map(|(v, &x)| (v.name.clone(), x))
+        .collect();
+    Optimum {
+        search: run.task.index,
+        eval_id: used.id,
+        variables,
+        configuration,
+        feasible,
+        converged: run.converged,
+        evaluations: run.records.len() as u64,
+        binding,
+        deviation: Deviation(c.worst().0),
+        replaced,
+    }
+}
+
+/// The trade-off of `points` along `f`: whether it is monotone, where an exposure
+/// reaches the action value.
+fn trade_off(
+    p: &Problem<'_>,
+    f: &study_spec::FrontSpec,
+    points: Vec<FrontPoint>,
+) -> summary::TradeOff {
+    let objective = |pt: &FrontPoint| {
+        pt.optimum
+            .as_ref()
+            .filter(|o| o.feasible)
+            .and_then(|o| o.configuration.value(&p.opt.objective))
+    };
+    // From the tightest value to the loosest.
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    if f.side == Side::Min {
+        order.reverse();
+    }
+    let values: Vec<(f64, Option<f64>)> =
+        order.iter().map(|&i| (points[i].value, objective(&points[i]))).collect();
+    let slack = p.opt.tolerance.max(1e-9);
+    let monotone = values.windows(2).all(|w| match (w[0].1, w[1].1) {
+        (Some(a), Some(b)) => p.sign * (b - a) <= slack * a.abs().max(b.abs()) + 1e-12,
+        _ => true,
+    });
+    let exposure = ["a8", "a8_z", "a8_x"].contains(&p.opt.objective.as_str());
+    let target = (exposure && p.opt.order == Order::Asc).then(|| {
+        let goal = ACTION_VALUE;
+        let mut reached_at = None;
+        let mut last: Option<(f64, f64)> = None;
+        for &(v, o) in &values {
+            let Some(o) = o else { continue };
+            if o <= goal {
+                reached_at = Some(match last {
+                    Some((v0, o0)) if o0 > goal => v0 + (v - v0) * (o0 - goal) / (o0 - o),
+                    _ => v,
+                });
+                break;
+            }
+            last = Some((v, o));
+        }
+        summary::Target {
+            objective: goal,
+            what: "the action value of Directive 2002/44/EC".to_owned(),
+            reached_at,
+        }
+    });
+    summary::TradeOff {
+        columns: f.columns.clone(),
+        side: if f.side == Side::Min { "min" } else { "max" }.to_owned(),
+        points,
+        monotone,
+        target,
+    }
+}
+
+/// Configuration `id` of the design as the summary lists it, with the reference to
+/// set an optimum against (its record is evaluated again here by the sweep's route:
+/// the same numbers the parts hold, bit for bit).
+fn grid_configuration(study: &Study, id: u64) -> Configuration {
+    let schema = Schema::configs(study);
+    let c = study.config(id);
+    let r = evaluate_params(
+        &study.excitation,
+        &schema.metrics,
+        id,
+        c.axis_values.clone(),
+        c.params,
+        &mut Scratch::default(),
+    );
+    Configuration::of(&schema, &r, Some(id), None)
+}
+
+/// `optimum.parquet`: the best point of each of `rows` (a run and the front value
+/// it is of), as the evaluations' rows, with `front_value`, `converged`,
+/// `evaluations` and `binding`.
+fn optimum_table(p: &Problem<'_>, ran: &[Ran], rows: &[(usize, Option<f64>)]) -> Result<DataFrame> {
+    let mut frames: Vec<DataFrame> = Vec::new();
+    let (mut front, mut converged, mut evaluations, mut binding) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for &(k, v) in rows {
+        let run = &ran[k];
+        let Some(at) = run.best else { continue };
+        let rec = &run.records[at];
+        let schema = p.schema.clone().with_bounds(&run.task.bounds);
+        frames.push(schema.frame(std::slice::from_ref(rec))?);
+        front.push(v);
+        converged.push(run.converged);
+        evaluations.push(run.records.len() as u64);
+        let binds: Vec<String> = run
+            .task
+            .bounds
+            .iter()
+            .filter(|b| {
+                schema.value(rec, &b.column).is_some_and(|x| slack(b, x).abs() <= BINDS_WITHIN)
+            })
+            .map(Bound::name)
+            .collect();
+        binding.push(binds.join(","));
+    }
+    let mut df = match frames.split_first() {
+        Some((first, rest)) => {
+            let mut df = first.clone();
+            for f in rest {
+                df.vstack_mut(f)?;
+            }
+            df
+        }
+        None => p.schema.frame(&[])?,
+    };
+    df.with_column(Column::new("front_value".into(), front))?;
+    df.with_column(BooleanChunked::from_slice("converged".into(), &converged).into_column())?;
+    df.with_column(UInt64Chunked::from_vec("evaluations".into(), evaluations).into_column())?;
+    df.with_column(Column::new("binding".into(), binding))?;
+    df.rechunk_mut();
+    Ok(df)
+}

@@ -15,6 +15,9 @@
 //! - [`shares`]: the fewest parameters that explain a share of the variance.
 //! - [`optimize`]: a constrained local search without derivatives (COBYLA), over
 //!   variables scaled to their ranges, each point evaluated once, deterministic.
+//! - [`robust`]: the keyed draws of production tolerances (a Latin hypercube per
+//!   configuration and scenario), the normal quantile function, and a metric's
+//!   worst, mean, quantiles and exceedance share over a configuration's cases.
 //! - [`rng`]: SplitMix64, whose mix is the hash of the keyed designs and samples.
 //!
 //! The tests check each against an independent reference: the net property of
@@ -26,6 +29,7 @@ pub mod oat;
 pub mod optimize;
 pub mod pareto;
 pub mod rng;
+pub mod robust;
 pub mod shares;
 pub mod sobol_indices;
 

@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use results::schema::Schema;
 use runner::design::Grid;
 use runner::driver::DEFAULT_CHUNK;
-use runner::evaluate::{Silent, evaluate_range};
+use runner::evaluate::{Evaluator, Silent, evaluate_range};
 use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, transfer_batch_on};
 use solver_core::exposure::{Direction, Operation, RoadClass};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
@@ -97,13 +97,22 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     }
     let day_what = format!("sweep with {} operations", day.excitation.operations.len());
     let both_what = format!("{day_what} and rubber laws");
-    let mut sweeps = vec![(&study, "sweep")];
-    if !args.plain {
+    // With `[robust]`, its cases beside the same grid without them.
+    let without = Study { robust: None, ..study.clone() };
+    let robust_what = study
+        .robust
+        .as_ref()
+        .map(|r| format!("sweep with [robust] ({} cases per configuration)", r.cases()));
+    let mut sweeps = vec![(&study, robust_what.as_deref().unwrap_or("sweep"))];
+    if !args.plain && study.robust.is_none() {
         sweeps.extend([
             (&rubber, "sweep with rubber laws"),
             (&day, day_what.as_str()),
             (&both, both_what.as_str()),
         ]);
+    }
+    if study.robust.is_some() {
+        sweeps.push((&without, "sweep without [robust]"));
     }
     let schemas: Vec<_> = sweeps.iter().map(|(s, _)| Schema::configs(s)).collect();
     let mut secs = vec![vec![Vec::new(); sweeps.len()]; counts.len()];
@@ -115,17 +124,12 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
                 // `run` computes it, without the writing (and without holding every row).
                 let start = Instant::now();
                 let mut rows = schema.rows(0);
-                for lo in (0..n).step_by(DEFAULT_CHUNK as usize) {
-                    let range = lo..(lo + DEFAULT_CHUNK).min(n);
-                    evaluate_range(
-                        &s.excitation,
-                        &Grid(s),
-                        schema,
-                        range,
-                        pool,
-                        &Silent,
-                        &mut rows,
-                    );
+                let eval = Evaluator::of(s, schema);
+                let chunk = runner::driver::chunk_for(s, DEFAULT_CHUNK);
+                for lo in (0..n).step_by(chunk as usize) {
+                    let range = lo..(lo + chunk).min(n);
+                    let grid = Grid(s);
+                    evaluate_range(&eval, &grid, range, pool, &Silent, &mut rows, None);
                     black_box(&rows);
                 }
                 secs.push(start.elapsed().as_secs_f64());
@@ -143,6 +147,17 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
                 "{what}, {t} thread(s): {r:.0} configurations/s ({n} in {median:.2} s, median of {} rounds; fastest round {:.0}/s)",
                 secs.len(),
                 n as f64 / fastest
+            );
+        }
+        if let (Some(r), [with, without]) = (&study.robust, &rate[..]) {
+            let per = study.evaluations_per_config() as f64;
+            println!(
+                "  [robust]: {:.0} evaluations/s ({:.0} cases/s and the configurations' own); a configuration with its {} cases costs {:.1}x one without, {:.2}x the time of one evaluation per case",
+                with * per,
+                with * r.cases() as f64,
+                r.cases(),
+                without / with,
+                without / with / per
             );
         }
         let [plain, laws, ops, all] = rate[..] else { continue };

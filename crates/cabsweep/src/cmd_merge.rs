@@ -95,6 +95,10 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
         Some(p) => phase_sources(&shards, Phase::Sensitivity, p.evaluations)?,
         None => Vec::new(),
     };
+    let cases = match &first.cases {
+        Some(p) => phase_sources(&shards, Phase::Cases, p.evaluations)?,
+        None => Vec::new(),
+    };
     let out = args.out.clone().unwrap_or_else(|| default_dir(&study));
     if shards.iter().any(|(d, _)| d.canonicalize().ok() == out.canonicalize().ok()) {
         bail!("--out {} is one of the shards; choose another folder", out.display());
@@ -139,10 +143,15 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     if let Some(p) = manifest.sensitivity.as_mut() {
         p.parts = sensitivity.iter().map(|s| s.part.clone()).collect();
     }
+    if let Some(p) = manifest.cases.as_mut() {
+        p.parts = cases.iter().map(|s| s.part.clone()).collect();
+    }
     // The merged folder holds every part: the configurations are ranked into it, the
-    // sensitivity evaluations copied.
-    for s in &sensitivity {
-        writer.copy_part(Phase::Sensitivity, s, &s.part.file)?;
+    // sensitivity evaluations and the cases copied.
+    for (phase, sources) in [(Phase::Sensitivity, &sensitivity), (Phase::Cases, &cases)] {
+        for s in sources {
+            writer.copy_part(phase, s, &s.part.file)?;
+        }
     }
     let compute = Compute {
         wall_time_s: longest,

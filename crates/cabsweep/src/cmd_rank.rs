@@ -36,7 +36,7 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
     let (filter, under) = filter(args, &s)?;
     for column in columns {
         let df = ranked_where(&args.results, &column, order, top, &axes, &filter)?;
-        println!("{column} ({}, {dir} first){under}, top {}:", by.unit(), df.height());
+        println!("{column} ({}, {dir} first){under}, top {}:", s.metric_unit(by), df.height());
         println!("{df}");
     }
     Ok(Outcome::Success)

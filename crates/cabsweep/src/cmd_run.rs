@@ -133,7 +133,9 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     let writer = ResultsWriter::create(&dir, existing, shard)?;
     let earlier = if args.resume { resumable(&dir, &study, shard, args.chunk_size)? } else { None };
     let mut manifest = earlier.unwrap_or_else(|| {
-        let chunk = args.chunk_size.unwrap_or(runner::driver::DEFAULT_CHUNK);
+        let chunk = args
+            .chunk_size
+            .unwrap_or_else(|| runner::driver::chunk_for(&study, runner::driver::DEFAULT_CHUNK));
         new_manifest(&study, study_toml, shard, chunk, plan.as_ref().map(|p| p.design.len()))
     });
     writer.manifest(&manifest)?;
@@ -145,9 +147,21 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         .context("starting worker threads")?;
     let started = Instant::now();
     let bar = Bar::new(args.quiet);
-    let total: u64 = Phase::ALL.iter().filter_map(|&p| manifest.phase(p)).map(|p| p.len()).sum();
+    // Evaluations, as the bar counts them: a configuration's `[robust]` cases too.
+    let weight = |p: Phase| if p == Phase::Configs { study.evaluations_per_config() } else { 1 };
+    let count = |m: &Manifest, missing: bool| -> u64 {
+        Phase::ALL
+            .iter()
+            .filter_map(|&p| m.phase(p).map(|parts| (p, parts)))
+            .map(|(p, parts)| {
+                let n = if missing { parts.len() - parts.rows() } else { parts.len() };
+                n * weight(p)
+            })
+            .sum()
+    };
+    let total = count(&manifest, false);
     bar.start(total);
-    bar.advance(total - manifest.missing());
+    bar.advance(total - count(&manifest, true));
     let driver = Driver { study: &study, pool: &pool, reporter: &bar, stop: signals.stop() };
     let mut progress = driver.run_phase(
         Phase::Configs,
@@ -177,7 +191,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     if progress == Progress::Stopped {
         eprintln!(
             "stopped with {} of {total} evaluations done, all of them saved in {}; resume with:\n  {resume}",
-            total - manifest.missing(),
+            total - count(&manifest, true),
             dir.display(),
         );
         return Ok(Outcome::Interrupted);

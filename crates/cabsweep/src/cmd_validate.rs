@@ -55,6 +55,18 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome> {
             plan.schema.design.join(", ")
         );
     }
+    if let Some(r) = &s.robust {
+        let scenarios: Vec<&str> = r.scenarios.iter().map(|x| x.name.as_str()).collect();
+        let scenarios = if scenarios.is_empty() { "none".to_owned() } else { scenarios.join(", ") };
+        println!(
+            "robust: {} cases per configuration (scenarios: {scenarios}; {} draws each of {} tolerances), {} evaluations in all; columns {}",
+            r.cases(),
+            r.samples,
+            r.tolerances.len(),
+            s.len().saturating_mul(s.evaluations_per_config()),
+            r.columns.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+        );
+    }
     let order = match s.rank.order {
         study_spec::Order::Asc => "asc",
         study_spec::Order::Desc => "desc",

@@ -90,6 +90,9 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
     if f.summary.optimize.is_some() {
         files.extend([format!("{}/", Phase::Optimize.dir()), OPTIMUM.to_owned()]);
     }
+    if f.summary.robust.as_ref().is_some_and(|r| r.kept) {
+        files.push(format!("{}/", Phase::Cases.dir()));
+    }
     files.extend([CURVES, SUMMARY, MANIFEST].map(str::to_owned));
     println!("results: {}/{{{}}}", dir.display(), files.join(", "));
     let order = if study.rank.order == Order::Asc { "lowest" } else { "highest" };
@@ -138,11 +141,14 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             "  {at}config {} ({}): {name} = {value} {}{day}",
             b.id,
             if axes.is_empty() { "baseline".to_owned() } else { axes.join(", ") },
-            study.rank.by.unit()
+            study.metric_unit(study.rank.by)
         );
     }
     if let Some(o) = &f.summary.optimize {
         optimized(o);
+    }
+    if let Some(robust) = &f.summary.robust {
+        robustness(robust, f.summary.rankings.first().and_then(|r| r.best.first()));
     }
     let v = &f.summary.verification;
     let worst = match &v.worst {
@@ -168,6 +174,34 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             r.failed
         );
     }
+}
+
+/// What `[robust]` evaluated, and the best configuration's robust statistics.
+fn robustness(r: &results::summary::RobustSummary, best: Option<&results::summary::Configuration>) {
+    let failed =
+        if r.failed_cases > 0 { format!(", {} failed", r.failed_cases) } else { String::new() };
+    println!(
+        "robust: {} cases per configuration ({} in all{failed}), the statistics over {}",
+        r.cases_per_configuration, r.cases, r.statistics_over
+    );
+    let Some(best) = best else { return };
+    for m in &r.metrics {
+        let mut stats = vec![format!("{m} = {}", text(best.value(m)))];
+        let mut names = vec![format!("{m}_worst")];
+        names.extend(
+            r.quantiles.iter().map(|&q| format!("{m}_{}", study_spec::robust::quantile_name(q))),
+        );
+        if r.exceed.contains_key(m) {
+            names.push(format!("{m}_p_exceed"));
+        }
+        stats.extend(names.iter().map(|n| format!("{n} = {}", text(best.value(n)))));
+        println!("  best, config {}: {}", best.config_id.unwrap_or(0), stats.join(", "));
+    }
+}
+
+/// A value as the summary lines print it: 6 significant digits, or `null`.
+fn text(v: Option<f64>) -> String {
+    v.map_or_else(|| "null".to_owned(), crate::table::float)
 }
 
 /// Draws the plots (`plots`) and writes the report (`report`) of the finished folder

@@ -32,7 +32,7 @@ fn every_shipped_study_writes_a_summary_that_reads_back_as_itself() {
     for study in &studies {
         let name = study.file_stem().unwrap().to_str().unwrap();
         let out = tmp.path().join(name);
-        let big = name.starts_with("overnight") || name.starts_with("speed");
+        let big = ["overnight", "speed", "robust"].iter().any(|b| name.starts_with(b));
         let shard: &[&str] = if big { &["--shard", "3/4000"] } else { &[] };
         run(study, &out, &[&["--no-plots", "--no-report"], shard].concat());
         let s = Summary::read(&out).unwrap_or_else(|e| panic!("{name}: {e}"));

@@ -165,10 +165,14 @@ fn the_fast_route_agrees_with_the_reference_at_every_corner_of_every_shipped_stu
     let mut scratch = Default::default();
     for path in dir {
         let s = Study::load(&path).unwrap();
-        let columns = metric_columns(&s);
-        let names = runner::verify::quantities(&columns);
+        let schema = results::schema::Schema::configs(&s);
+        let columns = &schema.metrics;
+        let eval = runner::evaluate::Evaluator::of(&s, &schema);
+        let names = runner::verify::quantities(columns);
         for (label, params) in corners(&s) {
-            let c = runner::verify::check(&s.excitation, &columns, 0, vec![], params, &mut scratch);
+            // The `[robust]` columns are statistics of evaluations by the same routes:
+            // tests/robust.rs checks them by the reference route.
+            let c = runner::verify::check(&eval, 0, 0, vec![], params, &mut scratch, false);
             for (k, &dev) in c.deviations.iter().enumerate() {
                 let day = columns.get(k).is_some_and(|c| c.metric.needs_operations());
                 let tol = if day { 1e-7 } else { 1e-9 };

@@ -26,6 +26,9 @@ pub enum Figure {
     MountStiffness,
     /// `[optimize.front]`: the optimum against the bound's value.
     TradeOff,
+    /// `[robust]`: a metric's spread over the cases of the baseline and the best (one
+    /// per metric summarised: `robust-spread-{column}`).
+    RobustSpread,
 }
 
 /// Where the report shows a figure.
@@ -39,14 +42,17 @@ pub enum Section {
     Pareto,
     /// "What it takes".
     Optimize,
+    /// "Robustness".
+    Robust,
     /// "Responses".
     Responses,
 }
 
 impl Figure {
     /// Every figure, in the order the report shows them.
-    pub const ALL: [Figure; 10] = [
+    pub const ALL: [Figure; 11] = [
         Figure::TradeOff,
+        Figure::RobustSpread,
         Figure::DailyExposure,
         Figure::DaySpectra,
         Figure::Sensitivity,
@@ -72,6 +78,7 @@ impl Figure {
             Figure::DrumTransmissibility => "drum-transmissibility",
             Figure::MountStiffness => "mount-stiffness",
             Figure::TradeOff => "trade-off",
+            Figure::RobustSpread => "robust-spread",
         }
     }
 
@@ -97,7 +104,7 @@ impl Figure {
                 return Some((f, None));
             }
             let variant = stem.strip_prefix(f.name())?.strip_prefix('-')?;
-            let varies = matches!(f, Figure::Pareto | Figure::HeatMap);
+            let varies = matches!(f, Figure::Pareto | Figure::HeatMap | Figure::RobustSpread);
             (varies && !variant.is_empty()).then_some((f, Some(variant)))
         })
     }
@@ -109,6 +116,7 @@ impl Figure {
             Figure::Sensitivity => Section::Sensitivity,
             Figure::Pareto => Section::Pareto,
             Figure::TradeOff => Section::Optimize,
+            Figure::RobustSpread => Section::Robust,
             Figure::HeatMap
             | Figure::SeatResponse
             | Figure::CabPitchResponse
@@ -151,6 +159,9 @@ impl Figure {
             }
             Figure::TradeOff => {
                 "The optimum (line) as the front's bound takes each value, against the best configuration of the grid under the same bound (crosses); an exposure's action value (dashed) and limit value (solid)."
+            }
+            Figure::RobustSpread => {
+                "A metric over each configuration's cases, for the baseline and the best: the band between the lowest and highest quantile with a tick at each, the worst case (cross), the configuration itself (dot) and each scenario without tolerances (triangles); an exposure's action value (dashed) and limit value (solid)."
             }
         }
     }

@@ -9,6 +9,7 @@
 //!   sensitivity.parquet           the indices or elasticities computed from them
 //!   optimize-evaluations/part-*.parquet      every evaluation of [optimize]'s searches
 //!   optimum.parquet               the optimum of each search, and of each front point
+//!   cases/part-*.parquet          with [robust] keep_cases: every case of every configuration
 //!   curves.parquet                response curves of the baseline and the best
 //!   summary.json                  counts, best configurations, fronts, sensitivity
 //!   plots/                        SVG and PNG figures
@@ -53,6 +54,10 @@ pub enum Phase {
     /// ids `search * stride + iteration` (a search ends when it ends, so they do not
     /// tile their slice, and are computed again by every finish).
     Optimize,
+    /// The `[robust]` cases of the configurations (`keep_cases`): case `k` of
+    /// configuration `c` is id `c * K + k` (`K` cases each), written beside the
+    /// configurations part that holds `c`, one part for one.
+    Cases,
 }
 
 impl Phase {
@@ -61,7 +66,8 @@ impl Phase {
     pub const ALL: [Phase; 2] = [Phase::Configs, Phase::Sensitivity];
 
     /// Every phase whose parts a folder holds.
-    pub const EVERY: [Phase; 3] = [Phase::Configs, Phase::Sensitivity, Phase::Optimize];
+    pub const EVERY: [Phase; 4] =
+        [Phase::Configs, Phase::Sensitivity, Phase::Optimize, Phase::Cases];
 
     /// The folder of its parts.
     pub fn dir(self) -> &'static str {
@@ -69,6 +75,7 @@ impl Phase {
             Phase::Configs => "configs",
             Phase::Sensitivity => "sensitivity-evaluations",
             Phase::Optimize => "optimize-evaluations",
+            Phase::Cases => "cases",
         }
     }
 
@@ -77,6 +84,7 @@ impl Phase {
         match self {
             Phase::Configs => "config_id",
             Phase::Sensitivity | Phase::Optimize => "eval_id",
+            Phase::Cases => "case_id",
         }
     }
 
@@ -86,12 +94,13 @@ impl Phase {
             Phase::Configs => "configurations",
             Phase::Sensitivity => "sensitivity evaluations",
             Phase::Optimize => "optimisation evaluations",
+            Phase::Cases => "robust cases",
         }
     }
 }
 
 /// Everything a results folder may hold besides the lock: what `--force` replaces.
-pub fn entries() -> [&'static str; 11] {
+pub fn entries() -> [&'static str; 12] {
     [
         MANIFEST,
         Phase::Configs.dir(),
@@ -102,6 +111,7 @@ pub fn entries() -> [&'static str; 11] {
         SENSITIVITY,
         Phase::Optimize.dir(),
         OPTIMUM,
+        Phase::Cases.dir(),
         PLOTS,
         REPORT,
     ]

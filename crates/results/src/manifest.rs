@@ -87,6 +87,16 @@ impl PhaseParts {
         Self { evaluations, start: r.start, end: r.end, parts: Vec::new() }
     }
 
+    /// The slice of the `[robust]` cases of `configs` (`per_config` cases each).
+    pub fn cases_of(configs: &PhaseParts, per_config: u64) -> Self {
+        Self {
+            evaluations: configs.evaluations * per_config,
+            start: configs.start * per_config,
+            end: configs.end * per_config,
+            parts: Vec::new(),
+        }
+    }
+
     /// Evaluations in the slice.
     pub fn len(&self) -> u64 {
         self.end - self.start
@@ -179,6 +189,11 @@ pub struct Manifest {
     /// The evaluations of `[optimize]`'s searches, once a finish has run them.
     #[serde(default)]
     pub optimize: Option<PhaseParts>,
+    /// The `[robust]` cases kept (`keep_cases`): `K` per configuration, the slice
+    /// `K` times the configurations', each part beside the configurations part of
+    /// the same configurations.
+    #[serde(default)]
+    pub cases: Option<PhaseParts>,
     /// What the computing took.
     pub compute: Compute,
     /// The digests of the tables written from the parts (`ranks.parquet`,
@@ -315,6 +330,7 @@ impl Manifest {
             Phase::Configs => Some(&self.configs),
             Phase::Sensitivity => self.sensitivity.as_ref(),
             Phase::Optimize => self.optimize.as_ref(),
+            Phase::Cases => self.cases.as_ref(),
         }
     }
 
@@ -324,6 +340,7 @@ impl Manifest {
             Phase::Configs => Some(&mut self.configs),
             Phase::Sensitivity => self.sensitivity.as_mut(),
             Phase::Optimize => self.optimize.as_mut(),
+            Phase::Cases => self.cases.as_mut(),
         }
     }
 

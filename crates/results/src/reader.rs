@@ -238,7 +238,7 @@ pub fn table(dir: &Path, name: &str) -> Result<Option<DataFrame>> {
 
 /// Where two complete results folders differ in what they computed: the
 /// configurations (every column), their ranks, the sensitivity and optimisation
-/// evaluations, `sensitivity.parquet` and `optimum.parquet`, each column of the same
+/// evaluations, the `[robust]` cases kept, `sensitivity.parquet` and `optimum.parquet`, each column of the same
 /// type and value for value (nulls equal nulls; floats compared by their bits).
 /// `None` when they hold the same results. The timings, thread counts and host in the
 /// summaries are not compared. The parts are compared a part of each at a time, so
@@ -252,7 +252,7 @@ pub fn compare(a: &Path, b: &Path) -> Result<Option<String>> {
     {
         return Ok(Some(format!("{RANKS}: {why}")));
     }
-    for phase in [Phase::Sensitivity, Phase::Optimize] {
+    for phase in [Phase::Sensitivity, Phase::Optimize, Phase::Cases] {
         let has = |m: &Manifest| m.phase(phase).is_some_and(|p| !p.parts.is_empty());
         match (has(&ma), has(&mb)) {
             (true, true) => {

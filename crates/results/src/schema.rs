@@ -194,6 +194,25 @@ impl Schema {
         .with_bounds(&study.constraints)
     }
 
+    /// The `[robust]` cases kept (`cases/`): `case_id`, `config_id`, `scenario` (its
+    /// index in the study's scenarios, 0 without), `draw` (null for a scenario's own
+    /// evaluation), then as a configuration: every parameter as drawn, the modes, the
+    /// metric columns of one evaluation (not `[robust]`'s).
+    pub fn cases(study: &Study) -> Self {
+        let metrics = metric_columns(study)
+            .into_iter()
+            .filter(|c| !matches!(c.metric, study_spec::Metric::Robust(_)))
+            .collect();
+        Self {
+            phase: Phase::Cases,
+            design: ["config_id", "scenario", "draw"].map(str::to_owned).to_vec(),
+            params_and_modes: true,
+            metrics,
+            bounds: Vec::new(),
+            bound_names: Vec::new(),
+        }
+    }
+
     /// The value of bound `k`'s column in record `r` (`None`: absent).
     pub fn bound_value(&self, r: &Record, k: usize) -> Option<f64> {
         match self.bounds[k].1 {
@@ -329,8 +348,13 @@ impl Schema {
         let absent = &mut rest.absent;
         absent.clear();
         let (design, numbers) = numbers.split_at_mut(self.design.len());
-        for (slot, &v) in design.iter_mut().zip(&r.design_values) {
+        for (j, (slot, &v)) in design.iter_mut().zip(&r.design_values).enumerate() {
             *slot = v;
+            // A design value that is not there (a case's draw, for a scenario's own
+            // evaluation) is a null.
+            if v.is_nan() {
+                absent.push(j as u32);
+            }
         }
         let (params, numbers) = numbers.split_at_mut(self.stored_params().len());
         if self.params_and_modes {

@@ -74,6 +74,9 @@ pub struct Summary {
     /// The optimisation, if the study has `[optimize]` (and the folder is no shard).
     #[serde(default)]
     pub optimize: Option<OptimizeSummary>,
+    /// `[robust]`: the cases each configuration was evaluated in, if the study has it.
+    #[serde(default)]
+    pub robust: Option<RobustSummary>,
 }
 
 impl Summary {
@@ -560,6 +563,68 @@ impl FallbackCounts {
             ("unconverged_integrals", self.unconverged_integrals),
         ]
     }
+}
+
+/// `[robust]`: the cases each configuration was evaluated in and how the statistics
+/// were taken over them (their values are result columns of every configuration).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobustSummary {
+    /// The metric columns summarised.
+    pub metrics: Vec<String>,
+    /// The quantiles reported (`{metric}_q{100 q}`).
+    pub quantiles: Vec<f64>,
+    /// Per metric of `exceed`, the value whose exceedance share `{metric}_p_exceed` is.
+    pub exceed: BTreeMap<String, f64>,
+    /// The scenarios, in the order of the cases' `scenario` index.
+    pub scenarios: Vec<ScenarioSummary>,
+    /// The production tolerances drawn in each scenario.
+    pub tolerances: Vec<ToleranceSummary>,
+    /// Tolerance draws per scenario.
+    pub samples: u64,
+    /// The draws' seed.
+    pub seed: u64,
+    /// How the draws are made.
+    pub sampler: String,
+    /// What the statistics are taken over.
+    pub rule: String,
+    /// Evaluations of each configuration besides its own (its cases).
+    pub cases_per_configuration: u64,
+    /// Of those, the cases the statistics are taken over.
+    pub statistics_over: u64,
+    /// Cases evaluated in all (those of the configurations that were evaluated).
+    pub cases: u64,
+    /// Cases of the statistics that could not be evaluated (each configuration's
+    /// statistics are over its `robust_cases`).
+    pub failed_cases: u64,
+    /// Whether every case is a row of `cases/`.
+    pub kept: bool,
+    /// The robust result columns.
+    pub columns: Vec<String>,
+}
+
+/// One `[[robust.scenario]]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSummary {
+    /// Its name.
+    pub name: String,
+    /// Parameters set to a value.
+    pub set: BTreeMap<String, f64>,
+    /// Parameters multiplied by a factor.
+    pub factor: BTreeMap<String, f64>,
+}
+
+/// One `[[robust.tolerance]]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToleranceSummary {
+    /// Its parameters, multiplied by one draw `1 + u`.
+    pub params: Vec<String>,
+    /// The half-width (uniform) or standard deviation (normal) of `u`.
+    pub relative: f64,
+    /// `uniform` or `normal`.
+    pub distribution: String,
 }
 
 /// `[optimize]`: the best design between the grid points under the study's bounds,

@@ -20,11 +20,18 @@ use results::writer::ResultsWriter;
 use study_spec::Study;
 
 use crate::design::Design;
-use crate::evaluate::{Reporter, evaluate_range};
+use crate::evaluate::{Evaluator, Reporter, evaluate_range};
 use crate::numerics::fingerprint;
 
 /// Evaluations per chunk (and rows per part) unless the run says otherwise.
 pub const DEFAULT_CHUNK: u64 = 8192;
+
+/// The chunk of a run of `study` asked to cut chunks of `evaluations`: as many
+/// configurations as make about that many evaluations with their `[robust]` cases
+/// (at least one), so that a chunk's memory and time do not grow with the cases.
+pub fn chunk_for(study: &Study, evaluations: u64) -> u64 {
+    (evaluations / study.evaluations_per_config()).max(1)
+}
 
 /// How a phase ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -77,22 +84,46 @@ impl Driver<'_> {
         if !missing.is_empty() {
             self.reporter.phase(phase.noun());
         }
+        let eval = Evaluator::of(self.study, schema);
+        // The `[robust]` cases kept, beside the configurations: their schema and how
+        // many per configuration.
+        let cases = (phase == Phase::Configs && manifest.cases.is_some())
+            .then(|| (Schema::cases(self.study), eval.weight() - 1));
         // One thread writes the finished chunks (building the frame, Parquet, sync,
         // rename, manifest) while the pool evaluates the next. One finished chunk may
         // wait for the writer, so that a slow sync does not stall the pool: at most
         // three chunks are unsaved (one being written, one waiting, one being
         // evaluated). A part is listed only once it is whole on disk. The writer hands
         // each chunk's rows back, to be filled again: three buffers at most.
-        let (tx, rx) = std::sync::mpsc::sync_channel::<(Range<u64>, Rows)>(1);
-        let (spare_tx, spare_rx) = std::sync::mpsc::channel::<Rows>();
-        let mut store = |rx: std::sync::mpsc::Receiver<(Range<u64>, Rows)>| -> Result<()> {
-            for (range, rows) in rx {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(Range<u64>, Rows, Rows)>(1);
+        let (spare_tx, spare_rx) = std::sync::mpsc::channel::<(Rows, Rows)>();
+        let cases = cases.as_ref();
+        let mut store = |rx: std::sync::mpsc::Receiver<(Range<u64>, Rows, Rows)>| -> Result<()> {
+            for (range, rows, case_rows) in rx {
                 let file = part_file(range.start);
                 let mut df = schema.frame_of(&rows).context("building a part")?;
                 let total = rows.fallbacks();
+                // The chunk's cases first: a configurations part is listed only with
+                // its cases part, in one write of the manifest.
+                let case_part = match cases {
+                    None => None,
+                    Some((case_schema, per)) => {
+                        let (first_id, rows) = (range.start * per, (range.end - range.start) * per);
+                        let file = part_file(first_id);
+                        let mut df = case_schema.frame_of(&case_rows).context("building a part")?;
+                        let digest = writer.part(Phase::Cases, &file, &mut df)?;
+                        let last_id = first_id + rows - 1;
+                        let fallbacks = Default::default();
+                        Some(Part { file, rows, first_id, last_id, fallbacks, digest })
+                    }
+                };
                 // A closed channel: the pool has no more chunks to fill.
-                let _ = spare_tx.send(rows);
+                let _ = spare_tx.send((rows, case_rows));
                 let digest = writer.part(phase, &file, &mut df)?;
+                if let (Some(part), Some(entry)) = (case_part, manifest.cases.as_mut()) {
+                    entry.parts.push(part);
+                    entry.parts.sort_by_key(|p| p.first_id);
+                }
                 let entry = manifest.phase_mut(phase).expect("the phase exists");
                 let (first_id, last_id) = (range.start, range.end - 1);
                 let fallbacks = results::summary::FallbackCounts::from(total)
@@ -114,18 +145,21 @@ impl Driver<'_> {
                     progress = Progress::Stopped;
                     break;
                 }
-                let mut rows = spare_rx.try_recv().unwrap_or_else(|_| schema.rows(0));
+                let (mut rows, mut case_rows) = spare_rx.try_recv().unwrap_or_else(|_| {
+                    let case_rows = cases.map_or_else(|| schema.rows(0), |(c, _)| c.rows(0));
+                    (schema.rows(0), case_rows)
+                });
                 evaluate_range(
-                    &self.study.excitation,
+                    &eval,
                     design,
-                    schema,
                     range.clone(),
                     self.pool,
                     self.reporter,
                     &mut rows,
+                    cases.map(|(c, _)| (c, &mut case_rows)),
                 );
                 // A closed channel: the writer failed; its error is returned below.
-                if tx.send((range, rows)).is_err() {
+                if tx.send((range, rows, case_rows)).is_err() {
                     break;
                 }
             }
@@ -158,6 +192,11 @@ pub fn new_manifest(
         configs: PhaseParts::new(study.len(), shard),
         sensitivity: sensitivity.map(|n| PhaseParts::new(n, shard)),
         optimize: None,
+        cases: study
+            .robust
+            .as_ref()
+            .filter(|r| r.keep_cases)
+            .map(|r| PhaseParts::cases_of(&PhaseParts::new(study.len(), shard), r.cases() as u64)),
         compute: Compute { wall_time_s: 0.0, threads: 0, host: host_name() },
         tables: Default::default(),
         ranked: false,
@@ -232,5 +271,22 @@ pub fn drop_damaged(dir: &Path, m: &mut Manifest) -> Vec<String> {
             }
         });
     }
+    keep_cases_with_their_configs(m);
     notes
+}
+
+/// Keeps only the configurations parts whose `[robust]` cases part is listed too,
+/// and the other way round (a part dropped as damaged takes its partner with it, so
+/// that the chunk is computed again whole).
+fn keep_cases_with_their_configs(m: &mut Manifest) {
+    let Some(cases) = &m.cases else { return };
+    let per = cases.evaluations / m.configs.evaluations.max(1);
+    let case_firsts: std::collections::BTreeSet<(u64, u64)> =
+        cases.parts.iter().map(|p| (p.first_id, p.rows)).collect();
+    m.configs.parts.retain(|p| case_firsts.contains(&(p.first_id * per, p.rows * per)));
+    let config_firsts: std::collections::BTreeSet<(u64, u64)> =
+        m.configs.parts.iter().map(|p| (p.first_id * per, p.rows * per)).collect();
+    if let Some(cases) = &mut m.cases {
+        cases.parts.retain(|p| config_firsts.contains(&(p.first_id, p.rows)));
+    }
 }

@@ -5,9 +5,11 @@
 use std::ops::Range;
 
 use rayon::prelude::*;
-use results::schema::{MODE_COLUMNS, MetricColumn, OK, Record, Rows, Schema};
+use results::schema::{MODE_COLUMNS, MetricColumn, OK, Record, RowRest, Rows, Schema};
 use solver_core::fast::{Scratch, evaluate};
 use solver_core::{EvalError, Excitation, Metrics, Model, Params};
+use study_spec::robust::Case;
+use study_spec::{Metric, Robust, Study};
 
 use crate::design::Design;
 
@@ -28,29 +30,110 @@ pub struct Silent;
 
 impl Reporter for Silent {}
 
-/// Evaluates one parameter set into a record, by solver-core's fast route, with a
-/// thread's reusable `scratch`. A configuration that cannot be evaluated is a record
-/// with the reason in `status` and no values.
-pub fn evaluate_params(
-    excitation: &Excitation,
-    columns: &[MetricColumn],
-    id: u64,
-    design_values: Vec<f64>,
-    params: Params,
-    scratch: &mut Scratch,
-) -> Record {
-    let outcome = outcome(params, |m| evaluate(m, excitation, scratch));
-    record_of(columns, id, design_values, params, outcome)
+/// What the evaluations of a phase are made with: the excitation, the metric
+/// columns and, for the configurations of a study with `[robust]`, its cases.
+#[derive(Clone, Copy)]
+pub struct Evaluator<'a> {
+    /// The excitation of every evaluation.
+    pub excitation: &'a Excitation,
+    /// The table its records are rows of (their metric columns).
+    pub schema: &'a Schema,
+    /// The cases each point is evaluated in besides itself, for the robust columns.
+    pub robust: Option<&'a Robust>,
+}
+
+impl<'a> Evaluator<'a> {
+    /// The evaluations of `study` into records of `schema` (with its `[robust]`
+    /// cases where the schema has their columns).
+    pub fn of(study: &'a Study, schema: &'a Schema) -> Self {
+        let robust = study
+            .robust
+            .as_ref()
+            .filter(|_| schema.metrics.iter().any(|c| matches!(c.metric, Metric::Robust(_))));
+        Self { excitation: &study.excitation, schema, robust }
+    }
+
+    /// Evaluations per point: its own and its cases.
+    pub fn weight(&self) -> u64 {
+        1 + self.robust.map_or(0, |r| r.cases() as u64)
+    }
+
+    /// Point `id` (`params`, its `design_values`) into a record, by solver-core's
+    /// fast route with a thread's reusable `scratch`; its cases' draws keyed by `key`.
+    /// A configuration that cannot be evaluated is a record with the reason in
+    /// `status` and no values.
+    pub fn record(
+        &self,
+        id: u64,
+        key: u64,
+        design_values: Vec<f64>,
+        params: Params,
+        scratch: &mut Scratch,
+    ) -> Record {
+        self.record_keeping(id, key, design_values, params, scratch, |_, _, _, _| {})
+    }
+
+    /// [`Evaluator::record`], handing each case with its index, parameters and
+    /// outcome to `keep`.
+    pub fn record_keeping(
+        &self,
+        id: u64,
+        key: u64,
+        design_values: Vec<f64>,
+        params: Params,
+        scratch: &mut Scratch,
+        keep: impl FnMut(usize, Case, Params, &Result<Metrics, String>),
+    ) -> Record {
+        let excitation = self.excitation;
+        let nominal = outcome(params, |m| evaluate(m, excitation, scratch));
+        let columns = &self.schema.metrics;
+        let mut r = record_of(columns, id, design_values, params, &nominal);
+        let Some(robust) = self.robust else { return r };
+        if r.is_ok() {
+            let route = |q| outcome(q, |m| evaluate(m, excitation, scratch));
+            let values = crate::robust::values(robust, params, key, route, keep);
+            set_robust(columns, &values, &mut r);
+        } else {
+            // Its cases are not evaluated, and say why.
+            let why = Err(format!("not evaluated: the configuration itself failed ({})", r.status));
+            let mut keep = keep;
+            for k in 0..robust.cases() {
+                keep(k, robust.case(k), params, &why);
+            }
+        }
+        r
+    }
+}
+
+/// Writes the values of the `[robust]` columns (in `Robust::columns` order) into
+/// record `r` of `columns`.
+pub fn set_robust(columns: &[MetricColumn], values: &[Option<f64>], r: &mut Record) {
+    for (slot, c) in r.values.iter_mut().zip(columns) {
+        if let Metric::Robust(k) = c.metric {
+            *slot = values[usize::from(k)];
+        }
+    }
 }
 
 /// The study's baseline roller as a record of the configurations table (`schema`):
 /// what the summary and the plots set the configurations against. Its axis values
-/// are NaN (the baseline is no point of the grid).
-pub fn baseline_record(study: &study_spec::Study, schema: &results::schema::Schema) -> Record {
+/// are NaN (the baseline is no point of the grid); its cases' draws are keyed by
+/// [`BASELINE_KEY`].
+pub fn baseline_record(study: &Study, schema: &Schema) -> Record {
     let design = vec![f64::NAN; study.axes.len()];
-    let (excitation, columns) = (&study.excitation, &schema.metrics);
-    evaluate_params(excitation, columns, 0, design, study.base, &mut Default::default())
+    Evaluator::of(study, schema).record(
+        0,
+        BASELINE_KEY,
+        design,
+        study.base,
+        &mut Default::default(),
+    )
 }
+
+/// The key of the `[robust]` draws of the points that are no configuration of the
+/// design: the baseline and every evaluation of `[optimize]`'s searches (one set of
+/// draws for all of them, so that a search compares its points on the same cases).
+pub const BASELINE_KEY: u64 = u64::MAX;
 
 /// The metrics of `params` by `route` (the fast or the reference route), or why the
 /// roller is not physical or could not be evaluated, in words.
@@ -62,13 +145,14 @@ pub fn outcome(
 }
 
 /// The record of configuration `id` from the outcome of an evaluation (either route):
-/// the metric columns' values and the modes, or the reason it failed in `status`.
+/// the metric columns' values and the modes, or the reason it failed in `status`
+/// (the `[robust]` columns absent: [`set_robust`] fills them).
 pub fn record_of(
     columns: &[MetricColumn],
     id: u64,
     design_values: Vec<f64>,
     params: Params,
-    outcome: Result<Metrics, String>,
+    outcome: &Result<Metrics, String>,
 ) -> Record {
     match outcome {
         Ok(metrics) => Record {
@@ -76,15 +160,15 @@ pub fn record_of(
             design_values,
             params,
             status: OK.to_owned(),
-            values: columns.iter().map(|c| c.metric.of(&metrics, c.drum)).collect(),
+            values: columns.iter().map(|c| c.metric.of(metrics, c.drum)).collect(),
             fallbacks: metrics.fallbacks,
-            modes: metrics.modes.into_iter().take(MODE_COLUMNS).collect(),
+            modes: metrics.modes.iter().take(MODE_COLUMNS).cloned().collect(),
         },
         Err(reason) => Record {
             id,
             design_values,
             params,
-            status: reason,
+            status: reason.clone(),
             modes: Vec::new(),
             values: vec![None; columns.len()],
             fallbacks: Default::default(),
@@ -92,49 +176,88 @@ pub fn record_of(
     }
 }
 
-/// Evaluates the points `range` of `design` on `pool` into `rows` (of `schema`,
-/// made as many as the points), in index order whatever the thread count,
+/// Evaluates the points `range` of `design` on `pool` into `rows` (of `eval`'s
+/// schema, made as many as the points), in index order whatever the thread count,
 /// reporting each as it is done; each row is filled by the thread that evaluated
-/// it, as soon as it is evaluated.
+/// it, as soon as it is evaluated. With `cases` (the `[robust]` cases kept: their
+/// schema and rows), point `id`'s cases fill rows `k * K..(k + 1) * K` of them, `k`
+/// its place in the range and `K` the cases of a point.
 pub fn evaluate_range(
-    excitation: &Excitation,
+    eval: &Evaluator,
     design: &dyn Design,
-    schema: &Schema,
     range: Range<u64>,
     pool: &rayon::ThreadPool,
     reporter: &dyn Reporter,
     rows: &mut Rows,
+    cases: Option<(&Schema, &mut Rows)>,
 ) {
     let n = usize::try_from(range.end - range.start).expect("a chunk fits in memory");
     rows.resize(n);
+    // Jobs of at most JOB evaluations (at least one point), so that a thread that has
+    // run out of work finds some to take over and the chunk does not end on one
+    // thread alone.
+    let weight = eval.weight();
+    let points = |evaluations: u64| usize::try_from((evaluations / weight).max(1)).unwrap_or(1);
+    let (min_len, max_len) = (points(16), points(JOB));
+    let per_point = eval.robust.map_or(0, |r| r.cases());
     let (width, numbers, rest) = rows.slots();
-    let columns = &schema.metrics;
-    pool.install(|| {
-        // Jobs of at most JOB rows, so that a thread that has run out of work finds
-        // some to take over and the chunk does not end on one thread alone.
-        numbers
+    let schema = eval.schema;
+    // One point: its record into its row, its cases (if kept) into theirs.
+    let point = |k: usize,
+                 numbers: &mut [f64],
+                 rest: &mut RowRest,
+                 kept: Option<(&Schema, &mut [f64], &mut [RowRest])>| {
+        let id = range.start + k as u64;
+        let (values, params) = design.point(id);
+        let r = SCRATCH.with_borrow_mut(|scratch| match kept {
+            None => eval.record(id, id, values, params, scratch),
+            Some((cases, numbers, rest)) => {
+                let w = numbers.len() / per_point;
+                let keep = |c: usize, case: Case, q: Params, outcome: &Result<Metrics, String>| {
+                    let case_id = id * per_point as u64 + c as u64;
+                    let draw = case.draw.map_or(f64::NAN, |d| d as f64);
+                    let design = vec![id as f64, case.scenario as f64, draw];
+                    let record = record_of(&cases.metrics, case_id, design, q, outcome);
+                    cases.fill(&record, &mut numbers[c * w..(c + 1) * w], &mut rest[c]);
+                };
+                eval.record_keeping(id, id, values, params, scratch, keep)
+            }
+        });
+        schema.fill(&r, numbers, rest);
+    };
+    let tally = || Tally { reporter, done: 0 };
+    pool.install(|| match cases {
+        None => numbers
             .par_chunks_exact_mut(width)
             .zip(rest)
             .enumerate()
-            .with_min_len(16)
-            .with_max_len(JOB)
-            .for_each_init(
-                || Tally { reporter, done: 0 },
-                |tally, (k, (numbers, rest))| {
-                    let id = range.start + k as u64;
-                    let (values, params) = design.point(id);
-                    let r = SCRATCH.with_borrow_mut(|scratch| {
-                        evaluate_params(excitation, columns, id, values, params, scratch)
-                    });
-                    schema.fill(&r, numbers, rest);
-                    tally.add_one();
-                },
-            );
+            .with_min_len(min_len)
+            .with_max_len(max_len)
+            .for_each_init(tally, |tally, (k, (numbers, rest))| {
+                point(k, numbers, rest, None);
+                tally.add(weight);
+            }),
+        Some((schema, case_rows)) => {
+            case_rows.resize(n * per_point);
+            let (w, case_numbers, case_rest) = case_rows.slots();
+            numbers
+                .par_chunks_exact_mut(width)
+                .zip(rest)
+                .zip(case_numbers.par_chunks_exact_mut(w * per_point))
+                .zip(case_rest.par_chunks_mut(per_point))
+                .enumerate()
+                .with_min_len(min_len)
+                .with_max_len(max_len)
+                .for_each_init(tally, |tally, (k, (((numbers, rest), cn), cr))| {
+                    point(k, numbers, rest, Some((schema, cn, cr)));
+                    tally.add(weight);
+                });
+        }
     });
 }
 
 /// Rows per rayon job at most: about a millisecond of work.
-const JOB: usize = 64;
+const JOB: u64 = 64;
 
 thread_local! {
     /// Each worker thread's buffers for the fast route, kept from job to job and
@@ -154,9 +277,9 @@ struct Tally<'a> {
 impl Tally<'_> {
     const EVERY: u64 = 64;
 
-    fn add_one(&mut self) {
-        self.done += 1;
-        if self.done == Self::EVERY {
+    fn add(&mut self, n: u64) {
+        self.done += n;
+        if self.done >= Self::EVERY {
             self.reporter.advance(self.done);
             self.done = 0;
         }
@@ -218,7 +341,8 @@ mod tests {
             let counting = Counting::default();
             let mut rows = schema.rows(0);
             let grid = Grid(&study);
-            evaluate_range(&study.excitation, &grid, &schema, 0..300, &pool, &counting, &mut rows);
+            let eval = Evaluator::of(&study, &schema);
+            evaluate_range(&eval, &grid, 0..300, &pool, &counting, &mut rows, None);
             assert_eq!(rows.len(), 300);
             assert_eq!(counting.done.load(Ordering::Relaxed), 300, "{threads} thread(s)");
             // At most one call per 64 evaluations and one per rayon job (at least 16

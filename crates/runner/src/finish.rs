@@ -25,6 +25,7 @@ use study_spec::{Order, Study};
 use std::collections::{BTreeMap, BTreeSet};
 
 use crate::design::{Design, Grid};
+use crate::evaluate::Evaluator;
 use crate::evaluate::baseline_record;
 use crate::sensitivity::{Analysis, analyse};
 use crate::verify::{self, Check, check};
@@ -81,11 +82,12 @@ pub fn finish(
     // members of the fronts, each by both routes; where the fast route is off, the
     // reference route's record. The results depend on the sample and the ranking
     // alone, so finishing again (a resume, a merge) holds the same.
-    let columns = Schema::configs(study).metrics;
+    let schema = Schema::configs(study);
+    let columns = schema.metrics.clone();
     let sampled = verify::sample(slice, study.len(), inputs.verify.fraction);
     let mut v = Verifier {
         study,
-        columns: &columns,
+        schema: &schema,
         pool,
         tolerance: inputs.verify.tolerance,
         // A shard's ranking and fronts are only of its slice: the best of the whole are
@@ -94,11 +96,35 @@ pub fn finish(
         checks: Vec::new(),
     };
     let mut replaced: BTreeMap<u64, Record> =
-        v.check_new(&sampled, true).into_iter().map(|r| (r.id, r)).collect();
+        v.check_new(&sampled, true, false).into_iter().map(|r| (r.id, r)).collect();
     let mut ranked =
         rank_into(study, inputs.configs, out, keep, FAILURES_LISTED, &mut replaced, &mut |ids| {
-            Ok(v.check_new(ids, false))
+            Ok(v.check_new(ids, false, false))
         })?;
+    // The `[robust]` columns of each ranking's best by the reference route's cases
+    // (as many evaluations again as it has cases: the best alone), ranked again
+    // until the best are checked.
+    if study.robust.is_some() {
+        loop {
+            let best: Vec<u64> =
+                ranked.best.iter().filter_map(|b| b.first()).map(|r| r.id).collect();
+            let fixes = v.check_new(&best, false, true);
+            if fixes.is_empty() {
+                break;
+            }
+            replaced.extend(fixes.into_iter().map(|r| (r.id, r)));
+            let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
+            ranked = rank_into(
+                study,
+                &written,
+                out,
+                keep,
+                FAILURES_LISTED,
+                &mut replaced,
+                &mut |ids| Ok(v.check_new(ids, false, false)),
+            )?;
+        }
+    }
     // The Pareto fronts, over the ranked parts: a member the fast route got wrong
     // takes the reference route's record, and the ranking and fronts are redone.
     let mut pareto = None;
@@ -106,7 +132,7 @@ pub fn finish(
         loop {
             let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
             let (fronts, members) = pareto_fronts(study, &written, pool)?;
-            let fixes = v.check_new(&members, false);
+            let fixes = v.check_new(&members, false, false);
             if fixes.is_empty() {
                 pareto = Some(fronts);
                 break;
@@ -119,7 +145,7 @@ pub fn finish(
                 keep,
                 FAILURES_LISTED,
                 &mut replaced,
-                &mut |ids| Ok(v.check_new(ids, false)),
+                &mut |ids| Ok(v.check_new(ids, false, false)),
             )?;
         }
     }
@@ -171,7 +197,12 @@ pub fn finish(
         sensitivity: analysis.as_ref().map(|a| a.summary.clone()),
         optimize: optimized.as_ref().map(|o| o.summary.clone()),
     };
-    let summary = summary_of(study, &ranked, &inputs.compute, found);
+    let mut summary = summary_of(study, &ranked, &inputs.compute, found);
+    if let Some(r) = &study.robust {
+        let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
+        let ok = ranked.rows - ranked.failed;
+        summary.robust = Some(crate::robust::summary(r, &written, ok).context("[robust]")?);
+    }
     out.summary(&summary)?;
     manifest.configs.parts = ranked.parts.clone();
     manifest.tables = tables;
@@ -307,7 +338,7 @@ fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found:
             by: study.metric_label(study.rank.by),
             order: if study.rank.order == Order::Asc { "asc" } else { "desc" }.to_owned(),
             top: study.rank.top,
-            unit: study.rank.by.unit().to_owned(),
+            unit: study.metric_unit(study.rank.by).to_owned(),
         },
         rankings,
         baseline,
@@ -317,6 +348,7 @@ fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found:
         pareto: found.pareto,
         sensitivity: found.sensitivity,
         optimize: found.optimize,
+        robust: None,
     }
 }
 
@@ -351,7 +383,7 @@ fn constraints(study: &Study, ranked: &Ranked) -> summary::Constraints {
 /// The checks of the verification so far, and how to run more.
 struct Verifier<'a> {
     study: &'a Study,
-    columns: &'a [results::schema::MetricColumn],
+    schema: &'a Schema,
     pool: &'a rayon::ThreadPool,
     tolerance: f64,
     /// Whether the configurations reported (best, fronts) are checked here.
@@ -361,20 +393,25 @@ struct Verifier<'a> {
 
 impl Verifier<'_> {
     /// Checks those of `ids` not checked before (reported ones only where `reported`
-    /// allows, the sample always when `sample`); returns the reference route's records
-    /// of those the fast route got wrong.
-    fn check_new(&mut self, ids: &[u64], sample: bool) -> Vec<Record> {
+    /// allows, the sample always when `sample`), with their `[robust]` cases by the
+    /// reference route too where `robust`; returns the reference route's records of
+    /// those the fast route got wrong.
+    fn check_new(&mut self, ids: &[u64], sample: bool, robust: bool) -> Vec<Record> {
         if !sample && !self.reported {
             return Vec::new();
         }
-        let done: BTreeSet<u64> = self.checks.iter().map(|c| c.id).collect();
+        // A configuration checked without its cases is checked again with them.
+        let done: BTreeSet<u64> =
+            self.checks.iter().filter(|c| !robust || c.robust_checked).map(|c| c.id).collect();
         let new: Vec<u64> = ids.iter().copied().filter(|id| !done.contains(id)).collect();
-        let (study, columns, grid) = (self.study, self.columns, Grid(self.study));
+        self.checks.retain(|c| !new.contains(&c.id));
+        let (schema, grid) = (self.schema, Grid(self.study));
+        let eval = Evaluator::of(self.study, schema);
         let found: Vec<Check> = self.pool.install(|| {
             new.par_iter()
                 .map_init(Scratch::default, |scratch, &id| {
                     let (values, params) = grid.point(id);
-                    check(&study.excitation, columns, id, values, params, scratch)
+                    check(&eval, id, id, values, params, scratch, robust)
                 })
                 .collect()
         });

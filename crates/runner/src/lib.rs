@@ -31,5 +31,6 @@ pub mod numerics;
 pub mod optimize;
 pub mod plots;
 pub mod report;
+pub mod robust;
 pub mod sensitivity;
 pub mod verify;

@@ -36,7 +36,7 @@ use solver_core::exposure::ACTION_VALUE;
 use solver_core::fast::Scratch;
 use study_spec::{Axis, Bound, Effect, Optimize, Order, Side, Study};
 
-use crate::evaluate::evaluate_params;
+use crate::evaluate::{BASELINE_KEY, Evaluator};
 use crate::verify::{self, check};
 
 /// The margin by which a search holds each bound: `(limit - value) / |limit|` at
@@ -127,7 +127,7 @@ impl Problem<'_> {
             max_evaluations: self.opt.max_evaluations,
             tolerance: self.opt.tolerance,
         };
-        let columns = &self.schema.metrics;
+        let eval = Evaluator::of(self.study, &self.schema);
         let mut scratch = Scratch::default();
         let mut records: Vec<Record> = Vec::new();
         let first_id = task.index * self.stride;
@@ -136,9 +136,7 @@ impl Problem<'_> {
             let mut design = vec![task.index as f64, k as f64];
             design.extend_from_slice(x);
             let params = self.opt.params(self.study, x);
-            let excitation = &self.study.excitation;
-            let r =
-                evaluate_params(excitation, columns, first_id + k, design, params, &mut scratch);
+            let r = eval.record(first_id + k, BASELINE_KEY, design, params, &mut scratch);
             let value =
                 Value { objective: self.objective(&r), constraints: self.slacks(&r, &task.bounds) };
             // A search's ids end at its stride: one that went past would share them.
@@ -333,7 +331,7 @@ pub fn optimize(
     let mut ran = run_all(tasks_from(&study.constraints, None))?;
     let problem_runs = ran.len();
     let best_run = best_of(&problem, &ran[..problem_runs]);
-    let best = best_run.map(|k| optimum_of(&problem, &ran[k], &study.constraints, settings));
+    let best = best_run.map(|k| optimum_of(&problem, &ran[k], &study.constraints, settings, true));
 
     // What relaxing each binding bound buys, from the optimum.
     let mut relaxations = Vec::new();
@@ -410,7 +408,8 @@ pub fn optimize(
                     (feasible > 0).then(|| design.columns[&opt.objective][order[0]]).flatten();
                 points.push(FrontPoint {
                     value: v,
-                    optimum: best_k.map(|k| optimum_of(&problem, &ran[k], &bounds, settings)),
+                    optimum: best_k
+                        .map(|k| optimum_of(&problem, &ran[k], &bounds, settings, false)),
                     grid_best,
                 });
             }
@@ -488,20 +487,22 @@ fn best_of_refs(p: &Problem<'_>, runs: &[&Ran]) -> Option<usize> {
     })
 }
 
-/// The best point of `run`, verified by the reference route, as the summary lists
-/// an optimum under `bounds`.
-fn optimum_of(p: &Problem<'_>, run: &Ran, bounds: &[Bound], settings: verify::Settings) -> Optimum {
+/// The best point of `run`, verified by the reference route (its `[robust]` cases
+/// too where `robust`: the optimum, not each front point), as the summary lists an
+/// optimum under `bounds`.
+fn optimum_of(
+    p: &Problem<'_>,
+    run: &Ran,
+    bounds: &[Bound],
+    settings: verify::Settings,
+    robust: bool,
+) -> Optimum {
     let at = run.best.expect("a run listed has a best point");
     let fast = &run.records[at];
     let schema = p.schema.clone().with_bounds(bounds);
-    let c = check(
-        &p.study.excitation,
-        &schema.metrics,
-        fast.id,
-        fast.design_values.clone(),
-        fast.params,
-        &mut Scratch::default(),
-    );
+    let eval = Evaluator::of(p.study, &schema);
+    let (design, params) = (fast.design_values.clone(), fast.params);
+    let c = check(&eval, fast.id, BASELINE_KEY, design, params, &mut Scratch::default(), robust);
     let replaced = c.deviates(settings.tolerance);
     let used = if replaced { &c.reference } else { fast };
     let feasible = schema.feasible(used) && schema.feasible(&c.reference);
@@ -597,14 +598,8 @@ fn trade_off(
 fn grid_configuration(study: &Study, id: u64) -> Configuration {
     let schema = Schema::configs(study);
     let c = study.config(id);
-    let r = evaluate_params(
-        &study.excitation,
-        &schema.metrics,
-        id,
-        c.axis_values.clone(),
-        c.params,
-        &mut Scratch::default(),
-    );
+    let eval = Evaluator::of(study, &schema);
+    let r = eval.record(id, id, c.axis_values.clone(), c.params, &mut Scratch::default());
     Configuration::of(&schema, &r, Some(id), None)
 }
 

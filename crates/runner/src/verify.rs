@@ -19,9 +19,11 @@ use analysis::rng::mix;
 use results::schema::{MODE_COLUMNS, MetricColumn, Record};
 use results::summary::{Deviation, Verification, Worst};
 use solver_core::fast::Scratch;
-use solver_core::{Excitation, Params, SearchOptions};
+use solver_core::{Params, SearchOptions};
+use study_spec::Metric;
 
-use crate::evaluate::{evaluate_params, outcome, record_of};
+use crate::evaluate::{Evaluator, outcome, record_of, set_robust};
+use crate::robust;
 
 /// The largest relative deviation of the fast route from the reference accepted
 /// by default (`Settings::tolerance`).
@@ -82,6 +84,9 @@ pub struct Check {
     pub deviations: Vec<f64>,
     /// The record by the reference route.
     pub reference: Record,
+    /// Whether its `[robust]` columns were computed by the reference route too (else
+    /// the reference record holds the fast route's, and their deviations are 0).
+    pub robust_checked: bool,
 }
 
 impl Check {
@@ -120,19 +125,38 @@ fn relative(fast: Option<f64>, reference: Option<f64>) -> f64 {
     }
 }
 
-/// Evaluates configuration `id` (`design_values`, `params`) by both routes.
+/// Evaluates point `id` (`design_values`, `params`; its `[robust]` draws keyed by
+/// `key`) by both routes; its `[robust]` cases by the reference route too where
+/// `robust` (they are as many evaluations again as the point has cases: the
+/// configurations a run reports, not the sample).
 pub fn check(
-    excitation: &Excitation,
-    columns: &[MetricColumn],
+    eval: &Evaluator,
     id: u64,
+    key: u64,
     design_values: Vec<f64>,
     params: Params,
     scratch: &mut Scratch,
+    robust: bool,
 ) -> Check {
-    let fast = evaluate_params(excitation, columns, id, design_values.clone(), params, scratch);
+    let (excitation, columns) = (eval.excitation, &eval.schema.metrics);
+    let fast = eval.record(id, key, design_values.clone(), params, scratch);
+    let robust_checked = robust || eval.robust.is_none();
     let against = |opts: SearchOptions| {
-        let outcome = outcome(params, |m| solver_core::evaluate(m, excitation, opts));
-        let reference = record_of(columns, id, design_values.clone(), params, outcome);
+        let reference_route = |q| outcome(q, |m| solver_core::evaluate(m, excitation, opts));
+        let mut reference =
+            record_of(columns, id, design_values.clone(), params, &reference_route(params));
+        if let (Some(plan), true) = (eval.robust, reference.is_ok()) {
+            if robust {
+                let values = robust::values_in_parallel(plan, params, key, reference_route);
+                set_robust(columns, &values, &mut reference);
+            } else {
+                for (j, c) in columns.iter().enumerate() {
+                    if matches!(c.metric, Metric::Robust(_)) {
+                        reference.values[j] = fast.values[j];
+                    }
+                }
+            }
+        }
         let mut deviations: Vec<f64> =
             fast.values.iter().zip(&reference.values).map(|(&f, &r)| relative(f, r)).collect();
         for k in 0..MODE_COLUMNS {
@@ -143,7 +167,7 @@ pub fn check(
         if fast.is_ok() != reference.is_ok() {
             deviations.iter_mut().for_each(|d| *d = f64::INFINITY);
         }
-        Check { id, deviations, reference }
+        Check { id, deviations, reference, robust_checked }
     };
     let first = against(SearchOptions::default());
     if !first.deviates(AGREEMENT) {
@@ -250,7 +274,8 @@ mod tests {
         )
         .unwrap();
         let params = study.base;
-        let columns = study_spec::columns::metric_columns(&study);
+        let schema = results::schema::Schema::configs(&study);
+        let columns = &schema.metrics;
         let body_peak = columns.iter().position(|c| c.name == "body_peak_hz").unwrap();
         let coarse = solver_core::evaluate(
             &solver_core::Model::new(params).unwrap(),
@@ -259,7 +284,8 @@ mod tests {
         )
         .unwrap();
         assert!(coarse.outputs[3].road.peak.is_none(), "the reference's grid sees no peak");
-        let c = check(&study.excitation, &columns, 0, vec![], params, &mut Scratch::default());
+        let eval = Evaluator::of(&study, &schema);
+        let c = check(&eval, 0, 0, vec![], params, &mut Scratch::default(), true);
         let peak = c.reference.values[body_peak].expect("the finer grid finds the peak");
         assert!((peak - 1.46693).abs() < 1e-4, "{peak} Hz");
         assert!(!c.deviates(1e-9), "{:?}", c.worst());

@@ -18,6 +18,8 @@ pub struct MetricColumn {
     pub metric: Metric,
     /// The drum point's index (0 for metrics that do not depend on it).
     pub drum: usize,
+    /// Its unit ([`Study::metric_unit`]).
+    pub unit: &'static str,
 }
 
 /// The column name of `metric` at drum point `drum` of `study`: its
@@ -32,12 +34,14 @@ pub fn column_name(study: &Study, metric: Metric, drum: usize) -> String {
 /// `cab_pitch_aw_*`; the isolators' `sag_{e}`, `stroke_{e}_peak` and
 /// `stroke_{e}_drum_*`; then, with operations, per operation its seven
 /// (`op_{o}_seat_z_aw`, `_seat_x_aw`, `_cab_pitch_aw`, `_av`, `_stroke_{e}_rms`)
-/// and the day's `a8_z`, `a8_x`, `a8`, `vdv_z`, `vdv_x`.
+/// and the day's `a8_z`, `a8_x`, `a8`, `vdv_z`, `vdv_x`; then `[robust]`'s columns
+/// ([`crate::Robust::columns`]).
 pub fn metric_columns(study: &Study) -> Vec<MetricColumn> {
     let drums = 0..study.drum_tags.len();
     let mut cols = Vec::new();
     let mut push = |metric: Metric, drum: usize| {
-        cols.push(MetricColumn { name: column_name(study, metric, drum), metric, drum });
+        let unit = study.metric_unit(metric);
+        cols.push(MetricColumn { name: column_name(study, metric, drum), metric, drum, unit });
     };
     let road: [fn(solver_core::Dof) -> Metric; 3] =
         [Metric::PeakHz, Metric::PeakAcc, Metric::BandMaxAcc];
@@ -72,6 +76,11 @@ pub fn metric_columns(study: &Study) -> Vec<MetricColumn> {
     if nops > 0 {
         for m in Metric::EXPOSURE {
             push(m, 0);
+        }
+    }
+    if let Some(r) = &study.robust {
+        for k in 0..r.columns.len() {
+            push(Metric::Robust(k as u16), 0);
         }
     }
     cols

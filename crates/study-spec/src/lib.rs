@@ -15,6 +15,7 @@ pub mod columns;
 pub mod metric;
 pub mod raw;
 mod resolve;
+pub mod robust;
 
 use std::fmt;
 use std::path::Path;
@@ -22,6 +23,7 @@ use std::path::Path;
 use solver_core::{Excitation, Param, Params};
 
 pub use metric::{Metric, Tag};
+pub use robust::Robust;
 
 pub use resolve::drum_tag;
 
@@ -333,6 +335,8 @@ pub struct Study {
     pub constraints: Vec<Bound>,
     /// `[optimize]`, if the study asks for the best design between its points.
     pub optimize: Option<Optimize>,
+    /// `[robust]`, if every configuration is evaluated in several cases.
+    pub robust: Option<Robust>,
 }
 
 /// Which side of a column's range a [`Bound`] limits.
@@ -499,6 +503,7 @@ impl Study {
             sensitivity,
             constraints,
             optimize,
+            robust,
         } = self;
         let params = |p: &Params| -> serde_json::Map<String, serde_json::Value> {
             Param::ALL.iter().map(|&q| (q.name().to_owned(), json!(p.get(q)))).collect()
@@ -577,13 +582,62 @@ impl Study {
                 })),
             });
         }
+        if let Some(r) = robust {
+            let changes = |ps: &[(Param, f64)]| {
+                ps.iter().map(|(p, v)| json!([p.name(), v])).collect::<Vec<_>>()
+            };
+            canonical["robust"] = json!({
+                "metrics": r.metrics.iter().map(|m| json!({
+                    "column": m.column, "smallest_worst": m.smallest_worst, "exceed": m.exceed,
+                })).collect::<Vec<_>>(),
+                "quantiles": r.quantiles,
+                "samples": r.samples,
+                "seed": r.seed,
+                "keep_cases": r.keep_cases,
+                "scenarios": r.scenarios.iter().map(|s| json!({
+                    "name": s.name, "set": changes(&s.set), "factor": changes(&s.factor),
+                })).collect::<Vec<_>>(),
+                "tolerances": r.tolerances.iter().map(|t| json!({
+                    "params": t.params.iter().map(|p| p.name()).collect::<Vec<_>>(),
+                    "relative": t.relative,
+                    "distribution": match t.distribution {
+                        robust::Distribution::Uniform => "uniform",
+                        robust::Distribution::Normal => "normal",
+                    },
+                })).collect::<Vec<_>>(),
+            });
+        }
         canonical
+    }
+
+    /// The evaluations of one configuration: its own, and its `[robust]` cases.
+    pub fn evaluations_per_config(&self) -> u64 {
+        1 + self.robust.as_ref().map_or(0, |r| r.cases() as u64)
+    }
+
+    /// The unit of `metric`'s columns: [`Metric::unit`], or for a `[robust]` column
+    /// its metric's (a share and a count have none: "-").
+    pub fn metric_unit(&self, metric: Metric) -> &'static str {
+        match metric {
+            Metric::Robust(k) => {
+                let Some(r) = &self.robust else { return "" };
+                let c = &r.columns[usize::from(k)];
+                match (c.stat, c.metric) {
+                    (robust::Stat::Exceed | robust::Stat::Cases, _) | (_, None) => "-",
+                    (_, Some(m)) => r.metrics[m].metric.unit(),
+                }
+            }
+            m => m.unit(),
+        }
     }
 
     /// The name of `metric` as a study writes it: [`Metric::name`], prefixed with
     /// `op_{operation}_` for the metrics of one operation (`op_compaction_seat_z_aw`);
     /// result columns add the drum tag to those that depend on the drum point.
     pub fn metric_label(&self, metric: Metric) -> String {
+        if let (Metric::Robust(k), Some(r)) = (metric, &self.robust) {
+            return r.columns[usize::from(k)].name.clone();
+        }
         match metric.operation() {
             Some(o) => format!("op_{}_{}", self.operation_names[o], metric.name()),
             None => metric.name(),
@@ -593,7 +647,7 @@ impl Study {
     /// The metric a study file or a command line names `name` (`key` names where, in
     /// the error): see [`Study::metric_label`].
     pub fn metric_named(&self, key: &str, name: &str) -> Result<Metric, ErrorKind> {
-        resolve::metric(key, name, &self.operation_names)
+        resolve::study_metric(key, name, self)
     }
 
     /// A stable 64-bit FNV-1a hash (hex) of [`Study::canonical`]: what resume and

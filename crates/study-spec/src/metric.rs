@@ -55,6 +55,10 @@ pub enum Metric {
     StrokeDrum(Isolator),
     /// Operation `o`'s rms stroke of an isolator, m.
     OpStrokeRms(Isolator, usize),
+    /// The `[robust]` column with this index in the study's `Robust::columns`: a
+    /// statistic over a configuration's cases, computed from several evaluations
+    /// (named by `Study::metric_label`, its unit `Study::metric_unit`).
+    Robust(u16),
 }
 
 /// What a metric's result columns are tagged with.
@@ -133,6 +137,7 @@ impl Metric {
             Metric::StrokePeak(e) => return format!("stroke_{}_peak", e.name()),
             Metric::StrokeDrum(e) => return format!("stroke_{}_drum", e.name()),
             Metric::OpStrokeRms(e, _) => return format!("stroke_{}_rms", e.name()),
+            Metric::Robust(k) => return format!("robust_column_{k}"),
         };
         format!("{}_{what}", dof.name())
     }
@@ -165,6 +170,7 @@ impl Metric {
             Metric::A8Z | Metric::A8X | Metric::A8 | Metric::VdvZ | Metric::VdvX => Tag::None,
             Metric::Sag(_) | Metric::StrokePeak(_) => Tag::None,
             Metric::StrokeDrum(_) => Tag::Drum,
+            Metric::Robust(_) => Tag::None,
         }
     }
 
@@ -209,6 +215,8 @@ impl Metric {
             | Metric::StrokePeak(_)
             | Metric::StrokeDrum(_)
             | Metric::OpStrokeRms(..) => "m",
+            // Its metric's, which the study knows (`Study::metric_unit`).
+            Metric::Robust(_) => "",
         }
     }
 }
@@ -242,6 +250,8 @@ impl Metric {
             Metric::StrokePeak(e) => Some(m.travel.stroke_peak[e.index()].value),
             Metric::StrokeDrum(e) => m.travel.stroke_drum.get(drum).map(|s| s[e.index()]),
             Metric::OpStrokeRms(e, o) => m.operations.get(o).map(|r| r.stroke[e.index()]),
+            // Not one evaluation's: the runner computes it from the cases.
+            Metric::Robust(_) => None,
         }
     }
 }

@@ -35,6 +35,45 @@ pub struct RawStudy {
     #[serde(default)]
     pub constraints: BTreeMap<String, toml::Value>,
     pub optimize: Option<RawOptimize>,
+    pub robust: Option<RawRobust>,
+}
+
+/// `[robust]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRobust {
+    pub metrics: Vec<String>,
+    pub quantiles: Option<Vec<f64>>,
+    /// Column name to the value whose exceedance share is reported.
+    #[serde(default)]
+    pub exceed: BTreeMap<String, f64>,
+    pub samples: Option<i64>,
+    pub seed: Option<i64>,
+    pub keep_cases: Option<bool>,
+    #[serde(default)]
+    pub scenario: Vec<RawScenario>,
+    #[serde(default)]
+    pub tolerance: Vec<RawTolerance>,
+}
+
+/// One `[[robust.scenario]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScenario {
+    pub name: String,
+    #[serde(default)]
+    pub set: BTreeMap<String, f64>,
+    #[serde(default)]
+    pub factor: BTreeMap<String, f64>,
+}
+
+/// One `[[robust.tolerance]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTolerance {
+    pub params: OneOrMany,
+    pub relative: f64,
+    pub distribution: Option<String>,
 }
 
 /// `[optimize]`.

@@ -33,7 +33,7 @@ const MAX_LISTED: i64 = 100_000;
 /// The most bootstrap resamples (each holds its sums per metric column).
 const MAX_BOOTSTRAP: i64 = 100_000;
 
-fn invalid(
+pub(crate) fn invalid(
     key: impl Into<String>,
     value: impl std::fmt::Debug,
     reason: impl Into<String>,
@@ -50,7 +50,7 @@ fn param_names() -> String {
     Param::ALL.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ")
 }
 
-fn param(key: &str, name: &str) -> Result<Param, ErrorKind> {
+pub(crate) fn param(key: &str, name: &str) -> Result<Param, ErrorKind> {
     Param::from_name(name).ok_or_else(|| {
         invalid(key, name, format!("unknown parameter; the parameters are {}", param_names()))
     })
@@ -236,31 +236,12 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
     }
 
     let by_name = raw.rank.by.as_deref().unwrap_or("seat_combined_peak");
-    let by = metric("rank.by", by_name)?;
     let order = match raw.rank.order.as_deref() {
         None | Some("asc") => Order::Asc,
         Some("desc") => Order::Desc,
         Some(other) => return Err(invalid("rank.order", other, "must be \"asc\" or \"desc\"")),
     };
     let top = count("rank.top", raw.rank.top.unwrap_or(10), 1, MAX_LISTED)? as usize;
-    let pareto = match &raw.rank.pareto {
-        None => Vec::new(),
-        Some(names) => {
-            if names.len() < 2 {
-                return Err(invalid("rank.pareto", names, "name two or more metrics"));
-            }
-            let mut metrics: Vec<Metric> = Vec::new();
-            for (i, n) in names.iter().enumerate() {
-                let key = format!("rank.pareto[{i}]");
-                let m = metric(&key, n)?;
-                if metrics.contains(&m) {
-                    return Err(invalid(key, n, "is named twice: a front's objectives differ"));
-                }
-                metrics.push(m);
-            }
-            metrics
-        }
-    };
     let curves_top =
         count("output.curves_top", raw.output.curves_top.unwrap_or(10), 0, MAX_LISTED)? as usize;
     if let Some(dir) = &raw.output.dir
@@ -287,7 +268,13 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         drum_tags,
         operation_names,
         axes,
-        rank: Ranking { by, order, top, pareto },
+        // `by` and `pareto` are resolved below, once `[robust]`'s columns are known.
+        rank: Ranking {
+            by: Metric::CombinedPeak(solver_core::Dof::Seat),
+            order,
+            top,
+            pareto: Vec::new(),
+        },
         output_dir: raw.output.dir,
         curves_top,
         warnings,
@@ -295,7 +282,25 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         sensitivity,
         constraints: Vec::new(),
         optimize: None,
+        robust: None,
     };
+    if let Some(r) = &raw.robust {
+        study.robust = Some(crate::robust::resolve(r, &study, by_name, order)?);
+    }
+    study.rank.by = study_metric("rank.by", by_name, &study)?;
+    if let Some(names) = &raw.rank.pareto {
+        if names.len() < 2 {
+            return Err(invalid("rank.pareto", names, "name two or more metrics"));
+        }
+        for (i, n) in names.iter().enumerate() {
+            let key = format!("rank.pareto[{i}]");
+            let m = study_metric(&key, n, &study)?;
+            if study.rank.pareto.contains(&m) {
+                return Err(invalid(key, n, "is named twice: a front's objectives differ"));
+            }
+            study.rank.pareto.push(m);
+        }
+    }
     // The metric and mode columns depend on the drum points and operations: an axis
     // may take none of their names either.
     let taken: Vec<String> = crate::columns::metric_columns(&study)
@@ -314,7 +319,49 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
     if let Some(o) = &raw.optimize {
         study.optimize = Some(optimize(o, &study)?);
     }
+    robust_against_variables(&study)?;
     Ok(study)
+}
+
+/// Refuses `[optimize]` variables of their own that set a parameter a `[robust]`
+/// scenario or tolerance changes (the case would undo the variable, or move it).
+fn robust_against_variables(study: &Study) -> Result<(), ErrorKind> {
+    let (Some(r), Some(o)) = (&study.robust, &study.optimize) else { return Ok(()) };
+    if o.from_axes {
+        return Ok(());
+    }
+    for (i, v) in o.variables.iter().enumerate() {
+        let Effect::Set(ps) = &v.effect else { continue };
+        for &p in ps {
+            let scenario =
+                r.scenarios.iter().find(|s| s.set.iter().chain(&s.factor).any(|&(q, _)| q == p));
+            if let Some(s) = scenario {
+                return Err(invalid(
+                    format!("optimize.variable[{i}].set"),
+                    p.name(),
+                    format!("robust scenario `{}` changes {p} too: vary it in one place", s.name),
+                ));
+            }
+            if r.tolerances.iter().any(|t| t.params.contains(&p)) {
+                return Err(invalid(
+                    format!("optimize.variable[{i}].set"),
+                    p.name(),
+                    format!("a [[robust.tolerance]] varies {p} too: vary it in one place"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The metric `name` of `study`: one of its `[robust]` columns, else [`metric`].
+pub(crate) fn study_metric(key: &str, name: &str, study: &Study) -> Result<Metric, ErrorKind> {
+    if let Some(k) =
+        study.robust.as_ref().and_then(|r| r.columns.iter().position(|c| c.name == name))
+    {
+        return Ok(Metric::Robust(k as u16));
+    }
+    metric(key, name, &study.operation_names)
 }
 
 /// The bounds of `[constraints]` (a table `{ min = .., max = .. }` per column).
@@ -403,7 +450,7 @@ fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// An integer key in `min..=max` as `u64`.
-fn count(key: &str, v: i64, min: i64, max: i64) -> Result<u64, ErrorKind> {
+pub(crate) fn count(key: &str, v: i64, min: i64, max: i64) -> Result<u64, ErrorKind> {
     if v < min {
         Err(invalid(key, v, format!("must be >= {min}")))
     } else if v > max {
@@ -595,7 +642,7 @@ fn physical_at(key: &str, base: &Params, p: Param, v: f64) -> Result<(), ErrorKi
 }
 
 /// Why a value of `p` outside its roller's range is refused.
-fn outside(p: Param) -> String {
+pub(crate) fn outside(p: Param) -> String {
     format!(
         "is outside any roller: a {} must be {} (docs/study-format.md, Validation)",
         p.kind().noun(),

@@ -148,7 +148,7 @@ impl HeatMap {
         let best = (axis_values[axes.0][best.0], axis_values[axes.1][best.0], best.1);
         let feasible_best = any_feasible && !study.constraints.is_empty();
         let xy = (study.axes[axes.0].clone(), study.axes[axes.1].clone());
-        let unit = study.rank.by.unit();
+        let unit = study.metric_unit(study.rank.by);
         Ok(Self { column, xy, unit, cells, best, feasible_best, fixed })
     }
 

@@ -43,6 +43,7 @@ pub mod heatmap;
 pub mod mount_stiffness;
 pub mod pareto;
 pub mod responses;
+pub mod robust_spread;
 pub mod sensitivity;
 pub mod trade_off;
 pub mod transmissibility;
@@ -227,6 +228,10 @@ pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Resul
     }
     if let Some(t) = trade_off::TradeOff::load(&src) {
         draw(Figure::TradeOff, None, Ok(&t));
+    }
+    for spread in robust_spread::load(&src) {
+        let variant = spread.column.clone();
+        draw(Figure::RobustSpread, Some(&variant), Ok(&spread));
     }
     match pareto::load(&src) {
         Ok(scatters) => {

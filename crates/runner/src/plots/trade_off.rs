@@ -33,7 +33,7 @@ impl TradeOff {
             study_spec::columns::metric_columns(src.study)
                 .into_iter()
                 .find(|m| m.name == c)
-                .map(|m| m.metric.unit())
+                .map(|m| m.unit)
         };
         let unit = metric_unit(&f.columns[0]).unwrap_or("");
         let (x_scale, unit) = if unit == "m" { (100.0, "cm") } else { (1.0, unit) };
@@ -54,7 +54,7 @@ impl TradeOff {
             y_label: format!("{} ({y_unit})", o.objective),
             optimum,
             grid,
-            exposure: ["a8", "a8_z", "a8_x"].contains(&o.objective.as_str()),
+            exposure: crate::report::format::is_exposure(&o.objective),
         })
     }
 

@@ -62,6 +62,7 @@ impl Page<'_> {
             ));
         }
         items.extend(self.optimize_finding());
+        items.extend(self.robust_finding());
         if !st.excitation.operations.is_empty() {
             let b = &s.baseline;
             items.push(format!(

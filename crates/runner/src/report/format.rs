@@ -6,6 +6,12 @@ use solver_core::exposure::Verdict;
 use solver_core::{Param, ParamKind, Params};
 use study_spec::columns::MetricColumn;
 
+/// Whether `column` is a daily exposure, set against the Directive's action and
+/// limit values.
+pub fn is_exposure(column: &str) -> bool {
+    ["a8", "a8_z", "a8_x"].contains(&column)
+}
+
 /// A table header for column `c` of `columns`' study: its name, breakable after
 /// each `_`, and its unit.
 pub fn column_head(columns: &[MetricColumn], c: &str) -> String {
@@ -82,7 +88,7 @@ pub fn pretty(unit: &str) -> String {
 /// from SI (sags and strokes in mm).
 pub fn unit_of(columns: &[MetricColumn], column: &str) -> (&'static str, f64) {
     if let Some(c) = columns.iter().find(|c| c.name == column) {
-        let unit = c.metric.unit();
+        let unit = c.unit;
         return if unit == "m" { ("mm", 1e3) } else { (unit, 1.0) };
     }
     if column.ends_with("_hz") {

@@ -32,6 +32,7 @@ pub mod format;
 mod optimize;
 mod pareto;
 mod rankings;
+mod robust;
 mod run;
 mod sensitivity;
 mod study;
@@ -129,6 +130,7 @@ impl Page<'_> {
         self.findings(&mut h);
         self.rankings(&mut h);
         self.optimize(&mut h);
+        self.robust(&mut h);
         self.exposure(&mut h);
         self.sensitivity(&mut h);
         self.pareto(&mut h);
@@ -176,6 +178,9 @@ impl Page<'_> {
         let mut nav = vec![("findings", "Findings"), ("rankings", ranked)];
         if s.optimize.is_some() {
             nav.push(("optimize", "What it takes"));
+        }
+        if s.robust.is_some() {
+            nav.push(("robust", "Robustness"));
         }
         if !st.excitation.operations.is_empty() {
             nav.push(("exposure", "Daily exposure"));
@@ -370,6 +375,7 @@ mod tests {
             pareto: Vec::new(),
             sensitivity: None,
             optimize: None,
+            robust: None,
         }
     }
 

@@ -1,0 +1,341 @@
+//! `[robust]`: the scenarios against separate runs of the study (bit for bit), the
+//! statistics against their definitions recomputed from the kept cases, the draws'
+//! distributions, the Monte Carlo convergence of an exceedance share, the robust
+//! columns by the reference route, and the same files after kill -9 and resume and
+//! from merged shards.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{cabsweep, f64s, run, study_path, summary};
+use polars::prelude::*;
+use results::manifest::Manifest;
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// The reference roller with one drum point, for studies without a day.
+const PLAIN: &str =
+    "[model]\npreset = \"reference\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n";
+
+/// The reference roller's day of studies/daily-exposure.toml (its drum points and
+/// three operations), for a study of its own.
+fn day() -> String {
+    let text = std::fs::read_to_string(study_path("daily-exposure")).unwrap();
+    let from = text.find("[model]").unwrap();
+    let to = text.find("[[axis]]").unwrap();
+    text[from..to].to_owned()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, format!("name = \"{name}\"\n{text}")).unwrap();
+    file
+}
+
+fn configs(dir: &Path) -> DataFrame {
+    results::store::read_configs(dir, None)
+        .unwrap()
+        .sort(["config_id"], Default::default())
+        .unwrap()
+}
+
+fn bits(v: &[Option<f64>]) -> Vec<Option<u64>> {
+    v.iter().map(|x| x.map(f64::to_bits)).collect()
+}
+
+const AXIS: &str = "[[axis]]\nname = \"mount_scale\"\nvalues = [0.6, 0.8, 1.0, 1.2, 1.4]\nscale = { k_c1 = 1, k_c2 = 1 }\n";
+
+#[test]
+fn scenarios_without_draws_equal_separate_runs_of_the_study_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let robust = write(
+        tmp.path(),
+        "scenarios",
+        &format!(
+            "{PLAIN}{AXIS}[rank]\nby = \"seat_combined_peak_28hz_worst\"\n[constraints]\nsag_s_worst = {{ max = 0.11 }}\n[robust]\nmetrics = [\"seat_combined_peak_28hz\", \"sag_s\"]\nexceed = {{ seat_combined_peak_28hz = 2.5 }}\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.scenario]]\nname = \"soft_seat\"\nfactor = {{ c_s = 0.5 }}\n[optimize]\nobjective = \"seat_combined_peak_28hz_worst\"\nstarts = 2\n"
+        ),
+    );
+    let out = tmp.path().join("robust");
+    run(&robust, &out, &["--no-plots", "--no-report"]);
+    let df = configs(&out);
+    // Each scenario as a study of its own: the reference's c_s (700 N s/m) halved is
+    // 350 exactly.
+    let mut own = Vec::new();
+    for (name, params) in [("heavy", "m_s = 130.0"), ("soft_seat", "c_s = 350.0")] {
+        let with = PLAIN.replace("[[drum]]", &format!("[model.params]\n{params}\n[[drum]]"));
+        let study = write(tmp.path(), name, &format!("{with}{AXIS}"));
+        let dir = tmp.path().join(name);
+        run(&study, &dir, &["--no-plots", "--no-report"]);
+        let separate = configs(&dir);
+        for m in ["seat_combined_peak_28hz", "sag_s"] {
+            let sc = f64s(&df, &format!("sc_{name}_{m}"));
+            assert_eq!(bits(&sc), bits(&f64s(&separate, m)), "sc_{name}_{m}");
+        }
+        own.push(f64s(&separate, "seat_combined_peak_28hz"));
+    }
+    // Without draws, the statistics are over the two scenarios (their definitions:
+    // the largest, the mean, NumPy's linear quantile, the share above 2.5; the mean
+    // and the median of two values within 1e-15 relative).
+    let (worst, mean, q50, q95, exceed, cases) = (
+        f64s(&df, "seat_combined_peak_28hz_worst"),
+        f64s(&df, "seat_combined_peak_28hz_mean"),
+        f64s(&df, "seat_combined_peak_28hz_q50"),
+        f64s(&df, "seat_combined_peak_28hz_q95"),
+        f64s(&df, "seat_combined_peak_28hz_p_exceed"),
+        f64s(&df, "robust_cases"),
+    );
+    for i in 0..df.height() {
+        let (a, b) = (own[0][i].unwrap(), own[1][i].unwrap());
+        let (lo, hi) = (a.min(b), a.max(b));
+        assert_eq!(worst[i], Some(hi));
+        assert!((mean[i].unwrap() - (a + b) / 2.0).abs() <= 1e-15 * hi);
+        assert!((q50[i].unwrap() - (a + b) / 2.0).abs() <= 1e-15 * hi);
+        assert!((q95[i].unwrap() - (lo + 0.95 * (hi - lo))).abs() <= 1e-15 * hi);
+        let above = f64::from(u8::from(a > 2.5) + u8::from(b > 2.5)) / 2.0;
+        assert_eq!(exceed[i], Some(above));
+        assert_eq!(cases[i], Some(2.0));
+    }
+    // Ranked by the worst case, bounded by the worst sag, optimised on the worst case:
+    // rank 1 is the smallest worst among the feasible, and the optimum no worse.
+    let s = summary(&out);
+    let r = &s.rankings[0];
+    assert_eq!(r.rank_column, "rank_seat_combined_peak_28hz_worst");
+    let feasible: Vec<f64> = (0..df.height())
+        .filter(|&i| df.column("feasible").unwrap().bool().unwrap().get(i) == Some(true))
+        .map(|i| worst[i].unwrap())
+        .collect();
+    let best = feasible.iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(r.best[0].value("seat_combined_peak_28hz_worst"), Some(best));
+    let o = s.optimize.as_ref().and_then(|o| o.best.as_ref()).expect("an optimum");
+    let optimum = o.configuration.value("seat_combined_peak_28hz_worst").unwrap();
+    assert!(o.feasible && optimum <= best * (1.0 + 1e-9), "{optimum} against {best}");
+    let robust = s.robust.as_ref().expect("a robust section");
+    assert_eq!((robust.cases_per_configuration, robust.statistics_over), (2, 2));
+    assert_eq!(robust.failed_cases, 0);
+    // `rank` orders by a robust column as by any other.
+    let o = cabsweep(&["rank", p(&out), "--by", "seat_combined_peak_28hz_q50", "--top", "1"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn the_robust_columns_agree_with_the_reference_route() {
+    // The best configuration of a study with draws, its cases evaluated again by the
+    // reference route (faer, 1000 points per decade): every robust column within
+    // 1e-9 relative, as the routes agree on each case.
+    let text = format!(
+        "name = \"check\"\n{PLAIN}{AXIS}[robust]\nmetrics = [\"seat_combined_peak_28hz\", \"cab_pitch_peak_acc\"]\nsamples = 16\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n"
+    );
+    let study = study_spec::Study::from_toml(&text, "check.toml").unwrap();
+    let schema = results::schema::Schema::configs(&study);
+    let eval = runner::evaluate::Evaluator::of(&study, &schema);
+    let c = study.config(3);
+    let mut scratch = Default::default();
+    let check = runner::verify::check(&eval, 3, 3, c.axis_values, c.params, &mut scratch, true);
+    assert!(check.robust_checked);
+    let names = runner::verify::quantities(&schema.metrics);
+    let mut robust = 0;
+    for (k, &d) in check.deviations.iter().enumerate() {
+        assert!(d <= 1e-9, "{} off by {d:e}", names[k]);
+        robust += usize::from(schema.metrics.get(k).is_some_and(|m| m.name.ends_with("_q95")));
+    }
+    assert_eq!(robust, 2, "both metrics' q95 checked");
+}
+
+#[test]
+fn the_statistics_and_the_draws_follow_their_definitions_on_the_kept_cases() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = write(
+        tmp.path(),
+        "kept",
+        &format!(
+            "{PLAIN}[[axis]]\nname = \"mount_scale\"\nvalues = [0.7, 1.0, 1.3]\nscale = {{ k_c1 = 1, k_c2 = 1 }}\n[robust]\nmetrics = [\"seat_combined_peak_28hz\", \"cab_pitch_combined_peak_28hz\"]\nquantiles = [0.05, 0.5, 0.95]\nexceed = {{ seat_combined_peak_28hz = 2.6 }}\nsamples = 64\nseed = 7\nkeep_cases = true\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.scenario]]\nname = \"light\"\nset = {{ m_s = 60.0 }}\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n[[robust.tolerance]]\nparams = \"k_s\"\nrelative = 0.1\ndistribution = \"normal\"\n"
+        ),
+    );
+    let out = tmp.path().join("out");
+    run(&study, &out, &["--no-plots", "--no-report"]);
+    let df = configs(&out);
+    let cases = results::store::read_sources(
+        &results::store::sources(
+            &out,
+            &Manifest::read(&out).unwrap(),
+            results::layout::Phase::Cases,
+        ),
+        None,
+    )
+    .unwrap();
+    assert_eq!(cases.height(), 3 * 2 * 65, "3 configurations, 2 scenarios, 64 draws and their own");
+    let col =
+        |df: &DataFrame, n: &str| f64s(df, n).into_iter().map(Option::unwrap).collect::<Vec<f64>>();
+    let index = |n: &str| col(&cases, n).into_iter().map(|x| x as usize).collect::<Vec<usize>>();
+    let (config, scenario, draw) = (index("config_id"), index("scenario"), f64s(&cases, "draw"));
+    let (k1, k2, ks, ms) =
+        (col(&cases, "k_c1"), col(&cases, "k_c2"), col(&cases, "k_s"), col(&cases, "m_s"));
+    let (cfg_k1, cfg_k2, cfg_ks) = (col(&df, "k_c1"), col(&df, "k_c2"), col(&df, "k_s"));
+    // The uniform tolerance: one u per draw for both mounts, within +-0.15, one draw in
+    // each of the 64 strata of its range per configuration and scenario (1e-12
+    // relative: u is recovered from a product and a quotient).
+    let mut strata = std::collections::BTreeMap::<(usize, usize), Vec<usize>>::new();
+    let mut normal = Vec::new();
+    for i in 0..cases.height() {
+        let c = config[i];
+        let driver: f64 = if scenario[i] == 0 { 130.0 } else { 60.0 };
+        assert_eq!(ms[i].to_bits(), driver.to_bits(), "the scenario's driver");
+        let u = k1[i] / cfg_k1[c] - 1.0;
+        let v = ks[i] / cfg_ks[c] - 1.0;
+        let Some(_) = draw[i] else {
+            assert!(u.abs() < 1e-15 && v.abs() < 1e-15, "a scenario's own case has no draw");
+            continue;
+        };
+        assert!((k2[i] / cfg_k2[c] - 1.0 - u).abs() < 1e-12, "one draw for both mounts");
+        assert!(u.abs() <= 0.15 * (1.0 + 1e-12), "u = {u}");
+        let k = (((u + 0.15) / 0.3) * 64.0).floor().clamp(0.0, 63.0) as usize;
+        strata.entry((c, scenario[i])).or_default().push(k);
+        normal.push(v);
+    }
+    for (key, mut ks) in strata {
+        ks.sort_unstable();
+        assert_eq!(ks, (0..64).collect::<Vec<_>>(), "{key:?}: one draw per stratum");
+    }
+    // The normal tolerance: over its 384 draws, mean 0 and standard deviation 0.1
+    // within a plain Monte Carlo standard error (0.1 / sqrt(384) = 0.005 for the mean,
+    // about 3.6 % of 0.1 for the sd; the strata make both errors smaller).
+    let n = normal.len() as f64;
+    let mean = normal.iter().sum::<f64>() / n;
+    let sd = (normal.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    assert!(mean.abs() < 0.005 && (sd / 0.1 - 1.0).abs() < 0.036, "mean {mean}, sd {sd}");
+    // The statistics of each configuration recomputed by polars from its draws that
+    // were evaluated: the largest and the exceedance share exactly, the mean and
+    // NumPy's linear quantiles within 1e-12 relative (another summation order).
+    let status = cases.column("status").unwrap().str().unwrap().clone();
+    for m in ["seat_combined_peak_28hz", "cab_pitch_combined_peak_28hz"] {
+        let values = col(&cases, m);
+        for c in 0..3 {
+            let mask: BooleanChunked = (0..cases.height())
+                .map(|i| Some(config[i] == c && draw[i].is_some() && status.get(i) == Some("ok")))
+                .collect();
+            let own = cases.filter(&mask).unwrap();
+            let x = own.column(m).unwrap().f64().unwrap().clone();
+            let row = |column: &str| f64s(&df, column)[c].unwrap();
+            let close = |w: f64, g: f64| (w - g).abs() <= 1e-12 * w.abs();
+            assert_eq!(x.max().unwrap().to_bits(), row(&format!("{m}_worst")).to_bits());
+            assert!(close(x.mean().unwrap(), row(&format!("{m}_mean"))));
+            for (q, name) in [(0.05, "q5"), (0.5, "q50"), (0.95, "q95")] {
+                let want = x.quantile(q, QuantileMethod::Linear).unwrap().unwrap();
+                let got = row(&format!("{m}_{name}"));
+                assert!(close(want, got), "{m}_{name}: {got} against {want} from the cases");
+            }
+            assert_eq!(row("robust_cases") as usize, x.len());
+            if m == "seat_combined_peak_28hz" {
+                let above = (0..x.len()).filter_map(|i| x.get(i)).filter(|&v| v > 2.6).count();
+                let share = above as f64 / own.height() as f64;
+                assert_eq!(row(&format!("{m}_p_exceed")).to_bits(), share.to_bits());
+            }
+        }
+        // A scenario's own case is its sc_ column, bit for bit.
+        for (j, s) in ["heavy", "light"].iter().enumerate() {
+            let sc = col(&df, &format!("sc_{s}_{m}"));
+            for i in (0..cases.height()).filter(|&i| draw[i].is_none() && scenario[i] == j) {
+                assert_eq!(values[i].to_bits(), sc[config[i]].to_bits());
+            }
+        }
+    }
+}
+
+/// The exceedance share of the one configuration of a study with `samples` draws.
+fn exceedance(dir: &Path, samples: u64, limit: f64) -> f64 {
+    let study = write(
+        dir,
+        &format!("mc-{samples}"),
+        &format!(
+            "{PLAIN}[robust]\nmetrics = [\"seat_combined_peak_28hz\"]\nexceed = {{ seat_combined_peak_28hz = {limit:?} }}\nsamples = {samples}\nseed = 3\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n[[robust.tolerance]]\nparams = \"k_s\"\nrelative = 0.1\ndistribution = \"normal\"\n[[robust.tolerance]]\nparams = \"c_s\"\nrelative = 0.2\n"
+        ),
+    );
+    let out = dir.join(format!("mc-{samples}"));
+    run(&study, &out, &["--no-plots", "--no-report"]);
+    f64s(&configs(&out), "seat_combined_peak_28hz_p_exceed")[0].unwrap()
+}
+
+#[test]
+fn an_exceedance_share_of_64_draws_is_within_its_binomial_error_of_4096() {
+    // The limit at the reference roller's own value, so that about half the cases are
+    // above it (p(1 - p) near its largest). Three binomial standard errors of each
+    // estimate, sqrt(p (1 - p) / N), bound their difference (the strata only make the
+    // 64-draw estimate's error smaller).
+    let tmp = tempfile::tempdir().unwrap();
+    let base = write(tmp.path(), "base", PLAIN);
+    let out = tmp.path().join("base");
+    run(&base, &out, &["--no-plots", "--no-report"]);
+    let limit = f64s(&configs(&out), "seat_combined_peak_28hz")[0].unwrap();
+    let (few, many) = (exceedance(tmp.path(), 64, limit), exceedance(tmp.path(), 4096, limit));
+    let p = many.clamp(0.05, 0.95);
+    let bound = 3.0 * ((p * (1.0 - p) / 64.0).sqrt() + (p * (1.0 - p) / 4096.0).sqrt());
+    assert!(many > 0.05 && many < 0.95, "the limit is inside the spread: {many}");
+    assert!((few - many).abs() <= bound, "{few} at 64 draws, {many} at 4096 (bound {bound})");
+}
+
+/// A day study with its cases kept, small chunks: many parts to kill between.
+fn kept_day(dir: &Path) -> std::path::PathBuf {
+    write(
+        dir,
+        "kept-day",
+        &format!(
+            "{}[[axis]]\nname = \"mount_scale\"\nlinspace = [0.4, 1.4, 12]\nscale = {{ k_c1 = 1, k_c2 = 1 }}\n[[axis]]\nname = \"seat_scale\"\nvalues = [0.6, 1.0]\nscale = {{ k_s = 1 }}\n[rank]\nby = \"a8_q95\"\n[robust]\nmetrics = [\"a8\"]\nexceed = {{ a8 = 0.5 }}\nsamples = 16\nkeep_cases = true\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.scenario]]\nname = \"cold\"\nfactor = {{ k_c1 = 1.8, k_c2 = 1.8 }}\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n",
+            day()
+        ),
+    )
+}
+
+#[test]
+fn kill_9_and_resume_and_three_merged_shards_hold_the_same_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = kept_day(tmp.path());
+    let full = tmp.path().join("full");
+    run(&study, &full, &["--no-plots", "--no-report", "--chunk-size", "2"]);
+    let m = Manifest::read(&full).unwrap();
+    let cases = m.cases.as_ref().expect("the cases are kept");
+    assert_eq!((cases.len(), cases.parts.len()), (24 * 34, 12), "34 cases each, a part per chunk");
+    // Killed once two parts are listed, resumed: the same results, cases too.
+    let killed = tmp.path().join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cabsweep"))
+        .args(["run", p(&study), "--out", p(&killed), "-q", "--chunk-size", "1", "--no-plots"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while Manifest::read(&killed).map_or(0, |m| m.configs.parts.len()) < 2 {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it could be killed");
+        assert!(Instant::now() < deadline, "no progress");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let m = Manifest::read(&killed).unwrap();
+    assert!(!m.ranked, "killed mid-sweep");
+    assert_eq!(m.configs.parts.len(), m.cases.as_ref().unwrap().parts.len(), "listed in pairs");
+    run(&study, &killed, &["--no-plots", "--no-report", "--resume"]);
+    let same = |a: &Path, b: &Path| {
+        let o = cabsweep(&["compare", p(a), p(b)]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    };
+    same(&full, &killed);
+    // Three shards, merged.
+    let mut dirs = Vec::new();
+    for i in 0..3 {
+        let dir = tmp.path().join(format!("s{i}"));
+        let shard = format!("{i}/3");
+        run(&study, &dir, &["--no-plots", "--no-report", "--chunk-size", "3", "--shard", &shard]);
+        dirs.push(dir);
+    }
+    let merged = tmp.path().join("merged");
+    let mut args = vec!["merge", "--out", p(&merged), "-q", "--no-plots", "--no-report"];
+    args.extend(dirs.iter().map(|d| p(d)));
+    let o = cabsweep(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    same(&full, &merged);
+}

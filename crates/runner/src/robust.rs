@@ -1,0 +1,182 @@
+//! `[robust]` at evaluation time: a configuration's cases (docs/study-format.md,
+//! `[robust]`), each evaluated by a route as any configuration is, and the values of
+//! the robust columns from them (`analysis::robust`'s statistics).
+
+use analysis::robust::spread;
+use rayon::prelude::*;
+use solver_core::{Metrics, Params};
+use study_spec::Robust;
+use study_spec::robust::{Case, Stat};
+
+/// The values of `robust`'s columns (in [`Robust::columns`] order) for the
+/// configuration of parameters `p`, its draws keyed by `key`: each case's parameters
+/// evaluated by `route` in turn, and handed with its index and outcome to `keep`
+/// (the kept cases, if any), in case order.
+pub fn values(
+    robust: &Robust,
+    p: Params,
+    key: u64,
+    mut route: impl FnMut(Params) -> Result<Metrics, String>,
+    mut keep: impl FnMut(usize, Case, Params, &Result<Metrics, String>),
+) -> Vec<Option<f64>> {
+    let mut acc = Accumulator::new(robust);
+    each_case(robust, p, key, |k, case, q| {
+        let outcome = route(q);
+        keep(k, case, q, &outcome);
+        acc.add(case, &outcome);
+    });
+    acc.values()
+}
+
+/// [`values`] with the cases evaluated side by side on the current rayon pool (the
+/// same numbers: the statistics are taken in case order).
+pub fn values_in_parallel(
+    robust: &Robust,
+    p: Params,
+    key: u64,
+    route: impl Fn(Params) -> Result<Metrics, String> + Sync,
+) -> Vec<Option<f64>> {
+    let mut cases = Vec::with_capacity(robust.cases());
+    each_case(robust, p, key, |_, case, q| cases.push((case, q)));
+    let outcomes: Vec<_> = cases.par_iter().map(|&(_, q)| route(q)).collect();
+    let mut acc = Accumulator::new(robust);
+    for ((case, _), outcome) in cases.iter().zip(&outcomes) {
+        acc.add(*case, outcome);
+    }
+    acc.values()
+}
+
+/// Each case of the configuration of parameters `p` (draws keyed by `key`), in
+/// order: its index, what it is, its parameters.
+fn each_case(robust: &Robust, p: Params, key: u64, mut f: impl FnMut(usize, Case, Params)) {
+    let mut u = vec![0.0; robust.tolerances.len()];
+    let mut draws = None;
+    for k in 0..robust.cases() {
+        let case = robust.case(k);
+        if k == 0 || case.scenario != robust.case(k - 1).scenario {
+            draws = robust.draws(key, case.scenario);
+        }
+        f(k, case, robust.params(p, case, draws.as_ref(), &mut u));
+    }
+}
+
+/// A configuration's cases, taken in case order.
+struct Accumulator<'a> {
+    robust: &'a Robust,
+    /// Per metric, its values over the cases of the statistics.
+    cases: Vec<Vec<f64>>,
+    /// Per metric and scenario, the scenario's own value.
+    own: Vec<Vec<Option<f64>>>,
+    /// Cases of the statistics evaluated.
+    evaluated: usize,
+}
+
+impl<'a> Accumulator<'a> {
+    fn new(robust: &'a Robust) -> Self {
+        let n = robust.metrics.len();
+        Self {
+            robust,
+            cases: vec![Vec::with_capacity(robust.stat_cases()); n],
+            own: vec![vec![None; robust.scenarios.len()]; n],
+            evaluated: 0,
+        }
+    }
+
+    fn add(&mut self, case: Case, outcome: &Result<Metrics, String>) {
+        let Ok(metrics) = outcome else { return };
+        let robust = self.robust;
+        let stats = robust.in_stats(case);
+        self.evaluated += usize::from(stats);
+        for (j, m) in robust.metrics.iter().enumerate() {
+            let Some(v) = m.metric.of(metrics, m.drum) else { continue };
+            if case.draw.is_none() && !robust.scenarios.is_empty() {
+                self.own[j][case.scenario] = Some(v);
+            }
+            if stats {
+                self.cases[j].push(v);
+            }
+        }
+    }
+
+    fn values(mut self) -> Vec<Option<f64>> {
+        let robust = self.robust;
+        let spreads: Vec<_> = robust
+            .metrics
+            .iter()
+            .zip(&mut self.cases)
+            .map(|(m, values)| spread(values, m.smallest_worst, &robust.quantiles, m.exceed))
+            .collect();
+        robust
+            .columns
+            .iter()
+            .map(|c| {
+                let Some(j) = c.metric else { return Some(self.evaluated as f64) };
+                let s = spreads[j].as_ref();
+                match c.stat {
+                    Stat::Worst => s.map(|s| s.worst),
+                    Stat::Mean => s.map(|s| s.mean),
+                    Stat::Quantile(i) => s.map(|s| s.quantiles[i]),
+                    Stat::Exceed => s.and_then(|s| s.exceed),
+                    Stat::Scenario(i) => self.own[j][i],
+                    Stat::Cases => Some(self.evaluated as f64),
+                }
+            })
+            .collect()
+    }
+}
+
+/// The `robust` section of the summary of a study with `robust`, whose evaluated
+/// configurations (`ok` of them) are the parts `configs`.
+pub fn summary(
+    robust: &Robust,
+    configs: &[results::store::Source],
+    ok: u64,
+) -> anyhow::Result<results::summary::RobustSummary> {
+    use results::summary::{RobustSummary, ScenarioSummary, ToleranceSummary};
+    use study_spec::robust::{CASES_COLUMN, Distribution};
+    // The cases each configuration's statistics were taken over, summed (none in an
+    // empty slice).
+    let counted: f64 = if configs.is_empty() {
+        0.0
+    } else {
+        let df = results::store::read_sources(configs, Some(&[CASES_COLUMN.to_owned()]))?;
+        polars::prelude::ChunkAgg::sum(df.column(CASES_COLUMN)?.f64()?).unwrap_or(0.0)
+    };
+    let statistics_over = robust.stat_cases() as u64;
+    let names = |ps: &[(solver_core::Param, f64)]| {
+        ps.iter().map(|(p, v)| (p.name().to_owned(), *v)).collect()
+    };
+    Ok(RobustSummary {
+        metrics: robust.metrics.iter().map(|m| m.column.clone()).collect(),
+        quantiles: robust.quantiles.clone(),
+        exceed: robust.metrics.iter().filter_map(|m| Some((m.column.clone(), m.exceed?))).collect(),
+        scenarios: robust
+            .scenarios
+            .iter()
+            .map(|s| ScenarioSummary { name: s.name.clone(), set: names(&s.set), factor: names(&s.factor) })
+            .collect(),
+        tolerances: robust
+            .tolerances
+            .iter()
+            .map(|t| ToleranceSummary {
+                params: t.params.iter().map(|p| p.name().to_owned()).collect(),
+                relative: t.relative,
+                distribution: match t.distribution {
+                    Distribution::Uniform => "uniform",
+                    Distribution::Normal => "normal",
+                }
+                .to_owned(),
+            })
+            .collect(),
+        samples: robust.samples,
+        seed: robust.seed,
+        sampler: "per configuration and scenario, a Latin hypercube of `samples` points with one dimension per tolerance (one draw in each of `samples` equal-probability strata of every tolerance, the strata of the tolerances paired by keyed permutations), keyed by (seed, config_id, scenario): the same draws on any thread count, chunking, shard or resume; a normal tolerance's coordinate p is u = relative Phi^-1(p) (AS 241); the baseline and the [optimize] searches share the draws of one key".to_owned(),
+        rule: "the statistics of a metric are taken over its evaluated cases: the tolerance draws of every scenario (without scenarios, of the configuration itself), or the scenarios' own evaluations when samples = 0; worst is the largest (the smallest for a metric ranked largest first), quantiles interpolate linearly between order statistics (NumPy's default), p_exceed is the share of cases strictly above the value; sc_{scenario}_{metric} is the scenario without tolerances".to_owned(),
+        cases_per_configuration: robust.cases() as u64,
+        statistics_over,
+        cases: ok * robust.cases() as u64,
+        failed_cases: (ok * statistics_over).saturating_sub(counted as u64),
+        kept: robust.keep_cases,
+        columns: robust.columns.iter().map(|c| c.name.clone()).collect(),
+    })
+}

@@ -204,6 +204,10 @@ pub struct CompareArgs {
 pub struct ValidateArgs {
     /// The study file.
     pub study: PathBuf,
+    /// Treat a warning (a value that is valid but almost certainly not meant) as an
+    /// error: exit 2.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// Ranking order.
@@ -227,9 +231,17 @@ pub struct RankArgs {
     /// Drum point tag (e.g. 28hz); default: every drum point.
     #[arg(long)]
     pub drum: Option<String>,
-    /// How many to list (default: the study's `[rank] top`).
-    #[arg(long)]
+    /// How many to list (default: the study's `[rank] top`); every one is printed.
+    #[arg(long, conflicts_with = "all")]
     pub top: Option<usize>,
+    /// List every configuration (of those within the bounds in force).
+    #[arg(long)]
+    pub all: bool,
+    /// How to print: an aligned table (default), or csv or json for scripts (one
+    /// ranking: name `--drum` for a metric that depends on the drum point; every number
+    /// to the digits that read back to the same value).
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
     /// Order (default: the study's `[rank] order`).
     #[arg(long, value_enum)]
     pub order: Option<OrderArg>,
@@ -239,19 +251,34 @@ pub struct RankArgs {
     /// that depends on the drum point is taken at `--drum` (default: each in turn).
     #[arg(long, value_delimiter = ',', num_args = 1.., conflicts_with_all = ["by", "order"])]
     pub pareto: Option<Vec<String>>,
-    /// Rank under this bound instead of the study's `[constraints]`: `column<=value`
+    /// Rank under this bound too, beside the study's `[constraints]`: `column<=value`
     /// or `column>=value` on any numeric column, e.g. --constraint 'sag_c1<=0.04'
-    /// (repeat for several). Nothing is recomputed.
+    /// (repeat for several; with --replace-constraints, in place of the study's).
+    /// Nothing is recomputed.
     #[arg(long = "constraint", value_name = "BOUND")]
     pub constraints: Vec<String>,
-    /// Rank every evaluated configuration, ignoring the study's `[constraints]`.
-    #[arg(long, conflicts_with = "constraints")]
+    /// Take the --constraint bounds alone, without the study's `[constraints]`.
+    #[arg(long)]
+    pub replace_constraints: bool,
+    /// Rank every evaluated configuration, ignoring every bound.
+    #[arg(long, conflicts_with_all = ["constraints", "replace_constraints"])]
     pub unconstrained: bool,
     /// List the optima of `[optimize]` instead (optimum.parquet): each search's best
     /// and each front point's, with the variables, the objective, whether it is
     /// feasible and which bounds it binds.
     #[arg(long, conflicts_with_all = ["by", "order", "pareto", "constraints", "unconstrained"])]
     pub optimum: bool,
+}
+
+/// How `cabsweep rank` prints its tables.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// An aligned text table, every row asked for.
+    Table,
+    /// Comma-separated values with a header row.
+    Csv,
+    /// A JSON array of objects, one per row.
+    Json,
 }
 
 /// Arguments of `cabsweep plot`.

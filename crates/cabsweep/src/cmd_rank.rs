@@ -1,13 +1,14 @@
 //! `cabsweep rank`: re-rank an existing results folder with polars.
 
 use anyhow::Result;
-use results::reader::{Rows, front, ranked_where, study};
+use results::reader::{Rows, front, nearest_misses_in, ranked_where, study};
 use results::schema::column_name;
 use study_spec::Bound;
 use study_spec::Metric;
 use study_spec::{Order, Study};
 
-use crate::cli::{OrderArg, RankArgs};
+use crate::cli::{Format, OrderArg, RankArgs};
+use crate::report::reach_words;
 use crate::{Outcome, usage};
 
 /// Runs `cabsweep rank`.
@@ -28,42 +29,116 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
         Some(OrderArg::Desc) => Order::Desc,
         None => s.rank.order,
     };
-    let top = args.top.unwrap_or(s.rank.top);
+    let top = if args.all { usize::MAX } else { args.top.unwrap_or(s.rank.top) };
     let drums = drums(args, &s, by.per_drum())?;
     let columns: Vec<String> = drums.iter().map(|&d| column_name(&s, by, d)).collect();
+    one_table(args, &columns)?;
     let axes: Vec<String> = s.axes.iter().map(|a| a.name.clone()).collect();
     let dir = if order == Order::Asc { "lowest" } else { "highest" };
-    let (filter, under) = filter(args, &s)?;
+    let (filter, bounds, under) = filter(args, &s)?;
+    // The bounded columns beside the metric, so that a row shows why it is in.
+    let mut keep = axes.clone();
+    keep.extend(bounds.iter().map(|b| b.column.clone()).filter(|c| !axes.contains(c)));
     for column in columns {
-        let df = ranked_where(&args.results, &column, order, top, &axes, &filter)?;
-        println!("{column} ({}, {dir} first){under}, top {}:", s.metric_unit(by), df.height());
-        println!("{df}");
+        keep.retain(|c| *c != column);
+        let df = ranked_where(&args.results, &column, order, top, &keep, &filter)?;
+        if df.height() == 0 && !bounds.is_empty() {
+            let misses =
+                nearest_misses_in(&args.results, &column, order, &axes, &bounds, top.min(10))?;
+            println!(
+                "{column}: no configuration{under}; the nearest misses (fewest bounds broken, then the smallest total relative violation, the sum of how far past its limit each value is, over the limit):"
+            );
+            print(args, &misses.rows);
+            let reach: Vec<String> = misses
+                .reach
+                .iter()
+                .map(|r| {
+                    let values = r.values.iter().map(|(c, v)| (c.as_str(), *v));
+                    reach_words(&r.bound.name(), &r.bound.column, r.best, values)
+                })
+                .collect();
+            println!(
+                "the best each bound's column reaches, whatever the others: {}",
+                reach.join("; ")
+            );
+            continue;
+        }
+        if args.format == Format::Table {
+            let unit = s.metric_unit(by);
+            let n = df.height();
+            let shown = if top == usize::MAX {
+                format!("all {n}")
+            } else if n < top {
+                format!("all {n} there are")
+            } else {
+                format!("top {n}")
+            };
+            println!("{column} ({unit}, {dir} first){under}, {shown}:");
+        }
+        print(args, &df);
     }
     Ok(Outcome::Success)
 }
 
-/// The rows to rank, and how to say so: those within `--constraint`s, all evaluated
-/// ones with `--unconstrained`, else the study's feasible ones.
-fn filter(args: &RankArgs, s: &Study) -> Result<(Rows, String)> {
+/// A table of `rank` as `--format` asks.
+fn print(args: &RankArgs, df: &polars::prelude::DataFrame) {
+    match args.format {
+        Format::Table => print!("{}", crate::table::text(df)),
+        Format::Csv => print!("{}", crate::table::csv(df)),
+        Format::Json => print!("{}", crate::table::json(df)),
+    }
+}
+
+/// For csv and json, one table: a metric of drum points needs `--drum`.
+fn one_table(args: &RankArgs, columns: &[String]) -> Result<()> {
+    if args.format != Format::Table && columns.len() > 1 {
+        return Err(usage(
+            format!(
+                "--format {:?} prints one table: pass --drum to choose one of {}",
+                args.format,
+                columns.join(", ")
+            )
+            .to_lowercase(),
+        ));
+    }
+    Ok(())
+}
+
+/// The rows to rank, the bounds in force and how to say so: with `--unconstrained`
+/// every evaluated row; else the study's bounds and the `--constraint`s (the latter
+/// alone with `--replace-constraints`).
+fn filter(args: &RankArgs, s: &Study) -> Result<(Rows, Vec<Bound>, String)> {
     if args.unconstrained {
-        return Ok((Rows::Evaluated, String::new()));
+        return Ok((
+            Rows::Evaluated,
+            Vec::new(),
+            " (every evaluated configuration, no bound)".to_owned(),
+        ));
     }
-    if !args.constraints.is_empty() {
-        let bounds: Vec<Bound> = args
-            .constraints
-            .iter()
-            .map(|c| Bound::parse(c, s).map_err(|e| usage(e.to_string())))
-            .collect::<Result<_>>()?;
-        let names: Vec<String> = bounds.iter().map(Bound::name).collect();
-        return Ok((Rows::Within(bounds), format!(" under {}", names.join(", "))));
-    }
-    let names: Vec<String> = s.constraints.iter().map(Bound::name).collect();
-    let under = if names.is_empty() {
-        String::new()
-    } else {
-        format!(" under the study's {}", names.join(", "))
+    let extra: Vec<Bound> = args
+        .constraints
+        .iter()
+        .map(|c| Bound::parse(c, s).map_err(|e| usage(e.to_string())))
+        .collect::<Result<_>>()?;
+    let mut bounds = if args.replace_constraints { Vec::new() } else { s.constraints.clone() };
+    bounds.extend(extra.iter().cloned());
+    let names = |b: &[Bound]| b.iter().map(Bound::name).collect::<Vec<_>>().join(", ");
+    let under = match (args.replace_constraints || s.constraints.is_empty(), extra.is_empty()) {
+        (true, true) => String::new(),
+        (true, false) => format!(" under {}", names(&extra)),
+        (false, true) => format!(" under the study's {}", names(&s.constraints)),
+        (false, false) => {
+            format!(" under the study's {} and {}", names(&s.constraints), names(&extra))
+        }
     };
-    Ok((Rows::Feasible, under))
+    let rows = if extra.is_empty() && !args.replace_constraints {
+        Rows::Feasible
+    } else if bounds.is_empty() {
+        Rows::Evaluated
+    } else {
+        Rows::Within(bounds.clone())
+    };
+    Ok((rows, bounds, under))
 }
 
 /// The metric `name` of the results' study (`key` is the option that names it).
@@ -104,12 +179,14 @@ fn pareto(args: &RankArgs, s: &Study, names: &[String]) -> Result<Outcome> {
         } else {
             String::new()
         };
-        println!(
-            "Pareto front of {}{at} (all minimised): {} configurations",
-            columns.join(" vs "),
-            df.height()
-        );
-        println!("{df}");
+        if args.format == Format::Table {
+            println!(
+                "Pareto front of {}{at} (all minimised): {} configurations",
+                columns.join(" vs "),
+                df.height()
+            );
+        }
+        print(args, &df);
     }
     Ok(Outcome::Success)
 }
@@ -131,12 +208,14 @@ fn optimum(args: &RankArgs, s: &Study) -> Result<Outcome> {
     columns.extend(["evaluations".to_owned(), "binding".to_owned()]);
     let df = df.select(columns)?;
     let top = args.top.unwrap_or(df.height());
-    println!(
-        "optima of {} ({}), each search's best, then each front point's: {}",
-        opt.objective,
-        if opt.order == Order::Asc { "minimised" } else { "maximised" },
-        df.height()
-    );
-    println!("{}", crate::table::text(&df.head(Some(top))));
+    if args.format == Format::Table {
+        println!(
+            "optima of {} ({}), each search's best, then each front point's: {}",
+            opt.objective,
+            if opt.order == Order::Asc { "minimised" } else { "maximised" },
+            df.height()
+        );
+    }
+    print(args, &df.head(Some(top)));
     Ok(Outcome::Success)
 }

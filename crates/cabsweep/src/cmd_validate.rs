@@ -17,6 +17,13 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome> {
     for w in &s.warnings {
         println!("warning: {w}");
     }
+    if args.strict && !s.warnings.is_empty() {
+        return Err(crate::usage(format!(
+            "{}: {} with --strict",
+            args.study.display(),
+            runner::report::format::plural(s.warnings.len() as u64, "warning")
+        )));
+    }
     let e = &s.excitation;
     println!("road: {} m over {} to {} Hz", e.road_amplitude, e.band.lo_hz, e.band.hi_hz);
     for (d, tag) in e.drums.iter().zip(&s.drum_tags) {

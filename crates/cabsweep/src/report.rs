@@ -65,21 +65,31 @@ pub fn sensitivity(dir: &Path, a: &Analysis, rank_by: &str) {
     }
 }
 
-/// `v` in plain notation when it reads well so, else in scientific notation.
-fn compact(v: f64) -> String {
-    if v != 0.0 && !(1e-4..1e7).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
+/// `n` and `noun`, plural unless `n` is 1.
+fn plural(n: u64, noun: &str) -> String {
+    runner::report::format::plural(n, noun)
 }
 
 /// Prints what was computed, where it is, and the best configuration per drum point.
 pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
     let r = &f.ranked;
-    let sensitivity = f.analysis.as_ref().map_or_else(String::new, |a| {
-        format!(" and {} sensitivity evaluations ({} failed)", a.summary.evaluations(), a.failed)
-    });
+    let kept = f.manifest.sensitivity.as_ref().map_or(0, |p| p.rows());
+    let sensitivity = match &f.analysis {
+        Some(a) => format!(
+            " and {} ({} failed)",
+            plural(a.summary.evaluations(), "sensitivity evaluation"),
+            a.failed
+        ),
+        None if kept > 0 => format!(
+            " and {} of this shard, kept for `cabsweep merge`",
+            plural(kept, "sensitivity evaluation")
+        ),
+        None => String::new(),
+    };
     println!(
-        "{}: {} configurations ({} ok, {} failed){sensitivity} in {wall:.2} s",
+        "{}: {} ({} ok, {} failed){sensitivity} in {wall:.2} s",
         study.name,
-        r.rows,
+        plural(r.rows, "configuration"),
         r.rows - r.failed,
         r.failed
     );
@@ -111,15 +121,25 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
         );
     }
     let feasible = if study.constraints.is_empty() { "" } else { "feasible " };
+    if r.rows == 0 {
+        println!(
+            "this shard's slice holds none of the study's {}: the merge ranks them",
+            plural(study.len(), "configuration")
+        );
+        return;
+    }
     println!(
         "best {feasible}configuration by {} ({order} first):",
         study.metric_label(study.rank.by)
     );
     let columns = metric_columns(study);
     let a8 = columns.iter().position(|c| c.metric == Metric::A8);
-    for (ranking, best) in rankings(study).iter().zip(&r.best) {
+    for (k, (ranking, best)) in rankings(study).iter().zip(&r.best).enumerate() {
         let Some(b) = best.first() else {
             println!("  {}: no {feasible}configuration", ranking.name);
+            if let Some(m) = f.summary.rankings.get(k).and_then(|r| r.nearest_misses.as_ref()) {
+                misses(m, &ranking.metric_column);
+            }
             continue;
         };
         let name = &ranking.metric_column;
@@ -128,7 +148,7 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             .axes
             .iter()
             .zip(&b.design_values)
-            .map(|(a, &v)| format!("{} = {}", a.name, compact(v)))
+            .map(|(a, &v)| format!("{} = {}", a.name, crate::table::float(v)))
             .collect();
         let value = b.values[j].map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
         let at =
@@ -153,27 +173,86 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
     let v = &f.summary.verification;
     let worst = match &v.worst {
         Some(w) => format!(
-            "largest relative deviation {:e} ({} of config {})",
-            w.relative_deviation.0, w.quantity, w.config_id
+            "largest relative deviation {} ({} of config {})",
+            runner::report::format::deviation(w.relative_deviation.0),
+            w.quantity,
+            w.config_id
         ),
         None => "nothing to compare".to_owned(),
     };
+    let reported = v.checked.saturating_sub(v.sampled);
     println!(
-        "verified by the reference route: {} configurations ({} sampled, the rest the best of each ranking); {worst}",
-        v.checked, v.sampled,
+        "verified by the reference route: {} ({} sampled, {} reported: the best of each ranking and the fronts); {worst}",
+        plural(v.checked, "configuration"),
+        v.sampled,
+        reported,
     );
     if f.replaced > 0 {
         eprintln!(
-            "warning: the fast route was off by more than {} in {} configurations (first: {:?}); they hold the reference route's numbers; see `verification` in summary.json",
-            v.tolerance, f.replaced, v.replaced_ids
+            "warning: the fast route was off by more than {} in {} (first: {:?}); they hold the reference route's numbers; see `verification` in summary.json",
+            v.tolerance,
+            plural(f.replaced, "configuration"),
+            v.replaced_ids
         );
     }
     if let Some((id, status)) = r.first_failures.first() {
         eprintln!(
-            "warning: {} configurations failed (first: config {id}: {status}); see the status column and summary.json",
-            r.failed
+            "warning: {} failed (first: config {id}: {status}); see the status column and summary.json",
+            plural(r.failed, "configuration")
         );
     }
+}
+
+/// The nearest misses of a ranking with nothing feasible, and how close each bound
+/// comes.
+pub fn misses(m: &results::summary::NearestMisses, metric: &str) {
+    println!(
+        "  the nearest misses (fewest bounds broken, then the smallest total relative violation):"
+    );
+    for x in &m.misses {
+        let axes: Vec<String> =
+            x.axes.iter().map(|(a, v)| format!("{a} = {}", crate::table::float(*v))).collect();
+        let values: Vec<String> = x
+            .values
+            .iter()
+            .filter(|(c, _)| c.as_str() != metric)
+            .map(|(c, v)| format!("{c} = {}", text(*v)))
+            .collect();
+        println!(
+            "    config {} ({}): {metric} = {}; breaks {} (by {} % in all); {}",
+            x.config_id,
+            axes.join(", "),
+            text(x.metric),
+            x.violated.join(", "),
+            crate::table::float(x.violation * 100.0),
+            values.join(", ")
+        );
+    }
+    let reach: Vec<String> = m
+        .reach
+        .iter()
+        .map(|r| {
+            let best = r.best.zip(r.config_id);
+            reach_words(&r.bound, &r.column, best, r.values.iter().map(|(c, v)| (c.as_str(), *v)))
+        })
+        .collect();
+    println!("  the best each bound's column reaches, whatever the others: {}", reach.join("; "));
+}
+
+/// One bound's best value over the configurations, the configuration that has it,
+/// and that configuration's value of each other bounded column (`values`, by column).
+pub fn reach_words<'a>(
+    bound: &str,
+    column: &str,
+    best: Option<(f64, u64)>,
+    values: impl Iterator<Item = (&'a str, Option<f64>)>,
+) -> String {
+    let Some((v, id)) = best else { return format!("{bound}: no value") };
+    let others: Vec<String> =
+        values.filter(|(c, _)| *c != column).map(|(c, v)| format!("{c} = {}", text(v))).collect();
+    let at =
+        if others.is_empty() { String::new() } else { format!(", with {}", others.join(", ")) };
+    format!("{bound}: {} (config {id}{at})", crate::table::float(v))
 }
 
 /// What `[robust]` evaluated, and the best configuration's robust statistics.
@@ -255,8 +334,11 @@ fn optimized(o: &results::summary::OptimizeSummary) {
         println!("  nothing evaluated");
         return;
     };
-    let vars: Vec<String> =
-        b.variables.iter().map(|(n, v)| format!("{n} = {}", compact(round4(*v)))).collect();
+    let vars: Vec<String> = b
+        .variables
+        .iter()
+        .map(|(n, v)| format!("{n} = {}", crate::table::float(round4(*v))))
+        .collect();
     let value =
         b.configuration.value(metric).map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
     let grid = o
@@ -284,12 +366,12 @@ fn optimized(o: &results::summary::OptimizeSummary) {
             (Some(v), Some(d)) => println!(
                 "  relaxing {} by 10 % to {}: {metric} = {v:.6} ({d:+.6})",
                 r.bound,
-                compact(r.relaxed)
+                crate::table::float(r.relaxed)
             ),
             _ => println!(
                 "  relaxing {} by 10 % to {}: nothing feasible",
                 r.bound,
-                compact(r.relaxed)
+                crate::table::float(r.relaxed)
             ),
         }
     }
@@ -305,7 +387,7 @@ fn optimized(o: &results::summary::OptimizeSummary) {
                     .and_then(|q| q.configuration.value(metric));
                 format!(
                     "{} -> {}",
-                    compact(p.value),
+                    crate::table::float(p.value),
                     v.map_or_else(|| "none".to_owned(), |v| format!("{v:.4}"))
                 )
             })
@@ -317,7 +399,7 @@ fn optimized(o: &results::summary::OptimizeSummary) {
                     "  {metric} reaches {} at {} = {}",
                     g.objective,
                     t.columns.join(", "),
-                    compact(round4(at))
+                    crate::table::float(round4(at))
                 ),
                 None => println!("  no value of the front reaches {metric} {}", g.objective),
             }

@@ -70,6 +70,71 @@ pub fn text(df: &DataFrame) -> String {
     out
 }
 
+/// One cell for a script: a float to the shortest digits that read back to the same
+/// value, a null as nothing.
+fn exact(v: &AnyValue<'_>) -> Option<String> {
+    match v {
+        AnyValue::Null => None,
+        AnyValue::Float64(x) => Some(format!("{x}")),
+        AnyValue::Float32(x) => Some(format!("{x}")),
+        other => Some(cell(other)),
+    }
+}
+
+/// `df` as CSV: a header row, then every row (RFC 4180 quoting, nulls empty).
+pub fn csv(df: &DataFrame) -> String {
+    let quote = |s: &str| {
+        if s.contains([',', '"', '\n', '\r']) {
+            format!("\"{}\"", s.replace('"', "\"\""))
+        } else {
+            s.to_owned()
+        }
+    };
+    let names: Vec<String> = df.get_column_names().iter().map(|n| quote(n)).collect();
+    let mut out = names.join(",");
+    out.push('\n');
+    for i in 0..df.height() {
+        let row: Vec<String> = df
+            .columns()
+            .iter()
+            .map(|c| c.get(i).ok().and_then(|v| exact(&v)).map_or_else(String::new, |s| quote(&s)))
+            .collect();
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// `df` as a JSON array of objects, one per row (a float that is not finite, and a
+/// null, as null).
+pub fn json(df: &DataFrame) -> String {
+    use serde_json::{Map, Value};
+    let names: Vec<String> = df.get_column_names().iter().map(|n| n.to_string()).collect();
+    let rows: Vec<Value> = (0..df.height())
+        .map(|i| {
+            let mut row = Map::new();
+            for (name, c) in names.iter().zip(df.columns()) {
+                let v = match c.get(i) {
+                    Ok(AnyValue::Float64(x)) => {
+                        serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
+                    }
+                    Ok(AnyValue::UInt64(x)) => Value::from(x),
+                    Ok(AnyValue::UInt32(x)) => Value::from(x),
+                    Ok(AnyValue::Int64(x)) => Value::from(x),
+                    Ok(AnyValue::Boolean(b)) => Value::Bool(b),
+                    Ok(AnyValue::Null) | Err(_) => Value::Null,
+                    Ok(other) => Value::String(cell(&other)),
+                };
+                row.insert(name.clone(), v);
+            }
+            Value::Object(row)
+        })
+        .collect();
+    let mut out = serde_json::to_string_pretty(&rows).unwrap_or_else(|_| "[]".to_owned());
+    out.push('\n');
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -89,5 +154,21 @@ mod tests {
         ] {
             assert_eq!(float(x), want, "{x}");
         }
+    }
+
+    #[test]
+    fn csv_and_json_keep_every_digit_and_quote_what_needs_it() {
+        let df = polars::prelude::DataFrame::new(
+            2,
+            vec![
+                polars::prelude::Column::new("x".into(), [0.1 + 0.2, f64::NAN]),
+                polars::prelude::Column::new("v".into(), ["a,b", "ok"]),
+            ],
+        )
+        .unwrap();
+        assert_eq!(csv(&df), "x,v\n0.30000000000000004,\"a,b\"\nNaN,ok\n");
+        let back: serde_json::Value = serde_json::from_str(&json(&df)).unwrap();
+        assert_eq!(back[0]["x"].as_f64().map(f64::to_bits), Some((0.1f64 + 0.2).to_bits()));
+        assert!(back[1]["x"].is_null() && back[0]["v"] == "a,b");
     }
 }

@@ -306,11 +306,16 @@ fn the_daily_exposure_study_agrees_with_an_independent_evaluation() {
     let o = cabsweep(&["rank", p(&out), "--constraint", "sag_c1<=0.04", "--top", "400"]);
     ok(&o);
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("under sag_c1<=0.04"), "{text}");
+    assert!(text.contains("under the study's") && text.contains("and sag_c1<=0.04"), "{text}");
+    let feasible = df.column("feasible").unwrap().bool().unwrap();
     let within = (0..df.height())
-        .filter(|&r| f64s(&df, "sag_c1")[r].unwrap() <= 0.04 && f64s(&df, "a8")[r].is_some())
+        .filter(|&r| {
+            f64s(&df, "sag_c1")[r].unwrap() <= 0.04
+                && f64s(&df, "a8")[r].is_some()
+                && feasible.get(r) == Some(true)
+        })
         .count();
-    assert!(text.contains(&format!("top {within}:")), "{within} rows in\n{text}");
+    assert!(text.contains(&format!("all {within} there are:")), "{within} rows in\n{text}");
     let o = cabsweep(&["rank", p(&out), "--constraint", "sag_c3<=0.04"]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);

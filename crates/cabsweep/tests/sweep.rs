@@ -141,7 +141,10 @@ fn rank_agrees_with_the_ranks_written_by_run() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("cab_pitch_aw_35hz") && text.contains("shape: (4, 5)"), "{text}");
+    assert!(
+        text.contains("cab_pitch_aw_35hz") && text.contains("top 4:") && text.lines().count() == 7,
+        "{text}"
+    );
     let bad = cabsweep(&["rank", out.to_str().unwrap(), "--by", "nope"]);
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("`--by` = \"nope\": unknown metric"));

@@ -70,9 +70,14 @@ pub fn ranked_where(
     rows: &Rows,
 ) -> Result<DataFrame> {
     has_columns(dir, std::slice::from_ref(&column.to_owned()))?;
+    // Each column once: two bounds on one column, or a bound on the metric itself,
+    // name it twice.
     let mut select = vec!["config_id".to_owned()];
-    select.extend(keep.iter().cloned());
-    select.push(column.to_owned());
+    for c in keep.iter().map(String::as_str).chain([column]) {
+        if !select.iter().any(|s| s == c) {
+            select.push(c.to_owned());
+        }
+    }
     let df = rows.read(dir, &select)?;
     let opts = SortMultipleOptions::default()
         .with_order_descending_multi([order == Order::Desc, false])
@@ -139,9 +144,15 @@ impl Rows {
             Rows::All => Vec::new(),
             Rows::Evaluated => vec!["status".to_owned()],
             Rows::Feasible => vec![FEASIBLE.to_owned()],
-            Rows::Within(bounds) => std::iter::once("status".to_owned())
-                .chain(bounds.iter().map(|b| b.column.clone()))
-                .collect(),
+            Rows::Within(bounds) => {
+                let mut columns = vec!["status".to_owned()];
+                for b in bounds {
+                    if !columns.contains(&b.column) {
+                        columns.push(b.column.clone());
+                    }
+                }
+                columns
+            }
         }
     }
 
@@ -211,6 +222,138 @@ pub fn front_of(
         Some(t) => sorted.head(Some(t)),
         None => sorted,
     })
+}
+
+/// How close the evaluated configurations come to meeting every bound, when none
+/// does: the nearest misses and, per bound, the best any configuration reaches.
+#[derive(Clone, Debug)]
+pub struct Misses {
+    /// The nearest misses, nearest first (the fewest bounds violated, then the
+    /// smallest total relative violation, then the metric in its order, then
+    /// `config_id`): `config_id`, the `keep` columns, the metric, each bound's column
+    /// (once), `violated` (UInt32: how many bounds it breaks) and `violation`
+    /// (Float64: the sum over the bounds of `max(0, (value - max) / |max|)` or
+    /// `max(0, (min - value) / |min|)`; a missing value adds 1).
+    pub rows: DataFrame,
+    /// Per bound, how close its column alone comes.
+    pub reach: Vec<Reach>,
+}
+
+/// The best value one bound's column reaches over the evaluated configurations,
+/// whatever the other bounds.
+#[derive(Clone, Debug)]
+pub struct Reach {
+    /// The bound.
+    pub bound: Bound,
+    /// Its best value (the smallest under a `max`, the largest over a `min`) and the
+    /// configuration that has it (`None`: no configuration has a value).
+    pub best: Option<(f64, u64)>,
+    /// That configuration's value of each bounded column (each once, in the bounds'
+    /// order): what reaching the best costs the others.
+    pub values: Vec<(String, Option<f64>)>,
+}
+
+/// How far `value` is past `bound`, relative to its limit (0 within it; a missing
+/// value counts 1).
+pub fn relative_violation(bound: &Bound, value: Option<f64>) -> f64 {
+    let Some(v) = value else { return 1.0 };
+    let past = match bound.side {
+        study_spec::Side::Max => v - bound.value,
+        study_spec::Side::Min => bound.value - v,
+    };
+    let scale = if bound.value == 0.0 { 1.0 } else { bound.value.abs() };
+    (past / scale).max(0.0)
+}
+
+/// The nearest misses of the configurations in `sources` under `bounds` (at most
+/// `n`), and how close each bound comes ([`Misses`]); `metric` in `order` breaks
+/// ties.
+pub fn nearest_misses(
+    sources: &[Source],
+    metric: &str,
+    order: Order,
+    keep: &[String],
+    bounds: &[Bound],
+    n: usize,
+) -> Result<Misses> {
+    let mut select = vec!["config_id".to_owned()];
+    for c in keep.iter().chain([&metric.to_owned()]).chain(bounds.iter().map(|b| &b.column)) {
+        if !select.contains(c) {
+            select.push(c.clone());
+        }
+    }
+    let df = Rows::Evaluated.read_sources(sources, &select)?;
+    let ids: Vec<u64> = df.column("config_id")?.u64()?.iter().map(|v| v.unwrap_or(0)).collect();
+    let value = |c: &str| -> Result<Vec<Option<f64>>> { Ok(df.column(c)?.f64()?.iter().collect()) };
+    let columns: Vec<Vec<Option<f64>>> =
+        bounds.iter().map(|b| value(&b.column)).collect::<Result<_>>()?;
+    let metric_values = value(metric)?;
+    let rows = df.height();
+    let mut violated = vec![0u32; rows];
+    let mut violation = vec![0.0f64; rows];
+    let mut reach: Vec<Reach> = Vec::new();
+    for (b, values) in bounds.iter().zip(&columns) {
+        let mut best: Option<(f64, usize)> = None;
+        for (i, v) in values.iter().enumerate() {
+            let r = relative_violation(b, *v);
+            if r > 0.0 || v.is_none() {
+                violated[i] += 1;
+                violation[i] += r;
+            }
+            if let Some(v) = *v {
+                let better = match (best, b.side) {
+                    (None, _) => true,
+                    (Some((x, _)), study_spec::Side::Max) => v < x,
+                    (Some((x, _)), study_spec::Side::Min) => v > x,
+                };
+                if better {
+                    best = Some((v, i));
+                }
+            }
+        }
+        let mut at = Vec::new();
+        for (c, values) in bounds.iter().map(|b| &b.column).zip(&columns) {
+            if !at.iter().any(|(name, _)| name == c) {
+                at.push((c.clone(), best.and_then(|(_, i)| values[i])));
+            }
+        }
+        reach.push(Reach {
+            bound: b.clone(),
+            best: best.map(|(v, i)| (v, ids[i])),
+            values: if best.is_some() { at } else { Vec::new() },
+        });
+    }
+    let sign = if order == Order::Asc { 1.0 } else { -1.0 };
+    let mut idx: Vec<usize> = (0..rows).collect();
+    idx.sort_by(|&a, &b| {
+        let m = |i: usize| metric_values[i].map_or(f64::INFINITY, |v| sign * v);
+        violated[a]
+            .cmp(&violated[b])
+            .then(violation[a].total_cmp(&violation[b]))
+            .then(m(a).total_cmp(&m(b)))
+            .then(ids[a].cmp(&ids[b]))
+    });
+    idx.truncate(n);
+    let take: Vec<IdxSize> = idx.iter().map(|&i| i as IdxSize).collect();
+    let mut picked = df.select(select)?.take(&IdxCa::from_vec("rows".into(), take))?;
+    let counts: Vec<u32> = idx.iter().map(|&i| violated[i]).collect();
+    let sums: Vec<f64> = idx.iter().map(|&i| violation[i]).collect();
+    picked.with_column(polars::prelude::Column::new("violated".into(), counts))?;
+    picked.with_column(polars::prelude::Column::new("violation".into(), sums))?;
+    Ok(Misses { rows: picked, reach })
+}
+
+/// [`nearest_misses`] over the configurations of the complete results folder `dir`.
+pub fn nearest_misses_in(
+    dir: &Path,
+    metric: &str,
+    order: Order,
+    keep: &[String],
+    bounds: &[Bound],
+    n: usize,
+) -> Result<Misses> {
+    let m = Manifest::read_complete(dir)?;
+    nearest_misses(&sources(dir, &m, Phase::Configs), metric, order, keep, bounds, n)
 }
 
 /// Every evaluation of phase `phase` of a complete results folder, in id order

@@ -312,6 +312,59 @@ pub struct Ranking {
     pub drum: Option<DrumPoint>,
     /// The best feasible configurations, in rank order (`[rank] top` at most).
     pub best: Vec<Configuration>,
+    /// When no configuration is feasible: how close they come.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nearest_misses: Option<NearestMisses>,
+}
+
+/// How close a ranking's configurations come to meeting every bound, when none does.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NearestMisses {
+    /// How the misses are ordered.
+    pub rule: String,
+    /// The nearest, nearest first.
+    pub misses: Vec<Miss>,
+    /// Per bound, the best value any evaluated configuration reaches.
+    pub reach: Vec<Reach>,
+}
+
+/// One configuration that breaks a bound, and by how much.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Miss {
+    /// Its id.
+    pub config_id: u64,
+    /// Its axis values.
+    pub axes: BTreeMap<String, f64>,
+    /// Its value of the ranking's metric.
+    pub metric: Option<f64>,
+    /// The bounds it breaks.
+    pub violated: Vec<String>,
+    /// Their relative violations summed.
+    pub violation: f64,
+    /// Each bounded column's value.
+    pub values: BTreeMap<String, Option<f64>>,
+}
+
+/// The best value one bound's column reaches over the evaluated configurations.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Reach {
+    /// The bound (`sag_c1<=0.05`).
+    pub bound: String,
+    /// Its column.
+    pub column: String,
+    /// Its limit.
+    pub limit: f64,
+    /// The best value (the smallest under a `max`, the largest over a `min`).
+    pub best: Option<f64>,
+    /// The configuration that has it.
+    pub config_id: Option<u64>,
+    /// That configuration's value of each bounded column: what reaching the best
+    /// costs the other bounds.
+    #[serde(default)]
+    pub values: BTreeMap<String, Option<f64>>,
 }
 
 /// A configuration as the summary lists it: the baseline, a ranking's best, a

@@ -198,6 +198,14 @@ pub fn finish(
         optimize: optimized.as_ref().map(|o| o.summary.clone()),
     };
     let mut summary = summary_of(study, &ranked, &inputs.compute, found);
+    // A ranking with nothing feasible says how close it came.
+    // A shard whose slice is empty has no part, and no configuration to miss by.
+    if !study.constraints.is_empty() && !ranked.parts.is_empty() {
+        let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
+        for r in summary.rankings.iter_mut().filter(|r| r.best.is_empty()) {
+            r.nearest_misses = Some(nearest_misses(study, &written, &r.metric_column)?);
+        }
+    }
     if let Some(r) = &study.robust {
         let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
         let ok = ranked.rows - ranked.failed;
@@ -211,6 +219,75 @@ pub fn finish(
     out.manifest(&manifest)?;
     let replaced = replaced.len() as u64;
     Ok(Finished { ranked, analysis, summary, replaced, manifest })
+}
+
+/// How many nearest misses a ranking with nothing feasible lists.
+pub const MISSES_LISTED: usize = 5;
+
+/// How close the configurations of `configs` come to meeting `study`'s bounds, by
+/// ranking column `metric` ([`results::reader::nearest_misses`]).
+pub fn nearest_misses(
+    study: &Study,
+    configs: &[Source],
+    metric: &str,
+) -> Result<summary::NearestMisses> {
+    let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
+    let bounds = &study.constraints;
+    let m = results::reader::nearest_misses(
+        configs,
+        metric,
+        study.rank.order,
+        &axes,
+        bounds,
+        MISSES_LISTED,
+    )?;
+    let df = &m.rows;
+    let f = |c: &str| -> Result<Vec<Option<f64>>> { Ok(df.column(c)?.f64()?.iter().collect()) };
+    let ids: Vec<u64> = df.column("config_id")?.u64()?.iter().map(|v| v.unwrap_or(0)).collect();
+    let axis_values: Vec<Vec<Option<f64>>> = axes.iter().map(|a| f(a)).collect::<Result<_>>()?;
+    let bound_values: Vec<Vec<Option<f64>>> =
+        bounds.iter().map(|b| f(&b.column)).collect::<Result<_>>()?;
+    let (metric_values, sums) = (f(metric)?, f("violation")?);
+    let misses = (0..df.height())
+        .map(|i| summary::Miss {
+            config_id: ids[i],
+            axes: axes
+                .iter()
+                .zip(&axis_values)
+                .filter_map(|(a, v)| Some((a.clone(), v[i]?)))
+                .collect(),
+            metric: metric_values[i],
+            violated: bounds
+                .iter()
+                .zip(&bound_values)
+                .filter(|(b, v)| !b.admits(v[i]))
+                .map(|(b, _)| b.name())
+                .collect(),
+            violation: sums[i].unwrap_or(f64::NAN),
+            values: bounds
+                .iter()
+                .zip(&bound_values)
+                .map(|(b, v)| (b.column.clone(), v[i]))
+                .collect(),
+        })
+        .collect();
+    let reach = m
+        .reach
+        .iter()
+        .map(|r| summary::Reach {
+            bound: r.bound.name(),
+            column: r.bound.column.clone(),
+            limit: r.bound.value,
+            best: r.best.map(|(v, _)| v),
+            config_id: r.best.map(|(_, id)| id),
+            values: r.values.iter().cloned().collect(),
+        })
+        .collect();
+    Ok(summary::NearestMisses {
+        rule: "the evaluated configurations that break the fewest bounds, then by the smallest sum of relative violations (how far past its limit each value is, over the limit), then by the ranking metric; reach: per bound, the best value any evaluated configuration has, whatever the other bounds".to_owned(),
+        misses,
+        reach,
+    })
 }
 
 /// The `fallbacks` section of the summary: per phase, how often the fast route fell
@@ -282,6 +359,7 @@ fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found:
             drum: rc.drum.map(|d| drum_point(study, d)),
             rank_column: rc.name,
             metric_column: rc.metric_column,
+            nearest_misses: None,
         })
         .collect();
     let baseline =

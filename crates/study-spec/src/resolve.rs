@@ -223,6 +223,35 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         }
         axes.push(axis);
     }
+    // One parameter set twice: the later axis, or an axis over [model.params], would
+    // win silently.
+    for (j, a) in axes.iter().enumerate() {
+        let Effect::Set(ps) = &a.effect else { continue };
+        for &p in ps {
+            let earlier =
+                axes[..j].iter().find(|b| matches!(&b.effect, Effect::Set(q) if q.contains(&p)));
+            if let Some(b) = earlier {
+                return Err(invalid(
+                    format!("axis[{j}].set"),
+                    p.name(),
+                    format!(
+                        "axis `{}` sets {p} too, and axis `{}` would overwrite it: set it on one axis",
+                        b.name, a.name
+                    ),
+                ));
+            }
+            if raw.model.params.contains_key(p.name()) {
+                return Err(invalid(
+                    format!("axis[{j}].set"),
+                    p.name(),
+                    format!(
+                        "[model.params] sets {p} too, and axis `{}` overwrites it at every value: remove one of the two",
+                        a.name
+                    ),
+                ));
+            }
+        }
+    }
     let mut grid: u64 = 1;
     for a in &axes {
         grid = grid.saturating_mul(a.values.len() as u64);
@@ -320,7 +349,74 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         study.optimize = Some(optimize(o, &study)?);
     }
     robust_against_variables(&study)?;
+    let slips = slips(&study, &raw.axis);
+    study.warnings.extend(slips);
     Ok(study)
+}
+
+/// The slips a first study makes that are valid but almost certainly not meant, as
+/// warnings with the value and the reason: a stiffness under 1e3 N/m or a mass
+/// under 1 kg (at the baseline or at an end of an axis), a `logspace` whose values
+/// look like exponents, a sag or stroke bound above 1 m.
+fn slips(study: &Study, raw_axes: &[crate::raw::RawAxis]) -> Vec<String> {
+    use solver_core::ParamKind;
+    let mut out = Vec::new();
+    let soft = |p: Param, v: f64| match p.kind() {
+        ParamKind::Stiffness if v < 1e3 => Some(format!(
+            "{p} = {v} N/m is under 1e3 N/m, softer than any seat or mount (a value in kN/m, or exponents, meant?)"
+        )),
+        ParamKind::Mass if v < 1.0 => {
+            Some(format!("{p} = {v} kg is under 1 kg (a value in tonnes meant?)"))
+        }
+        _ => None,
+    };
+    for p in Param::ALL {
+        if let Some(w) = soft(p, study.base.get(p)) {
+            out.push(format!("the baseline's {w}"));
+        }
+    }
+    for (i, (a, raw)) in study.axes.iter().zip(raw_axes).enumerate() {
+        let (lo, hi) = a.range();
+        let touched: Vec<Param> = match &a.effect {
+            Effect::Set(ps) => ps.clone(),
+            Effect::Scale(terms) => terms.iter().map(|&(p, _)| p).collect(),
+        };
+        if let (Some((start, stop, _)), Effect::Set(ps)) = (raw.logspace, &a.effect) {
+            let big = ps.iter().any(|p| {
+                matches!(p.kind(), ParamKind::Stiffness | ParamKind::Damping | ParamKind::Mass)
+            });
+            if big && start.abs() <= 20.0 && stop.abs() <= 20.0 {
+                out.push(format!(
+                    "axis[{i}].logspace = [{start}, {stop}, ..] sets {} from {start} to {stop}: logspace takes the values, not their exponents (10^{start} to 10^{stop} is logspace = [{:e}, {:e}, n])",
+                    ps.iter().map(|p| p.name()).collect::<Vec<_>>().join(", "),
+                    10f64.powf(start),
+                    10f64.powf(stop)
+                ));
+                continue;
+            }
+        }
+        for v in [lo, hi] {
+            let mut q = study.base;
+            a.apply(&mut q, v);
+            if let Some(w) = touched.iter().find_map(|&p| soft(p, q.get(p))) {
+                out.push(format!("axis[{i}] `{}` = {v}: {w}", a.name));
+                break;
+            }
+        }
+    }
+    for b in &study.constraints {
+        let travel = b.column.starts_with("sag_") || b.column.contains("stroke_");
+        if travel && b.side == crate::Side::Max && b.value > 1.0 {
+            out.push(format!(
+                "constraints.{} = {{ max = {} }} allows more than a metre: sags and strokes are in m ({} cm is {})",
+                b.column,
+                b.value,
+                b.value,
+                b.value / 100.0
+            ));
+        }
+    }
+    out
 }
 
 /// Refuses `[optimize]` variables of their own that set a parameter a `[robust]`

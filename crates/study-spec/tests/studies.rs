@@ -88,6 +88,25 @@ fn every_bad_study_fails_with_its_expected_messages() {
 }
 
 #[test]
+fn every_slip_validates_with_its_warning() {
+    // Valid, but almost certainly not meant: `tests/data/slips/` names each warning
+    // in `# warn:` lines.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/slips");
+    let files = toml_files(&dir);
+    assert!(files.len() >= 4);
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let expected: Vec<&str> = text.lines().filter_map(|l| l.strip_prefix("# warn: ")).collect();
+        assert!(!expected.is_empty(), "{} has no `# warn:` line", f.display());
+        let s = Study::load(&f).unwrap_or_else(|e| panic!("{e}"));
+        let all = s.warnings.join("\n");
+        for e in expected {
+            assert!(all.contains(e), "{}: expected {e:?} in:\n{all}", f.display());
+        }
+    }
+}
+
+#[test]
 fn the_hash_follows_the_resolved_content() {
     let text = std::fs::read_to_string(repo_root().join("studies/paper-alpha.toml")).unwrap();
     let a = Study::from_toml(&text, "a").unwrap();

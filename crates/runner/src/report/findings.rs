@@ -40,8 +40,21 @@ impl Page<'_> {
         for r in s.rankings.iter().filter(|_| !self.baseline_alone()) {
             let metric = &r.metric_column;
             let Some(best) = r.best.first() else {
+                let nearest = r.nearest_misses.as_ref().and_then(|m| m.misses.first());
+                let how = nearest.map_or_else(String::new, |x| {
+                    let (unit, k) = unit_of(&self.columns, metric);
+                    format!(
+                        ": the nearest, configuration {}, breaks {} ({} % past in all) with {} {} {}",
+                        x.config_id,
+                        esc(&x.violated.join(", ")),
+                        num(x.violation * 100.0),
+                        esc(metric),
+                        x.metric.map_or_else(|| "–".to_owned(), |v| num(v * k)),
+                        pretty(unit)
+                    )
+                });
                 items.push(format!(
-                    "No configuration is feasible for <b>{}</b>: every one breaks a bound (see the constraints below).",
+                    "No configuration meets every bound for <b>{}</b>{how} (the nearest misses are under Best configurations).",
                     esc(metric)
                 ));
                 continue;

@@ -349,6 +349,7 @@ mod tests {
                 metric_column: "a8".to_owned(),
                 drum: None,
                 best: vec![best.clone()],
+                nearest_misses: None,
             }],
             baseline: baseline.clone(),
             curves: vec![baseline, best],

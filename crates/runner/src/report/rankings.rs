@@ -4,14 +4,16 @@
 
 use std::fmt::Write as _;
 
-use results::summary::Configuration;
+use results::summary::{Configuration, NearestMisses};
 use solver_core::Dof;
 use solver_core::travel::Isolator;
 use study_spec::Metric;
 use study_spec::columns::column_name;
 use study_spec::{Bound, Side};
 
-use super::format::{change, column_head, esc, head, num, unit_of, verdict_class, verdict_short};
+use super::format::{
+    change, column_head, esc, head, num, pretty, unit_of, verdict_class, verdict_short,
+};
 use super::{BINDS_WITHIN, Page};
 
 impl Page<'_> {
@@ -98,6 +100,9 @@ impl Page<'_> {
             let drum = r.drum.as_ref().and_then(|d| self.drum_index(&d.tag));
             let cols = self.ranking_columns(metric, drum);
             self.ranking_table(h, &axes, &cols, metric, &r.best);
+            if let Some(m) = &r.nearest_misses {
+                self.misses(h, m, metric, &axes);
+            }
             if !r.best.is_empty() {
                 let _ = writeln!(h, "<ul class=\"changes\">");
                 for b in &r.best {
@@ -113,6 +118,102 @@ impl Page<'_> {
                 let _ = writeln!(h, "</ul>");
             }
         }
+    }
+
+    /// The nearest misses of a ranking with nothing feasible, and how close each
+    /// bound's column comes.
+    fn misses(&self, h: &mut String, m: &NearestMisses, metric: &str, axes: &[String]) {
+        let _ = writeln!(
+            h,
+            "<p><b>No configuration meets every bound.</b> The nearest misses: the fewest bounds broken, then the smallest total relative violation (how far past its limit each value is, over the limit, summed).</p>"
+        );
+        let bounded: Vec<String> =
+            self.study.constraints.iter().map(|b| b.column.clone()).fold(Vec::new(), |mut v, c| {
+                if !v.contains(&c) {
+                    v.push(c);
+                }
+                v
+            });
+        let _ = write!(h, "<div class=\"table-wrap\"><table>\n<thead><tr><th>config</th>");
+        for a in axes {
+            let _ = write!(h, "<th>{}</th>", head(a));
+        }
+        let _ = write!(h, "<th>{}</th>", column_head(&self.columns, metric));
+        for c in &bounded {
+            let _ = write!(h, "<th>{}</th>", column_head(&self.columns, c));
+        }
+        let _ = writeln!(
+            h,
+            "<th class=\"text\">breaks</th><th>past its limits</th></tr></thead>\n<tbody>"
+        );
+        for x in &m.misses {
+            let _ = write!(h, "<tr><td>{}</td>", x.config_id);
+            for a in axes {
+                let _ = write!(
+                    h,
+                    "<td>{}</td>",
+                    x.axes.get(a).map_or_else(|| "–".to_owned(), |v| num(*v))
+                );
+            }
+            let (_, k) = unit_of(&self.columns, metric);
+            let _ =
+                write!(h, "<td>{}</td>", x.metric.map_or_else(|| "–".to_owned(), |v| num(v * k)));
+            for c in &bounded {
+                let (_, k) = unit_of(&self.columns, c);
+                let v = x.values.get(c).copied().flatten();
+                let broken = self.study.constraints.iter().any(|b| b.column == *c && !b.admits(v));
+                let class = if broken { " class=\"violates\"" } else { "" };
+                let _ = write!(
+                    h,
+                    "<td{class}>{}</td>",
+                    v.map_or_else(|| "–".to_owned(), |v| num(v * k))
+                );
+            }
+            let _ = writeln!(
+                h,
+                "<td class=\"text\">{}</td><td>{} %</td></tr>",
+                esc(&x.violated.join(", ")),
+                num(x.violation * 100.0)
+            );
+        }
+        let _ = writeln!(h, "</tbody>\n</table></div>");
+        let reach: Vec<String> = m
+            .reach
+            .iter()
+            .map(|r| {
+                let (unit, k) = unit_of(&self.columns, &r.column);
+                let others: Vec<String> = r
+                    .values
+                    .iter()
+                    .filter(|(c, _)| **c != r.column)
+                    .map(|(c, v)| {
+                        let (unit, k) = unit_of(&self.columns, c);
+                        let v = v.map_or_else(|| "–".to_owned(), |v| num(v * k));
+                        format!("{} {v} {}", esc(c), esc(&pretty(unit)))
+                    })
+                    .collect();
+                let with = if others.is_empty() {
+                    String::new()
+                } else {
+                    format!(", with {}", others.join(", "))
+                };
+                match (r.best, r.config_id) {
+                    (Some(v), Some(id)) => format!(
+                        "{} (limit {} {}): {} at best (configuration {id}{with})",
+                        esc(&r.column),
+                        num(r.limit * k),
+                        esc(&pretty(unit)),
+                        num(v * k)
+                    ),
+                    _ => format!("{}: no value", esc(&r.column)),
+                }
+            })
+            .collect();
+        let _ = writeln!(
+            h,
+            "<p>What each bound's column reaches at best, whatever the other bounds: {}.</p>",
+            reach.join("; ")
+        );
     }
 
     fn ranking_table(

@@ -1,0 +1,165 @@
+//! A new user's first hour: a first study whose bounds nothing meets ends with how
+//! close it came (the nearest misses against a brute-force count from the parts),
+//! `rank` prints every row asked for and adds its `--constraint`s to the study's, and
+//! `validate --strict` stops on a slip.
+
+mod common;
+
+use std::path::Path;
+
+use common::{cabsweep, f64s, run, study_path, summary};
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+fn text(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn a_study_that_nothing_passes_says_how_close_it_came() {
+    // The worked first study of docs/study-format.md: mount stiffness x seat damping
+    // over the reference roller's day, A(8) at most 0.5 and the mounts' sag at most
+    // 5 cm: nothing meets both (the soft mounts that pass the action value sag 11 cm and more).
+    let tmp = tempfile::tempdir().unwrap();
+    let study = study_path("does-it-pass");
+    let out = tmp.path().join("out");
+    let o = cabsweep(&["run", p(&study), "--out", p(&out), "--no-plots"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(text(&o).contains("the nearest misses"), "{}", text(&o));
+    let s = summary(&out);
+    let m = s.rankings[0].nearest_misses.as_ref().expect("nearest misses");
+    // Brute force from the parts: per configuration the bounds it breaks and the sum
+    // of its relative violations, then the order of the rule (1e-12 relative on the
+    // sums: another order of the same additions).
+    let df = results::store::read_configs(&out, None).unwrap();
+    let (a8, sag1, sag2) = (f64s(&df, "a8"), f64s(&df, "sag_c1"), f64s(&df, "sag_c2"));
+    let config: Vec<u64> =
+        df.column("config_id").unwrap().u64().unwrap().iter().flatten().collect();
+    let mut rows: Vec<(u32, f64, f64, u64)> = (0..df.height())
+        .map(|i| {
+            let mut n = 0;
+            let mut sum = 0.0;
+            for (v, limit) in [(a8[i], 0.5), (sag1[i], 0.05), (sag2[i], 0.05)] {
+                let past = (v.unwrap() - limit) / limit;
+                if past > 0.0 {
+                    n += 1;
+                    sum += past;
+                }
+            }
+            (n, sum, a8[i].unwrap(), config[i])
+        })
+        .collect();
+    rows.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.total_cmp(&b.2)));
+    assert!(rows[0].0 > 0, "the study is meant to have nothing feasible");
+    assert_eq!(m.misses.len(), 5);
+    for (x, want) in m.misses.iter().zip(&rows) {
+        assert_eq!(x.config_id, want.3);
+        assert_eq!(x.violated.len(), want.0 as usize);
+        assert!(
+            (x.violation - want.1).abs() <= 1e-12 * want.1,
+            "{} against {}",
+            x.violation,
+            want.1
+        );
+    }
+    // Per bound, the best any configuration reaches: the smallest value, exactly.
+    for (r, values) in m.reach.iter().zip([&a8, &sag1, &sag2]) {
+        let best = values.iter().flatten().copied().fold(f64::INFINITY, f64::min);
+        assert_eq!(r.best.map(f64::to_bits), Some(best.to_bits()), "{}", r.bound);
+        // ... and what that configuration's other bounded columns are: its row's.
+        let row = config.iter().position(|&id| Some(id) == r.config_id).unwrap();
+        for (c, values) in [("a8", &a8), ("sag_c1", &sag1), ("sag_c2", &sag2)] {
+            assert_eq!(r.values[c].map(f64::to_bits), values[row].map(f64::to_bits), "{c}");
+        }
+    }
+    // `rank` says the same, and the report has it.
+    let o = cabsweep(&["rank", p(&out)]);
+    assert!(text(&o).contains("no configuration under the study's a8<=0.5"), "{}", text(&o));
+    assert!(text(&o).contains(&format!("\n{:>9}", m.misses[0].config_id)), "{}", text(&o));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("No configuration meets every bound"));
+}
+
+#[test]
+fn rank_prints_every_row_asked_for_and_adds_its_bounds_to_the_study_s() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("wide.toml");
+    std::fs::write(
+        &file,
+        "name = \"wide\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n[[drum]]\nfrequency = 35.0\namplitude = 0.9e-3\n[[axis]]\nname = \"mount_scale\"\nlinspace = [0.5, 1.5, 21]\nscale = { k_c1 = 1, k_c2 = 1 }\n[[axis]]\nname = \"seat_scale\"\nlinspace = [0.6, 1.4, 21]\nscale = { k_s = 1 }\n[constraints]\nsag_s = { max = 0.12 }\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    run(&file, &out, &["--no-plots", "--no-report"]);
+    let o = cabsweep(&[
+        "rank",
+        p(&out),
+        "--drum",
+        "28hz",
+        "--top",
+        "400",
+        "--format",
+        "csv",
+        "--unconstrained",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = text(&o);
+    assert_eq!(csv.lines().count(), 401, "a header and 400 rows");
+    assert!(csv.starts_with("config_id,mount_scale,seat_scale,"), "{csv}");
+    // --constraint adds to the study's bound: every row within both, and the header
+    // names both.
+    let o = cabsweep(&[
+        "rank",
+        p(&out),
+        "--all",
+        "--constraint",
+        "sag_c1<=0.05",
+        "--format",
+        "json",
+        "--drum",
+        "28hz",
+    ]);
+    let rows: serde_json::Value = serde_json::from_str(&text(&o)).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert!(!rows.is_empty());
+    for r in rows {
+        assert!(
+            r["sag_s"].as_f64().unwrap() <= 0.12 && r["sag_c1"].as_f64().unwrap() <= 0.05,
+            "{r}"
+        );
+    }
+    let o = cabsweep(&["rank", p(&out), "--constraint", "sag_c1<=0.05", "--drum", "28hz"]);
+    assert!(text(&o).contains("under the study's sag_s<=0.12 and sag_c1<=0.05"), "{}", text(&o));
+    let o = cabsweep(&[
+        "rank",
+        p(&out),
+        "--replace-constraints",
+        "--constraint",
+        "sag_c1<=0.05",
+        "--all",
+        "--format",
+        "csv",
+        "--drum",
+        "28hz",
+    ]);
+    let replaced = text(&o).lines().count() - 1;
+    assert!(
+        replaced > rows.len(),
+        "the study's bound dropped: {replaced} rows against {}",
+        rows.len()
+    );
+    // With two drum points, a metric of drum points in csv needs its drum point.
+    let o = cabsweep(&["rank", p(&out), "--format", "csv"]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn validate_strict_stops_on_a_slip() {
+    let slip = common::repo().join("crates/study-spec/tests/data/slips/sag-in-centimetres.toml");
+    let o = cabsweep(&["validate", p(&slip)]);
+    assert!(o.status.success() && text(&o).contains("warning: constraints.sag_c1"));
+    let o = cabsweep(&["validate", p(&slip), "--strict"]);
+    assert_eq!(o.status.code(), Some(2));
+}

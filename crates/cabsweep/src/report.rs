@@ -219,12 +219,12 @@ pub fn misses(m: &results::summary::NearestMisses, metric: &str) {
             .map(|(c, v)| format!("{c} = {}", text(*v)))
             .collect();
         println!(
-            "    config {} ({}): {metric} = {}; breaks {} (by {} % in all); {}",
+            "    config {} ({}): {metric} = {}; breaks {} ({:.1} % past its limits in all); {}",
             x.config_id,
             axes.join(", "),
             text(x.metric),
             x.violated.join(", "),
-            crate::table::float(x.violation * 100.0),
+            x.violation * 100.0,
             values.join(", ")
         );
     }

@@ -170,3 +170,35 @@ fn a_default_oat_analysis_varies_the_law_parameters_that_enter() {
     assert_eq!(names[..22], physical[..]);
     assert_eq!(laws, ["eta_d", "r_c1", "fz_c1"]);
 }
+
+#[test]
+fn the_study_format_lists_every_parameter_with_the_reference_roller_s_value() {
+    // docs/study-format.md's table of parameters, read back: each of the 37 once, its
+    // value the reference roller's exactly (the decimal text parses to the same f64).
+    let doc = std::fs::read_to_string(repo_root().join("docs/study-format.md")).unwrap();
+    let table = &doc[doc.find("## The roller's parameters").unwrap()..];
+    let mut seen = Vec::new();
+    for line in
+        table.lines().skip_while(|l| !l.starts_with("| `")).take_while(|l| l.starts_with('|'))
+    {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let name = cells[1].trim_matches('`');
+        let p = solver_core::Param::from_name(name).unwrap_or_else(|| panic!("{name}"));
+        let value: f64 = cells[2].parse().unwrap();
+        let reference = solver_core::Params::REFERENCE.get(p);
+        assert_eq!(value.to_bits(), reference.to_bits(), "{name}: {value} against {reference}");
+        seen.push(p);
+    }
+    assert_eq!(seen, solver_core::Param::ALL, "every parameter once, in order");
+}
+
+#[test]
+fn the_worked_first_study_is_the_shipped_one() {
+    // The study the docs build from a blank file is studies/does-it-pass.toml, whole.
+    let doc = std::fs::read_to_string(repo_root().join("docs/study-format.md")).unwrap();
+    let file = std::fs::read_to_string(repo_root().join("studies/does-it-pass.toml")).unwrap();
+    assert!(
+        doc.contains(&format!("```toml\n{file}```")),
+        "docs/study-format.md quotes another study"
+    );
+}

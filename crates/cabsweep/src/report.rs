@@ -164,6 +164,9 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
             study.metric_unit(study.rank.by)
         );
     }
+    if a8.is_some() {
+        println!("  ({})", runner::report::format::VERDICT_SCOPE);
+    }
     if let Some(o) = &f.summary.optimize {
         optimized(o);
     }

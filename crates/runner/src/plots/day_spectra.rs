@@ -15,9 +15,8 @@ use solver_core::exposure::{BAND_HZ, Operation, day_psd};
 use solver_core::peaks::Band;
 use study_spec::Metric;
 
-use super::{
-    Drawn, Sources, axis, colour, drawing, frequency_mesh, labelled_line, legend, marker, short,
-};
+use super::legend::{Legend, Swatch};
+use super::{Drawn, Sources, axis, colour, drawing, frequency_mesh, marker, short};
 
 /// Frequencies per spectrum.
 const POINTS: usize = 600;
@@ -33,7 +32,12 @@ type Panel = (String, Operation, Vec<(String, Spectrum)>);
 pub struct DaySpectra {
     /// Per operation.
     panels: Vec<Panel>,
+    /// Below each panel: each configuration's colour and weighted rms values.
+    legends: Vec<Legend>,
 }
+
+/// A panel's width, pixels.
+const PANEL_WIDTH: u32 = 600;
 
 impl DaySpectra {
     /// The spectra of the configurations `src` shows under each operation.
@@ -70,12 +74,24 @@ impl DaySpectra {
                     .collect();
                 (name.clone(), *op, curves)
             })
+            .collect::<Vec<Panel>>();
+        let legends = panels
+            .iter()
+            .map(|(_, _, curves)| {
+                let entries = curves
+                    .iter()
+                    .enumerate()
+                    .map(|(j, c)| (Swatch::Line(colour(j), 2), c.0.clone()));
+                let heading = "a_w,z (Wk, solid) / a_w,x (Wd, dashed), m/s²".to_owned();
+                Legend::new(Some(heading), entries.collect(), PANEL_WIDTH)
+            })
             .collect();
-        Self { panels }
+        Self { panels, legends }
     }
 
     fn size(&self) -> (u32, u32) {
-        (600 * self.panels.len() as u32, 560)
+        let legend = self.legends.iter().map(Legend::height).max().unwrap_or(0);
+        (PANEL_WIDTH * self.panels.len() as u32, 500 + legend)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
@@ -84,14 +100,19 @@ impl DaySpectra {
             return Err(DrawingAreaErrorKind::LayoutError);
         }
         let areas = root.split_evenly((1, self.panels.len()));
-        for (area, (name, op, curves)) in areas.iter().zip(&self.panels) {
+        for ((area, (name, op, curves)), legend) in
+            areas.iter().zip(&self.panels).zip(&self.legends)
+        {
+            let area = legend.below(area)?;
             let all = curves.iter().flat_map(|(_, d)| d.iter().flat_map(|p| [p.1, p.2]));
             let (y_lo, y_hi) = axis(0.0, all.clone().fold(0.0, f64::max).max(1e-12) * 3.0, false)?;
+            // Six decades below the largest: what lies lower adds nothing to a_w, and is
+            // not drawn (no curve runs along the axis' floor).
             let y_lo = y_lo.max(y_hi * 1e-6);
             let drum = op
                 .drum
                 .map_or_else(|| "drum off".to_owned(), |d| format!("drum {} Hz", short(d.freq_hz)));
-            let mut chart = ChartBuilder::on(area)
+            let mut chart = ChartBuilder::on(&area)
                 .caption(
                     format!(
                         "{name}: {} km/h, {} h, {drum}",
@@ -105,33 +126,38 @@ impl DaySpectra {
                 .y_label_area_size(75)
                 .build_cartesian_2d((lo..hi).log_scale(), (y_lo..y_hi).log_scale())?;
             frequency_mesh(&mut chart, "Seat weighted acceleration PSD ((m/s²)²/Hz)")?;
-            let clamp = |v: f64| v.max(y_lo);
-            for (j, (label, psd)) in curves.iter().enumerate() {
+            for (j, (_, psd)) in curves.iter().enumerate() {
                 let col = colour(j);
-                labelled_line(&mut chart, psd.iter().map(|p| (p.0, clamp(p.1))), col, label)?;
-                chart.draw_series(DashedLineSeries::new(
-                    psd.iter().map(|p| (p.0, clamp(p.2))),
-                    5,
-                    4,
-                    col.stroke_width(1),
-                ))?;
+                for run in above(psd.iter().map(|p| (p.0, p.1)), y_lo) {
+                    chart.draw_series(LineSeries::new(run, col.stroke_width(2)))?;
+                }
+                for run in above(psd.iter().map(|p| (p.0, p.2)), y_lo) {
+                    chart.draw_series(DashedLineSeries::new(run, 5, 4, col.stroke_width(1)))?;
+                }
             }
             if let Some(d) = op.drum {
                 let label = format!("drum line {} Hz", short(d.freq_hz));
                 marker(&mut chart, d.freq_hz, (y_lo, y_hi), label, y_lo * 3.0)?;
             }
-            // The legend's heading, just above it (the legend sits at 57 % of the width,
-            // where 9.5 Hz is on this axis).
-            chart.draw_series([Text::new(
-                "a_w,z (Wk, solid) / a_w,x (Wd, dashed), m/s²",
-                (9.5, y_hi / 1.3),
-                ("sans-serif", 13),
-            )])?;
-            let x = (area.dim_in_pixel().0 as f64 * 0.5) as i32;
-            legend(&mut chart, SeriesLabelPosition::Coordinate(x, 30))?;
         }
         Ok(())
     }
+}
+
+/// The runs of `points` at or above `floor`, each a curve of its own.
+fn above(points: impl Iterator<Item = (f64, f64)>, floor: f64) -> Vec<Vec<(f64, f64)>> {
+    let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for p in points {
+        if p.1 >= floor && p.1.is_finite() {
+            if let Some(r) = runs.last_mut() {
+                r.push(p);
+            }
+        } else if runs.last().is_some_and(|r| !r.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|r| r.len() > 1);
+    runs
 }
 
 drawing!(DaySpectra);

@@ -1,7 +1,8 @@
 //! A(8) against Directive 2002/44/EC ([`Figure::DailyExposure`]): a horizontal bar
 //! for the baseline (the summary's A(8)) and for every configuration of a small
 //! study or the best by A(8) of a large one (their stored A(8)), coloured by where
-//! each stands against the action value (dashed) and the limit value (solid).
+//! each stands against the action value (dashed) and the limit value (solid); a
+//! study whose bounds nothing meets says so in a row of its own.
 //!
 //! [`Figure::DailyExposure`]: results::figures::Figure::DailyExposure
 
@@ -22,9 +23,9 @@ pub const ALL_BARS_UP_TO: u64 = 40;
 /// Configurations (besides the baseline) with a bar in a larger study: the best by A(8).
 pub const BEST_BARS: usize = 20;
 
-/// The bars: `(label, A(8))`, from the top.
+/// The bars: `(label, A(8))`, from the top; a row without a value is a note.
 pub struct ExposureBars {
-    bars: Vec<(String, f64)>,
+    bars: Vec<(String, Option<f64>)>,
 }
 
 impl ExposureBars {
@@ -44,31 +45,36 @@ impl ExposureBars {
         }
         let mut bars = Vec::new();
         if let Some(v) = src.summary.baseline.a8 {
-            bars.push(("baseline".to_owned(), v));
+            bars.push(("baseline".to_owned(), Some(v)));
+        }
+        if rows.is_empty() && !study.constraints.is_empty() {
+            let note = "no feasible configuration (the nearest misses are in the report)";
+            bars.push((note.to_owned(), None));
         }
         for (id, v) in rows {
             let label = axis_values_text(study, id, " ");
-            bars.push((format!("#{id}: {}", label.join(", ")), v));
+            bars.push((format!("#{id}: {}", label.join(", ")), Some(v)));
         }
         Ok(Self { bars })
     }
 
     fn size(&self) -> (u32, u32) {
-        (1100, 140 + 26 * self.bars.len() as u32)
+        (1100, 166 + 26 * self.bars.len() as u32)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         let bars = &self.bars;
         let n = bars.len() as u32;
         let (_, x_hi) =
-            axis(0.0, bars.iter().map(|b| b.1).fold(LIMIT_VALUE, f64::max) * 1.3, false)?;
+            axis(0.0, bars.iter().filter_map(|b| b.1).fold(LIMIT_VALUE, f64::max) * 1.3, false)?;
         let mut chart = ChartBuilder::on(root)
             .caption("Daily exposure A(8) against Directive 2002/44/EC", ("sans-serif", 20))
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(420)
-            .build_cartesian_2d(0.0..x_hi, (0..n).into_segmented())?;
-        // Bar k (from the top) is segment n - 1 - k.
+            .build_cartesian_2d(0.0..x_hi, (0..n + 1).into_segmented())?;
+        // Bar k (from the top) is segment n - 1 - k; segment n, above them, holds the
+        // names of the action and limit values, clear of every bar.
         let label = |v: &SegmentValue<u32>| match v {
             SegmentValue::CenterOf(s) if *s < n => bars[(n - 1 - s) as usize].0.clone(),
             _ => String::new(),
@@ -77,13 +83,14 @@ impl ExposureBars {
             .configure_mesh()
             .disable_y_mesh()
             .x_labels(12)
-            .y_labels(n as usize)
+            .y_labels(n as usize + 1)
             .y_label_formatter(&label)
             .x_desc("A(8) (m/s²)")
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 16))
             .draw()?;
         for (k, (_, v)) in bars.iter().enumerate() {
+            let Some(v) = v else { continue };
             let col = match Verdict::of(*v) {
                 Verdict::BelowAction => RGBColor(44, 160, 44),
                 Verdict::BetweenActionAndLimit => RGBColor(255, 127, 14),
@@ -105,7 +112,7 @@ impl ExposureBars {
         for (x, name, dashed) in
             [(ACTION_VALUE, "action value 0.5", true), (LIMIT_VALUE, "limit value 1.15", false)]
         {
-            let (lo, hi) = (SegmentValue::Exact(0), SegmentValue::Exact(n));
+            let (lo, hi) = (SegmentValue::Exact(0), SegmentValue::Exact(n + 1));
             let style = BLACK.stroke_width(2);
             if dashed {
                 chart.draw_series(DashedLineSeries::new([(x, lo), (x, hi)], 8, 5, style))?;
@@ -114,7 +121,7 @@ impl ExposureBars {
             }
             chart.draw_series([Text::new(
                 name,
-                (x + x_hi * 0.005, SegmentValue::CenterOf(n - 1)),
+                (x + x_hi * 0.005, SegmentValue::CenterOf(n)),
                 ("sans-serif", 13),
             )])?;
         }

@@ -1,6 +1,7 @@
 //! A ranking metric over two axes of a grid ([`Figure::HeatMap`], one per ranking),
-//! the other axes at the best configuration's values, the best marked and the cells
-//! outside the bounds struck through.
+//! the other axes at the best configuration's values, the best feasible marked (or
+//! "no feasible configuration" said), the cells outside the bounds hatched, and on
+//! an exposure the contours of the action and limit values.
 //!
 //! [`Figure::HeatMap`]: results::figures::Figure::HeatMap
 
@@ -11,7 +12,10 @@ use results::schema::{FEASIBLE, rankings};
 use results::store::read_configs;
 use study_spec::{Order, Study};
 
-use super::{Drawn, Sources, axis, drawing, extent, legend, short};
+use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE};
+
+use super::legend::{Legend, Swatch};
+use super::{Drawn, Sources, axis, axis_label, column_label, drawing, extent, short};
 
 /// Whether `study` gets heat maps: a grid of two or more axes of two or more values.
 pub fn applies(study: &Study) -> bool {
@@ -59,10 +63,37 @@ pub struct HeatMap {
     /// best.
     cells: Vec<(f64, f64, Option<f64>, bool)>,
     best: (f64, f64, f64),
-    /// Whether the best is the best feasible (the study has bounds, and some
-    /// configuration meets them).
-    feasible_best: bool,
+    /// Whether the study has bounds.
+    bounded: bool,
+    /// Whether some configuration meets them.
+    any_feasible: bool,
     fixed: Vec<(String, f64)>,
+    /// The axes' labels (x, y) and the metric's.
+    labels: (String, String, String),
+    /// Whether the metric is a daily exposure (its contours at the action and limit
+    /// values drawn).
+    exposure: bool,
+    legend: Legend,
+}
+
+/// The figure's width, pixels.
+const WIDTH: u32 = 900;
+
+/// Whether `column` is a daily exposure or a statistic of one over scenarios and
+/// tolerances (`a8`, `a8_q95`, `sc_cold_a8_z`): an A(8), set against the Directive.
+fn exposure_column(column: &str) -> bool {
+    let stat = |c: &str| {
+        ["a8_x", "a8_z", "a8"].iter().find_map(|b| c.strip_prefix(b)).is_some_and(|rest| {
+            rest.is_empty()
+                || rest == "_worst"
+                || rest == "_mean"
+                || rest.strip_prefix("_q").is_some_and(|q| q.chars().all(|c| c.is_ascii_digit()))
+        })
+    };
+    let scenario = column
+        .strip_prefix("sc_")
+        .is_some_and(|r| ["_a8", "_a8_z", "_a8_x"].iter().any(|e| r.ends_with(e)));
+    stat(column) || scenario
 }
 
 impl HeatMap {
@@ -137,7 +168,7 @@ impl HeatMap {
                     || axis_values[k][i].to_bits() == axis_values[k][best.0].to_bits()
             })
         };
-        let cells = (0..metric.len())
+        let cells: Vec<(f64, f64, Option<f64>, bool)> = (0..metric.len())
             .filter(|&i| on_slice(i))
             .map(|i| (axis_values[axes.0][i], axis_values[axes.1][i], metric[i], feasible[i]))
             .collect();
@@ -146,14 +177,53 @@ impl HeatMap {
             .map(|k| (names[k].clone(), axis_values[k][best.0]))
             .collect();
         let best = (axis_values[axes.0][best.0], axis_values[axes.1][best.0], best.1);
-        let feasible_best = any_feasible && !study.constraints.is_empty();
+        let bounded = !study.constraints.is_empty();
         let xy = (study.axes[axes.0].clone(), study.axes[axes.1].clone());
         let unit = study.metric_unit(study.rank.by);
-        Ok(Self { column, xy, unit, cells, best, feasible_best, fixed })
+        let labels = (axis_label(&xy.0), axis_label(&xy.1), column_label(study, &column));
+        let exposure = exposure_column(&column);
+        let mut entries = Vec::new();
+        if bounded && any_feasible {
+            let what = format!("best feasible: {} = {}", column, short(best.2));
+            entries.push((Swatch::Cross(RED), what));
+        } else if bounded {
+            entries.push((
+                Swatch::Struck,
+                "no feasible configuration: every cell outside [constraints] (the nearest misses are in the report)".to_owned(),
+            ));
+        } else {
+            entries.push((Swatch::Cross(RED), format!("best: {} = {}", column, short(best.2))));
+        }
+        let infeasible = cells.iter().any(|c| !c.3);
+        if bounded && any_feasible && infeasible {
+            entries.push((Swatch::Struck, "infeasible (outside [constraints])".to_owned()));
+        }
+        // A contour where the slice has values on both sides of it.
+        let (lo, hi) = extent(cells.iter().filter_map(|c| c.2));
+        if exposure && (lo..=hi).contains(&ACTION_VALUE) {
+            entries.push((Swatch::Line(BLACK, 3), format!("{column} = 0.5 m/s² (action value)")));
+        }
+        if exposure && (lo..=hi).contains(&LIMIT_VALUE) {
+            entries.push((Swatch::Dashed(BLACK, 3), format!("{column} = 1.15 m/s² (limit value)")));
+        }
+        let legend = Legend::new(None, entries, WIDTH);
+        Ok(Self {
+            column,
+            xy,
+            unit,
+            cells,
+            best,
+            bounded,
+            any_feasible,
+            fixed,
+            labels,
+            exposure,
+            legend,
+        })
     }
 
     fn size(&self) -> (u32, u32) {
-        (900, 700)
+        (WIDTH, 660 + self.legend.height())
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
@@ -170,18 +240,24 @@ impl HeatMap {
         let (ea, eb) = (edges(&a.values), edges(&b.values));
         let cell = |e: &[f64], x: f64| e.windows(2).position(|w| x >= w[0] && x <= w[1]);
         let (lo, hi) = extent(self.cells.iter().filter_map(|c| c.2));
-        let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 130);
-        let mut caption = format!("{} ({})", self.column, self.unit);
+        let root = self.legend.below(root)?;
+        let (main, bar) = root.split_horizontally(root.dim_in_pixel().0 - 150);
+        let mut caption = format!("{} ({})", self.column, self.unit.replace("^2", "²"));
         if !self.fixed.is_empty() {
             let f: Vec<String> =
                 self.fixed.iter().map(|(n, v)| format!("{n} = {}", short(*v))).collect();
-            caption.push_str(&format!(", at {}", f.join(", ")));
+            let whose =
+                if self.bounded && !self.any_feasible { "the lowest's" } else { "the best's" };
+            caption.push_str(&format!(", at {} ({whose})", f.join(", ")));
+        }
+        if self.bounded && !self.any_feasible {
+            caption.push_str(": no feasible configuration");
         }
         let mut chart = ChartBuilder::on(&main)
             .caption(caption, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(45)
-            .y_label_area_size(70)
+            .y_label_area_size(75)
             .build_cartesian_2d(
                 axis(ea[0], ea[ea.len() - 1], false).map(|(a, b)| a..b)?,
                 axis(eb[0], eb[eb.len() - 1], false).map(|(a, b)| a..b)?,
@@ -189,8 +265,10 @@ impl HeatMap {
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc(a.name.as_str())
-            .y_desc(b.name.as_str())
+            .x_desc(self.labels.0.as_str())
+            .y_desc(self.labels.1.as_str())
+            .x_label_formatter(&|v| short(*v))
+            .y_label_formatter(&|v| short(*v))
             .label_style(("sans-serif", 14))
             .axis_desc_style(("sans-serif", 16))
             .draw()?;
@@ -206,38 +284,46 @@ impl HeatMap {
             };
             Some(Rectangle::new([(ea[i], eb[j]), (ea[i + 1], eb[j + 1])], style))
         }))?;
-        // Infeasible cells (outside the study's bounds): faded and struck through.
+        // Infeasible cells (outside the study's bounds): their colour kept, hatched.
         let struck: Vec<(usize, usize)> = self
             .cells
             .iter()
-            .filter(|c| !c.3)
+            .filter(|c| self.bounded && !c.3)
             .filter_map(|&(x, y, _, _)| Some((cell(&ea, x)?, cell(&eb, y)?)))
             .collect();
-        chart.draw_series(struck.iter().map(|&(i, j)| {
-            Rectangle::new([(ea[i], eb[j]), (ea[i + 1], eb[j + 1])], WHITE.mix(0.55).filled())
-        }))?;
-        let stroke = BLACK.mix(0.55).stroke_width(1);
-        let drawn = chart.draw_series(struck.iter().map(|&(i, j)| {
-            PathElement::new(vec![(ea[i], eb[j]), (ea[i + 1], eb[j + 1])], stroke)
-        }))?;
-        if !struck.is_empty() {
-            drawn.label("infeasible (outside [constraints])").legend(move |(x, y)| {
-                PathElement::new(vec![(x, y + 6), (x + 20, y - 6)], BLACK.mix(0.55).stroke_width(1))
-            });
+        let stroke = BLACK.mix(0.45).stroke_width(1);
+        for &(i, j) in &struck {
+            let (x0, x1, y0, y1) = (ea[i], ea[i + 1], eb[j], eb[j + 1]);
+            // Three diagonals, from corner to corner and halfway either side.
+            let hatch = [
+                [(x0, y0), (x1, y1)],
+                [(x0, (y0 + y1) / 2.0), ((x0 + x1) / 2.0, y1)],
+                [((x0 + x1) / 2.0, y0), (x1, (y0 + y1) / 2.0)],
+            ];
+            chart.draw_series(hatch.map(|h| PathElement::new(h.to_vec(), stroke)))?;
         }
-        let (bx, by, bv) = self.best;
-        let what = if self.feasible_best { "best feasible" } else { "best" };
-        chart
-            .draw_series([Cross::new((bx, by), 9, RED.stroke_width(3))])?
-            .label(format!("{what}: {} = {bv:.4}", self.column))
-            .legend(|(x, y)| Cross::new((x + 10, y), 6, RED.stroke_width(3)));
-        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        if self.exposure {
+            for (v, dashed) in [(ACTION_VALUE, false), (LIMIT_VALUE, true)] {
+                for segment in self.contour(v) {
+                    let style = BLACK.stroke_width(3);
+                    if dashed {
+                        chart.draw_series(DashedLineSeries::new(segment, 10, 6, style))?;
+                    } else {
+                        chart.draw_series(LineSeries::new(segment, style))?;
+                    }
+                }
+            }
+        }
+        let (bx, by, _) = self.best;
+        if !self.bounded || self.any_feasible {
+            chart.draw_series([Cross::new((bx, by), 9, RED.stroke_width(3))])?;
+        }
         // Colour bar.
         let mut scale = ChartBuilder::on(&bar)
             .margin_top(40)
             .margin_bottom(57)
             .margin_right(10)
-            .y_label_area_size(70)
+            .y_label_area_size(90)
             .build_cartesian_2d(
                 0.0..1.0,
                 axis(lo, hi.max(lo + lo.abs() * 1e-9 + f64::MIN_POSITIVE), false)
@@ -247,7 +333,10 @@ impl HeatMap {
             .configure_mesh()
             .disable_mesh()
             .disable_x_axis()
+            .y_desc(self.labels.2.as_str())
+            .y_label_formatter(&|v| short(*v))
             .label_style(("sans-serif", 13))
+            .axis_desc_style(("sans-serif", 14))
             .draw()?;
         let steps = 100;
         scale.draw_series((0..steps).map(|k| {
@@ -258,6 +347,143 @@ impl HeatMap {
             Rectangle::new([(0.0, y0), (1.0, y1)], shade((y0 + y1) / 2.0).filled())
         }))?;
         Ok(())
+    }
+}
+
+impl HeatMap {
+    /// The contour of the metric at `level` over the grid of cell centres
+    /// ([`contour`]).
+    fn contour(&self, level: f64) -> Vec<[(f64, f64); 2]> {
+        let (mut xs, mut ys) = (self.xy.0.values.clone(), self.xy.1.values.clone());
+        xs.sort_by(f64::total_cmp);
+        ys.sort_by(f64::total_cmp);
+        let at = |x: f64, y: f64| {
+            self.cells
+                .iter()
+                .find(|c| c.0.to_bits() == x.to_bits() && c.1.to_bits() == y.to_bits())
+                .and_then(|c| c.2)
+        };
+        contour(&xs, &ys, at, level)
+    }
+}
+
+/// The contour at `level` of a field `at(x, y)` known on the grid `xs` x `ys` (both
+/// increasing), by marching squares: each square of four valued points crossed
+/// linearly on its edges; a saddle resolved by the mean of its corners. Segments in
+/// the field's coordinates.
+fn contour(
+    xs: &[f64],
+    ys: &[f64],
+    at: impl Fn(f64, f64) -> Option<f64>,
+    level: f64,
+) -> Vec<[(f64, f64); 2]> {
+    let mut out = Vec::new();
+    for i in 0..xs.len().saturating_sub(1) {
+        for j in 0..ys.len().saturating_sub(1) {
+            let corners =
+                [(xs[i], ys[j]), (xs[i + 1], ys[j]), (xs[i + 1], ys[j + 1]), (xs[i], ys[j + 1])];
+            let Some(v) = corners.iter().map(|&(x, y)| at(x, y)).collect::<Option<Vec<f64>>>()
+            else {
+                continue;
+            };
+            // Where the level crosses each edge of the square, in order round it.
+            let crossings: Vec<(f64, f64)> = (0..4)
+                .filter_map(|e| {
+                    let (a, b) = (e, (e + 1) % 4);
+                    if (v[a] < level) == (v[b] < level) {
+                        return None;
+                    }
+                    let t = (level - v[a]) / (v[b] - v[a]);
+                    let (p, q) = (corners[a], corners[b]);
+                    Some((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)))
+                })
+                .collect();
+            match crossings.len() {
+                2 => out.push([crossings[0], crossings[1]]),
+                4 => {
+                    let mean = v.iter().sum::<f64>() / 4.0;
+                    if (mean < level) == (v[0] < level) {
+                        // Corners 0 and 2 joined through the centre: 1 and 3 cut off.
+                        out.push([crossings[0], crossings[1]]);
+                        out.push([crossings[2], crossings[3]]);
+                    } else {
+                        out.push([crossings[0], crossings[3]]);
+                        out.push([crossings[1], crossings[2]]);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// On a field linear in each square the contour is exact: every end of every
+    /// segment of `x + 2 y = 2.5` on an uneven grid satisfies it to 1e-12, and each
+    /// square the line crosses gives one segment.
+    #[test]
+    fn the_contour_of_a_plane_lies_on_its_line() {
+        let (xs, ys) = ([0.0, 0.5, 1.5, 3.0], [0.0, 0.4, 1.0, 2.0]);
+        let segments = contour(&xs, &ys, |x, y| Some(x + 2.0 * y), 2.5);
+        assert!(!segments.is_empty());
+        for s in &segments {
+            for (x, y) in s {
+                assert!((x + 2.0 * y - 2.5).abs() < 1e-12, "({x}, {y})");
+            }
+        }
+        // The squares the line crosses: those whose corners lie on both sides of it.
+        let crossed = (0..3)
+            .flat_map(|i| (0..3).map(move |j| (i, j)))
+            .filter(|&(i, j)| {
+                let v = [
+                    (xs[i], ys[j]),
+                    (xs[i + 1], ys[j]),
+                    (xs[i + 1], ys[j + 1]),
+                    (xs[i], ys[j + 1]),
+                ]
+                .map(|(x, y)| x + 2.0 * y < 2.5);
+                v.iter().any(|&b| b) && v.iter().any(|&b| !b)
+            })
+            .count();
+        assert_eq!(segments.len(), crossed);
+        // A square with a corner missing draws nothing.
+        assert!(
+            contour(&xs, &ys, |x, y| (x < 1.0).then_some(x + 2.0 * y), 2.5)
+                .iter()
+                .all(|s| s.iter().all(|p| p.0 <= 0.5))
+        );
+    }
+
+    /// A saddle (corners 1, 0, 1, 0 round the square about a level of 0.5) gives two
+    /// segments, each cutting off the corners the centre's mean does not join.
+    #[test]
+    fn a_saddle_is_split_by_its_mean() {
+        let (xs, ys) = ([0.0, 1.0], [0.0, 1.0]);
+        // Corners in order (0,0), (1,0), (1,1), (0,1): 1, 0, 1, 0; mean 0.5 >= 0.5
+        // joins corners 0 and 2 (the high ones): corners 1 and 3 are cut off.
+        let v = |x: f64, y: f64| Some(if (x + y - 1.0).abs() < 0.5 { 0.0 } else { 1.0 });
+        let s = contour(&xs, &ys, v, 0.5);
+        assert_eq!(s.len(), 2);
+        let near = |p: (f64, f64), q: (f64, f64)| (p.0 - q.0).abs() + (p.1 - q.1).abs() < 1e-12;
+        // Around corner 1 = (1, 0): crossings on edge 0 at (0.5, 0) and edge 1 at (1, 0.5).
+        assert!(near(s[0][0], (0.5, 0.0)) && near(s[0][1], (1.0, 0.5)), "{s:?}");
+        assert!(near(s[1][0], (0.5, 1.0)) && near(s[1][1], (0.0, 0.5)), "{s:?}");
+    }
+
+    #[test]
+    fn exposures_and_their_statistics_are_recognised() {
+        for c in
+            ["a8", "a8_z", "a8_x", "a8_q95", "a8_worst", "a8_mean", "sc_cold_a8", "sc_heavy_a8_z"]
+        {
+            assert!(exposure_column(c), "{c}");
+        }
+        for c in ["a8_p_exceed", "seat_aw_28hz", "op_compaction_av", "sag_c1", "sc_cold_sag_c1"] {
+            assert!(!exposure_column(c), "{c}");
+        }
     }
 }
 

@@ -40,8 +40,10 @@ use study_spec::Study;
 pub mod day_spectra;
 pub mod exposure_bars;
 pub mod heatmap;
+pub mod legend;
 pub mod mount_stiffness;
 pub mod pareto;
+pub mod png;
 pub mod responses;
 pub mod robust_spread;
 pub mod sensitivity;
@@ -138,6 +140,47 @@ fn axis_values_text(study: &Study, id: u64, sep: &str) -> Vec<String> {
         .zip(&c.axis_values)
         .map(|(a, v)| format!("{}{sep}{}", a.name, short(*v)))
         .collect()
+}
+
+/// An axis's label with what it does and its unit: `seat_damping: c_s (N s/m)`, or for
+/// a scale `mount_scale (factor on k_c1, k_c2)`.
+fn axis_label(a: &study_spec::Axis) -> String {
+    match &a.effect {
+        study_spec::Effect::Set(ps) => {
+            let names: Vec<&str> = ps.iter().map(|p| p.name()).collect();
+            format!("{}: {}{}", a.name, names.join(", "), ps[0].kind().unit_suffix())
+        }
+        study_spec::Effect::Scale(ps) => {
+            let terms: Vec<String> = ps
+                .iter()
+                .map(|(p, e)| {
+                    if (e - 1.0).abs() < 1e-12 {
+                        p.name().to_owned()
+                    } else {
+                        format!("{} × v^{}", p.name(), short(*e))
+                    }
+                })
+                .collect();
+            format!("{} (factor on {})", a.name, terms.join(", "))
+        }
+    }
+}
+
+/// A result column's label with its unit (`seat_peak_acc (m/s²)`), as the report
+/// shows it but in SI.
+fn column_label(study: &Study, column: &str) -> String {
+    let columns = study_spec::columns::metric_columns(study);
+    let unit = columns.iter().find(|c| c.name == column).map(|c| c.unit).or_else(|| {
+        if column.ends_with("_hz") {
+            Some("Hz")
+        } else {
+            solver_core::Param::from_name(column).map(|p| p.kind().unit())
+        }
+    });
+    match unit {
+        None | Some("" | "-") => column.to_owned(),
+        Some(u) => format!("{column} ({})", u.replace("^2", "²")),
+    }
 }
 
 /// The smallest and the largest of `values` (`(inf, -inf)` when there are none).
@@ -287,8 +330,8 @@ trait Drawing {
     fn size(&self) -> (u32, u32);
     /// Draws it on an SVG backend.
     fn svg<'b>(&self, root: &DrawingArea<SVGBackend<'b>, Shift>) -> Drawn<SVGBackend<'b>>;
-    /// Draws it on a bitmap backend.
-    fn png<'b>(&self, root: &DrawingArea<BitMapBackend<'b>, Shift>) -> Drawn<BitMapBackend<'b>>;
+    /// Draws it on the PNG backend.
+    fn png<'b>(&self, root: &DrawingArea<png::Png<'b>, Shift>) -> Drawn<png::Png<'b>>;
 }
 
 /// Implements [`Drawing`] for a type with `fn draw<DB>(&self, root) -> Drawn<DB>` and
@@ -312,10 +355,10 @@ macro_rules! drawing {
             fn png<'b>(
                 &self,
                 root: &plotters::drawing::DrawingArea<
-                    plotters::prelude::BitMapBackend<'b>,
+                    $crate::plots::png::Png<'b>,
                     plotters::coord::Shift,
                 >,
-            ) -> $crate::plots::Drawn<plotters::prelude::BitMapBackend<'b>> {
+            ) -> $crate::plots::Drawn<$crate::plots::png::Png<'b>> {
                 root.fill(&plotters::style::WHITE)?;
                 self.draw(root)
             }
@@ -344,7 +387,7 @@ fn write(out: &Path, stem: &str, d: &dyn Drawing) -> Result<Vec<PathBuf>> {
             d.svg(&root).map_err(|e| drawing_error(&svg_name, &e))?;
             root.present().map_err(|e| anyhow!("writing {svg_name}: {e}"))?;
         }
-        let root = BitMapBackend::new(&png_tmp, size).into_drawing_area();
+        let root = png::Png::new(&png_tmp, size).into_drawing_area();
         d.png(&root).map_err(|e| drawing_error(&png_name, &e))?;
         root.present().map_err(|e| anyhow!("writing {png_name}: {e}"))?;
         Ok(())
@@ -388,24 +431,58 @@ fn frequency_mesh<'a, DB: DrawingBackend + 'a>(
         .configure_mesh()
         .x_desc("Frequency (Hz)")
         .y_desc(y_desc)
-        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .x_label_formatter(&log_label)
+        .y_label_formatter(&log_label)
+        // plotters puts up to 99 light lines a decade on a log axis of under two
+        // decades, a grey band near its top: ten ticks, and light lines between them.
+        .y_labels(10)
+        .y_max_light_lines(1)
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
         .draw()?;
     Ok(())
 }
 
-/// A curve of `points` in `col`, with `label` in the legend.
-fn labelled_line<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
+/// A tick label of a logarithmic axis: the ticks at 1, 2 and 5 times a power of ten
+/// labelled (plainly from 1e-3 to 1e5, else as `2e5`), the others left blank, so
+/// that the labels of a narrow range of decades do not run into each other.
+fn log_label(v: &f64) -> String {
+    let v = *v;
+    if !(v.is_finite() && v > 0.0) {
+        return String::new();
+    }
+    let mantissa = v / 10f64.powf(v.log10().floor());
+    if ![1.0, 2.0, 5.0, 10.0].iter().any(|m| (mantissa - m).abs() < 1e-6 * m) {
+        return String::new();
+    }
+    if (1e-3..1e5).contains(&v) { short(v) } else { format!("{v:.0e}") }
+}
+
+/// `(lo, hi)` widened to the nearest 1, 2 or 5 times a power of ten below `lo` and
+/// above `hi` (both positive): a logarithmic axis whose ends are ticks.
+fn nice_log_range(lo: f64, hi: f64) -> (f64, f64) {
+    let down = |v: f64| {
+        let p = 10f64.powf(v.log10().floor());
+        [5.0, 2.0, 1.0].iter().map(|m| m * p).find(|&t| t <= v * (1.0 + 1e-12)).unwrap_or(p)
+    };
+    let up = |v: f64| {
+        let p = 10f64.powf(v.log10().floor());
+        [1.0, 2.0, 5.0, 10.0]
+            .iter()
+            .map(|m| m * p)
+            .find(|&t| t >= v * (1.0 - 1e-12))
+            .unwrap_or(10.0 * p)
+    };
+    (down(lo), up(hi))
+}
+
+/// A curve of `points` in `col`.
+fn line<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, Y>>,
     points: impl IntoIterator<Item = (f64, f64)>,
     col: RGBColor,
-    label: &str,
 ) -> Drawn<DB> {
-    chart
-        .draw_series(LineSeries::new(points, col.stroke_width(2)))?
-        .label(label)
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+    chart.draw_series(LineSeries::new(points, col.stroke_width(2)))?;
     Ok(())
 }
 
@@ -492,6 +569,20 @@ fn marker<'a, DB: DrawingBackend + 'a, Y: Ranged<ValueType = f64>>(
 mod tests {
     use super::*;
     use num_complex::Complex64 as C64;
+
+    /// The log axis' labels at 1, 2 and 5 times a power of ten alone, and its ends
+    /// widened to such ticks.
+    #[test]
+    fn log_axes_label_and_end_at_one_two_five() {
+        let labels: Vec<String> =
+            [1e5, 2e5, 3e5, 5e5, 7e5, 1e6, 0.02, 0.5, 10.0, 30.0].iter().map(log_label).collect();
+        assert_eq!(labels, ["1e5", "2e5", "", "5e5", "", "1e6", "0.02", "0.5", "10", ""]);
+        let (lo, hi) = nice_log_range(6.4e4, 1.3e6);
+        assert!((lo / 5e4 - 1.0).abs() < 1e-12 && (hi / 2e6 - 1.0).abs() < 1e-12, "{lo} {hi}");
+        // Ends already on a tick stay.
+        let (lo, hi) = nice_log_range(0.1, 10.0);
+        assert!((lo / 0.1 - 1.0).abs() < 1e-12 && (hi / 10.0 - 1.0).abs() < 1e-12, "{lo} {hi}");
+    }
 
     /// Figures of nothing, or of values that are not finite (a study whose every
     /// configuration failed, the baseline too), are not drawn: `write` says so at

@@ -13,9 +13,10 @@ use results::tables::{CURVE_POINTS, CurvesTable};
 use solver_core::Model;
 use solver_core::frf::omega;
 
+use super::legend::{Legend, Swatch};
 use super::{
-    Drawn, Sources, axis, colour, drawing, drum_markers, drums_hz, frequency_mesh, labelled_line,
-    legend,
+    Drawn, Sources, axis, colour, drawing, drum_markers, drums_hz, frequency_mesh, line,
+    nice_log_range,
 };
 
 /// A configuration's label and, per mount (1, 2), `kappa` over the band.
@@ -28,6 +29,8 @@ pub struct MountStiffness {
     band: (f64, f64),
     /// Per configuration drawn.
     kappas: Vec<Kappas>,
+    /// Below the panels: each configuration's colour.
+    legend: Legend,
 }
 
 impl MountStiffness {
@@ -49,21 +52,31 @@ impl MountStiffness {
                 (c.label.clone(), k)
             })
             .collect();
-        Self { drums_hz: drums_hz(src.study), band: (band.lo_hz, band.hi_hz), kappas }
+        Self::with(drums_hz(src.study), (band.lo_hz, band.hi_hz), kappas)
+    }
+
+    fn with(drums_hz: Vec<f64>, band: (f64, f64), kappas: Vec<Kappas>) -> Self {
+        let entries =
+            kappas.iter().enumerate().map(|(j, k)| (Swatch::Line(colour(j), 2), k.0.clone()));
+        let heading = "mount 1 (front) solid, mount 2 dashed where it differs; a loss factor \
+                       below the axis (a spring of no loss: 0) drawn at its bottom";
+        let legend = Legend::new(Some(heading.to_owned()), entries.collect(), WIDTH);
+        Self { drums_hz, band, kappas, legend }
     }
 
     /// The figure of `kappas`, over the default band and drum points (for tests).
     #[cfg(test)]
     pub(super) fn of(kappas: Vec<Kappas>) -> Self {
-        Self { drums_hz: vec![28.0], band: (0.1, 60.0), kappas }
+        Self::with(vec![28.0], (0.1, 60.0), kappas)
     }
 
     fn size(&self) -> (u32, u32) {
-        (1100, 480)
+        (WIDTH, 480 + self.legend.height())
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         let (lo, hi) = self.band;
+        let root = self.legend.below(root)?;
         let panels = root.split_evenly((1, 2));
         let magnitude = |z: C64| z.norm();
         let loss = |z: C64| z.im / z.re;
@@ -80,9 +93,10 @@ impl MountStiffness {
             return Err(DrawingAreaErrorKind::LayoutError);
         }
         let y_lo =
-            mags.iter().copied().filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min).max(1.0) / 1.5;
-        let y_hi = mags.iter().copied().fold(0.0, f64::max).max(y_lo * 10.0) * 1.5;
+            mags.iter().copied().filter(|v| *v > 0.0).fold(f64::INFINITY, f64::min).max(1.0) / 1.2;
+        let y_hi = mags.iter().copied().fold(0.0, f64::max).max(y_lo * 10.0) * 1.2;
         let (y_lo, y_hi) = axis(y_lo, y_hi, true)?;
+        let (y_lo, y_hi) = nice_log_range(y_lo, y_hi);
         let mut chart = ChartBuilder::on(&panels[0])
             .caption("Cab mounts: dynamic stiffness |κ|", ("sans-serif", 20))
             .margin(12)
@@ -94,26 +108,25 @@ impl MountStiffness {
         drum_markers(&mut chart, &self.drums_hz, y_lo, y_hi, |d| {
             y_hi / 1.2 / 1.6f64.powi(d as i32)
         })?;
-        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
 
+        // On a log axis: a dashpot's loss factor grows with the frequency (8.7 at 60 Hz
+        // on the reference) and would flatten a rubber's 0.1-0.3 on a linear one. Three
+        // decades below the largest, at least down to the smallest above zero.
         let losses = all(&loss);
-        let l_hi = losses.iter().copied().fold(0.0, f64::max).max(0.01) * 1.1;
-        let (_, l_hi) = axis(0.0, l_hi, false)?;
+        let l_hi = losses.iter().copied().fold(0.0, f64::max).max(0.01) * 1.5;
+        let smallest = losses.iter().copied().filter(|v| *v > 0.0).fold(l_hi, f64::min);
+        let (l_lo, l_hi) = axis((smallest / 1.5).min(l_hi * 1e-3).max(l_hi * 1e-6), l_hi, true)?;
         let mut chart = ChartBuilder::on(&panels[1])
             .caption("Cab mounts: loss factor Im κ / Re κ", ("sans-serif", 20))
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(70)
-            .build_cartesian_2d((lo..hi).log_scale(), 0.0..l_hi)?;
-        chart
-            .configure_mesh()
-            .x_desc("Frequency (Hz)")
-            .y_desc("loss factor (-)")
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 16))
-            .draw()?;
-        self.lines(&mut chart, loss)?;
-        drum_markers(&mut chart, &self.drums_hz, 0.0, l_hi, |d| l_hi * (0.95 - 0.06 * d as f64))?;
+            .build_cartesian_2d((lo..hi).log_scale(), (l_lo..l_hi).log_scale())?;
+        frequency_mesh(&mut chart, "loss factor (-)")?;
+        self.lines(&mut chart, |z| loss(z).max(l_lo))?;
+        drum_markers(&mut chart, &self.drums_hz, l_lo, l_hi, |d| {
+            l_hi / 1.3 / 1.6f64.powi(d as i32)
+        })?;
         Ok(())
     }
 
@@ -124,9 +137,9 @@ impl MountStiffness {
         chart: &mut ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, Y>>,
         f: impl Fn(C64) -> f64,
     ) -> Drawn<DB> {
-        for (j, (label, k)) in self.kappas.iter().enumerate() {
+        for (j, (_, k)) in self.kappas.iter().enumerate() {
             let col = colour(j);
-            labelled_line(chart, k[0].iter().map(|(x, z)| (*x, f(*z))), col, label)?;
+            line(chart, k[0].iter().map(|(x, z)| (*x, f(*z))), col)?;
             if k[0].iter().zip(&k[1]).any(|(a, b)| (a.1 - b.1).norm() > 1e-12 * a.1.norm()) {
                 let dashed = k[1].iter().map(|(x, z)| (*x, f(*z)));
                 chart.draw_series(DashedLineSeries::new(dashed, 8, 4, col.stroke_width(2)))?;
@@ -135,5 +148,8 @@ impl MountStiffness {
         Ok(())
     }
 }
+
+/// The figure's width, pixels.
+const WIDTH: u32 = 1100;
 
 drawing!(MountStiffness);

@@ -17,6 +17,8 @@ pub const MAX_POINTS: usize = 5_000;
 pub struct Scatter {
     /// The objectives' columns (x, y).
     pub columns: (String, String),
+    /// Their axis labels, with units.
+    pub labels: (String, String),
     /// The drum point's tag, for objectives that have one.
     pub drum: Option<String>,
     /// `(x, y, feasible)` of the configurations drawn.
@@ -76,6 +78,7 @@ pub fn load(src: &Sources<'_>) -> Result<Vec<Scatter>> {
         let front = two_objective_front(&members);
         let baseline = summary.baseline.value(&x).zip(summary.baseline.value(&y));
         out.push(Scatter {
+            labels: (super::column_label(study, &x), super::column_label(study, &y)),
             columns: (x, y),
             drum,
             points,
@@ -143,8 +146,10 @@ impl Scatter {
             .build_cartesian_2d(padded(x)?, padded(y)?)?;
         chart
             .configure_mesh()
-            .x_desc(self.columns.0.as_str())
-            .y_desc(self.columns.1.as_str())
+            .x_desc(self.labels.0.as_str())
+            .y_desc(self.labels.1.as_str())
+            .x_label_formatter(&|v| super::short(*v))
+            .y_label_formatter(&|v| super::short(*v))
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 15))
             .light_line_style(WHITE)

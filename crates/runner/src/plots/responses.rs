@@ -12,9 +12,8 @@ use results::schema::column_name;
 use solver_core::{Dof, Input};
 use study_spec::Metric;
 
-use super::{
-    Drawn, Sources, axis, colour, dof_title, drawing, frequency_mesh, labelled_line, legend, short,
-};
+use super::legend::{Legend, Swatch};
+use super::{Drawn, Sources, axis, colour, dof_title, drawing, frequency_mesh, line, short};
 
 /// A configuration's label, its road acceleration curve, and its drum response at
 /// each drum point.
@@ -31,6 +30,8 @@ pub struct Responses {
     drums: Vec<(f64, f64)>,
     /// Per configuration drawn.
     curves: Vec<Curve>,
+    /// Below the panels: each configuration's colour.
+    legend: Legend,
 }
 
 impl Responses {
@@ -38,7 +39,7 @@ impl Responses {
     pub fn new(src: &Sources<'_>, dof: Dof) -> Self {
         let study = src.study;
         let q0 = study.excitation.road_amplitude;
-        let curves = src
+        let curves: Vec<Curve> = src
             .shown
             .iter()
             .map(|c| {
@@ -52,17 +53,28 @@ impl Responses {
             })
             .collect();
         let band = study.excitation.band;
+        let entries: Vec<(Swatch, String)> = curves
+            .iter()
+            .enumerate()
+            .map(|(j, c)| (Swatch::Line(colour(j), 2), c.0.clone()))
+            .collect();
+        let legend = Legend::new(
+            Some("drum: each configuration's response at the operating point (dot)".to_owned()),
+            entries,
+            WIDTH,
+        );
         Self {
             dof,
             q0,
             band: (band.lo_hz, band.hi_hz),
             drums: study.excitation.drums.iter().map(|p| (p.freq_hz, p.amplitude)).collect(),
             curves,
+            legend,
         }
     }
 
     fn size(&self) -> (u32, u32) {
-        (1500, 500)
+        (WIDTH, 500 + self.legend.height())
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
@@ -70,6 +82,7 @@ impl Responses {
         if self.curves.iter().all(|c| c.1.is_empty()) {
             return Err(DrawingAreaErrorKind::LayoutError);
         }
+        let root = self.legend.below(root)?;
         let panels = root.split_evenly((1, 1 + self.drums.len()));
         let road_max = self.curves.iter().flat_map(|c| &c.1).map(|p| p.1).fold(0.0, f64::max);
         for (k, area) in panels.iter().enumerate() {
@@ -109,9 +122,9 @@ impl Responses {
                 .build_cartesian_2d((x_lo..x_hi).log_scale(), (y_min..y_max).log_scale())?;
             let unit = if dof.acc_unit() == "rad/s^2" { "rad/s²" } else { "m/s²" };
             frequency_mesh(&mut chart, &format!("{} acceleration ({unit})", dof_title(dof)))?;
-            for (j, (label, road, _)) in self.curves.iter().enumerate() {
+            for (j, (_, road, _)) in self.curves.iter().enumerate() {
                 let col = colour(j);
-                labelled_line(&mut chart, road.iter().copied().map(clamp), col, label)?;
+                line(&mut chart, road.iter().copied().map(clamp), col)?;
                 if let Some((f, a)) = points[j] {
                     chart.draw_series(LineSeries::new(
                         [(f, y_min), clamp((f, a))],
@@ -125,10 +138,12 @@ impl Responses {
                 let top = points.iter().flatten().map(|p| p.1).fold(y_min, f64::max);
                 chart.draw_series([Text::new("drum", (f / 1.5, top * 4.0), ("sans-serif", 14))])?;
             }
-            legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
         }
         Ok(())
     }
 }
+
+/// The figure's width, pixels.
+const WIDTH: u32 = 1500;
 
 drawing!(Responses);

@@ -90,7 +90,7 @@ const PALETTE: [RGBColor; 6] = [
 
 impl Spread {
     fn size(&self) -> (u32, u32) {
-        (1100, 150 + 34 * self.rows.len() as u32)
+        (1100, 184 + 34 * self.rows.len() as u32)
     }
 
     fn exposure(&self) -> bool {
@@ -120,7 +120,8 @@ impl Spread {
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(150)
-            .build_cartesian_2d(x_lo..x_hi, (0..n).into_segmented())?;
+            // Segment n, above the rows, holds the names of the action and limit values.
+            .build_cartesian_2d(x_lo..x_hi, (0..n + 1).into_segmented())?;
         let rows = &self.rows;
         let label = |v: &SegmentValue<u32>| match v {
             SegmentValue::CenterOf(s) if *s < n => rows[(n - 1 - s) as usize].label.clone(),
@@ -131,7 +132,7 @@ impl Spread {
             .configure_mesh()
             .disable_y_mesh()
             .x_labels(10)
-            .y_labels(n as usize)
+            .y_labels(n as usize + 1)
             .y_label_formatter(&label)
             .x_label_formatter(&|v| short(*v))
             .x_desc(format!("{}{unit}", self.column))
@@ -193,7 +194,7 @@ impl Spread {
                 if x < x_lo || x > x_hi {
                     continue;
                 }
-                let (a, b) = (SegmentValue::Exact(0), SegmentValue::Exact(n));
+                let (a, b) = (SegmentValue::Exact(0), SegmentValue::Exact(n + 1));
                 let style = BLACK.mix(0.7).stroke_width(1);
                 if dashed {
                     chart.draw_series(DashedLineSeries::new([(x, a), (x, b)], 8, 5, style))?;
@@ -202,7 +203,7 @@ impl Spread {
                 }
                 chart.draw_series([Text::new(
                     name,
-                    (x + (x_hi - x_lo) * 0.004, SegmentValue::CenterOf(0)),
+                    (x + (x_hi - x_lo) * 0.004, SegmentValue::CenterOf(n)),
                     ("sans-serif", 12),
                 )])?;
             }

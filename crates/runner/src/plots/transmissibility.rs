@@ -9,9 +9,9 @@ use plotters::prelude::*;
 use results::tables::CurvesTable;
 use solver_core::{Dof, Input};
 
+use super::legend::{Legend, Swatch};
 use super::{
-    Drawn, Sources, axis, colour, dof_title, drawing, drum_markers, drums_hz, frequency_mesh,
-    labelled_line, legend,
+    Drawn, Sources, axis, colour, dof_title, drawing, drum_markers, drums_hz, frequency_mesh, line,
 };
 
 /// A configuration's label and `|H|` over the band.
@@ -25,7 +25,12 @@ pub struct Transmissibility {
     band: (f64, f64),
     /// Per panel (seat, cab pitch), per configuration drawn.
     panels: [Vec<Line>; 2],
+    /// Below the panels: each configuration's colour.
+    legend: Legend,
 }
+
+/// The figure's width, pixels.
+const WIDTH: u32 = 1100;
 
 impl Transmissibility {
     /// The transmissibility of the configurations `src` shows.
@@ -42,25 +47,33 @@ impl Transmissibility {
                 })
                 .collect()
         };
-        Self {
-            drums_hz: drums_hz(src.study),
-            band: (band.lo_hz, band.hi_hz),
-            panels: [panel(Dof::Seat), panel(Dof::CabPitch)],
-        }
+        Self::with(
+            drums_hz(src.study),
+            (band.lo_hz, band.hi_hz),
+            [panel(Dof::Seat), panel(Dof::CabPitch)],
+        )
+    }
+
+    fn with(drums_hz: Vec<f64>, band: (f64, f64), panels: [Vec<Line>; 2]) -> Self {
+        let entries =
+            panels[0].iter().enumerate().map(|(j, l)| (Swatch::Line(colour(j), 2), l.0.clone()));
+        let legend = Legend::new(None, entries.collect(), WIDTH);
+        Self { drums_hz, band, panels, legend }
     }
 
     /// The figure of `panels`, over the default band and drum points (for tests).
     #[cfg(test)]
     pub(super) fn of(panels: [Vec<Line>; 2]) -> Self {
-        Self { drums_hz: vec![28.0], band: (0.1, 60.0), panels }
+        Self::with(vec![28.0], (0.1, 60.0), panels)
     }
 
     fn size(&self) -> (u32, u32) {
-        (1100, 480)
+        (WIDTH, 480 + self.legend.height())
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         let (lo, hi) = self.band;
+        let root = self.legend.below(root)?;
         let areas = root.split_evenly((1, 2));
         for ((area, data), (dof, unit)) in
             areas.iter().zip(&self.panels).zip([(Dof::Seat, "(m/m)"), (Dof::CabPitch, "(rad/m)")])
@@ -85,13 +98,12 @@ impl Transmissibility {
                 &mut chart,
                 &format!("|{} / drum displacement| {unit}", dof_title(dof)),
             )?;
-            for (j, (label, h)) in data.iter().enumerate() {
-                labelled_line(&mut chart, h.iter().copied(), colour(j), label)?;
+            for (j, (_, h)) in data.iter().enumerate() {
+                line(&mut chart, h.iter().copied(), colour(j))?;
             }
             drum_markers(&mut chart, &self.drums_hz, y_lo, y_hi, |d| {
                 y_hi / 1.5 / 3f64.powi(d as i32)
             })?;
-            legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
         }
         Ok(())
     }

@@ -8,7 +8,7 @@ use study_spec::Metric;
 use study_spec::columns::column_name;
 
 use super::Page;
-use super::format::{esc, num};
+use super::format::{VERDICT_SCOPE, esc, num};
 
 impl Page<'_> {
     pub(super) fn exposure(&self, h: &mut String) {
@@ -17,7 +17,7 @@ impl Page<'_> {
         let _ = writeln!(h, "<h2 id=\"exposure\">Daily exposure</h2>");
         let _ = writeln!(
             h,
-            "<p>A(8) = max(A_x(8), A_z(8)) of the day below against Directive 2002/44/EC: the action value {ACTION_VALUE} m/s² and the limit value {LIMIT_VALUE} m/s² (docs/model.md section 13).</p>"
+            "<p>A(8) = max(A_x(8), A_z(8)) of the day below against Directive 2002/44/EC: the action value {ACTION_VALUE} m/s² and the limit value {LIMIT_VALUE} m/s² (docs/model.md section 13). {VERDICT_SCOPE}.</p>"
         );
         let _ = write!(
             h,

@@ -79,9 +79,10 @@ impl Page<'_> {
         if !st.excitation.operations.is_empty() {
             let b = &s.baseline;
             items.push(format!(
-                "The baseline's daily exposure A(8) is {} m/s², {} (Directive 2002/44/EC).",
+                "The baseline's daily exposure A(8) is {} m/s², {} (Directive 2002/44/EC; {}).",
                 num(b.a8.unwrap_or(f64::NAN)),
-                verdict_words(b.a8_verdict)
+                verdict_words(b.a8_verdict),
+                super::format::VERDICT_SCOPE
             ));
         }
         let c = &s.constraints;

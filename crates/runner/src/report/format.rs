@@ -6,6 +6,10 @@ use solver_core::exposure::Verdict;
 use solver_core::{Param, ParamKind, Params};
 use study_spec::columns::MetricColumn;
 
+/// The scope of an A(8) verdict, in one line, wherever one stands: the Directive's
+/// A(8) is the largest of three axes and the plane model has two.
+pub const VERDICT_SCOPE: &str = "A(8) of the x and z axes: Directive 2002/44/EC takes the largest of 1.4 a_wx, 1.4 a_wy and a_wz, and the plane model has no lateral (y) axis";
+
 /// Whether `column` is a daily exposure, set against the Directive's action and
 /// limit values.
 pub fn is_exposure(column: &str) -> bool {

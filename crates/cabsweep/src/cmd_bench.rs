@@ -8,7 +8,7 @@ use results::schema::Schema;
 use runner::design::Grid;
 use runner::driver::DEFAULT_CHUNK;
 use runner::evaluate::{Evaluator, Silent, evaluate_range};
-use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, transfer_batch_on};
+use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, fma_rate, transfer_batch_on};
 use solver_core::exposure::{Direction, Operation, RoadClass};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
 use solver_core::params::RUBBER_EXAMPLE;
@@ -55,22 +55,24 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
             *best = best.min(t.elapsed().as_secs_f64() / (omegas.len() * LANES) as f64);
         }
     }
-    let ghz = clock_ghz();
+    let sweep = Isa::sweep();
     for (isa, t) in isas.iter().zip(&best) {
-        let used = if *isa == Isa::best() { " (the sweep's)" } else { "" };
+        let used = if *isa == sweep { " (the sweep's)" } else { "" };
         println!(
             "FRF kernel, batched {LANES} lanes, {isa:?}{used}: {:.1} ns per frequency point",
             t * 1e9
         );
-        if let Some(ghz) = ghz {
-            let peak = isa.peak_flops_per_cycle();
-            let limit = FLOPS_PER_POINT / (peak * ghz);
+        if let Some(rate) = fma_rate(*isa) {
+            let limit = FLOPS_PER_POINT / rate;
             println!(
-                "  flop-count limit: {FLOPS_PER_POINT} flops per point / ({peak} flops per cycle x {ghz:.2} GHz) = {limit:.1} ns; the kernel takes {:.1}x the limit",
+                "  flop-count limit: {FLOPS_PER_POINT} flops per point / {rate:.1} flops per ns (this core's measured multiply-add rate on {isa:?}) = {limit:.1} ns; the kernel takes {:.1}x the limit",
                 t * 1e9 / limit
             );
         }
     }
+    println!(
+        "the sweep runs {sweep:?}: of the instruction sets giving the same bits, the faster at the kernel (timed once per process)"
+    );
     let t = Instant::now();
     for &f in &freqs {
         black_box(transfer(&model, Input::Road, omega(black_box(f))));
@@ -235,12 +237,4 @@ fn with_rubber(study: &Study) -> Study {
     let mut s = study.clone();
     s.base = s.base.with_rubber();
     s
-}
-
-/// The CPU clock that the kernel reports, GHz (Linux: `cpu MHz` of /proc/cpuinfo).
-fn clock_ghz() -> Option<f64> {
-    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
-    let line = info.lines().find(|l| l.starts_with("cpu MHz"))?;
-    let mhz: f64 = line.split(':').nth(1)?.trim().parse().ok()?;
-    Some(mhz / 1000.0)
 }

@@ -6,8 +6,10 @@
 //! AVX-512 or AVX2 with FMA where the CPU has them, scalar code elsewhere) or a
 //! change to the solver can move the last bits. The fingerprint evaluates a few
 //! probe rollers by the sweep's route under a fixed excitation (its own, not a
-//! study file's) and hashes every bit of what comes out, with the name of the
-//! instruction set. The manifest records it beside the version.
+//! study file's) and hashes every bit of what comes out, with the kind of
+//! arithmetic (`fused` multiply-adds on AVX-512 and AVX2, which give the same bits,
+//! so that the faster of the two may run; `unfused` on the baseline). The manifest
+//! records it beside the version.
 
 use solver_core::batch::Isa;
 use solver_core::exposure::{Direction, Operation, RoadClass};
@@ -26,7 +28,12 @@ fn probes() -> Vec<Params> {
     out
 }
 
-/// The fingerprint of this build on this machine, e.g. `Avx2/3f2a...`.
+/// `fused` or `unfused`: the arithmetic of [`Isa::sweep`] ([`Isa::fused`]).
+fn numerics_class() -> &'static str {
+    if Isa::sweep().fused() { "fused" } else { "unfused" }
+}
+
+/// The fingerprint of this build on this machine, e.g. `fused/3f2a...`.
 pub fn fingerprint() -> String {
     fingerprint_of(&probes())
 }
@@ -68,7 +75,7 @@ fn fingerprint_of(probes: &[Params]) -> String {
             feed(m.zeta.to_bits());
         }
     }
-    format!("{:?}/{h:016x}", Isa::best())
+    format!("{}/{h:016x}", numerics_class())
 }
 
 #[cfg(test)]
@@ -87,6 +94,6 @@ mod tests {
         let mut moved = probes();
         moved[4].eta_c1 *= 1.0 + 1e-12;
         assert_ne!(fingerprint_of(&probes()), fingerprint_of(&moved));
-        assert!(fingerprint().starts_with(&format!("{:?}/", Isa::best())));
+        assert!(fingerprint().starts_with(&format!("{}/", numerics_class())));
     }
 }

@@ -372,6 +372,10 @@ pub(crate) fn day_rms_with_nodes(
     // Per node, per operation and component: the smooth part P and the cross term's
     // Q (re, im).
     let (mut nodes, mut values) = (Vec::new(), Vec::new());
+    // The oscillatory rules built so far, by the bits of their theta: the panels
+    // between two break points share their width, so an operation's rule serves
+    // them all (and their halves each other's).
+    let (mut thetas, mut rules): (Vec<u64>, Vec<Oscillatory>) = (Vec::new(), Vec::new());
     let estimate = |panels: &[(f64, f64)], out: &mut [f64]| {
         nodes.clear();
         nodes.extend(panels.iter().flat_map(|&(a, b)| panel_nodes(a, b)));
@@ -419,7 +423,16 @@ pub(crate) fn day_rms_with_nodes(
             let at = |j: usize, m: usize, part: usize| values[((NODES * k + j) * n + m) * 3 + part];
             for (o, &(tau, sign, _)) in per_op.iter().enumerate() {
                 let two_pi_tau = 2.0 * std::f64::consts::PI * tau;
-                let rule = Oscillatory::new(sign * two_pi_tau * h);
+                let theta = sign * two_pi_tau * h;
+                let at_rule = match thetas.iter().position(|&t| t == theta.to_bits()) {
+                    Some(i) => i,
+                    None => {
+                        thetas.push(theta.to_bits());
+                        rules.push(Oscillatory::new(theta));
+                        rules.len() - 1
+                    }
+                };
+                let rule = &rules[at_rule];
                 let phase = C64::from_polar(1.0, sign * two_pi_tau * c);
                 for m in PER_OP * o..PER_OP * (o + 1) {
                     let (pk, pg) = kronrod_gauss(|j| at(j, m, 0));

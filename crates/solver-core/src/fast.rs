@@ -696,6 +696,7 @@ impl<const L: usize> OnBatch<L> for Feed<'_> {
 mod tests {
     use super::*;
     use crate::DrumPoint;
+    use crate::batch::Isa;
     use crate::metrics::{self, SearchOptions};
     use crate::modes::modes_fast;
     use crate::params::Params;
@@ -913,6 +914,49 @@ mod tests {
                 (0..3).map(|_| crate::exposure::tests::random_operation(&mut rng)).collect();
             agrees_under(p, &Excitation { operations, ..Excitation::reference() }, &mut scratch);
         }
+    }
+
+    #[test]
+    fn the_fused_instruction_sets_give_the_same_bits() {
+        // Every number of whole evaluations (modes, peaks, drum points, strokes, the
+        // day with laws) on AVX-512 and on AVX2, each chosen explicitly, is the same
+        // to the bit (compared through `{:?}`, which writes each f64's shortest
+        // round-trip form): what lets `Isa::sweep` take the faster of the two. On a CPU
+        // without both there is nothing to compare.
+        let fused: Vec<Isa> = Isa::ALL.into_iter().filter(|i| i.available() && i.fused()).collect();
+        if fused.len() < 2 {
+            eprintln!("this CPU has {fused:?}: no two fused instruction sets to compare");
+            return;
+        }
+        let mut rng = Lcg::new(1219);
+        let mut unfused = 0;
+        for k in 0..scaled(16) {
+            let mut p = random_params(&mut rng);
+            if k % 2 == 1 {
+                p = crate::testing::with_random_laws(&mut rng, p);
+            }
+            let operations =
+                (0..3).map(|_| crate::exposure::tests::random_operation(&mut rng)).collect();
+            let exc = Excitation { operations, ..Excitation::reference() };
+            let Ok(model) = Model::new(p) else { continue };
+            let runs: Vec<String> = fused
+                .iter()
+                .map(|&isa| {
+                    let m = crate::batch::with_isa(isa, || {
+                        evaluate(&model, &exc, &mut Scratch::default())
+                    });
+                    format!("{:?}", m.expect("available"))
+                })
+                .collect();
+            assert_eq!(runs[0], runs[1], "{:?} and {:?} differ on roller {k}", fused[0], fused[1]);
+            // The comparison sees the last bit: the baseline's separate multiply and add
+            // give other bits.
+            let plain = crate::batch::with_isa(Isa::Baseline, || {
+                evaluate(&model, &exc, &mut Scratch::default())
+            });
+            unfused += usize::from(format!("{:?}", plain.expect("the baseline runs")) != runs[0]);
+        }
+        assert!(unfused > 0, "the baseline gave the fused bits on every roller");
     }
 
     #[test]

@@ -405,16 +405,27 @@ impl Oscillatory {
         // mu_k = 2 i^k j_k(theta): real for even k, imaginary for odd; j_k is odd in
         // theta for odd k.
         let sign = theta.signum();
-        let mu = |k: usize| match k % 4 {
-            0 => C64::new(2.0 * jk[k], 0.0),
-            1 => C64::new(0.0, 2.0 * sign * jk[k]),
-            2 => C64::new(-2.0 * jk[k], 0.0),
-            _ => C64::new(0.0, -2.0 * sign * jk[k]),
+        // mu_k, real for even k and imaginary for odd: the weights' real parts are the
+        // even moments', their imaginary parts the odd ones', in real arithmetic.
+        let mu: [f64; NODES] = std::array::from_fn(|k| match k % 4 {
+            0 => 2.0 * jk[k],
+            1 => 2.0 * sign * jk[k],
+            2 => -2.0 * jk[k],
+            _ => -2.0 * sign * jk[k],
+        });
+        let weight = |row: &dyn Fn(usize) -> f64, n: usize| {
+            let (mut re, mut im) = (0.0, 0.0);
+            for k in 0..n {
+                if k % 2 == 0 {
+                    re += row(k) * mu[k];
+                } else {
+                    im += row(k) * mu[k];
+                }
+            }
+            C64::new(re, im)
         };
-        let mus: [C64; NODES] = std::array::from_fn(mu);
-        let kronrod =
-            std::array::from_fn(|i| (0..NODES).map(|k| LAGRANGE_K[k][i] * mus[k]).sum::<C64>());
-        let gauss = std::array::from_fn(|i| (0..7).map(|k| LAGRANGE_G[k][i] * mus[k]).sum::<C64>());
+        let kronrod = std::array::from_fn(|i| weight(&|k| LAGRANGE_K[k][i], NODES));
+        let gauss = std::array::from_fn(|i| weight(&|k| LAGRANGE_G[k][i], 7));
         Self { kronrod, gauss }
     }
 }

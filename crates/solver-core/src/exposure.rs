@@ -10,15 +10,13 @@
 
 use num_complex::Complex64 as C64;
 
-use crate::batch::{LANES, inputs_batch};
+use crate::batch::{Inputs, LANES, LaneOp, inputs_batch, on_best_isa};
 use crate::drum::DrumPoint;
 use crate::fallbacks::Fallbacks;
 use crate::frf::{Lu5, omega, transfer, transfers};
 use crate::iso2631::{WD, WE, WK};
 use crate::model::{Dof, Input, Model, NDOF};
-use crate::quadrature::{
-    GAUSS_AT, NODES, Oscillatory, adaptive, integrate, kronrod_gauss, panel_nodes,
-};
+use crate::quadrature::{GAUSS_AT, NODES, Oscillatory, WG, WGK, adaptive, integrate, panel_nodes};
 use crate::travel::deflection;
 
 /// The spatial reference frequency of ISO 8608, cycles/m.
@@ -353,7 +351,6 @@ pub(crate) fn day_rms_with_nodes(
         return (Vec::new(), 0);
     }
     let p = model.params();
-    let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
     let mut counted = 0;
     let pivoted = &mut fallbacks.pivoted_lanes;
     let g: [[f64; NDOF]; 3] = std::array::from_fn(|e| model.elements[e].g);
@@ -380,47 +377,28 @@ pub(crate) fn day_rms_with_nodes(
         nodes.clear();
         nodes.extend(panels.iter().flat_map(|&(a, b)| panel_nodes(a, b)));
         counted += nodes.len();
-        values.clear();
-        values.resize(nodes.len() * n * 3, 0.0);
+        // Every value is written below: the buffer only grows, never cleared.
+        if values.len() < nodes.len() * n * 3 {
+            values.resize(nodes.len() * n * 3, 0.0);
+        }
         for (chunk, out) in nodes.chunks(LANES).zip(values.chunks_mut(LANES * n * 3)) {
             let w: [f64; LANES] = std::array::from_fn(|l| omega(chunk[l.min(chunk.len() - 1)]));
             let b = inputs_batch(model, &w);
             *pivoted += b.redone[..chunk.len()].iter().filter(|&&r| r).count() as u64;
-            for (l, &f) in chunk.iter().enumerate() {
-                let [(dr, di), (tr, ti)] = &b.h;
-                let hd: [C64; NDOF] = std::array::from_fn(|i| C64::new(dr[i][l], di[i][l]));
-                let ht: [C64; NDOF] = std::array::from_fn(|i| C64::new(tr[i][l], ti[i][l]));
-                // The components' responses to each input (A, B).
-                let pairs: [(C64, C64); PER_OP] = [
-                    (hd[seat], ht[seat]),
-                    (hd[pitch], ht[pitch]),
-                    (hd[pitch], ht[pitch]),
-                    (deflection(&g[0], &hd), deflection(&g[0], &ht)),
-                    (deflection(&g[1], &hd), deflection(&g[1], &ht)),
-                    (deflection(&g[2], &hd), deflection(&g[2], &ht)),
-                ];
-                let weights = [WK.squared(f), WD.squared(f) * h_s * h_s, WE.squared(f)];
-                let (w4, ln_f) = (w[l].powi(4), f.ln());
-                let node = &mut out[l * n * 3..(l + 1) * n * 3];
-                for (&(_, _, ln_g1), (op, o)) in
-                    per_op.iter().zip(ops.iter().zip(node.chunks_mut(PER_OP * 3)))
-                {
-                    let gq = (ln_g1 - op.waviness * ln_f).exp();
-                    for (m, &(a, bt)) in pairs.iter().enumerate() {
-                        let c = if m < 3 { weights[m] * w4 * gq } else { gq };
-                        let q = a * bt.conj() * c;
-                        o[3 * m..3 * m + 3].copy_from_slice(&[
-                            (a.norm_sqr() + bt.norm_sqr()) * c,
-                            q.re,
-                            q.im,
-                        ]);
-                    }
-                }
-            }
+            let f: [f64; LANES] = std::array::from_fn(|l| chunk[l.min(chunk.len() - 1)]);
+            on_best_isa(NodeValues {
+                b: &b,
+                f: &f,
+                lanes: chunk.len(),
+                g: &g,
+                h_s,
+                ops,
+                per_op: &per_op,
+                out,
+            });
         }
         for (k, (&(a, b), out)) in panels.iter().zip(out.chunks_mut(2 * n)).enumerate() {
             let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
-            let at = |j: usize, m: usize, part: usize| values[((NODES * k + j) * n + m) * 3 + part];
             for (o, &(tau, sign, _)) in per_op.iter().enumerate() {
                 let two_pi_tau = 2.0 * std::f64::consts::PI * tau;
                 let theta = sign * two_pi_tau * h;
@@ -434,15 +412,46 @@ pub(crate) fn day_rms_with_nodes(
                 };
                 let rule = &rules[at_rule];
                 let phase = C64::from_polar(1.0, sign * two_pi_tau * c);
-                for m in PER_OP * o..PER_OP * (o + 1) {
-                    let (pk, pg) = kronrod_gauss(|j| at(j, m, 0));
-                    let q = |j: usize| C64::new(at(j, m, 1), at(j, m, 2));
-                    let qk: C64 = (0..NODES).map(|j| rule.kronrod[j] * q(j)).sum();
-                    let qg: C64 = (0..7).map(|j| rule.gauss[j] * q(GAUSS_AT[j])).sum();
-                    let kr = pk + 2.0 * (phase * qk).re;
-                    let gs = pg + 2.0 * (phase * qg).re;
-                    out[m] = kr * h;
-                    out[n + m] = ((kr - gs) * h).abs();
+                // The operation's six components side by side (independent sums, one
+                // node's values contiguous), each summed in the order of
+                // `kronrod_gauss` and of the rule's nodes.
+                let node = |j: usize| {
+                    let at = ((NODES * k + j) * n + PER_OP * o) * 3;
+                    &values[at..at + PER_OP * 3]
+                };
+                let (mut pk, mut pg) = ([0.0; PER_OP], [0.0; PER_OP]);
+                let last = node(14);
+                for m in 0..PER_OP {
+                    (pk[m], pg[m]) = (WGK[7] * last[3 * m], WG[3] * last[3 * m]);
+                }
+                for j in 0..7 {
+                    let (a, b) = (node(2 * j), node(2 * j + 1));
+                    for m in 0..PER_OP {
+                        let pair = a[3 * m] + b[3 * m];
+                        pk[m] += WGK[j] * pair;
+                        if j % 2 == 1 {
+                            pg[m] += WG[j / 2] * pair;
+                        }
+                    }
+                }
+                let (mut qk, mut qg) = ([C64::new(0.0, 0.0); PER_OP], [C64::new(0.0, 0.0); PER_OP]);
+                for j in 0..NODES {
+                    let (v, w) = (node(j), rule.kronrod[j]);
+                    for m in 0..PER_OP {
+                        qk[m] += w * C64::new(v[3 * m + 1], v[3 * m + 2]);
+                    }
+                }
+                for (g, &j) in GAUSS_AT.iter().enumerate() {
+                    let (v, w) = (node(j), rule.gauss[g]);
+                    for m in 0..PER_OP {
+                        qg[m] += w * C64::new(v[3 * m + 1], v[3 * m + 2]);
+                    }
+                }
+                for m in 0..PER_OP {
+                    let kr = pk[m] + 2.0 * (phase * qk[m]).re;
+                    let gs = pg[m] + 2.0 * (phase * qg[m]).re;
+                    out[PER_OP * o + m] = kr * h;
+                    out[n + PER_OP * o + m] = ((kr - gs) * h).abs();
                 }
             }
         }
@@ -463,6 +472,100 @@ pub(crate) fn day_rms_with_nodes(
         })
         .collect();
     (rms, counted)
+}
+
+/// The integrand's values at [`LANES`] nodes of [`day_rms_with_nodes`]: per node, per
+/// operation and component, the smooth part `(|A|^2 + |B|^2) c` and the cross term
+/// `A conj(B) c` (re, im). A [`LaneOp`], so that its loops over the lanes are compiled
+/// for the sweep's instruction set; it multiplies and adds as written (no fused
+/// multiply-add), so every instruction set gives the same bits.
+struct NodeValues<'a> {
+    /// H of the drum and of the tire input at the nodes.
+    b: &'a Inputs<LANES>,
+    /// The nodes, Hz (the last repeated past `lanes`).
+    f: &'a [f64; LANES],
+    /// How many of the lanes are nodes.
+    lanes: usize,
+    /// The isolators' row vectors.
+    g: &'a [[f64; NDOF]; 3],
+    h_s: f64,
+    ops: &'a [Operation],
+    /// Per operation: tau, the cross term's sign, ln G_q(1 Hz).
+    per_op: &'a [(f64, f64, f64)],
+    /// `lanes` nodes of `ops.len() * PER_OP * 3` values.
+    out: &'a mut [f64],
+}
+
+impl LaneOp for NodeValues<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<const FMA: bool>(self) {
+        const L: usize = LANES;
+        let [(dr, di), (tr, ti)] = &self.b.h;
+        let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
+        // The components' responses to each input (A: drum, B: tire), re and im, per
+        // lane; a deflection `g . h` summed as `travel::deflection` sums it.
+        let mut a = [([0.0; L], [0.0; L]); PER_OP];
+        let mut bt = [([0.0; L], [0.0; L]); PER_OP];
+        for (m, i) in [(0, seat), (1, pitch), (2, pitch)] {
+            a[m] = (dr[i], di[i]);
+            bt[m] = (tr[i], ti[i]);
+        }
+        for e in 0..3 {
+            let g = &self.g[e];
+            for (out, (hr, hi)) in [(&mut a[3 + e], (dr, di)), (&mut bt[3 + e], (tr, ti))] {
+                for l in 0..L {
+                    let (mut re, mut im) = (0.0, 0.0);
+                    for i in 0..NDOF {
+                        re += g[i] * hr[i][l];
+                        im += g[i] * hi[i][l];
+                    }
+                    (out.0[l], out.1[l]) = (re, im);
+                }
+            }
+        }
+        let (mut wk, mut wd, mut we, mut w4, mut ln_f) =
+            ([0.0; L], [0.0; L], [0.0; L], [0.0; L], [0.0; L]);
+        for l in 0..L {
+            let f = self.f[l];
+            wk[l] = WK.squared(f);
+            wd[l] = WD.squared(f) * self.h_s * self.h_s;
+            we[l] = WE.squared(f);
+            w4[l] = self.b.omega[l].powi(4);
+            ln_f[l] = f.ln();
+        }
+        let weights = [wk, wd, we];
+        let n3 = self.ops.len() * PER_OP * 3;
+        for (o, (&(_, _, ln_g1), op)) in self.per_op.iter().zip(self.ops).enumerate() {
+            let mut gq = [0.0; L];
+            for l in 0..L {
+                gq[l] = (ln_g1 - op.waviness * ln_f[l]).exp();
+            }
+            for m in 0..PER_OP {
+                let ((ar, ai), (br, bi)) = (&a[m], &bt[m]);
+                let mut c = gq;
+                if m < 3 {
+                    for l in 0..L {
+                        c[l] = weights[m][l] * w4[l] * gq[l];
+                    }
+                }
+                let (mut p, mut qr, mut qi) = ([0.0; L], [0.0; L], [0.0; L]);
+                for l in 0..L {
+                    // A conj(B) c, as num-complex multiplies it.
+                    let nbi = -bi[l];
+                    let re = ar[l] * br[l] - ai[l] * nbi;
+                    let im = ar[l] * nbi + ai[l] * br[l];
+                    let norms = (ar[l] * ar[l] + ai[l] * ai[l]) + (br[l] * br[l] + bi[l] * bi[l]);
+                    (p[l], qr[l], qi[l]) = (norms * c[l], re * c[l], im * c[l]);
+                }
+                for l in 0..self.lanes {
+                    let at = l * n3 + (o * PER_OP + m) * 3;
+                    self.out[at..at + 3].copy_from_slice(&[p[l], qr[l], qi[l]]);
+                }
+            }
+        }
+    }
 }
 
 /// The daily exposure over the operations (Directive 2002/44/EC; hours `T_o`).

@@ -173,6 +173,7 @@ impl Weighting {
 
     /// |W(f)|^2 in real arithmetic, as [`Weighting::magnitude_and_log_slope`] without
     /// the slope: what the weighted rms integrals evaluate at every node.
+    #[inline(always)]
     pub fn squared(&self, f_hz: f64) -> f64 {
         let x = (2.0 * PI * f_hz).powi(2);
         let quad = |Quad([c0, c1, c2]): Quad| {

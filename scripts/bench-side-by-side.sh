@@ -17,7 +17,13 @@
 #    whole grid from start to finish (sweep, Parquet parts, verification,
 #    ranks, Pareto front, curves, summary; --no-plots --no-report). Printed per
 #    turn and as medians: run / bench, bench / NumPy, run / NumPy.
-# 4. The 10^7-configuration studies/overnight-1e7.toml run from start to
+# 4. DAY_PAIRS turns (default 3) on studies/speed-day.toml (12800 configurations
+#    of the daily-exposure day), each turn two commands back to back: the NumPy
+#    A(8) script on its first N_DAY configurations (default 2000;
+#    scripts/numpy_a8.py, one process per core, 500 log-spaced points, trapezoid in
+#    ln f) and `cabsweep run` of the whole study from start to finish. Printed per
+#    turn and as the median: run / NumPy.
+# 5. The 10^7-configuration studies/overnight-1e7.toml run from start to
 #    finish: wall time, peak RSS, size on disk (OVERNIGHT=0 skips it, ~4 min).
 #
 # cabsweep computes the full metric set (modes, five refined peaks, every drum
@@ -66,6 +72,28 @@ import statistics, sys
 for name, unit, xs in zip(["run / bench", "bench / numpy", "run / numpy"], [" %", "x", "x"], sys.argv[1:]):
     v = [float(x) for x in xs.split()]
     print(f"median {name}: {statistics.median(v):g}{unit} (turns: {', '.join(f'{x:g}{unit}' for x in v)})")
+EOF
+
+day=studies/speed-day.toml
+n_day=${N_DAY:-2000}
+echo "== $day: NumPy A(8), run (start to finish), in turns"
+day_total=$($bin validate "$day" | sed -n 's/^grid: \([0-9]*\) configurations.*/\1/p')
+days=()
+for pair in $(seq "${DAY_PAIRS:-3}"); do
+    theirs=$(python3 scripts/numpy_a8.py "$day" --procs "$procs" --limit "$n_day" --rounds 1)
+    np=$(sed -n 's/.*, \([0-9.]*\) configurations\/s$/\1/p' <<<"$theirs")
+    rm -rf "$scratch/day"
+    start=$(date +%s.%N)
+    $bin run "$day" --out "$scratch/day" --no-plots --no-report -q >/dev/null
+    end=$(date +%s.%N)
+    read -r secs r ratio <<<"$(python3 -c "t = $end - $start; r = $day_total / t; print(f'{t:.2f} {r:.0f} {r / $np:.1f}')")"
+    echo "turn $pair: numpy a8 $np/s ($n_day configurations); run $day_total in $secs s = $r/s; run/numpy ${ratio}x"
+    days+=("$ratio")
+done
+python3 - "${days[*]}" <<'EOF'
+import statistics, sys
+v = [float(x) for x in sys.argv[1].split()]
+print(f"median run / numpy a8: {statistics.median(v):g}x (turns: {', '.join(f'{x:g}x' for x in v)})")
 EOF
 
 if [[ "${OVERNIGHT:-1}" == 1 ]]; then

@@ -90,6 +90,11 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     // reported.
     let rubber = with_rubber(&study);
     let day = with_day(&study);
+    // The integration nodes of the baseline's day: the day's cost per node below.
+    let nodes = solver_core::modes::modes(&model).ok().map(|modes| {
+        let hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
+        solver_core::exposure::day_nodes(&model, &day.excitation.operations, study.base.h_s, &hz)
+    });
     let both = with_day(&rubber);
     let threads = std::thread::available_parallelism().map_or(1, usize::from);
     let counts: Vec<usize> = if threads > 1 { vec![1, threads] } else { vec![1] };
@@ -164,11 +169,18 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
         }
         let [plain, laws, ops, all] = rate[..] else { continue };
         println!("  element laws cost {:.2}x the time of the study as written", plain / laws);
+        let more = (1.0 / ops - 1.0 / plain) * *t as f64;
         println!(
             "  the operations cost {:.2}x the time of the study as written ({:.0} us per configuration more)",
             plain / ops,
-            (1.0 / ops - 1.0 / plain) * 1e6 * *t as f64
+            more * 1e6
         );
+        if let Some(nodes) = nodes.filter(|&n| n > 0) {
+            println!(
+                "  the day of the baseline takes {nodes} integration nodes: {:.0} ns per node",
+                more * 1e9 / nodes as f64
+            );
+        }
         println!(
             "  both cost {:.2}x ({:.0} us per configuration in all, per thread)",
             plain / all,

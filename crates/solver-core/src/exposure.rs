@@ -339,6 +339,12 @@ pub fn day_rms(
     day_rms_with_nodes(model, ops, h_s, modes_hz, fallbacks).0
 }
 
+/// How many integration nodes (frequencies at which H is solved) [`day_rms`] takes
+/// for `model` under `ops`: what the day costs, node by node.
+pub fn day_nodes(model: &Model, ops: &[Operation], h_s: f64, modes_hz: &[f64]) -> usize {
+    day_rms_with_nodes(model, ops, h_s, modes_hz, &mut Fallbacks::default()).1
+}
+
 /// [`day_rms`], and how many nodes its integrals took.
 pub(crate) fn day_rms_with_nodes(
     model: &Model,

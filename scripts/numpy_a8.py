@@ -34,13 +34,11 @@ for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import numpy as np  # noqa: E402 (after the thread settings)
 
-REFERENCE = dict(
-    m_s=90.0, m_c=1200.0, I_c=1000.0, m_b=9000.0, I_b=18000.0,
-    k_s=1.2e4, c_s=7.0e2, k_c1=1.3e5, c_c1=3.0e3, k_c2=1.3e5, c_c2=3.0e3,
-    k_d=3.1e6, c_d=3.1e4, k_t=1.2e6, c_t=5.0e3,
-    l1=0.25, l2=0.75, l3=0.75, l4=-0.95, l5=1.4, l6=0.55, l7=1.6,
-    eta_s=0.0, eta_c1=0.0, eta_c2=0.0, eta_d=0.0, eta_t=0.0, h_s=0.8,
-)
+# The study's grid as the road-peak baseline reads it, over the reference roller
+# with the structural loss factors and the seat height added.
+from numpy_baseline import REFERENCE as PLAIN, grid  # noqa: E402
+
+REFERENCE = dict(PLAIN, eta_s=0.0, eta_c1=0.0, eta_c2=0.0, eta_d=0.0, eta_t=0.0, h_s=0.8)
 ELEMENTS = ["s", "c1", "c2", "d", "t"]
 # ISO 8608 classes: G_d(n0) = 16e-6 * 4^i m^3, n0 = 0.1 cycles/m.
 CLASSES = {c: 16e-6 * 4 ** i for i, c in enumerate("ABCDEFGH")}
@@ -49,34 +47,6 @@ N0 = 0.1
 # upward step f5, Q5, f6, Q6 (Wk only), Hz.
 WK = (0.4, 100.0, 12.5, 12.5, 0.63, (2.37, 0.91, 3.35, 0.91))
 WD = (0.4, 100.0, 2.0, 2.0, 0.63, None)
-
-
-def axis_values(axis):
-    if "values" in axis:
-        return [float(v) for v in axis["values"]]
-    if "linspace" in axis:
-        a, b, n = axis["linspace"]
-        return list(np.linspace(a, b, int(n)))
-    a, b, n = axis["logspace"]
-    return list(np.geomspace(a, b, int(n)))
-
-
-def grid(study):
-    """The study's configurations in grid order (last axis fastest), as parameter dicts."""
-    base = dict(REFERENCE)
-    base.update(study.get("model", {}).get("params", {}))
-    axes = study.get("axis", [])
-    for point in itertools.product(*[axis_values(a) for a in axes]):
-        p = dict(base)
-        for axis, v in zip(axes, point):
-            if "set" in axis:
-                names = axis["set"] if isinstance(axis["set"], list) else [axis["set"]]
-                for name in names:
-                    p[name] = v
-            else:
-                for name, e in axis["scale"].items():
-                    p[name] = p[name] * v ** e
-        yield p
 
 
 def weighting(f, spec):
@@ -185,7 +155,7 @@ def main():
         study = tomllib.load(f)
     if not study.get("operation"):
         sys.exit(f"{args.study}: no [[operation]]: a day study is needed")
-    configs = list(itertools.islice(grid(study), args.limit))
+    configs = list(itertools.islice(grid(study, REFERENCE), args.limit))
     n = len(configs)
     chunks = [configs[i::args.procs] for i in range(args.procs)]
     times = []

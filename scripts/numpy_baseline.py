@@ -48,16 +48,19 @@ def axis_values(axis):
     return list(np.geomspace(a, b, int(n)))
 
 
-def grid(study):
-    """The study's configurations in grid order (last axis fastest), as parameter dicts."""
-    base = dict(REFERENCE)
+def grid(study, reference=REFERENCE):
+    """The study's configurations in grid order (last axis fastest), as parameter dicts
+    over `reference`."""
+    base = dict(reference)
     base.update(study.get("model", {}).get("params", {}))
     axes = study.get("axis", [])
     for point in itertools.product(*[axis_values(a) for a in axes]):
         p = dict(base)
         for axis, v in zip(axes, point):
             if "set" in axis:
-                p[axis["set"]] = v
+                names = axis["set"] if isinstance(axis["set"], list) else [axis["set"]]
+                for name in names:
+                    p[name] = v
             else:
                 for name, e in axis["scale"].items():
                     p[name] = p[name] * v ** e

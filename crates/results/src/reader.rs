@@ -70,14 +70,7 @@ pub fn ranked_where(
     rows: &Rows,
 ) -> Result<DataFrame> {
     has_columns(dir, std::slice::from_ref(&column.to_owned()))?;
-    // Each column once: two bounds on one column, or a bound on the metric itself,
-    // name it twice.
-    let mut select = vec!["config_id".to_owned()];
-    for c in keep.iter().map(String::as_str).chain([column]) {
-        if !select.iter().any(|s| s == c) {
-            select.push(c.to_owned());
-        }
-    }
+    let select = id_and_each_once(keep.iter().map(String::as_str).chain([column]));
     let df = rows.read(dir, &select)?;
     let opts = SortMultipleOptions::default()
         .with_order_descending_multi([order == Order::Desc, false])
@@ -85,6 +78,18 @@ pub fn ranked_where(
         .with_maintain_order(true);
     let sorted = df.select(select)?.sort([column, "config_id"], opts)?;
     Ok(sorted.head(Some(top)))
+}
+
+/// `config_id`, then each of `columns` once, in order: two bounds on one column, or
+/// a bound on the metric itself, name it twice, and polars refuses a column twice.
+fn id_and_each_once<'a>(columns: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+    let mut select = vec!["config_id".to_owned()];
+    for c in columns {
+        if !select.iter().any(|s| s == c) {
+            select.push(c.to_owned());
+        }
+    }
+    select
 }
 
 /// Fails, naming the columns there are, unless the parts of `dir` have `columns`.
@@ -276,12 +281,8 @@ pub fn nearest_misses(
     bounds: &[Bound],
     n: usize,
 ) -> Result<Misses> {
-    let mut select = vec!["config_id".to_owned()];
-    for c in keep.iter().chain([&metric.to_owned()]).chain(bounds.iter().map(|b| &b.column)) {
-        if !select.contains(c) {
-            select.push(c.clone());
-        }
-    }
+    let columns = keep.iter().map(String::as_str).chain([metric]);
+    let select = id_and_each_once(columns.chain(bounds.iter().map(|b| b.column.as_str())));
     let df = Rows::Evaluated.read_sources(sources, &select)?;
     let ids: Vec<u64> = df.column("config_id")?.u64()?.iter().map(|v| v.unwrap_or(0)).collect();
     let value = |c: &str| -> Result<Vec<Option<f64>>> { Ok(df.column(c)?.f64()?.iter().collect()) };

@@ -637,26 +637,10 @@ pub(crate) fn run_on<O: LaneOp>(isa: Isa, op: O) -> Option<O::Output> {
 }
 
 /// `op` on the sweep's instruction set: this thread's [`with_isa`] if one is set,
-/// else [`Isa::sweep`].
+/// else [`Isa::sweep`] (both only ever instruction sets this CPU has).
 pub(crate) fn on_best_isa<O: LaneOp>(op: O) -> O::Output {
     let isa = FORCED.with(std::cell::Cell::get).unwrap_or_else(Isa::sweep);
-    match isa {
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => {
-            if let Some(simd) = pulp::x86::V4::try_new() {
-                return pulp::Simd::vectorize(simd, OnSimd(op));
-            }
-            op.run::<false>()
-        }
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => {
-            if let Some(simd) = pulp::x86::V3::try_new() {
-                return pulp::Simd::vectorize(simd, OnSimd(op));
-            }
-            op.run::<false>()
-        }
-        _ => op.run::<false>(),
-    }
+    run_on(isa, op).expect("the sweep's instruction set is one this CPU has")
 }
 
 thread_local! {

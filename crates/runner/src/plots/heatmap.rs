@@ -82,18 +82,17 @@ const WIDTH: u32 = 900;
 /// Whether `column` is a daily exposure or a statistic of one over scenarios and
 /// tolerances (`a8`, `a8_q95`, `sc_cold_a8_z`): an A(8), set against the Directive.
 fn exposure_column(column: &str) -> bool {
-    let stat = |c: &str| {
-        ["a8_x", "a8_z", "a8"].iter().find_map(|b| c.strip_prefix(b)).is_some_and(|rest| {
-            rest.is_empty()
-                || rest == "_worst"
-                || rest == "_mean"
-                || rest.strip_prefix("_q").is_some_and(|q| q.chars().all(|c| c.is_ascii_digit()))
-        })
-    };
-    let scenario = column
-        .strip_prefix("sc_")
-        .is_some_and(|r| ["_a8", "_a8_z", "_a8_x"].iter().any(|e| r.ends_with(e)));
-    stat(column) || scenario
+    use crate::report::format::is_exposure;
+    // A statistic over the cases: `{m}_worst`, `{m}_mean`, `{m}_q{digits}`.
+    let stat = ["_worst", "_mean"].iter().find_map(|s| column.strip_suffix(s)).or_else(|| {
+        let (m, q) = column.rsplit_once("_q")?;
+        (!q.is_empty() && q.chars().all(|c| c.is_ascii_digit())).then_some(m)
+    });
+    // A scenario's own value: `sc_{name}_{m}`.
+    let scenario = column.strip_prefix("sc_").is_some_and(|r| {
+        ["a8", "a8_z", "a8_x"].iter().any(|m| r.strip_suffix(m).is_some_and(|n| n.ends_with('_')))
+    });
+    is_exposure(column) || stat.is_some_and(is_exposure) || scenario
 }
 
 impl HeatMap {

@@ -170,16 +170,9 @@ fn axis_label(a: &study_spec::Axis) -> String {
 /// shows it but in SI.
 fn column_label(study: &Study, column: &str) -> String {
     let columns = study_spec::columns::metric_columns(study);
-    let unit = columns.iter().find(|c| c.name == column).map(|c| c.unit).or_else(|| {
-        if column.ends_with("_hz") {
-            Some("Hz")
-        } else {
-            solver_core::Param::from_name(column).map(|p| p.kind().unit())
-        }
-    });
-    match unit {
-        None | Some("" | "-") => column.to_owned(),
-        Some(u) => format!("{column} ({})", u.replace("^2", "²")),
+    match crate::report::format::si_unit(&columns, column) {
+        "" | "-" => column.to_owned(),
+        u => format!("{column} ({})", crate::report::format::pretty(u)),
     }
 }
 

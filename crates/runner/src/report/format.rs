@@ -91,17 +91,22 @@ pub fn pretty(unit: &str) -> String {
 /// How a column is shown, given the study's metric columns: its unit and the factor
 /// from SI (sags and strokes in mm).
 pub fn unit_of(columns: &[MetricColumn], column: &str) -> (&'static str, f64) {
+    match si_unit(columns, column) {
+        "m" if columns.iter().any(|c| c.name == column) => ("mm", 1e3),
+        unit => (unit, 1.0),
+    }
+}
+
+/// The SI unit of column `c` of `columns`' study: a metric's, `Hz` for a frequency,
+/// a parameter's; `""` when it has none.
+pub fn si_unit(columns: &[MetricColumn], column: &str) -> &'static str {
     if let Some(c) = columns.iter().find(|c| c.name == column) {
-        let unit = c.unit;
-        return if unit == "m" { ("mm", 1e3) } else { (unit, 1.0) };
+        return c.unit;
     }
     if column.ends_with("_hz") {
-        return ("Hz", 1.0);
+        return "Hz";
     }
-    if let Some(p) = Param::from_name(column) {
-        return (p.kind().unit(), 1.0);
-    }
-    ("", 1.0)
+    Param::from_name(column).map_or("", |p| p.kind().unit())
 }
 
 /// Whether two parameter values differ by more than rounding (1e-12 relative).

@@ -164,6 +164,8 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
 /// What one metric's cases give.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spread {
+    /// The other end: the smallest value, or the largest where smaller is worse.
+    pub best: f64,
     /// The largest value, or the smallest where smaller is worse.
     pub worst: f64,
     /// The mean.
@@ -187,8 +189,10 @@ pub fn spread(
     }
     let mean = values.iter().sum::<f64>() / values.len() as f64;
     values.sort_by(f64::total_cmp);
-    let worst = if smallest_worst { values[0] } else { values[values.len() - 1] };
+    let (lowest, highest) = (values[0], values[values.len() - 1]);
+    let (best, worst) = if smallest_worst { (highest, lowest) } else { (lowest, highest) };
     Some(Spread {
+        best,
         worst,
         mean,
         quantiles: quantiles.iter().map(|&q| quantile(values, q)).collect(),
@@ -260,9 +264,11 @@ mod tests {
             (s.worst.to_bits(), s.exceed.map(f64::to_bits)),
             (0.7f64.to_bits(), Some(0.5f64.to_bits()))
         );
+        assert_eq!(s.best.to_bits(), 0.4f64.to_bits(), "the other end");
         assert!((s.mean - 0.55).abs() < 1e-15 && (s.quantiles[0] - 0.55).abs() < 1e-15);
         let s = spread(&mut v, true, &[], None).expect("four cases");
         assert_eq!(s.worst.to_bits(), 0.4f64.to_bits(), "the smallest, copied");
+        assert_eq!(s.best.to_bits(), 0.7f64.to_bits(), "the largest, where smaller is worse");
         assert!(spread(&mut [], false, &[0.5], None).is_none());
     }
 

@@ -57,7 +57,7 @@ fn scenarios_without_draws_equal_separate_runs_of_the_study_bit_for_bit() {
         tmp.path(),
         "scenarios",
         &format!(
-            "{PLAIN}{AXIS}[rank]\nby = \"seat_combined_peak_28hz_worst\"\n[constraints]\nsag_s_worst = {{ max = 0.11 }}\n[robust]\nmetrics = [\"seat_combined_peak_28hz\", \"sag_s\"]\nexceed = {{ seat_combined_peak_28hz = 2.5 }}\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.scenario]]\nname = \"soft_seat\"\nfactor = {{ c_s = 0.5 }}\n[optimize]\nobjective = \"seat_combined_peak_28hz_worst\"\nstarts = 2\n"
+            "{PLAIN}{AXIS}[rank]\nby = \"seat_combined_peak_28hz_worst\"\n[constraints]\nsag_s_worst = {{ max = 0.11 }}\n[robust]\nmetrics = [\"seat_combined_peak_28hz\", \"sag_s\"]\nexceed = {{ seat_combined_peak_28hz = 2.5 }}\nnominal = false\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.scenario]]\nname = \"soft_seat\"\nfactor = {{ c_s = 0.5 }}\n[optimize]\nobjective = \"seat_combined_peak_28hz_worst\"\nstarts = 2\n"
         ),
     );
     let out = tmp.path().join("robust");
@@ -78,7 +78,8 @@ fn scenarios_without_draws_equal_separate_runs_of_the_study_bit_for_bit() {
         }
         own.push(f64s(&separate, "seat_combined_peak_28hz"));
     }
-    // Without draws, the statistics are over the two scenarios (their definitions:
+    // Without draws and with `nominal = false`, the statistics are over the two
+    // written scenarios alone (the rule before the configuration itself was one; their definitions:
     // the largest, the mean, NumPy's linear quantile, the share above 2.5; the mean
     // and the median of two values within 1e-15 relative).
     let (worst, mean, q50, q95, exceed, cases) = (
@@ -153,7 +154,7 @@ fn the_statistics_and_the_draws_follow_their_definitions_on_the_kept_cases() {
         tmp.path(),
         "kept",
         &format!(
-            "{PLAIN}[[axis]]\nname = \"mount_scale\"\nvalues = [0.7, 1.0, 1.3]\nscale = {{ k_c1 = 1, k_c2 = 1 }}\n[robust]\nmetrics = [\"seat_combined_peak_28hz\", \"cab_pitch_combined_peak_28hz\"]\nquantiles = [0.05, 0.5, 0.95]\nexceed = {{ seat_combined_peak_28hz = 2.6 }}\nsamples = 64\nseed = 7\nkeep_cases = true\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.scenario]]\nname = \"light\"\nset = {{ m_s = 60.0 }}\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n[[robust.tolerance]]\nparams = \"k_s\"\nrelative = 0.1\ndistribution = \"normal\"\n"
+            "{PLAIN}[[axis]]\nname = \"mount_scale\"\nvalues = [0.7, 1.0, 1.3]\nscale = {{ k_c1 = 1, k_c2 = 1 }}\n[robust]\nmetrics = [\"seat_combined_peak_28hz\", \"cab_pitch_combined_peak_28hz\"]\nquantiles = [0.05, 0.5, 0.95]\nexceed = {{ seat_combined_peak_28hz = 2.6 }}\nsamples = 64\nseed = 7\nkeep_cases = true\nnominal = false\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.scenario]]\nname = \"light\"\nset = {{ m_s = 60.0 }}\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n[[robust.tolerance]]\nparams = \"k_s\"\nrelative = 0.1\ndistribution = \"normal\"\n"
         ),
     );
     let out = tmp.path().join("out");
@@ -171,8 +172,13 @@ fn the_statistics_and_the_draws_follow_their_definitions_on_the_kept_cases() {
     assert_eq!(cases.height(), 3 * 2 * 65, "3 configurations, 2 scenarios, 64 draws and their own");
     let col =
         |df: &DataFrame, n: &str| f64s(df, n).into_iter().map(Option::unwrap).collect::<Vec<f64>>();
-    let index = |n: &str| col(&cases, n).into_iter().map(|x| x as usize).collect::<Vec<usize>>();
-    let (config, scenario, draw) = (index("config_id"), index("scenario"), f64s(&cases, "draw"));
+    // The indices are integers (UInt64, as configs/'s config_id), a null draw a
+    // scenario's own evaluation.
+    let u64s = |n: &str| -> Vec<Option<u64>> {
+        cases.column(n).unwrap().u64().expect("an integer index").iter().collect()
+    };
+    let index = |n: &str| u64s(n).into_iter().map(|x| x.unwrap() as usize).collect::<Vec<usize>>();
+    let (config, scenario, draw) = (index("config_id"), index("scenario"), u64s("draw"));
     let (k1, k2, ks, ms) =
         (col(&cases, "k_c1"), col(&cases, "k_c2"), col(&cases, "k_s"), col(&cases, "m_s"));
     let (cfg_k1, cfg_k2, cfg_ks) = (col(&df, "k_c1"), col(&df, "k_c2"), col(&df, "k_s"));
@@ -298,7 +304,11 @@ fn kill_9_and_resume_and_three_merged_shards_hold_the_same_results() {
     run(&study, &full, &["--no-plots", "--no-report", "--chunk-size", "2"]);
     let m = Manifest::read(&full).unwrap();
     let cases = m.cases.as_ref().expect("the cases are kept");
-    assert_eq!((cases.len(), cases.parts.len()), (24 * 34, 12), "34 cases each, a part per chunk");
+    assert_eq!(
+        (cases.len(), cases.parts.len()),
+        (24 * 51, 12),
+        "51 cases each (the nominal, heavy and cold scenarios, each its own and 16 draws), a part per chunk"
+    );
     // Killed once two parts are listed, resumed: the same results, cases too.
     let killed = tmp.path().join("killed");
     let mut child = Command::new(env!("CARGO_BIN_EXE_cabsweep"))

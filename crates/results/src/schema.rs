@@ -61,8 +61,12 @@ impl Record {
 pub struct Schema {
     /// The phase whose parts these are.
     pub phase: Phase,
-    /// The design's columns (Float64): the axes, or the varied parameters.
+    /// The design's columns: the axes, or the varied parameters (Float64), after
+    /// the first [`Schema::ids`], which are indices (UInt64: a case's `config_id`,
+    /// `scenario` and `draw`, a search's `start` and `iteration`).
     pub design: Vec<String>,
+    /// How many of the design's first columns are indices, stored as UInt64.
+    pub ids: usize,
     /// Whether the 37 parameters and the modes are stored.
     pub params_and_modes: bool,
     /// The metric columns (Float64, null when absent or failed).
@@ -168,6 +172,7 @@ impl Schema {
         Self {
             phase: Phase::Configs,
             design: study.axes.iter().map(|a| a.name.clone()).collect(),
+            ids: 0,
             params_and_modes: true,
             metrics: metric_columns(study),
             bounds: Vec::new(),
@@ -186,6 +191,7 @@ impl Schema {
         Self {
             phase: Phase::Optimize,
             design,
+            ids: 2,
             params_and_modes: true,
             metrics: metric_columns(study),
             bounds: Vec::new(),
@@ -206,6 +212,7 @@ impl Schema {
         Self {
             phase: Phase::Cases,
             design: ["config_id", "scenario", "draw"].map(str::to_owned).to_vec(),
+            ids: 3,
             params_and_modes: true,
             metrics,
             bounds: Vec::new(),
@@ -300,6 +307,7 @@ impl Schema {
         Self {
             phase: Phase::Sensitivity,
             design: varied.iter().map(|p| p.name().to_owned()).collect(),
+            ids: 0,
             params_and_modes: false,
             metrics,
             bounds: Vec::new(),
@@ -429,11 +437,19 @@ impl Schema {
                 .with_name(name.into())
                 .into_column()
         };
+        // An index is an integer below 2^53, held exactly in the row's Float64s.
+        let index = |c: Column| -> PolarsResult<Column> {
+            let ids: UInt64Chunked = c.f64()?.iter().map(|v| v.map(|x| x as u64)).collect();
+            Ok(ids.with_name(c.name().clone()).into_column())
+        };
         let (params, modes) = (self.stored_params(), self.stored_modes());
         let mut cols: Vec<Column> = Vec::with_capacity(self.float_columns() + modes + 4);
         let ids: Vec<u64> = rest.iter().map(|r| r.id).collect();
         cols.push(UInt64Chunked::from_vec(self.phase.id_column().into(), ids).into_column());
-        cols.extend(self.design.iter().map(|name| float(name)));
+        for (j, name) in self.design.iter().enumerate() {
+            let c = float(name);
+            cols.push(if j < self.ids { index(c)? } else { c });
+        }
         cols.extend(params.iter().map(|p| float(p.name())));
         let status: Vec<&str> = rest.iter().map(|r| r.failed.as_deref().unwrap_or(OK)).collect();
         cols.push(Column::new("status".into(), status));
@@ -500,7 +516,15 @@ impl Schema {
             design_values: self
                 .design
                 .iter()
-                .map(|a| f(a).map(|v| v.unwrap_or(f64::NAN)))
+                .enumerate()
+                .map(|(j, a)| {
+                    let v = if j < self.ids {
+                        df.column(a)?.u64()?.get(row).map(|i| i as f64)
+                    } else {
+                        f(a)?
+                    };
+                    Ok(v.unwrap_or(f64::NAN))
+                })
                 .collect::<Result<_>>()?,
             params,
             status: df.column("status")?.str()?.get(row).unwrap_or("").to_owned(),
@@ -581,6 +605,41 @@ mod tests {
         let expected = Record { modes: Vec::new(), fallbacks: Fallbacks::default(), ..r };
         assert_eq!(Record { modes: Vec::new(), ..back.clone() }, expected);
         assert_eq!(format!("{:?}", back.modes), format!("{modes:?}"));
+    }
+
+    #[test]
+    fn a_case_s_indices_are_integers_and_read_back_as_written() {
+        // cases/ joins configs/ on config_id (UInt64): its indices are UInt64 too, a
+        // scenario's own evaluation a null draw; and read back as the record held them.
+        let s = paper();
+        let schema = Schema::cases(&s);
+        let c = s.config(1);
+        let record = |design_values: Vec<f64>| Record {
+            id: 7,
+            design_values,
+            params: c.params,
+            status: OK.to_owned(),
+            modes: Vec::new(),
+            values: vec![Some(1.0); schema.metrics.len()],
+            fallbacks: Fallbacks::default(),
+        };
+        let records = [record(vec![1.0, 2.0, f64::NAN]), record(vec![1.0, 2.0, 3.0])];
+        let df = schema.frame(&records).unwrap();
+        for name in ["config_id", "scenario", "draw"] {
+            assert_eq!(df.column(name).unwrap().dtype(), &polars::prelude::DataType::UInt64);
+        }
+        let draw: Vec<Option<u64>> = df.column("draw").unwrap().u64().unwrap().iter().collect();
+        assert_eq!(draw, [None, Some(3)]);
+        for (k, r) in records.iter().enumerate() {
+            let back = schema.record(&df, k, &Params::REFERENCE).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&back.design_values), bits(&r.design_values), "row {k}");
+        }
+        let opt = Schema::optimize(&s, &["alpha".to_owned()]);
+        let df = opt.frame(&[Record { design_values: vec![4.0, 9.0, 1.25], ..record(vec![]) }]);
+        let df = df.unwrap();
+        assert_eq!(df.column("iteration").unwrap().u64().unwrap().get(0), Some(9));
+        assert_eq!(df.column("alpha").unwrap().f64().unwrap().get(0), Some(1.25));
     }
 
     #[test]

@@ -69,6 +69,11 @@ struct Accumulator<'a> {
     own: Vec<Vec<Option<f64>>>,
     /// Cases of the statistics evaluated.
     evaluated: usize,
+    /// Of those, the ones that meet every bound of [`Robust::bounds`].
+    feasible: usize,
+    /// Per column of the robust columns, the cases that break a bound on its
+    /// bounded column (zero for the other columns).
+    breaks: Vec<usize>,
 }
 
 impl<'a> Accumulator<'a> {
@@ -79,6 +84,8 @@ impl<'a> Accumulator<'a> {
             cases: vec![Vec::with_capacity(robust.stat_cases()); n],
             own: vec![vec![None; robust.scenarios.len()]; n],
             evaluated: 0,
+            feasible: 0,
+            breaks: vec![0; robust.columns.len()],
         }
     }
 
@@ -87,6 +94,18 @@ impl<'a> Accumulator<'a> {
         let robust = self.robust;
         let stats = robust.in_stats(case);
         self.evaluated += usize::from(stats);
+        if stats && !robust.bounds.is_empty() {
+            let mut broken_here = vec![false; robust.columns.len()];
+            for b in &robust.bounds {
+                if !b.bound.admits(b.metric.of(metrics, b.drum)) {
+                    broken_here[b.column] = true;
+                }
+            }
+            self.feasible += usize::from(!broken_here.contains(&true));
+            for (n, broken) in self.breaks.iter_mut().zip(broken_here) {
+                *n += usize::from(broken);
+            }
+        }
         for (j, m) in robust.metrics.iter().enumerate() {
             let Some(v) = m.metric.of(metrics, m.drum) else { continue };
             if case.draw.is_none() && !robust.scenarios.is_empty() {
@@ -106,19 +125,29 @@ impl<'a> Accumulator<'a> {
             .zip(&mut self.cases)
             .map(|(m, values)| spread(values, m.smallest_worst, &robust.quantiles, m.exceed))
             .collect();
+        // A share of the evaluated cases (none: no share).
+        let share = |n: usize| (self.evaluated > 0).then(|| n as f64 / self.evaluated as f64);
         robust
             .columns
             .iter()
-            .map(|c| {
-                let Some(j) = c.metric else { return Some(self.evaluated as f64) };
+            .enumerate()
+            .map(|(k, c)| {
+                let Some(j) = c.metric else {
+                    return match c.stat {
+                        Stat::Feasible => share(self.feasible),
+                        Stat::Breaks(_) => share(self.breaks[k]),
+                        _ => Some(self.evaluated as f64),
+                    };
+                };
                 let s = spreads[j].as_ref();
                 match c.stat {
+                    Stat::Best => s.map(|s| s.best),
                     Stat::Worst => s.map(|s| s.worst),
                     Stat::Mean => s.map(|s| s.mean),
                     Stat::Quantile(i) => s.map(|s| s.quantiles[i]),
                     Stat::Exceed => s.and_then(|s| s.exceed),
                     Stat::Scenario(i) => self.own[j][i],
-                    Stat::Cases => Some(self.evaluated as f64),
+                    Stat::Cases | Stat::Feasible | Stat::Breaks(_) => None,
                 }
             })
             .collect()
@@ -153,7 +182,11 @@ pub fn summary(
         scenarios: robust
             .scenarios
             .iter()
-            .map(|s| ScenarioSummary { name: s.name.clone(), set: names(&s.set), factor: names(&s.factor) })
+            .map(|s| ScenarioSummary {
+                name: s.name.clone(),
+                set: names(&s.set),
+                factor: names(&s.factor),
+            })
             .collect(),
         tolerances: robust
             .tolerances
@@ -170,8 +203,8 @@ pub fn summary(
             .collect(),
         samples: robust.samples,
         seed: robust.seed,
-        sampler: "per configuration and scenario, a Latin hypercube of `samples` points with one dimension per tolerance (one draw in each of `samples` equal-probability strata of every tolerance, the strata of the tolerances paired by keyed permutations), keyed by (seed, config_id, scenario): the same draws on any thread count, chunking, shard or resume; a normal tolerance's coordinate p is u = relative Phi^-1(p) (AS 241); the baseline and the [optimize] searches share the draws of one key".to_owned(),
-        rule: "the statistics of a metric are taken over its evaluated cases: the tolerance draws of every scenario (without scenarios, of the configuration itself), or the scenarios' own evaluations when samples = 0; worst is the largest (the smallest for a metric ranked largest first), quantiles interpolate linearly between order statistics (NumPy's default), p_exceed is the share of cases strictly above the value; sc_{scenario}_{metric} is the scenario without tolerances".to_owned(),
+        sampler: "per configuration and scenario, a Latin hypercube of `samples` points with one dimension per tolerance (one draw in each of `samples` equal-probability strata of every tolerance, the strata of the tolerances paired by keyed permutations), keyed by (seed, config_id, the scenario's index among the written ones, or 2^64 - 1 for the nominal one): the same draws on any thread count, chunking, shard or resume; a normal tolerance's coordinate p is u = relative Phi^-1(p) (AS 241); the baseline and the [optimize] searches share the draws of one key".to_owned(),
+        rule: "the statistics of a metric are taken over its evaluated cases: the tolerance draws of every scenario (with scenarios, the configuration itself is the first, `nominal`, unless robust.nominal = false; without, it is the only one), or the scenarios' own evaluations when samples = 0; worst is the largest (the smallest for a metric ranked largest first) and best the other end, quantiles interpolate linearly between order statistics (NumPy's default), p_exceed is the share of cases strictly above the value; sc_{scenario}_{metric} is a written scenario without tolerances; p_feasible is the share of the cases that meet every bound of [constraints] on a metric column, {column}_p_break the share that break a bound on that column".to_owned(),
         cases_per_configuration: robust.cases() as u64,
         statistics_over,
         cases: ok * robust.cases() as u64,

@@ -596,7 +596,9 @@ impl Study {
                 "keep_cases": r.keep_cases,
                 "scenarios": r.scenarios.iter().map(|s| json!({
                     "name": s.name, "set": changes(&s.set), "factor": changes(&s.factor),
+                    "key": s.key,
                 })).collect::<Vec<_>>(),
+                "bounds": r.bounds.iter().map(|b| b.bound.name()).collect::<Vec<_>>(),
                 "tolerances": r.tolerances.iter().map(|t| json!({
                     "params": t.params.iter().map(|p| p.name()).collect::<Vec<_>>(),
                     "relative": t.relative,
@@ -622,7 +624,7 @@ impl Study {
             Metric::Robust(k) => {
                 let Some(r) = &self.robust else { return "" };
                 let c = &r.columns[usize::from(k)];
-                match (c.stat, c.metric) {
+                match (&c.stat, c.metric) {
                     (robust::Stat::Exceed | robust::Stat::Cases, _) | (_, None) => "-",
                     (_, Some(m)) => r.metrics[m].metric.unit(),
                 }

@@ -50,6 +50,9 @@ pub struct RawRobust {
     pub samples: Option<i64>,
     pub seed: Option<i64>,
     pub keep_cases: Option<bool>,
+    /// Whether the configuration itself is a scenario (`nominal`, first) beside
+    /// `scenario` (default true).
+    pub nominal: Option<bool>,
     #[serde(default)]
     pub scenario: Vec<RawScenario>,
     #[serde(default)]

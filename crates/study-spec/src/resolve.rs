@@ -314,7 +314,8 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         robust: None,
     };
     if let Some(r) = &raw.robust {
-        study.robust = Some(crate::robust::resolve(r, &study, by_name, order)?);
+        let constrained: Vec<&String> = raw.constraints.keys().collect();
+        study.robust = Some(crate::robust::resolve(r, &study, by_name, order, &constrained)?);
     }
     study.rank.by = study_metric("rank.by", by_name, &study)?;
     if let Some(names) = &raw.rank.pareto {
@@ -345,6 +346,10 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         ));
     }
     study.constraints = constraints(&raw.constraints, &study)?;
+    if let Some(mut r) = study.robust.take() {
+        crate::robust::hold_bounds(&mut r, &study, &study.constraints);
+        study.robust = Some(r);
+    }
     if let Some(o) = &raw.optimize {
         study.optimize = Some(optimize(o, &study)?);
     }

@@ -4,9 +4,14 @@
 //!
 //! The cases of a configuration, in order: for each scenario (without scenarios,
 //! the configuration itself), the scenario's own evaluation (with scenarios), then
-//! its `samples` draws of the tolerances. The statistics (`_worst`, `_mean`, `_q..`,
-//! `_p_exceed`) are taken over the draws, or over the scenarios' own evaluations
-//! when `samples = 0`; `sc_{scenario}_{m}` is the scenario's own evaluation.
+//! its `samples` draws of the tolerances. With scenarios the configuration itself is
+//! one too, first (`nominal`, which changes nothing, unless `nominal = false`), so
+//! that its driver and rubber are among the cases. The statistics (`_best`,
+//! `_worst`, `_mean`, `_q..`, `_p_exceed`) are taken over the draws, or over the
+//! scenarios' own evaluations when `samples = 0`; `sc_{scenario}_{m}` is a written
+//! scenario's own evaluation; `p_feasible` and `{column}_p_break` are the shares of
+//! those cases that meet every bound of `[constraints]` on a metric column, and that
+//! break the bounds on one column.
 
 use analysis::robust::{Draws, inverse_normal};
 use solver_core::{Param, Params};
@@ -28,8 +33,12 @@ pub struct Robust {
     pub seed: u64,
     /// Whether every case is written as a row of `cases/`.
     pub keep_cases: bool,
-    /// The scenarios (none: the configuration itself).
+    /// The scenarios (none: the configuration itself), the nominal one first where
+    /// it is one.
     pub scenarios: Vec<Scenario>,
+    /// The study's bounds on metric columns, held over the cases (`p_feasible`,
+    /// `{column}_p_break`); filled once `[constraints]` is resolved.
+    pub bounds: Vec<CaseBound>,
     /// The tolerances drawn on top of each scenario.
     pub tolerances: Vec<Tolerance>,
     /// The result columns `[robust]` adds, in schema order.
@@ -52,6 +61,19 @@ pub struct RobustMetric {
     pub exceed: Option<f64>,
 }
 
+/// A bound of `[constraints]` on a metric column, as the cases hold it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseBound {
+    /// The bound.
+    pub bound: crate::Bound,
+    /// Its column's metric.
+    pub metric: Metric,
+    /// Its column's drum point (0 where it does not depend on one).
+    pub drum: usize,
+    /// The index of its column's `_p_break` column in [`Robust::columns`].
+    pub column: usize,
+}
+
 /// A named set of changes to a configuration's parameters: values set, then factors.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
@@ -61,9 +83,27 @@ pub struct Scenario {
     pub set: Vec<(Param, f64)>,
     /// Parameters multiplied by a factor.
     pub factor: Vec<(Param, f64)>,
+    /// The key of its draws: its index among the written scenarios, or
+    /// [`NOMINAL_KEY`] for the nominal one (so that adding it changes no other's).
+    pub key: u64,
 }
 
+/// The name of the scenario that is the configuration itself.
+pub const NOMINAL: &str = "nominal";
+
+/// The draws' key of the nominal scenario.
+pub const NOMINAL_KEY: u64 = u64::MAX;
+
+/// Names a written scenario may not take: the report's labels of a robust table's
+/// columns (a quantile's `q..` too).
+pub const RESERVED_NAMES: [&str; 5] = [NOMINAL, "baseline", "best", "worst", "mean"];
+
 impl Scenario {
+    /// Whether it is the configuration itself.
+    pub fn is_nominal(&self) -> bool {
+        self.key == NOMINAL_KEY
+    }
+
     /// The scenario applied to `p`.
     pub fn apply(&self, p: &mut Params) {
         for &(q, v) in &self.set {
@@ -107,8 +147,11 @@ impl Tolerance {
 }
 
 /// A statistic over a configuration's cases.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Stat {
+    /// The smallest (or largest, [`RobustMetric::smallest_worst`]): the other end of
+    /// the cases from [`Stat::Worst`].
+    Best,
     /// The largest (or smallest, [`RobustMetric::smallest_worst`]).
     Worst,
     /// The mean.
@@ -121,6 +164,11 @@ pub enum Stat {
     Scenario(usize),
     /// How many cases the statistics were taken over (the evaluated ones).
     Cases,
+    /// The share of the cases that meet every bound of [`Robust::bounds`].
+    Feasible,
+    /// The share of the cases that break a bound on this column (its name: the
+    /// column's).
+    Breaks(String),
 }
 
 /// One result column of `[robust]`.
@@ -157,11 +205,13 @@ impl Robust {
         metrics: &[RobustMetric],
         quantiles: &[f64],
         scenarios: &[Scenario],
+        bounded: &[String],
     ) -> Vec<RobustColumn> {
         let mut out = Vec::new();
         for (k, m) in metrics.iter().enumerate() {
             let mut push =
                 |name: String, stat| out.push(RobustColumn { name, metric: Some(k), stat });
+            push(format!("{}_best", m.column), Stat::Best);
             push(format!("{}_worst", m.column), Stat::Worst);
             push(format!("{}_mean", m.column), Stat::Mean);
             for (j, &q) in quantiles.iter().enumerate() {
@@ -170,11 +220,23 @@ impl Robust {
             if m.exceed.is_some() {
                 push(format!("{}_p_exceed", m.column), Stat::Exceed);
             }
-            for (j, s) in scenarios.iter().enumerate() {
+            for (j, s) in scenarios.iter().enumerate().filter(|(_, s)| !s.is_nominal()) {
                 push(format!("sc_{}_{}", s.name, m.column), Stat::Scenario(j));
             }
         }
         out.push(RobustColumn { name: CASES_COLUMN.to_owned(), metric: None, stat: Stat::Cases });
+        if !bounded.is_empty() {
+            out.push(RobustColumn {
+                name: FEASIBLE_COLUMN.to_owned(),
+                metric: None,
+                stat: Stat::Feasible,
+            });
+            out.extend(bounded.iter().map(|c| RobustColumn {
+                name: format!("{c}_p_break"),
+                metric: None,
+                stat: Stat::Breaks(c.clone()),
+            }));
+        }
         out
     }
 
@@ -220,7 +282,8 @@ impl Robust {
     pub fn draws(&self, key: u64, scenario: usize) -> Option<Draws> {
         (self.samples > 0)
             .then(|| {
-                Draws::new(self.samples, self.tolerances.len(), self.seed, key, scenario as u64)
+                let s = self.scenarios.get(scenario).map_or(0, |s| s.key);
+                Draws::new(self.samples, self.tolerances.len(), self.seed, key, s)
             })
             .and_then(Result::ok)
     }
@@ -249,6 +312,9 @@ impl Robust {
 /// The column that counts the cases a configuration's statistics were taken over.
 pub const CASES_COLUMN: &str = "robust_cases";
 
+/// The column of the share of the cases that meet every bound on a metric column.
+pub const FEASIBLE_COLUMN: &str = "p_feasible";
+
 /// The most tolerance draws per scenario.
 pub const MAX_SAMPLES: i64 = 100_000;
 
@@ -263,8 +329,15 @@ pub(crate) fn resolve(
     study: &crate::Study,
     rank_by: &str,
     order: crate::Order,
+    constrained: &[&String],
 ) -> Result<Robust, ErrorKind> {
     let columns = crate::columns::metric_columns(study);
+    // The bounded metric columns, which the cases hold too.
+    let bounded: Vec<String> = constrained
+        .iter()
+        .filter(|c| columns.iter().any(|m| m.name == ***c))
+        .map(|c| (*c).clone())
+        .collect();
     if raw.metrics.is_empty() {
         return Err(invalid("robust.metrics", &raw.metrics, "name one or more result columns"));
     }
@@ -351,7 +424,16 @@ pub(crate) fn resolve(
             Effect::Scale(terms) => !set_only && terms.iter().any(|&(q, _)| q == p),
         })
     };
+    let nominal = raw.nominal.unwrap_or(true);
     let mut scenarios: Vec<Scenario> = Vec::new();
+    if nominal && !raw.scenario.is_empty() {
+        scenarios.push(Scenario {
+            name: NOMINAL.to_owned(),
+            set: Vec::new(),
+            factor: Vec::new(),
+            key: NOMINAL_KEY,
+        });
+    }
     if raw.scenario.len() > MAX_SCENARIOS {
         return Err(invalid(
             "robust.scenario",
@@ -366,6 +448,25 @@ pub(crate) fn resolve(
                 key("name"),
                 &s.name,
                 "must be non-empty, of letters, digits and '_' (it names the scenario's columns)",
+            ));
+        }
+        let quantile_like = s
+            .name
+            .strip_prefix('q')
+            .is_some_and(|r| !r.is_empty() && r.chars().all(|c| c.is_ascii_digit() || c == '_'));
+        if RESERVED_NAMES.contains(&s.name.as_str()) || quantile_like {
+            return Err(invalid(
+                key("name"),
+                &s.name,
+                format!(
+                    "is a label of the report's robust tables ({}, q..): choose another name{}",
+                    RESERVED_NAMES.join(", "),
+                    if s.name == NOMINAL {
+                        "; the configuration itself is the scenario `nominal` already (robust.nominal)"
+                    } else {
+                        ""
+                    }
+                ),
             ));
         }
         if scenarios.iter().any(|t| t.name == s.name) {
@@ -420,7 +521,7 @@ pub(crate) fn resolve(
             }
             factor.push((p, f));
         }
-        let scenario = Scenario { name: s.name.clone(), set, factor };
+        let scenario = Scenario { name: s.name.clone(), set, factor, key: i as u64 };
         let mut p = study.base;
         scenario.apply(&mut p);
         if let Err(e) = p.validate() {
@@ -513,7 +614,7 @@ pub(crate) fn resolve(
             "nothing to vary: add [[robust.scenario]] or [[robust.tolerance]] sections",
         ));
     }
-    let columns = Robust::columns_of(&metrics, &quantiles, &scenarios);
+    let columns = Robust::columns_of(&metrics, &quantiles, &scenarios, &bounded);
     // Ranked by one of its statistics, largest first: smaller is worse.
     if let Some(k) = columns.iter().find(|c| c.name == rank_by).and_then(|c| c.metric) {
         metrics[k].smallest_worst = order == crate::Order::Desc;
@@ -530,5 +631,32 @@ pub(crate) fn resolve(
         }
     }
     let keep_cases = raw.keep_cases.unwrap_or(false);
-    Ok(Robust { metrics, quantiles, samples, seed, keep_cases, scenarios, tolerances, columns })
+    Ok(Robust {
+        metrics,
+        quantiles,
+        samples,
+        seed,
+        keep_cases,
+        scenarios,
+        bounds: Vec::new(),
+        tolerances,
+        columns,
+    })
+}
+
+/// The study's resolved `bounds` that the cases of `robust` hold: those on the
+/// metric columns its `_p_break` columns were made for.
+pub(crate) fn hold_bounds(robust: &mut Robust, study: &crate::Study, bounds: &[crate::Bound]) {
+    let columns = crate::columns::metric_columns(study);
+    robust.bounds = bounds
+        .iter()
+        .filter_map(|b| {
+            let m = columns.iter().find(|m| m.name == b.column)?;
+            let column = robust
+                .columns
+                .iter()
+                .position(|c| matches!(&c.stat, Stat::Breaks(name) if *name == b.column))?;
+            Some(CaseBound { bound: b.clone(), metric: m.metric, drum: m.drum, column })
+        })
+        .collect();
 }

@@ -1,8 +1,8 @@
 //! A metric's spread over the `[robust]` cases ([`Figure::RobustSpread`]): for the
-//! baseline and the best of the first ranking, one row each, the band between the
-//! lowest and highest quantile with a tick at every quantile, the worst case, the
-//! configuration itself and each scenario without tolerances, all from the
-//! summary's configurations; an exposure against the Directive's values.
+//! baseline and the best of the first ranking, one row each, the band from the
+//! lowest case to the highest with a tick at every quantile, the worst case marked,
+//! the configuration itself and each written scenario without tolerances, all from
+//! the summary's configurations; an exposure against the Directive's values.
 //!
 //! [`Figure::RobustSpread`]: results::figures::Figure::RobustSpread
 
@@ -18,6 +18,8 @@ struct Row {
     label: String,
     nominal: Option<f64>,
     quantiles: Vec<f64>,
+    /// The other end of the cases from the worst.
+    best: Option<f64>,
     worst: Option<f64>,
     scenarios: Vec<Option<f64>>,
 }
@@ -37,6 +39,13 @@ pub struct Spread {
 pub fn load(src: &Sources<'_>) -> Vec<Spread> {
     let Some(r) = &src.summary.robust else { return Vec::new() };
     let columns = study_spec::columns::metric_columns(src.study);
+    // The written scenarios (the nominal one is the configuration itself).
+    let scenarios: Vec<&str> = r
+        .scenarios
+        .iter()
+        .map(|s| s.name.as_str())
+        .filter(|&n| n != study_spec::robust::NOMINAL)
+        .collect();
     let mut shown = vec![("baseline".to_owned(), &src.summary.baseline)];
     if let Some(ranking) = src.summary.rankings.first() {
         for c in &ranking.best {
@@ -59,19 +68,16 @@ pub fn load(src: &Sources<'_>) -> Vec<Spread> {
                         .iter()
                         .filter_map(|&q| c.value(&format!("{m}_{}", quantile_name(q))))
                         .collect(),
+                    best: c.value(&format!("{m}_best")),
                     worst: c.value(&format!("{m}_worst")),
-                    scenarios: r
-                        .scenarios
-                        .iter()
-                        .map(|s| c.value(&format!("sc_{}_{m}", s.name)))
-                        .collect(),
+                    scenarios: scenarios.iter().map(|s| c.value(&format!("sc_{s}_{m}"))).collect(),
                 })
                 .collect();
             Spread {
                 column: m.clone(),
                 unit: unit.replace("^2", "²"),
                 factor,
-                scenarios: r.scenarios.iter().map(|s| s.name.clone()).collect(),
+                scenarios: scenarios.iter().map(|&s| s.to_owned()).collect(),
                 rows,
             }
         })
@@ -101,7 +107,8 @@ impl Spread {
         let k = self.factor;
         let mut xs: Vec<f64> = Vec::new();
         for r in &self.rows {
-            xs.extend(r.nominal.iter().chain(&r.quantiles).chain(&r.worst).map(|v| v * k));
+            let ends = r.best.iter().chain(&r.worst);
+            xs.extend(r.nominal.iter().chain(&r.quantiles).chain(ends).map(|v| v * k));
             xs.extend(r.scenarios.iter().flatten().map(|v| v * k));
         }
         if self.exposure() {
@@ -144,13 +151,13 @@ impl Spread {
         let at = |i: usize| n - 1 - i as u32;
         let mid = |i: usize| SegmentValue::CenterOf(at(i));
         let bands = rows.iter().enumerate().filter_map(|(i, r)| {
-            let (a, b) = (*r.quantiles.first()?, *r.quantiles.last()?);
+            let (a, b) = (r.best?.min(r.worst?), r.best?.max(r.worst?));
             let (lo, hi) = (SegmentValue::Exact(at(i)), SegmentValue::Exact(at(i) + 1));
             let mut bar = Rectangle::new([(a * k, lo), (b * k, hi)], band.mix(0.35).filled());
             bar.set_margin(9, 9, 0, 0);
             Some(bar)
         });
-        chart.draw_series(bands)?.label("lowest to highest quantile").legend(move |(x, y)| {
+        chart.draw_series(bands)?.label("lowest to highest case").legend(move |(x, y)| {
             Rectangle::new([(x, y - 5), (x + 18, y + 5)], band.mix(0.35).filled())
         });
         let ticks = rows.iter().enumerate().flat_map(|(i, r)| {
@@ -161,7 +168,9 @@ impl Spread {
                 tick
             })
         });
-        chart.draw_series(ticks)?;
+        chart.draw_series(ticks)?.label("the quantiles").legend(move |(x, y)| {
+            Rectangle::new([(x + 9, y - 6), (x + 9, y + 6)], band.stroke_width(2))
+        });
         let worst = rows.iter().enumerate().filter_map(|(i, r)| {
             Some(Cross::new((r.worst? * k, mid(i)), 6, BLACK.stroke_width(2)))
         });

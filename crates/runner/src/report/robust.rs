@@ -112,7 +112,67 @@ impl Page<'_> {
         for m in &r.metrics {
             self.robust_table(h, r, m, &rows);
         }
+        self.robust_bounds(h, &rows);
         self.figures_of(h, Section::Robust);
+    }
+
+    /// The study's bounds over the cases: for each row, the share of its cases that
+    /// meet every bound on a metric column, and the share that break each column's.
+    fn robust_bounds(&self, h: &mut String, rows: &[(String, &Configuration)]) {
+        use study_spec::robust::Stat;
+        let Some(robust) = &self.study.robust else { return };
+        let columns: Vec<(&str, String)> = robust
+            .columns
+            .iter()
+            .filter_map(|c| match &c.stat {
+                Stat::Feasible => Some((c.name.as_str(), "meet every bound".to_owned())),
+                Stat::Breaks(column) => {
+                    let names: Vec<String> = robust
+                        .bounds
+                        .iter()
+                        .filter(|b| b.bound.column == *column)
+                        .map(|b| b.bound.name())
+                        .collect();
+                    Some((c.name.as_str(), format!("break {}", names.join(", "))))
+                }
+                _ => None,
+            })
+            .collect();
+        if columns.is_empty() {
+            return;
+        }
+        let _ = writeln!(
+            h,
+            "<h3>The bounds over the cases</h3>
+<p>The share of each configuration's cases that meet every bound of the study on a metric column (<code>p_feasible</code>), and that break the bounds on each column (<code>…_p_break</code>): a design on its bound nominally may break it in many cases.</p>
+<div class=\"table-wrap\"><table class=\"sortable\">
+<thead><tr><th class=\"text\">configuration</th>"
+        );
+        for (name, what) in &columns {
+            let _ = write!(h, "<th>{}<br>({})</th>", head(name), esc(what));
+        }
+        let _ = writeln!(
+            h,
+            "</tr></thead>
+<tbody>"
+        );
+        for (label, c) in rows {
+            let _ = write!(h, "<tr><td class=\"text\">{}</td>", esc(label));
+            for (name, _) in &columns {
+                let v = c.value(name);
+                let _ = write!(
+                    h,
+                    "<td>{}</td>",
+                    v.map_or_else(|| "–".to_owned(), |v| format!("{} %", num(v * 100.0)))
+                );
+            }
+            let _ = writeln!(h, "</tr>");
+        }
+        let _ = writeln!(
+            h,
+            "</tbody>
+</table></div>"
+        );
     }
 
     /// The table of metric `m` for `rows`, and what the scenarios do to the best.
@@ -125,9 +185,10 @@ impl Page<'_> {
     ) {
         let (unit, k) = unit_of(&self.columns, m);
         let mut columns: Vec<(String, String)> = vec![(m.to_owned(), "nominal".to_owned())];
-        for s in &r.scenarios {
+        for s in r.scenarios.iter().filter(|s| s.name != study_spec::robust::NOMINAL) {
             columns.push((format!("sc_{}_{m}", s.name), s.name.clone()));
         }
+        columns.push((format!("{m}_best"), "best".to_owned()));
         columns.push((format!("{m}_worst"), "worst".to_owned()));
         columns.push((format!("{m}_mean"), "mean".to_owned()));
         for &q in &r.quantiles {

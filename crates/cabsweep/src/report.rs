@@ -10,8 +10,6 @@ use results::schema::{metric_columns, rankings};
 use results::summary::SensitivitySummary;
 use runner::finish::Finished;
 use runner::sensitivity::Analysis;
-use solver_core::exposure::Verdict;
-use study_spec::Metric;
 use study_spec::{Order, Study};
 
 /// Prints the strongest influences found by the sensitivity analysis.
@@ -93,6 +91,13 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
         r.rows - r.failed,
         r.failed
     );
+    let answer = runner::verdict::answer(study, &f.summary);
+    for line in &answer {
+        println!("  {line}");
+    }
+    if !answer.is_empty() {
+        println!("  ({})", runner::report::format::VERDICT_SCOPE);
+    }
     let mut files = vec![format!("{}/", Phase::Configs.dir()), RANKS.to_owned()];
     if f.analysis.is_some() {
         files.extend([format!("{}/", Phase::Sensitivity.dir()), SENSITIVITY.to_owned()]);
@@ -133,7 +138,6 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
         study.metric_label(study.rank.by)
     );
     let columns = metric_columns(study);
-    let a8 = columns.iter().position(|c| c.metric == Metric::A8);
     for (k, (ranking, best)) in rankings(study).iter().zip(&r.best).enumerate() {
         let Some(b) = best.first() else {
             println!("  {}: no {feasible}configuration", ranking.name);
@@ -153,19 +157,14 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
         let value = b.values[j].map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));
         let at =
             ranking.drum.map_or_else(String::new, |d| format!("drum {}: ", study.drum_tags[d]));
-        let day = match a8.and_then(|k| b.values[k]) {
-            Some(v) => format!("; A(8) = {v:.4} m/s^2, {}", Verdict::of(v).words()),
-            None => String::new(),
-        };
+        let verdict = f.summary.rankings.get(k).and_then(|r| r.best.first()?.verdict.as_ref());
+        let day = verdict.map_or_else(String::new, |v| format!("; {}", v.words));
         println!(
             "  {at}config {} ({}): {name} = {value} {}{day}",
             b.id,
             if axes.is_empty() { "baseline".to_owned() } else { axes.join(", ") },
             study.metric_unit(study.rank.by)
         );
-    }
-    if a8.is_some() {
-        println!("  ({})", runner::report::format::VERDICT_SCOPE);
     }
     if let Some(o) = &f.summary.optimize {
         optimized(o);
@@ -269,7 +268,7 @@ fn robustness(r: &results::summary::RobustSummary, best: Option<&results::summar
     let Some(best) = best else { return };
     for m in &r.metrics {
         let mut stats = vec![format!("{m} = {}", text(best.value(m)))];
-        let mut names = vec![format!("{m}_worst")];
+        let mut names = vec![format!("{m}_best"), format!("{m}_worst")];
         names.extend(
             r.quantiles.iter().map(|&q| format!("{m}_{}", study_spec::robust::quantile_name(q))),
         );
@@ -278,6 +277,19 @@ fn robustness(r: &results::summary::RobustSummary, best: Option<&results::summar
         }
         stats.extend(names.iter().map(|n| format!("{n} = {}", text(best.value(n)))));
         println!("  best, config {}: {}", best.config_id.unwrap_or(0), stats.join(", "));
+    }
+    let shares: Vec<String> = r
+        .columns
+        .iter()
+        .filter(|c| *c == study_spec::robust::FEASIBLE_COLUMN || c.ends_with("_p_break"))
+        .filter_map(|c| Some(format!("{c} = {} %", crate::table::float(best.value(c)? * 100.0))))
+        .collect();
+    if !shares.is_empty() {
+        println!(
+            "  best, config {}, its cases against the bounds: {}",
+            best.config_id.unwrap_or(0),
+            shares.join(", ")
+        );
     }
 }
 
@@ -349,13 +361,8 @@ fn optimized(o: &results::summary::OptimizeSummary) {
         .as_ref()
         .and_then(|g| g.value(metric))
         .map_or_else(|| "no feasible configuration".to_owned(), |v| format!("{v:.6}"));
-    let day = match b.configuration.a8 {
-        Some(v) => format!(
-            "; A(8) = {v:.4} m/s^2, {}",
-            b.configuration.a8_verdict.map_or_else(String::new, Verdict::words)
-        ),
-        None => String::new(),
-    };
+    let day =
+        b.configuration.verdict.as_ref().map_or_else(String::new, |v| format!("; {}", v.words));
     println!(
         "  {}{}: {metric} = {value} (the grid's best {grid}){day}",
         if b.feasible { "" } else { "INFEASIBLE " },
@@ -379,33 +386,19 @@ fn optimized(o: &results::summary::OptimizeSummary) {
         }
     }
     if let Some(t) = &o.front {
+        use runner::report::format::{crossing_words, front_point};
+        let value = |_: &str, v: f64| crate::table::float(v);
         let points: Vec<String> = t
             .points
             .iter()
             .map(|p| {
-                let v = p
-                    .optimum
-                    .as_ref()
-                    .filter(|q| q.feasible)
-                    .and_then(|q| q.configuration.value(metric));
-                format!(
-                    "{} -> {}",
-                    crate::table::float(p.value),
-                    v.map_or_else(|| "none".to_owned(), |v| format!("{v:.4}"))
-                )
+                format!("{} -> {}", crate::table::float(p.value), front_point(p, metric, &value))
             })
             .collect();
-        println!("  front of {} ({}): {}", t.columns.join(", "), t.side, points.join(", "));
+        println!("  front of {} ({}): {}", t.columns.join(", "), t.side, points.join("; "));
         if let Some(g) = &t.target {
-            match g.reached_at {
-                Some(at) => println!(
-                    "  {metric} reaches {} at {} = {}",
-                    g.objective,
-                    t.columns.join(", "),
-                    crate::table::float(round4(at))
-                ),
-                None => println!("  no value of the front reaches {metric} {}", g.objective),
-            }
+            let at = |v: f64| crate::table::float(round4(v));
+            println!("  {}", crossing_words(g, metric, &t.columns.join(", "), &at));
         }
     }
 }

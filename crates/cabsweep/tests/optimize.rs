@@ -166,3 +166,59 @@ fn a_sharded_study_is_optimised_once_in_the_merge() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("seat_damping") && text.contains("sag_c1<=0.06"), "{text}");
 }
+
+#[test]
+fn a_bound_on_the_objective_does_not_move_the_front_s_crossing() {
+    // The front traces A(8) against the mounts' sag; a bound a8 <= 0.5 in
+    // [constraints] must not cut it: the front's searches leave the objective's own
+    // bound out, so the crossing of 0.5 is interpolated between the same two points
+    // as without the bound (the same searches: equal to the bit), and a point above
+    // 0.5 says it breaks the bound. Below the sag the stiffest mounts of the range
+    // give (0.0498 m / 1.5 = 0.0332 m) no design is feasible, and the point says why:
+    // its closest design sags that much (1e-6 relative: the search ends within its
+    // tolerance of the range's end).
+    let tmp = tempfile::tempdir().unwrap();
+    let study = |name: &str, bound: &str| {
+        let file = tmp.path().join(format!("{name}.toml"));
+        let text = format!(
+            "name = \"{name}\"\n{}\n[[axis]]\nname = \"mount_scale\"\nvalues = [0.3, 0.6, 0.9, 1.2, 1.5]\nscale = {{ k_c1 = 1, k_c2 = 1 }}\n[[axis]]\nname = \"seat_damping\"\nvalues = [400.0, 1500.0]\nset = \"c_s\"\n[rank]\nby = \"a8\"\n[constraints]\nsag_s = {{ max = 0.11 }}\n{bound}\n[optimize]\nobjective = \"a8\"\nstarts = 2\n[optimize.front]\nbound = [\"sag_c1\"]\nvalues = [0.03, 0.06, 0.09, 0.12, 0.15]\n",
+            day()
+        );
+        std::fs::write(&file, text).unwrap();
+        let out = tmp.path().join(name);
+        run(&file, &out, &["--no-plots", "--no-report"]);
+        optimize_of(&out).front.expect("a front")
+    };
+    let free = study("free", "");
+    let bounded = study("bounded", "a8 = { max = 0.5 }");
+    let objective = |f: &results::summary::TradeOff| -> Vec<Option<u64>> {
+        f.points
+            .iter()
+            .map(|p| {
+                let o = p.optimum.as_ref().filter(|o| o.feasible)?;
+                o.configuration.value("a8").map(f64::to_bits)
+            })
+            .collect()
+    };
+    assert_eq!(objective(&free), objective(&bounded), "the same front with the bound");
+    let (a, b) = (free.target.unwrap(), bounded.target.unwrap());
+    let at = b.reached_at.expect("a crossing between two feasible points");
+    assert_eq!(a.reached_at.map(f64::to_bits), Some(at.to_bits()));
+    let above: Vec<&results::summary::FrontPoint> = bounded
+        .points
+        .iter()
+        .filter(|p| p.optimum.as_ref().is_some_and(|o| o.feasible))
+        .filter(|p| p.optimum.as_ref().unwrap().configuration.value("a8").unwrap() > 0.5)
+        .collect();
+    assert!(!above.is_empty(), "a point above 0.5, so the bound would have cut the front");
+    for p in &above {
+        assert_eq!(p.breaks_objective_bounds, ["a8<=0.5"], "{p:?}");
+        assert!(p.value < at, "the crossing is past every point above 0.5");
+    }
+    let tightest = &bounded.points[0];
+    let o = tightest.optimum.as_ref().expect("the closest design");
+    assert!(!o.feasible);
+    let sag = o.broken.iter().find(|b| b.bound == "sag_c1<=0.03").expect("it breaks the sag");
+    let stiffest = summary(&tmp.path().join("bounded")).baseline.value("sag_c1").unwrap() / 1.5;
+    assert!((sag.value / stiffest - 1.0).abs() < 1e-6, "{} against {stiffest}", sag.value);
+}

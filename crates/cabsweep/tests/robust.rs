@@ -349,3 +349,73 @@ fn kill_9_and_resume_and_three_merged_shards_hold_the_same_results() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     same(&full, &merged);
 }
+
+#[test]
+fn a_ranking_by_a_robust_statistic_is_judged_by_it_and_the_cases_hold_the_bounds() {
+    // Ranked by a8_q95: the verdict of each best is on a8_q95 (not on the nominal
+    // A(8)), in the summary and on stdout alike; the nominal configuration is a case
+    // of its own (the scenario `nominal`, first, its own evaluation the
+    // configuration's to the bit); and the share of the cases that meet every bound,
+    // and that break each column's, are the counts of its kept cases (exact: a ratio
+    // of two counts).
+    let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(kept_day(tmp.path())).unwrap().replace(
+        "[robust]",
+        "[constraints]\nsag_c1 = { max = 0.06 }\nop_compaction_stroke_s_rms = { max = 0.013 }\n[robust]",
+    );
+    let study = write(tmp.path(), "judged", &text[text.find('\n').unwrap() + 1..]);
+    let out = tmp.path().join("out");
+    let o = cabsweep(&["run", p(&study), "--out", p(&out), "--no-plots", "--no-report"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let s = summary(&out);
+    let best = &s.rankings[0].best;
+    assert!(!best.is_empty());
+    for c in best {
+        let v = c.verdict.as_ref().expect("a verdict");
+        let q95 = c.value("a8_q95").unwrap();
+        assert_eq!((v.column.as_str(), v.value.to_bits()), ("a8_q95", q95.to_bits()));
+        assert_eq!(v.verdict, Some(solver_core::exposure::Verdict::of(q95)));
+        assert!(v.words.contains("of the cases"), "{}", v.words);
+        assert_eq!(v.short == "95 % pass", q95 <= 0.5, "{v:?}");
+    }
+    let first = best[0].verdict.as_ref().unwrap();
+    assert!(stdout.contains(&first.words), "stdout judges as the summary does:\n{stdout}");
+    let r = s.robust.as_ref().unwrap();
+    assert_eq!(r.scenarios[0].name, "nominal");
+    assert_eq!(r.statistics_over, 3 * 16, "(2 scenarios + the nominal) x 16 draws");
+
+    let df = configs(&out);
+    let m = Manifest::read(&out).unwrap();
+    let sources = results::store::sources(&out, &m, results::layout::Phase::Cases);
+    let cases = results::store::read_sources(&sources, None).unwrap();
+    let u64s = |n: &str| -> Vec<Option<u64>> {
+        cases.column(n).unwrap().u64().expect("an integer index").iter().collect()
+    };
+    let (config, scenario, draw) = (u64s("config_id"), u64s("scenario"), u64s("draw"));
+    let (a8, cfg_a8) = (f64s(&cases, "a8"), f64s(&df, "a8"));
+    let (sag, stroke) = (f64s(&cases, "sag_c1"), f64s(&cases, "op_compaction_stroke_s_rms"));
+    let status = cases.column("status").unwrap().str().unwrap().clone();
+    for c in 0..df.height() {
+        let own = (0..cases.height())
+            .find(|&i| config[i] == Some(c as u64) && scenario[i] == Some(0) && draw[i].is_none())
+            .expect("the nominal scenario's own case");
+        assert_eq!(a8[own].map(f64::to_bits), cfg_a8[c].map(f64::to_bits), "config {c}");
+        let drawn: Vec<usize> = (0..cases.height())
+            .filter(|&i| config[i] == Some(c as u64) && draw[i].is_some())
+            .filter(|&i| status.get(i) == Some("ok"))
+            .collect();
+        let n = drawn.len() as f64;
+        let share = |f: &dyn Fn(usize) -> bool| drawn.iter().filter(|&&i| f(i)).count() as f64 / n;
+        let sag_breaks = |i: usize| sag[i].is_none_or(|v| v > 0.06);
+        let stroke_breaks = |i: usize| stroke[i].is_none_or(|v| v > 0.013);
+        let row = |name: &str| f64s(&df, name)[c].unwrap();
+        assert_eq!(
+            row("p_feasible").to_bits(),
+            share(&|i| !sag_breaks(i) && !stroke_breaks(i)).to_bits()
+        );
+        assert_eq!(row("sag_c1_p_break").to_bits(), share(&sag_breaks).to_bits());
+        let stroke_share = share(&stroke_breaks);
+        assert_eq!(row("op_compaction_stroke_s_rms_p_break").to_bits(), stroke_share.to_bits());
+    }
+}

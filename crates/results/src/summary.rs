@@ -19,10 +19,8 @@ use crate::error::{Error, Result};
 use crate::layout::SUMMARY;
 use crate::schema::{MODE_COLUMNS, OK, Record, Schema};
 
-/// Format of `summary.json` (1: untyped, before this field; 2: the typed sections,
-/// every metric of a listed configuration, `curves`, the modes as a list, a drum
-/// point always an object, `compute` once).
-pub const FORMAT: u32 = 2;
+/// Format of `summary.json` (what changed from one to the next: CHANGELOG.md).
+pub const FORMAT: u32 = 3;
 
 /// The summary of a finished results folder.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -390,6 +388,31 @@ pub struct Configuration {
     /// Where A(8) stands against Directive 2002/44/EC.
     #[serde(with = "verdict_name")]
     pub a8_verdict: Option<Verdict>,
+    /// The verdict of the ranking (or optimisation) that lists it, on the quantity
+    /// that ranking judges (`None`: the baseline and the curves' configurations,
+    /// whose verdict is `a8_verdict`, or a study without an exposure).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verdict: Option<Judgement>,
+}
+
+/// A verdict that names what it judges: the column a ranking ranks by where that is
+/// an exposure (A(8), one of its axes, or a `[robust]` statistic of one), else the
+/// configuration's own (nominal) A(8), named as such.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Judgement {
+    /// The column judged (`a8`, `a8_q95`, `sc_heavy_a8`).
+    pub column: String,
+    /// Its value, m/s^2.
+    pub value: f64,
+    /// Where the value stands against Directive 2002/44/EC.
+    #[serde(with = "verdict_name")]
+    pub verdict: Option<Verdict>,
+    /// The verdict in words, naming the quantity: `at least 95 % of the cases below
+    /// the action value 0.5 m/s^2 (a8_q95 = 0.47)`.
+    pub words: String,
+    /// The verdict in a table cell: `passes`, `95 % pass`, `nominal: passes`.
+    pub short: String,
 }
 
 impl Configuration {
@@ -434,6 +457,7 @@ impl Configuration {
             modes,
             a8,
             a8_verdict: a8.map(solver_core::exposure::Verdict::of),
+            verdict: None,
         }
     }
 
@@ -735,11 +759,27 @@ pub struct Optimum {
     pub evaluations: u64,
     /// The bounds it binds: within 1e-4 of their limits (relative).
     pub binding: Vec<String>,
+    /// The bounds it breaks, each with its column's value there (by the route whose
+    /// numbers it holds): why an infeasible optimum is infeasible.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub broken: Vec<Broken>,
     /// The reference route's largest relative deviation from it.
     pub deviation: Deviation,
     /// Whether it holds the reference route's numbers (off by more than the
     /// verification's tolerance).
     pub replaced: bool,
+}
+
+/// A bound a configuration breaks, and its column's value there.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Broken {
+    /// The bound (`sag_c1<=0.03`).
+    pub bound: String,
+    /// Its column.
+    pub column: String,
+    /// The column's value, in its unit.
+    pub value: f64,
 }
 
 /// What relaxing one binding bound buys.
@@ -784,11 +824,18 @@ pub struct TradeOff {
 pub struct FrontPoint {
     /// The bound's value.
     pub value: f64,
-    /// The best optimum under it (`None`: nothing evaluated).
+    /// The best optimum under it (`None`: nothing evaluated). The front's searches
+    /// hold every bound of the study but those on the objective's own column (a bound
+    /// on what the front traces would cut the front, not shape it), so `feasible` is
+    /// under the front's bound and the study's other bounds.
     pub optimum: Option<Optimum>,
-    /// The objective of the design's best configuration under it (`None`: none is
-    /// feasible).
+    /// The objective of the design's best configuration under the same bounds
+    /// (`None`: none is feasible).
     pub grid_best: Option<f64>,
+    /// The study's bounds on the objective's column that the optimum breaks (empty:
+    /// it meets every bound of the study at this value of the front).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub breaks_objective_bounds: Vec<String>,
 }
 
 /// Where a trade-off reaches a value of its objective.
@@ -799,10 +846,15 @@ pub struct Target {
     pub objective: f64,
     /// What it is, in words.
     pub what: String,
-    /// The bound's value at which the front reaches it (linear between the two
-    /// front points around it; the first point's own value where that already
-    /// does); `None`: no value of the front reaches it.
+    /// The bound's value at which the front reaches it: linear between the two
+    /// front points around it, or the tightest value where that already does;
+    /// `None`: no crossing is known (see `reached_by`).
     pub reached_at: Option<f64>,
+    /// Where the front reaches it but the tighter point beside has no feasible
+    /// design to interpolate from: the first value that reaches it (the crossing
+    /// lies between the value before and this one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reached_by: Option<f64>,
 }
 
 /// A Pareto front of `[rank] pareto`.

@@ -353,7 +353,11 @@ fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found:
                 .take(study.rank.top)
                 .enumerate()
                 .map(|(k, r)| {
-                    summary::Configuration::of(&schema, r, Some(r.id), Some(k as u64 + 1))
+                    let mut c =
+                        summary::Configuration::of(&schema, r, Some(r.id), Some(k as u64 + 1));
+                    c.verdict =
+                        crate::verdict::judge(study, study.rank.by, rc.drum.unwrap_or(0), &c);
+                    c
                 })
                 .collect(),
             drum: rc.drum.map(|d| drum_point(study, d)),
@@ -362,8 +366,9 @@ fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found:
             nearest_misses: None,
         })
         .collect();
-    let baseline =
+    let mut baseline =
         summary::Configuration::of(&schema, &baseline_record(study, &schema), None, None);
+    baseline.verdict = crate::verdict::judge(study, study.rank.by, 0, &baseline);
     let operations: Vec<summary::Operation> = study
         .excitation
         .operations

@@ -33,4 +33,5 @@ pub mod plots;
 pub mod report;
 pub mod robust;
 pub mod sensitivity;
+pub mod verdict;
 pub mod verify;

@@ -279,6 +279,13 @@ fn with_front(bounds: &[Bound], columns: &[String], side: Side, value: f64) -> V
     out
 }
 
+/// `bounds` without those on `objective`'s own column: the bounds of a front's
+/// searches, which trace the objective (a bound on it would cut the front where the
+/// objective crosses its limit, and the crossing could not be found).
+fn without_objective(bounds: Vec<Bound>, objective: &str) -> Vec<Bound> {
+    bounds.into_iter().filter(|b| b.column != objective).collect()
+}
+
 /// Runs the study's `[optimize]` over the ranked configurations `configs`, writing
 /// `optimize-evaluations/` and `optimum.parquet` into `out`; `None` without one.
 pub fn optimize(
@@ -384,18 +391,21 @@ pub fn optimize(
     let front = match &opt.front {
         None => None,
         Some(f) => {
+            let searched = |v: f64| {
+                let bounds = with_front(&study.constraints, &f.columns, f.side, v);
+                without_objective(bounds, &opt.objective)
+            };
             let mut tasks = Vec::new();
             for &v in &f.values {
-                tasks.extend(tasks_from(
-                    &with_front(&study.constraints, &f.columns, f.side, v),
-                    Some(v),
-                ));
+                tasks.extend(tasks_from(&searched(v), Some(v)));
             }
             let first = ran.len();
             ran.extend(run_all(tasks)?);
+            let objective_bounds: Vec<&Bound> =
+                study.constraints.iter().filter(|b| b.column == opt.objective).collect();
             let mut points = Vec::new();
             for &v in &f.values {
-                let bounds = with_front(&study.constraints, &f.columns, f.side, v);
+                let bounds = searched(v);
                 let of: Vec<usize> =
                     (first..ran.len()).filter(|&k| ran[k].task.front == Some(v)).collect();
                 let runs: Vec<&Ran> = of.iter().map(|&k| &ran[k]).collect();
@@ -406,12 +416,21 @@ pub fn optimize(
                 let (order, feasible) = design.order(&opt.objective, problem.sign, &bounds);
                 let grid_best =
                     (feasible > 0).then(|| design.columns[&opt.objective][order[0]]).flatten();
-                points.push(FrontPoint {
-                    value: v,
-                    optimum: best_k
-                        .map(|k| optimum_of(&problem, &ran[k], &bounds, settings, false)),
-                    grid_best,
-                });
+                let optimum =
+                    best_k.map(|k| optimum_of(&problem, &ran[k], &bounds, settings, false));
+                let breaks_objective_bounds = optimum
+                    .as_ref()
+                    .filter(|o| o.feasible)
+                    .and_then(|o| o.configuration.value(&opt.objective))
+                    .map(|x| {
+                        objective_bounds
+                            .iter()
+                            .filter(|b| slack(b, x) < 0.0)
+                            .map(|b| b.name())
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                points.push(FrontPoint { value: v, optimum, grid_best, breaks_objective_bounds });
             }
             Some(trade_off(&problem, f, points))
         }
@@ -425,7 +444,11 @@ pub fn optimize(
 
     let grid_best = {
         let (order, feasible) = design.order(&opt.objective, problem.sign, &study.constraints);
-        (feasible > 0).then(|| grid_configuration(study, design.ids[order[0]]))
+        (feasible > 0).then(|| {
+            let mut c = grid_configuration(study, design.ids[order[0]]);
+            c.verdict = crate::verdict::judge_column(study, &opt.objective, &c);
+            c
+        })
     };
     let evaluations: u64 = ran.iter().map(|r| r.records.len() as u64).sum();
     let mut parts: Vec<Part> = ran.iter().map(|r| r.part.clone()).collect();
@@ -513,8 +536,20 @@ fn optimum_of(
         })
         .map(Bound::name)
         .collect();
+    let broken = bounds
+        .iter()
+        .filter_map(|b| {
+            let v = schema.value(used, &b.column)?;
+            (slack(b, v) < 0.0).then(|| summary::Broken {
+                bound: b.name(),
+                column: b.column.clone(),
+                value: v,
+            })
+        })
+        .collect();
     let mut configuration = Configuration::of(&schema, used, None, None);
     configuration.axes.clear();
+    configuration.verdict = crate::verdict::judge_column(p.study, &p.opt.objective, &configuration);
     let variables = p
         .opt
         .variables
@@ -531,6 +566,7 @@ fn optimum_of(
         converged: run.converged,
         evaluations: run.records.len() as u64,
         binding,
+        broken,
         deviation: Deviation(c.worst().0),
         replaced,
     }
@@ -563,24 +599,12 @@ fn trade_off(
     });
     let exposure = ["a8", "a8_z", "a8_x"].contains(&p.opt.objective.as_str());
     let target = (exposure && p.opt.order == Order::Asc).then(|| {
-        let goal = ACTION_VALUE;
-        let mut reached_at = None;
-        let mut last: Option<(f64, f64)> = None;
-        for &(v, o) in &values {
-            let Some(o) = o else { continue };
-            if o <= goal {
-                reached_at = Some(match last {
-                    Some((v0, o0)) if o0 > goal => v0 + (v - v0) * (o0 - goal) / (o0 - o),
-                    _ => v,
-                });
-                break;
-            }
-            last = Some((v, o));
-        }
+        let (reached_at, reached_by) = crossing(&values, ACTION_VALUE);
         summary::Target {
-            objective: goal,
+            objective: ACTION_VALUE,
             what: "the action value of Directive 2002/44/EC".to_owned(),
             reached_at,
+            reached_by,
         }
     });
     summary::TradeOff {
@@ -589,6 +613,24 @@ fn trade_off(
         points,
         monotone,
         target,
+    }
+}
+
+/// Where a front `values` (bound values from the tightest to the loosest, each with
+/// its optimum's objective, `None` where no design is feasible) first falls to
+/// `goal`: `(Some(at), None)` where it is bracketed (linear between the point above
+/// and the point at or below it) or where the tightest value already reaches it;
+/// `(None, Some(v))` where the point before has no feasible design, so the crossing
+/// lies between that value and `v`; `(None, None)` where no point reaches it.
+fn crossing(values: &[(f64, Option<f64>)], goal: f64) -> (Option<f64>, Option<f64>) {
+    let Some(i) = values.iter().position(|(_, o)| o.is_some_and(|o| o <= goal)) else {
+        return (None, None);
+    };
+    let (v, o) = (values[i].0, values[i].1.expect("found above"));
+    match i.checked_sub(1).map(|j| values[j]) {
+        None => (Some(v), None),
+        Some((v0, Some(o0))) => (Some(v0 + (v - v0) * (o0 - goal) / (o0 - o)), None),
+        Some((_, None)) => (None, Some(v)),
     }
 }
 
@@ -646,4 +688,26 @@ fn optimum_table(p: &Problem<'_>, ran: &[Ran], rows: &[(usize, Option<f64>)]) ->
     df.with_column(Column::new("binding".into(), binding))?;
     df.rechunk_mut();
     Ok(df)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::crossing;
+
+    #[test]
+    fn a_crossing_is_interpolated_only_between_two_feasible_points() {
+        // Linear between (0.035, 0.5064) and (0.04, 0.4598): 0.5 at
+        // 0.035 + 0.005 * 0.0064 / 0.0466 (tolerance: round-off, 1e-15 relative).
+        let front = [(0.03, None), (0.035, Some(0.5064)), (0.04, Some(0.4598))];
+        let (at, by) = crossing(&front, 0.5);
+        let expected = 0.035 + 0.005 * 0.0064 / 0.0466;
+        assert!((at.unwrap() / expected - 1.0).abs() < 1e-15 && by.is_none(), "{at:?}");
+        // The tighter point has no feasible design: no crossing to interpolate, only
+        // the first value known to reach it.
+        let front = [(0.03, None), (0.035, None), (0.04, Some(0.4598))];
+        assert_eq!(crossing(&front, 0.5), (None, Some(0.04)));
+        // Reached at the tightest value already; never reached.
+        assert_eq!(crossing(&[(0.04, Some(0.45)), (0.05, Some(0.4))], 0.5), (Some(0.04), None));
+        assert_eq!(crossing(&[(0.04, Some(0.6)), (0.05, None)], 0.5), (None, None));
+    }
 }

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use results::summary::SensitivitySummary;
 
 use super::Page;
-use super::format::{change, changes, deviation, esc, num, plural, pretty, unit_of, verdict_words};
+use super::format::{change, changes, deviation, esc, num, plural, pretty, unit_of};
 
 impl Page<'_> {
     /// The baseline's value of column `c` (NaN when it holds none).
@@ -36,7 +36,18 @@ impl Page<'_> {
 
     pub(super) fn findings(&self, h: &mut String) {
         let (st, s) = (self.study, self.s);
-        let mut items: Vec<String> = Vec::new();
+        // The answer first: the baseline's day, the best's, the share of cases that pass.
+        let mut items: Vec<String> = crate::verdict::answer(st, s)
+            .into_iter()
+            .map(|line| {
+                let mut c = line.chars();
+                let first = c.next().map(|f| f.to_uppercase().collect::<String>());
+                format!("<b>{}</b>.", esc(&(first.unwrap_or_default() + c.as_str())))
+            })
+            .collect();
+        if !items.is_empty() {
+            items.push(format!("{} (Directive 2002/44/EC).", super::format::VERDICT_SCOPE));
+        }
         for r in s.rankings.iter().filter(|_| !self.baseline_alone()) {
             let metric = &r.metric_column;
             let Some(best) = r.best.first() else {
@@ -62,12 +73,8 @@ impl Page<'_> {
             let id = best.config_id.unwrap_or(0);
             let v = best.value(metric).unwrap_or(f64::NAN);
             let feasible = if st.constraints.is_empty() { "Best" } else { "Best feasible" };
-            let day = match best.a8 {
-                Some(a8) => {
-                    format!("; its A(8) is {} m/s², {}", num(a8), verdict_words(best.a8_verdict))
-                }
-                None => String::new(),
-            };
+            let day =
+                best.verdict.as_ref().map_or_else(String::new, |v| format!("; {}", esc(&v.words)));
             items.push(format!(
                 "{feasible} by <b>{}</b>: configuration {id}, {}{day}.",
                 esc(metric),
@@ -76,15 +83,6 @@ impl Page<'_> {
         }
         items.extend(self.optimize_finding());
         items.extend(self.robust_finding());
-        if !st.excitation.operations.is_empty() {
-            let b = &s.baseline;
-            items.push(format!(
-                "The baseline's daily exposure A(8) is {} m/s², {} (Directive 2002/44/EC; {}).",
-                num(b.a8.unwrap_or(f64::NAN)),
-                verdict_words(b.a8_verdict),
-                super::format::VERDICT_SCOPE
-            ));
-        }
         let c = &s.constraints;
         if !st.constraints.is_empty() {
             let binding: Vec<String> = c

@@ -169,6 +169,67 @@ pub fn deviation(d: f64) -> String {
     if d.is_finite() { num(d) } else { "infinite (one route gave no value)".to_owned() }
 }
 
+/// A point of a trade-off in plain words: its optimum's `objective`, with the study's
+/// bounds on the objective it breaks; or why it has none, from the closest design the
+/// searches found (the bounds it breaks and its values there). `value` writes a
+/// value of the column it names.
+pub fn front_point(
+    p: &results::summary::FrontPoint,
+    objective: &str,
+    value: &dyn Fn(&str, f64) -> String,
+) -> String {
+    match &p.optimum {
+        Some(o) if o.feasible => {
+            let v = o.configuration.value(objective).map_or_else(|| "–".to_owned(), num);
+            if p.breaks_objective_bounds.is_empty() {
+                v
+            } else {
+                format!("{v} (breaks {})", p.breaks_objective_bounds.join(", "))
+            }
+        }
+        Some(o) if !o.broken.is_empty() => {
+            let broken: Vec<String> = o
+                .broken
+                .iter()
+                .map(|b| format!("{} at {}", b.bound, value(&b.column, b.value)))
+                .collect();
+            format!("none: the closest design breaks {}", broken.join(", "))
+        }
+        _ => "none".to_owned(),
+    }
+}
+
+/// Where a trade-off reaches its target, in plain words: `objective` against the
+/// bound on `columns` (written by `value`).
+pub fn crossing_words(
+    t: &results::summary::Target,
+    objective: &str,
+    columns: &str,
+    value: &dyn Fn(f64) -> String,
+) -> String {
+    match (t.reached_at, t.reached_by) {
+        (Some(at), _) => {
+            format!("{objective} reaches {} at {columns} = {}", num(t.objective), value(at))
+        }
+        (None, Some(by)) => format!(
+            "{objective} is at most {} from {columns} = {} on; below that no design meets the other bounds, so the crossing lies between the front's point before and this one",
+            num(t.objective),
+            value(by)
+        ),
+        (None, None) => format!("no value of the front reaches {objective} {}", num(t.objective)),
+    }
+}
+
+/// A configuration's verdict as a table cell: the one its ranking judges
+/// ([`crate::verdict`]), else its own A(8)'s.
+pub fn verdict_cell(c: &results::summary::Configuration) -> String {
+    let (class, short) = match &c.verdict {
+        Some(v) => (verdict_class(v.verdict), v.short.clone()),
+        None => (verdict_class(c.a8_verdict), verdict_short(c.a8_verdict).to_owned()),
+    };
+    format!("<td class=\"text verdict {class}\">{}</td>", esc(&short))
+}
+
 /// A verdict in words ([`Verdict::words`]), or that A(8) was not evaluated.
 pub fn verdict_words(v: Option<Verdict>) -> String {
     v.map_or_else(|| "not evaluated".to_owned(), Verdict::words)

@@ -273,9 +273,20 @@ mod tests {
     }
 
     fn configuration(id: Option<u64>, rank: Option<u64>, a8: f64, sag: f64) -> Configuration {
-        let metrics: BTreeMap<String, Option<f64>> =
-            [("a8", a8), ("sag_c1", sag)].map(|(k, v)| (k.to_owned(), Some(v))).into();
-        Configuration {
+        // The day set by the vertical axis, A_x(8) at 0.7 of it; VDV 20 times A(8).
+        let metrics: BTreeMap<String, Option<f64>> = [
+            ("a8", a8),
+            ("a8_z", a8),
+            ("a8_x", 0.7 * a8),
+            ("vdv_z", 20.0 * a8),
+            ("vdv_x", 14.0 * a8),
+            ("op_compaction_seat_z_aw", a8),
+            ("op_compaction_seat_x_aw", 0.5 * a8),
+            ("sag_c1", sag),
+        ]
+        .map(|(k, v)| (k.to_owned(), Some(v)))
+        .into();
+        let c = Configuration {
             config_id: id,
             rank,
             status: "ok".to_owned(),
@@ -284,7 +295,11 @@ mod tests {
             modes: vec![ModeSummary { natural_hz: 1.8, zeta: 0.27, dominant: "cab".to_owned() }],
             a8: Some(a8),
             a8_verdict: Some(Verdict::of(a8)),
-        }
+            verdict: None,
+        };
+        let verdict =
+            id.and_then(|_| crate::verdict::judge(&study(), study_spec::Metric::A8, 0, &c));
+        Configuration { verdict, ..c }
     }
 
     /// A summary written by hand: the baseline at A(8) 0.9, its sag 5 cm; one best,
@@ -386,10 +401,13 @@ mod tests {
         // The finding: the best, its change from the baseline in words and numbers, its
         // verdict; the baseline's; the bounds; the verification.
         assert!(
-            html.contains("Best feasible by <b>a8</b>: configuration 0, k_c1, k_c2 ×0.5: a8 −50 % (0.9 → 0.45 m/s²); its A(8) is 0.45 m/s², below the action value 0.5"),
+            html.contains("Best feasible by <b>a8</b>: configuration 0, k_c1, k_c2 ×0.5: a8 −50 % (0.9 → 0.45 m/s²); A(8) 0.45 m/s², below the action value 0.5"),
             "{html}"
         );
-        assert!(html.contains("The baseline's daily exposure A(8) is 0.9 m/s², above the action value 0.5, below the limit value 1.15"));
+        // The answer first: the baseline's day, its axis, its VDV against 9.1 and 21,
+        // then the best's.
+        let answer = "<li><b>The baseline: A(8) 0.9 m/s², set by the vertical axis, A_z(8) (A_x(8) = 1.4 a_w,x over the day is 0.63), above the action value 0.5, below the limit value 1.15; VDV 18 m/s^1.75 (VDV_z), above the VDV action value 9.1, below its limit value 21</b>.</li>\n<li><b>The best feasible configuration by a8, config 0: A(8) 0.45 m/s², set by the vertical axis, A_z(8) (A_x(8) = 1.4 a_w,x over the day is 0.315), below the action value 0.5; VDV 9 m/s^1.75 (VDV_z), below the VDV action value 9.1</b>.</li>";
+        assert!(html.contains(answer), "{html}");
         assert!(html.contains("1 of 2 configurations meet every bound; the bounds that remove configurations: sag_c1&lt;=0.06 (1)."));
         assert!(html.contains("The reference route re-evaluated 3 configurations; the largest relative deviation was 2.5e-10 (tolerance 1e-6), 0 replaced."));
         // The ranking's table: the baseline's row, then the best's, the sag in mm, the
@@ -405,7 +423,9 @@ mod tests {
         assert!(html.contains("computed on bench-host with 2 threads in 1.5 s"));
         assert!(html.contains("qr spectra 7"));
         // The day: the operation's row.
-        assert!(html.contains("<td class=\"text\">compaction</td><td>4</td><td>0.001024</td><td class=\"text\">drum first</td><td>28</td><td>5</td>"));
+        // What enters A(8): a_w,z and 1.4 a_w,x of the baseline and the best, and the
+        // one operation's share, all of it.
+        assert!(html.contains("<td class=\"text\">compaction</td><td>4</td><td>0.001024</td><td class=\"text\">drum first</td><td>28</td><td>5</td><td>0.9</td><td>0.63</td><td>100 %</td><td>0.45</td><td>0.315</td><td>100 %</td></tr>"), "{html}");
     }
 
     #[test]

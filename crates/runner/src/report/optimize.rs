@@ -8,9 +8,7 @@ use results::figures::Section;
 use results::summary::{Configuration, OptimizeSummary, Optimum};
 
 use super::Page;
-use super::format::{
-    change, changes, column_head, esc, num, plural, pretty, unit_of, verdict_short,
-};
+use super::format::{change, changes, column_head, esc, num, plural, pretty, unit_of};
 
 impl Page<'_> {
     /// The finding of the optimisation, for the top of the page.
@@ -37,14 +35,7 @@ impl Page<'_> {
 
     /// `; its A(8) ... passes` where the study has operations.
     fn verdict_clause(&self, c: &Configuration) -> String {
-        match c.a8 {
-            Some(a8) => format!(
-                "; its A(8) is {} m/s², {}",
-                num(a8),
-                super::format::verdict_words(c.a8_verdict)
-            ),
-            None => String::new(),
-        }
+        c.verdict.as_ref().map_or_else(String::new, |v| format!("; {}", esc(&v.words)))
     }
 
     pub(super) fn optimize(&self, h: &mut String) {
@@ -105,7 +96,7 @@ impl Page<'_> {
         for c in &cols {
             let _ = write!(h, "<th>{}</th>", column_head(&self.columns, c));
         }
-        let _ = writeln!(h, "<th class=\"text\">A(8) verdict</th></tr></thead>\n<tbody>");
+        let _ = writeln!(h, "<th class=\"text\">verdict</th></tr></thead>\n<tbody>");
         let row = |h: &mut String,
                    what: &str,
                    vars: Vec<Option<f64>>,
@@ -126,12 +117,7 @@ impl Page<'_> {
                 let cls = if binds { "binds" } else { "" };
                 let _ = write!(h, "<td class=\"{cls}\" data-v=\"{v}\">{}</td>", num(v * k));
             }
-            let _ = writeln!(
-                h,
-                "<td class=\"text verdict {}\">{}</td></tr>",
-                super::format::verdict_class(c.a8_verdict),
-                verdict_short(c.a8_verdict)
-            );
+            let _ = writeln!(h, "{}</tr>", super::format::verdict_cell(c));
         };
         // A variable's value at a design that is no search's point: its axis's value,
         // else the parameter it sets (a scale's 1: the baseline's).
@@ -258,8 +244,8 @@ impl Page<'_> {
             esc(&columns)
         );
         if let Some(t) = &f.target {
-            let sentence = match t.reached_at {
-                Some(at) => format!(
+            let sentence = match (t.reached_at, t.reached_by) {
+                (Some(at), _) => format!(
                     "To reach {} {} ({}), {} must be allowed {} {} {}.",
                     esc(&o.objective),
                     num(t.objective),
@@ -269,7 +255,17 @@ impl Page<'_> {
                     num(at * k),
                     esc(unit)
                 ),
-                None => format!(
+                (None, Some(by)) => format!(
+                    "{} is at most {} ({}) once {} is allowed {} {} {}; at the front's value before, no design meets the study's other bounds, so the crossing lies between the two.",
+                    esc(&o.objective),
+                    num(t.objective),
+                    esc(&t.what),
+                    esc(&columns),
+                    if f.side == "min" { "down to" } else { "up to" },
+                    num(by * k),
+                    esc(unit)
+                ),
+                (None, None) => format!(
                     "No value of the bound on {} from {} to {} {} reaches {} {} ({}).",
                     esc(&columns),
                     num(f.points.first().map_or(f64::NAN, |p| p.value) * k),
@@ -293,14 +289,18 @@ impl Page<'_> {
             "<div class=\"table-wrap\"><table>\n<thead><tr><th>bound ({})</th><th>optimum</th><th>grid's best</th><th class=\"text\">binds</th></tr></thead>\n<tbody>",
             esc(unit)
         );
+        let value = |c: &str, v: f64| {
+            let (u, k) = unit_of(&self.columns, c);
+            let (u, k) = if u == "mm" { ("cm", k / 10.0) } else { (u, k) };
+            format!("{} {}", num(v * k), pretty(u))
+        };
         for p in &f.points {
             let opt = p.optimum.as_ref().filter(|q| q.feasible);
             let _ = writeln!(
                 h,
-                "<tr><td>{}</td><td>{}</td><td>{}</td><td class=\"text\">{}</td></tr>",
+                "<tr><td>{}</td><td class=\"text\">{}</td><td>{}</td><td class=\"text\">{}</td></tr>",
                 num(p.value * k),
-                opt.and_then(|q| q.configuration.value(&o.objective))
-                    .map_or_else(|| "–".to_owned(), num),
+                esc(&super::format::front_point(p, &o.objective, &value)),
                 p.grid_best.map_or_else(|| "–".to_owned(), num),
                 esc(&opt.map_or_else(String::new, |q| q.binding.join(", ")))
             );

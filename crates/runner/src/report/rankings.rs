@@ -11,9 +11,7 @@ use study_spec::Metric;
 use study_spec::columns::column_name;
 use study_spec::{Bound, Side};
 
-use super::format::{
-    change, column_head, esc, head, num, pretty, unit_of, verdict_class, verdict_short,
-};
+use super::format::{change, column_head, esc, head, num, pretty, unit_of};
 use super::{BINDS_WITHIN, Page};
 
 impl Page<'_> {
@@ -307,12 +305,7 @@ impl Page<'_> {
                     let _ = write!(h, "<td data-v=\"{}\">{d}</td>", (v - base) / base);
                 }
                 if *c == a8 && has_ops {
-                    let _ = write!(
-                        h,
-                        "<td class=\"text verdict {}\">{}</td>",
-                        verdict_class(r.a8_verdict),
-                        verdict_short(r.a8_verdict)
-                    );
+                    let _ = write!(h, "{}", super::format::verdict_cell(r));
                 }
             }
             let _ = writeln!(h, "</tr>");

@@ -1,0 +1,229 @@
+//! The one verdict rule: a verdict names the quantity it judges, and that quantity is
+//! the column the ranking (or the optimisation) ranks by where that is an exposure
+//! (A(8), one of its axes, or a `[robust]` statistic of one of them); for a ranking
+//! by any other metric it is the configuration's own A(8), named as the nominal one
+//! where the study has `[robust]` cases. stdout, `rank`, the report and the summary
+//! all take their verdicts from [`judge`].
+
+use results::summary::{Configuration, Judgement};
+use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
+use study_spec::robust::Stat;
+use study_spec::{Metric, Study};
+
+use crate::report::format::num;
+
+/// The verdict on configuration `c` of a ranking of `study` by `ranked` (at drum
+/// point `drum`); `None` where the study has no day (no A(8)) or `c` holds no value.
+pub fn judge(study: &Study, ranked: Metric, drum: usize, c: &Configuration) -> Option<Judgement> {
+    if study.excitation.operations.is_empty() {
+        return None;
+    }
+    let column = study_spec::columns::column_name(study, ranked, drum);
+    if let Some(label) = exposure_label(ranked) {
+        return own(&column, label, c);
+    }
+    if let (Metric::Robust(k), Some(robust)) = (ranked, &study.robust) {
+        let rc = &robust.columns[usize::from(k)];
+        if let Some(m) = rc.metric.map(|j| &robust.metrics[j]) {
+            if let Some(label) = exposure_label(m.metric) {
+                let value = c.value(&column)?;
+                let verdict = Verdict::of(value);
+                let v = num(value);
+                let (words, short) = match rc.stat {
+                    Stat::Quantile(j) => {
+                        let pct = robust.quantiles[j] * 100.0;
+                        let rest = num(100.0 - pct);
+                        let pct = num(pct);
+                        match verdict {
+                            Verdict::BelowAction => (
+                                format!(
+                                    "at least {pct} % of the cases below the action value {ACTION_VALUE} m/s² ({column} = {v})"
+                                ),
+                                format!("{pct} % pass"),
+                            ),
+                            Verdict::BetweenActionAndLimit => (
+                                format!(
+                                    "more than {rest} % of the cases above the action value {ACTION_VALUE} m/s² ({column} = {v})"
+                                ),
+                                format!("{column}: above action"),
+                            ),
+                            Verdict::AboveLimit => (
+                                format!(
+                                    "more than {rest} % of the cases above the limit value {LIMIT_VALUE} m/s² ({column} = {v})"
+                                ),
+                                format!("{column}: above limit"),
+                            ),
+                        }
+                    }
+                    Stat::Worst => match verdict {
+                        Verdict::BelowAction => (
+                            format!(
+                                "every case below the action value {ACTION_VALUE} m/s² ({column} = {v})"
+                            ),
+                            "all cases pass".to_owned(),
+                        ),
+                        _ => (
+                            format!("the worst case's {label} {v} m/s², {}", verdict.words()),
+                            format!("worst case: {}", short(verdict)),
+                        ),
+                    },
+                    Stat::Mean => (
+                        format!("the mean {label} over the cases {v} m/s², {}", verdict.words()),
+                        format!("mean: {}", short(verdict)),
+                    ),
+                    Stat::Scenario(i) => {
+                        let name = &robust.scenarios[i].name;
+                        (
+                            format!("in scenario {name}, {label} {v} m/s², {}", verdict.words()),
+                            format!("{name}: {}", short(verdict)),
+                        )
+                    }
+                    // A share, a count, or the best case is no exposure verdict: the
+                    // nominal one.
+                    Stat::Best | Stat::Exceed | Stat::Cases | Stat::Feasible | Stat::Breaks(_) => {
+                        return nominal(study, c);
+                    }
+                };
+                return Some(Judgement { column, value, verdict: Some(verdict), words, short });
+            }
+        }
+    }
+    nominal(study, c)
+}
+
+/// [`judge`] of a ranking (or an objective) by result column `column`.
+pub fn judge_column(study: &Study, column: &str, c: &Configuration) -> Option<Judgement> {
+    let columns = study_spec::columns::metric_columns(study);
+    match columns.iter().find(|m| m.name == column) {
+        Some(m) => judge(study, m.metric, m.drum, c),
+        None => nominal(study, c),
+    }
+}
+
+/// The verdict on `c`'s own A(8): named `nominal` where the study has `[robust]`
+/// cases (so that it is not read as theirs).
+fn nominal(study: &Study, c: &Configuration) -> Option<Judgement> {
+    if study.robust.is_none() {
+        return own("a8", "A(8)", c);
+    }
+    let value = c.a8?;
+    let verdict = Verdict::of(value);
+    Some(Judgement {
+        column: "a8".to_owned(),
+        value,
+        verdict: Some(verdict),
+        words: format!(
+            "the nominal A(8) (without the [robust] cases) {} m/s², {}",
+            num(value),
+            verdict.words()
+        ),
+        short: format!("nominal: {}", short(verdict)),
+    })
+}
+
+/// The verdict on `c`'s value of exposure column `column` (`label`: how it is
+/// written).
+fn own(column: &str, label: &str, c: &Configuration) -> Option<Judgement> {
+    let value = c.value(column)?;
+    let verdict = Verdict::of(value);
+    Some(Judgement {
+        column: column.to_owned(),
+        value,
+        verdict: Some(verdict),
+        words: format!("{label} {} m/s², {}", num(value), verdict.words()),
+        short: short(verdict).to_owned(),
+    })
+}
+
+/// How an exposure metric is written, `None` for any other metric.
+fn exposure_label(m: Metric) -> Option<&'static str> {
+    match m {
+        Metric::A8 => Some("A(8)"),
+        Metric::A8Z => Some("A_z(8)"),
+        Metric::A8X => Some("A_x(8) (1.4 a_w,x)"),
+        _ => None,
+    }
+}
+
+/// A verdict in a table cell.
+pub fn short(v: Verdict) -> &'static str {
+    match v {
+        Verdict::BelowAction => "passes",
+        Verdict::BetweenActionAndLimit => "above action",
+        Verdict::AboveLimit => "above limit",
+    }
+}
+
+/// A configuration's day in one sentence: its A(8) and the axis that sets it (the
+/// 1.4 of the fore-aft axis named), where that stands, and its VDV against the
+/// Directive's 9.1 and 21 m/s^1.75; `None` without a day.
+pub fn day_words(c: &Configuration) -> Option<String> {
+    use solver_core::exposure::{VDV_ACTION_VALUE, VDV_LIMIT_VALUE};
+    let (a8, z, x) = (c.a8?, c.value("a8_z")?, c.value("a8_x")?);
+    let axis = if z >= x {
+        format!("set by the vertical axis, A_z(8) (A_x(8) = 1.4 a_w,x over the day is {})", num(x))
+    } else {
+        format!("set by the fore-aft axis, A_x(8) = 1.4 a_w,x over the day (A_z(8) is {})", num(z))
+    };
+    let vdv = match (c.value("vdv_z"), c.value("vdv_x")) {
+        (Some(vz), Some(vx)) => {
+            let v = vz.max(vx);
+            let stands = if v <= VDV_ACTION_VALUE {
+                format!("below the VDV action value {VDV_ACTION_VALUE}")
+            } else if v <= VDV_LIMIT_VALUE {
+                format!(
+                    "above the VDV action value {VDV_ACTION_VALUE}, below its limit value {VDV_LIMIT_VALUE}"
+                )
+            } else {
+                format!("above the VDV limit value {VDV_LIMIT_VALUE}")
+            };
+            let which = if vz >= vx { "VDV_z" } else { "VDV_x" };
+            format!("; VDV {} m/s^1.75 ({which}), {stands}", num(v))
+        }
+        _ => String::new(),
+    };
+    Some(format!("A(8) {} m/s², {}, {}{vdv}", num(a8), axis, Verdict::of(a8).words()))
+}
+
+/// The study's answer, first, in plain sentences: the baseline's day, the best
+/// design's (the first ranking's best, by its verdict's quantity), the best design
+/// between the grid points where `[optimize]` found one, and for `[robust]` the
+/// share of the best's cases that pass the action value where the study asks for it
+/// (`exceed = { a8 = 0.5 }`). Empty without a day.
+pub fn answer(study: &Study, s: &results::summary::Summary) -> Vec<String> {
+    let mut out = Vec::new();
+    let Some(base) = day_words(&s.baseline) else { return out };
+    out.push(format!("the baseline: {base}"));
+    let best = s.rankings.first().and_then(|r| Some((r, r.best.first()?)));
+    if let Some((r, b)) = best {
+        let day = day_words(b).unwrap_or_default();
+        let judged = match &b.verdict {
+            Some(v) if v.column != "a8" => format!("; by {}: {}", v.column, v.words),
+            _ => String::new(),
+        };
+        let feasible = if study.constraints.is_empty() { "" } else { " feasible" };
+        out.push(format!(
+            "the best{feasible} configuration by {}, config {}: {day}{judged}",
+            r.metric_column,
+            b.config_id.unwrap_or(0)
+        ));
+        if let Some(robust) = &s.robust {
+            let share = b.value("a8_p_exceed").filter(|_| {
+                robust.exceed.get("a8").is_some_and(|&v| v.to_bits() == ACTION_VALUE.to_bits())
+            });
+            if let Some(p) = share {
+                out.push(format!(
+                    "over its {} cases, {} % keep A(8) at or below the action value {ACTION_VALUE} m/s²",
+                    robust.statistics_over,
+                    num((1.0 - p) * 100.0)
+                ));
+            }
+        }
+    }
+    if let Some(o) = s.optimize.as_ref().and_then(|o| o.best.as_ref()).filter(|o| o.feasible) {
+        if let Some(day) = day_words(&o.configuration) {
+            out.push(format!("the best design between the grid points: {day}"));
+        }
+    }
+    out
+}

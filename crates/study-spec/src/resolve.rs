@@ -223,11 +223,36 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         }
         axes.push(axis);
     }
-    // One parameter set twice: the later axis, or an axis over [model.params], would
-    // win silently.
+    // One parameter set twice, or set after an axis scales it: the later axis, or an
+    // axis over [model.params], would win silently, and the scales be lost. (A scale
+    // after a set multiplies the value set: that is kept.)
     for (j, a) in axes.iter().enumerate() {
         let Effect::Set(ps) = &a.effect else { continue };
         for &p in ps {
+            let scalers: Vec<String> = axes[..j]
+                .iter()
+                .filter(|b| matches!(&b.effect, Effect::Scale(t) if t.iter().any(|&(q, _)| q == p)))
+                .map(|b| format!("`{}`", b.name))
+                .collect();
+            if let Some((last, rest)) = scalers.split_last() {
+                let (who, lost, them) = if rest.is_empty() {
+                    (format!("axis {last} scales"), "its scale is", "it")
+                } else {
+                    (
+                        format!("axes {} and {last} scale", rest.join(", ")),
+                        "their scales are",
+                        "them",
+                    )
+                };
+                return Err(invalid(
+                    format!("axis[{j}].set"),
+                    p.name(),
+                    format!(
+                        "{who} {p}, and axis `{}` sets it after {them}, so {lost} lost at every value: put axis `{}` before {them} (a scale after a set multiplies the value set)",
+                        a.name, a.name
+                    ),
+                ));
+            }
             let earlier =
                 axes[..j].iter().find(|b| matches!(&b.effect, Effect::Set(q) if q.contains(&p)));
             if let Some(b) = earlier {
@@ -427,6 +452,20 @@ fn robust_against_variables(study: &Study) -> Result<(), ErrorKind> {
         return Ok(());
     }
     for (i, v) in o.variables.iter().enumerate() {
+        if let Effect::Scale(terms) = &v.effect {
+            for &(p, _) in terms {
+                if let Some(s) = r.scenarios.iter().find(|s| s.set.iter().any(|&(q, _)| q == p)) {
+                    return Err(invalid(
+                        format!("optimize.variable[{i}].scale"),
+                        p.name(),
+                        format!(
+                            "robust scenario `{}` sets {p}, which replaces the value variable `{}` scales in its cases, so the variable changes nothing there: vary it in one place (a scenario's `factor` multiplies instead)",
+                            s.name, v.name
+                        ),
+                    ));
+                }
+            }
+        }
         let Effect::Set(ps) = &v.effect else { continue };
         for &p in ps {
             let scenario =

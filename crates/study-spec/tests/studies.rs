@@ -107,6 +107,32 @@ fn every_slip_validates_with_its_warning() {
 }
 
 #[test]
+fn a_scale_after_a_set_multiplies_the_value_set() {
+    // `front_mount` sets k_c1, then `mount_scale` scales it: k_c1 = set x scale
+    // (1e-15 relative: one powf of an exponent 1 and one product), k_c2 scaled from
+    // the baseline.
+    let text = r#"
+        name = "t"
+        [[drum]]
+        frequency = 28.0
+        amplitude = 1.9e-3
+        [[axis]]
+        name = "front_mount"
+        values = [1e5, 2e5]
+        set = "k_c1"
+        [[axis]]
+        name = "mount_scale"
+        values = [0.5, 1.5]
+        scale = { k_c1 = 1, k_c2 = 1 }
+    "#;
+    let s = Study::from_toml(text, "inline").unwrap();
+    let c = s.config(3);
+    assert_eq!(c.axis_values, [2e5, 1.5]);
+    assert!((c.params.k_c1 / 3e5 - 1.0).abs() < 1e-15, "{}", c.params.k_c1);
+    assert!((c.params.k_c2 / (1.5 * s.base.k_c2) - 1.0).abs() < 1e-15, "{}", c.params.k_c2);
+}
+
+#[test]
 fn the_hash_follows_the_resolved_content() {
     let text = std::fs::read_to_string(repo_root().join("studies/paper-alpha.toml")).unwrap();
     let a = Study::from_toml(&text, "a").unwrap();

@@ -16,6 +16,7 @@ pub mod metric;
 pub mod raw;
 mod resolve;
 pub mod robust;
+mod suggest;
 
 use std::fmt;
 use std::path::Path;

@@ -50,9 +50,16 @@ fn param_names() -> String {
     Param::ALL.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ")
 }
 
+/// The parameter `name` (at `key`), else an error suggesting the closest names.
 pub(crate) fn param(key: &str, name: &str) -> Result<Param, ErrorKind> {
     Param::from_name(name).ok_or_else(|| {
-        invalid(key, name, format!("unknown parameter; the parameters are {}", param_names()))
+        let reason = crate::suggest::unknown(
+            &format!("unknown parameter {name:?}"),
+            name,
+            Param::ALL.iter().map(|p| p.name()),
+            &format!("the parameters are {}", param_names()),
+        );
+        invalid(key, name, reason)
     })
 }
 
@@ -496,7 +503,12 @@ pub(crate) fn study_metric(key: &str, name: &str, study: &Study) -> Result<Metri
     {
         return Ok(Metric::Robust(k as u16));
     }
-    metric(key, name, &study.operation_names)
+    let robust: Vec<&str> = study
+        .robust
+        .as_ref()
+        .map(|r| r.columns.iter().map(|c| c.name.as_str()).collect())
+        .unwrap_or_default();
+    metric_among(key, name, &study.operation_names, &robust)
 }
 
 /// The bounds of `[constraints]` (a table `{ min = .., max = .. }` per column).
@@ -557,31 +569,22 @@ pub(crate) fn known_column(key: &str, column: &str, study: &Study) -> Result<(),
     if names.iter().any(|n| n == column) {
         return Ok(());
     }
-    let mut by_distance: Vec<(usize, &String)> =
-        names.iter().map(|n| (edit_distance(column, n), n)).collect();
-    by_distance.sort();
-    let closest: Vec<&str> = by_distance.iter().take(3).map(|(_, n)| n.as_str()).collect();
-    Err(invalid(
-        key,
-        column,
-        format!("the results have no such numeric column; the closest are {}", closest.join(", ")),
-    ))
+    Err(invalid(key, column, unknown_column(column, &names)))
 }
 
-/// The Levenshtein distance between `a` and `b` (insertions, deletions, substitutions).
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
+/// Why `column`, none of `names`, is refused: the closest of them suggested (if one
+/// is close), and the three closest listed.
+fn unknown_column(column: &str, names: &[String]) -> String {
+    let mut by_distance: Vec<(usize, &String)> =
+        names.iter().map(|n| (crate::suggest::distance(column, n), n)).collect();
+    by_distance.sort();
+    let closest: Vec<&str> = by_distance.iter().take(3).map(|(_, n)| n.as_str()).collect();
+    crate::suggest::unknown(
+        "the results have no such numeric column",
+        column,
+        names.iter().map(String::as_str),
+        &format!("the closest are {}", closest.join(", ")),
+    )
 }
 
 /// An integer key in `min..=max` as `u64`.
@@ -644,6 +647,13 @@ fn sampling(
 /// day's exposure (`a8`, ...) or an operation's (`op_compaction_seat_z_aw`), the
 /// last two only with operations.
 pub(crate) fn metric(key: &str, name: &str, ops: &[String]) -> Result<Metric, ErrorKind> {
+    metric_among(key, name, ops, &[])
+}
+
+/// [`metric`], where the names of `more` (a study's `[robust]` columns, which the
+/// caller has looked for already) are metrics too: an unknown name is refused with
+/// the closest of all of them, and the list.
+fn metric_among(key: &str, name: &str, ops: &[String], more: &[&str]) -> Result<Metric, ErrorKind> {
     let of_op = ops.iter().enumerate().find_map(|(o, op)| {
         let what = name.strip_prefix("op_")?.strip_prefix(op.as_str())?.strip_prefix('_')?;
         Metric::of_operation_named(what, o)
@@ -657,15 +667,29 @@ pub(crate) fn metric(key: &str, name: &str, ops: &[String]) -> Result<Metric, Er
         Some(m) => Ok(m),
         None => {
             let mut all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
+            // The names a study of these operations may write, to suggest from.
+            let mut known = all.clone();
             if !ops.is_empty() {
                 all.extend(Metric::EXPOSURE.iter().map(|m| m.name()));
+                known.extend(Metric::EXPOSURE.iter().map(|m| m.name()));
                 all.extend(
                     Metric::of_operation(0)
                         .iter()
                         .map(|m| format!("op_{{operation}}_{}", m.name())),
                 );
+                for (o, op) in ops.iter().enumerate() {
+                    known.extend(
+                        Metric::of_operation(o).iter().map(|m| format!("op_{op}_{}", m.name())),
+                    );
+                }
             }
-            Err(invalid(key, name, format!("unknown metric; the metrics are {}", all.join(", "))))
+            let mut list = format!("the metrics are {}", all.join(", "));
+            if !more.is_empty() {
+                list.push_str(&format!("; and [robust]'s columns {}", more.join(", ")));
+            }
+            let known = known.iter().map(String::as_str).chain(more.iter().copied());
+            let head = format!("unknown metric {name:?}");
+            Err(invalid(key, name, crate::suggest::unknown(&head, name, known, &list)))
         }
     }
 }
@@ -1351,6 +1375,10 @@ fn result_column(key: &str, name: &str, study: &Study) -> Result<String, ErrorKi
             format!("depends on the drum point: name one of its columns, {}", tagged.join(", ")),
         ));
     }
-    known_column(key, name, study)?;
+    if !crate::columns::numeric_columns(study).iter().any(|c| c == name) {
+        // Suggested from the columns an evaluation gives, not the design's.
+        let results: Vec<String> = metrics.into_iter().map(|c| c.name).chain(modes).collect();
+        return Err(invalid(key, name, unknown_column(name, &results)));
+    }
     Err(invalid(key, name, "is a column of the design, not of an evaluation's results"))
 }

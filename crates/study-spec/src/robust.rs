@@ -294,7 +294,19 @@ pub(crate) fn resolve(
                     )
                 }
                 Ok(_) => invalid(key, name, "is not a result column of this study"),
-                Err(e) => e,
+                // A metric column misspelt: suggested from the columns (with their
+                // drum tags), else the metrics' list.
+                Err(e) => {
+                    match crate::suggest::did_you_mean(
+                        name,
+                        columns.iter().map(|c| c.name.as_str()),
+                    ) {
+                        Some(s) => {
+                            invalid(key, name, format!("unknown metric column {name:?}; {s}"))
+                        }
+                        None => e,
+                    }
+                }
             });
         };
         if metrics.iter().any(|m| &m.column == name) {
@@ -312,11 +324,12 @@ pub(crate) fn resolve(
         let key = format!("robust.exceed.{name}");
         let Some(m) = metrics.iter_mut().find(|m| &m.column == name) else {
             let named: Vec<&str> = metrics.iter().map(|m| m.column.as_str()).collect();
-            return Err(invalid(
-                key,
-                v,
-                format!("`{name}` is not one of robust.metrics ({})", named.join(", ")),
-            ));
+            let mut reason =
+                format!("`{name}` is not one of robust.metrics ({})", named.join(", "));
+            if let Some(s) = crate::suggest::did_you_mean(name, named.iter().copied()) {
+                reason.push_str(&format!("; {s}"));
+            }
+            return Err(invalid(key, v, reason));
         };
         if !v.is_finite() {
             return Err(invalid(key, v, "must be a finite number"));

@@ -131,6 +131,29 @@ pub struct RunArgs {
     /// The verification of the run.
     #[command(flatten)]
     pub verify: VerifyArgs,
+    /// How the study file is read.
+    #[command(flatten)]
+    pub read: ReadArgs,
+}
+
+/// How a study file named on the command line is read.
+#[derive(Debug, Args)]
+pub struct ReadArgs {
+    /// Accept values outside what any roller has (a sag bound above 1 m, a stroke
+    /// bound above 0.5 m, a bound on a parameter outside its range; docs/study-format.md,
+    /// Validation) instead of refusing them (exit 2): in a study file as warnings, in a
+    /// `rank --constraint` as given. A results folder's own study is always read so,
+    /// since it was accepted when its run started (rank, plot, report, merge, and
+    /// `run --resume` of the same study).
+    #[arg(long)]
+    pub allow_implausible: bool,
+}
+
+impl ReadArgs {
+    /// study-spec's options.
+    pub fn options(&self) -> study_spec::LoadOptions {
+        study_spec::LoadOptions { allow_implausible: self.allow_implausible }
+    }
 }
 
 /// How a run or merge checks its numbers by the reference route.
@@ -204,10 +227,13 @@ pub struct CompareArgs {
 pub struct ValidateArgs {
     /// The study file.
     pub study: PathBuf,
-    /// Treat a warning (a value that is valid but almost certainly not meant) as an
-    /// error: exit 2.
+    /// Treat a warning (a value that is valid but almost certainly not meant, or one
+    /// that --allow-implausible accepts) as an error: exit 2.
     #[arg(long)]
     pub strict: bool,
+    /// How the study file is read.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// Ranking order.
@@ -263,6 +289,11 @@ pub struct RankArgs {
     /// Rank every evaluated configuration, ignoring every bound.
     #[arg(long, conflicts_with_all = ["constraints", "replace_constraints"])]
     pub unconstrained: bool,
+    /// How the --constraint bounds are read: a bound outside what any roller has
+    /// (--constraint 'sag_c1<=5', cm meant) is refused as in a study file, unless
+    /// --allow-implausible.
+    #[command(flatten)]
+    pub read: ReadArgs,
     /// List the optima of `[optimize]` instead (optimum.parquet): each search's best
     /// and each front point's, with the variables, the objective, whether it is
     /// feasible and which bounds it binds.
@@ -316,6 +347,9 @@ pub struct BenchArgs {
     /// driver's day, and both (which cost up to 8x as much).
     #[arg(long)]
     pub plain: bool,
+    /// How the study file is read.
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// Arguments of `cabsweep inspect`.

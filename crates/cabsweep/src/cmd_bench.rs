@@ -24,7 +24,7 @@ const DESIGN_GRID: &str = include_str!("../../../studies/design-grid.toml");
 /// Runs `cabsweep bench`.
 pub fn run(args: &BenchArgs) -> Result<Outcome> {
     let study = match &args.study {
-        Some(path) => Study::load(path)?,
+        Some(path) => Study::load_with(path, &args.read.options())?,
         None => Study::from_toml(DESIGN_GRID, "studies/design-grid.toml (built in)")?,
     };
     let n = args.limit.unwrap_or(study.len()).min(study.len()).max(1);

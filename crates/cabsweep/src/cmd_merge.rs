@@ -11,7 +11,7 @@ use results::summary::{Compute, ShardCompute};
 use results::writer::{Existing, ResultsWriter};
 use runner::driver::{Numbers, check_compatible, new_manifest};
 use runner::finish::{Inputs, finish};
-use study_spec::Study;
+use study_spec::{LoadOptions, Study};
 
 use crate::Outcome;
 use crate::cli::MergeArgs;
@@ -74,8 +74,12 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
     let Some((first_dir, first)) = shards.first().cloned() else {
         bail!("no results folders given")
     };
-    let study =
-        Study::from_toml(&first.study_toml, &first_dir.join(MANIFEST).display().to_string())?;
+    // Accepted when the shards' run started, --allow-implausible or not.
+    let study = Study::from_toml_with(
+        &first.study_toml,
+        &first_dir.join(MANIFEST).display().to_string(),
+        &LoadOptions::ALLOW_IMPLAUSIBLE,
+    )?;
     let (numbers, hash) = (Numbers::of(&first), study.hash());
     for (dir, m) in &shards {
         let what = dir.display().to_string();

@@ -118,7 +118,7 @@ fn filter(args: &RankArgs, s: &Study) -> Result<(Rows, Vec<Bound>, String)> {
     let extra: Vec<Bound> = args
         .constraints
         .iter()
-        .map(|c| Bound::parse(c, s).map_err(|e| usage(e.to_string())))
+        .map(|c| Bound::parse_with(c, s, &args.read.options()).map_err(|e| usage(e.to_string())))
         .collect::<Result<_>>()?;
     let mut bounds = if args.replace_constraints { Vec::new() } else { s.constraints.clone() };
     bounds.extend(extra.iter().cloned());

@@ -16,7 +16,7 @@ use runner::design::Grid;
 use runner::driver::{Driver, Numbers, Progress, check_compatible, drop_damaged, new_manifest};
 use runner::evaluate::Reporter;
 use runner::finish::{Inputs, finish};
-use study_spec::Study;
+use study_spec::{LoadOptions, Study};
 
 use crate::cli::RunArgs;
 use crate::progress::Bar;
@@ -99,9 +99,35 @@ fn resumable(
     Ok(Some(m))
 }
 
+/// The study of `args` and the file's text: read as `--allow-implausible` says; but
+/// with `--resume`, a study refused only for values outside what any roller has is
+/// read as the run it resumes read it, when that run (the manifest of the results
+/// folder) is of this very study: it was accepted when the run started.
+fn load(args: &RunArgs, shard: Shard) -> Result<(Study, String)> {
+    match Study::load_with_text(&args.study, &args.read.options()) {
+        Err(e) if args.resume && e.is_implausible() => {
+            let (study, text) =
+                Study::load_with_text(&args.study, &LoadOptions::ALLOW_IMPLAUSIBLE)?;
+            let dir = results_dir(args, &study, shard);
+            if !Manifest::read(&dir).is_ok_and(|m| m.study_hash == study.hash()) {
+                return Err(e.into());
+            }
+            eprintln!(
+                "note: {} resumes a run that allowed values outside what any roller has (--allow-implausible)",
+                dir.display()
+            );
+            Ok((study, text))
+        }
+        loaded => Ok(loaded?),
+    }
+}
+
 /// The command that resumes this run.
 fn resume_command(args: &RunArgs) -> String {
     let mut cmd = format!("cabsweep run {} --resume", args.study.display());
+    if args.read.allow_implausible {
+        cmd.push_str(" --allow-implausible");
+    }
     if let Some(s) = &args.shard {
         cmd.push_str(&format!(" --shard {s}"));
     }
@@ -113,11 +139,11 @@ fn resume_command(args: &RunArgs) -> String {
 
 /// Runs `cabsweep run`.
 pub fn run(args: &RunArgs) -> Result<Outcome> {
-    let (study, study_toml) = Study::load_with_text(&args.study)?;
+    let shard = shard_of(args.shard.as_deref())?;
+    let (study, study_toml) = load(args, shard)?;
     for w in &study.warnings {
         eprintln!("warning: {}: {w}", args.study.display());
     }
-    let shard = shard_of(args.shard.as_deref())?;
     let plan = runner::sensitivity::plan(&study)?;
     let dir = results_dir(args, &study, shard);
     // Before anything is written: a signal from now on is the run's to handle.

@@ -9,7 +9,7 @@ use crate::cli::ValidateArgs;
 
 /// Runs `cabsweep validate`.
 pub fn run(args: &ValidateArgs) -> Result<Outcome> {
-    let s = Study::load(&args.study)?;
+    let s = Study::load_with(&args.study, &args.read.options())?;
     println!("{}: valid study `{}`", args.study.display(), s.name);
     if let Some(d) = &s.description {
         println!("  {d}");

@@ -157,9 +157,58 @@ fn rank_prints_every_row_asked_for_and_adds_its_bounds_to_the_study_s() {
 
 #[test]
 fn validate_strict_stops_on_a_slip() {
-    let slip = common::repo().join("crates/study-spec/tests/data/slips/sag-in-centimetres.toml");
+    let slip = common::repo().join("crates/study-spec/tests/data/slips/mass-in-tonnes.toml");
     let o = cabsweep(&["validate", p(&slip)]);
-    assert!(o.status.success() && text(&o).contains("warning: constraints.sag_c1"));
+    assert!(o.status.success() && text(&o).contains("warning: the baseline's m_c = 0.9 kg"));
     let o = cabsweep(&["validate", p(&slip), "--strict"]);
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn a_value_no_roller_has_is_refused_unless_allowed_and_its_results_read_back() {
+    // A sag bound of 5 (cm meant): validate and run refuse it (exit 2, nothing
+    // written); --allow-implausible makes it a warning (and --strict an error again);
+    // the folder of a run that allowed it is ranked, and resumed without the flag,
+    // since its manifest's study was accepted when the run started.
+    let tmp = tempfile::tempdir().unwrap();
+    let study =
+        common::repo().join("crates/study-spec/tests/data/implausible/sag-in-centimetres.toml");
+    let err = |o: &std::process::Output| String::from_utf8_lossy(&o.stderr).into_owned();
+    let o = cabsweep(&["validate", p(&study)]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(err(&o).contains("`constraints.sag_c1.max` = 5.0: sag_c1 is a sag"), "{}", err(&o));
+    assert!(err(&o).contains("--allow-implausible accepts it"), "{}", err(&o));
+    let o = cabsweep(&["validate", p(&study), "--allow-implausible"]);
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(text(&o).contains("warning: constraints.sag_c1.max = 5.0"), "{}", text(&o));
+    let o = cabsweep(&["validate", p(&study), "--allow-implausible", "--strict"]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+
+    let refused = tmp.path().join("refused");
+    let o = cabsweep(&["run", p(&study), "--out", p(&refused), "-q"]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(!refused.exists(), "nothing written for a refused study");
+    let o = cabsweep(&["run", p(&study), "--out", p(&refused), "-q", "--resume"]);
+    assert_eq!(o.status.code(), Some(2), "nothing to resume: refused: {}", err(&o));
+
+    let out = tmp.path().join("out");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", p(&study), "--out", p(&out), "-q", "--no-plots", "--no-report"];
+        args.extend(extra);
+        cabsweep(&args)
+    };
+    let o = run(&["--allow-implausible"]);
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(err(&o).contains("warning: "), "the allowed value is a warning: {}", err(&o));
+    let o = cabsweep(&["rank", p(&out)]);
+    assert!(o.status.success(), "rank reads the folder's study: {}", err(&o));
+    assert!(text(&o).contains("sag_c1<=5"), "ranked under the study's bound: {}", text(&o));
+    let o = run(&["--resume"]);
+    assert!(o.status.success(), "resumed without the flag: {}", err(&o));
+    // A bound of the command line is held to the same rule.
+    let o = cabsweep(&["rank", p(&out), "--constraint", "stroke_s_peak<=8"]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(err(&o).contains("stroke_s_peak is a stroke"), "{}", err(&o));
+    let o = cabsweep(&["rank", p(&out), "--constraint", "stroke_s_peak<=8", "--allow-implausible"]);
+    assert!(o.status.success(), "{}", err(&o));
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 use polars::prelude::{
     BooleanChunked, DataFrame, IdxCa, IdxSize, NewChunkedArray, SortMultipleOptions,
 };
-use study_spec::{Bound, Order, Study};
+use study_spec::{Bound, LoadOptions, Order, Study};
 
 use crate::error::{Error, Result};
 use crate::layout::{MANIFEST, OPTIMUM, Phase, RANKS, SENSITIVITY};
@@ -16,11 +16,13 @@ use crate::store::{
     Source, config_columns, read_configs, read_source, read_sources, read_table, sources,
 };
 
-/// The study a results folder was computed from (kept in its manifest).
+/// The study a results folder was computed from (kept in its manifest), read with
+/// values outside what any roller has allowed: the run that wrote the folder
+/// accepted the study (with `--allow-implausible`, if it needed it).
 pub fn study(dir: &Path) -> Result<Study> {
     let m = Manifest::read(dir)?;
     let origin = dir.join(MANIFEST).display().to_string();
-    Ok(Study::from_toml(&m.study_toml, &origin)?)
+    Ok(Study::from_toml_with(&m.study_toml, &origin, &LoadOptions::ALLOW_IMPLAUSIBLE)?)
 }
 
 /// Every configuration of a complete results folder, in config_id order, with its

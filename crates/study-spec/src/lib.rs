@@ -57,6 +57,45 @@ pub enum ErrorKind {
         /// Why it is rejected.
         reason: String,
     },
+    /// A value outside what any roller has (a sag bound above 1 m): refused unless
+    /// the study is loaded with [`LoadOptions::allow_implausible`], which makes it a
+    /// warning.
+    #[error("`{key}` = {value}: {reason}; if it is meant, --allow-implausible accepts it")]
+    Implausible {
+        /// Key path, e.g. `constraints.sag_c1.max`.
+        key: String,
+        /// The offending value as written.
+        value: String,
+        /// What no roller has, and the likely slip.
+        reason: String,
+    },
+}
+
+impl StudyError {
+    /// Whether the study was refused for a value outside what any roller has alone
+    /// ([`ErrorKind::Implausible`]): [`LoadOptions::allow_implausible`] would accept it.
+    pub fn is_implausible(&self) -> bool {
+        matches!(self.kind, ErrorKind::Implausible { .. })
+    }
+}
+
+/// How a study file is read.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Accept values outside what any roller has (a sag bound above 1 m, a stroke
+    /// bound above 0.5 m, a bound on a parameter outside its range: docs/study-format.md,
+    /// Validation) as warnings in [`Study::warnings`] instead of refusing the study
+    /// with [`ErrorKind::Implausible`]: `--allow-implausible`, and every study read
+    /// back from a results folder (it was accepted when its run started).
+    pub allow_implausible: bool,
+}
+
+impl LoadOptions {
+    /// Every check an error: what [`Study::load`] and [`Study::from_toml`] do.
+    pub const STRICT: Self = Self { allow_implausible: false };
+    /// Values outside what any roller has accepted, as warnings: for a study that was
+    /// accepted so once (the study text of a results folder's manifest).
+    pub const ALLOW_IMPLAUSIBLE: Self = Self { allow_implausible: true };
 }
 
 /// What an axis does to the parameters at its value `v`.
@@ -378,8 +417,19 @@ impl Bound {
     }
 
     /// A bound written `column<=value` or `column>=value` (spaces allowed), as
-    /// `cabsweep rank --constraint` takes it; the column is checked against `study`'s.
+    /// `cabsweep rank --constraint` takes it; the column is checked against `study`'s,
+    /// and a value outside what any roller has is refused, as in `[constraints]`.
     pub fn parse(text: &str, study: &Study) -> Result<Bound, ErrorKind> {
+        Self::parse_with(text, study, &LoadOptions::STRICT)
+    }
+
+    /// [`Bound::parse`], a value outside what any roller has accepted where `options`
+    /// allow it.
+    pub fn parse_with(
+        text: &str,
+        study: &Study,
+        options: &LoadOptions,
+    ) -> Result<Bound, ErrorKind> {
         let key = "--constraint";
         let (column, side, value) = if let Some((c, v)) = text.split_once("<=") {
             (c, Side::Max, v)
@@ -406,6 +456,15 @@ impl Bound {
                 reason: "the bound must be finite".into(),
             });
         }
+        if let Some(f) = resolve::implausible_bound(key, &column, value, study)
+            && !options.allow_implausible
+        {
+            return Err(ErrorKind::Implausible {
+                key: f.key,
+                value: format!("{text:?}"),
+                reason: f.reason,
+            });
+        }
         Ok(Bound { column, side, value })
     }
 }
@@ -422,25 +481,42 @@ pub struct Config {
 }
 
 impl Study {
-    /// Reads and validates the study file at `path`.
+    /// Reads and validates the study file at `path`, strictly ([`LoadOptions::STRICT`]).
     pub fn load(path: &Path) -> Result<Self, StudyError> {
-        Self::load_with_text(path).map(|(study, _)| study)
+        Self::load_with(path, &LoadOptions::STRICT)
     }
 
-    /// Like [`Study::load`], also returning the file's text (kept with results).
-    pub fn load_with_text(path: &Path) -> Result<(Self, String), StudyError> {
+    /// Reads and validates the study file at `path` as `options` say.
+    pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Self, StudyError> {
+        Self::load_with_text(path, options).map(|(study, _)| study)
+    }
+
+    /// Like [`Study::load_with`], also returning the file's text (kept with results).
+    pub fn load_with_text(
+        path: &Path,
+        options: &LoadOptions,
+    ) -> Result<(Self, String), StudyError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| StudyError { file: file.clone(), kind: e.into() })?;
-        Ok((Self::from_toml(&text, &file)?, text))
+        Ok((Self::from_toml_with(&text, &file, options)?, text))
     }
 
-    /// Parses and validates study text; `file` names it in errors.
+    /// Parses and validates study text strictly; `file` names it in errors.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, StudyError> {
+        Self::from_toml_with(text, file, &LoadOptions::STRICT)
+    }
+
+    /// Parses and validates study text as `options` say; `file` names it in errors.
+    pub fn from_toml_with(
+        text: &str,
+        file: &str,
+        options: &LoadOptions,
+    ) -> Result<Self, StudyError> {
         let err = |kind| StudyError { file: file.to_owned(), kind };
         let raw: raw::RawStudy =
             toml::from_str(text).map_err(|e| err(ErrorKind::Toml(e.to_string())))?;
-        resolve::resolve(raw).map_err(err)
+        resolve::resolve(raw, options).map_err(err)
     }
 
     /// Number of configurations: the samples of `[sampling]`, else the grid's (1

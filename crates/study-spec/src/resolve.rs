@@ -83,6 +83,11 @@ pub mod ranges {
     pub const SPEED_KMH: (f64, f64) = (0.1, 100.0);
     /// An operation's road roughness `G_d(n0)`, m^3 (ISO 8608 A to H: 1.6e-5 to 0.26).
     pub const GD0_M3: (f64, f64) = (1e-9, 1.0);
+    /// The most an isolator's static sag can be on any roller, m: a bound above it
+    /// (centimetres meant?) is refused.
+    pub const SAG_M: f64 = 1.0;
+    /// The most an isolator's stroke (amplitude or rms) can be on any roller, m.
+    pub const STROKE_M: f64 = 0.5;
 }
 
 /// `v`, if it is within `[lo, hi]` (in `unit`).
@@ -105,7 +110,7 @@ fn within(key: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64, Er
 /// `-shard-I-of-N` beside it).
 pub const MAX_NAME: usize = 100;
 
-pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
+pub(crate) fn resolve(raw: RawStudy, options: &crate::LoadOptions) -> Result<Study, ErrorKind> {
     let name = raw.name.trim().to_owned();
     if name.len() > MAX_NAME {
         return Err(invalid(
@@ -381,6 +386,20 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         study.optimize = Some(optimize(o, &study)?);
     }
     robust_against_variables(&study)?;
+    for f in implausible(&study) {
+        if options.allow_implausible {
+            study.warnings.push(format!(
+                "{} = {:?}: {} (allowed by --allow-implausible)",
+                f.key, f.value, f.reason
+            ));
+        } else {
+            return Err(ErrorKind::Implausible {
+                key: f.key,
+                value: format!("{:?}", f.value),
+                reason: f.reason,
+            });
+        }
+    }
     let slips = slips(&study, &raw.axis);
     study.warnings.extend(slips);
     Ok(study)
@@ -389,7 +408,7 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
 /// The slips a first study makes that are valid but almost certainly not meant, as
 /// warnings with the value and the reason: a stiffness under 1e3 N/m or a mass
 /// under 1 kg (at the baseline or at an end of an axis), a `logspace` whose values
-/// look like exponents, a sag or stroke bound above 1 m.
+/// look like exponents. (A value no roller has is refused: [`implausible`].)
 fn slips(study: &Study, raw_axes: &[crate::raw::RawAxis]) -> Vec<String> {
     use solver_core::ParamKind;
     let mut out = Vec::new();
@@ -436,23 +455,125 @@ fn slips(study: &Study, raw_axes: &[crate::raw::RawAxis]) -> Vec<String> {
             }
         }
     }
+    out
+}
+
+/// A value of a study outside what any roller has.
+pub(crate) struct Implausible {
+    /// Its key path.
+    pub(crate) key: String,
+    /// The value.
+    pub(crate) value: f64,
+    /// What no roller has, and the likely slip.
+    pub(crate) reason: String,
+}
+
+/// The values of `study` outside what any roller has, in the order of the file's
+/// sections: a bound of `[constraints]` ([`implausible_bound`]), a value of
+/// `[optimize.front]` or an `exceed` of `[robust]` above the most its travel column
+/// can be ([`travel_limit`]: a sag bound of 5, centimetres meant, removes nothing).
+fn implausible(study: &Study) -> Vec<Implausible> {
+    let mut out = Vec::new();
     for b in &study.constraints {
-        let travel = b.column.starts_with("sag_") || b.column.contains("stroke_");
-        if travel && b.side == crate::Side::Max && b.value > 1.0 {
-            out.push(format!(
-                "constraints.{} = {{ max = {} }} allows more than a metre: sags and strokes are in m ({} cm is {})",
-                b.column,
-                b.value,
-                b.value,
-                b.value / 100.0
-            ));
+        let side = if b.side == Side::Min { "min" } else { "max" };
+        let key = format!("constraints.{}.{side}", b.column);
+        out.extend(implausible_bound(&key, &b.column, b.value, study));
+    }
+    if let Some(f) = study.optimize.as_ref().and_then(|o| o.front.as_ref()) {
+        for (i, &v) in f.values.iter().enumerate() {
+            let key = format!("optimize.front.values[{i}]");
+            out.extend(f.columns.iter().find_map(|c| beyond_travel(&key, c, v, study)));
+        }
+    }
+    if let Some(r) = &study.robust {
+        for m in &r.metrics {
+            if let Some(v) = m.exceed {
+                let key = format!("robust.exceed.{}", m.column);
+                out.extend(beyond_travel(&key, &m.column, v, study));
+            }
         }
     }
     out
 }
 
+/// What no roller has in a bound of `value` on `column` of `study` (at `key`): a
+/// value above the most its travel column can be ([`beyond_travel`]), or a bound on
+/// a parameter outside its range (`ParamKind::range`).
+pub(crate) fn implausible_bound(
+    key: &str,
+    column: &str,
+    value: f64,
+    study: &Study,
+) -> Option<Implausible> {
+    if let Some(f) = beyond_travel(key, column, value, study) {
+        return Some(f);
+    }
+    let p = Param::from_name(column).filter(|p| !p.kind().plausible(value))?;
+    Some(Implausible {
+        key: key.to_owned(),
+        value,
+        reason: format!(
+            "no roller has {p} there: a {} is {} (docs/study-format.md, Validation)",
+            p.kind().noun(),
+            p.kind().range_words()
+        ),
+    })
+}
+
+/// `value` on travel column `column` of `study` (at `key`), if it is above the most
+/// any roller's can be ([`travel_limit`]), with the likely slip.
+fn beyond_travel(key: &str, column: &str, value: f64, study: &Study) -> Option<Implausible> {
+    let (what, max) = travel_limit(column, study)?;
+    if value <= max {
+        return None;
+    }
+    // The value in centimetres and millimetres, to 12 digits (v / 100 is not always
+    // the decimal shift it reads as).
+    let tidy = |x: f64| format!("{x:.12e}").parse::<f64>().unwrap_or(x);
+    Some(Implausible {
+        key: key.to_owned(),
+        value,
+        reason: format!(
+            "{column} is a {what}, and no roller's is above {max} m: {what}s are in m ({value} cm is {}, {value} mm is {})",
+            tidy(value / 100.0),
+            tidy(value / 1000.0)
+        ),
+    })
+}
+
+/// The most any roller's `column` of `study` can be, with what the column is ("sag",
+/// "stroke"), for its travel columns: the sags, strokes and rms strokes, and
+/// `[robust]`'s statistics of them (not the share of cases above a value).
+fn travel_limit(column: &str, study: &Study) -> Option<(&'static str, f64)> {
+    let c = crate::columns::metric_columns(study).into_iter().find(|c| c.name == column)?;
+    let metric = match c.metric {
+        Metric::Robust(k) => {
+            let r = study.robust.as_ref()?;
+            let rc = &r.columns[usize::from(k)];
+            // The statistics in the metric's unit; a share or a count is no travel.
+            use crate::robust::Stat;
+            match rc.stat {
+                Stat::Worst | Stat::Mean | Stat::Quantile(_) | Stat::Scenario(_) => {
+                    r.metrics[rc.metric?].metric
+                }
+                _ => return None,
+            }
+        }
+        m => m,
+    };
+    match metric {
+        Metric::Sag(_) => Some(("sag", ranges::SAG_M)),
+        Metric::StrokePeak(_) | Metric::StrokeDrum(_) | Metric::OpStrokeRms(..) => {
+            Some(("stroke", ranges::STROKE_M))
+        }
+        _ => None,
+    }
+}
+
 /// Refuses `[optimize]` variables of their own that set a parameter a `[robust]`
-/// scenario or tolerance changes (the case would undo the variable, or move it).
+/// scenario or tolerance changes (the case would undo the variable, or move it), or
+/// that scale one a scenario sets (the case would replace the scaled value: the
+/// variable would change nothing in it).
 fn robust_against_variables(study: &Study) -> Result<(), ErrorKind> {
     let (Some(r), Some(o)) = (&study.robust, &study.optimize) else { return Ok(()) };
     if o.from_axes {

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use study_spec::{Effect, Study};
+use study_spec::{Effect, LoadOptions, Study};
 
 fn toml_files(dir: &Path) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
@@ -93,7 +93,7 @@ fn every_slip_validates_with_its_warning() {
     // in `# warn:` lines.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/slips");
     let files = toml_files(&dir);
-    assert!(files.len() >= 4);
+    assert!(files.len() >= 3);
     for f in files {
         let text = std::fs::read_to_string(&f).unwrap();
         let expected: Vec<&str> = text.lines().filter_map(|l| l.strip_prefix("# warn: ")).collect();
@@ -104,6 +104,60 @@ fn every_slip_validates_with_its_warning() {
             assert!(all.contains(e), "{}: expected {e:?} in:\n{all}", f.display());
         }
     }
+}
+
+#[test]
+fn every_implausible_study_fails_unless_allowed() {
+    // A value outside what any roller has: refused by a strict load with the
+    // messages of its `# expect:` lines (an `Implausible` error), and with
+    // `allow_implausible` accepted with the warnings of its `# warn:` lines.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/implausible");
+    let files = toml_files(&dir);
+    assert!(files.len() >= 6);
+    for f in files {
+        let text = std::fs::read_to_string(&f).unwrap();
+        let lines = |prefix: &str| -> Vec<String> {
+            text.lines().filter_map(|l| l.strip_prefix(prefix)).map(str::to_owned).collect()
+        };
+        let (expected, warned) = (lines("# expect: "), lines("# warn: "));
+        assert!(!expected.is_empty() && !warned.is_empty(), "{}", f.display());
+        let err = match Study::load(&f) {
+            Ok(_) => panic!("{} validated but should not", f.display()),
+            Err(e) => e,
+        };
+        assert!(err.is_implausible(), "{}: {err}", f.display());
+        let message = err.to_string();
+        for e in &expected {
+            assert!(message.contains(e.as_str()), "{}: expected {e:?} in:\n{message}", f.display());
+        }
+        let s = Study::load_with(&f, &LoadOptions::ALLOW_IMPLAUSIBLE)
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        let all = s.warnings.join("\n");
+        for w in &warned {
+            assert!(all.contains(w.as_str()), "{}: expected {w:?} in:\n{all}", f.display());
+        }
+        let strict = Study::from_toml_with(&text, "s", &LoadOptions::default());
+        assert!(strict.is_err_and(|e| e.is_implausible()), "{}: strict by default", f.display());
+    }
+}
+
+#[test]
+fn a_plausible_bound_stays_a_bound() {
+    // Bounds at the limits themselves (a sag of 1 m, a stroke of 0.5 m) and a
+    // parameter bound inside its range are accepted strictly, without warnings.
+    let text = r#"
+        name = "t"
+        [[drum]]
+        frequency = 28.0
+        amplitude = 1.9e-3
+        [constraints]
+        sag_c1 = { max = 1.0 }
+        stroke_c2_peak = { max = 0.5 }
+        k_c1 = { min = 1.0, max = 1e10 }
+    "#;
+    let s = Study::from_toml(text, "inline").unwrap();
+    assert_eq!(s.constraints.len(), 4);
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
 }
 
 #[test]

@@ -50,9 +50,16 @@ fn param_names() -> String {
     Param::ALL.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ")
 }
 
+/// The parameter `name` (at `key`), else an error suggesting the closest names.
 pub(crate) fn param(key: &str, name: &str) -> Result<Param, ErrorKind> {
     Param::from_name(name).ok_or_else(|| {
-        invalid(key, name, format!("unknown parameter; the parameters are {}", param_names()))
+        let reason = crate::suggest::unknown(
+            &format!("unknown parameter {name:?}"),
+            name,
+            Param::ALL.iter().map(|p| p.name()),
+            &format!("the parameters are {}", param_names()),
+        );
+        invalid(key, name, reason)
     })
 }
 
@@ -76,6 +83,11 @@ pub mod ranges {
     pub const SPEED_KMH: (f64, f64) = (0.1, 100.0);
     /// An operation's road roughness `G_d(n0)`, m^3 (ISO 8608 A to H: 1.6e-5 to 0.26).
     pub const GD0_M3: (f64, f64) = (1e-9, 1.0);
+    /// The most an isolator's static sag can be on any roller, m: a bound above it
+    /// (centimetres meant?) is refused.
+    pub const SAG_M: f64 = 1.0;
+    /// The most an isolator's stroke (amplitude or rms) can be on any roller, m.
+    pub const STROKE_M: f64 = 0.5;
 }
 
 /// `v`, if it is within `[lo, hi]` (in `unit`).
@@ -98,7 +110,7 @@ fn within(key: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64, Er
 /// `-shard-I-of-N` beside it).
 pub const MAX_NAME: usize = 100;
 
-pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
+pub(crate) fn resolve(raw: RawStudy, options: &crate::LoadOptions) -> Result<Study, ErrorKind> {
     let name = raw.name.trim().to_owned();
     if name.len() > MAX_NAME {
         return Err(invalid(
@@ -223,11 +235,36 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         }
         axes.push(axis);
     }
-    // One parameter set twice: the later axis, or an axis over [model.params], would
-    // win silently.
+    // One parameter set twice, or set after an axis scales it: the later axis, or an
+    // axis over [model.params], would win silently, and the scales be lost. (A scale
+    // after a set multiplies the value set: that is kept.)
     for (j, a) in axes.iter().enumerate() {
         let Effect::Set(ps) = &a.effect else { continue };
         for &p in ps {
+            let scalers: Vec<String> = axes[..j]
+                .iter()
+                .filter(|b| matches!(&b.effect, Effect::Scale(t) if t.iter().any(|&(q, _)| q == p)))
+                .map(|b| format!("`{}`", b.name))
+                .collect();
+            if let Some((last, rest)) = scalers.split_last() {
+                let (who, lost, them) = if rest.is_empty() {
+                    (format!("axis {last} scales"), "its scale is", "it")
+                } else {
+                    (
+                        format!("axes {} and {last} scale", rest.join(", ")),
+                        "their scales are",
+                        "them",
+                    )
+                };
+                return Err(invalid(
+                    format!("axis[{j}].set"),
+                    p.name(),
+                    format!(
+                        "{who} {p}, and axis `{}` sets it after {them}, so {lost} lost at every value: put axis `{}` before {them} (a scale after a set multiplies the value set)",
+                        a.name, a.name
+                    ),
+                ));
+            }
             let earlier =
                 axes[..j].iter().find(|b| matches!(&b.effect, Effect::Set(q) if q.contains(&p)));
             if let Some(b) = earlier {
@@ -354,6 +391,20 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
         study.optimize = Some(optimize(o, &study)?);
     }
     robust_against_variables(&study)?;
+    for f in implausible(&study) {
+        if options.allow_implausible {
+            study.warnings.push(format!(
+                "{} = {:?}: {} (allowed by --allow-implausible)",
+                f.key, f.value, f.reason
+            ));
+        } else {
+            return Err(ErrorKind::Implausible {
+                key: f.key,
+                value: format!("{:?}", f.value),
+                reason: f.reason,
+            });
+        }
+    }
     let slips = slips(&study, &raw.axis);
     study.warnings.extend(slips);
     Ok(study)
@@ -362,7 +413,7 @@ pub(crate) fn resolve(raw: RawStudy) -> Result<Study, ErrorKind> {
 /// The slips a first study makes that are valid but almost certainly not meant, as
 /// warnings with the value and the reason: a stiffness under 1e3 N/m or a mass
 /// under 1 kg (at the baseline or at an end of an axis), a `logspace` whose values
-/// look like exponents, a sag or stroke bound above 1 m.
+/// look like exponents. (A value no roller has is refused: [`implausible`].)
 fn slips(study: &Study, raw_axes: &[crate::raw::RawAxis]) -> Vec<String> {
     use solver_core::ParamKind;
     let mut out = Vec::new();
@@ -409,29 +460,145 @@ fn slips(study: &Study, raw_axes: &[crate::raw::RawAxis]) -> Vec<String> {
             }
         }
     }
+    out
+}
+
+/// A value of a study outside what any roller has.
+pub(crate) struct Implausible {
+    /// Its key path.
+    pub(crate) key: String,
+    /// The value.
+    pub(crate) value: f64,
+    /// What no roller has, and the likely slip.
+    pub(crate) reason: String,
+}
+
+/// The values of `study` outside what any roller has, in the order of the file's
+/// sections: a bound of `[constraints]` ([`implausible_bound`]), a value of
+/// `[optimize.front]` or an `exceed` of `[robust]` above the most its travel column
+/// can be ([`travel_limit`]: a sag bound of 5, centimetres meant, removes nothing).
+fn implausible(study: &Study) -> Vec<Implausible> {
+    let mut out = Vec::new();
     for b in &study.constraints {
-        let travel = b.column.starts_with("sag_") || b.column.contains("stroke_");
-        if travel && b.side == crate::Side::Max && b.value > 1.0 {
-            out.push(format!(
-                "constraints.{} = {{ max = {} }} allows more than a metre: sags and strokes are in m ({} cm is {})",
-                b.column,
-                b.value,
-                b.value,
-                b.value / 100.0
-            ));
+        let side = if b.side == Side::Min { "min" } else { "max" };
+        let key = format!("constraints.{}.{side}", b.column);
+        out.extend(implausible_bound(&key, &b.column, b.value, study));
+    }
+    if let Some(f) = study.optimize.as_ref().and_then(|o| o.front.as_ref()) {
+        for (i, &v) in f.values.iter().enumerate() {
+            let key = format!("optimize.front.values[{i}]");
+            out.extend(f.columns.iter().find_map(|c| beyond_travel(&key, c, v, study)));
+        }
+    }
+    if let Some(r) = &study.robust {
+        for m in &r.metrics {
+            if let Some(v) = m.exceed {
+                let key = format!("robust.exceed.{}", m.column);
+                out.extend(beyond_travel(&key, &m.column, v, study));
+            }
         }
     }
     out
 }
 
+/// What no roller has in a bound of `value` on `column` of `study` (at `key`): a
+/// value above the most its travel column can be ([`beyond_travel`]), or a bound on
+/// a parameter outside its range (`ParamKind::range`).
+pub(crate) fn implausible_bound(
+    key: &str,
+    column: &str,
+    value: f64,
+    study: &Study,
+) -> Option<Implausible> {
+    if let Some(f) = beyond_travel(key, column, value, study) {
+        return Some(f);
+    }
+    let p = Param::from_name(column).filter(|p| !p.kind().plausible(value))?;
+    Some(Implausible {
+        key: key.to_owned(),
+        value,
+        reason: format!(
+            "no roller has {p} there: a {} is {} (docs/study-format.md, Validation)",
+            p.kind().noun(),
+            p.kind().range_words()
+        ),
+    })
+}
+
+/// `value` on travel column `column` of `study` (at `key`), if it is above the most
+/// any roller's can be ([`travel_limit`]), with the likely slip.
+fn beyond_travel(key: &str, column: &str, value: f64, study: &Study) -> Option<Implausible> {
+    let (what, max) = travel_limit(column, study)?;
+    if value <= max {
+        return None;
+    }
+    // The value in centimetres and millimetres, to 12 digits (v / 100 is not always
+    // the decimal shift it reads as).
+    let tidy = |x: f64| format!("{x:.12e}").parse::<f64>().unwrap_or(x);
+    Some(Implausible {
+        key: key.to_owned(),
+        value,
+        reason: format!(
+            "{column} is a {what}, and no roller's is above {max} m: {what}s are in m ({value} cm is {}, {value} mm is {})",
+            tidy(value / 100.0),
+            tidy(value / 1000.0)
+        ),
+    })
+}
+
+/// The most any roller's `column` of `study` can be, with what the column is ("sag",
+/// "stroke"), for its travel columns: the sags, strokes and rms strokes, and
+/// `[robust]`'s statistics of them (not the share of cases above a value).
+fn travel_limit(column: &str, study: &Study) -> Option<(&'static str, f64)> {
+    let c = crate::columns::metric_columns(study).into_iter().find(|c| c.name == column)?;
+    let metric = match c.metric {
+        Metric::Robust(k) => {
+            let r = study.robust.as_ref()?;
+            let rc = &r.columns[usize::from(k)];
+            // The statistics in the metric's unit; a share or a count is no travel.
+            use crate::robust::Stat;
+            match rc.stat {
+                Stat::Worst | Stat::Mean | Stat::Quantile(_) | Stat::Scenario(_) => {
+                    r.metrics[rc.metric?].metric
+                }
+                _ => return None,
+            }
+        }
+        m => m,
+    };
+    match metric {
+        Metric::Sag(_) => Some(("sag", ranges::SAG_M)),
+        Metric::StrokePeak(_) | Metric::StrokeDrum(_) | Metric::OpStrokeRms(..) => {
+            Some(("stroke", ranges::STROKE_M))
+        }
+        _ => None,
+    }
+}
+
 /// Refuses `[optimize]` variables of their own that set a parameter a `[robust]`
-/// scenario or tolerance changes (the case would undo the variable, or move it).
+/// scenario or tolerance changes (the case would undo the variable, or move it), or
+/// that scale one a scenario sets (the case would replace the scaled value: the
+/// variable would change nothing in it).
 fn robust_against_variables(study: &Study) -> Result<(), ErrorKind> {
     let (Some(r), Some(o)) = (&study.robust, &study.optimize) else { return Ok(()) };
     if o.from_axes {
         return Ok(());
     }
     for (i, v) in o.variables.iter().enumerate() {
+        if let Effect::Scale(terms) = &v.effect {
+            for &(p, _) in terms {
+                if let Some(s) = r.scenarios.iter().find(|s| s.set.iter().any(|&(q, _)| q == p)) {
+                    return Err(invalid(
+                        format!("optimize.variable[{i}].scale"),
+                        p.name(),
+                        format!(
+                            "robust scenario `{}` sets {p}, which replaces the value variable `{}` scales in its cases, so the variable changes nothing there: vary it in one place (a scenario's `factor` multiplies instead)",
+                            s.name, v.name
+                        ),
+                    ));
+                }
+            }
+        }
         let Effect::Set(ps) = &v.effect else { continue };
         for &p in ps {
             let scenario =
@@ -462,7 +629,12 @@ pub(crate) fn study_metric(key: &str, name: &str, study: &Study) -> Result<Metri
     {
         return Ok(Metric::Robust(k as u16));
     }
-    metric(key, name, &study.operation_names)
+    let robust: Vec<&str> = study
+        .robust
+        .as_ref()
+        .map(|r| r.columns.iter().map(|c| c.name.as_str()).collect())
+        .unwrap_or_default();
+    metric_among(key, name, &study.operation_names, &robust)
 }
 
 /// The bounds of `[constraints]` (a table `{ min = .., max = .. }` per column).
@@ -523,31 +695,22 @@ pub(crate) fn known_column(key: &str, column: &str, study: &Study) -> Result<(),
     if names.iter().any(|n| n == column) {
         return Ok(());
     }
-    let mut by_distance: Vec<(usize, &String)> =
-        names.iter().map(|n| (edit_distance(column, n), n)).collect();
-    by_distance.sort();
-    let closest: Vec<&str> = by_distance.iter().take(3).map(|(_, n)| n.as_str()).collect();
-    Err(invalid(
-        key,
-        column,
-        format!("the results have no such numeric column; the closest are {}", closest.join(", ")),
-    ))
+    Err(invalid(key, column, unknown_column(column, &names)))
 }
 
-/// The Levenshtein distance between `a` and `b` (insertions, deletions, substitutions).
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
-            prev = cur;
-        }
-    }
-    row[b.len()]
+/// Why `column`, none of `names`, is refused: the closest of them suggested (if one
+/// is close), and the three closest listed.
+fn unknown_column(column: &str, names: &[String]) -> String {
+    let mut by_distance: Vec<(usize, &String)> =
+        names.iter().map(|n| (crate::suggest::distance(column, n), n)).collect();
+    by_distance.sort();
+    let closest: Vec<&str> = by_distance.iter().take(3).map(|(_, n)| n.as_str()).collect();
+    crate::suggest::unknown(
+        "the results have no such numeric column",
+        column,
+        names.iter().map(String::as_str),
+        &format!("the closest are {}", closest.join(", ")),
+    )
 }
 
 /// An integer key in `min..=max` as `u64`.
@@ -610,6 +773,13 @@ fn sampling(
 /// day's exposure (`a8`, ...) or an operation's (`op_compaction_seat_z_aw`), the
 /// last two only with operations.
 pub(crate) fn metric(key: &str, name: &str, ops: &[String]) -> Result<Metric, ErrorKind> {
+    metric_among(key, name, ops, &[])
+}
+
+/// [`metric`], where the names of `more` (a study's `[robust]` columns, which the
+/// caller has looked for already) are metrics too: an unknown name is refused with
+/// the closest of all of them, and the list.
+fn metric_among(key: &str, name: &str, ops: &[String], more: &[&str]) -> Result<Metric, ErrorKind> {
     let of_op = ops.iter().enumerate().find_map(|(o, op)| {
         let what = name.strip_prefix("op_")?.strip_prefix(op.as_str())?.strip_prefix('_')?;
         Metric::of_operation_named(what, o)
@@ -623,15 +793,29 @@ pub(crate) fn metric(key: &str, name: &str, ops: &[String]) -> Result<Metric, Er
         Some(m) => Ok(m),
         None => {
             let mut all: Vec<String> = Metric::all().iter().map(|m| m.name()).collect();
+            // The names a study of these operations may write, to suggest from.
+            let mut known = all.clone();
             if !ops.is_empty() {
                 all.extend(Metric::EXPOSURE.iter().map(|m| m.name()));
+                known.extend(Metric::EXPOSURE.iter().map(|m| m.name()));
                 all.extend(
                     Metric::of_operation(0)
                         .iter()
                         .map(|m| format!("op_{{operation}}_{}", m.name())),
                 );
+                for (o, op) in ops.iter().enumerate() {
+                    known.extend(
+                        Metric::of_operation(o).iter().map(|m| format!("op_{op}_{}", m.name())),
+                    );
+                }
             }
-            Err(invalid(key, name, format!("unknown metric; the metrics are {}", all.join(", "))))
+            let mut list = format!("the metrics are {}", all.join(", "));
+            if !more.is_empty() {
+                list.push_str(&format!("; and [robust]'s columns {}", more.join(", ")));
+            }
+            let known = known.iter().map(String::as_str).chain(more.iter().copied());
+            let head = format!("unknown metric {name:?}");
+            Err(invalid(key, name, crate::suggest::unknown(&head, name, known, &list)))
         }
     }
 }
@@ -1317,6 +1501,10 @@ fn result_column(key: &str, name: &str, study: &Study) -> Result<String, ErrorKi
             format!("depends on the drum point: name one of its columns, {}", tagged.join(", ")),
         ));
     }
-    known_column(key, name, study)?;
+    if !crate::columns::numeric_columns(study).iter().any(|c| c == name) {
+        // Suggested from the columns an evaluation gives, not the design's.
+        let results: Vec<String> = metrics.into_iter().map(|c| c.name).chain(modes).collect();
+        return Err(invalid(key, name, unknown_column(name, &results)));
+    }
     Err(invalid(key, name, "is a column of the design, not of an evaluation's results"))
 }

@@ -310,6 +310,10 @@ pub enum Format {
     Csv,
     /// A JSON array of objects, one per row.
     Json,
+    /// The first row (the best configuration, or with `--optimum` the optimum) as a
+    /// `[model.params]` block for a study on the reference roller: every parameter
+    /// that differs from it, to the digits that read back to the same value.
+    Toml,
 }
 
 /// Arguments of `cabsweep plot`.

@@ -29,7 +29,13 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
         Some(OrderArg::Desc) => Order::Desc,
         None => s.rank.order,
     };
-    let top = if args.all { usize::MAX } else { args.top.unwrap_or(s.rank.top) };
+    let top = if args.format == Format::Toml {
+        1
+    } else if args.all {
+        usize::MAX
+    } else {
+        args.top.unwrap_or(s.rank.top)
+    };
     let drums = drums(args, &s, by.per_drum())?;
     let columns: Vec<String> = drums.iter().map(|&d| column_name(&s, by, d)).collect();
     one_table(args, &columns)?;
@@ -39,6 +45,9 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
     // The bounded columns beside the metric, so that a row shows why it is in.
     let mut keep = axes.clone();
     keep.extend(bounds.iter().map(|b| b.column.clone()).filter(|c| !axes.contains(c)));
+    if args.format == Format::Toml {
+        keep.extend(solver_core::Param::ALL.iter().map(|p| p.name().to_owned()));
+    }
     for column in columns {
         keep.retain(|c| *c != column);
         let df = ranked_where(&args.results, &column, order, top, &keep, &filter)?;
@@ -48,7 +57,17 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
             println!(
                 "{column}: no configuration{under}; the nearest misses (fewest bounds broken, then the smallest total relative violation, the sum of how far past its limit each value is, over the limit):"
             );
-            print(args, &misses.rows);
+            // The violation as every page writes it: a percentage of the limits.
+            let mut rows = misses.rows.clone();
+            if let Ok(v) = rows.column("violation").and_then(|c| c.f64()).cloned() {
+                let pct: polars::prelude::Float64Chunked =
+                    v.iter().map(|x| x.map(|x| x * 100.0)).collect();
+                rows.with_column(polars::prelude::IntoColumn::into_column(
+                    pct.with_name("violation_pct".into()),
+                ))?;
+                rows = rows.drop("violation")?;
+            }
+            print(args, &rows);
             let reach: Vec<String> = misses
                 .reach
                 .iter()
@@ -86,7 +105,32 @@ fn print(args: &RankArgs, df: &polars::prelude::DataFrame) {
         Format::Table => print!("{}", crate::table::text(df)),
         Format::Csv => print!("{}", crate::table::csv(df)),
         Format::Json => print!("{}", crate::table::json(df)),
+        Format::Toml => print!("{}", params_block(df, "the first row")),
     }
+}
+
+/// Row 0 of `df` (a table of the folder's that holds the 37 parameters) as a
+/// `[model.params]` block: every parameter that differs from the reference roller,
+/// written in the shortest form that reads back to the same bits (`what` names the
+/// row in the comment above the block).
+pub fn params_block(df: &polars::prelude::DataFrame, what: &str) -> String {
+    use solver_core::{Param, Params};
+    let mut out = format!(
+        "# {what}, as a study on the reference roller writes it (preset = \"reference\")\n[model.params]\n"
+    );
+    if df.height() == 0 {
+        return "# no row to print\n".to_owned();
+    }
+    for p in Param::ALL {
+        let v = df.column(p.name()).ok().and_then(|c| c.f64().ok()?.get(0));
+        let Some(v) = v else { continue };
+        if v.to_bits() != Params::REFERENCE.get(p).to_bits() {
+            // Rust's `{v:?}` of an f64 is its shortest round-trip form, with a `.0`
+            // where it is whole: a TOML float.
+            out.push_str(&format!("{} = {v:?}\n", p.name()));
+        }
+    }
+    out
 }
 
 /// For csv and json, one table: a metric of drum points needs `--drum`.
@@ -206,6 +250,23 @@ fn optimum(args: &RankArgs, s: &Study) -> Result<Outcome> {
     columns.extend(opt.variables.iter().map(|v| v.name.clone()));
     columns.extend([opt.objective.clone(), "feasible".to_owned(), "converged".to_owned()]);
     columns.extend(["evaluations".to_owned(), "binding".to_owned()]);
+    if args.format == Format::Toml {
+        // The best optimum's row: its search's (the summary names it).
+        let summary = results::summary::Summary::read(&args.results)?;
+        let Some(best) = summary.optimize.and_then(|o| o.best) else {
+            return Err(usage(format!("{} holds no optimum", args.results.display())));
+        };
+        let starts = df.column("start")?.u64()?.clone();
+        let row = (0..df.height()).find(|&i| starts.get(i) == Some(best.search)).unwrap_or(0);
+        let what = format!(
+            "the optimum of {} (search {}, {})",
+            opt.objective,
+            best.search,
+            if best.feasible { "feasible" } else { "INFEASIBLE" }
+        );
+        print!("{}", params_block(&df.slice(row as i64, 1), &what));
+        return Ok(Outcome::Success);
+    }
     let df = df.select(columns)?;
     let top = args.top.unwrap_or(df.height());
     if args.format == Format::Table {

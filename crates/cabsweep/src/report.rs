@@ -221,12 +221,12 @@ pub fn misses(m: &results::summary::NearestMisses, metric: &str) {
             .map(|(c, v)| format!("{c} = {}", text(*v)))
             .collect();
         println!(
-            "    config {} ({}): {metric} = {}; breaks {} ({:.1} % past its limits in all); {}",
+            "    config {} ({}): {metric} = {}; breaks {} ({} past its limits in all); {}",
             x.config_id,
             axes.join(", "),
             text(x.metric),
             x.violated.join(", "),
-            x.violation * 100.0,
+            runner::report::format::violation(x.violation),
             values.join(", ")
         );
     }
@@ -352,7 +352,8 @@ fn optimized(o: &results::summary::OptimizeSummary) {
     let vars: Vec<String> = b
         .variables
         .iter()
-        .map(|(n, v)| format!("{n} = {}", crate::table::float(round4(*v))))
+        // To every digit: a value to enter again (`rank --optimum --format toml`).
+        .map(|(n, v)| format!("{n} = {v:?}"))
         .collect();
     let value =
         b.configuration.value(metric).map_or_else(|| "null".to_owned(), |v| format!("{v:.6}"));

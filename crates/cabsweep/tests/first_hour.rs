@@ -212,3 +212,39 @@ fn a_value_no_roller_has_is_refused_unless_allowed_and_its_results_read_back() {
     let o = cabsweep(&["rank", p(&out), "--constraint", "stroke_s_peak<=8", "--allow-implausible"]);
     assert!(o.status.success(), "{}", err(&o));
 }
+
+#[test]
+fn rank_as_toml_gives_the_best_configuration_s_parameters_to_the_bit() {
+    // `rank --format toml` prints the best configuration as a [model.params] block:
+    // read back by the study parser, it is the configuration's parameters exactly
+    // (every digit that matters, the axes' products included: 0.65 x k_c1 is no
+    // short decimal).
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("toml.toml");
+    let drum = "[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n";
+    std::fs::write(
+        &file,
+        format!("name = \"toml\"\n{drum}[[axis]]\nname = \"mount_scale\"\nlinspace = [0.5, 1.5, 21]\nscale = {{ k_c1 = 1, k_c2 = 1 }}\n[[axis]]\nname = \"seat_damping\"\nvalues = [400.0, 1500.0]\nset = \"c_s\"\n"),
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    run(&file, &out, &["--no-plots", "--no-report"]);
+    let o = cabsweep(&["rank", p(&out), "--format", "toml"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let block = text(&o);
+    let id: u64 = {
+        let o = cabsweep(&["rank", p(&out), "--format", "csv", "--top", "1"]);
+        let csv = text(&o);
+        csv.lines().nth(1).unwrap().split(',').next().unwrap().parse().unwrap()
+    };
+    let again = study_spec::Study::from_toml(
+        &format!("name = \"again\"\n[model]\npreset = \"reference\"\n{block}{drum}"),
+        "again.toml",
+    )
+    .unwrap_or_else(|e| panic!("{e}\n{block}"));
+    let s = study_spec::Study::load(&file).unwrap();
+    let want = s.config(id).params;
+    for q in solver_core::Param::ALL {
+        assert_eq!(again.base.get(q).to_bits(), want.get(q).to_bits(), "{q} in\n{block}");
+    }
+}

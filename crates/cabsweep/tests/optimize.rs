@@ -59,6 +59,22 @@ fn an_optimum_on_its_only_active_bound_is_where_the_sag_reaches_it() {
     let sag = b.configuration.value("sag_c1").unwrap();
     assert!(sag <= 0.08 && (sag - 0.08).abs() < 1e-6 * 0.08, "sag {sag}");
     assert_eq!(b.binding, ["sag_c1<=0.08"]);
+    // `rank --optimum --format toml`: the optimum as a [model.params] block, read
+    // back by the study parser to its parameters exactly (it is to be entered again).
+    let o = cabsweep(&["rank", p(&out), "--optimum", "--format", "toml"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let block = String::from_utf8_lossy(&o.stdout).into_owned();
+    let drum = "[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n";
+    let again = study_spec::Study::from_toml(
+        &format!("name = \"again\"\n[model]\npreset = \"reference\"\n{block}{drum}"),
+        "again.toml",
+    )
+    .unwrap_or_else(|e| panic!("{e}\n{block}"));
+    let study = study_spec::Study::load(&file).unwrap();
+    let want = study.optimize.as_ref().unwrap().params(&study, &[scale]);
+    for q in solver_core::Param::ALL {
+        assert_eq!(again.base.get(q).to_bits(), want.get(q).to_bits(), "{q} in\n{block}");
+    }
 }
 
 #[test]

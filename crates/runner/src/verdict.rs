@@ -22,73 +22,84 @@ pub fn judge(study: &Study, ranked: Metric, drum: usize, c: &Configuration) -> O
     if let Some(label) = exposure_label(ranked) {
         return own(&column, label, c);
     }
-    if let (Metric::Robust(k), Some(robust)) = (ranked, &study.robust) {
-        let rc = &robust.columns[usize::from(k)];
-        if let Some(m) = rc.metric.map(|j| &robust.metrics[j]) {
-            if let Some(label) = exposure_label(m.metric) {
-                let value = c.value(&column)?;
-                let verdict = Verdict::of(value);
-                let v = num(value);
-                let (words, short) = match rc.stat {
-                    Stat::Quantile(j) => {
-                        let pct = robust.quantiles[j] * 100.0;
-                        let rest = num(100.0 - pct);
-                        let pct = num(pct);
-                        match verdict {
-                            Verdict::BelowAction => (
-                                format!(
-                                    "at least {pct} % of the cases below the action value {ACTION_VALUE} m/s² ({column} = {v})"
-                                ),
-                                format!("{pct} % pass"),
-                            ),
-                            Verdict::BetweenActionAndLimit => (
-                                format!(
-                                    "more than {rest} % of the cases above the action value {ACTION_VALUE} m/s² ({column} = {v})"
-                                ),
-                                format!("{column}: above action"),
-                            ),
-                            Verdict::AboveLimit => (
-                                format!(
-                                    "more than {rest} % of the cases above the limit value {LIMIT_VALUE} m/s² ({column} = {v})"
-                                ),
-                                format!("{column}: above limit"),
-                            ),
-                        }
-                    }
-                    Stat::Worst => match verdict {
-                        Verdict::BelowAction => (
-                            format!(
-                                "every case below the action value {ACTION_VALUE} m/s² ({column} = {v})"
-                            ),
-                            "all cases pass".to_owned(),
-                        ),
-                        _ => (
-                            format!("the worst case's {label} {v} m/s², {}", verdict.words()),
-                            format!("worst case: {}", short(verdict)),
-                        ),
-                    },
-                    Stat::Mean => (
-                        format!("the mean {label} over the cases {v} m/s², {}", verdict.words()),
-                        format!("mean: {}", short(verdict)),
-                    ),
-                    Stat::Scenario(i) => {
-                        let name = &robust.scenarios[i].name;
-                        (
-                            format!("in scenario {name}, {label} {v} m/s², {}", verdict.words()),
-                            format!("{name}: {}", short(verdict)),
-                        )
-                    }
-                    // A share, a count, or the best case is no exposure verdict: the
-                    // nominal one.
-                    Stat::Best | Stat::Exceed | Stat::Cases | Stat::Feasible | Stat::Breaks(_) => {
-                        return nominal(study, c);
-                    }
-                };
-                return Some(Judgement { column, value, verdict: Some(verdict), words, short });
-            }
-        }
+    if let Metric::Robust(k) = ranked
+        && let Some(judged) = robust_statistic(study, usize::from(k), &column, c)
+    {
+        return judged;
     }
     nominal(study, c)
+}
+
+/// The verdict on `c` of a ranking by `[robust]` column `k` (named `column`):
+/// `None` where it is no statistic of an exposure; `Some(None)` where `c` holds no
+/// value of it.
+fn robust_statistic(
+    study: &Study,
+    k: usize,
+    column: &str,
+    c: &Configuration,
+) -> Option<Option<Judgement>> {
+    let robust = study.robust.as_ref()?;
+    let rc = &robust.columns[k];
+    let m = &robust.metrics[rc.metric?];
+    let label = exposure_label(m.metric)?;
+    let Some(value) = c.value(column) else { return Some(None) };
+    let verdict = Verdict::of(value);
+    let v = num(value);
+    let (words, short) = match rc.stat {
+        Stat::Quantile(j) => {
+            let pct = robust.quantiles[j] * 100.0;
+            let rest = num(100.0 - pct);
+            let pct = num(pct);
+            match verdict {
+                Verdict::BelowAction => (
+                    format!(
+                        "at least {pct} % of the cases below the action value {ACTION_VALUE} m/s² ({column} = {v})"
+                    ),
+                    format!("{pct} % pass"),
+                ),
+                Verdict::BetweenActionAndLimit => (
+                    format!(
+                        "more than {rest} % of the cases above the action value {ACTION_VALUE} m/s² ({column} = {v})"
+                    ),
+                    format!("{column}: above action"),
+                ),
+                Verdict::AboveLimit => (
+                    format!(
+                        "more than {rest} % of the cases above the limit value {LIMIT_VALUE} m/s² ({column} = {v})"
+                    ),
+                    format!("{column}: above limit"),
+                ),
+            }
+        }
+        Stat::Worst => match verdict {
+            Verdict::BelowAction => (
+                format!("every case below the action value {ACTION_VALUE} m/s² ({column} = {v})"),
+                "all cases pass".to_owned(),
+            ),
+            _ => (
+                format!("the worst case's {label} {v} m/s², {}", verdict.words()),
+                format!("worst case: {}", short(verdict)),
+            ),
+        },
+        Stat::Mean => (
+            format!("the mean {label} over the cases {v} m/s², {}", verdict.words()),
+            format!("mean: {}", short(verdict)),
+        ),
+        Stat::Scenario(i) => {
+            let name = &robust.scenarios[i].name;
+            (
+                format!("in scenario {name}, {label} {v} m/s², {}", verdict.words()),
+                format!("{name}: {}", short(verdict)),
+            )
+        }
+        // A share, a count, or the best case is no exposure verdict: the
+        // nominal one.
+        Stat::Best | Stat::Exceed | Stat::Cases | Stat::Feasible | Stat::Breaks(_) => {
+            return Some(nominal(study, c));
+        }
+    };
+    Some(Some(Judgement { column: column.to_owned(), value, verdict: Some(verdict), words, short }))
 }
 
 /// [`judge`] of a ranking (or an objective) by result column `column`.
@@ -220,10 +231,77 @@ pub fn answer(study: &Study, s: &results::summary::Summary) -> Vec<String> {
             }
         }
     }
-    if let Some(o) = s.optimize.as_ref().and_then(|o| o.best.as_ref()).filter(|o| o.feasible) {
-        if let Some(day) = day_words(&o.configuration) {
-            out.push(format!("the best design between the grid points: {day}"));
-        }
+    if let Some(o) = s.optimize.as_ref().and_then(|o| o.best.as_ref()).filter(|o| o.feasible)
+        && let Some(day) = day_words(&o.configuration)
+    {
+        out.push(format!("the best design between the grid points: {day}"));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    /// The day of studies/daily-exposure.toml with `[robust]` over a8 and a heavy
+    /// driver.
+    fn study() -> Study {
+        let text = include_str!("../../../studies/daily-exposure.toml");
+        let robust = "\n[robust]\nmetrics = [\"a8\"]\nquantiles = [0.9]\n[[robust.scenario]]\nname = \"heavy\"\nset = { m_s = 130.0 }\n";
+        Study::from_toml(&format!("{text}{robust}"), "judged.toml").unwrap()
+    }
+
+    /// A configuration holding `values`, its own A(8) `a8`.
+    fn holding(a8: f64, values: &[(&str, f64)]) -> Configuration {
+        let mut metrics: BTreeMap<String, Option<f64>> =
+            values.iter().map(|&(k, v)| (k.to_owned(), Some(v))).collect();
+        metrics.insert("a8".to_owned(), Some(a8));
+        Configuration {
+            config_id: Some(0),
+            rank: Some(1),
+            status: "ok".to_owned(),
+            axes: BTreeMap::new(),
+            metrics,
+            modes: Vec::new(),
+            a8: Some(a8),
+            a8_verdict: Some(Verdict::of(a8)),
+            verdict: None,
+        }
+    }
+
+    fn robust(s: &Study, name: &str) -> Metric {
+        let k = s.robust.as_ref().unwrap().columns.iter().position(|c| c.name == name).unwrap();
+        Metric::Robust(k as u16)
+    }
+
+    #[test]
+    fn a_verdict_judges_the_ranked_statistic_and_names_it() {
+        // The nominal A(8) passes (0.45) where the cases do not: each verdict
+        // follows the column ranked by, never the nominal number beside it.
+        let s = study();
+        let c = holding(0.45, &[("a8_q90", 0.62), ("a8_worst", 1.3), ("sc_heavy_a8", 0.4)]);
+        let q = judge(&s, robust(&s, "a8_q90"), 0, &c).unwrap();
+        assert_eq!(
+            (q.column.as_str(), q.verdict),
+            ("a8_q90", Some(Verdict::BetweenActionAndLimit))
+        );
+        assert!(q.words.starts_with("more than 10 % of the cases above the action value"), "{q:?}");
+        let w = judge(&s, robust(&s, "a8_worst"), 0, &c).unwrap();
+        assert_eq!(w.verdict, Some(Verdict::AboveLimit));
+        assert_eq!(w.short, "worst case: above limit");
+        let h = judge(&s, robust(&s, "sc_heavy_a8"), 0, &c).unwrap();
+        assert_eq!((h.short.as_str(), h.value.to_bits()), ("heavy: passes", 0.4f64.to_bits()));
+        // By a metric that is no exposure: the configuration's own A(8), named the
+        // nominal one beside the cases.
+        let n = judge(&s, Metric::Sag(solver_core::travel::Isolator::Seat), 0, &c).unwrap();
+        assert_eq!((n.column.as_str(), n.short.as_str()), ("a8", "nominal: passes"));
+        assert!(n.words.starts_with("the nominal A(8)"), "{n:?}");
+        // By A(8) itself: its own verdict.
+        let a = judge(&s, Metric::A8, 0, &c).unwrap();
+        assert_eq!(
+            (a.short.as_str(), a.words.as_str()),
+            ("passes", "A(8) 0.45 m/s², below the action value 0.5")
+        );
+    }
 }

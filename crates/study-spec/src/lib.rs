@@ -556,6 +556,27 @@ impl Study {
         Config { id, axis_values, params }
     }
 
+    /// The grid point that is the baseline, if the grid has one: each axis at a value
+    /// that leaves the baseline's parameters as they are (a scale's 1, a set's own
+    /// value), the axes' values and the point's id. `None` for a sampled design or
+    /// where an axis has no such value.
+    pub fn baseline_point(&self) -> Option<(u64, Vec<f64>)> {
+        if self.sampling.is_some() || self.axes.is_empty() {
+            return None;
+        }
+        let (mut id, mut values) = (0u64, Vec::with_capacity(self.axes.len()));
+        for axis in &self.axes {
+            let j = axis.values.iter().position(|&v| {
+                let mut p = self.base;
+                axis.apply(&mut p, v);
+                Param::ALL.iter().all(|&q| p.get(q).to_bits() == self.base.get(q).to_bits())
+            })?;
+            id = id * axis.values.len() as u64 + j as u64;
+            values.push(axis.values[j]);
+        }
+        Some((id, values))
+    }
+
     /// The canonical form of the resolved content that determines the results, as
     /// JSON: baseline parameters by name, excitation, drum tags, axes, ranking,
     /// sampling, sensitivity, curves and the name. Not the description, the output

@@ -282,3 +282,25 @@ fn the_worked_first_study_is_the_shipped_one() {
         "docs/study-format.md quotes another study"
     );
 }
+
+#[test]
+fn the_baseline_s_grid_point_is_the_configuration_of_the_baseline_s_parameters() {
+    // daily-exposure's axes hold the baseline (mount_scale 1, mount_eta 0, seat_scale
+    // 1): its point's configuration has the baseline's parameters, bit for bit; a
+    // grid without the baseline's value on an axis, and a sampled design, have none.
+    let root = repo_root().join("studies");
+    let s = Study::load(&root.join("daily-exposure.toml")).unwrap();
+    let (id, values) = s.baseline_point().expect("the baseline is a grid point");
+    let c = s.config(id);
+    assert_eq!(c.axis_values, values);
+    for p in solver_core::Param::ALL {
+        assert_eq!(c.params.get(p).to_bits(), s.base.get(p).to_bits(), "{p}");
+    }
+    let paper = Study::load(&root.join("paper-alpha.toml")).unwrap();
+    assert_eq!(paper.baseline_point().map(|(id, _)| id), Some(1), "alpha 0.5, 1, 1.5");
+    let text = std::fs::read_to_string(root.join("paper-alpha.toml")).unwrap();
+    let off = Study::from_toml(&text.replace("[0.5, 1.0, 1.5]", "[0.5, 1.5]"), "off.toml").unwrap();
+    assert!(off.baseline_point().is_none(), "no alpha of 1");
+    let lhs = Study::load(&root.join("mounts-lhs.toml")).unwrap();
+    assert!(lhs.baseline_point().is_none(), "a sampled design has no grid point");
+}

@@ -36,7 +36,8 @@ impl TradeOff {
                 .map(|m| m.unit)
         };
         let unit = metric_unit(&f.columns[0]).unwrap_or("");
-        let (x_scale, unit) = if unit == "m" { (100.0, "cm") } else { (1.0, unit) };
+        // Lengths in mm, as the report's tables write them.
+        let (x_scale, unit) = if unit == "m" { (1e3, "mm") } else { (1.0, unit) };
         let y_unit = metric_unit(&o.objective).unwrap_or("").replace("^2", "²");
         let value = |p: &results::summary::FrontPoint| {
             p.optimum

@@ -15,12 +15,28 @@ impl Page<'_> {
         self.s.baseline.value(c).unwrap_or(f64::NAN)
     }
 
+    /// The parameters the study sets to values (by an axis or an `[optimize]`
+    /// variable): written as the values they take, not as a factor.
+    pub(super) fn set_params(&self) -> Vec<solver_core::Param> {
+        let st = self.study;
+        let variables = st.optimize.iter().flat_map(|o| &o.variables);
+        st.axes
+            .iter()
+            .chain(variables)
+            .filter_map(|a| match &a.effect {
+                study_spec::Effect::Set(ps) => Some(ps.iter().copied()),
+                study_spec::Effect::Scale(_) => None,
+            })
+            .flatten()
+            .collect()
+    }
+
     /// The sentence of what changed from the baseline to configuration `id`, and what
     /// it did to metric column `metric`.
     pub(super) fn change_words(&self, id: u64, metric: &str, value: f64) -> String {
         let st = self.study;
         let params = st.config(id).params;
-        let what = changes(&st.base, &params);
+        let what = changes(&st.base, &params, &self.set_params());
         let what =
             if what.is_empty() { "the baseline's parameters".to_owned() } else { what.join("; ") };
         let base = self.base_value(metric);
@@ -55,10 +71,10 @@ impl Page<'_> {
                 let how = nearest.map_or_else(String::new, |x| {
                     let (unit, k) = unit_of(&self.columns, metric);
                     format!(
-                        ": the nearest, configuration {}, breaks {} ({} % past in all) with {} {} {}",
+                        ": the nearest, configuration {}, breaks {} ({} past its limits in all) with {} {} {}",
                         x.config_id,
                         esc(&x.violated.join(", ")),
-                        num(x.violation * 100.0),
+                        super::format::violation(x.violation),
                         esc(metric),
                         x.metric.map_or_else(|| "–".to_owned(), |v| num(v * k)),
                         pretty(unit)

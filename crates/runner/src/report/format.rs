@@ -116,22 +116,26 @@ pub fn differs(a: f64, b: f64) -> bool {
 
 /// What changed from the baseline to `params`, in words: the parameters grouped by
 /// their common factor (`k_c1, k_c2 ×0.6`), or their new value where a factor says
-/// little (a loss factor from 0, a distance).
-pub fn changes(base: &Params, params: &Params) -> Vec<String> {
+/// little (a loss factor from 0, a distance) or where the study sets the parameter
+/// to a value (`set`: an axis's or a variable's `set`, `c_s 700 → 1500 N s/m`).
+pub fn changes(base: &Params, params: &Params, set: &[Param]) -> Vec<String> {
     let mut groups: Vec<(String, Vec<&'static str>)> = Vec::new();
     for p in Param::ALL {
         let (b, v) = (base.get(p), params.get(p));
         if !differs(v, b) {
             continue;
         }
-        let ratio = matches!(
-            p.kind(),
-            ParamKind::Mass
-                | ParamKind::Inertia
-                | ParamKind::Stiffness
-                | ParamKind::Damping
-                | ParamKind::Height
-        ) && b != 0.0;
+        // A value the study sets is written as the value it is set to.
+        let ratio = !set.contains(&p)
+            && matches!(
+                p.kind(),
+                ParamKind::Mass
+                    | ParamKind::Inertia
+                    | ParamKind::Stiffness
+                    | ParamKind::Damping
+                    | ParamKind::Height
+            )
+            && b != 0.0;
         let what = if ratio {
             format!("×{}", num(v / b))
         } else {
@@ -147,6 +151,12 @@ pub fn changes(base: &Params, params: &Params) -> Vec<String> {
         }
     }
     groups.into_iter().map(|(what, names)| format!("{} {what}", names.join(", "))).collect()
+}
+
+/// A total relative violation (a fraction of the limits) as every page writes it:
+/// a percentage to four significant digits, `68.6 %`, `0.0001234 %`.
+pub fn violation(v: f64) -> String {
+    format!("{} %", num(v * 100.0))
 }
 
 /// `1 configuration`, `3 configurations`.
@@ -282,9 +292,14 @@ mod tests {
         p.eta_c1 = 0.3;
         p.l1 = 0.3;
         assert_eq!(
-            changes(&base, &p),
+            changes(&base, &p, &[]),
             ["m_c ×1.1", "k_c1, k_c2 ×0.6", "l1 0.25 → 0.3 m", "eta_c1 0 → 0.3"]
         );
-        assert!(changes(&base, &base).is_empty());
+        assert!(changes(&base, &base, &[]).is_empty());
+        // A damping the study sets: its values, not a factor.
+        let mut q = base;
+        q.c_s = 1500.0;
+        assert_eq!(changes(&base, &q, &[Param::CS]), ["c_s 700 → 1500 N s/m"]);
+        assert_eq!(changes(&base, &q, &[]), ["c_s ×2.143"]);
     }
 }

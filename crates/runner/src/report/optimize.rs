@@ -154,7 +154,7 @@ impl Page<'_> {
             .map(|v| best.variables.get(&v.name).copied().unwrap_or(f64::NAN))
             .collect();
         let params = opt.params(self.study, &x);
-        let what = changes(&self.study.base, &params);
+        let what = changes(&self.study.base, &params, &self.set_params());
         let v = best.configuration.value(&o.objective).unwrap_or(f64::NAN);
         let base = self.base_value(&o.objective);
         let (unit, k) = unit_of(&self.columns, &o.objective);
@@ -236,7 +236,6 @@ impl Page<'_> {
         let Some(f) = &o.front else { return };
         let columns = f.columns.join(", ");
         let (unit, k) = unit_of(&self.columns, &f.columns[0]);
-        let (unit, k) = if unit == "mm" { ("cm", k / 10.0) } else { (unit, k) };
         let _ = writeln!(
             h,
             "<h3>The trade-off: {} against the bound on {}</h3>",
@@ -291,7 +290,6 @@ impl Page<'_> {
         );
         let value = |c: &str, v: f64| {
             let (u, k) = unit_of(&self.columns, c);
-            let (u, k) = if u == "mm" { ("cm", k / 10.0) } else { (u, k) };
             format!("{} {}", num(v * k), pretty(u))
         };
         for p in &f.points {

@@ -169,9 +169,9 @@ impl Page<'_> {
             }
             let _ = writeln!(
                 h,
-                "<td class=\"text\">{}</td><td>{} %</td></tr>",
+                "<td class=\"text\">{}</td><td>{}</td></tr>",
                 esc(&x.violated.join(", ")),
-                num(x.violation * 100.0)
+                super::format::violation(x.violation)
             );
         }
         let _ = writeln!(h, "</tbody>\n</table></div>");
@@ -276,13 +276,16 @@ impl Page<'_> {
             let _ = writeln!(h, "</tr>");
         }
         let _ = writeln!(h, "</thead>\n<tbody>");
+        // The baseline's place on the grid, if it has one.
+        let on_grid = st.baseline_point();
         let row = |h: &mut String, class: &str, rank: String, id: String, r: &Configuration| {
             let _ = write!(h, "<tr class=\"{class}\"><td>{rank}</td><td>{id}</td>");
-            for a in axes {
-                let cell = if r.config_id.is_some() {
-                    num(r.axes.get(a).copied().unwrap_or(f64::NAN))
-                } else {
-                    String::new()
+            for (k, a) in axes.iter().enumerate() {
+                let cell = match (r.config_id, &on_grid) {
+                    (Some(_), _) => num(r.axes.get(a).copied().unwrap_or(f64::NAN)),
+                    // The baseline's values where it is a point of the grid.
+                    (None, Some((_, values))) => num(values[k]),
+                    (None, None) => String::new(),
                 };
                 let _ = write!(h, "<td>{cell}</td>");
             }
@@ -310,7 +313,10 @@ impl Page<'_> {
             }
             let _ = writeln!(h, "</tr>");
         };
-        row(h, "baseline", "–".into(), "baseline".into(), &self.s.baseline);
+        let id = on_grid
+            .as_ref()
+            .map_or_else(|| "baseline".to_owned(), |(id, _)| format!("baseline (grid point {id})"));
+        row(h, "baseline", "–".into(), id, &self.s.baseline);
         for b in best {
             let rank = b.rank.map_or_else(String::new, |r| r.to_string());
             let id = b.config_id.map_or_else(String::new, |i| i.to_string());

@@ -48,7 +48,20 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
     if args.format == Format::Toml {
         keep.extend(solver_core::Param::ALL.iter().map(|p| p.name().to_owned()));
     }
-    for column in columns {
+    // The answer first: the baseline's day, then each table's best's with its verdict.
+    let day = args.format == Format::Table && !s.excitation.operations.is_empty();
+    if day {
+        for c in DAY {
+            if !keep.iter().any(|k| k == c) {
+                keep.push(c.to_owned());
+            }
+        }
+        let summary = results::summary::Summary::read(&args.results)?;
+        if let Some(words) = runner::verdict::day_words(&summary.baseline) {
+            println!("the baseline: {words}");
+        }
+    }
+    for (d, column) in drums.iter().zip(columns) {
         keep.retain(|c| *c != column);
         let df = ranked_where(&args.results, &column, order, top, &keep, &filter)?;
         if df.height() == 0 && !bounds.is_empty() {
@@ -94,9 +107,52 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
             };
             println!("{column} ({unit}, {dir} first){under}, {shown}:");
         }
+        let df = if day { judged(&s, by, *d, df)? } else { df };
         print(args, &df);
     }
     Ok(Outcome::Success)
+}
+
+/// The day's columns `rank` reads beside the ranked one, for the answer and the
+/// verdicts.
+const DAY: [&str; 5] = ["a8", "a8_z", "a8_x", "vdv_z", "vdv_x"];
+
+/// `df` (ranked by `by` at drum point `drum`) with a `verdict` column by the one
+/// verdict rule (`runner::verdict`), after printing its best's day.
+fn judged(
+    s: &Study,
+    by: Metric,
+    drum: usize,
+    df: polars::prelude::DataFrame,
+) -> Result<polars::prelude::DataFrame> {
+    let names: Vec<String> = df.get_column_names().iter().map(|n| n.to_string()).collect();
+    let floats: Vec<(String, Vec<Option<f64>>)> = names
+        .iter()
+        .filter_map(|n| Some((n.clone(), df.column(n).ok()?.f64().ok()?.iter().collect())))
+        .collect();
+    let row = |i: usize| results::summary::Configuration {
+        config_id: df.column("config_id").ok().and_then(|c| c.u64().ok()?.get(i)),
+        rank: Some(i as u64 + 1),
+        status: "ok".to_owned(),
+        axes: Default::default(),
+        metrics: floats.iter().map(|(n, v)| (n.clone(), v[i])).collect(),
+        modes: Vec::new(),
+        a8: floats.iter().find(|(n, _)| n == "a8").and_then(|(_, v)| v[i]),
+        a8_verdict: None,
+        verdict: None,
+    };
+    if df.height() > 0 {
+        let best = row(0);
+        if let Some(words) = runner::verdict::day_words(&best) {
+            println!("the best, config {}: {words}", best.config_id.unwrap_or(0));
+        }
+    }
+    let verdicts: Vec<String> = (0..df.height())
+        .map(|i| runner::verdict::judge(s, by, drum, &row(i)).map_or_else(String::new, |j| j.short))
+        .collect();
+    let mut df = df;
+    df.with_column(polars::prelude::Column::new("verdict".into(), verdicts))?;
+    Ok(df)
 }
 
 /// A table of `rank` as `--format` asks.

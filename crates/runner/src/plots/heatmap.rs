@@ -3,6 +3,13 @@
 //! "no feasible configuration" said), the cells outside the bounds hatched, and on
 //! an exposure the contours of the action and limit values.
 //!
+//! A slice of fewer than [`RASTER_FROM`] cells draws each cell as a rectangle; a
+//! larger one draws them as one image ([`Raster`]) of the plotting area's pixels,
+//! each pixel the colour of the cell under its centre (hatched where the cell is
+//! infeasible), embedded in the SVG as a PNG: the file's size is then bounded by the
+//! figure's pixels, not the grid's cells. The axes, labels, contours, best mark,
+//! colour bar and legend stay vector.
+//!
 //! [`Figure::HeatMap`]: results::figures::Figure::HeatMap
 
 use anyhow::{Result, anyhow, bail};
@@ -15,7 +22,23 @@ use study_spec::{Order, Study};
 use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE};
 
 use super::legend::{Legend, Swatch};
-use super::{Drawn, Sources, axis, axis_label, column_label, drawing, extent, short};
+use super::raster::{PLACEHOLDER, Raster};
+use super::{Drawn, Sources, axis, axis_label, column_label, extent, short};
+
+/// Slices of this many cells or more are drawn as one image ([`Raster`]), fewer as
+/// a rectangle per cell. A vector cell costs about 100 bytes of SVG, an infeasible
+/// one about 400 with its hatching: up to ~400 kB below this; the image costs what
+/// its pixels compress to, whatever the number of cells (a 201 x 201 grid's: see
+/// the README's report section).
+pub const RASTER_FROM: usize = 1024;
+
+/// An infeasible cell's pixels are hatched along the diagonals `x + y = k HATCH`
+/// (pixels), as the rectangles' hatching runs from their lower left to upper right.
+const HATCH: i32 = 6;
+
+/// What the hatching darkens a cell's colour by, as the rectangles' black lines of
+/// opacity 0.45 do.
+const HATCH_SHADE: f64 = 0.45;
 
 /// Whether `study` gets heat maps: a grid of two or more axes of two or more values.
 pub fn applies(study: &Study) -> bool {
@@ -74,6 +97,17 @@ pub struct HeatMap {
     /// values drawn).
     exposure: bool,
     legend: Legend,
+    /// The image of the cells drawn on the SVG, until it replaces its placeholder
+    /// ([`super::Drawing::finish_svg`]).
+    image: std::cell::RefCell<Option<Raster>>,
+}
+
+/// The backend a heat map is drawn on: its cells' image, when it has one, is copied
+/// into a bitmap, or stands as a placeholder in an SVG.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Target {
+    Svg,
+    Bitmap,
 }
 
 /// The figure's width, pixels.
@@ -218,6 +252,7 @@ impl HeatMap {
             labels,
             exposure,
             legend,
+            image: std::cell::RefCell::new(None),
         })
     }
 
@@ -225,7 +260,7 @@ impl HeatMap {
         (WIDTH, 660 + self.legend.height())
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, target: Target) -> Drawn<DB> {
         let (a, b) = (&self.xy.0, &self.xy.1);
         let edges = |values: &[f64]| -> Vec<f64> {
             let mut v = values.to_vec();
@@ -275,40 +310,54 @@ impl HeatMap {
             let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
             ViridisRGB::get_color(t)
         };
-        chart.draw_series(self.cells.iter().filter_map(|&(x, y, v, _)| {
-            let (i, j) = (cell(&ea, x)?, cell(&eb, y)?);
-            let style = match v {
-                Some(v) => shade(v).filled(),
-                None => RGBColor(200, 200, 200).filled(),
-            };
-            Some(Rectangle::new([(ea[i], eb[j]), (ea[i + 1], eb[j + 1])], style))
-        }))?;
-        // Infeasible cells (outside the study's bounds): their colour kept, hatched.
-        let struck: Vec<(usize, usize)> = self
-            .cells
-            .iter()
-            .filter(|c| self.bounded && !c.3)
-            .filter_map(|&(x, y, _, _)| Some((cell(&ea, x)?, cell(&eb, y)?)))
-            .collect();
-        let stroke = BLACK.mix(0.45).stroke_width(1);
-        for &(i, j) in &struck {
-            let (x0, x1, y0, y1) = (ea[i], ea[i + 1], eb[j], eb[j + 1]);
-            // Three diagonals, from corner to corner and halfway either side.
-            let hatch = [
-                [(x0, y0), (x1, y1)],
-                [(x0, (y0 + y1) / 2.0), ((x0 + x1) / 2.0, y1)],
-                [((x0 + x1) / 2.0, y0), (x1, (y0 + y1) / 2.0)],
-            ];
-            chart.draw_series(hatch.map(|h| PathElement::new(h.to_vec(), stroke)))?;
+        if self.cells.len() >= RASTER_FROM {
+            let image = self.raster(|x, y| chart.backend_coord(&(x, y)), &ea, &eb, &shade);
+            match target {
+                Target::Bitmap => image.blit(&main)?,
+                Target::Svg => {
+                    let base = main.get_base_pixel();
+                    let (x, y) = (image.at.0 - base.0, image.at.1 - base.1);
+                    let (w, h) = (image.size.0 as i32, image.size.1 as i32);
+                    main.draw(&Rectangle::new([(x, y), (x + w, y + h)], PLACEHOLDER.filled()))?;
+                    *self.image.borrow_mut() = Some(image);
+                }
+            }
+        } else {
+            chart.draw_series(self.cells.iter().filter_map(|&(x, y, v, _)| {
+                let (i, j) = (cell(&ea, x)?, cell(&eb, y)?);
+                let style = match v {
+                    Some(v) => shade(v).filled(),
+                    None => RGBColor(200, 200, 200).filled(),
+                };
+                Some(Rectangle::new([(ea[i], eb[j]), (ea[i + 1], eb[j + 1])], style))
+            }))?;
+            // Infeasible cells (outside the study's bounds): their colour kept, hatched.
+            let struck: Vec<(usize, usize)> = self
+                .cells
+                .iter()
+                .filter(|c| self.bounded && !c.3)
+                .filter_map(|&(x, y, _, _)| Some((cell(&ea, x)?, cell(&eb, y)?)))
+                .collect();
+            let stroke = BLACK.mix(0.45).stroke_width(1);
+            for &(i, j) in &struck {
+                let (x0, x1, y0, y1) = (ea[i], ea[i + 1], eb[j], eb[j + 1]);
+                // Three diagonals, from corner to corner and halfway either side.
+                let hatch = [
+                    [(x0, y0), (x1, y1)],
+                    [(x0, (y0 + y1) / 2.0), ((x0 + x1) / 2.0, y1)],
+                    [((x0 + x1) / 2.0, y0), (x1, (y0 + y1) / 2.0)],
+                ];
+                chart.draw_series(hatch.map(|h| PathElement::new(h.to_vec(), stroke)))?;
+            }
         }
         if self.exposure {
             for (v, dashed) in [(ACTION_VALUE, false), (LIMIT_VALUE, true)] {
-                for segment in self.contour(v) {
+                for line in chain(&self.contour(v)) {
                     let style = BLACK.stroke_width(3);
                     if dashed {
-                        chart.draw_series(DashedLineSeries::new(segment, 10, 6, style))?;
+                        chart.draw_series(DashedLineSeries::new(line, 10, 6, style))?;
                     } else {
-                        chart.draw_series(LineSeries::new(segment, style))?;
+                        chart.draw_series(LineSeries::new(line, style))?;
                     }
                 }
             }
@@ -356,14 +405,134 @@ impl HeatMap {
         let (mut xs, mut ys) = (self.xy.0.values.clone(), self.xy.1.values.clone());
         xs.sort_by(f64::total_cmp);
         ys.sort_by(f64::total_cmp);
-        let at = |x: f64, y: f64| {
-            self.cells
-                .iter()
-                .find(|c| c.0.to_bits() == x.to_bits() && c.1.to_bits() == y.to_bits())
-                .and_then(|c| c.2)
-        };
+        // The cells by their centre's bits: one look-up per corner, not a search.
+        let values: std::collections::HashMap<(u64, u64), Option<f64>> =
+            self.cells.iter().rev().map(|c| ((c.0.to_bits(), c.1.to_bits()), c.2)).collect();
+        let at = |x: f64, y: f64| values.get(&(x.to_bits(), y.to_bits())).copied().flatten();
         contour(&xs, &ys, at, level)
     }
+
+    /// The cells as an image of the plotting area: `pixel(x, y)` places a point of
+    /// the chart in the figure's pixels, `ea` and `eb` are the cells' edges along x
+    /// and y, `shade` a value's colour. Each pixel takes the colour of the cell its
+    /// column and row fall in, as a cell's rectangle covers the pixels from its lower
+    /// edge's to its upper edge's (a cell narrower than a pixel has none); a cell
+    /// without a value is grey, a place without a cell white, and the pixels of an
+    /// infeasible cell on every [`HATCH`]-th diagonal darkened by [`HATCH_SHADE`].
+    fn raster(
+        &self,
+        pixel: impl Fn(f64, f64) -> (i32, i32),
+        ea: &[f64],
+        eb: &[f64],
+        shade: &dyn Fn(f64) -> RGBColor,
+    ) -> Raster {
+        let (na, nb) = (ea.len() - 1, eb.len() - 1);
+        let px: Vec<i32> = ea.iter().map(|&x| pixel(x, eb[0]).0).collect();
+        let py: Vec<i32> = eb.iter().map(|&y| pixel(ea[0], y).1).collect();
+        let cell = |e: &[f64], v: f64| e.windows(2).position(|w| v >= w[0] && v <= w[1]);
+        // Each cell's colour and whether it is hatched, by its place in the grid.
+        let mut grid: Vec<Option<([u8; 3], bool)>> = vec![None; na * nb];
+        for &(x, y, v, feasible) in &self.cells {
+            let (Some(i), Some(j)) = (cell(ea, x), cell(eb, y)) else { continue };
+            let RGBColor(r, g, b) = v.map_or(RGBColor(200, 200, 200), shade);
+            grid[j * na + i] = Some(([r, g, b], self.bounded && !feasible));
+        }
+        // The cell of each column (left to right) and row (top to bottom): the
+        // columns from the first edge's pixel to the last's, y downwards from the
+        // last edge's.
+        let columns: Vec<usize> =
+            (px[0]..px[na]).map(|x| px[1..na].iter().take_while(|&&e| e <= x).count()).collect();
+        let rows: Vec<usize> = (py[nb]..py[0])
+            .map(|y| nb - 1 - py[1..nb].iter().rev().take_while(|&&e| e <= y).count())
+            .collect();
+        let mut rgb = Vec::with_capacity(3 * columns.len() * rows.len());
+        for (r, &j) in rows.iter().enumerate() {
+            for (c, &i) in columns.iter().enumerate() {
+                let colour = match grid[j * na + i] {
+                    None => [255; 3],
+                    Some((colour, true))
+                        if (px[0] + c as i32 + py[nb] + r as i32).rem_euclid(HATCH) == 0 =>
+                    {
+                        colour.map(|v| (f64::from(v) * (1.0 - HATCH_SHADE)).round() as u8)
+                    }
+                    Some((colour, _)) => colour,
+                };
+                rgb.extend_from_slice(&colour);
+            }
+        }
+        let size = (columns.len() as u32, rows.len() as u32);
+        Raster { at: (px[0], py[nb]), size, rgb }
+    }
+}
+
+impl super::Drawing for HeatMap {
+    fn size(&self) -> (u32, u32) {
+        HeatMap::size(self)
+    }
+    fn svg<'b>(&self, root: &DrawingArea<SVGBackend<'b>, Shift>) -> Drawn<SVGBackend<'b>> {
+        root.fill(&WHITE)?;
+        self.draw(root, Target::Svg)
+    }
+    fn png<'b>(
+        &self,
+        root: &DrawingArea<super::png::Png<'b>, Shift>,
+    ) -> Drawn<super::png::Png<'b>> {
+        root.fill(&WHITE)?;
+        self.draw(root, Target::Bitmap)
+    }
+    /// The cells' image in place of its placeholder, when the cells were drawn as one.
+    fn finish_svg(&self, svg: String) -> Result<String> {
+        match self.image.take() {
+            Some(image) => image.replace_in(&svg),
+            None => Ok(svg),
+        }
+    }
+}
+
+/// `segments` joined end to end into polylines: segments that share an end, bit for
+/// bit, are one line (a closed contour ends where it starts), so that a dashed
+/// line's pattern runs on along the contour rather than starting again in every
+/// square (on a fine grid a square is a few pixels, shorter than a dash). A segment
+/// of no length (a square touching the level at a corner only) draws nothing and is
+/// left out.
+fn chain(segments: &[[(f64, f64); 2]]) -> Vec<Vec<(f64, f64)>> {
+    let key = |p: (f64, f64)| (p.0.to_bits(), p.1.to_bits());
+    let segments: Vec<[(f64, f64); 2]> =
+        segments.iter().copied().filter(|s| key(s[0]) != key(s[1])).collect();
+    let mut ends: std::collections::HashMap<(u64, u64), Vec<usize>> = Default::default();
+    for (k, s) in segments.iter().enumerate() {
+        for &p in s {
+            ends.entry(key(p)).or_default().push(k);
+        }
+    }
+    let mut used = vec![false; segments.len()];
+    let mut out = Vec::new();
+    for first in 0..segments.len() {
+        if used[first] {
+            continue;
+        }
+        used[first] = true;
+        let mut line: std::collections::VecDeque<(f64, f64)> = segments[first].into();
+        // On from its last point, then back from its first.
+        for forward in [true, false] {
+            loop {
+                let end = if forward { line.back() } else { line.front() };
+                let end = *end.expect("a line has points");
+                let next = ends.get(&key(end)).and_then(|ks| ks.iter().find(|&&k| !used[k]));
+                let Some(&k) = next else { break };
+                used[k] = true;
+                let s = segments[k];
+                let other = if key(s[0]) == key(end) { s[1] } else { s[0] };
+                if forward {
+                    line.push_back(other);
+                } else {
+                    line.push_front(other);
+                }
+            }
+        }
+        out.push(line.into());
+    }
+    out
 }
 
 /// The contour at `level` of a field `at(x, y)` known on the grid `xs` x `ys` (both
@@ -386,14 +555,23 @@ fn contour(
                 continue;
             };
             // Where the level crosses each edge of the square, in order round it.
+            // Each edge taken from its lower corner to its upper (edges 2 and 3 against
+            // the way round), as the square beside it takes it: a crossing is the same
+            // point, bit for bit, from both squares ([`chain`] joins them there).
             let crossings: Vec<(f64, f64)> = (0..4)
                 .filter_map(|e| {
-                    let (a, b) = (e, (e + 1) % 4);
+                    let (a, b) = if e < 2 { (e, e + 1) } else { ((e + 1) % 4, e) };
                     if (v[a] < level) == (v[b] < level) {
                         return None;
                     }
                     let t = (level - v[a]) / (v[b] - v[a]);
                     let (p, q) = (corners[a], corners[b]);
+                    // A corner at the level is the crossing itself, bit for bit, for
+                    // every edge that ends there (`p + 1 (q - p)` need not be `q`);
+                    // `t` is at most 1, `level` lying between the corners' values.
+                    if t >= 1.0 {
+                        return Some(q);
+                    }
                     Some((p.0 + t * (q.0 - p.0), p.1 + t * (q.1 - p.1)))
                 })
                 .collect();
@@ -473,6 +651,163 @@ mod tests {
         assert!(near(s[1][0], (0.5, 1.0)) && near(s[1][1], (0.0, 0.5)), "{s:?}");
     }
 
+    /// The contour of a circle on a fine grid is one closed line, every square's
+    /// segment in it once; that of a plane across the grid one open line from edge to
+    /// edge. (Drawn segment by segment, a dash of 10 pixels never fits a square of a
+    /// fine grid, and the limit value's dashed contour would look solid.)
+    #[test]
+    fn a_contour_is_chained_into_whole_lines() {
+        let g: Vec<f64> = (0..41).map(|k| -1.0 + k as f64 / 20.0).collect();
+        let circle = contour(&g, &g, |x, y| Some(x * x + y * y), 0.5);
+        let lines = chain(&circle);
+        assert_eq!(lines.len(), 1, "{} lines", lines.len());
+        let line = &lines[0];
+        // The circle x^2 + y^2 = 0.5 passes through the grid's points (+-0.5, +-0.5):
+        // the squares that touch it there alone give segments of no length, left out.
+        let drawn = |segments: &[[(f64, f64); 2]]| {
+            let point = |p: (f64, f64)| (p.0.to_bits(), p.1.to_bits());
+            segments.iter().filter(|s| point(s[0]) != point(s[1])).count()
+        };
+        assert!(drawn(&circle) < circle.len(), "the test passes through grid points");
+        assert_eq!(line.len(), drawn(&circle) + 1);
+        assert_eq!(line[0].0.to_bits(), line[line.len() - 1].0.to_bits(), "closed");
+        assert_eq!(line[0].1.to_bits(), line[line.len() - 1].1.to_bits(), "closed");
+        // Consecutive points are a segment's two ends: within one square (0.05, to
+        // 1e-12 for the rounding of the grid's values).
+        let apart = |w: &[(f64, f64)]| (w[0].0 - w[1].0).abs().max((w[0].1 - w[1].1).abs());
+        assert!(line.windows(2).all(|w| apart(w) <= 0.05 + 1e-12));
+        let plane = contour(&g, &g, |x, y| Some(x + 2.0 * y), 0.3);
+        let lines = chain(&plane);
+        assert_eq!(lines.len(), 1);
+        assert_eq!(lines[0].len(), drawn(&plane) + 1);
+        let ends = [lines[0][0], lines[0][drawn(&plane)]];
+        // Both ends on the grid's border (|x| or |y| = 1), to 1e-12.
+        for (x, y) in ends {
+            assert!(((x.abs() - 1.0).abs()).min((y.abs() - 1.0).abs()) < 1e-12, "({x}, {y})");
+        }
+    }
+
+    /// A heat map of `nx` x `ny` cells over [0.5, 1.5] x [0.5, 1.5], the metric
+    /// `x + 2 y` (1.5 to 4.5), the cells of `x > 1` infeasible.
+    fn synthetic(nx: usize, ny: usize) -> HeatMap {
+        let axis = |name: &str, n: usize| study_spec::Axis {
+            name: name.to_owned(),
+            values: (0..n).map(|k| 0.5 + k as f64 / (n - 1) as f64).collect(),
+            effect: study_spec::Effect::Set(vec![solver_core::Param::ALL[0]]),
+            log: false,
+        };
+        let xy = (axis("a", nx), axis("b", ny));
+        let cells: Vec<(f64, f64, Option<f64>, bool)> = xy
+            .0
+            .values
+            .iter()
+            .flat_map(|&x| xy.1.values.iter().map(move |&y| (x, y, Some(x + 2.0 * y), x <= 1.0)))
+            .collect();
+        let entries = vec![
+            (Swatch::Cross(RED), "best feasible: m = 1.5".to_owned()),
+            (Swatch::Struck, "infeasible (outside [constraints])".to_owned()),
+        ];
+        HeatMap {
+            column: "m".to_owned(),
+            xy,
+            unit: "m/s^2",
+            cells,
+            best: (0.5, 0.5, 1.5),
+            bounded: true,
+            any_feasible: true,
+            fixed: Vec::new(),
+            labels: ("a".to_owned(), "b".to_owned(), "m (m/s²)".to_owned()),
+            exposure: false,
+            legend: Legend::new(None, entries, WIDTH),
+            image: std::cell::RefCell::new(None),
+        }
+    }
+
+    /// The `(width, height, pixels)` of PNG `bytes`, RGB.
+    fn decode(bytes: &[u8]) -> (usize, usize, Vec<u8>) {
+        let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        buf.truncate(info.buffer_size());
+        (info.width as usize, info.height as usize, buf)
+    }
+
+    /// A grid of 64 x 48 = 3072 cells (past [`RASTER_FROM`]; drawn a rectangle and,
+    /// for the infeasible half, three hatching lines each, its SVG is 743 kB) is one
+    /// image in an SVG of under 100 kB; each cell's pixels are its value's colour
+    /// (one pixel in six hatched in an infeasible cell), and the figure's PNG holds the same pixels at
+    /// the same place. A grid of 31 x 32 = 992 cells keeps a rectangle per cell.
+    #[test]
+    fn a_large_grid_is_one_image_of_its_cells() {
+        use base64::Engine as _;
+        super::super::register_font().unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let map = synthetic(64, 48);
+        assert!(map.cells.len() >= RASTER_FROM);
+        super::super::write(tmp.path(), "big", &map).unwrap();
+        let svg = std::fs::read_to_string(tmp.path().join("big.svg")).unwrap();
+        assert!(svg.len() < 100_000, "{} bytes", svg.len());
+        assert_eq!(svg.matches("<image ").count(), 1);
+        assert!(!svg.contains("#010203"), "the placeholder is replaced");
+        // No rectangle per cell: the background, the legend's swatch, the colour bar's
+        // 100 steps.
+        assert!(svg.matches("<rect").count() < 110, "{} rectangles", svg.matches("<rect").count());
+        let attr = |name: &str| -> i64 {
+            let at = svg.find("<image ").unwrap();
+            let rest = &svg[at..];
+            let from = rest.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
+            rest[from..from + rest[from..].find('"').unwrap()].parse().unwrap()
+        };
+        let (x0, y0, w, h) =
+            (attr("x"), attr("y"), attr("width") as usize, attr("height") as usize);
+        let data = svg.split("base64,").nth(1).unwrap().split('"').next().unwrap();
+        let png = base64::engine::general_purpose::STANDARD.decode(data).unwrap();
+        let (iw, ih, pixels) = decode(&png);
+        assert_eq!((iw, ih), (w, h));
+        assert!(w > 500 && h > 400, "the plotting area's pixels: {w} x {h}");
+        let pixel = |c: usize, r: usize| -> [u8; 3] {
+            let k = 3 * (r * w + c);
+            [pixels[k], pixels[k + 1], pixels[k + 2]]
+        };
+        // The centre of cell (i, j) of the 64 x 48: the image spans the cells' outer
+        // edges, so it lies (i + 0.5) / 64 of the width from the left, (j + 0.5) / 48
+        // of the height from the bottom. The six pixels of its row from two left of it
+        // to three right (inside the cell, some 10 pixels wide) are the viridis shade
+        // of x + 2 y over [1.5, 4.5]; in an infeasible cell, the one on a hatching
+        // diagonal is that shade darkened by 0.45.
+        for (i, j) in [(0, 0), (5, 40), (31, 20), (32, 20), (50, 3), (63, 47)] {
+            let (x, y) = (0.5 + i as f64 / 63.0, 0.5 + j as f64 / 47.0);
+            let c = ((i as f64 + 0.5) / 64.0 * w as f64) as usize;
+            let r = h - 1 - ((j as f64 + 0.5) / 48.0 * h as f64) as usize;
+            let RGBColor(red, green, blue) = ViridisRGB::get_color((x + 2.0 * y - 1.5) / 3.0);
+            let shade = [red, green, blue];
+            let dark = shade.map(|v| (f64::from(v) * (1.0 - HATCH_SHADE)).round() as u8);
+            let seen: Vec<[u8; 3]> = (c - 2..=c + 3).map(|c| pixel(c, r)).collect();
+            let hatched = seen.iter().filter(|&&p| p == dark).count();
+            let plain = seen.iter().filter(|&&p| p == shade).count();
+            let want = if x > 1.0 { (1, 5) } else { (0, 6) };
+            assert_eq!((hatched, plain), want, "cell ({i}, {j}) at column {c}, row {r}: {seen:?}");
+        }
+        // The figure's PNG: the same pixels where nothing is drawn over them (the
+        // best's cross, 9 pixels from its centre, at cell (0, 0)).
+        let (fw, _, figure) = decode(&std::fs::read(tmp.path().join("big.png")).unwrap());
+        let mut differ = 0;
+        for r in 0..h {
+            for c in 0..w {
+                let k = 3 * ((y0 as usize + r) * fw + x0 as usize + c);
+                differ += usize::from(figure[k..k + 3] != pixel(c, r));
+            }
+        }
+        assert!(differ <= 20 * 20, "{differ} pixels differ");
+
+        let small = synthetic(31, 32);
+        assert!(small.cells.len() < RASTER_FROM);
+        super::super::write(tmp.path(), "small", &small).unwrap();
+        let svg = std::fs::read_to_string(tmp.path().join("small.svg")).unwrap();
+        assert!(!svg.contains("<image") && svg.matches("<rect").count() >= 992);
+    }
+
     #[test]
     fn exposures_and_their_statistics_are_recognised() {
         for c in
@@ -485,5 +820,3 @@ mod tests {
         }
     }
 }
-
-drawing!(HeatMap);

@@ -44,6 +44,7 @@ pub mod legend;
 pub mod mount_stiffness;
 pub mod pareto;
 pub mod png;
+pub mod raster;
 pub mod responses;
 pub mod robust_spread;
 pub mod sensitivity;
@@ -325,6 +326,12 @@ trait Drawing {
     fn svg<'b>(&self, root: &DrawingArea<SVGBackend<'b>, Shift>) -> Drawn<SVGBackend<'b>>;
     /// Draws it on the PNG backend.
     fn png<'b>(&self, root: &DrawingArea<png::Png<'b>, Shift>) -> Drawn<png::Png<'b>>;
+    /// The SVG document [`Drawing::svg`] drew, finished: what plotters cannot write
+    /// put in (a heat map's image of its cells, [`raster::Raster`]). As drawn unless
+    /// the figure says otherwise.
+    fn finish_svg(&self, svg: String) -> Result<String> {
+        Ok(svg)
+    }
 }
 
 /// Implements [`Drawing`] for a type with `fn draw<DB>(&self, root) -> Drawn<DB>` and
@@ -375,11 +382,14 @@ fn write(out: &Path, stem: &str, d: &dyn Drawing) -> Result<Vec<PathBuf>> {
         return Err(anyhow::Error::new(NothingToDraw(why)));
     }
     let drawn = (|| -> Result<()> {
+        let mut text = String::new();
         {
-            let root = SVGBackend::new(&svg_tmp, size).into_drawing_area();
+            let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
             d.svg(&root).map_err(|e| drawing_error(&svg_name, &e))?;
             root.present().map_err(|e| anyhow!("writing {svg_name}: {e}"))?;
         }
+        let text = d.finish_svg(text).with_context(|| format!("writing {svg_name}"))?;
+        std::fs::write(&svg_tmp, text).with_context(|| format!("writing {}", svg_tmp.display()))?;
         let root = png::Png::new(&png_tmp, size).into_drawing_area();
         d.png(&root).map_err(|e| drawing_error(&png_name, &e))?;
         root.present().map_err(|e| anyhow!("writing {png_name}: {e}"))?;

@@ -63,17 +63,67 @@ fn results_dir(args: &RunArgs, study: &Study, shard: Shard) -> PathBuf {
     }
 }
 
-/// The manifest of the earlier run in `dir` to resume, its damaged parts dropped, or
-/// `None` when there is none.
+/// What `--resume` found in the results folder.
+enum Earlier {
+    /// Nothing to resume: no manifest.
+    Nothing,
+    /// A run marked complete with every part whole: nothing to compute.
+    Complete,
+    /// A run to finish: its manifest, its damaged parts dropped, and the parts it
+    /// keeps.
+    Unfinished(Box<Manifest>, Kept),
+}
+
+/// The parts a resumed run keeps, per phase that has parts to compute: `(phase,
+/// parts kept, parts in all)`.
+struct Kept(Vec<(Phase, usize, usize)>);
+
+impl Kept {
+    /// The parts `m` (damaged ones dropped) keeps of the chunks its slices are cut
+    /// into (its chunk size): configurations and sensitivity evaluations each, and
+    /// with `[robust]` cases kept, a cases part per chunk of configurations.
+    fn of(m: &Manifest) -> Self {
+        let mut kept = Vec::new();
+        for phase in Phase::ALL {
+            let Some(parts) = m.phase(phase) else { continue };
+            let missing = parts.missing_chunks(m.chunk_size.max(1)).len();
+            kept.push((phase, parts.parts.len(), parts.parts.len() + missing));
+            if let (Phase::Configs, Some(cases)) = (phase, &m.cases) {
+                kept.push((Phase::Cases, cases.parts.len(), parts.parts.len() + missing));
+            }
+        }
+        Self(kept)
+    }
+
+    /// What was kept and what computed since, by the parts `m` lists now: `kept 2 of
+    /// 5 parts, computed 3`, per phase (named) where there are several.
+    fn note(&self, m: &Manifest) -> String {
+        let several = self.0.len() > 1;
+        let phases: Vec<String> = self
+            .0
+            .iter()
+            .map(|&(phase, kept, all)| {
+                let now = m.phase(phase).map_or(0, |p| p.parts.len());
+                let parts = if all == 1 { "part" } else { "parts" };
+                let what = format!("kept {kept} of {all} {parts}, computed {}", now - kept);
+                if several { format!("{}: {what}", phase.noun()) } else { what }
+            })
+            .collect();
+        phases.join("; ")
+    }
+}
+
+/// The earlier run in `dir` to resume, its damaged parts dropped (each named on
+/// stderr), or that there is none, or that it is complete.
 fn resumable(
     dir: &std::path::Path,
     study: &Study,
     shard: Shard,
     chunk: Option<u64>,
-) -> Result<Option<Manifest>> {
+) -> Result<Earlier> {
     if !dir.join(results::layout::MANIFEST).exists() {
         eprintln!("note: nothing to resume in {}; starting the run", dir.display());
-        return Ok(None);
+        return Ok(Earlier::Nothing);
     }
     let mut m = Manifest::read(dir)?;
     let what = dir.display().to_string();
@@ -86,17 +136,22 @@ fn resumable(
     }
     check_compatible(&m, &study.hash(), &Numbers::this_build(), &what)
         .map_err(|e| anyhow::anyhow!("{e:#}; use --force to start over"))?;
+    let damaged = drop_damaged(dir, &mut m);
+    if m.complete && damaged.is_empty() {
+        return Ok(Earlier::Complete);
+    }
     if let Some(c) = chunk.filter(|&c| c != m.chunk_size) {
         eprintln!(
             "note: --chunk-size {c} ignored: a resumed run keeps the chunk size it started with ({})",
             m.chunk_size
         );
     }
-    for note in drop_damaged(dir, &mut m) {
+    for note in damaged {
         eprintln!("note: {note}");
     }
     (m.ranked, m.complete) = (false, false);
-    Ok(Some(m))
+    let kept = Kept::of(&m);
+    Ok(Earlier::Unfinished(Box::new(m), kept))
 }
 
 /// The command that resumes this run.
@@ -131,7 +186,22 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         Existing::Refuse("pass --resume to finish an interrupted run or --force to overwrite them")
     };
     let writer = ResultsWriter::create(&dir, existing, shard)?;
-    let earlier = if args.resume { resumable(&dir, &study, shard, args.chunk_size)? } else { None };
+    let earlier = if args.resume {
+        resumable(&dir, &study, shard, args.chunk_size)?
+    } else {
+        Earlier::Nothing
+    };
+    let (earlier, kept) = match earlier {
+        Earlier::Complete => {
+            eprintln!(
+                "note: {} is complete: nothing to compute (`cabsweep rank {0}` shows its results; --force computes them again)",
+                dir.display()
+            );
+            return Ok(Outcome::Success);
+        }
+        Earlier::Unfinished(m, kept) => (Some(*m), Some(kept)),
+        Earlier::Nothing => (None, None),
+    };
     let mut manifest = earlier.unwrap_or_else(|| {
         let chunk = args
             .chunk_size
@@ -180,6 +250,9 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         )?;
     }
     bar.finish();
+    if let Some(kept) = &kept {
+        eprintln!("note: resumed {}: {}", dir.display(), kept.note(&manifest));
+    }
     if signals.stop().load(Ordering::SeqCst) {
         progress = Progress::Stopped;
     }

@@ -86,9 +86,52 @@ fn kill_9_then_resume_equals_an_uninterrupted_run() {
     assert!(configs(&killed).is_err());
     // Without --resume the folder is not touched.
     assert_eq!(cabsweep(&["run", &grid, "--out", p(&killed), "-q"]).status.code(), Some(1));
-    ok(&cabsweep(&["run", &grid, "--out", p(&killed), "-q", "--resume"]));
+    let o = cabsweep(&["run", &grid, "--out", p(&killed), "-q", "--resume"]);
+    ok(&o);
+    // 9261 configurations in chunks of 300: 31 parts, those listed kept.
+    let (kept, all) = (m.configs.parts.len(), 9261_usize.div_ceil(300));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&format!("kept {kept} of {all} parts, computed {}", all - kept)), "{err}");
     assert_same_dataset(&killed, &full);
     assert_eq!(common::summary(&killed).rankings, common::summary(&full).rankings);
+}
+
+/// Every file under `dir` with its inode and modification time: a file written
+/// again (under a temporary name, then renamed) has another inode.
+fn files_as_they_are(dir: &Path) -> Vec<(PathBuf, u64, std::time::SystemTime)> {
+    use std::os::unix::fs::MetadataExt as _;
+    let mut out = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            let meta = std::fs::metadata(&path).unwrap();
+            if meta.is_dir() {
+                todo.push(path);
+            } else {
+                out.push((path, meta.ino(), meta.modified().unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn resume_of_a_complete_folder_computes_and_draws_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("done");
+    let paper = study("paper-alpha");
+    ok(&cabsweep(&["run", &paper, "--out", p(&out), "-q"]));
+    let before = files_as_they_are(&out);
+    assert!(before.iter().any(|f| f.0.ends_with("report.html")), "a complete folder");
+    let o = cabsweep(&["run", &paper, "--out", p(&out), "-q", "--resume"]);
+    assert_eq!(o.status.code(), Some(0));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("complete: nothing to compute"), "{err}");
+    assert!(o.stdout.is_empty(), "printed: {}", String::from_utf8_lossy(&o.stdout));
+    // Not a file written, the manifest, summary, ranks, plots and report included.
+    assert_eq!(files_as_they_are(&out), before);
 }
 
 #[test]
@@ -106,6 +149,10 @@ fn a_truncated_part_is_detected_and_recomputed() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("damaged part") && err.contains("part-000000000100"), "{err}");
     assert!(err.contains("computing it again"), "{err}");
+    // A complete folder with a damaged part is not complete: every part but that
+    // one kept.
+    let all = Manifest::read(&damaged).unwrap().configs.len().div_ceil(50) as usize;
+    assert!(err.contains(&format!("kept {} of {all} parts, computed 1", all - 1)), "{err}");
     assert_same_dataset(&damaged, &full);
 }
 
@@ -259,8 +306,18 @@ fn kill_9_in_a_sobol_analysis_then_resume_gives_the_same_indices_bit_for_bit() {
     // 1 grid part, then 24 parts of the design: killed after the grid and 4 of them.
     kill_after_parts(&sobol, &killed, "256", 5);
     let m = Manifest::read(&killed).unwrap();
-    assert!(!m.complete && m.sensitivity.as_ref().unwrap().parts.len() < 24);
-    ok(&cabsweep(&["run", &sobol, "--out", p(&killed), "-q", "--resume"]));
+    let sensitivity = m.sensitivity.as_ref().unwrap();
+    assert!(!m.complete && sensitivity.parts.len() < 24);
+    let o = cabsweep(&["run", &sobol, "--out", p(&killed), "-q", "--resume"]);
+    ok(&o);
+    // Per phase: the grid's one part, the design's in chunks of 256.
+    let (kept, all) = (sensitivity.parts.len(), sensitivity.len().div_ceil(256) as usize);
+    let said = format!(
+        "configurations: kept 1 of 1 part, computed 0; sensitivity evaluations: kept {kept} of {all} parts, computed {}",
+        all - kept
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&said), "{said:?} in {err}");
     let table = |d: &Path| std::fs::read(d.join("sensitivity.parquet")).unwrap();
     assert_eq!(table(&killed), table(&full), "sensitivity.parquet differs");
     assert_same_results(&killed, &full);

@@ -318,7 +318,16 @@ fn kill_9_and_resume_and_three_merged_shards_hold_the_same_results() {
     let m = Manifest::read(&killed).unwrap();
     assert!(!m.ranked, "killed mid-sweep");
     assert_eq!(m.configs.parts.len(), m.cases.as_ref().unwrap().parts.len(), "listed in pairs");
-    run(&study, &killed, &["--no-plots", "--no-report", "--resume"]);
+    let args =
+        ["run", p(&study), "--out", p(&killed), "-q", "--no-plots", "--no-report", "--resume"];
+    let o = cabsweep(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // 24 configurations in chunks of one, each chunk's cases a part beside it.
+    let kept = m.configs.parts.len();
+    let each = format!("kept {kept} of 24 parts, computed {}", 24 - kept);
+    let said = format!("configurations: {each}; robust cases: {each}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&said), "{said:?} in {err}");
     let same = |a: &Path, b: &Path| {
         let o = cabsweep(&["compare", p(a), p(b)]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));

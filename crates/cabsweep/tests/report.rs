@@ -276,3 +276,49 @@ fn report_takes_in_the_plots_drawn_after_a_run_without_them() {
     let o = cabsweep(&["report", tmp.path().join("nothing").to_str().unwrap()]);
     assert!(!o.status.success());
 }
+
+/// A grid past the heat maps' raster threshold: design-grid's study over alpha (60
+/// values) and the mounts (50), the cab mass at the reference's, 3000 configurations
+/// and a heat map per drum point. Each heat map is one image of its cells in an SVG
+/// under 150 kB, inlined in a page under 1.5 MB that still asks for nothing beyond
+/// itself. (Drawn a rectangle per cell, each heat map's SVG was 791 kB and the page
+/// 2.47 MB; with the image, 66 kB and 1.02 MB, the two Pareto scatters of 3000
+/// points 303 kB each.)
+#[test]
+fn a_fine_grid_draws_each_heat_map_as_one_image_and_the_page_stays_small() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut text = std::fs::read_to_string(study_path("design-grid")).unwrap();
+    for (from, to) in [
+        ("linspace = [0.5, 1.5, 21]", "linspace = [0.5, 1.5, 60]"),
+        ("linspace = [0.6, 1.4, 21]", "linspace = [0.6, 1.4, 50]"),
+        ("linspace = [0.8, 1.2, 21]", "values = [1.0]"),
+    ] {
+        assert!(text.contains(from), "design-grid has {from}");
+        text = text.replace(from, to);
+    }
+    let file = tmp.path().join("fine-grid.toml");
+    std::fs::write(&file, text).unwrap();
+    let dir = tmp.path().join("out");
+    run(&file, &dir, &[]);
+    assert!(summary(&dir).counts.configurations >= runner::plots::heatmap::RASTER_FROM as u64);
+    let maps: Vec<std::path::PathBuf> = std::fs::read_dir(dir.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_str().unwrap();
+            name.starts_with("heatmap-") && name.ends_with(".svg")
+        })
+        .collect();
+    assert_eq!(maps.len(), 2, "one per drum point: {maps:?}");
+    for map in &maps {
+        let svg = std::fs::read_to_string(map).unwrap();
+        assert_eq!(svg.matches("<image ").count(), 1, "{}", map.display());
+        assert!(svg.len() < 150_000, "{}: {} bytes", map.display(), svg.len());
+    }
+    let html = report(&dir);
+    assert_self_contained(&html);
+    assert_balanced(&html);
+    assert_eq!(html.matches("<image ").count(), 2);
+    assert_eq!(html.matches("href=\"data:image/png;base64,").count(), 2);
+    assert!(html.len() < 1_500_000, "report.html: {} bytes", html.len());
+}

@@ -144,7 +144,11 @@ fn judged(
     if df.height() > 0 {
         let best = row(0);
         if let Some(words) = runner::verdict::day_words(&best) {
-            println!("the best, config {}: {words}", best.config_id.unwrap_or(0));
+            let judged = match runner::verdict::judge(s, by, drum, &best) {
+                Some(j) if j.column != "a8" => format!("; by {}: {}", j.column, j.words),
+                _ => String::new(),
+            };
+            println!("the best, config {}: {words}{judged}", best.config_id.unwrap_or(0));
         }
     }
     let verdicts: Vec<String> = (0..df.height())

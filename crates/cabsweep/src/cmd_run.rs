@@ -137,7 +137,8 @@ fn resumable(
     check_compatible(&m, &study.hash(), &Numbers::this_build(), &what)
         .map_err(|e| anyhow::anyhow!("{e:#}; use --force to start over"))?;
     let damaged = drop_damaged(dir, &mut m);
-    if m.complete && damaged.is_empty() {
+    // Complete, unless its summary is of another format (it is written again).
+    if m.complete && damaged.is_empty() && results::summary::Summary::read(dir).is_ok() {
         return Ok(Earlier::Complete);
     }
     if let Some(c) = chunk.filter(|&c| c != m.chunk_size) {

@@ -390,6 +390,12 @@ fn a_ranking_by_a_robust_statistic_is_judged_by_it_and_the_cases_hold_the_bounds
     }
     let first = best[0].verdict.as_ref().unwrap();
     assert!(stdout.contains(&first.words), "stdout judges as the summary does:\n{stdout}");
+    // `rank` too: the answer first, and each row's verdict by the same rule.
+    let o = cabsweep(&["rank", p(&out), "--top", "3"]);
+    let ranked = String::from_utf8_lossy(&o.stdout);
+    assert!(ranked.starts_with("the baseline: A(8) "), "{ranked}");
+    assert!(ranked.contains(&format!("by a8_q95: {}", first.words)), "{ranked}");
+    assert!(ranked.contains(&first.short), "the verdict column: {ranked}");
     let r = s.robust.as_ref().unwrap();
     assert_eq!(r.scenarios[0].name, "nominal");
     assert_eq!(r.statistics_over, 3 * 16, "(2 scenarios + the nominal) x 16 draws");

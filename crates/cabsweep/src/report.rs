@@ -167,10 +167,10 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
         );
     }
     if let Some(o) = &f.summary.optimize {
-        optimized(o);
+        optimized(study, o);
     }
     if let Some(robust) = &f.summary.robust {
-        robustness(robust, f.summary.rankings.first().and_then(|r| r.best.first()));
+        robustness(study, robust, f.summary.rankings.first().and_then(|r| r.best.first()));
     }
     let v = &f.summary.verification;
     let worst = match &v.worst {
@@ -258,7 +258,11 @@ pub fn reach_words<'a>(
 }
 
 /// What `[robust]` evaluated, and the best configuration's robust statistics.
-fn robustness(r: &results::summary::RobustSummary, best: Option<&results::summary::Configuration>) {
+fn robustness(
+    study: &Study,
+    r: &results::summary::RobustSummary,
+    best: Option<&results::summary::Configuration>,
+) {
     let failed =
         if r.failed_cases > 0 { format!(", {} failed", r.failed_cases) } else { String::new() };
     println!(
@@ -278,12 +282,7 @@ fn robustness(r: &results::summary::RobustSummary, best: Option<&results::summar
         stats.extend(names.iter().map(|n| format!("{n} = {}", text(best.value(n)))));
         println!("  best, config {}: {}", best.config_id.unwrap_or(0), stats.join(", "));
     }
-    let shares: Vec<String> = r
-        .columns
-        .iter()
-        .filter(|c| *c == study_spec::robust::FEASIBLE_COLUMN || c.ends_with("_p_break"))
-        .filter_map(|c| Some(format!("{c} = {} %", crate::table::float(best.value(c)? * 100.0))))
-        .collect();
+    let shares = case_shares(study, best);
     if !shares.is_empty() {
         println!(
             "  best, config {}, its cases against the bounds: {}",
@@ -291,6 +290,20 @@ fn robustness(r: &results::summary::RobustSummary, best: Option<&results::summar
             shares.join(", ")
         );
     }
+}
+
+/// The shares of `c`'s `[robust]` cases that meet the study's bounds
+/// (`p_feasible`) and that break each column's (`{column}_p_break`), in words.
+fn case_shares(study: &Study, c: &results::summary::Configuration) -> Vec<String> {
+    use study_spec::robust::Stat;
+    let Some(r) = &study.robust else { return Vec::new() };
+    r.columns
+        .iter()
+        .filter(|k| matches!(k.stat, Stat::Feasible | Stat::Breaks(_)))
+        .filter_map(|k| {
+            Some(format!("{} = {} %", k.name, crate::table::float(c.value(&k.name)? * 100.0)))
+        })
+        .collect()
 }
 
 /// A value as the summary lines print it: 6 significant digits, or `null`.
@@ -332,7 +345,7 @@ pub fn draw(
 
 /// Prints what the optimisation found: the optimum beside the grid's best, what it
 /// binds and what relaxing each binding bound buys, the trade-off.
-fn optimized(o: &results::summary::OptimizeSummary) {
+fn optimized(study: &Study, o: &results::summary::OptimizeSummary) {
     let metric = &o.objective;
     println!(
         "optimum by {metric} ({} searches, {} evaluations, {:.1} s{}):",
@@ -371,6 +384,10 @@ fn optimized(o: &results::summary::OptimizeSummary) {
     );
     if !b.binding.is_empty() {
         println!("  binds {}", b.binding.join(", "));
+    }
+    let shares = case_shares(study, &b.configuration);
+    if !shares.is_empty() {
+        println!("  its cases against the bounds: {}", shares.join(", "));
     }
     for r in &o.relaxations {
         match (r.objective, r.change) {

@@ -434,3 +434,35 @@ fn a_ranking_by_a_robust_statistic_is_judged_by_it_and_the_cases_hold_the_bounds
         assert_eq!(row("op_compaction_stroke_s_rms_p_break").to_bits(), stroke_share.to_bits());
     }
 }
+
+#[test]
+fn an_optimum_on_its_bound_says_how_many_of_its_cases_break_it() {
+    // The optimum of A(8) under sag_c1 <= 0.06 sits on the bound (the mounts as soft
+    // as it allows; held 1e-7 inside it). The mounts' stiffness drawn +-15 % in 16
+    // strata: the sag is the load over the stiffness, so the 8 draws of the softer
+    // half sag past the bound and the 8 of the stiffer half do not: exactly half of
+    // the cases break it, and the run says so beside the optimum.
+    let tmp = tempfile::tempdir().unwrap();
+    let study = write(
+        tmp.path(),
+        "on-its-bound",
+        &format!(
+            "{}{AXIS}[rank]\nby = \"a8\"\n[constraints]\nsag_c1 = {{ max = 0.06 }}\n[robust]\nmetrics = [\"a8\"]\nsamples = 16\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n[optimize]\nobjective = \"a8\"\nstarts = 1\n",
+            day()
+        ),
+    );
+    let out = tmp.path().join("out");
+    let o = cabsweep(&["run", p(&study), "--out", p(&out), "--no-plots", "--no-report"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let b = s.optimize.as_ref().and_then(|o| o.best.as_ref()).expect("an optimum");
+    assert_eq!(b.binding, ["sag_c1<=0.06"], "{b:?}");
+    let half = 0.5f64.to_bits();
+    assert_eq!(b.configuration.value("sag_c1_p_break").map(f64::to_bits), Some(half));
+    assert_eq!(b.configuration.value("p_feasible").map(f64::to_bits), Some(half));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("its cases against the bounds: p_feasible = 50 %, sag_c1_p_break = 50 %"),
+        "{stdout}"
+    );
+}

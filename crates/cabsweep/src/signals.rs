@@ -1,8 +1,10 @@
 //! Ctrl-C, SIGTERM and SIGHUP. The first while a run evaluates stops it after the
 //! chunk in flight, so that nothing computed is lost; the second stops it at once,
 //! dropping that chunk (its part is never written: `--resume` computes it); any
-//! while a run finishes or a merge works stops at once, since everything computed is
-//! saved and the manifest is marked complete only at the very end. Each exits 130.
+//! while a run finishes or a merge works stops at once: the sweep's parts are saved,
+//! and what the finish computes (the `[optimize]` searches, the rankings, the
+//! summary) is done again by a resume, since the manifest is marked complete only at
+//! the very end. Each exits 130.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -26,7 +28,7 @@ impl Signals {
             let n = count.fetch_add(1, Ordering::SeqCst) + 1;
             if late.load(Ordering::SeqCst) {
                 eprintln!(
-                    "\ninterrupted while finishing; every evaluation is saved; resume with:\n  {resume}"
+                    "\ninterrupted while finishing; the sweep's evaluations are saved, the finishing steps ([optimize]'s searches, the rankings, the summary, plots and report) run again on resume (seconds to minutes); resume with:\n  {resume}"
                 );
                 std::process::exit(i32::from(crate::EXIT_INTERRUPTED));
             }

@@ -56,14 +56,21 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
                 keep.push(c.to_owned());
             }
         }
-        let summary = results::summary::Summary::read(&args.results)?;
-        if let Some(words) = runner::verdict::day_words(&summary.baseline) {
+        // The baseline's day is the summary's (a folder without one still ranks).
+        let summary = results::summary::Summary::read(&args.results).ok();
+        if let Some(words) = summary.as_ref().and_then(|s| runner::verdict::day_words(&s.baseline))
+        {
             println!("the baseline: {words}");
         }
     }
     for (d, column) in drums.iter().zip(columns) {
         keep.retain(|c| *c != column);
         let df = ranked_where(&args.results, &column, order, top, &keep, &filter)?;
+        if df.height() == 0 && args.format == Format::Toml {
+            return Err(usage(format!(
+                "{column}: no configuration{under}: nothing to print as [model.params]"
+            )));
+        }
         if df.height() == 0 && !bounds.is_empty() {
             let misses =
                 nearest_misses_in(&args.results, &column, order, &axes, &bounds, top.min(10))?;

@@ -105,7 +105,8 @@ impl Kept {
             .map(|&(phase, kept, all)| {
                 let now = m.phase(phase).map_or(0, |p| p.parts.len());
                 let parts = if all == 1 { "part" } else { "parts" };
-                let what = format!("kept {kept} of {all} {parts}, computed {}", now - kept);
+                let what =
+                    format!("kept {kept} of {all} {parts}, computed {}", now.saturating_sub(kept));
                 if several { format!("{}: {what}", phase.noun()) } else { what }
             })
             .collect();

@@ -386,7 +386,7 @@ fn a_ranking_by_a_robust_statistic_is_judged_by_it_and_the_cases_hold_the_bounds
         assert_eq!((v.column.as_str(), v.value.to_bits()), ("a8_q95", q95.to_bits()));
         assert_eq!(v.verdict, Some(solver_core::exposure::Verdict::of(q95)));
         assert!(v.words.contains("of the cases"), "{}", v.words);
-        assert_eq!(v.short == "95 % pass", q95 <= 0.5, "{v:?}");
+        assert_eq!(v.short == "q95: passes", q95 <= 0.5, "{v:?}");
     }
     let first = best[0].verdict.as_ref().unwrap();
     assert!(stdout.contains(&first.words), "stdout judges as the summary does:\n{stdout}");

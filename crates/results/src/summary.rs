@@ -405,13 +405,14 @@ pub struct Judgement {
     pub column: String,
     /// Its value, m/s^2.
     pub value: f64,
-    /// Where the value stands against Directive 2002/44/EC.
+    /// Where the value stands against Directive 2002/44/EC (`None` for a share of
+    /// the cases, `a8_p_exceed`, which has no verdict of its own).
     #[serde(with = "verdict_name")]
     pub verdict: Option<Verdict>,
-    /// The verdict in words, naming the quantity: `at least 95 % of the cases below
-    /// the action value 0.5 m/s^2 (a8_q95 = 0.47)`.
+    /// The verdict in words, naming the quantity: `the 95th percentile of the cases'
+    /// A(8), a8_q95 = 0.47 m/s², below the action value 0.5`.
     pub words: String,
-    /// The verdict in a table cell: `passes`, `95 % pass`, `nominal: passes`.
+    /// The verdict in a table cell: `passes`, `q95: passes`, `nominal: passes`.
     pub short: String,
 }
 

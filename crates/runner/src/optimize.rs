@@ -456,7 +456,7 @@ pub fn optimize(
     let span = next.get() * problem.stride;
     let summary = OptimizeSummary {
         definition: format!(
-            "local searches by COBYLA (Powell 1994; the cobyla crate, a port of NLopt 2.7.1) of {} ({}) over {} between their ranges' ends, each started from one of the {} best feasible (else least infeasible) configurations of the design, under every bound of [constraints] held with a margin of {MARGIN:e} of its limit, to a relative tolerance of {} on the objective and the variables (a fraction of each range), at most {} evaluations a search, each by the sweep's route; the best optimum and each front point evaluated again by the reference route, feasible only if they meet every bound there too; a bound binds within {BINDS_WITHIN:e} of its limit, and is relaxed by {} % of it to see what it costs",
+            "local searches by COBYLA (Powell 1994; the cobyla crate, a port of NLopt 2.7.1) of {} ({}) over {} between their ranges' ends, each started from one of the {} best feasible (else least infeasible) configurations of the design, under every bound of [constraints] held with a margin of {MARGIN:e} of its limit (a front's searches without the bounds on the objective's own column, which would cut the front: a point says which of them it breaks), to a relative tolerance of {} on the objective and the variables (a fraction of each range), at most {} evaluations a search, each by the sweep's route; the best optimum and each front point evaluated again by the reference route, feasible only if they meet every bound there too; a bound binds within {BINDS_WITHIN:e} of its limit, and is relaxed by {} % of it to see what it costs",
             opt.objective,
             if opt.order == Order::Asc { "minimised" } else { "maximised" },
             names.join(", "),
@@ -652,6 +652,11 @@ fn optimum_table(p: &Problem<'_>, ran: &[Ran], rows: &[(usize, Option<f64>)]) ->
     let mut frames: Vec<DataFrame> = Vec::new();
     let (mut front, mut converged, mut evaluations, mut binding) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // A front's searches leave out the study's bounds on the objective: the ones its
+    // point breaks (empty on the problem's rows, which hold them).
+    let objective_bounds: Vec<&Bound> =
+        p.study.constraints.iter().filter(|b| b.column == p.opt.objective).collect();
+    let mut breaks: Vec<String> = Vec::new();
     for &(k, v) in rows {
         let run = &ran[k];
         let Some(at) = run.best else { continue };
@@ -671,6 +676,13 @@ fn optimum_table(p: &Problem<'_>, ran: &[Ran], rows: &[(usize, Option<f64>)]) ->
             .map(Bound::name)
             .collect();
         binding.push(binds.join(","));
+        let broken: Vec<String> = match (v, p.schema.value(rec, &p.opt.objective)) {
+            (Some(_), Some(x)) => {
+                objective_bounds.iter().filter(|b| slack(b, x) < 0.0).map(|b| b.name()).collect()
+            }
+            _ => Vec::new(),
+        };
+        breaks.push(broken.join(","));
     }
     let mut df = match frames.split_first() {
         Some((first, rest)) => {
@@ -686,6 +698,7 @@ fn optimum_table(p: &Problem<'_>, ran: &[Ran], rows: &[(usize, Option<f64>)]) ->
     df.with_column(BooleanChunked::from_slice("converged".into(), &converged).into_column())?;
     df.with_column(UInt64Chunked::from_vec("evaluations".into(), evaluations).into_column())?;
     df.with_column(Column::new("binding".into(), binding))?;
+    df.with_column(Column::new("breaks_objective_bounds".into(), breaks))?;
     df.rechunk_mut();
     Ok(df)
 }

@@ -6,7 +6,7 @@
 //! all take their verdicts from [`judge`].
 
 use results::summary::{Configuration, Judgement};
-use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, Verdict};
+use solver_core::exposure::{ACTION_VALUE, Verdict};
 use study_spec::robust::Stat;
 use study_spec::{Metric, Study};
 
@@ -47,30 +47,18 @@ fn robust_statistic(
     let verdict = Verdict::of(value);
     let v = num(value);
     let (words, short) = match rc.stat {
+        // A quantile judged as the statistic it is: linear interpolation between
+        // order statistics, so q95 <= 0.5 is not "95 % of the cases" to the case.
         Stat::Quantile(j) => {
-            let pct = robust.quantiles[j] * 100.0;
-            let rest = num(100.0 - pct);
-            let pct = num(pct);
-            match verdict {
-                Verdict::BelowAction => (
-                    format!(
-                        "at least {pct} % of the cases below the action value {ACTION_VALUE} m/s² ({column} = {v})"
-                    ),
-                    format!("{pct} % pass"),
+            let q = study_spec::robust::quantile_name(robust.quantiles[j]);
+            let nth = crate::report::format::ordinal(robust.quantiles[j]);
+            (
+                format!(
+                    "the {nth} percentile of the cases' {label}, {column} = {v} m/s², {}",
+                    verdict.words()
                 ),
-                Verdict::BetweenActionAndLimit => (
-                    format!(
-                        "more than {rest} % of the cases above the action value {ACTION_VALUE} m/s² ({column} = {v})"
-                    ),
-                    format!("{column}: above action"),
-                ),
-                Verdict::AboveLimit => (
-                    format!(
-                        "more than {rest} % of the cases above the limit value {LIMIT_VALUE} m/s² ({column} = {v})"
-                    ),
-                    format!("{column}: above limit"),
-                ),
-            }
+                format!("{q}: {}", short(verdict)),
+            )
         }
         Stat::Worst => match verdict {
             Verdict::BelowAction => (
@@ -82,6 +70,28 @@ fn robust_statistic(
                 format!("worst case: {}", short(verdict)),
             ),
         },
+        Stat::Best => match verdict {
+            Verdict::BelowAction => (
+                format!("the best case's {label} {v} m/s², {}", verdict.words()),
+                format!("best case: {}", short(verdict)),
+            ),
+            _ => (
+                format!(
+                    "every case above the action value {ACTION_VALUE} m/s² (the best, {column} = {v})"
+                ),
+                "every case above action".to_owned(),
+            ),
+        },
+        Stat::Exceed if m.exceed.is_some_and(|x| x.to_bits() == ACTION_VALUE.to_bits()) => {
+            let share = format!("{} %", num(value * 100.0));
+            return Some(Some(Judgement {
+                column: column.to_owned(),
+                value,
+                verdict: None,
+                words: format!("{share} of the cases above the action value {ACTION_VALUE} m/s²"),
+                short: format!("{share} above action"),
+            }));
+        }
         Stat::Mean => (
             format!("the mean {label} over the cases {v} m/s², {}", verdict.words()),
             format!("mean: {}", short(verdict)),
@@ -93,9 +103,9 @@ fn robust_statistic(
                 format!("{name}: {}", short(verdict)),
             )
         }
-        // A share, a count, or the best case is no exposure verdict: the
+        // A share of another value, or a count, is no exposure verdict: the
         // nominal one.
-        Stat::Best | Stat::Exceed | Stat::Cases | Stat::Feasible | Stat::Breaks(_) => {
+        Stat::Exceed | Stat::Cases | Stat::Feasible | Stat::Breaks(_) => {
             return Some(nominal(study, c));
         }
     };
@@ -248,7 +258,7 @@ mod tests {
     /// driver.
     fn study() -> Study {
         let text = include_str!("../../../studies/daily-exposure.toml");
-        let robust = "\n[robust]\nmetrics = [\"a8\"]\nquantiles = [0.9]\n[[robust.scenario]]\nname = \"heavy\"\nset = { m_s = 130.0 }\n";
+        let robust = "\n[robust]\nmetrics = [\"a8\"]\nquantiles = [0.9]\nexceed = { a8 = 0.5 }\n[[robust.scenario]]\nname = \"heavy\"\nset = { m_s = 130.0 }\n";
         Study::from_toml(&format!("{text}{robust}"), "judged.toml").unwrap()
     }
 
@@ -280,13 +290,33 @@ mod tests {
         // The nominal A(8) passes (0.45) where the cases do not: each verdict
         // follows the column ranked by, never the nominal number beside it.
         let s = study();
-        let c = holding(0.45, &[("a8_q90", 0.62), ("a8_worst", 1.3), ("sc_heavy_a8", 0.4)]);
+        let c = holding(
+            0.45,
+            &[
+                ("a8_q90", 0.62),
+                ("a8_worst", 1.3),
+                ("a8_best", 0.38),
+                ("a8_p_exceed", 0.48),
+                ("sc_heavy_a8", 0.4),
+            ],
+        );
+        // The share above the action value, as the share it is (no verdict of its own).
+        let e = judge(&s, robust(&s, "a8_p_exceed"), 0, &c).unwrap();
+        assert_eq!((e.short.as_str(), e.verdict), ("48 % above action", None));
+        let b = judge(&s, robust(&s, "a8_best"), 0, &c).unwrap();
+        assert_eq!(b.short, "best case: passes");
         let q = judge(&s, robust(&s, "a8_q90"), 0, &c).unwrap();
         assert_eq!(
             (q.column.as_str(), q.verdict),
             ("a8_q90", Some(Verdict::BetweenActionAndLimit))
         );
-        assert!(q.words.starts_with("more than 10 % of the cases above the action value"), "{q:?}");
+        assert_eq!(
+            (q.words.as_str(), q.short.as_str()),
+            (
+                "the 90th percentile of the cases' A(8), a8_q90 = 0.62 m/s², above the action value 0.5, below the limit value 1.15",
+                "q90: above action"
+            )
+        );
         let w = judge(&s, robust(&s, "a8_worst"), 0, &c).unwrap();
         assert_eq!(w.verdict, Some(Verdict::AboveLimit));
         assert_eq!(w.short, "worst case: above limit");

@@ -159,6 +159,19 @@ pub fn violation(v: f64) -> String {
     format!("{} %", num(v * 100.0))
 }
 
+/// `0.95` as `95th`, `0.5` as `50th`, `0.99` as `99th`.
+pub fn ordinal(q: f64) -> String {
+    let pct = num(q * 100.0);
+    let suffix = match pct.as_str() {
+        p if p.ends_with("11") || p.ends_with("12") || p.ends_with("13") => "th",
+        p if p.ends_with('1') => "st",
+        p if p.ends_with('2') => "nd",
+        p if p.ends_with('3') => "rd",
+        _ => "th",
+    };
+    format!("{pct}{suffix}")
+}
+
 /// `1 configuration`, `3 configurations`.
 pub fn plural(n: u64, noun: &str) -> String {
     if n == 1 { format!("1 {noun}") } else { format!("{n} {noun}s") }
@@ -222,7 +235,7 @@ pub fn crossing_words(
             format!("{objective} reaches {} at {columns} = {}", num(t.objective), value(at))
         }
         (None, Some(by)) => format!(
-            "{objective} is at most {} from {columns} = {} on; below that no design meets the other bounds, so the crossing lies between the front's point before and this one",
+            "{objective} is at most {} once {columns} is allowed {}; at the front's tighter value before it no design meets the other bounds, so the crossing lies between the two",
             num(t.objective),
             value(by)
         ),

@@ -12,7 +12,9 @@ use solver_core::exposure::ACTION_VALUE;
 use study_spec::robust::quantile_name;
 
 use super::Page;
-use super::format::{change, column_head, esc, head, is_exposure, num, plural, pretty, unit_of};
+use super::format::{
+    change, column_head, esc, head, is_exposure, num, ordinal, plural, pretty, unit_of,
+};
 
 impl Page<'_> {
     /// The configurations the robustness table lists: the baseline, then the best of
@@ -269,17 +271,4 @@ impl Page<'_> {
             );
         }
     }
-}
-
-/// `0.95` as `95th`, `0.5` as `50th`, `0.99` as `99th`.
-fn ordinal(q: f64) -> String {
-    let pct = num(q * 100.0);
-    let suffix = match pct.as_str() {
-        p if p.ends_with("11") || p.ends_with("12") || p.ends_with("13") => "th",
-        p if p.ends_with('1') => "st",
-        p if p.ends_with('2') => "nd",
-        p if p.ends_with('3') => "rd",
-        _ => "th",
-    };
-    format!("{pct}{suffix}")
 }

@@ -145,6 +145,32 @@ fn the_robust_columns_agree_with_the_reference_route() {
         robust += usize::from(schema.metrics.get(k).is_some_and(|m| m.name.ends_with("_q95")));
     }
     assert_eq!(robust, 2, "both metrics' q95 checked");
+    assert_eq!(check.cases_checked, 2 * 17, "every case: the nominal and heavy, 16 draws each");
+}
+
+#[test]
+fn the_check_of_many_cases_is_bounded_to_a_keyed_sample_and_agrees() {
+    // 3000 draws in two scenarios (the nominal and heavy): 6002 cases, of which the
+    // reference route evaluates a keyed sample of 512 (the same on every call, each
+    // once), every robust column within 1e-9 of its metric over them.
+    let text = format!(
+        "name = \"many\"\n{PLAIN}{AXIS}[robust]\nmetrics = [\"seat_combined_peak_28hz\"]\nsamples = 3000\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n"
+    );
+    let study = study_spec::Study::from_toml(&text, "many.toml").unwrap();
+    let schema = results::schema::Schema::configs(&study);
+    let eval = runner::evaluate::Evaluator::of(&study, &schema);
+    let c = study.config(3);
+    let mut scratch = Default::default();
+    let check = runner::verify::check(&eval, 3, 3, c.axis_values, c.params, &mut scratch, true);
+    assert_eq!(check.cases_checked, runner::verify::MAX_CASES);
+    let picked = runner::verify::sampled_cases(3, 6002);
+    assert_eq!(picked, runner::verify::sampled_cases(3, 6002), "keyed: the same sample");
+    assert!(picked.windows(2).all(|w| w[0] < w[1]) && picked.len() == 512, "each once");
+    assert!(*picked.last().unwrap() < 6002);
+    let names = runner::verify::quantities(&schema.metrics);
+    for (k, &d) in check.deviations.iter().enumerate() {
+        assert!(d <= 1e-9, "{} off by {d:e}", names[k]);
+    }
 }
 
 #[test]

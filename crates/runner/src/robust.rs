@@ -36,14 +36,21 @@ pub fn values_in_parallel(
     key: u64,
     route: impl Fn(Params) -> Result<Metrics, String> + Sync,
 ) -> Vec<Option<f64>> {
-    let mut cases = Vec::with_capacity(robust.cases());
-    each_case(robust, p, key, |_, case, q| cases.push((case, q)));
+    let cases = cases(robust, p, key);
     let outcomes: Vec<_> = cases.par_iter().map(|&(_, q)| route(q)).collect();
     let mut acc = Accumulator::new(robust);
     for ((case, _), outcome) in cases.iter().zip(&outcomes) {
         acc.add(*case, outcome);
     }
     acc.values()
+}
+
+/// The cases of the configuration of parameters `p` (draws keyed by `key`), in
+/// order: what each is and its parameters.
+pub fn cases(robust: &Robust, p: Params, key: u64) -> Vec<(Case, Params)> {
+    let mut out = Vec::with_capacity(robust.cases());
+    each_case(robust, p, key, |_, case, q| out.push((case, q)));
+    out
 }
 
 /// Each case of the configuration of parameters `p` (draws keyed by `key`), in

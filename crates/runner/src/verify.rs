@@ -87,6 +87,28 @@ pub struct Check {
     /// Whether its `[robust]` columns were computed by the reference route too (else
     /// the reference record holds the fast route's, and their deviations are 0).
     pub robust_checked: bool,
+    /// How many of its `[robust]` cases the reference route evaluated: all of them,
+    /// or past [`MAX_CASES`] a keyed sample of that many (then a robust column's
+    /// deviation is its metric's largest over the sampled cases, and the record
+    /// keeps the fast route's statistics).
+    pub cases_checked: usize,
+}
+
+/// The most `[robust]` cases of one configuration the reference route evaluates: past
+/// it, a keyed sample of this many, so that a check's cost does not grow with the
+/// draws (the reference route takes about 14 ms a case of a driver's day).
+pub const MAX_CASES: usize = 512;
+
+/// The indices of the cases a check of configuration `id` with `n` cases evaluates
+/// by the reference route: all, or the [`MAX_CASES`] of smallest key, ascending.
+pub fn sampled_cases(id: u64, n: usize) -> Vec<usize> {
+    let mut all: Vec<usize> = (0..n).collect();
+    if n > MAX_CASES {
+        all.sort_by_key(|&k| key(id ^ mix(k as u64)));
+        all.truncate(MAX_CASES);
+        all.sort_unstable();
+    }
+    all
 }
 
 impl Check {
@@ -145,10 +167,47 @@ pub fn check(
         let reference_route = |q| outcome(q, |m| solver_core::evaluate(m, excitation, opts));
         let mut reference =
             record_of(columns, id, design_values.clone(), params, &reference_route(params));
+        let mut case_deviations = None;
+        let mut cases_checked = 0;
         if let (Some(plan), true) = (eval.robust, reference.is_ok()) {
-            if robust {
+            if robust && plan.cases() <= MAX_CASES {
                 let values = robust::values_in_parallel(plan, params, key, reference_route);
                 set_robust(columns, &values, &mut reference);
+                cases_checked = plan.cases();
+            } else if robust {
+                // A keyed sample of the cases, each by both routes; the statistics
+                // stay the fast route's, each column's deviation its metric's largest
+                // over the sample (a statistic of values each within d of the
+                // reference's is within d: the worst, the mean, every linear quantile).
+                use rayon::prelude::*;
+                let all = robust::cases(plan, params, key);
+                let picked = sampled_cases(id, all.len());
+                let pairs: Vec<(Result<_, String>, Result<_, String>)> = picked
+                    .par_iter()
+                    .map(|&k| {
+                        let q = all[k].1;
+                        let fast = outcome(q, |m| {
+                            solver_core::fast::evaluate(m, excitation, &mut Scratch::default())
+                        });
+                        (fast, reference_route(q))
+                    })
+                    .collect();
+                let mut worst = vec![0.0f64; plan.metrics.len()];
+                for (f, r) in &pairs {
+                    for (j, m) in plan.metrics.iter().enumerate() {
+                        let value = |o: &Result<solver_core::Metrics, String>| {
+                            o.as_ref().ok().and_then(|x| m.metric.of(x, m.drum))
+                        };
+                        worst[j] = worst[j].max(relative(value(f), value(r)));
+                    }
+                }
+                for (j, c) in columns.iter().enumerate() {
+                    if matches!(c.metric, Metric::Robust(_)) {
+                        reference.values[j] = fast.values[j];
+                    }
+                }
+                case_deviations = Some(worst);
+                cases_checked = picked.len();
             } else {
                 for (j, c) in columns.iter().enumerate() {
                     if matches!(c.metric, Metric::Robust(_)) {
@@ -159,6 +218,14 @@ pub fn check(
         }
         let mut deviations: Vec<f64> =
             fast.values.iter().zip(&reference.values).map(|(&f, &r)| relative(f, r)).collect();
+        if let (Some(worst), Some(plan)) = (&case_deviations, eval.robust) {
+            for (d, c) in deviations.iter_mut().zip(columns) {
+                let Metric::Robust(k) = c.metric else { continue };
+                if let Some(j) = plan.columns[usize::from(k)].metric {
+                    *d = worst[j];
+                }
+            }
+        }
         for k in 0..MODE_COLUMNS {
             let (f, r) = (fast.modes.get(k), reference.modes.get(k));
             deviations.push(relative(f.map(|m| m.natural_hz), r.map(|m| m.natural_hz)));
@@ -167,7 +234,7 @@ pub fn check(
         if fast.is_ok() != reference.is_ok() {
             deviations.iter_mut().for_each(|d| *d = f64::INFINITY);
         }
-        Check { id, deviations, reference, robust_checked }
+        Check { id, deviations, reference, robust_checked, cases_checked }
     };
     let first = against(SearchOptions::default());
     if !first.deviates(AGREEMENT) {
@@ -210,7 +277,7 @@ pub fn summary(
     Verification {
         tolerance: v.tolerance,
         rule: format!(
-            "the fast route against the reference route (faer, 1000 points per decade, and {} where the two differ by more than {AGREEMENT:e}) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers",
+            "the fast route against the reference route (faer, 1000 points per decade, and {} where the two differ by more than {AGREEMENT:e}) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers; a reported configuration's [robust] cases too, all of them up to {MAX_CASES}, past that a keyed sample of {MAX_CASES} (each by both routes, a robust column's deviation its metric's largest over them)",
             SearchOptions::finer().points_per_decade,
         ),
         fraction: v.fraction,

@@ -44,6 +44,24 @@ pub enum ErrorKind {
     /// The file could not be read.
     #[error("cannot read the study file: {0}")]
     Io(#[from] std::io::Error),
+    /// The path is no regular file (a directory, a FIFO, a device, a socket): refused
+    /// from its metadata, before it is opened, so that reading never blocks.
+    #[error("is {what}, not a study file (a regular file of TOML text)")]
+    NotAFile {
+        /// What it is: "a directory", "a FIFO (named pipe)", ...
+        what: &'static str,
+    },
+    /// The file is larger than any study ([`MAX_FILE_BYTES`]): refused before it is
+    /// read or parsed.
+    #[error(
+        "the study file is {bytes} bytes, above the limit of {limit} bytes (1 MiB; a study is a few kilobytes: an axis of many values is a linspace or logspace)"
+    )]
+    TooLarge {
+        /// Its size (at least: the bytes found before the reading stopped).
+        bytes: u64,
+        /// [`MAX_FILE_BYTES`].
+        limit: u64,
+    },
     /// Not TOML, an unknown key or a wrong type: the parser's message, with line and column.
     #[error("{0}")]
     Toml(String),
@@ -96,6 +114,68 @@ impl LoadOptions {
     /// Values outside what any roller has accepted, as warnings: for a study that was
     /// accepted so once (the study text of a results folder's manifest).
     pub const ALLOW_IMPLAUSIBLE: Self = Self { allow_implausible: true };
+}
+
+/// The largest study file read, in bytes: 1 MiB. A study of every feature written
+/// out is a few kilobytes; a larger file is refused before it is read or parsed, so
+/// that no input costs more memory than this (and its parse) before its counts are
+/// checked.
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+/// What a path that is no regular file is, from its metadata.
+fn not_a_file(t: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() { "a directory" } else { "not a regular file" }
+}
+
+/// The text of the study file at `path`: a regular file (checked from its metadata
+/// before it is opened, so that a FIFO or a device is refused without blocking) of
+/// at most [`MAX_FILE_BYTES`] (checked from the metadata, and again while reading: at
+/// most one byte more is read).
+fn read_study(path: &Path) -> Result<String, ErrorKind> {
+    use std::io::Read;
+    let too_large = |bytes| ErrorKind::TooLarge { bytes, limit: MAX_FILE_BYTES };
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(ErrorKind::NotAFile { what: not_a_file(meta.file_type()) });
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(too_large(meta.len()));
+    }
+    let file = std::fs::File::open(path)?;
+    // The path may have been replaced between the two looks: the file opened is
+    // what counts.
+    let meta = file.metadata()?;
+    if !meta.is_file() {
+        return Err(ErrorKind::NotAFile { what: not_a_file(meta.file_type()) });
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_large(meta.len().max(bytes.len() as u64)));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        ErrorKind::Io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text (byte {at})"),
+        ))
+    })
 }
 
 /// What an axis does to the parameters at its value `v`.
@@ -497,8 +577,7 @@ impl Study {
         options: &LoadOptions,
     ) -> Result<(Self, String), StudyError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| StudyError { file: file.clone(), kind: e.into() })?;
+        let text = read_study(path).map_err(|kind| StudyError { file: file.clone(), kind })?;
         Ok((Self::from_toml_with(&text, &file, options)?, text))
     }
 

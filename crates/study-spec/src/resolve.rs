@@ -33,6 +33,13 @@ const MAX_LISTED: i64 = 100_000;
 /// The most bootstrap resamples (each holds its sums per metric column).
 const MAX_BOOTSTRAP: i64 = 100_000;
 
+/// The most `[[drum]]` operating points (a roller has two or three): each gives a
+/// column per metric that depends on it.
+const MAX_DRUMS: usize = 100;
+
+/// The most `[[operation]]`s of a day: each gives columns of its own.
+const MAX_OPERATIONS: usize = 100;
+
 pub(crate) fn invalid(
     key: impl Into<String>,
     value: impl std::fmt::Debug,
@@ -179,6 +186,22 @@ pub(crate) fn resolve(raw: RawStudy, options: &crate::LoadOptions) -> Result<Stu
         }
     };
 
+    if raw.drum.len() > MAX_DRUMS {
+        return Err(invalid(
+            "drum",
+            raw.drum.len(),
+            format!(
+                "at most {MAX_DRUMS} [[drum]] operating points (each gives a column per metric that depends on it)"
+            ),
+        ));
+    }
+    if raw.operation.len() > MAX_OPERATIONS {
+        return Err(invalid(
+            "operation",
+            raw.operation.len(),
+            format!("at most {MAX_OPERATIONS} [[operation]]s (each gives columns of its own)"),
+        ));
+    }
     if raw.drum.is_empty() {
         return Err(invalid(
             "drum",
@@ -226,6 +249,18 @@ pub(crate) fn resolve(raw: RawStudy, options: &crate::LoadOptions) -> Result<Stu
     }
     let metric = |key: &str, name: &str| metric(key, name, &operation_names);
 
+    // The grid's size from the counts as written, before any axis's values are
+    // built: a file of many axes of a million values each is refused here, not after
+    // gigabytes of them (an axis's own count out of bounds is refused by `axis`,
+    // before its values are built, with its own message).
+    let grid = raw.axis.iter().fold(1u64, |g, a| g.saturating_mul(written_count(a)));
+    if grid > MAX_GRID {
+        return Err(invalid(
+            "axis",
+            grid,
+            format!("the grid has more than {MAX_GRID} configurations"),
+        ));
+    }
     let mut axes = Vec::new();
     let mut names = BTreeSet::new();
     for (i, a) in raw.axis.iter().enumerate() {
@@ -288,17 +323,6 @@ pub(crate) fn resolve(raw: RawStudy, options: &crate::LoadOptions) -> Result<Stu
                 ));
             }
         }
-    }
-    let mut grid: u64 = 1;
-    for a in &axes {
-        grid = grid.saturating_mul(a.values.len() as u64);
-    }
-    if grid > MAX_GRID {
-        return Err(invalid(
-            "axis",
-            grid,
-            format!("the grid has more than {MAX_GRID} configurations"),
-        ));
     }
 
     let by_name = raw.rank.by.as_deref().unwrap_or("seat_combined_peak");
@@ -665,7 +689,9 @@ fn constraints(
             let value = match x {
                 toml::Value::Float(f) => *f,
                 toml::Value::Integer(i) => *i as f64,
-                other => return Err(invalid(format!("{key}.{k}"), other, "must be a number")),
+                other => {
+                    return Err(invalid(format!("{key}.{k}"), other, "must be a number"));
+                }
             };
             if !value.is_finite() {
                 return Err(invalid(format!("{key}.{k}"), value, "must be finite"));
@@ -1130,6 +1156,18 @@ fn drum_amplitude(i: usize, d: &RawDrum, freq_hz: f64) -> Result<DrumPoint, Erro
             "give either `amplitude` or `eccentric_moment` with `drum_mass`, not both",
         )),
     }
+}
+
+/// The number of values of axis `a` as written (`values`' length, `linspace`'s or
+/// `logspace`'s `n`), within the bounds [`axis`] holds it to (1 to
+/// [`MAX_AXIS_VALUES`]: outside them the axis is refused on its own).
+fn written_count(a: &RawAxis) -> u64 {
+    let n = match (&a.values, a.linspace, a.logspace) {
+        (Some(v), ..) => i64::try_from(v.len()).unwrap_or(i64::MAX),
+        (None, Some((.., n)), _) | (None, None, Some((.., n))) => n,
+        (None, None, None) => 1,
+    };
+    n.clamp(1, MAX_AXIS_VALUES) as u64
 }
 
 fn spaced(key: &str, (start, stop, n): (f64, f64, i64), log: bool) -> Result<Vec<f64>, ErrorKind> {

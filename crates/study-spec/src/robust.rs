@@ -321,6 +321,13 @@ pub const MAX_SAMPLES: i64 = 100_000;
 /// The most scenarios.
 pub const MAX_SCENARIOS: usize = 64;
 
+/// The most quantiles: each is a column per metric (a real study asks for a few).
+pub const MAX_QUANTILES: usize = 100;
+
+/// The most metric columns summarised: each gives a column per statistic and
+/// scenario.
+pub const MAX_METRICS: usize = 100;
+
 /// `[robust]` of `study` (whose columns are its base metrics' alone yet), checked;
 /// `rank_by` and `order` are the study's `[rank]` as written (a metric the study
 /// ranks largest first has its smallest as its worst).
@@ -340,6 +347,13 @@ pub(crate) fn resolve(
         .collect();
     if raw.metrics.is_empty() {
         return Err(invalid("robust.metrics", &raw.metrics, "name one or more result columns"));
+    }
+    if raw.metrics.len() > MAX_METRICS {
+        return Err(invalid(
+            "robust.metrics",
+            raw.metrics.len(),
+            format!("at most {MAX_METRICS} metric columns (each gives a column per statistic)"),
+        ));
     }
     let ranked: Vec<String> =
         match crate::resolve::metric("rank.by", rank_by, &study.operation_names) {
@@ -410,6 +424,13 @@ pub(crate) fn resolve(
         m.exceed = Some(v);
     }
     let quantiles = raw.quantiles.clone().unwrap_or_else(|| vec![0.5, 0.95]);
+    if quantiles.len() > MAX_QUANTILES {
+        return Err(invalid(
+            "robust.quantiles",
+            quantiles.len(),
+            format!("at most {MAX_QUANTILES} quantiles (each is a column per metric)"),
+        ));
+    }
     for (i, &q) in quantiles.iter().enumerate() {
         let key = format!("robust.quantiles[{i}]");
         if !(q > 0.0 && q < 1.0) {
@@ -632,10 +653,10 @@ pub(crate) fn resolve(
     if let Some(k) = columns.iter().find(|c| c.name == rank_by).and_then(|c| c.metric) {
         metrics[k].smallest_worst = order == crate::Order::Desc;
     }
-    let taken: Vec<String> =
+    let mut taken: std::collections::HashSet<String> =
         crate::columns::metric_columns(study).into_iter().map(|c| c.name).collect();
-    for (k, c) in columns.iter().enumerate() {
-        if taken.contains(&c.name) || columns[..k].iter().any(|d| d.name == c.name) {
+    for c in &columns {
+        if !taken.insert(c.name.clone()) {
             return Err(invalid(
                 "robust",
                 &c.name,

@@ -304,3 +304,80 @@ fn the_baseline_s_grid_point_is_the_configuration_of_the_baseline_s_parameters()
     let lhs = Study::load(&root.join("mounts-lhs.toml")).unwrap();
     assert!(lhs.baseline_point().is_none(), "a sampled design has no grid point");
 }
+
+/// A folder of this test process's own under the system's temporary folder.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("study-spec-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_study_file_above_the_size_limit_is_refused_before_parsing() {
+    // Valid TOML (comments) one byte over the limit: refused by its size, with the
+    // file, the size and the limit, not parsed (a parse would say `name` is missing).
+    let dir = scratch("oversized");
+    let f = dir.join("big.toml");
+    let line = "# a comment line of a study file, forty-nine bytes\n";
+    let n = study_spec::MAX_FILE_BYTES as usize / line.len() + 1;
+    std::fs::write(&f, line.repeat(n)).unwrap();
+    let size = std::fs::metadata(&f).unwrap().len();
+    assert!(size > study_spec::MAX_FILE_BYTES);
+    let err = Study::load(&f).unwrap_err();
+    let msg = err.to_string();
+    assert!(matches!(err.kind, study_spec::ErrorKind::TooLarge { .. }), "{msg}");
+    assert!(msg.contains(&f.display().to_string()), "{msg}");
+    assert!(msg.contains(&format!("{size} bytes")), "{msg}");
+    assert!(msg.contains("limit of 1048576 bytes"), "{msg}");
+    // At the limit itself it is read (and parsed: here `name` is missing).
+    std::fs::write(&f, " ".repeat(study_spec::MAX_FILE_BYTES as usize)).unwrap();
+    let err = Study::load(&f).unwrap_err();
+    assert!(matches!(err.kind, study_spec::ErrorKind::Toml(_)), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_folder_or_a_device_is_refused_as_a_study_file() {
+    let dir = scratch("folder");
+    let err = Study::load(&dir).unwrap_err();
+    assert!(err.to_string().contains("is a directory, not a study file"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+    #[cfg(unix)]
+    {
+        // An endless device: refused from its metadata, nothing read.
+        let err = Study::load(Path::new("/dev/zero")).unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.starts_with("/dev/zero: "), "{msg}");
+        assert!(msg.contains("is a character device, not a study file"), "{msg}");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_refused_without_blocking() {
+    // Opening a FIFO for reading blocks until a writer comes: the study is refused
+    // from its metadata before it is opened. Loaded on a thread of its own, so that
+    // a load that blocks fails the test (after a generous 30 s) instead of hanging it.
+    let dir = scratch("fifo");
+    let fifo = dir.join("study.toml");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status().expect("mkfifo runs");
+    assert!(made.success());
+    let (tx, rx) = std::sync::mpsc::channel();
+    let path = fifo.clone();
+    std::thread::spawn(move || {
+        let _ = tx.send(Study::load(&path).map(|_| ()).map_err(|e| e.to_string()));
+    });
+    match rx.recv_timeout(std::time::Duration::from_secs(30)) {
+        Ok(Err(msg)) => {
+            assert!(msg.contains("is a FIFO (named pipe), not a study file"), "{msg}")
+        }
+        Ok(Ok(())) => panic!("a FIFO validated"),
+        Err(_) => {
+            // Unblock the reader (a writer that goes at once) before failing.
+            let _ = std::fs::OpenOptions::new().write(true).open(&fifo);
+            panic!("loading a FIFO blocked for 30 s");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -122,6 +122,72 @@ impl LoadOptions {
 /// checked.
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
+/// The TOML parser's message with every quoted value longer than
+/// [`resolve::MAX_SHOWN`] characters cut to them (`"xxx..." (5000000 characters)`),
+/// and every line still longer than 400 characters (the source line; the carets
+/// under it beyond 120) cut: a long value of the wrong type is shown once, in a few
+/// lines, not at its length three times.
+fn clip_message(message: &str) -> String {
+    const MAX_LINE: usize = 400;
+    const MAX_CARETS: usize = 120;
+    let mut out = String::with_capacity(message.len().min(4096));
+    for (n, line) in message.lines().enumerate() {
+        if n > 0 {
+            out.push('\n');
+        }
+        let mut clipped = String::new();
+        let mut rest = line;
+        while let Some(open) = rest.find('"') {
+            clipped.push_str(&rest[..=open]);
+            let after = &rest[open + 1..];
+            // The closing quote: the next one not escaped.
+            let mut close = None;
+            let mut escaped = false;
+            for (i, c) in after.char_indices() {
+                match c {
+                    '\\' if !escaped => escaped = true,
+                    '"' if !escaped => {
+                        close = Some(i);
+                        break;
+                    }
+                    _ => escaped = false,
+                }
+            }
+            let (inner, tail) = match close {
+                Some(i) => (&after[..i], &after[i..]),
+                None => (after, ""),
+            };
+            let count = inner.chars().count();
+            if count > resolve::MAX_SHOWN {
+                let cut: String = inner.chars().take(resolve::MAX_SHOWN).collect();
+                clipped.push_str(&format!("{cut}...\" ({count} characters)"));
+                rest = tail.strip_prefix('"').unwrap_or(tail);
+            } else {
+                clipped.push_str(inner);
+                match tail.strip_prefix('"') {
+                    Some(t) => {
+                        clipped.push('"');
+                        rest = t;
+                    }
+                    None => rest = tail,
+                }
+            }
+        }
+        clipped.push_str(rest);
+        // The carets under the source line: as many as the value was long.
+        let carets = clipped.chars().all(|c| " |^".contains(c));
+        let max = if carets { MAX_CARETS } else { MAX_LINE };
+        if clipped.chars().count() > max {
+            let cut: String = clipped.chars().take(max).collect();
+            out.push_str(&cut);
+            out.push_str("...");
+        } else {
+            out.push_str(&clipped);
+        }
+    }
+    out
+}
+
 /// What a path that is no regular file is, from its metadata.
 fn not_a_file(t: std::fs::FileType) -> &'static str {
     #[cfg(unix)]
@@ -594,7 +660,7 @@ impl Study {
     ) -> Result<Self, StudyError> {
         let err = |kind| StudyError { file: file.to_owned(), kind };
         let raw: raw::RawStudy =
-            toml::from_str(text).map_err(|e| err(ErrorKind::Toml(e.to_string())))?;
+            toml::from_str(text).map_err(|e| err(ErrorKind::Toml(clip_message(&e.to_string()))))?;
         resolve::resolve(raw, options).map_err(err)
     }
 

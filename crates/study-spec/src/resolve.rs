@@ -45,7 +45,33 @@ pub(crate) fn invalid(
     value: impl std::fmt::Debug,
     reason: impl Into<String>,
 ) -> ErrorKind {
-    ErrorKind::Invalid { key: key.into(), value: format!("{value:?}"), reason: reason.into() }
+    let value = clip(&format!("{value:?}"), MAX_SHOWN);
+    ErrorKind::Invalid { key: key.into(), value, reason: reason.into() }
+}
+
+/// The most characters of a value a message shows (a longer one is cut, with its
+/// length).
+pub(crate) const MAX_SHOWN: usize = 80;
+
+/// `text`, or where it is longer than `max` characters its first `max` and
+/// `... (N characters)`.
+pub(crate) fn clip(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        None => text.to_owned(),
+        Some((end, _)) => {
+            format!("{}... ({} characters)", &text[..end], text.chars().count())
+        }
+    }
+}
+
+/// A TOML value as TOML writes it (`inf`, `"text"`, `{ min = 1 }`), for messages:
+/// not its Rust form (`Float(inf)`).
+pub(crate) struct Written<'a>(pub(crate) &'a toml::Value);
+
+impl std::fmt::Debug for Written<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Display::fmt(self.0, f)
+    }
 }
 
 /// The tag of a drum point in result columns: its frequency in Hz, `28hz`, `27.5hz`.
@@ -671,7 +697,7 @@ fn constraints(
         let key = format!("constraints.{column}");
         known_column(&key, column, study)?;
         let Some(table) = v.as_table() else {
-            return Err(invalid(key, v, "must be a table: { min = .., max = .. }"));
+            return Err(invalid(key, Written(v), "must be a table: { min = .., max = .. }"));
         };
         let mut bounds = [None, None];
         for (k, x) in table {
@@ -681,7 +707,7 @@ fn constraints(
                 other => {
                     return Err(invalid(
                         format!("{key}.{other}"),
-                        x,
+                        Written(x),
                         "unknown key; a bound has `min` and/or `max`",
                     ));
                 }
@@ -690,7 +716,7 @@ fn constraints(
                 toml::Value::Float(f) => *f,
                 toml::Value::Integer(i) => *i as f64,
                 other => {
-                    return Err(invalid(format!("{key}.{k}"), other, "must be a number"));
+                    return Err(invalid(format!("{key}.{k}"), Written(other), "must be a number"));
                 }
             };
             if !value.is_finite() {
@@ -699,7 +725,7 @@ fn constraints(
             bounds[side] = Some(value);
         }
         match bounds {
-            [None, None] => return Err(invalid(key, v, "give `min`, `max` or both")),
+            [None, None] => return Err(invalid(key, Written(v), "give `min`, `max` or both")),
             [Some(lo), Some(hi)] if lo > hi => {
                 return Err(invalid(key, [lo, hi], "`min` is above `max`"));
             }
@@ -1490,7 +1516,7 @@ pub(crate) fn optimize(raw: &RawOptimize, study: &Study) -> Result<Optimize, Err
                     .as_float()
                     .or_else(|| v.as_integer().map(|n| n as f64))
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| invalid(&key, v, "must be a number"))?;
+                    .ok_or_else(|| invalid(&key, Written(v), "must be a number"))?;
                 if values.last().is_some_and(|&last| x <= last) {
                     return Err(invalid(key, x, "the front's values must increase"));
                 }

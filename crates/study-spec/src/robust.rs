@@ -446,6 +446,21 @@ pub(crate) fn resolve(
         if quantiles[..i].iter().any(|&p| quantile_name(p) == quantile_name(q)) {
             return Err(invalid(key, q, "names the same column as an earlier quantile"));
         }
+        // Named to a millionth of a percent: a quantile within 5e-9 of 0 or 1 would
+        // be a column `_q0` or `_q100`, the best or the worst case by name, not by
+        // value.
+        let name = quantile_name(q);
+        if name == "q0" || name == "q100" {
+            return Err(invalid(
+                key,
+                q,
+                format!(
+                    "would be the column `{}_{name}` (quantiles are named to 1e-6 %), the name of the {} case: give a quantile from 1e-8 to 1 - 1e-8, or use `_best` and `_worst`",
+                    metrics[0].column,
+                    if name == "q0" { "smallest" } else { "largest" }
+                ),
+            ));
+        }
     }
     let samples = count("robust.samples", raw.samples.unwrap_or(0), 0, MAX_SAMPLES)?;
     let seed = count("robust.seed", raw.seed.unwrap_or(0), 0, i64::MAX)?;
@@ -558,6 +573,24 @@ pub(crate) fn resolve(
         let scenario = Scenario { name: s.name.clone(), set, factor, key: i as u64 };
         let mut p = study.base;
         scenario.apply(&mut p);
+        // Scenarios act on no parameter an axis varies, so one that leaves the
+        // baseline as it is leaves every configuration so: a copy of `nominal`.
+        if Param::ALL.iter().all(|&q| p.get(q).to_bits() == study.base.get(q).to_bits()) {
+            let changes: Vec<String> = scenario
+                .set
+                .iter()
+                .map(|(q, v)| format!("{q} = {v} is the baseline's own value"))
+                .chain(scenario.factor.iter().map(|(q, f)| format!("{q} x {f} leaves it as it is")))
+                .collect();
+            return Err(invalid(
+                key("name"),
+                &s.name,
+                format!(
+                    "changes nothing on the baseline ({}): the scenario would repeat the configuration's own cases",
+                    changes.join("; ")
+                ),
+            ));
+        }
         if let Err(e) = p.validate() {
             return Err(invalid(
                 key("name"),

@@ -381,3 +381,24 @@ fn a_fifo_is_refused_without_blocking() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_long_value_of_the_wrong_type_is_shown_cut() {
+    // A 5 MB string where a number goes: the message shows 80 of its characters and
+    // its length, once, not the whole of it three times (source line, carets, value).
+    let long = "x".repeat(5_000_000);
+    let text = format!(
+        "name = \"t\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n[model.params]\nm_s = \"{long}\"\n"
+    );
+    let msg = Study::from_toml(&text, "s.toml").unwrap_err().to_string();
+    assert!(msg.len() < 2000, "{} bytes of message:\n{}", msg.len(), &msg[..2000]);
+    assert!(msg.contains(&format!("\"{}...\" (5000000 characters)", "x".repeat(80))), "{msg}");
+    assert!(msg.contains("line 6"), "{msg}");
+    // And a long value that is refused by validation: cut as well.
+    let text = format!(
+        "name = \"t\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n[rank]\norder = \"{long}\"\n"
+    );
+    let msg = Study::from_toml(&text, "s.toml").unwrap_err().to_string();
+    assert!(msg.len() < 2000, "{} bytes of message", msg.len());
+    assert!(msg.contains("(5000002 characters)"), "{msg}");
+}

@@ -104,6 +104,7 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
         None => Vec::new(),
     };
     let out = args.out.clone().unwrap_or_else(|| default_dir(&study));
+    crate::cmd_run::results_folder(&out, args.out.is_some())?;
     if shards.iter().any(|(d, _)| d.canonicalize().ok() == out.canonicalize().ok()) {
         bail!("--out {} is one of the shards; choose another folder", out.display());
     }

@@ -1,7 +1,7 @@
 //! `cabsweep run`: from study file to results folder, every phase through the one
 //! driver, chunk by chunk, resumable, interruptible, optionally one shard.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
@@ -60,6 +60,35 @@ fn results_dir(args: &RunArgs, study: &Study, shard: Shard) -> PathBuf {
         base
     } else {
         PathBuf::from(format!("{}-shard-{}-of-{}", base.display(), shard.index, shard.count))
+    }
+}
+
+/// Refuses `dir`, the folder results are to be written to (`from_out`: named by
+/// `--out`), when something other than a folder is there (a file, a link to a file or
+/// to nothing), before anything is written: said once, in words, not as the error of
+/// the folder's creation.
+pub(crate) fn results_folder(dir: &Path, from_out: bool) -> Result<()> {
+    let what = if from_out {
+        format!("--out {}", dir.display())
+    } else {
+        format!("the results folder {}", dir.display())
+    };
+    let Ok(meta) = std::fs::symlink_metadata(dir) else { return Ok(()) };
+    if meta.is_dir() {
+        return Ok(());
+    }
+    if !meta.file_type().is_symlink() {
+        return Err(usage(format!("{what} is a file, not a folder: give a folder's path")));
+    }
+    let target = std::fs::read_link(dir).map(|t| t.display().to_string()).unwrap_or_default();
+    match std::fs::metadata(dir) {
+        Ok(m) if m.is_dir() => Ok(()),
+        Ok(_) => Err(usage(format!(
+            "{what} is a link to a file ({target}), not a folder: give a folder's path"
+        ))),
+        Err(_) => Err(usage(format!(
+            "{what} is a link to nothing ({target} does not exist), not a folder: remove the link or give another path"
+        ))),
     }
 }
 
@@ -201,6 +230,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     }
     let plan = runner::sensitivity::plan(&study)?;
     let dir = results_dir(args, &study, shard);
+    results_folder(&dir, args.out.is_some())?;
     // Before anything is written: a signal from now on is the run's to handle.
     let resume = resume_command(args);
     let signals = crate::signals::Signals::install(resume.clone())?;

@@ -123,6 +123,23 @@ fn quiet_on_broken_pipe() {
     }));
 }
 
+/// `err` and its causes, each after a colon as `{:#}` writes them, but a cause that
+/// the text says already at its end left out: an error whose message includes its
+/// source (`creating out: File exists (os error 17)`) says it once.
+fn message(err: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if out.is_empty() {
+            out = text;
+        } else if !out.ends_with(&text) {
+            out.push_str(": ");
+            out.push_str(&text);
+        }
+    }
+    out
+}
+
 fn main() -> ExitCode {
     quiet_on_broken_pipe();
     let cli = cli::Cli::parse();
@@ -144,7 +161,7 @@ fn main() -> ExitCode {
         Ok(Outcome::Interrupted) => ExitCode::from(EXIT_INTERRUPTED),
         Ok(Outcome::Differs) => ExitCode::from(EXIT_ERROR),
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", message(&err));
             let bad_input = err.downcast_ref::<study_spec::StudyError>().is_some()
                 || err.downcast_ref::<Usage>().is_some()
                 || err.downcast_ref::<Unreadable>().is_some();

@@ -1,7 +1,8 @@
 //! Input read with limits, through the binary: `validate` refuses an endless
 //! device, a FIFO, an oversized file and a grid too large to build quickly and
 //! under a memory limit (`prlimit --as`, where the system has it), with the
-//! message that says why.
+//! message that says why; `run` refuses an `--out` that is no folder, saying so
+//! once.
 
 mod common;
 
@@ -114,4 +115,33 @@ fn validate_refuses_a_grid_too_large_before_building_its_axes() {
         assert_eq!(code, Some(2), "{err}");
         assert!(err.contains(why), "{n}: {err}");
     }
+}
+
+#[test]
+fn run_refuses_an_out_that_is_no_folder_saying_so_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = common::study_path("paper-alpha");
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let dangling = dir.path().join("dangling");
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(dir.path().join("nowhere"), &dangling).unwrap();
+    let mut cases = vec![(file.clone(), "is a file, not a folder")];
+    if cfg!(unix) {
+        cases.push((dangling.clone(), "is a link to nothing"));
+    }
+    for (out, why) in cases {
+        let o = common::cabsweep(&[
+            "run",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("--out {} {why}", out.display())), "{err}");
+        assert!(!err.contains("os error"), "{err}");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder", "left as it was");
 }

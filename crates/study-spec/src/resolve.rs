@@ -33,12 +33,45 @@ const MAX_LISTED: i64 = 100_000;
 /// The most bootstrap resamples (each holds its sums per metric column).
 const MAX_BOOTSTRAP: i64 = 100_000;
 
+/// The most `[[drum]]` operating points (a roller has two or three): each gives a
+/// column per metric that depends on it.
+const MAX_DRUMS: usize = 100;
+
+/// The most `[[operation]]`s of a day: each gives columns of its own.
+const MAX_OPERATIONS: usize = 100;
+
 pub(crate) fn invalid(
     key: impl Into<String>,
     value: impl std::fmt::Debug,
     reason: impl Into<String>,
 ) -> ErrorKind {
-    ErrorKind::Invalid { key: key.into(), value: format!("{value:?}"), reason: reason.into() }
+    let value = clip(&format!("{value:?}"), MAX_SHOWN);
+    ErrorKind::Invalid { key: key.into(), value, reason: reason.into() }
+}
+
+/// The most characters of a value a message shows (a longer one is cut, with its
+/// length).
+pub(crate) const MAX_SHOWN: usize = 80;
+
+/// `text`, or where it is longer than `max` characters its first `max` and
+/// `... (N characters)`.
+pub(crate) fn clip(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        None => text.to_owned(),
+        Some((end, _)) => {
+            format!("{}... ({} characters)", &text[..end], text.chars().count())
+        }
+    }
+}
+
+/// A TOML value as TOML writes it (`inf`, `"text"`, `{ min = 1 }`), for messages:
+/// not its Rust form (`Float(inf)`).
+pub(crate) struct Written<'a>(pub(crate) &'a toml::Value);
+
+impl std::fmt::Debug for Written<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Display::fmt(self.0, f)
+    }
 }
 
 /// The tag of a drum point in result columns: its frequency in Hz, `28hz`, `27.5hz`.
@@ -179,6 +212,22 @@ pub(crate) fn resolve(raw: RawStudy, options: &crate::LoadOptions) -> Result<Stu
         }
     };
 
+    if raw.drum.len() > MAX_DRUMS {
+        return Err(invalid(
+            "drum",
+            raw.drum.len(),
+            format!(
+                "at most {MAX_DRUMS} [[drum]] operating points (each gives a column per metric that depends on it)"
+            ),
+        ));
+    }
+    if raw.operation.len() > MAX_OPERATIONS {
+        return Err(invalid(
+            "operation",
+            raw.operation.len(),
+            format!("at most {MAX_OPERATIONS} [[operation]]s (each gives columns of its own)"),
+        ));
+    }
     if raw.drum.is_empty() {
         return Err(invalid(
             "drum",
@@ -226,6 +275,18 @@ pub(crate) fn resolve(raw: RawStudy, options: &crate::LoadOptions) -> Result<Stu
     }
     let metric = |key: &str, name: &str| metric(key, name, &operation_names);
 
+    // The grid's size from the counts as written, before any axis's values are
+    // built: a file of many axes of a million values each is refused here, not after
+    // gigabytes of them (an axis's own count out of bounds is refused by `axis`,
+    // before its values are built, with its own message).
+    let grid = raw.axis.iter().fold(1u64, |g, a| g.saturating_mul(written_count(a)));
+    if grid > MAX_GRID {
+        return Err(invalid(
+            "axis",
+            grid,
+            format!("the grid has more than {MAX_GRID} configurations"),
+        ));
+    }
     let mut axes = Vec::new();
     let mut names = BTreeSet::new();
     for (i, a) in raw.axis.iter().enumerate() {
@@ -288,17 +349,6 @@ pub(crate) fn resolve(raw: RawStudy, options: &crate::LoadOptions) -> Result<Stu
                 ));
             }
         }
-    }
-    let mut grid: u64 = 1;
-    for a in &axes {
-        grid = grid.saturating_mul(a.values.len() as u64);
-    }
-    if grid > MAX_GRID {
-        return Err(invalid(
-            "axis",
-            grid,
-            format!("the grid has more than {MAX_GRID} configurations"),
-        ));
     }
 
     let by_name = raw.rank.by.as_deref().unwrap_or("seat_combined_peak");
@@ -647,7 +697,7 @@ fn constraints(
         let key = format!("constraints.{column}");
         known_column(&key, column, study)?;
         let Some(table) = v.as_table() else {
-            return Err(invalid(key, v, "must be a table: { min = .., max = .. }"));
+            return Err(invalid(key, Written(v), "must be a table: { min = .., max = .. }"));
         };
         let mut bounds = [None, None];
         for (k, x) in table {
@@ -657,7 +707,7 @@ fn constraints(
                 other => {
                     return Err(invalid(
                         format!("{key}.{other}"),
-                        x,
+                        Written(x),
                         "unknown key; a bound has `min` and/or `max`",
                     ));
                 }
@@ -665,7 +715,9 @@ fn constraints(
             let value = match x {
                 toml::Value::Float(f) => *f,
                 toml::Value::Integer(i) => *i as f64,
-                other => return Err(invalid(format!("{key}.{k}"), other, "must be a number")),
+                other => {
+                    return Err(invalid(format!("{key}.{k}"), Written(other), "must be a number"));
+                }
             };
             if !value.is_finite() {
                 return Err(invalid(format!("{key}.{k}"), value, "must be finite"));
@@ -673,7 +725,7 @@ fn constraints(
             bounds[side] = Some(value);
         }
         match bounds {
-            [None, None] => return Err(invalid(key, v, "give `min`, `max` or both")),
+            [None, None] => return Err(invalid(key, Written(v), "give `min`, `max` or both")),
             [Some(lo), Some(hi)] if lo > hi => {
                 return Err(invalid(key, [lo, hi], "`min` is above `max`"));
             }
@@ -1132,6 +1184,18 @@ fn drum_amplitude(i: usize, d: &RawDrum, freq_hz: f64) -> Result<DrumPoint, Erro
     }
 }
 
+/// The number of values of axis `a` as written (`values`' length, `linspace`'s or
+/// `logspace`'s `n`), within the bounds [`axis`] holds it to (1 to
+/// [`MAX_AXIS_VALUES`]: outside them the axis is refused on its own).
+fn written_count(a: &RawAxis) -> u64 {
+    let n = match (&a.values, a.linspace, a.logspace) {
+        (Some(v), ..) => i64::try_from(v.len()).unwrap_or(i64::MAX),
+        (None, Some((.., n)), _) | (None, None, Some((.., n))) => n,
+        (None, None, None) => 1,
+    };
+    n.clamp(1, MAX_AXIS_VALUES) as u64
+}
+
 fn spaced(key: &str, (start, stop, n): (f64, f64, i64), log: bool) -> Result<Vec<f64>, ErrorKind> {
     let value = (start, stop, n);
     if n < 1 {
@@ -1452,7 +1516,7 @@ pub(crate) fn optimize(raw: &RawOptimize, study: &Study) -> Result<Optimize, Err
                     .as_float()
                     .or_else(|| v.as_integer().map(|n| n as f64))
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| invalid(&key, v, "must be a number"))?;
+                    .ok_or_else(|| invalid(&key, Written(v), "must be a number"))?;
                 if values.last().is_some_and(|&last| x <= last) {
                     return Err(invalid(key, x, "the front's values must increase"));
                 }

@@ -321,6 +321,13 @@ pub const MAX_SAMPLES: i64 = 100_000;
 /// The most scenarios.
 pub const MAX_SCENARIOS: usize = 64;
 
+/// The most quantiles: each is a column per metric (a real study asks for a few).
+pub const MAX_QUANTILES: usize = 100;
+
+/// The most metric columns summarised: each gives a column per statistic and
+/// scenario.
+pub const MAX_METRICS: usize = 100;
+
 /// `[robust]` of `study` (whose columns are its base metrics' alone yet), checked;
 /// `rank_by` and `order` are the study's `[rank]` as written (a metric the study
 /// ranks largest first has its smallest as its worst).
@@ -340,6 +347,13 @@ pub(crate) fn resolve(
         .collect();
     if raw.metrics.is_empty() {
         return Err(invalid("robust.metrics", &raw.metrics, "name one or more result columns"));
+    }
+    if raw.metrics.len() > MAX_METRICS {
+        return Err(invalid(
+            "robust.metrics",
+            raw.metrics.len(),
+            format!("at most {MAX_METRICS} metric columns (each gives a column per statistic)"),
+        ));
     }
     let ranked: Vec<String> =
         match crate::resolve::metric("rank.by", rank_by, &study.operation_names) {
@@ -410,6 +424,13 @@ pub(crate) fn resolve(
         m.exceed = Some(v);
     }
     let quantiles = raw.quantiles.clone().unwrap_or_else(|| vec![0.5, 0.95]);
+    if quantiles.len() > MAX_QUANTILES {
+        return Err(invalid(
+            "robust.quantiles",
+            quantiles.len(),
+            format!("at most {MAX_QUANTILES} quantiles (each is a column per metric)"),
+        ));
+    }
     for (i, &q) in quantiles.iter().enumerate() {
         let key = format!("robust.quantiles[{i}]");
         if !(q > 0.0 && q < 1.0) {
@@ -424,6 +445,21 @@ pub(crate) fn resolve(
         }
         if quantiles[..i].iter().any(|&p| quantile_name(p) == quantile_name(q)) {
             return Err(invalid(key, q, "names the same column as an earlier quantile"));
+        }
+        // Named to a millionth of a percent: a quantile within 5e-9 of 0 or 1 would
+        // be a column `_q0` or `_q100`, the best or the worst case by name, not by
+        // value.
+        let name = quantile_name(q);
+        if name == "q0" || name == "q100" {
+            return Err(invalid(
+                key,
+                q,
+                format!(
+                    "would be the column `{}_{name}` (quantiles are named to 1e-6 %), the name of the {} case: give a quantile from 1e-8 to 1 - 1e-8, or use `_best` and `_worst`",
+                    metrics[0].column,
+                    if name == "q0" { "smallest" } else { "largest" }
+                ),
+            ));
         }
     }
     let samples = count("robust.samples", raw.samples.unwrap_or(0), 0, MAX_SAMPLES)?;
@@ -537,6 +573,24 @@ pub(crate) fn resolve(
         let scenario = Scenario { name: s.name.clone(), set, factor, key: i as u64 };
         let mut p = study.base;
         scenario.apply(&mut p);
+        // Scenarios act on no parameter an axis varies, so one that leaves the
+        // baseline as it is leaves every configuration so: a copy of `nominal`.
+        if Param::ALL.iter().all(|&q| p.get(q).to_bits() == study.base.get(q).to_bits()) {
+            let changes: Vec<String> = scenario
+                .set
+                .iter()
+                .map(|(q, v)| format!("{q} = {v} is the baseline's own value"))
+                .chain(scenario.factor.iter().map(|(q, f)| format!("{q} x {f} leaves it as it is")))
+                .collect();
+            return Err(invalid(
+                key("name"),
+                &s.name,
+                format!(
+                    "changes nothing on the baseline ({}): the scenario would repeat the configuration's own cases",
+                    changes.join("; ")
+                ),
+            ));
+        }
         if let Err(e) = p.validate() {
             return Err(invalid(
                 key("name"),
@@ -632,10 +686,10 @@ pub(crate) fn resolve(
     if let Some(k) = columns.iter().find(|c| c.name == rank_by).and_then(|c| c.metric) {
         metrics[k].smallest_worst = order == crate::Order::Desc;
     }
-    let taken: Vec<String> =
+    let mut taken: std::collections::HashSet<String> =
         crate::columns::metric_columns(study).into_iter().map(|c| c.name).collect();
-    for (k, c) in columns.iter().enumerate() {
-        if taken.contains(&c.name) || columns[..k].iter().any(|d| d.name == c.name) {
+    for c in &columns {
+        if !taken.insert(c.name.clone()) {
             return Err(invalid(
                 "robust",
                 &c.name,

@@ -46,11 +46,18 @@ pub enum Command {
     Merge(MergeArgs),
     /// Check whether two results folders hold the same results.
     ///
-    /// Compares the configurations (every column), the sensitivity evaluations and
-    /// sensitivity.parquet, value for value (floats by their bits, nulls equal
-    /// nulls); not timings or hosts. Exit code 0 when they are the same,
-    /// 1 when they differ (the first difference is printed: the column, the row and
-    /// its id, both values), 2 when a folder cannot be read as finished results.
+    /// Compares, in this order, every table of the two folders, value for value
+    /// (every column, of the same type; floats by their bits, nulls equal nulls):
+    /// the configurations (configs/), ranks.parquet, the sensitivity evaluations
+    /// (sensitivity-evaluations/), the optimisation evaluations
+    /// (optimize-evaluations/), the robust cases kept (cases/), sensitivity.parquet,
+    /// optimum.parquet and curves.parquet. Every file is read through the digest its
+    /// manifest records, and summary.json is checked against its digest too, but not
+    /// compared (it holds the runs' timings, thread counts and hosts); nor are the
+    /// plots or report.html. Exit code 0 when they are the same, 1 when they differ
+    /// (the first difference is printed: the table, the column, the row and its id,
+    /// both values), 2 when a folder cannot be read as finished results (a damaged
+    /// file, named; a manifest whose study text does not hash to its study hash).
     Compare(CompareArgs),
     /// Check a study file and show what it describes, without computing.
     Validate(ValidateArgs),

@@ -11,7 +11,6 @@ use results::summary::{Compute, ShardCompute};
 use results::writer::{Existing, ResultsWriter};
 use runner::driver::{Numbers, check_compatible, new_manifest};
 use runner::finish::{Inputs, finish};
-use study_spec::{LoadOptions, Study};
 
 use crate::Outcome;
 use crate::cli::MergeArgs;
@@ -75,11 +74,7 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
         bail!("no results folders given")
     };
     // Accepted when the shards' run started, --allow-implausible or not.
-    let study = Study::from_toml_with(
-        &first.study_toml,
-        &first_dir.join(MANIFEST).display().to_string(),
-        &LoadOptions::ALLOW_IMPLAUSIBLE,
-    )?;
+    let study = first.study_at(&first_dir.join(MANIFEST))?;
     let (numbers, hash) = (Numbers::of(&first), study.hash());
     for (dir, m) in &shards {
         let what = dir.display().to_string();

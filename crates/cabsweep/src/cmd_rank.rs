@@ -14,8 +14,11 @@ use crate::{Outcome, usage};
 /// Runs `cabsweep rank`.
 pub fn run(args: &RankArgs) -> Result<Outcome> {
     let s = study(&args.results)?;
+    // What the folder found, read (and so checked against its digest) whether or not
+    // this ranking prints from it: a folder whose summary changed is not ranked.
+    let summary = results::summary::Summary::read(&args.results)?;
     if args.optimum {
-        return optimum(args, &s);
+        return optimum(args, &s, &summary);
     }
     if let Some(names) = &args.pareto {
         return pareto(args, &s, names);
@@ -56,7 +59,6 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
                 keep.push(c.to_owned());
             }
         }
-        let summary = results::summary::Summary::read(&args.results)?;
         if let Some(words) = runner::verdict::day_words(&summary.baseline) {
             println!("the baseline: {words}");
         }
@@ -292,7 +294,7 @@ fn pareto(args: &RankArgs, s: &Study, names: &[String]) -> Result<Outcome> {
 }
 
 /// `rank --optimum`: the rows of optimum.parquet.
-fn optimum(args: &RankArgs, s: &Study) -> Result<Outcome> {
+fn optimum(args: &RankArgs, s: &Study, summary: &results::summary::Summary) -> Result<Outcome> {
     let Some(opt) = &s.optimize else {
         return Err(usage(format!("{} has no [optimize]: there is no optimum to list", s.name)));
     };
@@ -308,8 +310,7 @@ fn optimum(args: &RankArgs, s: &Study) -> Result<Outcome> {
     columns.extend(["evaluations".to_owned(), "binding".to_owned()]);
     if args.format == Format::Toml {
         // The best optimum's row: its search's (the summary names it).
-        let summary = results::summary::Summary::read(&args.results)?;
-        let Some(best) = summary.optimize.and_then(|o| o.best) else {
+        let Some(best) = summary.optimize.as_ref().and_then(|o| o.best.clone()) else {
             return Err(usage(format!("{} holds no optimum", args.results.display())));
         };
         let starts = df.column("start")?.u64()?.clone();

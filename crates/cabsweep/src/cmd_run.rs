@@ -114,7 +114,8 @@ impl Kept {
 }
 
 /// The earlier run in `dir` to resume, its damaged parts dropped (each named on
-/// stderr), or that there is none, or that it is complete.
+/// stderr), or that there is none, or that it is complete (every part, table and
+/// the summary whole; one that is not is named on stderr and written again).
 fn resumable(
     dir: &std::path::Path,
     study: &Study,
@@ -137,8 +138,15 @@ fn resumable(
     check_compatible(&m, &study.hash(), &Numbers::this_build(), &what)
         .map_err(|e| anyhow::anyhow!("{e:#}; use --force to start over"))?;
     let damaged = drop_damaged(dir, &mut m);
-    if m.complete && damaged.is_empty() {
+    // The tables and the summary are written by the finish: one that is not whole is
+    // written again by finishing again (only those a ranked folder lists: an
+    // unranked one is finished anyway).
+    let files = if m.ranked { results::store::damaged_files(dir, &m) } else { Vec::new() };
+    if m.complete && damaged.is_empty() && files.is_empty() {
         return Ok(Earlier::Complete);
+    }
+    for e in &files {
+        eprintln!("note: {e}; finishing again, which writes it anew");
     }
     if let Some(c) = chunk.filter(|&c| c != m.chunk_size) {
         eprintln!(

@@ -323,3 +323,120 @@ fn a_merge_into_results_names_the_option_that_exists_and_stops_on_ctrl_c() {
     // signal itself.
     assert!(matches!(status.code(), Some(0 | 130)), "{status:?}");
 }
+
+/// One digit of the number that follows `key` (e.g. `"a8": `) first in the JSON
+/// file `path` changed (the first digit past its point, to another digit): the file
+/// still parses, one value is another (what a hand edit does: an A(8) of 0.7658
+/// made 0.2658).
+fn one_digit(path: &Path, key: &str) {
+    let mut text = std::fs::read_to_string(path).unwrap();
+    let from = text.find(key).unwrap_or_else(|| panic!("no {key:?} in {}", path.display()));
+    let value = from + key.len();
+    assert!(text.as_bytes()[value].is_ascii_digit(), "a number after {key:?}");
+    let at = value + text[value..].find('.').unwrap() + 1;
+    let d = text.as_bytes()[at];
+    assert!(d.is_ascii_digit(), "a digit past the point");
+    let other = char::from(b'0' + (d - b'0' + 5) % 10);
+    text.replace_range(at..=at, &other.to_string());
+    std::fs::write(path, text).unwrap();
+}
+
+/// `o` exited with `code`, its stderr naming `file` and saying that it changed.
+fn refused(o: &Output, code: i32, file: &str, what: &str) {
+    assert_eq!(o.status.code(), Some(code), "{what}: {}", err(o));
+    assert!(err(o).contains(file), "{what}: names {file}: {}", err(o));
+}
+
+#[test]
+fn a_one_digit_edit_of_the_summary_is_refused_by_every_reader_and_written_again_by_resume() {
+    // The summary is what the report, the plots and rank's answer are written from:
+    // a number changed in it would be reported as found. Three configurations.
+    let tmp = tempfile::tempdir().unwrap();
+    let paper = study_path("paper-alpha");
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    ok(&cabsweep(&["run", p(&paper), "--out", p(&a), "-q"]));
+    ok(&cabsweep(&["run", p(&paper), "--out", p(&b), "-q"]));
+    one_digit(&b.join("summary.json"), "\"seat_combined_peak_28hz\": ");
+    let d = p(&b);
+    for (args, code) in [
+        (vec!["report", d], 1),
+        (vec!["rank", d], 1),
+        (vec!["plot", d], 1),
+        (vec!["compare", p(&a), d], 2),
+    ] {
+        let o = cabsweep(&args);
+        refused(&o, code, "summary.json", &format!("{args:?}"));
+        assert!(err(&o).contains("content changed"), "{args:?}: {}", err(&o));
+    }
+    // Resume: not "complete: nothing to compute", but finished again, saying so.
+    let o = cabsweep(&["run", p(&paper), "--out", d, "-q", "--resume"]);
+    ok(&o);
+    assert!(err(&o).contains("summary.json") && err(&o).contains("finishing again"), "{}", err(&o));
+    same(&a, &b);
+    ok(&cabsweep(&["report", d]));
+}
+
+#[test]
+fn a_bound_edited_in_the_manifests_study_is_refused_naming_the_manifest() {
+    // The manifest keeps the study's text and its hash: a bound changed in the text
+    // (0.11 to 0.19) would make `rank` say "under sag_s<=0.19" over the rows the run
+    // found feasible under 0.11. Three configurations.
+    let tmp = tempfile::tempdir().unwrap();
+    let study = tmp.path().join("bounded.toml");
+    let paper = std::fs::read_to_string(study_path("paper-alpha")).unwrap();
+    std::fs::write(&study, format!("{paper}\n[constraints]\nsag_s = {{ max = 0.11 }}\n")).unwrap();
+    let out = tmp.path().join("out");
+    ok(&cabsweep(&["run", p(&study), "--out", p(&out), "-q"]));
+    let path = out.join("manifest.json");
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let text = m["study_toml"].as_str().unwrap().to_owned();
+    assert!(text.contains("max = 0.11"));
+    m["study_toml"] = text.replace("max = 0.11", "max = 0.19").into();
+    std::fs::write(&path, m.to_string()).unwrap();
+    let d = p(&out);
+    for (args, code) in [
+        (vec!["rank", d], 1),
+        (vec!["report", d], 1),
+        (vec!["plot", d], 1),
+        (vec!["compare", d, d], 2),
+        (vec!["run", p(&study), "--out", d, "-q", "--resume"], 1),
+    ] {
+        let o = cabsweep(&args);
+        refused(&o, code, "manifest.json", &format!("{args:?}"));
+        assert!(err(&o).contains("study_hash"), "{args:?}: {}", err(&o));
+    }
+}
+
+#[test]
+fn report_and_compare_refuse_a_damaged_curves_table_or_configs_part() {
+    // The report is drawn from the tables and the summary, and stands for the parts:
+    // it checks every file of the folder; compare compares curves.parquet too.
+    let tmp = tempfile::tempdir().unwrap();
+    let paper = study_path("paper-alpha");
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    ok(&cabsweep(&["run", p(&paper), "--out", p(&a), "-q", "--no-plots"]));
+    ok(&cabsweep(&["run", p(&paper), "--out", p(&b), "-q", "--no-plots"]));
+    for file in ["curves.parquet", "configs/part-000000000000.parquet"] {
+        let path = b.join(file);
+        let whole = std::fs::read(&path).unwrap();
+        flip(&path);
+        for (args, code) in [(vec!["report", p(&b)], 1), (vec!["compare", p(&a), p(&b)], 2)] {
+            let o = cabsweep(&args);
+            refused(&o, code, file, &format!("{args:?}"));
+            assert!(err(&o).contains("content changed"), "{args:?}: {}", err(&o));
+        }
+        std::fs::write(&path, whole).unwrap();
+    }
+    same(&a, &b);
+}
+
+#[test]
+fn compare_help_names_every_table_it_compares() {
+    let o = cabsweep(&["compare", "--help"]);
+    ok(&o);
+    let help = String::from_utf8_lossy(&o.stdout);
+    for name in results::reader::COMPARED.iter().chain(&["summary.json"]) {
+        assert!(help.contains(name), "{name} in:\n{help}");
+    }
+}

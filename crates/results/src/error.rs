@@ -107,6 +107,27 @@ pub enum Error {
         /// What is wrong.
         why: String,
     },
+    /// A file of the folder other than a part (a table, `summary.json`) is not what
+    /// the manifest says it is: its content changed since it was written, or it is
+    /// missing.
+    #[error("damaged file {}: {why}", path.display())]
+    DamagedFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
+    /// The study text a manifest keeps does not hash to the study hash it records:
+    /// the text (a bound, an axis) was edited after the run computed the results.
+    #[error("{}: its study text (study_toml) hashes to {found}, not to the study_hash {expected} it records: the study was edited after the results were computed from it; compute them again with `cabsweep run STUDY --force`", path.display())]
+    StudyMismatch {
+        /// The manifest.
+        path: PathBuf,
+        /// The hash of the study its text reads as.
+        found: String,
+        /// The hash the manifest records.
+        expected: String,
+    },
     /// The parts do not hold every evaluation of a slice exactly once.
     #[error("{what} {from}..{to} are {how}{}", in_file.as_ref().map_or_else(String::new, |p| format!(" ({})", p.display())))]
     Tiling {
@@ -177,6 +198,11 @@ impl Error {
         Error::Damaged { path: path.to_owned(), why: why.into() }
     }
 
+    /// A damaged file that is no part (a table, the summary).
+    pub fn damaged_file(path: &Path, why: impl Into<String>) -> Self {
+        Error::DamagedFile { path: path.to_owned(), why: why.into() }
+    }
+
     /// Its kind.
     pub fn kind(&self) -> Kind {
         match self {
@@ -187,6 +213,8 @@ impl Error {
             | Error::Manifest { .. }
             | Error::Unfinished { .. }
             | Error::Damaged { .. }
+            | Error::DamagedFile { .. }
+            | Error::StudyMismatch { .. }
             | Error::Tiling { .. }
             | Error::NoColumn { .. }
             | Error::NoParts

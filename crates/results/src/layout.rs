@@ -41,6 +41,11 @@ pub const LOCK: &str = ".lock";
 /// The tables written from the parts, whose digests the manifest records.
 pub const TABLES: [&str; 4] = [RANKS, CURVES, SENSITIVITY, OPTIMUM];
 
+/// Every file written from the parts whose digest the manifest records
+/// (`Manifest::tables`) and through which it is read: the [`TABLES`] and the
+/// summary. (The report and the plots are drawn from these.)
+pub const DIGESTED: [&str; 5] = [RANKS, CURVES, SENSITIVITY, OPTIMUM, SUMMARY];
+
 /// A set of evaluations that a study asks for, each numbered `0..n` by its design and
 /// stored as Parquet parts in a folder of its own.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

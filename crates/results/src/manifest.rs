@@ -5,6 +5,7 @@ use std::ops::Range;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
+use study_spec::{LoadOptions, Study};
 
 use crate::error::{Error, Result};
 use crate::layout::{MANIFEST, Phase};
@@ -12,8 +13,9 @@ use crate::layout::{MANIFEST, Phase};
 /// Format version of the results folder (2: phases, numerics fingerprint, compute
 /// record; 3: the day's and the travel's columns, `h_s`, `feasible` and `violations`,
 /// the summary's `rankings`; 4: the ranks in `ranks.parquet`, not in the parts; 5:
-/// every part's and table's content digest).
-pub const FORMAT: u32 = 5;
+/// every part's and table's content digest; 6: `summary.json`'s digest too, and the
+/// study text checked against the study hash on every read).
+pub const FORMAT: u32 = 6;
 
 /// Shard `index` of `count` of every phase of a study.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -196,8 +198,10 @@ pub struct Manifest {
     pub cases: Option<PhaseParts>,
     /// What the computing took.
     pub compute: Compute,
-    /// The digests of the tables written from the parts (`ranks.parquet`,
-    /// `curves.parquet`, `sensitivity.parquet`), by file name.
+    /// The digests of the files written from the parts, by file name
+    /// ([`crate::layout::DIGESTED`]: `ranks.parquet`, `curves.parquet`,
+    /// `sensitivity.parquet`, `optimum.parquet`, `summary.json`): each is read
+    /// through it.
     #[serde(default)]
     pub tables: std::collections::BTreeMap<String, String>,
     /// True once every part is written and ranked, and the tables and the summary
@@ -210,8 +214,16 @@ pub struct Manifest {
 }
 
 impl Manifest {
-    /// Reads the manifest of results folder `dir`.
+    /// Reads the manifest of results folder `dir`, its study text checked against
+    /// its study hash ([`Manifest::read_with_study`]).
     pub fn read(dir: &Path) -> Result<Self> {
+        Ok(Self::read_with_study(dir)?.0)
+    }
+
+    /// Reads the manifest of results folder `dir` and the study its text holds: a
+    /// manifest whose study text does not hash to its `study_hash`
+    /// ([`Error::StudyMismatch`]), or is no valid study, is refused.
+    pub fn read_with_study(dir: &Path) -> Result<(Self, Study)> {
         let path = dir.join(MANIFEST);
         let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
             action: "reading the manifest (is it a results folder?)",
@@ -237,8 +249,29 @@ impl Manifest {
             });
         }
         let m: Self = serde_json::from_value(value).map_err(|e| Error::json(&path, e))?;
-        m.check().map_err(|what| Error::Manifest { path, what })?;
-        Ok(m)
+        m.check().map_err(|what| Error::Manifest { path: path.clone(), what })?;
+        let study = m.study_at(&path)?;
+        Ok((m, study))
+    }
+
+    /// The study its text holds, read as the run that wrote it read it (values
+    /// outside what any roller has allowed: that run accepted the study, with
+    /// `--allow-implausible` if it needed it; the leniency changes no field the hash
+    /// covers), which must hash to its `study_hash`; `path` is the manifest's, for
+    /// the messages.
+    pub fn study_at(&self, path: &Path) -> Result<Study> {
+        let origin = path.display().to_string();
+        let study =
+            Study::from_toml_with(&self.study_toml, &origin, &LoadOptions::ALLOW_IMPLAUSIBLE)?;
+        let found = study.hash();
+        if found != self.study_hash {
+            return Err(Error::StudyMismatch {
+                path: path.to_owned(),
+                found,
+                expected: self.study_hash.clone(),
+            });
+        }
+        Ok(study)
     }
 
     /// What a manifest read back must hold for its folder to be read or resumed: a
@@ -299,8 +332,10 @@ impl Manifest {
             }
         }
         for (name, digest) in &self.tables {
-            if !crate::layout::TABLES.contains(&name.as_str()) || !hex(digest, 16) {
-                return Err(format!("tables: {name:?} = {digest:?} is no table of this folder"));
+            if !crate::layout::DIGESTED.contains(&name.as_str()) || !hex(digest, 16) {
+                return Err(format!(
+                    "tables: {name:?} = {digest:?} is no digested file of this folder"
+                ));
             }
         }
         Ok(())

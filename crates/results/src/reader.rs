@@ -6,10 +6,10 @@ use std::path::Path;
 use polars::prelude::{
     BooleanChunked, DataFrame, IdxCa, IdxSize, NewChunkedArray, SortMultipleOptions,
 };
-use study_spec::{Bound, LoadOptions, Order, Study};
+use study_spec::{Bound, Order, Study};
 
 use crate::error::{Error, Result};
-use crate::layout::{MANIFEST, OPTIMUM, Phase, RANKS, SENSITIVITY};
+use crate::layout::{CURVES, OPTIMUM, Phase, RANKS, SENSITIVITY, SUMMARY};
 use crate::manifest::Manifest;
 use crate::schema::{FEASIBLE, OK};
 use crate::store::{
@@ -18,11 +18,10 @@ use crate::store::{
 
 /// The study a results folder was computed from (kept in its manifest), read with
 /// values outside what any roller has allowed: the run that wrote the folder
-/// accepted the study (with `--allow-implausible`, if it needed it).
+/// accepted the study (with `--allow-implausible`, if it needed it). Its text must
+/// hash to the manifest's `study_hash` ([`Manifest::study_at`]).
 pub fn study(dir: &Path) -> Result<Study> {
-    let m = Manifest::read(dir)?;
-    let origin = dir.join(MANIFEST).display().to_string();
-    Ok(Study::from_toml_with(&m.study_toml, &origin, &LoadOptions::ALLOW_IMPLAUSIBLE)?)
+    Ok(Manifest::read_with_study(dir)?.1)
 }
 
 /// Every configuration of a complete results folder, in config_id order, with its
@@ -382,46 +381,83 @@ pub fn table(dir: &Path, name: &str) -> Result<Option<DataFrame>> {
     if m.tables.contains_key(name) { read_table(dir, &m, name).map(Some) } else { Ok(None) }
 }
 
+/// What [`compare`] found: the first difference, if any, and what it compared.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Comparison {
+    /// Where the two folders differ first (`None`: they hold the same results).
+    pub difference: Option<String>,
+    /// What was compared before the difference (or in all), by name, in order: the
+    /// parts' folders with their counts, then the tables.
+    pub compared: Vec<String>,
+}
+
+/// What [`compare`] compares, in its order, by name: every table of a folder but the
+/// summary, which is checked (its digest), not compared.
+pub const COMPARED: [&str; 8] = [
+    "configs/",
+    RANKS,
+    "sensitivity-evaluations/",
+    "optimize-evaluations/",
+    "cases/",
+    SENSITIVITY,
+    OPTIMUM,
+    CURVES,
+];
+
 /// Where two complete results folders differ in what they computed: the
 /// configurations (every column), their ranks, the sensitivity and optimisation
-/// evaluations, the `[robust]` cases kept, `sensitivity.parquet` and `optimum.parquet`, each column of the same
-/// type and value for value (nulls equal nulls; floats compared by their bits).
-/// `None` when they hold the same results. The timings, thread counts and host in the
-/// summaries are not compared. The parts are compared a part of each at a time, so
-/// that the memory does not depend on the number of evaluations.
-pub fn compare(a: &Path, b: &Path) -> Result<Option<String>> {
+/// evaluations, the `[robust]` cases kept, `sensitivity.parquet`, `optimum.parquet`
+/// and `curves.parquet` ([`COMPARED`]), each column of the same type and value for
+/// value (nulls equal nulls; floats compared by their bits). Every file is read
+/// through its digest, so a damaged one is refused, named, whatever the other
+/// holds; `summary.json` is checked too (it holds the runs' timings, thread counts
+/// and hosts, so it is not compared). The parts are compared a part of each at a
+/// time, so that the memory does not depend on the number of evaluations.
+pub fn compare(a: &Path, b: &Path) -> Result<Comparison> {
     let (ma, mb) = (Manifest::read_complete(a)?, Manifest::read_complete(b)?);
-    if let Some(why) = compare_parts(a, &ma, b, &mb, Phase::Configs)? {
-        return Ok(Some(format!("{}/: {why}", Phase::Configs.dir())));
+    for (dir, m) in [(a, &ma), (b, &mb)] {
+        crate::store::read_file(dir, m, SUMMARY)?;
     }
+    let mut compared = Vec::new();
+    let differs = |why: String, compared: Vec<String>| -> Result<Comparison> {
+        Ok(Comparison { difference: Some(why), compared })
+    };
+    let parts = |phase: Phase, m: &Manifest| m.phase(phase).map_or(0, |p| p.parts.len());
+    if let Some(why) = compare_parts(a, &ma, b, &mb, Phase::Configs)? {
+        return differs(format!("{}/: {why}", Phase::Configs.dir()), compared);
+    }
+    compared.push(format!("{}/ ({} parts)", Phase::Configs.dir(), parts(Phase::Configs, &ma)));
     if let Some(why) = frame_difference(&read_table(a, &ma, RANKS)?, &read_table(b, &mb, RANKS)?, 0)
     {
-        return Ok(Some(format!("{RANKS}: {why}")));
+        return differs(format!("{RANKS}: {why}"), compared);
     }
+    compared.push(RANKS.to_owned());
     for phase in [Phase::Sensitivity, Phase::Optimize, Phase::Cases] {
         let has = |m: &Manifest| m.phase(phase).is_some_and(|p| !p.parts.is_empty());
         match (has(&ma), has(&mb)) {
             (true, true) => {
                 if let Some(why) = compare_parts(a, &ma, b, &mb, phase)? {
-                    return Ok(Some(format!("{}/: {why}", phase.dir())));
+                    return differs(format!("{}/: {why}", phase.dir()), compared);
                 }
+                compared.push(format!("{}/ ({} parts)", phase.dir(), parts(phase, &ma)));
             }
             (false, false) => {}
-            _ => return Ok(Some(format!("only one of them has {}", phase.noun()))),
+            _ => return differs(format!("only one of them has {}", phase.noun()), compared),
         }
     }
-    for name in [SENSITIVITY, OPTIMUM] {
+    for name in [SENSITIVITY, OPTIMUM, CURVES] {
         match (table(a, name)?, table(b, name)?) {
             (Some(x), Some(y)) => {
                 if let Some(w) = frame_difference(&x, &y, 0) {
-                    return Ok(Some(format!("{name}: {w}")));
+                    return differs(format!("{name}: {w}"), compared);
                 }
+                compared.push(name.to_owned());
             }
             (None, None) => {}
-            _ => return Ok(Some(format!("only one of them has {name}"))),
+            _ => return differs(format!("only one of them has {name}"), compared),
         }
     }
-    Ok(None)
+    Ok(Comparison { difference: None, compared })
 }
 
 /// How the parts of `phase` of folders `a` and `b` (manifests `ma`, `mb`) differ, read

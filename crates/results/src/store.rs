@@ -52,23 +52,38 @@ pub fn read_part(path: &Path, columns: Option<Vec<String>>) -> Result<DataFrame>
     ParquetReader::new(f).with_columns(columns).finish().map_err(|e| Error::table(path, e))
 }
 
-/// Reads the Parquet file `path`, whose bytes must have digest `expected`, only
+/// The bytes of `path`, which must have digest `expected`; `what` makes the error of
+/// other bytes ([`Error::damaged`] for a part, [`Error::damaged_file`] for another
+/// file).
+fn bytes_checked(path: &Path, expected: &str, what: fn(&Path, String) -> Error) -> Result<Vec<u8>> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
+    let found = digest(&bytes);
+    if found != expected {
+        return Err(what(path, changed(&found, expected)));
+    }
+    Ok(bytes)
+}
+
+/// Why a file of digest `found` is not the one written, of digest `expected`.
+fn changed(found: &str, expected: &str) -> String {
+    format!(
+        "its content changed since it was written (digest {found}, the manifest says {expected})"
+    )
+}
+
+/// Reads the Parquet part `path`, whose bytes must have digest `expected`, only
 /// `columns` when given: a file of other bytes is a damaged part ([`Error::Damaged`]).
 pub fn read_checked(
     path: &Path,
     expected: &str,
     columns: Option<Vec<String>>,
 ) -> Result<DataFrame> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
-    let found = digest(&bytes);
-    if found != expected {
-        return Err(Error::damaged(
-            path,
-            format!(
-                "its content changed since it was written (digest {found}, the manifest says {expected})"
-            ),
-        ));
-    }
+    let bytes = bytes_checked(path, expected, Error::damaged)?;
+    parquet(path, bytes, columns)
+}
+
+/// Decodes the Parquet bytes of `path`, only `columns` when given.
+fn parquet(path: &Path, bytes: Vec<u8>, columns: Option<Vec<String>>) -> Result<DataFrame> {
     ParquetReader::new(std::io::Cursor::new(bytes))
         .with_columns(columns)
         .finish()
@@ -80,17 +95,103 @@ pub fn read_source(source: &Source, columns: Option<Vec<String>>) -> Result<Data
     read_checked(&source.path, &source.part.digest, columns)
 }
 
+/// The digest manifest `m` of results folder `dir` records of file `name` (one of
+/// [`crate::layout::DIGESTED`]); a manifest that records none is refused.
+fn recorded<'a>(dir: &Path, m: &'a Manifest, name: &str) -> Result<&'a str> {
+    m.tables.get(name).map(String::as_str).ok_or_else(|| Error::Manifest {
+        path: dir.join(crate::layout::MANIFEST),
+        what: format!("records no digest of {name}"),
+    })
+}
+
+/// The bytes of file `name` of results folder `dir` (one of
+/// [`crate::layout::DIGESTED`]), checked against the digest manifest `m` records:
+/// other bytes, or none recorded, are refused ([`Error::DamagedFile`],
+/// [`Error::Manifest`]).
+pub fn read_file(dir: &Path, m: &Manifest, name: &str) -> Result<Vec<u8>> {
+    let expected = recorded(dir, m, name)?;
+    bytes_checked(&dir.join(name), expected, Error::damaged_file)
+}
+
 /// Reads table `name` of results folder `dir` (one of [`crate::layout::TABLES`]),
-/// checked against the digest manifest `m` records.
+/// checked against the digest manifest `m` records ([`read_file`]).
 pub fn read_table(dir: &Path, m: &Manifest, name: &str) -> Result<DataFrame> {
-    let path = dir.join(name);
-    let Some(expected) = m.tables.get(name) else {
-        return Err(Error::Manifest {
-            path: dir.join(crate::layout::MANIFEST),
-            what: format!("records no digest of {name}"),
+    parquet(&dir.join(name), read_file(dir, m, name)?, None)
+}
+
+/// Checks the digest of the file at `path` (streamed: the memory does not depend on
+/// its size); `what` makes the error of other bytes.
+fn check_digest(path: &Path, expected: &str, what: fn(&Path, String) -> Error) -> Result<()> {
+    let mut f = File::open(path).map_err(|e| Error::io("opening", path, e))?;
+    let mut state = xxhash_rust::xxh3::Xxh3::new();
+    let mut buf = vec![0u8; 1 << 20];
+    loop {
+        let n = std::io::Read::read(&mut f, &mut buf).map_err(|e| Error::io("reading", path, e))?;
+        if n == 0 {
+            break;
+        }
+        state.update(&buf[..n]);
+    }
+    let found = format!("{:016x}", state.digest());
+    if found != expected {
+        return Err(what(path, changed(&found, expected)));
+    }
+    Ok(())
+}
+
+/// What [`check_folder`] checked: the files by name and the parts by phase.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Checked {
+    /// The files of [`crate::layout::DIGESTED`] the manifest lists, by name.
+    pub files: Vec<String>,
+    /// Per phase with parts, its folder and how many parts.
+    pub parts: Vec<(Phase, usize)>,
+}
+
+impl std::fmt::Display for Checked {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let parts = self.parts.iter().map(|(phase, n)| {
+            format!("{}/ ({n} part{})", phase.dir(), if *n == 1 { "" } else { "s" })
         });
-    };
-    read_checked(&path, expected, None)
+        let all: Vec<String> = parts.chain(self.files.iter().cloned()).collect();
+        f.write_str(&all.join(", "))
+    }
+}
+
+/// Checks that every part and every digested file manifest `m` of results folder
+/// `dir` lists has the bytes it was written with (digests only, each file streamed,
+/// the parts on every core): what was checked, or the first file that is not
+/// whole, named ([`Error::Damaged`], [`Error::DamagedFile`]).
+pub fn check_folder(dir: &Path, m: &Manifest) -> Result<Checked> {
+    let mut checked = Checked::default();
+    for phase in Phase::EVERY {
+        let all = sources(dir, m, phase);
+        if all.is_empty() {
+            continue;
+        }
+        map_parts(all.len(), |k| check_digest(&all[k].path, &all[k].part.digest, Error::damaged))?;
+        checked.parts.push((phase, all.len()));
+    }
+    for name in crate::layout::DIGESTED {
+        if let Some(expected) = m.tables.get(name) {
+            check_digest(&dir.join(name), expected, Error::damaged_file)?;
+            checked.files.push(name.to_owned());
+        }
+    }
+    Ok(checked)
+}
+
+/// The files of [`crate::layout::DIGESTED`] manifest `m` of results folder `dir`
+/// lists whose bytes are not those written (or that are missing), each as the error
+/// that says so: what `--resume` writes again by finishing again.
+pub fn damaged_files(dir: &Path, m: &Manifest) -> Vec<Error> {
+    crate::layout::DIGESTED
+        .iter()
+        .filter_map(|name| {
+            let expected = m.tables.get(*name)?;
+            check_digest(&dir.join(name), expected, Error::damaged_file).err()
+        })
+        .collect()
 }
 
 /// Checks that a part of `phase` is whole: its bytes those it was written with,
@@ -163,18 +264,22 @@ pub fn read_configs(dir: &Path, columns: Option<&[String]>) -> Result<DataFrame>
     read_sources(&sources(dir, &m, Phase::Configs), columns)
 }
 
-/// The column names of the parts of a complete results folder.
+/// The column names of the parts of a complete results folder (its first part, read
+/// through its digest).
 pub fn config_columns(dir: &Path) -> Result<Vec<String>> {
     let m = Manifest::read_complete(dir)?;
     let first = sources(dir, &m, Phase::Configs).into_iter().next();
-    let Some(Source { path, .. }) = first else {
+    let Some(Source { path, part }) = first else {
         return Err(Error::Manifest {
             path: dir.join(crate::layout::MANIFEST),
             what: "lists no configuration part".to_owned(),
         });
     };
-    let f = File::open(&path).map_err(|e| Error::io("opening", &path, e))?;
-    let schema = ParquetReader::new(f).schema().map_err(|e| Error::table(&path, e))?;
+    // Read through its digest too: nothing of a part is taken unchecked.
+    let bytes = bytes_checked(&path, &part.digest, Error::damaged)?;
+    let schema = ParquetReader::new(std::io::Cursor::new(bytes))
+        .schema()
+        .map_err(|e| Error::table(&path, e))?;
     Ok(schema.iter_names().map(|n| n.to_string()).collect())
 }
 

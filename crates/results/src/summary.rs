@@ -78,12 +78,15 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// Reads the summary of results folder `dir`.
+    /// Reads the summary of results folder `dir`, checked against the digest its
+    /// manifest records (a summary whose bytes changed since it was written is
+    /// refused: [`Error::DamagedFile`]).
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join(SUMMARY);
-        let text = std::fs::read_to_string(&path).map_err(|e| Error::io("reading", &path, e))?;
+        let m = crate::manifest::Manifest::read(dir)?;
+        let bytes = crate::store::read_file(dir, &m, SUMMARY)?;
         let value: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| Error::json(&path, e))?;
+            serde_json::from_slice(&bytes).map_err(|e| Error::json(&path, e))?;
         let format = value.get("format").and_then(serde_json::Value::as_u64);
         if format != Some(u64::from(FORMAT)) {
             return Err(Error::Format {

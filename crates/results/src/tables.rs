@@ -111,7 +111,7 @@ impl CurvesTable {
     pub fn read(dir: &Path) -> Result<Self> {
         let path = dir.join(CURVES);
         let df = read_table(dir, &Manifest::read(dir)?, CURVES)?;
-        let bad = |what: String| Error::damaged(&path, what);
+        let bad = |what: String| Error::damaged_file(&path, what);
         let ids = df.column("config_id")?.u64()?;
         let (inputs, outputs) = (df.column("input")?.str()?, df.column("output")?.str()?);
         let floats = |name: &str| -> Result<Vec<f64>> {

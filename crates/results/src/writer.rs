@@ -235,22 +235,23 @@ impl ResultsWriter {
 
     /// Writes the manifest.
     pub fn manifest(&self, m: &Manifest) -> Result<()> {
-        self.json(MANIFEST, m)
+        self.json(MANIFEST, m)?;
+        Ok(())
     }
 
-    /// Writes the summary.
-    pub fn summary(&self, s: &crate::summary::Summary) -> Result<()> {
+    /// Writes the summary; the digest of its bytes, for the manifest (every read of
+    /// it is checked against it: [`crate::summary::Summary::read`]).
+    pub fn summary(&self, s: &crate::summary::Summary) -> Result<String> {
         self.json(crate::layout::SUMMARY, s)
     }
 
-    /// Writes `value` as pretty-printed JSON.
-    fn json(&self, name: &str, value: &impl Serialize) -> Result<()> {
+    /// Writes `value` as pretty-printed JSON; the digest of its bytes.
+    fn json(&self, name: &str, value: &impl Serialize) -> Result<String> {
         self.atomically(name, |f| {
             serde_json::to_writer_pretty(&mut *f, value)?;
             f.write_all(b"\n")?;
             Ok(())
-        })?;
-        Ok(())
+        })
     }
 }
 

@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use polars::prelude::DataFrame;
 use rayon::prelude::*;
 use results::layout::Phase;
-use results::layout::{CURVES, OPTIMUM, RANKS, SENSITIVITY};
+use results::layout::{CURVES, OPTIMUM, RANKS, SENSITIVITY, SUMMARY};
 use results::manifest::Manifest;
 use results::ranking::{Ranked, rank_into};
 use results::reader::{Rows, front_columns, front_of};
@@ -211,7 +211,7 @@ pub fn finish(
         let ok = ranked.rows - ranked.failed;
         summary.robust = Some(crate::robust::summary(r, &written, ok).context("[robust]")?);
     }
-    out.summary(&summary)?;
+    tables.insert(SUMMARY.to_owned(), out.summary(&summary)?);
     manifest.configs.parts = ranked.parts.clone();
     manifest.tables = tables;
     manifest.optimize = optimized.map(|o| o.parts);

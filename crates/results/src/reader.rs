@@ -422,11 +422,15 @@ pub fn compare(a: &Path, b: &Path) -> Result<Comparison> {
     let differs = |why: String, compared: Vec<String>| -> Result<Comparison> {
         Ok(Comparison { difference: Some(why), compared })
     };
-    let parts = |phase: Phase, m: &Manifest| m.phase(phase).map_or(0, |p| p.parts.len());
+    // A phase's folder and its parts, as compared: `configs/ (3 parts)`.
+    let parts = |phase: Phase, m: &Manifest| {
+        let n = m.phase(phase).map_or(0, |p| p.parts.len());
+        format!("{}/ ({n} part{})", phase.dir(), if n == 1 { "" } else { "s" })
+    };
     if let Some(why) = compare_parts(a, &ma, b, &mb, Phase::Configs)? {
         return differs(format!("{}/: {why}", Phase::Configs.dir()), compared);
     }
-    compared.push(format!("{}/ ({} parts)", Phase::Configs.dir(), parts(Phase::Configs, &ma)));
+    compared.push(parts(Phase::Configs, &ma));
     if let Some(why) = frame_difference(&read_table(a, &ma, RANKS)?, &read_table(b, &mb, RANKS)?, 0)
     {
         return differs(format!("{RANKS}: {why}"), compared);
@@ -439,7 +443,7 @@ pub fn compare(a: &Path, b: &Path) -> Result<Comparison> {
                 if let Some(why) = compare_parts(a, &ma, b, &mb, phase)? {
                     return differs(format!("{}/: {why}", phase.dir()), compared);
                 }
-                compared.push(format!("{}/ ({} parts)", phase.dir(), parts(phase, &ma)));
+                compared.push(parts(phase, &ma));
             }
             (false, false) => {}
             _ => return differs(format!("only one of them has {}", phase.noun()), compared),

@@ -173,8 +173,9 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
             crate::report::sensitivity(&out, a, &study.metric_label(study.rank.by));
         }
     }
-    crate::report::draw(&writer, &study, !args.no_plots, !args.no_report, args.quiet)?;
+    let plots = crate::report::draw(&writer, &study, !args.no_plots, !args.no_report, args.quiet)?;
     let mut manifest = finished.manifest.clone();
+    manifest.plots = plots;
     manifest.complete = true;
     writer.manifest(&manifest)?;
     Ok(Outcome::of(&finished))

@@ -3,6 +3,7 @@
 use anyhow::{Context, Result};
 use results::layout::PLOTS;
 use results::lock::FolderLock;
+use results::manifest::Manifest;
 use results::reader::study;
 use runner::plots::{heat_map_axes, write_all};
 
@@ -28,6 +29,11 @@ pub fn run(args: &PlotArgs) -> Result<Outcome> {
     let _lock = FolderLock::acquire(&args.results)?;
     let plotted = write_all(&args.results, &s, axes)
         .with_context(|| format!("plotting into {}", args.results.join(PLOTS).display()))?;
+    // Listed in the manifest with their digests: the report inlines a figure only
+    // through its digest.
+    let mut m = Manifest::read(&args.results)?;
+    m.plots.extend(results::store::plot_digests(&plotted.files)?);
+    results::writer::manifest_atomically(&args.results, &m)?;
     for f in &plotted.files {
         println!("{}", f.display());
     }

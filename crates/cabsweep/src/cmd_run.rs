@@ -326,6 +326,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     if let Some(a) = &finished.analysis {
         crate::report::sensitivity(&dir, a, &study.metric_label(study.rank.by));
     }
+    let mut plots = Default::default();
     if !shard.is_whole() {
         if study.sensitivity.is_some() {
             eprintln!(
@@ -333,9 +334,10 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
             );
         }
     } else {
-        crate::report::draw(&writer, &study, !args.no_plots, !args.no_report, false)?;
+        plots = crate::report::draw(&writer, &study, !args.no_plots, !args.no_report, false)?;
     }
     let mut manifest = finished.manifest.clone();
+    manifest.plots = plots;
     manifest.complete = true;
     writer.manifest(&manifest)?;
     Ok(Outcome::of(&finished))

@@ -300,19 +300,27 @@ fn text(v: Option<f64>) -> String {
 
 /// Draws the plots (`plots`) and writes the report (`report`) of the finished folder
 /// of `writer`, saying where they are unless `quiet`; a figure that cannot be drawn
-/// is skipped with a note.
+/// is skipped with a note. The figures' digests, listed in the folder's manifest
+/// (before the report is rendered: it inlines them through them), for the caller's
+/// last write of the manifest.
 pub fn draw(
     writer: &results::writer::ResultsWriter,
     study: &Study,
     plots: bool,
     report: bool,
     quiet: bool,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<std::collections::BTreeMap<String, String>> {
     use anyhow::Context as _;
     let dir = writer.dir();
+    let mut digests = std::collections::BTreeMap::new();
     if plots {
         let plotted = runner::plots::write_all(dir, study, None)
             .with_context(|| format!("plotting into {}", dir.join(PLOTS).display()))?;
+        // Listed in the manifest before the report inlines them through their digests.
+        digests = results::store::plot_digests(&plotted.files)?;
+        let mut m = results::manifest::Manifest::read(dir)?;
+        m.plots = digests.clone();
+        writer.manifest(&m)?;
         for note in &plotted.skipped {
             eprintln!("note: {note}");
         }
@@ -327,7 +335,7 @@ pub fn draw(
             println!("report: {}", path.display());
         }
     }
-    Ok(())
+    Ok(digests)
 }
 
 /// Prints what the optimisation found: the optimum beside the grid's best, what it

@@ -440,3 +440,28 @@ fn compare_help_names_every_table_it_compares() {
         assert!(help.contains(name), "{name} in:\n{help}");
     }
 }
+
+#[test]
+fn a_changed_figure_is_refused_by_report_and_drawn_again_by_resume() {
+    // The report inlines the figures of plots/: a number changed in an SVG would be
+    // shown as drawn from the results. Three configurations.
+    let tmp = tempfile::tempdir().unwrap();
+    let paper = study_path("paper-alpha");
+    let out = tmp.path().join("out");
+    ok(&cabsweep(&["run", p(&paper), "--out", p(&out), "-q"]));
+    let m = Manifest::read(&out).unwrap();
+    let name = m.plots.keys().find(|n| n.ends_with(".svg")).expect("a figure listed").clone();
+    let path = out.join("plots").join(&name);
+    let mut svg = std::fs::read_to_string(&path).unwrap();
+    let at = svg.find(|c: char| c.is_ascii_digit()).unwrap();
+    let other = if &svg[at..=at] == "7" { "3" } else { "7" };
+    svg.replace_range(at..=at, other);
+    std::fs::write(&path, svg).unwrap();
+    let o = cabsweep(&["report", p(&out)]);
+    refused(&o, 1, &name, "report");
+    assert!(err(&o).contains("content changed"), "{}", err(&o));
+    let o = cabsweep(&["run", p(&paper), "--out", p(&out), "-q", "--resume"]);
+    ok(&o);
+    assert!(err(&o).contains(&name) && err(&o).contains("finishing again"), "{}", err(&o));
+    ok(&cabsweep(&["report", p(&out)]));
+}

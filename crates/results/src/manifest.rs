@@ -13,8 +13,8 @@ use crate::layout::{MANIFEST, Phase};
 /// Format version of the results folder (2: phases, numerics fingerprint, compute
 /// record; 3: the day's and the travel's columns, `h_s`, `feasible` and `violations`,
 /// the summary's `rankings`; 4: the ranks in `ranks.parquet`, not in the parts; 5:
-/// every part's and table's content digest; 6: `summary.json`'s digest too, and the
-/// study text checked against the study hash on every read).
+/// every part's and table's content digest; 6: `summary.json`'s and the figures'
+/// digests too, and the study text checked against the study hash on every read).
 pub const FORMAT: u32 = 6;
 
 /// Shard `index` of `count` of every phase of a study.
@@ -204,6 +204,11 @@ pub struct Manifest {
     /// through it.
     #[serde(default)]
     pub tables: std::collections::BTreeMap<String, String>,
+    /// The digests of the figures of `plots/` as last drawn (SVG and PNG), by file
+    /// name: the report inlines a figure only through its digest, and one not listed
+    /// not at all.
+    #[serde(default)]
+    pub plots: std::collections::BTreeMap<String, String>,
     /// True once every part is written and ranked, and the tables and the summary
     /// from them are written: the results can be read.
     pub ranked: bool,
@@ -336,6 +341,13 @@ impl Manifest {
                 return Err(format!(
                     "tables: {name:?} = {digest:?} is no digested file of this folder"
                 ));
+            }
+        }
+        for (name, digest) in &self.plots {
+            let figure =
+                !name.starts_with('.') && crate::layout::is_ours(crate::layout::PLOTS, name);
+            if !figure || !hex(digest, 16) {
+                return Err(format!("plots: {name:?} = {digest:?} is no figure of this folder"));
             }
         }
         Ok(())

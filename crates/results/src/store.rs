@@ -113,6 +113,32 @@ pub fn read_file(dir: &Path, m: &Manifest, name: &str) -> Result<Vec<u8>> {
     bytes_checked(&dir.join(name), expected, Error::damaged_file)
 }
 
+/// The bytes of figure `name` of the `plots/` of results folder `dir`, checked
+/// against the digest manifest `m` records ([`Manifest::plots`]): other bytes, or
+/// none recorded, are refused ([`Error::DamagedFile`], [`Error::Manifest`]).
+pub fn read_plot(dir: &Path, m: &Manifest, name: &str) -> Result<Vec<u8>> {
+    let Some(expected) = m.plots.get(name) else {
+        return Err(Error::Manifest {
+            path: dir.join(crate::layout::MANIFEST),
+            what: format!("records no digest of {}/{name}", crate::layout::PLOTS),
+        });
+    };
+    bytes_checked(&dir.join(crate::layout::PLOTS).join(name), expected, Error::damaged_file)
+}
+
+/// The digests of the figures `files` (paths in a `plots/` folder), by file name:
+/// what the manifest records of them ([`Manifest::plots`]).
+pub fn plot_digests(files: &[PathBuf]) -> Result<std::collections::BTreeMap<String, String>> {
+    files
+        .iter()
+        .map(|path| {
+            let bytes = std::fs::read(path).map_err(|e| Error::io("reading", path, e))?;
+            let name = path.file_name().unwrap_or_default().to_string_lossy().into_owned();
+            Ok((name, digest(&bytes)))
+        })
+        .collect()
+}
+
 /// Reads table `name` of results folder `dir` (one of [`crate::layout::TABLES`]),
 /// checked against the digest manifest `m` records ([`read_file`]).
 pub fn read_table(dir: &Path, m: &Manifest, name: &str) -> Result<DataFrame> {
@@ -146,6 +172,8 @@ pub struct Checked {
     pub files: Vec<String>,
     /// Per phase with parts, its folder and how many parts.
     pub parts: Vec<(Phase, usize)>,
+    /// The figures of `plots/` the manifest lists.
+    pub plots: usize,
 }
 
 impl std::fmt::Display for Checked {
@@ -153,13 +181,16 @@ impl std::fmt::Display for Checked {
         let parts = self.parts.iter().map(|(phase, n)| {
             format!("{}/ ({n} part{})", phase.dir(), if *n == 1 { "" } else { "s" })
         });
-        let all: Vec<String> = parts.chain(self.files.iter().cloned()).collect();
+        let mut all: Vec<String> = parts.chain(self.files.iter().cloned()).collect();
+        if self.plots > 0 {
+            all.push(format!("{}/ ({} files)", crate::layout::PLOTS, self.plots));
+        }
         f.write_str(&all.join(", "))
     }
 }
 
-/// Checks that every part and every digested file manifest `m` of results folder
-/// `dir` lists has the bytes it was written with (digests only, each file streamed,
+/// Checks that every part, every digested file and every figure manifest `m` of
+/// results folder `dir` lists has the bytes it was written with (digests only, each file streamed,
 /// the parts on every core): what was checked, or the first file that is not
 /// whole, named ([`Error::Damaged`], [`Error::DamagedFile`]).
 pub fn check_folder(dir: &Path, m: &Manifest) -> Result<Checked> {
@@ -178,20 +209,31 @@ pub fn check_folder(dir: &Path, m: &Manifest) -> Result<Checked> {
             checked.files.push(name.to_owned());
         }
     }
+    for (name, expected) in &m.plots {
+        check_digest(&plot_path(dir, name), expected, Error::damaged_file)?;
+    }
+    checked.plots = m.plots.len();
     Ok(checked)
 }
 
-/// The files of [`crate::layout::DIGESTED`] manifest `m` of results folder `dir`
-/// lists whose bytes are not those written (or that are missing), each as the error
-/// that says so: what `--resume` writes again by finishing again.
+/// The files of [`crate::layout::DIGESTED`] and the figures manifest `m` of results
+/// folder `dir` lists whose bytes are not those written (or that are missing), each
+/// as the error that says so: what `--resume` writes again by finishing again.
 pub fn damaged_files(dir: &Path, m: &Manifest) -> Vec<Error> {
-    crate::layout::DIGESTED
+    let tables = crate::layout::DIGESTED.iter().filter_map(|name| {
+        let expected = m.tables.get(*name)?;
+        check_digest(&dir.join(name), expected, Error::damaged_file).err()
+    });
+    let plots = m
+        .plots
         .iter()
-        .filter_map(|name| {
-            let expected = m.tables.get(*name)?;
-            check_digest(&dir.join(name), expected, Error::damaged_file).err()
-        })
-        .collect()
+        .filter_map(|(name, d)| check_digest(&plot_path(dir, name), d, Error::damaged_file).err());
+    tables.chain(plots).collect()
+}
+
+/// Where figure file `name` of results folder `dir` lives.
+fn plot_path(dir: &Path, name: &str) -> PathBuf {
+    dir.join(crate::layout::PLOTS).join(name)
 }
 
 /// Checks that a part of `phase` is whole: its bytes those it was written with,

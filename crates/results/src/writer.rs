@@ -235,8 +235,7 @@ impl ResultsWriter {
 
     /// Writes the manifest.
     pub fn manifest(&self, m: &Manifest) -> Result<()> {
-        self.json(MANIFEST, m)?;
-        Ok(())
+        manifest_atomically(&self.dir, m)
     }
 
     /// Writes the summary; the digest of its bytes, for the manifest (every read of
@@ -301,6 +300,17 @@ pub fn write_parquet(
         file.write(rows, row_group_iter(batch, encodings.clone(), fields.clone(), options))?;
     }
     file.end(None)?;
+    Ok(())
+}
+
+/// Writes `m` as the manifest of results folder `dir` [`atomically`]: for a caller
+/// that holds the folder's lock without a writer (`cabsweep plot`).
+pub fn manifest_atomically(dir: &Path, m: &Manifest) -> Result<()> {
+    atomically(&dir.join(MANIFEST), |f| {
+        serde_json::to_writer_pretty(&mut *f, m)?;
+        f.write_all(b"\n")?;
+        Ok(())
+    })?;
     Ok(())
 }
 

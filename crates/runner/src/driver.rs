@@ -199,6 +199,7 @@ pub fn new_manifest(
             .map(|r| PhaseParts::cases_of(&PhaseParts::new(study.len(), shard), r.cases() as u64)),
         compute: Compute { wall_time_s: 0.0, threads: 0, host: host_name() },
         tables: Default::default(),
+        plots: Default::default(),
         ranked: false,
         complete: false,
     }

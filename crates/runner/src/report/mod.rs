@@ -46,7 +46,7 @@ pub const BINDS_WITHIN: f64 = 0.05;
 /// Renders the report of the complete results folder `dir` of `study`.
 pub fn render(dir: &Path, study: &Study) -> Result<String> {
     let summary = Summary::read(dir)?;
-    let figures = figures(&dir.join(PLOTS))?;
+    let figures = figures(dir)?;
     Ok(page(study, &summary, figures))
 }
 
@@ -65,23 +65,20 @@ pub struct Inlined {
     pub svg: String,
 }
 
-/// The figures' SVGs in `plots`, in [`Figure::ALL`] order (none when no plots were
-/// drawn); a file that is no figure's is left out.
-fn figures(plots: &Path) -> Result<Vec<Inlined>> {
-    if !plots.is_dir() {
-        return Ok(Vec::new());
-    }
+/// The figures' SVGs in the `plots/` of results folder `dir`, in [`Figure::ALL`]
+/// order: those its manifest lists ([`results::manifest::Manifest::plots`]), each
+/// read through its digest (none when no plots were drawn); a file the manifest
+/// does not list is left out.
+fn figures(dir: &Path) -> Result<Vec<Inlined>> {
+    let m = results::manifest::Manifest::read(dir)?;
     let mut found: Vec<Inlined> = Vec::new();
-    for entry in std::fs::read_dir(plots).with_context(|| format!("listing {}", plots.display()))? {
-        let path = entry?.path();
-        let (Some(stem), Some("svg")) =
-            (path.file_stem().and_then(|s| s.to_str()), path.extension().and_then(|e| e.to_str()))
-        else {
-            continue;
-        };
+    for name in m.plots.keys() {
+        let Some(stem) = name.strip_suffix(".svg") else { continue };
         let Some((figure, _)) = Figure::of_stem(stem) else { continue };
-        let svg = std::fs::read_to_string(&path)
-            .with_context(|| format!("reading {}", path.display()))?;
+        let bytes = results::store::read_plot(dir, &m, name)?;
+        let path = dir.join(PLOTS).join(name);
+        let svg =
+            String::from_utf8(bytes).with_context(|| format!("reading {}", path.display()))?;
         found.push(Inlined { figure, stem: stem.to_owned(), svg: inline_svg(&svg) });
     }
     let order = |f: &Inlined| Figure::ALL.iter().position(|x| *x == f.figure);

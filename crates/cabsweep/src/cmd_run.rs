@@ -144,7 +144,8 @@ impl Kept {
 }
 
 /// The earlier run in `dir` to resume, its damaged parts dropped (each named on
-/// stderr), or that there is none, or that it is complete.
+/// stderr), or that there is none, or that it is complete (every part, table and
+/// the summary whole; one that is not is named on stderr and written again).
 fn resumable(
     dir: &std::path::Path,
     study: &Study,
@@ -167,9 +168,17 @@ fn resumable(
     check_compatible(&m, &study.hash(), &Numbers::this_build(), &what)
         .map_err(|e| anyhow::anyhow!("{e:#}; use --force to start over"))?;
     let damaged = drop_damaged(dir, &mut m);
+    // The tables and the summary are written by the finish: one that is not whole is
+    // written again by finishing again (only those a ranked folder lists: an
+    // unranked one is finished anyway).
+    let files = if m.ranked { results::store::damaged_files(dir, &m) } else { Vec::new() };
     // Complete, unless its summary is of another format (it is written again).
-    if m.complete && damaged.is_empty() && results::summary::Summary::read(dir).is_ok() {
+    let current = results::summary::Summary::read(dir).is_ok();
+    if m.complete && damaged.is_empty() && files.is_empty() && current {
         return Ok(Earlier::Complete);
+    }
+    for e in &files {
+        eprintln!("note: {e}; finishing again, which writes it anew");
     }
     if let Some(c) = chunk.filter(|&c| c != m.chunk_size) {
         eprintln!(
@@ -350,6 +359,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     if let Some(a) = &finished.analysis {
         crate::report::sensitivity(&dir, a, &study.metric_label(study.rank.by));
     }
+    let mut plots = Default::default();
     if !shard.is_whole() {
         if study.sensitivity.is_some() {
             eprintln!(
@@ -357,9 +367,10 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
             );
         }
     } else {
-        crate::report::draw(&writer, &study, !args.no_plots, !args.no_report, false)?;
+        plots = crate::report::draw(&writer, &study, !args.no_plots, !args.no_report, false)?;
     }
     let mut manifest = finished.manifest.clone();
+    manifest.plots = plots;
     manifest.complete = true;
     writer.manifest(&manifest)?;
     Ok(Outcome::of(&finished))

@@ -235,22 +235,22 @@ impl ResultsWriter {
 
     /// Writes the manifest.
     pub fn manifest(&self, m: &Manifest) -> Result<()> {
-        self.json(MANIFEST, m)
+        manifest_atomically(&self.dir, m)
     }
 
-    /// Writes the summary.
-    pub fn summary(&self, s: &crate::summary::Summary) -> Result<()> {
+    /// Writes the summary; the digest of its bytes, for the manifest (every read of
+    /// it is checked against it: [`crate::summary::Summary::read`]).
+    pub fn summary(&self, s: &crate::summary::Summary) -> Result<String> {
         self.json(crate::layout::SUMMARY, s)
     }
 
-    /// Writes `value` as pretty-printed JSON.
-    fn json(&self, name: &str, value: &impl Serialize) -> Result<()> {
+    /// Writes `value` as pretty-printed JSON; the digest of its bytes.
+    fn json(&self, name: &str, value: &impl Serialize) -> Result<String> {
         self.atomically(name, |f| {
             serde_json::to_writer_pretty(&mut *f, value)?;
             f.write_all(b"\n")?;
             Ok(())
-        })?;
-        Ok(())
+        })
     }
 }
 
@@ -300,6 +300,17 @@ pub fn write_parquet(
         file.write(rows, row_group_iter(batch, encodings.clone(), fields.clone(), options))?;
     }
     file.end(None)?;
+    Ok(())
+}
+
+/// Writes `m` as the manifest of results folder `dir` [`atomically`]: for a caller
+/// that holds the folder's lock without a writer (`cabsweep plot`).
+pub fn manifest_atomically(dir: &Path, m: &Manifest) -> Result<()> {
+    atomically(&dir.join(MANIFEST), |f| {
+        serde_json::to_writer_pretty(&mut *f, m)?;
+        f.write_all(b"\n")?;
+        Ok(())
+    })?;
     Ok(())
 }
 

@@ -84,13 +84,17 @@ mod tests {
 
     #[test]
     fn the_fingerprint_follows_the_numbers() {
-        // Repeatable (no state carried between evaluations), and a change in the last
-        // bits of what the probes compute changes it: here one probe's alpha moved by
-        // 1e-12, and the rubber probe's loss factor by as little.
-        assert_eq!(fingerprint(), fingerprint());
+        // No state carried between evaluations: computed on a fresh thread (its own
+        // scratch, its own instruction set's choice) and after other rollers have
+        // warmed this one's, the same; and a change in the last bits of what the
+        // probes compute changes it: here one probe's alpha moved by 1e-12, and the
+        // rubber probe's loss factor by as little.
+        let here = fingerprint();
+        assert_eq!(std::thread::spawn(fingerprint).join().unwrap(), here, "on another thread");
         let mut moved = probes();
         moved[1] = Params::REFERENCE.with_alpha(1.0 + 1e-12);
-        assert_ne!(fingerprint_of(&probes()), fingerprint_of(&moved));
+        assert_ne!(fingerprint_of(&moved), here);
+        assert_eq!(fingerprint(), here, "after other rollers");
         let mut moved = probes();
         moved[4].eta_c1 *= 1.0 + 1e-12;
         assert_ne!(fingerprint_of(&probes()), fingerprint_of(&moved));

@@ -1205,7 +1205,7 @@ mod edges {
     fn every_roller_of_the_admissible_ranges_ends_evaluated_or_failed() {
         let mut rng = Lcg::new(2026);
         let mut scratch = Scratch::default();
-        let (mut ok, mut failed, mut slowest) = (0, 0, std::time::Duration::ZERO);
+        let (mut ok, mut failed) = (0, 0);
         for _ in 0..crate::testing::scaled(400) {
             let p = edge_params(&mut rng);
             let Ok(model) = Model::new(p) else {
@@ -1224,7 +1224,6 @@ mod edges {
                     hours: 8.0,
                 }];
             }
-            let start = std::time::Instant::now();
             match evaluate(&model, &exc, &mut scratch) {
                 Ok(m) => {
                     ok += 1;
@@ -1235,10 +1234,9 @@ mod edges {
                     assert!(!e.to_string().is_empty(), "a failure says why");
                 }
             }
-            let took = start.elapsed();
-            slowest = slowest.max(took);
-            assert!(took.as_secs_f64() < 2.0, "{p:?} took {took:?}");
         }
-        assert!(ok > 0 && failed > 0, "{ok} evaluated, {failed} failed, slowest {slowest:?}");
+        // Every one ends (the iterations are bounded: a hang is the suite's timeout,
+        // a speed is the bench's to measure, not a unit test's).
+        assert!(ok > 0 && failed > 0, "{ok} evaluated, {failed} failed");
     }
 }

@@ -138,6 +138,23 @@ pub fn quantities(columns: &[MetricColumn]) -> Vec<String> {
     names
 }
 
+/// The scale below which a damping ratio is judged absolutely: 0.1 % of critical. An
+/// undamped element's mode has a damping ratio of round-off only (a seat of 1e10 N/m
+/// on 1 g, no dashpot, at 500 kHz: 1.7e-10 by the sweep's route, 6.9e-13 by the
+/// reference), and a relative deviation of two round-offs says nothing; within 1e-3
+/// of zero the deviation is taken over 1e-3, so that 1e-6 of it is 1e-9 of critical.
+pub const ZETA_SCALE: f64 = 1e-3;
+
+/// The deviation of a damping ratio: [`relative`] over at least [`ZETA_SCALE`].
+fn zeta_deviation(fast: Option<f64>, reference: Option<f64>) -> f64 {
+    match (fast, reference) {
+        (Some(f), Some(r)) if f.is_finite() && r.is_finite() && r.abs() < ZETA_SCALE => {
+            (f - r).abs() / ZETA_SCALE
+        }
+        _ => relative(fast, reference),
+    }
+}
+
 fn relative(fast: Option<f64>, reference: Option<f64>) -> f64 {
     match (fast, reference) {
         (None, None) => 0.0,
@@ -229,7 +246,7 @@ pub fn check(
         for k in 0..MODE_COLUMNS {
             let (f, r) = (fast.modes.get(k), reference.modes.get(k));
             deviations.push(relative(f.map(|m| m.natural_hz), r.map(|m| m.natural_hz)));
-            deviations.push(relative(f.map(|m| m.zeta), r.map(|m| m.zeta)));
+            deviations.push(zeta_deviation(f.map(|m| m.zeta), r.map(|m| m.zeta)));
         }
         if fast.is_ok() != reference.is_ok() {
             deviations.iter_mut().for_each(|d| *d = f64::INFINITY);
@@ -297,6 +314,36 @@ pub fn summary(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_undamped_element_s_damping_ratio_is_judged_on_the_scale_of_critical() {
+        // A seat of 1e10 N/m on 1 g with no dashpot: its mode at 500 kHz has a
+        // damping ratio of round-off by either route. Its deviation is within the 1e-6
+        // tolerance, where the ratio of two round-offs was 0.996, and the largest
+        // deviation (the first mode's frequency, 8e-5: the sweep's modes of so
+        // ill-conditioned a roller, which the reference's numbers replace, as they
+        // should) stays below AGREEMENT, so the
+        // reference is not asked for its hundredfold grid (27 s of a day's check);
+        // above 1e-3 a damping ratio is still judged relatively.
+        let study = study_spec::Study::from_toml(
+            "name = \"stiff\"\n[model]\npreset = \"reference\"\n[model.params]\nm_s = 1e-3\nk_s = 1e10\nc_s = 0.0\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n",
+            "stiff.toml",
+        )
+        .unwrap();
+        let schema = results::schema::Schema::configs(&study);
+        let eval = Evaluator::of(&study, &schema);
+        let c = study.config(0);
+        let check = check(&eval, 0, 0, c.axis_values, c.params, &mut Scratch::default(), true);
+        let seat = check.reference.modes.iter().find(|m| m.natural_hz > 1e5).expect("the seat");
+        assert!(seat.zeta < 1e-9, "round-off only: {}", seat.zeta);
+        let k = check.reference.modes.iter().position(|m| m.natural_hz > 1e5).unwrap();
+        let d = check.deviations[schema.metrics.len() + 2 * k + 1];
+        assert!(d <= TOLERANCE, "the seat's damping ratio off by {d:e}");
+        assert!(check.worst().0 < AGREEMENT, "{:?}", check.worst());
+        let dev = zeta_deviation(Some(0.1 * (1.0 + 1e-5)), Some(0.1));
+        assert!((dev - 1e-5).abs() < 1e-15, "relative above the scale: {dev}");
+        assert!((zeta_deviation(Some(2e-4), Some(1e-4)) - 0.1).abs() < 1e-15);
+    }
 
     #[test]
     fn a_shoulder_finer_than_the_reference_grid_is_checked_on_a_finer_one() {

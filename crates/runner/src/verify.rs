@@ -294,7 +294,7 @@ pub fn summary(
     Verification {
         tolerance: v.tolerance,
         rule: format!(
-            "the fast route against the reference route (faer, 1000 points per decade, and {} where the two differ by more than {AGREEMENT:e}) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers; a reported configuration's [robust] cases too, all of them up to {MAX_CASES}, past that a keyed sample of {MAX_CASES} (each by both routes, a robust column's deviation its metric's largest over them)",
+            "the fast route against the reference route (faer, 1000 points per decade, and {} where the two differ by more than {AGREEMENT:e}) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers; a reported configuration's [robust] cases too, all of them up to {MAX_CASES}, past that a keyed sample of {MAX_CASES} (each by both routes, a robust column's deviation its metric's largest over them); a damping ratio within {ZETA_SCALE:e} of zero is compared over {ZETA_SCALE:e}, not relatively",
             SearchOptions::finer().points_per_decade,
         ),
         fraction: v.fraction,

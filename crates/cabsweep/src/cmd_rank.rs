@@ -150,12 +150,9 @@ fn judged(
     };
     if df.height() > 0 {
         let best = row(0);
-        if let Some(words) = runner::verdict::day_words(&best) {
-            let judged = match runner::verdict::judge(s, by, drum, &best) {
-                Some(j) if j.column != "a8" => format!("; by {}: {}", j.column, j.words),
-                _ => String::new(),
-            };
-            println!("the best, config {}: {words}{judged}", best.config_id.unwrap_or(0));
+        let verdict = runner::verdict::judge(s, by, drum, &best);
+        if let Some(words) = runner::verdict::best_words(&best, verdict.as_ref()) {
+            println!("the best, config {}: {words}", best.config_id.unwrap_or(0));
         }
     }
     let verdicts: Vec<String> = (0..df.height())
@@ -182,12 +179,12 @@ fn print(args: &RankArgs, df: &polars::prelude::DataFrame) {
 /// row in the comment above the block).
 pub fn params_block(df: &polars::prelude::DataFrame, what: &str) -> String {
     use solver_core::{Param, Params};
-    let mut out = format!(
-        "# {what}, as a study on the reference roller writes it (preset = \"reference\")\n[model.params]\n"
-    );
     if df.height() == 0 {
         return "# no row to print\n".to_owned();
     }
+    let mut out = format!(
+        "# {what}, as a study on the reference roller writes it (preset = \"reference\")\n[model.params]\n"
+    );
     for p in Param::ALL {
         let v = df.column(p.name()).ok().and_then(|c| c.f64().ok()?.get(0));
         let Some(v) = v else { continue };

@@ -10,7 +10,7 @@ use solver_core::exposure::{ACTION_VALUE, Verdict};
 use study_spec::robust::Stat;
 use study_spec::{Metric, Study};
 
-use crate::report::format::num;
+use crate::report::format::{num, verdict_short as short};
 
 /// The verdict on configuration `c` of a ranking of `study` by `ranked` (at drum
 /// point `drum`); `None` where the study has no day (no A(8)) or `c` holds no value.
@@ -57,7 +57,7 @@ fn robust_statistic(
                     "the {nth} percentile of the cases' {label}, {column} = {v} m/s², {}",
                     verdict.words()
                 ),
-                format!("{q}: {}", short(verdict)),
+                format!("{q}: {}", short(Some(verdict))),
             )
         }
         Stat::Worst => match verdict {
@@ -67,13 +67,13 @@ fn robust_statistic(
             ),
             _ => (
                 format!("the worst case's {label} {v} m/s², {}", verdict.words()),
-                format!("worst case: {}", short(verdict)),
+                format!("worst case: {}", short(Some(verdict))),
             ),
         },
         Stat::Best => match verdict {
             Verdict::BelowAction => (
                 format!("the best case's {label} {v} m/s², {}", verdict.words()),
-                format!("best case: {}", short(verdict)),
+                format!("best case: {}", short(Some(verdict))),
             ),
             _ => (
                 format!(
@@ -94,13 +94,13 @@ fn robust_statistic(
         }
         Stat::Mean => (
             format!("the mean {label} over the cases {v} m/s², {}", verdict.words()),
-            format!("mean: {}", short(verdict)),
+            format!("mean: {}", short(Some(verdict))),
         ),
         Stat::Scenario(i) => {
             let name = &robust.scenarios[i].name;
             (
                 format!("in scenario {name}, {label} {v} m/s², {}", verdict.words()),
-                format!("{name}: {}", short(verdict)),
+                format!("{name}: {}", short(Some(verdict))),
             )
         }
         // A share of another value, or a count, is no exposure verdict: the
@@ -138,7 +138,7 @@ fn nominal(study: &Study, c: &Configuration) -> Option<Judgement> {
             num(value),
             verdict.words()
         ),
-        short: format!("nominal: {}", short(verdict)),
+        short: format!("nominal: {}", short(Some(verdict))),
     })
 }
 
@@ -152,7 +152,7 @@ fn own(column: &str, label: &str, c: &Configuration) -> Option<Judgement> {
         value,
         verdict: Some(verdict),
         words: format!("{label} {} m/s², {}", num(value), verdict.words()),
-        short: short(verdict).to_owned(),
+        short: short(Some(verdict)).to_owned(),
     })
 }
 
@@ -163,15 +163,6 @@ fn exposure_label(m: Metric) -> Option<&'static str> {
         Metric::A8Z => Some("A_z(8)"),
         Metric::A8X => Some("A_x(8) (1.4 a_w,x)"),
         _ => None,
-    }
-}
-
-/// A verdict in a table cell.
-pub fn short(v: Verdict) -> &'static str {
-    match v {
-        Verdict::BelowAction => "passes",
-        Verdict::BetweenActionAndLimit => "above action",
-        Verdict::AboveLimit => "above limit",
     }
 }
 
@@ -206,6 +197,16 @@ pub fn day_words(c: &Configuration) -> Option<String> {
     Some(format!("A(8) {} m/s², {}, {}{vdv}", num(a8), axis, Verdict::of(a8).words()))
 }
 
+/// A listed configuration's day ([`day_words`]) and, where its verdict judges another
+/// column than A(8) (a `[robust]` statistic), that verdict beside it.
+pub fn best_words(c: &Configuration, verdict: Option<&Judgement>) -> Option<String> {
+    let day = day_words(c)?;
+    Some(match verdict {
+        Some(v) if v.column != "a8" => format!("{day}; by {}: {}", v.column, v.words),
+        _ => day,
+    })
+}
+
 /// The study's answer, first, in plain sentences: the baseline's day, the best
 /// design's (the first ranking's best, by its verdict's quantity), the best design
 /// between the grid points where `[optimize]` found one, and for `[robust]` the
@@ -217,14 +218,10 @@ pub fn answer(study: &Study, s: &results::summary::Summary) -> Vec<String> {
     out.push(format!("the baseline: {base}"));
     let best = s.rankings.first().and_then(|r| Some((r, r.best.first()?)));
     if let Some((r, b)) = best {
-        let day = day_words(b).unwrap_or_default();
-        let judged = match &b.verdict {
-            Some(v) if v.column != "a8" => format!("; by {}: {}", v.column, v.words),
-            _ => String::new(),
-        };
+        let day = best_words(b, b.verdict.as_ref()).unwrap_or_default();
         let feasible = if study.constraints.is_empty() { "" } else { " feasible" };
         out.push(format!(
-            "the best{feasible} configuration by {}, config {}: {day}{judged}",
+            "the best{feasible} configuration by {}, config {}: {day}",
             r.metric_column,
             b.config_id.unwrap_or(0)
         ));

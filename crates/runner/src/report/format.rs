@@ -253,11 +253,6 @@ pub fn verdict_cell(c: &results::summary::Configuration) -> String {
     format!("<td class=\"text verdict {class}\">{}</td>", esc(&short))
 }
 
-/// A verdict in words ([`Verdict::words`]), or that A(8) was not evaluated.
-pub fn verdict_words(v: Option<Verdict>) -> String {
-    v.map_or_else(|| "not evaluated".to_owned(), Verdict::words)
-}
-
 /// A verdict in a table cell.
 pub fn verdict_short(v: Option<Verdict>) -> &'static str {
     match v {

@@ -109,6 +109,13 @@ impl Problem<'_> {
             .collect()
     }
 
+    /// The study's bounds on the objective's own column that objective value `x`
+    /// breaks (a front's searches leave them out: its points name them).
+    fn objective_breaks(&self, x: f64) -> Vec<String> {
+        let on_objective = self.study.constraints.iter().filter(|b| b.column == self.opt.objective);
+        on_objective.filter(|b| slack(b, x) < 0.0).map(Bound::name).collect()
+    }
+
     /// Runs one search, writing its part into `out`.
     fn run(&self, task: Task, out: &ResultsWriter) -> Result<Ran> {
         let variables: Vec<Variable> = self
@@ -178,6 +185,18 @@ impl Problem<'_> {
             })
             .collect()
     }
+}
+
+/// The bounds of `schema` that record `r` binds: within [`BINDS_WITHIN`] of their
+/// limits.
+fn binding(schema: &Schema, r: &Record) -> Vec<String> {
+    schema
+        .bounds
+        .iter()
+        .map(|(b, _)| b)
+        .filter(|b| schema.value(r, &b.column).is_some_and(|v| slack(b, v).abs() <= BINDS_WITHIN))
+        .map(Bound::name)
+        .collect()
 }
 
 /// How far value `v` is inside bound `b`, as a fraction of its limit (negative:
@@ -401,8 +420,6 @@ pub fn optimize(
             }
             let first = ran.len();
             ran.extend(run_all(tasks)?);
-            let objective_bounds: Vec<&Bound> =
-                study.constraints.iter().filter(|b| b.column == opt.objective).collect();
             let mut points = Vec::new();
             for &v in &f.values {
                 let bounds = searched(v);
@@ -422,13 +439,7 @@ pub fn optimize(
                     .as_ref()
                     .filter(|o| o.feasible)
                     .and_then(|o| o.configuration.value(&opt.objective))
-                    .map(|x| {
-                        objective_bounds
-                            .iter()
-                            .filter(|b| slack(b, x) < 0.0)
-                            .map(|b| b.name())
-                            .collect()
-                    })
+                    .map(|x| problem.objective_breaks(x))
                     .unwrap_or_default();
                 points.push(FrontPoint { value: v, optimum, grid_best, breaks_objective_bounds });
             }
@@ -529,22 +540,15 @@ fn optimum_of(
     let replaced = c.deviates(settings.tolerance);
     let used = if replaced { &c.reference } else { fast };
     let feasible = schema.feasible(used) && schema.feasible(&c.reference);
-    let binding = bounds
-        .iter()
-        .filter(|b| {
-            schema.value(used, &b.column).is_some_and(|v| slack(b, v).abs() <= BINDS_WITHIN)
-        })
-        .map(Bound::name)
-        .collect();
-    let broken = bounds
-        .iter()
-        .filter_map(|b| {
-            let v = schema.value(used, &b.column)?;
-            (slack(b, v) < 0.0).then(|| summary::Broken {
-                bound: b.name(),
-                column: b.column.clone(),
-                value: v,
-            })
+    let binding = binding(&schema, used);
+    // The bounds it breaks, by the schema's own check, with their values where held.
+    let broken = schema
+        .violations(used)
+        .into_iter()
+        .filter_map(|k| {
+            let b = &schema.bounds[k].0;
+            let value = schema.bound_value(used, k)?;
+            Some(summary::Broken { bound: b.name(), column: b.column.clone(), value })
         })
         .collect();
     let mut configuration = Configuration::of(&schema, used, None, None);
@@ -652,10 +656,6 @@ fn optimum_table(p: &Problem<'_>, ran: &[Ran], rows: &[(usize, Option<f64>)]) ->
     let mut frames: Vec<DataFrame> = Vec::new();
     let (mut front, mut converged, mut evaluations, mut binding) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    // A front's searches leave out the study's bounds on the objective: the ones its
-    // point breaks (empty on the problem's rows, which hold them).
-    let objective_bounds: Vec<&Bound> =
-        p.study.constraints.iter().filter(|b| b.column == p.opt.objective).collect();
     let mut breaks: Vec<String> = Vec::new();
     for &(k, v) in rows {
         let run = &ran[k];
@@ -666,20 +666,11 @@ fn optimum_table(p: &Problem<'_>, ran: &[Ran], rows: &[(usize, Option<f64>)]) ->
         front.push(v);
         converged.push(run.converged);
         evaluations.push(run.records.len() as u64);
-        let binds: Vec<String> = run
-            .task
-            .bounds
-            .iter()
-            .filter(|b| {
-                schema.value(rec, &b.column).is_some_and(|x| slack(b, x).abs() <= BINDS_WITHIN)
-            })
-            .map(Bound::name)
-            .collect();
-        binding.push(binds.join(","));
-        let broken: Vec<String> = match (v, p.schema.value(rec, &p.opt.objective)) {
-            (Some(_), Some(x)) => {
-                objective_bounds.iter().filter(|b| slack(b, x) < 0.0).map(|b| b.name()).collect()
-            }
+        binding.push(self::binding(&schema, rec).join(","));
+        // A front's searches leave out the study's bounds on the objective: the ones
+        // its point breaks (none on the problem's rows, which hold them).
+        let broken = match (v, p.schema.value(rec, &p.opt.objective)) {
+            (Some(_), Some(x)) => p.objective_breaks(x),
             _ => Vec::new(),
         };
         breaks.push(broken.join(","));

@@ -295,11 +295,8 @@ fn robustness(
 /// The shares of `c`'s `[robust]` cases that meet the study's bounds
 /// (`p_feasible`) and that break each column's (`{column}_p_break`), in words.
 fn case_shares(study: &Study, c: &results::summary::Configuration) -> Vec<String> {
-    use study_spec::robust::Stat;
     let Some(r) = &study.robust else { return Vec::new() };
-    r.columns
-        .iter()
-        .filter(|k| matches!(k.stat, Stat::Feasible | Stat::Breaks(_)))
+    r.bound_columns()
         .filter_map(|k| {
             Some(format!("{} = {} %", k.name, crate::table::float(c.value(&k.name)? * 100.0)))
         })

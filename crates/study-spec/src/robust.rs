@@ -240,6 +240,12 @@ impl Robust {
         out
     }
 
+    /// The columns of the study's bounds over the cases: `p_feasible`, then each
+    /// `{column}_p_break`.
+    pub fn bound_columns(&self) -> impl Iterator<Item = &RobustColumn> {
+        self.columns.iter().filter(|c| matches!(c.stat, Stat::Feasible | Stat::Breaks(_)))
+    }
+
     /// Cases per scenario: its own evaluation (with scenarios) and the draws.
     fn per_scenario(&self) -> usize {
         usize::from(!self.scenarios.is_empty()) + self.samples as usize

@@ -124,10 +124,8 @@ impl Page<'_> {
         use study_spec::robust::Stat;
         let Some(robust) = &self.study.robust else { return };
         let columns: Vec<(&str, String)> = robust
-            .columns
-            .iter()
-            .filter_map(|c| match &c.stat {
-                Stat::Feasible => Some((c.name.as_str(), "meet every bound".to_owned())),
+            .bound_columns()
+            .map(|c| match &c.stat {
                 Stat::Breaks(column) => {
                     let names: Vec<String> = robust
                         .bounds
@@ -135,9 +133,9 @@ impl Page<'_> {
                         .filter(|b| b.bound.column == *column)
                         .map(|b| b.bound.name())
                         .collect();
-                    Some((c.name.as_str(), format!("break {}", names.join(", "))))
+                    (c.name.as_str(), format!("break {}", names.join(", ")))
                 }
-                _ => None,
+                _ => (c.name.as_str(), "meet every bound".to_owned()),
             })
             .collect();
         if columns.is_empty() {

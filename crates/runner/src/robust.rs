@@ -81,6 +81,9 @@ struct Accumulator<'a> {
     /// Per column of the robust columns, the cases that break a bound on its
     /// bounded column (zero for the other columns).
     breaks: Vec<usize>,
+    /// Scratch of [`Accumulator::add`]: per column, whether this case breaks it (two
+    /// bounds of one column break it once).
+    broken: Vec<bool>,
 }
 
 impl<'a> Accumulator<'a> {
@@ -93,6 +96,7 @@ impl<'a> Accumulator<'a> {
             evaluated: 0,
             feasible: 0,
             breaks: vec![0; robust.columns.len()],
+            broken: vec![false; robust.columns.len()],
         }
     }
 
@@ -102,14 +106,14 @@ impl<'a> Accumulator<'a> {
         let stats = robust.in_stats(case);
         self.evaluated += usize::from(stats);
         if stats && !robust.bounds.is_empty() {
-            let mut broken_here = vec![false; robust.columns.len()];
+            self.broken.fill(false);
             for b in &robust.bounds {
                 if !b.bound.admits(b.metric.of(metrics, b.drum)) {
-                    broken_here[b.column] = true;
+                    self.broken[b.column] = true;
                 }
             }
-            self.feasible += usize::from(!broken_here.contains(&true));
-            for (n, broken) in self.breaks.iter_mut().zip(broken_here) {
+            self.feasible += usize::from(!self.broken.contains(&true));
+            for (n, &broken) in self.breaks.iter_mut().zip(&self.broken) {
                 *n += usize::from(broken);
             }
         }

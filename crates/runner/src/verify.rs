@@ -164,6 +164,41 @@ fn relative(fast: Option<f64>, reference: Option<f64>) -> f64 {
     }
 }
 
+/// Per metric of `plan`, the largest deviation of the fast route from the reference
+/// (`opts`) over the cases `picked` of the configuration of parameters `params` (draws
+/// keyed by `key`), each case by both routes: a statistic of values each within `d` of
+/// the reference's is within `d` (the worst, the mean, every linear quantile).
+fn sampled_deviations(
+    plan: &study_spec::Robust,
+    params: Params,
+    key: u64,
+    picked: &[usize],
+    excitation: &solver_core::Excitation,
+    opts: SearchOptions,
+) -> Vec<f64> {
+    use rayon::prelude::*;
+    let all = robust::cases(plan, params, key);
+    let pairs: Vec<_> = picked
+        .par_iter()
+        .map(|&k| {
+            let q = all[k].1;
+            let fast =
+                outcome(q, |m| solver_core::fast::evaluate(m, excitation, &mut Scratch::default()));
+            (fast, outcome(q, |m| solver_core::evaluate(m, excitation, opts)))
+        })
+        .collect();
+    let mut worst = vec![0.0f64; plan.metrics.len()];
+    for (f, r) in &pairs {
+        for (j, m) in plan.metrics.iter().enumerate() {
+            let value = |o: &Result<solver_core::Metrics, String>| {
+                o.as_ref().ok().and_then(|x| m.metric.of(x, m.drum))
+            };
+            worst[j] = worst[j].max(relative(value(f), value(r)));
+        }
+    }
+    worst
+}
+
 /// Evaluates point `id` (`design_values`, `params`; its `[robust]` draws keyed by
 /// `key`) by both routes; its `[robust]` cases by the reference route too where
 /// `robust` (they are as many evaluations again as the point has cases: the
@@ -191,41 +226,15 @@ pub fn check(
                 let values = robust::values_in_parallel(plan, params, key, reference_route);
                 set_robust(columns, &values, &mut reference);
                 cases_checked = plan.cases();
-            } else if robust {
-                // A keyed sample of the cases, each by both routes; the statistics
-                // stay the fast route's, each column's deviation its metric's largest
-                // over the sample (a statistic of values each within d of the
-                // reference's is within d: the worst, the mean, every linear quantile).
-                use rayon::prelude::*;
-                let all = robust::cases(plan, params, key);
-                let picked = sampled_cases(id, all.len());
-                let pairs: Vec<(Result<_, String>, Result<_, String>)> = picked
-                    .par_iter()
-                    .map(|&k| {
-                        let q = all[k].1;
-                        let fast = outcome(q, |m| {
-                            solver_core::fast::evaluate(m, excitation, &mut Scratch::default())
-                        });
-                        (fast, reference_route(q))
-                    })
-                    .collect();
-                let mut worst = vec![0.0f64; plan.metrics.len()];
-                for (f, r) in &pairs {
-                    for (j, m) in plan.metrics.iter().enumerate() {
-                        let value = |o: &Result<solver_core::Metrics, String>| {
-                            o.as_ref().ok().and_then(|x| m.metric.of(x, m.drum))
-                        };
-                        worst[j] = worst[j].max(relative(value(f), value(r)));
-                    }
-                }
-                for (j, c) in columns.iter().enumerate() {
-                    if matches!(c.metric, Metric::Robust(_)) {
-                        reference.values[j] = fast.values[j];
-                    }
-                }
-                case_deviations = Some(worst);
-                cases_checked = picked.len();
             } else {
+                // The statistics stay the fast route's: unchecked, or checked on a
+                // keyed sample of the cases.
+                if robust {
+                    let picked = sampled_cases(id, plan.cases());
+                    case_deviations =
+                        Some(sampled_deviations(plan, params, key, &picked, excitation, opts));
+                    cases_checked = picked.len();
+                }
                 for (j, c) in columns.iter().enumerate() {
                     if matches!(c.metric, Metric::Robust(_)) {
                         reference.values[j] = fast.values[j];

@@ -136,7 +136,9 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
                 for lo in (0..n).step_by(chunk as usize) {
                     let range = lo..(lo + chunk).min(n);
                     let grid = Grid(s);
-                    evaluate_range(&eval, &grid, range, pool, &Silent, &mut rows, None);
+                    // Whole: the evaluator has no request to stop.
+                    let _whole =
+                        evaluate_range(&eval, &grid, range, pool, &Silent, &mut rows, None);
                     black_box(&rows);
                 }
                 secs.push(start.elapsed().as_secs_f64());

@@ -183,8 +183,9 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
         None => "nothing to compare".to_owned(),
     };
     let reported = v.checked.saturating_sub(v.sampled);
+    let cases = runner::verify::cases_words(v.robust_cases);
     println!(
-        "verified by the reference route: {} ({} sampled, {} reported: the best of each ranking and the fronts); {worst}",
+        "verified by the reference route: {} ({} sampled, {} reported: the best of each ranking and the fronts){cases}; {worst}",
         plural(v.checked, "configuration"),
         v.sampled,
         reported,

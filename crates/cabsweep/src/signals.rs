@@ -1,5 +1,7 @@
 //! Ctrl-C, SIGTERM and SIGHUP. The first while a run evaluates stops it after the
-//! chunk in flight, so that nothing computed is lost; the second stops it at once,
+//! chunk in flight, so that nothing computed is lost (a chunk of one configuration,
+//! whose `[robust]` cases are a chunk's work or more, stops among its cases and is
+//! computed again on resume); the second stops it at once,
 //! dropping that chunk (its part is never written: `--resume` computes it); any
 //! while a run finishes or a merge works stops at once: the sweep's parts are saved,
 //! and what the finish computes (the `[optimize]` searches, the rankings, the

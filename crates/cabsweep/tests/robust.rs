@@ -151,7 +151,7 @@ fn the_robust_columns_agree_with_the_reference_route() {
 #[test]
 fn the_check_of_many_cases_is_bounded_to_a_keyed_sample_and_agrees() {
     // 3000 draws in two scenarios (the nominal and heavy): 6002 cases, of which the
-    // reference route evaluates a keyed sample of 512 (the same on every call, each
+    // reference route evaluates a keyed sample of MAX_CASES (the same on every call, each
     // once), every robust column within 1e-9 of its metric over them.
     let text = format!(
         "name = \"many\"\n{PLAIN}{AXIS}[robust]\nmetrics = [\"seat_combined_peak_28hz\"]\nsamples = 3000\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n"
@@ -165,7 +165,10 @@ fn the_check_of_many_cases_is_bounded_to_a_keyed_sample_and_agrees() {
     assert_eq!(check.cases_checked, runner::verify::MAX_CASES);
     let picked = runner::verify::sampled_cases(3, 6002);
     assert_eq!(picked, runner::verify::sampled_cases(3, 6002), "keyed: the same sample");
-    assert!(picked.windows(2).all(|w| w[0] < w[1]) && picked.len() == 512, "each once");
+    assert!(
+        picked.windows(2).all(|w| w[0] < w[1]) && picked.len() == runner::verify::MAX_CASES,
+        "each once"
+    );
     assert!(*picked.last().unwrap() < 6002);
     let names = runner::verify::quantities(&schema.metrics);
     for (k, &d) in check.deviations.iter().enumerate() {
@@ -491,4 +494,69 @@ fn an_optimum_on_its_bound_says_how_many_of_its_cases_break_it() {
         stdout.contains("its cases against the bounds: p_feasible = 50 %, sag_c1_p_break = 50 %"),
         "{stdout}"
     );
+}
+
+/// One configuration of the reference roller's day in three scenarios with `samples`
+/// draws each (and the nominal scenario): 4 (1 + samples) cases.
+fn one_configuration_of_many_cases(dir: &Path, samples: u64) -> std::path::PathBuf {
+    write(
+        dir,
+        "many-cases",
+        &format!(
+            "{}[robust]\nmetrics = [\"a8\"]\nsamples = {samples}\n[[robust.scenario]]\nname = \"heavy\"\nset = {{ m_s = 130.0 }}\n[[robust.scenario]]\nname = \"light\"\nset = {{ m_s = 60.0 }}\n[[robust.scenario]]\nname = \"cold\"\nfactor = {{ k_c1 = 1.8, k_c2 = 1.8 }}\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n",
+            day()
+        ),
+    )
+}
+
+#[test]
+fn one_configuration_of_many_cases_finishes_soon_and_stops_at_once_on_ctrl_c() {
+    // 1 configuration x 3 scenarios x 3000 draws (12004 cases of a day): the whole
+    // run, its check of the cases included (a keyed sample of 128 by both routes),
+    // takes about 9 s on one thread of a release build and about twice that in this
+    // test build. Bound at 40 s, which a check that grows with the draws misses (all
+    // 12004 by the reference route would be minutes; the former sample of 512 took
+    // 27 s in a release build).
+    let tmp = tempfile::tempdir().unwrap();
+    let study = one_configuration_of_many_cases(tmp.path(), 3000);
+    let out = tmp.path().join("out");
+    let start = Instant::now();
+    run(&study, &out, &["--threads", "1"]);
+    assert!(start.elapsed() < Duration::from_secs(40), "{:?}", start.elapsed());
+    // The statistics over the 12000 draws (each scenario's own case apart).
+    assert_eq!(f64s(&configs(&out), "robust_cases"), [Some(12000.0)]);
+    assert_eq!(summary(&out).verification.robust_cases, 128);
+    // 30000 draws: 120004 cases, about 20 s on one thread, and a chunk of their own.
+    // The first Ctrl-C stops among them within a second (it looks every 64 cases),
+    // nothing written of that configuration; a resume computes it.
+    let study = one_configuration_of_many_cases(tmp.path(), 30000);
+    let out = tmp.path().join("many");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cabsweep"))
+        .args(["run", p(&study), "--out", p(&out), "--threads", "1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while Manifest::read(&out).is_err() {
+        assert!(Instant::now() < deadline, "no manifest");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    let c = format!("kill -INT {}", child.id());
+    assert!(Command::new("sh").args(["-c", &c]).status().unwrap().success());
+    let signalled = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(signalled.elapsed() < Duration::from_secs(1), "still running 1 s after Ctrl-C");
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    assert_eq!(status.code(), Some(130));
+    let mut text = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut text).unwrap();
+    assert!(text.contains("--resume"), "{text}");
+    let manifest = Manifest::read(&out).unwrap();
+    assert!(manifest.configs.parts.is_empty() && !manifest.complete, "nothing of it written");
 }

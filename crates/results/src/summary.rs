@@ -516,6 +516,10 @@ pub struct Verification {
     pub checked: u64,
     /// Of those, sampled.
     pub sampled: u64,
+    /// The `[robust]` cases of the configurations reported evaluated by both routes
+    /// (each configuration's all, or a keyed sample of them: see `rule`).
+    #[serde(default)]
+    pub robust_cases: u64,
     /// Per quantity (metric column, `mode{k}_hz`, `mode{k}_zeta`), the largest
     /// relative deviation found.
     pub max_relative_deviation: BTreeMap<String, Deviation>,

@@ -38,7 +38,8 @@ pub fn chunk_for(study: &Study, evaluations: u64) -> u64 {
 pub enum Progress {
     /// Every evaluation of the folder's slice is saved.
     Done,
-    /// Stopped on request between two chunks; every finished chunk is saved.
+    /// Stopped on request between two chunks, or among the `[robust]` cases of a
+    /// chunk of one configuration (that chunk dropped); every finished chunk is saved.
     Stopped,
 }
 
@@ -84,7 +85,11 @@ impl Driver<'_> {
         if !missing.is_empty() {
             self.reporter.phase(phase.noun());
         }
+        // A chunk of one configuration (its `[robust]` cases as many as a chunk's
+        // evaluations, or more) has its cases side by side on the pool, and stops
+        // among them, so that a stop is answered soon whatever the draws.
         let eval = Evaluator::of(self.study, schema);
+        let eval = if chunk == 1 { eval.stopping_on(self.stop).cases_in_parallel() } else { eval };
         // The `[robust]` cases kept, beside the configurations: their schema and how
         // many per configuration.
         let cases = (phase == Phase::Configs && manifest.cases.is_some())
@@ -149,7 +154,7 @@ impl Driver<'_> {
                     let case_rows = cases.map_or_else(|| schema.rows(0), |(c, _)| c.rows(0));
                     (schema.rows(0), case_rows)
                 });
-                evaluate_range(
+                let whole = evaluate_range(
                     &eval,
                     design,
                     range.clone(),
@@ -158,6 +163,12 @@ impl Driver<'_> {
                     &mut rows,
                     cases.map(|(c, _)| (c, &mut case_rows)),
                 );
+                // Stopped among a configuration's cases: the chunk (that configuration)
+                // is not kept.
+                if !whole {
+                    progress = Progress::Stopped;
+                    break;
+                }
                 // A closed channel: the writer failed; its error is returned below.
                 if tx.send((range, rows, case_rows)).is_err() {
                     break;

@@ -3,6 +3,7 @@
 //! the thread count.
 
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 use results::schema::{MODE_COLUMNS, MetricColumn, OK, Record, RowRest, Rows, Schema};
@@ -40,7 +41,17 @@ pub struct Evaluator<'a> {
     pub schema: &'a Schema,
     /// The cases each point is evaluated in besides itself, for the robust columns.
     pub robust: Option<&'a Robust>,
+    /// A request to stop, looked at between a point's cases (none: never stops
+    /// inside a point). A point stopped inside its cases is [`INTERRUPTED`].
+    pub stop: Option<&'a AtomicBool>,
+    /// Whether a point's cases are evaluated side by side on the pool: for a range
+    /// of one point or a few, which alone would keep one thread busy.
+    pub cases_in_parallel: bool,
 }
+
+/// The status of a record whose `[robust]` cases were left unfinished on a request
+/// to stop: never written (its chunk is computed again whole).
+pub const INTERRUPTED: &str = "interrupted";
 
 impl<'a> Evaluator<'a> {
     /// The evaluations of `study` into records of `schema` (with its `[robust]`
@@ -50,7 +61,22 @@ impl<'a> Evaluator<'a> {
             .robust
             .as_ref()
             .filter(|_| schema.metrics.iter().any(|c| matches!(c.metric, Metric::Robust(_))));
-        Self { excitation: &study.excitation, schema, robust }
+        Self { excitation: &study.excitation, schema, robust, stop: None, cases_in_parallel: false }
+    }
+
+    /// This evaluator, stopping among a point's cases once `stop` is set.
+    pub fn stopping_on(self, stop: &'a AtomicBool) -> Self {
+        Self { stop: Some(stop), ..self }
+    }
+
+    /// This evaluator, a point's cases side by side on the current rayon pool.
+    pub fn cases_in_parallel(self) -> Self {
+        Self { cases_in_parallel: true, ..self }
+    }
+
+    /// Whether it is asked to stop.
+    fn stopped(&self) -> bool {
+        self.stop.is_some_and(|s| s.load(Ordering::Relaxed))
     }
 
     /// Evaluations per point: its own and its cases.
@@ -90,9 +116,22 @@ impl<'a> Evaluator<'a> {
         let mut r = record_of(columns, id, design_values, params, &nominal);
         let Some(robust) = self.robust else { return r };
         if r.is_ok() {
-            let route = |q| outcome(q, |m| evaluate(m, excitation, scratch));
-            let values = crate::robust::values(robust, params, key, route, keep);
-            set_robust(columns, &values, &mut r);
+            let stop = || self.stopped();
+            let values = if self.cases_in_parallel {
+                // Each thread's own buffers, not the point's (a thread may evaluate
+                // cases of it while that point's thread waits for them).
+                let route = |q| {
+                    CASE_SCRATCH.with_borrow_mut(|s| outcome(q, |m| evaluate(m, excitation, s)))
+                };
+                crate::robust::values_in_parallel(robust, params, key, route, keep, stop)
+            } else {
+                let route = |q| outcome(q, |m| evaluate(m, excitation, scratch));
+                crate::robust::values(robust, params, key, route, keep, stop)
+            };
+            match values {
+                Some(values) => set_robust(columns, &values, &mut r),
+                None => INTERRUPTED.clone_into(&mut r.status),
+            }
         } else {
             // Its cases are not evaluated, and say why.
             let why = Err(format!("not evaluated: the configuration itself failed ({})", r.status));
@@ -118,10 +157,10 @@ pub fn set_robust(columns: &[MetricColumn], values: &[Option<f64>], r: &mut Reco
 /// The study's baseline roller as a record of the configurations table (`schema`):
 /// what the summary and the plots set the configurations against. Its axis values
 /// are NaN (the baseline is no point of the grid); its cases' draws are keyed by
-/// [`BASELINE_KEY`].
+/// [`BASELINE_KEY`] and evaluated side by side on the current rayon pool.
 pub fn baseline_record(study: &Study, schema: &Schema) -> Record {
     let design = vec![f64::NAN; study.axes.len()];
-    Evaluator::of(study, schema).record(
+    Evaluator::of(study, schema).cases_in_parallel().record(
         0,
         BASELINE_KEY,
         design,
@@ -181,7 +220,10 @@ pub fn record_of(
 /// reporting each as it is done; each row is filled by the thread that evaluated
 /// it, as soon as it is evaluated. With `cases` (the `[robust]` cases kept: their
 /// schema and rows), point `id`'s cases fill rows `k * K..(k + 1) * K` of them, `k`
-/// its place in the range and `K` the cases of a point.
+/// its place in the range and `K` the cases of a point. Whether every point is
+/// whole: false if a request to stop left one [`INTERRUPTED`] (the rows are then
+/// not to be kept).
+#[must_use]
 pub fn evaluate_range(
     eval: &Evaluator,
     design: &dyn Design,
@@ -190,7 +232,8 @@ pub fn evaluate_range(
     reporter: &dyn Reporter,
     rows: &mut Rows,
     cases: Option<(&Schema, &mut Rows)>,
-) {
+) -> bool {
+    let interrupted = AtomicBool::new(false);
     let n = usize::try_from(range.end - range.start).expect("a chunk fits in memory");
     rows.resize(n);
     // Jobs of at most JOB evaluations (at least one point), so that a thread that has
@@ -223,6 +266,9 @@ pub fn evaluate_range(
                 eval.record_keeping(id, id, values, params, scratch, keep)
             }
         });
+        if r.status == INTERRUPTED {
+            interrupted.store(true, Ordering::Relaxed);
+        }
         schema.fill(&r, numbers, rest);
     };
     let tally = || Tally { reporter, done: 0 };
@@ -254,6 +300,7 @@ pub fn evaluate_range(
                 });
         }
     });
+    !interrupted.into_inner()
 }
 
 /// Rows per rayon job at most: about a millisecond of work.
@@ -264,6 +311,10 @@ thread_local! {
     /// chunk to chunk (what they cache depends on the excitation and is computed
     /// again when it changes).
     static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+    /// Each thread's buffers for the cases of a point evaluated side by side
+    /// ([`Evaluator::cases_in_parallel`]), apart from [`SCRATCH`], which the point's
+    /// own thread holds meanwhile.
+    static CASE_SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
 }
 
 /// Evaluations done on one rayon job and not yet reported: reported [`Tally::EVERY`]
@@ -342,7 +393,7 @@ mod tests {
             let mut rows = schema.rows(0);
             let grid = Grid(&study);
             let eval = Evaluator::of(&study, &schema);
-            evaluate_range(&eval, &grid, 0..300, &pool, &counting, &mut rows, None);
+            assert!(evaluate_range(&eval, &grid, 0..300, &pool, &counting, &mut rows, None));
             assert_eq!(rows.len(), 300);
             assert_eq!(counting.done.load(Ordering::Relaxed), 300, "{threads} thread(s)");
             // At most one call per 64 evaluations and one per rayon job (at least 16

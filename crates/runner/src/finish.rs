@@ -28,7 +28,7 @@ use crate::design::{Design, Grid};
 use crate::evaluate::Evaluator;
 use crate::evaluate::baseline_record;
 use crate::sensitivity::{Analysis, analyse};
-use crate::verify::{self, Check, check};
+use crate::verify::{self, Check, check, check_record};
 
 /// How many failed configurations the summary lists.
 pub const FAILURES_LISTED: usize = 10;
@@ -176,8 +176,11 @@ pub fn finish(
 
     let schema = Schema::configs(study);
     let mut curve_configs = vec![(None, study.base)];
-    let mut curve_records =
-        vec![summary::Configuration::of(&schema, &baseline_record(study, &schema), None, None)];
+    // The baseline (its `[robust]` cases as many as a configuration's) evaluated once,
+    // for its curves and the summary.
+    let record = pool.install(|| baseline_record(study, &schema));
+    let baseline = summary::Configuration::of(&schema, &record, None, None);
+    let mut curve_records = vec![baseline.clone()];
     for best in &ranked.best {
         for r in best.iter().filter(|r| r.is_ok()).take(study.curves_top) {
             if !curve_configs.iter().any(|(id, _)| *id == Some(r.id)) {
@@ -190,6 +193,7 @@ pub fn finish(
     tables.insert(CURVES.to_owned(), curves);
     tables.insert(RANKS.to_owned(), ranked.ranks_digest.clone());
     let found = Found {
+        baseline,
         curves: curve_records,
         verification,
         fallbacks: fallbacks(&manifest)?,
@@ -315,6 +319,8 @@ fn drum_point(study: &Study, d: usize) -> summary::DrumPoint {
 
 /// The summary's sections that are found after the ranking pass.
 struct Found {
+    /// The baseline, as the summary lists it (before its verdict).
+    baseline: summary::Configuration,
     curves: Vec<summary::Configuration>,
     verification: summary::Verification,
     fallbacks: summary::Fallbacks,
@@ -366,8 +372,7 @@ fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found:
             nearest_misses: None,
         })
         .collect();
-    let mut baseline =
-        summary::Configuration::of(&schema, &baseline_record(study, &schema), None, None);
+    let mut baseline = found.baseline;
     baseline.verdict = crate::verdict::judge(study, study.rank.by, 0, &baseline);
     let operations: Vec<summary::Operation> = study
         .excitation
@@ -483,18 +488,36 @@ impl Verifier<'_> {
         if !sample && !self.reported {
             return Vec::new();
         }
-        // A configuration checked without its cases is checked again with them.
+        // A configuration checked without its cases is checked again with them (its
+        // fast route's record, its cases' statistics with it, taken from that check).
         let done: BTreeSet<u64> =
             self.checks.iter().filter(|c| !robust || c.robust_checked).map(|c| c.id).collect();
-        let new: Vec<u64> = ids.iter().copied().filter(|id| !done.contains(id)).collect();
-        self.checks.retain(|c| !new.contains(&c.id));
+        // Each once (two rankings may have one best).
+        let new: Vec<u64> = ids
+            .iter()
+            .copied()
+            .filter(|id| !done.contains(id))
+            .collect::<BTreeSet<u64>>()
+            .into_iter()
+            .collect();
+        let mut before: BTreeMap<u64, Record> = BTreeMap::new();
+        self.checks.retain(|c| {
+            let again = new.contains(&c.id);
+            if again {
+                before.insert(c.id, c.fast.clone());
+            }
+            !again
+        });
         let (schema, grid) = (self.schema, Grid(self.study));
-        let eval = Evaluator::of(self.study, schema);
+        let eval = Evaluator::of(self.study, schema).cases_in_parallel();
         let found: Vec<Check> = self.pool.install(|| {
             new.par_iter()
-                .map_init(Scratch::default, |scratch, &id| {
-                    let (values, params) = grid.point(id);
-                    check(&eval, id, id, values, params, scratch, robust)
+                .map_init(Scratch::default, |scratch, &id| match before.get(&id) {
+                    Some(fast) => check_record(&eval, id, fast.clone(), robust),
+                    None => {
+                        let (values, params) = grid.point(id);
+                        check(&eval, id, id, values, params, scratch, robust)
+                    }
                 })
                 .collect()
         });

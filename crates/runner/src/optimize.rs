@@ -37,7 +37,7 @@ use solver_core::fast::Scratch;
 use study_spec::{Axis, Bound, Effect, Optimize, Order, Side, Study};
 
 use crate::evaluate::{BASELINE_KEY, Evaluator};
-use crate::verify::{self, check};
+use crate::verify::{self, check_record};
 
 /// The margin by which a search holds each bound: `(limit - value) / |limit|` at
 /// least this (relative). Above the routes' disagreement (1e-9 and below on every
@@ -535,8 +535,9 @@ fn optimum_of(
     let fast = &run.records[at];
     let schema = p.schema.clone().with_bounds(bounds);
     let eval = Evaluator::of(p.study, &schema);
-    let (design, params) = (fast.design_values.clone(), fast.params);
-    let c = check(&eval, fast.id, BASELINE_KEY, design, params, &mut Scratch::default(), robust);
+    // The search's own record (the same columns: the bounds add none), its cases'
+    // statistics with it.
+    let c = check_record(&eval, BASELINE_KEY, fast.clone(), robust);
     let replaced = c.deviates(settings.tolerance);
     let used = if replaced { &c.reference } else { fast };
     let feasible = schema.feasible(used) && schema.feasible(&c.reference);

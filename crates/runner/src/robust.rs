@@ -8,54 +8,97 @@ use solver_core::{Metrics, Params};
 use study_spec::Robust;
 use study_spec::robust::{Case, Stat};
 
+/// Cases evaluated between two looks at the stop request of [`values`]: a few
+/// milliseconds of work, so that a configuration with many cases stops soon after
+/// it is asked to.
+pub const CASES_BETWEEN_STOPS: usize = 64;
+
 /// The values of `robust`'s columns (in [`Robust::columns`] order) for the
 /// configuration of parameters `p`, its draws keyed by `key`: each case's parameters
 /// evaluated by `route` in turn, and handed with its index and outcome to `keep`
-/// (the kept cases, if any), in case order.
+/// (the kept cases, if any), in case order. `stop` is asked every
+/// [`CASES_BETWEEN_STOPS`] cases; once it says yes, no further case is evaluated and
+/// the configuration has no values (`None`).
 pub fn values(
     robust: &Robust,
     p: Params,
     key: u64,
     mut route: impl FnMut(Params) -> Result<Metrics, String>,
     mut keep: impl FnMut(usize, Case, Params, &Result<Metrics, String>),
-) -> Vec<Option<f64>> {
+    stop: impl Fn() -> bool,
+) -> Option<Vec<Option<f64>>> {
     let mut acc = Accumulator::new(robust);
-    each_case(robust, p, key, |k, case, q| {
+    let whole = each_case(robust, p, key, |k, case, q| {
+        if k % CASES_BETWEEN_STOPS == 0 && stop() {
+            return false;
+        }
         let outcome = route(q);
         keep(k, case, q, &outcome);
         acc.add(case, &outcome);
+        true
     });
-    acc.values()
+    whole.then(|| acc.values())
 }
 
-/// [`values`] with the cases evaluated side by side on the current rayon pool (the
-/// same numbers: the statistics are taken in case order).
+/// [`values`] with the cases evaluated side by side on the current rayon pool,
+/// [`CASES_BETWEEN_STOPS`] at a time (the same numbers: the cases are handed to
+/// `keep` and taken into the statistics in case order).
 pub fn values_in_parallel(
     robust: &Robust,
     p: Params,
     key: u64,
     route: impl Fn(Params) -> Result<Metrics, String> + Sync,
-) -> Vec<Option<f64>> {
-    let cases = cases(robust, p, key);
-    let outcomes: Vec<_> = cases.par_iter().map(|&(_, q)| route(q)).collect();
+    mut keep: impl FnMut(usize, Case, Params, &Result<Metrics, String>),
+    stop: impl Fn() -> bool,
+) -> Option<Vec<Option<f64>>> {
     let mut acc = Accumulator::new(robust);
-    for ((case, _), outcome) in cases.iter().zip(&outcomes) {
-        acc.add(*case, outcome);
+    let mut block = Vec::with_capacity(CASES_BETWEEN_STOPS);
+    let mut outcomes = Vec::with_capacity(CASES_BETWEEN_STOPS);
+    let mut evaluate = |block: &mut Vec<(usize, Case, Params)>| {
+        block.par_iter().map(|&(_, _, q)| route(q)).collect_into_vec(&mut outcomes);
+        for (&(k, case, q), outcome) in block.iter().zip(&outcomes) {
+            keep(k, case, q, outcome);
+            acc.add(case, outcome);
+        }
+        block.clear();
+    };
+    let whole = each_case(robust, p, key, |k, case, q| {
+        if k % CASES_BETWEEN_STOPS == 0 {
+            if stop() {
+                return false;
+            }
+            evaluate(&mut block);
+        }
+        block.push((k, case, q));
+        true
+    });
+    if !whole {
+        return None;
     }
-    acc.values()
+    evaluate(&mut block);
+    Some(acc.values())
 }
 
 /// The cases of the configuration of parameters `p` (draws keyed by `key`), in
 /// order: what each is and its parameters.
 pub fn cases(robust: &Robust, p: Params, key: u64) -> Vec<(Case, Params)> {
     let mut out = Vec::with_capacity(robust.cases());
-    each_case(robust, p, key, |_, case, q| out.push((case, q)));
+    each_case(robust, p, key, |_, case, q| {
+        out.push((case, q));
+        true
+    });
     out
 }
 
 /// Each case of the configuration of parameters `p` (draws keyed by `key`), in
-/// order: its index, what it is, its parameters.
-fn each_case(robust: &Robust, p: Params, key: u64, mut f: impl FnMut(usize, Case, Params)) {
+/// order: its index, what it is, its parameters; until `f` says to stop (false).
+/// Whether every case was handed to `f`.
+fn each_case(
+    robust: &Robust,
+    p: Params,
+    key: u64,
+    mut f: impl FnMut(usize, Case, Params) -> bool,
+) -> bool {
     let mut u = vec![0.0; robust.tolerances.len()];
     let mut draws = None;
     for k in 0..robust.cases() {
@@ -63,8 +106,11 @@ fn each_case(robust: &Robust, p: Params, key: u64, mut f: impl FnMut(usize, Case
         if k == 0 || case.scenario != robust.case(k - 1).scenario {
             draws = robust.draws(key, case.scenario);
         }
-        f(k, case, robust.params(p, case, draws.as_ref(), &mut u));
+        if !f(k, case, robust.params(p, case, draws.as_ref(), &mut u)) {
+            return false;
+        }
     }
+    true
 }
 
 /// A configuration's cases, taken in case order.

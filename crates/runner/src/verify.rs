@@ -82,6 +82,9 @@ pub struct Check {
     /// relative deviation of the fast route from the reference: `|f - r| / |r|`; 0
     /// when both are absent, infinite when only one is (or when `r = 0 != f`).
     pub deviations: Vec<f64>,
+    /// The record by the fast route (checked again with its cases, a configuration
+    /// is not evaluated again by it: [`check_record`]).
+    pub fast: Record,
     /// The record by the reference route.
     pub reference: Record,
     /// Whether its `[robust]` columns were computed by the reference route too (else
@@ -96,8 +99,10 @@ pub struct Check {
 
 /// The most `[robust]` cases of one configuration the reference route evaluates: past
 /// it, a keyed sample of this many, so that a check's cost does not grow with the
-/// draws (the reference route takes about 14 ms a case of a driver's day).
-pub const MAX_CASES: usize = 512;
+/// draws: a reported configuration's check costs at most this many evaluations by
+/// each route (a case of a driver's day takes about 30 ms by both on one thread, so
+/// about 4 s).
+pub const MAX_CASES: usize = 128;
 
 /// The indices of the cases a check of configuration `id` with `n` cases evaluates
 /// by the reference route: all, or the [`MAX_CASES`] of smallest key, ascending.
@@ -212,8 +217,14 @@ pub fn check(
     scratch: &mut Scratch,
     robust: bool,
 ) -> Check {
+    check_record(eval, key, eval.record(id, key, design_values, params, scratch), robust)
+}
+
+/// [`check`] of the point whose record by the fast route is `fast` (its draws keyed
+/// by `key`).
+pub fn check_record(eval: &Evaluator, key: u64, fast: Record, robust: bool) -> Check {
     let (excitation, columns) = (eval.excitation, &eval.schema.metrics);
-    let fast = eval.record(id, key, design_values.clone(), params, scratch);
+    let (id, design_values, params) = (fast.id, fast.design_values.clone(), fast.params);
     let robust_checked = robust || eval.robust.is_none();
     let against = |opts: SearchOptions| {
         let reference_route = |q| outcome(q, |m| solver_core::evaluate(m, excitation, opts));
@@ -223,7 +234,15 @@ pub fn check(
         let mut cases_checked = 0;
         if let (Some(plan), true) = (eval.robust, reference.is_ok()) {
             if robust && plan.cases() <= MAX_CASES {
-                let values = robust::values_in_parallel(plan, params, key, reference_route);
+                let values = robust::values_in_parallel(
+                    plan,
+                    params,
+                    key,
+                    reference_route,
+                    |_, _, _, _| {},
+                    || false,
+                )
+                .expect("never asked to stop");
                 set_robust(columns, &values, &mut reference);
                 cases_checked = plan.cases();
             } else {
@@ -260,7 +279,7 @@ pub fn check(
         if fast.is_ok() != reference.is_ok() {
             deviations.iter_mut().for_each(|d| *d = f64::INFINITY);
         }
-        Check { id, deviations, reference, robust_checked, cases_checked }
+        Check { id, deviations, fast: fast.clone(), reference, robust_checked, cases_checked }
     };
     let first = against(SearchOptions::default());
     if !first.deviates(AGREEMENT) {
@@ -276,6 +295,18 @@ pub fn check(
 /// closer together than its grid (0.23 %) is a peak the grid cannot see, and the
 /// sweep finds.
 pub const AGREEMENT: f64 = 1e-4;
+
+/// The `[robust]` cases a verification checked (`n` of them), as the words that
+/// follow the configurations checked: nothing where there are none.
+pub fn cases_words(n: u64) -> String {
+    if n == 0 {
+        return String::new();
+    }
+    let s = if n == 1 { "" } else { "s" };
+    format!(
+        " and {n} [robust] case{s} of theirs (at most {MAX_CASES} a configuration, a keyed sample past that)"
+    )
+}
 
 /// The `verification` section of the summary: what was checked and what was found.
 pub fn summary(
@@ -309,6 +340,7 @@ pub fn summary(
         fraction: v.fraction,
         checked: checks.len() as u64,
         sampled: sampled as u64,
+        robust_cases: checks.iter().map(|c| c.cases_checked as u64).sum(),
         max_relative_deviation: names.iter().cloned().zip(max.into_iter().map(Deviation)).collect(),
         worst: worst.map(|((d, k), id)| Worst {
             config_id: id,

@@ -371,6 +371,7 @@ mod tests {
                 fraction: 0.0,
                 checked: 3,
                 sampled: 1,
+                robust_cases: 0,
                 max_relative_deviation: BTreeMap::new(),
                 worst: Some(Worst {
                     config_id: 1,

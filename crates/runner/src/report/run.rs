@@ -22,9 +22,10 @@ impl Page<'_> {
             }
             None => ("none (nothing checked)".to_owned(), "–".to_owned(), "–".to_owned()),
         };
+        let cases = crate::verify::cases_words(v.robust_cases);
         let _ = writeln!(
             h,
-            "<dt>verification</dt><dd>{} re-evaluated by the reference route ({} sampled, the rest the best of each ranking and the fronts); largest relative deviation {worst} ({} of configuration {at}), tolerance {}; {} replaced by the reference route's numbers</dd>",
+            "<dt>verification</dt><dd>{} re-evaluated by the reference route ({} sampled, the rest the best of each ranking and the fronts){cases}; largest relative deviation {worst} ({} of configuration {at}), tolerance {}; {} replaced by the reference route's numbers</dd>",
             plural(v.checked, "configuration"),
             v.sampled,
             esc(&quantity),

@@ -60,42 +60,97 @@ const MAX_INTERVALS: usize = 20_000;
 /// `breaks` (ascending): adaptive 7-15 Gauss-Kronrod, starting from the intervals
 /// between the break points, each cut into 16 equal pieces, splitting the interval
 /// of largest relative error until every component's estimated error is below
-/// `rel_tol` of its value.
+/// `rel_tol` of its value, or [`MAX_INTERVALS`] are reached (a component whose
+/// integral is rounding noise never meets a relative tolerance).
+///
+/// The intervals wait in a heap by their error relative to the totals as they were
+/// when it was last scored; the top is scored again against the current totals
+/// before it is split, and waits again if another now scores higher. So each split
+/// costs `log` of the intervals, and the cap costs a fraction of a second, not the
+/// quadratic time of scanning every interval at every split.
 pub fn integrate<const N: usize>(
     f: impl Fn(f64) -> [f64; N],
     breaks: &[f64],
     rel_tol: f64,
 ) -> [f64; N] {
-    let mut parts: Vec<(f64, f64, [f64; N], [f64; N])> = Vec::new();
+    use std::cmp::Ordering;
+    use std::collections::BinaryHeap;
+    /// An interval's score and its index in `parts`, ordered by the score.
+    struct Waiting(f64, usize);
+    impl PartialEq for Waiting {
+        fn eq(&self, other: &Self) -> bool {
+            self.cmp(other) == Ordering::Equal
+        }
+    }
+    impl Eq for Waiting {}
+    impl PartialOrd for Waiting {
+        fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+            Some(self.cmp(other))
+        }
+    }
+    impl Ord for Waiting {
+        fn cmp(&self, other: &Self) -> Ordering {
+            self.0.total_cmp(&other.0).then(other.1.cmp(&self.1))
+        }
+    }
+    // Every interval estimated, and whether it is still one of the partition.
+    struct Interval<const N: usize> {
+        a: f64,
+        b: f64,
+        value: [f64; N],
+        error: [f64; N],
+        current: bool,
+    }
+    let mut parts: Vec<Interval<N>> = Vec::new();
+    let (mut total, mut error) = ([0.0; N], [0.0; N]);
+    let add = |parts: &mut Vec<_>, a: f64, b: f64, total: &mut [f64; N], error: &mut [f64; N]| {
+        let (value, e) = kronrod(&f, a, b);
+        for n in 0..N {
+            total[n] += value[n];
+            error[n] += e[n];
+        }
+        parts.push(Interval { a, b, value, error: e, current: true });
+    };
     for w in breaks.windows(2) {
         for k in 0..16 {
             let a = w[0] + (w[1] - w[0]) * f64::from(k) / 16.0;
             let b = w[0] + (w[1] - w[0]) * f64::from(k + 1) / 16.0;
-            let (v, e) = kronrod(&f, a, b);
-            parts.push((a, b, v, e));
+            add(&mut parts, a, b, &mut total, &mut error);
         }
     }
+    let score = |e: &[f64; N], total: &[f64; N]| {
+        (0..N).map(|n| e[n] / total[n].abs().max(f64::MIN_POSITIVE)).fold(0.0, f64::max)
+    };
+    let mut heap: BinaryHeap<Waiting> =
+        parts.iter().enumerate().map(|(k, p)| Waiting(score(&p.error, &total), k)).collect();
+    let mut alive = parts.len();
     loop {
-        let total: [f64; N] = std::array::from_fn(|n| parts.iter().map(|p| p.2[n]).sum());
-        let error: [f64; N] = std::array::from_fn(|n| parts.iter().map(|p| p.3[n]).sum());
         let done = (0..N).all(|n| error[n] <= rel_tol * total[n].abs());
-        if done || parts.len() >= MAX_INTERVALS {
-            return total;
+        if done || alive >= MAX_INTERVALS {
+            break;
         }
-        // The part of largest error relative to its component's total.
-        let score = |p: &(f64, f64, [f64; N], [f64; N])| {
-            (0..N).map(|n| p.3[n] / total[n].abs().max(f64::MIN_POSITIVE)).fold(0.0, f64::max)
-        };
-        let worst = (0..parts.len())
-            .max_by(|&i, &j| score(&parts[i]).total_cmp(&score(&parts[j])))
-            .unwrap_or(0);
-        let (a, b, _, _) = parts.swap_remove(worst);
+        let Some(Waiting(_, k)) = heap.pop() else { break };
+        let now = score(&parts[k].error, &total);
+        if heap.peek().is_some_and(|next| next.0 > now) {
+            heap.push(Waiting(now, k));
+            continue;
+        }
+        let split = &mut parts[k];
+        split.current = false;
+        let (a, b) = (split.a, split.b);
+        for n in 0..N {
+            total[n] -= split.value[n];
+            error[n] -= split.error[n];
+        }
         let m = 0.5 * (a + b);
         for (x, y) in [(a, m), (m, b)] {
-            let (v, e) = kronrod(&f, x, y);
-            parts.push((x, y, v, e));
+            add(&mut parts, x, y, &mut total, &mut error);
+            heap.push(Waiting(score(&parts[parts.len() - 1].error, &total), parts.len() - 1));
         }
+        alive += 1;
     }
+    // The sum of the partition afresh, free of the running sums' rounding.
+    std::array::from_fn(|n| parts.iter().filter(|p| p.current).map(|p| p.value[n]).sum())
 }
 
 /// Panels [`integrate_batched`] starts with between two break points.
@@ -433,6 +488,28 @@ impl Oscillatory {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn integrate_meets_a_closed_form_and_stops_at_its_cap_on_rounding_noise() {
+        // A Lorentzian of width 1e-3 over [0, 10] with a break at its peak:
+        // atan(5e3) + atan(5e3) times the width, to the 1e-11 asked. Beside it a
+        // component that is rounding noise (x + 0.1 - x - 0.1, of order 1e-17) never
+        // meets a relative tolerance: the loop stops at MAX_INTERVALS, every
+        // interval estimated once (15 nodes each), and the Lorentzian keeps its
+        // accuracy.
+        let g = 1e-3;
+        let calls = std::cell::Cell::new(0usize);
+        let f = |x: f64| {
+            calls.set(calls.get() + 1);
+            [1.0 / (1.0 + ((x - 5.0) / g).powi(2)), (x + 0.1) - x - 0.1]
+        };
+        let [v, _] = integrate(f, &[0.0, 5.0, 10.0], 1e-11);
+        let exact = 2.0 * g * (5.0f64 / g).atan();
+        assert!((v - exact).abs() <= 1e-11 * exact, "{v} vs {exact}");
+        // The 32 starting intervals, then two for each split up to the cap.
+        let intervals = 32 + 2 * (MAX_INTERVALS - 32);
+        assert_eq!(calls.get(), intervals * NODES);
+    }
 
     #[test]
     fn spherical_bessel_functions_meet_their_closed_forms_and_each_other() {

@@ -175,10 +175,11 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
     let v = &f.summary.verification;
     let worst = match &v.worst {
         Some(w) => format!(
-            "largest relative deviation {} ({} of config {})",
+            "largest relative deviation {} ({} of config {}){}",
             runner::report::format::deviation(w.relative_deviation.0),
             w.quantity,
-            w.config_id
+            w.config_id,
+            runner::verify::within_resolution_words(w, v.tolerance),
         ),
         None => "nothing to compare".to_owned(),
     };

@@ -465,3 +465,38 @@ fn a_changed_figure_is_refused_by_report_and_drawn_again_by_resume() {
     assert!(err(&o).contains(&name) && err(&o).contains("finishing again"), "{}", err(&o));
     ok(&cabsweep(&["report", p(&out)]));
 }
+
+#[test]
+fn a_seat_far_stiffer_than_the_band_is_a_warning_and_no_deviation() {
+    // A 1 g seat on 1e10 N/m without a dashpot (each within its range): a mode at
+    // 503 kHz, 6291 times the band's top. The study is valid with a warning; the two
+    // routes' modes differ by up to 8e-5, within the 2.5e-4 that double precision
+    // resolves on it (16 eps (f_max / f_min)^2), so the fast route's numbers stand
+    // (exit 0, none replaced), and the reference route's day is bounded (its
+    // quadrature capped at 20000 intervals in n log n: seconds, not a minute).
+    let tmp = tempfile::tempdir().unwrap();
+    let day = std::fs::read_to_string(study_path("daily-exposure")).unwrap();
+    let (from, to) = (day.find("[model.params]").unwrap(), day.find("[[axis]]").unwrap());
+    let text = format!(
+        "name = \"stiff\"\n[model]\npreset = \"reference\"\n[model.params]\nm_s = 1e-3\nk_s = 1e10\nc_s = 0.0\n{}",
+        &day[from + "[model.params]\n".len()..to]
+    );
+    let file = tmp.path().join("stiff.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = tmp.path().join("out");
+    let start = Instant::now();
+    let o = cabsweep(&["run", p(&file), "--out", p(&out), "--no-plots"]);
+    let elapsed = start.elapsed();
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(err(&o).contains("the seat on its suspension: its own frequency"), "{}", err(&o));
+    let v = common::summary(&out).verification;
+    let w = v.worst.unwrap();
+    assert_eq!(v.replaced, 0);
+    assert!(w.relative_deviation.0 > 1e-6 && !w.replaced, "{w:?}");
+    let f_hi = (1e10f64 / 1e-3).sqrt() / std::f64::consts::TAU;
+    assert!(w.resolution > 16.0 * f64::EPSILON * (f_hi / 10.0).powi(2), "{w:?}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("within what double precision resolves on config 0"), "{stdout}");
+    // About 4 s in a release build, twice that here; 15.6 s (release) before.
+    assert!(elapsed < Duration::from_secs(30), "{elapsed:?}");
+}

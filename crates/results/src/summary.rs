@@ -541,6 +541,13 @@ pub struct Worst {
     pub quantity: String,
     /// How large.
     pub relative_deviation: Deviation,
+    /// What double precision resolves on that configuration, relative (see the
+    /// verification's rule): a deviation below it is rounding of both routes.
+    #[serde(default)]
+    pub resolution: f64,
+    /// Whether it deviates (it holds the reference route's numbers).
+    #[serde(default)]
+    pub replaced: bool,
 }
 
 /// A relative deviation `|fast - reference| / |reference|`: a number, or infinite

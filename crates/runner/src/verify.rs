@@ -90,6 +90,9 @@ pub struct Check {
     /// Whether its `[robust]` columns were computed by the reference route too (else
     /// the reference record holds the fast route's, and their deviations are 0).
     pub robust_checked: bool,
+    /// The relative resolution of double precision on it ([`resolution`]): a
+    /// deviation below it is no deviation of either route.
+    pub resolution: f64,
     /// How many of its `[robust]` cases the reference route evaluated: all of them,
     /// or past [`MAX_CASES`] a keyed sample of that many (then a robust column's
     /// deviation is its metric's largest over the sampled cases, and the record
@@ -127,11 +130,45 @@ impl Check {
             .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
     }
 
-    /// Whether the fast route is off by more than `tolerance`.
+    /// Whether the fast route is off by more than `tolerance`, or than what double
+    /// precision resolves on this configuration where that is more: its
+    /// [`Check::resolution`] for the metrics and the natural frequencies, and for a
+    /// damping ratio that over the ratio (at least [`ZETA_SCALE`]), since an
+    /// eigenvalue moved by `r |lambda|` moves its damping ratio by about `r`.
     pub fn deviates(&self, tolerance: f64) -> bool {
-        self.worst().0 > tolerance
+        let metrics = self.deviations.len() - 2 * MODE_COLUMNS;
+        self.deviations.iter().enumerate().any(|(k, &d)| {
+            let allowed = if k >= metrics && (k - metrics) % 2 == 1 {
+                let zeta = self.reference.modes.get((k - metrics) / 2).map_or(1.0, |m| m.zeta);
+                self.resolution / zeta.abs().max(ZETA_SCALE)
+            } else {
+                self.resolution
+            };
+            d > tolerance.max(allowed)
+        })
     }
 }
+
+/// How much of the double precision a configuration's solves keep, relative: a
+/// backward-stable solve of its equations (either route's) moves an eigenvalue
+/// `lambda^2` by about `eps lambda_max^2`, so that the mode at `f_min` is resolved
+/// to `eps (f_max / f_min)^2` of itself, and the responses in the band alike. This
+/// is [`RESOLUTION_FACTOR`] times that, from the `modes` (by the reference route);
+/// 0 without two modes. About 1e-13 for the reference roller; 2.5e-4 for a 1 g seat
+/// on 1e10 N/m (a mode at 500 kHz).
+pub fn resolution(modes: &[solver_core::modes::Mode]) -> f64 {
+    let hz = modes.iter().map(|m| m.natural_hz).filter(|f| f.is_finite() && *f > 0.0);
+    let (lo, hi) = hz.fold((f64::INFINITY, 0.0f64), |(lo, hi), f| (lo.min(f), hi.max(f)));
+    if lo >= hi {
+        return 0.0;
+    }
+    RESOLUTION_FACTOR * f64::EPSILON * (hi / lo).powi(2)
+}
+
+/// The factor of [`resolution`] over `eps (f_max / f_min)^2`: the two routes' own
+/// rounding together, with a margin (the deviations found on stiff elements are
+/// 1 to 8 times `eps (f_max / f_min)^2`).
+pub const RESOLUTION_FACTOR: f64 = 16.0;
 
 /// The names of a check's quantities, for `columns`.
 pub fn quantities(columns: &[MetricColumn]) -> Vec<String> {
@@ -279,7 +316,16 @@ pub fn check_record(eval: &Evaluator, key: u64, fast: Record, robust: bool) -> C
         if fast.is_ok() != reference.is_ok() {
             deviations.iter_mut().for_each(|d| *d = f64::INFINITY);
         }
-        Check { id, deviations, fast: fast.clone(), reference, robust_checked, cases_checked }
+        let resolution = resolution(&reference.modes);
+        Check {
+            id,
+            deviations,
+            fast: fast.clone(),
+            reference,
+            robust_checked,
+            resolution,
+            cases_checked,
+        }
     };
     let first = against(SearchOptions::default());
     if !first.deviates(AGREEMENT) {
@@ -295,6 +341,20 @@ pub fn check_record(eval: &Evaluator, key: u64, fast: Record, robust: bool) -> C
 /// closer together than its grid (0.23 %) is a peak the grid cannot see, and the
 /// sweep finds.
 pub const AGREEMENT: f64 = 1e-4;
+
+/// The words after a worst deviation `w` above `tolerance` that its configuration
+/// does not deviate, since double precision resolves it no better: nothing
+/// otherwise.
+pub fn within_resolution_words(w: &Worst, tolerance: f64) -> String {
+    if w.replaced || w.relative_deviation.0 <= tolerance {
+        return String::new();
+    }
+    format!(
+        ", within what double precision resolves on config {} ({}: an element's own frequency far above the band; the fast route's numbers kept)",
+        w.config_id,
+        crate::report::format::deviation(w.resolution)
+    )
+}
 
 /// The `[robust]` cases a verification checked (`n` of them), as the words that
 /// follow the configurations checked: nothing where there are none.
@@ -323,7 +383,7 @@ pub fn summary(
         }
     }
     let worst =
-        checks.iter().map(|c| (c.worst(), c.id)).fold(None, |a: Option<((f64, usize), u64)>, b| {
+        checks.iter().map(|c| (c.worst(), c)).fold(None, |a: Option<((f64, usize), &Check)>, b| {
             match a {
                 Some(a) if a.0.0 >= b.0.0 => Some(a),
                 _ => Some(b),
@@ -334,7 +394,7 @@ pub fn summary(
     Verification {
         tolerance: v.tolerance,
         rule: format!(
-            "the fast route against the reference route (faer, 1000 points per decade, and {} where the two differ by more than {AGREEMENT:e}) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers; a reported configuration's [robust] cases too, all of them up to {MAX_CASES}, past that a keyed sample of {MAX_CASES} (each by both routes, a robust column's deviation its metric's largest over them); a damping ratio within {ZETA_SCALE:e} of zero is compared over {ZETA_SCALE:e}, not relatively",
+            "the fast route against the reference route (faer, 1000 points per decade, and {} where the two differ by more than {AGREEMENT:e}) on the configurations reported (the best of each ranking, the members of the Pareto fronts) and a keyed sample: in every block of {BLOCK} ids the one of smallest key, and each id whose key is below the fraction; a configuration off by more than the tolerance holds the reference route's numbers; a reported configuration's [robust] cases too, all of them up to {MAX_CASES}, past that a keyed sample of {MAX_CASES} (each by both routes, a robust column's deviation its metric's largest over them); a damping ratio within {ZETA_SCALE:e} of zero is compared over {ZETA_SCALE:e}, not relatively; a configuration deviates where it differs by more than the tolerance or than what double precision resolves on it, where that is more: {RESOLUTION_FACTOR} eps (f_max / f_min)^2 of its modes' frequencies (about 1e-13 for the reference roller; an element whose own frequency is far above the band makes it large), for a damping ratio that over the ratio",
             SearchOptions::finer().points_per_decade,
         ),
         fraction: v.fraction,
@@ -342,10 +402,12 @@ pub fn summary(
         sampled: sampled as u64,
         robust_cases: checks.iter().map(|c| c.cases_checked as u64).sum(),
         max_relative_deviation: names.iter().cloned().zip(max.into_iter().map(Deviation)).collect(),
-        worst: worst.map(|((d, k), id)| Worst {
-            config_id: id,
+        worst: worst.map(|((d, k), c)| Worst {
+            config_id: c.id,
             quantity: names[k].clone(),
             relative_deviation: Deviation(d),
+            resolution: c.resolution,
+            replaced: c.deviates(v.tolerance),
         }),
         replaced: replaced.len() as u64,
         replaced_ids: replaced.iter().copied().take(10).collect(),

@@ -12,6 +12,7 @@
 //! column that the TOML parser reports.
 
 pub mod columns;
+pub mod far_modes;
 pub mod metric;
 pub mod raw;
 mod resolve;

@@ -457,6 +457,7 @@ pub(crate) fn resolve(raw: RawStudy, options: &crate::LoadOptions) -> Result<Stu
     }
     let slips = slips(&study, &raw.axis);
     study.warnings.extend(slips);
+    study.warnings.extend(crate::far_modes::warnings(&study));
     Ok(study)
 }
 

@@ -377,6 +377,8 @@ mod tests {
                     config_id: 1,
                     quantity: "a8".to_owned(),
                     relative_deviation: Deviation(2.5e-10),
+                    resolution: 1e-12,
+                    replaced: false,
                 }),
                 replaced: 0,
                 replaced_ids: Vec::new(),

@@ -18,7 +18,12 @@ impl Page<'_> {
         let v = &s.verification;
         let (worst, quantity, at) = match &v.worst {
             Some(w) => {
-                (deviation(w.relative_deviation.0), w.quantity.clone(), w.config_id.to_string())
+                let at = format!(
+                    "{}{}",
+                    w.config_id,
+                    crate::verify::within_resolution_words(w, v.tolerance)
+                );
+                (deviation(w.relative_deviation.0), w.quantity.clone(), at)
             }
             None => ("none (nothing checked)".to_owned(), "–".to_owned(), "–".to_owned()),
         };

@@ -11,6 +11,7 @@
 //! the key path and the offending value; parse errors also carry the line and
 //! column that the TOML parser reports.
 
+mod canonical;
 pub mod columns;
 pub mod far_modes;
 pub mod metric;
@@ -723,139 +724,6 @@ impl Study {
         Some((id, values))
     }
 
-    /// The canonical form of the resolved content that determines the results, as
-    /// JSON: baseline parameters by name, excitation, drum tags, axes, ranking,
-    /// sampling, sensitivity, curves and the name. Not the description, the output
-    /// folder or the warnings. Floats are written in the shortest form that reads
-    /// back to the same bits, so equal content gives equal text.
-    pub fn canonical(&self) -> serde_json::Value {
-        use serde_json::json;
-        // Destructured field by field: a field added to `Study` must be placed here.
-        let Study {
-            name,
-            description: _,
-            base,
-            excitation,
-            drum_tags,
-            operation_names,
-            axes,
-            rank,
-            output_dir: _,
-            curves_top,
-            warnings: _,
-            sampling,
-            sensitivity,
-            constraints,
-            optimize,
-            robust,
-        } = self;
-        let params = |p: &Params| -> serde_json::Map<String, serde_json::Value> {
-            Param::ALL.iter().map(|&q| (q.name().to_owned(), json!(p.get(q)))).collect()
-        };
-        let effect = |e: &Effect| match e {
-            Effect::Scale(terms) => json!({
-                "scale": terms.iter().map(|(p, x)| json!([p.name(), x])).collect::<Vec<_>>()
-            }),
-            Effect::Set(ps) => match ps.as_slice() {
-                [p] => json!({ "set": p.name() }),
-                _ => json!({ "set": ps.iter().map(|p| p.name()).collect::<Vec<_>>() }),
-            },
-        };
-        let metric_names =
-            |ms: &[Metric]| ms.iter().map(|&m| self.metric_label(m)).collect::<Vec<_>>();
-        let sensitivity = sensitivity.as_ref().map(|s| match s {
-            Sensitivity::Oat { step, params } => json!({
-                "method": "oat", "step": step,
-                "params": params.iter().map(|p| p.name()).collect::<Vec<_>>(),
-            }),
-            Sensitivity::Sobol { inputs, metrics, samples, bootstrap, confidence, seed } => json!({
-                "method": "sobol",
-                "inputs": inputs.iter().map(|i| json!([i.param.name(), i.lo, i.hi])).collect::<Vec<_>>(),
-                "metrics": metric_names(metrics), "samples": samples, "bootstrap": bootstrap,
-                "confidence": confidence, "seed": seed,
-            }),
-        });
-        let mut canonical = json!({
-            "name": name,
-            "base": params(base),
-            "road_amplitude": excitation.road_amplitude,
-            "band": [excitation.band.lo_hz, excitation.band.hi_hz],
-            "drums": excitation.drums.iter().zip(drum_tags)
-                .map(|(d, t)| json!([t, d.freq_hz, d.amplitude])).collect::<Vec<_>>(),
-            "operations": excitation.operations.iter().zip(operation_names).map(|(o, n)| json!({
-                "name": n, "speed": o.speed, "gd0": o.gd0, "waviness": o.waviness,
-                "direction": o.direction.name(),
-                "drum": o.drum.map(|d| [d.freq_hz, d.amplitude]), "hours": o.hours,
-            })).collect::<Vec<_>>(),
-            "axes": axes.iter().map(|a| json!({
-                "name": a.name, "values": a.values, "effect": effect(&a.effect), "log": a.log,
-            })).collect::<Vec<_>>(),
-            "rank": {
-                "by": self.metric_label(rank.by),
-                "order": if rank.order == Order::Asc { "asc" } else { "desc" },
-                "top": rank.top,
-                "pareto": metric_names(&rank.pareto),
-            },
-            "sampling": sampling.as_ref().map(|s| {
-                let s = s.spec();
-                let method = match s.method {
-                    SamplingMethod::Lhs => "lhs",
-                    SamplingMethod::Sobol => "sobol",
-                };
-                json!({ "method": method, "samples": s.samples, "seed": s.seed })
-            }),
-            "sensitivity": sensitivity,
-            "curves_top": curves_top,
-            "constraints": constraints.iter().map(Bound::name).collect::<Vec<_>>(),
-        });
-        // Only where the study has one: the hash of a study without is what it was.
-        if let Some(o) = optimize {
-            let axis = |a: &Axis| json!({ "name": a.name, "values": a.values, "effect": effect(&a.effect), "log": a.log });
-            canonical["optimize"] = json!({
-                "objective": o.objective,
-                "order": if o.order == Order::Asc { "asc" } else { "desc" },
-                "starts": o.starts,
-                "max_evaluations": o.max_evaluations,
-                "tolerance": o.tolerance,
-                "variables": o.variables.iter().map(axis).collect::<Vec<_>>(),
-                "from_axes": o.from_axes,
-                "front": o.front.as_ref().map(|f| json!({
-                    "columns": f.columns,
-                    "side": if f.side == Side::Min { "min" } else { "max" },
-                    "values": f.values,
-                })),
-            });
-        }
-        if let Some(r) = robust {
-            let changes = |ps: &[(Param, f64)]| {
-                ps.iter().map(|(p, v)| json!([p.name(), v])).collect::<Vec<_>>()
-            };
-            canonical["robust"] = json!({
-                "metrics": r.metrics.iter().map(|m| json!({
-                    "column": m.column, "smallest_worst": m.smallest_worst, "exceed": m.exceed,
-                })).collect::<Vec<_>>(),
-                "quantiles": r.quantiles,
-                "samples": r.samples,
-                "seed": r.seed,
-                "keep_cases": r.keep_cases,
-                "scenarios": r.scenarios.iter().map(|s| json!({
-                    "name": s.name, "set": changes(&s.set), "factor": changes(&s.factor),
-                    "key": s.key,
-                })).collect::<Vec<_>>(),
-                "bounds": r.bounds.iter().map(|b| b.bound.name()).collect::<Vec<_>>(),
-                "tolerances": r.tolerances.iter().map(|t| json!({
-                    "params": t.params.iter().map(|p| p.name()).collect::<Vec<_>>(),
-                    "relative": t.relative,
-                    "distribution": match t.distribution {
-                        robust::Distribution::Uniform => "uniform",
-                        robust::Distribution::Normal => "normal",
-                    },
-                })).collect::<Vec<_>>(),
-            });
-        }
-        canonical
-    }
-
     /// The evaluations of one configuration: its own, and its `[robust]` cases.
     pub fn evaluations_per_config(&self) -> u64 {
         1 + self.robust.as_ref().map_or(0, |r| r.cases() as u64)
@@ -894,18 +762,6 @@ impl Study {
     /// the error): see [`Study::metric_label`].
     pub fn metric_named(&self, key: &str, name: &str) -> Result<Metric, ErrorKind> {
         resolve::study_metric(key, name, self)
-    }
-
-    /// A stable 64-bit FNV-1a hash (hex) of [`Study::canonical`]: what resume and
-    /// merge compare to tell whether two sets of results come from the same study.
-    pub fn hash(&self) -> String {
-        let text = self.canonical().to_string();
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in text.bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-        format!("{h:016x}")
     }
 }
 

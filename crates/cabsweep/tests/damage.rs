@@ -188,15 +188,16 @@ fn a_hand_edited_manifest_is_refused_naming_the_field() {
 
 #[test]
 fn a_second_ctrl_c_stops_at_once_and_the_first_says_so() {
-    // One chunk of 3000 configurations of a day on one thread takes seconds: the
-    // first SIGINT waits for it, the second exits 130 within a second, the chunk not
-    // saved.
+    // One chunk of 10000 configurations of a day on one thread (seconds): the first
+    // SIGINT is answered on stderr and the run goes on with its chunk; the second
+    // stops it with 130 before the chunk is done, which the manifest shows: no part
+    // listed (had it waited for the chunk, the part would be saved).
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
     let study = tmp.path().join("day.toml");
     let day = std::fs::read_to_string(study_path("daily-exposure")).unwrap();
     let cut = day.find("[[axis]]").unwrap();
-    let axes = "[[axis]]\nname = \"mount_scale\"\nlinspace = [0.5, 1.5, 60]\nscale = { k_c1 = 1, k_c2 = 1 }\n[[axis]]\nname = \"seat_scale\"\nlinspace = [0.5, 1.5, 50]\nscale = { k_s = 1 }\n";
+    let axes = "[[axis]]\nname = \"mount_scale\"\nlinspace = [0.5, 1.5, 100]\nscale = { k_c1 = 1, k_c2 = 1 }\n[[axis]]\nname = \"seat_scale\"\nlinspace = [0.5, 1.5, 100]\nscale = { k_s = 1 }\n";
     std::fs::write(&study, format!("{}{axes}", &day[..cut])).unwrap();
     let mut child = Command::new(env!("CARGO_BIN_EXE_cabsweep"))
         .args(["run", p(&study), "--out", p(&out), "--threads", "1", "--chunk-size", "100000"])
@@ -204,6 +205,28 @@ fn a_second_ctrl_c_stops_at_once_and_the_first_says_so() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    // stderr line by line, as it comes.
+    let stderr = child.stderr.take().unwrap();
+    let (tx, lines) = std::sync::mpsc::channel::<String>();
+    std::thread::spawn(move || {
+        for line in std::io::BufRead::lines(std::io::BufReader::new(stderr)) {
+            let Ok(line) = line else { break };
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let mut text = String::new();
+    let mut wait_for = |what: &str| {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while !text.contains(what) {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match lines.recv_timeout(left) {
+                Ok(line) => text += &(line + "\n"),
+                Err(_) => panic!("no {what:?} on stderr: {text}"),
+            }
+        }
+    };
     // Evaluating once the first manifest is written.
     let deadline = Instant::now() + Duration::from_secs(60);
     while Manifest::read(&out).is_err() {
@@ -216,25 +239,13 @@ fn a_second_ctrl_c_stops_at_once_and_the_first_says_so() {
         assert!(Command::new("sh").args(["-c", &c]).status().unwrap().success());
     };
     kill("INT");
-    std::thread::sleep(Duration::from_millis(200));
+    wait_for("press Ctrl-C again to stop now");
     assert!(child.try_wait().unwrap().is_none(), "the first waits for the chunk");
-    let second = Instant::now();
     kill("TERM");
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(
-            second.elapsed() < Duration::from_secs(1),
-            "still running 1 s after the second signal"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    };
+    let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(130));
-    let mut text = String::new();
-    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut text).unwrap();
-    assert!(text.contains("press Ctrl-C again to stop now"), "{text}");
-    assert!(text.contains("chunk in flight is dropped") && text.contains("--resume"), "{text}");
+    wait_for("--resume");
+    assert!(text.contains("chunk in flight is dropped"), "{text}");
     assert!(Manifest::read(&out).unwrap().configs.parts.is_empty(), "the chunk was not saved");
 }
 
@@ -306,22 +317,29 @@ fn a_merge_into_results_names_the_option_that_exists_and_stops_on_ctrl_c() {
     let o = cabsweep(&args);
     assert_eq!(o.status.code(), Some(1), "{}", err(&o));
     assert!(err(&o).contains("--force") && !err(&o).contains("--resume"), "{}", err(&o));
-    // SIGINT while merging: 130.
+    // SIGINT while merging: 130, the merged folder left incomplete. The signal is
+    // sent once the merge has begun to replace the folder (its handler is installed
+    // before that); the merge's ranking, verification and plots of 9261
+    // configurations take far longer than the poll.
     let mut child = Command::new(env!("CARGO_BIN_EXE_cabsweep"))
         .args(["merge", p(&shards[0]), p(&shards[1]), "--out", p(&merged), "--force"])
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    // Its handler is installed first thing; the merge of 9261 configurations (the
-    // verification, the ranking, the plots) takes longer than this.
-    std::thread::sleep(Duration::from_millis(300));
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while Manifest::read(&merged).is_ok_and(|m| m.complete) {
+        assert!(Instant::now() < deadline, "the merge never began");
+        std::thread::sleep(Duration::from_millis(1));
+    }
     let c = format!("kill -INT {}", child.id());
     assert!(Command::new("sh").args(["-c", &c]).status().unwrap().success());
     let status = child.wait().unwrap();
-    // A merge faster than the signal ends 0; one it reaches ends 130, never by the
-    // signal itself.
-    assert!(matches!(status.code(), Some(0 | 130)), "{status:?}");
+    let mut text = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut text).unwrap();
+    assert_eq!(status.code(), Some(130), "{text}");
+    assert!(text.contains("merge again with --force"), "{text}");
+    assert!(!Manifest::read(&merged).is_ok_and(|m| m.complete), "not marked complete");
 }
 
 /// One digit of the number that follows `key` (e.g. `"a8": `) first in the JSON

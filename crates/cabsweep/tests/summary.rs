@@ -101,3 +101,45 @@ fn compare_finds_one_ulp_and_names_its_column_and_row_and_cannot_read_is_2() {
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(String::from_utf8_lossy(&o.stderr).contains("none"));
 }
+
+#[test]
+fn a_summary_of_another_format_or_shape_is_refused_naming_the_formats() {
+    // The summary of seat-tuning rewritten with another `format` (its digest in the
+    // manifest updated, so that the digest passes and the format is what is
+    // checked), then without one, then with an unknown field: each refused, the
+    // format ones naming what was found and what this build reads, and `report`
+    // exits 1 on it (an incompatible folder). The file as written reads back.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    run(&repo().join("studies/seat-tuning.toml"), &out, &["--no-plots", "--no-report"]);
+    assert!(Summary::read(&out).is_ok());
+    let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let rewrite = |json: &serde_json::Value| {
+        let bytes = serde_json::to_string_pretty(json).unwrap();
+        std::fs::write(out.join("summary.json"), &bytes).unwrap();
+        let mut m = Manifest::read(&out).unwrap();
+        m.tables.insert("summary.json".to_owned(), results::store::digest(bytes.as_bytes()));
+        std::fs::write(out.join("manifest.json"), serde_json::to_string_pretty(&m).unwrap())
+            .unwrap();
+    };
+    let next = results::summary::FORMAT + 1;
+    json["format"] = next.into();
+    rewrite(&json);
+    let e = Summary::read(&out).unwrap_err().to_string();
+    let expected =
+        format!("is in format {next}, this cabsweep reads format {}", results::summary::FORMAT);
+    assert!(e.contains(&expected) && e.contains("--resume"), "{e}");
+    let o = cabsweep(&["report", p(&out)]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains(&expected));
+    json.as_object_mut().unwrap().remove("format");
+    rewrite(&json);
+    let e = Summary::read(&out).unwrap_err().to_string();
+    assert!(e.contains("is in format 1"), "{e}");
+    json["format"] = results::summary::FORMAT.into();
+    json["a_section_of_another_build"] = serde_json::json!({});
+    rewrite(&json);
+    let e = Summary::read(&out).unwrap_err().to_string();
+    assert!(e.contains("a_section_of_another_build"), "{e}");
+}

@@ -8,7 +8,7 @@ use results::schema::Schema;
 use runner::design::Grid;
 use runner::driver::DEFAULT_CHUNK;
 use runner::evaluate::{Evaluator, Silent, evaluate_range};
-use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, fma_rate, transfer_batch_on};
+use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, transfer_batch_on};
 use solver_core::exposure::{Direction, Operation, RoadClass};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
 use solver_core::params::RUBBER_EXAMPLE;
@@ -55,7 +55,7 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
             *best = best.min(t.elapsed().as_secs_f64() / (omegas.len() * LANES) as f64);
         }
     }
-    let sweep = Isa::sweep();
+    let sweep = runner::numerics::sweep_isa();
     for (isa, t) in isas.iter().zip(&best) {
         let used = if *isa == sweep { " (the sweep's)" } else { "" };
         println!(
@@ -251,4 +251,62 @@ fn with_rubber(study: &Study) -> Study {
     let mut s = study.clone();
     s.base = s.base.with_rubber();
     s
+}
+
+/// The multiply-add rate one core sustains on `isa`, flops per nanosecond (`None`
+/// when this CPU lacks it): ten independent chains of vector multiply-adds (enough
+/// to cover the units' latency, few enough to stay in registers), 2^22 steps, the
+/// fastest of 3 rounds (`None` for the baseline too). The limit the bench sets the
+/// kernel against: what this CPU does, not what its instruction set's width
+/// promises (a Zen 4 core runs AVX-512 on 256-bit units, at the AVX2 rate).
+fn fma_rate(isa: Isa) -> Option<f64> {
+    let steps = 1u32 << 22;
+    let round = || match isa {
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => pulp::x86::V4::try_new().map(|s| pulp::Simd::vectorize(s, Chains { steps })),
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => pulp::x86::V3::try_new().map(|s| pulp::Simd::vectorize(s, Chains { steps })),
+        #[cfg(not(target_arch = "x86_64"))]
+        Isa::Avx512 | Isa::Avx2 => None,
+        // The baseline's kernel is SSE2 vectors without FMA: no chain of ours measures
+        // its rate.
+        Isa::Baseline => None,
+    };
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let start = Instant::now();
+        let (sum, lanes) = round()?;
+        black_box(sum);
+        let flops = f64::from(steps) * (CHAINS * lanes * 2) as f64;
+        best = best.min(start.elapsed().as_secs_f64() * 1e9 / flops);
+    }
+    Some(1.0 / best)
+}
+
+/// The independent chains of [`fma_rate`].
+const CHAINS: usize = 10;
+
+/// [`CHAINS`] chains of vector multiply-adds, `steps` long ([`fma_rate`]): their sum
+/// (so that nothing is optimised away) and the lanes of a vector.
+#[derive(Clone, Copy)]
+struct Chains {
+    steps: u32,
+}
+
+impl pulp::WithSimd for Chains {
+    type Output = (f64, usize);
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Self::Output {
+        let (m, c) = (black_box(0.999_999_9), black_box(1e-3));
+        let (m, c) = (simd.splat_f64s(m), simd.splat_f64s(c));
+        let mut acc = [simd.splat_f64s(1.0); CHAINS];
+        for _ in 0..self.steps {
+            for a in &mut acc {
+                *a = simd.mul_add_e_f64s(*a, m, c);
+            }
+        }
+        let sum = acc.iter().map(|a| simd.reduce_sum_f64s(*a)).sum();
+        (sum, std::mem::size_of::<S::f64s>() / std::mem::size_of::<f64>())
+    }
 }

@@ -25,7 +25,7 @@ pub const LANES: usize = 8;
 /// triangle 45; `L D L^T` 280 (pivot tests 30, reciprocals 30, multipliers 60, 20
 /// complex multiply-subtracts 160); each of the two solves 190 (20 multiply-subtracts,
 /// 5 complex products); right-hand sides 130. The speed limit of the kernel on a
-/// core is this count over the multiply-add rate the core sustains ([`fma_rate`]).
+/// core is this count over the multiply-add rate the core sustains (`cabsweep bench` measures it).
 pub const FLOPS_PER_POINT: f64 = 835.0;
 
 #[inline(always)]
@@ -508,7 +508,7 @@ impl<const L: usize> LaneOp for InputsKernel<'_, L> {
 /// instruction set, a lane that fails the pivot test solved again by the pivoted
 /// [`crate::frf::Lu5`]: what [`crate::frf::transfers`] gives, for the lanes at once.
 pub fn inputs_batch<const L: usize>(model: &Model, omega: &[f64; L]) -> Inputs<L> {
-    let mut b = on_best_isa(InputsKernel { model, omega });
+    let mut b = on_isa(model.isa(), InputsKernel { model, omega });
     inputs_fallback(model, &mut b);
     b
 }
@@ -541,15 +541,15 @@ fn inputs_fallback<const L: usize>(model: &Model, b: &mut Inputs<L>) {
     }
 }
 
-/// H and dH/dw of `input` at `LANES` circular frequencies (rad/s), compiled for
-/// [`Isa::sweep`]: AVX-512 or AVX2, with FMA, when the CPU has them (detected at run
-/// time, the faster of the two), plain SSE2 otherwise.
+/// H and dH/dw of `input` at `LANES` circular frequencies (rad/s), compiled for the
+/// model's instruction set ([`Model::isa`]: AVX-512 or AVX2, with FMA, when the CPU
+/// has them, plain SSE2 otherwise).
 ///
 /// The systems are factorised as `L D L^T` without pivoting; a lane whose pivots
 /// fail the [`PIVOT_RATIO`] test (rare: near a lightly damped sub-system's own
 /// resonance) is solved again by the pivoted [`crate::frf::transfer_with_slope`].
 pub fn transfer_batch<const L: usize>(model: &Model, input: Input, omega: &[f64; L]) -> Batch<L> {
-    let mut batch = on_best_isa(Kernel { model, input, omega });
+    let mut batch = on_isa(model.isa(), Kernel { model, input, omega });
     redo_failed(model, input, omega, &mut batch);
     batch
 }
@@ -583,14 +583,14 @@ pub(crate) trait OnBatch<const L: usize> {
 }
 
 /// `then` on [`transfer_batch`] of `omega`, both in one function compiled for the best
-/// instruction set this CPU has ([`on_best_isa`]).
+/// the model's instruction set ([`on_isa`]).
 pub(crate) fn transfer_batch_then<const L: usize, T: OnBatch<L>>(
     model: &Model,
     input: Input,
     omega: &[f64; L],
     then: T,
 ) -> T::Output {
-    on_best_isa(KernelThen { kernel: Kernel { model, input, omega }, then })
+    on_isa(model.isa(), KernelThen { kernel: Kernel { model, input, omega }, then })
 }
 
 /// [`transfer_batch_then`] as a [`LaneOp`].
@@ -636,29 +636,10 @@ pub(crate) fn run_on<O: LaneOp>(isa: Isa, op: O) -> Option<O::Output> {
     }
 }
 
-/// `op` on the sweep's instruction set: this thread's [`with_isa`] if one is set,
-/// else [`Isa::sweep`] (both only ever instruction sets this CPU has).
-pub(crate) fn on_best_isa<O: LaneOp>(op: O) -> O::Output {
-    let isa = FORCED.with(std::cell::Cell::get).unwrap_or_else(Isa::sweep);
-    run_on(isa, op).expect("the sweep's instruction set is one this CPU has")
-}
-
-thread_local! {
-    /// The instruction set [`with_isa`] puts this thread's kernels on.
-    static FORCED: std::cell::Cell<Option<Isa>> = const { std::cell::Cell::new(None) };
-}
-
-/// Runs `f` with every kernel this thread calls compiled for `isa` instead of
-/// [`Isa::sweep`] (`None` when this CPU lacks it): for tests and benchmarks that
-/// compare the instruction sets on whole evaluations.
-pub fn with_isa<R>(isa: Isa, f: impl FnOnce() -> R) -> Option<R> {
-    if !isa.available() {
-        return None;
-    }
-    let before = FORCED.with(|c| c.replace(Some(isa)));
-    let out = f();
-    FORCED.with(|c| c.set(before));
-    Some(out)
+/// `op` on `isa`, which the caller took from a [`Model`] (only ever an instruction
+/// set this CPU has: [`Model::on`]).
+pub(crate) fn on_isa<O: LaneOp>(isa: Isa, op: O) -> O::Output {
+    run_on(isa, op).expect("a model's instruction set is one this CPU has")
 }
 
 /// A [`LaneOp`] as a `pulp` operation: `with_simd` is inlined into a function compiled
@@ -715,107 +696,6 @@ impl Isa {
     /// so they give the same bits; the baseline's separate multiply and add do not.
     pub fn fused(self) -> bool {
         !matches!(self, Isa::Baseline)
-    }
-
-    /// The instruction set the sweep runs: of those this CPU has that give the
-    /// widest one's bits (both fused ones, when it has AVX-512; [`Isa::fused`]), the
-    /// faster at the FRF kernel, timed once per process ([`calibrate`]). A CPU that
-    /// runs 512-bit instructions on 256-bit units (AMD Zen 4) takes AVX2; one with
-    /// 512-bit units AVX-512. The choice never changes a number: the candidates give
-    /// the same bits (tested).
-    pub fn sweep() -> Isa {
-        static CHOSEN: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
-        *CHOSEN.get_or_init(|| calibrate().0)
-    }
-}
-
-/// How long the FRF kernel takes per frequency point on each candidate instruction
-/// set of [`Isa::sweep`], and the faster: the reference roller, 2048 points (256
-/// batches of [`LANES`]) a round, the candidates in turn for 7 rounds, each one's
-/// fastest round (about 2 ms in all). With one candidate, it alone, untimed.
-pub fn calibrate() -> (Isa, Vec<(Isa, f64)>) {
-    let best = Isa::best();
-    let candidates: Vec<Isa> =
-        Isa::ALL.into_iter().filter(|i| i.available() && i.fused() == best.fused()).collect();
-    if candidates.len() < 2 {
-        return (best, Vec::new());
-    }
-    let model = Model::new(crate::params::Params::REFERENCE).expect("the reference roller");
-    let omega: [f64; LANES] =
-        std::array::from_fn(|l| 2.0 * std::f64::consts::PI * (1.0 + l as f64));
-    const BATCHES: usize = 256;
-    let mut fastest = vec![f64::INFINITY; candidates.len()];
-    for _ in 0..7 {
-        for (k, &isa) in candidates.iter().enumerate() {
-            let start = std::time::Instant::now();
-            for _ in 0..BATCHES {
-                let b = run_on(isa, Kernel { model: &model, input: Input::Road, omega: &omega });
-                std::hint::black_box(b);
-            }
-            let ns = start.elapsed().as_secs_f64() * 1e9 / (BATCHES * LANES) as f64;
-            fastest[k] = fastest[k].min(ns);
-        }
-    }
-    let timed: Vec<(Isa, f64)> = candidates.iter().copied().zip(fastest).collect();
-    let chosen = timed.iter().min_by(|a, b| a.1.total_cmp(&b.1)).map_or(best, |t| t.0);
-    (chosen, timed)
-}
-
-/// The multiply-add rate one core sustains on `isa`, flops per nanosecond (`None`
-/// when this CPU lacks it): ten independent chains of vector multiply-adds (enough
-/// to cover the units' latency, few enough to stay in registers), 2^22 steps, the
-/// fastest of 3 rounds (`None` for the baseline too). The limit the
-/// bench sets the kernel against: what this CPU does, not what its instruction set's
-/// width promises (a Zen 4 core runs AVX-512 on 256-bit units, at the AVX2 rate).
-pub fn fma_rate(isa: Isa) -> Option<f64> {
-    let steps = 1u32 << 22;
-    let round = || match isa {
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => pulp::x86::V4::try_new().map(|s| pulp::Simd::vectorize(s, Chains { steps })),
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => pulp::x86::V3::try_new().map(|s| pulp::Simd::vectorize(s, Chains { steps })),
-        #[cfg(not(target_arch = "x86_64"))]
-        Isa::Avx512 | Isa::Avx2 => None,
-        // The baseline's kernel is SSE2 vectors without FMA: no chain of ours measures
-        // its rate.
-        Isa::Baseline => None,
-    };
-    let mut best = f64::INFINITY;
-    for _ in 0..3 {
-        let start = std::time::Instant::now();
-        let (sum, lanes) = round()?;
-        std::hint::black_box(sum);
-        let flops = f64::from(steps) * (CHAINS * lanes * 2) as f64;
-        best = best.min(start.elapsed().as_secs_f64() * 1e9 / flops);
-    }
-    Some(1.0 / best)
-}
-
-/// The independent chains of [`fma_rate`].
-const CHAINS: usize = 10;
-
-/// [`CHAINS`] chains of vector multiply-adds, `steps` long ([`fma_rate`]): their sum
-/// (so that nothing is optimised away) and the lanes of a vector.
-#[derive(Clone, Copy)]
-struct Chains {
-    steps: u32,
-}
-
-impl pulp::WithSimd for Chains {
-    type Output = (f64, usize);
-
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, simd: S) -> Self::Output {
-        let (m, c) = (std::hint::black_box(0.999_999_9), std::hint::black_box(1e-3));
-        let (m, c) = (simd.splat_f64s(m), simd.splat_f64s(c));
-        let mut acc = [simd.splat_f64s(1.0); CHAINS];
-        for _ in 0..self.steps {
-            for a in &mut acc {
-                *a = simd.mul_add_e_f64s(*a, m, c);
-            }
-        }
-        let sum = acc.iter().map(|a| simd.reduce_sum_f64s(*a)).sum();
-        (sum, std::mem::size_of::<S::f64s>() / std::mem::size_of::<f64>())
     }
 }
 

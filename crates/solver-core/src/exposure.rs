@@ -10,7 +10,7 @@
 
 use num_complex::Complex64 as C64;
 
-use crate::batch::{Inputs, LANES, LaneOp, inputs_batch, on_best_isa};
+use crate::batch::{Inputs, LANES, LaneOp, inputs_batch, on_isa};
 use crate::drum::DrumPoint;
 use crate::fallbacks::Fallbacks;
 use crate::frf::{Lu5, omega, transfer, transfers};
@@ -392,16 +392,19 @@ pub(crate) fn day_rms_with_nodes(
             let b = inputs_batch(model, &w);
             *pivoted += b.redone[..chunk.len()].iter().filter(|&&r| r).count() as u64;
             let f: [f64; LANES] = std::array::from_fn(|l| chunk[l.min(chunk.len() - 1)]);
-            on_best_isa(NodeValues {
-                b: &b,
-                f: &f,
-                lanes: chunk.len(),
-                g: &g,
-                h_s,
-                ops,
-                per_op: &per_op,
-                out,
-            });
+            on_isa(
+                model.isa(),
+                NodeValues {
+                    b: &b,
+                    f: &f,
+                    lanes: chunk.len(),
+                    g: &g,
+                    h_s,
+                    ops,
+                    per_op: &per_op,
+                    out,
+                },
+            );
         }
         for (k, (&(a, b), out)) in panels.iter().zip(out.chunks_mut(2 * n)).enumerate() {
             let (c, h) = (0.5 * (a + b), 0.5 * (b - a));

@@ -20,9 +20,7 @@
 //! Nothing allocates per frequency; the buffers live in a [`Scratch`] that a
 //! worker thread reuses from one configuration to the next.
 
-use crate::batch::{
-    Batch, LANES, LaneOp, OnBatch, on_best_isa, transfer_batch, transfer_batch_then,
-};
+use crate::batch::{Batch, LANES, LaneOp, OnBatch, on_isa, transfer_batch, transfer_batch_then};
 use crate::exposure::day_rms;
 use crate::frf::omega;
 use crate::metrics::{
@@ -559,7 +557,10 @@ pub fn evaluate(
     for _ in 0..MAX_SUBDIVISIONS {
         let Subdivision { check, flagged, new_grid, sampled, order, new_order, .. } = &mut **extra;
         flagged.clear();
-        on_best_isa(FlagUnresolved { grid, points: sampled, order, known: &floor, check, flagged });
+        on_isa(
+            model.isa(),
+            FlagUnresolved { grid, points: sampled, order, known: &floor, check, flagged },
+        );
         // Interval k of the old grid becomes intervals k + j and k + j + 1 of the new
         // one, where j is its position among the flagged.
         check.clear();
@@ -921,7 +922,7 @@ mod tests {
         // Every number of whole evaluations (modes, peaks, drum points, strokes, the
         // day with laws) on AVX-512 and on AVX2, each chosen explicitly, is the same
         // to the bit (compared through `{:?}`, which writes each f64's shortest
-        // round-trip form): what lets `Isa::sweep` take the faster of the two. On a CPU
+        // round-trip form): what lets the runner take the faster of the two. On a CPU
         // without both there is nothing to compare.
         let fused: Vec<Isa> = Isa::ALL.into_iter().filter(|i| i.available() && i.fused()).collect();
         if fused.len() < 2 {
@@ -942,19 +943,16 @@ mod tests {
             let runs: Vec<String> = fused
                 .iter()
                 .map(|&isa| {
-                    let m = crate::batch::with_isa(isa, || {
-                        evaluate(&model, &exc, &mut Scratch::default())
-                    });
-                    format!("{:?}", m.expect("available"))
+                    let on = model.clone().on(isa).expect("available");
+                    format!("{:?}", evaluate(&on, &exc, &mut Scratch::default()))
                 })
                 .collect();
             assert_eq!(runs[0], runs[1], "{:?} and {:?} differ on roller {k}", fused[0], fused[1]);
             // The comparison sees the last bit: the baseline's separate multiply and add
             // give other bits.
-            let plain = crate::batch::with_isa(Isa::Baseline, || {
-                evaluate(&model, &exc, &mut Scratch::default())
-            });
-            unfused += usize::from(format!("{:?}", plain.expect("the baseline runs")) != runs[0]);
+            let plain = model.on(Isa::Baseline).expect("the baseline runs");
+            let plain = evaluate(&plain, &exc, &mut Scratch::default());
+            unfused += usize::from(format!("{plain:?}") != runs[0]);
         }
         assert!(unfused > 0, "the baseline gave the fused bits on every roller");
     }

@@ -186,6 +186,10 @@ pub struct Model {
     /// Whether any element's law is other than a spring and a dashpot
     /// (docs/model.md section 11). Without, `A(w) = K - w^2 M + j w C` as assembled.
     pub frequency_dependent: bool,
+    /// The instruction set its batched kernels are compiled for: the widest this CPU
+    /// has, unless the caller chose another ([`Model::on`]). Never a number's
+    /// choice: the fused ones give the same bits.
+    isa: crate::batch::Isa,
 }
 
 impl Model {
@@ -229,7 +233,20 @@ impl Model {
             drum,
             elements: table,
             frequency_dependent,
+            isa: crate::batch::Isa::best(),
         })
+    }
+
+    /// This model with its batched kernels on `isa` (of the fused ones, the faster
+    /// on this CPU, which the caller timed; the baseline, to compare the unfused
+    /// arithmetic); `None` when this CPU lacks `isa`.
+    pub fn on(self, isa: crate::batch::Isa) -> Option<Self> {
+        isa.available().then_some(Self { isa, ..self })
+    }
+
+    /// The instruction set of its batched kernels.
+    pub fn isa(&self) -> crate::batch::Isa {
+        self.isa
     }
 
     /// The parameters this model was built from.

@@ -17,7 +17,7 @@
 //! the state matrix. Otherwise [`eigenpairs`] says why not, and the caller takes
 //! Francis QR ([`crate::eigen`]): overdamped or nearly coincident modes, mostly.
 
-use crate::batch::{Entries, LANES, LaneOp, Ldl, fma, on_best_isa};
+use crate::batch::{Entries, LANES, LaneOp, Ldl, fma, on_isa};
 use crate::frf::Lu5;
 use crate::model::{Mat5, Model, NDOF};
 use num_complex::Complex64 as C64;
@@ -96,7 +96,7 @@ fn eigenpairs_with(model: &Model, dominant_at: usize) -> Result<(Pairs, u32), Re
     }
     pad(&mut start, &mut order);
     let p = Permuted::new(model, &order);
-    let s = on_best_isa(Iteration { p: &p, start })?;
+    let s = on_isa(model.isa(), Iteration { p: &p, start })?;
     let pairs = pairs_of(&s, &order);
     if whole_spectrum(model, &pairs) {
         Ok((pairs, s.pivoted))
@@ -193,7 +193,7 @@ fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected
     let mut first = None;
     for _ in 0..MAX_OUTER_STEPS {
         let p = Permuted::of_laws(model, &order, &w);
-        let mut s = on_best_isa(Iteration { p: &p, start })?;
+        let mut s = on_isa(model.isa(), Iteration { p: &p, start })?;
         if first.is_none() {
             first = Some(std::array::from_fn(|l| C64::new(s.lr[l], s.li[l].abs())));
         }

@@ -8,7 +8,6 @@ use study_spec::Metric;
 use study_spec::{Order, Study};
 
 use crate::cli::{Format, OrderArg, RankArgs};
-use crate::report::reach_words;
 use crate::{Outcome, usage};
 
 /// Runs `cabsweep rank`.
@@ -74,32 +73,12 @@ pub fn run(args: &RankArgs) -> Result<Outcome> {
         if df.height() == 0 && !bounds.is_empty() {
             let misses =
                 nearest_misses_in(&args.results, &column, order, &axes, &bounds, top.min(10))?;
-            println!(
-                "{column}: no configuration{under}; the nearest misses (fewest bounds broken, then the smallest total relative violation, the sum of how far past its limit each value is, over the limit):"
-            );
-            // The violation as every page writes it: a percentage of the limits.
-            let mut rows = misses.rows.clone();
-            if let Ok(v) = rows.column("violation").and_then(|c| c.f64()).cloned() {
-                let pct: polars::prelude::Float64Chunked =
-                    v.iter().map(|x| x.map(|x| x * 100.0)).collect();
-                rows.with_column(polars::prelude::IntoColumn::into_column(
-                    pct.with_name("violation_pct".into()),
-                ))?;
-                rows = rows.drop("violation")?;
+            if args.format == Format::Table {
+                println!("{column}: no configuration{under}");
+                crate::report::misses(&misses, &column);
+            } else {
+                print(args, &misses.frame(&axes, &column)?);
             }
-            print(args, &rows);
-            let reach: Vec<String> = misses
-                .reach
-                .iter()
-                .map(|r| {
-                    let values = r.values.iter().map(|(c, v)| (c.as_str(), *v));
-                    reach_words(&r.bound.name(), &r.bound.column, r.best, values)
-                })
-                .collect();
-            println!(
-                "the best each bound's column reaches, whatever the others: {}",
-                reach.join("; ")
-            );
             continue;
         }
         if args.format == Format::Table {

@@ -245,7 +245,7 @@ pub fn misses(m: &results::summary::NearestMisses, metric: &str) {
 
 /// One bound's best value over the configurations, the configuration that has it,
 /// and that configuration's value of each other bounded column (`values`, by column).
-pub fn reach_words<'a>(
+fn reach_words<'a>(
     bound: &str,
     column: &str,
     best: Option<(f64, u64)>,

@@ -74,10 +74,27 @@ fn a_study_that_nothing_passes_says_how_close_it_came() {
             assert_eq!(r.values[c].map(f64::to_bits), values[row].map(f64::to_bits), "{c}");
         }
     }
-    // `rank` says the same, and the report has it.
-    let o = cabsweep(&["rank", p(&out)]);
-    assert!(text(&o).contains("no configuration under the study's a8<=0.5"), "{}", text(&o));
-    assert!(text(&o).contains(&format!("\n{:>9}", m.misses[0].config_id)), "{}", text(&o));
+    // `rank` says the same in the same words (one printer), and the report has it.
+    let misses = |o: &std::process::Output| -> Vec<String> {
+        let t = text(o);
+        t.lines().filter(|l| l.starts_with("    config ")).map(str::to_owned).collect()
+    };
+    let run_lines = misses(&o);
+    assert_eq!(run_lines.len(), m.misses.len());
+    assert!(run_lines[0].starts_with(&format!("    config {} (", m.misses[0].config_id)));
+    let ranked = cabsweep(&["rank", p(&out)]);
+    assert!(
+        text(&ranked).contains("no configuration under the study's a8<=0.5"),
+        "{}",
+        text(&ranked)
+    );
+    // rank lists up to 10 (its --top), the summary 5: the same lines first.
+    assert_eq!(misses(&ranked)[..run_lines.len()], run_lines[..]);
+    // --format csv: one row per miss, nearest first.
+    let csv = cabsweep(&["rank", p(&out), "--format", "csv"]);
+    let rows: Vec<String> = text(&csv).lines().skip(1).map(str::to_owned).collect();
+    assert_eq!(rows.len(), misses(&ranked).len(), "{}", text(&csv));
+    assert!(rows[0].starts_with(&format!("{},", m.misses[0].config_id)), "{}", text(&csv));
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("No configuration meets every bound"));
 }

@@ -15,6 +15,7 @@ use crate::schema::{FEASIBLE, OK};
 use crate::store::{
     Source, config_columns, read_configs, read_source, read_sources, read_table, sources,
 };
+use crate::summary::{Miss, NearestMisses, Reach};
 
 /// The study a results folder was computed from (kept in its manifest), read with
 /// values outside what any roller has allowed: the run that wrote the folder
@@ -230,35 +231,6 @@ pub fn front_of(
     })
 }
 
-/// How close the evaluated configurations come to meeting every bound, when none
-/// does: the nearest misses and, per bound, the best any configuration reaches.
-#[derive(Clone, Debug)]
-pub struct Misses {
-    /// The nearest misses, nearest first (the fewest bounds violated, then the
-    /// smallest total relative violation, then the metric in its order, then
-    /// `config_id`): `config_id`, the `keep` columns, the metric, each bound's column
-    /// (once), `violated` (UInt32: how many bounds it breaks) and `violation`
-    /// (Float64: the sum over the bounds of `max(0, (value - max) / |max|)` or
-    /// `max(0, (min - value) / |min|)`; a missing value adds 1).
-    pub rows: DataFrame,
-    /// Per bound, how close its column alone comes.
-    pub reach: Vec<Reach>,
-}
-
-/// The best value one bound's column reaches over the evaluated configurations,
-/// whatever the other bounds.
-#[derive(Clone, Debug)]
-pub struct Reach {
-    /// The bound.
-    pub bound: Bound,
-    /// Its best value (the smallest under a `max`, the largest over a `min`) and the
-    /// configuration that has it (`None`: no configuration has a value).
-    pub best: Option<(f64, u64)>,
-    /// That configuration's value of each bounded column (each once, in the bounds'
-    /// order): what reaching the best costs the others.
-    pub values: Vec<(String, Option<f64>)>,
-}
-
 /// How far `value` is past `bound`, relative to its limit (0 within it; a missing
 /// value counts 1).
 pub fn relative_violation(bound: &Bound, value: Option<f64>) -> f64 {
@@ -271,17 +243,21 @@ pub fn relative_violation(bound: &Bound, value: Option<f64>) -> f64 {
     (past / scale).max(0.0)
 }
 
+/// How the nearest misses are ordered, in words (the summary's `rule`).
+pub const NEAREST_MISSES_RULE: &str = "the evaluated configurations that break the fewest bounds, then by the smallest sum of relative violations (how far past its limit each value is, over the limit), then by the ranking metric; reach: per bound, the best value any evaluated configuration has, whatever the other bounds";
+
 /// The nearest misses of the configurations in `sources` under `bounds` (at most
-/// `n`), and how close each bound comes ([`Misses`]); `metric` in `order` breaks
-/// ties.
+/// `n`, with their `axes` values), and how close each bound comes
+/// ([`NearestMisses`]); `metric` in `order` breaks ties.
 pub fn nearest_misses(
     sources: &[Source],
     metric: &str,
     order: Order,
-    keep: &[String],
+    axes: &[String],
     bounds: &[Bound],
     n: usize,
-) -> Result<Misses> {
+) -> Result<NearestMisses> {
+    let keep = axes;
     let columns = keep.iter().map(String::as_str).chain([metric]);
     let select = id_and_each_once(columns.chain(bounds.iter().map(|b| b.column.as_str())));
     let df = Rows::Evaluated.read_sources(sources, &select)?;
@@ -320,9 +296,12 @@ pub fn nearest_misses(
             }
         }
         reach.push(Reach {
-            bound: b.clone(),
-            best: best.map(|(v, i)| (v, ids[i])),
-            values: if best.is_some() { at } else { Vec::new() },
+            bound: b.name(),
+            column: b.column.clone(),
+            limit: b.value,
+            best: best.map(|(v, _)| v),
+            config_id: best.map(|(_, i)| ids[i]),
+            values: if best.is_some() { at.into_iter().collect() } else { Default::default() },
         });
     }
     let sign = if order == Order::Asc { 1.0 } else { -1.0 };
@@ -336,13 +315,29 @@ pub fn nearest_misses(
             .then(ids[a].cmp(&ids[b]))
     });
     idx.truncate(n);
-    let take: Vec<IdxSize> = idx.iter().map(|&i| i as IdxSize).collect();
-    let mut picked = df.select(select)?.take(&IdxCa::from_vec("rows".into(), take))?;
-    let counts: Vec<u32> = idx.iter().map(|&i| violated[i]).collect();
-    let sums: Vec<f64> = idx.iter().map(|&i| violation[i]).collect();
-    picked.with_column(polars::prelude::Column::new("violated".into(), counts))?;
-    picked.with_column(polars::prelude::Column::new("violation".into(), sums))?;
-    Ok(Misses { rows: picked, reach })
+    let axis_values: Vec<Vec<Option<f64>>> =
+        axes.iter().map(|a| value(a)).collect::<Result<_>>()?;
+    let misses = idx
+        .iter()
+        .map(|&i| Miss {
+            config_id: ids[i],
+            axes: axes
+                .iter()
+                .zip(&axis_values)
+                .filter_map(|(a, v)| Some((a.clone(), v[i]?)))
+                .collect(),
+            metric: metric_values[i],
+            violated: bounds
+                .iter()
+                .zip(&columns)
+                .filter(|(b, v)| !b.admits(v[i]))
+                .map(|(b, _)| b.name())
+                .collect(),
+            violation: violation[i],
+            values: bounds.iter().zip(&columns).map(|(b, v)| (b.column.clone(), v[i])).collect(),
+        })
+        .collect();
+    Ok(NearestMisses { rule: NEAREST_MISSES_RULE.to_owned(), misses, reach })
 }
 
 /// [`nearest_misses`] over the configurations of the complete results folder `dir`.
@@ -353,7 +348,7 @@ pub fn nearest_misses_in(
     keep: &[String],
     bounds: &[Bound],
     n: usize,
-) -> Result<Misses> {
+) -> Result<NearestMisses> {
     let m = Manifest::read_complete(dir)?;
     nearest_misses(&sources(dir, &m, Phase::Configs), metric, order, keep, bounds, n)
 }

@@ -330,6 +330,39 @@ pub struct NearestMisses {
     pub reach: Vec<Reach>,
 }
 
+impl NearestMisses {
+    /// The misses as a table, one row each, nearest first: `config_id`, its axis
+    /// values (`axes`, in that order), the ranking's `metric`, each other bounded
+    /// column (by name), `breaks` (the bounds it breaks, comma-separated)
+    /// and `violation_pct` (its relative violations summed, in percent): what `rank
+    /// --format csv` or `json` prints.
+    pub fn frame(
+        &self,
+        axes: &[String],
+        metric: &str,
+    ) -> crate::error::Result<polars::prelude::DataFrame> {
+        use polars::prelude::{Column, DataFrame};
+        let ids: Vec<u64> = self.misses.iter().map(|m| m.config_id).collect();
+        let mut columns = vec![Column::new("config_id".into(), ids)];
+        let values = |name: &str, get: &dyn Fn(&Miss) -> Option<f64>| {
+            Column::new(name.into(), self.misses.iter().map(get).collect::<Vec<_>>())
+        };
+        for a in axes {
+            columns.push(values(a, &|m| m.axes.get(a).copied()));
+        }
+        columns.push(values(metric, &|m| m.metric));
+        let bounded: Vec<&String> =
+            self.misses.first().map(|m| m.values.keys().collect()).unwrap_or_default();
+        for c in bounded.into_iter().filter(|c| c.as_str() != metric) {
+            columns.push(values(c, &|m| m.values.get(c).copied().flatten()));
+        }
+        let breaks: Vec<String> = self.misses.iter().map(|m| m.violated.join(", ")).collect();
+        columns.push(Column::new("breaks".into(), breaks));
+        columns.push(values("violation_pct", &|m| Some(m.violation * 100.0)));
+        Ok(DataFrame::new(self.misses.len(), columns)?)
+    }
+}
+
 /// One configuration that breaks a bound, and by how much.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

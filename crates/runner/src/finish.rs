@@ -236,62 +236,8 @@ pub fn nearest_misses(
     metric: &str,
 ) -> Result<summary::NearestMisses> {
     let axes: Vec<String> = study.axes.iter().map(|a| a.name.clone()).collect();
-    let bounds = &study.constraints;
-    let m = results::reader::nearest_misses(
-        configs,
-        metric,
-        study.rank.order,
-        &axes,
-        bounds,
-        MISSES_LISTED,
-    )?;
-    let df = &m.rows;
-    let f = |c: &str| -> Result<Vec<Option<f64>>> { Ok(df.column(c)?.f64()?.iter().collect()) };
-    let ids: Vec<u64> = df.column("config_id")?.u64()?.iter().map(|v| v.unwrap_or(0)).collect();
-    let axis_values: Vec<Vec<Option<f64>>> = axes.iter().map(|a| f(a)).collect::<Result<_>>()?;
-    let bound_values: Vec<Vec<Option<f64>>> =
-        bounds.iter().map(|b| f(&b.column)).collect::<Result<_>>()?;
-    let (metric_values, sums) = (f(metric)?, f("violation")?);
-    let misses = (0..df.height())
-        .map(|i| summary::Miss {
-            config_id: ids[i],
-            axes: axes
-                .iter()
-                .zip(&axis_values)
-                .filter_map(|(a, v)| Some((a.clone(), v[i]?)))
-                .collect(),
-            metric: metric_values[i],
-            violated: bounds
-                .iter()
-                .zip(&bound_values)
-                .filter(|(b, v)| !b.admits(v[i]))
-                .map(|(b, _)| b.name())
-                .collect(),
-            violation: sums[i].unwrap_or(f64::NAN),
-            values: bounds
-                .iter()
-                .zip(&bound_values)
-                .map(|(b, v)| (b.column.clone(), v[i]))
-                .collect(),
-        })
-        .collect();
-    let reach = m
-        .reach
-        .iter()
-        .map(|r| summary::Reach {
-            bound: r.bound.name(),
-            column: r.bound.column.clone(),
-            limit: r.bound.value,
-            best: r.best.map(|(v, _)| v),
-            config_id: r.best.map(|(_, id)| id),
-            values: r.values.iter().cloned().collect(),
-        })
-        .collect();
-    Ok(summary::NearestMisses {
-        rule: "the evaluated configurations that break the fewest bounds, then by the smallest sum of relative violations (how far past its limit each value is, over the limit), then by the ranking metric; reach: per bound, the best value any evaluated configuration has, whatever the other bounds".to_owned(),
-        misses,
-        reach,
-    })
+    let (order, bounds) = (study.rank.order, &study.constraints);
+    Ok(results::reader::nearest_misses(configs, metric, order, &axes, bounds, MISSES_LISTED)?)
 }
 
 /// The `fallbacks` section of the summary: per phase, how often the fast route fell

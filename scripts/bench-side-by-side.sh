@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # cabsweep's speed as a user sees it, against the straightforward NumPy
-# dense-grid approach, in one run on one machine; every figure of the README's
-# "Speed" section comes from one run of this script.
+# dense-grid approach, in one run on one machine; every figure of
+# docs/benchmarks.md's side-by-side tables comes from one run of this script.
 #
 #   scripts/bench-side-by-side.sh
 #

@@ -1,6 +1,7 @@
-//! The end of a run, shared by `run` and `merge`: rank every configuration, run
-//! the sensitivity analysis's streaming pass, write the curves of the best, the
-//! summary, and mark the manifest complete.
+//! The end of a run, shared by `run` and `merge`: verify, rank every
+//! configuration, run the sensitivity analysis's streaming pass, write the curves
+//! of the best and the summary, and mark the manifest ranked (the binary marks it
+//! complete once the plots and the report are drawn).
 
 use anyhow::{Context, Result};
 use polars::prelude::DataFrame;

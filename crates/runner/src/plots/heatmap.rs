@@ -29,7 +29,7 @@ use super::{Drawn, Sources, axis, axis_label, column_label, extent, short};
 /// a rectangle per cell. A vector cell costs about 100 bytes of SVG, an infeasible
 /// one about 400 with its hatching: up to ~400 kB below this; the image costs what
 /// its pixels compress to, whatever the number of cells (a 201 x 201 grid's: see
-/// the README's report section).
+/// docs/benchmarks.md).
 pub const RASTER_FROM: usize = 1024;
 
 /// An infeasible cell's pixels are hatched along the diagonals `x + y = k HATCH`

@@ -1072,3 +1072,41 @@ mod verdict_name {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_misses_table_has_a_row_per_miss_and_the_violation_in_percent() {
+        // Two misses of `sag_c1<=0.05` ranked by a8: the table's columns in the
+        // documented order (the ranking's metric once, though it is bounded too), the
+        // breaks joined, and 0.25 of relative violation as 25 %.
+        let miss = |id: u64, scale: f64, sag: f64, a8: f64, breaks: &[&str], violation: f64| Miss {
+            config_id: id,
+            axes: BTreeMap::from([("mount_scale".to_owned(), scale)]),
+            metric: Some(a8),
+            violated: breaks.iter().map(|b| (*b).to_owned()).collect(),
+            violation,
+            values: BTreeMap::from([("a8".to_owned(), Some(a8)), ("sag_c1".to_owned(), Some(sag))]),
+        };
+        let m = NearestMisses {
+            rule: String::new(),
+            misses: vec![
+                miss(4, 0.8, 0.0625, 0.6, &["sag_c1<=0.05"], 0.25),
+                miss(9, 0.6, 0.08, 0.7, &["sag_c1<=0.05", "a8<=0.5"], 0.6 + 0.4),
+            ],
+            reach: Vec::new(),
+        };
+        let df = m.frame(&["mount_scale".to_owned()], "a8").unwrap();
+        let names: Vec<&str> = df.get_column_names().iter().map(|n| n.as_str()).collect();
+        assert_eq!(names, ["config_id", "mount_scale", "a8", "sag_c1", "breaks", "violation_pct"]);
+        let f =
+            |c: &str| -> Vec<Option<f64>> { df.column(c).unwrap().f64().unwrap().iter().collect() };
+        assert_eq!(f("sag_c1"), [Some(0.0625), Some(0.08)]);
+        assert_eq!(f("violation_pct"), [Some(25.0), Some(100.0)]);
+        let breaks: Vec<Option<&str>> =
+            df.column("breaks").unwrap().str().unwrap().iter().collect();
+        assert_eq!(breaks, [Some("sag_c1<=0.05"), Some("sag_c1<=0.05, a8<=0.5")]);
+    }
+}

@@ -270,3 +270,97 @@ pub fn summary(
         columns: robust.columns.iter().map(|c| c.name.clone()).collect(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    use solver_core::Model;
+    use solver_core::fast::{Scratch, evaluate};
+
+    use super::*;
+
+    /// A study of the reference roller at one drum point, its seat's peak at its
+    /// worst, mean and median over a heavy driver and the nominal one, 150 draws of
+    /// the mounts' tolerance each: 302 cases.
+    fn robust() -> (study_spec::Study, Robust) {
+        let study = study_spec::Study::from_toml(
+            "name = \"r\"\n[model]\npreset = \"reference\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n[robust]\nmetrics = [\"seat_combined_peak_28hz\"]\nquantiles = [0.5]\nsamples = 150\n[[robust.scenario]]\nname = \"heavy\"\nset = { m_s = 130.0 }\n[[robust.tolerance]]\nparams = [\"k_c1\", \"k_c2\"]\nrelative = 0.15\n",
+            "r.toml",
+        )
+        .unwrap();
+        let r = study.robust.clone().unwrap();
+        (study, r)
+    }
+
+    fn route(study: &study_spec::Study) -> impl Fn(Params) -> Result<Metrics, String> + Sync + '_ {
+        |q| {
+            let m = Model::new(q).map_err(|e| e.to_string())?;
+            evaluate(&m, &study.excitation, &mut Scratch::default()).map_err(|e| e.to_string())
+        }
+    }
+
+    #[test]
+    fn the_statistics_are_those_of_the_cases_in_order_on_one_thread_or_several() {
+        // Each case handed to `keep` in order, once; the worst, mean and median
+        // recomputed from the kept draws' values (the median of 300 values: the mean
+        // of the 150th and 151st, linear interpolation); and the cases side by side on
+        // three threads give the same bits.
+        let (study, r) = robust();
+        let (p, key) = (study.base, 7);
+        let m = &r.metrics[0];
+        let mut kept = Vec::new();
+        let keep = |k, case, _, o: &Result<Metrics, String>| {
+            kept.push((k, case, o.as_ref().ok().and_then(|x| m.metric.of(x, m.drum))));
+        };
+        let values = values(&r, p, key, route(&study), keep, || false).expect("not stopped");
+        assert_eq!(kept.len(), r.cases());
+        assert!(kept.iter().enumerate().all(|(i, (k, _, _))| i == *k), "in order");
+        let mut draws: Vec<f64> =
+            kept.iter().filter(|(_, c, _)| r.in_stats(*c)).map(|(_, _, v)| v.unwrap()).collect();
+        assert_eq!(draws.len(), 300);
+        let name = |s: &str| r.columns.iter().position(|c| c.name == s).unwrap();
+        let worst = draws.iter().copied().fold(f64::MIN, f64::max);
+        let mean = draws.iter().sum::<f64>() / 300.0;
+        draws.sort_by(f64::total_cmp);
+        let median = 0.5 * (draws[149] + draws[150]);
+        assert_eq!(values[name("seat_combined_peak_28hz_worst")], Some(worst));
+        let close = |a: Option<f64>, b: f64| (a.unwrap() - b).abs() <= 1e-12 * b;
+        assert!(close(values[name("seat_combined_peak_28hz_mean")], mean));
+        assert!(close(values[name("seat_combined_peak_28hz_q50")], median));
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+        let mut order = Vec::new();
+        let side_by_side = pool
+            .install(|| {
+                values_in_parallel(&r, p, key, route(&study), |k, _, _, _| order.push(k), || false)
+            })
+            .expect("not stopped");
+        assert_eq!(order, (0..r.cases()).collect::<Vec<_>>());
+        let bits = |v: &[Option<f64>]| v.iter().map(|x| x.map(f64::to_bits)).collect::<Vec<_>>();
+        assert_eq!(bits(&side_by_side), bits(&values));
+    }
+
+    #[test]
+    fn a_stop_request_is_looked_at_every_block_of_cases_and_leaves_no_values() {
+        // Asked to stop at its third look (before case 128): one at a time, 128 cases
+        // evaluated; side by side, the two blocks before it minus the one not yet
+        // run (64); either way no values.
+        let (study, r) = robust();
+        for parallel in [false, true] {
+            let (looks, evaluated) = (AtomicUsize::new(0), AtomicUsize::new(0));
+            let stop = || looks.fetch_add(1, Ordering::Relaxed) == 2;
+            let counted = |q| {
+                evaluated.fetch_add(1, Ordering::Relaxed);
+                route(&study)(q)
+            };
+            let v = if parallel {
+                values_in_parallel(&r, study.base, 1, counted, |_, _, _, _| {}, stop)
+            } else {
+                values(&r, study.base, 1, counted, |_, _, _, _| {}, stop)
+            };
+            assert!(v.is_none());
+            let expected = if parallel { CASES_BETWEEN_STOPS } else { 2 * CASES_BETWEEN_STOPS };
+            assert_eq!(evaluated.load(Ordering::Relaxed), expected, "parallel: {parallel}");
+        }
+    }
+}

@@ -92,7 +92,8 @@ pub struct Outcome {
     pub status: String,
 }
 
-/// Runs `search` on `f`, which is called once per point COBYLA visits.
+/// Runs `search` on `f`, which is called once per point COBYLA visits, and at most
+/// `max_evaluations` times.
 pub fn minimize(search: &Search, f: impl FnMut(&[f64]) -> Value) -> Outcome {
     let vars = &search.variables;
     let n = vars.len();
@@ -105,6 +106,14 @@ pub fn minimize(search: &Search, f: impl FnMut(&[f64]) -> Value) -> Outcome {
         let key: Vec<u64> = u.iter().map(|x| x.to_bits()).collect();
         if let Some(k) = units.borrow().iter().rposition(|p| *p == key) {
             return points.borrow()[k].1.clone();
+        }
+        // Past the budget COBYLA may still ask for a few points (it counts its calls
+        // of the objective alone): they are not evaluated, and are the worst there is.
+        if points.borrow().len() >= search.max_evaluations {
+            return Value {
+                objective: f64::MAX / 4.0,
+                constraints: vec![-1e30; search.constraints],
+            };
         }
         let x = natural(u);
         let mut v = (f.borrow_mut())(&x);
@@ -236,7 +245,7 @@ mod tests {
         });
         assert!(!o.converged, "{}", o.status);
         assert_eq!(calls, o.points.len());
-        assert!(o.points.len() <= 12 + 1);
+        assert_eq!(o.points.len(), 12, "the budget, and not one more");
     }
 
     #[test]

@@ -181,6 +181,13 @@ impl Schema {
         .with_bounds(&study.constraints)
     }
 
+    /// A record's design values past its indices: an `[optimize]` evaluation's
+    /// point (its variables' values, in order), a case's or a configuration's axis
+    /// values.
+    pub fn point<'r>(&self, r: &'r Record) -> &'r [f64] {
+        &r.design_values[self.ids..]
+    }
+
     /// The evaluations of `[optimize]`'s searches (and `optimum.parquet`): `start`,
     /// `iteration` and the `variables` as design columns, then as the configurations
     /// (the parameters, modes, every metric column, `feasible` and `violations`

@@ -88,7 +88,7 @@ struct Problem<'a> {
     schema: Schema,
     /// `+1` to minimise, `-1` to maximise.
     sign: f64,
-    /// Evaluation ids per search.
+    /// Evaluation ids per search: its budget, `max_evaluations`.
     stride: u64,
 }
 
@@ -146,13 +146,13 @@ impl Problem<'_> {
             let r = eval.record(first_id + k, BASELINE_KEY, design, params, &mut scratch);
             let value =
                 Value { objective: self.objective(&r), constraints: self.slacks(&r, &task.bounds) };
-            // A search's ids end at its stride: one that went past would share them.
-            if k < self.stride {
-                records.push(r);
-            }
+            records.push(r);
             value
         });
-        let best = outcome.best.filter(|&b| b < records.len());
+        // `minimize` evaluates at most `max_evaluations` points: a search's ids stay
+        // within its stride.
+        assert!(records.len() as u64 <= self.stride, "a search past its budget");
+        let best = outcome.best;
         let schema = self.schema.clone().with_bounds(&task.bounds);
         let file = part_file(first_id);
         let digest = out.part(Phase::Optimize, &file, &mut schema.frame(&records)?)?;
@@ -322,7 +322,7 @@ pub fn optimize(
         opt,
         schema: Schema::optimize(study, &names),
         sign: if opt.order == Order::Asc { 1.0 } else { -1.0 },
-        stride: opt.max_evaluations as u64 + 8,
+        stride: opt.max_evaluations as u64,
     };
     let design =
         Design::read(configs, study, opt).context("reading the design's configurations")?;
@@ -363,7 +363,7 @@ pub fn optimize(
     let mut relaxations = Vec::new();
     if let (Some(k), Some(b)) = (best_run, &best) {
         let at = ran[k].best.expect("a best run has a best point");
-        let x: Vec<f64> = ran[k].records[at].design_values[2..].to_vec();
+        let x: Vec<f64> = problem.schema.point(&ran[k].records[at]).to_vec();
         let binding: Vec<usize> = (0..study.constraints.len())
             .filter(|&j| b.binding.contains(&study.constraints[j].name()))
             .collect();
@@ -555,13 +555,8 @@ fn optimum_of(
     let mut configuration = Configuration::of(&schema, used, None, None);
     configuration.axes.clear();
     configuration.verdict = crate::verdict::judge_column(p.study, &p.opt.objective, &configuration);
-    let variables = p
-        .opt
-        .variables
-        .iter()
-        .zip(&used.design_values[2..])
-        .map(|(v, &x)| (v.name.clone(), x))
-        .collect();
+    let variables =
+        p.opt.variables.iter().zip(schema.point(used)).map(|(v, &x)| (v.name.clone(), x)).collect();
     Optimum {
         search: run.task.index,
         eval_id: used.id,

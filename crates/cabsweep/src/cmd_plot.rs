@@ -16,7 +16,7 @@ pub fn run(args: &PlotArgs) -> Result<Outcome> {
     let axes = match args.axes.as_deref() {
         None => None,
         Some([a, b]) => {
-            heat_map_axes(&s, a, b).map_err(|e| usage(e.to_string()))?;
+            heat_map_axes(&s, a, b).map_err(|e| usage(format!("--axes {a},{b}: {e}")))?;
             Some((a.as_str(), b.as_str()))
         }
         Some(other) => {

@@ -10,7 +10,7 @@ use std::ops::Range;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, fail};
 use results::layout::{Phase, part_file};
 use results::lock::host_name;
 use results::manifest::{Compute, FORMAT, Manifest, Part, PhaseParts, Shard};
@@ -71,10 +71,11 @@ impl Driver<'_> {
     ) -> Result<Progress> {
         let chunk = manifest.chunk_size.max(1);
         let Some(slice) = manifest.phase(phase).cloned() else {
-            bail!("the manifest has no {} phase", phase.noun())
+            fail!(Inconsistent, "the manifest has no {} phase", phase.noun())
         };
         if slice.evaluations != design.len() {
-            bail!(
+            fail!(
+                Inconsistent,
                 "the manifest lists {} {}, the study has {}",
                 slice.evaluations,
                 phase.noun(),
@@ -249,13 +250,15 @@ pub fn check_compatible(
     what: &str,
 ) -> Result<()> {
     if earlier.study_hash != study_hash {
-        bail!(
+        fail!(
+            Inconsistent,
             "{what} was computed from a different study (study hash {} there, {study_hash} now): joining them would mix two studies",
             earlier.study_hash,
         );
     }
     if Numbers::of(earlier) != *numbers {
-        bail!(
+        fail!(
+            Inconsistent,
             "{what} was computed by cabsweep {} (numerics {}), not by cabsweep {} (numerics {}): joining them would mix numbers from two builds",
             earlier.cabsweep_version,
             earlier.numerics,

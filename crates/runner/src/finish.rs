@@ -3,7 +3,7 @@
 //! of the best and the summary, and mark the manifest ranked (the binary marks it
 //! complete once the plots and the report are drawn).
 
-use anyhow::{Context, Result};
+use crate::error::{Context, Error, Result};
 use polars::prelude::DataFrame;
 use rayon::prelude::*;
 use results::layout::Phase;
@@ -245,7 +245,7 @@ pub fn nearest_misses(
 /// back to a safer computation, summed over the parts.
 fn fallbacks(m: &Manifest) -> Result<summary::Fallbacks> {
     let phase = |p: &results::manifest::PhaseParts| {
-        summary::FallbackCounts::from_named(&p.fallbacks()).map_err(anyhow::Error::msg)
+        summary::FallbackCounts::from_named(&p.fallbacks()).map_err(Error::Inconsistent)
     };
     Ok(summary::Fallbacks {
         definition: "per phase, over its evaluations: pivoted_lanes, frequencies whose L D L^T failed its pivot test and were solved again by the pivoted LU; qr_spectra, spectra the Rayleigh functional iteration could not vouch for, computed by Francis QR; faer_spectra, spectra handed on from QR to faer; unconverged_refinements, peak refinements stopped at the iteration limit (the best point so far reported); unconverged_integrals, days whose integrals stopped at the panel limit (the sums so far reported)".to_owned(),

@@ -16,7 +16,8 @@
 //!   `run` and `merge`;
 //! - [`numerics`]: the fingerprint of the numbers this build computes;
 //! - [`verify`]: the fast route checked against the reference route at run time;
-//! - [`plots`]: the figures of a results folder.
+//! - [`plots`]: the figures of a results folder;
+//! - [`error`]: the typed errors every step returns.
 //!
 //! Invariants: no physics here (solver-core computes every number), no study
 //! parsing (study-spec does), no knowledge of the folder's file names or table
@@ -25,6 +26,7 @@
 
 pub mod design;
 pub mod driver;
+pub mod error;
 pub mod evaluate;
 pub mod finish;
 pub mod numerics;

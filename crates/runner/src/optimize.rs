@@ -20,8 +20,8 @@
 
 use std::collections::BTreeMap;
 
+use crate::error::{Context, Result};
 use analysis::optimize::{Search, Value, Variable, minimize};
-use anyhow::{Context, Result};
 use polars::prelude::{
     BooleanChunked, Column, DataFrame, IntoColumn, NewChunkedArray, UInt64Chunked,
 };

@@ -217,7 +217,7 @@ pub fn summary(
     robust: &Robust,
     configs: &[results::store::Source],
     ok: u64,
-) -> anyhow::Result<results::summary::RobustSummary> {
+) -> crate::error::Result<results::summary::RobustSummary> {
     use results::summary::{RobustSummary, ScenarioSummary, ToleranceSummary};
     use study_spec::robust::{CASES_COLUMN, Distribution};
     // The cases each configuration's statistics were taken over, summed (none in an

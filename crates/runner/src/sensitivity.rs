@@ -5,7 +5,7 @@
 //! its memory does not depend on the number of evaluations, and its result does not
 //! depend on how they were chunked, sharded or threaded.
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Context, Result, fail};
 use polars::prelude::DataFrame;
 use rayon::prelude::*;
 use results::schema::{MetricColumn, OK, Record, Schema, metric_columns};
@@ -123,7 +123,13 @@ fn for_each_part(
     for s in sources {
         let df = read_source(s, columns.clone())?;
         if df.height() as u64 != s.part.rows {
-            bail!("{}: {} rows, the manifest says {}", s.path.display(), df.height(), s.part.rows);
+            fail!(
+                Inconsistent,
+                "{}: {} rows, the manifest says {}",
+                s.path.display(),
+                df.height(),
+                s.part.rows
+            );
         }
         each(s, df).with_context(|| format!("reading {}", s.path.display()))?;
     }

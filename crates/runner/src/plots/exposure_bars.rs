@@ -6,7 +6,7 @@
 //!
 //! [`Figure::DailyExposure`]: results::figures::Figure::DailyExposure
 
-use anyhow::Result;
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use results::reader::{Rows, ranked_where};

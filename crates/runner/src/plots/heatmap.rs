@@ -12,7 +12,7 @@
 //!
 //! [`Figure::HeatMap`]: results::figures::Figure::HeatMap
 
-use anyhow::{Result, anyhow, bail};
+use crate::error::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use results::schema::{FEASIBLE, rankings};
@@ -54,22 +54,23 @@ pub fn load(src: &Sources<'_>, named: Option<(&str, &str)>) -> Result<Vec<HeatMa
 /// The positions of axes `a` and `b` of `study`, checked to be two different axes of
 /// two or more values each: what a heat map over them needs.
 pub fn heat_map_axes(study: &Study, a: &str, b: &str) -> Result<(usize, usize)> {
+    let refuse = |why: String| Error::HeatMapAxes { a: a.to_owned(), b: b.to_owned(), why };
     if study.sampling.is_some() || study.axes.iter().filter(|a| a.values.len() > 1).count() < 2 {
-        bail!("--axes {a},{b}: a heat map needs a grid of two or more axes");
+        return Err(refuse("a heat map needs a grid of two or more axes".to_owned()));
     }
     let names: Vec<&str> = study.axes.iter().map(|x| x.name.as_str()).collect();
     let pick = |n: &str| {
         let k = names
             .iter()
             .position(|x| *x == n)
-            .ok_or_else(|| anyhow!("--axes: no axis `{n}`; the axes are {}", names.join(", ")))?;
+            .ok_or_else(|| refuse(format!("no axis `{n}`; the axes are {}", names.join(", "))))?;
         if study.axes[k].values.len() < 2 {
-            bail!("--axes: axis `{n}` has one value; a heat map needs two or more");
+            return Err(refuse(format!("axis `{n}` has one value; a heat map needs two or more")));
         }
         Ok(k)
     };
     if a == b {
-        bail!("--axes {a},{b}: name two different axes");
+        return Err(refuse("name two different axes".to_owned()));
     }
     Ok((pick(a)?, pick(b)?))
 }
@@ -157,9 +158,7 @@ impl HeatMap {
             .filter_map(|(i, v)| v.map(|v| (i, v)))
             .reduce(|x, y| if better(y.1, x.1) { y } else { x })
             .ok_or_else(|| {
-                anyhow::Error::new(super::NothingToDraw(format!(
-                    "no configuration has a value of {column}"
-                )))
+                Error::NothingToDraw(format!("no configuration has a value of {column}"))
             })?;
         let axes = match named {
             Some((a, b)) => heat_map_axes(study, a, b)?,

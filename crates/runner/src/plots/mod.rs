@@ -27,7 +27,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, anyhow, bail};
+use crate::error::{Context, Error, Result, fail};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use results::figures::Figure;
@@ -68,7 +68,10 @@ fn register_font() -> Result<()> {
     let ok = *ONCE.get_or_init(|| {
         plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_ok()
     });
-    if ok { Ok(()) } else { bail!("the embedded font could not be loaded") }
+    if !ok {
+        fail!(Drawing, "the embedded font could not be loaded");
+    }
+    Ok(())
 }
 
 /// A configuration drawn: its legend labels, its parameters and its listing in the
@@ -207,10 +210,11 @@ pub struct Plotted {
 pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Result<Plotted> {
     register_font()?;
     if let (Some((a, b)), false) = (axes, heatmap::applies(study)) {
-        bail!("--axes {a},{b}: a heat map needs a grid of two or more axes");
+        let why = "a heat map needs a grid of two or more axes".to_owned();
+        return Err(Error::HeatMapAxes { a: a.to_owned(), b: b.to_owned(), why });
     }
     let out = dir.join(PLOTS);
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::create_dir_all(&out).map_err(crate::error::io("creating", &out))?;
     let summary = Summary::read(dir)?;
     let curves = CurvesTable::read(dir)?;
     let src =
@@ -218,16 +222,17 @@ pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Resul
     let mut plotted = Plotted::default();
     // Each figure loaded and drawn on its own: one with nothing to draw is a note;
     // any other error (a damaged part, a full disk) stops the plotting.
-    let mut fatal: Option<anyhow::Error> = None;
+    let mut fatal: Option<Error> = None;
     let mut draw = |figure: Figure, variant: Option<&str>, d: Result<&dyn Drawing>| {
         let stem = figure.stem(variant);
         match d.and_then(|d| write(&out, &stem, d)) {
             Ok(files) => plotted.files.extend(files),
-            Err(e) if e.downcast_ref::<NothingToDraw>().is_some() => {
-                plotted.skipped.push(format!("{stem} not drawn: {e:#}"));
+            Err(e) if e.is_nothing_to_draw() => {
+                plotted.skipped.push(format!("{stem} not drawn: {}", e.chain()));
             }
             Err(e) => {
-                fatal.get_or_insert(e.context(format!("drawing {stem}")));
+                let e = Error::During { what: format!("drawing {stem}"), source: Box::new(e) };
+                fatal.get_or_insert(e);
             }
         }
     };
@@ -284,19 +289,6 @@ pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Resul
         None => Ok(plotted),
     }
 }
-
-/// Why a figure is not drawn: nothing finite to draw (no configuration with a value,
-/// a curve of values that are not finite). A note, not an error.
-#[derive(Debug)]
-pub struct NothingToDraw(pub String);
-
-impl std::fmt::Display for NothingToDraw {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for NothingToDraw {}
 
 /// The range `(lo, hi)` of a chart's axis, if it can be drawn: both ends finite,
 /// `lo < hi`, and on a logarithmic axis `lo > 0` and at most 30 decades (its lower
@@ -379,20 +371,20 @@ fn write(out: &Path, stem: &str, d: &dyn Drawing) -> Result<Vec<PathBuf>> {
     let size = d.size();
     if size.0 == 0 || size.1 == 0 || size.0 > 20_000 || size.1 > 20_000 {
         let why = format!("a figure of {} x {} pixels is not drawn", size.0, size.1);
-        return Err(anyhow::Error::new(NothingToDraw(why)));
+        return Err(Error::NothingToDraw(why));
     }
     let drawn = (|| -> Result<()> {
         let mut text = String::new();
         {
             let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
             d.svg(&root).map_err(|e| drawing_error(&svg_name, &e))?;
-            root.present().map_err(|e| anyhow!("writing {svg_name}: {e}"))?;
+            root.present().map_err(|e| Error::Drawing(format!("writing {svg_name}: {e}")))?;
         }
         let text = d.finish_svg(text).with_context(|| format!("writing {svg_name}"))?;
-        std::fs::write(&svg_tmp, text).with_context(|| format!("writing {}", svg_tmp.display()))?;
+        std::fs::write(&svg_tmp, text).map_err(crate::error::io("writing", &svg_tmp))?;
         let root = png::Png::new(&png_tmp, size).into_drawing_area();
         d.png(&root).map_err(|e| drawing_error(&png_name, &e))?;
-        root.present().map_err(|e| anyhow!("writing {png_name}: {e}"))?;
+        root.present().map_err(|e| Error::Drawing(format!("writing {png_name}: {e}")))?;
         Ok(())
     })();
     if let Err(e) = drawn {
@@ -402,7 +394,7 @@ fn write(out: &Path, stem: &str, d: &dyn Drawing) -> Result<Vec<PathBuf>> {
         return Err(e);
     }
     for (tmp, dst) in [(&svg_tmp, &svg), (&png_tmp, &png)] {
-        std::fs::rename(tmp, dst).with_context(|| format!("renaming {}", tmp.display()))?;
+        std::fs::rename(tmp, dst).map_err(crate::error::io("renaming", tmp))?;
     }
     Ok(vec![svg, png])
 }
@@ -412,12 +404,12 @@ fn write(out: &Path, stem: &str, d: &dyn Drawing) -> Result<Vec<PathBuf>> {
 fn drawing_error<E: std::error::Error + Send + Sync>(
     name: &str,
     e: &DrawingAreaErrorKind<E>,
-) -> anyhow::Error {
+) -> Error {
     match e {
-        DrawingAreaErrorKind::LayoutError => anyhow::Error::new(NothingToDraw(
+        DrawingAreaErrorKind::LayoutError => Error::NothingToDraw(
             "nothing finite to draw (no curve, or values that are not finite)".to_owned(),
-        )),
-        e => anyhow!("drawing {name}: {e}"),
+        ),
+        e => Error::Drawing(format!("drawing {name}: {e}")),
     }
 }
 
@@ -596,7 +588,7 @@ mod tests {
         let tmp = tempfile::tempdir().unwrap();
         let nothing = |d: &dyn Drawing| {
             let e = write(tmp.path(), "x", d).unwrap_err();
-            assert!(e.downcast_ref::<NothingToDraw>().is_some(), "{e:#}");
+            assert!(e.is_nothing_to_draw(), "{}", e.chain());
         };
         let label = "baseline".to_owned();
         nothing(&mount_stiffness::MountStiffness::of(vec![(label.clone(), [vec![], vec![]])]));

@@ -1,7 +1,7 @@
 //! The Pareto scatter of `[rank] pareto`: the study's configurations over the first
 //! two objectives, the front highlighted and the baseline marked.
 
-use anyhow::Result;
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use results::schema::{FEASIBLE, column_name};

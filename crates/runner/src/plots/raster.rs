@@ -6,7 +6,7 @@
 //! still ask for nothing beyond themselves. The axes, labels, contours and legends
 //! around it stay vector.
 
-use anyhow::{Context, Result, bail};
+use crate::error::{Error, Result, fail};
 use base64::Engine as _;
 use plotters::coord::Shift;
 use plotters::element::BitMapElement;
@@ -36,7 +36,12 @@ impl Raster {
     pub fn png(&self) -> Result<Vec<u8>> {
         let (w, h) = self.size;
         if self.rgb.len() != 3 * w as usize * h as usize {
-            bail!("an image of {w} x {h} pixels holds {} bytes, not {}", self.rgb.len(), 3 * w * h);
+            fail!(
+                Drawing,
+                "an image of {w} x {h} pixels holds {} bytes, not {}",
+                self.rgb.len(),
+                3 * w * h
+            );
         }
         let mut out = Vec::new();
         let mut encoder = png::Encoder::new(&mut out, w, h);
@@ -44,9 +49,10 @@ impl Raster {
         encoder.set_depth(png::BitDepth::Eight);
         encoder.set_compression(png::Compression::Best);
         encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
-        let mut writer = encoder.write_header().context("encoding an image")?;
-        writer.write_image_data(&self.rgb).context("encoding an image")?;
-        writer.finish().context("encoding an image")?;
+        let encoding = |e: png::EncodingError| Error::Drawing(format!("encoding an image: {e}"));
+        let mut writer = encoder.write_header().map_err(encoding)?;
+        writer.write_image_data(&self.rgb).map_err(encoding)?;
+        writer.finish().map_err(encoding)?;
         Ok(out)
     }
 
@@ -81,10 +87,15 @@ impl Raster {
             format!("fill=\"#{:02X}{:02X}{:02X}\"", PLACEHOLDER.0, PLACEHOLDER.1, PLACEHOLDER.2);
         let mut found = svg.match_indices(&fill).map(|(i, _)| i);
         let (Some(at), None) = (found.next(), found.next()) else {
-            bail!("the SVG does not hold exactly one place for its image");
+            fail!(Drawing, "the SVG does not hold exactly one place for its image");
         };
-        let start = svg[..at].rfind("<rect").context("the image's place is not a rectangle")?;
-        let end = at + svg[at..].find("/>").context("the image's place is not closed")? + 2;
+        let start = svg[..at]
+            .rfind("<rect")
+            .ok_or_else(|| Error::Drawing("the image's place is not a rectangle".to_owned()))?;
+        let closed = svg[at..].find("/>");
+        let end = at
+            + closed.ok_or_else(|| Error::Drawing("the image's place is not closed".to_owned()))?
+            + 2;
         Ok(format!("{}{}{}", &svg[..start], self.svg_element()?, &svg[end..]))
     }
 }

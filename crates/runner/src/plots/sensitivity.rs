@@ -1,7 +1,7 @@
 //! The sensitivity chart: per metric, the first-order and total Sobol indices with
 //! their bootstrap intervals, or the one-at-a-time elasticities, largest first.
 
-use anyhow::Result;
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use results::schema::rankings;

@@ -18,7 +18,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use crate::error::{Error, Result};
 use results::figures::{Figure, Section};
 use results::layout::PLOTS;
 use results::summary::Summary;
@@ -77,8 +77,9 @@ fn figures(dir: &Path) -> Result<Vec<Inlined>> {
         let Some((figure, _)) = Figure::of_stem(stem) else { continue };
         let bytes = results::store::read_plot(dir, &m, name)?;
         let path = dir.join(PLOTS).join(name);
-        let svg =
-            String::from_utf8(bytes).with_context(|| format!("reading {}", path.display()))?;
+        let svg = String::from_utf8(bytes).map_err(|e| {
+            Error::Inconsistent(format!("reading {}: not UTF-8 text ({e})", path.display()))
+        })?;
         found.push(Inlined { figure, stem: stem.to_owned(), svg: inline_svg(&svg) });
     }
     let order = |f: &Inlined| Figure::ALL.iter().position(|x| *x == f.figure);

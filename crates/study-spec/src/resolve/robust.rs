@@ -1,0 +1,410 @@
+//! `[robust]`: the metric columns summarised, the quantiles, the scenarios and the
+//! tolerances checked against the study (its axes, its baseline, its columns), and
+//! the study's bounds that the cases hold; the types are `crate::robust`'s.
+
+use std::collections::HashSet;
+
+use solver_core::Param;
+
+use super::metrics::metric;
+use super::values::{count, invalid, outside, param};
+use crate::columns::{column_name, metric_columns};
+use crate::raw::{OneOrMany, RawRobust};
+use crate::robust::{
+    CaseBound, Distribution, MAX_METRICS, MAX_QUANTILES, MAX_SAMPLES, MAX_SCENARIOS, NOMINAL,
+    NOMINAL_KEY, RESERVED_NAMES, Robust, RobustMetric, Scenario, Stat, Tolerance, quantile_name,
+};
+use crate::suggest;
+use crate::{Bound, Effect, ErrorKind, Order, Study};
+
+/// `[robust]` of `study` (whose columns are its base metrics' alone yet), checked;
+/// `rank_by` and `order` are the study's `[rank]` as written (a metric the study
+/// ranks largest first has its smallest as its worst).
+pub(super) fn resolve(
+    raw: &RawRobust,
+    study: &Study,
+    rank_by: &str,
+    order: Order,
+    constrained: &[&String],
+) -> Result<Robust, ErrorKind> {
+    let columns = metric_columns(study);
+    // The bounded metric columns, which the cases hold too.
+    let bounded: Vec<String> = constrained
+        .iter()
+        .filter(|c| columns.iter().any(|m| m.name == ***c))
+        .map(|c| (*c).clone())
+        .collect();
+    if raw.metrics.is_empty() {
+        return Err(invalid("robust.metrics", &raw.metrics, "name one or more result columns"));
+    }
+    if raw.metrics.len() > MAX_METRICS {
+        return Err(invalid(
+            "robust.metrics",
+            raw.metrics.len(),
+            format!("at most {MAX_METRICS} metric columns (each gives a column per statistic)"),
+        ));
+    }
+    let ranked: Vec<String> = match metric("rank.by", rank_by, &study.operation_names) {
+        Ok(m) => (0..study.drum_tags.len().max(1)).map(|d| column_name(study, m, d)).collect(),
+        Err(_) => Vec::new(),
+    };
+    let mut metrics: Vec<RobustMetric> = Vec::new();
+    for (i, name) in raw.metrics.iter().enumerate() {
+        let key = format!("robust.metrics[{i}]");
+        let Some(c) = columns.iter().find(|c| &c.name == name) else {
+            return Err(match study.metric_named(&key, name) {
+                Ok(m) if m.per_drum() => {
+                    let tagged: Vec<String> =
+                        (0..study.drum_tags.len()).map(|d| column_name(study, m, d)).collect();
+                    invalid(
+                        key,
+                        name,
+                        format!(
+                            "depends on the drum point: name one of its columns, {}",
+                            tagged.join(", ")
+                        ),
+                    )
+                }
+                Ok(_) => invalid(key, name, "is not a result column of this study"),
+                // A metric column misspelt: suggested from the columns (with their
+                // drum tags), else the metrics' list.
+                Err(e) => {
+                    match suggest::did_you_mean(name, columns.iter().map(|c| c.name.as_str())) {
+                        Some(s) => {
+                            invalid(key, name, format!("unknown metric column {name:?}; {s}"))
+                        }
+                        None => e,
+                    }
+                }
+            });
+        };
+        if metrics.iter().any(|m| &m.column == name) {
+            return Err(invalid(key, name, "is named twice"));
+        }
+        metrics.push(RobustMetric {
+            column: name.clone(),
+            metric: c.metric,
+            drum: c.drum,
+            smallest_worst: order == Order::Desc && ranked.contains(name),
+            exceed: None,
+        });
+    }
+    for (name, &v) in &raw.exceed {
+        let key = format!("robust.exceed.{name}");
+        let Some(m) = metrics.iter_mut().find(|m| &m.column == name) else {
+            let named: Vec<&str> = metrics.iter().map(|m| m.column.as_str()).collect();
+            let mut reason =
+                format!("`{name}` is not one of robust.metrics ({})", named.join(", "));
+            if let Some(s) = suggest::did_you_mean(name, named.iter().copied()) {
+                reason.push_str(&format!("; {s}"));
+            }
+            return Err(invalid(key, v, reason));
+        };
+        if !v.is_finite() {
+            return Err(invalid(key, v, "must be a finite number"));
+        }
+        m.exceed = Some(v);
+    }
+    let quantiles = raw.quantiles.clone().unwrap_or_else(|| vec![0.5, 0.95]);
+    if quantiles.len() > MAX_QUANTILES {
+        return Err(invalid(
+            "robust.quantiles",
+            quantiles.len(),
+            format!("at most {MAX_QUANTILES} quantiles (each is a column per metric)"),
+        ));
+    }
+    for (i, &q) in quantiles.iter().enumerate() {
+        let key = format!("robust.quantiles[{i}]");
+        if !(q > 0.0 && q < 1.0) {
+            return Err(invalid(
+                key,
+                q,
+                "a quantile must be inside (0, 1): 0.95 for the 95th percentile",
+            ));
+        }
+        if i > 0 && q <= quantiles[i - 1] {
+            return Err(invalid(key, q, "the quantiles must be in increasing order, each once"));
+        }
+        if quantiles[..i].iter().any(|&p| quantile_name(p) == quantile_name(q)) {
+            return Err(invalid(key, q, "names the same column as an earlier quantile"));
+        }
+        // Named to a millionth of a percent: a quantile within 5e-9 of 0 or 1 would
+        // be a column `_q0` or `_q100`, the best or the worst case by name, not by
+        // value.
+        let name = quantile_name(q);
+        if name == "q0" || name == "q100" {
+            return Err(invalid(
+                key,
+                q,
+                format!(
+                    "would be the column `{}_{name}` (quantiles are named to 1e-6 %), the name of the {} case: give a quantile from 1e-8 to 1 - 1e-8, or use `_best` and `_worst`",
+                    metrics[0].column,
+                    if name == "q0" { "smallest" } else { "largest" }
+                ),
+            ));
+        }
+    }
+    let samples = count("robust.samples", raw.samples.unwrap_or(0), 0, MAX_SAMPLES)?;
+    let seed = count("robust.seed", raw.seed.unwrap_or(0), 0, i64::MAX)?;
+
+    // What the axes do to each parameter: a scenario may not set what an axis sets or
+    // scales, nor a scenario's factor or a tolerance act on what an axis sets.
+    let axis_of = |p: Param, set_only: bool| {
+        study.axes.iter().find(|a| match &a.effect {
+            Effect::Set(ps) => ps.contains(&p),
+            Effect::Scale(terms) => !set_only && terms.iter().any(|&(q, _)| q == p),
+        })
+    };
+    let nominal = raw.nominal.unwrap_or(true);
+    let mut scenarios: Vec<Scenario> = Vec::new();
+    if nominal && !raw.scenario.is_empty() {
+        scenarios.push(Scenario {
+            name: NOMINAL.to_owned(),
+            set: Vec::new(),
+            factor: Vec::new(),
+            key: NOMINAL_KEY,
+        });
+    }
+    if raw.scenario.len() > MAX_SCENARIOS {
+        return Err(invalid(
+            "robust.scenario",
+            raw.scenario.len(),
+            format!("at most {MAX_SCENARIOS} scenarios"),
+        ));
+    }
+    for (i, s) in raw.scenario.iter().enumerate() {
+        let key = |k: &str| format!("robust.scenario[{i}].{k}");
+        if s.name.is_empty() || !s.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(invalid(
+                key("name"),
+                &s.name,
+                "must be non-empty, of letters, digits and '_' (it names the scenario's columns)",
+            ));
+        }
+        let quantile_like = s
+            .name
+            .strip_prefix('q')
+            .is_some_and(|r| !r.is_empty() && r.chars().all(|c| c.is_ascii_digit() || c == '_'));
+        if RESERVED_NAMES.contains(&s.name.as_str()) || quantile_like {
+            return Err(invalid(
+                key("name"),
+                &s.name,
+                format!(
+                    "is a label of the report's robust tables ({}, q..): choose another name{}",
+                    RESERVED_NAMES.join(", "),
+                    if s.name == NOMINAL {
+                        "; the configuration itself is the scenario `nominal` already (robust.nominal)"
+                    } else {
+                        ""
+                    }
+                ),
+            ));
+        }
+        if scenarios.iter().any(|t| t.name == s.name) {
+            return Err(invalid(key("name"), &s.name, "two scenarios of one name"));
+        }
+        if s.set.is_empty() && s.factor.is_empty() {
+            return Err(invalid(
+                key("name"),
+                &s.name,
+                "changes nothing: give `set = { .. }` and/or `factor = { .. }`",
+            ));
+        }
+        let mut set = Vec::new();
+        for (name, &v) in &s.set {
+            let k = key(&format!("set.{name}"));
+            let p = param(&k, name)?;
+            if let Some(a) = axis_of(p, false) {
+                return Err(invalid(
+                    k,
+                    v,
+                    format!(
+                        "axis `{}` varies {p} too: a scenario that sets it would undo the axis",
+                        a.name
+                    ),
+                ));
+            }
+            if !v.is_finite() {
+                return Err(invalid(k, v, "must be a finite number"));
+            }
+            set.push((p, v));
+        }
+        let mut factor = Vec::new();
+        for (name, &f) in &s.factor {
+            let k = key(&format!("factor.{name}"));
+            let p = param(&k, name)?;
+            if s.set.contains_key(name) {
+                return Err(invalid(
+                    k,
+                    f,
+                    format!("{p} is also in the scenario's `set`: give it one of the two"),
+                ));
+            }
+            if let Some(a) = axis_of(p, true) {
+                return Err(invalid(
+                    k,
+                    f,
+                    format!("axis `{}` sets {p}: vary it there, or not on the axis", a.name),
+                ));
+            }
+            if !(f.is_finite() && f > 0.0) {
+                return Err(invalid(k, f, "a factor must be finite and > 0"));
+            }
+            factor.push((p, f));
+        }
+        let scenario = Scenario { name: s.name.clone(), set, factor, key: i as u64 };
+        let mut p = study.base;
+        scenario.apply(&mut p);
+        // Scenarios act on no parameter an axis varies, so one that leaves the
+        // baseline as it is leaves every configuration so: a copy of `nominal`.
+        if Param::ALL.iter().all(|&q| p.get(q).to_bits() == study.base.get(q).to_bits()) {
+            let changes: Vec<String> = scenario
+                .set
+                .iter()
+                .map(|(q, v)| format!("{q} = {v} is the baseline's own value"))
+                .chain(scenario.factor.iter().map(|(q, f)| format!("{q} x {f} leaves it as it is")))
+                .collect();
+            return Err(invalid(
+                key("name"),
+                &s.name,
+                format!(
+                    "changes nothing on the baseline ({}): the scenario would repeat the configuration's own cases",
+                    changes.join("; ")
+                ),
+            ));
+        }
+        if let Err(e) = p.validate() {
+            return Err(invalid(
+                key("name"),
+                &s.name,
+                format!("makes the baseline roller non-physical: {e}"),
+            ));
+        }
+        if let Some((q, x)) = p.implausible() {
+            return Err(invalid(
+                key("name"),
+                &s.name,
+                format!("makes the baseline's {q} = {x}, which {}", outside(q)),
+            ));
+        }
+        scenarios.push(scenario);
+    }
+    let mut tolerances: Vec<Tolerance> = Vec::new();
+    for (i, t) in raw.tolerance.iter().enumerate() {
+        let key = |k: &str| format!("robust.tolerance[{i}].{k}");
+        let names: Vec<String> = match &t.params {
+            OneOrMany::One(n) => vec![n.clone()],
+            OneOrMany::Many(ns) => ns.clone(),
+        };
+        if names.is_empty() {
+            return Err(invalid(key("params"), &names, "name one or more parameters"));
+        }
+        let mut params = Vec::new();
+        for (j, n) in names.iter().enumerate() {
+            let k = key(&format!("params[{j}]"));
+            let p = param(&k, n)?;
+            if params.contains(&p) || tolerances.iter().any(|t| t.params.contains(&p)) {
+                return Err(invalid(k, n, "is in two tolerances: one draw per parameter"));
+            }
+            if let Some(a) = axis_of(p, true) {
+                return Err(invalid(
+                    k,
+                    n,
+                    format!(
+                        "axis `{}` sets {p}: a tolerance on it would move the axis's values",
+                        a.name
+                    ),
+                ));
+            }
+            params.push(p);
+        }
+        let distribution = match t.distribution.as_deref() {
+            None | Some("uniform") => Distribution::Uniform,
+            Some("normal") => Distribution::Normal,
+            Some(other) => {
+                return Err(invalid(
+                    key("distribution"),
+                    other,
+                    "must be \"uniform\" or \"normal\"",
+                ));
+            }
+        };
+        if !(t.relative > 0.0 && t.relative < 1.0) {
+            let what = match distribution {
+                Distribution::Uniform => "the half-width of u, relative: 0.15 for +-15 %",
+                Distribution::Normal => "the standard deviation of u, relative: 0.1 for 10 %",
+            };
+            return Err(invalid(
+                key("relative"),
+                t.relative,
+                format!("must be inside (0, 1): {what}"),
+            ));
+        }
+        tolerances.push(Tolerance { params, relative: t.relative, distribution });
+    }
+    if samples > 0 && tolerances.is_empty() {
+        return Err(invalid(
+            "robust.samples",
+            samples,
+            "draws of no tolerance: add [[robust.tolerance]] sections, or set samples = 0",
+        ));
+    }
+    if samples == 0 && !tolerances.is_empty() {
+        return Err(invalid(
+            "robust.samples",
+            samples,
+            "the tolerances need draws: set samples (64 is a good start)",
+        ));
+    }
+    if scenarios.is_empty() && samples == 0 {
+        return Err(invalid(
+            "robust",
+            "{}",
+            "nothing to vary: add [[robust.scenario]] or [[robust.tolerance]] sections",
+        ));
+    }
+    let columns = Robust::columns_of(&metrics, &quantiles, &scenarios, &bounded);
+    // Ranked by one of its statistics, largest first: smaller is worse.
+    if let Some(k) = columns.iter().find(|c| c.name == rank_by).and_then(|c| c.metric) {
+        metrics[k].smallest_worst = order == Order::Desc;
+    }
+    let mut taken: HashSet<String> = metric_columns(study).into_iter().map(|c| c.name).collect();
+    for c in &columns {
+        if !taken.insert(c.name.clone()) {
+            return Err(invalid(
+                "robust",
+                &c.name,
+                "two result columns of this name: rename a scenario",
+            ));
+        }
+    }
+    let keep_cases = raw.keep_cases.unwrap_or(false);
+    Ok(Robust {
+        metrics,
+        quantiles,
+        samples,
+        seed,
+        keep_cases,
+        scenarios,
+        bounds: Vec::new(),
+        tolerances,
+        columns,
+    })
+}
+
+/// The study's resolved `bounds` that the cases of `robust` hold: those on the
+/// metric columns its `_p_break` columns were made for.
+pub(super) fn hold_bounds(robust: &mut Robust, study: &Study, bounds: &[Bound]) {
+    let columns = metric_columns(study);
+    robust.bounds = bounds
+        .iter()
+        .filter_map(|b| {
+            let m = columns.iter().find(|m| m.name == b.column)?;
+            let column = robust
+                .columns
+                .iter()
+                .position(|c| matches!(&c.stat, Stat::Breaks(name) if *name == b.column))?;
+            Some(CaseBound { bound: b.clone(), metric: m.metric, drum: m.drum, column })
+        })
+        .collect();
+}

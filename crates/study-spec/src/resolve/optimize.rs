@@ -8,7 +8,7 @@ use super::axes::{RESERVED, effect, roller_at};
 use super::metrics::result_column;
 use super::values::{Written, count, invalid};
 use crate::columns::numeric_columns;
-use crate::raw::{OneOrMany, RawOptimize};
+use crate::raw::{OneOrMany, RawFront, RawOptimize, RawVariable};
 use crate::{Axis, Effect, ErrorKind, FrontSpec, Optimize, Order, Side, Study};
 
 /// The most local searches an `[optimize]` runs from the design's configurations.
@@ -52,53 +52,7 @@ pub(super) fn optimize(raw: &RawOptimize, study: &Study) -> Result<Optimize, Err
         }
         varied
     } else {
-        let mut out: Vec<Axis> = Vec::new();
-        for (i, v) in raw.variable.iter().enumerate() {
-            let at = format!("optimize.variable[{i}]");
-            let name = v.name.trim().to_owned();
-            let columns = numeric_columns(study);
-            let is_axis = study.axes.iter().any(|a| a.name == name);
-            if name.is_empty()
-                || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-                || (!is_axis && columns.contains(&name))
-                || RESERVED.contains(&name.as_str())
-                || ["eval_id", "start", "iteration"].contains(&name.as_str())
-            {
-                return Err(invalid(
-                    format!("{at}.name"),
-                    &v.name,
-                    "must be of letters, digits and '_', and no other result column (an axis's name is one: it starts at the axis's value)",
-                ));
-            }
-            if out.iter().any(|o| o.name == name) {
-                return Err(invalid(format!("{at}.name"), &v.name, "names two variables"));
-            }
-            let (lo, hi) = match v.range.as_slice() {
-                &[lo, hi] if lo.is_finite() && hi.is_finite() && lo < hi => (lo, hi),
-                other => {
-                    return Err(invalid(
-                        format!("{at}.range"),
-                        other,
-                        "must be [lo, hi] with lo < hi, both finite",
-                    ));
-                }
-            };
-            let log = v.log.unwrap_or(false);
-            if log && lo <= 0.0 {
-                return Err(invalid(
-                    format!("{at}.range"),
-                    [lo, hi],
-                    "a log variable needs lo > 0",
-                ));
-            }
-            let effect = effect(&at, &v.name, v.scale.as_ref(), v.set.as_ref(), &study.base)?;
-            let axis = Axis { name, values: vec![lo, hi], effect, log };
-            for x in [lo, hi] {
-                roller_at(&format!("{at}.range"), &axis, &study.base, x)?;
-            }
-            out.push(axis);
-        }
-        out
+        own_variables(&raw.variable, study)?
     };
     // A bound on an axis the variables leave alone has no value in a search.
     if !from_axes
@@ -140,50 +94,7 @@ pub(super) fn optimize(raw: &RawOptimize, study: &Study) -> Result<Optimize, Err
     }
     let front = match &raw.front {
         None => None,
-        Some(f) => {
-            let names: Vec<String> = match &f.bound {
-                OneOrMany::One(c) => vec![c.clone()],
-                OneOrMany::Many(cs) => cs.clone(),
-            };
-            if names.is_empty() {
-                return Err(invalid("optimize.front.bound", "[]", "names no column"));
-            }
-            let mut columns = Vec::new();
-            for (i, c) in names.iter().enumerate() {
-                let c = result_column(&format!("optimize.front.bound[{i}]"), c, study)?;
-                if columns.contains(&c) {
-                    return Err(invalid(format!("optimize.front.bound[{i}]"), &c, "named twice"));
-                }
-                columns.push(c);
-            }
-            // A column the study bounds from below keeps that side.
-            let side = if study
-                .constraints
-                .iter()
-                .any(|b| columns.contains(&b.column) && b.side == Side::Min)
-            {
-                Side::Min
-            } else {
-                Side::Max
-            };
-            let mut values: Vec<f64> = Vec::new();
-            for (i, v) in f.values.iter().enumerate() {
-                let key = format!("optimize.front.values[{i}]");
-                let x = v
-                    .as_float()
-                    .or_else(|| v.as_integer().map(|n| n as f64))
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| invalid(&key, Written(v), "must be a number"))?;
-                if values.last().is_some_and(|&last| x <= last) {
-                    return Err(invalid(key, x, "the front's values must increase"));
-                }
-                values.push(x);
-            }
-            if values.is_empty() {
-                return Err(invalid("optimize.front.values", "[]", "names no value"));
-            }
-            Some(FrontSpec { columns, side, values })
-        }
+        Some(f) => Some(front(f, study)?),
     };
     Ok(Optimize {
         objective,
@@ -195,6 +106,99 @@ pub(super) fn optimize(raw: &RawOptimize, study: &Study) -> Result<Optimize, Err
         from_axes,
         front,
     })
+}
+
+/// The `[[optimize.variable]]`s: each named as no other result column (an axis's
+/// name is one: it starts at the axis's value) and once, over a range `[lo, hi]`,
+/// acting as an axis does, and the roller physical and a roller's at both ends.
+fn own_variables(raw: &[RawVariable], study: &Study) -> Result<Vec<Axis>, ErrorKind> {
+    let mut out: Vec<Axis> = Vec::new();
+    for (i, v) in raw.iter().enumerate() {
+        let at = format!("optimize.variable[{i}]");
+        let name = v.name.trim().to_owned();
+        let columns = numeric_columns(study);
+        let is_axis = study.axes.iter().any(|a| a.name == name);
+        if name.is_empty()
+            || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            || (!is_axis && columns.contains(&name))
+            || RESERVED.contains(&name.as_str())
+            || ["eval_id", "start", "iteration"].contains(&name.as_str())
+        {
+            return Err(invalid(
+                format!("{at}.name"),
+                &v.name,
+                "must be of letters, digits and '_', and no other result column (an axis's name is one: it starts at the axis's value)",
+            ));
+        }
+        if out.iter().any(|o| o.name == name) {
+            return Err(invalid(format!("{at}.name"), &v.name, "names two variables"));
+        }
+        let (lo, hi) = match v.range.as_slice() {
+            &[lo, hi] if lo.is_finite() && hi.is_finite() && lo < hi => (lo, hi),
+            other => {
+                return Err(invalid(
+                    format!("{at}.range"),
+                    other,
+                    "must be [lo, hi] with lo < hi, both finite",
+                ));
+            }
+        };
+        let log = v.log.unwrap_or(false);
+        if log && lo <= 0.0 {
+            return Err(invalid(format!("{at}.range"), [lo, hi], "a log variable needs lo > 0"));
+        }
+        let effect = effect(&at, &v.name, v.scale.as_ref(), v.set.as_ref(), &study.base)?;
+        let axis = Axis { name, values: vec![lo, hi], effect, log };
+        for x in [lo, hi] {
+            roller_at(&format!("{at}.range"), &axis, &study.base, x)?;
+        }
+        out.push(axis);
+    }
+    Ok(out)
+}
+
+/// `[optimize.front]`: its bound columns among the study's result columns, each
+/// once, the side the study bounds them from, and its values, increasing.
+fn front(f: &RawFront, study: &Study) -> Result<FrontSpec, ErrorKind> {
+    let names: Vec<String> = match &f.bound {
+        OneOrMany::One(c) => vec![c.clone()],
+        OneOrMany::Many(cs) => cs.clone(),
+    };
+    if names.is_empty() {
+        return Err(invalid("optimize.front.bound", "[]", "names no column"));
+    }
+    let mut columns = Vec::new();
+    for (i, c) in names.iter().enumerate() {
+        let c = result_column(&format!("optimize.front.bound[{i}]"), c, study)?;
+        if columns.contains(&c) {
+            return Err(invalid(format!("optimize.front.bound[{i}]"), &c, "named twice"));
+        }
+        columns.push(c);
+    }
+    // A column the study bounds from below keeps that side.
+    let side =
+        if study.constraints.iter().any(|b| columns.contains(&b.column) && b.side == Side::Min) {
+            Side::Min
+        } else {
+            Side::Max
+        };
+    let mut values: Vec<f64> = Vec::new();
+    for (i, v) in f.values.iter().enumerate() {
+        let key = format!("optimize.front.values[{i}]");
+        let x = v
+            .as_float()
+            .or_else(|| v.as_integer().map(|n| n as f64))
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| invalid(&key, Written(v), "must be a number"))?;
+        if values.last().is_some_and(|&last| x <= last) {
+            return Err(invalid(key, x, "the front's values must increase"));
+        }
+        values.push(x);
+    }
+    if values.is_empty() {
+        return Err(invalid("optimize.front.values", "[]", "names no value"));
+    }
+    Ok(FrontSpec { columns, side, values })
 }
 
 /// Refuses `[optimize]` variables of their own that set a parameter a `[robust]`

@@ -8,14 +8,14 @@ use solver_core::Param;
 
 use super::metrics::metric;
 use super::values::{count, invalid, outside, param};
-use crate::columns::{column_name, metric_columns};
+use crate::columns::{MetricColumn, column_name, metric_columns};
 use crate::raw::{OneOrMany, RawRobust};
 use crate::robust::{
     CaseBound, Distribution, MAX_METRICS, MAX_QUANTILES, MAX_SAMPLES, MAX_SCENARIOS, NOMINAL,
     NOMINAL_KEY, RESERVED_NAMES, Robust, RobustMetric, Scenario, Stat, Tolerance, quantile_name,
 };
 use crate::suggest;
-use crate::{Bound, Effect, ErrorKind, Order, Study};
+use crate::{Axis, Bound, Effect, ErrorKind, Order, Study};
 
 /// `[robust]` of `study` (whose columns are its base metrics' alone yet), checked;
 /// `rank_by` and `order` are the study's `[rank]` as written (a metric the study
@@ -34,6 +34,89 @@ pub(super) fn resolve(
         .filter(|c| columns.iter().any(|m| m.name == ***c))
         .map(|c| (*c).clone())
         .collect();
+    let mut metrics = summarised(raw, study, &columns, rank_by, order)?;
+    let quantiles = quantiles(raw, &metrics)?;
+    let samples = count("robust.samples", raw.samples.unwrap_or(0), 0, MAX_SAMPLES)?;
+    let seed = count("robust.seed", raw.seed.unwrap_or(0), 0, i64::MAX)?;
+    let scenarios = scenarios(raw, study)?;
+    let tolerances = tolerances(raw, study)?;
+    if samples > 0 && tolerances.is_empty() {
+        return Err(invalid(
+            "robust.samples",
+            samples,
+            "draws of no tolerance: add [[robust.tolerance]] sections, or set samples = 0",
+        ));
+    }
+    if samples == 0 && !tolerances.is_empty() {
+        return Err(invalid(
+            "robust.samples",
+            samples,
+            "the tolerances need draws: set samples (64 is a good start)",
+        ));
+    }
+    if scenarios.is_empty() && samples == 0 {
+        return Err(invalid(
+            "robust",
+            "{}",
+            "nothing to vary: add [[robust.scenario]] or [[robust.tolerance]] sections",
+        ));
+    }
+    let columns = Robust::columns_of(&metrics, &quantiles, &scenarios, &bounded);
+    // Ranked by one of its statistics, largest first: smaller is worse.
+    if let Some(k) = columns.iter().find(|c| c.name == rank_by).and_then(|c| c.metric) {
+        metrics[k].smallest_worst = order == Order::Desc;
+    }
+    let mut taken: HashSet<String> = metric_columns(study).into_iter().map(|c| c.name).collect();
+    for c in &columns {
+        if !taken.insert(c.name.clone()) {
+            return Err(invalid(
+                "robust",
+                &c.name,
+                "two result columns of this name: rename a scenario",
+            ));
+        }
+    }
+    let keep_cases = raw.keep_cases.unwrap_or(false);
+    Ok(Robust {
+        metrics,
+        quantiles,
+        samples,
+        seed,
+        keep_cases,
+        scenarios,
+        bounds: Vec::new(),
+        tolerances,
+        columns,
+    })
+}
+
+/// The study's resolved `bounds` that the cases of `robust` hold: those on the
+/// metric columns its `_p_break` columns were made for.
+pub(super) fn hold_bounds(robust: &mut Robust, study: &Study, bounds: &[Bound]) {
+    let columns = metric_columns(study);
+    robust.bounds = bounds
+        .iter()
+        .filter_map(|b| {
+            let m = columns.iter().find(|m| m.name == b.column)?;
+            let column = robust
+                .columns
+                .iter()
+                .position(|c| matches!(&c.stat, Stat::Breaks(name) if *name == b.column))?;
+            Some(CaseBound { bound: b.clone(), metric: m.metric, drum: m.drum, column })
+        })
+        .collect();
+}
+
+/// `robust.metrics` among the study's metric `columns`, each with its `exceed` of
+/// `robust.exceed`; a column of the ranking metric (`rank_by`, in `order`) ranked
+/// largest first has its smallest as its worst.
+fn summarised(
+    raw: &RawRobust,
+    study: &Study,
+    columns: &[MetricColumn],
+    rank_by: &str,
+    order: Order,
+) -> Result<Vec<RobustMetric>, ErrorKind> {
     if raw.metrics.is_empty() {
         return Err(invalid("robust.metrics", &raw.metrics, "name one or more result columns"));
     }
@@ -105,6 +188,13 @@ pub(super) fn resolve(
         }
         m.exceed = Some(v);
     }
+    Ok(metrics)
+}
+
+/// `robust.quantiles` (0.5 and 0.95 if not given): each inside (0, 1), increasing,
+/// and of a column name of its own; `metrics` (one at least) name the columns in
+/// the messages.
+fn quantiles(raw: &RawRobust, metrics: &[RobustMetric]) -> Result<Vec<f64>, ErrorKind> {
     let quantiles = raw.quantiles.clone().unwrap_or_else(|| vec![0.5, 0.95]);
     if quantiles.len() > MAX_QUANTILES {
         return Err(invalid(
@@ -144,17 +234,23 @@ pub(super) fn resolve(
             ));
         }
     }
-    let samples = count("robust.samples", raw.samples.unwrap_or(0), 0, MAX_SAMPLES)?;
-    let seed = count("robust.seed", raw.seed.unwrap_or(0), 0, i64::MAX)?;
+    Ok(quantiles)
+}
 
-    // What the axes do to each parameter: a scenario may not set what an axis sets or
-    // scales, nor a scenario's factor or a tolerance act on what an axis sets.
-    let axis_of = |p: Param, set_only: bool| {
-        study.axes.iter().find(|a| match &a.effect {
-            Effect::Set(ps) => ps.contains(&p),
-            Effect::Scale(terms) => !set_only && terms.iter().any(|&(q, _)| q == p),
-        })
-    };
+/// The axis of `study` that sets `p`, or (unless `set_only`) scales it. A scenario
+/// may not set what an axis sets or scales, nor a scenario's factor or a tolerance
+/// act on what an axis sets.
+fn axis_of(study: &Study, p: Param, set_only: bool) -> Option<&Axis> {
+    study.axes.iter().find(|a| match &a.effect {
+        Effect::Set(ps) => ps.contains(&p),
+        Effect::Scale(terms) => !set_only && terms.iter().any(|&(q, _)| q == p),
+    })
+}
+
+/// The scenarios of `[[robust.scenario]]`, the nominal one first where it is one;
+/// each changes the baseline of `study`, on no parameter an axis varies, and keeps
+/// it physical and a roller's.
+fn scenarios(raw: &RawRobust, study: &Study) -> Result<Vec<Scenario>, ErrorKind> {
     let nominal = raw.nominal.unwrap_or(true);
     let mut scenarios: Vec<Scenario> = Vec::new();
     if nominal && !raw.scenario.is_empty() {
@@ -214,7 +310,7 @@ pub(super) fn resolve(
         for (name, &v) in &s.set {
             let k = key(&format!("set.{name}"));
             let p = param(&k, name)?;
-            if let Some(a) = axis_of(p, false) {
+            if let Some(a) = axis_of(study, p, false) {
                 return Err(invalid(
                     k,
                     v,
@@ -240,7 +336,7 @@ pub(super) fn resolve(
                     format!("{p} is also in the scenario's `set`: give it one of the two"),
                 ));
             }
-            if let Some(a) = axis_of(p, true) {
+            if let Some(a) = axis_of(study, p, true) {
                 return Err(invalid(
                     k,
                     f,
@@ -289,6 +385,12 @@ pub(super) fn resolve(
         }
         scenarios.push(scenario);
     }
+    Ok(scenarios)
+}
+
+/// The tolerances of `[[robust.tolerance]]`: each parameter in one at most, and none
+/// that an axis of `study` sets.
+fn tolerances(raw: &RawRobust, study: &Study) -> Result<Vec<Tolerance>, ErrorKind> {
     let mut tolerances: Vec<Tolerance> = Vec::new();
     for (i, t) in raw.tolerance.iter().enumerate() {
         let key = |k: &str| format!("robust.tolerance[{i}].{k}");
@@ -306,7 +408,7 @@ pub(super) fn resolve(
             if params.contains(&p) || tolerances.iter().any(|t| t.params.contains(&p)) {
                 return Err(invalid(k, n, "is in two tolerances: one draw per parameter"));
             }
-            if let Some(a) = axis_of(p, true) {
+            if let Some(a) = axis_of(study, p, true) {
                 return Err(invalid(
                     k,
                     n,
@@ -342,69 +444,5 @@ pub(super) fn resolve(
         }
         tolerances.push(Tolerance { params, relative: t.relative, distribution });
     }
-    if samples > 0 && tolerances.is_empty() {
-        return Err(invalid(
-            "robust.samples",
-            samples,
-            "draws of no tolerance: add [[robust.tolerance]] sections, or set samples = 0",
-        ));
-    }
-    if samples == 0 && !tolerances.is_empty() {
-        return Err(invalid(
-            "robust.samples",
-            samples,
-            "the tolerances need draws: set samples (64 is a good start)",
-        ));
-    }
-    if scenarios.is_empty() && samples == 0 {
-        return Err(invalid(
-            "robust",
-            "{}",
-            "nothing to vary: add [[robust.scenario]] or [[robust.tolerance]] sections",
-        ));
-    }
-    let columns = Robust::columns_of(&metrics, &quantiles, &scenarios, &bounded);
-    // Ranked by one of its statistics, largest first: smaller is worse.
-    if let Some(k) = columns.iter().find(|c| c.name == rank_by).and_then(|c| c.metric) {
-        metrics[k].smallest_worst = order == Order::Desc;
-    }
-    let mut taken: HashSet<String> = metric_columns(study).into_iter().map(|c| c.name).collect();
-    for c in &columns {
-        if !taken.insert(c.name.clone()) {
-            return Err(invalid(
-                "robust",
-                &c.name,
-                "two result columns of this name: rename a scenario",
-            ));
-        }
-    }
-    let keep_cases = raw.keep_cases.unwrap_or(false);
-    Ok(Robust {
-        metrics,
-        quantiles,
-        samples,
-        seed,
-        keep_cases,
-        scenarios,
-        bounds: Vec::new(),
-        tolerances,
-        columns,
-    })
-}
-
-/// The study's resolved `bounds` that the cases of `robust` hold: those on the
-/// metric columns its `_p_break` columns were made for.
-pub(super) fn hold_bounds(robust: &mut Robust, study: &Study, bounds: &[Bound]) {
-    let columns = metric_columns(study);
-    robust.bounds = bounds
-        .iter()
-        .filter_map(|b| {
-            let m = columns.iter().find(|m| m.name == b.column)?;
-            let column = robust
-                .columns
-                .iter()
-                .position(|c| matches!(&c.stat, Stat::Breaks(name) if *name == b.column))?;
-            Some(CaseBound { bound: b.clone(), metric: m.metric, drum: m.drum, column })
-        })
-        .collect();
+    Ok(tolerances)
 }

@@ -53,145 +53,157 @@ pub(super) fn sensitivity(
     ops: &[String],
     warnings: &mut Vec<String>,
 ) -> Result<Sensitivity, ErrorKind> {
-    // Keys of the other method, with their values as written.
-    let only = |keys: &[(&str, Option<String>)], method: &str| -> Result<(), ErrorKind> {
-        match keys.iter().find_map(|(k, v)| v.as_ref().map(|v| (k, v))) {
-            Some((k, v)) => Err(ErrorKind::Invalid {
-                key: format!("sensitivity.{k}"),
-                value: v.clone(),
-                reason: format!("does not apply to method = \"{method}\""),
-            }),
-            None => Ok(()),
-        }
-    };
     match r.method.as_str() {
-        "oat" => {
-            let ranges = (!r.ranges.is_empty()).then_some(&r.ranges);
-            only(
-                &[
-                    ("spread", given(&r.spread)),
-                    ("ranges", given(&ranges)),
-                    ("metrics", given(&r.metrics)),
-                    ("samples", given(&r.samples)),
-                    ("bootstrap", given(&r.bootstrap)),
-                    ("confidence", given(&r.confidence)),
-                    ("seed", given(&r.seed)),
-                ],
-                "oat",
-            )?;
-            let step = r.step.unwrap_or(1e-3);
-            if !(step > 0.0 && step < 0.5) {
-                return Err(invalid("sensitivity.step", step, "must be in (0, 0.5)"));
-            }
-            let params = match &r.params {
-                Some(names) => params_list("sensitivity.params", names)?,
-                // The 22 of sections 1-3, and the element-law parameters that enter:
-                // those the baseline moves from their defaults (at eta = 0, r = 1 and
-                // a = 1 a relative step is zero or leaves the admissible range), and
-                // fz of an element whose r is not 1 (with r = 1 it does not enter).
-                None => Param::ALL
-                    .into_iter()
-                    .filter(|&p| oat_by_default(base, p, !ops.is_empty()))
-                    .collect(),
-            };
-            for &p in &params {
-                for f in [1.0 + step, 1.0 - step] {
-                    physical_at("sensitivity.step", base, p, base.get(p) * f)?;
-                }
-            }
-            Ok(Sensitivity::Oat { step, params })
-        }
-        "sobol" => {
-            only(&[("step", given(&r.step))], "sobol")?;
-            let mut inputs = Vec::new();
-            let listed = match &r.params {
-                Some(names) => params_list("sensitivity.params", names)?,
-                None => Vec::new(),
-            };
-            if !listed.is_empty() {
-                let Some(spread) = r.spread else {
-                    return Err(invalid(
-                        "sensitivity.spread",
-                        "missing",
-                        "`params` needs `spread` (e.g. 0.3 for +-30 % about the baseline)",
-                    ));
-                };
-                if !(spread > 0.0 && spread < 1.0) {
-                    return Err(invalid("sensitivity.spread", spread, "must be in (0, 1)"));
-                }
-                for p in listed {
-                    let v = base.get(p);
-                    let (a, b) = (v * (1.0 - spread), v * (1.0 + spread));
-                    inputs.push(SobolInput { param: p, lo: a.min(b), hi: a.max(b) });
-                }
-            } else if r.spread.is_some() {
-                return Err(invalid("sensitivity.spread", r.spread, "needs `params` to apply to"));
-            }
-            for (name, &(lo, hi)) in &r.ranges {
-                let key = format!("sensitivity.ranges.{name}");
-                let p = param(&key, name)?;
-                if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                    return Err(invalid(key, [lo, hi], "must be [lo, hi] with lo < hi"));
-                }
-                match inputs.iter_mut().find(|i| i.param == p) {
-                    Some(i) => (i.lo, i.hi) = (lo, hi),
-                    None => inputs.push(SobolInput { param: p, lo, hi }),
-                }
-            }
-            if inputs.is_empty() {
-                return Err(invalid(
-                    "sensitivity.params",
-                    "missing",
-                    "name the inputs: `params` with `spread`, or `ranges = { k_s = [lo, hi] }`",
-                ));
-            }
-            let max = analysis::SobolSequence::MAX_DIMS / 2;
-            if inputs.len() > max {
-                return Err(invalid("sensitivity.params", inputs.len(), format!("at most {max}")));
-            }
-            for i in &inputs {
-                for v in [i.lo, i.hi] {
-                    physical_at(&format!("sensitivity.ranges.{}", i.param), base, i.param, v)?;
-                }
-            }
-            let metrics = match &r.metrics {
-                Some(names) if !names.is_empty() => names
-                    .iter()
-                    .enumerate()
-                    .map(|(i, n)| metric(&format!("sensitivity.metrics[{i}]"), n, ops))
-                    .collect::<Result<Vec<_>, _>>()?,
-                _ => {
-                    return Err(invalid(
-                        "sensitivity.metrics",
-                        "missing",
-                        "name the metrics to analyse, e.g. [\"seat_combined_peak\"]",
-                    ));
-                }
-            };
-            let samples =
-                count("sensitivity.samples", r.samples.unwrap_or(1024), 2, MAX_GRID as i64)?;
-            let evaluations = samples.saturating_mul(inputs.len() as u64 + 2);
-            if evaluations > MAX_GRID {
-                return Err(invalid(
-                    "sensitivity.samples",
-                    samples,
-                    format!(
-                        "the design would have {samples} x ({} + 2) evaluations, more than {MAX_GRID}",
-                        inputs.len()
-                    ),
-                ));
-            }
-            power_of_two_warning("sensitivity.samples", samples, warnings);
-            let bootstrap =
-                count("sensitivity.bootstrap", r.bootstrap.unwrap_or(200), 0, MAX_BOOTSTRAP)?
-                    as usize;
-            let confidence = r.confidence.unwrap_or(0.95);
-            if !(confidence > 0.0 && confidence < 1.0) {
-                return Err(invalid("sensitivity.confidence", confidence, "must be in (0, 1)"));
-            }
-            let seed = count("sensitivity.seed", r.seed.unwrap_or(1), 0, i64::MAX)?;
-            Ok(Sensitivity::Sobol { inputs, metrics, samples, bootstrap, confidence, seed })
-        }
+        "oat" => oat(r, base, !ops.is_empty()),
+        "sobol" => sobol(r, base, ops, warnings),
         other => Err(invalid("sensitivity.method", other, "must be \"oat\" or \"sobol\"")),
     }
+}
+
+/// `Ok` when none of `keys` (those of the other method, with their values as
+/// written) is given to `method`.
+fn only(keys: &[(&str, Option<String>)], method: &str) -> Result<(), ErrorKind> {
+    match keys.iter().find_map(|(k, v)| v.as_ref().map(|v| (k, v))) {
+        Some((k, v)) => Err(ErrorKind::Invalid {
+            key: format!("sensitivity.{k}"),
+            value: v.clone(),
+            reason: format!("does not apply to method = \"{method}\""),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// `method = "oat"`: a relative step, and the parameters stepped (by default those
+/// that enter: [`oat_by_default`]; `operations`: the study has operations), the
+/// roller physical and a roller's at each step.
+fn oat(r: &RawSensitivity, base: &Params, operations: bool) -> Result<Sensitivity, ErrorKind> {
+    let ranges = (!r.ranges.is_empty()).then_some(&r.ranges);
+    only(
+        &[
+            ("spread", given(&r.spread)),
+            ("ranges", given(&ranges)),
+            ("metrics", given(&r.metrics)),
+            ("samples", given(&r.samples)),
+            ("bootstrap", given(&r.bootstrap)),
+            ("confidence", given(&r.confidence)),
+            ("seed", given(&r.seed)),
+        ],
+        "oat",
+    )?;
+    let step = r.step.unwrap_or(1e-3);
+    if !(step > 0.0 && step < 0.5) {
+        return Err(invalid("sensitivity.step", step, "must be in (0, 0.5)"));
+    }
+    let params = match &r.params {
+        Some(names) => params_list("sensitivity.params", names)?,
+        // The 22 of sections 1-3, and the element-law parameters that enter:
+        // those the baseline moves from their defaults (at eta = 0, r = 1 and
+        // a = 1 a relative step is zero or leaves the admissible range), and
+        // fz of an element whose r is not 1 (with r = 1 it does not enter).
+        None => Param::ALL.into_iter().filter(|&p| oat_by_default(base, p, operations)).collect(),
+    };
+    for &p in &params {
+        for f in [1.0 + step, 1.0 - step] {
+            physical_at("sensitivity.step", base, p, base.get(p) * f)?;
+        }
+    }
+    Ok(Sensitivity::Oat { step, params })
+}
+
+/// `method = "sobol"`: the inputs and their ranges (`params` with `spread`, and
+/// `ranges`), the roller physical and a roller's at each end; the metrics (named
+/// among those of a study of operations `ops`), the design's size, the bootstrap.
+fn sobol(
+    r: &RawSensitivity,
+    base: &Params,
+    ops: &[String],
+    warnings: &mut Vec<String>,
+) -> Result<Sensitivity, ErrorKind> {
+    only(&[("step", given(&r.step))], "sobol")?;
+    let mut inputs = Vec::new();
+    let listed = match &r.params {
+        Some(names) => params_list("sensitivity.params", names)?,
+        None => Vec::new(),
+    };
+    if !listed.is_empty() {
+        let Some(spread) = r.spread else {
+            return Err(invalid(
+                "sensitivity.spread",
+                "missing",
+                "`params` needs `spread` (e.g. 0.3 for +-30 % about the baseline)",
+            ));
+        };
+        if !(spread > 0.0 && spread < 1.0) {
+            return Err(invalid("sensitivity.spread", spread, "must be in (0, 1)"));
+        }
+        for p in listed {
+            let v = base.get(p);
+            let (a, b) = (v * (1.0 - spread), v * (1.0 + spread));
+            inputs.push(SobolInput { param: p, lo: a.min(b), hi: a.max(b) });
+        }
+    } else if r.spread.is_some() {
+        return Err(invalid("sensitivity.spread", r.spread, "needs `params` to apply to"));
+    }
+    for (name, &(lo, hi)) in &r.ranges {
+        let key = format!("sensitivity.ranges.{name}");
+        let p = param(&key, name)?;
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            return Err(invalid(key, [lo, hi], "must be [lo, hi] with lo < hi"));
+        }
+        match inputs.iter_mut().find(|i| i.param == p) {
+            Some(i) => (i.lo, i.hi) = (lo, hi),
+            None => inputs.push(SobolInput { param: p, lo, hi }),
+        }
+    }
+    if inputs.is_empty() {
+        return Err(invalid(
+            "sensitivity.params",
+            "missing",
+            "name the inputs: `params` with `spread`, or `ranges = { k_s = [lo, hi] }`",
+        ));
+    }
+    let max = analysis::SobolSequence::MAX_DIMS / 2;
+    if inputs.len() > max {
+        return Err(invalid("sensitivity.params", inputs.len(), format!("at most {max}")));
+    }
+    for i in &inputs {
+        for v in [i.lo, i.hi] {
+            physical_at(&format!("sensitivity.ranges.{}", i.param), base, i.param, v)?;
+        }
+    }
+    let metrics = match &r.metrics {
+        Some(names) if !names.is_empty() => names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| metric(&format!("sensitivity.metrics[{i}]"), n, ops))
+            .collect::<Result<Vec<_>, _>>()?,
+        _ => {
+            return Err(invalid(
+                "sensitivity.metrics",
+                "missing",
+                "name the metrics to analyse, e.g. [\"seat_combined_peak\"]",
+            ));
+        }
+    };
+    let samples = count("sensitivity.samples", r.samples.unwrap_or(1024), 2, MAX_GRID as i64)?;
+    let evaluations = samples.saturating_mul(inputs.len() as u64 + 2);
+    if evaluations > MAX_GRID {
+        return Err(invalid(
+            "sensitivity.samples",
+            samples,
+            format!(
+                "the design would have {samples} x ({} + 2) evaluations, more than {MAX_GRID}",
+                inputs.len()
+            ),
+        ));
+    }
+    power_of_two_warning("sensitivity.samples", samples, warnings);
+    let bootstrap =
+        count("sensitivity.bootstrap", r.bootstrap.unwrap_or(200), 0, MAX_BOOTSTRAP)? as usize;
+    let confidence = r.confidence.unwrap_or(0.95);
+    if !(confidence > 0.0 && confidence < 1.0) {
+        return Err(invalid("sensitivity.confidence", confidence, "must be in (0, 1)"));
+    }
+    let seed = count("sensitivity.seed", r.seed.unwrap_or(1), 0, i64::MAX)?;
+    Ok(Sensitivity::Sobol { inputs, metrics, samples, bootstrap, confidence, seed })
 }

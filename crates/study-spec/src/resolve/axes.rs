@@ -300,3 +300,97 @@ pub(super) fn roller_at(key: &str, axis: &Axis, base: &Params, v: f64) -> Result
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use solver_core::Params;
+
+    use super::{axes, spaced, written_count};
+    use crate::raw::{OneOrMany, RawAxis};
+
+    fn raw_axis(
+        values: Option<Vec<f64>>,
+        linspace: Option<(f64, f64, i64)>,
+        logspace: Option<(f64, f64, i64)>,
+    ) -> RawAxis {
+        let set = Some(OneOrMany::One("k_s".to_owned()));
+        RawAxis { name: "a".to_owned(), values, linspace, logspace, scale: None, set }
+    }
+
+    fn close(got: &[f64], want: &[f64]) -> bool {
+        got.len() == want.len()
+            && got.iter().zip(want).all(|(g, w)| (g - w).abs() <= 1e-14 * w.abs().max(1.0))
+    }
+
+    #[test]
+    fn linspace_spaces_its_values_evenly_from_start_to_stop() {
+        // Steps of (stop - start) / (n - 1): 1/4 and 1/2 are exact in binary.
+        assert_eq!(spaced("x", (0.0, 1.0, 5), false).unwrap(), [0.0, 0.25, 0.5, 0.75, 1.0]);
+        assert_eq!(spaced("x", (1.0, 2.0, 3), false).unwrap(), [1.0, 1.5, 2.0]);
+        assert_eq!(spaced("x", (7.0, 9.0, 1), false).unwrap(), [7.0]);
+    }
+
+    #[test]
+    fn logspace_spaces_its_values_by_a_constant_ratio_and_ends_at_stop() {
+        // From 1 to 1000 in 4 values: the ratio is 1000^(1/3) = 10.
+        let v = spaced("x", (1.0, 1000.0, 4), true).unwrap();
+        assert!(close(&v, &[1.0, 10.0, 100.0, 1000.0]), "{v:?}");
+        assert_eq!(v[3].to_bits(), 1000f64.to_bits());
+        // From 2e4 to 8e4 in 3: the middle one is the geometric mean, 4e4.
+        let v = spaced("x", (2e4, 8e4, 3), true).unwrap();
+        assert!(close(&v, &[2e4, 4e4, 8e4]), "{v:?}");
+    }
+
+    #[test]
+    fn a_spacing_out_of_bounds_is_refused_with_its_reason() {
+        let err = |v, log| spaced("x", v, log).unwrap_err().to_string();
+        assert_eq!(err((1.0, 2.0, 0), false), "`x` = (1.0, 2.0, 0): n must be >= 1");
+        assert_eq!(
+            err((1.0, 2.0, 1_000_001), false),
+            "`x` = (1.0, 2.0, 1000001): n must be <= 1000000"
+        );
+        assert_eq!(err((2.0, 1.0, 3), false), "`x` = (2.0, 1.0, 3): reversed range: start > stop");
+        assert_eq!(
+            err((1.0, 1.0, 2), false),
+            "`x` = (1.0, 1.0, 2): empty range: start = stop with n > 1"
+        );
+        assert_eq!(
+            err((f64::NAN, 1.0, 2), false),
+            "`x` = (NaN, 1.0, 2): start and stop must be finite"
+        );
+        // Exponents written as a logspace's ends: -2 is no value a logspace can start at.
+        assert_eq!(
+            err((-2.0, 1.0, 4), true),
+            "`x` = (-2.0, 1.0, 4): logspace needs start > 0 and stop > 0 (the values, not exponents)"
+        );
+        // The same ends are a linspace's.
+        assert_eq!(spaced("x", (-2.0, 1.0, 4), false).unwrap(), [-2.0, -1.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn the_count_as_written_is_held_to_one_to_a_million() {
+        assert_eq!(written_count(&raw_axis(Some(vec![1.0, 2.0, 3.0]), None, None)), 3);
+        assert_eq!(written_count(&raw_axis(None, Some((1.0, 2.0, 7)), None)), 7);
+        assert_eq!(written_count(&raw_axis(None, Some((1.0, 2.0, 0)), None)), 1);
+        assert_eq!(written_count(&raw_axis(None, None, Some((1.0, 2.0, 5_000_000)))), 1_000_000);
+        assert_eq!(written_count(&raw_axis(None, None, None)), 1);
+    }
+
+    #[test]
+    fn a_grid_above_2_to_the_40_is_refused_from_the_counts_as_written() {
+        // Two axes of a million values: 1e12, under 2^40 = 1099511627776; three: 1e18.
+        let big = |name: &str| RawAxis {
+            name: name.to_owned(),
+            ..raw_axis(None, Some((1e3, 1e5, 1_000_000)), None)
+        };
+        let e = axes(&[big("a"), big("b"), big("c")], &Params::REFERENCE, &BTreeMap::new())
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "`axis` = 1000000000000000000: the grid has more than 1099511627776 configurations"
+        );
+    }
+}

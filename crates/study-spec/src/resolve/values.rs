@@ -145,3 +145,74 @@ pub(super) fn count(key: &str, v: i64, min: i64, max: i64) -> Result<u64, ErrorK
         Ok(v as u64)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use solver_core::Param;
+
+    use super::{count, invalid, param, params_list, positive, within};
+
+    #[test]
+    fn a_count_is_held_to_its_bounds_both_included() {
+        assert_eq!(count("k", 1, 1, 10).unwrap(), 1);
+        assert_eq!(count("k", 10, 1, 10).unwrap(), 10);
+        assert_eq!(count("k", i64::MAX, 0, i64::MAX).unwrap(), 9_223_372_036_854_775_807);
+        assert_eq!(count("k", 0, 1, 10).unwrap_err().to_string(), "`k` = 0: must be >= 1");
+        assert_eq!(count("k", 11, 1, 10).unwrap_err().to_string(), "`k` = 11: must be <= 10");
+        assert_eq!(count("k", -3, 0, 5).unwrap_err().to_string(), "`k` = -3: must be >= 0");
+    }
+
+    #[test]
+    fn a_value_longer_than_80_characters_is_shown_cut_with_its_length() {
+        // A string of 100 letters is 102 characters as written (with its quotes): the
+        // quote and 79 letters are shown.
+        let e = invalid("k", "a".repeat(100), "why");
+        let shown = format!("\"{}... (102 characters)", "a".repeat(79));
+        assert_eq!(e.to_string(), format!("`k` = {shown}: why"));
+        // 80 characters as written: shown whole.
+        let e = invalid("k", "a".repeat(78), "why");
+        assert_eq!(e.to_string(), format!("`k` = \"{}\": why", "a".repeat(78)));
+        // Cut by characters, not bytes (each `é` is two bytes).
+        let e = invalid("k", "é".repeat(100), "why");
+        let shown = format!("\"{}... (102 characters)", "é".repeat(79));
+        assert_eq!(e.to_string(), format!("`k` = {shown}: why"));
+    }
+
+    #[test]
+    fn within_takes_both_ends_and_names_the_range_in_its_unit() {
+        assert!(within("f", 1.0, (1.0, 500.0), "Hz").is_ok());
+        assert!(within("f", 500.0, (1.0, 500.0), "Hz").is_ok());
+        let e = within("f", 600.0, (1.0, 500.0), "Hz").unwrap_err();
+        assert_eq!(e.to_string(), "`f` = 600.0: must be from 1 to 500 Hz");
+        // Ends below 1e-2 (or from 1e4) are written as exponents.
+        let e = within("a", 0.2, (1e-6, 0.1), "m").unwrap_err();
+        assert_eq!(e.to_string(), "`a` = 0.2: must be from 1e-6 to 0.1 m");
+        assert!(within("a", f64::NAN, (1e-6, 0.1), "m").is_err());
+    }
+
+    #[test]
+    fn positive_refuses_zero_negative_and_non_finite_values() {
+        for v in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = positive("k", v).unwrap_err().to_string();
+            assert!(e.ends_with(": must be finite and > 0"), "{v}: {e}");
+        }
+        assert!(positive("k", f64::MIN_POSITIVE).is_ok());
+    }
+
+    #[test]
+    fn a_parameter_misspelt_by_one_letter_is_suggested() {
+        assert_eq!(param("k", "k_s").unwrap(), Param::KS);
+        // "k_ss" is one deletion from "k_s" and two or more edits from every other name.
+        let e = param("model.params.k_ss", "k_ss").unwrap_err().to_string();
+        assert!(
+            e.starts_with(
+                "`model.params.k_ss` = \"k_ss\": unknown parameter \"k_ss\"; did you mean \"k_s\"? (the parameters are m_s, m_c, "
+            ),
+            "{e}"
+        );
+        let names = ["k_s", "c_s", "k_s"].map(String::from);
+        let e = params_list("p", &names).unwrap_err().to_string();
+        assert_eq!(e, "`p[2]` = \"k_s\": listed twice");
+        assert_eq!(params_list("p", &names[..2]).unwrap(), [Param::KS, Param::CS]);
+    }
+}

@@ -223,3 +223,86 @@ fn drum_amplitude(i: usize, d: &RawDrum, freq_hz: f64) -> Result<DrumPoint, Erro
         )),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{drum_tag, excitation};
+    use crate::raw::{RawDrum, RawOperation};
+
+    fn drum(frequency: f64, amplitude: Option<f64>, moment: Option<(f64, f64)>) -> RawDrum {
+        RawDrum {
+            frequency,
+            amplitude,
+            eccentric_moment: moment.map(|m| m.0),
+            drum_mass: moment.map(|m| m.1),
+        }
+    }
+
+    fn operation(name: &str, speed_kmh: f64, road: &str, hours: f64) -> RawOperation {
+        RawOperation {
+            name: name.to_owned(),
+            speed_kmh,
+            road: Some(road.to_owned()),
+            gd0: None,
+            waviness: None,
+            direction: None,
+            drum: None,
+            hours,
+        }
+    }
+
+    #[test]
+    fn a_drum_point_is_tagged_by_its_frequency_in_hz() {
+        assert_eq!(drum_tag(28.0), "28hz");
+        assert_eq!(drum_tag(27.5), "27.5hz");
+        let (_, tags, _) =
+            excitation(None, &[drum(28.0, Some(1e-3), None), drum(35.0, Some(1e-3), None)], &[])
+                .unwrap();
+        assert_eq!(tags, ["28hz", "35hz"]);
+        // 28 and 28.0 are one frequency, one tag.
+        let e =
+            excitation(None, &[drum(28.0, Some(1e-3), None), drum(28.0, Some(2e-3), None)], &[])
+                .unwrap_err()
+                .to_string();
+        assert_eq!(e, "`drum[1].frequency` = 28.0: duplicate drum frequency");
+    }
+
+    #[test]
+    fn an_eccentric_moment_over_the_drum_mass_is_the_amplitude() {
+        // 2 kg m over 1000 kg: 2 mm.
+        let (x, ..) = excitation(None, &[drum(30.0, None, Some((2.0, 1000.0)))], &[]).unwrap();
+        assert!((x.drums[0].amplitude - 2e-3).abs() < 1e-15);
+        // 1 kg m over 1 kg: 1 m, above the 0.1 m a drum point may have.
+        let e =
+            excitation(None, &[drum(30.0, None, Some((1.0, 1.0)))], &[]).unwrap_err().to_string();
+        assert_eq!(e, "`drum[0].amplitude` = 1.0: must be from 1e-6 to 0.1 m");
+    }
+
+    #[test]
+    fn an_operation_s_speed_is_in_m_per_s_and_its_road_class_is_iso_8608_s() {
+        let d = [drum(28.0, Some(1e-3), None)];
+        let (x, _, names) = excitation(None, &d, &[operation("travel", 36.0, "C", 2.0)]).unwrap();
+        assert_eq!(names, ["travel"]);
+        let op = &x.operations[0];
+        // 36 km/h = 10 m/s; class C: G_d(n0) = 256e-6 m^3 (A 16e-6, each class 4 times).
+        assert!((op.speed - 10.0).abs() < 1e-12);
+        assert!((op.gd0 - 256e-6).abs() < 1e-18);
+        assert!((op.hours - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_day_holds_24_hours_of_operations_and_no_more() {
+        let d = [drum(28.0, Some(1e-3), None)];
+        let day = [operation("a", 5.0, "B", 12.0), operation("b", 5.0, "B", 12.0)];
+        assert!(excitation(None, &d, &day).is_ok());
+        let over = [operation("a", 5.0, "B", 12.5), operation("b", 5.0, "B", 12.0)];
+        let e = excitation(None, &d, &over).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "`operation.hours` = 24.5: the operations' hours add up to more than the 24 of a day"
+        );
+        let twice = [operation("a", 5.0, "B", 1.0), operation("a", 5.0, "B", 1.0)];
+        let e = excitation(None, &d, &twice).unwrap_err().to_string();
+        assert_eq!(e, "`operation[1].name` = \"a\": two operations of one name");
+    }
+}

@@ -136,3 +136,30 @@ fn name(written: &str) -> Result<String, ErrorKind> {
     }
     Ok(name)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::name;
+
+    #[test]
+    fn a_name_is_trimmed_and_names_a_folder() {
+        assert_eq!(name("  paper-alpha_2.v1 ").unwrap(), "paper-alpha_2.v1");
+        let rule = "must be non-empty, of letters, digits, '-', '_', '.', and not start with '.' (it names the results folder)";
+        for bad in ["", "   ", ".hidden", "a b", "a/b", "ä"] {
+            assert_eq!(name(bad).unwrap_err().to_string(), format!("`name` = {bad:?}: {rule}"));
+        }
+    }
+
+    #[test]
+    fn a_name_of_more_than_100_characters_is_refused_with_its_first_40() {
+        assert_eq!(name(&"n".repeat(100)).unwrap().len(), 100);
+        let e = name(&"n".repeat(101)).unwrap_err().to_string();
+        let shown = format!("\"{}...\"", "n".repeat(40));
+        assert_eq!(
+            e,
+            format!(
+                "`name` = {shown}: is 101 characters long; at most 100 (it names the results folder)"
+            )
+        );
+    }
+}

@@ -56,3 +56,61 @@ pub(super) fn ranking(raw: &RawRank, by_name: &str, study: &mut Study) -> Result
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{output, ranking, written};
+    use crate::raw::{RawOutput, RawRank};
+    use crate::{Metric, Order, Study};
+
+    #[test]
+    fn rank_defaults_to_the_seat_s_combined_peak_smallest_first_ten_listed() {
+        let raw = RawRank::default();
+        let (by, order, top) = written(&raw).unwrap();
+        assert_eq!((by, order, top), ("seat_combined_peak", Order::Asc, 10));
+        let raw = RawRank { order: Some("desc".into()), top: Some(100_000), ..RawRank::default() };
+        assert_eq!(written(&raw).unwrap().1, Order::Desc);
+        let raw = RawRank { top: Some(0), ..RawRank::default() };
+        assert_eq!(written(&raw).unwrap_err().to_string(), "`rank.top` = 0: must be >= 1");
+        let raw = RawRank { top: Some(100_001), ..RawRank::default() };
+        assert_eq!(
+            written(&raw).unwrap_err().to_string(),
+            "`rank.top` = 100001: must be <= 100000"
+        );
+        let raw = RawRank { order: Some("up".into()), ..RawRank::default() };
+        assert_eq!(
+            written(&raw).unwrap_err().to_string(),
+            "`rank.order` = \"up\": must be \"asc\" or \"desc\""
+        );
+    }
+
+    #[test]
+    fn no_curves_is_a_choice_and_an_empty_folder_is_refused() {
+        assert_eq!(output(&RawOutput::default()).unwrap(), 10);
+        assert_eq!(output(&RawOutput { dir: None, curves_top: Some(0) }).unwrap(), 0);
+        let e = output(&RawOutput { dir: Some("  ".into()), curves_top: None }).unwrap_err();
+        assert_eq!(e.to_string(), "`output.dir` = \"  \": must not be empty");
+    }
+
+    #[test]
+    fn a_pareto_front_names_two_metrics_or_more_each_once() {
+        let text = "name = \"t\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n";
+        let mut study = Study::from_toml(text, "t.toml").unwrap();
+        let front = |names: &[&str]| RawRank {
+            pareto: Some(names.iter().map(|&n| n.to_owned()).collect()),
+            ..RawRank::default()
+        };
+        ranking(&front(&["seat_aw", "cab_pitch_aw"]), "seat_aw", &mut study).unwrap();
+        assert_eq!(study.rank.by, Metric::SeatAw);
+        assert_eq!(study.rank.pareto, [Metric::SeatAw, Metric::CabPitchAw]);
+        let mut study = Study::from_toml(text, "t.toml").unwrap();
+        let e = ranking(&front(&["seat_aw"]), "seat_aw", &mut study).unwrap_err();
+        assert_eq!(e.to_string(), "`rank.pareto` = [\"seat_aw\"]: name two or more metrics");
+        let mut study = Study::from_toml(text, "t.toml").unwrap();
+        let e = ranking(&front(&["seat_aw", "seat_aw"]), "seat_aw", &mut study).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "`rank.pareto[1]` = \"seat_aw\": is named twice: a front's objectives differ"
+        );
+    }
+}

@@ -207,3 +207,99 @@ fn sobol(
     let seed = count("sensitivity.seed", r.seed.unwrap_or(1), 0, i64::MAX)?;
     Ok(Sensitivity::Sobol { inputs, metrics, samples, bootstrap, confidence, seed })
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use solver_core::{Param, Params};
+
+    use super::{oat_by_default, sensitivity};
+    use crate::raw::RawSensitivity;
+    use crate::{Metric, Sensitivity};
+
+    fn raw(method: &str) -> RawSensitivity {
+        RawSensitivity {
+            method: method.into(),
+            step: None,
+            params: None,
+            spread: None,
+            ranges: BTreeMap::new(),
+            metrics: None,
+            samples: None,
+            bootstrap: None,
+            confidence: None,
+            seed: None,
+        }
+    }
+
+    #[test]
+    fn a_default_oat_analysis_steps_the_law_parameters_that_enter() {
+        let r = Params::REFERENCE;
+        // Sections 1-3 always; a loss factor only where the baseline moves it from 0.
+        assert!(oat_by_default(&r, Param::KS, false));
+        assert!(oat_by_default(&r, Param::L7, false));
+        assert!(!oat_by_default(&r, Param::ETAS, false));
+        // The seat height only enters with operations.
+        assert!(!oat_by_default(&r, Param::HS, false));
+        assert!(oat_by_default(&r, Param::HS, true));
+        // fz_c1 enters where r_c1 is moved from 1 (or fz_c1 itself is).
+        assert!(!oat_by_default(&r, Param::FZC1, false));
+        let mut moved = r;
+        moved.set(Param::RC1, 1.3);
+        assert!(oat_by_default(&moved, Param::FZC1, false));
+        assert!(!oat_by_default(&moved, Param::FZC2, false));
+    }
+
+    #[test]
+    fn a_sobol_spread_is_a_range_about_the_baseline() {
+        let r = RawSensitivity {
+            params: Some(vec!["k_s".into()]),
+            spread: Some(0.3),
+            metrics: Some(vec!["seat_aw".into()]),
+            ..raw("sobol")
+        };
+        let mut w = Vec::new();
+        let s = sensitivity(&r, &Params::REFERENCE, &[], &mut w).unwrap();
+        let Sensitivity::Sobol { inputs, metrics, samples, bootstrap, .. } = s else {
+            panic!("{s:?}")
+        };
+        // k_s = 1.2e4 N/m at the reference, +-30 %: 8400 to 15600.
+        assert_eq!(inputs.len(), 1);
+        assert_eq!(inputs[0].param, Param::KS);
+        assert!((inputs[0].lo - 8400.0).abs() < 1e-9 && (inputs[0].hi - 15600.0).abs() < 1e-9);
+        assert_eq!(metrics, [Metric::SeatAw]);
+        // 1024 samples, a power of two: no warning.
+        assert_eq!((samples, bootstrap), (1024, 200));
+        assert!(w.is_empty(), "{w:?}");
+    }
+
+    #[test]
+    fn a_sobol_design_of_more_than_2_to_the_40_evaluations_is_refused() {
+        // N (d + 2) evaluations: 2^39 (1 + 2) = 1649267441664 > 2^40 = 1099511627776.
+        let r = RawSensitivity {
+            ranges: [("k_s".to_owned(), (1e4, 2e4))].into(),
+            metrics: Some(vec!["seat_aw".into()]),
+            samples: Some(1 << 39),
+            ..raw("sobol")
+        };
+        let e = sensitivity(&r, &Params::REFERENCE, &[], &mut Vec::new()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "`sensitivity.samples` = 549755813888: the design would have 549755813888 x (1 + 2) evaluations, more than 1099511627776"
+        );
+    }
+
+    #[test]
+    fn a_key_of_the_other_method_is_refused_with_its_value() {
+        let r = RawSensitivity { samples: Some(64), ..raw("oat") };
+        let e = sensitivity(&r, &Params::REFERENCE, &[], &mut Vec::new()).unwrap_err();
+        assert_eq!(e.to_string(), "`sensitivity.samples` = 64: does not apply to method = \"oat\"");
+        let r = RawSensitivity { step: Some(0.01), ..raw("sobol") };
+        let e = sensitivity(&r, &Params::REFERENCE, &[], &mut Vec::new()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "`sensitivity.step` = 0.01: does not apply to method = \"sobol\""
+        );
+    }
+}

@@ -330,6 +330,10 @@ mod tests {
         assert_eq!(spaced("x", (0.0, 1.0, 5), false).unwrap(), [0.0, 0.25, 0.5, 0.75, 1.0]);
         assert_eq!(spaced("x", (1.0, 2.0, 3), false).unwrap(), [1.0, 1.5, 2.0]);
         assert_eq!(spaced("x", (7.0, 9.0, 1), false).unwrap(), [7.0]);
+        // The last value is stop itself: 0.2 + (0.9 - 0.2) is 0.9000000000000001 in
+        // double precision.
+        let v = spaced("x", (0.2, 0.9, 2), false).unwrap();
+        assert_eq!(v[1].to_bits(), 0.9f64.to_bits());
     }
 
     #[test]
@@ -338,6 +342,9 @@ mod tests {
         let v = spaced("x", (1.0, 1000.0, 4), true).unwrap();
         assert!(close(&v, &[1.0, 10.0, 100.0, 1000.0]), "{v:?}");
         assert_eq!(v[3].to_bits(), 1000f64.to_bits());
+        // 0.3 (0.7 / 0.3) is not 0.7 in double precision: the last value is stop itself.
+        let v = spaced("x", (0.3, 0.7, 2), true).unwrap();
+        assert_eq!(v[1].to_bits(), 0.7f64.to_bits());
         // From 2e4 to 8e4 in 3: the middle one is the geometric mean, 4e4.
         let v = spaced("x", (2e4, 8e4, 3), true).unwrap();
         assert!(close(&v, &[2e4, 4e4, 8e4]), "{v:?}");

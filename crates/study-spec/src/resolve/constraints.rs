@@ -60,3 +60,64 @@ pub(super) fn constraints(
     }
     Ok(out)
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use super::constraints;
+    use crate::{Side, Study};
+
+    fn study() -> Study {
+        let text = "name = \"t\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n";
+        Study::from_toml(text, "t.toml").unwrap()
+    }
+
+    fn table(text: &str) -> BTreeMap<String, toml::Value> {
+        toml::from_str(text).unwrap()
+    }
+
+    #[test]
+    fn a_bound_s_table_gives_a_bound_per_side_in_the_column_s_unit() {
+        let b = constraints(&table("mode1_hz = { max = 2.5, min = 1 }"), &study()).unwrap();
+        // Each side one bound, `min` first whatever the order written; an integer a number.
+        assert_eq!(b.len(), 2);
+        assert_eq!((b[0].column.as_str(), b[0].side), ("mode1_hz", Side::Min));
+        assert_eq!((b[1].column.as_str(), b[1].side), ("mode1_hz", Side::Max));
+        assert!((b[0].value - 1.0).abs() < 1e-15 && (b[1].value - 2.5).abs() < 1e-15);
+        // Columns in name order; one side alone.
+        let b =
+            constraints(&table("sag_c1 = { max = 0.04 }\nk_s = { min = 1e4 }"), &study()).unwrap();
+        let names: Vec<String> = b.iter().map(|b| b.name()).collect();
+        assert_eq!(names, ["k_s>=10000", "sag_c1<=0.04"]);
+    }
+
+    #[test]
+    fn a_bound_that_is_no_table_of_min_and_max_is_refused() {
+        let err = |text: &str| constraints(&table(text), &study()).unwrap_err().to_string();
+        assert_eq!(
+            err("mode1_hz = 5"),
+            "`constraints.mode1_hz` = 5: must be a table: { min = .., max = .. }"
+        );
+        assert_eq!(
+            err("mode1_hz = { below = 1 }"),
+            "`constraints.mode1_hz.below` = 1: unknown key; a bound has `min` and/or `max`"
+        );
+        assert_eq!(
+            err("mode1_hz = { max = \"2\" }"),
+            "`constraints.mode1_hz.max` = \"2\": must be a number"
+        );
+        assert_eq!(
+            err("mode1_hz = { max = inf }"),
+            "`constraints.mode1_hz.max` = inf: must be finite"
+        );
+        assert_eq!(err("mode1_hz = {}"), "`constraints.mode1_hz` = {}: give `min`, `max` or both");
+        assert_eq!(
+            err("mode1_hz = { min = 3, max = 2 }"),
+            "`constraints.mode1_hz` = [3.0, 2.0]: `min` is above `max`"
+        );
+        assert!(err("mode9_hz = { max = 2 }").starts_with(
+            "`constraints.mode9_hz` = \"mode9_hz\": the results have no such numeric column"
+        ));
+    }
+}

@@ -139,3 +139,60 @@ fn travel_limit(column: &str, study: &Study) -> Option<(&'static str, f64)> {
         _ => None,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{hold, implausible_bound};
+    use crate::{Bound, ErrorKind, LoadOptions, Side, Study};
+
+    fn study() -> Study {
+        let text = "name = \"t\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n";
+        Study::from_toml(text, "t.toml").unwrap()
+    }
+
+    #[test]
+    fn a_travel_bound_above_the_most_any_roller_has_is_named_with_the_likely_unit() {
+        let s = study();
+        // A sag bound of 5: 5 m, where 5 cm is 0.05 m and 5 mm 0.005 m.
+        let f = implausible_bound("k", "sag_c1", 5.0, &s).unwrap();
+        assert_eq!(
+            f.reason,
+            "sag_c1 is a sag, and no roller's is above 1 m: sags are in m (5 cm is 0.05, 5 mm is 0.005)"
+        );
+        // The limits themselves are plausible: 1 m of sag, 0.5 m of stroke.
+        assert!(implausible_bound("k", "sag_c1", 1.0, &s).is_none());
+        assert!(implausible_bound("k", "stroke_c1_peak", 0.5, &s).is_none());
+        let f = implausible_bound("k", "stroke_c1_peak", 0.6, &s).unwrap();
+        assert!(f.reason.starts_with("stroke_c1_peak is a stroke, and no roller's is above 0.5 m"));
+        // A column that is no travel has no such limit.
+        assert!(implausible_bound("k", "mode1_hz", 1e9, &s).is_none());
+    }
+
+    #[test]
+    fn a_parameter_bound_outside_the_parameter_s_range_is_implausible() {
+        let s = study();
+        assert!(implausible_bound("k", "k_c1", 1e10, &s).is_none());
+        let f = implausible_bound("k", "k_c1", 1e11, &s).unwrap();
+        assert_eq!(
+            f.reason,
+            "no roller has k_c1 there: a stiffness is from 1 to 1e10 N/m (docs/study-format.md, Validation)"
+        );
+    }
+
+    #[test]
+    fn an_implausible_value_is_refused_or_where_allowed_a_warning() {
+        let mut s = study();
+        s.constraints = vec![Bound { column: "sag_c1".into(), side: Side::Max, value: 5.0 }];
+        let before = s.warnings.len();
+        let e = hold(&mut s, &LoadOptions::STRICT).unwrap_err();
+        assert!(
+            matches!(&e, ErrorKind::Implausible { key, value, .. } if key == "constraints.sag_c1.max" && value == "5.0")
+        );
+        assert_eq!(s.warnings.len(), before);
+        hold(&mut s, &LoadOptions::ALLOW_IMPLAUSIBLE).unwrap();
+        assert_eq!(s.warnings.len(), before + 1);
+        let w = s.warnings.last().unwrap();
+        assert!(w.starts_with("constraints.sag_c1.max = 5.0: sag_c1 is a sag"), "{w}");
+        assert!(w.ends_with(" (allowed by --allow-implausible)"), "{w}");
+    }
+}

@@ -131,3 +131,54 @@ pub(super) fn result_column(key: &str, name: &str, study: &Study) -> Result<Stri
     }
     Err(invalid(key, name, "is a column of the design, not of an evaluation's results"))
 }
+
+#[cfg(test)]
+mod tests {
+    use solver_core::Dof;
+
+    use super::{metric, unknown_column};
+    use crate::Metric;
+
+    #[test]
+    fn a_metric_is_named_as_a_study_writes_it() {
+        assert_eq!(
+            metric("k", "seat_combined_peak", &[]).unwrap(),
+            Metric::CombinedPeak(Dof::Seat)
+        );
+        let ops = ["roll".to_owned(), "compaction".to_owned()];
+        // An operation's metric carries the operation's index.
+        assert_eq!(metric("k", "op_compaction_seat_z_aw", &ops).unwrap(), Metric::OpSeatZAw(1));
+        assert_eq!(metric("k", "a8", &ops).unwrap(), Metric::A8);
+        let e = metric("rank.by", "a8", &[]).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "`rank.by` = \"a8\": the daily exposure needs the operations of a day: add [[operation]] sections"
+        );
+    }
+
+    #[test]
+    fn an_unknown_metric_is_suggested_from_the_names_a_study_may_write() {
+        // One substitution from seat_combined_peak, and further from every other name.
+        let e = metric("rank.by", "seat_combined_peek", &[]).unwrap_err().to_string();
+        assert!(
+            e.starts_with(
+                "`rank.by` = \"seat_combined_peek\": unknown metric \"seat_combined_peek\"; did you mean \"seat_combined_peak\"? (the metrics are "
+            ),
+            "{e}"
+        );
+        let ops = ["compaction".to_owned()];
+        let e = metric("k", "op_compactoin_a_v", &ops).unwrap_err().to_string();
+        assert!(e.contains("did you mean \"op_compaction_av\"?"), "{e}");
+    }
+
+    #[test]
+    fn an_unknown_column_is_refused_with_the_closest_three() {
+        let names = ["sag_c1", "sag_c2", "sag_s", "k_s"].map(String::from);
+        // sag_c1 and sag_c2 one substitution away (both suggested: the same prefix),
+        // sag_s two edits, k_s five.
+        assert_eq!(
+            unknown_column("sag_c3", &names),
+            "the results have no such numeric column; did you mean \"sag_c1\" or \"sag_c2\"? (the closest are sag_c1, sag_c2, sag_s)"
+        );
+    }
+}

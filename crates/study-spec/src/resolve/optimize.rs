@@ -247,3 +247,98 @@ pub(super) fn robust_against_variables(study: &Study) -> Result<(), ErrorKind> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{front, optimize, own_variables};
+    use crate::raw::{OneOrMany, RawFront, RawOptimize, RawVariable};
+    use crate::{Side, Study};
+
+    fn study(extra: &str) -> Study {
+        let text = format!("name = \"t\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n{extra}");
+        Study::from_toml(&text, "t.toml").unwrap()
+    }
+
+    fn raw_front(bound: &str, values: &str) -> RawFront {
+        let values: toml::Value = toml::from_str(&format!("v = {values}")).unwrap();
+        let values = values["v"].as_array().unwrap().clone();
+        RawFront { bound: OneOrMany::One(bound.into()), values }
+    }
+
+    fn variable(name: &str, range: [f64; 2], log: bool) -> RawVariable {
+        RawVariable {
+            name: name.into(),
+            range: range.to_vec(),
+            scale: None,
+            set: Some(OneOrMany::One("k_s".into())),
+            log: Some(log),
+        }
+    }
+
+    #[test]
+    fn a_front_s_values_increase_and_take_the_side_the_study_bounds() {
+        let s = study("");
+        let f = front(&raw_front("sag_c1", "[0.02, 0.04, 1]"), &s).unwrap();
+        assert_eq!(f.columns, ["sag_c1"]);
+        assert_eq!(f.side, Side::Max);
+        // An integer is a number: 1 is 1.0.
+        assert_eq!(f.values.len(), 3);
+        assert!((f.values[2] - 1.0).abs() < 1e-15);
+        let s = study("[constraints]\nsag_c1 = { min = 0.01 }\n");
+        assert_eq!(front(&raw_front("sag_c1", "[0.02]"), &s).unwrap().side, Side::Min);
+        let e = front(&raw_front("sag_c1", "[0.04, 0.04]"), &s).unwrap_err().to_string();
+        assert_eq!(e, "`optimize.front.values[1]` = 0.04: the front's values must increase");
+        let e = front(&raw_front("sag_c1", "[\"a\"]"), &s).unwrap_err().to_string();
+        assert_eq!(e, "`optimize.front.values[0]` = \"a\": must be a number");
+        let e = front(&raw_front("sag_c1", "[]"), &s).unwrap_err().to_string();
+        assert_eq!(e, "`optimize.front.values` = \"[]\": names no value");
+    }
+
+    #[test]
+    fn a_variable_of_its_own_has_a_range_and_a_name_of_its_own() {
+        let s = study("");
+        let v = own_variables(&[variable("seat", [1e4, 2e4], true)], &s).unwrap();
+        assert_eq!((v[0].name.as_str(), v[0].log), ("seat", true));
+        assert_eq!(v[0].range(), (1e4, 2e4));
+        let e = own_variables(&[variable("seat", [0.0, 2e4], true)], &s).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "`optimize.variable[0].range` = [0.0, 20000.0]: a log variable needs lo > 0"
+        );
+        let e = own_variables(&[variable("seat", [2e4, 1e4], false)], &s).unwrap_err();
+        assert!(e.to_string().ends_with("must be [lo, hi] with lo < hi, both finite"));
+        // A parameter's name is a result column of its own.
+        let e = own_variables(&[variable("k_s", [1e4, 2e4], false)], &s).unwrap_err();
+        assert!(
+            e.to_string().starts_with("`optimize.variable[0].name` = \"k_s\": must be of letters")
+        );
+        let two = [variable("seat", [1e4, 2e4], false), variable("seat", [1e4, 3e4], false)];
+        let e = own_variables(&two, &s).unwrap_err();
+        assert_eq!(e.to_string(), "`optimize.variable[1].name` = \"seat\": names two variables");
+    }
+
+    #[test]
+    fn an_optimize_without_variables_varies_the_axes_of_a_range() {
+        let raw = RawOptimize {
+            objective: "seat_aw_28hz".into(),
+            order: None,
+            starts: None,
+            max_evaluations: None,
+            tolerance: None,
+            variable: Vec::new(),
+            front: None,
+        };
+        let e = optimize(&raw, &study("")).unwrap_err().to_string();
+        assert!(e.starts_with("`optimize` = \"no variable\": has nothing to vary"), "{e}");
+        let s = study(
+            "[[axis]]\nname = \"one\"\nvalues = [1e4]\nset = \"k_s\"\n[[axis]]\nname = \"two\"\nvalues = [1e5, 2e5]\nset = \"k_c1\"\n",
+        );
+        let o = optimize(&raw, &s).unwrap();
+        assert!(o.from_axes);
+        let names: Vec<&str> = o.variables.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(names, ["two"]);
+        // The defaults: 8 starts of at most 4000 evaluations, to 1e-6.
+        assert_eq!((o.starts, o.max_evaluations), (8, 4000));
+        assert!((o.tolerance - 1e-6).abs() < 1e-21);
+    }
+}

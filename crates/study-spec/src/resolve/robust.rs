@@ -446,3 +446,147 @@ fn tolerances(raw: &RawRobust, study: &Study) -> Result<Vec<Tolerance>, ErrorKin
     }
     Ok(tolerances)
 }
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use solver_core::Param;
+
+    use super::{axis_of, quantiles, scenarios, tolerances};
+    use crate::Metric;
+    use crate::Study;
+    use crate::raw::{OneOrMany, RawRobust, RawScenario, RawTolerance};
+    use crate::robust::{Distribution, NOMINAL_KEY, RobustMetric};
+
+    fn study(extra: &str) -> Study {
+        let text = format!("name = \"t\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n{extra}");
+        Study::from_toml(&text, "t.toml").unwrap()
+    }
+
+    fn raw() -> RawRobust {
+        RawRobust {
+            metrics: vec!["seat_aw_28hz".into()],
+            quantiles: None,
+            exceed: BTreeMap::new(),
+            samples: None,
+            seed: None,
+            keep_cases: None,
+            nominal: None,
+            scenario: Vec::new(),
+            tolerance: Vec::new(),
+        }
+    }
+
+    fn metrics() -> [RobustMetric; 1] {
+        [RobustMetric {
+            column: "seat_aw_28hz".into(),
+            metric: Metric::SeatAw,
+            drum: 0,
+            smallest_worst: false,
+            exceed: None,
+        }]
+    }
+
+    fn scenario(name: &str, set: &[(&str, f64)]) -> RawScenario {
+        let set = set.iter().map(|&(k, v)| (k.to_owned(), v)).collect();
+        RawScenario { name: name.into(), set, factor: BTreeMap::new() }
+    }
+
+    fn tolerance(params: &[&str], relative: f64, distribution: Option<&str>) -> RawTolerance {
+        RawTolerance {
+            params: OneOrMany::Many(params.iter().map(|&p| p.to_owned()).collect()),
+            relative,
+            distribution: distribution.map(str::to_owned),
+        }
+    }
+
+    #[test]
+    fn quantiles_are_inside_0_1_increasing_and_of_a_column_each() {
+        let q = |v: Vec<f64>| quantiles(&RawRobust { quantiles: Some(v), ..raw() }, &metrics());
+        assert_eq!(quantiles(&raw(), &metrics()).unwrap(), [0.5, 0.95]);
+        assert_eq!(q(vec![0.05, 0.995]).unwrap(), [0.05, 0.995]);
+        let e = q(vec![0.9, 0.5]).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "`robust.quantiles[1]` = 0.5: the quantiles must be in increasing order, each once"
+        );
+        let e = q(vec![1.0]).unwrap_err().to_string();
+        assert!(e.ends_with("a quantile must be inside (0, 1): 0.95 for the 95th percentile"));
+        // 0.95 and 0.95 + 1e-10 differ by 1e-8 %, under the 1e-6 % the names resolve:
+        // both `q95`.
+        let e = q(vec![0.95, 0.95 + 1e-10]).unwrap_err().to_string();
+        assert!(e.ends_with(": names the same column as an earlier quantile"), "{e}");
+        // 1e-9 is 1e-7 %: named `q0`, the smallest case's name; 1 - 1e-9 `q100`.
+        let e = q(vec![1e-9]).unwrap_err().to_string();
+        assert!(e.contains("would be the column `seat_aw_28hz_q0`"), "{e}");
+        assert!(e.contains("the name of the smallest case"), "{e}");
+        let e = q(vec![1.0 - 1e-9]).unwrap_err().to_string();
+        assert!(e.contains("`seat_aw_28hz_q100`") && e.contains("largest"), "{e}");
+    }
+
+    #[test]
+    fn with_scenarios_the_configuration_itself_is_the_first_unless_not_asked() {
+        let s = study("");
+        assert!(scenarios(&raw(), &s).unwrap().is_empty());
+        let heavy = RawRobust { scenario: vec![scenario("heavy", &[("m_s", 120.0)])], ..raw() };
+        let got = scenarios(&heavy, &s).unwrap();
+        let names: Vec<&str> = got.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, ["nominal", "heavy"]);
+        // The nominal one's draws are keyed apart from the written scenarios' indices.
+        assert_eq!((got[0].key, got[1].key), (NOMINAL_KEY, 0));
+        assert!(got[0].set.is_empty() && got[0].factor.is_empty());
+        let alone = RawRobust { nominal: Some(false), ..heavy };
+        let got = scenarios(&alone, &s).unwrap();
+        assert_eq!(got.len(), 1);
+        assert_eq!(got[0].name, "heavy");
+        // A scenario that sets a parameter to its baseline value is the nominal one again.
+        let same = RawRobust { scenario: vec![scenario("same", &[("m_s", 90.0)])], ..raw() };
+        let e = scenarios(&same, &s).unwrap_err().to_string();
+        assert!(
+            e.contains("changes nothing on the baseline (m_s = 90 is the baseline's own value)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn an_axis_s_parameter_is_no_scenario_s_or_tolerance_s() {
+        let s = study(
+            "[[axis]]\nname = \"seat\"\nvalues = [1e4, 2e4]\nset = \"k_s\"\n[[axis]]\nname = \"mass\"\nvalues = [0.9, 1.1]\nscale = { m_s = 1 }\n",
+        );
+        assert_eq!(axis_of(&s, Param::KS, true).map(|a| a.name.as_str()), Some("seat"));
+        // A scale is no set: only a scenario's `set` may not act on it.
+        assert!(axis_of(&s, Param::MS, true).is_none());
+        assert_eq!(axis_of(&s, Param::MS, false).map(|a| a.name.as_str()), Some("mass"));
+        let t = RawRobust { tolerance: vec![tolerance(&["k_s"], 0.1, None)], ..raw() };
+        let e = tolerances(&t, &s).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "`robust.tolerance[0].params[0]` = \"k_s\": axis `seat` sets k_s: a tolerance on it would move the axis's values"
+        );
+    }
+
+    #[test]
+    fn a_tolerance_draws_each_parameter_once_within_a_relative_width_under_1() {
+        let s = study("");
+        let t = RawRobust {
+            tolerance: vec![tolerance(&["c_s"], 0.2, None), tolerance(&["k_d", "c_s"], 0.1, None)],
+            ..raw()
+        };
+        let e = tolerances(&t, &s).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "`robust.tolerance[1].params[1]` = \"c_s\": is in two tolerances: one draw per parameter"
+        );
+        let t = RawRobust { tolerance: vec![tolerance(&["c_s"], 1.0, Some("normal"))], ..raw() };
+        let e = tolerances(&t, &s).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "`robust.tolerance[0].relative` = 1.0: must be inside (0, 1): the standard deviation of u, relative: 0.1 for 10 %"
+        );
+        let t = RawRobust { tolerance: vec![tolerance(&["k_d", "c_d"], 0.15, None)], ..raw() };
+        let got = tolerances(&t, &s).unwrap();
+        assert_eq!(got[0].params, [Param::KD, Param::CD]);
+        assert_eq!(got[0].distribution, Distribution::Uniform);
+    }
+}

@@ -57,3 +57,42 @@ pub(super) fn slips(study: &Study, raw_axes: &[RawAxis]) -> Vec<String> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::Study;
+
+    fn warnings(extra: &str) -> Vec<String> {
+        let text = format!("name = \"t\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n{extra}");
+        Study::from_toml(&text, "t.toml").unwrap().warnings
+    }
+
+    #[test]
+    fn a_logspace_of_exponents_is_named_with_the_values_meant() {
+        let w = warnings("[[axis]]\nname = \"mounts\"\nlogspace = [4, 5, 3]\nset = \"k_c1\"\n");
+        // 10^4 to 10^5 N/m was meant; the axis is warned of once, for its exponents.
+        let want = "axis[0].logspace = [4, 5, ..] sets k_c1 from 4 to 5: logspace takes the values, not their exponents (10^4 to 10^5 is logspace = [1e4, 1e5, n])";
+        assert_eq!(w.iter().filter(|w| w.starts_with("axis[0]")).collect::<Vec<_>>(), [want]);
+        // The values themselves: no slip.
+        let w = warnings("[[axis]]\nname = \"mounts\"\nlogspace = [1e4, 1e5, 3]\nset = \"k_c1\"\n");
+        assert!(w.iter().all(|w| !w.starts_with("axis[0]")), "{w:?}");
+        // Small ends of a length are lengths.
+        let w = warnings("[[axis]]\nname = \"seat\"\nlogspace = [0.1, 0.5, 3]\nset = \"l1\"\n");
+        assert!(w.iter().all(|w| !w.starts_with("axis[0]")), "{w:?}");
+    }
+
+    #[test]
+    fn a_soft_spring_or_a_light_mass_is_warned_of_at_the_baseline_and_an_axis_s_end() {
+        let w = warnings("[model.params]\nk_s = 12\n");
+        assert!(
+            w.iter().any(|w| w.starts_with("the baseline's k_s = 12 N/m is under 1e3 N/m")),
+            "{w:?}"
+        );
+        // An axis that scales the seat's mass by 0.005 to 1: 0.45 kg to 90 kg at its ends.
+        let w = warnings("[[axis]]\nname = \"light\"\nvalues = [0.005, 1]\nscale = { m_s = 1 }\n");
+        assert!(
+            w.iter().any(|w| w == "axis[0] `light` = 0.005: m_s = 0.45 kg is under 1 kg (a value in tonnes meant?)"),
+            "{w:?}"
+        );
+    }
+}

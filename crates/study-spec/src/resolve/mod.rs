@@ -1,5 +1,5 @@
 //! Stage two: raw study -> validated [`Study`], a section of the study file at a time,
-//! in the order of the checks (which is the order of the errors a study can meet):
+//! in the order of the checks (which decides the error a study of several meets):
 //!
 //! - `name`, here; `[model]`: the baseline roller ([`model`]);
 //! - `[road]`, `[[drum]]`, `[[operation]]`: the excitation ([`excitation`]);

@@ -8,9 +8,10 @@ use results::schema::Schema;
 use runner::design::Grid;
 use runner::driver::DEFAULT_CHUNK;
 use runner::evaluate::{Evaluator, Silent, evaluate_range};
-use solver_core::batch::{FLOPS_PER_POINT, Isa, LANES, transfer_batch_on};
+use solver_core::batch::{FLOPS_PER_POINT, LANES, transfer_batch_on};
 use solver_core::exposure::{Direction, Operation, RoadClass};
 use solver_core::frf::{omega, transfer, transfer_with_slope};
+use solver_core::isa::Isa;
 use solver_core::params::RUBBER_EXAMPLE;
 use solver_core::{Input, Model};
 use study_spec::Study;
@@ -55,7 +56,7 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
             *best = best.min(t.elapsed().as_secs_f64() / (omegas.len() * LANES) as f64);
         }
     }
-    let sweep = runner::numerics::sweep_isa();
+    let sweep = runner::instruction_set::sweep_isa();
     for (isa, t) in isas.iter().zip(&best) {
         let used = if *isa == sweep { " (the sweep's)" } else { "" };
         println!(

@@ -176,12 +176,12 @@ pub const BASELINE_KEY: u64 = u64::MAX;
 
 /// The metrics of `params` by `route` (the fast or the reference route), or why the
 /// roller is not physical or could not be evaluated, in words. The model's kernels
-/// run on the sweep's instruction set ([`crate::numerics::sweep_isa`]).
+/// run on the sweep's instruction set ([`crate::instruction_set::sweep_isa`]).
 pub fn outcome(
     params: Params,
     route: impl FnOnce(&Model) -> Result<Metrics, EvalError>,
 ) -> Result<Metrics, String> {
-    let isa = crate::numerics::sweep_isa();
+    let isa = crate::instruction_set::sweep_isa();
     let model = Model::new(params).map_err(|e| e.to_string())?;
     let model = model.on(isa).expect("the sweep's instruction set is one this CPU has");
     route(&model).map_err(|e| e.to_string())

@@ -15,6 +15,7 @@
 //! - [`finish`]: ranking, the sensitivity pass, curves and summary, shared by
 //!   `run` and `merge`;
 //! - [`numerics`]: the fingerprint of the numbers this build computes;
+//! - [`instruction_set`]: the sweep's instruction set, chosen once by timing;
 //! - [`verify`]: the fast route checked against the reference route at run time;
 //! - [`plots`]: the figures of a results folder;
 //! - [`error`]: the typed errors every step returns.
@@ -29,6 +30,7 @@ pub mod driver;
 pub mod error;
 pub mod evaluate;
 pub mod finish;
+pub mod instruction_set;
 pub mod numerics;
 pub mod optimize;
 pub mod plots;

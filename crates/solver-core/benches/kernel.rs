@@ -5,9 +5,10 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use solver_core::batch::{Isa, LANES, transfer_batch_on};
+use solver_core::batch::{LANES, transfer_batch_on};
 use solver_core::eigen::eigenvalues;
 use solver_core::frf::{omega, transfer, transfer_with_slope};
+use solver_core::isa::Isa;
 use solver_core::modes::modes;
 use solver_core::qep::eigenpairs;
 use solver_core::{Input, Model, Params};

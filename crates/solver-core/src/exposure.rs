@@ -832,7 +832,7 @@ pub(crate) mod tests {
             }
             let model = Model::new(p).unwrap();
             let w: [f64; LANES] = std::array::from_fn(|_| omega(0.5 * 160f64.powf(rng.next_f64())));
-            for isa in crate::batch::Isa::ALL.into_iter().filter(|i| i.available()) {
+            for isa in crate::isa::Isa::ALL.into_iter().filter(|i| i.available()) {
                 let b = crate::batch::inputs_batch_on(isa, &model, &w).unwrap();
                 for l in 0..LANES {
                     let [hd, ht] = transfers(&model, [Input::Drum, Input::Road], w[l]);

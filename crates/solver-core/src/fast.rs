@@ -697,7 +697,7 @@ impl<const L: usize> OnBatch<L> for Feed<'_> {
 mod tests {
     use super::*;
     use crate::DrumPoint;
-    use crate::batch::Isa;
+    use crate::isa::Isa;
     use crate::metrics::{self, SearchOptions};
     use crate::modes::modes_fast;
     use crate::params::Params;

@@ -36,6 +36,7 @@ pub mod exposure;
 pub mod fallbacks;
 pub mod fast;
 pub mod frf;
+pub mod isa;
 pub mod iso2631;
 pub mod law;
 pub mod metrics;

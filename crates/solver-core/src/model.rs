@@ -189,7 +189,7 @@ pub struct Model {
     /// The instruction set its batched kernels are compiled for: the widest this CPU
     /// has, unless the caller chose another ([`Model::on`]). Never a number's
     /// choice: the fused ones give the same bits.
-    isa: crate::batch::Isa,
+    isa: crate::isa::Isa,
 }
 
 impl Model {
@@ -233,19 +233,19 @@ impl Model {
             drum,
             elements: table,
             frequency_dependent,
-            isa: crate::batch::Isa::best(),
+            isa: crate::isa::Isa::best(),
         })
     }
 
     /// This model with its batched kernels on `isa` (of the fused ones, the faster
     /// on this CPU, which the caller timed; the baseline, to compare the unfused
     /// arithmetic); `None` when this CPU lacks `isa`.
-    pub fn on(self, isa: crate::batch::Isa) -> Option<Self> {
+    pub fn on(self, isa: crate::isa::Isa) -> Option<Self> {
         isa.available().then_some(Self { isa, ..self })
     }
 
     /// The instruction set of its batched kernels.
-    pub fn isa(&self) -> crate::batch::Isa {
+    pub fn isa(&self) -> crate::isa::Isa {
         self.isa
     }
 

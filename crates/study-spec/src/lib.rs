@@ -13,7 +13,6 @@
 
 mod canonical;
 pub mod columns;
-pub mod far_modes;
 pub mod metric;
 pub mod raw;
 mod resolve;

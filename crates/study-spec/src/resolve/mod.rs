@@ -12,7 +12,7 @@
 //! - `[constraints]` ([`constraints`]), which `[robust]`'s cases hold too;
 //! - `[optimize]` ([`optimize`]), and its variables against `[robust]`'s cases;
 //! - the values outside what any roller has, refused or warned of ([`implausible`]);
-//! - the slips, warned of ([`slips`]), and the far modes (`crate::far_modes`).
+//! - the slips, warned of ([`slips`]), and the elements far above the band ([`far_modes`]).
 //!
 //! [`values`] holds the checks that the sections share, [`metrics`] the look-up of
 //! metric and result-column names.
@@ -20,6 +20,7 @@
 mod axes;
 mod constraints;
 mod excitation;
+mod far_modes;
 mod implausible;
 mod metrics;
 mod model;
@@ -106,7 +107,7 @@ pub(crate) fn resolve(raw: RawStudy, options: &LoadOptions) -> Result<Study, Err
     implausible::hold(&mut study, options)?;
     let slips = slips::slips(&study, &raw.axis);
     study.warnings.extend(slips);
-    study.warnings.extend(crate::far_modes::warnings(&study));
+    study.warnings.extend(far_modes::warnings(&study));
     Ok(study)
 }
 

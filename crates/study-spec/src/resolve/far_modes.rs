@@ -12,7 +12,7 @@ use crate::{Effect, Study};
 /// How far above the band's top an element's own frequency is a warning: past it
 /// the resolution of the modes in the band falls toward the verification's
 /// tolerance (1e-6 at about 200 times).
-pub const FAR_ABOVE_BAND: f64 = 100.0;
+const FAR_ABOVE_BAND: f64 = 100.0;
 
 /// An element alone: its name, its stiffness parameters and the mass they carry.
 struct Element {
@@ -71,7 +71,7 @@ fn far(p: &Params) -> Option<String> {
 
 /// The warnings of `study`: at the baseline and at the ends of each axis, an
 /// element whose own frequency is far above the band.
-pub fn warnings(study: &Study) -> Vec<String> {
+pub(super) fn warnings(study: &Study) -> Vec<String> {
     let mut out = Vec::new();
     if let Some(w) = far(&study.base) {
         out.push(format!("the baseline: {w}"));

@@ -75,97 +75,49 @@ pub fn finish(
     mut manifest: Manifest,
     pool: &rayon::ThreadPool,
 ) -> Result<Finished> {
-    let keep = study.rank.top.max(study.curves_top);
     let slice = manifest.configs.start..manifest.configs.end;
     check_tiling(inputs.configs, slice.clone(), "configurations")?;
-
-    // Verification: the keyed sample first, then the best of each ranking and the
-    // members of the fronts, each by both routes; where the fast route is off, the
-    // reference route's record. The results depend on the sample and the ranking
-    // alone, so finishing again (a resume, a merge) holds the same.
     let schema = Schema::configs(study);
-    let columns = schema.metrics.clone();
     let sampled = verify::sample(slice, study.len(), inputs.verify.fraction);
-    let mut v = Verifier {
+    let mut checked = Checked {
         study,
-        schema: &schema,
-        pool,
-        tolerance: inputs.verify.tolerance,
-        // A shard's ranking and fronts are only of its slice: the best of the whole are
-        // checked by the merge (so that a merge holds what an unsharded run holds).
-        reported: manifest.shard.is_whole(),
-        checks: Vec::new(),
+        out,
+        keep: study.rank.top.max(study.curves_top),
+        verifier: Verifier {
+            study,
+            schema: &schema,
+            pool,
+            tolerance: inputs.verify.tolerance,
+            // A shard's ranking and fronts are only of its slice: the best of the
+            // whole are checked by the merge (so that a merge holds what an unsharded
+            // run holds).
+            reported: manifest.shard.is_whole(),
+            checks: Vec::new(),
+        },
+        replaced: BTreeMap::new(),
     };
-    let mut replaced: BTreeMap<u64, Record> =
-        v.check_new(&sampled, true, false).into_iter().map(|r| (r.id, r)).collect();
-    let mut ranked =
-        rank_into(study, inputs.configs, out, keep, FAILURES_LISTED, &mut replaced, &mut |ids| {
-            Ok(v.check_new(ids, false, false))
-        })?;
-    // The `[robust]` columns of each ranking's best by the reference route's cases
-    // (as many evaluations again as it has cases: the best alone), ranked again
-    // until the best are checked.
-    if study.robust.is_some() {
-        loop {
-            let best: Vec<u64> =
-                ranked.best.iter().filter_map(|b| b.first()).map(|r| r.id).collect();
-            let fixes = v.check_new(&best, false, true);
-            if fixes.is_empty() {
-                break;
-            }
-            replaced.extend(fixes.into_iter().map(|r| (r.id, r)));
-            let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
-            ranked = rank_into(
-                study,
-                &written,
-                out,
-                keep,
-                FAILURES_LISTED,
-                &mut replaced,
-                &mut |ids| Ok(v.check_new(ids, false, false)),
-            )?;
-        }
-    }
-    // The Pareto fronts, over the ranked parts: a member the fast route got wrong
-    // takes the reference route's record, and the ranking and fronts are redone.
-    let mut pareto = None;
-    if !study.rank.pareto.is_empty() && !ranked.parts.is_empty() {
-        loop {
-            let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
-            let (fronts, members) = pareto_fronts(study, &written, pool)?;
-            let fixes = v.check_new(&members, false, false);
-            if fixes.is_empty() {
-                pareto = Some(fronts);
-                break;
-            }
-            replaced.extend(fixes.into_iter().map(|r| (r.id, r)));
-            ranked = rank_into(
-                study,
-                &written,
-                out,
-                keep,
-                FAILURES_LISTED,
-                &mut replaced,
-                &mut |ids| Ok(v.check_new(ids, false, false)),
-            )?;
-        }
-    }
-    let mut checks = v.checks;
+    let ranked = checked.rank_verified(&sampled, inputs.configs)?;
+    let ranked = checked.robust_best(ranked)?;
+    let (ranked, pareto) = checked.fronts(ranked, pool)?;
+    let Checked { verifier, replaced, .. } = checked;
+    let mut checks = verifier.checks;
     checks.sort_by_key(|c| c.id);
-    let verification = verify::summary(&checks, sampled.len(), inputs.verify, &columns);
-    // The analysis needs the whole design: a shard leaves it to the merge.
-    let analysis = if manifest.shard.is_whole() {
+    let verification = verify::summary(&checks, sampled.len(), inputs.verify, &schema.metrics);
+
+    let mut tables = BTreeMap::new();
+    // The analysis and the optimisation need the whole design (the optimisation
+    // starts from its best): a shard leaves them to the merge.
+    let whole = manifest.shard.is_whole();
+    let analysis = if whole {
         analyse(study, inputs.sensitivity, pool).context("sensitivity analysis")?
     } else {
         None
     };
-    let mut tables = std::collections::BTreeMap::new();
     if let Some(a) = &analysis {
         tables.insert(SENSITIVITY.to_owned(), out.parquet(SENSITIVITY, &mut a.table.frame()?)?);
     }
-    // The optimisation needs the whole design too, to start from its best.
-    let optimized = if manifest.shard.is_whole() {
-        let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
+    let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
+    let optimized = if whole {
         crate::optimize::optimize(study, &written, out, pool, inputs.verify)
             .context("optimisation")?
     } else {
@@ -174,11 +126,120 @@ pub fn finish(
     if let Some(o) = &optimized {
         tables.insert(OPTIMUM.to_owned(), o.optimum_digest.clone());
     }
+    let (baseline, curves) = curves(study, &ranked, out, pool, &mut tables)?;
+    tables.insert(RANKS.to_owned(), ranked.ranks_digest.clone());
+    let found = Found {
+        baseline,
+        curves,
+        verification,
+        fallbacks: fallbacks(&manifest)?,
+        pareto: pareto.unwrap_or_default(),
+        sensitivity: analysis.as_ref().map(|a| a.summary.clone()),
+        optimize: optimized.as_ref().map(|o| o.summary.clone()),
+    };
+    let mut summary = summary_of(study, &ranked, &inputs.compute, found);
+    misses_and_cases(study, &ranked, &written, &mut summary)?;
+    tables.insert(SUMMARY.to_owned(), out.summary(&summary)?);
+    manifest.configs.parts = ranked.parts.clone();
+    manifest.tables = tables;
+    manifest.optimize = optimized.map(|o| o.parts);
+    manifest.ranked = true;
+    out.manifest(&manifest)?;
+    let replaced = replaced.len() as u64;
+    Ok(Finished { ranked, analysis, summary, replaced, manifest })
+}
 
+/// The ranking with the verification beside it: the configurations the fast route
+/// got wrong replaced by the reference route's records, ranked again until every
+/// reported configuration is checked.
+struct Checked<'a> {
+    study: &'a Study,
+    out: &'a ResultsWriter,
+    /// Configurations listed per ranking (the best and the curves).
+    keep: usize,
+    verifier: Verifier<'a>,
+    /// The reference route's records of the configurations it corrected.
+    replaced: BTreeMap<u64, Record>,
+}
+
+impl Checked<'_> {
+    /// Step 1: the keyed sample `sampled` checked, then `configs` ranked into the
+    /// folder, each ranking's best checked as the pass finds it.
+    fn rank_verified(&mut self, sampled: &[u64], configs: &[Source]) -> Result<Ranked> {
+        let fixes = self.verifier.check_new(sampled, true, false);
+        self.replaced.extend(fixes.into_iter().map(|r| (r.id, r)));
+        self.rank(configs)
+    }
+
+    /// Ranks `configs` into the folder with the replacements so far, checking each
+    /// ranking's best on its own evaluation.
+    fn rank(&mut self, configs: &[Source]) -> Result<Ranked> {
+        let Checked { study, out, keep, verifier, replaced } = self;
+        let check = &mut |ids: &[u64]| Ok(verifier.check_new(ids, false, false));
+        Ok(rank_into(study, configs, out, *keep, FAILURES_LISTED, replaced, check)?)
+    }
+
+    /// The ranking again over its own parts, with `fixes` replacing their records.
+    fn rerank(&mut self, ranked: &Ranked, fixes: Vec<Record>) -> Result<Ranked> {
+        self.replaced.extend(fixes.into_iter().map(|r| (r.id, r)));
+        let written = part_sources(self.out.dir(), Phase::Configs, &ranked.parts);
+        self.rank(&written)
+    }
+
+    /// Step 2, with `[robust]`: each ranking's best has its cases checked by the
+    /// reference route too (as many evaluations again as it has cases: the best
+    /// alone), ranked again until the best are checked.
+    fn robust_best(&mut self, mut ranked: Ranked) -> Result<Ranked> {
+        if self.study.robust.is_none() {
+            return Ok(ranked);
+        }
+        loop {
+            let best: Vec<u64> =
+                ranked.best.iter().filter_map(|b| b.first()).map(|r| r.id).collect();
+            let fixes = self.verifier.check_new(&best, false, true);
+            if fixes.is_empty() {
+                return Ok(ranked);
+            }
+            ranked = self.rerank(&ranked, fixes)?;
+        }
+    }
+
+    /// Step 3, with `[rank] pareto`: the fronts over the ranked parts, their members
+    /// checked; one the fast route got wrong takes the reference route's record, and
+    /// the ranking and the fronts are redone.
+    fn fronts(
+        &mut self,
+        mut ranked: Ranked,
+        pool: &rayon::ThreadPool,
+    ) -> Result<(Ranked, Option<Vec<summary::Front>>)> {
+        if self.study.rank.pareto.is_empty() || ranked.parts.is_empty() {
+            return Ok((ranked, None));
+        }
+        loop {
+            let written = part_sources(self.out.dir(), Phase::Configs, &ranked.parts);
+            let (fronts, members) = pareto_fronts(self.study, &written, pool)?;
+            let fixes = self.verifier.check_new(&members, false, false);
+            if fixes.is_empty() {
+                return Ok((ranked, Some(fronts)));
+            }
+            ranked = self.rerank(&ranked, fixes)?;
+        }
+    }
+}
+
+/// The curves step: `curves.parquet` of the baseline and each ranking's best
+/// (`[output] curves_top` of each, each once) written into `out` and its digest
+/// into `tables`; the baseline (evaluated once, its `[robust]` cases as many as a
+/// configuration's) and the configurations drawn, as the summary lists them.
+fn curves(
+    study: &Study,
+    ranked: &Ranked,
+    out: &ResultsWriter,
+    pool: &rayon::ThreadPool,
+    tables: &mut BTreeMap<String, String>,
+) -> Result<(summary::Configuration, Vec<summary::Configuration>)> {
     let schema = Schema::configs(study);
     let mut curve_configs = vec![(None, study.base)];
-    // The baseline (its `[robust]` cases as many as a configuration's) evaluated once,
-    // for its curves and the summary.
     let record = pool.install(|| baseline_record(study, &schema));
     let baseline = summary::Configuration::of(&schema, &record, None, None);
     let mut curve_records = vec![baseline.clone()];
@@ -190,40 +251,30 @@ pub fn finish(
             }
         }
     }
-    let curves = out.parquet(CURVES, &mut curves_table(study, &curve_configs).frame()?)?;
-    tables.insert(CURVES.to_owned(), curves);
-    tables.insert(RANKS.to_owned(), ranked.ranks_digest.clone());
-    let found = Found {
-        baseline,
-        curves: curve_records,
-        verification,
-        fallbacks: fallbacks(&manifest)?,
-        pareto: pareto.unwrap_or_default(),
-        sensitivity: analysis.as_ref().map(|a| a.summary.clone()),
-        optimize: optimized.as_ref().map(|o| o.summary.clone()),
-    };
-    let mut summary = summary_of(study, &ranked, &inputs.compute, found);
-    // A ranking with nothing feasible says how close it came.
-    // A shard whose slice is empty has no part, and no configuration to miss by.
+    let digest = out.parquet(CURVES, &mut curves_table(study, &curve_configs).frame()?)?;
+    tables.insert(CURVES.to_owned(), digest);
+    Ok((baseline, curve_records))
+}
+
+/// The summary's sections over the ranked parts `written`: a ranking with nothing
+/// feasible says how close it came (a shard whose slice is empty has no part and
+/// nothing to miss by), and `[robust]` what its cases were.
+fn misses_and_cases(
+    study: &Study,
+    ranked: &Ranked,
+    written: &[Source],
+    summary: &mut Summary,
+) -> Result<()> {
     if !study.constraints.is_empty() && !ranked.parts.is_empty() {
-        let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
         for r in summary.rankings.iter_mut().filter(|r| r.best.is_empty()) {
-            r.nearest_misses = Some(nearest_misses(study, &written, &r.metric_column)?);
+            r.nearest_misses = Some(nearest_misses(study, written, &r.metric_column)?);
         }
     }
     if let Some(r) = &study.robust {
-        let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
         let ok = ranked.rows - ranked.failed;
-        summary.robust = Some(crate::robust::summary(r, &written, ok).context("[robust]")?);
+        summary.robust = Some(crate::robust::summary(r, written, ok).context("[robust]")?);
     }
-    tables.insert(SUMMARY.to_owned(), out.summary(&summary)?);
-    manifest.configs.parts = ranked.parts.clone();
-    manifest.tables = tables;
-    manifest.optimize = optimized.map(|o| o.parts);
-    manifest.ranked = true;
-    out.manifest(&manifest)?;
-    let replaced = replaced.len() as u64;
-    Ok(Finished { ranked, analysis, summary, replaced, manifest })
+    Ok(())
 }
 
 /// How many nearest misses a ranking with nothing feasible lists.

@@ -187,7 +187,7 @@ pub struct Axis {
 #[serde(deny_unknown_fields)]
 pub struct Sampling {
     /// `lhs` or `sobol`.
-    pub method: String,
+    pub method: study_spec::SamplingMethod,
     /// Samples.
     pub samples: u64,
     /// Seed.
@@ -294,7 +294,7 @@ pub struct Rank {
     /// The metric ranked by.
     pub by: String,
     /// `asc` (lowest first) or `desc`.
-    pub order: String,
+    pub order: study_spec::Order,
     /// Configurations listed per ranking.
     pub top: usize,
     /// The metric's unit.
@@ -749,7 +749,7 @@ pub struct ToleranceSummary {
     /// The half-width (uniform) or standard deviation (normal) of `u`.
     pub relative: f64,
     /// `uniform` or `normal`.
-    pub distribution: String,
+    pub distribution: study_spec::robust::Distribution,
 }
 
 /// `[optimize]`: the best design between the grid points under the study's bounds,
@@ -762,7 +762,7 @@ pub struct OptimizeSummary {
     /// The objective's column.
     pub objective: String,
     /// `asc` (minimised) or `desc`.
-    pub order: String,
+    pub order: study_spec::Order,
     /// The variables, each continuous over its range (`values`: its ends).
     pub variables: Vec<Axis>,
     /// Local searches run (of the problem, its relaxations and the front).
@@ -856,7 +856,7 @@ pub struct TradeOff {
     /// The bounded columns.
     pub columns: Vec<String>,
     /// `max` or `min`: which side the values bound.
-    pub side: String,
+    pub side: study_spec::Side,
     /// One per value, increasing.
     pub points: Vec<FrontPoint>,
     /// Whether the objective improves (or holds, within the tolerance) as the bound

@@ -21,7 +21,7 @@ use solver_core::exposure::{ACTION_VALUE, LIMIT_VALUE, VDV_ACTION_VALUE, VDV_LIM
 use solver_core::fast::Scratch;
 use solver_core::frf::frf;
 use solver_core::{Dof, Input, Model, Params};
-use study_spec::{Order, Study};
+use study_spec::Study;
 
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -342,11 +342,7 @@ fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found:
         .collect();
     let sampling = study.sampling.as_ref().map(|s| {
         let s = s.spec();
-        summary::Sampling {
-            method: format!("{:?}", s.method).to_lowercase(),
-            samples: s.samples,
-            seed: s.seed,
-        }
+        summary::Sampling { method: s.method, samples: s.samples, seed: s.seed }
     });
     let rankings = rankings(study)
         .into_iter()
@@ -422,7 +418,7 @@ fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found:
         constraints: constraints(study, ranked),
         rank: summary::Rank {
             by: study.metric_label(study.rank.by),
-            order: if study.rank.order == Order::Asc { "asc" } else { "desc" }.to_owned(),
+            order: study.rank.order,
             top: study.rank.top,
             unit: study.metric_unit(study.rank.by).to_owned(),
         },

@@ -477,7 +477,7 @@ pub fn optimize(
             RELAX * 100.0,
         ),
         objective: opt.objective.clone(),
-        order: if opt.order == Order::Asc { "asc" } else { "desc" }.to_owned(),
+        order: opt.order,
         variables: opt
             .variables
             .iter()
@@ -607,13 +607,7 @@ fn trade_off(
             reached_by,
         }
     });
-    summary::TradeOff {
-        columns: f.columns.clone(),
-        side: if f.side == Side::Min { "min" } else { "max" }.to_owned(),
-        points,
-        monotone,
-        target,
-    }
+    summary::TradeOff { columns: f.columns.clone(), side: f.side, points, monotone, target }
 }
 
 /// Where a front `values` (bound values from the tightest to the loosest, each with

@@ -219,7 +219,7 @@ pub fn summary(
     ok: u64,
 ) -> crate::error::Result<results::summary::RobustSummary> {
     use results::summary::{RobustSummary, ScenarioSummary, ToleranceSummary};
-    use study_spec::robust::{CASES_COLUMN, Distribution};
+    use study_spec::robust::CASES_COLUMN;
     // The cases each configuration's statistics were taken over, summed (none in an
     // empty slice).
     let counted: f64 = if configs.is_empty() {
@@ -251,11 +251,7 @@ pub fn summary(
             .map(|t| ToleranceSummary {
                 params: t.params.iter().map(|p| p.name().to_owned()).collect(),
                 relative: t.relative,
-                distribution: match t.distribution {
-                    Distribution::Uniform => "uniform",
-                    Distribution::Normal => "normal",
-                }
-                .to_owned(),
+                distribution: t.distribution,
             })
             .collect(),
         samples: robust.samples,

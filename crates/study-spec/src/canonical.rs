@@ -10,8 +10,8 @@ use solver_core::{DrumPoint, Excitation, Param, Params};
 
 use crate::robust::{self, CaseBound, Robust, RobustMetric, Scenario, Tolerance};
 use crate::{
-    Axis, Bound, Effect, FrontSpec, Metric, Optimize, Order, Ranking, Sampling, SamplingMethod,
-    Sensitivity, Side, Study,
+    Axis, Bound, Effect, FrontSpec, Metric, Optimize, Ranking, Sampling, SamplingMethod,
+    Sensitivity, Study,
 };
 
 impl Study {
@@ -61,7 +61,7 @@ impl Study {
             "axes": axes.iter().map(axis).collect::<Vec<_>>(),
             "rank": {
                 "by": self.metric_label(*by),
-                "order": order_name(*order),
+                "order": order.to_string(),
                 "top": top,
                 "pareto": metric_names(pareto),
             },
@@ -119,13 +119,6 @@ fn params(p: &Params) -> serde_json::Map<String, Value> {
     Param::ALL.iter().map(|&q| (q.name().to_owned(), json!(p.get(q)))).collect()
 }
 
-fn order_name(o: Order) -> &'static str {
-    match o {
-        Order::Asc => "asc",
-        Order::Desc => "desc",
-    }
-}
-
 fn operation(o: &Operation, name: &str) -> Value {
     let Operation { speed, gd0, waviness, direction, drum, hours } = o;
     json!({
@@ -171,7 +164,7 @@ fn optimize_form(o: &Optimize) -> Value {
     } = o;
     json!({
         "objective": objective,
-        "order": order_name(*order),
+        "order": order.to_string(),
         "starts": starts,
         "max_evaluations": max_evaluations,
         "tolerance": tolerance,
@@ -181,7 +174,7 @@ fn optimize_form(o: &Optimize) -> Value {
             let FrontSpec { columns, side, values } = f;
             json!({
                 "columns": columns,
-                "side": if *side == Side::Min { "min" } else { "max" },
+                "side": side.to_string(),
                 "values": values,
             })
         }),

@@ -357,8 +357,9 @@ pub struct FrontSpec {
     pub values: Vec<f64>,
 }
 
-/// Ascending or descending ranking.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Ascending or descending ranking (`asc`, `desc` in the summary).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Order {
     /// Smallest first (the default: lower acceleration is better).
     Asc,
@@ -379,8 +380,10 @@ pub struct Ranking {
     pub pareto: Vec<Metric>,
 }
 
-/// A space-filling design in place of the grid (`[sampling]`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A space-filling design in place of the grid (`[sampling]`; `lhs`, `sobol` in the
+/// summary).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum SamplingMethod {
     /// A Latin hypercube: one sample in each of `samples` strata of every axis.
     Lhs,
@@ -526,8 +529,9 @@ pub struct Study {
     pub robust: Option<Robust>,
 }
 
-/// Which side of a column's range a [`Bound`] limits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which side of a column's range a [`Bound`] limits (`min`, `max` in the summary).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Side {
     /// `column >= value`.
     Min,
@@ -744,6 +748,33 @@ impl Study {
         }
     }
 
+    /// Whether `metric` is a daily exposure ([`Metric::is_exposure`]) or a `[robust]`
+    /// statistic that is one (its best, worst, mean, a quantile or a scenario's own
+    /// value of an A(8); not a share or a count).
+    pub fn is_exposure(&self, metric: Metric) -> bool {
+        match (metric, &self.robust) {
+            (Metric::Robust(k), Some(r)) => {
+                let c = &r.columns[usize::from(k)];
+                let value = matches!(
+                    c.stat,
+                    robust::Stat::Best
+                        | robust::Stat::Worst
+                        | robust::Stat::Mean
+                        | robust::Stat::Quantile(_)
+                        | robust::Stat::Scenario(_)
+                );
+                value && c.metric.is_some_and(|j| r.metrics[j].metric.is_exposure())
+            }
+            (m, _) => m.is_exposure(),
+        }
+    }
+
+    /// Whether result column `column` is [`Study::is_exposure`]: the column's metric
+    /// looked up among the study's (a column that names none is not).
+    pub fn is_exposure_column(&self, column: &str) -> bool {
+        self.metric_named("", column).is_ok_and(|m| self.is_exposure(m))
+    }
+
     /// The name of `metric` as a study writes it: [`Metric::name`], prefixed with
     /// `op_{operation}_` for the metrics of one operation (`op_compaction_seat_z_aw`);
     /// result columns add the drum tag to those that depend on the drum point.
@@ -764,6 +795,26 @@ impl Study {
     }
 }
 
+impl fmt::Display for Side {
+    /// `min` or `max`, as the summary writes it.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Side::Min => "min",
+            Side::Max => "max",
+        })
+    }
+}
+
+impl fmt::Display for Order {
+    /// `asc` or `desc`, as the summary writes it.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Order::Asc => "asc",
+            Order::Desc => "desc",
+        })
+    }
+}
+
 impl fmt::Display for Effect {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -775,6 +826,40 @@ impl fmt::Display for Effect {
                 let names: Vec<&str> = ps.iter().map(|p| p.name()).collect();
                 write!(f, "sets {} = v", names.join(", "))
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exposures_and_their_statistics_are_known_by_their_metric() {
+        // A day with [robust] over a8 and sag_s in a cold scenario: the exposures and
+        // the statistics of a8 that are A(8)s (its worst, mean, quantile, a scenario's
+        // own) are exposures; the share of cases above, the count, the sag's
+        // statistics and the per-drum metrics are not; a name that is no column is
+        // none. Looked up through the study's metrics, not by the name's shape.
+        let s = Study::from_toml(
+            "name = \"e\"\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n[[operation]]\nname = \"compaction\"\nspeed_kmh = 4.0\nroad = \"D\"\nhours = 8.0\n[robust]\nmetrics = [\"a8\", \"sag_s\"]\nquantiles = [0.95]\nexceed = { a8 = 0.5 }\nsamples = 4\n[[robust.scenario]]\nname = \"cold\"\nfactor = { k_c1 = 1.8 }\n[[robust.tolerance]]\nparams = \"k_s\"\nrelative = 0.1\n",
+            "e.toml",
+        )
+        .unwrap();
+        for c in ["a8", "a8_z", "a8_x", "a8_q95", "a8_worst", "a8_mean", "a8_best", "sc_cold_a8"] {
+            assert!(s.is_exposure_column(c), "{c}");
+        }
+        for c in [
+            "a8_p_exceed",
+            "robust_cases",
+            "sag_s_worst",
+            "sc_cold_sag_s",
+            "seat_aw_28hz",
+            "op_compaction_av",
+            "vdv_z",
+            "not_a_column",
+        ] {
+            assert!(!s.is_exposure_column(c), "{c}");
         }
     }
 }

@@ -153,6 +153,12 @@ impl Metric {
         Metric::of_operation(o).into_iter().find(|m| m.name() == name)
     }
 
+    /// Whether it is a daily exposure (`A_z(8)`, `A_x(8)`, `A(8)`), set against the
+    /// Directive's action and limit values.
+    pub fn is_exposure(self) -> bool {
+        matches!(self, Metric::A8Z | Metric::A8X | Metric::A8)
+    }
+
     /// What the metric's columns are tagged with.
     pub fn tag(self) -> Tag {
         match self {

@@ -113,8 +113,10 @@ impl Scenario {
     }
 }
 
-/// How a tolerance's relative deviation `u` is drawn.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How a tolerance's relative deviation `u` is drawn (`uniform`, `normal` in the
+/// summary).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Distribution {
     /// Uniform in `[-relative, relative]`.
     Uniform,

@@ -114,22 +114,6 @@ enum Target {
 /// The figure's width, pixels.
 const WIDTH: u32 = 900;
 
-/// Whether `column` is a daily exposure or a statistic of one over scenarios and
-/// tolerances (`a8`, `a8_q95`, `sc_cold_a8_z`): an A(8), set against the Directive.
-fn exposure_column(column: &str) -> bool {
-    use crate::report::format::is_exposure;
-    // A statistic over the cases: `{m}_worst`, `{m}_mean`, `{m}_q{digits}`.
-    let stat = ["_worst", "_mean"].iter().find_map(|s| column.strip_suffix(s)).or_else(|| {
-        let (m, q) = column.rsplit_once("_q")?;
-        (!q.is_empty() && q.chars().all(|c| c.is_ascii_digit())).then_some(m)
-    });
-    // A scenario's own value: `sc_{name}_{m}`.
-    let scenario = column.strip_prefix("sc_").is_some_and(|r| {
-        ["a8", "a8_z", "a8_x"].iter().any(|m| r.strip_suffix(m).is_some_and(|n| n.ends_with('_')))
-    });
-    is_exposure(column) || stat.is_some_and(is_exposure) || scenario
-}
-
 impl HeatMap {
     fn load(src: &Sources<'_>, column: String, named: Option<(&str, &str)>) -> Result<Self> {
         let (dir, study) = (src.dir, src.study);
@@ -213,7 +197,7 @@ impl HeatMap {
         let xy = (study.axes[axes.0].clone(), study.axes[axes.1].clone());
         let unit = study.metric_unit(study.rank.by);
         let labels = (axis_label(&xy.0), axis_label(&xy.1), column_label(study, &column));
-        let exposure = exposure_column(&column);
+        let exposure = study.is_exposure(study.rank.by);
         let mut entries = Vec::new();
         if bounded && any_feasible {
             let what = format!("best feasible: {} = {}", column, short(best.2));
@@ -805,17 +789,5 @@ mod tests {
         super::super::write(tmp.path(), "small", &small).unwrap();
         let svg = std::fs::read_to_string(tmp.path().join("small.svg")).unwrap();
         assert!(!svg.contains("<image") && svg.matches("<rect").count() >= 992);
-    }
-
-    #[test]
-    fn exposures_and_their_statistics_are_recognised() {
-        for c in
-            ["a8", "a8_z", "a8_x", "a8_q95", "a8_worst", "a8_mean", "sc_cold_a8", "sc_heavy_a8_z"]
-        {
-            assert!(exposure_column(c), "{c}");
-        }
-        for c in ["a8_p_exceed", "seat_aw_28hz", "op_compaction_av", "sag_c1", "sc_cold_sag_c1"] {
-            assert!(!exposure_column(c), "{c}");
-        }
     }
 }

@@ -28,6 +28,8 @@ struct Row {
 pub struct Spread {
     /// The metric's column: the figure's variant.
     pub column: String,
+    /// Whether it is a daily exposure (the action value drawn).
+    exposure: bool,
     unit: String,
     /// The factor from SI to the unit drawn (sags and strokes in mm).
     factor: f64,
@@ -74,6 +76,7 @@ pub fn load(src: &Sources<'_>) -> Vec<Spread> {
                 })
                 .collect();
             Spread {
+                exposure: src.study.is_exposure_column(m),
                 column: m.clone(),
                 unit: unit.replace("^2", "²"),
                 factor,
@@ -99,10 +102,6 @@ impl Spread {
         (1100, 184 + 34 * self.rows.len() as u32)
     }
 
-    fn exposure(&self) -> bool {
-        crate::report::format::is_exposure(&self.column)
-    }
-
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Drawn<DB> {
         let k = self.factor;
         let mut xs: Vec<f64> = Vec::new();
@@ -111,7 +110,7 @@ impl Spread {
             xs.extend(r.nominal.iter().chain(&r.quantiles).chain(ends).map(|v| v * k));
             xs.extend(r.scenarios.iter().flatten().map(|v| v * k));
         }
-        if self.exposure() {
+        if self.exposure {
             xs.push(ACTION_VALUE);
         }
         let (lo, hi) = extent(xs);
@@ -196,7 +195,7 @@ impl Spread {
                 .label(name.as_str())
                 .legend(move |(x, y)| TriangleMarker::new((x + 9, y), 5, c.filled()));
         }
-        if self.exposure() {
+        if self.exposure {
             for (x, name, dashed) in
                 [(ACTION_VALUE, "action value 0.5", true), (LIMIT_VALUE, "limit value 1.15", false)]
             {

@@ -49,13 +49,13 @@ impl TradeOff {
             f.points.iter().filter_map(|p| Some((p.value * x_scale, value(p)?))).collect();
         let grid =
             f.points.iter().filter_map(|p| Some((p.value * x_scale, p.grid_best?))).collect();
-        let side = if f.side == "min" { "≥" } else { "≤" };
+        let side = if f.side == study_spec::Side::Min { "≥" } else { "≤" };
         Some(Self {
             x_label: format!("{} {side} value ({unit})", f.columns.join(", ")),
             y_label: format!("{} ({y_unit})", o.objective),
             optimum,
             grid,
-            exposure: crate::report::format::is_exposure(&o.objective),
+            exposure: src.study.is_exposure_column(&o.objective),
         })
     }
 

@@ -10,12 +10,6 @@ use study_spec::columns::MetricColumn;
 /// A(8) is the largest of three axes and the plane model has two.
 pub const VERDICT_SCOPE: &str = "A(8) of the x and z axes: Directive 2002/44/EC takes the largest of 1.4 a_wx, 1.4 a_wy and a_wz, and the plane model has no lateral (y) axis";
 
-/// Whether `column` is a daily exposure, set against the Directive's action and
-/// limit values.
-pub fn is_exposure(column: &str) -> bool {
-    ["a8", "a8_z", "a8_x"].contains(&column)
-}
-
 /// A table header for column `c` of `columns`' study: its name, breakable after
 /// each `_`, and its unit.
 pub fn column_head(columns: &[MetricColumn], c: &str) -> String {

@@ -353,7 +353,7 @@ mod tests {
             },
             rank: Rank {
                 by: "a8".to_owned(),
-                order: "asc".to_owned(),
+                order: study_spec::Order::Asc,
                 top: 10,
                 unit: "m/s^2".to_owned(),
             },

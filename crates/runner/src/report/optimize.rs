@@ -45,7 +45,7 @@ impl Page<'_> {
             h,
             "<p>The best design between the grid points: {} {} over {}, each continuous within its range, under every bound of the study. {} searches, {} evaluations in {} s{}.</p>",
             esc(&o.objective),
-            if o.order == "asc" { "minimised" } else { "maximised" },
+            if o.order == study_spec::Order::Asc { "minimised" } else { "maximised" },
             esc(&o
                 .variables
                 .iter()
@@ -250,7 +250,7 @@ impl Page<'_> {
                     num(t.objective),
                     esc(&t.what),
                     esc(&columns),
-                    if f.side == "min" { "down to" } else { "up to" },
+                    if f.side == study_spec::Side::Min { "down to" } else { "up to" },
                     num(at * k),
                     esc(unit)
                 ),
@@ -260,7 +260,7 @@ impl Page<'_> {
                     num(t.objective),
                     esc(&t.what),
                     esc(&columns),
-                    if f.side == "min" { "down to" } else { "up to" },
+                    if f.side == study_spec::Side::Min { "down to" } else { "up to" },
                     num(by * k),
                     esc(unit)
                 ),

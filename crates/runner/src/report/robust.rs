@@ -9,12 +9,10 @@ use std::fmt::Write as _;
 use results::figures::Section;
 use results::summary::{Configuration, RobustSummary};
 use solver_core::exposure::ACTION_VALUE;
-use study_spec::robust::quantile_name;
+use study_spec::robust::{Distribution, quantile_name};
 
 use super::Page;
-use super::format::{
-    change, column_head, esc, head, is_exposure, num, ordinal, plural, pretty, unit_of,
-};
+use super::format::{change, column_head, esc, head, num, ordinal, plural, pretty, unit_of};
 
 impl Page<'_> {
     /// The configurations the robustness table lists: the baseline, then the best of
@@ -35,7 +33,7 @@ impl Page<'_> {
     pub(super) fn robust_finding(&self) -> Option<String> {
         let r = self.s.robust.as_ref()?;
         let q = *r.quantiles.last()?;
-        let m = r.metrics.iter().find(|m| is_exposure(m))?;
+        let m = r.metrics.iter().find(|m| self.study.is_exposure_column(m))?;
         let best = &self.s.rankings.first()?.best;
         if best.is_empty() {
             return None;
@@ -71,7 +69,7 @@ impl Page<'_> {
                 .tolerances
                 .iter()
                 .map(|t| {
-                    let how = if t.distribution == "normal" { "sd" } else { "±" };
+                    let how = if t.distribution == Distribution::Normal { "sd" } else { "±" };
                     format!("{} {how} {} %", t.params.join(" and "), num(t.relative * 100.0))
                 })
                 .collect();
@@ -212,7 +210,7 @@ impl Page<'_> {
             "<th>{}</th></tr></thead>\n<tbody>",
             column_head(&self.columns, "robust_cases")
         );
-        let action = is_exposure(m);
+        let action = self.study.is_exposure_column(m);
         for (label, c) in rows {
             let _ = write!(h, "<tr><td class=\"text\">{}</td>", esc(label));
             for (column, _) in &columns {

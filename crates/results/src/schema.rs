@@ -73,14 +73,15 @@ pub struct Schema {
     pub metrics: Vec<MetricColumn>,
     /// The study's bounds and where each finds its value in a record: they decide
     /// the `feasible` and `violations` columns of a configurations table.
-    pub bounds: Vec<(Bound, Source)>,
+    pub bounds: Vec<(Bound, Place)>,
     /// The bounds' names, as the `violations` column lists them.
     bound_names: Vec<String>,
 }
 
-/// Where a bound finds its column's value in a [`Record`].
+/// Where a numeric column's value is in a [`Record`] (a bound's, an objective's):
+/// found once by [`Schema::source`], read by [`Schema::at`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Source {
+pub enum Place {
     /// A design column (an axis).
     Design(usize),
     /// A parameter.
@@ -229,61 +230,50 @@ impl Schema {
 
     /// The value of bound `k`'s column in record `r` (`None`: absent).
     pub fn bound_value(&self, r: &Record, k: usize) -> Option<f64> {
-        match self.bounds[k].1 {
-            Source::Design(j) => r.design_values.get(j).copied(),
-            Source::Param(p) => Some(r.params.get(p)),
-            Source::ModeHz(j) => r.modes.get(j).map(|m| m.natural_hz),
-            Source::ModeZeta(j) => r.modes.get(j).map(|m| m.zeta),
-            Source::Metric(j) => r.values[j],
-        }
+        Self::at(r, self.bounds[k].1)
     }
 
-    /// The value of numeric column `name` in record `r`: a design column, a
-    /// parameter, a mode's frequency or damping ratio, a metric column (`None`:
-    /// absent, or no column of this schema).
-    pub fn value(&self, r: &Record, name: &str) -> Option<f64> {
-        if let Some(j) = self.design.iter().position(|d| d == name) {
-            return r.design_values.get(j).copied();
+    /// Where numeric column `name` is in this schema's records: a design column, a
+    /// parameter, a mode's frequency or damping ratio, a metric column (`None`: no
+    /// column of this schema). Looked up once (a bound's, an objective's), read by
+    /// [`Schema::at`] at every evaluation.
+    pub fn source(&self, name: &str) -> Option<Place> {
+        if let Some(k) = self.design.iter().position(|d| d == name) {
+            return Some(Place::Design(k));
         }
         if let Some(p) = Param::from_name(name) {
-            return Some(r.params.get(p));
+            return Some(Place::Param(p));
         }
         for k in 0..MODE_COLUMNS {
             let [hz, zeta, _] = study_spec::columns::mode_columns(k + 1);
             if name == hz {
-                return r.modes.get(k).map(|m| m.natural_hz);
+                return Some(Place::ModeHz(k));
             }
             if name == zeta {
-                return r.modes.get(k).map(|m| m.zeta);
+                return Some(Place::ModeZeta(k));
             }
         }
-        let j = self.metrics.iter().position(|m| m.name == name)?;
-        r.values[j]
+        self.metrics.iter().position(|m| m.name == name).map(Place::Metric)
+    }
+
+    /// The value at `source` in record `r` (`None`: absent).
+    pub fn at(r: &Record, source: Place) -> Option<f64> {
+        match source {
+            Place::Design(j) => r.design_values.get(j).copied(),
+            Place::Param(p) => Some(r.params.get(p)),
+            Place::ModeHz(j) => r.modes.get(j).map(|m| m.natural_hz),
+            Place::ModeZeta(j) => r.modes.get(j).map(|m| m.zeta),
+            Place::Metric(j) => r.values[j],
+        }
     }
 
     /// The schema with `bounds` in place of its own (each column must be one of the
     /// study's numeric columns, as validation ensures).
     pub fn with_bounds(mut self, bounds: &[Bound]) -> Self {
-        let source = |c: &str| -> Source {
-            if let Some(k) = self.design.iter().position(|d| d == c) {
-                return Source::Design(k);
-            }
-            if let Some(p) = Param::from_name(c) {
-                return Source::Param(p);
-            }
-            for k in 0..MODE_COLUMNS {
-                let [hz, zeta, _] = study_spec::columns::mode_columns(k + 1);
-                if c == hz {
-                    return Source::ModeHz(k);
-                }
-                if c == zeta {
-                    return Source::ModeZeta(k);
-                }
-            }
-            let j = self.metrics.iter().position(|m| m.name == c);
-            Source::Metric(j.expect("a bound's column is a numeric column of the study"))
+        let source = |b: &Bound| {
+            self.source(&b.column).expect("a bound's column is a numeric column of the study")
         };
-        self.bounds = bounds.iter().map(|b| (b.clone(), source(&b.column))).collect();
+        self.bounds = bounds.iter().map(|b| (b.clone(), source(b))).collect();
         self.bound_names = bounds.iter().map(Bound::name).collect();
         self
     }

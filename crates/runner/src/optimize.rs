@@ -28,7 +28,7 @@ use polars::prelude::{
 use rayon::prelude::*;
 use results::layout::{OPTIMUM, Phase, part_file};
 use results::manifest::{Part, PhaseParts};
-use results::schema::{Record, Schema};
+use results::schema::{Place, Record, Schema};
 use results::store::{Source, read_sources};
 use results::summary::{self, Configuration, Deviation, FrontPoint, OptimizeSummary, Optimum};
 use results::writer::ResultsWriter;
@@ -74,6 +74,8 @@ struct Task {
 /// converged, its part.
 struct Ran {
     task: Task,
+    /// Where each of the task's bounds' columns is in the records.
+    places: Vec<Place>,
     records: Vec<Record>,
     best: Option<usize>,
     converged: bool,
@@ -86,6 +88,8 @@ struct Problem<'a> {
     opt: &'a Optimize,
     /// The evaluations' layout, with the study's own bounds.
     schema: Schema,
+    /// Where the objective's column is in the evaluations' records.
+    objective: Place,
     /// `+1` to minimise, `-1` to maximise.
     sign: f64,
     /// Evaluation ids per search: its budget, `max_evaluations`.
@@ -95,14 +99,22 @@ struct Problem<'a> {
 impl Problem<'_> {
     /// The objective of `r`, signed to be minimised (NaN where absent).
     fn objective(&self, r: &Record) -> f64 {
-        self.schema.value(r, &self.opt.objective).map_or(f64::NAN, |v| self.sign * v)
+        Schema::at(r, self.objective).map_or(f64::NAN, |v| self.sign * v)
     }
 
-    /// Each of `bounds`' slack at `r`: `>= 0` where it holds with [`MARGIN`] to spare.
-    fn slacks(&self, r: &Record, bounds: &[Bound]) -> Vec<f64> {
+    /// Where each of `bounds`' columns is in the evaluations' records.
+    fn places(&self, bounds: &[Bound]) -> Vec<Place> {
+        let source = |b: &Bound| self.schema.source(&b.column).expect("a validated bound's column");
+        bounds.iter().map(source).collect()
+    }
+
+    /// Each of `bounds`' slack at `r` (their columns at `places`): `>= 0` where it
+    /// holds with [`MARGIN`] to spare.
+    fn slacks(&self, r: &Record, bounds: &[Bound], places: &[Place]) -> Vec<f64> {
         bounds
             .iter()
-            .map(|b| match self.schema.value(r, &b.column) {
+            .zip(places)
+            .map(|(b, &at)| match Schema::at(r, at) {
                 Some(v) if r.is_ok() => slack(b, v) - MARGIN,
                 _ => -1.0,
             })
@@ -138,14 +150,17 @@ impl Problem<'_> {
         let mut scratch = Scratch::default();
         let mut records: Vec<Record> = Vec::new();
         let first_id = task.index * self.stride;
+        let places = self.places(&task.bounds);
         let outcome = minimize(&search, |x| {
             let k = records.len() as u64;
             let mut design = vec![task.index as f64, k as f64];
             design.extend_from_slice(x);
             let params = self.opt.params(self.study, x);
             let r = eval.record(first_id + k, BASELINE_KEY, design, params, &mut scratch);
-            let value =
-                Value { objective: self.objective(&r), constraints: self.slacks(&r, &task.bounds) };
+            let value = Value {
+                objective: self.objective(&r),
+                constraints: self.slacks(&r, &task.bounds, &places),
+            };
             records.push(r);
             value
         });
@@ -165,7 +180,7 @@ impl Problem<'_> {
             fallbacks: Default::default(),
             digest,
         };
-        Ok(Ran { task, records, best, converged: outcome.converged, part })
+        Ok(Ran { task, places, records, best, converged: outcome.converged, part })
     }
 
     /// The variables' values of configuration `row` of the design table `t`.
@@ -193,9 +208,8 @@ fn binding(schema: &Schema, r: &Record) -> Vec<String> {
     schema
         .bounds
         .iter()
-        .map(|(b, _)| b)
-        .filter(|b| schema.value(r, &b.column).is_some_and(|v| slack(b, v).abs() <= BINDS_WITHIN))
-        .map(Bound::name)
+        .filter(|(b, at)| Schema::at(r, *at).is_some_and(|v| slack(b, v).abs() <= BINDS_WITHIN))
+        .map(|(b, _)| b.name())
         .collect()
 }
 
@@ -317,10 +331,13 @@ pub fn optimize(
     let Some(opt) = &study.optimize else { return Ok(None) };
     let started = std::time::Instant::now();
     let names: Vec<String> = opt.variables.iter().map(|v| v.name.clone()).collect();
+    let schema = Schema::optimize(study, &names);
+    let objective = schema.source(&opt.objective).expect("a validated objective's column");
     let problem = Problem {
         study,
         opt,
-        schema: Schema::optimize(study, &names),
+        schema,
+        objective,
         sign: if opt.order == Order::Asc { 1.0 } else { -1.0 },
         stride: opt.max_evaluations as u64,
     };
@@ -389,7 +406,7 @@ pub fn optimize(
                     .clone()
                     .with_bounds(&r.task.bounds)
                     .feasible(rec)
-                    .then(|| problem.schema.value(rec, &opt.objective).unwrap_or(f64::NAN))
+                    .then(|| Schema::at(rec, problem.objective).unwrap_or(f64::NAN))
             });
             let base = b.configuration.value(&opt.objective);
             let bound = &study.constraints[j];
@@ -512,7 +529,8 @@ fn best_of(p: &Problem<'_>, runs: &[Ran]) -> Option<usize> {
 fn best_of_refs(p: &Problem<'_>, runs: &[&Ran]) -> Option<usize> {
     let key = |r: &Ran| -> Option<(f64, f64)> {
         let rec = &r.records[r.best?];
-        let violation: f64 = p.slacks(rec, &r.task.bounds).iter().map(|s| (-s).max(0.0)).sum();
+        let violation: f64 =
+            p.slacks(rec, &r.task.bounds, &r.places).iter().map(|s| (-s).max(0.0)).sum();
         Some(if violation == 0.0 { (0.0, p.objective(rec)) } else { (violation, 0.0) })
     };
     (0..runs.len()).filter(|&k| key(runs[k]).is_some()).reduce(|a, b| {
@@ -659,7 +677,7 @@ fn optimum_table(p: &Problem<'_>, ran: &[Ran], rows: &[(usize, Option<f64>)]) ->
         binding.push(self::binding(&schema, rec).join(","));
         // A front's searches leave out the study's bounds on the objective: the ones
         // its point breaks (none on the problem's rows, which hold them).
-        let broken = match (v, p.schema.value(rec, &p.opt.objective)) {
+        let broken = match (v, Schema::at(rec, p.objective)) {
             (Some(_), Some(x)) => p.objective_breaks(x),
             _ => Vec::new(),
         };

@@ -541,3 +541,80 @@ fn frame_difference(a: &DataFrame, b: &DataFrame, first_row: usize) -> Option<St
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use polars::prelude::{Column, ParquetWriter};
+    use study_spec::Side;
+
+    use super::*;
+    use crate::manifest::Part;
+
+    #[test]
+    fn the_nearest_misses_break_the_fewest_bounds_by_the_least_and_each_bound_reaches_its_best() {
+        // Five configurations under a8 <= 0.5 and sag <= 0.05, by hand:
+        //   id  a8    sag    breaks          relative violation
+        //   0   0.60  0.040  a8              0.2
+        //   1   0.45  0.060  sag             0.2 (0.01 / 0.05)
+        //   2   0.90  0.080  a8, sag         0.8 + 0.6
+        //   3   0.52  0.045  a8              0.04
+        //   4   (failed, not evaluated)
+        // Nearest first: 3 (one bound, 0.04), then 0 and 1 (one bound, 0.2 each; the
+        // metric a8 ascending breaks the tie: 1 at 0.45 before 0 at 0.60), then 2.
+        // Reach: a8's best 0.45 (config 1, with sag 0.06), sag's 0.04 (config 0).
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("part-0.parquet");
+        let mut df = DataFrame::new(
+            5,
+            vec![
+                Column::new("config_id".into(), [0u64, 1, 2, 3, 4]),
+                Column::new("status".into(), ["ok", "ok", "ok", "ok", "not physical"]),
+                Column::new("scale".into(), [0.5f64, 0.6, 0.7, 0.8, 0.9]),
+                Column::new("a8".into(), [Some(0.6f64), Some(0.45), Some(0.9), Some(0.52), None]),
+                Column::new(
+                    "sag".into(),
+                    [Some(0.04f64), Some(0.06), Some(0.08), Some(0.045), None],
+                ),
+            ],
+        )
+        .unwrap();
+        ParquetWriter::new(std::fs::File::create(&path).unwrap()).finish(&mut df).unwrap();
+        let digest = crate::store::digest(&std::fs::read(&path).unwrap());
+        let part = Part {
+            file: "part-0.parquet".to_owned(),
+            rows: 5,
+            first_id: 0,
+            last_id: 4,
+            fallbacks: Default::default(),
+            digest,
+        };
+        let bound =
+            |column: &str, value: f64| Bound { column: column.to_owned(), side: Side::Max, value };
+        let bounds = [bound("a8", 0.5), bound("sag", 0.05)];
+        let m = nearest_misses(
+            &[Source { path, part }],
+            "a8",
+            Order::Asc,
+            &["scale".to_owned()],
+            &bounds,
+            10,
+        )
+        .unwrap();
+        let ids: Vec<u64> = m.misses.iter().map(|x| x.config_id).collect();
+        assert_eq!(ids, [3, 1, 0, 2]);
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12;
+        for (x, want) in m.misses.iter().zip([0.04, 0.2, 0.2, 1.4]) {
+            assert!(
+                close(x.violation, want),
+                "config {}: {} against {want}",
+                x.config_id,
+                x.violation
+            );
+        }
+        assert_eq!(m.misses[3].violated, ["a8<=0.5", "sag<=0.05"]);
+        assert_eq!(m.misses[0].axes["scale"].to_bits(), 0.8f64.to_bits());
+        assert_eq!((m.reach[0].best, m.reach[0].config_id), (Some(0.45), Some(1)));
+        assert_eq!(m.reach[0].values["sag"], Some(0.06));
+        assert_eq!((m.reach[1].best, m.reach[1].config_id), (Some(0.04), Some(0)));
+    }
+}

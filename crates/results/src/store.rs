@@ -374,3 +374,57 @@ pub(crate) fn map_parts<T: Send>(
     done.sort_by_key(|(k, _)| *k);
     done.into_iter().map(|(_, r)| r).collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use polars::prelude::{Column, DataFrame, ParquetWriter};
+
+    use super::*;
+
+    fn source(first_id: u64, last_id: u64, file: &str) -> Source {
+        let part = Part {
+            file: file.to_owned(),
+            rows: last_id + 1 - first_id,
+            first_id,
+            last_id,
+            fallbacks: Default::default(),
+            digest: String::new(),
+        };
+        Source { path: PathBuf::from(file), part }
+    }
+
+    #[test]
+    fn a_tiling_holds_every_id_once_or_says_where_it_does_not() {
+        // 0..4 and 4..10 tile 0..10; a gap, an overlap and a short end are each named
+        // with the ids, and an overlap with the file that covers them again.
+        let (a, b) = (source(0, 3, "a.parquet"), source(4, 9, "b.parquet"));
+        assert!(check_tiling(&[a.clone(), b.clone()], 0..10, "configurations").is_ok());
+        let gap = check_tiling(&[a.clone(), source(5, 9, "c")], 0..10, "configurations");
+        assert_eq!(gap.unwrap_err().to_string(), "configurations 4..5 are missing");
+        let twice = check_tiling(&[a.clone(), source(2, 9, "d.parquet")], 0..10, "cases");
+        assert_eq!(twice.unwrap_err().to_string(), "cases 2..4 are covered twice (d.parquet)");
+        let short = check_tiling(&[a, b], 0..12, "configurations");
+        assert_eq!(short.unwrap_err().to_string(), "configurations 10..12 are missing");
+    }
+
+    #[test]
+    fn the_digest_is_xxh3_and_a_changed_part_is_refused() {
+        // XXH3-64 of no bytes is 2d06800538d394c2 (the algorithm's published test
+        // vector). A part read against the digest of its bytes reads; one byte
+        // changed, it is refused as damaged, naming the file.
+        assert_eq!(digest(b""), "2d06800538d394c2");
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("part-0.parquet");
+        let mut df = DataFrame::new(3, vec![Column::new("x".into(), [1.0f64, 2.0, 3.0])]).unwrap();
+        ParquetWriter::new(std::fs::File::create(&path).unwrap()).finish(&mut df).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let read = read_checked(&path, &digest(&bytes), None).unwrap();
+        assert!(read.equals(&df));
+        let mut changed = bytes.clone();
+        let k = changed.len() / 2;
+        changed[k] ^= 1;
+        std::fs::write(&path, &changed).unwrap();
+        let e = read_checked(&path, &digest(&bytes), None).unwrap_err().to_string();
+        assert!(e.contains("part-0.parquet") && e.contains("content changed"), "{e}");
+    }
+}

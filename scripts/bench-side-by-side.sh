@@ -26,11 +26,20 @@
 # 5. The 10^7-configuration studies/overnight-1e7.toml run from start to
 #    finish: wall time, peak RSS, size on disk (OVERNIGHT=0 skips it, ~4 min).
 #
+# Everything printed is also written, dated, into BENCH_DOC (default
+# docs/benchmarks.md) as its section "## The latest run of the script", in place
+# of the one there (BENCH_DOC= leaves the file alone).
+#
 # cabsweep computes the full metric set (modes, five refined peaks, every drum
 # point, ISO weighting, sags, strokes, bounds); the baseline only the five
 # road peaks, as good as its grid spacing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+doc=${BENCH_DOC-docs/benchmarks.md}
+log=$(mktemp)
+# Everything below, printed and kept for the document (the terminal kept on 3, 4).
+exec 3>&1 4>&2 > >(tee "$log") 2>&1
+tee_pid=$!
 n=${N:-4000}
 procs=$(nproc)
 study=studies/speed-400k.toml
@@ -104,3 +113,12 @@ if [[ "${OVERNIGHT:-1}" == 1 ]]; then
     python3 -c "import json; c = json.load(open('$out/summary.json'))['compute']; print(f\"sweep {c['wall_time_s']:.1f} s on {c['threads']} threads\")"
     echo "on disk: $(du -sh "$out" | cut -f1), $(ls "$out/configs" | wc -l) parts"
 fi
+
+# The run into the document: its section replaced (or added at the end), the
+# rest of the file as it was; once tee has written all of it.
+exec 1>&3 2>&4
+wait "$tee_pid"
+if [[ -n "$doc" ]]; then
+    python3 scripts/bench_into_doc.py "$doc" "$log"
+fi
+rm -f "$log"

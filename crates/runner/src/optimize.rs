@@ -704,7 +704,36 @@ fn optimum_table(p: &Problem<'_>, ran: &[Ran], rows: &[(usize, Option<f64>)]) ->
 
 #[cfg(test)]
 mod tests {
-    use super::crossing;
+    use study_spec::{Bound, Side};
+
+    use super::{crossing, slack, without_objective};
+
+    fn bound(column: &str, side: Side, value: f64) -> Bound {
+        Bound { column: column.to_owned(), side, value }
+    }
+
+    #[test]
+    fn a_slack_is_the_distance_inside_a_bound_over_its_limit() {
+        // By hand: 0.04 under a max of 0.05 is 0.2 of the limit inside; 0.0005 over a
+        // min of 0.001 is half the limit outside; a limit of 0 is taken over 1
+        // (round-off only, 1e-15).
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-15;
+        assert!(close(slack(&bound("sag_c1", Side::Max, 0.05), 0.04), 0.2));
+        assert!(close(slack(&bound("sag_s", Side::Min, 0.001), 0.0005), -0.5));
+        assert!(close(slack(&bound("mode1_zeta", Side::Min, 0.0), 0.25), 0.25));
+        assert!(close(slack(&bound("a8", Side::Max, -2.0), -1.0), -0.5));
+    }
+
+    #[test]
+    fn a_front_s_searches_keep_every_bound_but_those_on_the_objective() {
+        let bounds = vec![
+            bound("a8", Side::Max, 0.5),
+            bound("sag_c1", Side::Max, 0.06),
+            bound("a8", Side::Min, 0.1),
+        ];
+        let kept = without_objective(bounds, "a8");
+        assert_eq!(kept, [bound("sag_c1", Side::Max, 0.06)]);
+    }
 
     #[test]
     fn a_crossing_is_interpolated_only_between_two_feasible_points() {

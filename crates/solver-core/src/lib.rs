@@ -39,6 +39,7 @@ pub mod frf;
 pub mod isa;
 pub mod iso2631;
 pub mod law;
+pub mod measured;
 pub mod metrics;
 pub mod model;
 pub mod modes;

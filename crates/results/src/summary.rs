@@ -574,8 +574,9 @@ pub struct Worst {
     pub quantity: String,
     /// How large.
     pub relative_deviation: Deviation,
-    /// What double precision resolves on that configuration, relative (see the
-    /// verification's rule): a deviation below it is rounding of both routes.
+    /// What double precision resolves of that quantity on that configuration,
+    /// relative (see the verification's rule): a deviation below it is rounding of
+    /// both routes (0: not recorded, a summary of an earlier build).
     #[serde(default)]
     pub resolution: f64,
     /// Whether it deviates (it holds the reference route's numbers).

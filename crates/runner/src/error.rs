@@ -82,16 +82,6 @@ impl Error {
         }
         out
     }
-
-    /// The error of a results folder it comes from, if any (for the binary's exit
-    /// code: [`results::Error::kind`]).
-    pub fn results(&self) -> Option<&results::Error> {
-        match self {
-            Error::Results(e) => Some(e),
-            Error::During { source, .. } => source.results(),
-            _ => None,
-        }
-    }
 }
 
 /// A result of the runner.

@@ -45,7 +45,8 @@ pub struct Evaluator<'a> {
     /// inside a point). A point stopped inside its cases is [`INTERRUPTED`].
     pub stop: Option<&'a AtomicBool>,
     /// Whether a point's cases are evaluated side by side on the pool: for a range
-    /// of one point or a few, which alone would keep one thread busy.
+    /// of one point (the driver's chunk of a configuration of many cases), which
+    /// alone would keep one thread busy.
     pub cases_in_parallel: bool,
 }
 
@@ -256,7 +257,12 @@ pub fn evaluate_range(
                  kept: Option<(&Schema, &mut [f64], &mut [RowRest])>| {
         let id = range.start + k as u64;
         let (values, params) = design.point(id);
-        let r = SCRATCH.with_borrow_mut(|scratch| match kept {
+        // This thread's buffers taken out for the point and put back after: no borrow
+        // is held while the point's cases run on the pool, where this thread may take
+        // up another point meanwhile (it then starts from fresh buffers).
+        let mut taken = SCRATCH.with_borrow_mut(Option::take).unwrap_or_default();
+        let scratch = &mut taken;
+        let r = match kept {
             None => eval.record(id, id, values, params, scratch),
             Some((cases, numbers, rest)) => {
                 let w = numbers.len() / per_point;
@@ -269,7 +275,8 @@ pub fn evaluate_range(
                 };
                 eval.record_keeping(id, id, values, params, scratch, keep)
             }
-        });
+        };
+        SCRATCH.with_borrow_mut(|s| *s = Some(taken));
         if r.status == INTERRUPTED {
             interrupted.store(true, Ordering::Relaxed);
         }
@@ -314,10 +321,10 @@ thread_local! {
     /// Each worker thread's buffers for the fast route, kept from job to job and
     /// chunk to chunk (what they cache depends on the excitation and is computed
     /// again when it changes).
-    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+    static SCRATCH: std::cell::RefCell<Option<Scratch>> = const { std::cell::RefCell::new(None) };
     /// Each thread's buffers for the cases of a point evaluated side by side
-    /// ([`Evaluator::cases_in_parallel`]), apart from [`SCRATCH`], which the point's
-    /// own thread holds meanwhile.
+    /// ([`Evaluator::cases_in_parallel`]), held only around one case's evaluation
+    /// (which runs no rayon job).
     static CASE_SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
 }
 

@@ -130,22 +130,25 @@ impl Check {
             .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
     }
 
-    /// Whether the fast route is off by more than `tolerance`, or than what double
-    /// precision resolves on this configuration where that is more: its
-    /// [`Check::resolution`] for the metrics and the natural frequencies, and for a
-    /// damping ratio that over the ratio (at least [`ZETA_SCALE`]), since an
-    /// eigenvalue moved by `r |lambda|` moves its damping ratio by about `r`.
-    pub fn deviates(&self, tolerance: f64) -> bool {
+    /// What double precision resolves of quantity `k` (in [`quantities`] order) on
+    /// this configuration, relative: its [`Check::resolution`] for the metrics and
+    /// the natural frequencies, and for a damping ratio that over the ratio (at
+    /// least [`ZETA_SCALE`]), since an eigenvalue moved by `r |lambda|` moves its
+    /// damping ratio by about `r`.
+    pub fn allowance(&self, k: usize) -> f64 {
         let metrics = self.deviations.len() - 2 * MODE_COLUMNS;
-        self.deviations.iter().enumerate().any(|(k, &d)| {
-            let allowed = if k >= metrics && (k - metrics) % 2 == 1 {
-                let zeta = self.reference.modes.get((k - metrics) / 2).map_or(1.0, |m| m.zeta);
-                self.resolution / zeta.abs().max(ZETA_SCALE)
-            } else {
-                self.resolution
-            };
-            d > tolerance.max(allowed)
-        })
+        if k >= metrics && (k - metrics) % 2 == 1 {
+            let zeta = self.reference.modes.get((k - metrics) / 2).map_or(1.0, |m| m.zeta);
+            self.resolution / zeta.abs().max(ZETA_SCALE)
+        } else {
+            self.resolution
+        }
+    }
+
+    /// Whether the fast route is off by more than `tolerance`, or than what double
+    /// precision resolves ([`Check::allowance`]) where that is more, in any quantity.
+    pub fn deviates(&self, tolerance: f64) -> bool {
+        self.deviations.iter().enumerate().any(|(k, &d)| d > tolerance.max(self.allowance(k)))
     }
 }
 
@@ -346,7 +349,8 @@ pub const AGREEMENT: f64 = 1e-4;
 /// does not deviate, since double precision resolves it no better: nothing
 /// otherwise.
 pub fn within_resolution_words(w: &Worst, tolerance: f64) -> String {
-    if w.replaced || w.relative_deviation.0 <= tolerance {
+    // A summary of a build before the resolution was recorded reads it as 0.
+    if w.replaced || w.relative_deviation.0 <= tolerance || w.resolution <= 0.0 {
         return String::new();
     }
     format!(
@@ -406,7 +410,7 @@ pub fn summary(
             config_id: c.id,
             quantity: names[k].clone(),
             relative_deviation: Deviation(d),
-            resolution: c.resolution,
+            resolution: c.allowance(k),
             replaced: c.deviates(v.tolerance),
         }),
         replaced: replaced.len() as u64,

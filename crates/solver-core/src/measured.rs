@@ -67,13 +67,20 @@ pub fn vdv(x: &[f64], fs: f64, w: &Weighting) -> f64 {
 }
 
 /// The segment length of a Welch spectrum at `resolution` Hz of a record sampled at
-/// `fs` Hz: the smallest power of two `L` with `fs / L <= resolution`.
-pub fn segment_length(fs: f64, resolution: f64) -> usize {
+/// `fs` Hz: the smallest power of two `L` with `fs / L <= resolution` (`None` for
+/// a resolution or rate that is not a positive number, or an `L` past 2^40).
+pub fn segment_length(fs: f64, resolution: f64) -> Option<usize> {
+    if !(resolution > 0.0 && fs > 0.0 && resolution.is_finite() && fs.is_finite()) {
+        return None;
+    }
     let mut l = 1usize;
     while fs / (l as f64) > resolution {
+        if l >= 1 << 40 {
+            return None;
+        }
         l *= 2;
     }
-    l
+    Some(l)
 }
 
 /// The periodic Hann window of `l` points: `w_n = 0.5 - 0.5 cos(2 pi n / L)`.
@@ -92,7 +99,8 @@ pub fn welch(x: &[f64], fs: f64, l: usize) -> Option<Vec<f64>> {
     }
     let window = hann(l);
     let power: f64 = window.iter().map(|v| v * v).sum();
-    let step = l / 2;
+    // scipy's noverlap = L // 2: a step of L - L // 2.
+    let step = l - l / 2;
     let segments = (x.len() - l) / step + 1;
     let fft = FftPlanner::new().plan_fft_forward(l);
     let mut psd = vec![0.0; l / 2 + 1];
@@ -237,8 +245,10 @@ mod tests {
         // smallest power of two resolving 0.05 Hz at 200 Hz (4096); a record shorter
         // than a segment has no spectrum.
         let (fs, a) = (200.0, 0.3);
-        let l = segment_length(fs, 0.05);
+        let l = segment_length(fs, 0.05).unwrap();
         assert_eq!(l, 4096);
+        assert_eq!(segment_length(fs, 0.0), None);
+        assert_eq!(segment_length(fs, f64::NAN), None);
         let f0 = 300.0 * fs / l as f64;
         let x: Vec<f64> = (0..5 * l).map(|i| a * (2.0 * PI * f0 * i as f64 / fs).cos()).collect();
         let psd = welch(&x, fs, l).unwrap();

@@ -254,6 +254,16 @@ pub enum Effect {
     Set(Vec<Param>),
 }
 
+impl Effect {
+    /// The parameters it changes, in the order written.
+    pub fn params(&self) -> Vec<Param> {
+        match self {
+            Effect::Scale(terms) => terms.iter().map(|&(p, _)| p).collect(),
+            Effect::Set(ps) => ps.clone(),
+        }
+    }
+}
+
 /// One axis of the grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Axis {

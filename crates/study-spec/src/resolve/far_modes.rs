@@ -7,7 +7,7 @@
 use solver_core::exposure::BAND_HZ;
 use solver_core::{Param, Params};
 
-use crate::{Effect, Study};
+use crate::Study;
 
 /// How far above the band's top an element's own frequency is a warning: past it
 /// the resolution of the modes in the band falls toward the verification's
@@ -77,10 +77,8 @@ pub(super) fn warnings(study: &Study) -> Vec<String> {
         out.push(format!("the baseline: {w}"));
     }
     for (i, a) in study.axes.iter().enumerate() {
-        let touches = |p: Param| match &a.effect {
-            Effect::Set(ps) => ps.contains(&p),
-            Effect::Scale(terms) => terms.iter().any(|&(q, _)| q == p),
-        };
+        let touched = a.effect.params();
+        let touches = |p: Param| touched.contains(&p);
         let relevant =
             ELEMENTS.iter().any(|e| touches(e.mass) || e.springs.iter().any(|&s| touches(s)));
         if !relevant {

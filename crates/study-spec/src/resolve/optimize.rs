@@ -70,11 +70,7 @@ pub(super) fn optimize(raw: &RawOptimize, study: &Study) -> Result<Optimize, Err
     // No parameter set by two variables (the second would undo the first).
     let mut owner: Vec<(Param, String)> = Vec::new();
     for (i, v) in variables.iter().enumerate() {
-        let params: Vec<Param> = match &v.effect {
-            Effect::Scale(t) => t.iter().map(|(p, _)| *p).collect(),
-            Effect::Set(ps) => ps.clone(),
-        };
-        for p in params {
+        for p in v.effect.params() {
             if let Some((_, other)) = owner.iter().find(|(q, _)| *q == p) {
                 let key = if from_axes {
                     format!("axis[{i}]")

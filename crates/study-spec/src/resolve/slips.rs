@@ -28,10 +28,7 @@ pub(super) fn slips(study: &Study, raw_axes: &[RawAxis]) -> Vec<String> {
     }
     for (i, (a, raw)) in study.axes.iter().zip(raw_axes).enumerate() {
         let (lo, hi) = a.range();
-        let touched: Vec<Param> = match &a.effect {
-            Effect::Set(ps) => ps.clone(),
-            Effect::Scale(terms) => terms.iter().map(|&(p, _)| p).collect(),
-        };
+        let touched = a.effect.params();
         if let (Some((start, stop, _)), Effect::Set(ps)) = (raw.logspace, &a.effect) {
             let big = ps.iter().any(|p| {
                 matches!(p.kind(), ParamKind::Stiffness | ParamKind::Damping | ParamKind::Mass)

@@ -133,10 +133,7 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
                 let start = Instant::now();
                 let mut rows = schema.rows(0);
                 let chunk = runner::driver::chunk_for(s, DEFAULT_CHUNK);
-                // As the driver evaluates: a chunk of one configuration of many cases
-                // has its cases side by side.
-                let eval = Evaluator::of(s, schema);
-                let eval = if chunk == 1 { eval.cases_in_parallel() } else { eval };
+                let eval = Evaluator::of(s, schema).for_chunks_of(chunk, None);
                 for lo in (0..n).step_by(chunk as usize) {
                     let range = lo..(lo + chunk).min(n);
                     let grid = Grid(s);

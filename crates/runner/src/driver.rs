@@ -86,11 +86,7 @@ impl Driver<'_> {
         if !missing.is_empty() {
             self.reporter.phase(phase.noun());
         }
-        // A chunk of one configuration (its `[robust]` cases as many as a chunk's
-        // evaluations, or more) has its cases side by side on the pool, and stops
-        // among them, so that a stop is answered soon whatever the draws.
-        let eval = Evaluator::of(self.study, schema);
-        let eval = if chunk == 1 { eval.stopping_on(self.stop).cases_in_parallel() } else { eval };
+        let eval = Evaluator::of(self.study, schema).for_chunks_of(chunk, Some(self.stop));
         // The `[robust]` cases kept, beside the configurations: their schema and how
         // many per configuration.
         let cases = (phase == Phase::Configs && manifest.cases.is_some())

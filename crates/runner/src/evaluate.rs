@@ -75,6 +75,22 @@ impl<'a> Evaluator<'a> {
         Self { cases_in_parallel: true, ..self }
     }
 
+    /// This evaluator for chunks of `chunk` points, as the driver evaluates them: a
+    /// chunk of one configuration (its `[robust]` cases as many as a chunk's
+    /// evaluations, or more) has its cases side by side on the pool, and stops among
+    /// them once `stop` (if any) is set, so that a stop is answered soon whatever the
+    /// draws.
+    pub fn for_chunks_of(self, chunk: u64, stop: Option<&'a AtomicBool>) -> Self {
+        if chunk != 1 {
+            return self;
+        }
+        let eval = self.cases_in_parallel();
+        match stop {
+            Some(stop) => eval.stopping_on(stop),
+            None => eval,
+        }
+    }
+
     /// Whether it is asked to stop.
     fn stopped(&self) -> bool {
         self.stop.is_some_and(|s| s.load(Ordering::Relaxed))

@@ -267,13 +267,20 @@ impl Schema {
         }
     }
 
+    /// Where each of `bounds`' columns is in this schema's records (each must be one
+    /// of the study's numeric columns, as validation ensures).
+    pub fn places(&self, bounds: &[Bound]) -> Vec<Place> {
+        let place = |b: &Bound| {
+            self.source(&b.column).expect("a bound's column is a numeric column of the study")
+        };
+        bounds.iter().map(place).collect()
+    }
+
     /// The schema with `bounds` in place of its own (each column must be one of the
     /// study's numeric columns, as validation ensures).
     pub fn with_bounds(mut self, bounds: &[Bound]) -> Self {
-        let source = |b: &Bound| {
-            self.source(&b.column).expect("a bound's column is a numeric column of the study")
-        };
-        self.bounds = bounds.iter().map(|b| (b.clone(), source(b))).collect();
+        let places = self.places(bounds);
+        self.bounds = bounds.iter().cloned().zip(places).collect();
         self.bound_names = bounds.iter().map(Bound::name).collect();
         self
     }

@@ -102,12 +102,6 @@ impl Problem<'_> {
         Schema::at(r, self.objective).map_or(f64::NAN, |v| self.sign * v)
     }
 
-    /// Where each of `bounds`' columns is in the evaluations' records.
-    fn places(&self, bounds: &[Bound]) -> Vec<Place> {
-        let source = |b: &Bound| self.schema.source(&b.column).expect("a validated bound's column");
-        bounds.iter().map(source).collect()
-    }
-
     /// Each of `bounds`' slack at `r` (their columns at `places`): `>= 0` where it
     /// holds with [`MARGIN`] to spare.
     fn slacks(&self, r: &Record, bounds: &[Bound], places: &[Place]) -> Vec<f64> {
@@ -150,7 +144,7 @@ impl Problem<'_> {
         let mut scratch = Scratch::default();
         let mut records: Vec<Record> = Vec::new();
         let first_id = task.index * self.stride;
-        let places = self.places(&task.bounds);
+        let places = self.schema.places(&task.bounds);
         let outcome = minimize(&search, |x| {
             let k = records.len() as u64;
             let mut design = vec![task.index as f64, k as f64];

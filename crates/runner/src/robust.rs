@@ -79,13 +79,18 @@ pub fn values_in_parallel(
     Some(acc.values())
 }
 
-/// The cases of the configuration of parameters `p` (draws keyed by `key`), in
-/// order: what each is and its parameters.
-pub fn cases(robust: &Robust, p: Params, key: u64) -> Vec<(Case, Params)> {
-    let mut out = Vec::with_capacity(robust.cases());
-    each_case(robust, p, key, |_, case, q| {
-        out.push((case, q));
-        true
+/// The cases `picked` (indices, ascending) of the configuration of parameters `p`
+/// (draws keyed by `key`): what each is and its parameters. Only those are kept,
+/// whatever the number of cases.
+pub fn cases_at(robust: &Robust, p: Params, key: u64, picked: &[usize]) -> Vec<(Case, Params)> {
+    let mut out = Vec::with_capacity(picked.len());
+    let mut next = picked.iter().peekable();
+    each_case(robust, p, key, |k, case, q| {
+        if next.peek() == Some(&&k) {
+            out.push((case, q));
+            next.next();
+        }
+        next.peek().is_some()
     });
     out
 }

@@ -222,13 +222,11 @@ fn sampled_deviations(
     opts: SearchOptions,
 ) -> Vec<f64> {
     use rayon::prelude::*;
-    let all = robust::cases(plan, params, key);
-    let pairs: Vec<_> = picked
+    let cases = robust::cases_at(plan, params, key, picked);
+    let pairs: Vec<_> = cases
         .par_iter()
-        .map(|&k| {
-            let q = all[k].1;
-            let fast =
-                outcome(q, |m| solver_core::fast::evaluate(m, excitation, &mut Scratch::default()));
+        .map_init(Scratch::default, |scratch, &(_, q)| {
+            let fast = outcome(q, |m| solver_core::fast::evaluate(m, excitation, scratch));
             (fast, outcome(q, |m| solver_core::evaluate(m, excitation, opts)))
         })
         .collect();

@@ -191,6 +191,11 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
         v.sampled,
         reported,
     );
+    if let (replayed @ 1.., all) = f.searches_replayed {
+        eprintln!(
+            "note: {replayed} of {all} optimisation searches replayed from the parts an earlier finish wrote (the same steps, the best evaluated again)"
+        );
+    }
     if f.replaced > 0 {
         eprintln!(
             "warning: the fast route was off by more than {} in {} (first: {:?}); they hold the reference route's numbers; see `verification` in summary.json",

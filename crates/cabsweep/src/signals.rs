@@ -30,7 +30,7 @@ impl Signals {
             let n = count.fetch_add(1, Ordering::SeqCst) + 1;
             if late.load(Ordering::SeqCst) {
                 eprintln!(
-                    "\ninterrupted while finishing; the sweep's evaluations are saved, the finishing steps ([optimize]'s searches, the rankings, the summary, plots and report) run again on resume (seconds to minutes); resume with:\n  {resume}"
+                    "\ninterrupted while finishing; the sweep's evaluations are saved, the finishing steps (the rankings, the summary, plots and report; [optimize]'s searches not yet ended) run again on resume (seconds to minutes); resume with:\n  {resume}"
                 );
                 std::process::exit(i32::from(crate::EXIT_INTERRUPTED));
             }

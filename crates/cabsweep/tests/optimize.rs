@@ -238,3 +238,59 @@ fn a_bound_on_the_objective_does_not_move_the_front_s_crossing() {
     let stiffest = summary(&tmp.path().join("bounded")).baseline.value("sag_c1").unwrap() / 1.5;
     assert!((sag.value / stiffest - 1.0).abs() < 1e-6, "{} against {stiffest}", sag.value);
 }
+
+#[test]
+fn a_finish_cut_short_replays_the_searches_whose_parts_it_listed() {
+    // A finish that did not end (its manifest neither ranked nor complete) is run
+    // again by --resume: the searches whose parts are listed and whole are replayed
+    // from them, a damaged one is searched again, and either way the folder holds
+    // what the uninterrupted run wrote (`compare`: exit 0, the numbers to the bit).
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("replay.toml");
+    let study = format!(
+        "name = \"replay\"\n{}\n[[axis]]\nname = \"mount_scale\"\nvalues = [0.3, 0.9, 1.5]\nscale = {{ k_c1 = 1, k_c2 = 1 }}\n[rank]\nby = \"a8\"\n[constraints]\nsag_c1 = {{ max = 0.08 }}\n[optimize]\nobjective = \"a8\"\nstarts = 2\n",
+        day()
+    );
+    std::fs::write(&file, study).unwrap();
+    let (whole, cut) = (tmp.path().join("whole"), tmp.path().join("cut"));
+    run(&file, &whole, &["--no-plots", "--no-report"]);
+    run(&file, &cut, &["--no-plots", "--no-report"]);
+    let unfinish = |dir: &Path| {
+        let path = dir.join("manifest.json");
+        let mut m: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        m["ranked"] = false.into();
+        m["complete"] = false.into();
+        std::fs::write(&path, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+        m["optimize"]["parts"].as_array().unwrap().len()
+    };
+    let searches = unfinish(&cut);
+    // Two starts and the relaxation of the binding sag bound.
+    assert_eq!(searches, 3);
+    let resume = |dir: &Path| {
+        let o =
+            cabsweep(&["run", p(&file), "--out", p(dir), "--resume", "--no-plots", "--no-report"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let said = resume(&cut);
+    assert!(said.contains("3 of 3 optimisation searches replayed"), "{said}");
+    let same = |dir: &Path| {
+        let o = cabsweep(&["compare", p(&whole), p(dir)]);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+        let (a, b) = (optimize_of(&whole), optimize_of(dir));
+        assert_eq!(a.best, b.best);
+        assert_eq!(
+            (a.searches, a.evaluations, a.relaxations),
+            (b.searches, b.evaluations, b.relaxations)
+        );
+    };
+    same(&cut);
+    // A part damaged: dropped on resume, its search run again; the others replayed.
+    unfinish(&cut);
+    let part = std::fs::read_dir(cut.join("optimize-evaluations")).unwrap().next().unwrap();
+    std::fs::write(part.unwrap().path(), b"not parquet").unwrap();
+    let said = resume(&cut);
+    assert!(said.contains("2 of 3 optimisation searches replayed"), "{said}");
+    same(&cut);
+}

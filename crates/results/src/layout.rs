@@ -57,7 +57,8 @@ pub enum Phase {
     Sensitivity,
     /// The evaluations of `[optimize]`'s local searches: one part per search, its
     /// ids `search * stride + iteration` (a search ends when it ends, so they do not
-    /// tile their slice, and are computed again by every finish).
+    /// tile their slice; each is listed as its search ends, and a finish run again
+    /// replays the listed ones).
     Optimize,
     /// The `[robust]` cases of the configurations (`keep_cases`): case `k` of
     /// configuration `c` is id `c * K + k` (`K` cases each), written beside the

@@ -8,7 +8,7 @@ use polars::prelude::DataFrame;
 use rayon::prelude::*;
 use results::layout::Phase;
 use results::layout::{CURVES, OPTIMUM, RANKS, SENSITIVITY, SUMMARY};
-use results::manifest::Manifest;
+use results::manifest::{Manifest, Part, PhaseParts};
 use results::ranking::{Ranked, rank_into};
 use results::reader::{Rows, front_columns, front_of};
 use results::schema::Record;
@@ -45,6 +45,9 @@ pub struct Finished {
     /// Configurations whose fast-route numbers were off and were replaced by the
     /// reference route's.
     pub replaced: u64,
+    /// `[optimize]`'s searches replayed from an earlier finish's parts, of all its
+    /// searches (`(0, 0)` without).
+    pub searches_replayed: (u64, u64),
     /// The manifest written, ranked: the caller marks it complete once the plots and
     /// the report are drawn too.
     pub manifest: Manifest,
@@ -118,7 +121,26 @@ pub fn finish(
     }
     let written = part_sources(out.dir(), Phase::Configs, &ranked.parts);
     let optimized = if whole {
-        crate::optimize::optimize(study, &written, out, pool, inputs.verify)
+        // Each search's part is listed as the search ends, so that a finish cut short
+        // replays the searches that ended.
+        let earlier = manifest.optimize.take().map(|p| p.parts).unwrap_or_default();
+        let listed = std::sync::Mutex::new(&mut manifest);
+        let list = |part: &Part| -> Result<()> {
+            let mut m = listed.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let o = m.optimize.get_or_insert_with(|| PhaseParts {
+                evaluations: 0,
+                start: 0,
+                end: 0,
+                parts: Vec::new(),
+            });
+            o.parts.push(part.clone());
+            o.parts.sort_by_key(|p| p.first_id);
+            o.end = o.end.max(part.last_id + 1);
+            o.evaluations = o.end;
+            Ok(out.manifest(&m)?)
+        };
+        let listing = crate::optimize::Listing { earlier, list: &list };
+        crate::optimize::optimize(study, &written, out, pool, inputs.verify, &listing)
             .context("optimisation")?
     } else {
         None
@@ -142,11 +164,12 @@ pub fn finish(
     tables.insert(SUMMARY.to_owned(), out.summary(&summary)?);
     manifest.configs.parts = ranked.parts.clone();
     manifest.tables = tables;
+    let searches_replayed = optimized.as_ref().map_or((0, 0), |o| o.replayed);
     manifest.optimize = optimized.map(|o| o.parts);
     manifest.ranked = true;
     out.manifest(&manifest)?;
     let replaced = replaced.len() as u64;
-    Ok(Finished { ranked, analysis, summary, replaced, manifest })
+    Ok(Finished { ranked, analysis, summary, replaced, searches_replayed, manifest })
 }
 
 /// The ranking with the verification beside it: the configurations the fast route

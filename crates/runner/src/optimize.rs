@@ -29,7 +29,7 @@ use rayon::prelude::*;
 use results::layout::{OPTIMUM, Phase, part_file};
 use results::manifest::{Part, PhaseParts};
 use results::schema::{Place, Record, Schema};
-use results::store::{Source, read_sources};
+use results::store::{Source, part_path, read_source, read_sources};
 use results::summary::{self, Configuration, Deviation, FrontPoint, OptimizeSummary, Optimum};
 use results::writer::ResultsWriter;
 use solver_core::exposure::ACTION_VALUE;
@@ -58,6 +58,24 @@ pub struct Optimized {
     pub parts: PhaseParts,
     /// The digest of `optimum.parquet`.
     pub optimum_digest: String,
+    /// The searches replayed from the parts an earlier finish listed, of all searches.
+    pub replayed: (u64, u64),
+}
+
+/// The parts of `optimize-evaluations/` of an earlier finish of the same study, and
+/// where each search that ends is listed.
+///
+/// A search is deterministic: one whose part is listed (and whole) is replayed from
+/// it, the search fed the stored records in place of evaluations, so that it takes
+/// the same steps and ends at the same best, which alone is evaluated again (a
+/// stored record has no modes' energy shares). A replay that departs from its part
+/// (it cannot, for the same study and build) evaluates from there on and writes the
+/// part anew.
+pub struct Listing<'a> {
+    /// The whole parts an earlier finish listed.
+    pub earlier: Vec<Part>,
+    /// Lists the part of a search that has ended (in the manifest, written at once).
+    pub list: &'a (dyn Fn(&Part) -> Result<()> + Sync),
 }
 
 /// One local search to run: its index, its bounds, where it starts.
@@ -80,6 +98,8 @@ struct Ran {
     best: Option<usize>,
     converged: bool,
     part: Part,
+    /// Replayed from an earlier finish's part.
+    replayed: bool,
 }
 
 /// The problem as the searches see it.
@@ -122,8 +142,9 @@ impl Problem<'_> {
         on_objective.filter(|b| slack(b, x) < 0.0).map(Bound::name).collect()
     }
 
-    /// Runs one search, writing its part into `out`.
-    fn run(&self, task: Task, out: &ResultsWriter) -> Result<Ran> {
+    /// Runs one search, writing its part into `out` and listing it, or replays it from
+    /// `earlier` (its part of an earlier finish, whole).
+    fn run(&self, task: Task, out: &ResultsWriter, listing: &Listing<'_>) -> Result<Ran> {
         let variables: Vec<Variable> = self
             .opt
             .variables
@@ -141,16 +162,32 @@ impl Problem<'_> {
             tolerance: self.opt.tolerance,
         };
         let eval = Evaluator::of(self.study, &self.schema);
+        let schema = self.schema.clone().with_bounds(&task.bounds);
+        let first_id = task.index * self.stride;
+        let earlier = listing.earlier.iter().find(|p| p.first_id == first_id);
+        let stored = match earlier {
+            None => Vec::new(),
+            Some(part) => self.stored(&schema, out, part)?,
+        };
         let mut scratch = Scratch::default();
         let mut records: Vec<Record> = Vec::new();
-        let first_id = task.index * self.stride;
+        let mut departed = earlier.is_none();
         let places = self.schema.places(&task.bounds);
         let outcome = minimize(&search, |x| {
             let k = records.len() as u64;
-            let mut design = vec![task.index as f64, k as f64];
-            design.extend_from_slice(x);
-            let params = self.opt.params(self.study, x);
-            let r = eval.record(first_id + k, BASELINE_KEY, design, params, &mut scratch);
+            let replayed = stored.get(k as usize).filter(|r| {
+                let at = self.schema.point(r);
+                let same = at.len() == x.len()
+                    && at.iter().zip(x).all(|(a, b)| a.to_bits() == b.to_bits());
+                !departed && same
+            });
+            let r = match replayed {
+                Some(r) => r.clone(),
+                None => {
+                    departed = true;
+                    self.evaluate(&eval, first_id + k, task.index, x, &mut scratch)
+                }
+            };
             let value = Value {
                 objective: self.objective(&r),
                 constraints: self.slacks(&r, &task.bounds, &places),
@@ -162,19 +199,49 @@ impl Problem<'_> {
         // within its stride.
         assert!(records.len() as u64 <= self.stride, "a search past its budget");
         let best = outcome.best;
-        let schema = self.schema.clone().with_bounds(&task.bounds);
-        let file = part_file(first_id);
-        let digest = out.part(Phase::Optimize, &file, &mut schema.frame(&records)?)?;
-        let rows = records.len() as u64;
-        let part = Part {
-            file,
-            rows,
-            first_id,
-            last_id: first_id + rows.max(1) - 1,
-            fallbacks: Default::default(),
-            digest,
+        let replayed = !departed && records.len() == stored.len();
+        if replayed && let Some(at) = best {
+            let x = self.schema.point(&records[at]).to_vec();
+            records[at] = self.evaluate(&eval, first_id + at as u64, task.index, &x, &mut scratch);
+        }
+        let part = match earlier.filter(|_| replayed) {
+            Some(part) => part.clone(),
+            None => {
+                let file = part_file(first_id);
+                let digest = out.part(Phase::Optimize, &file, &mut schema.frame(&records)?)?;
+                let rows = records.len() as u64;
+                let last_id = first_id + rows.max(1) - 1;
+                let fallbacks = Default::default();
+                Part { file, rows, first_id, last_id, fallbacks, digest }
+            }
         };
-        Ok(Ran { task, places, records, best, converged: outcome.converged, part })
+        (listing.list)(&part)?;
+        let converged = outcome.converged;
+        Ok(Ran { task, places, records, best, converged, part, replayed })
+    }
+
+    /// Evaluation `iteration` of search `index` (id `id`), at variables `x`, by the
+    /// sweep's route.
+    fn evaluate(
+        &self,
+        eval: &Evaluator<'_>,
+        id: u64,
+        index: u64,
+        x: &[f64],
+        scratch: &mut Scratch,
+    ) -> Record {
+        let iteration = id - index * self.stride;
+        let mut design = vec![index as f64, iteration as f64];
+        design.extend_from_slice(x);
+        eval.record(id, BASELINE_KEY, design, self.opt.params(self.study, x), scratch)
+    }
+
+    /// The records of an earlier search's `part` (of `schema`), in their order.
+    fn stored(&self, schema: &Schema, out: &ResultsWriter, part: &Part) -> Result<Vec<Record>> {
+        let source =
+            Source { path: part_path(out.dir(), Phase::Optimize, part), part: part.clone() };
+        let df = read_source(&source, None).context("reading an earlier search's part")?;
+        (0..df.height()).map(|row| Ok(schema.record(&df, row, &self.study.base)?)).collect()
     }
 
     /// The variables' values of configuration `row` of the design table `t`.
@@ -321,6 +388,7 @@ pub fn optimize(
     out: &ResultsWriter,
     pool: &rayon::ThreadPool,
     settings: verify::Settings,
+    listing: &Listing<'_>,
 ) -> Result<Option<Optimized>> {
     let Some(opt) = &study.optimize else { return Ok(None) };
     let started = std::time::Instant::now();
@@ -361,7 +429,7 @@ pub fn optimize(
             .collect()
     };
     let run_all = |tasks: Vec<Task>| -> Result<Vec<Ran>> {
-        pool.install(|| tasks.into_par_iter().map(|t| problem.run(t, out)).collect())
+        pool.install(|| tasks.into_par_iter().map(|t| problem.run(t, out, listing)).collect())
     };
 
     // The problem.
@@ -511,7 +579,8 @@ pub fn optimize(
         front,
     };
     let parts = PhaseParts { evaluations: span, start: 0, end: span, parts };
-    Ok(Some(Optimized { summary, parts, optimum_digest }))
+    let replayed = (ran.iter().filter(|r| r.replayed).count() as u64, ran.len() as u64);
+    Ok(Some(Optimized { summary, parts, optimum_digest, replayed }))
 }
 
 /// The index (into `runs`) of the best of `runs`' best points: the feasible (under

@@ -632,3 +632,89 @@ pub fn curves_table(study: &Study, configs: &[(Option<u64>, Params)]) -> CurvesT
     }
     CurvesTable { curves }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use results::manifest::Shard;
+    use solver_core::frf::{omega, transfer_state_space};
+
+    fn paper() -> Study {
+        Study::from_toml(include_str!("../../../studies/paper-alpha.toml"), "paper-alpha.toml")
+            .unwrap()
+    }
+
+    fn part(first_id: u64, fallbacks: &[(&str, u64)]) -> Part {
+        Part {
+            file: format!("part-{first_id}.parquet"),
+            rows: 1,
+            first_id,
+            last_id: first_id,
+            fallbacks: fallbacks.iter().map(|&(k, v)| (k.to_owned(), v)).collect(),
+            digest: String::new(),
+        }
+    }
+
+    #[test]
+    fn the_fallbacks_section_sums_each_phase_s_parts_and_refuses_a_count_it_does_not_know() {
+        let study = paper();
+        let whole = Shard { index: 0, count: 1 };
+        let mut m = crate::driver::new_manifest(&study, String::new(), whole, 4, Some(2));
+        m.configs.parts = vec![
+            part(0, &[("pivoted_lanes", 2)]),
+            part(4, &[("pivoted_lanes", 3), ("qr_spectra", 1)]),
+        ];
+        let f = fallbacks(&m).unwrap();
+        assert_eq!(
+            (f.configs.pivoted_lanes, f.configs.qr_spectra, f.configs.faer_spectra),
+            (5, 1, 0)
+        );
+        assert_eq!(f.sensitivity.map(|s| s.pivoted_lanes), Some(0));
+        m.configs.parts.push(part(8, &[("lost_frames", 1)]));
+        let e = fallbacks(&m).unwrap_err().to_string();
+        assert!(e.contains("lost_frames"), "{e}");
+    }
+
+    #[test]
+    fn the_curves_are_the_state_space_route_s_transfers_and_skip_a_roller_that_is_none() {
+        // Each curve against the transfer of the first-order (state-space) form,
+        // a second solution route: re and im within 1e-9 of the largest magnitude,
+        // the acceleration w^2 |H| within 1e-12 relative of the curve's own H.
+        let study = paper();
+        let good = study.base;
+        let mut bad = study.base;
+        bad.set(solver_core::Param::ALL[0], -1.0);
+        let table = curves_table(&study, &[(None, good), (Some(7), bad)]);
+        assert_eq!(table.curves.len(), 2 * Dof::ALL.len(), "the invalid roller has no curves");
+        let model = Model::new(good).unwrap();
+        for c in &table.curves {
+            assert_eq!(c.config_id, None);
+            assert_eq!(c.freq_hz, CurvesTable::frequencies(&study, c.input));
+            let i = c.output.index();
+            let refs: Vec<_> = c
+                .freq_hz
+                .iter()
+                .map(|&f| transfer_state_space(&model, c.input, omega(f))[i])
+                .collect();
+            let scale = refs.iter().map(|h| h.norm()).fold(0.0, f64::max);
+            for (k, h) in refs.iter().enumerate() {
+                assert!(
+                    (c.re[k] - h.re).abs() <= 1e-9 * scale,
+                    "{:?} {:?} re at {}",
+                    c.input,
+                    c.output,
+                    c.freq_hz[k]
+                );
+                assert!(
+                    (c.im[k] - h.im).abs() <= 1e-9 * scale,
+                    "{:?} {:?} im at {}",
+                    c.input,
+                    c.output,
+                    c.freq_hz[k]
+                );
+                let acc = omega(c.freq_hz[k]).powi(2) * c.re[k].hypot(c.im[k]);
+                assert!((c.acc_per_unit[k] - acc).abs() <= 1e-12 * acc, "acc at {}", c.freq_hz[k]);
+            }
+        }
+    }
+}

@@ -19,6 +19,8 @@
 //!   (section 14).
 //! - [`metrics`]: everything a sweep reports for one configuration (reference route),
 //!   as numbers: their names are the results' (study-spec's `Metric`).
+//! - [`measured`]: a measured record's weighted rms, VDV and Welch spectrum;
+//!   [`predicted`]: what the model predicts for each kind of measurement (section 15).
 //! - [`drum`], [`fallbacks`]: the drum's operating point and the sweep's fallback
 //!   counts, small types the modules above share.
 //! - [`fast`]: the same metrics by the sweep's route; [`batch`] is its batched FRF
@@ -27,7 +29,7 @@
 //!   vouch for its result).
 //!
 //! Invariants: no IO, no printing, no global state; depends on faer, num-complex,
-//! pulp and thiserror only (no serde, rayon, polars or indicatif).
+//! pulp, rustfft and thiserror only (no serde, rayon, polars or indicatif).
 
 pub mod batch;
 pub mod drum;
@@ -45,6 +47,7 @@ pub mod model;
 pub mod modes;
 pub mod params;
 pub mod peaks;
+pub mod predicted;
 pub mod qep;
 pub mod quadrature;
 pub mod travel;

@@ -84,7 +84,7 @@ pub fn segment_length(fs: f64, resolution: f64) -> Option<usize> {
 }
 
 /// The periodic Hann window of `l` points: `w_n = 0.5 - 0.5 cos(2 pi n / L)`.
-fn hann(l: usize) -> Vec<f64> {
+pub(crate) fn hann(l: usize) -> Vec<f64> {
     (0..l).map(|i| 0.5 - 0.5 * (2.0 * PI * i as f64 / l as f64).cos()).collect()
 }
 
@@ -137,6 +137,12 @@ fn hann_transform(l: usize, fs: f64, f: f64) -> C64 {
     r(f) * 0.5 - (r(f - step) + r(f + step)) * 0.25
 }
 
+/// `|D(f)|^2`, the leakage of the periodic Hann window of `l` points at `fs` Hz
+/// at an offset of `f` Hz ([`hann_transform`]).
+pub(crate) fn hann_leakage(l: usize, fs: f64, f: f64) -> f64 {
+    hann_transform(l, fs, f).norm_sqr()
+}
+
 /// How many of the record's own frequency steps either side of a Welch frequency
 /// its expectation sums over, in segments' steps `fs / L` ([`expected_welch`]).
 pub const LEAKAGE_STEPS: f64 = 16.0;
@@ -152,7 +158,7 @@ pub fn expected_welch(s: impl Fn(f64) -> f64, fs: f64, n: usize, l: usize) -> Ve
     let power: f64 = window.iter().map(|v| v * v).sum();
     let df = fs / n as f64;
     let reach = LEAKAGE_STEPS * fs / l as f64;
-    let leakage = |f: f64| hann_transform(l, fs, f).norm_sqr();
+    let leakage = |f: f64| hann_leakage(l, fs, f);
     (0..=l / 2)
         .map(|k| {
             let fk = k as f64 * fs / l as f64;

@@ -18,12 +18,15 @@
 //! - [`robust`]: the keyed draws of production tolerances (a Latin hypercube per
 //!   configuration and scenario), the normal quantile function, and a metric's
 //!   worst, mean, quantiles and exceedance share over a configuration's cases.
+//! - [`calibrate`]: a bounded nonlinear least-squares fit (MPFIT's Levenberg-Marquardt)
+//!   and the uncertainty of its estimate: sigma, correlations, what is not identifiable.
 //! - [`rng`]: SplitMix64, whose mix is the hash of the keyed designs and samples.
 //!
 //! The tests check each against an independent reference: the net property of
 //! Sobol points, the closed-form Sobol indices of the Ishigami function, power
 //! laws for the elasticities, and a brute-force dominance check for the fronts.
 
+pub mod calibrate;
 pub mod design;
 pub mod oat;
 pub mod optimize;

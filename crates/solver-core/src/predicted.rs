@@ -295,7 +295,7 @@ mod tests {
         for f in [1.0, 7.5, 28.0] {
             let h = transfer(&model, Input::Drum, omega(f));
             let t = transmissibility(&model, Input::Drum, Dof::Seat, Reference::Input, f);
-            assert_eq!(t, h[0].norm());
+            assert_eq!(t.to_bits(), h[0].norm().to_bits());
             let own = transmissibility(&model, Input::Drum, Dof::Cab, Reference::Dof(Dof::Cab), f);
             assert!((own - 1.0).abs() < 1e-15);
         }

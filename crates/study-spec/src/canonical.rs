@@ -6,8 +6,10 @@
 
 use serde_json::{Value, json};
 use solver_core::exposure::Operation;
+use solver_core::predicted::{Channel, Reference};
 use solver_core::{DrumPoint, Excitation, Param, Params};
 
+use crate::measurement::{Calibrate, Calibrated, Kind, Measurement};
 use crate::robust::{self, CaseBound, Robust, RobustMetric, Scenario, Tolerance};
 use crate::{
     Axis, Bound, Effect, FrontSpec, Metric, Optimize, Ranking, Sampling, SamplingMethod,
@@ -42,6 +44,8 @@ impl Study {
             constraints,
             optimize,
             robust,
+            measurements,
+            calibrate,
         } = self;
         let Excitation { road_amplitude, band, drums, operations } = excitation;
         let solver_core::Band { lo_hz, hi_hz } = band;
@@ -98,6 +102,14 @@ impl Study {
         if let Some(r) = robust {
             canonical["robust"] = robust_form(r);
         }
+        // The measurements' files are not the study's: a run keeps their digests
+        // beside the hash.
+        if !measurements.is_empty() {
+            canonical["measurements"] = measurements.iter().map(measurement_form).collect();
+        }
+        if let Some(c) = calibrate {
+            canonical["calibrate"] = calibrate_form(c);
+        }
         canonical
     }
 
@@ -112,6 +124,44 @@ impl Study {
         }
         format!("{h:016x}")
     }
+}
+
+fn measurement_form(m: &Measurement) -> Value {
+    let Measurement { name, file, kind, band, weight } = m;
+    let channel_names = |cs: &Option<Vec<Channel>>| {
+        cs.as_ref().map(|cs| cs.iter().map(|c| c.name()).collect::<Vec<_>>())
+    };
+    let kind = match kind {
+        Kind::Record { operation, channels, resolution } => json!({
+            "record": { "operation": operation, "channels": channel_names(channels), "resolution": resolution }
+        }),
+        Kind::Spectrum { operation, channels } => json!({
+            "spectrum": { "operation": operation, "channels": channel_names(channels) }
+        }),
+        Kind::Transmissibility { input, output, reference } => json!({
+            "transmissibility": {
+                "input": input.name(),
+                "output": output.name(),
+                "reference": match reference {
+                    Reference::Input => "input",
+                    Reference::Dof(d) => d.name(),
+                },
+            }
+        }),
+        Kind::Modes => json!("modes"),
+    };
+    json!({ "name": name, "file": file.display().to_string(), "kind": kind, "band": [band.0, band.1], "weight": weight })
+}
+
+fn calibrate_form(c: &Calibrate) -> Value {
+    let Calibrate { starts, seed, max_evaluations, parameters } = c;
+    json!({
+        "starts": starts, "seed": seed, "max_evaluations": max_evaluations,
+        "parameters": parameters.iter().map(|p| {
+            let Calibrated { param, lo, hi, log } = p;
+            json!([param.name(), lo, hi, log])
+        }).collect::<Vec<_>>(),
+    })
 }
 
 /// Every parameter by name.

@@ -13,6 +13,7 @@
 
 mod canonical;
 pub mod columns;
+pub mod measurement;
 pub mod metric;
 pub mod raw;
 mod resolve;
@@ -537,6 +538,12 @@ pub struct Study {
     pub optimize: Option<Optimize>,
     /// `[robust]`, if every configuration is evaluated in several cases.
     pub robust: Option<Robust>,
+    /// The measurements of the user's roller (`[[measurement]]`, section 15): their
+    /// files are read by the caller, [`measurement::read`].
+    pub measurements: Vec<measurement::Measurement>,
+    /// `[calibrate]`: the parameters fitted to the measurements before the rest of
+    /// the study runs on the fitted roller.
+    pub calibrate: Option<measurement::Calibrate>,
 }
 
 /// Which side of a column's range a [`Bound`] limits (`min`, `max` in the summary).

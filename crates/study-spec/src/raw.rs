@@ -36,6 +36,46 @@ pub struct RawStudy {
     pub constraints: BTreeMap<String, toml::Value>,
     pub optimize: Option<RawOptimize>,
     pub robust: Option<RawRobust>,
+    #[serde(default)]
+    pub measurement: Vec<RawMeasurement>,
+    pub calibrate: Option<RawCalibrate>,
+}
+
+/// One `[[measurement]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMeasurement {
+    pub name: String,
+    pub kind: String,
+    pub file: String,
+    pub operation: Option<String>,
+    pub channels: Option<Vec<String>>,
+    pub band: Option<(f64, f64)>,
+    pub resolution: Option<f64>,
+    pub weight: Option<f64>,
+    pub input: Option<String>,
+    pub output: Option<String>,
+    pub reference: Option<String>,
+}
+
+/// `[calibrate]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCalibrate {
+    pub starts: Option<i64>,
+    pub seed: Option<i64>,
+    pub max_evaluations: Option<i64>,
+    #[serde(default)]
+    pub parameter: Vec<RawCalibrated>,
+}
+
+/// One `[[calibrate.parameter]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawCalibrated {
+    pub name: String,
+    pub range: (f64, f64),
+    pub log: Option<bool>,
 }
 
 /// `[robust]`.

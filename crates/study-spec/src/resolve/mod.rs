@@ -11,6 +11,7 @@
 //!   result column;
 //! - `[constraints]` ([`constraints`]), which `[robust]`'s cases hold too;
 //! - `[optimize]` ([`optimize`]), and its variables against `[robust]`'s cases;
+//! - `[[measurement]]` and `[calibrate]` ([`measurements`]), against the operations;
 //! - the values outside what any roller has, refused or warned of ([`implausible`]);
 //! - the slips, warned of ([`slips`]), and the elements far above the band ([`far_modes`]).
 //!
@@ -22,6 +23,7 @@ mod constraints;
 mod excitation;
 mod far_modes;
 mod implausible;
+mod measurements;
 mod metrics;
 mod model;
 mod optimize;
@@ -88,7 +90,13 @@ pub(crate) fn resolve(raw: RawStudy, options: &LoadOptions) -> Result<Study, Err
         constraints: Vec::new(),
         optimize: None,
         robust: None,
+        measurements: Vec::new(),
+        calibrate: None,
     };
+    study.measurements = measurements::measurements(&raw.measurement, &study.operation_names)?;
+    if let Some(c) = &raw.calibrate {
+        study.calibrate = Some(measurements::calibrate(c, &study.measurements)?);
+    }
     if let Some(r) = &raw.robust {
         let constrained: Vec<&String> = raw.constraints.keys().collect();
         study.robust = Some(robust::resolve(r, &study, by_name, order, &constrained)?);

@@ -133,7 +133,7 @@ pub struct Uncertainty {
     /// Per parameter, whether it is at a bound (and has no interval).
     pub at_bound: Vec<bool>,
     /// Per parameter, its standard error in `u` (`None` at a bound, or where `J^T J`
-    /// is singular).
+    /// has an eigenvalue not above 0).
     pub sigma: Vec<Option<f64>>,
     /// The covariance `C` in `u`, p x p (zero rows and columns at a bound).
     pub covariance: Vec<Vec<f64>>,
@@ -229,8 +229,10 @@ pub fn uncertainty(
             }
         }
     }
-    // (J^T J)^-1 from its eigen-decomposition, where it is not singular.
-    let singular = values.iter().any(|&l| l.is_nan() || l <= EIGEN_LIMIT * largest) || p == 0;
+    // (J^T J)^-1 from its eigen-decomposition, unless an eigenvalue is not above 0:
+    // a nearly singular J^T J gives large sigmas and correlations near +-1, which
+    // name the parameters its near-null directions hold.
+    let singular = values.iter().any(|&l| l.is_nan() || l <= 0.0) || p == 0;
     let mut covariance = vec![vec![0.0; p_all]; p_all];
     let mut sigma = vec![None; p_all];
     if !singular && s2.is_finite() {

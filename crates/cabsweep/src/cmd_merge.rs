@@ -165,6 +165,7 @@ pub fn run(args: &MergeArgs) -> Result<Outcome> {
         sensitivity: &sensitivity,
         compute,
         verify: args.verify.settings(),
+        measured: None,
     };
     let finished = finish(&study, &inputs, &writer, manifest, &pool).context("merging")?;
     if !args.quiet {

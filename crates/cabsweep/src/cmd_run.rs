@@ -239,7 +239,14 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     for w in &study.warnings {
         eprintln!("warning: {}: {w}", args.study.display());
     }
-    let plan = runner::sensitivity::plan(&study)?;
+    // The measured files, read and checked before anything is written.
+    let measured = crate::measurements::read_all(&args.study, &study)?;
+    if !measured.is_empty() && !shard.is_whole() {
+        bail!(
+            "{} has measurements: their comparison and its [calibrate] fit run once, unsharded (`cabsweep run {0}` writes fitted.toml); to shard the sweep, write fitted.toml's [model.params] into a study without [[measurement]] and [calibrate], and shard that",
+            args.study.display()
+        );
+    }
     let dir = results_dir(args, &study, shard);
     results_folder(&dir, args.out.is_some())?;
     // Before anything is written: a signal from now on is the run's to handle.
@@ -269,19 +276,33 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         Earlier::Unfinished(m, kept) => (Some(*m), Some(kept)),
         Earlier::Nothing => (None, None),
     };
-    let mut manifest = earlier.unwrap_or_else(|| {
-        let chunk = args
-            .chunk_size
-            .unwrap_or_else(|| runner::driver::chunk_for(&study, runner::driver::DEFAULT_CHUNK));
-        new_manifest(&study, study_toml, shard, chunk, plan.as_ref().map(|p| p.design.len()))
-    });
-    writer.manifest(&manifest)?;
-
     let threads = args.threads.map_or(0, usize::from);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .context("starting worker threads")?;
+    // The measurements first: with [calibrate], the rest runs on the fitted roller.
+    let written = study.clone();
+    let (study, measured) =
+        crate::measurements::compare(study, measured, &writer, &pool, args.quiet)?;
+    if let (Some(m), Some(o)) = (&earlier, &measured)
+        && m.fitted.is_some()
+        && m.fitted != o.fitted_by_name()
+    {
+        bail!(
+            "{}: the fit differs from the one the run being resumed made (a measured file changed?); use --force to start over",
+            dir.display()
+        );
+    }
+    let plan = runner::sensitivity::plan(&study)?;
+    let mut manifest = earlier.unwrap_or_else(|| {
+        let chunk = args
+            .chunk_size
+            .unwrap_or_else(|| runner::driver::chunk_for(&study, runner::driver::DEFAULT_CHUNK));
+        new_manifest(&written, study_toml, shard, chunk, plan.as_ref().map(|p| p.design.len()))
+    });
+    manifest.fitted = measured.as_ref().and_then(runner::calibrate::Outcome::fitted_by_name);
+    writer.manifest(&manifest)?;
     let started = Instant::now();
     let bar = Bar::new(args.quiet);
     // Evaluations, as the bar counts them: a configuration's `[robust]` cases too.
@@ -352,6 +373,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         sensitivity: &sensitivity,
         compute,
         verify: args.verify.settings(),
+        measured: measured.as_ref(),
     };
     let wall = manifest.compute.wall_time_s;
     let finished = finish(&study, &inputs, &writer, manifest, &pool)?;

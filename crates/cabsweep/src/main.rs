@@ -15,6 +15,7 @@ mod cmd_report;
 mod cmd_run;
 mod cmd_validate;
 mod inspect;
+mod measurements;
 mod progress;
 mod report;
 mod signals;

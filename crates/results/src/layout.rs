@@ -31,6 +31,14 @@ pub const SUMMARY: &str = "summary.json";
 pub const SENSITIVITY: &str = "sensitivity.parquet";
 /// The optima of `[optimize]`.
 pub const OPTIMUM: &str = "optimum.parquet";
+/// Measured against predicted weighted rms, per record or spectrum channel.
+pub const MEASUREMENTS: &str = "measurements.parquet";
+/// Every compared point of every measurement, measured beside the model's.
+pub const FIT: &str = "fit.parquet";
+/// The calibrated parameters' estimates and intervals.
+pub const CALIBRATION: &str = "calibration.parquet";
+/// The estimates as a `[model.params]` block, for the next study.
+pub const FITTED: &str = "fitted.toml";
 /// The plots folder.
 pub const PLOTS: &str = "plots";
 /// The report: one self-contained HTML page of the folder.
@@ -39,12 +47,13 @@ pub const REPORT: &str = "report.html";
 pub const LOCK: &str = ".lock";
 
 /// The tables written from the parts, whose digests the manifest records.
-pub const TABLES: [&str; 4] = [RANKS, CURVES, SENSITIVITY, OPTIMUM];
+pub const TABLES: [&str; 7] = [RANKS, CURVES, SENSITIVITY, OPTIMUM, MEASUREMENTS, FIT, CALIBRATION];
 
 /// Every file written from the parts whose digest the manifest records
 /// (`Manifest::tables`) and through which it is read: the [`TABLES`] and the
 /// summary. (The report and the plots are drawn from these.)
-pub const DIGESTED: [&str; 5] = [RANKS, CURVES, SENSITIVITY, OPTIMUM, SUMMARY];
+pub const DIGESTED: [&str; 9] =
+    [RANKS, CURVES, SENSITIVITY, OPTIMUM, MEASUREMENTS, FIT, CALIBRATION, FITTED, SUMMARY];
 
 /// A set of evaluations that a study asks for, each numbered `0..n` by its design and
 /// stored as Parquet parts in a folder of its own.
@@ -106,9 +115,13 @@ impl Phase {
 }
 
 /// Everything a results folder may hold besides the lock: what `--force` replaces.
-pub fn entries() -> [&'static str; 12] {
+pub fn entries() -> [&'static str; 16] {
     [
         MANIFEST,
+        MEASUREMENTS,
+        FIT,
+        CALIBRATION,
+        FITTED,
         Phase::Configs.dir(),
         RANKS,
         Phase::Sensitivity.dir(),

@@ -7,7 +7,8 @@
 //! ([`writer`]), the exclusive lock a writer holds on the folder ([`lock`]), the
 //! parts of a phase ([`store`]: verification, reading them as one table), reading back
 //! ([`reader`]: the study, the configurations, rankings, Pareto fronts,
-//! comparison of two folders) and the streaming ranking pass ([`ranking`]).
+//! comparison of two folders), the streaming ranking pass ([`ranking`]) and the
+//! model against the user's measurements ([`measured`]).
 //!
 //! Invariants: no physics (nothing here evaluates a roller; solver-core types are
 //! only stored and read), no terminal output; every file the writer writes
@@ -19,6 +20,7 @@ pub mod figures;
 pub mod layout;
 pub mod lock;
 pub mod manifest;
+pub mod measured;
 pub mod ranking;
 pub mod reader;
 pub mod schema;

@@ -175,6 +175,10 @@ pub struct Manifest {
     pub study_hash: String,
     /// The study file's text, so that merge and resume need nothing else.
     pub study_toml: String,
+    /// The parameters `[calibrate]` fitted, by name: the study the folder holds is
+    /// the text's with these in its baseline ([`Manifest::study_at`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fitted: Option<std::collections::BTreeMap<String, f64>>,
     /// The cabsweep version that wrote the parts.
     pub cabsweep_version: String,
     /// The fingerprint of the numbers that version computes on this machine (see
@@ -259,7 +263,8 @@ impl Manifest {
         Ok((m, study))
     }
 
-    /// The study its text holds, read as the run that wrote it read it (values
+    /// The study its text holds (with the parameters `[calibrate]` fitted in its
+    /// baseline), read as the run that wrote it read it (values
     /// outside what any roller has allowed: that run accepted the study, with
     /// `--allow-implausible` if it needed it; the leniency changes no field the hash
     /// covers), which must hash to its `study_hash`; `path` is the manifest's, for
@@ -276,7 +281,17 @@ impl Manifest {
                 expected: self.study_hash.clone(),
             });
         }
-        Ok(study)
+        Ok(self.fitted_study(study))
+    }
+
+    /// `study` (of this manifest's text) with the fitted parameters in its baseline.
+    pub fn fitted_study(&self, mut study: Study) -> Study {
+        for (name, &v) in self.fitted.iter().flatten() {
+            if let Some(p) = solver_core::Param::from_name(name) {
+                study.base.set(p, v);
+            }
+        }
+        study
     }
 
     /// What a manifest read back must hold for its folder to be read or resumed: a
@@ -287,6 +302,11 @@ impl Manifest {
         let hex = |s: &str, n: usize| s.len() == n && s.bytes().all(|b| b.is_ascii_hexdigit());
         if self.chunk_size == 0 {
             return Err("chunk_size is 0; a part holds at least one evaluation".to_owned());
+        }
+        for (name, v) in self.fitted.iter().flatten() {
+            if solver_core::Param::from_name(name).is_none() || !v.is_finite() {
+                return Err(format!("fitted parameter {name} = {v} is no parameter's value"));
+            }
         }
         if !hex(&self.study_hash, 16) {
             return Err(format!("study_hash {:?} is not 16 hexadecimal digits", self.study_hash));

@@ -75,6 +75,12 @@ pub struct Summary {
     /// `[robust]`: the cases each configuration was evaluated in, if the study has it.
     #[serde(default)]
     pub robust: Option<RobustSummary>,
+    /// The model against the study's measurements, if it has any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measurements: Option<crate::measured::MeasurementsSummary>,
+    /// `[calibrate]`'s fit, if the study has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<crate::measured::CalibrationSummary>,
 }
 
 impl Summary {

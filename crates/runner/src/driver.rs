@@ -193,6 +193,7 @@ pub fn new_manifest(
         study: study.name.clone(),
         study_hash: study.hash(),
         study_toml,
+        fitted: None,
         cabsweep_version: env!("CARGO_PKG_VERSION").to_owned(),
         numerics: fingerprint(),
         shard,

@@ -64,6 +64,9 @@ pub struct Inputs<'a> {
     pub compute: summary::Compute,
     /// What the verification checks (see [`crate::verify`]).
     pub verify: verify::Settings,
+    /// The measurements phase, run before the sweep (none without measurements,
+    /// and in a merge: a study with measurements is not sharded).
+    pub measured: Option<&'a crate::calibrate::Outcome>,
 }
 
 /// Verifies the fast route on the sample, the best and the Pareto fronts (see
@@ -160,6 +163,11 @@ pub fn finish(
         optimize: optimized.as_ref().map(|o| o.summary.clone()),
     };
     let mut summary = summary_of(study, &ranked, &inputs.compute, found);
+    if let Some(m) = inputs.measured {
+        summary.measurements = Some(m.measurements.clone());
+        summary.calibration = m.calibration.clone();
+        tables.extend(m.tables.clone());
+    }
     misses_and_cases(study, &ranked, &written, &mut summary)?;
     tables.insert(SUMMARY.to_owned(), out.summary(&summary)?);
     manifest.configs.parts = ranked.parts.clone();
@@ -454,6 +462,8 @@ fn summary_of(study: &Study, ranked: &Ranked, compute: &summary::Compute, found:
         sensitivity: found.sensitivity,
         optimize: found.optimize,
         robust: None,
+        measurements: None,
+        calibration: None,
     }
 }
 

@@ -12,6 +12,8 @@
 //!   resumable, shardable and interruptible between chunks;
 //! - [`sensitivity`]: the designs of `[sensitivity]` and the streaming passes
 //!   over their evaluations that give the indices or elasticities;
+//! - [`measured`] and [`calibrate`]: the model against the study's measurements,
+//!   and the fit of its parameters to them (run first: the rest runs on the fit);
 //! - [`finish`]: ranking, the sensitivity pass, curves and summary, shared by
 //!   `run` and `merge`;
 //! - [`numerics`]: the fingerprint of the numbers this build computes;
@@ -25,12 +27,14 @@
 //! layout beyond the `results` crate's API; no terminal output: progress goes
 //! through [`evaluate::Reporter`].
 
+pub mod calibrate;
 pub mod design;
 pub mod driver;
 pub mod error;
 pub mod evaluate;
 pub mod finish;
 pub mod instruction_set;
+pub mod measured;
 pub mod numerics;
 pub mod optimize;
 pub mod plots;

@@ -59,15 +59,58 @@ impl Channel {
     }
 }
 
+/// How the transfers of a prediction are solved: the sweep's direct solve of the
+/// second-order system, or the first-order (state-space) form, the reference
+/// route's independent check.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Route {
+    /// `(K + j w C - w^2 M) H = f`, by LU.
+    Direct,
+    /// `H = [I 0] (j w I - S)^-1 B`.
+    StateSpace,
+}
+
+impl Route {
+    /// The transfer of `input` at `omega` by this route.
+    pub fn transfer(self, model: &Model, input: Input, omega: f64) -> [num_complex::Complex64; 5] {
+        match self {
+            Route::Direct => transfer(model, input, omega),
+            Route::StateSpace => crate::frf::transfer_state_space(model, input, omega),
+        }
+    }
+}
+
 /// The model's one-sided acceleration PSDs `S_i(f) = w^4 |H_q,i(w)|^2 G_q(f)` of the
 /// three channels under the road of `op` at `f_hz` (section 12; the seat `h_s` m
 /// above the cab's CG), unweighted, in [`Channel::ALL`]'s order. The drum's line,
 /// which is no density, is left out.
 pub fn channel_psd(model: &Model, op: &Operation, h_s: f64, f_hz: f64) -> [f64; 3] {
+    channel_psd_by(Route::Direct, model, op, h_s, f_hz)
+}
+
+/// [`channel_psd`] with its transfers by `route`.
+pub fn channel_psd_by(
+    route: Route,
+    model: &Model,
+    op: &Operation,
+    h_s: f64,
+    f_hz: f64,
+) -> [f64; 3] {
     let p = model.params();
     let tau = (p.l5 + p.l7) / op.speed;
     let w = omega(f_hz);
-    let h = profile_transfer(model, w, tau, op.direction);
+    let h = match route {
+        Route::Direct => profile_transfer(model, w, tau, op.direction),
+        Route::StateSpace => {
+            let (hd, ht) =
+                (route.transfer(model, Input::Drum, w), route.transfer(model, Input::Road, w));
+            let delay = num_complex::Complex64::from_polar(1.0, -w * tau);
+            std::array::from_fn(|i| match op.direction {
+                crate::exposure::Direction::DrumFirst => hd[i] + ht[i] * delay,
+                crate::exposure::Direction::TireFirst => hd[i] * delay + ht[i],
+            })
+        }
+    };
     let s = w.powi(4) * op.road_psd(f_hz);
     let (seat, pitch) = (h[Dof::Seat.index()], h[Dof::CabPitch.index()]);
     [s * seat.norm_sqr(), s * (h_s * pitch).norm_sqr(), s * pitch.norm_sqr()]
@@ -169,13 +212,14 @@ pub enum Reference {
 /// The transmissibility `|H_out,e(w) / H_ref,e(w)|` of `output` over `reference`
 /// under `input` at `f_hz` (section 15.2).
 pub fn transmissibility(
+    route: Route,
     model: &Model,
     input: Input,
     output: Dof,
     reference: Reference,
     f_hz: f64,
 ) -> f64 {
-    let h = transfer(model, input, omega(f_hz));
+    let h = route.transfer(model, input, omega(f_hz));
     let out = h[output.index()].norm();
     match reference {
         Reference::Input => out,
@@ -294,10 +338,38 @@ mod tests {
         let model = Model::new(Params::REFERENCE).unwrap();
         for f in [1.0, 7.5, 28.0] {
             let h = transfer(&model, Input::Drum, omega(f));
-            let t = transmissibility(&model, Input::Drum, Dof::Seat, Reference::Input, f);
+            let t = transmissibility(
+                Route::Direct,
+                &model,
+                Input::Drum,
+                Dof::Seat,
+                Reference::Input,
+                f,
+            );
             assert_eq!(t.to_bits(), h[0].norm().to_bits());
-            let own = transmissibility(&model, Input::Drum, Dof::Cab, Reference::Dof(Dof::Cab), f);
+            let own = transmissibility(
+                Route::Direct,
+                &model,
+                Input::Drum,
+                Dof::Cab,
+                Reference::Dof(Dof::Cab),
+                f,
+            );
             assert!((own - 1.0).abs() < 1e-15);
+            // The two routes agree to 1e-9 of the spectrum.
+            let op = op();
+            let (a, b) = (
+                channel_psd(&model, &op, 0.8, f),
+                channel_psd_by(Route::StateSpace, &model, &op, 0.8, f),
+            );
+            for i in 0..3 {
+                assert!(
+                    (a[i] - b[i]).abs() <= 1e-9 * a[i],
+                    "{f} Hz channel {i}: {} against {}",
+                    a[i],
+                    b[i]
+                );
+            }
         }
     }
 

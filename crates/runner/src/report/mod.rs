@@ -393,6 +393,8 @@ mod tests {
             sensitivity: None,
             optimize: None,
             robust: None,
+            measurements: None,
+            calibration: None,
         }
     }
 

@@ -369,4 +369,17 @@ pub struct InspectArgs {
     /// Values of alpha, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "0.5,1.0,1.5")]
     pub alpha: Vec<f64>,
+    /// A measured record (CSV: `t`, then channels `seat_z`, `seat_x`, `cab_pitch`,
+    /// SI units) to read as a meter would: each channel's weighted rms and VDV
+    /// (ISO 2631-1, docs/model.md section 15.1) and its Welch spectrum, without a
+    /// study.
+    #[arg(long, value_name = "FILE")]
+    pub record: Option<std::path::PathBuf>,
+    /// The Welch resolution of `--record`'s spectrum, Hz.
+    #[arg(long, default_value_t = 0.05, requires = "record")]
+    pub resolution: f64,
+    /// Print `--record`'s whole Welch spectrum (f, then a PSD column per channel)
+    /// instead of its 1/3-octave summary.
+    #[arg(long, requires = "record")]
+    pub spectrum: bool,
 }

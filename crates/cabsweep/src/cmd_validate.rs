@@ -50,6 +50,25 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome> {
         let last = a.values.last().copied().unwrap_or(f64::NAN);
         println!("  {:<16} {:>5} values, {first} .. {last}; {}", a.name, a.values.len(), a.effect);
     }
+    // Every measured file read and checked, as a run reads them.
+    crate::measurements::read_all(&args.study, &s)?;
+    for m in &s.measurements {
+        println!(
+            "measurement {} ({}): {} read and checked",
+            m.name,
+            m.kind.name(),
+            m.file.display()
+        );
+    }
+    if let Some(c) = &s.calibrate {
+        let names: Vec<&str> = c.parameters.iter().map(|p| p.param.name()).collect();
+        println!(
+            "calibrate: {} from {} starts, at most {} evaluations each, before the rest runs on the fitted roller",
+            names.join(", "),
+            c.starts,
+            c.max_evaluations
+        );
+    }
     println!("grid: {} configurations", s.len());
     if let Some(plan) = runner::sensitivity::plan(&s)? {
         let method = match s.sensitivity {

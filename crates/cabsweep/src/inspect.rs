@@ -11,6 +11,9 @@ use crate::cli::InspectArgs;
 
 /// Runs `cabsweep inspect`.
 pub fn run(args: &InspectArgs) -> Result<Outcome> {
+    if let Some(file) = &args.record {
+        return record(file, args.resolution, args.spectrum);
+    }
     let exc = Excitation::reference();
     let mut out = String::new();
     writeln!(
@@ -92,4 +95,75 @@ fn write_report(out: &mut String, alpha: f64, exc: &Excitation, m: &Metrics) -> 
         aw(&m.cab_pitch_comfort)
     )?;
     Ok(())
+}
+
+/// `inspect --record FILE`: a record's weighted rms, VDV and Welch spectrum, as a
+/// meter gives them.
+fn record(file: &std::path::Path, resolution: f64, whole: bool) -> Result<Outcome> {
+    use solver_core::measured::{segment_length, vdv, weighted_rms, welch};
+    use study_spec::measurement::{Data, Kind, Measurement, read};
+    let spec = Measurement {
+        name: "record".into(),
+        file: file.to_owned(),
+        kind: Kind::Record { operation: 0, channels: None, resolution },
+        band: (0.5, 80.0),
+        weight: 1.0,
+    };
+    let Data::Record { fs, channels } = read(std::path::Path::new(""), &spec)? else {
+        unreachable!("a record's data")
+    };
+    let n = channels[0].1.len();
+    let l = segment_length(fs, resolution).context("the resolution")?;
+    let mut out = String::new();
+    writeln!(out, "{}: {n} samples at {fs} Hz ({:.1} s)", file.display(), n as f64 / fs)?;
+    let mut spectra = Vec::new();
+    for (c, x) in &channels {
+        let w = c.weighting();
+        writeln!(
+            out,
+            "  {:<9} a_w {:.4} {} ({}), VDV {:.4} {} over the record",
+            c.name(),
+            weighted_rms(x, fs, w),
+            if c.name() == "cab_pitch" { "rad/s^2" } else { "m/s^2" },
+            w.name,
+            vdv(x, fs, w),
+            if c.name() == "cab_pitch" { "rad/s^1.75" } else { "m/s^1.75" },
+        )?;
+        spectra.push(welch(x, fs, l).context("a record shorter than one Welch segment")?);
+    }
+    let step = fs / l as f64;
+    if whole {
+        let names: Vec<&str> = channels.iter().map(|c| c.0.name()).collect();
+        writeln!(out, "f,{}", names.join(","))?;
+        for k in 0..spectra[0].len() {
+            let row: Vec<String> = spectra.iter().map(|s| format!("{:e}", s[k])).collect();
+            writeln!(out, "{},{}", k as f64 * step, row.join(","))?;
+        }
+    } else {
+        writeln!(
+            out,
+            "Welch spectrum ({l} samples a segment, {step:.4} Hz steps), rms per 1/3 octave (m/s^2):"
+        )?;
+        let mut header = format!("  {:>8}", "Hz");
+        for (c, _) in &channels {
+            header.push_str(&format!(" {:>10}", c.name()));
+        }
+        writeln!(out, "{header}")?;
+        let mut centre: f64 = 0.5;
+        while centre <= 80.0 {
+            let (lo, hi) = (centre / 2f64.powf(1.0 / 6.0), centre * 2f64.powf(1.0 / 6.0));
+            let mut line = format!("  {centre:>8.2}");
+            for s in &spectra {
+                let power: f64 = (0..s.len())
+                    .filter(|&k| (lo..hi).contains(&(k as f64 * step)))
+                    .map(|k| s[k] * step)
+                    .sum();
+                line.push_str(&format!(" {:>10.4e}", power.sqrt()));
+            }
+            writeln!(out, "{line}")?;
+            centre *= 2f64.powf(1.0 / 3.0);
+        }
+    }
+    print!("{out}");
+    Ok(Outcome::Success)
 }

@@ -165,7 +165,8 @@ fn main() -> ExitCode {
             eprintln!("error: {}", message(&err));
             let bad_input = err.downcast_ref::<study_spec::StudyError>().is_some()
                 || err.downcast_ref::<Usage>().is_some()
-                || err.downcast_ref::<Unreadable>().is_some();
+                || err.downcast_ref::<Unreadable>().is_some()
+                || err.downcast_ref::<study_spec::measurement::FileError>().is_some();
             ExitCode::from(if bad_input { EXIT_BAD_INPUT } else { EXIT_ERROR })
         }
     }

@@ -243,7 +243,10 @@ pub fn read(dir: &Path, m: &Measurement) -> Result<Data, FileError> {
             if t.len() < 2 {
                 return Err(fail(None, Some("t"), "a record needs at least two rows".into()));
             }
-            let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+            // The median step: one gap does not move it.
+            let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+            steps.sort_by(f64::total_cmp);
+            let dt = steps[steps.len() / 2];
             if dt <= 0.0 {
                 return Err(fail(Some(3), Some("t"), "must increase".into()));
             }

@@ -5,10 +5,10 @@
 //! residuals ([`residuals`]). Every number is solver-core's; this module pairs
 //! them with the measured ones.
 
-use solver_core::exposure::{Exposure, Operation, OperationRms};
+use solver_core::exposure::{Exposure, OperationRms};
 use solver_core::measured::{segment_length, vdv, weighted_rms, welch};
 use solver_core::predicted::{
-    Channel, Route, WelchExpectation, assign_modes, channel_psd_by, transmissibility,
+    Channel, Route, WelchExpectation, assign_modes, channel_psd_by, channel_psds, transmissibility,
 };
 use solver_core::{Model, Params};
 use study_spec::Study;
@@ -208,7 +208,7 @@ pub fn predict(
             Kind::Record { operation, .. } => {
                 let e = p.welch.as_ref().expect("a record's expectation");
                 let op = &study.excitation.operations[*operation];
-                let s = spectra(route, &model, op, h_s, &e.needed_frequencies());
+                let s = channel_psds(route, &model, op, h_s, &e.needed_frequencies());
                 Ok(p.series
                     .iter()
                     .map(|ser| e.apply(&s[ser.channel.expect("a channel").index()]))
@@ -264,18 +264,6 @@ pub fn predict(
             }
         })
         .collect()
-}
-
-/// The unweighted spectra of the three channels at frequencies `f`.
-fn spectra(route: Route, model: &Model, op: &Operation, h_s: f64, f: &[f64]) -> [Vec<f64>; 3] {
-    let mut out: [Vec<f64>; 3] = Default::default();
-    for &fj in f {
-        let s = channel_psd_by(route, model, op, h_s, fj);
-        for (o, v) in out.iter_mut().zip(s) {
-            o.push(v);
-        }
-    }
-    out
 }
 
 /// The fit's residuals `sqrt(w_m) (ln measured - ln predicted)` at the points used,

@@ -116,6 +116,54 @@ pub fn channel_psd_by(
     [s * seat.norm_sqr(), s * (h_s * pitch).norm_sqr(), s * pitch.norm_sqr()]
 }
 
+/// [`channel_psd_by`] at every frequency of `f_hz`, per channel: by the direct
+/// route, the sweep's batched kernel (`L D L^T` over [`LANES`](crate::batch::LANES)
+/// frequencies at once, the drum's and the tire's transfer from one factorisation).
+pub fn channel_psds(
+    route: Route,
+    model: &Model,
+    op: &Operation,
+    h_s: f64,
+    f_hz: &[f64],
+) -> [Vec<f64>; 3] {
+    use crate::batch::{LANES, inputs_batch};
+    let mut out: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(f_hz.len()));
+    if route == Route::StateSpace {
+        for &f in f_hz {
+            for (o, v) in out.iter_mut().zip(channel_psd_by(route, model, op, h_s, f)) {
+                o.push(v);
+            }
+        }
+        return out;
+    }
+    let p = model.params();
+    let tau = (p.l5 + p.l7) / op.speed;
+    let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
+    for chunk in f_hz.chunks(LANES) {
+        let mut omega = [omega(chunk[0]); LANES];
+        for (o, &f) in omega.iter_mut().zip(chunk) {
+            *o = crate::frf::omega(f);
+        }
+        let b = inputs_batch(model, &omega);
+        for (l, &f) in chunk.iter().enumerate() {
+            let w = omega[l];
+            let delay = num_complex::Complex64::from_polar(1.0, -w * tau);
+            let at =
+                |k: usize, i: usize| num_complex::Complex64::new(b.h[k].0[i][l], b.h[k].1[i][l]);
+            let hq = |i: usize| match op.direction {
+                crate::exposure::Direction::DrumFirst => at(0, i) + at(1, i) * delay,
+                crate::exposure::Direction::TireFirst => at(0, i) * delay + at(1, i),
+            };
+            let s = w.powi(4) * op.road_psd(f);
+            let (hs, hp) = (hq(seat), hq(pitch));
+            out[0].push(s * hs.norm_sqr());
+            out[1].push(s * (h_s * hp).norm_sqr());
+            out[2].push(s * hp.norm_sqr());
+        }
+    }
+    out
+}
+
 /// What Welch's method returns on average at the Welch frequencies of a band, for
 /// a record of `n` samples at `fs` Hz in segments of `l` (section 15.1), as a
 /// banded matrix over the record's own frequencies `f_j = j fs / N`: built once per
@@ -310,6 +358,31 @@ mod tests {
         let f = e.frequencies();
         assert!(f[0] >= 0.5 && *f.last().unwrap() <= 80.0);
         assert!(f[0] - 0.5 < fs / l as f64 && 80.0 - f.last().unwrap() < fs / l as f64);
+    }
+
+    #[test]
+    fn the_batched_spectra_are_the_point_by_point_ones() {
+        // 1e-12 relative at 1001 frequencies (not a multiple of the lanes), both
+        // directions, a roller with element laws.
+        let mut rng = crate::testing::Lcg::new(7);
+        let params = crate::testing::with_random_laws(&mut rng, Params::REFERENCE);
+        let model = Model::new(params).unwrap();
+        let f: Vec<f64> = (0..1001).map(|i| 0.5 + i as f64 * 0.0795).collect();
+        for direction in [Direction::DrumFirst, Direction::TireFirst] {
+            let op = Operation { direction, ..op() };
+            let many = channel_psds(Route::Direct, &model, &op, 0.8, &f);
+            for (k, &fk) in f.iter().enumerate() {
+                let one = channel_psd(&model, &op, 0.8, fk);
+                for i in 0..3 {
+                    assert!(
+                        (many[i][k] - one[i]).abs() <= 1e-12 * one[i].max(1e-300),
+                        "{fk} Hz channel {i}: {} against {}",
+                        many[i][k],
+                        one[i]
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -271,6 +271,27 @@ pub fn uncertainty(
     })
 }
 
+/// The Cholesky factor `L` (lower, `L L^T = c`) of the covariance `c`: a row whose
+/// pivot is not above `1e-14` of the largest diagonal (a parameter at a bound, or a
+/// direction the covariance does not have) is zero, and so is its column.
+pub fn cholesky(c: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let n = c.len();
+    let largest = (0..n).map(|i| c[i][i]).fold(0.0, f64::max);
+    let mut l = vec![vec![0.0; n]; n];
+    for j in 0..n {
+        let pivot = c[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
+        if pivot <= 1e-14 * largest {
+            continue;
+        }
+        l[j][j] = pivot.sqrt();
+        for i in j + 1..n {
+            let s = c[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+            l[i][j] = s / l[j][j];
+        }
+    }
+    l
+}
+
 /// The eigenvalues and eigenvectors (columns) of the symmetric matrix `a`, by
 /// cyclic Jacobi rotations (to 1e-15 of its norm).
 pub fn symmetric_eigen(a: &[Vec<f64>]) -> (Vec<f64>, Vec<Vec<f64>>) {
@@ -410,6 +431,20 @@ mod tests {
         assert_eq!((unc.sigma[1], unc.identifiable(1)), (None, None));
         assert_eq!(unc.identifiable(0), Some(true));
         assert!(unc.sigma[0].unwrap() > 0.0);
+    }
+
+    #[test]
+    fn the_cholesky_factor_rebuilds_its_covariance_and_skips_a_fixed_parameter() {
+        // L L^T = C to 1e-15 of its norm, with the second parameter at a bound.
+        let c = vec![vec![4.0, 0.0, 1.2], vec![0.0, 0.0, 0.0], vec![1.2, 0.0, 0.9]];
+        let l = cholesky(&c);
+        for i in 0..3 {
+            for j in 0..3 {
+                let v: f64 = (0..3).map(|k| l[i][k] * l[j][k]).sum();
+                assert!((v - c[i][j]).abs() < 1e-15 * 4.0, "{i} {j}: {v}");
+            }
+            assert_eq!(l[1][i].to_bits(), 0f64.to_bits());
+        }
     }
 
     #[test]

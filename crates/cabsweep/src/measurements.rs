@@ -63,11 +63,7 @@ pub fn compare(
     if !quiet {
         tell(&o);
     }
-    let study = match o.fitted {
-        Some(p) => Study { base: p, ..study },
-        None => study,
-    };
-    Ok((study, Some(o)))
+    Ok((o.fitted_study(study), Some(o)))
 }
 
 /// What the phase found, on stdout.

@@ -208,6 +208,15 @@ fn the_shipped_fit_finds_the_synthetic_roller_within_its_intervals() {
         let q = solver_core::Param::from_name(&e.parameter).unwrap();
         assert_eq!(again.base.get(q).to_bits(), e.estimate.to_bits(), "{}", e.parameter);
     }
+    // [robust]'s tolerance from the calibration: each configuration's A(8) spread by
+    // the fit's own uncertainty, about its nominal value.
+    let df = results::reader::configs(&out).unwrap();
+    let (q5, q95, a8) =
+        (common::f64s(&df, "a8_q5"), common::f64s(&df, "a8_q95"), common::f64s(&df, "a8"));
+    for k in 0..df.height() {
+        let (lo, hi, mid) = (q5[k].unwrap(), q95[k].unwrap(), a8[k].unwrap());
+        assert!(lo < mid && mid < hi && hi / lo < 1.1, "config {k}: {lo} .. {hi} about {mid}");
+    }
     for table in ["measurements.parquet", "fit.parquet", "calibration.parquet"] {
         assert!(out.join(table).is_file(), "{table}");
     }

@@ -39,9 +39,27 @@ pub struct Outcome {
     pub calibration: Option<CalibrationSummary>,
     /// The files written, by name, with their digests.
     pub tables: BTreeMap<String, String>,
+    /// The fit's covariance in `u` (`[calibrate]`'s order; zero rows and columns at
+    /// a bound).
+    pub covariance: Option<Vec<Vec<f64>>>,
 }
 
 impl Outcome {
+    /// `study` as the rest of the run has it: the fitted roller as its baseline,
+    /// and `[robust]`'s tolerance from the calibration given the fit's Cholesky
+    /// factor.
+    pub fn fitted_study(&self, mut study: Study) -> Study {
+        if let Some(p) = self.fitted {
+            study.base = p;
+        }
+        if let (Some(c), Some(r)) = (&self.covariance, study.robust.as_mut())
+            && let Some(d) = r.calibrated.as_mut()
+        {
+            d.cholesky = analysis::calibrate::cholesky(c);
+        }
+        study
+    }
+
     /// The fitted parameters by name, as the manifest keeps them (those
     /// `[calibrate]` names; none without a fit).
     pub fn fitted_by_name(&self) -> Option<BTreeMap<String, f64>> {
@@ -77,6 +95,7 @@ pub fn run(
         Some(c) => Some(fit(study, c, prepared, pool)?),
     };
     let fitted = fit.as_ref().map(|f| f.params);
+    let covariance = fit.as_ref().map(|f| f.covariance.clone());
     let fitted_predictions = match &fitted {
         None => None,
         Some(p) => Some(predict(study, p, prepared, Route::Direct).map_err(Error::Inconsistent)?),
@@ -178,7 +197,7 @@ pub fn run(
         }
         _ => None,
     };
-    Ok(Outcome { fitted, measurements, calibration, tables })
+    Ok(Outcome { fitted, measurements, calibration, tables, covariance })
 }
 
 /// The measured day: the first record of each operation with `seat_z` and `seat_x`
@@ -213,6 +232,7 @@ fn measured_day(study: &Study, prepared: &[Prepared]) -> (Option<Day>, Vec<Strin
 struct Fit {
     params: Params,
     summary: CalibrationSummary,
+    covariance: Vec<Vec<f64>>,
 }
 
 /// The fit of `c` to `prepared` (section 15.3).
@@ -326,7 +346,7 @@ fn fit(
         words,
         reference_deviation,
     };
-    Ok(Fit { params, summary })
+    Ok(Fit { params, summary, covariance: unc.covariance })
 }
 
 /// The rows of `calibration.parquet`.

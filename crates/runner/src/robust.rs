@@ -104,7 +104,7 @@ fn each_case(
     key: u64,
     mut f: impl FnMut(usize, Case, Params) -> bool,
 ) -> bool {
-    let mut u = vec![0.0; robust.tolerances.len()];
+    let mut u = vec![0.0; robust.dims()];
     let mut draws = None;
     for k in 0..robust.cases() {
         let case = robust.case(k);

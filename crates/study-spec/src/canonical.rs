@@ -241,12 +241,13 @@ fn robust_form(r: &Robust) -> Value {
         scenarios,
         bounds,
         tolerances,
+        calibrated,
         // Named from the metrics, quantiles, exceedances, scenarios and bounds.
         columns: _,
     } = r;
     let changes =
         |ps: &[(Param, f64)]| ps.iter().map(|(p, v)| json!([p.name(), v])).collect::<Vec<_>>();
-    json!({
+    let mut form = json!({
         "metrics": metrics.iter().map(|m| {
             // The metric and drum point are resolved from the column.
             let RobustMetric { column, metric: _, drum: _, smallest_worst, exceed } = m;
@@ -276,5 +277,13 @@ fn robust_form(r: &Robust) -> Value {
                 },
             })
         }).collect::<Vec<_>>(),
-    })
+    });
+    // Only where it is one: the hash of a study without is what it was.
+    if let Some(c) = calibrated {
+        // The factor is the fit's, computed by the run from the measurements.
+        let robust::CalibratedDraws { params, cholesky: _ } = c;
+        form["calibrated"] =
+            json!(params.iter().map(|(p, log)| json!([p.name(), log])).collect::<Vec<_>>());
+    }
+    form
 }

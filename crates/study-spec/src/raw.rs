@@ -114,9 +114,11 @@ pub struct RawScenario {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawTolerance {
-    pub params: OneOrMany,
-    pub relative: f64,
+    pub params: Option<OneOrMany>,
+    pub relative: Option<f64>,
     pub distribution: Option<String>,
+    /// `"calibration"`: the calibrated parameters drawn from the fit's distribution.
+    pub from: Option<String>,
 }
 
 /// `[optimize]`.

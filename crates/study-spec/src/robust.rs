@@ -39,6 +39,9 @@ pub struct Robust {
     pub bounds: Vec<CaseBound>,
     /// The tolerances drawn on top of each scenario.
     pub tolerances: Vec<Tolerance>,
+    /// The calibrated parameters drawn from the fit's distribution
+    /// (`from = "calibration"`), after the tolerances.
+    pub calibrated: Option<CalibratedDraws>,
     /// The result columns `[robust]` adds, in schema order.
     pub columns: Vec<RobustColumn>,
 }
@@ -142,6 +145,37 @@ impl Tolerance {
         match self.distribution {
             Distribution::Uniform => self.relative * (2.0 * x - 1.0),
             Distribution::Normal => self.relative * inverse_normal(x),
+        }
+    }
+}
+
+/// The calibrated parameters drawn from the fit's normal distribution in `u`
+/// (docs/model.md section 15.3): `u = u_case + L z`, `z` independent standard
+/// normal (one draw coordinate each), `L` the Cholesky factor of the fit's
+/// covariance `C`; `theta = theta_case exp(du)` for a log parameter, `theta_case +
+/// du` otherwise, `theta_case` the parameter as the case has it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CalibratedDraws {
+    /// The calibrated parameters and whether each is varied in ln, in
+    /// `[calibrate]`'s order.
+    pub params: Vec<(Param, bool)>,
+    /// `L`, lower triangular, one row per parameter (a parameter at a bound of its
+    /// range: a row and column of zeros). Filled once the fit is done; empty, the
+    /// draws move nothing.
+    pub cholesky: Vec<Vec<f64>>,
+}
+
+impl CalibratedDraws {
+    /// Applies the draw's coordinates `x` (in (0, 1), one per parameter) to `p`.
+    pub fn apply(&self, p: &mut Params, x: &[f64]) {
+        if self.cholesky.is_empty() {
+            return;
+        }
+        let z: Vec<f64> = x.iter().map(|&x| inverse_normal(x)).collect();
+        for (i, &(q, log)) in self.params.iter().enumerate() {
+            let du: f64 = self.cholesky[i].iter().zip(&z).map(|(l, z)| l * z).sum();
+            let v = p.get(q);
+            p.set(q, if log { v * du.exp() } else { v + du });
         }
     }
 }
@@ -289,14 +323,20 @@ impl Robust {
         (self.samples > 0)
             .then(|| {
                 let s = self.scenarios.get(scenario).map_or(0, |s| s.key);
-                Draws::new(self.samples, self.tolerances.len(), self.seed, key, s)
+                Draws::new(self.samples, self.dims(), self.seed, key, s)
             })
             .and_then(Result::ok)
     }
 
+    /// The coordinates of a draw: one per tolerance, then one per calibrated
+    /// parameter.
+    pub fn dims(&self) -> usize {
+        self.tolerances.len() + self.calibrated.as_ref().map_or(0, |c| c.params.len())
+    }
+
     /// The parameters of `case` of a configuration of parameters `p`: its scenario
     /// applied, then the draw's tolerances (`draws`: the scenario's [`Robust::draws`];
-    /// `u`: scratch of one coordinate per tolerance).
+    /// `u`: scratch of [`Robust::dims`] coordinates).
     pub fn params(&self, p: Params, case: Case, draws: Option<&Draws>, u: &mut [f64]) -> Params {
         let mut p = p;
         if let Some(s) = self.scenarios.get(case.scenario) {
@@ -309,6 +349,9 @@ impl Robust {
                 for &q in &t.params {
                     p.set(q, p.get(q) * f);
                 }
+            }
+            if let Some(c) = &self.calibrated {
+                c.apply(&mut p, &u[self.tolerances.len()..]);
             }
         }
         p
@@ -333,3 +376,31 @@ pub const MAX_QUANTILES: usize = 100;
 /// The most metric columns summarised: each gives a column per statistic and
 /// scenario.
 pub const MAX_METRICS: usize = 100;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_calibrated_draw_moves_u_by_the_cholesky_factor_times_the_normal_scores() {
+        // At the coordinates x = (0.975, 0.5, 0.1): z = Phi^-1(x) by AS 241 (1.959964,
+        // 0, -1.281552), du = L z by hand; theta = theta_case exp(du) for the log
+        // parameter, theta_case + du for the other. 1e-12 relative.
+        let l = vec![vec![0.1, 0.0, 0.0], vec![0.05, 0.2, 0.0], vec![0.0, 0.0, 0.0]];
+        let d = CalibratedDraws {
+            params: vec![(Param::KS, true), (Param::CS, false), (Param::MC, true)],
+            cholesky: l,
+        };
+        let mut p = Params::REFERENCE;
+        d.apply(&mut p, &[0.975, 0.5, 0.1]);
+        let z0: f64 = 1.959_963_984_540_054;
+        let r = Params::REFERENCE;
+        assert!((p.k_s / (r.k_s * (0.1 * z0).exp()) - 1.0).abs() < 1e-12, "{}", p.k_s);
+        assert!((p.c_s - (r.c_s + 0.05 * z0)).abs() < 1e-12 * r.c_s, "{}", p.c_s);
+        assert_eq!(p.m_c.to_bits(), r.m_c.to_bits(), "a parameter at a bound is not drawn");
+        // Before the fit (no factor) a draw moves nothing.
+        let mut q = Params::REFERENCE;
+        CalibratedDraws { cholesky: Vec::new(), ..d }.apply(&mut q, &[0.975, 0.5, 0.1]);
+        assert_eq!(q, Params::REFERENCE);
+    }
+}

@@ -11,8 +11,9 @@ use super::values::{count, invalid, outside, param};
 use crate::columns::{MetricColumn, column_name, metric_columns};
 use crate::raw::{OneOrMany, RawRobust};
 use crate::robust::{
-    CaseBound, Distribution, MAX_METRICS, MAX_QUANTILES, MAX_SAMPLES, MAX_SCENARIOS, NOMINAL,
-    NOMINAL_KEY, RESERVED_NAMES, Robust, RobustMetric, Scenario, Stat, Tolerance, quantile_name,
+    CalibratedDraws, CaseBound, Distribution, MAX_METRICS, MAX_QUANTILES, MAX_SAMPLES,
+    MAX_SCENARIOS, NOMINAL, NOMINAL_KEY, RESERVED_NAMES, Robust, RobustMetric, Scenario, Stat,
+    Tolerance, quantile_name,
 };
 use crate::suggest;
 use crate::{Axis, Bound, Effect, ErrorKind, Order, Study};
@@ -39,15 +40,15 @@ pub(super) fn resolve(
     let samples = count("robust.samples", raw.samples.unwrap_or(0), 0, MAX_SAMPLES)?;
     let seed = count("robust.seed", raw.seed.unwrap_or(0), 0, i64::MAX)?;
     let scenarios = scenarios(raw, study)?;
-    let tolerances = tolerances(raw, study)?;
-    if samples > 0 && tolerances.is_empty() {
+    let (tolerances, calibrated) = tolerances(raw, study)?;
+    if samples > 0 && tolerances.is_empty() && calibrated.is_none() {
         return Err(invalid(
             "robust.samples",
             samples,
             "draws of no tolerance: add [[robust.tolerance]] sections, or set samples = 0",
         ));
     }
-    if samples == 0 && !tolerances.is_empty() {
+    if samples == 0 && (!tolerances.is_empty() || calibrated.is_some()) {
         return Err(invalid(
             "robust.samples",
             samples,
@@ -86,6 +87,7 @@ pub(super) fn resolve(
         scenarios,
         bounds: Vec::new(),
         tolerances,
+        calibrated,
         columns,
     })
 }
@@ -390,11 +392,72 @@ fn scenarios(raw: &RawRobust, study: &Study) -> Result<Vec<Scenario>, ErrorKind>
 
 /// The tolerances of `[[robust.tolerance]]`: each parameter in one at most, and none
 /// that an axis of `study` sets.
-fn tolerances(raw: &RawRobust, study: &Study) -> Result<Vec<Tolerance>, ErrorKind> {
+fn tolerances(
+    raw: &RawRobust,
+    study: &Study,
+) -> Result<(Vec<Tolerance>, Option<CalibratedDraws>), ErrorKind> {
     let mut tolerances: Vec<Tolerance> = Vec::new();
+    let mut calibrated: Option<CalibratedDraws> = None;
     for (i, t) in raw.tolerance.iter().enumerate() {
         let key = |k: &str| format!("robust.tolerance[{i}].{k}");
-        let names: Vec<String> = match &t.params {
+        if let Some(from) = &t.from {
+            if from != "calibration" {
+                return Err(invalid(
+                    key("from"),
+                    from,
+                    "must be \"calibration\" (the fit's distribution of the calibrated parameters)",
+                ));
+            }
+            for (field, given) in [
+                ("params", t.params.is_some()),
+                ("relative", t.relative.is_some()),
+                ("distribution", t.distribution.is_some()),
+            ] {
+                if given {
+                    return Err(invalid(
+                        key(field),
+                        from,
+                        format!(
+                            "a tolerance from the calibration draws the calibrated parameters from the fit: `{field}` is not for it"
+                        ),
+                    ));
+                }
+            }
+            let Some(c) = &study.calibrate else {
+                return Err(invalid(
+                    key("from"),
+                    from,
+                    "the study has no [calibrate] to draw from",
+                ));
+            };
+            if calibrated.is_some() {
+                return Err(invalid(
+                    key("from"),
+                    from,
+                    "is given twice: one tolerance from the calibration",
+                ));
+            }
+            calibrated = Some(CalibratedDraws {
+                params: c.parameters.iter().map(|q| (q.param, q.log)).collect(),
+                cholesky: Vec::new(),
+            });
+            continue;
+        }
+        let Some(written) = &t.params else {
+            return Err(invalid(
+                key("params"),
+                "(missing)",
+                "name the parameters the tolerance draws (or from = \"calibration\")",
+            ));
+        };
+        let Some(relative) = t.relative else {
+            return Err(invalid(
+                key("relative"),
+                "(missing)",
+                "give the tolerance's relative half-width (uniform) or standard deviation (normal)",
+            ));
+        };
+        let names: Vec<String> = match written {
             OneOrMany::One(n) => vec![n.clone()],
             OneOrMany::Many(ns) => ns.clone(),
         };
@@ -431,20 +494,30 @@ fn tolerances(raw: &RawRobust, study: &Study) -> Result<Vec<Tolerance>, ErrorKin
                 ));
             }
         };
-        if !(t.relative > 0.0 && t.relative < 1.0) {
+        if !(relative > 0.0 && relative < 1.0) {
             let what = match distribution {
                 Distribution::Uniform => "the half-width of u, relative: 0.15 for +-15 %",
                 Distribution::Normal => "the standard deviation of u, relative: 0.1 for 10 %",
             };
             return Err(invalid(
                 key("relative"),
-                t.relative,
+                relative,
                 format!("must be inside (0, 1): {what}"),
             ));
         }
-        tolerances.push(Tolerance { params, relative: t.relative, distribution });
+        tolerances.push(Tolerance { params, relative, distribution });
     }
-    Ok(tolerances)
+    if let Some(c) = &calibrated
+        && let Some(t) =
+            tolerances.iter().find(|t| t.params.iter().any(|p| c.params.iter().any(|q| q.0 == *p)))
+    {
+        return Err(invalid(
+            "robust.tolerance",
+            t.params.iter().map(|p| p.name()).collect::<Vec<_>>(),
+            "draws a calibrated parameter, which the tolerance from the calibration draws: one draw per parameter",
+        ));
+    }
+    Ok((tolerances, calibrated))
 }
 
 #[cfg(test)]
@@ -495,9 +568,10 @@ mod tests {
 
     fn tolerance(params: &[&str], relative: f64, distribution: Option<&str>) -> RawTolerance {
         RawTolerance {
-            params: OneOrMany::Many(params.iter().map(|&p| p.to_owned()).collect()),
-            relative,
+            params: Some(OneOrMany::Many(params.iter().map(|&p| p.to_owned()).collect())),
+            relative: Some(relative),
             distribution: distribution.map(str::to_owned),
+            from: None,
         }
     }
 
@@ -585,8 +659,19 @@ mod tests {
             "`robust.tolerance[0].relative` = 1.0: must be inside (0, 1): the standard deviation of u, relative: 0.1 for 10 %"
         );
         let t = RawRobust { tolerance: vec![tolerance(&["k_d", "c_d"], 0.15, None)], ..raw() };
-        let got = tolerances(&t, &s).unwrap();
+        let (got, calibrated) = tolerances(&t, &s).unwrap();
         assert_eq!(got[0].params, [Param::KD, Param::CD]);
         assert_eq!(got[0].distribution, Distribution::Uniform);
+        assert_eq!(calibrated, None);
+        // From the calibration: only with [calibrate], alone in its section.
+        let from = RawTolerance {
+            params: None,
+            relative: None,
+            distribution: None,
+            from: Some("calibration".into()),
+        };
+        let t = RawRobust { tolerance: vec![from], ..raw() };
+        let e = tolerances(&t, &s).unwrap_err().to_string();
+        assert!(e.contains("the study has no [calibrate] to draw from"), "{e}");
     }
 }

@@ -51,10 +51,11 @@ pub enum Command {
     /// the configurations (configs/), ranks.parquet, the sensitivity evaluations
     /// (sensitivity-evaluations/), the optimisation evaluations
     /// (optimize-evaluations/), the robust cases kept (cases/), sensitivity.parquet,
-    /// optimum.parquet and curves.parquet. Every file is read through the digest its
-    /// manifest records, and summary.json is checked against its digest too, but not
-    /// compared (it holds the runs' timings, thread counts and hosts); nor are the
-    /// plots or report.html. Exit code 0 when they are the same, 1 when they differ
+    /// optimum.parquet, curves.parquet, and the model against the measurements
+    /// (measurements.parquet, fit.parquet, calibration.parquet). Every file is read
+    /// through the digest its manifest records, and summary.json is checked against
+    /// its digest too, but not compared (it holds the runs' timings, thread counts
+    /// and hosts); nor are the plots or report.html. Exit code 0 when they are the same, 1 when they differ
     /// (the first difference is printed: the table, the column, the row and its id,
     /// both values), 2 when a folder cannot be read as finished results (a damaged
     /// file, named; a manifest whose study text does not hash to its study hash).

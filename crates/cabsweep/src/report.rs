@@ -4,7 +4,8 @@
 use std::path::Path;
 
 use results::layout::{
-    CURVES, MANIFEST, OPTIMUM, PLOTS, Phase, RANKS, REPORT, SENSITIVITY, SUMMARY,
+    CALIBRATION, CURVES, FIT, FITTED, MANIFEST, MEASUREMENTS, OPTIMUM, PLOTS, Phase, RANKS, REPORT,
+    SENSITIVITY, SUMMARY,
 };
 use results::schema::{metric_columns, rankings};
 use results::summary::SensitivitySummary;
@@ -99,6 +100,12 @@ pub fn finished(study: &Study, dir: &Path, f: &Finished, wall: f64) {
         println!("  ({})", runner::report::format::VERDICT_SCOPE);
     }
     let mut files = vec![format!("{}/", Phase::Configs.dir()), RANKS.to_owned()];
+    if f.summary.measurements.is_some() {
+        files.extend([MEASUREMENTS, FIT].map(str::to_owned));
+    }
+    if f.summary.calibration.is_some() {
+        files.extend([CALIBRATION, FITTED].map(str::to_owned));
+    }
     if f.analysis.is_some() {
         files.extend([format!("{}/", Phase::Sensitivity.dir()), SENSITIVITY.to_owned()]);
     }

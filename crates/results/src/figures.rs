@@ -29,6 +29,9 @@ pub enum Figure {
     /// `[robust]`: a metric's spread over the cases of the baseline and the best (one
     /// per metric summarised: `robust-spread-{column}`).
     RobustSpread,
+    /// A measurement against the baseline and the fitted model (one per record,
+    /// spectrum or transmissibility: `measured-{name}`).
+    Measured,
 }
 
 /// Where the report shows a figure.
@@ -44,13 +47,16 @@ pub enum Section {
     Optimize,
     /// "Robustness".
     Robust,
+    /// "Model against measurement".
+    Measured,
     /// "Responses".
     Responses,
 }
 
 impl Figure {
     /// Every figure, in the order the report shows them.
-    pub const ALL: [Figure; 11] = [
+    pub const ALL: [Figure; 12] = [
+        Figure::Measured,
         Figure::TradeOff,
         Figure::RobustSpread,
         Figure::DailyExposure,
@@ -79,6 +85,7 @@ impl Figure {
             Figure::MountStiffness => "mount-stiffness",
             Figure::TradeOff => "trade-off",
             Figure::RobustSpread => "robust-spread",
+            Figure::Measured => "measured",
         }
     }
 
@@ -104,7 +111,10 @@ impl Figure {
                 return Some((f, None));
             }
             let variant = stem.strip_prefix(f.name())?.strip_prefix('-')?;
-            let varies = matches!(f, Figure::Pareto | Figure::HeatMap | Figure::RobustSpread);
+            let varies = matches!(
+                f,
+                Figure::Pareto | Figure::HeatMap | Figure::RobustSpread | Figure::Measured
+            );
             (varies && !variant.is_empty()).then_some((f, Some(variant)))
         })
     }
@@ -117,6 +127,7 @@ impl Figure {
             Figure::Pareto => Section::Pareto,
             Figure::TradeOff => Section::Optimize,
             Figure::RobustSpread => Section::Robust,
+            Figure::Measured => Section::Measured,
             Figure::HeatMap
             | Figure::SeatResponse
             | Figure::CabPitchResponse
@@ -159,6 +170,9 @@ impl Figure {
             }
             Figure::TradeOff => {
                 "The optimum (line) as the front's bound takes each value, against the best configuration of the grid under the same bound (crosses); an exposure's action value (dashed) and limit value (solid)."
+            }
+            Figure::Measured => {
+                "A measurement against the model: the measured points (grey; paler, those the fit leaves out: outside the band, by a running drum's line), the baseline's prediction (blue) and the fitted roller's (red). A record's spectrum is its Welch estimate against the expectation of Welch's estimate for the model (docs/model.md section 15.1)."
             }
             Figure::RobustSpread => {
                 "A metric over each configuration's cases, for the baseline and the best: the band between the lowest and highest quantile with a tick at each, the worst case (cross), the configuration itself (dot) and each scenario without tolerances (triangles); an exposure's action value (dashed) and limit value (solid)."

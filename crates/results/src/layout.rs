@@ -175,7 +175,21 @@ pub fn partial_name(name: &str) -> String {
 /// files, parts, figures, and the temporary names of those ([`partial_name`]).
 pub fn is_ours(sub: &str, name: &str) -> bool {
     let own = |n: &str| match sub {
-        "" => [MANIFEST, RANKS, CURVES, SUMMARY, SENSITIVITY, OPTIMUM, REPORT, LOCK].contains(&n),
+        "" => [
+            MANIFEST,
+            RANKS,
+            CURVES,
+            SUMMARY,
+            SENSITIVITY,
+            OPTIMUM,
+            MEASUREMENTS,
+            FIT,
+            CALIBRATION,
+            FITTED,
+            REPORT,
+            LOCK,
+        ]
+        .contains(&n),
         PLOTS => n.rsplit_once('.').is_some_and(|(stem, ext)| {
             matches!(ext, "svg" | "png") && crate::figures::Figure::of_stem(stem).is_some()
         }),

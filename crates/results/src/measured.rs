@@ -100,6 +100,60 @@ pub struct FitSeries {
 }
 
 impl FitTable {
+    /// The `fit.parquet` of results folder `dir` (its series in order), read through
+    /// its digest; `None` for a folder without.
+    pub fn read(dir: &std::path::Path) -> Result<Option<Self>> {
+        let m = crate::manifest::Manifest::read(dir)?;
+        if !m.tables.contains_key(crate::layout::FIT) {
+            return Ok(None);
+        }
+        let df = crate::store::read_table(dir, &m, crate::layout::FIT)?;
+        let text = |name: &str| -> Result<Vec<Option<String>>> {
+            Ok(df.column(name)?.str()?.iter().map(|v| v.map(str::to_owned)).collect())
+        };
+        let float = |name: &str| -> Result<Vec<Option<f64>>> {
+            Ok(df.column(name)?.f64()?.iter().collect())
+        };
+        let (meas, chan, quantity) = (text("measurement")?, text("channel")?, text("quantity")?);
+        let (x, measured, baseline, fitted) =
+            (float("x")?, float("measured")?, float("baseline")?, float("fitted")?);
+        let used: Vec<bool> =
+            df.column("used")?.bool()?.iter().map(|v| v.unwrap_or(false)).collect();
+        let mut series: Vec<FitSeries> = Vec::new();
+        for i in 0..df.height() {
+            let q = match quantity[i].as_deref() {
+                Some("psd") => "psd",
+                Some("magnitude") => "magnitude",
+                Some("natural_hz") => "natural_hz",
+                _ => "zeta",
+            };
+            let same = series.last().is_some_and(|s| {
+                Some(&s.measurement) == meas[i].as_ref() && s.channel == chan[i] && s.quantity == q
+            });
+            if !same {
+                series.push(FitSeries {
+                    measurement: meas[i].clone().unwrap_or_default(),
+                    channel: chan[i].clone(),
+                    quantity: q,
+                    x: Vec::new(),
+                    measured: Vec::new(),
+                    baseline: Vec::new(),
+                    fitted: fitted[i].map(|_| Vec::new()),
+                    used: Vec::new(),
+                });
+            }
+            let s = series.last_mut().expect("pushed above");
+            s.x.push(x[i].unwrap_or(f64::NAN));
+            s.measured.push(measured[i].unwrap_or(f64::NAN));
+            s.baseline.push(baseline[i].unwrap_or(f64::NAN));
+            if let Some(f) = s.fitted.as_mut() {
+                f.push(fitted[i].unwrap_or(f64::NAN));
+            }
+            s.used.push(used[i]);
+        }
+        Ok(Some(Self { series }))
+    }
+
     /// The table.
     pub fn frame(&self) -> Result<DataFrame> {
         let (mut m, mut c, mut q) = (Vec::new(), Vec::new(), Vec::new());

@@ -9,7 +9,9 @@ use polars::prelude::{
 use study_spec::{Bound, Order, Study};
 
 use crate::error::{Error, Result};
-use crate::layout::{CURVES, OPTIMUM, Phase, RANKS, SENSITIVITY, SUMMARY};
+use crate::layout::{
+    CALIBRATION, CURVES, FIT, MEASUREMENTS, OPTIMUM, Phase, RANKS, SENSITIVITY, SUMMARY,
+};
 use crate::manifest::Manifest;
 use crate::schema::{FEASIBLE, OK};
 use crate::store::{
@@ -388,7 +390,7 @@ pub struct Comparison {
 
 /// What [`compare`] compares, in its order, by name: every table of a folder but the
 /// summary, which is checked (its digest), not compared.
-pub const COMPARED: [&str; 8] = [
+pub const COMPARED: [&str; 11] = [
     "configs/",
     RANKS,
     "sensitivity-evaluations/",
@@ -397,6 +399,9 @@ pub const COMPARED: [&str; 8] = [
     SENSITIVITY,
     OPTIMUM,
     CURVES,
+    MEASUREMENTS,
+    FIT,
+    CALIBRATION,
 ];
 
 /// Where two complete results folders differ in what they computed: the
@@ -444,7 +449,7 @@ pub fn compare(a: &Path, b: &Path) -> Result<Comparison> {
             _ => return differs(format!("only one of them has {}", phase.noun()), compared),
         }
     }
-    for name in [SENSITIVITY, OPTIMUM, CURVES] {
+    for name in [SENSITIVITY, OPTIMUM, CURVES, MEASUREMENTS, FIT, CALIBRATION] {
         match (table(a, name)?, table(b, name)?) {
             (Some(x), Some(y)) => {
                 if let Some(w) = frame_difference(&x, &y, 0) {

@@ -712,6 +712,10 @@ pub struct RobustSummary {
     pub scenarios: Vec<ScenarioSummary>,
     /// The production tolerances drawn in each scenario.
     pub tolerances: Vec<ToleranceSummary>,
+    /// The calibrated parameters drawn from the fit's distribution in each
+    /// scenario (`from = "calibration"`), after the tolerances.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub from_calibration: Vec<String>,
     /// Tolerance draws per scenario.
     pub samples: u64,
     /// The draws' seed.

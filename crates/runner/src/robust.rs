@@ -259,6 +259,11 @@ pub fn summary(
                 distribution: t.distribution,
             })
             .collect(),
+        from_calibration: robust
+            .calibrated
+            .iter()
+            .flat_map(|c| c.params.iter().map(|(p, _)| p.name().to_owned()))
+            .collect(),
         samples: robust.samples,
         seed: robust.seed,
         sampler: "per configuration and scenario, a Latin hypercube of `samples` points with one dimension per tolerance (one draw in each of `samples` equal-probability strata of every tolerance, the strata of the tolerances paired by keyed permutations), keyed by (seed, config_id, the scenario's index among the written ones, or 2^64 - 1 for the nominal one): the same draws on any thread count, chunking, shard or resume; a normal tolerance's coordinate p is u = relative Phi^-1(p) (AS 241); the baseline and the [optimize] searches share the draws of one key".to_owned(),

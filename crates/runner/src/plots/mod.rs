@@ -41,6 +41,7 @@ pub mod day_spectra;
 pub mod exposure_bars;
 pub mod heatmap;
 pub mod legend;
+pub mod measured;
 pub mod mount_stiffness;
 pub mod pareto;
 pub mod png;
@@ -270,6 +271,15 @@ pub fn write_all(dir: &Path, study: &Study, axes: Option<(&str, &str)>) -> Resul
     }
     if let Some(t) = trade_off::TradeOff::load(&src) {
         draw(Figure::TradeOff, None, Ok(&t));
+    }
+    match measured::load(&src) {
+        Ok(figures) => {
+            for m in figures {
+                let variant = m.name.clone();
+                draw(Figure::Measured, Some(&variant), Ok(&m));
+            }
+        }
+        Err(e) => draw(Figure::Measured, None, Err(e)),
     }
     for spread in robust_spread::load(&src) {
         let variant = spread.column.clone();

@@ -29,6 +29,7 @@ pub mod assets;
 mod exposure;
 mod findings;
 pub mod format;
+mod measured;
 mod optimize;
 mod pareto;
 mod rankings;
@@ -126,6 +127,7 @@ impl Page<'_> {
         );
         self.header(&mut h);
         self.findings(&mut h);
+        self.measured(&mut h);
         self.rankings(&mut h);
         self.optimize(&mut h);
         self.robust(&mut h);
@@ -173,7 +175,11 @@ impl Page<'_> {
             esc(&s.study_hash),
         );
         let ranked = if self.baseline_alone() { "The baseline" } else { "Best configurations" };
-        let mut nav = vec![("findings", "Findings"), ("rankings", ranked)];
+        let mut nav = vec![("findings", "Findings")];
+        if s.measurements.is_some() {
+            nav.push(("measured", "Model against measurement"));
+        }
+        nav.push(("rankings", ranked));
         if s.optimize.is_some() {
             nav.push(("optimize", "What it takes"));
         }

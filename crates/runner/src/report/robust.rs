@@ -73,7 +73,14 @@ impl Page<'_> {
                     format!("{} {how} {} %", t.params.join(" and "), num(t.relative * 100.0))
                 })
                 .collect();
-            parts.push(format!("{} draws of {}", r.samples, tolerances.join(", ")));
+            let mut drawn = tolerances;
+            if !r.from_calibration.is_empty() {
+                drawn.push(format!(
+                    "{} from the calibration's distribution",
+                    r.from_calibration.join(", ")
+                ));
+            }
+            parts.push(format!("{} draws of {}", r.samples, drawn.join(", ")));
         }
         parts.join("; ")
     }

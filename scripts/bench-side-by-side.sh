@@ -23,7 +23,10 @@
 #    scripts/numpy_a8.py, one process per core, 500 log-spaced points, trapezoid in
 #    ln f) and `cabsweep run` of the whole study from start to finish. Printed per
 #    turn and as the median: run / NumPy.
-# 5. The 10^7-configuration studies/overnight-1e7.toml run from start to
+# 5. FIT_ROUNDS rounds (default 3) of studies/fit-your-roller.toml from start to
+#    finish (the measurements phase's fit, then the grid on the fitted roller):
+#    the median wall time.
+# 6. The 10^7-configuration studies/overnight-1e7.toml run from start to
 #    finish: wall time, peak RSS, size on disk (OVERNIGHT=0 skips it, ~4 min).
 #
 # Everything printed is also written, dated, into BENCH_DOC (default
@@ -104,6 +107,23 @@ import statistics, sys
 v = [float(x) for x in sys.argv[1].split()]
 print(f"median run / numpy a8: {statistics.median(v):g}x (turns: {', '.join(f'{x:g}x' for x in v)})")
 EOF
+
+echo "== studies/fit-your-roller.toml (the fit of 5 parameters to a 10-minute record, a transmissibility and modes, then the grid on the fitted roller), start to finish, ${FIT_ROUNDS:-3} rounds"
+fits=()
+for round in $(seq 1 "${FIT_ROUNDS:-3}"); do
+    start=$(date +%s.%N)
+    $bin run studies/fit-your-roller.toml --out "$scratch/fit" --force --no-plots --no-report -q >/dev/null
+    end=$(date +%s.%N)
+    secs=$(python3 -c "print(f'{$end - $start:.2f}')")
+    fit=$(python3 -c "import json; c = json.load(open('$scratch/fit/summary.json'))['calibration']; print(f\"{c['evaluations']} evaluations, Phi {c['phi_start']:.4g} -> {c['phi']:.4g}\")")
+    echo "round $round: $secs s ($fit)"
+    fits+=("$secs")
+done
+python3 - "${fits[*]}" <<'EOF2'
+import statistics, sys
+v = [float(x) for x in sys.argv[1].split()]
+print(f"median fit-your-roller run: {statistics.median(v):g} s (rounds: {', '.join(f'{x:g} s' for x in v)})")
+EOF2
 
 if [[ "${OVERNIGHT:-1}" == 1 ]]; then
     echo "== studies/overnight-1e7.toml, start to finish"

@@ -51,6 +51,11 @@ WD = (0.4, 100.0, 2.0, 2.0, 0.63, None)
 
 def weighting(f, spec):
     """|W(j 2 pi f)| of ISO 2631-1's analog definition."""
+    return np.abs(complex_weighting(f, spec))
+
+
+def complex_weighting(f, spec):
+    """W(j 2 pi f) of ISO 2631-1's analog definition (Annex A)."""
     f1, f2, f3, f4, q4, step = spec
     p = 2j * np.pi * f
     w = lambda x: 2 * np.pi * x  # noqa: E731
@@ -61,7 +66,7 @@ def weighting(f, spec):
     if step:
         f5, q5, f6, q6 = step
         h = h * (1 + p / (q5 * w(f5)) + (p / w(f5)) ** 2) / (1 + p / (q6 * w(f6)) + (p / w(f6)) ** 2) * (w(f5) / w(f6)) ** 2
-    return np.abs(h)
+    return h
 
 
 def rows(p):

@@ -34,7 +34,7 @@ import numpy as np
 from scipy.signal import welch
 
 sys.path.insert(0, os.path.dirname(__file__))
-from numpy_a8 import CLASSES, N0, REFERENCE, WD, WK, solve  # noqa: E402
+from numpy_a8 import CLASSES, N0, REFERENCE, WD, WK, complex_weighting, solve  # noqa: E402
 
 TRUE = dict(
     REFERENCE,
@@ -50,22 +50,6 @@ SPEED = 4.0 / 3.6
 DRUM = (28.0, 1.9e-3)
 RESOLUTION = 0.05
 SEED = 20261225
-
-
-def complex_weighting(f, spec):
-    """W(j 2 pi f) of ISO 2631-1 Annex A (numpy_a8.weighting without the abs)."""
-    f1, f2, f3, f4, q4, step = spec
-    p = 2j * np.pi * np.asarray(f, dtype=float)
-    w = lambda x: 2 * np.pi * x  # noqa: E731
-    with np.errstate(divide="ignore", invalid="ignore"):
-        hh = 1 / (1 + math.sqrt(2) * w(f1) / p + (w(f1) / p) ** 2)
-        hl = 1 / (1 + math.sqrt(2) * p / w(f2) + (p / w(f2)) ** 2)
-        ht = (1 + p / w(f3)) / (1 + p / (q4 * w(f4)) + (p / w(f4)) ** 2)
-        h = hh * hl * ht
-        if step:
-            f5, q5, f6, q6 = step
-            h = h * (1 + p / (q5 * w(f5)) + (p / w(f5)) ** 2) / (1 + p / (q6 * w(f6)) + (p / w(f6)) ** 2) * (w(f5) / w(f6)) ** 2
-    return h
 
 
 def record():

@@ -115,7 +115,7 @@ fn record(file: &std::path::Path, resolution: f64, whole: bool) -> Result<Outcom
     let n = channels[0].1.len();
     let l = segment_length(fs, resolution).context("the resolution")?;
     let mut out = String::new();
-    writeln!(out, "{}: {n} samples at {fs} Hz ({:.1} s)", file.display(), n as f64 / fs)?;
+    writeln!(out, "{}: {n} samples at {fs:.3} Hz ({:.1} s)", file.display(), n as f64 / fs)?;
     let mut spectra = Vec::new();
     for (c, x) in &channels {
         let w = c.weighting();

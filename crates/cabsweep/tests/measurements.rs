@@ -264,6 +264,31 @@ fn a_seat_over_cab_transmissibility_alone_cannot_tell_the_seat_s_mass_from_its_s
         assert_eq!(e.identifiable, Some(false), "{e:?}");
     }
     assert!(c.words.contains("k_s") && c.words.contains("m_s"), "{}", c.words);
+
+    // Resume fits again and holds the same results; a measured file changed since
+    // is refused, naming the way out.
+    let manifest = out.join("manifest.json");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    let mut m: serde_json::Value = serde_json::from_str(&text).unwrap();
+    m["ranked"] = false.into();
+    m["complete"] = false.into();
+    std::fs::write(&manifest, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    let again = tmp.path().join("again");
+    run(&file, &again, &["--no-plots", "--no-report"]);
+    let o = cabsweep(&["run", p(&file), "--out", p(&out), "--resume", "--no-plots", "--no-report"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = cabsweep(&["compare", p(&out), p(&again)]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    std::fs::write(&manifest, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    let t = std::fs::read_to_string(tmp.path().join("t.csv")).unwrap();
+    let mut lines: Vec<String> = t.lines().map(str::to_owned).collect();
+    let (f, v) = lines[5].split_once(',').unwrap();
+    lines[5] = format!("{f},{}", v.parse::<f64>().unwrap() * 1.5);
+    std::fs::write(tmp.path().join("t.csv"), lines.join("\n")).unwrap();
+    let o = cabsweep(&["run", p(&file), "--out", p(&out), "--resume", "--no-plots", "--no-report"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("the fit differs") && err.contains("--force"), "{err}");
 }
 
 #[test]

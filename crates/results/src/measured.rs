@@ -288,6 +288,31 @@ pub struct MeasurementsSummary {
     pub predicted_day_baseline: Option<Day>,
     /// The fitted roller's (none without a fit).
     pub predicted_day_fitted: Option<Day>,
+    /// Each measured mode beside the model's mode it is paired with.
+    #[serde(default)]
+    pub modes: Vec<ModePair>,
+}
+
+/// A measured mode and the model's it is paired with (docs/model.md section 15.2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModePair {
+    /// The measurement.
+    pub measurement: String,
+    /// Its dominant coordinate, as measured.
+    pub dominant: String,
+    /// Measured natural frequency, Hz.
+    pub measured_hz: f64,
+    /// The baseline's paired mode, Hz.
+    pub baseline_hz: f64,
+    /// The fitted roller's (none without a fit).
+    pub fitted_hz: Option<f64>,
+    /// Measured damping ratio, if measured.
+    pub measured_zeta: Option<f64>,
+    /// The baseline's.
+    pub baseline_zeta: Option<f64>,
+    /// The fitted roller's.
+    pub fitted_zeta: Option<f64>,
 }
 
 /// One measurement as the summary lists it.

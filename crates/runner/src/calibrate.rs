@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use results::layout::{CALIBRATION, FIT, FITTED, MEASUREMENTS};
 use results::measured::{
     CalibrationSummary, CalibrationTable, ChannelRow, Day, Estimate, FitSeries, FitTable,
-    MeasurementEntry, MeasurementsSummary, MeasurementsTable, Start,
+    MeasurementEntry, MeasurementsSummary, MeasurementsTable, ModePair, Start,
 };
 use results::writer::ResultsWriter;
 use solver_core::Params;
@@ -184,6 +184,7 @@ pub fn run(
         operations_without_records,
         predicted_day_baseline: predicted(&base_rms),
         predicted_day_fitted: fitted_rms.as_deref().and_then(predicted),
+        modes: mode_pairs(prepared, &baseline, fitted_predictions.as_deref()),
     };
 
     let calibration = match (fit, &study.calibrate) {
@@ -198,6 +199,39 @@ pub fn run(
         _ => None,
     };
     Ok(Outcome { fitted, measurements, calibration, tables, covariance })
+}
+
+/// Each measured mode beside the model's it is paired with, for the baseline and
+/// the fitted roller.
+fn mode_pairs(
+    prepared: &[Prepared],
+    baseline: &[Vec<Vec<f64>>],
+    fitted: Option<&[Vec<Vec<f64>>]>,
+) -> Vec<ModePair> {
+    use crate::measured::Quantity;
+    let mut out = Vec::new();
+    for (k, p) in prepared.iter().enumerate() {
+        let Some(hz) = p.series.iter().position(|s| s.quantity == Quantity::NaturalHz) else {
+            continue;
+        };
+        let zeta = p.series.iter().position(|s| s.quantity == Quantity::Zeta);
+        let s = &p.series[hz];
+        for i in 0..s.x.len() {
+            let dominant = solver_core::Dof::ALL[s.x[i] as usize].name().to_owned();
+            let z = |v: &[Vec<f64>]| zeta.map(|j| v[j][i]);
+            out.push(ModePair {
+                measurement: p.spec.name.clone(),
+                dominant,
+                measured_hz: s.measured[i],
+                baseline_hz: baseline[k][hz][i],
+                fitted_hz: fitted.map(|f| f[k][hz][i]),
+                measured_zeta: zeta.map(|j| p.series[j].measured[i]).filter(|v| v.is_finite()),
+                baseline_zeta: z(&baseline[k]),
+                fitted_zeta: fitted.and_then(|f| z(&f[k])),
+            });
+        }
+    }
+    out
 }
 
 /// The measured day: the first record of each operation with `seat_z` and `seat_x`

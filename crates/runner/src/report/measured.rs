@@ -93,6 +93,30 @@ impl Page<'_> {
             );
         }
         let _ = writeln!(h, "</table>");
+        if !m.modes.is_empty() {
+            let _ = writeln!(
+                h,
+                "<table>\n<tr><th>modes of</th><th>dominant</th><th>measured Hz</th><th>baseline Hz</th>{}<th>measured zeta</th><th>baseline zeta</th>{}</tr>",
+                if fitted { "<th>fitted Hz</th>" } else { "" },
+                if fitted { "<th>fitted zeta</th>" } else { "" }
+            );
+            let opt = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), num);
+            for p in &m.modes {
+                let _ = writeln!(
+                    h,
+                    "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td>{}<td>{}</td><td>{}</td>{}</tr>",
+                    esc(&p.measurement),
+                    esc(&p.dominant),
+                    num(p.measured_hz),
+                    num(p.baseline_hz),
+                    if fitted { format!("<td>{}</td>", opt(p.fitted_hz)) } else { String::new() },
+                    opt(p.measured_zeta),
+                    opt(p.baseline_zeta),
+                    if fitted { format!("<td>{}</td>", opt(p.fitted_zeta)) } else { String::new() },
+                );
+            }
+            let _ = writeln!(h, "</table>");
+        }
         if let Some(c) = &self.s.calibration {
             let _ = writeln!(
                 h,

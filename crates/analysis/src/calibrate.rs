@@ -10,7 +10,7 @@
 //! their correlations, and the pairs and parameters the measurements do not
 //! determine.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 
 use rmpfit::{MPConfig, MPFitter, MPPar, MPSuccess};
 
@@ -42,11 +42,14 @@ pub fn phi(r: &[f64]) -> f64 {
     0.5 * r.iter().map(|x| x * x).sum::<f64>()
 }
 
-/// The residuals as MPFIT sees them, counting evaluations.
+/// The residuals as MPFIT sees them, counting evaluations and keeping the best
+/// point seen (MPFIT gives up on the first point it cannot evaluate: the fit then
+/// ends at the best it had).
 struct Fitter<'a> {
     residuals: &'a Residuals<'a>,
     n: usize,
     evaluations: Cell<usize>,
+    best: RefCell<(f64, Vec<f64>)>,
 }
 
 impl MPFitter for Fitter<'_> {
@@ -55,6 +58,11 @@ impl MPFitter for Fitter<'_> {
         match (self.residuals)(params) {
             Some(r) if r.len() == deviates.len() && r.iter().all(|x| x.is_finite()) => {
                 deviates.copy_from_slice(&r);
+                let value = phi(&r);
+                let mut best = self.best.borrow_mut();
+                if value < best.0 {
+                    *best = (value, params.to_vec());
+                }
                 Ok(())
             }
             _ => Err(rmpfit::MPError::Eval),
@@ -67,7 +75,8 @@ impl MPFitter for Fitter<'_> {
 }
 
 /// The fit from `start` (clamped into `bounds`) of at most `max_evaluations`
-/// evaluations; `None` when the residuals cannot be computed at the start.
+/// evaluations; `None` when the residuals cannot be computed at the start (or are
+/// not finite there).
 pub fn fit_from(
     start: &[f64],
     bounds: &[(f64, f64)],
@@ -75,9 +84,14 @@ pub fn fit_from(
     residuals: &Residuals<'_>,
 ) -> Option<Local> {
     let start: Vec<f64> = start.iter().zip(bounds).map(|(&u, &(lo, hi))| u.clamp(lo, hi)).collect();
-    let r0 = residuals(&start)?;
+    let r0 = residuals(&start).filter(|r| r.iter().all(|x| x.is_finite()))?;
     let phi_start = phi(&r0);
-    let fitter = Fitter { residuals, n: r0.len(), evaluations: Cell::new(1) };
+    let fitter = Fitter {
+        residuals,
+        n: r0.len(),
+        evaluations: Cell::new(1),
+        best: RefCell::new((phi_start, start.clone())),
+    };
     let pars: Vec<MPPar> = bounds
         .iter()
         .map(|&(lo, hi)| MPPar {
@@ -101,16 +115,16 @@ pub fn fit_from(
     let mut u = start.clone();
     let status = fitter.mpfit(&mut u, Some(&pars), &config);
     let evaluations = fitter.evaluations.get();
-    let (u, phi, converged, stopped) = match status {
-        Ok(s) => {
-            let converged = !matches!(s.success, MPSuccess::MaxIter | MPSuccess::NotDone);
-            let phi = residuals(&u).map_or(f64::INFINITY, |r| self::phi(&r));
-            (u, phi, converged, format!("{}", s.success))
-        }
-        Err(e) => (start.clone(), phi_start, false, format!("{e}")),
+    let (converged, stopped) = match status {
+        Ok(s) => (
+            !matches!(s.success, MPSuccess::MaxIter | MPSuccess::NotDone),
+            format!("{}", s.success),
+        ),
+        Err(e) => (false, format!("{e}: ended at the best point evaluated")),
     };
-    // The best of where it ended and where it began (a failed step keeps the start).
-    let (u, phi) = if phi <= phi_start { (u, phi) } else { (start.clone(), phi_start) };
+    // The best point evaluated: where the method ended, or before a point it could
+    // not evaluate.
+    let (phi, u) = fitter.best.into_inner();
     Some(Local { start, u, phi_start, phi, evaluations, converged, stopped })
 }
 
@@ -132,8 +146,9 @@ pub const STEP: f64 = 1e-5;
 pub struct Uncertainty {
     /// Per parameter, whether it is at a bound (and has no interval).
     pub at_bound: Vec<bool>,
-    /// Per parameter, its standard error in `u` (`None` at a bound, or where `J^T J`
-    /// has an eigenvalue not above 0).
+    /// Per parameter, its standard error in `u` (`None` at a bound, where `J^T J`
+    /// has an eigenvalue not above 0, or with no more residuals than free
+    /// parameters).
     pub sigma: Vec<Option<f64>>,
     /// The covariance `C` in `u`, p x p (zero rows and columns at a bound).
     pub covariance: Vec<Vec<f64>>,
@@ -151,6 +166,22 @@ pub struct Uncertainty {
 }
 
 impl Uncertainty {
+    /// What is known where the Jacobian cannot be evaluated: which parameters are at
+    /// a bound, and no sigma.
+    pub fn unknown(u: &[f64], bounds: &[(f64, f64)]) -> Self {
+        let p = u.len();
+        Self {
+            at_bound: at_bound(u, bounds),
+            sigma: vec![None; p],
+            covariance: vec![vec![0.0; p]; p],
+            correlation: vec![vec![None; p]; p],
+            correlated: Vec::new(),
+            weak: Vec::new(),
+            s2: f64::NAN,
+            evaluations: 0,
+        }
+    }
+
     /// Whether parameter `j` is identifiable: not at a bound, in no correlated pair
     /// and not weak.
     pub fn identifiable(&self, j: usize) -> Option<bool> {
@@ -166,9 +197,12 @@ impl Uncertainty {
 }
 
 /// The Jacobian of `residuals` at `u` by central differences of `step` in each
-/// of the `free` variables: rows the residuals, columns the free variables.
+/// of the `free` variables (one-sided within a step of an end of `bounds`, so that
+/// no roller outside the ranges is evaluated): rows the residuals, columns the free
+/// variables. `None` when a step cannot be evaluated.
 pub fn jacobian(
     u: &[f64],
+    bounds: &[(f64, f64)],
     free: &[usize],
     step: f64,
     residuals: &Residuals<'_>,
@@ -178,12 +212,16 @@ pub fn jacobian(
         let at = |d: f64| {
             let mut v = u.to_vec();
             v[j] += d;
-            residuals(&v)
+            residuals(&v).filter(|r| r.iter().all(|x| x.is_finite()))
         };
-        let (plus, minus) = (at(step)?, at(-step)?);
-        columns.push(
-            plus.iter().zip(&minus).map(|(a, b)| (a - b) / (2.0 * step)).collect::<Vec<f64>>(),
-        );
+        let (lo, hi) = bounds[j];
+        let (a, b) = match (u[j] + step <= hi, u[j] - step >= lo) {
+            (true, true) | (false, false) => (step, -step),
+            (true, false) => (step, 0.0),
+            (false, true) => (0.0, -step),
+        };
+        let (plus, minus) = (at(a)?, at(b)?);
+        columns.push(plus.iter().zip(&minus).map(|(x, y)| (x - y) / (a - b)).collect::<Vec<f64>>());
     }
     let n = columns.first().map_or(0, Vec::len);
     Some((0..n).map(|i| columns.iter().map(|c| c[i]).collect()).collect())
@@ -197,19 +235,12 @@ pub fn uncertainty(
     residuals: &Residuals<'_>,
 ) -> Option<Uncertainty> {
     let p_all = u.len();
-    let at_bound: Vec<bool> = u
-        .iter()
-        .zip(bounds)
-        .map(|(&x, &(lo, hi))| {
-            let t = (x - lo) / (hi - lo);
-            t <= AT_BOUND || t >= 1.0 - AT_BOUND
-        })
-        .collect();
+    let at_bound = at_bound(u, bounds);
     let free: Vec<usize> = (0..p_all).filter(|&j| !at_bound[j]).collect();
     let p = free.len();
     let n = r.len();
     let s2 = if n > p { 2.0 * phi(r) / (n - p) as f64 } else { f64::NAN };
-    let j = jacobian(u, &free, STEP, residuals)?;
+    let j = jacobian(u, bounds, &free, STEP, residuals)?;
     let mut jtj = vec![vec![0.0; p]; p];
     for row in &j {
         for a in 0..p {
@@ -222,7 +253,8 @@ pub fn uncertainty(
     let largest = values.iter().copied().fold(0.0, f64::max);
     let mut weak = Vec::new();
     for (k, &lambda) in values.iter().enumerate() {
-        if lambda < EIGEN_LIMIT * largest {
+        // A J^T J of zeros (the residuals do not move at all) determines nothing.
+        if lambda < EIGEN_LIMIT * largest || largest <= 0.0 {
             let owner = (0..p).max_by(|&a, &b| vectors[a][k].abs().total_cmp(&vectors[b][k].abs()));
             if let Some(o) = owner.filter(|o| !weak.contains(&free[*o])) {
                 weak.push(free[o]);
@@ -290,6 +322,17 @@ pub fn cholesky(c: &[Vec<f64>]) -> Vec<Vec<f64>> {
         }
     }
     l
+}
+
+/// Per parameter, whether `u` is within [`AT_BOUND`] of an end of its range.
+fn at_bound(u: &[f64], bounds: &[(f64, f64)]) -> Vec<bool> {
+    u.iter()
+        .zip(bounds)
+        .map(|(&x, &(lo, hi))| {
+            let t = (x - lo) / (hi - lo);
+            t <= AT_BOUND || t >= 1.0 - AT_BOUND
+        })
+        .collect()
 }
 
 /// The eigenvalues and eigenvectors (columns) of the symmetric matrix `a`, by

@@ -243,7 +243,7 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
     let measured = crate::measurements::read_all(&args.study, &study)?;
     if !measured.is_empty() && !shard.is_whole() {
         bail!(
-            "{} has measurements: their comparison and its [calibrate] fit run once, unsharded (`cabsweep run {0}` writes fitted.toml); to shard the sweep, write fitted.toml's [model.params] into a study without [[measurement]] and [calibrate], and shard that",
+            "{} has measurements: their comparison and its [calibrate] fit run once, unsharded (`cabsweep run {0}` writes fitted.toml); to shard the sweep, add fitted.toml's lines to the [model.params] of a study without [[measurement]] and [calibrate], and shard that",
             args.study.display()
         );
     }
@@ -283,17 +283,9 @@ pub fn run(args: &RunArgs) -> Result<Outcome> {
         .context("starting worker threads")?;
     // The measurements first: with [calibrate], the rest runs on the fitted roller.
     let written = study.clone();
+    let earlier_fit = earlier.as_ref().and_then(|m| m.fitted.as_ref());
     let (study, measured) =
-        crate::measurements::compare(study, measured, &writer, &pool, args.quiet)?;
-    if let (Some(m), Some(o)) = (&earlier, &measured)
-        && m.fitted.is_some()
-        && m.fitted != o.fitted_by_name()
-    {
-        bail!(
-            "{}: the fit differs from the one the run being resumed made (a measured file changed?); use --force to start over",
-            dir.display()
-        );
-    }
+        crate::measurements::compare(study, measured, &writer, &pool, args.quiet, earlier_fit)?;
     let plan = runner::sensitivity::plan(&study)?;
     let mut manifest = earlier.unwrap_or_else(|| {
         let chunk = args

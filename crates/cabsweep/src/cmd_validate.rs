@@ -85,10 +85,15 @@ pub fn run(args: &ValidateArgs) -> Result<Outcome> {
         let scenarios: Vec<&str> = r.scenarios.iter().map(|x| x.name.as_str()).collect();
         let scenarios = if scenarios.is_empty() { "none".to_owned() } else { scenarios.join(", ") };
         println!(
-            "robust: {} cases per configuration (scenarios: {scenarios}; {} draws each of {} tolerances), {} evaluations in all; columns {}",
+            "robust: {} cases per configuration (scenarios: {scenarios}; {} draws each of {} tolerances{}), {} evaluations in all; columns {}",
             r.cases(),
             r.samples,
             r.tolerances.len(),
+            if r.calibrated.is_some() {
+                " and of the calibrated parameters from the fit"
+            } else {
+                ""
+            },
             s.len().saturating_mul(s.evaluations_per_config()),
             r.columns.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
         );

@@ -100,6 +100,11 @@ fn write_report(out: &mut String, alpha: f64, exc: &Excitation, m: &Metrics) -> 
 /// `inspect --record FILE`: a record's weighted rms, VDV and Welch spectrum, as a
 /// meter gives them.
 fn record(file: &std::path::Path, resolution: f64, whole: bool) -> Result<Outcome> {
+    if !(resolution > 0.0 && resolution.is_finite()) {
+        return Err(crate::usage(format!(
+            "--resolution {resolution}: must be a number of Hz above 0"
+        )));
+    }
     use solver_core::measured::{segment_length, vdv, weighted_rms, welch};
     use study_spec::measurement::{Data, Kind, Measurement, read};
     let spec = Measurement {
@@ -113,7 +118,8 @@ fn record(file: &std::path::Path, resolution: f64, whole: bool) -> Result<Outcom
         unreachable!("a record's data")
     };
     let n = channels[0].1.len();
-    let l = segment_length(fs, resolution).context("the resolution")?;
+    let l = segment_length(fs, resolution)
+        .with_context(|| format!("--resolution {resolution}: must be a number of Hz above 0"))?;
     let mut out = String::new();
     writeln!(out, "{}: {n} samples at {fs:.3} Hz ({:.1} s)", file.display(), n as f64 / fs)?;
     let mut spectra = Vec::new();

@@ -43,6 +43,7 @@ pub fn compare(
     out: &ResultsWriter,
     pool: &rayon::ThreadPool,
     quiet: bool,
+    earlier: Option<&std::collections::BTreeMap<String, f64>>,
 ) -> Result<(Study, Option<Outcome>)> {
     if loaded.is_empty() {
         return Ok((study, None));
@@ -58,10 +59,13 @@ pub fn compare(
             prepared.len()
         );
     }
-    let o =
-        runner::calibrate::run(&study, &prepared, out, pool).context("the measurements phase")?;
+    let o = runner::calibrate::run(&study, &prepared, out, pool, earlier)
+        .context("the measurements phase")?;
     if !quiet {
         tell(&o);
+    }
+    for w in &o.warnings {
+        eprintln!("warning: {w}");
     }
     Ok((o.fitted_study(study), Some(o)))
 }
@@ -93,8 +97,8 @@ fn tell(o: &Outcome) {
     }
     if let Some(c) = &o.calibration {
         println!(
-            "fit: Phi {:.6e} at the baseline, {:.6e} at the estimate ({} residuals, {} evaluations, {})",
-            c.phi_start,
+            "fit: Phi {} at the baseline, {:.6e} at the estimate ({} residuals, {} evaluations, {})",
+            c.phi_start.map_or_else(|| "-".to_owned(), |v| format!("{v:.6e}")),
             c.phi,
             c.residuals,
             c.evaluations,

@@ -85,7 +85,8 @@ fn the_shipped_fit_finds_the_synthetic_roller_within_its_intervals() {
     // The least Phi: no start ended lower, and Phi at the truth (a second point the
     // test computes itself, through the same residuals) is not lower either.
     for st in &c.starts {
-        assert!(c.phi <= st.phi, "a start ended at {} below the estimate's {}", st.phi, c.phi);
+        let end = st.phi.unwrap();
+        assert!(c.phi <= end, "a start ended at {end} below the estimate's {}", c.phi);
     }
     let study = Study::load(&study_file).unwrap();
     let dir = study_file.parent().unwrap();
@@ -112,8 +113,8 @@ fn the_shipped_fit_finds_the_synthetic_roller_within_its_intervals() {
         c.parameters.iter().map(|e| (e.parameter.as_str(), e.estimate)).collect();
     assert!((phi_at(&estimate) / c.phi - 1.0).abs() < 1e-9, "the summary's Phi is the estimate's");
     assert!(
-        c.reference_deviation < 1e-6,
-        "the reference route at the estimate: {}",
+        c.reference_deviation.unwrap() < 1e-6,
+        "the reference route at the estimate: {:?}",
         c.reference_deviation
     );
 
@@ -319,7 +320,7 @@ fn a_bad_measured_file_is_refused_naming_file_row_and_column_and_nothing_is_writ
             }),
             "row 52, column `t`",
         ),
-        (rows(&|i| format!("{},0.1", i as f64 / 100.0)), "below the 160 Hz"),
+        (rows(&|i| format!("{},0.1", i as f64 / 100.0)), "sampled above 160 Hz"),
         ("time,seat_z\n0,1\n".to_owned(), "column `t`: no such column"),
     ];
     for (text, expect) in cases {

@@ -330,8 +330,8 @@ pub struct MeasurementEntry {
     /// Its points that are residuals of a fit.
     pub residuals: u64,
     /// The rms of its residuals `ln measured - ln predicted` (unweighted) for the
-    /// baseline.
-    pub rms_log_error_baseline: f64,
+    /// baseline (none where a prediction is not above 0).
+    pub rms_log_error_baseline: Option<f64>,
     /// The same for the fitted roller.
     pub rms_log_error_fitted: Option<f64>,
 }
@@ -342,8 +342,8 @@ pub struct MeasurementEntry {
 pub struct CalibrationSummary {
     /// The method and the uncertainty, in words.
     pub definition: String,
-    /// `Phi` at the baseline.
-    pub phi_start: f64,
+    /// `Phi` at the baseline (none where the baseline cannot be compared).
+    pub phi_start: Option<f64>,
     /// `Phi` at the estimate.
     pub phi: f64,
     /// `N`, the residuals.
@@ -364,8 +364,9 @@ pub struct CalibrationSummary {
     /// The same in words.
     pub words: String,
     /// The largest deviation of the reference route's residuals from the sweep's at
-    /// the estimate, relative to the largest residual.
-    pub reference_deviation: f64,
+    /// the estimate, relative to the largest residual (none where the reference
+    /// route cannot evaluate it).
+    pub reference_deviation: Option<f64>,
 }
 
 /// One start of the fit.
@@ -376,8 +377,8 @@ pub struct Start {
     pub from: Vec<f64>,
     /// Where it ended.
     pub to: Vec<f64>,
-    /// `Phi` at the end.
-    pub phi: f64,
+    /// `Phi` at the end (none where the start cannot be evaluated).
+    pub phi: Option<f64>,
     /// Evaluations it took.
     pub evaluations: u64,
     /// Whether it converged, and why it stopped.

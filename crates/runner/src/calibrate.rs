@@ -42,6 +42,9 @@ pub struct Outcome {
     /// The fit's covariance in `u` (`[calibrate]`'s order; zero rows and columns at
     /// a bound).
     pub covariance: Option<Vec<Vec<f64>>>,
+    /// What the caller should say: a tolerance from the calibration that cannot
+    /// draw a parameter the fit did not determine.
+    pub warnings: Vec<String>,
 }
 
 impl Outcome {
@@ -78,12 +81,15 @@ fn params_at(study: &Study, c: &Calibrate, u: &[f64]) -> Params {
 }
 
 /// Compares `study`'s model with its `prepared` measurements and fits it where the
-/// study says, writing the phase's files into `out`.
+/// study says, writing the phase's files into `out`; with `earlier` (the fit of the
+/// run being resumed), a fit that differs from it is refused before anything is
+/// written.
 pub fn run(
     study: &Study,
     prepared: &[Prepared],
     out: &ResultsWriter,
     pool: &rayon::ThreadPool,
+    earlier: Option<&BTreeMap<String, f64>>,
 ) -> Result<Outcome> {
     let baseline = predict(study, &study.base, prepared, Route::Direct).map_err(|e| {
         Error::Inconsistent(format!(
@@ -94,6 +100,17 @@ pub fn run(
         None => None,
         Some(c) => Some(fit(study, c, prepared, pool)?),
     };
+    if let (Some(e), Some(f)) = (earlier, &fit) {
+        let now: BTreeMap<String, f64> =
+            f.summary.parameters.iter().map(|p| (p.parameter.clone(), p.estimate)).collect();
+        let same = e.len() == now.len()
+            && e.iter().zip(&now).all(|(a, b)| a.0 == b.0 && a.1.to_bits() == b.1.to_bits());
+        if !same {
+            return Err(Error::Inconsistent(
+                "the fit differs from the one the run being resumed made (a measured file changed?); use --force to start over".into(),
+            ));
+        }
+    }
     let fitted = fit.as_ref().map(|f| f.params);
     let covariance = fit.as_ref().map(|f| f.covariance.clone());
     let fitted_predictions = match &fitted {
@@ -165,7 +182,7 @@ pub fn run(
             .then(|| day_of(study, &r.iter().map(|r| (r.seat_z, r.seat_x)).collect::<Vec<_>>()))
     };
     let measurements = MeasurementsSummary {
-        definition: "per record channel: its weighted rms a_w^2 = (2 / N^2) sum over the FFT bins within [0.5, 80] Hz of |W|^2 |X_k|^2 and its VDV over its own duration; per spectrum channel: the trapezoid rule of |W|^2 S over its frequencies within the band; beside section 13's a_w of the baseline (and the fitted roller) under the measurement's operation; a record's spectrum is Welch's (Hann, 50 % overlap, the mean of each segment removed, density) compared with the expectation of Welch's estimate for the model's spectrum, a spectrum with the model's spectrum at its frequencies, a transmissibility with |H_out / H_ref|, modes with the model's modes paired by least total cost |ln f_model - ln f| (+1 where the dominant coordinates differ); the points within 3 frequency steps of a running drum's line and measured values not above 0 are left out; the measured day from the first record of each operation with seat_z and seat_x, and the operations' hours".to_owned(),
+        definition: "per record channel: its weighted rms a_w^2 = (2 / N^2) sum over the FFT bins within [0.5, 80] Hz of |W|^2 |X_k|^2 and its VDV over its own duration; per spectrum channel: the trapezoid rule of |W|^2 S over its frequencies within [0.5, 80] Hz; beside section 13's a_w of the baseline (and the fitted roller) under the measurement's operation; a record's spectrum is Welch's (Hann, 50 % overlap, the mean of each segment removed, density) compared with the expectation of Welch's estimate for the model's spectrum, a spectrum with the model's spectrum at its frequencies, a transmissibility with |H_out / H_ref|, modes with the model's modes paired by least total cost |ln f_model - ln f| (+1 where the dominant coordinates differ); the points within 3 frequency steps of a running drum's line and measured values not above 0 are left out; the measured day from the first record of each operation with seat_z and seat_x, and the operations' hours".to_owned(),
         measurements: prepared
             .iter()
             .enumerate()
@@ -176,7 +193,7 @@ pub fn run(
                 digest: p.digest.clone(),
                 residuals: p.series.iter().map(|s| s.used.iter().filter(|&&u| u).count() as u64).sum(),
                 rms_log_error_baseline: rms_log_error(p, &baseline[k]),
-                rms_log_error_fitted: fitted_predictions.as_ref().map(|f| rms_log_error(p, &f[k])),
+                rms_log_error_fitted: fitted_predictions.as_ref().and_then(|f| rms_log_error(p, &f[k])),
             })
             .collect(),
         channels: rows,
@@ -198,7 +215,25 @@ pub fn run(
         }
         _ => None,
     };
-    Ok(Outcome { fitted, measurements, calibration, tables, covariance })
+    let mut warnings = Vec::new();
+    if let (Some(c), Some(r)) = (&calibration, &study.robust)
+        && r.calibrated.is_some()
+    {
+        let undrawn: Vec<&str> = c
+            .parameters
+            .iter()
+            .filter(|e| !e.at_bound && e.sigma.is_none())
+            .map(|e| e.parameter.as_str())
+            .collect();
+        if !undrawn.is_empty() {
+            warnings.push(format!(
+                "[robust]'s tolerance from the calibration does not draw {}: the fit gives no sigma for them ({}), so the statistics do not carry their uncertainty",
+                undrawn.join(", "),
+                c.words
+            ));
+        }
+    }
+    Ok(Outcome { fitted, measurements, calibration, tables, covariance, warnings })
 }
 
 /// Each measured mode beside the model's it is paired with, for the baseline and
@@ -278,6 +313,12 @@ fn fit(
 ) -> Result<Fit> {
     let p = c.parameters.len();
     let bounds: Vec<(f64, f64)> = c.parameters.iter().map(|q| (q.u(q.lo), q.u(q.hi))).collect();
+    let n = residual_count(prepared);
+    if n <= p {
+        return Err(Error::Inconsistent(format!(
+            "the measurements give {n} points to fit {p} parameters: a fit needs more points than parameters (widen the bands, add measurements, or fit fewer parameters)"
+        )));
+    }
     let res = |u: &[f64]| -> Option<Vec<f64>> {
         let params = params_at(study, c, u);
         predict(study, &params, prepared, Route::Direct).ok().map(|pred| residuals(prepared, &pred))
@@ -306,21 +347,27 @@ fn fit(
     let (best_k, best) = (best.0, best.1.clone());
     let r = res(&best.u)
         .ok_or_else(|| Error::Inconsistent("the estimate cannot be evaluated".into()))?;
-    let unc = uncertainty(&best.u, &bounds, &r, &res).ok_or_else(|| {
-        Error::Inconsistent("the Jacobian at the estimate cannot be evaluated".into())
-    })?;
+    // Where a step of the Jacobian cannot be evaluated, no sigma (said in words).
+    let (unc, jacobian_failed) = match uncertainty(&best.u, &bounds, &r, &res) {
+        Some(u) => (u, false),
+        None => (Uncertainty::unknown(&best.u, &bounds), true),
+    };
     let params = params_at(study, c, &best.u);
     // The estimate by the reference route.
-    let reference =
-        predict(study, &params, prepared, Route::StateSpace).map_err(Error::Inconsistent)?;
-    let r_ref = residuals(prepared, &reference);
-    let scale = r.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
     let reference_deviation =
-        r.iter().zip(&r_ref).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
-    let phi_start = locals[0].as_ref().map_or(f64::NAN, |l| l.phi_start);
+        predict(study, &params, prepared, Route::StateSpace).ok().and_then(|reference| {
+            let r_ref = residuals(prepared, &reference);
+            let scale = r.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
+            let d = r.iter().zip(&r_ref).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
+            d.is_finite().then_some(d)
+        });
+    let phi_start = locals[0].as_ref().map(|l| l.phi_start);
     let names: Vec<String> = c.parameters.iter().map(|q| q.param.name().to_owned()).collect();
     let parameters = estimates(c, &starts[best_k], &best.u, &unc);
-    let (not_identifiable, words) = not_identifiable(&names, &unc, c);
+    let (not_identifiable, mut words) = not_identifiable(&names, &unc, c);
+    if jacobian_failed {
+        words = "the uncertainty could not be computed: a step of its Jacobian gives a roller that cannot be evaluated".to_owned();
+    }
     let correlation = names
         .iter()
         .enumerate()
@@ -358,7 +405,7 @@ fn fit(
                     Some(l) => Start {
                         from: theta(&l.start),
                         to: theta(&l.u),
-                        phi: l.phi,
+                        phi: Some(l.phi),
                         evaluations: l.evaluations as u64,
                         converged: l.converged,
                         stopped: l.stopped.clone(),
@@ -366,7 +413,7 @@ fn fit(
                     None => Start {
                         from: theta(s),
                         to: theta(s),
-                        phi: f64::NAN,
+                        phi: None,
                         evaluations: 1,
                         converged: false,
                         stopped: "the roller at the start cannot be evaluated".into(),
@@ -458,7 +505,7 @@ fn not_identifiable(
 /// `fitted.toml`: the estimates as a `[model.params]` block, each with its interval.
 fn fitted_toml(study: &Study, c: &Calibrate, rows: &[Estimate]) -> String {
     let mut s = format!(
-        "# The parameters cabsweep fitted to the measurements of study {:?} (calibration.parquet),\n# as a [model.params] block for the next study: each estimate to every digit, its\n# 95 % interval beside it.\n[model.params]\n",
+        "# The parameters cabsweep fitted to the measurements of study {:?} (calibration.parquet),\n# each estimate to every digit, its 95 % interval beside it. For the next study: this\n# block as its [model.params], or these lines added to the one it has (a TOML table\n# appears once).\n[model.params]\n",
         study.name
     );
     for (q, e) in c.parameters.iter().zip(rows) {

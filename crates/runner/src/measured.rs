@@ -134,7 +134,11 @@ pub fn prepare(study: &Study, spec: Measurement, data: Data, digest: String) -> 
                     measured: s.clone(),
                     used,
                 });
-                levels.push((*c, spectrum_aw(f, s, c.weighting(), spec.band), None));
+                levels.push((
+                    *c,
+                    spectrum_aw(f, s, c.weighting(), solver_core::exposure::BAND_HZ),
+                    None,
+                ));
             }
         }
         (Kind::Transmissibility { .. }, Data::Transmissibility { f, magnitude }) => {
@@ -245,7 +249,13 @@ pub fn predict(
                     };
                     modes_of = Some(m.map_err(|e| e.to_string())?);
                 }
-                let model_modes = modes_of.as_ref().expect("computed above");
+                // The oscillating modes (section 4): a real root is no mode a test finds.
+                let model_modes: Vec<&solver_core::modes::Mode> = modes_of
+                    .as_ref()
+                    .expect("computed above")
+                    .iter()
+                    .filter(|m| !m.overdamped)
+                    .collect();
                 let pairs: Vec<(f64, solver_core::Dof)> =
                     model_modes.iter().map(|m| (m.natural_hz, m.dominant)).collect();
                 let measured: Vec<(f64, solver_core::Dof)> =
@@ -283,8 +293,9 @@ pub fn residuals(prepared: &[Prepared], predicted: &[Vec<Vec<f64>>]) -> Vec<f64>
     r
 }
 
-/// The rms of `ln measured - ln predicted` over a measurement's used points.
-pub fn rms_log_error(p: &Prepared, predicted: &[Vec<f64>]) -> f64 {
+/// The rms of `ln measured - ln predicted` over a measurement's used points (none
+/// where it is not finite: a prediction not above 0).
+pub fn rms_log_error(p: &Prepared, predicted: &[Vec<f64>]) -> Option<f64> {
     let (mut sum, mut n) = (0.0, 0usize);
     for (s, pred) in p.series.iter().zip(predicted) {
         for k in 0..s.x.len() {
@@ -294,7 +305,8 @@ pub fn rms_log_error(p: &Prepared, predicted: &[Vec<f64>]) -> f64 {
             }
         }
     }
-    if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
+    let rms = if n == 0 { 0.0 } else { (sum / n as f64).sqrt() };
+    rms.is_finite().then_some(rms)
 }
 
 /// The residuals a study's measurements give: their number.

@@ -102,8 +102,8 @@ impl Study {
         if let Some(r) = robust {
             canonical["robust"] = robust_form(r);
         }
-        // The measurements' files are not the study's: a run keeps their digests
-        // beside the hash.
+        // The measurements' files are not the study's: the summary keeps their
+        // digests, and a resumed run fits again and refuses a fit that differs.
         if !measurements.is_empty() {
             canonical["measurements"] = measurements.iter().map(measurement_form).collect();
         }

@@ -10,6 +10,10 @@
 //! that nothing downstream sees the file format. Every error names the file,
 //! the key path and the offending value; parse errors also carry the line and
 //! column that the TOML parser reports.
+//!
+//! [`measurement`] holds the study's measurements of the user's roller and reads
+//! their CSV files ([`measurement::read`], each refusal naming the file, the row
+//! and the column); the study itself holds only their paths.
 
 mod canonical;
 pub mod columns;

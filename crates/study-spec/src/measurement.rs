@@ -160,8 +160,9 @@ pub struct MeasuredMode {
 /// of other units (mm/s^2, g's in thousandths) or a broken sensor.
 pub const MAX_ACCELERATION: f64 = 1e3;
 
-/// How far a record's steps may stray from their mean, relative.
-pub const UNIFORM_WITHIN: f64 = 1e-6;
+/// How far a record's steps may stray from their median, relative: the rounding
+/// of a `t` written to finite digits passes, a gap or a repeated sample does not.
+pub const UNIFORM_WITHIN: f64 = 1e-2;
 
 /// The most rows a measured file may have (a day at 10 kHz: 8.6e8 is not one).
 pub const MAX_ROWS: usize = 50_000_000;
@@ -199,12 +200,15 @@ pub fn read(dir: &Path, m: &Measurement) -> Result<Data, FileError> {
     let numbers = |j: usize| -> Result<Vec<f64>, FileError> {
         table.numbers(j).map_err(|(row, reason)| fail(Some(row), Some(&table.header[j]), reason))
     };
+    // The channel columns besides the column `index` (`t`, `f`); with `channels`
+    // given, other columns are ignored, else each must be a channel.
     let channels =
-        |wanted: &Option<Vec<Channel>>, first: usize| -> Result<Vec<(Channel, usize)>, FileError> {
+        |wanted: &Option<Vec<Channel>>, index: &str| -> Result<Vec<(Channel, usize)>, FileError> {
             let mut out = Vec::new();
-            for (j, name) in table.header.iter().enumerate().skip(first) {
+            for (j, name) in table.header.iter().enumerate().filter(|(_, h)| *h != index) {
                 match Channel::from_name(name) {
                     Some(c) => out.push((c, j)),
+                    None if wanted.is_some() => {}
                     None => {
                         return Err(fail(
                             Some(1),
@@ -239,7 +243,7 @@ pub fn read(dir: &Path, m: &Measurement) -> Result<Data, FileError> {
     match &m.kind {
         Kind::Record { channels: wanted, resolution, .. } => {
             let t = numbers(need("t")?)?;
-            let columns = channels(wanted, 1)?;
+            let columns = channels(wanted, "t")?;
             if t.len() < 2 {
                 return Err(fail(None, Some("t"), "a record needs at least two rows".into()));
             }
@@ -248,7 +252,7 @@ pub fn read(dir: &Path, m: &Measurement) -> Result<Data, FileError> {
             steps.sort_by(f64::total_cmp);
             let dt = steps[steps.len() / 2];
             if dt <= 0.0 {
-                return Err(fail(Some(3), Some("t"), "must increase".into()));
+                return Err(fail(Some(table.line(1)), Some("t"), "must increase".into()));
             }
             for (i, w) in t.windows(2).enumerate() {
                 if ((w[1] - w[0]) / dt - 1.0).abs() > UNIFORM_WITHIN {
@@ -256,13 +260,14 @@ pub fn read(dir: &Path, m: &Measurement) -> Result<Data, FileError> {
                         "t is not uniform: a step of {:e} s where the record's is {dt:e} s (a gap or a repeated sample; resample the record)",
                         w[1] - w[0]
                     );
-                    return Err(fail(Some(i + 3), Some("t"), reason));
+                    return Err(fail(Some(table.line(i + 1)), Some("t"), reason));
                 }
             }
-            let fs = 1.0 / dt;
-            if fs < solver_core::measured::MIN_SAMPLING_HZ {
+            // The rate from the whole span: the steps' rounding averages out.
+            let fs = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
+            if fs <= solver_core::measured::MIN_SAMPLING_HZ {
                 let reason = format!(
-                    "samples at {fs} Hz, below the {} Hz the band's top of 80 Hz needs",
+                    "samples at {fs} Hz; a record must be sampled above {} Hz, twice the band's top of 80 Hz",
                     solver_core::measured::MIN_SAMPLING_HZ
                 );
                 return Err(fail(None, Some("t"), reason));
@@ -284,7 +289,7 @@ pub fn read(dir: &Path, m: &Measurement) -> Result<Data, FileError> {
                         "{} is above {MAX_ACCELERATION} in magnitude: not m/s^2 (or rad/s^2)?",
                         x[i]
                     );
-                    return Err(fail(Some(i + 2), Some(c.name()), reason));
+                    return Err(fail(Some(table.line(i)), Some(c.name()), reason));
                 }
                 out.push((c, x));
             }
@@ -292,13 +297,13 @@ pub fn read(dir: &Path, m: &Measurement) -> Result<Data, FileError> {
         }
         Kind::Spectrum { channels: wanted, .. } => {
             let f = increasing(&numbers(need("f")?)?)
-                .map_err(|(row, r)| fail(Some(row), Some("f"), r))?;
+                .map_err(|(i, r)| fail(Some(table.line(i)), Some("f"), r))?;
             let mut out = Vec::new();
-            for (c, j) in channels(wanted, 1)? {
+            for (c, j) in channels(wanted, "f")? {
                 let s = numbers(j)?;
                 if let Some(i) = s.iter().position(|v| *v < 0.0) {
                     return Err(fail(
-                        Some(i + 2),
+                        Some(table.line(i)),
                         Some(c.name()),
                         format!("a PSD of {} is negative", s[i]),
                     ));
@@ -309,11 +314,11 @@ pub fn read(dir: &Path, m: &Measurement) -> Result<Data, FileError> {
         }
         Kind::Transmissibility { .. } => {
             let f = increasing(&numbers(need("f")?)?)
-                .map_err(|(row, r)| fail(Some(row), Some("f"), r))?;
+                .map_err(|(i, r)| fail(Some(table.line(i)), Some("f"), r))?;
             let magnitude = numbers(need("magnitude")?)?;
             if let Some(i) = magnitude.iter().position(|v| *v < 0.0) {
                 return Err(fail(
-                    Some(i + 2),
+                    Some(table.line(i)),
                     Some("magnitude"),
                     format!("a magnitude of {} is negative", magnitude[i]),
                 ));
@@ -331,7 +336,7 @@ pub fn read(dir: &Path, m: &Measurement) -> Result<Data, FileError> {
                     Dof::ALL.into_iter().find(|d| d.name() == name).ok_or_else(|| {
                         let names: Vec<&str> = Dof::ALL.iter().map(|d| d.name()).collect();
                         fail(
-                            Some(i + 2),
+                            Some(table.line(i)),
                             Some("dominant"),
                             format!(
                                 "{name:?} is no coordinate; coordinates are {}",
@@ -340,12 +345,16 @@ pub fn read(dir: &Path, m: &Measurement) -> Result<Data, FileError> {
                         )
                     })?;
                 if natural_hz <= 0.0 {
-                    return Err(fail(Some(i + 2), Some("natural_hz"), "must be > 0".into()));
+                    return Err(fail(
+                        Some(table.line(i)),
+                        Some("natural_hz"),
+                        "must be > 0".into(),
+                    ));
                 }
                 let zeta = zeta.as_ref().map(|z| z[i]);
                 if let Some(z) = zeta.filter(|z| !(*z > 0.0 && *z < 1.0)) {
                     return Err(fail(
-                        Some(i + 2),
+                        Some(table.line(i)),
                         Some("zeta"),
                         format!("{z} is no damping ratio of a mode (0 < zeta < 1)"),
                     ));
@@ -369,15 +378,14 @@ fn channel_names() -> String {
     Channel::ALL.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
 }
 
-/// `f`, if it increases strictly from above 0; else the row (of the file) where it
-/// does not.
+/// `f`, if it increases strictly from above 0; else the data row where it does not.
 fn increasing(f: &[f64]) -> Result<Vec<f64>, (usize, String)> {
     if let Some(i) = f.iter().position(|v| *v <= 0.0) {
-        return Err((i + 2, format!("{} Hz: frequencies must be > 0", f[i])));
+        return Err((i, format!("{} Hz: frequencies must be > 0", f[i])));
     }
     if let Some(i) = f.windows(2).position(|w| w[1] <= w[0]) {
         return Err((
-            i + 3,
+            i + 1,
             format!("{} Hz after {} Hz: frequencies must increase", f[i + 1], f[i]),
         ));
     }
@@ -388,11 +396,18 @@ fn increasing(f: &[f64]) -> Result<Vec<f64>, (usize, String)> {
 struct Table {
     header: Vec<String>,
     rows: Vec<Vec<String>>,
+    /// The file's line of each row (blank lines are skipped, and counted).
+    lines: Vec<usize>,
 }
 
 impl Table {
     /// The file at `path`; a row (of the file) and why, when it cannot be read.
     fn read(path: &Path) -> Result<Self, (Option<usize>, String)> {
+        // From its metadata, before it is opened: a FIFO or a device would block.
+        let meta = std::fs::metadata(path).map_err(|e| (None, format!("cannot read: {e}")))?;
+        if !meta.is_file() {
+            return Err((None, "is not a regular file (a CSV file of the measurement)".into()));
+        }
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .trim(csv::Trim::All)
@@ -407,7 +422,7 @@ impl Table {
         if let Some(dup) = header.iter().enumerate().find(|(i, h)| header[..*i].contains(h)) {
             return Err((Some(1), format!("column `{}` appears twice", dup.1)));
         }
-        let mut rows = Vec::new();
+        let (mut rows, mut lines) = (Vec::new(), Vec::new());
         for (i, record) in reader.records().enumerate() {
             let record = record.map_err(|e| {
                 let row = e.position().map(|p| p.line() as usize).unwrap_or(i + 2);
@@ -416,12 +431,18 @@ impl Table {
             if rows.len() == MAX_ROWS {
                 return Err((Some(i + 2), format!("more than {MAX_ROWS} rows")));
             }
+            lines.push(record.position().map_or(i + 2, |p| p.line() as usize));
             rows.push(record.iter().map(str::to_owned).collect());
         }
         if rows.is_empty() {
             return Err((Some(2), "no data rows below the header".into()));
         }
-        Ok(Self { header, rows })
+        Ok(Self { header, rows, lines })
+    }
+
+    /// The file's line of data row `i`.
+    fn line(&self, i: usize) -> usize {
+        self.lines[i]
     }
 
     /// The column named `name`.
@@ -438,7 +459,7 @@ impl Table {
                 let cell = r[j].as_str();
                 match cell.parse::<f64>() {
                     Ok(v) if v.is_finite() => Ok(v),
-                    _ => Err((i + 2, format!("{cell:?} is not a finite number"))),
+                    _ => Err((self.line(i), format!("{cell:?} is not a finite number"))),
                 }
             })
             .collect()
@@ -526,7 +547,7 @@ mod tests {
             .collect::<Vec<_>>()
             .join("\n");
         let (_, _, msg) = at(&slow, &record(None));
-        assert!(msg.contains("below the 160 Hz"), "{msg}");
+        assert!(msg.contains("sampled above 160 Hz"), "{msg}");
         let mut lines: Vec<String> = good.lines().map(str::to_owned).collect();
         lines[7] = format!("{},1500,0", 6.0 / 200.0);
         let (row, col, _) = at(&lines.join("\n"), &record(None));
@@ -541,6 +562,40 @@ mod tests {
             "{}, row 3, column `seat_z`: ",
             dir.path().join("r.csv").display()
         )));
+    }
+
+    #[test]
+    fn a_logger_s_file_reads_as_written() {
+        // t rounded to 6 decimals at 300 Hz (steps 3.333e-3 +- 5e-7), t not first,
+        // a column `channels` does not name, a blank line before a bad cell: the
+        // record reads, its rate from the whole span to the last t's rounding over
+        // the span (5e-7 s in 4 s: 1e-6 allowed), and the bad row is the file's line.
+        let dir = tempfile::tempdir().unwrap();
+        let mut text = String::from("seat_z,t,temperature\n");
+        for i in 0..1200 {
+            text.push_str(&format!("{},{:.6},21.5\n", (i as f64).sin(), i as f64 / 300.0));
+        }
+        write(dir.path(), &text);
+        let m = record(Some(vec![Channel::SeatZ]));
+        let Data::Record { fs, channels } = read(dir.path(), &m).unwrap() else { panic!() };
+        assert!((fs / 300.0 - 1.0).abs() < 1e-6, "{fs}");
+        assert_eq!(channels[0].1.len(), 1200);
+        // Every column a channel unless `channels` says: `temperature` is refused.
+        let e = read(dir.path(), &record(None)).unwrap_err();
+        assert_eq!(e.column.as_deref(), Some("temperature"));
+        let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+        lines.insert(3, String::new());
+        lines[6] = format!("x,{:.6},21.5", 4.0 / 300.0);
+        write(dir.path(), &lines.join("\n"));
+        let e = read(dir.path(), &m).unwrap_err();
+        assert_eq!((e.row, e.column.as_deref()), (Some(7), Some("seat_z")), "{e}");
+        // Exactly 160 Hz is refused: the rate must exceed it.
+        let slow: String = std::iter::once("t,seat_z".to_owned())
+            .chain((0..2000).map(|i| format!("{},0", i as f64 / 160.0)))
+            .collect::<Vec<_>>()
+            .join("\n");
+        write(dir.path(), &slow);
+        assert!(read(dir.path(), &record(None)).unwrap_err().to_string().contains("above 160 Hz"));
     }
 
     fn msg_of(dir: &Path) -> String {

@@ -88,7 +88,7 @@ impl Page<'_> {
                 esc(&e.kind),
                 esc(&e.file),
                 e.residuals,
-                num(e.rms_log_error_baseline),
+                e.rms_log_error_baseline.map_or_else(|| "–".to_owned(), num),
                 e.rms_log_error_fitted.map_or_else(String::new, |f| format!("<td>{}</td>", num(f)))
             );
         }
@@ -121,7 +121,7 @@ impl Page<'_> {
             let _ = writeln!(
                 h,
                 "<h3>The fit</h3>\n<p>Phi from {} at the baseline to {} at the estimate over {} residuals ({} evaluations, {}). {}</p>",
-                num(c.phi_start),
+                c.phi_start.map_or_else(|| "–".to_owned(), num),
                 num(c.phi),
                 c.residuals,
                 c.evaluations,

@@ -210,10 +210,12 @@ pub(super) fn measurements(
     Ok(out)
 }
 
-/// `[calibrate]`, which needs measurements to fit.
+/// `[calibrate]`, which needs measurements to fit; no parameter of it an axis of
+/// `axes` sets (the axis would override the fit).
 pub(super) fn calibrate(
     raw: &RawCalibrate,
     measurements: &[Measurement],
+    axes: &[crate::Axis],
 ) -> Result<Calibrate, ErrorKind> {
     if measurements.is_empty() {
         return Err(invalid(
@@ -244,6 +246,26 @@ pub(super) fn calibrate(
         let (lo, hi) = p.range;
         if !(lo.is_finite() && hi.is_finite() && lo < hi) {
             return Err(invalid(key("range"), p.range, "must be [lo, hi] with lo < hi"));
+        }
+        if !(q.kind().admits(lo) && q.kind().admits(hi)) {
+            return Err(invalid(
+                key("range"),
+                p.range,
+                format!("is outside what {} can be: {}", q.name(), q.kind().range_words()),
+            ));
+        }
+        let set_by =
+            |a: &&crate::Axis| matches!(&a.effect, crate::Effect::Set(ps) if ps.contains(&q));
+        if let Some(a) = axes.iter().find(set_by) {
+            return Err(invalid(
+                key("name"),
+                &p.name,
+                format!(
+                    "axis `{}` sets {}, which would override the fit (an axis that scales it acts on the fitted value)",
+                    a.name,
+                    q.name()
+                ),
+            ));
         }
         let log = p.log.unwrap_or(lo > 0.0);
         if log && lo <= 0.0 {

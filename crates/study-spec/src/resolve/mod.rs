@@ -95,7 +95,7 @@ pub(crate) fn resolve(raw: RawStudy, options: &LoadOptions) -> Result<Study, Err
     };
     study.measurements = measurements::measurements(&raw.measurement, &study.operation_names)?;
     if let Some(c) = &raw.calibrate {
-        study.calibrate = Some(measurements::calibrate(c, &study.measurements)?);
+        study.calibrate = Some(measurements::calibrate(c, &study.measurements, &study.axes)?);
     }
     if let Some(r) = &raw.robust {
         let constrained: Vec<&String> = raw.constraints.keys().collect();

@@ -228,6 +228,11 @@ pub struct CompareArgs {
     pub a: PathBuf,
     /// The other.
     pub b: PathBuf,
+    /// Two floats are the same also where both are finite and within this of each
+    /// other, relative to the larger (default 0: by their bits alone). Other
+    /// columns are compared as they are; the exit codes are the same.
+    #[arg(long, default_value_t = 0.0, value_name = "REL")]
+    pub tolerance: f64,
 }
 
 /// Arguments of `cabsweep validate`.

@@ -414,6 +414,13 @@ pub const COMPARED: [&str; 11] = [
 /// and hosts, so it is not compared). The parts are compared a part of each at a
 /// time, so that the memory does not depend on the number of evaluations.
 pub fn compare(a: &Path, b: &Path) -> Result<Comparison> {
+    compare_within(a, b, 0.0)
+}
+
+/// [`compare`] with two floats the same also where both are finite and within
+/// `tolerance` of each other, relative to the larger in magnitude (0: by their
+/// bits alone).
+pub fn compare_within(a: &Path, b: &Path, tolerance: f64) -> Result<Comparison> {
     let (ma, mb) = (Manifest::read_complete(a)?, Manifest::read_complete(b)?);
     for (dir, m) in [(a, &ma), (b, &mb)] {
         crate::store::read_file(dir, m, SUMMARY)?;
@@ -427,7 +434,9 @@ pub fn compare(a: &Path, b: &Path) -> Result<Comparison> {
         let n = m.phase(phase).map_or(0, |p| p.parts.len());
         format!("{}/ ({n} part{})", phase.dir(), if n == 1 { "" } else { "s" })
     };
-    if let Some(why) = compare_parts(a, &ma, b, &mb, Phase::Configs)? {
+    let frame_difference =
+        |x: &DataFrame, y: &DataFrame, first: usize| frame_difference(x, y, first, tolerance);
+    if let Some(why) = compare_parts(a, &ma, b, &mb, Phase::Configs, tolerance)? {
         return differs(format!("{}/: {why}", Phase::Configs.dir()), compared);
     }
     compared.push(parts(Phase::Configs, &ma));
@@ -440,7 +449,7 @@ pub fn compare(a: &Path, b: &Path) -> Result<Comparison> {
         let has = |m: &Manifest| m.phase(phase).is_some_and(|p| !p.parts.is_empty());
         match (has(&ma), has(&mb)) {
             (true, true) => {
-                if let Some(why) = compare_parts(a, &ma, b, &mb, phase)? {
+                if let Some(why) = compare_parts(a, &ma, b, &mb, phase, tolerance)? {
                     return differs(format!("{}/: {why}", phase.dir()), compared);
                 }
                 compared.push(parts(phase, &ma));
@@ -472,6 +481,7 @@ fn compare_parts(
     b: &Path,
     mb: &Manifest,
     phase: Phase,
+    tolerance: f64,
 ) -> Result<Option<String>> {
     let (sa, sb) = (sources(a, ma, phase), sources(b, mb, phase));
     let rows = |s: &[Source]| s.iter().map(|x| x.part.rows).sum::<u64>();
@@ -496,7 +506,7 @@ fn compare_parts(
         let (da, db) = (fa.as_ref().expect("read"), fb.as_ref().expect("read"));
         let n = (da.height() - oa).min(db.height() - ob);
         let (x, y) = (da.slice(oa as i64, n), db.slice(ob as i64, n));
-        if let Some(why) = frame_difference(&x, &y, done) {
+        if let Some(why) = frame_difference(&x, &y, done, tolerance) {
             return Ok(Some(why));
         }
         (oa, ob, done) = (oa + n, ob + n, done + n);
@@ -513,7 +523,28 @@ fn compare_parts(
 /// How two tables differ (shape, columns, or the first column whose values differ,
 /// nulls equal to nulls, and its first row that differs, counted from `first_row`,
 /// with the row's id), or `None` when they are equal.
-fn frame_difference(a: &DataFrame, b: &DataFrame, first_row: usize) -> Option<String> {
+/// Whether floats `u` and `v` are the same: the same bits, or both finite and within
+/// `tolerance` relative to the larger in magnitude.
+fn same_float(u: Option<f64>, v: Option<f64>, tolerance: f64) -> bool {
+    match (u, v) {
+        (Some(u), Some(v)) => {
+            u.to_bits() == v.to_bits()
+                || (tolerance > 0.0
+                    && u.is_finite()
+                    && v.is_finite()
+                    && (u - v).abs() <= tolerance * u.abs().max(v.abs()))
+        }
+        (None, None) => true,
+        _ => false,
+    }
+}
+
+fn frame_difference(
+    a: &DataFrame,
+    b: &DataFrame,
+    first_row: usize,
+    tolerance: f64,
+) -> Option<String> {
     if a.shape() != b.shape() {
         return Some(format!("shape {:?} against {:?}", a.shape(), b.shape()));
     }
@@ -532,7 +563,7 @@ fn frame_difference(a: &DataFrame, b: &DataFrame, first_row: usize) -> Option<St
             (Ok(p), Ok(q)) => p
                 .iter()
                 .zip(q.iter())
-                .position(|(u, v)| u.map(f64::to_bits) != v.map(f64::to_bits))
+                .position(|(u, v)| !same_float(u, v, tolerance))
                 .map(|r| (r, format!("{:?} against {:?}", p.get(r), q.get(r)))),
             _ if x.equals_missing(y) => None,
             _ => (0..x.len())
@@ -554,6 +585,21 @@ mod tests {
 
     use super::*;
     use crate::manifest::Part;
+
+    #[test]
+    fn floats_are_the_same_by_their_bits_or_within_the_tolerance_when_finite() {
+        let x = 0.1f64;
+        let near = x * (1.0 + 1e-12);
+        assert!(same_float(Some(x), Some(x), 0.0));
+        assert!(!same_float(Some(x), Some(near), 0.0), "by their bits without a tolerance");
+        assert!(same_float(Some(x), Some(near), 1e-9));
+        assert!(!same_float(Some(x), Some(x * (1.0 + 1e-8)), 1e-9));
+        assert!(same_float(Some(f64::NAN), Some(f64::NAN), 1e-9), "the same NaN bits");
+        assert!(!same_float(Some(f64::NAN), Some(x), 1e-9));
+        assert!(!same_float(Some(f64::INFINITY), Some(f64::MAX), 1.0));
+        assert!(!same_float(None, Some(0.0), 1.0));
+        assert!(same_float(Some(0.0), Some(-0.0), 1e-9) && !same_float(Some(0.0), Some(-0.0), 0.0));
+    }
 
     #[test]
     fn the_nearest_misses_break_the_fewest_bounds_by_the_least_and_each_bound_reaches_its_best() {

@@ -356,3 +356,61 @@ fn a_bad_measured_file_is_refused_naming_file_row_and_column_and_nothing_is_writ
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("seat_z") && text.contains("a_w") && text.contains("VDV"), "{text}");
 }
+
+#[test]
+fn a_spectrum_of_a_known_roller_is_fitted_to_that_roller_and_its_a_w_is_section_13_s() {
+    // The seat's PSD of a roller with k_s x 0.85 and c_s x 1.3 under the
+    // compaction road (no drum), at 400 log-spaced points over 0.5-80 Hz, written as
+    // a spectrum. Fitted from the reference: the truth to 1e-6 relative (clean data,
+    // Phi at the estimate below 1e-12); the spectrum's a_w (the trapezoid rule over
+    // its points) is section 13's a_w of that roller, whose quadrature resolves the
+    // resonances the 400 points sample, to 2e-3.
+    use solver_core::exposure::{Direction, Operation, operation_rms};
+    let tmp = tempfile::tempdir().unwrap();
+    let r = solver_core::Params::REFERENCE;
+    let mut truth = r;
+    truth.k_s = r.k_s * 0.85;
+    truth.c_s = r.c_s * 1.3;
+    truth.h_s = 0.8;
+    let op = Operation {
+        speed: 4.0 / 3.6,
+        gd0: 16e-6 * 4f64.powi(3),
+        waviness: 2.0,
+        direction: Direction::DrumFirst,
+        drum: None,
+        hours: 6.0,
+    };
+    let model = solver_core::Model::new(truth).unwrap();
+    let mut text = String::from("f,seat_z\n");
+    for i in 0..400 {
+        let f = 0.5 * (160f64).powf(i as f64 / 399.0);
+        let s = solver_core::predicted::channel_psd(&model, &op, truth.h_s, f)[0];
+        text.push_str(&format!("{f:?},{s:?}\n"));
+    }
+    std::fs::write(tmp.path().join("psd.csv"), text).unwrap();
+    let file = tmp.path().join("s.toml");
+    std::fs::write(
+        &file,
+        "name = \"s\"\n[model.params]\nh_s = 0.8\n[[drum]]\nfrequency = 28.0\namplitude = 1.9e-3\n[[operation]]\nname = \"compaction\"\nspeed_kmh = 4.0\nroad = \"D\"\nhours = 6.0\n[[measurement]]\nname = \"psd\"\nkind = \"spectrum\"\nfile = \"psd.csv\"\noperation = \"compaction\"\n[calibrate]\nstarts = 2\n[[calibrate.parameter]]\nname = \"k_s\"\nrange = [6.0e3, 2.4e4]\n[[calibrate.parameter]]\nname = \"c_s\"\nrange = [300.0, 1500.0]\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    run(&file, &out, &["--no-plots", "--no-report"]);
+    let s = summary(&out);
+    let c = s.calibration.unwrap();
+    for (name, want) in [("k_s", truth.k_s), ("c_s", truth.c_s)] {
+        let e = c.parameters.iter().find(|e| e.parameter == name).unwrap();
+        assert!((e.estimate / want - 1.0).abs() < 1e-6, "{name}: {} against {want}", e.estimate);
+    }
+    assert!(c.phi < 1e-12, "Phi {}", c.phi);
+    let modes: Vec<f64> =
+        solver_core::modes::modes(&model).unwrap().iter().map(|m| m.natural_hz).collect();
+    let want = operation_rms(&model, &op, truth.h_s, &modes).seat_z;
+    let m = s.measurements.unwrap();
+    let got = m.channels[0].measured_aw;
+    assert!(
+        (got / want - 1.0).abs() < 2e-3,
+        "the spectrum's a_w {got} against section 13's {want}"
+    );
+    assert!((m.channels[0].predicted_aw_fitted.unwrap() / want - 1.0).abs() < 1e-6);
+}

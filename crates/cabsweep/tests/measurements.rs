@@ -268,19 +268,14 @@ fn a_seat_over_cab_transmissibility_alone_cannot_tell_the_seat_s_mass_from_its_s
 
     // Resume fits again and holds the same results; a measured file changed since
     // is refused, naming the way out.
-    let manifest = out.join("manifest.json");
-    let text = std::fs::read_to_string(&manifest).unwrap();
-    let mut m: serde_json::Value = serde_json::from_str(&text).unwrap();
-    m["ranked"] = false.into();
-    m["complete"] = false.into();
-    std::fs::write(&manifest, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    common::unfinish(&out);
     let again = tmp.path().join("again");
     run(&file, &again, &["--no-plots", "--no-report"]);
     let o = cabsweep(&["run", p(&file), "--out", p(&out), "--resume", "--no-plots", "--no-report"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let o = cabsweep(&["compare", p(&out), p(&again)]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
-    std::fs::write(&manifest, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    common::unfinish(&out);
     let t = std::fs::read_to_string(tmp.path().join("t.csv")).unwrap();
     let mut lines: Vec<String> = t.lines().map(str::to_owned).collect();
     let (f, v) = lines[5].split_once(',').unwrap();

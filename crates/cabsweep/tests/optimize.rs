@@ -255,16 +255,7 @@ fn a_finish_cut_short_replays_the_searches_whose_parts_it_listed() {
     let (whole, cut) = (tmp.path().join("whole"), tmp.path().join("cut"));
     run(&file, &whole, &["--no-plots", "--no-report"]);
     run(&file, &cut, &["--no-plots", "--no-report"]);
-    let unfinish = |dir: &Path| {
-        let path = dir.join("manifest.json");
-        let mut m: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        m["ranked"] = false.into();
-        m["complete"] = false.into();
-        std::fs::write(&path, serde_json::to_string_pretty(&m).unwrap()).unwrap();
-        m["optimize"]["parts"].as_array().unwrap().len()
-    };
-    let searches = unfinish(&cut);
+    let searches = common::unfinish(&cut)["optimize"]["parts"].as_array().unwrap().len();
     // Two starts and the relaxation of the binding sag bound.
     assert_eq!(searches, 3);
     let resume = |dir: &Path| {
@@ -287,7 +278,7 @@ fn a_finish_cut_short_replays_the_searches_whose_parts_it_listed() {
     };
     same(&cut);
     // A part damaged: dropped on resume, its search run again; the others replayed.
-    unfinish(&cut);
+    common::unfinish(&cut);
     let part = std::fs::read_dir(cut.join("optimize-evaluations")).unwrap().next().unwrap();
     std::fs::write(part.unwrap().path(), b"not parquet").unwrap();
     let said = resume(&cut);

@@ -66,9 +66,13 @@ impl Outcome {
     /// The fitted parameters by name, as the manifest keeps them (those
     /// `[calibrate]` names; none without a fit).
     pub fn fitted_by_name(&self) -> Option<BTreeMap<String, f64>> {
-        let c = self.calibration.as_ref()?;
-        Some(c.parameters.iter().map(|e| (e.parameter.clone(), e.estimate)).collect())
+        Some(by_name(&self.calibration.as_ref()?.parameters))
     }
+}
+
+/// The estimates by name.
+fn by_name(parameters: &[Estimate]) -> BTreeMap<String, f64> {
+    parameters.iter().map(|e| (e.parameter.clone(), e.estimate)).collect()
 }
 
 /// The parameters of `study`'s baseline with the calibrated ones at `u`.
@@ -101,8 +105,7 @@ pub fn run(
         Some(c) => Some(fit(study, c, prepared, pool)?),
     };
     if let (Some(e), Some(f)) = (earlier, &fit) {
-        let now: BTreeMap<String, f64> =
-            f.summary.parameters.iter().map(|p| (p.parameter.clone(), p.estimate)).collect();
+        let now = by_name(&f.summary.parameters);
         let same = e.len() == now.len()
             && e.iter().zip(&now).all(|(a, b)| a.0 == b.0 && a.1.to_bits() == b.1.to_bits());
         if !same {

@@ -279,32 +279,27 @@ pub fn predict(
 /// The fit's residuals `sqrt(w_m) (ln measured - ln predicted)` at the points used,
 /// measurement by measurement (section 15.3).
 pub fn residuals(prepared: &[Prepared], predicted: &[Vec<Vec<f64>>]) -> Vec<f64> {
-    let mut r = Vec::new();
-    for (p, series) in prepared.iter().zip(predicted) {
-        let w = p.spec.weight.sqrt();
-        for (s, pred) in p.series.iter().zip(series) {
-            for k in 0..s.x.len() {
-                if s.used[k] {
-                    r.push(w * (s.measured[k].ln() - pred[k].ln()));
-                }
-            }
-        }
-    }
-    r
+    prepared
+        .iter()
+        .zip(predicted)
+        .flat_map(|(p, series)| {
+            let w = p.spec.weight.sqrt();
+            log_errors(p, series).map(move |e| w * e)
+        })
+        .collect()
+}
+
+/// `ln measured - ln predicted` at each used point of `p`, series by series.
+fn log_errors<'a>(p: &'a Prepared, predicted: &'a [Vec<f64>]) -> impl Iterator<Item = f64> + 'a {
+    p.series.iter().zip(predicted).flat_map(|(s, pred)| {
+        (0..s.x.len()).filter(|&k| s.used[k]).map(move |k| s.measured[k].ln() - pred[k].ln())
+    })
 }
 
 /// The rms of `ln measured - ln predicted` over a measurement's used points (none
 /// where it is not finite: a prediction not above 0).
 pub fn rms_log_error(p: &Prepared, predicted: &[Vec<f64>]) -> Option<f64> {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for (s, pred) in p.series.iter().zip(predicted) {
-        for k in 0..s.x.len() {
-            if s.used[k] {
-                sum += (s.measured[k].ln() - pred[k].ln()).powi(2);
-                n += 1;
-            }
-        }
-    }
+    let (sum, n) = log_errors(p, predicted).fold((0.0, 0usize), |(s, n), e| (s + e * e, n + 1));
     let rms = if n == 0 { 0.0 } else { (sum / n as f64).sqrt() };
     rms.is_finite().then_some(rms)
 }

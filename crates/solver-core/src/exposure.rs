@@ -201,6 +201,13 @@ impl Operation {
 /// first, `H_drum e^{-j w tau} + H_tire` tire first (docs/model.md section 12).
 pub fn profile_transfer(model: &Model, omega: f64, tau: f64, direction: Direction) -> [C64; 5] {
     let [hd, ht] = transfers(model, [Input::Drum, Input::Road], omega);
+    delayed(hd, ht, omega, tau, direction)
+}
+
+/// The profile transfer of the drum's and the tire's transfers `hd`, `ht` at `omega`
+/// rad/s with the tire `tau` s behind (or ahead of) the drum ([`profile_transfer`],
+/// for transfers however solved).
+pub fn delayed(hd: [C64; 5], ht: [C64; 5], omega: f64, tau: f64, direction: Direction) -> [C64; 5] {
     let delay = C64::from_polar(1.0, -omega * tau);
     std::array::from_fn(|i| match direction {
         Direction::DrumFirst => hd[i] + ht[i] * delay,

@@ -7,7 +7,7 @@
 
 use std::ops::Range;
 
-use crate::exposure::{Operation, profile_transfer};
+use crate::exposure::{Operation, delayed, profile_transfer};
 use crate::frf::{omega, transfer};
 use crate::iso2631::{WD, WE, WK, Weighting};
 use crate::measured::hann_leakage;
@@ -104,14 +104,16 @@ pub fn channel_psd_by(
         Route::StateSpace => {
             let (hd, ht) =
                 (route.transfer(model, Input::Drum, w), route.transfer(model, Input::Road, w));
-            let delay = num_complex::Complex64::from_polar(1.0, -w * tau);
-            std::array::from_fn(|i| match op.direction {
-                crate::exposure::Direction::DrumFirst => hd[i] + ht[i] * delay,
-                crate::exposure::Direction::TireFirst => hd[i] * delay + ht[i],
-            })
+            delayed(hd, ht, w, tau, op.direction)
         }
     };
-    let s = w.powi(4) * op.road_psd(f_hz);
+    spectra_of(&h, op, h_s, f_hz)
+}
+
+/// The three channels' spectra of the profile transfer `h` at `f_hz` under `op`:
+/// `w^4 |H_i|^2 G_q(f)` of the seat, the seat fore-aft `h_s phi_c` and the pitch.
+fn spectra_of(h: &[num_complex::Complex64; 5], op: &Operation, h_s: f64, f_hz: f64) -> [f64; 3] {
+    let s = omega(f_hz).powi(4) * op.road_psd(f_hz);
     let (seat, pitch) = (h[Dof::Seat.index()], h[Dof::CabPitch.index()]);
     [s * seat.norm_sqr(), s * (h_s * pitch).norm_sqr(), s * pitch.norm_sqr()]
 }
@@ -138,7 +140,6 @@ pub fn channel_psds(
     }
     let p = model.params();
     let tau = (p.l5 + p.l7) / op.speed;
-    let (seat, pitch) = (Dof::Seat.index(), Dof::CabPitch.index());
     for chunk in f_hz.chunks(LANES) {
         let mut omega = [omega(chunk[0]); LANES];
         for (o, &f) in omega.iter_mut().zip(chunk) {
@@ -146,19 +147,13 @@ pub fn channel_psds(
         }
         let b = inputs_batch(model, &omega);
         for (l, &f) in chunk.iter().enumerate() {
-            let w = omega[l];
-            let delay = num_complex::Complex64::from_polar(1.0, -w * tau);
-            let at =
-                |k: usize, i: usize| num_complex::Complex64::new(b.h[k].0[i][l], b.h[k].1[i][l]);
-            let hq = |i: usize| match op.direction {
-                crate::exposure::Direction::DrumFirst => at(0, i) + at(1, i) * delay,
-                crate::exposure::Direction::TireFirst => at(0, i) * delay + at(1, i),
+            let lane = |k: usize| {
+                std::array::from_fn(|i| num_complex::Complex64::new(b.h[k].0[i][l], b.h[k].1[i][l]))
             };
-            let s = w.powi(4) * op.road_psd(f);
-            let (hs, hp) = (hq(seat), hq(pitch));
-            out[0].push(s * hs.norm_sqr());
-            out[1].push(s * (h_s * hp).norm_sqr());
-            out[2].push(s * hp.norm_sqr());
+            let h = delayed(lane(0), lane(1), omega[l], tau, op.direction);
+            for (o, v) in out.iter_mut().zip(spectra_of(&h, op, h_s, f)) {
+                o.push(v);
+            }
         }
     }
     out

@@ -68,3 +68,15 @@ pub fn sharded_and_merged(
     assert!(o.status.success(), "merge: {}", String::from_utf8_lossy(&o.stderr));
     merged
 }
+
+/// Marks the results folder `dir` as a run whose finish did not end (neither ranked
+/// nor complete), as a kill during the finish leaves it; returns its manifest.
+pub fn unfinish(dir: &Path) -> serde_json::Value {
+    let path = dir.join("manifest.json");
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    m["ranked"] = false.into();
+    m["complete"] = false.into();
+    std::fs::write(&path, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    m
+}

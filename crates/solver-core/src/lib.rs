@@ -13,6 +13,7 @@
 //! - [`peaks`]: refined resonant peaks of a curve in a band.
 //! - [`iso2631`]: the Wk, We and Wd weightings of ISO 2631-1 Annex A.
 //! - [`exposure`]: a driver's day (random road, weighted rms, A(8); sections 12-13).
+//! - [`expint`]: the exponential integral E1 of a complex argument, scaled.
 //! - [`quadrature`]: adaptive Gauss-Kronrod on the frequency axis, with the
 //!   weights of an oscillating factor.
 //! - [`travel`]: static sag and the deflection of the seat and the cab mounts
@@ -34,6 +35,7 @@
 pub mod batch;
 pub mod drum;
 pub mod eigen;
+pub mod expint;
 pub mod exposure;
 pub mod fallbacks;
 pub mod fast;

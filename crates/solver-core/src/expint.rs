@@ -1,0 +1,155 @@
+//! The exponential integral of a complex argument, scaled: `G(z) = e^z E1(z)`, with
+//! `E1(z) = integral from z to infinity of e^-t / t dt` on its principal branch (cut
+//! along the negative real axis). The day in closed form ([`crate::residues`]) needs it
+//! for the contacts' interference: the integral of `e^{j t w} / (w - p)` over a band
+//! is `e^{j t p}` times a difference of `E1`, and `e^{j t p} E1(z)` is `e^{j t w} G(z)`,
+//! bounded where `E1` alone overflows.
+//!
+//! Three expansions, each where it is accurate to a few units of round-off (the
+//! regions of Zhang and Jin's `E1Z`, Computation of Special Functions, 1996, with an
+//! asymptotic series added for large arguments):
+//! - `|z| < 2`, `|z| < 5` in the left half plane, or `|z| < 40` in the wedge
+//!   `Re z < -2 |Im z|` next to the cut: the power series `E1 = -gamma - ln z - sum
+//!   (-z)^n / (n n!)`, whose terms there do not cancel by more than a factor of about
+//!   80 (on the positive real axis they would: the continued fraction takes over);
+//! - `|z| >= 40`: the asymptotic series `G ~ sum (-1)^n n! / z^(n+1)`, cut at its
+//!   smallest term, below `e^-|z|` of the sum;
+//! - elsewhere: the continued fraction `G = 1 / (z + 1 - 1 / (z + 3 - 4 / (z + 5 -
+//!   ...)))` by the modified Lentz method.
+
+use num_complex::Complex64 as C64;
+
+/// Euler's constant.
+const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
+
+/// Below this modulus the power series in the left half plane.
+const SERIES_BELOW: f64 = 5.0;
+
+/// From this modulus on the asymptotic series.
+const ASYMPTOTIC_FROM: f64 = 40.0;
+
+/// A series or fraction has converged when its last change is below this fraction.
+const EPS: f64 = 1e-17;
+
+/// Terms or levels at most (the continued fraction takes up to a few hundred next to
+/// the cut at `|z|` near 40; the others far fewer).
+const MAX_TERMS: usize = 5000;
+
+/// `G(z) = e^z E1(z)`, principal branch. On the cut itself (`Im z = 0`, `Re z < 0`)
+/// the value above it.
+pub fn scaled_e1(z: C64) -> C64 {
+    let r = z.norm();
+    let in_wedge = z.re < -2.0 * z.im.abs();
+    if r < 2.0 || (z.re < 0.0 && r < SERIES_BELOW) || (in_wedge && r < ASYMPTOTIC_FROM) {
+        z.exp() * series(z)
+    } else if r >= ASYMPTOTIC_FROM {
+        asymptotic(z)
+    } else {
+        continued_fraction(z)
+    }
+}
+
+/// `E1(z) = -gamma - ln z - sum over n >= 1 of (-z)^n / (n n!)`.
+fn series(z: C64) -> C64 {
+    let mut sum = C64::new(0.0, 0.0);
+    let mut power = C64::new(1.0, 0.0);
+    for n in 1..MAX_TERMS {
+        power *= -z / n as f64;
+        let term = power / n as f64;
+        sum += term;
+        if term.norm() <= EPS * sum.norm() {
+            break;
+        }
+    }
+    -EULER_GAMMA - z.ln() - sum
+}
+
+/// `G ~ sum over n >= 0 of (-1)^n n! / z^(n+1)`, up to its smallest term.
+fn asymptotic(z: C64) -> C64 {
+    let inv = z.inv();
+    let mut term = inv;
+    let mut sum = term;
+    let mut last = term.norm();
+    for n in 1..MAX_TERMS {
+        let next = -term * inv * n as f64;
+        let size = next.norm();
+        if size > last {
+            break;
+        }
+        term = next;
+        sum += term;
+        last = size;
+        if size <= EPS * sum.norm() {
+            break;
+        }
+    }
+    sum
+}
+
+/// `G = 1 / (b_0 + a_1 / (b_1 + a_2 / (b_2 + ...)))`, `b_n = z + 2n + 1`, `a_n = -n^2`,
+/// by the modified Lentz method.
+fn continued_fraction(z: C64) -> C64 {
+    const TINY: f64 = 1e-300;
+    let mut b = z + 1.0;
+    let mut c = C64::new(1.0 / TINY, 0.0);
+    let mut d = b.inv();
+    let mut h = d;
+    for n in 1..MAX_TERMS {
+        let a = -((n * n) as f64);
+        b += 2.0;
+        d = a * d + b;
+        if d.norm() < TINY {
+            d = C64::new(TINY, 0.0);
+        }
+        d = d.inv();
+        c = b + a / c;
+        if c.norm() < TINY {
+            c = C64::new(TINY, 0.0);
+        }
+        let delta = c * d;
+        h *= delta;
+        if (delta - 1.0).norm() < EPS {
+            break;
+        }
+    }
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_scaled_exponential_integral_equals_mpmath() {
+        // 345 points from 1e-3 to 5e3 in modulus, all arguments but the cut's, by
+        // mpmath at 40 digits (scripts/expint_reference.py), the borders of the three
+        // regions and the wedges next to the cut among them: within 2e-14 relative
+        // (6.5e-15 at worst when written).
+        let text = include_str!("expint_reference.txt");
+        let mut worst = (0.0, C64::new(0.0, 0.0));
+        for line in text.lines() {
+            let v: Vec<f64> = line.split_whitespace().map(|s| s.parse().unwrap()).collect();
+            let (z, want) = (C64::new(v[0], v[1]), C64::new(v[2], v[3]));
+            let err = (scaled_e1(z) - want).norm() / want.norm();
+            if err > worst.0 {
+                worst = (err, z);
+            }
+        }
+        assert!(worst.0 < 2e-14, "worst relative error {:.2e} at z = {}", worst.0, worst.1);
+    }
+
+    #[test]
+    fn the_derivative_is_that_of_e1() {
+        // d/dz E1 = -e^-z / z, so G' = G - 1 / z: central differences of step 1e-5 |z|
+        // against it, within 1e-8 relative, on both sides of every region's border.
+        for &(r, a) in
+            &[(0.7, 2.0), (4.99, 1.0), (5.01, 1.0), (20.0, 2.6), (39.9, 0.5), (40.1, 0.5)]
+        {
+            let z = C64::from_polar(r, a);
+            let h = 1e-5 * r;
+            let slope = (scaled_e1(z + h) - scaled_e1(z - h)) / (2.0 * h);
+            let want = scaled_e1(z) - z.inv();
+            assert!((slope - want).norm() < 1e-8 * want.norm(), "{slope} against {want} at {z}");
+        }
+    }
+}

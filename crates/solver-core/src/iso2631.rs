@@ -189,6 +189,51 @@ impl Weighting {
         gain * gain * num2 / den2
     }
 
+    /// W(s) at a complex Laplace variable `s` (rad/s): the stages' product, for the
+    /// day in closed form ([`crate::residues`]).
+    pub fn at(&self, s: C64) -> C64 {
+        self.stages()
+            .iter()
+            .fold(C64::new(1.0, 0.0), |w, &(num, den, gain)| w * gain * num.at(s).0 / den.at(s).0)
+    }
+
+    /// `|W(f)|^2` continued off the real axis: `W(j w) W(-j w)` at a complex `w`
+    /// (rad/s), the stages' numerators and denominators multiplied out and divided once.
+    pub fn squared_at(&self, w: C64) -> C64 {
+        let s = C64::new(-w.im, w.re);
+        let (mut num, mut den) = (C64::new(1.0, 0.0), C64::new(1.0, 0.0));
+        for (n, d, g) in self.stages() {
+            num *= g * g * n.at(s).0 * n.at(-s).0;
+            den *= d.at(s).0 * d.at(-s).0;
+        }
+        num / den
+    }
+
+    /// The poles of W(s) (rad/s), each with W's residue there: the roots of the stages'
+    /// denominators (two for each stage of a second-order denominator, the unit step
+    /// stage none), all simple (no two stages share a pole); the residue at a root `r`
+    /// of stage `i` is `g_i N_i(r) / D_i'(r)` times the other stages at `r`.
+    pub fn poles(&self) -> Vec<(C64, C64)> {
+        let stages = self.stages();
+        let mut out = Vec::new();
+        for (i, &(num, den, gain)) in stages.iter().enumerate() {
+            let [c0, c1, c2] = den.0;
+            if c2.abs() == 0.0 {
+                continue;
+            }
+            let root = (C64::new(c1 * c1 - 4.0 * c2 * c0, 0.0)).sqrt();
+            for r in [(-c1 + root) / (2.0 * c2), (-c1 - root) / (2.0 * c2)] {
+                let others = stages
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .fold(C64::new(1.0, 0.0), |w, (_, &(n, d, g))| w * g * n.at(r).0 / d.at(r).0);
+                out.push((r, gain * num.at(r).0 / den.at(r).1 * others));
+            }
+        }
+        out
+    }
+
     /// `d ln |W| / d f` (1/Hz): the real part of `d ln W / d f`.
     pub fn log_slope(&self, f_hz: f64) -> f64 {
         self.response(f_hz).1.re
@@ -199,6 +244,28 @@ impl Weighting {
 mod tests {
     use super::*;
     use crate::testing::{assert_close, assert_rel};
+
+    #[test]
+    fn the_poles_and_residues_sum_to_the_weighting() {
+        // Every weighting is proper with simple poles, so W(s) = W(inf) + sum over its
+        // poles of residue / (s - pole); W(inf) is 0 (the low-pass stage). At points on
+        // and off the imaginary axis, against the stages' product: 1e-12 relative.
+        for w in [WK, WD, WE] {
+            let poles = w.poles();
+            assert_eq!(poles.len(), if w.step.is_some() { 8 } else { 6 }, "{}", w.name);
+            for s in [C64::new(0.0, 3.0), C64::new(-2.0, 40.0), C64::new(5.0, -700.0)] {
+                let sum: C64 = poles.iter().map(|&(p, r)| r / (s - p)).sum();
+                assert_close((sum - w.at(s)).norm(), 0.0, 1e-12 * w.at(s).norm(), w.name);
+            }
+            for f in [0.5, 4.0, 63.0] {
+                let s = C64::new(0.0, 2.0 * PI * f);
+                assert_rel(w.at(s).norm(), w.magnitude(f), 1e-14, w.name);
+                let sq = w.squared_at(C64::new(2.0 * PI * f, 0.0));
+                assert_rel(sq.re, w.squared(f), 1e-14, w.name);
+                assert_close(sq.im, 0.0, 1e-14 * sq.re, w.name);
+            }
+        }
+    }
 
     /// ISO 2631-1:1997 Table 3: the nominal one-third-octave band frequencies (Hz) from
     /// 0.1 to 80 Hz and the Wk and We factors x 1000 as printed (3 significant digits,

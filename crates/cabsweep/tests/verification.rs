@@ -53,6 +53,7 @@ fn every_run_reports_its_verification_and_the_sample_does_not_depend_on_chunks()
         "faer_spectra",
         "unconverged_refinements",
         "unconverged_integrals",
+        "quadrature_days",
     ] {
         let sum: u64 = m.configs.parts.iter().map(|p| p.fallbacks[name]).sum();
         let count = fallbacks.iter().find(|(n, _)| *n == name).unwrap().1;

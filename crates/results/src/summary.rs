@@ -645,6 +645,10 @@ pub struct FallbackCounts {
     pub unconverged_refinements: u64,
     /// Days whose integrals stopped at the panel limit.
     pub unconverged_integrals: u64,
+    /// Days with a closed form that the quadrature took instead: their sums would have
+    /// lost more than 1e-9 (absent from summaries written before it was counted).
+    #[serde(default)]
+    pub quadrature_days: u64,
 }
 
 impl From<solver_core::Fallbacks> for FallbackCounts {
@@ -655,6 +659,7 @@ impl From<solver_core::Fallbacks> for FallbackCounts {
             faer_spectra,
             unconverged_refinements,
             unconverged_integrals,
+            quadrature_days,
         } = f;
         Self {
             pivoted_lanes,
@@ -662,6 +667,7 @@ impl From<solver_core::Fallbacks> for FallbackCounts {
             faer_spectra,
             unconverged_refinements,
             unconverged_integrals,
+            quadrature_days,
         }
     }
 }
@@ -678,6 +684,7 @@ impl FallbackCounts {
                 "faer_spectra" => &mut f.faer_spectra,
                 "unconverged_refinements" => &mut f.unconverged_refinements,
                 "unconverged_integrals" => &mut f.unconverged_integrals,
+                "quadrature_days" => &mut f.quadrature_days,
                 other => return Err(format!("unknown fallback count `{other}`")),
             };
             *slot = v;
@@ -686,13 +693,14 @@ impl FallbackCounts {
     }
 
     /// `(name, count)`, the names as the results write them (the fields' names).
-    pub fn named(&self) -> [(&'static str, u64); 5] {
+    pub fn named(&self) -> [(&'static str, u64); 6] {
         [
             ("pivoted_lanes", self.pivoted_lanes),
             ("qr_spectra", self.qr_spectra),
             ("faer_spectra", self.faer_spectra),
             ("unconverged_refinements", self.unconverged_refinements),
             ("unconverged_integrals", self.unconverged_integrals),
+            ("quadrature_days", self.quadrature_days),
         ]
     }
 }

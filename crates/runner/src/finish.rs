@@ -330,7 +330,7 @@ fn fallbacks(m: &Manifest) -> Result<summary::Fallbacks> {
         summary::FallbackCounts::from_named(&p.fallbacks()).map_err(Error::Inconsistent)
     };
     Ok(summary::Fallbacks {
-        definition: "per phase, over its evaluations: pivoted_lanes, frequencies whose L D L^T failed its pivot test and were solved again by the pivoted LU; qr_spectra, spectra the Rayleigh functional iteration could not vouch for, computed by Francis QR; faer_spectra, spectra handed on from QR to faer; unconverged_refinements, peak refinements stopped at the iteration limit (the best point so far reported); unconverged_integrals, days whose integrals stopped at the panel limit (the sums so far reported)".to_owned(),
+        definition: "per phase, over its evaluations: pivoted_lanes, frequencies whose L D L^T failed its pivot test and were solved again by the pivoted LU; qr_spectra, spectra the Rayleigh functional iteration could not vouch for, computed by Francis QR; faer_spectra, spectra handed on from QR to faer; unconverged_refinements, peak refinements stopped at the iteration limit (the best point so far reported); unconverged_integrals, days whose integrals stopped at the panel limit (the sums so far reported); quadrature_days, days with a closed form whose sums would have lost more than 1e-9, integrated by quadrature instead".to_owned(),
         configs: phase(&m.configs)?,
         sensitivity: m.sensitivity.as_ref().map(phase).transpose()?,
     })

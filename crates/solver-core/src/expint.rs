@@ -28,8 +28,12 @@ const SERIES_BELOW: f64 = 5.0;
 /// From this modulus on the asymptotic series.
 const ASYMPTOTIC_FROM: f64 = 40.0;
 
-/// A series or fraction has converged when its last change is below this fraction.
+/// A series has converged when its last term is below this fraction of its sum.
 const EPS: f64 = 1e-17;
+
+/// The continued fraction has converged when its last factor is within this of 1 (in
+/// squares: 2.2e-16, one unit of round-off, squared).
+const CF_EPS_SQUARED: f64 = 4.9e-32;
 
 /// Terms or levels at most (the continued fraction takes up to a few hundred next to
 /// the cut at `|z|` near 40; the others far fewer).
@@ -38,11 +42,12 @@ const MAX_TERMS: usize = 5000;
 /// `G(z) = e^z E1(z)`, principal branch. On the cut itself (`Im z = 0`, `Re z < 0`)
 /// the value above it.
 pub fn scaled_e1(z: C64) -> C64 {
-    let r = z.norm();
+    let r2 = z.norm_sqr();
     let in_wedge = z.re < -2.0 * z.im.abs();
-    if r < 2.0 || (z.re < 0.0 && r < SERIES_BELOW) || (in_wedge && r < ASYMPTOTIC_FROM) {
+    let below = |r: f64| r2 < r * r;
+    if below(2.0) || (z.re < 0.0 && below(SERIES_BELOW)) || (in_wedge && below(ASYMPTOTIC_FROM)) {
         z.exp() * series(z)
-    } else if r >= ASYMPTOTIC_FROM {
+    } else if !below(ASYMPTOTIC_FROM) {
         asymptotic(z)
     } else {
         continued_fraction(z)
@@ -57,7 +62,7 @@ fn series(z: C64) -> C64 {
         power *= -z / n as f64;
         let term = power / n as f64;
         sum += term;
-        if term.norm() <= EPS * sum.norm() {
+        if term.norm_sqr() <= EPS * EPS * sum.norm_sqr() {
             break;
         }
     }
@@ -69,17 +74,17 @@ fn asymptotic(z: C64) -> C64 {
     let inv = z.inv();
     let mut term = inv;
     let mut sum = term;
-    let mut last = term.norm();
+    let mut last = term.norm_sqr();
     for n in 1..MAX_TERMS {
         let next = -term * inv * n as f64;
-        let size = next.norm();
+        let size = next.norm_sqr();
         if size > last {
             break;
         }
         term = next;
         sum += term;
         last = size;
-        if size <= EPS * sum.norm() {
+        if size <= EPS * EPS * sum.norm_sqr() {
             break;
         }
     }
@@ -89,26 +94,28 @@ fn asymptotic(z: C64) -> C64 {
 /// `G = 1 / (b_0 + a_1 / (b_1 + a_2 / (b_2 + ...)))`, `b_n = z + 2n + 1`, `a_n = -n^2`,
 /// by the modified Lentz method.
 fn continued_fraction(z: C64) -> C64 {
-    const TINY: f64 = 1e-300;
+    const TINY: f64 = 1e-150;
+    // A reciprocal with one division: conj(x) / |x|^2.
+    let inv = |x: C64| x.conj() * (1.0 / x.norm_sqr());
     let mut b = z + 1.0;
     let mut c = C64::new(1.0 / TINY, 0.0);
-    let mut d = b.inv();
+    let mut d = inv(b);
     let mut h = d;
     for n in 1..MAX_TERMS {
         let a = -((n * n) as f64);
         b += 2.0;
         d = a * d + b;
-        if d.norm() < TINY {
+        if d.norm_sqr() < TINY * TINY {
             d = C64::new(TINY, 0.0);
         }
-        d = d.inv();
-        c = b + a / c;
-        if c.norm() < TINY {
+        d = inv(d);
+        c = b + a * inv(c);
+        if c.norm_sqr() < TINY * TINY {
             c = C64::new(TINY, 0.0);
         }
         let delta = c * d;
         h *= delta;
-        if (delta - 1.0).norm() < EPS {
+        if (delta - 1.0).norm_sqr() <= CF_EPS_SQUARED {
             break;
         }
     }

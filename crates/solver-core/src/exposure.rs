@@ -16,6 +16,7 @@ use crate::fallbacks::Fallbacks;
 use crate::frf::{Lu5, omega, transfer, transfers};
 use crate::iso2631::{WD, WE, WK};
 use crate::model::{Dof, Input, Model, NDOF};
+use crate::modes::Mode;
 use crate::quadrature::{GAUSS_AT, NODES, Oscillatory, WG, WGK, adaptive, integrate, panel_nodes};
 use crate::travel::deflection;
 
@@ -322,8 +323,57 @@ fn add_drum_line(sq: &mut [f64], model: &Model, d: DrumPoint, h_s: f64, hd: [C64
 /// Components of the integrand per operation: [`day_psd`]'s.
 pub const PER_OP: usize = 6;
 
-/// The weighted rms of `model` under every one of `ops` (the sweep's route, to
-/// [`SWEEP_REL_TOL`]), with the rms strokes.
+/// The weighted rms of `model` under every one of `ops` (the sweep's route), with the
+/// rms strokes: in closed form ([`crate::residues::day`], to
+/// [`crate::residues::CLOSED_FORM_TOL`]) where the laws are rational and the roads of
+/// waviness 2, else by [`quadrature_day`] (to [`SWEEP_REL_TOL`]). A day that has a
+/// closed form whose sums could not be vouched for is counted in
+/// `fallbacks.quadrature_days`.
+pub fn day_rms(
+    model: &Model,
+    ops: &[Operation],
+    h_s: f64,
+    modes: &[Mode],
+    fallbacks: &mut Fallbacks,
+) -> Vec<OperationRms> {
+    if ops.is_empty() {
+        return Vec::new();
+    }
+    if let Some(sq) = crate::residues::day(model, ops, h_s, modes) {
+        return with_drum_lines(model, ops, h_s, &sq.concat());
+    }
+    if crate::residues::applies(model, ops) {
+        fallbacks.quadrature_days += 1;
+    }
+    let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
+    quadrature_day(model, ops, h_s, &modes_hz, fallbacks).0
+}
+
+/// How many integration nodes (frequencies at which H is solved) [`quadrature_day`]
+/// takes for `model` under `ops`: what the day costs by quadrature, node by node.
+pub fn day_nodes(model: &Model, ops: &[Operation], h_s: f64, modes_hz: &[f64]) -> usize {
+    quadrature_day(model, ops, h_s, modes_hz, &mut Fallbacks::default()).1
+}
+
+/// The rms of each operation from the mean squares `sq` of its [`PER_OP`] components
+/// (operation after operation), the drum's line added where it runs.
+fn with_drum_lines(model: &Model, ops: &[Operation], h_s: f64, sq: &[f64]) -> Vec<OperationRms> {
+    ops.iter()
+        .zip(sq.chunks(PER_OP))
+        .map(|(op, sq)| {
+            let mut sq: [f64; PER_OP] = std::array::from_fn(|k| sq[k]);
+            if let Some(d) = op.drum {
+                let w = omega(d.freq_hz);
+                let lu = Lu5::factor(model.dynamic_stiffness(w));
+                add_drum_line(&mut sq, model, d, h_s, lu.solve(model.input_at(Input::Drum, w).0));
+            }
+            OperationRms::of_squares(sq)
+        })
+        .collect()
+}
+
+/// The weighted rms of `model` under every one of `ops` by quadrature, to
+/// [`SWEEP_REL_TOL`], with the rms strokes, and how many nodes its integrals took.
 ///
 /// One partition of the band serves all operations: each node's `H_drum` and
 /// `H_tire` (one `L D L^T`, two right-hand sides, in lanes) are shared. Each
@@ -336,24 +386,7 @@ pub const PER_OP: usize = 6;
 /// [`crate::quadrature::BREAK_PIECES`] panels between break points ([`adaptive`]).
 /// Counts in `fallbacks` the nodes the pivoted LU solved again, and a day whose
 /// integrals stopped at the panel limit.
-pub fn day_rms(
-    model: &Model,
-    ops: &[Operation],
-    h_s: f64,
-    modes_hz: &[f64],
-    fallbacks: &mut Fallbacks,
-) -> Vec<OperationRms> {
-    day_rms_with_nodes(model, ops, h_s, modes_hz, fallbacks).0
-}
-
-/// How many integration nodes (frequencies at which H is solved) [`day_rms`] takes
-/// for `model` under `ops`: what the day costs, node by node.
-pub fn day_nodes(model: &Model, ops: &[Operation], h_s: f64, modes_hz: &[f64]) -> usize {
-    day_rms_with_nodes(model, ops, h_s, modes_hz, &mut Fallbacks::default()).1
-}
-
-/// [`day_rms`], and how many nodes its integrals took.
-pub(crate) fn day_rms_with_nodes(
+pub fn quadrature_day(
     model: &Model,
     ops: &[Operation],
     h_s: f64,
@@ -474,20 +507,7 @@ pub(crate) fn day_rms_with_nodes(
     };
     let (sq, converged) = adaptive(n, &breaks(modes_hz), SWEEP_REL_TOL, estimate);
     fallbacks.unconverged_integrals += u64::from(!converged);
-    let rms = ops
-        .iter()
-        .zip(sq.chunks(PER_OP))
-        .map(|(op, sq)| {
-            let mut sq: [f64; PER_OP] = std::array::from_fn(|k| sq[k]);
-            if let Some(d) = op.drum {
-                let w = omega(d.freq_hz);
-                let lu = Lu5::factor(model.dynamic_stiffness(w));
-                add_drum_line(&mut sq, model, d, h_s, lu.solve(model.input_at(Input::Drum, w).0));
-            }
-            OperationRms::of_squares(sq)
-        })
-        .collect();
-    (rms, counted)
+    (with_drum_lines(model, ops, h_s, &sq), counted)
 }
 
 /// The integrand's values at [`LANES`] nodes of [`day_rms_with_nodes`]: per node, per
@@ -679,11 +699,12 @@ pub(crate) mod tests {
         // The sweep's route (one partition for all operations, batched LDL^T) against
         // the MODEL.md section 13 figures (5e-6, as above), then against the reference
         // route (each operation on its own, faer LU, 1e-9) on random rollers, with and
-        // without element laws, under random operations: within 1e-7 relative, ten
+        // without element laws, under random operations: the closed form (rational
+        // laws, waviness 2: half of the operations, and laws of order 1 in a third of
+        // the rollers with laws) within 1e-9 relative, the quadrature within 1e-7, ten
         // times inside the 1e-6 section 13 asks for.
         let model = Model::new(Params::REFERENCE).unwrap();
-        let modes: Vec<f64> =
-            crate::modes::modes(&model).unwrap().iter().map(|m| m.natural_hz).collect();
+        let modes = crate::modes::modes(&model).unwrap();
         let compaction = Operation {
             speed: 4.0 / 3.6,
             gd0: RoadClass::D.gd0(),
@@ -700,27 +721,46 @@ pub(crate) mod tests {
         assert_rel(c.seat_x, 0.576710, 5e-6, "seat a_w,x");
         assert_rel(c.cab_pitch, 0.413737, 5e-6, "cab pitch a_w");
         let mut rng = crate::testing::Lcg::new(1613);
+        let mut closed = 0;
         for k in 0..crate::testing::scaled(24) {
             let mut p = crate::testing::random_params(&mut rng);
             if k % 2 == 1 {
                 p = crate::testing::with_random_laws(&mut rng, p);
+                if k % 3 == 0 {
+                    (p.a_c1, p.a_c2, p.a_d) = (1.0, 1.0, 1.0);
+                }
             }
             p.h_s = rng.uniform(0.3, 1.5);
             let model = Model::new(p).unwrap();
-            let modes: Vec<f64> =
-                crate::modes::modes(&model).unwrap().iter().map(|m| m.natural_hz).collect();
-            let ops: Vec<Operation> = (0..3).map(|_| random_operation(&mut rng)).collect();
+            let modes = crate::modes::modes(&model).unwrap();
+            let hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
+            let wavy = k % 4 < 2;
+            let ops: Vec<Operation> = (0..3)
+                .map(|_| random_operation(&mut rng))
+                .map(|op| if wavy { op } else { Operation { waviness: 2.0, ..op } })
+                .collect();
+            let before = fallbacks.quadrature_days;
             let fast = day_rms(&model, &ops, p.h_s, &modes, &mut fallbacks);
+            let tol =
+                if crate::residues::applies(&model, &ops) && fallbacks.quadrature_days == before {
+                    closed += 1;
+                    1e-9
+                } else {
+                    1e-7
+                };
             for (op, f) in ops.iter().zip(&fast) {
-                let r = operation_rms(&model, op, p.h_s, &modes);
-                assert_rel(f.seat_z, r.seat_z, 1e-7, "seat a_w,z");
-                assert_rel(f.seat_x, r.seat_x, 1e-7, "seat a_w,x");
-                assert_rel(f.cab_pitch, r.cab_pitch, 1e-7, "cab pitch a_w");
+                let r = operation_rms(&model, op, p.h_s, &hz);
+                assert_rel(f.seat_z, r.seat_z, tol, "seat a_w,z");
+                assert_rel(f.seat_x, r.seat_x, tol, "seat a_w,x");
+                assert_rel(f.cab_pitch, r.cab_pitch, tol, "cab pitch a_w");
                 for e in 0..3 {
-                    assert_rel(f.stroke[e], r.stroke[e], 1e-7, "rms stroke");
+                    assert_rel(f.stroke[e], r.stroke[e], tol, "rms stroke");
                 }
             }
         }
+        // Viscous rollers and those of order 1 at waviness 2, none refused.
+        assert!(closed >= crate::testing::scaled(24) / 4, "{closed} days in closed form");
+        assert_eq!(fallbacks.quadrature_days, 0);
     }
 
     #[test]
@@ -747,7 +787,7 @@ pub(crate) mod tests {
             op(11.0, RoadClass::B, None),
         ];
         let mut fallbacks = Fallbacks::default();
-        let (_, nodes) = day_rms_with_nodes(&model, &ops, 0.8, &modes, &mut fallbacks);
+        let (_, nodes) = quadrature_day(&model, &ops, 0.8, &modes, &mut fallbacks);
         assert!(nodes < 700, "{nodes} nodes");
         assert_eq!(fallbacks.unconverged_integrals, 0);
         let plain = std::cell::Cell::new(0);

@@ -19,6 +19,10 @@ pub struct Fallbacks {
     /// A day's integrals stopped at the panel limit before their tolerance (the sums
     /// so far are reported).
     pub unconverged_integrals: u64,
+    /// Days with a closed form ([`crate::residues`]) whose sums would have lost more
+    /// than [`crate::residues::CLOSED_FORM_TOL`] (or whose poles could not be vouched
+    /// for), integrated by quadrature instead.
+    pub quadrature_days: u64,
 }
 
 impl std::ops::AddAssign for Fallbacks {
@@ -30,11 +34,13 @@ impl std::ops::AddAssign for Fallbacks {
             faer_spectra,
             unconverged_refinements,
             unconverged_integrals,
+            quadrature_days,
         } = other;
         self.pivoted_lanes += pivoted_lanes;
         self.qr_spectra += qr_spectra;
         self.faer_spectra += faer_spectra;
         self.unconverged_refinements += unconverged_refinements;
         self.unconverged_integrals += unconverged_integrals;
+        self.quadrature_days += quadrature_days;
     }
 }

@@ -647,8 +647,7 @@ pub fn evaluate(
     let ops = if exc.operations.is_empty() {
         Vec::new()
     } else {
-        let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
-        day_rms(model, &exc.operations, model.params().h_s, &modes_hz, &mut fallbacks)
+        day_rms(model, &exc.operations, model.params().h_s, &modes, &mut fallbacks)
     };
     let mut metrics = assemble(modes, &searches, &drums, ops, static_sag(model), exc)?;
     metrics.fallbacks = fallbacks;

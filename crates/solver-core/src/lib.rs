@@ -52,6 +52,7 @@ pub mod peaks;
 pub mod predicted;
 pub mod qep;
 pub mod quadrature;
+pub mod residues;
 pub mod travel;
 
 #[cfg(test)]

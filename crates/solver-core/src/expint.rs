@@ -7,17 +7,22 @@
 //!
 //! Three expansions, each where it is accurate to a few units of round-off (the
 //! regions of Zhang and Jin's `E1Z`, Computation of Special Functions, 1996, with an
-//! asymptotic series added for large arguments):
+//! asymptotic series next to the cut for large arguments):
 //! - `|z| < 2`, `|z| < 5` in the left half plane, or `|z| < 40` in the wedge
 //!   `Re z < -2 |Im z|` next to the cut: the power series `E1 = -gamma - ln z - sum
 //!   (-z)^n / (n n!)`, whose terms there do not cancel by more than a factor of about
 //!   80 (on the positive real axis they would: the continued fraction takes over);
-//! - `|z| >= 40`: the asymptotic series `G ~ sum (-1)^n n! / z^(n+1)`, cut at its
-//!   smallest term, below `e^-|z|` of the sum;
+//! - `|z| >= 40` in that wedge, where the continued fraction converges slowly: the
+//!   asymptotic series `G ~ sum (-1)^n n! / z^(n+1)`, cut at its smallest term, below
+//!   `e^-|z|` of the sum;
 //! - elsewhere: the continued fraction `G = 1 / (z + 1 - 1 / (z + 3 - 4 / (z + 5 -
-//!   ...)))` by the modified Lentz method.
+//!   ...)))` by the modified Lentz method, 5 to 60 levels. [`scaled_e1_all`] takes
+//!   those [`LANES`] at a time, in the lanes of the sweep's instruction set.
 
 use num_complex::Complex64 as C64;
+
+use crate::batch::{LANES, LaneOp, on_isa};
+use crate::isa::Isa;
 
 /// Euler's constant.
 const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
@@ -25,7 +30,7 @@ const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
 /// Below this modulus the power series in the left half plane.
 const SERIES_BELOW: f64 = 5.0;
 
-/// From this modulus on the asymptotic series.
+/// From this modulus on the asymptotic series, in the wedge next to the cut.
 const ASYMPTOTIC_FROM: f64 = 40.0;
 
 /// A series has converged when its last term is below this fraction of its sum.
@@ -36,21 +41,76 @@ const EPS: f64 = 1e-17;
 const CF_EPS_SQUARED: f64 = 4.9e-32;
 
 /// Terms or levels at most (the continued fraction takes up to a few hundred next to
-/// the cut at `|z|` near 40; the others far fewer).
+/// the wedge at `|z|` near 5; the others far fewer).
 const MAX_TERMS: usize = 5000;
 
-/// `G(z) = e^z E1(z)`, principal branch. On the cut itself (`Im z = 0`, `Re z < 0`)
-/// the value above it.
-pub fn scaled_e1(z: C64) -> C64 {
+/// A tiny number guarding the continued fraction's divisions (Lentz).
+const TINY: f64 = 1e-150;
+
+/// Which expansion [`scaled_e1`] takes at `z`.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Region {
+    Series,
+    Asymptotic,
+    Fraction,
+}
+
+fn region(z: C64) -> Region {
     let r2 = z.norm_sqr();
     let in_wedge = z.re < -2.0 * z.im.abs();
     let below = |r: f64| r2 < r * r;
     if below(2.0) || (z.re < 0.0 && below(SERIES_BELOW)) || (in_wedge && below(ASYMPTOTIC_FROM)) {
-        z.exp() * series(z)
-    } else if !below(ASYMPTOTIC_FROM) {
-        asymptotic(z)
+        Region::Series
+    } else if in_wedge {
+        Region::Asymptotic
     } else {
-        continued_fraction(z)
+        Region::Fraction
+    }
+}
+
+/// `G(z) = e^z E1(z)`, principal branch. On the cut itself (`Im z = 0`, `Re z < 0`)
+/// the value above it.
+pub fn scaled_e1(z: C64) -> C64 {
+    match region(z) {
+        Region::Series => z.exp() * series(z),
+        Region::Asymptotic => asymptotic(z),
+        Region::Fraction => continued_fraction(z),
+    }
+}
+
+/// [`scaled_e1`] at every point of `z`, into `out` (as long), the same bits: the
+/// continued fractions [`LANES`] at a time in lockstep, compiled for `isa`, each lane
+/// left as it is once it has converged.
+pub fn scaled_e1_all(isa: Isa, z: &[C64], out: &mut [C64]) {
+    let mut at = [0usize; LANES];
+    let mut lanes = [C64::new(1.0, 0.0); LANES];
+    let mut filled = 0;
+    let flush = |filled: usize, at: &[usize; LANES], lanes: &[C64; LANES], out: &mut [C64]| {
+        let g = on_isa(isa, FractionLanes { z: lanes });
+        for l in 0..filled {
+            out[at[l]] = g[l];
+        }
+    };
+    for (k, &zk) in z.iter().enumerate() {
+        match region(zk) {
+            Region::Series => out[k] = zk.exp() * series(zk),
+            Region::Asymptotic => out[k] = asymptotic(zk),
+            Region::Fraction => {
+                (at[filled], lanes[filled]) = (k, zk);
+                filled += 1;
+                if filled == LANES {
+                    flush(filled, &at, &lanes, out);
+                    filled = 0;
+                }
+            }
+        }
+    }
+    if filled > 0 {
+        // The unused lanes repeat the last point: they converge with it.
+        for l in filled..LANES {
+            lanes[l] = lanes[filled - 1];
+        }
+        flush(filled, &at, &lanes, out);
     }
 }
 
@@ -94,7 +154,6 @@ fn asymptotic(z: C64) -> C64 {
 /// `G = 1 / (b_0 + a_1 / (b_1 + a_2 / (b_2 + ...)))`, `b_n = z + 2n + 1`, `a_n = -n^2`,
 /// by the modified Lentz method.
 fn continued_fraction(z: C64) -> C64 {
-    const TINY: f64 = 1e-150;
     // A reciprocal with one division: conj(x) / |x|^2.
     let inv = |x: C64| x.conj() * (1.0 / x.norm_sqr());
     let mut b = z + 1.0;
@@ -122,6 +181,58 @@ fn continued_fraction(z: C64) -> C64 {
     h
 }
 
+/// [`continued_fraction`] at [`LANES`] points, operation for operation as it is written
+/// there (no fused multiply-add), so that each lane's bits are its.
+struct FractionLanes<'a> {
+    z: &'a [C64; LANES],
+}
+
+impl LaneOp for FractionLanes<'_> {
+    type Output = [C64; LANES];
+
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> [C64; LANES] {
+        const L: usize = LANES;
+        let (mut br, bi): ([f64; L], [f64; L]) =
+            (std::array::from_fn(|l| self.z[l].re + 1.0), std::array::from_fn(|l| self.z[l].im));
+        let (mut cr, mut ci) = ([1.0 / TINY; L], [0.0; L]);
+        let (mut dr, mut di) = ([0.0; L], [0.0; L]);
+        for l in 0..L {
+            let s = 1.0 / (br[l] * br[l] + bi[l] * bi[l]);
+            (dr[l], di[l]) = (br[l] * s, -bi[l] * s);
+        }
+        let (mut hr, mut hi) = (dr, di);
+        let mut done = [false; L];
+        for n in 1..MAX_TERMS {
+            let a = -((n * n) as f64);
+            for l in 0..L {
+                br[l] += 2.0;
+                let (mut xr, mut xi) = (a * dr[l] + br[l], a * di[l] + bi[l]);
+                if xr * xr + xi * xi < TINY * TINY {
+                    (xr, xi) = (TINY, 0.0);
+                }
+                let s = 1.0 / (xr * xr + xi * xi);
+                (dr[l], di[l]) = (xr * s, -xi * s);
+                let s = 1.0 / (cr[l] * cr[l] + ci[l] * ci[l]);
+                let (mut yr, mut yi) = (br[l] + a * (cr[l] * s), bi[l] + a * (-ci[l] * s));
+                if yr * yr + yi * yi < TINY * TINY {
+                    (yr, yi) = (TINY, 0.0);
+                }
+                (cr[l], ci[l]) = (yr, yi);
+                let (er, ei) = (yr * dr[l] - yi * di[l], yr * di[l] + yi * dr[l]);
+                if !done[l] {
+                    (hr[l], hi[l]) = (hr[l] * er - hi[l] * ei, hr[l] * ei + hi[l] * er);
+                    done[l] = (er - 1.0) * (er - 1.0) + ei * ei <= CF_EPS_SQUARED;
+                }
+            }
+            if done.iter().all(|&d| d) {
+                break;
+            }
+        }
+        std::array::from_fn(|l| C64::new(hr[l], hi[l]))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -143,6 +254,26 @@ mod tests {
             }
         }
         assert!(worst.0 < 2e-14, "worst relative error {:.2e} at z = {}", worst.0, worst.1);
+    }
+
+    #[test]
+    fn the_lanes_give_the_points_own_bits() {
+        // scaled_e1_all on every instruction set this CPU has, against scaled_e1 point by
+        // point: bit for bit, with the lanes filled by points of every region and of
+        // every speed of convergence, and a last chunk only partly filled.
+        let z: Vec<C64> =
+            (0..61).map(|k| C64::from_polar(0.5 + 1.7 * k as f64, 0.41 * k as f64)).collect();
+        for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+            let mut out = vec![C64::new(0.0, 0.0); z.len()];
+            scaled_e1_all(isa, &z, &mut out);
+            for (z, g) in z.iter().zip(&out) {
+                let want = scaled_e1(*z);
+                assert!(
+                    g.re.to_bits() == want.re.to_bits() && g.im.to_bits() == want.im.to_bits(),
+                    "{isa:?} at {z}: {g} against {want}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -35,7 +35,7 @@ use num_complex::Complex64 as C64;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
-use crate::expint::scaled_e1;
+use crate::expint::scaled_e1_all;
 use crate::exposure::{BAND_HZ, Direction, N0, Operation, PER_OP};
 use crate::frf::Lu5;
 use crate::iso2631::{WD, WE, WK, Weighting};
@@ -65,57 +65,111 @@ pub fn applies(model: &Model, ops: &[Operation]) -> bool {
         && ops.iter().all(|op| op.waviness == 2.0)
 }
 
-/// `kappa_e(w)` and `d kappa_e / d w` at a complex `w` (rad/s), the law continued off
-/// the real axis: `k (1 + j eta) + k (r - 1) s / (1 + s) + j w c`, `s = j w / (2 pi fz)`
-/// (order 1 only: see [`applies`]).
-#[allow(clippy::float_cmp, reason = "r = 1 exactly is the law without a Zener term")]
-fn kappa(e: &Element, w: C64) -> (C64, C64) {
-    let j = C64::new(0.0, 1.0);
-    let (mut value, mut slope) = (e.k * C64::new(1.0, e.law.eta()) + j * w * e.c, j * e.c);
-    if e.law.r() != 1.0 {
-        let (beta, wz) = (e.k * (e.law.r() - 1.0), 2.0 * PI * e.law.fz_hz());
-        let s = j * w / wz;
-        let inv = (1.0 + s).inv();
-        value += beta * s * inv;
-        slope += beta * (j / wz) * inv * inv;
-    }
-    (value, slope)
+/// The roller's `D(w) = -w^2 M + sum_e kappa_e(w) g_e^T g_e` continued off the real
+/// axis, assembled once a day: `kappa_e(w) = k (1 + j eta) + k (r - 1) s / (1 + s) + j
+/// w c`, `s = j w / (2 pi fz)` (order 1 only: see [`applies`]), so `D(w) = K - w^2 M + j
+/// w C + sum_z beta_z s_z / (1 + s_z) g_z g_z^T` with the complex `K = sum_e k_e (1 + j
+/// eta_e) g_e g_e^T` and `beta_z = k (r - 1)`.
+struct Dynamic {
+    mass: [f64; NDOF],
+    stiffness: [[C64; NDOF]; NDOF],
+    damping: [[f64; NDOF]; NDOF],
+    /// Per element with a Zener term: `beta`, `w_z = 2 pi fz`, `g g^T`, and its index.
+    zener: Vec<(f64, f64, [[f64; NDOF]; NDOF], usize)>,
+    /// The drum isolator's and the tire's `k (1 + j eta)`, `c`, `g` and index.
+    inputs: [(C64, f64, [f64; NDOF], usize); 2],
 }
 
-/// `D(w) = -w^2 M + sum_e kappa_e(w) g_e^T g_e` and `D'(w)` at a complex `w`.
-fn dynamic_stiffness(model: &Model, w: C64) -> ([[C64; NDOF]; NDOF], [[C64; NDOF]; NDOF]) {
-    let mut d = [[C64::new(0.0, 0.0); NDOF]; NDOF];
-    let mut slope = d;
-    for i in 0..NDOF {
-        d[i][i] = -w * w * model.mass[i];
-        slope[i][i] = -2.0 * w * model.mass[i];
-    }
-    for e in &model.elements {
-        let (k, dk) = kappa(e, w);
-        for i in 0..NDOF {
-            for j in 0..NDOF {
-                let gg = e.g[i] * e.g[j];
-                d[i][j] += k * gg;
-                slope[i][j] += dk * gg;
+impl Dynamic {
+    #[allow(clippy::float_cmp, reason = "r = 1 exactly is the law without a Zener term")]
+    fn of(model: &Model) -> Self {
+        let mut stiffness = [[C64::new(0.0, 0.0); NDOF]; NDOF];
+        let mut zener = Vec::new();
+        for (index, e) in model.elements.iter().enumerate() {
+            let k = e.k * C64::new(1.0, e.law.eta());
+            let gg: [[f64; NDOF]; NDOF] = std::array::from_fn(|i| e.g.map(|gj| e.g[i] * gj));
+            for i in 0..NDOF {
+                for j in 0..NDOF {
+                    stiffness[i][j] += k * gg[i][j];
+                }
+            }
+            if e.law.r() != 1.0 {
+                zener.push((e.k * (e.law.r() - 1.0), 2.0 * PI * e.law.fz_hz(), gg, index));
             }
         }
+        let [.., drum, tire] = &model.elements;
+        let input = |e: &Element, index| (e.k * C64::new(1.0, e.law.eta()), e.c, e.g, index);
+        Self {
+            mass: model.mass,
+            stiffness,
+            damping: model.damping,
+            zener,
+            inputs: [input(drum, 3), input(tire, 4)],
+        }
     }
-    (d, slope)
-}
 
-/// The right-hand sides `kappa_e(w) g_e^T` of the drum's and the tire's input.
-fn inputs(model: &Model, w: C64) -> [[C64; NDOF]; 2] {
-    let [.., drum, tire] = &model.elements;
-    [drum, tire].map(|e| {
-        let k = kappa(e, w).0;
-        e.g.map(|g| k * g)
-    })
-}
+    /// The Zener term `beta s / (1 + s)` and its derivative in `w`.
+    fn zener_at(beta: f64, wz: f64, w: C64) -> (C64, C64) {
+        let j = C64::new(0.0, 1.0);
+        let s = j * w / wz;
+        let inv = (1.0 + s).inv();
+        (beta * s * inv, beta * (j / wz) * inv * inv)
+    }
 
-/// `H` of the drum's and the tire's input at a complex `w`.
-fn transfers_at(model: &Model, w: C64) -> [[C64; NDOF]; 2] {
-    let lu = Lu5::factor(dynamic_stiffness(model, w).0);
-    inputs(model, w).map(|b| lu.solve(b))
+    /// `D(w)`.
+    fn at(&self, w: C64) -> [[C64; NDOF]; NDOF] {
+        let jw = C64::new(-w.im, w.re);
+        let mut d: [[C64; NDOF]; NDOF] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| self.stiffness[i][j] + jw * self.damping[i][j])
+        });
+        for i in 0..NDOF {
+            d[i][i] -= w * w * self.mass[i];
+        }
+        for &(beta, wz, gg, _) in &self.zener {
+            let (z, _) = Self::zener_at(beta, wz, w);
+            for i in 0..NDOF {
+                for j in 0..NDOF {
+                    d[i][j] += z * gg[i][j];
+                }
+            }
+        }
+        d
+    }
+
+    /// `D'(w)`.
+    fn slope(&self, w: C64) -> [[C64; NDOF]; NDOF] {
+        let mut d: [[C64; NDOF]; NDOF] =
+            std::array::from_fn(|i| std::array::from_fn(|j| C64::new(0.0, self.damping[i][j])));
+        for i in 0..NDOF {
+            d[i][i] -= 2.0 * w * self.mass[i];
+        }
+        for &(beta, wz, gg, _) in &self.zener {
+            let (_, dz) = Self::zener_at(beta, wz, w);
+            for i in 0..NDOF {
+                for j in 0..NDOF {
+                    d[i][j] += dz * gg[i][j];
+                }
+            }
+        }
+        d
+    }
+
+    /// The right-hand sides `kappa_e(w) g_e^T` of the drum's and the tire's input.
+    fn inputs(&self, w: C64) -> [[C64; NDOF]; 2] {
+        self.inputs.map(|(k, c, g, index)| {
+            let mut kappa = k + C64::new(-w.im, w.re) * c;
+            if let Some(&(beta, wz, ..)) = self.zener.iter().find(|z| z.3 == index) {
+                kappa += Self::zener_at(beta, wz, w).0;
+            }
+            g.map(|g| kappa * g)
+        })
+    }
+
+    /// `H` of the drum's and the tire's input at a complex `w`.
+    fn transfers_at(&self, w: C64) -> [[C64; NDOF]; 2] {
+        let lu = Lu5::factor(self.at(w));
+        self.inputs(w).map(|b| lu.solve(b))
+    }
 }
 
 /// `sum_i a_i b_i`, no conjugate.
@@ -135,41 +189,57 @@ pub struct Pole {
     pub at: C64,
     /// `Res H_drum`, `Res H_tire` at `at`.
     pub residue: [[C64; NDOF]; 2],
+    /// Whether the pole is `-conj` of the one before (a roller without laws: `D(-conj
+    /// w) = conj D(w)`), its residues `-conj` of that one's.
+    pub mirrors_previous: bool,
 }
 
 /// The poles of the roller's transfers, all of them, each refined on `D(w)` itself by
 /// Newton's method on the Rayleigh functional `v^T D(w) v` with inverse iteration for
 /// `v`; `None` where a pole does not settle or two coincide. They start from:
-/// - a roller without laws: its `modes` (section 4), `lambda = w_n (-zeta + j sqrt(1 -
-///   zeta^2))` and its mirror `-conj lambda`, or `-w_n` for an overdamped one, at
-///   `w = -j lambda` (all ten, or the next start);
-/// - otherwise: the eigenvalues of the state matrix with a state per Zener term (`y =
-///   g^T q / (1 + s)`), faer's.
+/// - a roller without laws: its `modes` (section 4), `w = w_n (sqrt(1 - zeta^2) + j
+///   zeta)` (`-j lambda`), or `j w_n` for an overdamped one; the mirror image `-conj w`
+///   of an oscillating mode's pole is a pole too, with `-conj` its residues;
+/// - otherwise, or where the modes do not give all ten: the eigenvalues of the state
+///   matrix with a state per Zener term (`y = g^T q / (1 + s)`), faer's.
 pub fn poles(model: &Model, modes: &[Mode]) -> Option<Vec<Pole>> {
+    poles_of(&Dynamic::of(model), model, modes)
+}
+
+fn poles_of(dynamic: &Dynamic, model: &Model, modes: &[Mode]) -> Option<Vec<Pole>> {
     let from_modes = (!model.frequency_dependent).then(|| {
-        let mut w = Vec::with_capacity(2 * NDOF);
+        let mut w = Vec::with_capacity(NDOF);
         for m in modes {
             let wn = 2.0 * PI * m.natural_hz;
             if m.overdamped {
-                w.push(C64::new(0.0, wn));
+                w.push((C64::new(0.0, wn), false));
             } else {
-                let wd = wn * (1.0 - m.zeta * m.zeta).sqrt();
-                w.extend([C64::new(wd, wn * m.zeta), C64::new(-wd, wn * m.zeta)]);
+                w.push((C64::new(wn * (1.0 - m.zeta * m.zeta).sqrt(), wn * m.zeta), true));
             }
         }
         w
     });
     let starts = match from_modes {
-        Some(w) if w.len() == 2 * NDOF => w,
-        _ => state_eigenvalues(model)?.iter().map(|l| C64::new(l.im, -l.re)).collect(),
+        Some(w) if w.iter().map(|&(_, pair)| 1 + usize::from(pair)).sum::<usize>() == 2 * NDOF => w,
+        _ => state_eigenvalues(model)?.iter().map(|l| (C64::new(l.im, -l.re), false)).collect(),
     };
-    let mut out: Vec<Pole> = Vec::with_capacity(starts.len());
-    for start in starts {
-        let pole = refined(model, start)?;
-        if out.iter().any(|q| (q.at - pole.at).norm() < DISTINCT * pole.at.norm()) {
-            return None;
+    let mut out: Vec<Pole> = Vec::with_capacity(2 * NDOF + 3);
+    for (start, pair) in starts {
+        let pole = refined(dynamic, start)?;
+        let mirror = pair.then(|| Pole {
+            at: -pole.at.conj(),
+            residue: pole.residue.map(|r| r.map(|x| -x.conj())),
+            mirrors_previous: true,
+        });
+        for pole in std::iter::once(pole).chain(mirror) {
+            if out
+                .iter()
+                .any(|q| (q.at - pole.at).norm_sqr() < (DISTINCT * DISTINCT) * pole.at.norm_sqr())
+            {
+                return None;
+            }
+            out.push(pole);
         }
-        out.push(pole);
     }
     Some(out)
 }
@@ -217,11 +287,11 @@ fn state_eigenvalues(model: &Model) -> Option<Vec<C64>> {
 /// The pole of `det D(w)` near `w`, with its residues: Newton's method on the
 /// Rayleigh functional, the vector by inverse iteration, until the step is below
 /// 1e-14 of the pole; `None` if it does not settle or lands on the real axis.
-fn refined(model: &Model, mut w: C64) -> Option<Pole> {
+fn refined(dynamic: &Dynamic, mut w: C64) -> Option<Pole> {
     // A start vector with no symmetry of the roller's.
     let mut v = [0.9, -0.7, 0.5, 0.8, -0.6].map(|x| C64::new(x, 0.1));
     for _ in 0..POLE_STEPS {
-        let (d, slope) = dynamic_stiffness(model, w);
+        let (d, slope) = (dynamic.at(w), dynamic.slope(w));
         let x = Lu5::factor(d).solve(apply(&slope, &v));
         let size = x.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
         if size.is_finite() && size > 0.0 {
@@ -232,17 +302,16 @@ fn refined(model: &Model, mut w: C64) -> Option<Pole> {
             return None;
         }
         w -= step;
-        if step.norm() <= 1e-14 * w.norm() {
+        if step.norm_sqr() <= 1e-28 * w.norm_sqr() {
             if w.im.abs() <= DISTINCT * w.norm() {
                 return None;
             }
-            let (_, slope) = dynamic_stiffness(model, w);
-            let scale = dot(&v, &apply(&slope, &v)).inv();
-            let residue = inputs(model, w).map(|b| {
+            let scale = dot(&v, &apply(&dynamic.slope(w), &v)).inv();
+            let residue = dynamic.inputs(w).map(|b| {
                 let c = dot(&v, &b) * scale;
                 v.map(|x| x * c)
             });
-            return Some(Pole { at: w, residue });
+            return Some(Pole { at: w, residue, mirrors_previous: false });
         }
     }
     None
@@ -263,6 +332,8 @@ struct WeightingPoles {
     upper: Vec<bool>,
     /// The index of the pole's conjugate.
     mirror: Vec<usize>,
+    /// The index of `-conj` of the pole (the weightings have real coefficients).
+    reflected: Vec<usize>,
 }
 
 impl WeightingPoles {
@@ -288,16 +359,15 @@ impl WeightingPoles {
                 }
             }
         }
-        out.mirror = (0..out.at.len())
-            .map(|i| {
-                let target = out.at[i].conj();
-                (0..out.at.len())
-                    .min_by(|&a, &b| {
-                        (out.at[a] - target).norm_sqr().total_cmp(&(out.at[b] - target).norm_sqr())
-                    })
-                    .unwrap_or(i)
-            })
-            .collect();
+        let nearest = |target: C64| {
+            (0..out.at.len())
+                .min_by(|&a, &b| {
+                    (out.at[a] - target).norm_sqr().total_cmp(&(out.at[b] - target).norm_sqr())
+                })
+                .unwrap_or(0)
+        };
+        out.mirror = out.at.iter().map(|q| nearest(q.conj())).collect();
+        out.reflected = out.at.iter().map(|q| nearest(-q.conj())).collect();
         out
     }
 
@@ -339,21 +409,38 @@ fn components(model: &Model, h_s: f64) -> [Component; PER_OP] {
 /// `ln(b - p) - ln(a - p)`: the integral of `1 / (w - p)` over `[a, b]`, `p` off the
 /// segment.
 fn log_term(p: C64, (a, b): (f64, f64)) -> C64 {
-    (b - p).ln() - (a - p).ln()
+    // One logarithm: `b - p` and `a - p` lie in the same half plane (their imaginary
+    // parts are both `-Im p`), so their arguments differ by less than pi and the
+    // logarithm of their ratio is the difference of theirs.
+    ((b - p) / (a - p)).ln()
 }
 
-/// The integral of `e^{j t w} / (w - p)` over `[a, b]`: `e^{j t a} G(z_a) - e^{j t b}
-/// G(z_b)`, `z = -j t (w - p)`, `G(z) = e^z E1(z)`, plus `2 pi j sign(t) e^{j t p}`
-/// where the path of `z`, a vertical segment at `Re z = -t Im p`, crosses the cut of
-/// E1 (`t Im p > 0`, `a < Re p < b`).
-fn exp_term(p: C64, t: f64, (a, b): (f64, f64)) -> C64 {
+/// The integrals of `e^{j t w} / (w - p)` over `[a, b]` for every pole `p` of `at`,
+/// into `out`: `e^{j t a} G(z_a) - e^{j t b} G(z_b)`, `z = -j t (w - p)`, `G(z) = e^z
+/// E1(z)`, plus `2 pi j sign(t) e^{j t p}` where the path of `z`, a vertical segment at
+/// `Re z = -t Im p`, crosses the cut of E1 (`t Im p > 0`, `a < Re p < b`). `z` and `g`
+/// are scratch, twice as long as `at`.
+fn exp_terms(
+    isa: crate::isa::Isa,
+    at: &[C64],
+    t: f64,
+    (a, b): (f64, f64),
+    (z, g): (&mut Vec<C64>, &mut Vec<C64>),
+    out: &mut [C64],
+) {
     let j = C64::new(0.0, 1.0);
-    let end = |w: f64| C64::from_polar(1.0, t * w) * scaled_e1(-j * t * (w - p));
-    let mut value = end(a) - end(b);
-    if t * p.im > 0.0 && p.re > a && p.re < b {
-        value += 2.0 * PI * t.signum() * j * (j * t * p).exp();
+    z.clear();
+    z.extend(at.iter().map(|&p| -j * t * (a - p)));
+    z.extend(at.iter().map(|&p| -j * t * (b - p)));
+    g.resize(z.len(), C64::new(0.0, 0.0));
+    scaled_e1_all(isa, z, g);
+    let (ea, eb) = (C64::from_polar(1.0, t * a), C64::from_polar(1.0, t * b));
+    for (k, (&p, out)) in at.iter().zip(out.iter_mut()).enumerate() {
+        *out = ea * g[k] - eb * g[at.len() + k];
+        if t * p.im > 0.0 && p.re > a && p.re < b {
+            *out += 2.0 * PI * t.signum() * j * (j * t * p).exp();
+        }
     }
-    value
 }
 
 /// The mean squares of every operation of `ops` ([`PER_OP`] components each, as
@@ -373,7 +460,8 @@ pub fn day(
     if !applies(model, ops) {
         return None;
     }
-    let poles = poles(model, modes)?;
+    let dynamic = Dynamic::of(model);
+    let poles = poles_of(&dynamic, model, modes)?;
     let wp = WeightingPoles::get();
     let n = poles.len();
     // The poles: the roller's, their mirror images, the weightings'.
@@ -383,8 +471,23 @@ pub fn day(
         .chain(poles.iter().map(|p| p.at.conj()))
         .chain(wp.at.iter().copied())
         .collect();
-    // H at the mirror images and at the weightings' poles.
-    let h: Vec<[[C64; NDOF]; 2]> = at[n..].iter().map(|&w| transfers_at(model, w)).collect();
+    // H at the mirror images and at the weightings' poles; without laws `H(-conj w) =
+    // conj H(w)` halves the solves (the mirror of `-conj p` is `-p`, and the weightings'
+    // poles are symmetric alike).
+    let real = !model.frequency_dependent;
+    let mut h: Vec<[[C64; NDOF]; 2]> = Vec::with_capacity(at.len() - n);
+    for (i, &w) in at[n..].iter().enumerate() {
+        let known = if i < n {
+            (real && poles[i].mirrors_previous).then(|| i - 1)
+        } else {
+            let k = i - n;
+            (real && wp.reflected[k] < k).then(|| n + wp.reflected[k])
+        };
+        h.push(match known {
+            Some(j) => h[j].map(|x| x.map(|c| c.conj())),
+            None => dynamic.transfers_at(w),
+        });
+    }
     let band = (2.0 * PI * BAND_HZ.0, 2.0 * PI * BAND_HZ.1);
     let logs: Vec<C64> = at.iter().map(|&q| log_term(q, band)).collect();
     // Per component and pole: the residues of the smooth part (at the first pole of
@@ -401,7 +504,9 @@ pub fn day(
             let (z, zbar) = (pole.at, pole.at.conj());
             let res = pole.residue.map(|r| y(&r, z));
             let mirror = h[k].map(|h| y(&h, zbar));
-            let (wz, wzbar) = (weight(z), weight(zbar));
+            // |W|^2 has real coefficients: its value at conj z is the conjugate.
+            let wz = weight(z);
+            let wzbar = wz.conj();
             let s = wz * (res[0] * mirror[0].conj() + res[1] * mirror[1].conj());
             rho[k][m] = (s, wz * res[0] * mirror[1].conj());
             rho[n + k][m] = (zero, wzbar * mirror[0] * res[1].conj());
@@ -428,12 +533,11 @@ pub fn day(
     let p = model.params();
     let mut out = vec![[0.0; PER_OP]; ops.len()];
     let mut exps = vec![zero; at.len()];
+    let (mut z, mut g) = (Vec::new(), Vec::new());
     for (op, out) in ops.iter().zip(&mut out) {
         let tau = (p.l5 + p.l7) / op.speed;
         let t = if op.direction == Direction::DrumFirst { tau } else { -tau };
-        for (e, &q) in exps.iter_mut().zip(&at) {
-            *e = exp_term(q, t, band);
-        }
+        exp_terms(model.isa(), &at, t, band, (&mut z, &mut g), &mut exps);
         // kappa / (2 pi), kappa = G_d(n0) v n0^2 (2 pi)^2.
         let scale = op.gd0 * op.speed * N0 * N0 * 2.0 * PI;
         for m in 0..PER_OP {

@@ -26,8 +26,12 @@ pub const N0: f64 = 0.1;
 /// The band of the weighted rms integral, Hz (docs/model.md section 13).
 pub const BAND_HZ: (f64, f64) = (0.5, 80.0);
 
-/// The relative accuracy the reference route integrates every weighted rms to.
-pub const REL_TOL: f64 = 1e-9;
+/// The relative tolerance of the reference route's error estimate `|Kronrod - Gauss|`
+/// for every mean square: 1e-11, so that the route is within 1e-9 of the value, the
+/// accuracy the closed form ([`crate::residues`]) is held to. At 1e-9 on the estimate a
+/// cab mount's stroke was seen off by 1e-7: under an oscillating `e^{-j w tau}` the
+/// estimate can be small by accident on a panel.
+pub const REL_TOL: f64 = 1e-11;
 
 /// The relative accuracy the sweep's route ([`day_rms`]) integrates to: the error
 /// estimate `|Kronrod - Gauss|` is pessimistic by orders of magnitude on resolved

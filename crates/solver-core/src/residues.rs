@@ -26,10 +26,10 @@
 //! - their mirror images `conj p`, the poles of `Ybar`: `conj(Res Y)`;
 //! - the weighting's: constants of ISO 2631-1 ([`crate::iso2631::Weighting::poles`]).
 //!
-//! Every sum is checked: its terms' magnitudes against its value (the cancellation
-//! estimate), and the smooth part's partial fractions against the integrand at a
-//! frequency of the band. Where either says the closed form would lose more than
-//! [`CLOSED_FORM_TOL`], [`day`] gives `None` and the quadrature takes the day.
+//! Every sum is checked: its terms' magnitudes, each weighted by its pole's condition
+//! `|p| / |Im p|`, against its value (the cancellation estimate). Where it says the
+//! closed form would lose more than [`CLOSED_FORM_TOL`], or a pole does not settle or
+//! two coincide, [`day`] gives `None` and the quadrature takes the day.
 
 use num_complex::Complex64 as C64;
 use std::f64::consts::PI;
@@ -46,8 +46,10 @@ use crate::modes::Mode;
 pub const CLOSED_FORM_TOL: f64 = 1e-9;
 
 /// The relative error of one term of a sum (a residue times a logarithm or an
-/// exponential integral): a few hundred units of round-off, so that a sum whose terms'
-/// magnitudes add up to `CLOSED_FORM_TOL / TERM_EPS` = 1e5 times its value is refused.
+/// exponential integral) per unit of its pole's condition `|p| / |Im p|`: a few tens
+/// of units of round-off. A sum whose terms' magnitudes, each times its pole's
+/// condition, add up to more than `CLOSED_FORM_TOL / TERM_EPS` = 1e5 times its value is
+/// refused.
 pub const TERM_EPS: f64 = 1e-14;
 
 /// Newton steps at most to refine a pole.
@@ -490,6 +492,11 @@ pub fn day(
     }
     let band = (2.0 * PI * BAND_HZ.0, 2.0 * PI * BAND_HZ.1);
     let logs: Vec<C64> = at.iter().map(|&q| log_term(q, band)).collect();
+    // A pole's terms are as accurate as its residue, whose relative error grows as
+    // `|p| / |Im p|` (a pole near the real axis and its mirror image: their residues
+    // are large and cancel in the band, their difference `2 j Im p` carries the
+    // pole's own error).
+    let conditions: Vec<f64> = at.iter().map(|q| (q.norm() / q.im.abs()).max(1.0)).collect();
     // Per component and pole: the residues of the smooth part (at the first pole of
     // each conjugate pair only) and of the cross term.
     let zero = C64::new(0.0, 0.0);
@@ -524,10 +531,10 @@ pub fn day(
                 rho[2 * n + i][m] = (s, r * yd * ytb);
             }
         }
-        for (r, l) in rho.iter().zip(&logs) {
+        for ((r, l), c) in rho.iter().zip(&logs).zip(&conditions) {
             let v = r[m].0 * l;
             smooth[m].0 += v;
-            smooth[m].1 += v.l1_norm();
+            smooth[m].1 += v.l1_norm() * c;
         }
     }
     let p = model.params();
@@ -542,10 +549,10 @@ pub fn day(
         let scale = op.gd0 * op.speed * N0 * N0 * 2.0 * PI;
         for m in 0..PER_OP {
             let (mut cross, mut size) = (zero, 0.0);
-            for (r, e) in rho.iter().zip(&exps) {
+            for ((r, e), c) in rho.iter().zip(&exps).zip(&conditions) {
                 let v = r[m].1 * e;
                 cross += v;
-                size += v.l1_norm();
+                size += v.l1_norm() * c;
             }
             let value = 2.0 * (smooth[m].0.re + cross.re);
             let size = 2.0 * (smooth[m].1 + size);
@@ -585,7 +592,8 @@ mod tests {
         // Random rollers, viscous and with rational laws, under random operations at
         // waviness 2 (both directions): every mean square equal to the adaptive 7-15
         // quadrature of the same integrand to 1e-12 (the modes as break points), within
-        // 1e-9 relative.
+        // 1e-9 relative (5.5e-11 at worst at 10x scale when written). At most one day in
+        // ten refused (13 of 400 at 10x: rollers with a pole near the real axis).
         let mut rng = Lcg::new(4099);
         let (mut worst, mut refused) = (0.0f64, 0);
         let n = scaled(40);

@@ -91,10 +91,26 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     // reported.
     let rubber = with_rubber(&study);
     let day = with_day(&study);
-    // The integration nodes of the baseline's day: the day's cost per node below.
-    let nodes = solver_core::modes::modes(&model).ok().map(|modes| {
-        let hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
-        solver_core::exposure::day_nodes(&model, &day.excitation.operations, study.base.h_s, &hz)
+    // How the baseline's day is computed: in closed form, over how many poles (the
+    // roller's, their mirror images, the weightings'), or by quadrature, over how many
+    // nodes: the day's cost per pole or node below.
+    let ops = &day.excitation.operations;
+    let day_route = solver_core::modes::modes(&model).ok().map(|modes| {
+        match solver_core::residues::day(&model, ops, study.base.h_s, &modes) {
+            Some(_) => {
+                let poles = solver_core::residues::poles(&model, &modes).map_or(0, |p| p.len());
+                (
+                    "is in closed form over",
+                    2 * poles + solver_core::residues::weighting_poles(),
+                    "pole",
+                )
+            }
+            None => {
+                let hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
+                let nodes = solver_core::exposure::day_nodes(&model, ops, study.base.h_s, &hz);
+                ("takes", nodes, "integration node")
+            }
+        }
     });
     let both = with_day(&rubber);
     let threads = std::thread::available_parallelism().map_or(1, usize::from);
@@ -178,10 +194,10 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
             plain / ops,
             more * 1e6
         );
-        if let Some(nodes) = nodes.filter(|&n| n > 0) {
+        if let Some((how, n, unit)) = day_route.filter(|&(_, n, _)| n > 0) {
             println!(
-                "  the day of the baseline takes {nodes} integration nodes: {:.0} ns per node",
-                more * 1e9 / nodes as f64
+                "  the day of the baseline {how} {n} {unit}s: {:.0} ns per {unit}",
+                more * 1e9 / n as f64
             );
         }
         println!(

@@ -380,6 +380,12 @@ impl WeightingPoles {
     }
 }
 
+/// How many distinct poles the three weightings' `|W|^2` have in all (the band-limiting
+/// stages' shared): the poles every day in closed form sums over besides the roller's.
+pub fn weighting_poles() -> usize {
+    WeightingPoles::get().at.len()
+}
+
 /// `|W|^2` continued: `W(j w) W(-j w)` at a complex `w`.
 fn squared(w: &Weighting, at: C64) -> C64 {
     w.squared_at(at)

@@ -10,13 +10,15 @@
 //! asymptotic series next to the cut for large arguments):
 //! - `|z| < 2`, `|z| < 5` in the left half plane, or `|z| < 40` in the wedge
 //!   `Re z < -2 |Im z|` next to the cut: the power series `E1 = -gamma - ln z - sum
-//!   (-z)^n / (n n!)`, whose terms there do not cancel by more than a factor of about
-//!   80 (on the positive real axis they would: the continued fraction takes over);
+//!   (-z)^n / (n n!)`, whose terms there cancel by a factor of at most about 200 (at
+//!   `|z|` near 5 beside the imaginary axis; further out on the positive real axis
+//!   they would cancel more: the continued fraction takes over);
 //! - `|z| >= 40` in that wedge, where the continued fraction converges slowly: the
 //!   asymptotic series `G ~ sum (-1)^n n! / z^(n+1)`, cut at its smallest term, below
 //!   `e^-|z|` of the sum;
 //! - elsewhere: the continued fraction `G = 1 / (z + 1 - 1 / (z + 3 - 4 / (z + 5 -
-//!   ...)))` by the modified Lentz method, 5 to 60 levels. [`scaled_e1_all`] takes
+//!   ...)))` by the modified Lentz method, from a few levels far out to a few hundred
+//!   at `|z|` near 5 beside the wedge. [`scaled_e1_all`] takes
 //!   those [`LANES`] at a time, in the lanes of the sweep's instruction set.
 
 use num_complex::Complex64 as C64;
@@ -68,8 +70,8 @@ fn region(z: C64) -> Region {
     }
 }
 
-/// `G(z) = e^z E1(z)`, principal branch. On the cut itself (`Im z = 0`, `Re z < 0`)
-/// the value above it.
+/// `G(z) = e^z E1(z)`, principal branch. On the cut itself (`Re z < 0`) the value above
+/// it for `Im z = +0`, below it for `-0`.
 pub fn scaled_e1(z: C64) -> C64 {
     match region(z) {
         Region::Series => z.exp() * series(z),

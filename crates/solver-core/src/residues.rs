@@ -27,7 +27,8 @@
 //! - the weighting's: constants of ISO 2631-1 ([`crate::iso2631::Weighting::poles`]).
 //!
 //! Every sum is checked: its terms' magnitudes, each weighted by its pole's condition
-//! `|p| / |Im p|`, against its value (the cancellation estimate). Where it says the
+//! (`|p| / |Im p|`, and `(|p| / d)^2` for a pole `d` from another), against its value
+//! (the cancellation estimate). Where it says the
 //! closed form would lose more than [`CLOSED_FORM_TOL`], or a pole does not settle or
 //! two coincide, [`day`] gives `None` and the quadrature takes the day.
 
@@ -46,11 +47,11 @@ use crate::modes::Mode;
 pub const CLOSED_FORM_TOL: f64 = 1e-9;
 
 /// The relative error of one term of a sum (a residue times a logarithm or an
-/// exponential integral) per unit of its pole's condition `|p| / |Im p|`: a few tens
-/// of units of round-off. A sum whose terms' magnitudes, each times its pole's
-/// condition, add up to more than `CLOSED_FORM_TOL / TERM_EPS` = 1e5 times its value is
-/// refused.
-pub const TERM_EPS: f64 = 1e-14;
+/// exponential integral) per unit of its pole's condition (`|p| / |Im p|`, and `(|p| /
+/// d)^2` for a pole `d` from another): about a hundred units of round-off, E1's own
+/// accuracy (2e-14). A sum whose terms' magnitudes, each times its pole's condition,
+/// add up to more than `CLOSED_FORM_TOL / TERM_EPS` (3e4) times its value is refused.
+pub const TERM_EPS: f64 = 3e-14;
 
 /// Newton steps at most to refine a pole.
 const POLE_STEPS: usize = 8;
@@ -424,7 +425,7 @@ fn log_term(p: C64, (a, b): (f64, f64)) -> C64 {
 }
 
 /// The integrals of `e^{j t w} / (w - p)` over `[a, b]` for every pole `p` of `at`,
-/// into `out`: `e^{j t a} G(z_a) - e^{j t b} G(z_b)`, `z = -j t (w - p)`, `G(z) = e^z
+/// into `out` with the magnitudes of their parts (for the cancellation estimate): `e^{j t a} G(z_a) - e^{j t b} G(z_b)`, `z = -j t (w - p)`, `G(z) = e^z
 /// E1(z)`, plus `2 pi j sign(t) e^{j t p}` where the path of `z`, a vertical segment at
 /// `Re z = -t Im p`, crosses the cut of E1 (`t Im p > 0`, `a < Re p < b`). `z` and `g`
 /// are scratch, twice as long as `at`.
@@ -434,7 +435,7 @@ fn exp_terms(
     t: f64,
     (a, b): (f64, f64),
     (z, g): (&mut Vec<C64>, &mut Vec<C64>),
-    out: &mut [C64],
+    out: &mut [(C64, f64)],
 ) {
     let j = C64::new(0.0, 1.0);
     z.clear();
@@ -444,9 +445,12 @@ fn exp_terms(
     scaled_e1_all(isa, z, g);
     let (ea, eb) = (C64::from_polar(1.0, t * a), C64::from_polar(1.0, t * b));
     for (k, (&p, out)) in at.iter().zip(out.iter_mut()).enumerate() {
-        *out = ea * g[k] - eb * g[at.len() + k];
+        let (ga, gb) = (g[k], g[at.len() + k]);
+        *out = (ea * ga - eb * gb, ga.l1_norm() + gb.l1_norm());
         if t * p.im > 0.0 && p.re > a && p.re < b {
-            *out += 2.0 * PI * t.signum() * j * (j * t * p).exp();
+            let crossing = 2.0 * PI * t.signum() * j * (j * t * p).exp();
+            out.0 += crossing;
+            out.1 += crossing.l1_norm();
         }
     }
 }
@@ -470,6 +474,13 @@ pub fn day(
     }
     let dynamic = Dynamic::of(model);
     let poles = poles_of(&dynamic, model, modes)?;
+    let band = (2.0 * PI * BAND_HZ.0, 2.0 * PI * BAND_HZ.1);
+    // A pole whose real part is a band edge puts that end of the exponential
+    // integral's path on E1's cut: the quadrature takes such a day.
+    #[allow(clippy::float_cmp, reason = "exactly on the edge is the case meant")]
+    if poles.iter().any(|p| p.at.re == band.0 || p.at.re == band.1) {
+        return None;
+    }
     let wp = WeightingPoles::get();
     let n = poles.len();
     // The poles: the roller's, their mirror images, the weightings'.
@@ -496,13 +507,33 @@ pub fn day(
             None => dynamic.transfers_at(w),
         });
     }
-    let band = (2.0 * PI * BAND_HZ.0, 2.0 * PI * BAND_HZ.1);
     let logs: Vec<C64> = at.iter().map(|&q| log_term(q, band)).collect();
     // A pole's terms are as accurate as its residue, whose relative error grows as
     // `|p| / |Im p|` (a pole near the real axis and its mirror image: their residues
     // are large and cancel in the band, their difference `2 j Im p` carries the
     // pole's own error).
-    let conditions: Vec<f64> = at.iter().map(|q| (q.norm() / q.im.abs()).max(1.0)).collect();
+    let mut conditions: Vec<f64> = at.iter().map(|q| (q.norm() / q.im.abs()).max(1.0)).collect();
+    // Two poles close together (a roller's and a weighting's, or two of the roller's
+    // that the refinement held apart) have large residues that cancel, each as
+    // accurate as the pole over their distance: both terms weighted by `(|p| / d)^2`,
+    // `d` the distance to the nearest pole but the pole's own mirror image. (The set of
+    // poles is closed under conjugation, so a mirror image's nearest is its pole's.)
+    for k in 0..n {
+        let (p, mirror) = (at[k], at[k].conj());
+        let (mut d2, mut nearest) = (f64::INFINITY, k);
+        for (i, &q) in at.iter().enumerate() {
+            if i != k && q != mirror {
+                let e = (q - p).norm_sqr();
+                if e < d2 {
+                    (d2, nearest) = (e, i);
+                }
+            }
+        }
+        let c = (p.norm_sqr() / d2).max(1.0);
+        for i in [k, n + k, nearest] {
+            conditions[i] = conditions[i].max(c);
+        }
+    }
     // Per component and pole: the residues of the smooth part (at the first pole of
     // each conjugate pair only) and of the cross term.
     let zero = C64::new(0.0, 0.0);
@@ -545,7 +576,7 @@ pub fn day(
     }
     let p = model.params();
     let mut out = vec![[0.0; PER_OP]; ops.len()];
-    let mut exps = vec![zero; at.len()];
+    let mut exps = vec![(zero, 0.0); at.len()];
     let (mut z, mut g) = (Vec::new(), Vec::new());
     for (op, out) in ops.iter().zip(&mut out) {
         let tau = (p.l5 + p.l7) / op.speed;
@@ -555,14 +586,15 @@ pub fn day(
         let scale = op.gd0 * op.speed * N0 * N0 * 2.0 * PI;
         for m in 0..PER_OP {
             let (mut cross, mut size) = (zero, 0.0);
-            for ((r, e), c) in rho.iter().zip(&exps).zip(&conditions) {
-                let v = r[m].1 * e;
-                cross += v;
-                size += v.l1_norm() * c;
+            for ((r, &(e, parts)), c) in rho.iter().zip(&exps).zip(&conditions) {
+                cross += r[m].1 * e;
+                size += r[m].1.l1_norm() * parts * c;
             }
             let value = 2.0 * (smooth[m].0.re + cross.re);
             let size = 2.0 * (smooth[m].1 + size);
-            if value.is_nan() || value <= 0.0 || size * TERM_EPS > CLOSED_FORM_TOL * value {
+            let vouched =
+                value.is_finite() && value > 0.0 && size * TERM_EPS <= CLOSED_FORM_TOL * value;
+            if !vouched {
                 return None;
             }
             out[m] = scale * value;
@@ -599,7 +631,8 @@ mod tests {
         // waviness 2 (both directions): every mean square equal to the adaptive 7-15
         // quadrature of the same integrand to 1e-12 (the modes as break points), within
         // 1e-9 relative (5.5e-11 at worst at 10x scale when written). At most one day in
-        // ten refused (13 of 400 at 10x: rollers with a pole near the real axis).
+        // ten refused (29 of 400 at 10x: rollers with a pole near the real axis or two
+        // poles close together).
         let mut rng = Lcg::new(4099);
         let (mut worst, mut refused) = (0.0f64, 0);
         let n = scaled(40);

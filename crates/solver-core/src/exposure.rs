@@ -5,8 +5,9 @@
 //!
 //! Two routes: [`operation_rms`], the reference, integrates each operation on its
 //! own with faer's LU at every node ([`crate::frf::transfers`]); [`day_rms`], the
-//! sweep's, integrates all operations of a configuration on one partition of the
-//! band, the nodes solved in lanes ([`crate::batch::inputs_batch`]).
+//! sweep's, takes the closed form of [`crate::residues`] where it exists, and else
+//! ([`quadrature_day`]) integrates all operations of a configuration on one
+//! partition of the band, the nodes solved in lanes ([`crate::batch::inputs_batch`]).
 
 use num_complex::Complex64 as C64;
 
@@ -331,8 +332,8 @@ pub const PER_OP: usize = 6;
 /// rms strokes: in closed form ([`crate::residues::day`], to
 /// [`crate::residues::CLOSED_FORM_TOL`]) where the laws are rational and the roads of
 /// waviness 2, else by [`quadrature_day`] (to [`SWEEP_REL_TOL`]). A day that has a
-/// closed form whose sums could not be vouched for is counted in
-/// `fallbacks.quadrature_days`.
+/// closed form whose sums could not be vouched for is integrated to
+/// [`REFUSED_REL_TOL`] and counted in `fallbacks.quadrature_days`.
 pub fn day_rms(
     model: &Model,
     ops: &[Operation],
@@ -346,12 +347,21 @@ pub fn day_rms(
     if let Some(sq) = crate::residues::day(model, ops, h_s, modes) {
         return with_drum_lines(model, ops, h_s, &sq.concat());
     }
-    if crate::residues::applies(model, ops) {
-        fallbacks.quadrature_days += 1;
-    }
     let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
+    if crate::residues::applies(model, ops) {
+        // A day the closed form refused is integrated to its accuracy, so that the
+        // sweep's numbers do not jump by the quadrature's error where a search or a
+        // grid crosses from one to the other.
+        fallbacks.quadrature_days += 1;
+        return quadrature_day_to(model, ops, h_s, &modes_hz, REFUSED_REL_TOL, fallbacks).0;
+    }
     quadrature_day(model, ops, h_s, &modes_hz, fallbacks).0
 }
+
+/// The error estimate's tolerance for a day the closed form refused: the closed
+/// form's own accuracy (the estimate is pessimistic on resolved panels, as at
+/// [`SWEEP_REL_TOL`]).
+pub const REFUSED_REL_TOL: f64 = 1e-9;
 
 /// How many integration nodes (frequencies at which H is solved) [`quadrature_day`]
 /// takes for `model` under `ops`: what the day costs by quadrature, node by node.
@@ -395,6 +405,18 @@ pub fn quadrature_day(
     ops: &[Operation],
     h_s: f64,
     modes_hz: &[f64],
+    fallbacks: &mut Fallbacks,
+) -> (Vec<OperationRms>, usize) {
+    quadrature_day_to(model, ops, h_s, modes_hz, SWEEP_REL_TOL, fallbacks)
+}
+
+/// [`quadrature_day`] to the relative tolerance `tol` on its error estimate.
+fn quadrature_day_to(
+    model: &Model,
+    ops: &[Operation],
+    h_s: f64,
+    modes_hz: &[f64],
+    tol: f64,
     fallbacks: &mut Fallbacks,
 ) -> (Vec<OperationRms>, usize) {
     if ops.is_empty() {
@@ -509,7 +531,7 @@ pub fn quadrature_day(
             }
         }
     };
-    let (sq, converged) = adaptive(n, &breaks(modes_hz), SWEEP_REL_TOL, estimate);
+    let (sq, converged) = adaptive(n, &breaks(modes_hz), tol, estimate);
     fallbacks.unconverged_integrals += u64::from(!converged);
     (with_drum_lines(model, ops, h_s, &sq), counted)
 }

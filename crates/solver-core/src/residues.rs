@@ -387,11 +387,6 @@ pub fn weighting_poles() -> usize {
     WeightingPoles::get().at.len()
 }
 
-/// `|W|^2` continued: `W(j w) W(-j w)` at a complex `w`.
-fn squared(w: &Weighting, at: C64) -> C64 {
-    w.squared_at(at)
-}
-
 /// One component of [`PER_OP`]: its response row `r`, the power of `w` on it, and its
 /// weighting (the accelerations) or none (the strokes).
 struct Component {
@@ -543,7 +538,7 @@ pub fn day(
         let y = |h: &[C64; NDOF], w: C64| {
             w.powi(comp.power) * comp.r.iter().zip(h).map(|(r, h)| r * h).sum::<C64>()
         };
-        let weight = |w: C64| comp.weighting.map_or(C64::new(1.0, 0.0), |(wt, _)| squared(&wt, w));
+        let weight = |w: C64| comp.weighting.map_or(C64::new(1.0, 0.0), |(wt, _)| wt.squared_at(w));
         for (k, pole) in poles.iter().enumerate() {
             let (z, zbar) = (pole.at, pole.at.conj());
             let res = pole.residue.map(|r| y(&r, z));

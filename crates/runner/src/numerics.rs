@@ -19,12 +19,15 @@ use study_spec::Metric;
 
 use crate::evaluate::outcome;
 
-/// The probe rollers: the reference at four alphas, soft to stiff mounts, and with
-/// rubber laws on every element (docs/model.md section 11, fractional mounts).
+/// The probe rollers: the reference at four alphas, soft to stiff mounts (their day in
+/// closed form from the modes), with rubber laws on every element (docs/model.md
+/// section 11, fractional mounts: the day by quadrature), and with those laws of order
+/// 1 (the day in closed form from the state matrix's poles, `solver_core::residues`).
 fn probes() -> Vec<Params> {
     let mut out: Vec<Params> =
         [0.5, 1.0, 1.5, 3.0].iter().map(|&a| Params::REFERENCE.with_alpha(a)).collect();
     out.push(Params::REFERENCE.with_rubber());
+    out.push(Params { a_c1: 1.0, a_c2: 1.0, ..Params::REFERENCE.with_rubber() });
     out
 }
 
@@ -90,7 +93,7 @@ mod tests {
         // scratch, its own instruction set's choice) and after other rollers have
         // warmed this one's, the same; and a change in the last bits of what the
         // probes compute changes it: here one probe's alpha moved by 1e-12, and the
-        // rubber probe's loss factor by as little.
+        // two rubber probes' loss factor by as little.
         let here = fingerprint();
         assert_eq!(std::thread::spawn(fingerprint).join().unwrap(), here, "on another thread");
         let mut moved = probes();
@@ -99,6 +102,10 @@ mod tests {
         assert_eq!(fingerprint(), here, "after other rollers");
         let mut moved = probes();
         moved[4].eta_c1 *= 1.0 + 1e-12;
+        assert_ne!(fingerprint_of(&probes()), fingerprint_of(&moved));
+        // The probe whose day is in closed form from the state matrix's poles alike.
+        let mut moved = probes();
+        moved[5].eta_c1 *= 1.0 + 1e-12;
         assert_ne!(fingerprint_of(&probes()), fingerprint_of(&moved));
         assert!(fingerprint().starts_with(&format!("{}/", numerics_class())));
     }

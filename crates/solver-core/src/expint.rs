@@ -82,38 +82,54 @@ pub fn scaled_e1(z: C64) -> C64 {
 
 /// [`scaled_e1`] at every point of `z`, into `out` (as long), the same bits: the
 /// continued fractions [`LANES`] at a time in lockstep, compiled for `isa`, each lane
-/// left as it is once it has converged.
+/// left as it is once it has converged. The lanes wait for their slowest, so they are
+/// filled in the order of [`pace`], points that take about as many levels together.
 pub fn scaled_e1_all(isa: Isa, z: &[C64], out: &mut [C64]) {
-    let mut at = [0usize; LANES];
-    let mut lanes = [C64::new(1.0, 0.0); LANES];
-    let mut filled = 0;
-    let flush = |filled: usize, at: &[usize; LANES], lanes: &[C64; LANES], out: &mut [C64]| {
-        let g = on_isa(isa, FractionLanes { z: lanes });
-        for l in 0..filled {
-            out[at[l]] = g[l];
-        }
-    };
+    // The continued fractions' points, by pace (a counting sort).
+    let mut count = [0usize; PACES + 1];
+    let mut paces = Vec::with_capacity(z.len());
     for (k, &zk) in z.iter().enumerate() {
         match region(zk) {
             Region::Series => out[k] = zk.exp() * series(zk),
             Region::Asymptotic => out[k] = asymptotic(zk),
             Region::Fraction => {
-                (at[filled], lanes[filled]) = (k, zk);
-                filled += 1;
-                if filled == LANES {
-                    flush(filled, &at, &lanes, out);
-                    filled = 0;
-                }
+                let p = pace(zk);
+                count[p + 1] += 1;
+                paces.push((p, k));
             }
         }
     }
-    if filled > 0 {
-        // The unused lanes repeat the last point: they converge with it.
-        for l in filled..LANES {
-            lanes[l] = lanes[filled - 1];
-        }
-        flush(filled, &at, &lanes, out);
+    for p in 0..PACES {
+        count[p + 1] += count[p];
     }
+    let mut order = vec![0usize; paces.len()];
+    for &(p, k) in &paces {
+        order[count[p]] = k;
+        count[p] += 1;
+    }
+    for chunk in order.chunks(LANES) {
+        // The unused lanes of the last chunk repeat its last point: they converge with
+        // it.
+        let lanes: [C64; LANES] = std::array::from_fn(|l| z[chunk[l.min(chunk.len() - 1)]]);
+        let g = on_isa(isa, FractionLanes { z: &lanes });
+        for (&k, g) in chunk.iter().zip(g) {
+            out[k] = g;
+        }
+    }
+}
+
+/// How many classes [`pace`] sorts into.
+const PACES: usize = 12;
+
+/// A class of how many levels the continued fraction takes at `z`, from the slowest
+/// (0) to the fastest (`PACES - 1`): by `|z|`, a class per factor `sqrt 2`, halved in
+/// the left half plane, where it converges about as slowly as at half the modulus on
+/// the right (some 50 levels at `|z|` near 5 there, a few above 100). The class is the
+/// binary exponent of `|z|^2 / 16`, read off its bits.
+fn pace(z: C64) -> usize {
+    let r2 = if z.re < 0.0 { 0.25 * z.norm_sqr() } else { z.norm_sqr() };
+    let exponent = (r2.to_bits() >> 52) as i64 - 1023 - 4;
+    exponent.clamp(0, PACES as i64 - 1) as usize
 }
 
 /// `E1(z) = -gamma - ln z - sum over n >= 1 of (-z)^n / (n n!)`.

@@ -419,33 +419,40 @@ fn log_term(p: C64, (a, b): (f64, f64)) -> C64 {
     ((b - p) / (a - p)).ln()
 }
 
-/// The integrals of `e^{j t w} / (w - p)` over `[a, b]` for every pole `p` of `at`,
-/// into `out` with the magnitudes of their parts (for the cancellation estimate): `e^{j t a} G(z_a) - e^{j t b} G(z_b)`, `z = -j t (w - p)`, `G(z) = e^z
-/// E1(z)`, plus `2 pi j sign(t) e^{j t p}` where the path of `z`, a vertical segment at
-/// `Re z = -t Im p`, crosses the cut of E1 (`t Im p > 0`, `a < Re p < b`). `z` and `g`
-/// are scratch, twice as long as `at`.
+/// The integrals of `e^{j t w} / (w - p)` over `[a, b]` for every pole `p` of `at` and
+/// every `t` of `ts`, into `out` (`t` by `t`) with the magnitudes of their parts (for
+/// the cancellation estimate): `e^{j t a} G(z_a) - e^{j t b} G(z_b)`, `z = -j t (w -
+/// p)`, `G(z) = e^z E1(z)`, plus `2 pi j sign(t) e^{j t p}` where the path of `z`, a
+/// vertical segment at `Re z = -t Im p`, crosses the cut of E1 (`t Im p > 0`, `a < Re p
+/// < b`). All of them take one call of [`scaled_e1_all`], whose lanes are the fuller
+/// for it.
 fn exp_terms(
     isa: crate::isa::Isa,
     at: &[C64],
-    t: f64,
+    ts: &[f64],
     (a, b): (f64, f64),
-    (z, g): (&mut Vec<C64>, &mut Vec<C64>),
-    out: &mut [(C64, f64)],
+    out: &mut Vec<(C64, f64)>,
 ) {
     let j = C64::new(0.0, 1.0);
-    z.clear();
-    z.extend(at.iter().map(|&p| -j * t * (a - p)));
-    z.extend(at.iter().map(|&p| -j * t * (b - p)));
-    g.resize(z.len(), C64::new(0.0, 0.0));
-    scaled_e1_all(isa, z, g);
-    let (ea, eb) = (C64::from_polar(1.0, t * a), C64::from_polar(1.0, t * b));
-    for (k, (&p, out)) in at.iter().zip(out.iter_mut()).enumerate() {
-        let (ga, gb) = (g[k], g[at.len() + k]);
-        *out = (ea * ga - eb * gb, ga.l1_norm() + gb.l1_norm());
-        if t * p.im > 0.0 && p.re > a && p.re < b {
-            let crossing = 2.0 * PI * t.signum() * j * (j * t * p).exp();
-            out.0 += crossing;
-            out.1 += crossing.l1_norm();
+    let mut z = Vec::with_capacity(2 * at.len() * ts.len());
+    for &t in ts {
+        z.extend(at.iter().map(|&p| -j * t * (a - p)));
+        z.extend(at.iter().map(|&p| -j * t * (b - p)));
+    }
+    let mut g = vec![C64::new(0.0, 0.0); z.len()];
+    scaled_e1_all(isa, &z, &mut g);
+    out.clear();
+    for (&t, g) in ts.iter().zip(g.chunks(2 * at.len())) {
+        let (ea, eb) = (C64::from_polar(1.0, t * a), C64::from_polar(1.0, t * b));
+        for (k, &p) in at.iter().enumerate() {
+            let (ga, gb) = (g[k], g[at.len() + k]);
+            let mut term = (ea * ga - eb * gb, ga.l1_norm() + gb.l1_norm());
+            if t * p.im > 0.0 && p.re > a && p.re < b {
+                let crossing = 2.0 * PI * t.signum() * j * (j * t * p).exp();
+                term.0 += crossing;
+                term.1 += crossing.l1_norm();
+            }
+            out.push(term);
         }
     }
 }
@@ -502,7 +509,21 @@ pub fn day(
             None => dynamic.transfers_at(w),
         });
     }
-    let logs: Vec<C64> = at.iter().map(|&q| log_term(q, band)).collect();
+    // The logarithm at a pole's conjugate is the conjugate of the pole's (the band's
+    // ends are real), bit for bit.
+    let mut logs: Vec<C64> = Vec::with_capacity(at.len());
+    for (i, &q) in at.iter().enumerate() {
+        // The index of the pole's conjugate, where its logarithm is already taken.
+        let conjugate = if i < n {
+            None
+        } else if i < 2 * n {
+            Some(i - n)
+        } else {
+            let k = i - 2 * n;
+            (wp.mirror[k] < k).then(|| 2 * n + wp.mirror[k])
+        };
+        logs.push(conjugate.map_or_else(|| log_term(q, band), |c| logs[c].conj()));
+    }
     // A pole's terms are as accurate as its residue, whose relative error grows as
     // `|p| / |Im p|` (a pole near the real axis and its mirror image: their residues
     // are large and cancel in the band, their difference `2 j Im p` carries the
@@ -571,17 +592,21 @@ pub fn day(
     }
     let p = model.params();
     let mut out = vec![[0.0; PER_OP]; ops.len()];
-    let mut exps = vec![(zero, 0.0); at.len()];
-    let (mut z, mut g) = (Vec::new(), Vec::new());
-    for (op, out) in ops.iter().zip(&mut out) {
-        let tau = (p.l5 + p.l7) / op.speed;
-        let t = if op.direction == Direction::DrumFirst { tau } else { -tau };
-        exp_terms(model.isa(), &at, t, band, (&mut z, &mut g), &mut exps);
+    let ts: Vec<f64> = ops
+        .iter()
+        .map(|op| {
+            let tau = (p.l5 + p.l7) / op.speed;
+            if op.direction == Direction::DrumFirst { tau } else { -tau }
+        })
+        .collect();
+    let mut all_exps = Vec::new();
+    exp_terms(model.isa(), &at, &ts, band, &mut all_exps);
+    for ((op, out), exps) in ops.iter().zip(&mut out).zip(all_exps.chunks(at.len())) {
         // kappa / (2 pi), kappa = G_d(n0) v n0^2 (2 pi)^2.
         let scale = op.gd0 * op.speed * N0 * N0 * 2.0 * PI;
         for m in 0..PER_OP {
             let (mut cross, mut size) = (zero, 0.0);
-            for ((r, &(e, parts)), c) in rho.iter().zip(&exps).zip(&conditions) {
+            for ((r, &(e, parts)), c) in rho.iter().zip(exps).zip(&conditions) {
                 cross += r[m].1 * e;
                 size += r[m].1.l1_norm() * parts * c;
             }
@@ -618,6 +643,18 @@ mod tests {
         }
         p.h_s = rng.uniform(0.3, 1.5);
         Model::new(p).unwrap()
+    }
+
+    #[test]
+    fn the_weightings_poles_come_in_exact_conjugates_and_reflections() {
+        // The day takes a pole's logarithm and H from its conjugate's and its
+        // reflection's (`-conj`): those must be the very points, bit for bit.
+        let wp = WeightingPoles::get();
+        assert_eq!(wp.at.len(), 24);
+        for (i, q) in wp.at.iter().enumerate() {
+            assert_eq!(wp.at[wp.mirror[i]], q.conj(), "the conjugate of pole {i}, {q}");
+            assert_eq!(wp.at[wp.reflected[i]], -q.conj(), "the reflection of pole {i}, {q}");
+        }
     }
 
     #[test]

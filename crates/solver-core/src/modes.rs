@@ -187,10 +187,8 @@ fn modes_of_laws(
             let pairs = eig(model, &model.state_matrix_at(w), w)?;
             let (l, v) = *match last {
                 None => {
-                    let alike =
-                        |l: C64| excluded.iter().any(|&e| (l - e).norm() <= 1e-9 * e.norm());
-                    let candidates: Vec<_> = pairs.iter().filter(|p| !alike(p.0)).collect();
-                    assigned(model, &shapes, &candidates, r)
+                    let candidates: Vec<_> = pairs.iter().collect();
+                    assigned(model, &shapes, &candidates, r, excluded)
                 }
                 Some((_, last)) => pairs
                     .iter()
@@ -254,7 +252,7 @@ fn assigned_starts(model: &Model) -> Option<crate::qep::Pairs> {
     for (r, slot) in out.iter_mut().enumerate() {
         let spectrum = crate::qep::eigenpairs(&model.frozen_at(start_w[r])).ok()?;
         let candidates: Vec<&(C64, [C64; NDOF])> = spectrum.iter().collect();
-        *slot = *assigned(model, &shapes, &candidates, r)?;
+        *slot = *assigned(model, &shapes, &candidates, r, &[])?;
     }
     Some(out)
 }
@@ -262,15 +260,31 @@ fn assigned_starts(model: &Model) -> Option<crate::qep::Pairs> {
 /// The candidate eigenpair that continues undamped mode `r` at the first step: the
 /// one-to-one assignment of the candidates' shapes to the undamped `shapes` with the
 /// largest sum of [`mac`] (every assignment tried), so that no two modes start from
-/// one eigenvalue; `None` if mode `r` gets none (fewer candidates than modes).
+/// one eigenvalue, mode `r` kept off the eigenvalues `barred` (those it started from
+/// before and that led it onto another mode's: the other modes may still take them);
+/// `None` if mode `r` gets none (fewer candidates than modes, or none left to it).
 fn assigned<'a>(
     model: &Model,
     shapes: &[[f64; NDOF]; NDOF],
     candidates: &[&'a (C64, [C64; NDOF])],
     r: usize,
+    barred: &[C64],
 ) -> Option<&'a (C64, [C64; NDOF])> {
-    let macs: Vec<[f64; NDOF]> =
-        candidates.iter().map(|c| std::array::from_fn(|s| mac(model, &shapes[s], &c.1))).collect();
+    let is_barred = |l: C64| barred.iter().any(|&e| (l - e).norm() <= 1e-9 * e.norm());
+    // A barred candidate is worth minus infinity to mode r: no assignment giving it to
+    // r can be the best.
+    let macs: Vec<[f64; NDOF]> = candidates
+        .iter()
+        .map(|c| {
+            std::array::from_fn(|s| {
+                if s == r && is_barred(c.0) {
+                    f64::NEG_INFINITY
+                } else {
+                    mac(model, &shapes[s], &c.1)
+                }
+            })
+        })
+        .collect();
     // now[s] = the candidate given to shape s, all distinct; every injective choice
     // tried (at most 10 x 9 x 8 x 7 x 6). A shape goes without only where the shapes
     // left outnumber the candidates left.
@@ -750,6 +764,56 @@ mod fast_tests {
             let (r, f) = (modes(&model).unwrap(), modes_fast(&model).unwrap());
             assert_eq!(flags(&r), flags(&f), "e = {k}e-8");
             assert_eq!(r.iter().filter(|m| m.overdamped).count(), 2, "e = {k}e-8");
+        }
+    }
+
+    #[test]
+    fn a_mode_restarted_off_a_shared_eigenvalue_takes_its_next_candidate() {
+        // speed-day's stiff, lossy mounts (mount scale 1.2-1.5, structural loss
+        // 0.2-0.3 beside the dashpots, seat stiffness 0.4-1.2 of the reference's): at
+        // the first step two undamped modes take eigenvalues that settle on one, so the
+        // one that matched its shape less restarts, kept off its first choice alone
+        // (the other modes may still take it). Each of the five modes must be a fixed
+        // point of section 11, checked by faer's eigenvalues of the state matrix at its
+        // own frequency (an eigenvalue of modulus 2 pi f_n and damping ratio zeta,
+        // 1e-9), no two alike (1e-6), and the sweep's modes equal (1e-9).
+        for mount in [1.2, 1.345, 1.5] {
+            for eta in [0.2, 0.268, 0.3] {
+                for seat in [0.4, 0.653, 0.863, 1.2] {
+                    let mut p = Params::REFERENCE;
+                    (p.k_c1, p.k_c2, p.k_s) = (p.k_c1 * mount, p.k_c2 * mount, p.k_s * seat);
+                    (p.eta_c1, p.eta_c2) = (eta, eta);
+                    let model = Model::new(p).unwrap();
+                    let what = format!("mount {mount}, eta {eta}, seat {seat}");
+                    let reference = modes(&model).unwrap();
+                    assert_eq!(reference.len(), NDOF, "{what}");
+                    for m in &reference {
+                        let w = 2.0 * PI * m.natural_hz;
+                        let s = model.state_matrix_at(w);
+                        let eig = Mat::from_fn(10, 10, |i, j| s[i][j]).eigenvalues().unwrap();
+                        let on = eig.iter().any(|l| {
+                            (l.norm() - w).abs() <= 1e-9 * w
+                                && (-l.re / l.norm() - m.zeta).abs() <= 1e-9
+                        });
+                        assert!(
+                            on,
+                            "{what}: {} Hz, zeta {} is no fixed point",
+                            m.natural_hz, m.zeta
+                        );
+                    }
+                    for (i, a) in reference.iter().enumerate() {
+                        for b in &reference[..i] {
+                            let apart = (a.natural_hz - b.natural_hz).abs() / a.natural_hz
+                                + (a.zeta - b.zeta).abs();
+                            assert!(apart > 1e-6, "{what}: two modes at {} Hz", a.natural_hz);
+                        }
+                    }
+                    for (r, f) in reference.iter().zip(modes_fast(&model).unwrap()) {
+                        assert_rel(f.natural_hz, r.natural_hz, 1e-9, "f_n");
+                        assert_close(f.zeta, r.zeta, 1e-9, "zeta");
+                    }
+                }
+            }
         }
     }
 }

@@ -191,8 +191,9 @@ fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected
     pad(&mut start, &mut order);
     let mut last: [Option<(f64, f64)>; NDOF] = [None; NDOF];
     let mut first = None;
+    let couplings = Couplings::new(model, &order);
     for _ in 0..MAX_OUTER_STEPS {
-        let p = Permuted::of_laws(model, &order, &w);
+        let p = Permuted::of_laws(model, &couplings, &w);
         let mut s = on_isa(model.isa(), Iteration { p: &p, start })?;
         if first.is_none() {
             first = Some(std::array::from_fn(|l| C64::new(s.lr[l], s.li[l].abs())));
@@ -423,35 +424,70 @@ impl Permuted {
     }
 
     /// Lane `l` has the stiffness `K_w` and damping `C_w` of the elements at `w[l]` > 0
-    /// rad/s ([`Model::matrices_at`]), ordered by `order[l]`; the laws evaluated over
-    /// the lanes at once ([`crate::law::Law::kappa_lanes`]).
-    fn of_laws(model: &Model, order: &[[usize; NDOF]; L], w: &[f64; L]) -> Self {
+    /// rad/s ([`Model::matrices_at`]), in the lanes' orders of `couplings`; the laws
+    /// evaluated over the lanes at once ([`crate::law::Law::kappa_lanes`]).
+    fn of_laws(model: &Model, couplings: &Couplings, w: &[f64; L]) -> Self {
         let mut p = Self {
-            m: [[0.0; L]; NDOF],
+            m: couplings.m,
             c: [[[0.0; L]; NDOF]; NDOF],
             k: [[[0.0; L]; NDOF]; NDOF],
             own: true,
         };
-        for (l, o) in order.iter().enumerate() {
-            for i in 0..NDOF {
-                p.m[i][l] = model.mass[o[i]];
-            }
-        }
-        for e in &model.elements {
+        for (e, (gg, coupled)) in model.elements.iter().zip(&couplings.gg) {
             let (kr, ki, _, _) = e.law.kappa_lanes(e.k, e.c, w);
-            for (l, o) in order.iter().enumerate() {
-                let (kl, cl) = (kr[l], ki[l] / w[l]);
-                let g: [f64; NDOF] = std::array::from_fn(|i| e.g[o[i]]);
-                for i in (0..NDOF).filter(|&i| g[i] != 0.0) {
-                    for j in (0..NDOF).filter(|&j| g[j] != 0.0) {
-                        let gg = g[i] * g[j];
-                        p.k[i][j][l] += kl * gg;
-                        p.c[i][j][l] += cl * gg;
+            let cl: [f64; L] = std::array::from_fn(|l| ki[l] / w[l]);
+            for i in 0..NDOF {
+                for j in (0..NDOF).filter(|&j| coupled[i][j]) {
+                    // A lane where `g_i g_j` is zero adds zero: its sum keeps its bits.
+                    for l in 0..L {
+                        p.k[i][j][l] += kr[l] * gg[i][j][l];
+                        p.c[i][j][l] += cl[l] * gg[i][j][l];
                     }
                 }
             }
         }
         p
+    }
+}
+
+/// What [`Permuted::of_laws`] assembles the lanes' matrices from, the same at every
+/// outer step of [`laws_from`]: each lane's masses and, per element, `g_i g_j` in
+/// each lane's order of the coordinates (`order[l]`, position to coordinate; zero
+/// where either is), with whether any lane has `(i, j)`.
+struct Couplings {
+    m: [[f64; L]; NDOF],
+    gg: Vec<(LaneMatrix, [[bool; NDOF]; NDOF])>,
+}
+
+/// A 5x5 matrix in every lane.
+type LaneMatrix = [[[f64; L]; NDOF]; NDOF];
+
+impl Couplings {
+    fn new(model: &Model, order: &[[usize; NDOF]; L]) -> Self {
+        let mut m = [[0.0; L]; NDOF];
+        for (l, o) in order.iter().enumerate() {
+            for i in 0..NDOF {
+                m[i][l] = model.mass[o[i]];
+            }
+        }
+        let gg = model
+            .elements
+            .iter()
+            .map(|e| {
+                let (mut gg, mut coupled) = ([[[0.0; L]; NDOF]; NDOF], [[false; NDOF]; NDOF]);
+                for (l, o) in order.iter().enumerate() {
+                    let g: [f64; NDOF] = std::array::from_fn(|i| e.g[o[i]]);
+                    for i in (0..NDOF).filter(|&i| g[i] != 0.0) {
+                        for j in (0..NDOF).filter(|&j| g[j] != 0.0) {
+                            gg[i][j][l] = g[i] * g[j];
+                            coupled[i][j] = true;
+                        }
+                    }
+                }
+                (gg, coupled)
+            })
+            .collect();
+        Self { m, gg }
     }
 }
 

@@ -286,16 +286,28 @@ fn assigned<'a>(
         })
         .collect();
     // now[s] = the candidate given to shape s, all distinct; every injective choice
-    // tried (at most 10 x 9 x 8 x 7 x 6). A shape goes without only where the shapes
-    // left outnumber the candidates left.
+    // tried (at most 10 x 9 x 8 x 7 x 6) but those that cannot beat the best so far.
+    // A shape goes without only where the shapes left outnumber the candidates left.
+    // bound[s]: what shapes s.. can add at most, each its largest MAC (or 0, going
+    // without). A branch is cut where even that leaves it below the best by more than
+    // the round-off of a sum of five MACs (1e-12): none of its choices could have
+    // replaced the best (a tie does not), so the search finds what the whole one finds.
+    let mut bound = [0.0; NDOF + 1];
+    for s in (0..NDOF).rev() {
+        let most = macs.iter().map(|m| m[s]).fold(0.0, f64::max);
+        bound[s] = bound[s + 1] + most;
+    }
     fn search(
-        macs: &[[f64; NDOF]],
+        (macs, bound): (&[[f64; NDOF]], &[f64; NDOF + 1]),
         s: usize,
         used: &mut Vec<bool>,
         now: &mut [Option<usize>; NDOF],
         total: f64,
         best: &mut (f64, [Option<usize>; NDOF]),
     ) {
+        if total + bound[s] + 1e-12 < best.0 {
+            return;
+        }
         let free = used.iter().filter(|&&u| !u).count();
         if s == NDOF || free == 0 {
             if total > best.0 {
@@ -304,20 +316,21 @@ fn assigned<'a>(
             return;
         }
         if NDOF - s > free {
-            search(macs, s + 1, used, now, total, best);
+            search((macs, bound), s + 1, used, now, total, best);
         }
         for k in 0..macs.len() {
             if !used[k] {
                 used[k] = true;
                 now[s] = Some(k);
-                search(macs, s + 1, used, now, total + macs[k][s], best);
+                search((macs, bound), s + 1, used, now, total + macs[k][s], best);
                 now[s] = None;
                 used[k] = false;
             }
         }
     }
     let mut best = (f64::NEG_INFINITY, [None; NDOF]);
-    search(&macs, 0, &mut vec![false; macs.len()], &mut [None; NDOF], 0.0, &mut best);
+    let mut used = vec![false; macs.len()];
+    search((&macs, &bound), 0, &mut used, &mut [None; NDOF], 0.0, &mut best);
     best.1[r].map(|k| candidates[k])
 }
 

@@ -1095,7 +1095,7 @@ mod tests {
         // laws against faer's LU, every metric within 1e-9 as everywhere else. All of
         // the default 1000 must agree. A longer run (CABSWEEP_AGREEMENT_SCALE) counts
         // the rollers that differ and allows 2 in 1000: heavily damped clusters where a
-        // mode is ambiguous (measured 13 of 10000 at 10x; docs/benchmarks.md).
+        // mode is ambiguous (measured 2 of 10000 at 10x; docs/benchmarks.md).
         let mut rng = Lcg::new(76);
         let n = scaled(1000);
         let mut differ = Vec::new();

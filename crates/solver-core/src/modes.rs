@@ -242,15 +242,26 @@ fn modes_of_laws(
 /// lane's undamped frequency (from a Jacobi stopped at 1e-3, within a fraction of a
 /// per cent of the reference's start) by the Rayleigh iteration, held to the
 /// whole-spectrum test, and the one-to-one MAC assignment to the undamped shapes
-/// ([`assigned`]). Five small eigensolves instead of the literal iteration's dozens
-/// of Francis QR runs. `None` where a spectrum cannot be vouched for or a mode gets
-/// no candidate.
-fn assigned_starts(model: &Model) -> Option<crate::qep::Pairs> {
+/// ([`assigned`]). Where the Rayleigh iteration cannot vouch for a frozen spectrum
+/// (two modes of the frozen system close together), Francis QR gives it, each pair
+/// held to the same backward-error test ([`qr_pairs`], as for a roller without laws),
+/// and `by_qr` is set. Five small eigensolves instead of the literal iteration's
+/// dozens of Francis QR runs. `None` where a spectrum cannot be had or a mode gets no
+/// candidate.
+fn assigned_starts(model: &Model, by_qr: &mut bool) -> Option<crate::qep::Pairs> {
     let (_, shapes) = crate::qep::undamped(model, 1e-28);
     let start_w = crate::qep::start_frequencies(model);
     let mut out = [(C64::new(0.0, 0.0), [C64::new(0.0, 0.0); NDOF]); NDOF];
     for (r, slot) in out.iter_mut().enumerate() {
-        let spectrum = crate::qep::eigenpairs(&model.frozen_at(start_w[r])).ok()?;
+        let frozen = model.frozen_at(start_w[r]);
+        let spectrum: Vec<(C64, [C64; NDOF])> = match crate::qep::eigenpairs(&frozen) {
+            Ok(pairs) => pairs.to_vec(),
+            Err(_) => {
+                *by_qr = true;
+                let state = frozen.state_matrix();
+                qr_pairs(&frozen, &state, &frozen.stiffness, &frozen.damping).ok()?
+            }
+        };
         let candidates: Vec<&(C64, [C64; NDOF])> = spectrum.iter().collect();
         *slot = *assigned(model, &shapes, &candidates, r, &[])?;
     }
@@ -384,7 +395,11 @@ pub fn modes_fast_counted(
         // the eigenvalue the section's iteration takes there (1e-6); otherwise they run
         // again, each started from that eigenpair, so that its first step is that one
         // by construction.
-        if let Some(starts) = assigned_starts(model) {
+        let mut by_qr = false;
+        let starts = assigned_starts(model, &mut by_qr);
+        // A configuration whose spectra needed Francis QR counts once, wherever.
+        fallbacks.qr_spectra += u64::from(by_qr);
+        if let Some(starts) = starts {
             if let Ok(f) = &found
                 && (0..NDOF).all(|r| (starts[r].0 - f.first[r]).norm() <= 1e-6 * starts[r].0.norm())
             {
@@ -394,7 +409,7 @@ pub fn modes_fast_counted(
                 return Ok(sorted_modes(model, &again.pairs));
             }
         }
-        fallbacks.qr_spectra += 1;
+        fallbacks.qr_spectra += u64::from(!by_qr);
         return modes_of_laws(model, qr_eigenpairs).or_else(|_| {
             fallbacks.faer_spectra += 1;
             modes(model)
@@ -826,6 +841,31 @@ mod fast_tests {
                         assert_close(f.zeta, r.zeta, 1e-9, "zeta");
                     }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn frozen_spectra_the_lanes_cannot_vouch_for_come_from_francis_qr() {
+        // The design grid's rubber-mounted roller with 1.08x mounts and a 0.8x cab
+        // (and its neighbours): the lanes cannot vouch alone, and the Rayleigh
+        // iteration cannot vouch for some spectrum frozen at an undamped frequency (two
+        // of its modes close together). Francis QR gives that spectrum, the lanes run
+        // again from the assignment's eigenpairs, and the spectra needing QR are
+        // counted once; the modes equal the reference route's (the section's rule with
+        // faer) within 1e-9. (The literal rule with QR would give them too, in ten times
+        // the time: the route shows in the benchmark, not here.)
+        for (mount, cab) in [(1.08, 0.8), (1.04, 0.8), (1.08, 0.84), (0.88, 1.2)] {
+            let mut p = Params::REFERENCE.with_rubber();
+            (p.k_c1, p.k_c2, p.m_c, p.i_c) =
+                (p.k_c1 * mount, p.k_c2 * mount, p.m_c * cab, p.i_c * cab);
+            let model = Model::new(p).unwrap();
+            let mut fallbacks = Fallbacks::default();
+            let fast = modes_fast_counted(&model, &mut fallbacks).unwrap();
+            assert_eq!((fallbacks.qr_spectra, fallbacks.faer_spectra), (1, 0), "{mount}, {cab}");
+            for (f, r) in fast.iter().zip(modes(&model).unwrap()) {
+                assert_rel(f.natural_hz, r.natural_hz, 1e-9, "f_n");
+                assert_close(f.zeta, r.zeta, 1e-9, "zeta");
             }
         }
     }

@@ -23,11 +23,19 @@ use crate::evaluate::outcome;
 /// closed form from the modes), with rubber laws on every element (docs/model.md
 /// section 11, fractional mounts: the day by quadrature), and with those laws of order
 /// 1 (the day in closed form from the state matrix's poles, `solver_core::residues`).
+/// Last, two rubber rollers whose modes take Francis QR: 1.08x mounts under a 0.8x
+/// cab (the lanes from the assignment's starts, a frozen spectrum by QR) and 1.04x
+/// under 0.82x (the section's rule with QR at every step).
 fn probes() -> Vec<Params> {
     let mut out: Vec<Params> =
         [0.5, 1.0, 1.5, 3.0].iter().map(|&a| Params::REFERENCE.with_alpha(a)).collect();
-    out.push(Params::REFERENCE.with_rubber());
-    out.push(Params { a_c1: 1.0, a_c2: 1.0, ..Params::REFERENCE.with_rubber() });
+    let rubber = Params::REFERENCE.with_rubber();
+    out.push(rubber);
+    out.push(Params { a_c1: 1.0, a_c2: 1.0, ..rubber });
+    for (mount, cab) in [(1.08, 0.8), (1.04, 0.82)] {
+        let (k_c1, k_c2) = (rubber.k_c1 * mount, rubber.k_c2 * mount);
+        out.push(Params { k_c1, k_c2, m_c: rubber.m_c * cab, i_c: rubber.i_c * cab, ..rubber });
+    }
     out
 }
 
@@ -103,10 +111,19 @@ mod tests {
         let mut moved = probes();
         moved[4].eta_c1 *= 1.0 + 1e-12;
         assert_ne!(fingerprint_of(&probes()), fingerprint_of(&moved));
-        // The probe whose day is in closed form from the state matrix's poles alike.
-        let mut moved = probes();
-        moved[5].eta_c1 *= 1.0 + 1e-12;
-        assert_ne!(fingerprint_of(&probes()), fingerprint_of(&moved));
+        // The probe whose day is in closed form from the state matrix's poles alike,
+        // and the two whose modes take Francis QR (each counted so).
+        for k in [5, 6, 7] {
+            let mut moved = probes();
+            moved[k].eta_c1 *= 1.0 + 1e-12;
+            assert_ne!(fingerprint_of(&probes()), fingerprint_of(&moved), "probe {k}");
+        }
+        for p in &probes()[6..] {
+            let model = solver_core::Model::new(*p).unwrap();
+            let mut fallbacks = solver_core::Fallbacks::default();
+            solver_core::modes::modes_fast_counted(&model, &mut fallbacks).unwrap();
+            assert_eq!(fallbacks.qr_spectra, 1, "{p:?}");
+        }
         assert!(fingerprint().starts_with(&format!("{}/", numerics_class())));
     }
 }

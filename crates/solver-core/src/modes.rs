@@ -118,6 +118,12 @@ fn qr_eigenpairs(
     qr_pairs(model, state, &k, &c)
 }
 
+/// [`qr_pairs`] of a model without element laws (or one frozen at a frequency): its
+/// own state matrix, stiffness and damping.
+fn qr_pairs_of(model: &Model) -> Result<Vec<(C64, [C64; NDOF])>, ModeError> {
+    qr_pairs(model, &model.state_matrix(), &model.stiffness, &model.damping)
+}
+
 /// The eigenvalues of `state` (10x10, from `k` and `c`) in the upper half plane and on
 /// the real axis by Francis QR ([`crate::eigen`]), each shape the null vector of
 /// `k + lambda c + lambda^2 M` held to the Rayleigh iteration's backward-error test
@@ -244,7 +250,7 @@ fn modes_of_laws(
 /// whole-spectrum test, and the one-to-one MAC assignment to the undamped shapes
 /// ([`assigned`]). Where the Rayleigh iteration cannot vouch for a frozen spectrum
 /// (two modes of the frozen system close together), Francis QR gives it, each pair
-/// held to the same backward-error test ([`qr_pairs`], as for a roller without laws),
+/// held to the same backward-error test ([`qr_pairs_of`], as for a roller without laws),
 /// and `by_qr` is set. Five small eigensolves instead of the literal iteration's
 /// dozens of Francis QR runs. `None` where a spectrum cannot be had or a mode gets no
 /// candidate.
@@ -258,8 +264,7 @@ fn assigned_starts(model: &Model, by_qr: &mut bool) -> Option<crate::qep::Pairs>
             Ok(pairs) => pairs.to_vec(),
             Err(_) => {
                 *by_qr = true;
-                let state = frozen.state_matrix();
-                qr_pairs(&frozen, &state, &frozen.stiffness, &frozen.damping).ok()?
+                qr_pairs_of(&frozen).ok()?
             }
         };
         let candidates: Vec<&(C64, [C64; NDOF])> = spectrum.iter().collect();
@@ -421,7 +426,7 @@ pub fn modes_fast_counted(
     fallbacks.qr_spectra += 1;
     // Every pair passes the backward-error test of the Rayleigh iteration's, or the
     // whole spectrum is faer's.
-    match qr_pairs(model, &model.state_matrix(), &model.stiffness, &model.damping) {
+    match qr_pairs_of(model) {
         Ok(pairs) => Ok(sorted_modes(model, &pairs)),
         Err(_) => {
             fallbacks.faer_spectra += 1;

@@ -96,7 +96,13 @@ pub fn run(args: &BenchArgs) -> Result<Outcome> {
     // nodes: the day's cost per pole or node below.
     let ops = &day.excitation.operations;
     let day_route = solver_core::modes::modes(&model).ok().map(|modes| {
-        match solver_core::residues::day(&model, ops, study.base.h_s, &modes) {
+        match solver_core::residues::day(
+            &model,
+            ops,
+            study.base.h_s,
+            &modes,
+            &mut Default::default(),
+        ) {
             Some(_) => {
                 let poles = solver_core::residues::poles(&model, &modes).map_or(0, |p| p.len());
                 (

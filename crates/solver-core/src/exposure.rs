@@ -333,18 +333,20 @@ pub const PER_OP: usize = 6;
 /// [`crate::residues::CLOSED_FORM_TOL`]) where the laws are rational and the roads of
 /// waviness 2, else by [`quadrature_day`] (to [`SWEEP_REL_TOL`]). A day that has a
 /// closed form whose sums could not be vouched for is integrated to
-/// [`REFUSED_REL_TOL`] and counted in `fallbacks.quadrature_days`.
+/// [`REFUSED_REL_TOL`] and counted in `fallbacks.quadrature_days`. `terms` keeps the
+/// closed form's parts that depend on the operations alone across calls.
 pub fn day_rms(
     model: &Model,
     ops: &[Operation],
     h_s: f64,
     modes: &[Mode],
+    terms: &mut crate::residues::WeightingTerms,
     fallbacks: &mut Fallbacks,
 ) -> Vec<OperationRms> {
     if ops.is_empty() {
         return Vec::new();
     }
-    if let Some(sq) = crate::residues::day(model, ops, h_s, modes) {
+    if let Some(sq) = crate::residues::day(model, ops, h_s, modes, terms) {
         return with_drum_lines(model, ops, h_s, &sq.concat());
     }
     let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
@@ -740,7 +742,14 @@ pub(crate) mod tests {
             hours: 6.0,
         };
         let mut fallbacks = Fallbacks::default();
-        let [c] = day_rms(&model, &[compaction], 0.8, &modes, &mut fallbacks)[..] else {
+        let [c] = day_rms(
+            &model,
+            &[compaction],
+            0.8,
+            &modes,
+            &mut Default::default(),
+            &mut fallbacks,
+        )[..] else {
             panic!("one operation, one result")
         };
         assert_rel(c.seat_z, 1.07264, 5e-6, "seat a_w,z");
@@ -748,6 +757,8 @@ pub(crate) mod tests {
         assert_rel(c.cab_pitch, 0.413737, 5e-6, "cab pitch a_w");
         let mut rng = crate::testing::Lcg::new(1613);
         let mut closed = 0;
+        // One store of the weightings' terms across the rollers, as a sweep's thread.
+        let mut terms = crate::residues::WeightingTerms::default();
         for k in 0..crate::testing::scaled(24) {
             let mut p = crate::testing::random_params(&mut rng);
             if k % 2 == 1 {
@@ -766,7 +777,7 @@ pub(crate) mod tests {
                 .map(|op| if wavy { op } else { Operation { waviness: 2.0, ..op } })
                 .collect();
             let before = fallbacks.quadrature_days;
-            let fast = day_rms(&model, &ops, p.h_s, &modes, &mut fallbacks);
+            let fast = day_rms(&model, &ops, p.h_s, &modes, &mut terms, &mut fallbacks);
             let tol =
                 if crate::residues::applies(&model, &ops) && fallbacks.quadrature_days == before {
                     closed += 1;

@@ -30,6 +30,7 @@ use crate::metrics::{
 use crate::model::{Input, Model, NDOF};
 use crate::modes::modes_fast_counted;
 use crate::peaks::{Band, Extremum, PeakSearch, Refinement, Sample, hermite_slope, with_peak};
+use crate::residues::WeightingTerms;
 use crate::travel::static_sag;
 use num_complex::Complex64 as C64;
 
@@ -106,6 +107,7 @@ pub struct Scratch {
     masks: Vec<(usize, u16)>,
     extra: Box<Subdivision>,
     fixed: Fixed,
+    day: WeightingTerms,
 }
 
 /// What depends on the excitation alone, computed for the first configuration a
@@ -536,7 +538,7 @@ pub fn evaluate(
     let mut fallbacks = Fallbacks::default();
     let modes = modes_fast_counted(model, &mut fallbacks)?;
     let pivoted = &mut fallbacks.pivoted_lanes;
-    let Scratch { grid, jobs, pending, masks, extra, fixed } = scratch;
+    let Scratch { grid, jobs, pending, masks, extra, fixed, day } = scratch;
     fixed.update(exc);
     seeded_grid(&modes, exc.band, &fixed.coarse, &SEEDS, grid);
     let q0 = exc.road_amplitude;
@@ -647,7 +649,7 @@ pub fn evaluate(
     let ops = if exc.operations.is_empty() {
         Vec::new()
     } else {
-        day_rms(model, &exc.operations, model.params().h_s, &modes, &mut fallbacks)
+        day_rms(model, &exc.operations, model.params().h_s, &modes, day, &mut fallbacks)
     };
     let mut metrics = assemble(modes, &searches, &drums, ops, static_sag(model), exc)?;
     metrics.fallbacks = fallbacks;

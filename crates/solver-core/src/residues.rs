@@ -337,6 +337,10 @@ struct WeightingPoles {
     mirror: Vec<usize>,
     /// The index of `-conj` of the pole (the weightings have real coefficients).
     reflected: Vec<usize>,
+    /// The pole's [`log_term`] over the band, the conjugate's the conjugate of its.
+    logs: Vec<C64>,
+    /// The pole's condition `|q| / |Im q|` (at least 1), as the day weights its terms.
+    conditions: Vec<f64>,
 }
 
 impl WeightingPoles {
@@ -371,6 +375,13 @@ impl WeightingPoles {
         };
         out.mirror = out.at.iter().map(|q| nearest(q.conj())).collect();
         out.reflected = out.at.iter().map(|q| nearest(-q.conj())).collect();
+        let band = band();
+        for (k, &q) in out.at.iter().enumerate() {
+            let log =
+                if out.mirror[k] < k { out.logs[out.mirror[k]].conj() } else { log_term(q, band) };
+            out.logs.push(log);
+        }
+        out.conditions = out.at.iter().map(|q| condition(*q)).collect();
         out
     }
 
@@ -457,6 +468,71 @@ fn exp_terms(
     }
 }
 
+/// The weightings' parts of the day's exponential integrals, kept across the days a
+/// thread computes: at a weighting's pole `q` the integral of `e^{j t w} / (w - q)`
+/// depends on the delay `t` alone, not on the roller, so a sweep takes them once per
+/// delay (and instruction set) rather than once a configuration.
+#[derive(Debug, Default)]
+pub struct WeightingTerms {
+    by_delay: Vec<Kept>,
+}
+
+/// [`exp_terms`] at the weightings' poles for one delay and instruction set.
+#[derive(Debug)]
+struct Kept {
+    isa: crate::isa::Isa,
+    /// The delay's bits.
+    delay: u64,
+    terms: Vec<(C64, f64)>,
+}
+
+/// How many delays [`WeightingTerms`] keeps at most (a study's operations have a few;
+/// one whose wheelbase varies may have one a configuration): past this it starts again.
+const KEPT_DELAYS: usize = 64;
+
+impl WeightingTerms {
+    /// The terms of every delay of `ts`, as indices into `by_delay`: those it does not
+    /// have are taken in one call.
+    fn take(&mut self, isa: crate::isa::Isa, ts: &[f64]) -> Vec<usize> {
+        let find = |by_delay: &[Kept], t: f64| {
+            by_delay.iter().position(|k| k.isa == isa && k.delay == t.to_bits())
+        };
+        if self.by_delay.len() + ts.len() > KEPT_DELAYS {
+            self.by_delay.clear();
+        }
+        let mut missing: Vec<f64> = Vec::new();
+        for &t in ts {
+            if find(&self.by_delay, t).is_none()
+                && !missing.iter().any(|m| m.to_bits() == t.to_bits())
+            {
+                missing.push(t);
+            }
+        }
+        if !missing.is_empty() {
+            let wp = WeightingPoles::get();
+            let mut terms = Vec::new();
+            exp_terms(isa, &wp.at, &missing, band(), &mut terms);
+            for (&t, chunk) in missing.iter().zip(terms.chunks(wp.at.len())) {
+                self.by_delay.push(Kept { isa, delay: t.to_bits(), terms: chunk.to_vec() });
+            }
+        }
+        ts.iter().filter_map(|&t| find(&self.by_delay, t)).collect()
+    }
+}
+
+/// The band of section 13, rad/s.
+fn band() -> (f64, f64) {
+    (2.0 * PI * BAND_HZ.0, 2.0 * PI * BAND_HZ.1)
+}
+
+/// A pole's condition, as its terms are weighted: its residue's relative error grows as
+/// `|p| / |Im p|` (a pole near the real axis and its mirror image: their residues are
+/// large and cancel in the band, their difference `2 j Im p` carries the pole's own
+/// error).
+fn condition(p: C64) -> f64 {
+    (p.norm() / p.im.abs()).max(1.0)
+}
+
 /// The mean squares of every operation of `ops` ([`PER_OP`] components each, as
 /// [`crate::exposure::day_psd`] orders them), the drum's line not included, in closed
 /// form; `None` where [`applies`] does not, the poles cannot be vouched for, or a sum
@@ -464,19 +540,21 @@ fn exp_terms(
 ///
 /// The poles of all integrands are the roller's `p`, their mirror images `conj p` and
 /// the weightings' `q`: each pole's logarithm is taken once a day and its exponential
-/// integral once an operation, whichever components have a residue there.
+/// integral once an operation, whichever components have a residue there; the
+/// weightings' once for all, and once a delay in `terms`.
 pub fn day(
     model: &Model,
     ops: &[Operation],
     h_s: f64,
     modes: &[Mode],
+    terms: &mut WeightingTerms,
 ) -> Option<Vec<[f64; PER_OP]>> {
     if !applies(model, ops) {
         return None;
     }
     let dynamic = Dynamic::of(model);
     let poles = poles_of(&dynamic, model, modes)?;
-    let band = (2.0 * PI * BAND_HZ.0, 2.0 * PI * BAND_HZ.1);
+    let band = band();
     // A pole whose real part is a band edge puts that end of the exponential
     // integral's path on E1's cut: the quadrature takes such a day.
     #[allow(clippy::float_cmp, reason = "exactly on the edge is the case meant")]
@@ -510,25 +588,14 @@ pub fn day(
         });
     }
     // The logarithm at a pole's conjugate is the conjugate of the pole's (the band's
-    // ends are real), bit for bit.
+    // ends are real), bit for bit; the weightings' are taken once.
     let mut logs: Vec<C64> = Vec::with_capacity(at.len());
-    for (i, &q) in at.iter().enumerate() {
-        // The index of the pole's conjugate, where its logarithm is already taken.
-        let conjugate = if i < n {
-            None
-        } else if i < 2 * n {
-            Some(i - n)
-        } else {
-            let k = i - 2 * n;
-            (wp.mirror[k] < k).then(|| 2 * n + wp.mirror[k])
-        };
-        logs.push(conjugate.map_or_else(|| log_term(q, band), |c| logs[c].conj()));
+    for (i, &q) in at[..2 * n].iter().enumerate() {
+        logs.push(if i < n { log_term(q, band) } else { logs[i - n].conj() });
     }
-    // A pole's terms are as accurate as its residue, whose relative error grows as
-    // `|p| / |Im p|` (a pole near the real axis and its mirror image: their residues
-    // are large and cancel in the band, their difference `2 j Im p` carries the
-    // pole's own error).
-    let mut conditions: Vec<f64> = at.iter().map(|q| (q.norm() / q.im.abs()).max(1.0)).collect();
+    logs.extend_from_slice(&wp.logs);
+    let mut conditions: Vec<f64> =
+        at[..2 * n].iter().map(|&q| condition(q)).chain(wp.conditions.iter().copied()).collect();
     // Two poles close together (a roller's and a weighting's, or two of the roller's
     // that the refinement held apart) have large residues that cancel, each as
     // accurate as the pole over their distance: both terms weighted by `(|p| / d)^2`,
@@ -599,14 +666,19 @@ pub fn day(
             if op.direction == Direction::DrumFirst { tau } else { -tau }
         })
         .collect();
+    // The exponential integrals at the roller's poles; the weightings' are the same for
+    // every roller of a delay, taken once per delay.
     let mut all_exps = Vec::new();
-    exp_terms(model.isa(), &at, &ts, band, &mut all_exps);
-    for ((op, out), exps) in ops.iter().zip(&mut out).zip(all_exps.chunks(at.len())) {
+    exp_terms(model.isa(), &at[..2 * n], &ts, band, &mut all_exps);
+    let taken = terms.take(model.isa(), &ts);
+    for ((op, out), (exps, &k)) in ops.iter().zip(&mut out).zip(all_exps.chunks(2 * n).zip(&taken))
+    {
+        let exps = exps.iter().chain(&terms.by_delay[k].terms);
         // kappa / (2 pi), kappa = G_d(n0) v n0^2 (2 pi)^2.
         let scale = op.gd0 * op.speed * N0 * N0 * 2.0 * PI;
         for m in 0..PER_OP {
             let (mut cross, mut size) = (zero, 0.0);
-            for ((r, &(e, parts)), c) in rho.iter().zip(exps).zip(&conditions) {
+            for ((r, &(e, parts)), c) in rho.iter().zip(exps.clone()).zip(&conditions) {
                 cross += r[m].1 * e;
                 size += r[m].1.l1_norm() * parts * c;
             }
@@ -626,10 +698,10 @@ pub fn day(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Param;
     use crate::exposure::day_psd;
     use crate::quadrature::integrate;
     use crate::testing::{Lcg, random_params, scaled, with_random_laws};
+    use crate::{Param, Params};
 
     /// A random roller with rational laws in half of the draws (structural loss on every
     /// element, Zener terms of order 1 on the mounts and the drum isolator).
@@ -658,6 +730,50 @@ mod tests {
     }
 
     #[test]
+    fn the_weightings_terms_kept_across_days_are_the_ones_a_day_takes_afresh() {
+        // One store of the weightings' terms across rollers and operations, as a sweep's
+        // thread keeps it, against a fresh store every day: the same bits. The speeds
+        // come from a few (so that most delays are kept) and from a spread (so that the
+        // store fills past KEPT_DELAYS and starts again).
+        let mut rng = Lcg::new(8191);
+        let mut kept = WeightingTerms::default();
+        let (mut days, mut delays) = (0, Vec::new());
+        for k in 0..scaled(60) {
+            // The reference wheelbase, so that rollers share delays.
+            let mut p = *rational_roller(&mut rng, k % 2 == 1).params();
+            (p.l5, p.l7) = (Params::REFERENCE.l5, Params::REFERENCE.l7);
+            let Ok(model) = Model::new(p) else { continue };
+            let Ok(modes) = crate::modes::modes(&model) else { continue };
+            let ops: Vec<Operation> = (0..3)
+                .map(|i| {
+                    let op = crate::exposure::tests::random_operation(&mut rng);
+                    let speed = if i == 0 { [4.0, 5.0, 11.0][k % 3] / 3.6 } else { op.speed };
+                    Operation { waviness: 2.0, speed, ..op }
+                })
+                .collect();
+            let h_s = model.params().h_s;
+            let fresh = day(&model, &ops, h_s, &modes, &mut WeightingTerms::default());
+            let again = day(&model, &ops, h_s, &modes, &mut kept);
+            let bits = |d: &Option<Vec<[f64; PER_OP]>>| {
+                d.as_ref().map(|d| d.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>())
+            };
+            assert_eq!(bits(&fresh), bits(&again), "roller {k}");
+            days += usize::from(fresh.is_some());
+            delays.extend(
+                ops.iter().map(|op| (op.speed.to_bits(), op.direction == Direction::DrumFirst)),
+            );
+        }
+        delays.sort_unstable();
+        delays.dedup();
+        assert!(days * 10 >= scaled(60) * 7, "{days} days in closed form");
+        assert!(
+            delays.len() > KEPT_DELAYS,
+            "{} delays: the store never started again",
+            delays.len()
+        );
+    }
+
+    #[test]
     fn the_closed_form_equals_the_adaptive_quadrature() {
         // Random rollers, viscous and with rational laws, under random operations at
         // waviness 2 (both directions): every mean square equal to the adaptive 7-15
@@ -679,7 +795,7 @@ mod tests {
                     ..crate::exposure::tests::random_operation(&mut rng)
                 })
                 .collect();
-            let Some(closed) = day(&model, &ops, h_s, &all) else {
+            let Some(closed) = day(&model, &ops, h_s, &all, &mut WeightingTerms::default()) else {
                 refused += 1;
                 continue;
             };

@@ -198,15 +198,21 @@ impl Weighting {
     }
 
     /// `|W(f)|^2` continued off the real axis: `W(j w) W(-j w)` at a complex `w`
-    /// (rad/s), the stages' numerators and denominators multiplied out and divided once.
+    /// (rad/s), [`Weighting::squared`]'s products at a complex `w^2`: for a quadratic
+    /// `q(s) = c0 + c1 s + c2 s^2`, `q(j w) q(-j w) = (c0 - c2 w^2)^2 + c1^2 w^2`.
     pub fn squared_at(&self, w: C64) -> C64 {
-        let s = C64::new(-w.im, w.re);
-        let (mut num, mut den) = (C64::new(1.0, 0.0), C64::new(1.0, 0.0));
-        for (n, d, g) in self.stages() {
-            num *= g * g * n.at(s).0 * n.at(-s).0;
-            den *= d.at(s).0 * d.at(-s).0;
+        let x = w * w;
+        let quad = |Quad([c0, c1, c2]): Quad| {
+            let re = c0 - c2 * x;
+            re * re + c1 * c1 * x
+        };
+        let (mut num2, mut den2, mut gain) = (C64::new(1.0, 0.0), C64::new(1.0, 0.0), 1.0);
+        for (num, den, g) in self.stages() {
+            num2 *= quad(num);
+            den2 *= quad(den);
+            gain *= g;
         }
-        num / den
+        gain * gain * num2 / den2
     }
 
     /// The poles of W(s) (rad/s), each with W's residue there: the roots of the stages'
@@ -256,6 +262,13 @@ mod tests {
             for s in [C64::new(0.0, 3.0), C64::new(-2.0, 40.0), C64::new(5.0, -700.0)] {
                 let sum: C64 = poles.iter().map(|&(p, r)| r / (s - p)).sum();
                 assert_close((sum - w.at(s)).norm(), 0.0, 1e-12 * w.at(s).norm(), w.name);
+            }
+            // |W|^2 off the real axis against the stages' product at j w and -j w.
+            for z in [C64::new(3.0, 0.5), C64::new(-40.0, -7.0), C64::new(600.0, 90.0)] {
+                let j = C64::new(0.0, 1.0);
+                let product = w.at(j * z) * w.at(-j * z);
+                let err = (w.squared_at(z) - product).norm();
+                assert_close(err, 0.0, 1e-12 * product.norm(), w.name);
             }
             for f in [0.5, 4.0, 63.0] {
                 let s = C64::new(0.0, 2.0 * PI * f);

@@ -36,9 +36,11 @@ use num_complex::Complex64 as C64;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
+use crate::batch::{Entries, LANES, LaneOp, Lanes, Ldl, fma, on_isa};
 use crate::expint::scaled_e1_all;
 use crate::exposure::{BAND_HZ, Direction, N0, Operation, PER_OP};
 use crate::frf::Lu5;
+use crate::isa::Isa;
 use crate::iso2631::{WD, WE, WK, Weighting};
 use crate::model::{Dof, Element, Model, NDOF};
 use crate::modes::Mode;
@@ -172,6 +174,127 @@ impl Dynamic {
     fn transfers_at(&self, w: C64) -> [[C64; NDOF]; 2] {
         let lu = Lu5::factor(self.at(w));
         self.inputs(w).map(|b| lu.solve(b))
+    }
+
+    /// [`Self::transfers_at`] at every point of `w`, into `out`, [`LANES`] at a time: one
+    /// `L D L^T` of `D(w)` per lane ([`Ldl`], in the sweep's instruction set), as the FRF
+    /// kernel solves; a lane that fails its pivot test is solved again by the pivoted LU.
+    fn transfers_all(&self, isa: Isa, w: &[C64], out: &mut Vec<[[C64; NDOF]; 2]>) {
+        out.clear();
+        for chunk in w.chunks(LANES) {
+            // The unused lanes of the last chunk repeat its last point.
+            let lanes: [C64; LANES] = std::array::from_fn(|l| chunk[l.min(chunk.len() - 1)]);
+            let zener: Vec<[C64; LANES]> = self
+                .zener
+                .iter()
+                .map(|&(beta, wz, ..)| lanes.map(|w| Self::zener_at(beta, wz, w).0))
+                .collect();
+            let kappa = self.inputs.map(|(k, c, _, index)| {
+                let mut kappa = lanes.map(|w| k + C64::new(-w.im, w.re) * c);
+                for (z, &(.., zi)) in zener.iter().zip(&self.zener) {
+                    if zi == index {
+                        kappa = std::array::from_fn(|l| kappa[l] + z[l]);
+                    }
+                }
+                [kappa.map(|c| c.re), kappa.map(|c| c.im)]
+            });
+            let (x, y) = (lanes.map(|w| w.re), lanes.map(|w| w.im));
+            let op = TransferLanes { dynamic: self, x, y, zener: &zener, kappa };
+            let (h, ok) = on_isa(isa, op);
+            for (l, &w) in chunk.iter().enumerate() {
+                out.push(if ok[l] {
+                    [0, 1].map(|k| std::array::from_fn(|i| C64::new(h[k].0[i][l], h[k].1[i][l])))
+                } else {
+                    self.transfers_at(w)
+                });
+            }
+        }
+    }
+}
+
+/// `H` of the drum's and the tire's input at [`LANES`] complex points, as a [`LaneOp`]:
+/// the lanes' `H` (re, im per coordinate and lane) and whether each passed the pivot
+/// test. No closures in `run`: one that is not inlined is compiled for the baseline,
+/// its multiply-adds calls into libm.
+struct TransferLanes<'a> {
+    dynamic: &'a Dynamic,
+    x: [f64; LANES],
+    y: [f64; LANES],
+    /// Each Zener term's `beta s / (1 + s)` per lane.
+    zener: &'a [[C64; LANES]],
+    /// The drum's and the tire's `kappa_e(w)` per lane, re and im.
+    kappa: [[[f64; LANES]; 2]; 2],
+}
+
+impl LaneOp for TransferLanes<'_> {
+    type Output = ([Lanes<LANES>; 2], [bool; LANES]);
+
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> Self::Output {
+        let d = self.dynamic;
+        let entries = DynamicLanes::<FMA> { d, x: &self.x, y: &self.y, zener: self.zener };
+        let mut ldl = Ldl::lower(&entries);
+        let ok = ldl.factor::<FMA>();
+        let mut h = [([[0.0; LANES]; NDOF], [[0.0; LANES]; NDOF]); 2];
+        for k in 0..2 {
+            let g = d.inputs[k].2;
+            let [kr, ki] = self.kappa[k];
+            let (re, im) = &mut h[k];
+            for i in 0..NDOF {
+                for l in 0..LANES {
+                    (re[i][l], im[i][l]) = (kr[l] * g[i], ki[l] * g[i]);
+                }
+            }
+            ldl.solve::<FMA>(re, im);
+        }
+        (h, ok)
+    }
+}
+
+/// The entries of `D(w)` in every lane, `w = x + j y`: `K + j w C - w^2 M + sum_z
+/// beta_z s_z / (1 + s_z) g_z g_z^T`.
+struct DynamicLanes<'a, const FMA: bool> {
+    d: &'a Dynamic,
+    x: &'a [f64; LANES],
+    y: &'a [f64; LANES],
+    zener: &'a [[C64; LANES]],
+}
+
+impl<const FMA: bool> Entries<LANES> for DynamicLanes<'_, FMA> {
+    #[inline(always)]
+    fn re(&self, i: usize, j: usize) -> [f64; LANES] {
+        let (k, c) = (self.d.stiffness[i][j].re, self.d.damping[i][j]);
+        let m = if i == j { self.d.mass[i] } else { 0.0 };
+        let mut a = [0.0; LANES];
+        for l in 0..LANES {
+            let (x, y) = (self.x[l], self.y[l]);
+            // Re(j w c - w^2 m) = -y c - (x^2 - y^2) m.
+            a[l] = fma::<FMA>(-y, c, fma::<FMA>(-(x - y) * (x + y), m, k));
+        }
+        for (z, (.., gg, _)) in self.zener.iter().zip(&self.d.zener) {
+            for l in 0..LANES {
+                a[l] = fma::<FMA>(z[l].re, gg[i][j], a[l]);
+            }
+        }
+        a
+    }
+
+    #[inline(always)]
+    fn im(&self, i: usize, j: usize) -> [f64; LANES] {
+        let (k, c) = (self.d.stiffness[i][j].im, self.d.damping[i][j]);
+        let m = if i == j { self.d.mass[i] } else { 0.0 };
+        let mut a = [0.0; LANES];
+        for l in 0..LANES {
+            let (x, y) = (self.x[l], self.y[l]);
+            // Im(j w c - w^2 m) = x c - 2 x y m.
+            a[l] = fma::<FMA>(x, c, fma::<FMA>(-2.0 * x * y, m, k));
+        }
+        for (z, (.., gg, _)) in self.zener.iter().zip(&self.d.zener) {
+            for l in 0..LANES {
+                a[l] = fma::<FMA>(z[l].im, gg[i][j], a[l]);
+            }
+        }
+        a
     }
 }
 
@@ -398,12 +521,37 @@ pub fn weighting_poles() -> usize {
     WeightingPoles::get().at.len()
 }
 
-/// One component of [`PER_OP`]: its response row `r`, the power of `w` on it, and its
-/// weighting (the accelerations) or none (the strokes).
+/// One component of [`PER_OP`]: its response row `r`, the power of `w` on it (1 or
+/// -1), and its weighting (the accelerations) or none (the strokes).
 struct Component {
     r: [f64; NDOF],
     power: i32,
     weighting: Option<(Weighting, usize)>,
+}
+
+impl Component {
+    /// The component's response `w^power r^T h` to `h` at the point of `w`.
+    fn response(&self, h: &[C64; NDOF], w: Powers) -> C64 {
+        let y = self.r.iter().zip(h).map(|(r, h)| r * h).sum::<C64>();
+        match self.power {
+            1 => w.w * y,
+            -1 => w.inv * y,
+            power => w.w.powi(power) * y,
+        }
+    }
+}
+
+/// A point `w` and `1 / w`, the powers the components take, each computed once.
+#[derive(Clone, Copy)]
+struct Powers {
+    w: C64,
+    inv: C64,
+}
+
+impl Powers {
+    fn of(w: C64) -> Self {
+        Self { w, inv: w.inv() }
+    }
 }
 
 /// The six components of [`crate::exposure::day_psd`], in its order.
@@ -453,6 +601,7 @@ fn exp_terms(
     let mut g = vec![C64::new(0.0, 0.0); z.len()];
     scaled_e1_all(isa, &z, &mut g);
     out.clear();
+    out.reserve(z.len() / 2);
     for (&t, g) in ts.iter().zip(g.chunks(2 * at.len())) {
         let (ea, eb) = (C64::from_polar(1.0, t * a), C64::from_polar(1.0, t * b));
         for (k, &p) in at.iter().enumerate() {
@@ -574,18 +723,28 @@ pub fn day(
     // conj H(w)` halves the solves (the mirror of `-conj p` is `-p`, and the weightings'
     // poles are symmetric alike).
     let real = !model.frequency_dependent;
+    let known: Vec<Option<usize>> = (0..at.len() - n)
+        .map(|i| {
+            if i < n {
+                (real && poles[i].mirrors_previous).then(|| i - 1)
+            } else {
+                let k = i - n;
+                (real && wp.reflected[k] < k).then(|| n + wp.reflected[k])
+            }
+        })
+        .collect();
+    let solved: Vec<C64> =
+        at[n..].iter().zip(&known).filter(|(_, k)| k.is_none()).map(|(&w, _)| w).collect();
+    let mut solved_h = Vec::with_capacity(solved.len());
+    dynamic.transfers_all(model.isa(), &solved, &mut solved_h);
+    let mut solved_h = solved_h.into_iter();
     let mut h: Vec<[[C64; NDOF]; 2]> = Vec::with_capacity(at.len() - n);
-    for (i, &w) in at[n..].iter().enumerate() {
-        let known = if i < n {
-            (real && poles[i].mirrors_previous).then(|| i - 1)
-        } else {
-            let k = i - n;
-            (real && wp.reflected[k] < k).then(|| n + wp.reflected[k])
-        };
-        h.push(match known {
+    for known in &known {
+        let next = match *known {
             Some(j) => h[j].map(|x| x.map(|c| c.conj())),
-            None => dynamic.transfers_at(w),
-        });
+            None => solved_h.next()?,
+        };
+        h.push(next);
     }
     // The logarithm at a pole's conjugate is the conjugate of the pole's (the band's
     // ends are real), bit for bit; the weightings' are taken once.
@@ -621,40 +780,44 @@ pub fn day(
     // each conjugate pair only) and of the cross term.
     let zero = C64::new(0.0, 0.0);
     let mut rho = vec![[(zero, zero); PER_OP]; at.len()];
-    let mut smooth = [(zero, 0.0); PER_OP];
-    for (m, comp) in components(model, h_s).iter().enumerate() {
-        let y = |h: &[C64; NDOF], w: C64| {
-            w.powi(comp.power) * comp.r.iter().zip(h).map(|(r, h)| r * h).sum::<C64>()
-        };
-        let weight = |w: C64| comp.weighting.map_or(C64::new(1.0, 0.0), |(wt, _)| wt.squared_at(w));
-        for (k, pole) in poles.iter().enumerate() {
-            let (z, zbar) = (pole.at, pole.at.conj());
-            let res = pole.residue.map(|r| y(&r, z));
-            let mirror = h[k].map(|h| y(&h, zbar));
-            // |W|^2 has real coefficients: its value at conj z is the conjugate.
-            let wz = weight(z);
-            let wzbar = wz.conj();
+    let comps = components(model, h_s);
+    let one = C64::new(1.0, 0.0);
+    for (k, pole) in poles.iter().enumerate() {
+        let (z, zbar) = (pole.at, pole.at.conj());
+        let (at_z, at_zbar) = (Powers::of(z), Powers::of(zbar));
+        // Each weighting's |W|^2 at z; at conj z its conjugate (real coefficients).
+        let weights = [WK, WD, WE].map(|w| w.squared_at(z));
+        for (m, comp) in comps.iter().enumerate() {
+            let res = pole.residue.each_ref().map(|r| comp.response(r, at_z));
+            let mirror = h[k].each_ref().map(|h| comp.response(h, at_zbar));
+            let wz = comp.weighting.map_or(one, |(_, w)| weights[w]);
             let s = wz * (res[0] * mirror[0].conj() + res[1] * mirror[1].conj());
             rho[k][m] = (s, wz * res[0] * mirror[1].conj());
-            rho[n + k][m] = (zero, wzbar * mirror[0] * res[1].conj());
+            rho[n + k][m] = (zero, wz.conj() * mirror[0] * res[1].conj());
         }
-        if let Some((_, w)) = comp.weighting {
-            for (i, &q) in wp.at.iter().enumerate() {
-                let r = wp.residue[i][w];
-                if r == zero {
-                    continue;
-                }
-                let (hq, hbar) = (&h[n + i], &h[n + wp.mirror[i]]);
-                let (yd, yt) = (y(&hq[0], q), y(&hq[1], q));
-                let (ydb, ytb) = (y(&hbar[0], q.conj()).conj(), y(&hbar[1], q.conj()).conj());
-                let s = if wp.upper[i] { r * (yd * ydb + yt * ytb) } else { zero };
-                rho[2 * n + i][m] = (s, r * yd * ytb);
+    }
+    for (i, &q) in wp.at.iter().enumerate() {
+        let (hq, hbar) = (&h[n + i], &h[n + wp.mirror[i]]);
+        let (at_q, at_qbar) = (Powers::of(q), Powers::of(q.conj()));
+        for (m, comp) in comps.iter().enumerate() {
+            let Some((_, w)) = comp.weighting else { continue };
+            let r = wp.residue[i][w];
+            if r == zero {
+                continue;
             }
+            let (yd, yt) = (comp.response(&hq[0], at_q), comp.response(&hq[1], at_q));
+            let (ydb, ytb) =
+                (comp.response(&hbar[0], at_qbar).conj(), comp.response(&hbar[1], at_qbar).conj());
+            let s = if wp.upper[i] { r * (yd * ydb + yt * ytb) } else { zero };
+            rho[2 * n + i][m] = (s, r * yd * ytb);
         }
+    }
+    let mut smooth = [(zero, 0.0); PER_OP];
+    for (m, smooth) in smooth.iter_mut().enumerate() {
         for ((r, l), c) in rho.iter().zip(&logs).zip(&conditions) {
             let v = r[m].0 * l;
-            smooth[m].0 += v;
-            smooth[m].1 += v.l1_norm() * c;
+            smooth.0 += v;
+            smooth.1 += v.l1_norm() * c;
         }
     }
     let p = model.params();

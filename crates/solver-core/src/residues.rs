@@ -58,6 +58,10 @@ pub const TERM_EPS: f64 = 3e-14;
 /// Newton steps at most to refine a pole.
 const POLE_STEPS: usize = 8;
 
+/// The relative shifts, imaginary, from a pole at which `D` is singular to the last bit
+/// to where its inverse iteration takes the vector ([`refined`]).
+const SHIFTS: [f64; 3] = [1e-15, 1e-13, 1e-11];
+
 /// Two poles closer than this fraction of their modulus count as one: the sums assume
 /// simple poles, so such a roller goes to the quadrature.
 const DISTINCT: f64 = 1e-7;
@@ -418,8 +422,19 @@ fn refined(dynamic: &Dynamic, mut w: C64) -> Option<Pole> {
     let mut v = [0.9, -0.7, 0.5, 0.8, -0.6].map(|x| C64::new(x, 0.1));
     for _ in 0..POLE_STEPS {
         let (d, slope) = (dynamic.at(w), dynamic.slope(w));
-        let x = Lu5::factor(d).solve(apply(&slope, &v));
-        let size = x.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+        let b = apply(&slope, &v);
+        let mut x = Lu5::factor(d).solve(b);
+        let norm = |x: &[C64; NDOF]| x.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+        // Where `D(w)` is singular to the last bit (`w` is the pole itself, as a mode
+        // can give it), a pivot is zero: the vector comes from a shift beside `w`, by
+        // a few units of round-off and more until the solve is finite.
+        for shift in SHIFTS {
+            if norm(&x).is_finite() {
+                break;
+            }
+            x = Lu5::factor(dynamic.at(w * C64::new(1.0, shift))).solve(b);
+        }
+        let size = norm(&x);
         if size.is_finite() && size > 0.0 {
             v = x.map(|c| c / size);
         }
@@ -889,6 +904,48 @@ mod tests {
         for (i, q) in wp.at.iter().enumerate() {
             assert_eq!(wp.at[wp.mirror[i]], q.conj(), "the conjugate of pole {i}, {q}");
             assert_eq!(wp.at[wp.reflected[i]], -q.conj(), "the reflection of pole {i}, {q}");
+        }
+    }
+
+    #[test]
+    fn a_pole_at_which_d_is_singular_to_the_last_bit_is_refined_from_beside_it() {
+        // A decoupled roller whose first coordinate has `D_11(w) = k - w^2 m + j w c` exactly
+        // zero at `w = 3 + 0.5 j` (m = 1, c = 2 Im w = 1, k = |w|^2 = 9.25, all exact in
+        // binary): started there, as a mode can start a pole, the inverse iteration meets a
+        // zero pivot. The pole must come back as it is, with the residues of the closed form
+        // `e_1 b_1(w) / D_11'(w)`, `D_11' = -2 w m + j c`, to 1e-14 (before, the arbitrary
+        // start vector stayed and the Rayleigh step wandered to another coordinate's pole).
+        let diagonal = |d: [f64; NDOF]| {
+            std::array::from_fn(|i| std::array::from_fn(|j| if i == j { d[i] } else { 0.0 }))
+        };
+        let stiffness: [[f64; NDOF]; NDOF] = diagonal([9.25, 50.0, 80.0, 200.0, 400.0]);
+        let dynamic = Dynamic {
+            mass: [1.0, 2.0, 1.5, 3.0, 0.5],
+            stiffness: stiffness.map(|row| row.map(|k| C64::new(k, 0.0))),
+            damping: diagonal([1.0, 2.0, 1.5, 3.0, 0.5]),
+            zener: Vec::new(),
+            inputs: [
+                (C64::new(1e3, 0.0), 10.0, [1.0, 0.5, 0.0, 0.0, 0.0], 3),
+                (C64::new(2e3, 0.0), 0.0, [0.3, 0.0, 0.0, 1.0, 0.0], 4),
+            ],
+        };
+        let w = C64::new(3.0, 0.5);
+        assert_eq!(dynamic.at(w)[0][0], C64::new(0.0, 0.0), "D_11 exactly zero at the start");
+        let pole = refined(&dynamic, w).expect("the pole refined");
+        assert!((pole.at - w).norm() <= 1e-14 * w.norm(), "the pole {} against {w}", pole.at);
+        let slope = C64::new(-2.0 * w.re, 1.0 - 2.0 * w.im);
+        for (k, (kappa, c, g, _)) in dynamic.inputs.iter().enumerate() {
+            let b1 = (kappa + C64::new(0.0, 1.0) * w * *c) * g[0];
+            let expected: [C64; NDOF] =
+                std::array::from_fn(|i| if i == 0 { b1 / slope } else { C64::new(0.0, 0.0) });
+            for i in 0..NDOF {
+                let err = (pole.residue[k][i] - expected[i]).norm();
+                assert!(
+                    err <= 1e-14 * expected[0].norm(),
+                    "input {k}, coordinate {i}: {:?}",
+                    pole.residue[k]
+                );
+            }
         }
     }
 

@@ -599,14 +599,10 @@ fn log_term(p: C64, (a, b): (f64, f64)) -> C64 {
 /// p)`, `G(z) = e^z E1(z)`, plus `2 pi j sign(t) e^{j t p}` where the path of `z`, a
 /// vertical segment at `Re z = -t Im p`, crosses the cut of E1 (`t Im p > 0`, `a < Re p
 /// < b`). All of them take one call of [`scaled_e1_all`], whose lanes are the fuller
-/// for it.
-fn exp_terms(
-    isa: crate::isa::Isa,
-    at: &[C64],
-    ts: &[f64],
-    (a, b): (f64, f64),
-    out: &mut Vec<(C64, f64)>,
-) {
+/// for it, on the widest instruction set: its lanes give every point its own bits on
+/// each, and the widest registers take the continued fractions' divisions fastest,
+/// also where the FRF kernel runs faster on AVX2.
+fn exp_terms(at: &[C64], ts: &[f64], (a, b): (f64, f64), out: &mut Vec<(C64, f64)>) {
     let j = C64::new(0.0, 1.0);
     let mut z = Vec::with_capacity(2 * at.len() * ts.len());
     for &t in ts {
@@ -614,7 +610,7 @@ fn exp_terms(
         z.extend(at.iter().map(|&p| -j * t * (b - p)));
     }
     let mut g = vec![C64::new(0.0, 0.0); z.len()];
-    scaled_e1_all(isa, &z, &mut g);
+    scaled_e1_all(Isa::best(), &z, &mut g);
     out.clear();
     out.reserve(z.len() / 2);
     for (&t, g) in ts.iter().zip(g.chunks(2 * at.len())) {
@@ -635,16 +631,15 @@ fn exp_terms(
 /// The weightings' parts of the day's exponential integrals, kept across the days a
 /// thread computes: at a weighting's pole `q` the integral of `e^{j t w} / (w - q)`
 /// depends on the delay `t` alone, not on the roller, so a sweep takes them once per
-/// delay (and instruction set) rather than once a configuration.
+/// delay rather than once a configuration.
 #[derive(Debug, Default)]
 pub struct WeightingTerms {
     by_delay: Vec<Kept>,
 }
 
-/// [`exp_terms`] at the weightings' poles for one delay and instruction set.
+/// [`exp_terms`] at the weightings' poles for one delay.
 #[derive(Debug)]
 struct Kept {
-    isa: crate::isa::Isa,
     /// The delay's bits.
     delay: u64,
     terms: Vec<(C64, f64)>,
@@ -657,10 +652,8 @@ const KEPT_DELAYS: usize = 64;
 impl WeightingTerms {
     /// The terms of every delay of `ts`, as indices into `by_delay`: those it does not
     /// have are taken in one call.
-    fn take(&mut self, isa: crate::isa::Isa, ts: &[f64]) -> Vec<usize> {
-        let find = |by_delay: &[Kept], t: f64| {
-            by_delay.iter().position(|k| k.isa == isa && k.delay == t.to_bits())
-        };
+    fn take(&mut self, ts: &[f64]) -> Vec<usize> {
+        let find = |by_delay: &[Kept], t: f64| by_delay.iter().position(|k| k.delay == t.to_bits());
         if self.by_delay.len() + ts.len() > KEPT_DELAYS {
             self.by_delay.clear();
         }
@@ -675,9 +668,9 @@ impl WeightingTerms {
         if !missing.is_empty() {
             let wp = WeightingPoles::get();
             let mut terms = Vec::new();
-            exp_terms(isa, &wp.at, &missing, band(), &mut terms);
+            exp_terms(&wp.at, &missing, band(), &mut terms);
             for (&t, chunk) in missing.iter().zip(terms.chunks(wp.at.len())) {
-                self.by_delay.push(Kept { isa, delay: t.to_bits(), terms: chunk.to_vec() });
+                self.by_delay.push(Kept { delay: t.to_bits(), terms: chunk.to_vec() });
             }
         }
         ts.iter().filter_map(|&t| find(&self.by_delay, t)).collect()
@@ -847,8 +840,8 @@ pub fn day(
     // The exponential integrals at the roller's poles; the weightings' are the same for
     // every roller of a delay, taken once per delay.
     let mut all_exps = Vec::new();
-    exp_terms(model.isa(), &at[..2 * n], &ts, band, &mut all_exps);
-    let taken = terms.take(model.isa(), &ts);
+    exp_terms(&at[..2 * n], &ts, band, &mut all_exps);
+    let taken = terms.take(&ts);
     for ((op, out), (exps, &k)) in ops.iter().zip(&mut out).zip(all_exps.chunks(2 * n).zip(&taken))
     {
         let exps = exps.iter().chain(&terms.by_delay[k].terms);

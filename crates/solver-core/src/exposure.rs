@@ -328,36 +328,52 @@ fn add_drum_line(sq: &mut [f64], model: &Model, d: DrumPoint, h_s: f64, hd: [C64
 /// Components of the integrand per operation: [`day_psd`]'s.
 pub const PER_OP: usize = 6;
 
+/// What a sweep's thread hands [`day_rms`] that it has already: the closed form's parts
+/// kept across days ([`crate::residues::WeightingTerms`]), and `H` of the drum's input
+/// at the drum's frequencies (Hz) it has solved for the drum's metrics, which the
+/// drum's lines of the operations take rather than solve again.
+pub struct Known<'a> {
+    /// The closed form's parts that depend on the operations alone.
+    pub terms: &'a mut crate::residues::WeightingTerms,
+    /// `(frequency, H_drum)` per drum point solved.
+    pub drums: &'a [(f64, [C64; NDOF])],
+}
+
 /// The weighted rms of `model` under every one of `ops` (the sweep's route), with the
 /// rms strokes: in closed form ([`crate::residues::day`], to
 /// [`crate::residues::CLOSED_FORM_TOL`]) where the laws are rational and the roads of
 /// waviness 2, else by [`quadrature_day`] (to [`SWEEP_REL_TOL`]). A day that has a
 /// closed form whose sums could not be vouched for is integrated to
-/// [`REFUSED_REL_TOL`] and counted in `fallbacks.quadrature_days`. `terms` keeps the
-/// closed form's parts that depend on the operations alone across calls.
+/// [`REFUSED_REL_TOL`] and counted in `fallbacks.quadrature_days`. `known` is what the
+/// caller has already ([`Known`]).
 pub fn day_rms(
     model: &Model,
     ops: &[Operation],
     h_s: f64,
     modes: &[Mode],
-    terms: &mut crate::residues::WeightingTerms,
+    known: Known<'_>,
     fallbacks: &mut Fallbacks,
 ) -> Vec<OperationRms> {
     if ops.is_empty() {
         return Vec::new();
     }
-    if let Some(sq) = crate::residues::day(model, ops, h_s, modes, terms) {
-        return with_drum_lines(model, ops, h_s, &sq.concat());
-    }
-    let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
-    if crate::residues::applies(model, ops) {
-        // A day the closed form refused is integrated to its accuracy, so that the
-        // sweep's numbers do not jump by the quadrature's error where a search or a
-        // grid crosses from one to the other.
-        fallbacks.quadrature_days += 1;
-        return quadrature_day_to(model, ops, h_s, &modes_hz, REFUSED_REL_TOL, fallbacks).0;
-    }
-    quadrature_day(model, ops, h_s, &modes_hz, fallbacks).0
+    let sq = match crate::residues::day(model, ops, h_s, modes, known.terms) {
+        Some(sq) => sq.concat(),
+        None => {
+            let modes_hz: Vec<f64> = modes.iter().map(|m| m.natural_hz).collect();
+            // A day the closed form refused is integrated to its accuracy, so that the
+            // sweep's numbers do not jump by the quadrature's error where a search or a
+            // grid crosses from one to the other.
+            let tol = if crate::residues::applies(model, ops) {
+                fallbacks.quadrature_days += 1;
+                REFUSED_REL_TOL
+            } else {
+                SWEEP_REL_TOL
+            };
+            quadrature_squares(model, ops, h_s, &modes_hz, tol, fallbacks).0
+        }
+    };
+    with_drum_lines(model, ops, h_s, &sq, known.drums)
 }
 
 /// The error estimate's tolerance for a day the closed form refused: the closed
@@ -373,15 +389,28 @@ pub fn day_nodes(model: &Model, ops: &[Operation], h_s: f64, modes_hz: &[f64]) -
 
 /// The rms of each operation from the mean squares `sq` of its [`PER_OP`] components
 /// (operation after operation), the drum's line added where it runs.
-fn with_drum_lines(model: &Model, ops: &[Operation], h_s: f64, sq: &[f64]) -> Vec<OperationRms> {
+fn with_drum_lines(
+    model: &Model,
+    ops: &[Operation],
+    h_s: f64,
+    sq: &[f64],
+    drums: &[(f64, [C64; NDOF])],
+) -> Vec<OperationRms> {
     ops.iter()
         .zip(sq.chunks(PER_OP))
         .map(|(op, sq)| {
             let mut sq: [f64; PER_OP] = std::array::from_fn(|k| sq[k]);
             if let Some(d) = op.drum {
-                let w = omega(d.freq_hz);
-                let lu = Lu5::factor(model.dynamic_stiffness(w));
-                add_drum_line(&mut sq, model, d, h_s, lu.solve(model.input_at(Input::Drum, w).0));
+                let known = drums.iter().find(|(f, _)| f.to_bits() == d.freq_hz.to_bits());
+                let hd = known.map_or_else(
+                    || {
+                        let w = omega(d.freq_hz);
+                        let lu = Lu5::factor(model.dynamic_stiffness(w));
+                        lu.solve(model.input_at(Input::Drum, w).0)
+                    },
+                    |&(_, h)| h,
+                );
+                add_drum_line(&mut sq, model, d, h_s, hd);
             }
             OperationRms::of_squares(sq)
         })
@@ -421,6 +450,20 @@ fn quadrature_day_to(
     tol: f64,
     fallbacks: &mut Fallbacks,
 ) -> (Vec<OperationRms>, usize) {
+    let (sq, counted) = quadrature_squares(model, ops, h_s, modes_hz, tol, fallbacks);
+    (with_drum_lines(model, ops, h_s, &sq, &[]), counted)
+}
+
+/// [`quadrature_day_to`]'s mean squares, [`PER_OP`] per operation, the drum's lines not
+/// included, and how many nodes they took.
+fn quadrature_squares(
+    model: &Model,
+    ops: &[Operation],
+    h_s: f64,
+    modes_hz: &[f64],
+    tol: f64,
+    fallbacks: &mut Fallbacks,
+) -> (Vec<f64>, usize) {
     if ops.is_empty() {
         return (Vec::new(), 0);
     }
@@ -535,7 +578,7 @@ fn quadrature_day_to(
     };
     let (sq, converged) = adaptive(n, &breaks(modes_hz), tol, estimate);
     fallbacks.unconverged_integrals += u64::from(!converged);
-    (with_drum_lines(model, ops, h_s, &sq), counted)
+    (sq, counted)
 }
 
 /// The integrand's values at [`LANES`] nodes of [`day_rms_with_nodes`]: per node, per
@@ -742,14 +785,8 @@ pub(crate) mod tests {
             hours: 6.0,
         };
         let mut fallbacks = Fallbacks::default();
-        let [c] = day_rms(
-            &model,
-            &[compaction],
-            0.8,
-            &modes,
-            &mut Default::default(),
-            &mut fallbacks,
-        )[..] else {
+        let known = Known { terms: &mut Default::default(), drums: &[] };
+        let [c] = day_rms(&model, &[compaction], 0.8, &modes, known, &mut fallbacks)[..] else {
             panic!("one operation, one result")
         };
         assert_rel(c.seat_z, 1.07264, 5e-6, "seat a_w,z");
@@ -777,7 +814,8 @@ pub(crate) mod tests {
                 .map(|op| if wavy { op } else { Operation { waviness: 2.0, ..op } })
                 .collect();
             let before = fallbacks.quadrature_days;
-            let fast = day_rms(&model, &ops, p.h_s, &modes, &mut terms, &mut fallbacks);
+            let known = Known { terms: &mut terms, drums: &[] };
+            let fast = day_rms(&model, &ops, p.h_s, &modes, known, &mut fallbacks);
             let tol =
                 if crate::residues::applies(&model, &ops) && fallbacks.quadrature_days == before {
                     closed += 1;

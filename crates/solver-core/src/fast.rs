@@ -21,7 +21,7 @@
 //! worker thread reuses from one configuration to the next.
 
 use crate::batch::{Batch, LANES, LaneOp, OnBatch, on_isa, transfer_batch, transfer_batch_then};
-use crate::exposure::day_rms;
+use crate::exposure::{Known, day_rms};
 use crate::frf::omega;
 use crate::metrics::{
     CURVES, DrumResults, EvalError, Excitation, Fallbacks, Metrics, STROKES, WEIGHTED, assemble,
@@ -108,6 +108,8 @@ pub struct Scratch {
     extra: Box<Subdivision>,
     fixed: Fixed,
     day: WeightingTerms,
+    /// `H_drum` at the drum's points, for the operations' drum lines.
+    drum_h: Vec<(f64, [C64; NDOF])>,
 }
 
 /// What depends on the excitation alone, computed for the first configuration a
@@ -538,7 +540,7 @@ pub fn evaluate(
     let mut fallbacks = Fallbacks::default();
     let modes = modes_fast_counted(model, &mut fallbacks)?;
     let pivoted = &mut fallbacks.pivoted_lanes;
-    let Scratch { grid, jobs, pending, masks, extra, fixed, day } = scratch;
+    let Scratch { grid, jobs, pending, masks, extra, fixed, day, drum_h } = scratch;
     fixed.update(exc);
     seeded_grid(&modes, exc.band, &fixed.coarse, &SEEDS, grid);
     let q0 = exc.road_amplitude;
@@ -627,10 +629,14 @@ pub fn evaluate(
         stroke: Vec::with_capacity(exc.drums.len()),
         weights: &fixed.weights,
     };
+    drum_h.clear();
     // Two lanes: a roller has one or two drum operating points.
     for chunk in exc.drums.chunks(2) {
         let b = transfer_batch::<2>(model, Input::Drum, &lanes(|l| chunk[l].freq_hz, chunk.len()));
         *pivoted += redone(&b, chunk.len());
+        drum_h.extend(chunk.iter().enumerate().map(|(l, d)| {
+            (d.freq_hz, std::array::from_fn(|i| C64::new(b.h_re[i][l], b.h_im[i][l])))
+        }));
         drums.acc.extend(chunk.iter().enumerate().map(|(l, d)| {
             let w = b.omega[l];
             std::array::from_fn(|i| {
@@ -649,7 +655,14 @@ pub fn evaluate(
     let ops = if exc.operations.is_empty() {
         Vec::new()
     } else {
-        day_rms(model, &exc.operations, model.params().h_s, &modes, day, &mut fallbacks)
+        day_rms(
+            model,
+            &exc.operations,
+            model.params().h_s,
+            &modes,
+            Known { terms: day, drums: drum_h },
+            &mut fallbacks,
+        )
     };
     let mut metrics = assemble(modes, &searches, &drums, ops, static_sag(model), exc)?;
     metrics.fallbacks = fallbacks;
@@ -903,7 +916,8 @@ mod tests {
     fn fast_route_agrees_through_a_driver_s_day() {
         // Every metric, the operations' and the exposure's among them, through
         // `evaluate` on random rollers (with laws on every other one) under the
-        // reference excitation and three random operations.
+        // reference excitation and three random operations, the first with the drum at
+        // one of the excitation's points (its line from the drum metrics' H).
         let mut rng = Lcg::new(1216);
         let mut scratch = Scratch::default();
         for k in 0..scaled(12) {
@@ -912,8 +926,9 @@ mod tests {
                 p = crate::testing::with_random_laws(&mut rng, p);
             }
             p.h_s = rng.uniform(0.3, 1.5);
-            let operations =
+            let mut operations: Vec<crate::exposure::Operation> =
                 (0..3).map(|_| crate::exposure::tests::random_operation(&mut rng)).collect();
+            operations[0].drum = Some(Excitation::reference().drums[k % 2]);
             agrees_under(p, &Excitation { operations, ..Excitation::reference() }, &mut scratch);
         }
     }

@@ -438,24 +438,13 @@ pub fn quadrature_day(
     modes_hz: &[f64],
     fallbacks: &mut Fallbacks,
 ) -> (Vec<OperationRms>, usize) {
-    quadrature_day_to(model, ops, h_s, modes_hz, SWEEP_REL_TOL, fallbacks)
-}
-
-/// [`quadrature_day`] to the relative tolerance `tol` on its error estimate.
-fn quadrature_day_to(
-    model: &Model,
-    ops: &[Operation],
-    h_s: f64,
-    modes_hz: &[f64],
-    tol: f64,
-    fallbacks: &mut Fallbacks,
-) -> (Vec<OperationRms>, usize) {
-    let (sq, counted) = quadrature_squares(model, ops, h_s, modes_hz, tol, fallbacks);
+    let (sq, counted) = quadrature_squares(model, ops, h_s, modes_hz, SWEEP_REL_TOL, fallbacks);
     (with_drum_lines(model, ops, h_s, &sq, &[]), counted)
 }
 
-/// [`quadrature_day_to`]'s mean squares, [`PER_OP`] per operation, the drum's lines not
-/// included, and how many nodes they took.
+/// [`quadrature_day`]'s mean squares to the relative tolerance `tol` on its error
+/// estimate, [`PER_OP`] per operation, the drum's lines not included, and how many
+/// nodes they took.
 fn quadrature_squares(
     model: &Model,
     ops: &[Operation],

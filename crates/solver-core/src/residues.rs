@@ -163,14 +163,21 @@ impl Dynamic {
         d
     }
 
+    /// `kappa_e(w)` of the drum's (0) or the tire's (1) input element.
+    fn kappa(&self, input: usize, w: C64) -> C64 {
+        let (k, c, _, index) = self.inputs[input];
+        let mut kappa = k + C64::new(-w.im, w.re) * c;
+        if let Some(&(beta, wz, ..)) = self.zener.iter().find(|z| z.3 == index) {
+            kappa += Self::zener_at(beta, wz, w).0;
+        }
+        kappa
+    }
+
     /// The right-hand sides `kappa_e(w) g_e^T` of the drum's and the tire's input.
     fn inputs(&self, w: C64) -> [[C64; NDOF]; 2] {
-        self.inputs.map(|(k, c, g, index)| {
-            let mut kappa = k + C64::new(-w.im, w.re) * c;
-            if let Some(&(beta, wz, ..)) = self.zener.iter().find(|z| z.3 == index) {
-                kappa += Self::zener_at(beta, wz, w).0;
-            }
-            g.map(|g| kappa * g)
+        [0, 1].map(|k| {
+            let kappa = self.kappa(k, w);
+            self.inputs[k].2.map(|g| kappa * g)
         })
     }
 
@@ -193,13 +200,8 @@ impl Dynamic {
                 .iter()
                 .map(|&(beta, wz, ..)| lanes.map(|w| Self::zener_at(beta, wz, w).0))
                 .collect();
-            let kappa = self.inputs.map(|(k, c, _, index)| {
-                let mut kappa = lanes.map(|w| k + C64::new(-w.im, w.re) * c);
-                for (z, &(.., zi)) in zener.iter().zip(&self.zener) {
-                    if zi == index {
-                        kappa = std::array::from_fn(|l| kappa[l] + z[l]);
-                    }
-                }
+            let kappa = [0, 1].map(|k| {
+                let kappa = lanes.map(|w| self.kappa(k, w));
                 [kappa.map(|c| c.re), kappa.map(|c| c.im)]
             });
             let (x, y) = (lanes.map(|w| w.re), lanes.map(|w| w.im));

@@ -83,26 +83,40 @@ pub fn eigenpairs(model: &Model) -> Result<Pairs, Rejected> {
     eigenpairs_with(model, NDOF - 1).map(|(pairs, _)| pairs)
 }
 
-/// [`eigenpairs`] with each lane's dominant coordinate at position `dominant_at`
+/// [`eigenpairs`] with each lane's dominant coordinate at position `dominant`
 /// (the sweep's is the last: see [`Permuted`]), and the count of lane steps whose
 /// `L D L^T` failed the pivot test and were solved again by the pivoted LU.
-fn eigenpairs_with(model: &Model, dominant_at: usize) -> Result<(Pairs, u32), Rejected> {
+fn eigenpairs_with(model: &Model, dominant: usize) -> Result<(Pairs, u32), Rejected> {
     let (_, shapes) = undamped(model, START_TOL);
     let mut start = State::default();
     let mut order = [[0; NDOF]; L];
     for l in 0..NDOF {
-        let (k, c) = (&model.stiffness, &model.damping);
-        start_lane(model, &shapes[l], k, c, dominant_at, l, &mut start, &mut order[l])?;
+        let bc = (bilinear(&model.damping, &shapes[l]), bilinear(&model.stiffness, &shapes[l]));
+        order[l] = dominant_at(model, &shapes[l].map(|x| x * x), dominant);
+        start_lane(model, &shapes[l], bc, &order[l], l, &mut start)?;
     }
     pad(&mut start, &mut order);
     let p = Permuted::new(model, &order);
-    let s = on_isa(model.isa(), Iteration { p: &p, start })?;
+    let s = checked(model, &p, start)?;
     let pairs = pairs_of(&s, &order);
     if whole_spectrum(model, &pairs) {
         Ok((pairs, s.pivoted))
     } else {
         Err(Rejected::NotWholeSpectrum)
     }
+}
+
+/// The Rayleigh iteration from `start` with the lanes' matrices `p` until every lane
+/// has converged, each pair held to the backward-error test.
+fn checked(model: &Model, p: &Permuted, start: State) -> Result<State, Rejected> {
+    let (s, done) = on_isa(model.isa(), Iteration { p, start, steps: MAX_STEPS });
+    if !done {
+        return Err(Rejected::NoConvergence);
+    }
+    if !on_isa(model.isa(), Backward { p, s: &s }) {
+        return Err(Rejected::BackwardError);
+    }
+    Ok(s)
 }
 
 /// The eigenpairs of the first [`NDOF`] lanes of `s`, in the coordinates' own order
@@ -140,10 +154,13 @@ pub const MAX_OUTER_STEPS: usize = 40;
 /// The five modes of a model with element laws (docs/model.md section 11) for the
 /// sweep: in each lane, the fixed point `w_r = |lambda_r|` where `lambda_r` is an
 /// eigenvalue of `lambda^2 M + lambda C(w_r) + K(w_r)` (the elements evaluated at
-/// `w_r`), from the r-th undamped mode. Each outer step evaluates the elements at
-/// the lanes' `w_r` and runs the Rayleigh iteration from the last eigenpairs (one
-/// or two steps once close); `w_r` moves by the secant on `|lambda(w)| - w`, so the
-/// fixed point settles in a few outer steps, to [`FIXED_POINT_TOL`].
+/// `w_r`), from the r-th undamped mode. The first outer step runs the Rayleigh
+/// iteration to convergence with the elements at the undamped frequencies; each
+/// later one moves `w_r` by the secant on `|lambda(w)| - w`, evaluates the elements
+/// there and takes one Rayleigh step from the last eigenpairs (cubically convergent,
+/// it follows the eigenvalue as `w_r` settles). The fixed point has settled when
+/// that step converged ([`STEP_TOL`]) and `|lambda_r| = w_r` within
+/// [`FIXED_POINT_TOL`]: in about four outer steps.
 /// Accepted when every lane settled, passes the backward-error test on its own
 /// matrices, none is nearly real and no two are alike (and [`LawPairs::plain`] says
 /// whether the first steps need a check); otherwise the caller takes the section's
@@ -167,38 +184,54 @@ pub fn start_frequencies(model: &Model) -> [f64; NDOF] {
 fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected> {
     let (w2, shapes) = undamped(model, START_TOL);
     let mut w = [0.0; L];
-    let mut start = State::default();
     let mut order = [[0; NDOF]; L];
     for l in 0..NDOF {
         w[l] = w2[l].sqrt();
+        let share = match starts {
+            Some(starts) => starts[l].1.map(|x| x.norm_sqr()),
+            None => shapes[l].map(|x| x * x),
+        };
+        order[l] = dominant_at(model, &share, NDOF - 1);
+    }
+    let (w_tail, order_tail) = (w[NDOF - 1], order[NDOF - 1]);
+    w[NDOF..].fill(w_tail);
+    order[NDOF..].fill(order_tail);
+    let couplings = Couplings::new(model, &order);
+    let mut elements = Vec::with_capacity(model.elements.len());
+    let mut p = Permuted::of_laws(&couplings);
+    p.assemble(model, &couplings, &w, &mut elements);
+    let mut start = State::default();
+    for (l, o) in order.iter().enumerate().take(NDOF) {
         if let Some(starts) = starts {
             let (lambda, x) = starts[l];
-            let energy = |i: usize| model.mass[i] * x[i].norm_sqr();
-            let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
-            order[l] = std::array::from_fn(|i| i);
-            order[l].swap(dominant, NDOF - 1);
             (start.lr[l], start.li[l]) = (lambda.re, lambda.im);
-            for (i, &dof) in order[l].iter().enumerate() {
+            for (i, &dof) in o.iter().enumerate() {
                 (start.xr[i][l], start.xi[i][l]) = (x[dof].re, x[dof].im);
             }
         } else {
-            let (k, c) = model.matrices_at(w[l]);
-            start_lane(model, &shapes[l], &k, &c, NDOF - 1, l, &mut start, &mut order[l])?;
+            // The Rayleigh functional with the elements at the lane's undamped
+            // frequency: `x^T K_w x = sum_e K_e (g_e . x)^2`, `x^T C_w x` alike.
+            let (mut b, mut c) = (0.0, 0.0);
+            for (e, at) in model.elements.iter().zip(&elements) {
+                let gx: f64 = (0..NDOF).map(|i| e.g[i] * shapes[l][i]).sum();
+                b += at.c[l] * gx * gx;
+                c += at.k[l] * gx * gx;
+            }
+            start_lane(model, &shapes[l], (b, c), o, l, &mut start)?;
         }
     }
-    let tail = w[NDOF - 1];
-    w[NDOF..].fill(tail);
     pad(&mut start, &mut order);
+    // The first step: the eigenpairs of the system with the elements at the lanes'
+    // undamped frequencies, to convergence.
+    let (mut s, done) = on_isa(model.isa(), Iteration { p: &p, start, steps: MAX_STEPS });
+    if !done {
+        return Err(Rejected::NoConvergence);
+    }
+    let first = std::array::from_fn(|l| C64::new(s.lr[l], s.li[l].abs()));
+    let mut converged = true;
     let mut last: [Option<(f64, f64)>; NDOF] = [None; NDOF];
-    let mut first = None;
-    let couplings = Couplings::new(model, &order);
     for _ in 0..MAX_OUTER_STEPS {
-        let p = Permuted::of_laws(model, &couplings, &w);
-        let mut s = on_isa(model.isa(), Iteration { p: &p, start })?;
-        if first.is_none() {
-            first = Some(std::array::from_fn(|l| C64::new(s.lr[l], s.li[l].abs())));
-        }
-        let mut settled = true;
+        let mut settled = converged;
         for l in 0..NDOF {
             let g = (s.lr[l] * s.lr[l] + s.li[l] * s.li[l]).sqrt();
             let f = g - w[l];
@@ -211,18 +244,21 @@ fn laws_from(model: &Model, starts: Option<&Pairs>) -> Result<LawPairs, Rejected
             w[l] = if secant > 0.5 * g && secant < 2.0 * g { secant } else { g };
         }
         if settled {
+            if !on_isa(model.isa(), Backward { p: &p, s: &s }) {
+                return Err(Rejected::BackwardError);
+            }
             let pairs = pairs_of(&s, &order);
             if !distinct_and_complex(&pairs) {
                 return Err(Rejected::NotWholeSpectrum);
             }
-            let first = first.unwrap_or([C64::new(0.0, 0.0); NDOF]);
             let plain = followed_alike(&w2, &pairs);
             return Ok(LawPairs { pairs, first, plain });
         }
         let tail = w[NDOF - 1];
         w[NDOF..].fill(tail);
         pad(&mut s, &mut order);
-        start = s;
+        p.assemble(model, &couplings, &w, &mut elements);
+        (s, converged) = on_isa(model.isa(), Iteration { p: &p, start: s, steps: 1 });
     }
     Err(Rejected::NoConvergence)
 }
@@ -253,35 +289,37 @@ fn distinct_and_complex(pairs: &Pairs) -> bool {
 }
 
 /// Lane `l` of `start` at the undamped shape `x` and the root in the upper half
-/// plane of its Rayleigh functional `a l^2 + b l + c = 0` (`a = x^T M x`,
-/// `b = x^T C x`, `c = x^T K x`, all real), its coordinates ordered with the one of
-/// largest share of the shape's energy at position `dominant_at` (see [`Permuted`]);
-/// an error if the roots are real.
-#[allow(clippy::too_many_arguments, reason = "one lane of two structure-of-arrays outputs")]
+/// plane of its Rayleigh functional `a l^2 + b l + c = 0` (`a = x^T M x`, and
+/// `(b, c) = (x^T C x, x^T K x)` given, all real), its coordinates in `order`
+/// (position to coordinate); an error if the roots are real.
 fn start_lane(
     model: &Model,
     x: &[f64; NDOF],
-    k: &Mat5,
-    c: &Mat5,
-    dominant_at: usize,
+    (b, c): (f64, f64),
+    order: &[usize; NDOF],
     l: usize,
     start: &mut State,
-    order: &mut [usize; NDOF],
 ) -> Result<(), Rejected> {
-    let energy = |i: usize| model.mass[i] * x[i] * x[i];
-    let (a, b, c) = ((0..NDOF).map(energy).sum::<f64>(), bilinear(c, x), bilinear(k, x));
+    let a = (0..NDOF).map(|i| model.mass[i] * x[i] * x[i]).sum::<f64>();
     let disc = 4.0 * a * c - b * b;
     if disc <= 0.0 {
         return Err(Rejected::OverdampedStart);
     }
     (start.lr[l], start.li[l]) = (-b / (2.0 * a), disc.sqrt() / (2.0 * a));
-    let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
-    *order = std::array::from_fn(|i| i);
-    order.swap(dominant, dominant_at);
     for (i, &dof) in order.iter().enumerate() {
         start.xr[i][l] = x[dof];
     }
     Ok(())
+}
+
+/// The coordinates in order (position to coordinate) with the one of largest share
+/// of a mode's energy, `m_i share_i`, at position `at` (see [`Permuted`]).
+fn dominant_at(model: &Model, share: &[f64; NDOF], at: usize) -> [usize; NDOF] {
+    let energy = |i: usize| model.mass[i] * share[i];
+    let dominant = (0..NDOF).fold(0, |d, i| if energy(i) > energy(d) { i } else { d });
+    let mut order = std::array::from_fn(|i| i);
+    order.swap(dominant, at);
+    order
 }
 
 /// The padding lanes (beyond [`NDOF`]) repeat the last mode: its eigenpair and its
@@ -423,71 +461,89 @@ impl Permuted {
         p
     }
 
+    /// The lanes' matrices for [`laws_from`], to be set by [`Permuted::assemble`].
+    fn of_laws(couplings: &Couplings) -> Self {
+        Self { m: couplings.m, c: [[[0.0; L]; NDOF]; NDOF], k: [[[0.0; L]; NDOF]; NDOF], own: true }
+    }
+
     /// Lane `l` has the stiffness `K_w` and damping `C_w` of the elements at `w[l]` > 0
     /// rad/s ([`Model::matrices_at`]), in the lanes' orders of `couplings`; the laws
-    /// evaluated over the lanes at once ([`crate::law::Law::kappa_lanes`]).
-    fn of_laws(model: &Model, couplings: &Couplings, w: &[f64; L]) -> Self {
-        let mut p = Self {
-            m: couplings.m,
-            c: [[[0.0; L]; NDOF]; NDOF],
-            k: [[[0.0; L]; NDOF]; NDOF],
-            own: true,
-        };
-        for (e, (gg, coupled)) in model.elements.iter().zip(&couplings.gg) {
-            let (kr, ki, _, _) = e.law.kappa_lanes(e.k, e.c, w);
-            let cl: [f64; L] = std::array::from_fn(|l| ki[l] / w[l]);
-            for i in 0..NDOF {
-                for j in (0..NDOF).filter(|&j| coupled[i][j]) {
-                    // A lane where `g_i g_j` is zero adds zero: its sum keeps its bits.
-                    for l in 0..L {
-                        p.k[i][j][l] += kr[l] * gg[i][j][l];
-                        p.c[i][j][l] += cl[l] * gg[i][j][l];
-                    }
-                }
-            }
+    /// evaluated over the first [`NDOF`] lanes at once ([`crate::law::Law::kappa_lanes`]),
+    /// the padding lanes copies of the last. `elements` is set to each element's `K_w`
+    /// and `C_w` there.
+    fn assemble(
+        &mut self,
+        model: &Model,
+        couplings: &Couplings,
+        w: &[f64; L],
+        elements: &mut Vec<AtLanes>,
+    ) {
+        elements.clear();
+        let w: [f64; NDOF] = std::array::from_fn(|l| w[l]);
+        for e in &model.elements {
+            let (k, ki, _, _) = e.law.kappa_lanes(e.k, e.c, &w);
+            let pad = |x: &[f64; NDOF]| std::array::from_fn(|l| x[l.min(NDOF - 1)]);
+            let c = std::array::from_fn(|l| ki[l] / w[l]);
+            elements.push(AtLanes { k: pad(&k), c: pad(&c) });
         }
-        p
+        on_isa(model.isa(), Assemble { p: self, g: &couplings.g, elements });
     }
 }
 
-/// What [`Permuted::of_laws`] assembles the lanes' matrices from, the same at every
-/// outer step of [`laws_from`]: each lane's masses and, per element, `g_i g_j` in
-/// each lane's order of the coordinates (`order[l]`, position to coordinate; zero
-/// where either is), with whether any lane has `(i, j)`.
-struct Couplings {
-    m: [[f64; L]; NDOF],
-    gg: Vec<(LaneMatrix, [[bool; NDOF]; NDOF])>,
+/// `K_w` and `C_w` in the lanes, `sum_e K_e g_e^T g_e` and `sum_e C_e g_e^T g_e`, as a
+/// [`LaneOp`] (products and sums alone, the same bits on every instruction set).
+struct Assemble<'a> {
+    p: &'a mut Permuted,
+    g: &'a [[[f64; L]; NDOF]],
+    elements: &'a [AtLanes],
 }
 
-/// A 5x5 matrix in every lane.
-type LaneMatrix = [[[f64; L]; NDOF]; NDOF];
+impl LaneOp for Assemble<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run<const FMA: bool>(self) {
+        let Self { p, g, elements } = self;
+        for i in 0..NDOF {
+            for j in 0..=i {
+                let (mut k, mut c) = ([0.0; L], [0.0; L]);
+                for (g, at) in g.iter().zip(elements) {
+                    for l in 0..L {
+                        let gg = g[i][l] * g[j][l];
+                        k[l] += at.k[l] * gg;
+                        c[l] += at.c[l] * gg;
+                    }
+                }
+                (p.k[i][j], p.k[j][i], p.c[i][j], p.c[j][i]) = (k, k, c, c);
+            }
+        }
+    }
+}
+
+/// What [`Permuted::assemble`] builds the lanes' matrices with, the same at every
+/// outer step of [`laws_from`]: each lane's masses and each element's `g_e` in the
+/// lane's order of the coordinates (`order[l]`, position to coordinate).
+struct Couplings {
+    m: [[f64; L]; NDOF],
+    g: Vec<[[f64; L]; NDOF]>,
+}
+
+/// One element at the lanes' frequencies: its `K_w = Re kappa` and `C_w = Im kappa /
+/// w` (per unit `g_e^T g_e`).
+struct AtLanes {
+    k: [f64; L],
+    c: [f64; L],
+}
 
 impl Couplings {
     fn new(model: &Model, order: &[[usize; NDOF]; L]) -> Self {
-        let mut m = [[0.0; L]; NDOF];
-        for (l, o) in order.iter().enumerate() {
-            for i in 0..NDOF {
-                m[i][l] = model.mass[o[i]];
-            }
+        let in_order = |x: &[f64; NDOF]| -> [[f64; L]; NDOF] {
+            std::array::from_fn(|i| std::array::from_fn(|l| x[order[l][i]]))
+        };
+        Self {
+            m: in_order(&model.mass),
+            g: model.elements.iter().map(|e| in_order(&e.g)).collect(),
         }
-        let gg = model
-            .elements
-            .iter()
-            .map(|e| {
-                let (mut gg, mut coupled) = ([[[0.0; L]; NDOF]; NDOF], [[false; NDOF]; NDOF]);
-                for (l, o) in order.iter().enumerate() {
-                    let g: [f64; NDOF] = std::array::from_fn(|i| e.g[o[i]]);
-                    for i in (0..NDOF).filter(|&i| g[i] != 0.0) {
-                        for j in (0..NDOF).filter(|&j| g[j] != 0.0) {
-                            gg[i][j][l] = g[i] * g[j];
-                            coupled[i][j] = true;
-                        }
-                    }
-                }
-                (gg, coupled)
-            })
-            .collect();
-        Self { m, gg }
     }
 }
 
@@ -524,19 +580,44 @@ impl<const FMA: bool> Entries<L> for Quadratic<'_, FMA> {
     }
 }
 
-/// The iteration as a [`LaneOp`].
+/// The iteration as a [`LaneOp`]: at most `steps` steps from `start` ([`iterate`]);
+/// the state and whether every lane converged.
 #[derive(Clone, Copy)]
 struct Iteration<'a> {
     p: &'a Permuted,
     start: State,
+    steps: usize,
 }
 
 impl LaneOp for Iteration<'_> {
-    type Output = Result<State, Rejected>;
+    type Output = (State, bool);
 
     #[inline(always)]
     fn run<const FMA: bool>(self) -> Self::Output {
-        iterate::<FMA>(self.p, self.start)
+        iterate::<FMA>(self.p, self.start, self.steps)
+    }
+}
+
+/// [`backward_ok`] of the pairs of `s` as a [`LaneOp`].
+#[derive(Clone, Copy)]
+struct Backward<'a> {
+    p: &'a Permuted,
+    s: &'a State,
+}
+
+impl LaneOp for Backward<'_> {
+    type Output = bool;
+
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> bool {
+        let (p, s) = (self.p, self.s);
+        let (kxr, kxi) = matvec::<FMA>(&p.k, &s.xr, &s.xi);
+        let (cxr, cxi) = matvec::<FMA>(&p.c, &s.xr, &s.xi);
+        let mx = |x: &[[f64; L]; NDOF]| -> [[f64; L]; NDOF] {
+            std::array::from_fn(|i| std::array::from_fn(|l| p.m[i][l] * x[i][l]))
+        };
+        let (mxr, mxi) = (mx(&s.xr), mx(&s.xi));
+        backward_ok(p, s, [&kxr, &kxi, &cxr, &cxi, &mxr, &mxi])
     }
 }
 
@@ -578,12 +659,13 @@ fn dot<const FMA: bool>(
 }
 
 /// Rayleigh functional iteration in every lane from `s` until each of the first
-/// [`NDOF`] lanes has converged and passes the backward error test.
+/// [`NDOF`] lanes has converged, in at most `steps` steps: the state, and whether
+/// they converged.
 #[inline(always)]
-fn iterate<const FMA: bool>(p: &Permuted, mut s: State) -> Result<State, Rejected> {
+fn iterate<const FMA: bool>(p: &Permuted, mut s: State, steps: usize) -> (State, bool) {
     let (m, c, k) = (&p.m, &p.c, &p.k);
     let (mut cxr, mut cxi) = matvec::<FMA>(c, &s.xr, &s.xi);
-    for _ in 0..MAX_STEPS {
+    for _ in 0..steps {
         let (lr, li) = (s.lr, s.li);
         // T(lambda), lower triangle, and T'(lambda) x = C x + 2 lambda M x.
         let mut t = Ldl::lower(&Quadratic::<FMA> { p, lr: &lr, li: &li });
@@ -653,13 +735,10 @@ fn iterate<const FMA: bool>(p: &Permuted, mut s: State) -> Result<State, Rejecte
             (s.lr[l], s.li[l]) = (new.re, new.im);
         }
         if done {
-            let (kxr, kxi) = matvec::<FMA>(k, &s.xr, &s.xi);
-            return backward_ok(p, &s, [&kxr, &kxi, &cxr, &cxi, &mxr, &mxi])
-                .then_some(s)
-                .ok_or(Rejected::BackwardError);
+            return (s, true);
         }
     }
-    Err(Rejected::NoConvergence)
+    (s, false)
 }
 
 /// `|z|` without `hypot`'s guard against overflow (slow, and the moduli here are

@@ -7,6 +7,7 @@
 
 use num_complex::Complex64 as C64;
 use std::f64::consts::{PI, SQRT_2};
+use std::ops::{Add, Div, Mul};
 
 /// The filter parameters of one weighting (ISO 2631-1 Table A.2). Frequencies in Hz.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -175,18 +176,7 @@ impl Weighting {
     /// the slope: what the weighted rms integrals evaluate at every node.
     #[inline(always)]
     pub fn squared(&self, f_hz: f64) -> f64 {
-        let x = (2.0 * PI * f_hz).powi(2);
-        let quad = |Quad([c0, c1, c2]): Quad| {
-            let re = c0 - c2 * x;
-            re * re + c1 * c1 * x
-        };
-        let (mut num2, mut den2, mut gain) = (1.0, 1.0, 1.0);
-        for (num, den, g) in self.stages() {
-            num2 *= quad(num);
-            den2 *= quad(den);
-            gain *= g;
-        }
-        gain * gain * num2 / den2
+        self.squared_of((2.0 * PI * f_hz).powi(2))
     }
 
     /// W(s) at a complex Laplace variable `s` (rad/s): the stages' product, for the
@@ -198,21 +188,36 @@ impl Weighting {
     }
 
     /// `|W(f)|^2` continued off the real axis: `W(j w) W(-j w)` at a complex `w`
-    /// (rad/s), [`Weighting::squared`]'s products at a complex `w^2`: for a quadratic
-    /// `q(s) = c0 + c1 s + c2 s^2`, `q(j w) q(-j w) = (c0 - c2 w^2)^2 + c1^2 w^2`.
+    /// (rad/s), [`Weighting::squared`]'s products at a complex `w^2`.
     pub fn squared_at(&self, w: C64) -> C64 {
-        let x = w * w;
+        self.squared_of(w * w)
+    }
+
+    /// `W(j w) W(-j w)` as a function of `x = w^2`, real or complex: for a quadratic
+    /// `q(s) = c0 + c1 s + c2 s^2`, `q(j w) q(-j w) = (c0 - c2 x)^2 + c1^2 x`, the
+    /// stages' numerators and denominators multiplied out and divided once.
+    #[inline(always)]
+    fn squared_of<T>(&self, x: T) -> T
+    where
+        T: Copy
+            + From<f64>
+            + Add<f64, Output = T>
+            + Mul<f64, Output = T>
+            + Add<Output = T>
+            + Mul<Output = T>
+            + Div<Output = T>,
+    {
         let quad = |Quad([c0, c1, c2]): Quad| {
-            let re = c0 - c2 * x;
-            re * re + c1 * c1 * x
+            let re = x * -c2 + c0;
+            re * re + x * (c1 * c1)
         };
-        let (mut num2, mut den2, mut gain) = (C64::new(1.0, 0.0), C64::new(1.0, 0.0), 1.0);
+        let (mut num2, mut den2, mut gain) = (T::from(1.0), T::from(1.0), 1.0);
         for (num, den, g) in self.stages() {
-            num2 *= quad(num);
-            den2 *= quad(den);
+            num2 = num2 * quad(num);
+            den2 = den2 * quad(den);
             gain *= g;
         }
-        gain * gain * num2 / den2
+        num2 * (gain * gain) / den2
     }
 
     /// The poles of W(s) (rad/s), each with W's residue there: the roots of the stages'

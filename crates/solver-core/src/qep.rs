@@ -613,10 +613,7 @@ impl LaneOp for Backward<'_> {
         let (p, s) = (self.p, self.s);
         let (kxr, kxi) = matvec::<FMA>(&p.k, &s.xr, &s.xi);
         let (cxr, cxi) = matvec::<FMA>(&p.c, &s.xr, &s.xi);
-        let mx = |x: &[[f64; L]; NDOF]| -> [[f64; L]; NDOF] {
-            std::array::from_fn(|i| std::array::from_fn(|l| p.m[i][l] * x[i][l]))
-        };
-        let (mxr, mxi) = (mx(&s.xr), mx(&s.xi));
+        let (mxr, mxi) = (diagonal(&p.m, &s.xr), diagonal(&p.m, &s.xi));
         backward_ok(p, s, [&kxr, &kxi, &cxr, &cxi, &mxr, &mxi])
     }
 }
@@ -638,6 +635,12 @@ fn matvec<const FMA: bool>(
         }
     }
     (yr, yi)
+}
+
+/// `M x` per lane, for the diagonal `M` of the masses `m`.
+#[inline(always)]
+fn diagonal(m: &[[f64; L]; NDOF], x: &[[f64; L]; NDOF]) -> [[f64; L]; NDOF] {
+    std::array::from_fn(|i| std::array::from_fn(|l| m[i][l] * x[i][l]))
 }
 
 /// `sum_i x_i y_i` per lane (bilinear, no conjugate).
@@ -714,10 +717,7 @@ fn iterate<const FMA: bool>(p: &Permuted, mut s: State, steps: usize) -> (State,
         // The Rayleigh functional p(l) = a l^2 + b l + c = x^T T(l) x: a = x^T M x,
         // b = x^T C x, and c from p at the old lambda, y^T T y / |y|^2 = y^T rhs / |y|^2
         // (T y = rhs), which saves the product K x.
-        let mx = |x: &[[f64; L]; NDOF]| -> [[f64; L]; NDOF] {
-            std::array::from_fn(|i| std::array::from_fn(|l| m[i][l] * x[i][l]))
-        };
-        let (mxr, mxi) = (mx(&s.xr), mx(&s.xi));
+        let (mxr, mxi) = (diagonal(m, &s.xr), diagonal(m, &s.xi));
         (cxr, cxi) = matvec::<FMA>(c, &s.xr, &s.xi);
         let (ar, ai) = dot::<FMA>(&s.xr, &s.xi, &mxr, &mxi);
         let (br, bi) = dot::<FMA>(&s.xr, &s.xi, &cxr, &cxi);

@@ -430,13 +430,14 @@ fn refined(dynamic: &Dynamic, mut w: C64) -> Option<Pole> {
         // Where `D(w)` is singular to the last bit (`w` is the pole itself, as a mode
         // can give it), a pivot is zero: the vector comes from a shift beside `w`, by
         // a few units of round-off and more until the solve is finite.
+        let mut size = norm(&x);
         for shift in SHIFTS {
-            if norm(&x).is_finite() {
+            if size.is_finite() {
                 break;
             }
             x = Lu5::factor(dynamic.at(w * C64::new(1.0, shift))).solve(b);
+            size = norm(&x);
         }
-        let size = norm(&x);
         if size.is_finite() && size > 0.0 {
             v = x.map(|c| c / size);
         }
